@@ -1,0 +1,14 @@
+#pragma once
+// One function per subcommand: registers its options and returns the action to run after parsing.
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+namespace saunter::cli {
+
+using Action = std::function<int()>;
+
+Action add_simulate(CLI::App& app);
+Action add_models(CLI::App& app);
+
+}  // namespace saunter::cli

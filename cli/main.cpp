@@ -1,0 +1,47 @@
+// The `saunter` command: thin over the libraries; one source file per subcommand.
+#include <iostream>
+#include <utility>
+#include <vector>
+#include <stdexcept>
+
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "saunter/io/run_metadata.hpp"
+
+int main(int argc, char** argv) {
+  using namespace saunter::cli;
+  set_command_line(argc, argv);
+  CLI::App app{"saunter: gait stability of passive and quasi-passive walkers on slopes"};
+  app.set_version_flag("--version", std::string("saunter ") + saunter::saunter_version());
+  app.require_subcommand(1);
+  std::vector<std::pair<CLI::App*, Action>> actions;
+  auto add = [&](const char* name, const char* help, Action (*reg)(CLI::App&)) {
+    CLI::App* sub = app.add_subcommand(name, help);
+    actions.emplace_back(sub, reg(*sub));
+  };
+  add("simulate", "simulate a walk: per-step CSV, optional trajectory CSV", add_simulate);
+  add("models", "list the walker models with their parameters and units", add_models);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "saunter: error: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  try {
+    for (auto& [sub, action] : actions)
+      if (sub->parsed()) return action();
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "saunter: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "saunter: internal error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

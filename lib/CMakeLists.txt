@@ -1,0 +1,25 @@
+add_library(saunter_core
+  src/model/fall_reason.cpp
+  src/model/arc_foot_biped.cpp
+  src/model/simplest_walker.cpp
+  src/model/rimless_wheel.cpp
+  src/sim/integrator_options.cpp
+  src/sim/sundials_swing_integrator.cpp
+  src/sim/step_map.cpp
+  src/sim/walk.cpp
+  src/control/passive_controller.cpp
+  src/control/constant_torque_controller.cpp
+  src/control/make_controller.cpp
+  src/io/parse_number.cpp
+  src/io/atomic_file.cpp
+  src/io/csv_writer.cpp
+  src/io/model_file.cpp
+  src/io/initial_states.cpp
+  src/io/run_metadata.cpp
+)
+add_library(saunter::core ALIAS saunter_core)
+target_include_directories(saunter_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_definitions(saunter_core PRIVATE SAUNTER_VERSION="${PROJECT_VERSION}")
+target_link_libraries(saunter_core
+  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Boost::headers
+  PRIVATE saunter_warnings SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared tomlplusplus::tomlplusplus)

@@ -1,0 +1,39 @@
+#pragma once
+/// The controller hook: hip torque as a function of time since the step start, the full state and
+/// the slope, with a callback at each step start (where a per-step policy picks its torque).
+#include <memory>
+#include <string>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "saunter/model/state_vector.hpp"
+
+namespace saunter {
+
+/// What a controller sees at the start of a step (just after heel strike and the leg swap).
+struct StepContext {
+  const StateVector& section;  ///< section state
+  const StateVector& state;    ///< full state
+  double slope = 0.0;          ///< [rad]
+  long step_index = 0;         ///< 0 for the first step of a walk
+};
+
+/// A closed loop around a walker model. torque() is called at every integrator evaluation, so it must
+/// be cheap; begin_step() once per step. Controllers may keep per-step state, so each thread owns its
+/// own instance (clone()).
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  /// Short id, as accepted by --controller (e.g. "passive", "torque:0.5").
+  virtual std::string name() const = 0;
+  virtual void begin_step(const StepContext& /*ctx*/) {}
+  /// Hip torque u [N m] at time t [s] since the step start, state x, slope [rad].
+  virtual double torque(double t, const StateVector& x, double slope) const = 0;
+  /// True if torque() is identically zero (lets models without an actuator accept it).
+  virtual bool is_passive() const { return false; }
+  /// Parameters for meta.json.
+  virtual nlohmann::json describe() const = 0;
+  virtual std::unique_ptr<Controller> clone() const = 0;
+};
+
+}  // namespace saunter

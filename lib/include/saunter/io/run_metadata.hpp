@@ -1,0 +1,30 @@
+#pragma once
+/// meta.json beside every CSV: what is needed to regenerate the file.
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace saunter {
+
+class WalkerModel;
+class Controller;
+struct IntegratorOptions;
+
+/// The toolkit version (CMake project version).
+const char* saunter_version();
+
+/// The common part of every meta.json: command line, version, model with parameters, controller,
+/// integrator settings and seed (null when the run draws no random numbers).
+nlohmann::json make_run_metadata(const std::string& command_line, const WalkerModel& model,
+                                 const Controller& controller, const IntegratorOptions& integrator,
+                                 std::optional<unsigned long long> seed);
+
+/// `dir/name.meta.json` for `dir/name.csv`.
+std::filesystem::path meta_path_for(const std::filesystem::path& csv);
+
+/// Writes `meta` (plus the CSV's file name) atomically beside `csv`.
+void write_metadata_beside(const std::filesystem::path& csv, nlohmann::json meta);
+
+}  // namespace saunter

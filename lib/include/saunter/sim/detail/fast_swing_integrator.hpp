@@ -1,0 +1,197 @@
+#pragma once
+/// The fast swing-phase integrator: DOP853 on a fixed-size state [x, work, effort], events located
+/// on its 7th-order dense output. Instantiated once per model (the model's .cpp calls
+/// make_fast_swing_integrator<Model>), so the vector field is inlined and nothing is allocated.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+
+#include <boost/math/tools/toms748_solve.hpp>
+
+#include "saunter/control/controller.hpp"
+#include "saunter/model/slope_trig.hpp"
+#include "saunter/sim/detail/dop853.hpp"
+#include "saunter/sim/detail/event_crossing.hpp"
+#include "saunter/sim/swing_integrator.hpp"
+
+namespace saunter::sim::detail {
+
+template <class Model>
+class FastSwingIntegrator final : public SwingIntegrator {
+  static constexpr int n = Model::kStateDim;
+  static constexpr int N = n + 2;  // + actuator work and effort quadratures
+  using Stepper = Dop853<N>;
+  using Vec = typename Stepper::Vec;
+
+ public:
+  FastSwingIntegrator(const Model& model, const IntegratorOptions& opt) : model_(model), opt_(opt) {
+    opt_.validate();
+    t_max_ = opt_.t_max.value_or(model_.default_t_max());
+    hip_min_ = opt_.min_hip_height.value_or(model_.default_min_hip_height());
+    dop_.rtol = opt_.rtol;
+    dop_.atol = opt_.atol;
+    dop_.max_steps = opt_.max_steps;
+    // An event is seen only if it changes sign across a step, so no step may span a whole
+    // excursion of an event function; t_max/50 is far below the shortest one of a swing phase.
+    dop_.h_max = t_max_ / 50.0;
+  }
+
+  std::string name() const override { return "fast"; }
+
+  SwingResult integrate(const StateVector& x0, double slope, const Controller& ctl,
+                        const Sampling* sampling) override {
+    const SlopeTrig sl(slope);
+    StateVector xs(n);  // the controller's view of the state
+    auto f = [&](double t, const Vec& y, Vec& dy) {
+      xs = y.template head<n>();
+      const double u = ctl.torque(t, xs, slope);
+      model_.rhs(y, u, sl, dy);
+      dy[n] = u * model_.hip_rate_t(y);
+      dy[n + 1] = u * u;
+    };
+    Vec y0 = Vec::Zero();
+    y0.template head<n>() = x0.head(n);
+    stepper_.init(f, 0.0, y0, dop_);
+
+    SwingResult res;
+    std::array<double, kEventCount> ev_prev = events(y0);
+    std::array<double, kEventCount> rate_prev = event_rates(y0, stepper_.dydt());
+    double next_sample = 0.0;
+    if (sampling) emit(*sampling, ctl, slope, 0.0, y0), next_sample = sampling->dt;
+
+    while (true) {
+      const Dop853Status st = stepper_.step(f, t_max_);
+      if (st != Dop853Status::ok) {
+        res.reason = st == Dop853Status::non_finite ? FallReason::non_finite
+                                                    : FallReason::integrator_failure;
+        return finish(res, stepper_.t(), stepper_.y());
+      }
+      const Vec& y = stepper_.y();
+      if (!y.allFinite()) {
+        res.reason = FallReason::non_finite;
+        return finish(res, stepper_.t(), y);
+      }
+      const std::array<double, kEventCount> ev = events(y);
+      const std::array<double, kEventCount> rate = event_rates(y, stepper_.dydt());
+      bool dense_ready = false;
+      // The earliest admissible event inside this step, located on the dense output.
+      double t_hit = INFINITY;
+      int i_hit = -1;
+      Vec y_hit;
+      for (int i = 0; i < kEventCount; ++i) {
+        double a = stepper_.t_prev(), b = stepper_.t(), ga = ev_prev[i], gb = ev[i];
+        if (!crossed(i, ga, gb)) {
+          // Same sign at both ends, but the rates say the function turned towards zero and back:
+          // a brief excursion (a heel strike that grazes the ground) may hide inside the step.
+          if (!(ga * rate_prev[i] < 0.0 && gb * rate[i] > 0.0)) continue;
+          if (!dense_ready) stepper_.prepare_dense(f), dense_ready = true;
+          if (!bracket_inside(i, a, b, ga, gb)) continue;
+        }
+        if (!dense_ready) stepper_.prepare_dense(f), dense_ready = true;
+        const double ti = locate(i, a, b, ga, gb);
+        const Vec yi = stepper_.dense(ti);
+        if (ti < t_hit && admissible(i, yi, slope)) t_hit = ti, i_hit = i, y_hit = yi;
+      }
+      const double t_end = i_hit >= 0 ? t_hit : stepper_.t();
+      if (sampling && next_sample < t_end) {
+        if (!dense_ready) stepper_.prepare_dense(f), dense_ready = true;
+        for (; next_sample < t_end; next_sample += sampling->dt)
+          emit(*sampling, ctl, slope, next_sample, stepper_.dense(next_sample));
+      }
+      if (i_hit >= 0) {
+        res.reason = kEventReason[i_hit];
+        if (sampling) emit(*sampling, ctl, slope, t_hit, y_hit);
+        return finish(res, t_hit, y_hit);
+      }
+      if (stepper_.t() >= t_max_) {
+        res.reason = FallReason::no_heel_strike;
+        if (sampling) emit(*sampling, ctl, slope, stepper_.t(), y);
+        return finish(res, stepper_.t(), y);
+      }
+      ev_prev = ev;
+      rate_prev = rate;
+    }
+  }
+
+ private:
+  std::array<double, kEventCount> events(const Vec& y) const {
+    return {model_.guard_t(y), model_.backward_t(y), model_.hip_height_t(y) - hip_min_};
+  }
+
+  bool admissible(int i, const Vec& y, double slope) const {
+    const StateVector x = y.template head<n>();
+    if (i == 0) return model_.heel_strike_admissible(x);
+    if (i == 1) return model_.backward_admissible(x, slope);
+    return true;
+  }
+
+  // Time derivatives of the events along the flow, by a central difference along f: only their
+  // signs are used, to spot excursions hidden inside a step.
+  std::array<double, kEventCount> event_rates(const Vec& y, const Vec& dydt) const {
+    const double eps = 1e-7 / std::max(1.0, dydt.template head<n>().cwiseAbs().maxCoeff());
+    const auto up = events(y + eps * dydt), down = events(y - eps * dydt);
+    std::array<double, kEventCount> r{};
+    for (int i = 0; i < kEventCount; ++i) r[i] = (up[i] - down[i]) / (2 * eps);
+    return r;
+  }
+
+  // Narrows [a, b] to the first sub-interval where event i crosses in its direction, sampling the
+  // dense output; false if the samples show no crossing.
+  bool bracket_inside(int i, double& a, double& b, double& ga, double& gb) const {
+    constexpr int kSamples = 16;
+    const double t0 = a, h = (b - a) / kSamples;
+    double g_prev = ga;
+    for (int k = 1; k <= kSamples; ++k) {
+      const double tk = k == kSamples ? b : t0 + k * h;
+      const double gk = k == kSamples ? gb : events(stepper_.dense(tk))[i];
+      if (crossed(i, g_prev, gk)) {
+        a = tk - h, b = tk, ga = g_prev, gb = gk;
+        return true;
+      }
+      g_prev = gk;
+    }
+    return false;
+  }
+
+  // Root of event i in [a, b] on the dense output of the last step (Alefeld-Potra-Shi, TOMS 748).
+  double locate(int i, double a, double b, double g0, double g1) const {
+    if (g1 == 0.0) return b;
+    auto g = [&](double t) { return events(stepper_.dense(t))[i]; };
+    auto tol = [](double lo, double hi) {
+      return std::abs(hi - lo) <= 4e-16 * std::max(1.0, std::abs(hi));
+    };
+    std::uintmax_t iters = 60;
+    const auto r = boost::math::tools::toms748_solve(g, a, b, g0, g1, tol, iters);
+    return 0.5 * (r.first + r.second);
+  }
+
+  void emit(const Sampling& s, const Controller& ctl, double slope, double t, const Vec& y) const {
+    const StateVector x = y.template head<n>();
+    s.sink->sample(t, x, ctl.torque(t, x, slope));
+  }
+
+  SwingResult& finish(SwingResult& res, double t, const Vec& y) {
+    res.t = t;
+    res.x = y.template head<n>();
+    res.work = y[n];
+    res.effort = y[n + 1];
+    res.n_steps = stepper_.n_steps();
+    res.n_evals = stepper_.n_evals();
+    return res;
+  }
+
+  const Model& model_;
+  IntegratorOptions opt_;
+  Dop853Options dop_;
+  double t_max_ = 0, hip_min_ = 0;
+  Stepper stepper_;
+};
+
+template <class Model>
+std::unique_ptr<SwingIntegrator> make_fast_swing_integrator(const Model& m, const IntegratorOptions& o) {
+  return std::make_unique<FastSwingIntegrator<Model>>(m, o);
+}
+
+}  // namespace saunter::sim::detail

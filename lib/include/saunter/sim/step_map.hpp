@@ -1,0 +1,54 @@
+#pragma once
+/// The step-to-step (Poincare) map: a section state just after heel strike to the next one.
+#include <memory>
+
+#include "saunter/model/fall_reason.hpp"
+#include "saunter/model/walker_model.hpp"
+#include "saunter/sim/swing_integrator.hpp"
+
+namespace saunter {
+
+class Controller;
+
+/// One step of a walk.
+struct StepResult {
+  FallReason reason = FallReason::none;  ///< none: walked (a heel strike ended the step)
+  bool walked() const { return reason == FallReason::none; }
+  StateVector start;        ///< full state at the step start
+  StateVector pre_impact;   ///< full state at the heel strike (or where it fell)
+  StateVector post_impact;  ///< full state after impact and leg swap (if walked)
+  StateVector section;      ///< the next section state (if walked)
+  double duration = 0.0;    ///< step period [s]
+  double step_length = 0.0; ///< contact-to-contact distance along the slope [m] (if walked)
+  double energy_loss = 0.0; ///< kinetic energy lost at impact [J] (if walked)
+  double work = 0.0;        ///< actuator work over the step [J]
+  double effort = 0.0;      ///< integral of u^2 over the step
+  long n_steps = 0;         ///< integrator steps
+  long n_evals = 0;         ///< right-hand-side evaluations
+};
+
+/// P: section state -> section state, for one model, integrator and accuracy. Holds its own
+/// integrator, so it is per-thread; the model is shared.
+class StepMap {
+ public:
+  StepMap(ModelPtr model, const IntegratorOptions& opt = {});
+
+  const WalkerModel& model() const { return *model_; }
+  const ModelPtr& model_ptr() const { return model_; }
+  const IntegratorOptions& options() const { return opt_; }
+
+  /// One step from section state s at slope [rad]. Calls ctl.begin_step() first. An invalid start
+  /// throws std::invalid_argument (check model().invalid_start() to avoid it).
+  StepResult step(const StateVector& s, double slope, Controller& ctl, long step_index = 0,
+                  const Sampling* sampling = nullptr);
+  /// One step from a full state on the section (same as step() after section_to_state()).
+  StepResult step_from_state(const StateVector& x0, double slope, Controller& ctl, long step_index = 0,
+                             const Sampling* sampling = nullptr);
+
+ private:
+  ModelPtr model_;
+  IntegratorOptions opt_;
+  std::unique_ptr<SwingIntegrator> integrator_;
+};
+
+}  // namespace saunter

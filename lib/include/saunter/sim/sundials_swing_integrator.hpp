@@ -1,0 +1,18 @@
+#pragma once
+/// The reference swing-phase integrator: CVODES (variable-order Adams, fixed-point iteration, which
+/// suits this non-stiff problem) with its own root finding for the events.
+#include <memory>
+
+#include "saunter/model/walker_model.hpp"
+#include "saunter/sim/swing_integrator.hpp"
+
+namespace saunter {
+
+/// A CVODES-based integrator for any model. The SUNDIALS objects are owned per instance.
+std::unique_ptr<SwingIntegrator> make_sundials_swing_integrator(ModelPtr model,
+                                                                const IntegratorOptions& opt);
+
+/// The integrator `opt.kind` selects for `model`.
+std::unique_ptr<SwingIntegrator> make_swing_integrator(const ModelPtr& model, const IntegratorOptions& opt);
+
+}  // namespace saunter

@@ -1,0 +1,48 @@
+#pragma once
+/// Integration of one swing phase from the step start to the heel strike (or the fall).
+#include <string>
+
+#include "saunter/model/fall_reason.hpp"
+#include "saunter/model/state_vector.hpp"
+#include "saunter/sim/integrator_options.hpp"
+
+namespace saunter {
+
+class Controller;
+
+/// Receives trajectory samples (time since step start, full state, hip torque).
+class TrajectorySink {
+ public:
+  virtual ~TrajectorySink() = default;
+  virtual void sample(double t, const StateVector& x, double u) = 0;
+};
+
+/// Fixed-interval sampling of a swing phase; the step start and the final state are always sampled.
+struct Sampling {
+  double dt = 0.01;
+  TrajectorySink* sink = nullptr;
+};
+
+/// How a swing phase ended: at a heel strike (reason none) or at a fall.
+struct SwingResult {
+  FallReason reason = FallReason::none;
+  double t = 0.0;       ///< duration [s]
+  StateVector x;        ///< full state at the end (pre-impact at a heel strike)
+  double work = 0.0;    ///< actuator work, integral of u * hip_rate dt [J]
+  double effort = 0.0;  ///< integral of u^2 dt [N^2 m^2 s]
+  long n_steps = 0;     ///< integrator steps
+  long n_evals = 0;     ///< right-hand-side evaluations
+};
+
+/// Integrates a swing phase. Not thread-safe: each thread owns its integrator; the model it refers
+/// to is shared and immutable.
+class SwingIntegrator {
+ public:
+  virtual ~SwingIntegrator() = default;
+  virtual std::string name() const = 0;
+  /// x0: full state at the step start; slope [rad]; ctl: the hip torque; sampling: optional.
+  virtual SwingResult integrate(const StateVector& x0, double slope, const Controller& ctl,
+                                const Sampling* sampling) = 0;
+};
+
+}  // namespace saunter

@@ -1,0 +1,42 @@
+#include "saunter/io/atomic_file.hpp"
+
+#include <unistd.h>
+
+#include <stdexcept>
+#include <string>
+
+namespace saunter {
+
+AtomicFile::AtomicFile(std::filesystem::path path) : path_(std::move(path)) {
+  tmp_ = path_;
+  tmp_ += ".tmp." + std::to_string(::getpid());
+  out_.open(tmp_, std::ios::out | std::ios::trunc);
+  if (!out_) throw std::invalid_argument("output file " + path_.string() + ": cannot be created (does its directory exist and is it writable?)");
+}
+
+AtomicFile::~AtomicFile() {
+  if (!committed_) {
+    out_.close();
+    std::error_code ec;
+    std::filesystem::remove(tmp_, ec);
+  }
+}
+
+void AtomicFile::commit() {
+  out_.flush();
+  const bool ok = static_cast<bool>(out_);
+  out_.close();
+  if (!ok) throw std::runtime_error("output file " + path_.string() + ": write failed");
+  std::error_code ec;
+  std::filesystem::rename(tmp_, path_, ec);
+  if (ec) throw std::runtime_error("output file " + path_.string() + ": rename failed: " + ec.message());
+  committed_ = true;
+}
+
+void write_file_atomically(const std::filesystem::path& path, const std::string& text) {
+  AtomicFile f(path);
+  f.stream() << text;
+  f.commit();
+}
+
+}  // namespace saunter

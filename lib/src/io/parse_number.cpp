@@ -1,0 +1,33 @@
+#include "saunter/io/parse_number.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <stdexcept>
+
+namespace saunter {
+
+double parse_double(const std::string& text, const std::string& what) {
+  double v = 0.0;
+  const char* b = text.data();
+  const char* e = b + text.size();
+  if (b != e && *b == '+') ++b;
+  const auto [p, ec] = std::from_chars(b, e, v);
+  if (text.empty() || ec != std::errc() || p != e)
+    throw std::invalid_argument(what + ": '" + text + "' is not a number");
+  if (!std::isfinite(v)) throw std::invalid_argument(what + ": '" + text + "' is not finite");
+  return v;
+}
+
+std::vector<double> parse_double_list(const std::string& text, const std::string& what) {
+  std::vector<double> out;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = text.find(',', start);
+    out.push_back(parse_double(text.substr(start, comma - start), what));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+}  // namespace saunter

@@ -1,0 +1,46 @@
+#include "saunter/io/run_metadata.hpp"
+
+#include "saunter/control/controller.hpp"
+#include "saunter/io/atomic_file.hpp"
+#include "saunter/model/walker_model.hpp"
+#include "saunter/sim/integrator_options.hpp"
+
+#ifndef SAUNTER_VERSION
+#error "SAUNTER_VERSION must be defined by the build"
+#endif
+
+namespace saunter {
+
+const char* saunter_version() { return SAUNTER_VERSION; }
+
+nlohmann::json make_run_metadata(const std::string& command_line, const WalkerModel& model,
+                                 const Controller& controller, const IntegratorOptions& integrator,
+                                 std::optional<unsigned long long> seed) {
+  nlohmann::json j;
+  j["command_line"] = command_line;
+  j["version"] = saunter_version();
+  j["model"] = {{"name", model.name()}, {"parameters", model.parameters_json()}};
+  j["controller"] = controller.describe();
+  j["controller"]["name"] = controller.name();
+  j["integrator"] = {{"kind", to_string(integrator.kind)},
+                     {"rtol", integrator.rtol},
+                     {"atol", integrator.atol},
+                     {"t_max", integrator.t_max.value_or(model.default_t_max())},
+                     {"min_hip_height", integrator.min_hip_height.value_or(model.default_min_hip_height())}};
+  j["seed"] = seed ? nlohmann::json(*seed) : nlohmann::json(nullptr);
+  j["units"] = "SI (scaled for the simplest walker); angles in radians";
+  return j;
+}
+
+std::filesystem::path meta_path_for(const std::filesystem::path& csv) {
+  std::filesystem::path p = csv;
+  p.replace_extension(".meta.json");
+  return p;
+}
+
+void write_metadata_beside(const std::filesystem::path& csv, nlohmann::json meta) {
+  meta["file"] = csv.filename().string();
+  write_file_atomically(meta_path_for(csv), meta.dump(2) + "\n");
+}
+
+}  // namespace saunter

@@ -1,0 +1,162 @@
+#include "saunter/model/arc_foot_biped.hpp"
+
+#include <numbers>
+
+#include <Eigen/LU>
+#include <nlohmann/json.hpp>
+
+#include "detail_validate.hpp"
+#include "saunter/sim/detail/fast_swing_integrator.hpp"
+
+namespace saunter {
+
+void ArcFootParameters::validate() const {
+  using detail::require;
+  detail::require_positive("m1", m1);
+  detail::require_positive("m2", m2);
+  detail::require_nonnegative("r", r);
+  detail::require_positive("l1", l1);
+  detail::require_positive("l2", l2);
+  detail::require_positive("c", c);
+  detail::require_nonnegative("J1", J1);
+  detail::require_positive("g", g);
+  require(std::abs(l2 - (l1 + c)) <= 1e-12 * l2, "l2", l2,
+          "equal to l1 + c = " + detail::fmt(l1 + c) + " (arc centre, leg centre of mass and hip on the leg axis)");
+  require(r < leg_length(), "r", r, "below the leg length l = l2 + r");
+}
+
+ArcFootBiped::ArcFootBiped(const ArcFootParameters& p, std::string name) : p_(p), name_(std::move(name)) {
+  p_.validate();
+  K_ = p_.m1 * p_.l1 + (p_.m1 + p_.m2) * p_.l2;
+  a0_ = p_.m1 * (p_.r * p_.r + p_.l1 * p_.l1) + p_.J1 + (p_.m1 + p_.m2) * (p_.r * p_.r + p_.l2 * p_.l2);
+  a1_ = 2.0 * p_.r * K_;
+  m1c_ = p_.m1 * p_.c;
+  m22_ = p_.m1 * p_.c * p_.c + p_.J1;
+  roll_ = (2.0 * p_.m1 + p_.m2) * p_.r;
+}
+
+Eigen::Matrix2d ArcFootBiped::mass_matrix(double theta1, double theta2) const {
+  Eigen::Matrix2d M;
+  M(0, 0) = a0_ + a1_ * std::cos(theta1);
+  M(0, 1) = M(1, 0) = -m1c_ * (p_.r * std::cos(theta2) + p_.l2 * std::cos(theta1 - theta2));
+  M(1, 1) = m22_;
+  return M;
+}
+
+std::vector<std::string> ArcFootBiped::state_names() const {
+  return {"theta1", "theta2", "dtheta1", "dtheta2"};
+}
+std::vector<std::string> ArcFootBiped::section_names() const { return {"theta1", "dtheta1", "dtheta2"}; }
+
+StateVector ArcFootBiped::section_to_state(const StateVector& s, double) const {
+  StateVector x(4);
+  x << s[0], -s[0], s[1], s[2];
+  return x;
+}
+
+StateVector ArcFootBiped::state_to_section(const StateVector& x) const {
+  StateVector s(3);
+  s << x[0], x[2], x[3];
+  return s;
+}
+
+std::optional<std::string> ArcFootBiped::invalid_start(const StateVector& s, double) const {
+  if (s.size() != 3) return "the " + name_ + " section state has 3 values (theta1, dtheta1, dtheta2), got " + std::to_string(s.size());
+  if (!s.allFinite()) return std::string("section state values must be finite");
+  if (!(s[0] > 0.0 && s[0] < std::numbers::pi / 2))
+    return "theta1 = " + detail::fmt(s[0]) +
+           ": a step starts with the stance leg leaning back, 0 < theta1 < pi/2 (otherwise the swing "
+           "foot starts in front of the stance foot and moves below the ground)";
+  return std::nullopt;
+}
+
+void ArcFootBiped::dynamics(const StateVector& x, double u, double slope, StateVector& dxdt) const {
+  dxdt.resize(4);
+  rhs(x, u, SlopeTrig(slope), dxdt);
+}
+
+namespace {
+struct V2 {
+  double x, y;
+};
+V2 operator+(V2 a, V2 b) { return {a.x + b.x, a.y + b.y}; }
+V2 operator-(V2 a, V2 b) { return {a.x - b.x, a.y - b.y}; }
+V2 operator*(double k, V2 a) { return {k * a.x, k * a.y}; }
+double cross(V2 a, V2 b) { return a.x * b.y - a.y * b.x; }
+V2 axis(double th) { return {-std::sin(th), std::cos(th)}; }    // unit vector foot -> hip
+V2 axis_d(double th) { return {std::cos(th), std::sin(th)}; }   // -d(axis)/d(theta)
+}  // namespace
+
+ImpactResult ArcFootBiped::impact(const StateVector& pre, const StateVector& step_start, double) const {
+  // Legs: A the old stance (angle a, new swing), B the old swing (angle b, new stance).
+  const double a = pre[0], b = pre[1], da = pre[2], db = pre[3];
+  const double m1 = p_.m1, m2 = p_.m2, r = p_.r, l1 = p_.l1, l2 = p_.l2, c = p_.c, J = p_.J1;
+  const V2 C1{0.0, r};
+  const V2 H = C1 + l2 * axis(a);
+  const V2 GA = C1 + l1 * axis(a);
+  const V2 GB = H - c * axis(b);
+  const V2 P = H - l2 * axis(b) - V2{0.0, r};  // new contact point on the ground
+  const V2 roll{-r, 0.0};
+  // Pre-impact velocities per unit rate (old stance rolling on its arc).
+  const V2 uA = roll - l1 * axis_d(a), uH = roll - l2 * axis_d(a), uB = c * axis_d(b);
+  // Post-impact velocities per unit rate (new stance rolling about P).
+  const V2 wB = roll - l1 * axis_d(b), wH = roll - l2 * axis_d(b), wA = c * axis_d(a);
+
+  // Angular momentum of the whole walker about P (impulse acts at P only).
+  const double pre_a = m1 * cross(GA - P, uA) + J + m2 * cross(H - P, uH) + m1 * cross(GB - P, uH);
+  const double pre_b = m1 * cross(GB - P, uB) + J;
+  const double post_b = m1 * cross(GB - P, wB) + J + m2 * cross(H - P, wH) + m1 * cross(GA - P, wH);
+  const double post_a = m1 * cross(GA - P, wA) + J;
+  // Angular momentum of the trailing leg A about the hip (impulse acts at the hip only).
+  const double tr_pre = J + m1 * cross(GA - H, uA);
+  const double tr_post_b = m1 * cross(GA - H, wH);
+  const double tr_post_a = J + m1 * cross(GA - H, wA);
+
+  Eigen::Matrix2d Qp;
+  Qp << post_b, post_a, tr_post_b, tr_post_a;
+  const Eigen::Vector2d rhs(pre_a * da + pre_b * db, tr_pre * da);
+  const Eigen::Vector2d w = Qp.partialPivLu().solve(rhs);  // (new stance rate, new swing rate)
+
+  ImpactResult res;
+  res.post.resize(4);
+  res.post << b, a, w[0], w[1];
+  res.step_length = r * (step_start[0] - a) - l2 * std::sin(a) + l2 * std::sin(b);
+  res.energy_loss = kinetic_energy(pre) - kinetic_energy(res.post);
+  return res;
+}
+
+double ArcFootBiped::kinetic_energy(const StateVector& x) const {
+  const Eigen::Vector2d w(x[2], x[3]);
+  return 0.5 * w.dot(mass_matrix(x[0], x[1]) * w);
+}
+
+double ArcFootBiped::energy(const StateVector& x, double slope) const {
+  const double sp = std::sin(slope), cp = std::cos(slope);
+  const double t1 = x[0], t2 = x[1], s1 = std::sin(t1), c1 = std::cos(t1), s2 = std::sin(t2), c2 = std::cos(t2);
+  const double m1 = p_.m1, m2 = p_.m2, r = p_.r, l1 = p_.l1, l2 = p_.l2, c = p_.c;
+  // Heights along gravity of the stance centre of mass, the hip and the swing centre of mass, with
+  // x = -r theta1 - ... measured from the point below the stance arc centre at theta1 = 0.
+  const double V = p_.g * (m1 * ((r * t1 + l1 * s1) * sp + (r + l1 * c1) * cp) +
+                           m2 * ((r * t1 + l2 * s1) * sp + (r + l2 * c1) * cp) +
+                           m1 * ((r * t1 + l2 * s1 - c * s2) * sp + (r + l2 * c1 - c * c2) * cp));
+  return kinetic_energy(x) + V;
+}
+
+SlopePoint ArcFootBiped::hip_position(const StateVector& x, const StateVector& step_start) const {
+  return {-p_.r * (x[0] - step_start[0]) - p_.l2 * std::sin(x[0]), p_.r + p_.l2 * std::cos(x[0])};
+}
+
+double ArcFootBiped::default_t_max() const {
+  return 5.0 * 2.0 * std::numbers::pi * std::sqrt(p_.leg_length() / p_.g);  // five pendulum periods
+}
+
+nlohmann::json ArcFootBiped::parameters_json() const {
+  return {{"m1", p_.m1}, {"m2", p_.m2}, {"r", p_.r}, {"l1", p_.l1}, {"l2", p_.l2},
+          {"c", p_.c},   {"J1", p_.J1}, {"g", p_.g}, {"l", p_.leg_length()}};
+}
+
+std::unique_ptr<SwingIntegrator> ArcFootBiped::make_fast_integrator(const IntegratorOptions& opt) const {
+  return sim::detail::make_fast_swing_integrator(*this, opt);
+}
+
+}  // namespace saunter

@@ -1,0 +1,73 @@
+#include "saunter/model/simplest_walker.hpp"
+
+#include <numbers>
+
+#include <nlohmann/json.hpp>
+
+#include "detail_validate.hpp"
+#include "saunter/sim/detail/fast_swing_integrator.hpp"
+
+namespace saunter {
+
+std::vector<std::string> SimplestWalker::state_names() const {
+  return {"theta1", "theta2", "dtheta1", "dtheta2"};
+}
+std::vector<std::string> SimplestWalker::section_names() const { return {"theta", "dtheta"}; }
+
+StateVector SimplestWalker::section_to_state(const StateVector& s, double) const {
+  // Garcia's post-impact swing rate: dphi = (1 - cos 2 theta) dtheta, so dtheta2 = cos(2 theta) dtheta.
+  StateVector x(4);
+  x << s[0], -s[0], s[1], std::cos(2.0 * s[0]) * s[1];
+  return x;
+}
+
+StateVector SimplestWalker::state_to_section(const StateVector& x) const {
+  StateVector s(2);
+  s << x[0], x[2];
+  return s;
+}
+
+std::optional<std::string> SimplestWalker::invalid_start(const StateVector& s, double) const {
+  if (s.size() != 2) return "the simplest walker's section state has 2 values (theta, dtheta), got " + std::to_string(s.size());
+  if (!s.allFinite()) return std::string("section state values must be finite");
+  if (!(s[0] > 0.0 && s[0] < std::numbers::pi / 2))
+    return "theta = " + detail::fmt(s[0]) +
+           ": a step starts with the stance leg leaning back, 0 < theta < pi/2";
+  return std::nullopt;
+}
+
+void SimplestWalker::dynamics(const StateVector& x, double u, double slope, StateVector& dxdt) const {
+  dxdt.resize(4);
+  rhs(x, u, SlopeTrig(slope), dxdt);
+}
+
+ImpactResult SimplestWalker::impact(const StateVector& pre, const StateVector&, double) const {
+  // Garcia et al. (1998) eq. 4 with the legs swapped: only the hip mass carries momentum.
+  const double c2 = std::cos(pre[0] - pre[1]);  // cos(2 theta^-) on the guard
+  ImpactResult res;
+  res.post.resize(4);
+  res.post << pre[1], pre[0], c2 * pre[2], c2 * c2 * pre[2];
+  res.step_length = std::sin(pre[1]) - std::sin(pre[0]);
+  res.energy_loss = kinetic_energy(pre) - kinetic_energy(res.post);
+  return res;
+}
+
+double SimplestWalker::kinetic_energy(const StateVector& x) const { return 0.5 * x[2] * x[2]; }
+
+double SimplestWalker::energy(const StateVector& x, double slope) const {
+  return kinetic_energy(x) + std::cos(x[0] - slope);
+}
+
+SlopePoint SimplestWalker::hip_position(const StateVector& x, const StateVector&) const {
+  return {-std::sin(x[0]), std::cos(x[0])};
+}
+
+nlohmann::json SimplestWalker::parameters_json() const {
+  return {{"g", 1.0}, {"l", 1.0}, {"note", "scaled: g = l = 1, hip mass 1, foot mass -> 0"}};
+}
+
+std::unique_ptr<SwingIntegrator> SimplestWalker::make_fast_integrator(const IntegratorOptions& opt) const {
+  return sim::detail::make_fast_swing_integrator(*this, opt);
+}
+
+}  // namespace saunter

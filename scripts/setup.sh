@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Installs the Debian packages saunter needs (only those missing), then configures and builds into
+# build/ (reused by later runs). Run as root on Debian 12.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+packages=(cmake g++ make pkg-config
+  libeigen3-dev libsundials-dev libnlopt-dev libnlopt-cxx-dev libsuitesparse-dev libcli11-dev
+  libtomlplusplus-dev nlohmann-json3-dev libboost-dev libpng-dev libgtest-dev libbenchmark-dev)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${missing[*]}" >&2
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -q
+  apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+
+if [ ! -f build/CMakeCache.txt ]; then
+  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+fi
+cmake --build build -j "$(nproc)"

@@ -1,0 +1,26 @@
+include(GoogleTest)
+
+add_executable(saunter_tests
+  test_support.cpp
+  model/arc_foot_biped_test.cpp
+  model/simplest_walker_test.cpp
+  model/rimless_wheel_test.cpp
+  sim/dop853_test.cpp
+  sim/step_map_test.cpp
+  sim/integrator_agreement_test.cpp
+  io/io_test.cpp
+  analysis/walk_summary_test.cpp
+  cli/cli_test.cpp
+)
+target_link_libraries(saunter_tests PRIVATE saunter::analysis saunter::core GTest::gtest_main saunter_warnings)
+target_include_directories(saunter_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(saunter_tests PRIVATE
+  SAUNTER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SAUNTER_EXE="$<TARGET_FILE:saunter>")
+add_dependencies(saunter_tests saunter)
+gtest_discover_tests(saunter_tests DISCOVERY_TIMEOUT 60 WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+
+if(SAUNTER_BUILD_BENCHMARKS)
+  add_executable(saunter_bench bench/step_map_bench.cpp)
+  target_link_libraries(saunter_bench PRIVATE saunter::core benchmark::benchmark saunter_warnings)
+endif()

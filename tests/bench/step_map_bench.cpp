@@ -1,0 +1,70 @@
+// Step-map throughput of both integrators (docs/performance.md records the figures).
+#include <benchmark/benchmark.h>
+
+#include "saunter/control/passive_controller.hpp"
+#include "saunter/io/model_file.hpp"
+#include "saunter/sim/step_map.hpp"
+
+namespace {
+
+using namespace saunter;
+
+// Repeatedly maps a state on (or converging to) the model's gait, so every step is a real step.
+void bench_step(benchmark::State& state, const std::string& model, IntegratorKind kind, StateVector s0,
+                double slope) {
+  IntegratorOptions o;
+  o.kind = kind;
+  o.rtol = 1e-10;
+  StepMap map(make_model(model), o);
+  PassiveController ctl;
+  StateVector s = s0;
+  long evals = 0, steps = 0;
+  for (auto _ : state) {
+    const StepResult r = map.step(s, slope, ctl);
+    if (!r.walked()) {
+      state.SkipWithError("walker fell");
+      break;
+    }
+    s = r.section;
+    evals += r.n_evals;
+    steps += r.n_steps;
+    benchmark::DoNotOptimize(s.data());
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["evals_per_step"] = benchmark::Counter(static_cast<double>(evals) / static_cast<double>(state.iterations()));
+  state.counters["rk_steps_per_step"] = benchmark::Counter(static_cast<double>(steps) / static_cast<double>(state.iterations()));
+}
+
+StateVector v(std::initializer_list<double> x) {
+  StateVector s(static_cast<Eigen::Index>(x.size()));
+  Eigen::Index i = 0;
+  for (double e : x) s[i++] = e;
+  return s;
+}
+
+// The seed walker's stable period-1 gait at slope 0.078 (Table 3's slope for state a).
+const StateVector kArcGait = v({0.39946283421933887, -1.6331256938020737, 1.7518529674884624});
+
+void BM_ArcFoot_Fast(benchmark::State& st) { bench_step(st, "arc-foot", IntegratorKind::fast, kArcGait, 0.078); }
+void BM_ArcFoot_Sundials(benchmark::State& st) {
+  bench_step(st, "arc-foot", IntegratorKind::sundials, kArcGait, 0.078);
+}
+void BM_CompassGait_Fast(benchmark::State& st) {
+  bench_step(st, "compass-gait", IntegratorKind::fast, v({0.27102868049905704, -1.0923835898842393, -0.37737394890586157}), 3.0 * M_PI / 180.0);
+}
+void BM_CompassGait_Sundials(benchmark::State& st) {
+  bench_step(st, "compass-gait", IntegratorKind::sundials, v({0.27102868049905704, -1.0923835898842393, -0.37737394890586157}), 3.0 * M_PI / 180.0);
+}
+void BM_Simplest_Fast(benchmark::State& st) {
+  bench_step(st, "simplest", IntegratorKind::fast, v({0.20031090049483, -0.19983247291764}), 0.009);
+}
+
+BENCHMARK(BM_ArcFoot_Fast);
+BENCHMARK(BM_ArcFoot_Sundials);
+BENCHMARK(BM_CompassGait_Fast);
+BENCHMARK(BM_CompassGait_Sundials);
+BENCHMARK(BM_Simplest_Fast);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,135 @@
+// End-to-end: the saunter executable as a user runs it.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "test_support.hpp"
+
+namespace saunter {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CliRun {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("saunter_cli_test_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  CliRun run(const std::string& args) const {
+    const std::string cmd = "cd '" + dir_.string() + "' && '" SAUNTER_EXE "' " + args + " > stdout.txt 2> stderr.txt";
+    const int status = std::system(cmd.c_str());
+    CliRun r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = slurp(dir_ / "stdout.txt");
+    r.err = slurp(dir_ / "stderr.txt");
+    fs::remove(dir_ / "stdout.txt");
+    fs::remove(dir_ / "stderr.txt");
+    return r;
+  }
+  // Bad input: exit 2, one line on stderr naming `needle`, no file written.
+  void expect_bad_input(const std::string& args, const std::string& needle) const {
+    const CliRun r = run(args);
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(r.err.rfind("saunter: error: ", 0), 0u) << r.err;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << args << " -> " << r.err;
+    EXPECT_TRUE(fs::is_empty(dir_)) << args << " left files behind";
+  }
+  fs::path dir_;
+};
+
+TEST_F(Cli, SimulatesTable3StateAWithTrajectoryAndMetadata) {
+  const CliRun r = run("simulate --init a --steps 12 --out steps.csv --trajectory traj.csv --dt 0.02");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("slope 0.078"), std::string::npos) << r.out;
+  const auto steps = test::read_csv(dir_ / "steps.csv");
+  const std::vector<std::string> head{"step", "t", "slope", "theta1", "dtheta1", "dtheta2", "step_period",
+                                      "step_length", "energy_loss", "work", "effort", "status", "fall_reason"};
+  EXPECT_EQ(steps.header, head);
+  ASSERT_GE(steps.rows.size(), 2u);
+  EXPECT_EQ(steps.num(0, "theta1"), 0.37149);
+  EXPECT_EQ(steps.text(0, "status"), "start");
+  const auto meta = nlohmann::json::parse(slurp(dir_ / "steps.meta.json"));
+  EXPECT_NE(meta["command_line"].get<std::string>().find("--init a"), std::string::npos);
+  EXPECT_EQ(meta["model"]["parameters"]["r"], 0.3);
+  EXPECT_EQ(meta["controller"]["type"], "passive");
+  EXPECT_TRUE(meta["seed"].is_null());
+  EXPECT_EQ(meta["slope"], 0.078);
+  const auto traj = test::read_csv(dir_ / "traj.csv");
+  const std::vector<std::string> th{"step", "t", "theta1", "theta2", "dtheta1", "dtheta2", "hip_x", "hip_y", "u"};
+  EXPECT_EQ(traj.header, th);
+  EXPECT_GT(traj.rows.size(), 10u);
+  EXPECT_TRUE(fs::exists(dir_ / "traj.meta.json"));
+}
+
+TEST_F(Cli, JsonIsOneDocumentOnStdout) {
+  const CliRun r = run("simulate --model simplest --steps 5 --json --out s.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);  // throws if anything else is printed
+  EXPECT_EQ(j["steps_walked"], 5);
+  EXPECT_EQ(j["status"], "walked");
+  EXPECT_NEAR(j["final_section"]["theta"].get<double>(), 0.20031090049483, 1e-9);
+}
+
+TEST_F(Cli, FallIsAResultNotAnError) {
+  const CliRun r = run("simulate --model simplest --init 0.2,-0.01 --slope 0.009 --steps 3 --out s.csv");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("walked_backward"), std::string::npos) << r.out;
+  const auto steps = test::read_csv(dir_ / "s.csv");
+  EXPECT_EQ(steps.text(1, "status"), "fell");
+  EXPECT_EQ(steps.text(1, "fall_reason"), "walked_backward");
+}
+
+TEST_F(Cli, ModelsListsParametersWithUnits) {
+  const CliRun r = run("models --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j.size(), 4u);
+  EXPECT_EQ(j[0]["name"], "arc-foot");
+  EXPECT_EQ(j[0]["parameters"][0]["unit"], "kg");
+}
+
+TEST_F(Cli, BadInputGetsOneLineAndExitCode2) {
+  expect_bad_input("simulate --model hexapod --out s.csv", "hexapod");
+  expect_bad_input("simulate --steps -3 --out s.csv", "--steps");
+  expect_bad_input("simulate --slope nan --out s.csv", "slope");
+  expect_bad_input("simulate --init 0.3,nan,1 --slope 0.1 --out s.csv", "--init");
+  expect_bad_input("simulate --init 0.3,-1 --slope 0.1 --out s.csv", "3 values");
+  expect_bad_input("simulate --init -0.2,-1,1 --slope 0.1 --out s.csv", "below the ground");
+  expect_bad_input("simulate --params /nonexistent/p.toml --out s.csv", "p.toml");
+  expect_bad_input("simulate --rtol 0 --out s.csv", "rtol");
+  expect_bad_input("simulate --integrator rk4 --out s.csv", "rk4");
+  expect_bad_input("simulate --model simplest --torque 0.1 --out s.csv", "actuator");
+  expect_bad_input("simulate --no-such-flag", "no-such-flag");
+  std::ofstream(dir_ / "bad.toml") << "model = \"arc-foot\"\n[parameters]\nl2 = 0.9\n";
+  const CliRun r = run("simulate --params bad.toml --out s.csv");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("l2"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "s.csv"));
+}
+
+}  // namespace
+}  // namespace saunter

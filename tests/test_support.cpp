@@ -1,0 +1,48 @@
+#include "test_support.hpp"
+
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace saunter::test {
+
+std::filesystem::path source_dir() { return SAUNTER_SOURCE_DIR; }
+std::filesystem::path shared_reference_dir() { return source_dir().parent_path() / "shared" / "reference"; }
+
+static std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  std::string f;
+  while (std::getline(ss, f, ',')) out.push_back(f);
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+
+CsvTable read_csv(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  if (!in) throw std::runtime_error("cannot open " + p.string());
+  CsvTable t;
+  std::string line;
+  std::getline(in, line);
+  t.header = split(line);
+  while (std::getline(in, line))
+    if (!line.empty()) t.rows.push_back(split(line));
+  return t;
+}
+
+const std::string& CsvTable::text(std::size_t row, const std::string& col) const {
+  for (std::size_t i = 0; i < header.size(); ++i)
+    if (header[i] == col) return rows.at(row).at(i);
+  throw std::runtime_error("no column " + col);
+}
+
+double CsvTable::num(std::size_t row, const std::string& col) const { return std::stod(text(row, col)); }
+
+StateVector vec(std::initializer_list<double> v) {
+  StateVector s(static_cast<Eigen::Index>(v.size()));
+  Eigen::Index i = 0;
+  for (double x : v) s[i++] = x;
+  return s;
+}
+
+}  // namespace saunter::test
