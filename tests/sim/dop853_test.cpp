@@ -812,7 +812,7 @@ void expect_rejects(void (*mutate)(Dop853Options&), const std::string& field) {
   EXPECT_THROW(s.init(f, 0.0, Harmonic::exact(0), o), std::invalid_argument) << field;
 }
 
-TEST(Dop853Options, ValidateRejectsBadValues) {
+TEST(Dop853OptionsTest, ValidateRejectsBadValues) {
   EXPECT_NO_THROW(Dop853Options{}.validate());
   constexpr double nan = std::numeric_limits<double>::quiet_NaN();
   constexpr double inf = std::numeric_limits<double>::infinity();
@@ -834,7 +834,7 @@ TEST(Dop853Options, ValidateRejectsBadValues) {
   EXPECT_NO_THROW(ok.validate());
 }
 
-TEST(Dop853Options, DefaultsAreThoseOfDop853f) {
+TEST(Dop853OptionsTest, DefaultsAreThoseOfDop853f) {
   const Dop853Options o;
   EXPECT_EQ(o.rtol, 1e-10);
   EXPECT_EQ(o.atol, 1e-12);
@@ -848,7 +848,7 @@ TEST(Dop853Options, DefaultsAreThoseOfDop853f) {
   EXPECT_FALSE(o.fixed_step);
 }
 
-TEST(Dop853Options, GrowthBoundFacrIsApplied) {
+TEST(Dop853OptionsTest, GrowthBoundFacrIsApplied) {
   // Accepted steps satisfy h_next/h <= facr (dop853.f's FAC2), here non-default and
   // with a Lund-stabilised controller (beta > 0).
   Kepler f;
@@ -867,7 +867,7 @@ TEST(Dop853Options, GrowthBoundFacrIsApplied) {
   EXPECT_GT(hi, 1.4);  // the cap is actually reached
 }
 
-TEST(Dop853Options, ShrinkBoundFaclIsApplied) {
+TEST(Dop853OptionsTest, ShrinkBoundFaclIsApplied) {
   // A jump at t = 0.01 makes every attempt whose stages pass it fail with a huge
   // error, so each rejection shrinks h by exactly facl (dop853.f's FAC1): from
   // h = 1 with facl = 0.5, attempts 1, 1/2, ..., 1/64 fail and 1/128 succeeds.
@@ -884,7 +884,7 @@ TEST(Dop853Options, ShrinkBoundFaclIsApplied) {
   }
 }
 
-TEST(Dop853Options, HMaxIsRespected) {
+TEST(Dop853OptionsTest, HMaxIsRespected) {
   Harmonic f;
   Dop853<2> s;
   Dop853Options o;
@@ -897,7 +897,7 @@ TEST(Dop853Options, HMaxIsRespected) {
   EXPECT_GE(s.n_steps(), 100);
 }
 
-TEST(Dop853Options, PureRelativeToleranceWithZeroComponent) {
+TEST(Dop853OptionsTest, PureRelativeToleranceWithZeroComponent) {
   // atol = 0 with a component that stays exactly 0 must not produce 0/0.
   auto f = [](double, const Dop853<2>::Vec& y, Dop853<2>::Vec& d) {
     d[0] = -y[0];

@@ -2,7 +2,6 @@
 
 #include <numbers>
 
-#include <Eigen/LU>
 #include <nlohmann/json.hpp>
 
 #include "detail_validate.hpp"
@@ -48,18 +47,6 @@ std::vector<std::string> ArcFootBiped::state_names() const {
 }
 std::vector<std::string> ArcFootBiped::section_names() const { return {"theta1", "dtheta1", "dtheta2"}; }
 
-StateVector ArcFootBiped::section_to_state(const StateVector& s, double) const {
-  StateVector x(4);
-  x << s[0], -s[0], s[1], s[2];
-  return x;
-}
-
-StateVector ArcFootBiped::state_to_section(const StateVector& x) const {
-  StateVector s(3);
-  s << x[0], x[2], x[3];
-  return s;
-}
-
 std::optional<std::string> ArcFootBiped::invalid_start(const StateVector& s, double) const {
   if (s.size() != 3) return "the " + name_ + " section state has 3 values (theta1, dtheta1, dtheta2), got " + std::to_string(s.size());
   if (!s.allFinite()) return std::string("section state values must be finite");
@@ -70,57 +57,12 @@ std::optional<std::string> ArcFootBiped::invalid_start(const StateVector& s, dou
   return std::nullopt;
 }
 
-void ArcFootBiped::dynamics(const StateVector& x, double u, double slope, StateVector& dxdt) const {
-  dxdt.resize(4);
-  rhs(x, u, SlopeTrig(slope), dxdt);
-}
-
-namespace {
-struct V2 {
-  double x, y;
-};
-V2 operator+(V2 a, V2 b) { return {a.x + b.x, a.y + b.y}; }
-V2 operator-(V2 a, V2 b) { return {a.x - b.x, a.y - b.y}; }
-V2 operator*(double k, V2 a) { return {k * a.x, k * a.y}; }
-double cross(V2 a, V2 b) { return a.x * b.y - a.y * b.x; }
-V2 axis(double th) { return {-std::sin(th), std::cos(th)}; }    // unit vector foot -> hip
-V2 axis_d(double th) { return {std::cos(th), std::sin(th)}; }   // -d(axis)/d(theta)
-}  // namespace
-
 ImpactResult ArcFootBiped::impact(const StateVector& pre, const StateVector& step_start, double) const {
-  // Legs: A the old stance (angle a, new swing), B the old swing (angle b, new stance).
-  const double a = pre[0], b = pre[1], da = pre[2], db = pre[3];
-  const double m1 = p_.m1, m2 = p_.m2, r = p_.r, l1 = p_.l1, l2 = p_.l2, c = p_.c, J = p_.J1;
-  const V2 C1{0.0, r};
-  const V2 H = C1 + l2 * axis(a);
-  const V2 GA = C1 + l1 * axis(a);
-  const V2 GB = H - c * axis(b);
-  const V2 P = H - l2 * axis(b) - V2{0.0, r};  // new contact point on the ground
-  const V2 roll{-r, 0.0};
-  // Pre-impact velocities per unit rate (old stance rolling on its arc).
-  const V2 uA = roll - l1 * axis_d(a), uH = roll - l2 * axis_d(a), uB = c * axis_d(b);
-  // Post-impact velocities per unit rate (new stance rolling about P).
-  const V2 wB = roll - l1 * axis_d(b), wH = roll - l2 * axis_d(b), wA = c * axis_d(a);
-
-  // Angular momentum of the whole walker about P (impulse acts at P only).
-  const double pre_a = m1 * cross(GA - P, uA) + J + m2 * cross(H - P, uH) + m1 * cross(GB - P, uH);
-  const double pre_b = m1 * cross(GB - P, uB) + J;
-  const double post_b = m1 * cross(GB - P, wB) + J + m2 * cross(H - P, wH) + m1 * cross(GA - P, wH);
-  const double post_a = m1 * cross(GA - P, wA) + J;
-  // Angular momentum of the trailing leg A about the hip (impulse acts at the hip only).
-  const double tr_pre = J + m1 * cross(GA - H, uA);
-  const double tr_post_b = m1 * cross(GA - H, wH);
-  const double tr_post_a = J + m1 * cross(GA - H, wA);
-
-  Eigen::Matrix2d Qp;
-  Qp << post_b, post_a, tr_post_b, tr_post_a;
-  const Eigen::Vector2d rhs(pre_a * da + pre_b * db, tr_pre * da);
-  const Eigen::Vector2d w = Qp.partialPivLu().solve(rhs);  // (new stance rate, new swing rate)
-
   ImpactResult res;
   res.post.resize(4);
-  res.post << b, a, w[0], w[1];
-  res.step_length = r * (step_start[0] - a) - l2 * std::sin(a) + l2 * std::sin(b);
+  impact_t(pre, res.post);
+  const double a = pre[0], b = pre[1];
+  res.step_length = p_.r * (step_start[0] - a) - p_.l2 * std::sin(a) + p_.l2 * std::sin(b);
   res.energy_loss = kinetic_energy(pre) - kinetic_energy(res.post);
   return res;
 }

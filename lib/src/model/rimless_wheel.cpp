@@ -33,34 +33,16 @@ double RimlessWheel::analytic_multiplier() const {
 std::vector<std::string> RimlessWheel::state_names() const { return {"theta", "dtheta"}; }
 std::vector<std::string> RimlessWheel::section_names() const { return {"omega"}; }
 
-StateVector RimlessWheel::section_to_state(const StateVector& s, double) const {
-  StateVector x(2);
-  x << p_.alpha, -s[0];
-  return x;
-}
-
-StateVector RimlessWheel::state_to_section(const StateVector& x) const {
-  StateVector s(1);
-  s << -x[1];
-  return s;
-}
-
 std::optional<std::string> RimlessWheel::invalid_start(const StateVector& s, double) const {
   if (s.size() != 1) return "the rimless wheel's section state has 1 value (omega), got " + std::to_string(s.size());
   if (!s.allFinite()) return std::string("section state values must be finite");
   return std::nullopt;
 }
 
-void RimlessWheel::dynamics(const StateVector& x, double u, double slope, StateVector& dxdt) const {
-  dxdt.resize(2);
-  rhs(x, u, SlopeTrig(slope), dxdt);
-}
-
 ImpactResult RimlessWheel::impact(const StateVector& pre, const StateVector&, double) const {
-  // Angular momentum about the new contact: l^2 dtheta+ = l^2 cos(2 alpha) dtheta-.
   ImpactResult res;
   res.post.resize(2);
-  res.post << pre[0] + 2.0 * p_.alpha, std::cos(2.0 * p_.alpha) * pre[1];
+  impact_t(pre, res.post);
   res.step_length = 2.0 * p_.l * std::sin(p_.alpha);
   res.energy_loss = kinetic_energy(pre) - kinetic_energy(res.post);
   return res;

@@ -14,19 +14,6 @@ std::vector<std::string> SimplestWalker::state_names() const {
 }
 std::vector<std::string> SimplestWalker::section_names() const { return {"theta", "dtheta"}; }
 
-StateVector SimplestWalker::section_to_state(const StateVector& s, double) const {
-  // Garcia's post-impact swing rate: dphi = (1 - cos 2 theta) dtheta, so dtheta2 = cos(2 theta) dtheta.
-  StateVector x(4);
-  x << s[0], -s[0], s[1], std::cos(2.0 * s[0]) * s[1];
-  return x;
-}
-
-StateVector SimplestWalker::state_to_section(const StateVector& x) const {
-  StateVector s(2);
-  s << x[0], x[2];
-  return s;
-}
-
 std::optional<std::string> SimplestWalker::invalid_start(const StateVector& s, double) const {
   if (s.size() != 2) return "the simplest walker's section state has 2 values (theta, dtheta), got " + std::to_string(s.size());
   if (!s.allFinite()) return std::string("section state values must be finite");
@@ -36,17 +23,10 @@ std::optional<std::string> SimplestWalker::invalid_start(const StateVector& s, d
   return std::nullopt;
 }
 
-void SimplestWalker::dynamics(const StateVector& x, double u, double slope, StateVector& dxdt) const {
-  dxdt.resize(4);
-  rhs(x, u, SlopeTrig(slope), dxdt);
-}
-
 ImpactResult SimplestWalker::impact(const StateVector& pre, const StateVector&, double) const {
-  // Garcia et al. (1998) eq. 4 with the legs swapped: only the hip mass carries momentum.
-  const double c2 = std::cos(pre[0] - pre[1]);  // cos(2 theta^-) on the guard
   ImpactResult res;
   res.post.resize(4);
-  res.post << pre[1], pre[0], c2 * pre[2], c2 * c2 * pre[2];
+  impact_t(pre, res.post);
   res.step_length = std::sin(pre[1]) - std::sin(pre[0]);
   res.energy_loss = kinetic_energy(pre) - kinetic_energy(res.post);
   return res;

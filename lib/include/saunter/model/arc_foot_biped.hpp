@@ -7,8 +7,7 @@
 
 #include <Eigen/Core>
 
-#include "saunter/model/slope_trig.hpp"
-#include "saunter/model/walker_model.hpp"
+#include "saunter/model/walker_model_kernels.hpp"
 
 namespace saunter {
 
@@ -35,60 +34,59 @@ struct ArcFootParameters {
 /// Full state (theta1, theta2, dtheta1, dtheta2): angles from the slope normal, counter-clockwise
 /// positive, walking towards +x (downhill); theta1 the stance leg. Section (theta1, dtheta1, dtheta2)
 /// just after heel strike, theta2 = -theta1 implied.
-class ArcFootBiped final : public WalkerModel {
+class ArcFootBiped final : public WalkerModelKernels<ArcFootBiped, 4, 3> {
  public:
-  static constexpr int kStateDim = 4;
-
   /// `name` distinguishes the parameter sets on the command line ("arc-foot", "compass-gait").
   explicit ArcFootBiped(const ArcFootParameters& p, std::string name = "arc-foot");
   const ArcFootParameters& parameters() const { return p_; }
 
-  // Fixed-size kernels used by the fast integrator (and by the virtual interface below).
-  template <class X, class DX>
-  void rhs(const X& x, double u, const SlopeTrig& sl, DX& dxdt) const {
-    const double s1 = std::sin(x[0]), c1 = std::cos(x[0]);
-    const double s2 = std::sin(x[1]), c2 = std::cos(x[1]);
-    const double s12 = s1 * c2 - c1 * s2, c12 = c1 * c2 + s1 * s2;
-    const double w1 = x[2], w2 = x[3];
-    const double M11 = a0_ + a1_ * c1;
-    const double M12 = -m1c_ * (p_.r * c2 + p_.l2 * c12);
+  // Scalar-generic kernels (T = double, or a dual number for the Jacobians).
+  template <class X, class T, class DX>
+  void rhs(const X& x, const T& u, const T& ss, const T& cs, DX& dxdt) const {
+    using std::cos, std::sin;
+    const T s1 = sin(x[0]), c1 = cos(x[0]);
+    const T s2 = sin(x[1]), c2 = cos(x[1]);
+    const T s12 = s1 * c2 - c1 * s2, c12 = c1 * c2 + s1 * s2;
+    const T w1 = x[2], w2 = x[3];
+    const T M11 = a0_ + a1_ * c1;
+    const T M12 = -m1c_ * (p_.r * c2 + p_.l2 * c12);
     const double M22 = m22_;
-    const double sin1 = s1 * sl.c - c1 * sl.s;  // sin(theta1 - phi)
-    const double sin2 = s2 * sl.c - c2 * sl.s;  // sin(theta2 - phi)
-    const double h1 = -p_.r * s1 * K_ * w1 * w1 + m1c_ * (p_.r * s2 - p_.l2 * s12) * w2 * w2 +
-                      p_.g * (roll_ * sl.s - K_ * sin1);
-    const double h2 = m1c_ * p_.l2 * s12 * w1 * w1 + p_.g * m1c_ * sin2;
-    const double b1 = -u - h1, b2 = u - h2;
-    const double inv_det = 1.0 / (M11 * M22 - M12 * M12);
+    const T sin1 = s1 * cs - c1 * ss;  // sin(theta1 - phi)
+    const T sin2 = s2 * cs - c2 * ss;  // sin(theta2 - phi)
+    const T h1 = -p_.r * K_ * s1 * w1 * w1 + m1c_ * (p_.r * s2 - p_.l2 * s12) * w2 * w2 +
+                 p_.g * (roll_ * ss - K_ * sin1);
+    const T h2 = m1c_ * p_.l2 * s12 * w1 * w1 + p_.g * m1c_ * sin2;
+    const T b1 = -u - h1, b2 = u - h2;
+    const T inv_det = 1.0 / (M11 * M22 - M12 * M12);
     dxdt[0] = w1;
     dxdt[1] = w2;
     dxdt[2] = (M22 * b1 - M12 * b2) * inv_det;
     dxdt[3] = (M11 * b2 - M12 * b1) * inv_det;
   }
-  template <class X> double guard_t(const X& x) const { return x[0] + x[1]; }
-  template <class X> double backward_t(const X& x) const { return x[2]; }
-  template <class X> double hip_height_t(const X& x) const { return p_.r + p_.l2 * std::cos(x[0]); }
-  template <class X> double hip_rate_t(const X& x) const { return x[3] - x[2]; }
+  template <class X> typename X::Scalar guard_t(const X& x) const { return x[0] + x[1]; }
+  template <class X> typename X::Scalar backward_t(const X& x) const { return x[2]; }
+  template <class X> typename X::Scalar hip_height_t(const X& x) const {
+    using std::cos;
+    return p_.r + p_.l2 * cos(x[0]);
+  }
+  template <class X> typename X::Scalar hip_rate_t(const X& x) const { return x[3] - x[2]; }
+  template <class S, class X> void section_to_state_t(const S& s, double, X& x) const {
+    x[0] = s[0], x[1] = -s[0], x[2] = s[1], x[3] = s[2];
+  }
+  template <class X, class S> void state_to_section_t(const X& x, S& s) const { s[0] = x[0], s[1] = x[2], s[2] = x[3]; }
+  /// Post-impact state (legs swapped) from angular momentum balances (docs/model.md).
+  template <class Pre, class Post> void impact_t(const Pre& pre, Post& post) const;
 
   /// Mass matrix M(q) of the swing phase (2x2).
   Eigen::Matrix2d mass_matrix(double theta1, double theta2) const;
 
   std::string name() const override { return name_; }
-  int state_dim() const override { return kStateDim; }
-  int section_dim() const override { return 3; }
   std::vector<std::string> state_names() const override;
   std::vector<std::string> section_names() const override;
   bool has_actuator() const override { return true; }
-  StateVector section_to_state(const StateVector& s, double slope) const override;
-  StateVector state_to_section(const StateVector& x) const override;
   std::optional<std::string> invalid_start(const StateVector& s, double slope) const override;
-  void dynamics(const StateVector& x, double u, double slope, StateVector& dxdt) const override;
-  double heel_strike_guard(const StateVector& x) const override { return guard_t(x); }
   bool heel_strike_admissible(const StateVector& x) const override { return x[0] < 0.0; }
-  double backward_guard(const StateVector& x) const override { return backward_t(x); }
   bool backward_admissible(const StateVector& x, double slope) const override { return x[0] > slope; }
-  double hip_height(const StateVector& x) const override { return hip_height_t(x); }
-  double hip_rate(const StateVector& x) const override { return hip_rate_t(x); }
   ImpactResult impact(const StateVector& pre, const StateVector& step_start, double slope) const override;
   double kinetic_energy(const StateVector& x) const override;
   double energy(const StateVector& x, double slope) const override;
@@ -104,5 +102,47 @@ class ArcFootBiped final : public WalkerModel {
   // Constant parts of the equations of motion (docs/model.md, section "Swing phase").
   double K_ = 0, a0_ = 0, a1_ = 0, m1c_ = 0, m22_ = 0, roll_ = 0;
 };
+
+template <class Pre, class Post>
+void ArcFootBiped::impact_t(const Pre& pre, Post& post) const {
+  using std::cos, std::sin;
+  using T = typename Pre::Scalar;
+  struct V2 {
+    T x, y;
+  };
+  auto add = [](const V2& a, const V2& b) { return V2{a.x + b.x, a.y + b.y}; };
+  auto sub = [](const V2& a, const V2& b) { return V2{a.x - b.x, a.y - b.y}; };
+  auto scale = [](const T& k, const V2& a) { return V2{k * a.x, k * a.y}; };
+  auto cross = [](const V2& a, const V2& b) -> T { return a.x * b.y - a.y * b.x; };
+  // Legs: A the old stance (angle a, new swing), B the old swing (angle b, new stance).
+  const T a = pre[0], b = pre[1], da = pre[2], db = pre[3];
+  const V2 axis_a{-sin(a), cos(a)}, axis_b{-sin(b), cos(b)};      // foot -> hip
+  const V2 perp_a{cos(a), sin(a)}, perp_b{cos(b), sin(b)};        // -d(axis)/d(angle)
+  const double m1 = p_.m1, m2 = p_.m2, r = p_.r, l1 = p_.l1, l2 = p_.l2, c = p_.c, J = p_.J1;
+  const V2 C1{T(0.0), T(r)};
+  const V2 H = add(C1, scale(T(l2), axis_a));
+  const V2 GA = add(C1, scale(T(l1), axis_a));
+  const V2 GB = sub(H, scale(T(c), axis_b));
+  const V2 P = sub(sub(H, scale(T(l2), axis_b)), V2{T(0.0), T(r)});  // new contact point
+  const V2 roll{T(-r), T(0.0)};
+  // Velocities per unit rate: before (old stance rolling), after (new stance rolling about P).
+  const V2 uA = sub(roll, scale(T(l1), perp_a)), uH = sub(roll, scale(T(l2), perp_a)), uB = scale(T(c), perp_b);
+  const V2 wB = sub(roll, scale(T(l1), perp_b)), wH = sub(roll, scale(T(l2), perp_b)), wA = scale(T(c), perp_a);
+  const V2 GAP = sub(GA, P), GBP = sub(GB, P), HP = sub(H, P), GAH = sub(GA, H);
+  // Whole walker about P, and the trailing leg A about the hip.
+  const T pre_a = m1 * cross(GAP, uA) + J + m2 * cross(HP, uH) + m1 * cross(GBP, uH);
+  const T pre_b = m1 * cross(GBP, uB) + J;
+  const T q11 = m1 * cross(GBP, wB) + J + m2 * cross(HP, wH) + m1 * cross(GAP, wH);
+  const T q12 = m1 * cross(GAP, wA) + J;
+  const T q21 = m1 * cross(GAH, wH);
+  const T q22 = J + m1 * cross(GAH, wA);
+  const T r1 = pre_a * da + pre_b * db;
+  const T r2 = (J + m1 * cross(GAH, uA)) * da;
+  const T det = q11 * q22 - q12 * q21;
+  post[0] = b;
+  post[1] = a;
+  post[2] = (q22 * r1 - q12 * r2) / det;  // new stance rate
+  post[3] = (q11 * r2 - q21 * r1) / det;  // new swing rate
+}
 
 }  // namespace saunter

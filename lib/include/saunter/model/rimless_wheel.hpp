@@ -4,8 +4,7 @@
 /// section dimension (here 1).
 #include <cmath>
 
-#include "saunter/model/slope_trig.hpp"
-#include "saunter/model/walker_model.hpp"
+#include "saunter/model/walker_model_kernels.hpp"
 
 namespace saunter {
 
@@ -19,22 +18,30 @@ struct RimlessWheelParameters {
 /// Full state (theta, dtheta): stance spoke angle from the slope normal (counter-clockwise, so
 /// rolling downhill decreases it) and its rate. Section: omega = -dtheta just after impact (the
 /// forward rolling rate, positive downhill).
-class RimlessWheel final : public WalkerModel {
+class RimlessWheel final : public WalkerModelKernels<RimlessWheel, 2, 1> {
  public:
-  static constexpr int kStateDim = 2;
-
   explicit RimlessWheel(const RimlessWheelParameters& p);
   const RimlessWheelParameters& parameters() const { return p_; }
 
-  template <class X, class DX>
-  void rhs(const X& x, double /*u*/, const SlopeTrig& sl, DX& dxdt) const {
+  template <class X, class T, class DX>
+  void rhs(const X& x, const T& /*u*/, const T& ss, const T& cs, DX& dxdt) const {
+    using std::cos, std::sin;
     dxdt[0] = x[1];
-    dxdt[1] = g_over_l_ * (std::sin(x[0]) * sl.c - std::cos(x[0]) * sl.s);  // sin(theta - slope)
+    dxdt[1] = g_over_l_ * (sin(x[0]) * cs - cos(x[0]) * ss);  // sin(theta - slope)
   }
-  template <class X> double guard_t(const X& x) const { return x[0] + p_.alpha; }
-  template <class X> double backward_t(const X& x) const { return x[1]; }
-  template <class X> double hip_height_t(const X& x) const { return p_.l * std::cos(x[0]); }
-  template <class X> double hip_rate_t(const X&) const { return 0.0; }
+  template <class X> typename X::Scalar guard_t(const X& x) const { return x[0] + p_.alpha; }
+  template <class X> typename X::Scalar backward_t(const X& x) const { return x[1]; }
+  template <class X> typename X::Scalar hip_height_t(const X& x) const {
+    using std::cos;
+    return p_.l * cos(x[0]);
+  }
+  template <class X> typename X::Scalar hip_rate_t(const X&) const { return 0.0; }
+  template <class S, class X> void section_to_state_t(const S& s, double, X& x) const { x[0] = p_.alpha, x[1] = -s[0]; }
+  template <class X, class S> void state_to_section_t(const X& x, S& s) const { s[0] = -x[1]; }
+  /// Angular momentum about the new contact: l^2 dtheta+ = l^2 cos(2 alpha) dtheta-.
+  template <class P, class Q> void impact_t(const P& pre, Q& post) const {
+    post[0] = pre[0] + 2.0 * p_.alpha, post[1] = std::cos(2.0 * p_.alpha) * pre[1];
+  }
 
   /// Analytic post-impact rolling rate of the steady gait, cot(2a) sqrt(4 (g/l) sin(a) sin(slope)).
   double analytic_omega(double slope) const;
@@ -42,21 +49,12 @@ class RimlessWheel final : public WalkerModel {
   double analytic_multiplier() const;
 
   std::string name() const override { return "rimless"; }
-  int state_dim() const override { return kStateDim; }
-  int section_dim() const override { return 1; }
   std::vector<std::string> state_names() const override;
   std::vector<std::string> section_names() const override;
   bool has_actuator() const override { return false; }
-  StateVector section_to_state(const StateVector& s, double slope) const override;
-  StateVector state_to_section(const StateVector& x) const override;
   std::optional<std::string> invalid_start(const StateVector& s, double slope) const override;
-  void dynamics(const StateVector& x, double u, double slope, StateVector& dxdt) const override;
-  double heel_strike_guard(const StateVector& x) const override { return guard_t(x); }
   bool heel_strike_admissible(const StateVector&) const override { return true; }
-  double backward_guard(const StateVector& x) const override { return backward_t(x); }
   bool backward_admissible(const StateVector& x, double slope) const override { return x[0] > slope; }
-  double hip_height(const StateVector& x) const override { return hip_height_t(x); }
-  double hip_rate(const StateVector& x) const override { return hip_rate_t(x); }
   ImpactResult impact(const StateVector& pre, const StateVector& step_start, double slope) const override;
   double kinetic_energy(const StateVector& x) const override;
   double energy(const StateVector& x, double slope) const override;

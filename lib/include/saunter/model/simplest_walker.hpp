@@ -5,46 +5,50 @@
 /// theta - phi (phi the angle between the legs).
 #include <cmath>
 
-#include "saunter/model/slope_trig.hpp"
-#include "saunter/model/walker_model.hpp"
+#include "saunter/model/walker_model_kernels.hpp"
 
 namespace saunter {
 
 /// Full state (theta1, theta2, dtheta1, dtheta2); section (theta, dtheta) just after heel strike.
-class SimplestWalker final : public WalkerModel {
+class SimplestWalker final : public WalkerModelKernels<SimplestWalker, 4, 2> {
  public:
-  static constexpr int kStateDim = 4;
-
-  template <class X, class DX>
-  void rhs(const X& x, double /*u*/, const SlopeTrig& sl, DX& dxdt) const {
-    const double s1 = std::sin(x[0]), c1 = std::cos(x[0]);
-    const double sphi = std::sin(x[0] - x[1]);
+  template <class X, class T, class DX>
+  void rhs(const X& x, const T& /*u*/, const T& ss, const T& cs, DX& dxdt) const {
+    using std::cos, std::sin;
+    const T s1 = sin(x[0]), c1 = cos(x[0]);
+    const T sphi = sin(x[0] - x[1]);
     dxdt[0] = x[2];
     dxdt[1] = x[3];
-    dxdt[2] = s1 * sl.c - c1 * sl.s;                         // sin(theta1 - slope)
-    dxdt[3] = sphi * (c1 * sl.c + s1 * sl.s - x[2] * x[2]);  // cos(theta1 - slope) - dtheta1^2
+    dxdt[2] = s1 * cs - c1 * ss;                       // sin(theta1 - slope)
+    dxdt[3] = sphi * (c1 * cs + s1 * ss - x[2] * x[2]);  // cos(theta1 - slope) - dtheta1^2
   }
-  template <class X> double guard_t(const X& x) const { return x[0] + x[1]; }
-  template <class X> double backward_t(const X& x) const { return x[2]; }
-  template <class X> double hip_height_t(const X& x) const { return std::cos(x[0]); }
-  template <class X> double hip_rate_t(const X& x) const { return x[3] - x[2]; }
+  template <class X> typename X::Scalar guard_t(const X& x) const { return x[0] + x[1]; }
+  template <class X> typename X::Scalar backward_t(const X& x) const { return x[2]; }
+  template <class X> typename X::Scalar hip_height_t(const X& x) const {
+    using std::cos;
+    return cos(x[0]);
+  }
+  template <class X> typename X::Scalar hip_rate_t(const X& x) const { return x[3] - x[2]; }
+  /// Garcia's post-impact swing rate: dphi = (1 - cos 2 theta) dtheta, so dtheta2 = cos(2 theta) dtheta.
+  template <class S, class X> void section_to_state_t(const S& s, double, X& x) const {
+    using std::cos;
+    x[0] = s[0], x[1] = -s[0], x[2] = s[1], x[3] = cos(2.0 * s[0]) * s[1];
+  }
+  template <class X, class S> void state_to_section_t(const X& x, S& s) const { s[0] = x[0], s[1] = x[2]; }
+  /// Garcia et al. (1998) eq. 4 with the legs swapped: only the hip mass carries momentum.
+  template <class P, class Q> void impact_t(const P& pre, Q& post) const {
+    using std::cos;
+    const typename P::Scalar c2 = cos(pre[0] - pre[1]);  // cos(2 theta^-) on the guard
+    post[0] = pre[1], post[1] = pre[0], post[2] = c2 * pre[2], post[3] = c2 * c2 * pre[2];
+  }
 
   std::string name() const override { return "simplest"; }
-  int state_dim() const override { return kStateDim; }
-  int section_dim() const override { return 2; }
   std::vector<std::string> state_names() const override;
   std::vector<std::string> section_names() const override;
   bool has_actuator() const override { return false; }
-  StateVector section_to_state(const StateVector& s, double slope) const override;
-  StateVector state_to_section(const StateVector& x) const override;
   std::optional<std::string> invalid_start(const StateVector& s, double slope) const override;
-  void dynamics(const StateVector& x, double u, double slope, StateVector& dxdt) const override;
-  double heel_strike_guard(const StateVector& x) const override { return guard_t(x); }
   bool heel_strike_admissible(const StateVector& x) const override { return x[0] < 0.0; }
-  double backward_guard(const StateVector& x) const override { return backward_t(x); }
   bool backward_admissible(const StateVector& x, double slope) const override { return x[0] > slope; }
-  double hip_height(const StateVector& x) const override { return hip_height_t(x); }
-  double hip_rate(const StateVector& x) const override { return hip_rate_t(x); }
   ImpactResult impact(const StateVector& pre, const StateVector& step_start, double slope) const override;
   double kinetic_energy(const StateVector& x) const override;
   double energy(const StateVector& x, double slope) const override;

@@ -72,6 +72,18 @@ class WalkerModel {
   /// Hip position in the slope frame relative to the step's first stance contact.
   virtual SlopePoint hip_position(const StateVector& x, const StateVector& step_start) const = 0;
 
+  // Exact Jacobians (forward-mode automatic differentiation of the model's kernels).
+  /// df/dx (state_dim square), df/du and df/dslope of the swing-phase vector field.
+  virtual void dynamics_jacobian(const StateVector& x, double u, double slope, StateMatrix& dfdx,
+                                 StateVector& dfdu, StateVector& dfdslope) const = 0;
+  /// d(post-impact state)/d(pre-impact state), legs swapped (state_dim square).
+  virtual StateMatrix impact_jacobian(const StateVector& pre) const = 0;
+  /// d(full state)/d(section state) (state_dim x section_dim) and its converse projection.
+  virtual StateMatrix section_to_state_jacobian(const StateVector& s, double slope) const = 0;
+  virtual StateMatrix state_to_section_jacobian(const StateVector& x) const = 0;
+  /// Gradient of heel_strike_guard().
+  virtual StateVector heel_strike_guard_gradient(const StateVector& x) const = 0;
+
   /// Default bound on the duration of one step [s, or scaled time for scaled models].
   virtual double default_t_max() const = 0;
   /// Default hip-height threshold of the fall condition.

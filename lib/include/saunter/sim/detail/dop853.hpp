@@ -22,6 +22,7 @@
 #include <cfloat>
 #include <cmath>
 #include <cstddef>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -42,15 +43,17 @@ struct Dop853Options {
   double facl = 0.333;   // lower bound of h_new/h_old (WORK(3))
   double facr = 6.0;     // upper bound of h_new/h_old (WORK(4))
   double beta = 0.0;     // Lund stabilisation exponent (WORK(5)); 0 = plain control
-  // Fixed-step mode: every step has length h_init (except a final one shortened to
-  // land on t_limit); no error estimate, no rejections. Used for convergence studies
-  // and for callers that want a fixed grid.
+  // Fixed-step mode: every step has length h_init, except one adjusted to land on
+  // t_limit (shorter, or up to 1% longer as in dop853.f); no error estimate, no
+  // rejections. For convergence studies and callers that want a fixed grid.
   bool fixed_step = false;
 
   void validate() const {
     auto bad = [](const char* field, const char* range, double v) {
-      throw std::invalid_argument(std::string("Dop853Options::") + field + " must be " + range +
-                                  " (got " + std::to_string(v) + ")");
+      char got[32];
+      std::snprintf(got, sizeof got, "%g", v);  // to_string would print 1e-12 as 0.000000
+      throw std::invalid_argument(std::string("Dop853Options::") + field + " must be " + range + " (got " +
+                                  got + ")");
     };
     if (!(std::isfinite(rtol) && rtol > 0.0)) bad("rtol", "finite and > 0", rtol);
     if (!(std::isfinite(atol) && atol >= 0.0)) bad("atol", "finite and >= 0", atol);
@@ -391,9 +394,9 @@ class Dop853 {
   // One accepted step towards t_limit (either direction; +-inf = no limit), retrying
   // rejected attempts internally. A step that would pass t_limit (or stop within 1%
   // of a step short of it, as dop853.f does) is shortened to end exactly on t_limit.
-  // On any failure status the state (t, y, dydt, step proposal) is left at the last
-  // accepted point. Throws std::logic_error before init(), std::invalid_argument if
-  // t_limit is NaN or equals t().
+  // On any failure status t, y and dydt stay at the last accepted point (the step
+  // proposal keeps reductions from rejected attempts). Throws std::logic_error
+  // before init(), std::invalid_argument if t_limit is NaN or equals t().
   template <class F>
   Dop853Status step(F&& f, double t_limit) {
     namespace tb = dop853_tableau;
@@ -428,9 +431,9 @@ class Dop853 {
 
       double err = 0.0;
       if (!opt_.fixed_step) {
-        // Hairer's combined estimate err5^2 / sqrt(err5^2 + 0.01*err3^2) keeps the
-        // 8th-order behaviour of the error estimate while being robust when the
-        // 5th-order difference happens to vanish.
+        // Hairer's combined estimate err5^2 / sqrt(err5^2 + 0.01*err3^2) with the
+        // 5th- and 3rd-order differences: it is O(h^8), like the error of the
+        // 8th-order result it controls, and never exceeds err5.
         const Eigen::Array<double, N, 1> inv_sk =
             (opt_.atol + opt_.rtol * y_.cwiseAbs().cwiseMax(y_new_.cwiseAbs()).array())
                 .max(DBL_MIN)  // atol = 0 with y == 0: avoid 0/0

@@ -47,7 +47,7 @@ class FastSwingIntegrator final : public SwingIntegrator {
     auto f = [&](double t, const Vec& y, Vec& dy) {
       xs = y.template head<n>();
       const double u = ctl.torque(t, xs, slope);
-      model_.rhs(y, u, sl, dy);
+      model_.rhs(y, u, sl.s, sl.c, dy);
       dy[n] = u * model_.hip_rate_t(y);
       dy[n + 1] = u * u;
     };
