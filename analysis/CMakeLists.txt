@@ -1,5 +1,6 @@
 add_library(saunter_analysis
   src/walk_summary.cpp
+  src/finite_difference_jacobian.cpp
 )
 add_library(saunter::analysis ALIAS saunter_analysis)
 target_include_directories(saunter_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -7,6 +7,7 @@ add_library(saunter_core
   src/sim/sundials_swing_integrator.cpp
   src/sim/step_map.cpp
   src/sim/walk.cpp
+  src/control/controller.cpp
   src/control/passive_controller.cpp
   src/control/constant_torque_controller.cpp
   src/control/make_controller.cpp

@@ -97,8 +97,9 @@ nlohmann::json ArcFootBiped::parameters_json() const {
           {"c", p_.c},   {"J1", p_.J1}, {"g", p_.g}, {"l", p_.leg_length()}};
 }
 
-std::unique_ptr<SwingIntegrator> ArcFootBiped::make_fast_integrator(const IntegratorOptions& opt) const {
-  return sim::detail::make_fast_swing_integrator(*this, opt);
+std::unique_ptr<SwingIntegrator> ArcFootBiped::make_fast_integrator(const IntegratorOptions& opt,
+                                                          bool sensitivities) const {
+  return sim::detail::make_fast_swing_integrator(*this, opt, sensitivities);
 }
 
 }  // namespace saunter

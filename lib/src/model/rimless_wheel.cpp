@@ -62,8 +62,9 @@ nlohmann::json RimlessWheel::parameters_json() const {
   return {{"l", p_.l}, {"alpha", p_.alpha}, {"g", p_.g}, {"mass", 1.0}};
 }
 
-std::unique_ptr<SwingIntegrator> RimlessWheel::make_fast_integrator(const IntegratorOptions& opt) const {
-  return sim::detail::make_fast_swing_integrator(*this, opt);
+std::unique_ptr<SwingIntegrator> RimlessWheel::make_fast_integrator(const IntegratorOptions& opt,
+                                                          bool sensitivities) const {
+  return sim::detail::make_fast_swing_integrator(*this, opt, sensitivities);
 }
 
 }  // namespace saunter

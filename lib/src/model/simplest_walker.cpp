@@ -46,8 +46,9 @@ nlohmann::json SimplestWalker::parameters_json() const {
   return {{"g", 1.0}, {"l", 1.0}, {"note", "scaled: g = l = 1, hip mass 1, foot mass -> 0"}};
 }
 
-std::unique_ptr<SwingIntegrator> SimplestWalker::make_fast_integrator(const IntegratorOptions& opt) const {
-  return sim::detail::make_fast_swing_integrator(*this, opt);
+std::unique_ptr<SwingIntegrator> SimplestWalker::make_fast_integrator(const IntegratorOptions& opt,
+                                                          bool sensitivities) const {
+  return sim::detail::make_fast_swing_integrator(*this, opt, sensitivities);
 }
 
 }  // namespace saunter

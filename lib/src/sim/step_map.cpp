@@ -42,4 +42,48 @@ StepResult StepMap::step_from_state(const StateVector& x0, double slope, Control
   return r;
 }
 
+StepJacobian StepMap::step_with_jacobian(const StateVector& s, double slope, Controller& ctl, long step_index) {
+  if (auto why = model_->invalid_start(s, slope)) throw std::invalid_argument("invalid start state: " + *why);
+  if (!sensitivity_integrator_) sensitivity_integrator_ = make_swing_integrator(model_, opt_, true);
+  const WalkerModel& m = *model_;
+  const StateVector x0 = m.section_to_state(s, slope);
+  StepJacobian J;
+  StepResult& r = J.result;
+  r.start = x0;
+  ctl.begin_step(StepContext{s, x0, slope, step_index});
+  const SwingResult sw = sensitivity_integrator_->integrate(x0, slope, ctl, nullptr);
+  r.reason = sw.reason;
+  r.pre_impact = sw.x;
+  r.duration = sw.t;
+  r.work = sw.work;
+  r.effort = sw.effort;
+  r.n_steps = sw.n_steps;
+  r.n_evals = sw.n_evals;
+  if (!r.walked()) return J;
+  const ImpactResult imp = m.impact(sw.x, x0, slope);
+  r.post_impact = imp.post;
+  r.step_length = imp.step_length;
+  r.energy_loss = imp.energy_loss;
+  r.section = m.state_to_section(imp.post);
+
+  // Saltation: the heel-strike time moves with the start, dT = -(grad g . dx) / (grad g . f).
+  const SwingSensitivity& sens = *sw.sensitivity;
+  const StateVector g = m.heel_strike_guard_gradient(sw.x);
+  const double gf = g.dot(sens.f_end);
+  const StateMatrix Jsigma = m.section_to_state_jacobian(s, slope);
+  const StateMatrix phi_s = sens.phi * Jsigma;  // dx(T)/ds at fixed T
+  J.dT_ds = -(g.transpose() * phi_s).transpose() / gf;
+  J.dT_du = -g.dot(sens.phi_u) / gf;
+  J.dT_dslope = -g.dot(sens.phi_slope) / gf;
+  const StateMatrix dx_ds = phi_s + sens.f_end * J.dT_ds.transpose();
+  const StateVector dx_du = sens.phi_u + sens.f_end * J.dT_du;
+  const StateVector dx_dslope = sens.phi_slope + sens.f_end * J.dT_dslope;
+  // Through the impact map and back to section coordinates.
+  const StateMatrix M = m.state_to_section_jacobian(imp.post) * m.impact_jacobian(sw.x);
+  J.dP_ds = M * dx_ds;
+  J.dP_du = M * dx_du;
+  J.dP_dslope = M * dx_dslope;
+  return J;
+}
+
 }  // namespace saunter

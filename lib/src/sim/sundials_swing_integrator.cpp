@@ -171,9 +171,11 @@ std::unique_ptr<SwingIntegrator> make_sundials_swing_integrator(ModelPtr model,
   return std::make_unique<SundialsSwingIntegrator>(std::move(model), opt);
 }
 
-std::unique_ptr<SwingIntegrator> make_swing_integrator(const ModelPtr& model, const IntegratorOptions& opt) {
-  if (opt.kind == IntegratorKind::sundials) return make_sundials_swing_integrator(model, opt);
-  return model->make_fast_integrator(opt);
+std::unique_ptr<SwingIntegrator> make_swing_integrator(const ModelPtr& model, const IntegratorOptions& opt,
+                                                       bool sensitivities) {
+  // TODO(sensitivities on CVODES): until then the sensitivities always come from the fast path.
+  if (opt.kind == IntegratorKind::sundials && !sensitivities) return make_sundials_swing_integrator(model, opt);
+  return model->make_fast_integrator(opt, sensitivities);
 }
 
 }  // namespace saunter

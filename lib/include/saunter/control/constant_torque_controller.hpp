@@ -11,6 +11,10 @@ class ConstantTorqueController final : public Controller {
   std::string name() const override;
   double torque(double, const StateVector&, double) const override { return u_; }
   bool is_passive() const override { return u_ == 0.0; }
+  void torque_gradient(double, const StateVector& x, double, StateVector& du_dx, double& du_dslope) const override {
+    du_dx.setZero(x.size());
+    du_dslope = 0.0;
+  }
   nlohmann::json describe() const override;
   std::unique_ptr<Controller> clone() const override {
     return std::make_unique<ConstantTorqueController>(*this);

@@ -29,6 +29,10 @@ class Controller {
   virtual void begin_step(const StepContext& /*ctx*/) {}
   /// Hip torque u [N m] at time t [s] since the step start, state x, slope [rad].
   virtual double torque(double t, const StateVector& x, double slope) const = 0;
+  /// Gradient of torque() in the state and the slope, for the step-map sensitivities. The default
+  /// uses central differences; controllers with a closed form override it.
+  virtual void torque_gradient(double t, const StateVector& x, double slope, StateVector& du_dx,
+                               double& du_dslope) const;
   /// True if torque() is identically zero (lets models without an actuator accept it).
   virtual bool is_passive() const { return false; }
   /// Parameters for meta.json.

@@ -9,6 +9,10 @@ class PassiveController final : public Controller {
   std::string name() const override { return "passive"; }
   double torque(double, const StateVector&, double) const override { return 0.0; }
   bool is_passive() const override { return true; }
+  void torque_gradient(double, const StateVector& x, double, StateVector& du_dx, double& du_dslope) const override {
+    du_dx.setZero(x.size());
+    du_dslope = 0.0;
+  }
   nlohmann::json describe() const override;
   std::unique_ptr<Controller> clone() const override { return std::make_unique<PassiveController>(*this); }
 };

@@ -94,7 +94,8 @@ class ArcFootBiped final : public WalkerModelKernels<ArcFootBiped, 4, 3> {
   double default_t_max() const override;
   double default_min_hip_height() const override { return 0.5 * p_.leg_length(); }
   nlohmann::json parameters_json() const override;
-  std::unique_ptr<SwingIntegrator> make_fast_integrator(const IntegratorOptions& opt) const override;
+  std::unique_ptr<SwingIntegrator> make_fast_integrator(const IntegratorOptions& opt,
+                                                        bool sensitivities) const override;
 
  private:
   ArcFootParameters p_;

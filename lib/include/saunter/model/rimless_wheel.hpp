@@ -62,7 +62,8 @@ class RimlessWheel final : public WalkerModelKernels<RimlessWheel, 2, 1> {
   double default_t_max() const override { return 20.0; }
   double default_min_hip_height() const override { return 0.0; }
   nlohmann::json parameters_json() const override;
-  std::unique_ptr<SwingIntegrator> make_fast_integrator(const IntegratorOptions& opt) const override;
+  std::unique_ptr<SwingIntegrator> make_fast_integrator(const IntegratorOptions& opt,
+                                                        bool sensitivities) const override;
 
  private:
   RimlessWheelParameters p_;

@@ -56,7 +56,8 @@ class SimplestWalker final : public WalkerModelKernels<SimplestWalker, 4, 2> {
   double default_t_max() const override { return 20.0; }
   double default_min_hip_height() const override { return 0.5; }
   nlohmann::json parameters_json() const override;
-  std::unique_ptr<SwingIntegrator> make_fast_integrator(const IntegratorOptions& opt) const override;
+  std::unique_ptr<SwingIntegrator> make_fast_integrator(const IntegratorOptions& opt,
+                                                        bool sensitivities) const override;
 };
 
 }  // namespace saunter

@@ -91,8 +91,10 @@ class WalkerModel {
   /// Model parameters as JSON (for meta.json and `saunter models`).
   virtual nlohmann::json parameters_json() const = 0;
 
-  /// The fast fixed-size integrator specialised for this model (per-thread object).
-  virtual std::unique_ptr<SwingIntegrator> make_fast_integrator(const IntegratorOptions& opt) const = 0;
+  /// The fast fixed-size integrator specialised for this model (per-thread object); with
+  /// `sensitivities` it also integrates the variational equations (SwingResult::sensitivity).
+  virtual std::unique_ptr<SwingIntegrator> make_fast_integrator(const IntegratorOptions& opt,
+                                                                bool sensitivities = false) const = 0;
 };
 
 using ModelPtr = std::shared_ptr<const WalkerModel>;

@@ -27,6 +27,17 @@ struct StepResult {
   long n_evals = 0;         ///< right-hand-side evaluations
 };
 
+/// One step with the exact first derivatives of the step map P (variational equations, saltation
+/// at the heel strike, Jacobian of the impact map). Derivatives are set only if the step walked.
+struct StepJacobian {
+  StepResult result;
+  StateMatrix dP_ds;      ///< dP/ds, section_dim square
+  StateVector dP_du;      ///< dP/du for a constant hip-torque offset u held over the step
+  StateVector dP_dslope;  ///< dP/dslope
+  StateVector dT_ds;      ///< gradient of the step period in s
+  double dT_du = 0.0, dT_dslope = 0.0;
+};
+
 /// P: section state -> section state, for one model, integrator and accuracy. Holds its own
 /// integrator, so it is per-thread; the model is shared.
 class StepMap {
@@ -41,6 +52,8 @@ class StepMap {
   /// throws std::invalid_argument (check model().invalid_start() to avoid it).
   StepResult step(const StateVector& s, double slope, Controller& ctl, long step_index = 0,
                   const Sampling* sampling = nullptr);
+  /// One step with the Jacobians of P (throws like step()).
+  StepJacobian step_with_jacobian(const StateVector& s, double slope, Controller& ctl, long step_index = 0);
   /// One step from a full state on the section (same as step() after section_to_state()).
   StepResult step_from_state(const StateVector& x0, double slope, Controller& ctl, long step_index = 0,
                              const Sampling* sampling = nullptr);
@@ -49,6 +62,7 @@ class StepMap {
   ModelPtr model_;
   IntegratorOptions opt_;
   std::unique_ptr<SwingIntegrator> integrator_;
+  std::unique_ptr<SwingIntegrator> sensitivity_integrator_;  // made on first use
 };
 
 }  // namespace saunter

@@ -12,7 +12,9 @@ namespace saunter {
 std::unique_ptr<SwingIntegrator> make_sundials_swing_integrator(ModelPtr model,
                                                                 const IntegratorOptions& opt);
 
-/// The integrator `opt.kind` selects for `model`.
-std::unique_ptr<SwingIntegrator> make_swing_integrator(const ModelPtr& model, const IntegratorOptions& opt);
+/// The integrator `opt.kind` selects for `model`; with `sensitivities`, one that also integrates the
+/// variational equations (the fast path; CVODES forward sensitivities for kind sundials).
+std::unique_ptr<SwingIntegrator> make_swing_integrator(const ModelPtr& model, const IntegratorOptions& opt,
+                                                       bool sensitivities = false);
 
 }  // namespace saunter

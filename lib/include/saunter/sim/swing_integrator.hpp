@@ -1,5 +1,6 @@
 #pragma once
 /// Integration of one swing phase from the step start to the heel strike (or the fall).
+#include <optional>
 #include <string>
 
 #include "saunter/model/fall_reason.hpp"
@@ -23,6 +24,15 @@ struct Sampling {
   TrajectorySink* sink = nullptr;
 };
 
+/// First-order sensitivities of the end state x(T) of a swing phase at a fixed end time T (the
+/// saltation for the event time is applied by the step map).
+struct SwingSensitivity {
+  StateMatrix phi;        ///< dx(T)/dx(0), state_dim square
+  StateVector phi_u;      ///< dx(T)/du for a constant torque offset u added to the controller's
+  StateVector phi_slope;  ///< dx(T)/dslope
+  StateVector f_end;      ///< dx/dt at T
+};
+
 /// How a swing phase ended: at a heel strike (reason none) or at a fall.
 struct SwingResult {
   FallReason reason = FallReason::none;
@@ -32,6 +42,7 @@ struct SwingResult {
   double effort = 0.0;  ///< integral of u^2 dt [N^2 m^2 s]
   long n_steps = 0;     ///< integrator steps
   long n_evals = 0;     ///< right-hand-side evaluations
+  std::optional<SwingSensitivity> sensitivity;  ///< set by integrators made with sensitivities
 };
 
 /// Integrates a swing phase. Not thread-safe: each thread owns its integrator; the model it refers

@@ -2,6 +2,8 @@
 /// The fast swing-phase integrator: DOP853 on a fixed-size state [x, work, effort], events located
 /// on its 7th-order dense output. Instantiated once per model (the model's .cpp calls
 /// make_fast_swing_integrator<Model>), so the vector field is inlined and nothing is allocated.
+/// With Sens, the state also carries the variational equations [Phi, Phi_u, Phi_slope] (an
+/// augmented fixed-size state, Jacobians of the vector field by automatic differentiation).
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -11,6 +13,7 @@
 #include <boost/math/tools/toms748_solve.hpp>
 
 #include "saunter/control/controller.hpp"
+#include "saunter/model/detail/autodiff.hpp"
 #include "saunter/model/slope_trig.hpp"
 #include "saunter/sim/detail/dop853.hpp"
 #include "saunter/sim/detail/event_crossing.hpp"
@@ -18,10 +21,12 @@
 
 namespace saunter::sim::detail {
 
-template <class Model>
+template <class Model, bool Sens>
 class FastSwingIntegrator final : public SwingIntegrator {
   static constexpr int n = Model::kStateDim;
-  static constexpr int N = n + 2;  // + actuator work and effort quadratures
+  static constexpr int kPhi = n + 2;  // offset of Phi (column-major), then Phi_u, Phi_slope
+  // x, actuator work and effort quadratures, and with Sens the variational state.
+  static constexpr int N = n + 2 + (Sens ? n * n + 2 * n : 0);
   using Stepper = Dop853<N>;
   using Vec = typename Stepper::Vec;
 
@@ -44,15 +49,34 @@ class FastSwingIntegrator final : public SwingIntegrator {
                         const Sampling* sampling) override {
     const SlopeTrig sl(slope);
     StateVector xs(n);  // the controller's view of the state
+    StateVector dudx(n);
     auto f = [&](double t, const Vec& y, Vec& dy) {
       xs = y.template head<n>();
       const double u = ctl.torque(t, xs, slope);
-      model_.rhs(y, u, sl.s, sl.c, dy);
+      if constexpr (Sens) {
+        using VecN = Eigen::Matrix<double, n, 1>;
+        using MatN = Eigen::Matrix<double, n, n>;
+        VecN fx, fu, fs;
+        MatN A;
+        model_detail::vector_field_jacobian(model_, y, u, sl.s, sl.c, fx, A, fu, fs);
+        double duds = 0.0;
+        ctl.torque_gradient(t, xs, slope, dudx, duds);
+        A.noalias() += fu * dudx.head(n).transpose();  // closed loop
+        dy.template head<n>() = fx;
+        Eigen::Map<MatN>(dy.data() + kPhi).noalias() = A * Eigen::Map<const MatN>(y.data() + kPhi);
+        dy.template segment<n>(kPhi + n * n).noalias() = A * y.template segment<n>(kPhi + n * n) + fu;
+        dy.template segment<n>(kPhi + n * n + n).noalias() = A * y.template segment<n>(kPhi + n * n + n) + fs + fu * duds;
+      } else {
+        model_.rhs(y, u, sl.s, sl.c, dy);
+      }
       dy[n] = u * model_.hip_rate_t(y);
       dy[n + 1] = u * u;
     };
     Vec y0 = Vec::Zero();
     y0.template head<n>() = x0.head(n);
+    if constexpr (Sens) {
+      for (int i = 0; i < n; ++i) y0[kPhi + i * n + i] = 1.0;  // Phi(0) = I
+    }
     stepper_.init(f, 0.0, y0, dop_);
 
     SwingResult res;
@@ -66,12 +90,12 @@ class FastSwingIntegrator final : public SwingIntegrator {
       if (st != Dop853Status::ok) {
         res.reason = st == Dop853Status::non_finite ? FallReason::non_finite
                                                     : FallReason::integrator_failure;
-        return finish(res, stepper_.t(), stepper_.y());
+        return finish(res, stepper_.t(), stepper_.y(), f);
       }
       const Vec& y = stepper_.y();
       if (!y.allFinite()) {
         res.reason = FallReason::non_finite;
-        return finish(res, stepper_.t(), y);
+        return finish(res, stepper_.t(), y, f);
       }
       const std::array<double, kEventCount> ev = events(y);
       const std::array<double, kEventCount> rate = event_rates(y, stepper_.dydt());
@@ -103,12 +127,12 @@ class FastSwingIntegrator final : public SwingIntegrator {
       if (i_hit >= 0) {
         res.reason = kEventReason[i_hit];
         if (sampling) emit(*sampling, ctl, slope, t_hit, y_hit);
-        return finish(res, t_hit, y_hit);
+        return finish(res, t_hit, y_hit, f);
       }
       if (stepper_.t() >= t_max_) {
         res.reason = FallReason::no_heel_strike;
         if (sampling) emit(*sampling, ctl, slope, stepper_.t(), y);
-        return finish(res, stepper_.t(), y);
+        return finish(res, stepper_.t(), y, f);
       }
       ev_prev = ev;
       rate_prev = rate;
@@ -172,11 +196,22 @@ class FastSwingIntegrator final : public SwingIntegrator {
     s.sink->sample(t, x, ctl.torque(t, x, slope));
   }
 
-  SwingResult& finish(SwingResult& res, double t, const Vec& y) {
+  template <class F>
+  SwingResult& finish(SwingResult& res, double t, const Vec& y, F& f) {
     res.t = t;
     res.x = y.template head<n>();
     res.work = y[n];
     res.effort = y[n + 1];
+    if constexpr (Sens) {
+      SwingSensitivity sens;
+      sens.phi = Eigen::Map<const Eigen::Matrix<double, n, n>>(y.data() + kPhi);
+      sens.phi_u = y.template segment<n>(kPhi + n * n);
+      sens.phi_slope = y.template segment<n>(kPhi + n * n + n);
+      Vec dy;
+      f(t, y, dy);
+      sens.f_end = dy.template head<n>();
+      res.sensitivity = sens;
+    }
     res.n_steps = stepper_.n_steps();
     res.n_evals = stepper_.n_evals();
     return res;
@@ -190,8 +225,10 @@ class FastSwingIntegrator final : public SwingIntegrator {
 };
 
 template <class Model>
-std::unique_ptr<SwingIntegrator> make_fast_swing_integrator(const Model& m, const IntegratorOptions& o) {
-  return std::make_unique<FastSwingIntegrator<Model>>(m, o);
+std::unique_ptr<SwingIntegrator> make_fast_swing_integrator(const Model& m, const IntegratorOptions& o,
+                                                            bool sensitivities) {
+  if (sensitivities) return std::make_unique<FastSwingIntegrator<Model, true>>(m, o);
+  return std::make_unique<FastSwingIntegrator<Model, false>>(m, o);
 }
 
 }  // namespace saunter::sim::detail
