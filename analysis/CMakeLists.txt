@@ -1,7 +1,11 @@
 add_library(saunter_analysis
   src/walk_summary.cpp
   src/finite_difference_jacobian.cpp
+  src/periodic_map.cpp
+  src/floquet.cpp
+  src/fixed_point.cpp
+  src/fixed_point_search.cpp
 )
 add_library(saunter::analysis ALIAS saunter_analysis)
 target_include_directories(saunter_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(saunter_analysis PUBLIC saunter::core PRIVATE saunter_warnings)
+target_link_libraries(saunter_analysis PUBLIC saunter::core PRIVATE saunter_warnings NLopt::nlopt)

@@ -92,6 +92,15 @@ double ArcFootBiped::default_t_max() const {
   return 5.0 * 2.0 * std::numbers::pi * std::sqrt(p_.leg_length() / p_.g);  // five pendulum periods
 }
 
+SectionBox ArcFootBiped::plausible_section_box(double) const {
+  // Half inter-leg angles up to ~34 degrees; rates up to a few times sqrt(g/l).
+  const double w = std::sqrt(p_.g / p_.leg_length());
+  SectionBox b{StateVector(3), StateVector(3)};
+  b.lo << 0.02, -1.5 * w, -1.5 * w;
+  b.hi << 0.6, -0.01 * w, 1.5 * w;
+  return b;
+}
+
 nlohmann::json ArcFootBiped::parameters_json() const {
   return {{"m1", p_.m1}, {"m2", p_.m2}, {"r", p_.r}, {"l1", p_.l1}, {"l2", p_.l2},
           {"c", p_.c},   {"J1", p_.J1}, {"g", p_.g}, {"l", p_.leg_length()}};

@@ -58,6 +58,13 @@ SlopePoint RimlessWheel::hip_position(const StateVector& x, const StateVector&) 
   return {-p_.l * std::sin(x[0]), p_.l * std::cos(x[0])};  // the contact point is fixed in a step
 }
 
+SectionBox RimlessWheel::plausible_section_box(double) const {
+  SectionBox b{StateVector(1), StateVector(1)};
+  b.lo << 0.0;
+  b.hi << 3.0 * std::sqrt(g_over_l_);
+  return b;
+}
+
 nlohmann::json RimlessWheel::parameters_json() const {
   return {{"l", p_.l}, {"alpha", p_.alpha}, {"g", p_.g}, {"mass", 1.0}};
 }

@@ -42,6 +42,13 @@ SlopePoint SimplestWalker::hip_position(const StateVector& x, const StateVector&
   return {-std::sin(x[0]), std::cos(x[0])};
 }
 
+SectionBox SimplestWalker::plausible_section_box(double) const {
+  SectionBox b{StateVector(2), StateVector(2)};
+  b.lo << 0.02, -0.8;
+  b.hi << 0.6, -0.01;
+  return b;
+}
+
 nlohmann::json SimplestWalker::parameters_json() const {
   return {{"g", 1.0}, {"l", 1.0}, {"note", "scaled: g = l = 1, hip mass 1, foot mass -> 0"}};
 }

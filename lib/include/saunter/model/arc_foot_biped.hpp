@@ -93,6 +93,7 @@ class ArcFootBiped final : public WalkerModelKernels<ArcFootBiped, 4, 3> {
   SlopePoint hip_position(const StateVector& x, const StateVector& step_start) const override;
   double default_t_max() const override;
   double default_min_hip_height() const override { return 0.5 * p_.leg_length(); }
+  SectionBox plausible_section_box(double slope) const override;
   nlohmann::json parameters_json() const override;
   std::unique_ptr<SwingIntegrator> make_fast_integrator(const IntegratorOptions& opt,
                                                         bool sensitivities) const override;

@@ -61,6 +61,7 @@ class RimlessWheel final : public WalkerModelKernels<RimlessWheel, 2, 1> {
   SlopePoint hip_position(const StateVector& x, const StateVector& step_start) const override;
   double default_t_max() const override { return 20.0; }
   double default_min_hip_height() const override { return 0.0; }
+  SectionBox plausible_section_box(double slope) const override;
   nlohmann::json parameters_json() const override;
   std::unique_ptr<SwingIntegrator> make_fast_integrator(const IntegratorOptions& opt,
                                                         bool sensitivities) const override;

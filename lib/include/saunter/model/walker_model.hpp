@@ -22,6 +22,11 @@ struct ImpactResult {
   double energy_loss = 0.0;  ///< kinetic energy lost in the impact (>= 0)
 };
 
+/// An axis-aligned box of section states (lo <= s <= hi componentwise).
+struct SectionBox {
+  StateVector lo, hi;
+};
+
 /// A hybrid walker: continuous swing dynamics with hip torque, a heel-strike guard, an impact map
 /// with the leg swap, energy and fall conditions. Instances are immutable and shared across threads.
 ///
@@ -88,6 +93,8 @@ class WalkerModel {
   virtual double default_t_max() const = 0;
   /// Default hip-height threshold of the fall condition.
   virtual double default_min_hip_height() const = 0;
+  /// Where gaits of this model can plausibly be (the default box of the fixed-point search).
+  virtual SectionBox plausible_section_box(double slope) const = 0;
   /// Model parameters as JSON (for meta.json and `saunter models`).
   virtual nlohmann::json parameters_json() const = 0;
 

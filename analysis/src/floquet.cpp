@@ -1,0 +1,42 @@
+#include "saunter/analysis/floquet.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Eigenvalues>
+
+namespace saunter::analysis {
+
+std::string to_string(MultiplierKind k) {
+  switch (k) {
+    case MultiplierKind::period_doubling: return "period_doubling";
+    case MultiplierKind::fold: return "fold";
+    case MultiplierKind::torus: return "torus";
+  }
+  return "unknown";
+}
+
+FloquetAnalysis floquet(const StateMatrix& J) {
+  FloquetAnalysis f;
+  const Eigen::MatrixXd A = J;
+  const Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
+  for (Eigen::Index i = 0; i < A.rows(); ++i) f.multipliers.push_back(es.eigenvalues()[i]);
+  // Largest modulus first; a conjugate pair keeps the positive imaginary part first.
+  std::sort(f.multipliers.begin(), f.multipliers.end(), [](auto a, auto b) {
+    const double ma = std::abs(a), mb = std::abs(b);
+    if (std::abs(ma - mb) > 1e-12 * std::max(1.0, ma)) return ma > mb;
+    return a.imag() > b.imag();
+  });
+  if (f.multipliers.empty()) return f;
+  const auto mu = f.multipliers.front();
+  f.spectral_radius = std::abs(mu);
+  f.stable = f.spectral_radius < 1.0;
+  // A pair is complex when its imaginary part is above rounding of the eigen solver.
+  if (std::abs(mu.imag()) > 1e-10 * std::max(1.0, f.spectral_radius))
+    f.dominant = MultiplierKind::torus;
+  else
+    f.dominant = mu.real() < 0 ? MultiplierKind::period_doubling : MultiplierKind::fold;
+  return f;
+}
+
+}  // namespace saunter::analysis
