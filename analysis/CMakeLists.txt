@@ -5,6 +5,8 @@ add_library(saunter_analysis
   src/floquet.cpp
   src/fixed_point.cpp
   src/fixed_point_search.cpp
+  src/continuation.cpp
+  src/orbit_diagram.cpp
 )
 add_library(saunter::analysis ALIAS saunter_analysis)
 target_include_directories(saunter_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
