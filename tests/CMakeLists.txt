@@ -12,6 +12,7 @@ add_executable(saunter_tests
   io/io_test.cpp
   analysis/walk_summary_test.cpp
   analysis/fixed_point_test.cpp
+  analysis/continuation_test.cpp
   cli/cli_test.cpp
 )
 target_link_libraries(saunter_tests PRIVATE saunter::analysis saunter::core GTest::gtest_main saunter_warnings)
