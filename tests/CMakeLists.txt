@@ -9,6 +9,7 @@ add_executable(saunter_tests
   sim/step_map_test.cpp
   sim/step_jacobian_test.cpp
   sim/integrator_agreement_test.cpp
+  sim/sensitivity_agreement_test.cpp
   io/io_test.cpp
   analysis/walk_summary_test.cpp
   analysis/fixed_point_test.cpp

@@ -149,6 +149,14 @@ TEST(StepMap, InvalidStartThrows) {
   EXPECT_THROW(map.step(vec({-0.1, -1.0, 1.0}), 0.05, ctl), std::invalid_argument);
 }
 
+TEST_P(EveryIntegrator, StepLimitEndsTheStepAsAnIntegratorFailure) {
+  IntegratorOptions o = opts();
+  o.max_steps = 5;
+  StepMap map(make_model("arc-foot"), o);
+  PassiveController ctl;
+  EXPECT_EQ(map.step(vec({0.37149, -1.24226, 2.97253}), 0.078, ctl).reason, FallReason::integrator_failure);
+}
+
 TEST(IntegratorOptions, ValidateNamesTheField) {
   IntegratorOptions o;
   o.rtol = 0;

@@ -72,18 +72,6 @@ double ArcFootBiped::kinetic_energy(const StateVector& x) const {
   return 0.5 * w.dot(mass_matrix(x[0], x[1]) * w);
 }
 
-double ArcFootBiped::energy(const StateVector& x, double slope) const {
-  const double sp = std::sin(slope), cp = std::cos(slope);
-  const double t1 = x[0], t2 = x[1], s1 = std::sin(t1), c1 = std::cos(t1), s2 = std::sin(t2), c2 = std::cos(t2);
-  const double m1 = p_.m1, m2 = p_.m2, r = p_.r, l1 = p_.l1, l2 = p_.l2, c = p_.c;
-  // Heights along gravity of the stance centre of mass, the hip and the swing centre of mass, with
-  // x = -r theta1 - ... measured from the point below the stance arc centre at theta1 = 0.
-  const double V = p_.g * (m1 * ((r * t1 + l1 * s1) * sp + (r + l1 * c1) * cp) +
-                           m2 * ((r * t1 + l2 * s1) * sp + (r + l2 * c1) * cp) +
-                           m1 * ((r * t1 + l2 * s1 - c * s2) * sp + (r + l2 * c1 - c * c2) * cp));
-  return kinetic_energy(x) + V;
-}
-
 SlopePoint ArcFootBiped::hip_position(const StateVector& x, const StateVector& step_start) const {
   return {-p_.r * (x[0] - step_start[0]) - p_.l2 * std::sin(x[0]), p_.r + p_.l2 * std::cos(x[0])};
 }

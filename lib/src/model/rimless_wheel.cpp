@@ -50,10 +50,6 @@ ImpactResult RimlessWheel::impact(const StateVector& pre, const StateVector&, do
 
 double RimlessWheel::kinetic_energy(const StateVector& x) const { return 0.5 * p_.l * p_.l * x[1] * x[1]; }
 
-double RimlessWheel::energy(const StateVector& x, double slope) const {
-  return kinetic_energy(x) + p_.g * p_.l * std::cos(x[0] - slope);
-}
-
 SlopePoint RimlessWheel::hip_position(const StateVector& x, const StateVector&) const {
   return {-p_.l * std::sin(x[0]), p_.l * std::cos(x[0])};  // the contact point is fixed in a step
 }

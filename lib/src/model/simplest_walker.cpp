@@ -34,10 +34,6 @@ ImpactResult SimplestWalker::impact(const StateVector& pre, const StateVector&, 
 
 double SimplestWalker::kinetic_energy(const StateVector& x) const { return 0.5 * x[2] * x[2]; }
 
-double SimplestWalker::energy(const StateVector& x, double slope) const {
-  return kinetic_energy(x) + std::cos(x[0] - slope);
-}
-
 SlopePoint SimplestWalker::hip_position(const StateVector& x, const StateVector&) const {
   return {-std::sin(x[0]), std::cos(x[0])};
 }

@@ -74,6 +74,20 @@ class ArcFootBiped final : public WalkerModelKernels<ArcFootBiped, 4, 3> {
     x[0] = s[0], x[1] = -s[0], x[2] = s[1], x[3] = s[2];
   }
   template <class X, class S> void state_to_section_t(const X& x, S& s) const { s[0] = x[0], s[1] = x[2], s[2] = x[3]; }
+  /// Total mechanical energy; the potential is measured from the point of the slope below the
+  /// stance arc centre at theta1 = 0, which is fixed during a step.
+  template <class X> typename X::Scalar energy_t(const X& x, double ss, double cs) const {
+    using std::cos, std::sin;
+    using T = typename X::Scalar;
+    const T t1 = x[0], t2 = x[1], s1 = sin(t1), c1 = cos(t1), s2 = sin(t2), c2 = cos(t2);
+    const T M11 = a0_ + a1_ * c1, M12 = -m1c_ * (p_.r * c2 + p_.l2 * cos(t1 - t2));
+    const T kinetic = 0.5 * (M11 * x[2] * x[2] + 2.0 * M12 * x[2] * x[3] + m22_ * x[3] * x[3]);
+    const double m1 = p_.m1, m2 = p_.m2, r = p_.r, l1 = p_.l1, l2 = p_.l2, c = p_.c;
+    // Heights along gravity of the stance centre of mass, the hip and the swing centre of mass.
+    const T V = p_.g * (m1 * ((r * t1 + l1 * s1) * ss + (r + l1 * c1) * cs) + m2 * ((r * t1 + l2 * s1) * ss + (r + l2 * c1) * cs) +
+                        m1 * ((r * t1 + l2 * s1 - c * s2) * ss + (r + l2 * c1 - c * c2) * cs));
+    return kinetic + V;
+  }
   /// Post-impact state (legs swapped) from angular momentum balances (docs/model.md).
   template <class Pre, class Post> void impact_t(const Pre& pre, Post& post) const;
 
@@ -89,7 +103,6 @@ class ArcFootBiped final : public WalkerModelKernels<ArcFootBiped, 4, 3> {
   bool backward_admissible(const StateVector& x, double slope) const override { return x[0] > slope; }
   ImpactResult impact(const StateVector& pre, const StateVector& step_start, double slope) const override;
   double kinetic_energy(const StateVector& x) const override;
-  double energy(const StateVector& x, double slope) const override;
   SlopePoint hip_position(const StateVector& x, const StateVector& step_start) const override;
   double default_t_max() const override;
   double default_min_hip_height() const override { return 0.5 * p_.leg_length(); }

@@ -43,6 +43,11 @@ class RimlessWheel final : public WalkerModelKernels<RimlessWheel, 2, 1> {
     post[0] = pre[0] + 2.0 * p_.alpha, post[1] = std::cos(2.0 * p_.alpha) * pre[1];
   }
 
+  /// Energy of the unit hub mass: l^2 dtheta^2 / 2 + g l cos(theta - slope).
+  template <class X> typename X::Scalar energy_t(const X& x, double ss, double cs) const {
+    using std::cos, std::sin;
+    return 0.5 * p_.l * p_.l * x[1] * x[1] + p_.g * p_.l * (cos(x[0]) * cs + sin(x[0]) * ss);
+  }
   /// Analytic post-impact rolling rate of the steady gait, cot(2a) sqrt(4 (g/l) sin(a) sin(slope)).
   double analytic_omega(double slope) const;
   /// Analytic multiplier of the step map, cos^2(2 alpha).
@@ -57,7 +62,6 @@ class RimlessWheel final : public WalkerModelKernels<RimlessWheel, 2, 1> {
   bool backward_admissible(const StateVector& x, double slope) const override { return x[0] > slope; }
   ImpactResult impact(const StateVector& pre, const StateVector& step_start, double slope) const override;
   double kinetic_energy(const StateVector& x) const override;
-  double energy(const StateVector& x, double slope) const override;
   SlopePoint hip_position(const StateVector& x, const StateVector& step_start) const override;
   double default_t_max() const override { return 20.0; }
   double default_min_hip_height() const override { return 0.0; }

@@ -35,6 +35,11 @@ class SimplestWalker final : public WalkerModelKernels<SimplestWalker, 4, 2> {
     x[0] = s[0], x[1] = -s[0], x[2] = s[1], x[3] = cos(2.0 * s[0]) * s[1];
   }
   template <class X, class S> void state_to_section_t(const X& x, S& s) const { s[0] = x[0], s[1] = x[2]; }
+  /// Energy per unit hip mass (scaled): dtheta1^2 / 2 + cos(theta1 - slope).
+  template <class X> typename X::Scalar energy_t(const X& x, double ss, double cs) const {
+    using std::cos, std::sin;
+    return 0.5 * x[2] * x[2] + cos(x[0]) * cs + sin(x[0]) * ss;
+  }
   /// Garcia et al. (1998) eq. 4 with the legs swapped: only the hip mass carries momentum.
   template <class P, class Q> void impact_t(const P& pre, Q& post) const {
     using std::cos;
@@ -51,7 +56,6 @@ class SimplestWalker final : public WalkerModelKernels<SimplestWalker, 4, 2> {
   bool backward_admissible(const StateVector& x, double slope) const override { return x[0] > slope; }
   ImpactResult impact(const StateVector& pre, const StateVector& step_start, double slope) const override;
   double kinetic_energy(const StateVector& x) const override;
-  double energy(const StateVector& x, double slope) const override;
   SlopePoint hip_position(const StateVector& x, const StateVector& step_start) const override;
   double default_t_max() const override { return 20.0; }
   double default_min_hip_height() const override { return 0.5; }

@@ -74,6 +74,8 @@ class WalkerModel {
   /// point, so it is constant along a passive step.
   virtual double kinetic_energy(const StateVector& x) const = 0;
   virtual double energy(const StateVector& x, double slope) const = 0;
+  /// Gradient of energy() in the full state (exact, automatic differentiation).
+  virtual StateVector energy_gradient(const StateVector& x, double slope) const = 0;
   /// Hip position in the slope frame relative to the step's first stance contact.
   virtual SlopePoint hip_position(const StateVector& x, const StateVector& step_start) const = 0;
 

@@ -5,7 +5,8 @@
 /// Derived provides, templated on the scalar type T (double or a dual number):
 ///   rhs(x, u, sin_slope, cos_slope, dxdt)        swing-phase vector field
 ///   guard_t(x), backward_t(x), hip_height_t(x), hip_rate_t(x)
-///   section_to_state_t(s, slope, x), state_to_section_t(x, s), impact_t(pre, post)
+///   section_to_state_t(s, slope, x), state_to_section_t(x, s), impact_t(pre, post),
+///   energy_t(x, sin_slope, cos_slope)
 #include <cmath>
 
 #include "saunter/model/detail/autodiff.hpp"
@@ -31,6 +32,15 @@ class WalkerModelKernels : public WalkerModel {
   double hip_height(const StateVector& x) const final { return self().hip_height_t(x); }
   double hip_rate(const StateVector& x) const final { return self().hip_rate_t(x); }
 
+  double energy(const StateVector& x, double slope) const final {
+    return self().energy_t(x, std::sin(slope), std::cos(slope));
+  }
+  StateVector energy_gradient(const StateVector& x, double slope) const final {
+    StateMatrix J;
+    const double ss = std::sin(slope), cs = std::cos(slope);
+    model_detail::kernel_jacobian<N, 1>([this, ss, cs](const auto& a, auto& b) { b[0] = self().energy_t(a, ss, cs); }, x, J);
+    return J.row(0).transpose();
+  }
   StateVector section_to_state(const StateVector& s, double slope) const final {
     StateVector x(N);
     self().section_to_state_t(s, slope, x);

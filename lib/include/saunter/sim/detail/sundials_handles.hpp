@@ -43,6 +43,25 @@ class SunVector {
   N_Vector v_;
 };
 
+/// An array of `count` serial vectors cloned from a template (N_VCloneVectorArray), e.g. the
+/// forward sensitivities.
+class SunVectorArray {
+ public:
+  SunVectorArray(int count, N_Vector tmpl) : v_(N_VCloneVectorArray(count, tmpl)), count_(count) {
+    if (!v_) throw std::runtime_error("SUNDIALS: N_VCloneVectorArray failed");
+  }
+  ~SunVectorArray() { N_VDestroyVectorArray(v_, count_); }
+  SunVectorArray(const SunVectorArray&) = delete;
+  SunVectorArray& operator=(const SunVectorArray&) = delete;
+  operator N_Vector*() const { return v_; }
+  int size() const { return count_; }
+  double* data(int i) const { return N_VGetArrayPointer(v_[i]); }
+
+ private:
+  N_Vector* v_;
+  int count_;
+};
+
 class CvodeMem {
  public:
   CvodeMem(int lmm, SUNContext ctx) : mem_(CVodeCreate(lmm, ctx)) {
@@ -61,6 +80,11 @@ class FixedPointSolver {
  public:
   FixedPointSolver(N_Vector y, SUNContext ctx) : s_(SUNNonlinSol_FixedPoint(y, 0, ctx)) {
     if (!s_) throw std::runtime_error("SUNDIALS: SUNNonlinSol_FixedPoint failed");
+  }
+  /// The fixed-point solver for `count` sensitivity systems shaped like y
+  /// (SUNNonlinSol_FixedPointSens; count = Ns staggered, Ns + 1 simultaneous).
+  FixedPointSolver(int count, N_Vector y, SUNContext ctx) : s_(SUNNonlinSol_FixedPointSens(count, y, 0, ctx)) {
+    if (!s_) throw std::runtime_error("SUNDIALS: SUNNonlinSol_FixedPointSens failed");
   }
   ~FixedPointSolver() { SUNNonlinSolFree(s_); }
   FixedPointSolver(const FixedPointSolver&) = delete;
