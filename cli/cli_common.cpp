@@ -4,7 +4,10 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "saunter/io/initial_states.hpp"
 #include "saunter/io/model_file.hpp"
+#include "saunter/io/parse_number.hpp"
+#include "saunter/model/rimless_wheel.hpp"
 
 namespace saunter::cli {
 namespace {
@@ -50,6 +53,58 @@ void set_command_line(int argc, char** argv) {
 void check_slope(double slope) {
   if (!(std::isfinite(slope) && std::abs(slope) < std::numbers::pi / 2))
     throw std::invalid_argument("--slope " + std::to_string(slope) + ": must be finite with |slope| < pi/2 rad");
+}
+
+StartState default_start(const WalkerModel& m) {
+  const std::string n = m.name();
+  if (n == "arc-foot") {
+    const auto a = *find_table3_state("a");
+    return {a.section, a.slope, "seed Table 3, state a"};
+  }
+  if (n == "compass-gait") {
+    StateVector s(3);
+    s << 0.27102868049905704, -1.0923835898842393, -0.37737394890586157;
+    return {s, 3.0 * M_PI / 180.0, "period-1 gait at a 3 degree slope (docs/model.md)"};
+  }
+  if (n == "simplest") {
+    StateVector s(2);
+    s << 0.20031090049483, -0.19983247291764;
+    return {s, 0.009, "Garcia et al. 1998, long-period gait at slope 0.009"};
+  }
+  const auto& rw = dynamic_cast<const RimlessWheel&>(m);
+  StateVector s(1);
+  s << rw.analytic_omega(0.1);
+  return {s, 0.1, "analytic steady rolling at slope 0.1"};
+}
+
+StartState resolve_start(const std::string& init, const std::optional<double>& slope_flag, const WalkerModel& m,
+                         bool slope_required) {
+  StartState st;
+  if (init == "default") {
+    st = default_start(m);
+  } else if (auto t3 = find_table3_state(init)) {
+    if (m.section_dim() != 3)
+      throw std::invalid_argument("--init " + init + ": Table 3 states have 3 values; model " + m.name() +
+                                  " has a " + std::to_string(m.section_dim()) + "-value section state");
+    st = {t3->section, t3->slope, "seed Table 3, state " + init};
+  } else {
+    const std::vector<double> v = parse_double_list(init, "--init");
+    if (static_cast<int>(v.size()) != m.section_dim()) {
+      std::string names;
+      for (const auto& nm : m.section_names()) names += (names.empty() ? "" : ",") + nm;
+      throw std::invalid_argument("--init: model " + m.name() + " takes " + std::to_string(m.section_dim()) +
+                                  " values (" + names + "), got " + std::to_string(v.size()));
+    }
+    st.section.resize(m.section_dim());
+    for (int i = 0; i < m.section_dim(); ++i) st.section[i] = v[static_cast<std::size_t>(i)];
+    st.slope = 0.0;
+    st.source = "command line";
+    if (slope_required && !slope_flag) throw std::invalid_argument("--slope is required with --init v1,v2,...");
+  }
+  if (slope_flag) st.slope = *slope_flag;
+  check_slope(st.slope);
+  if (auto why = m.invalid_start(st.section, st.slope)) throw std::invalid_argument("--init: " + *why);
+  return st;
 }
 
 }  // namespace saunter::cli

@@ -10,5 +10,8 @@ using Action = std::function<int()>;
 
 Action add_simulate(CLI::App& app);
 Action add_models(CLI::App& app);
+Action add_bifurcation(CLI::App& app);
+Action add_fixed_point(CLI::App& app);
+Action add_continue(CLI::App& app);
 
 }  // namespace saunter::cli

@@ -21,6 +21,9 @@ int main(int argc, char** argv) {
   };
   add("simulate", "simulate a walk: per-step CSV, optional trajectory CSV", add_simulate);
   add("models", "list the walker models with their parameters and units", add_models);
+  add("bifurcation", "final-state (orbit) diagram over slope with the largest Lyapunov exponent", add_bifurcation);
+  add("fixed-point", "period-k gaits at one slope with Floquet multipliers (Newton or search)", add_fixed_point);
+  add("continue", "continue a gait in slope: period doublings, folds, the cascade, the end of walking", add_continue);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -13,10 +13,8 @@
 #include "saunter/analysis/walk_summary.hpp"
 #include "saunter/control/make_controller.hpp"
 #include "saunter/io/csv_writer.hpp"
-#include "saunter/io/initial_states.hpp"
 #include "saunter/io/parse_number.hpp"
 #include "saunter/io/run_metadata.hpp"
-#include "saunter/model/rimless_wheel.hpp"
 #include "saunter/sim/walk.hpp"
 
 namespace saunter::cli {
@@ -35,66 +33,6 @@ struct SimulateArgs {
   double convergence_tol = 1e-8;
   bool json = false;
 };
-
-// The start a model walks from when --init is not given: a state on or near its period-1 gait.
-struct DefaultStart {
-  StateVector section;
-  double slope;
-  std::string source;
-};
-
-DefaultStart default_start(const WalkerModel& m) {
-  const std::string n = m.name();
-  if (n == "arc-foot") {
-    const auto a = *find_table3_state("a");
-    return {a.section, a.slope, "seed Table 3, state a"};
-  }
-  if (n == "compass-gait") {
-    StateVector s(3);
-    s << 0.27102868049905704, -1.0923835898842393, -0.37737394890586157;
-    return {s, 3.0 * M_PI / 180.0, "period-1 gait at a 3 degree slope (docs/model.md)"};
-  }
-  if (n == "simplest") {
-    StateVector s(2);
-    s << 0.20031090049483, -0.19983247291764;
-    return {s, 0.009, "Garcia et al. 1998, long-period gait at slope 0.009"};
-  }
-  const auto& rw = dynamic_cast<const RimlessWheel&>(m);
-  StateVector s(1);
-  s << rw.analytic_omega(0.1);
-  return {s, 0.1, "analytic steady rolling at slope 0.1"};
-}
-
-std::pair<StateVector, double> resolve_start(const SimulateArgs& a, const WalkerModel& m, std::string& source) {
-  StateVector s;
-  double slope = 0.0;
-  if (a.init == "default") {
-    const DefaultStart d = default_start(m);
-    s = d.section, slope = d.slope, source = d.source;
-  } else if (auto t3 = find_table3_state(a.init)) {
-    if (m.section_dim() != 3)
-      throw std::invalid_argument("--init " + a.init + ": Table 3 states have 3 values; model " + m.name() +
-                                  " has a " + std::to_string(m.section_dim()) + "-value section state");
-    s = t3->section, slope = t3->slope, source = "seed Table 3, state " + a.init;
-  } else {
-    const std::vector<double> v = parse_double_list(a.init, "--init");
-    if (static_cast<int>(v.size()) != m.section_dim()) {
-      std::string names;
-      for (const auto& nm : m.section_names()) names += (names.empty() ? "" : ",") + nm;
-      throw std::invalid_argument("--init: model " + m.name() + " takes " + std::to_string(m.section_dim()) +
-                                  " values (" + names + "), got " + std::to_string(v.size()));
-    }
-    s.resize(m.section_dim());
-    for (int i = 0; i < m.section_dim(); ++i) s[i] = v[static_cast<std::size_t>(i)];
-    slope = 0.0;
-    source = "command line";
-    if (!a.slope) throw std::invalid_argument("--slope is required with --init v1,v2,...");
-  }
-  if (a.slope) slope = *a.slope;
-  check_slope(slope);
-  if (auto why = m.invalid_start(s, slope)) throw std::invalid_argument("--init: " + *why);
-  return {s, slope};
-}
 
 class TrajectoryCsv final : public WalkTrajectorySink {
  public:
@@ -149,8 +87,10 @@ int run_simulate(const SimulateArgs& a) {
     throw std::invalid_argument("--torque and --controller: give one of them");
   const ModelPtr model = a.model.make();
   const IntegratorOptions iopt = a.model.integrator_options();
-  std::string source;
-  const auto [s0, slope] = resolve_start(a, *model, source);
+  const StartState start = resolve_start(a.init, a.slope, *model);
+  const StateVector& s0 = start.section;
+  const double slope = start.slope;
+  const std::string& source = start.source;
   std::ostringstream tspec;
   tspec.precision(17);
   if (a.torque) tspec << "torque:" << *a.torque;

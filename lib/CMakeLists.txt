@@ -10,6 +10,10 @@ add_library(saunter_core
   src/control/controller.cpp
   src/control/passive_controller.cpp
   src/control/constant_torque_controller.cpp
+  src/control/energy_shaping_controller.cpp
+  src/control/linear_feedback_controller.cpp
+  src/control/policy_network.cpp
+  src/control/policy_controller.cpp
   src/control/make_controller.cpp
   src/io/parse_number.cpp
   src/io/atomic_file.cpp
@@ -17,10 +21,11 @@ add_library(saunter_core
   src/io/model_file.cpp
   src/io/initial_states.cpp
   src/io/run_metadata.cpp
+  src/io/progress_reporter.cpp
 )
 add_library(saunter::core ALIAS saunter_core)
 target_include_directories(saunter_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_definitions(saunter_core PRIVATE SAUNTER_VERSION="${PROJECT_VERSION}")
 target_link_libraries(saunter_core
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Boost::headers
-  PRIVATE saunter_warnings SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared tomlplusplus::tomlplusplus)
+  PRIVATE saunter_warnings SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared tomlplusplus::tomlplusplus PNG::PNG)

@@ -12,9 +12,12 @@ add_executable(saunter_tests
   sim/sensitivity_agreement_test.cpp
   io/io_test.cpp
   analysis/walk_summary_test.cpp
+  analysis/orbit_diagram_test.cpp
   analysis/fixed_point_test.cpp
   analysis/continuation_test.cpp
   cli/cli_test.cpp
+  cli/bifurcation_cli_test.cpp
+  cli/analysis_cli_test.cpp
 )
 target_link_libraries(saunter_tests PRIVATE saunter::analysis saunter::core GTest::gtest_main saunter_warnings)
 target_include_directories(saunter_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -83,6 +83,15 @@ StepJacobian StepMap::step_with_jacobian(const StateVector& s, double slope, Con
   J.dP_ds = M * dx_ds;
   J.dP_du = M * dx_du;
   J.dP_dslope = M * dx_dslope;
+  // A per-step controller's torque depends on the step start: chain rule through u(s, slope).
+  StateVector du_ds;
+  double du_dslope = 0.0;
+  if (ctl.step_torque_gradient(StepContext{s, x0, slope, step_index}, du_ds, du_dslope)) {
+    J.dP_ds += J.dP_du * du_ds.transpose();
+    J.dP_dslope += J.dP_du * du_dslope;
+    J.dT_ds += J.dT_du * du_ds;
+    J.dT_dslope += J.dT_du * du_dslope;
+  }
   return J;
 }
 

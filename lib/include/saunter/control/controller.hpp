@@ -33,6 +33,12 @@ class Controller {
   /// uses central differences; controllers with a closed form override it.
   virtual void torque_gradient(double t, const StateVector& x, double slope, StateVector& du_dx,
                                double& du_dslope) const;
+  /// For per-step controllers, whose torque is fixed in begin_step() from the section state: its
+  /// gradient in the section state and the slope at that step start (the step map's chain rule).
+  /// Returns false for controllers whose torque does not depend on the step start.
+  virtual bool step_torque_gradient(const StepContext& /*ctx*/, StateVector& /*du_ds*/, double& /*du_dslope*/) const {
+    return false;
+  }
   /// True if torque() is identically zero (lets models without an actuator accept it).
   virtual bool is_passive() const { return false; }
   /// Parameters for meta.json.

@@ -88,6 +88,8 @@ class WalkerModel {
   /// d(full state)/d(section state) (state_dim x section_dim) and its converse projection.
   virtual StateMatrix section_to_state_jacobian(const StateVector& s, double slope) const = 0;
   virtual StateMatrix state_to_section_jacobian(const StateVector& x) const = 0;
+  /// Gradient of hip_rate().
+  virtual StateVector hip_rate_gradient(const StateVector& x) const = 0;
   /// Gradient of heel_strike_guard().
   virtual StateVector heel_strike_guard_gradient(const StateVector& x) const = 0;
 

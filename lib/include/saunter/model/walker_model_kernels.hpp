@@ -76,6 +76,11 @@ class WalkerModelKernels : public WalkerModel {
     model_detail::kernel_jacobian<N, D>([this](const auto& a, auto& b) { self().state_to_section_t(a, b); }, x, J);
     return J;
   }
+  StateVector hip_rate_gradient(const StateVector& x) const final {
+    StateMatrix J;
+    model_detail::kernel_jacobian<N, 1>([this](const auto& a, auto& b) { b[0] = self().hip_rate_t(a); }, x, J);
+    return J.row(0).transpose();
+  }
   StateVector heel_strike_guard_gradient(const StateVector& x) const final {
     StateMatrix J;
     model_detail::kernel_jacobian<N, 1>([this](const auto& a, auto& b) { b[0] = self().guard_t(a); }, x, J);

@@ -1,0 +1,312 @@
+// Final-state diagrams: Garcia's simplest walker (period-1 exponent, period-doubling cascade), the
+// period and exponent estimators, thread independence, and resuming from a checkpoint.
+#include "saunter/analysis/orbit_diagram.hpp"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "saunter/analysis/floquet.hpp"
+#include "saunter/control/passive_controller.hpp"
+#include "saunter/io/model_file.hpp"
+#include "saunter/io/progress_reporter.hpp"
+#include "test_support.hpp"
+
+namespace saunter::analysis {
+namespace {
+
+namespace fs = std::filesystem;
+using test::vec;
+
+const StateVector kGarcia009 = vec({0.20031090049483, -0.19983247291764});  // stable gait at slope 0.009
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class TempDir {
+ public:
+  TempDir() {
+    path_ = fs::temp_directory_path() / ("saunter_orbit_test_" + std::to_string(::getpid()) + "_" +
+                                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+// The simplest walker followed by continuation from its 0.009 gait up the period-doubling cascade.
+OrbitDiagramOptions cascade_options() {
+  OrbitDiagramOptions o;
+  o.slope_min = 0.009;
+  o.slope_max = 0.0195;
+  o.slope_count = 22;  // steps of 0.0005
+  o.start = kGarcia009;
+  o.mode = OrbitStartMode::continue_from_previous;
+  o.chunks = 1;
+  return o;
+}
+
+TEST(OrbitDiagram, PeriodOneExponentIsTheLogOfTheLargestMultiplier) {
+  const ModelPtr model = make_model("simplest");
+  StepMap map(model);
+  PassiveController ctl;
+  const StepJacobian J = map.step_with_jacobian(kGarcia009, 0.009, ctl);
+  ASSERT_TRUE(J.result.walked());
+  const double expected = std::log(floquet(J.dP_ds).spectral_radius);  // log 0.5891...
+  EXPECT_NEAR(std::exp(expected), 0.5891, 1e-3);
+
+  OrbitDiagramOptions o;
+  o.slope_min = o.slope_max = 0.009;
+  o.start = kGarcia009;
+  o.transient = 20;
+  const SlopeOrbit s = orbit_at_slope(map, ctl, 0, 0.009, kGarcia009, o);
+  ASSERT_FALSE(s.fell());
+  ASSERT_EQ(s.states.size(), 64u);
+  EXPECT_EQ(s.first_step, 21);
+  EXPECT_EQ(s.distinct_points, 1);
+  ASSERT_TRUE(s.period.has_value());
+  EXPECT_EQ(*s.period, 1);
+  EXPECT_EQ(regime(s), OrbitRegime::periodic);
+  EXPECT_LT(s.lyapunov, 0.0);
+  EXPECT_NEAR(s.lyapunov, expected, 1e-3);
+  // Benettin's estimate converges like 1/M; with a rotating, non-normal Jacobian the constant is
+  // large, which is why resolved cycles use their monodromy matrix.
+  EXPECT_NEAR(s.lyapunov_benettin, expected, 0.1);
+  EXPECT_NEAR(s.mean_step_period, 3.8824637529, 1e-8);
+
+  // The same through the parallel driver.
+  const OrbitDiagram d = orbit_diagram(model, {}, ctl, o);
+  ASSERT_TRUE(d.complete());
+  EXPECT_NEAR(d.slopes[0]->lyapunov, expected, 1e-3);
+}
+
+TEST(OrbitDiagram, SimplestWalkerDoublesItsPeriodThenFalls) {
+  PassiveController ctl;
+  const OrbitDiagram d = orbit_diagram(make_model("simplest"), {}, ctl, cascade_options());
+  ASSERT_TRUE(d.complete());
+  bool period2 = false;
+  for (const auto& s : d.slopes) {
+    const double g = s->slope;
+    if (g < 0.0149) {  // Garcia et al.: the period-1 gait is stable up to about 0.015
+      ASSERT_EQ(regime(*s), OrbitRegime::periodic) << g;
+      EXPECT_EQ(*s->period, 1) << g;
+      EXPECT_LT(s->lyapunov, 0.0) << g;
+    }
+    if (g > 0.0150 && g < 0.0176 && s->period == 2) period2 = true;
+    if (g > 0.0184) {  // chaos, then falls near 0.019
+      const OrbitRegime r = regime(*s);
+      EXPECT_TRUE(r == OrbitRegime::chaotic || r == OrbitRegime::fell) << g << " " << to_string(r);
+      if (r == OrbitRegime::chaotic) {
+        EXPECT_GT(s->lyapunov, 0.0);
+      }
+    }
+  }
+  EXPECT_TRUE(period2);
+  EXPECT_TRUE(d.slopes.back()->fell());  // 0.0195
+  EXPECT_EQ(d.slopes.back()->fall_reason, FallReason::hip_too_low);
+  const auto ranges = regime_ranges(d);
+  ASSERT_GE(ranges.size(), 3u);
+  EXPECT_EQ(ranges.front().regime, OrbitRegime::periodic);
+  EXPECT_EQ(ranges.front().slope_from, 0.009);
+  EXPECT_EQ(ranges.back().regime, OrbitRegime::fell);
+}
+
+TEST(OrbitDiagram, ThreadCountDoesNotChangeResults) {
+  TempDir tmp;
+  const ModelPtr model = make_model("simplest");
+  PassiveController ctl;
+  for (OrbitStartMode mode : {OrbitStartMode::fixed_start, OrbitStartMode::continue_from_previous}) {
+    OrbitDiagramOptions o = cascade_options();
+    o.slope_min = 0.012;
+    o.slope_count = 8;
+    o.transient = 60;
+    o.record = 16;
+    o.mode = mode;
+    o.chunks = 3;
+    std::string csv[2];
+    for (int t : {1, 2}) {
+      o.threads = t;
+      const OrbitDiagram d = orbit_diagram(model, {}, ctl, o);
+      ASSERT_TRUE(d.complete());
+      const fs::path p = tmp.path() / ("o" + std::to_string(t) + ".csv");
+      write_orbit_csv(p, *model, d);
+      write_orbit_summary_csv(tmp.path() / "s.csv", d);
+      csv[t - 1] = slurp(p) + slurp(tmp.path() / "s.csv");
+    }
+    EXPECT_EQ(csv[0], csv[1]) << to_string(mode);
+  }
+}
+
+TEST(OrbitDiagram, ResumeAfterAnInterruptionGivesTheUninterruptedFiles) {
+  TempDir tmp;
+  const ModelPtr model = make_model("simplest");
+  PassiveController ctl;
+  const IntegratorOptions iopt;
+  for (OrbitStartMode mode : {OrbitStartMode::fixed_start, OrbitStartMode::continue_from_previous}) {
+    OrbitDiagramOptions o = cascade_options();
+    o.slope_min = 0.0145;  // fixed start: some slopes fall
+    o.slope_count = 12;
+    o.transient = 60;
+    o.record = 16;
+    o.mode = mode;
+    o.chunks = 2;
+    o.threads = 2;
+    const nlohmann::json params = orbit_diagram_parameters(*model, ctl, iopt, o);
+    const fs::path full = tmp.path() / "full.csv", out = tmp.path() / "orbit.csv";
+    const OrbitDiagram ref = orbit_diagram(model, iopt, ctl, o);
+    write_orbit_csv(full, *model, ref);
+    write_orbit_summary_csv(tmp.path() / "full_summary.csv", ref);
+
+    // First run: stopped after 5 slopes (the test hook stands in for Ctrl-C).
+    std::atomic<bool> stop{false};
+    {
+      OrbitCheckpoint cp(out, *model, {{"parameters", params}});
+      int n = 0;
+      OrbitDiagramHooks hooks;
+      hooks.stop = &stop;
+      hooks.on_slope_done = [&](const SlopeOrbit& s) {
+        cp.append(s);
+        if (++n == 5) stop = true;
+      };
+      const OrbitDiagram part = orbit_diagram(model, iopt, ctl, o, {}, hooks);
+      EXPECT_FALSE(part.complete());
+      EXPECT_GE(part.finished(), 5);
+      EXPECT_LT(part.finished(), 12);
+    }
+    // A torn row, as a kill during a write leaves it, is ignored.
+    std::ofstream(OrbitCheckpoint::orbit_path(out), std::ios::app) << "0.0195,3,0.1";
+    std::ofstream(OrbitCheckpoint::summary_path(out), std::ios::app) << "0.0195,walked,,";
+
+    // Second run: resumes, recomputes only the missing slopes.
+    std::vector<SlopeOrbit> finished = OrbitCheckpoint::load(out, *model, o, params);
+    EXPECT_GE(finished.size(), 5u);
+    const std::size_t resumed = finished.size();
+    long computed = 0;
+    OrbitDiagram d;
+    {
+      OrbitCheckpoint cp(out, *model, {{"parameters", params}}, finished);
+      OrbitDiagramHooks hooks;
+      hooks.on_slope_done = [&](const SlopeOrbit& s) {
+        cp.append(s);
+        ++computed;
+      };
+      d = orbit_diagram(model, iopt, ctl, o, std::move(finished), hooks);
+    }
+    ASSERT_TRUE(d.complete());
+    EXPECT_EQ(computed, 12 - static_cast<long>(resumed));
+    write_orbit_csv(out, *model, d);
+    write_orbit_summary_csv(tmp.path() / "summary.csv", d);
+    EXPECT_EQ(slurp(out), slurp(full)) << to_string(mode);
+    EXPECT_EQ(slurp(tmp.path() / "summary.csv"), slurp(tmp.path() / "full_summary.csv")) << to_string(mode);
+    // The checkpoint now holds every slope, and reloads to the same results.
+    EXPECT_EQ(OrbitCheckpoint::load(out, *model, o, params).size(), 12u);
+    OrbitCheckpoint::remove(out);
+    EXPECT_FALSE(OrbitCheckpoint::exists(out));
+  }
+}
+
+TEST(OrbitDiagram, CheckpointOfOtherParametersIsRejected) {
+  TempDir tmp;
+  const ModelPtr model = make_model("simplest");
+  PassiveController ctl;
+  OrbitDiagramOptions o = cascade_options();
+  const fs::path out = tmp.path() / "o.csv";
+  EXPECT_THROW(OrbitCheckpoint::load(out, *model, o, orbit_diagram_parameters(*model, ctl, {}, o)),
+               std::invalid_argument);  // none there
+  { OrbitCheckpoint cp(out, *model, {{"parameters", orbit_diagram_parameters(*model, ctl, {}, o)}}); }
+  EXPECT_TRUE(OrbitCheckpoint::exists(out));
+  EXPECT_TRUE(OrbitCheckpoint::load(out, *model, o, orbit_diagram_parameters(*model, ctl, {}, o)).empty());
+  o.slope_max = 0.02;
+  try {
+    OrbitCheckpoint::load(out, *model, o, orbit_diagram_parameters(*model, ctl, {}, o));
+    FAIL() << "accepted a checkpoint of other parameters";
+  } catch (const std::invalid_argument& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("slope_max: 0.0195 there, 0.02 here"), std::string::npos) << msg;
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+  }
+}
+
+TEST(OrbitDiagram, OptionsNameTheBadField) {
+  auto message = [](const OrbitDiagramOptions& o) -> std::string {
+    try {
+      o.validate(*make_model("simplest"));
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  OrbitDiagramOptions good = cascade_options();
+  EXPECT_EQ(message(good), "");
+  auto bad = [&](auto edit) {
+    OrbitDiagramOptions o = good;
+    edit(o);
+    return message(o);
+  };
+  EXPECT_EQ(bad([](auto& o) { o.slope_max = 0.001; }).rfind("slope_max", 0), 0u);
+  EXPECT_EQ(bad([](auto& o) { o.slope_min = NAN; }).rfind("slope_min", 0), 0u);
+  EXPECT_EQ(bad([](auto& o) { o.slope_count = 0; }).rfind("slope_count", 0), 0u);
+  EXPECT_EQ(bad([](auto& o) { o.slope_max = o.slope_min; }).rfind("slope_count", 0), 0u);
+  EXPECT_EQ(bad([](auto& o) { o.record = 0; }).rfind("record", 0), 0u);
+  EXPECT_EQ(bad([](auto& o) { o.transient = -1; }).rfind("transient", 0), 0u);
+  EXPECT_EQ(bad([](auto& o) { o.threads = -1; }).rfind("threads", 0), 0u);
+  EXPECT_EQ(bad([](auto& o) { o.cluster_tol = 0; }).rfind("cluster_tol", 0), 0u);
+  EXPECT_EQ(bad([](auto& o) { o.start = vec({0.2, -0.2, 1.0}); }).rfind("start", 0), 0u);
+  EXPECT_EQ(bad([](auto& o) { o.start = vec({-0.2, -0.2}); }).rfind("start", 0), 0u);
+  EXPECT_EQ(bad([](auto& o) { o.start = StateVector(); }).rfind("start", 0), 0u);
+}
+
+TEST(OrbitDiagram, PeriodAndExponentEstimators) {
+  std::vector<StateVector> two;
+  for (int k = 0; k < 16; ++k) two.push_back(vec({k % 2 ? 0.3 : 0.1, 1.0 + 1e-8 * k}));  // drifting slowly
+  EXPECT_EQ(orbit_period(two, 1e-6), 2);
+  std::vector<StateVector> walk;  // never repeats
+  for (int k = 0; k < 16; ++k) walk.push_back(vec({std::sin(1.0 + k * k), 0.0}));
+  EXPECT_FALSE(orbit_period(walk, 1e-6).has_value());
+  EXPECT_EQ(count_distinct_points(walk, 1e-6), 16);
+  std::vector<StateVector> converging;  // few distinct points, but not a cycle
+  for (int k = 0; k < 16; ++k) converging.push_back(vec({k < 2 ? 0.1 * k : 0.5, 0.0}));
+  EXPECT_EQ(count_distinct_points(converging, 1e-6), 3);
+  EXPECT_FALSE(orbit_period(converging, 1e-6).has_value());
+
+  StateMatrix A(2, 2);
+  A << 0.5, 0.0, 0.0, -0.25;
+  EXPECT_NEAR(benettin_exponent(std::vector<StateMatrix>(200, A)), std::log(0.5), 1e-2);
+  StateMatrix B(2, 2);  // a period-2 product with spectral radius 0.5 * 3 = 1.5 per two steps
+  B << 0.0, 3.0, 0.5, 0.0;
+  EXPECT_NEAR(periodic_orbit_exponent({B, B, B, B}, 2), std::log(1.5) / 2, 1e-12);
+}
+
+TEST(ProgressReporter, DrawsOneUpdatingLineWithAnEta) {
+  std::ostringstream out;
+  {
+    ProgressReporter p(10, "slopes", 2, out, true);
+    p.advance(3);
+    EXPECT_EQ(p.done(), 5);
+    EXPECT_EQ(p.line().rfind("slopes 5/10 (50.0%), elapsed 0:00, ETA ", 0), 0u) << p.line();
+  }
+  const std::string s = out.str();
+  EXPECT_EQ(s.front(), '\r');
+  EXPECT_EQ(std::count(s.begin(), s.end(), '\n'), 1);  // the final line
+  EXPECT_NE(s.find("slopes 5/10"), std::string::npos);
+  std::ostringstream quiet;
+  { ProgressReporter p(10, "cells", 0, quiet, false); p.advance(10); }
+  EXPECT_TRUE(quiet.str().empty());
+  EXPECT_EQ(format_duration(3725), "1:02:05");
+  EXPECT_EQ(format_duration(65), "1:05");
+}
+
+}  // namespace
+}  // namespace saunter::analysis
