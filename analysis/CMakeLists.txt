@@ -6,6 +6,7 @@ add_library(saunter_analysis
   src/fixed_point.cpp
   src/fixed_point_search.cpp
   src/continuation.cpp
+  src/closed_loop.cpp
   src/orbit_diagram.cpp
 )
 add_library(saunter::analysis ALIAS saunter_analysis)

@@ -15,6 +15,7 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "saunter/analysis/orbit_diagram.hpp"
+#include "saunter/analysis/closed_loop.hpp"
 #include "saunter/control/make_controller.hpp"
 #include "saunter/io/progress_reporter.hpp"
 #include "saunter/io/run_metadata.hpp"
@@ -119,7 +120,7 @@ int run_bifurcation(const BifurcationArgs& a) {
   const ModelPtr model = a.model.make();
   const IntegratorOptions iopt = a.model.integrator_options();
   const StartState start = resolve_start(a.init, std::nullopt, *model, false);
-  const std::unique_ptr<Controller> ctl = make_controller(a.controller, *model);
+  const std::unique_ptr<Controller> ctl = analysis::make_closed_loop(a.controller, model, iopt, std::nullopt);
   OrbitDiagramOptions opt;
   opt.slope_min = a.slope_min;
   opt.slope_max = a.slope_max;
@@ -285,7 +286,7 @@ Action add_bifurcation(CLI::App& app) {
   app.add_flag("--no-lyapunov", a->no_lyapunov, "skip the Lyapunov exponent (no step-map Jacobians)");
   app.add_option("--cluster-tol", a->cluster_tol, "distance below which two section states count as one point")
       ->capture_default_str();
-  app.add_option("--controller", a->controller, "passive | torque:U")->capture_default_str();
+  app.add_option("--controller", a->controller, saunter::controller_forms())->capture_default_str();
   app.add_option("--out", a->out, "orbit CSV (one row per recorded step)")->capture_default_str();
   app.add_option("--summary", a->summary, "per-slope summary CSV");
   app.add_flag("--resume", a->resume, "continue an interrupted run from <out>.partial (same arguments)");

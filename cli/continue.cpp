@@ -11,6 +11,7 @@
 #include "commands.hpp"
 #include "saunter/analysis/continuation.hpp"
 #include "saunter/analysis/fixed_point_search.hpp"
+#include "saunter/analysis/closed_loop.hpp"
 #include "saunter/control/make_controller.hpp"
 #include "saunter/io/parse_number.hpp"
 #include "saunter/io/run_metadata.hpp"
@@ -60,7 +61,7 @@ std::vector<std::pair<double, double>> stable_intervals(const analysis::Branch& 
 int run_continue(const ContinueArgs& a) {
   const ModelPtr model = a.model.make();
   const IntegratorOptions iopt = a.model.integrator_options();
-  const auto ctl = make_controller(a.controller, *model);
+  const auto ctl = analysis::make_closed_loop(a.controller, model, iopt, std::nullopt);
   const Range def = default_range(model->name());
   analysis::ContinuationOptions o;
   o.slope_min = a.slope_min.value_or(def.lo);
@@ -223,7 +224,7 @@ Action add_continue(CLI::App& app) {
   app.add_option("--max-period", a->max_period, "switch branches at period doublings up to this period")->capture_default_str();
   app.add_option("--seed", a->seed, "seed of the start search")->capture_default_str();
   app.add_option("--step", a->step, "initial arclength step")->capture_default_str();
-  app.add_option("--controller", a->controller, "passive | torque:U")->capture_default_str();
+  app.add_option("--controller", a->controller, saunter::controller_forms())->capture_default_str();
   app.add_option("--out", a->out, "branches CSV")->capture_default_str();
   app.add_option("--special", a->special, "special points CSV")->capture_default_str();
   app.add_flag("--one-direction", a->one_direction, "follow increasing slope only from the start");

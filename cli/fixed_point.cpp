@@ -9,6 +9,7 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "saunter/analysis/fixed_point_search.hpp"
+#include "saunter/analysis/closed_loop.hpp"
 #include "saunter/control/make_controller.hpp"
 #include "saunter/io/parse_number.hpp"
 #include "saunter/io/run_metadata.hpp"
@@ -36,7 +37,7 @@ int run_fixed_point(const FixedPointArgs& a) {
   if (a.out.empty()) throw std::invalid_argument("--out: must name a file");
   const ModelPtr model = a.model.make();
   const IntegratorOptions iopt = a.model.integrator_options();
-  const auto ctl = make_controller(a.controller, *model);
+  const auto ctl = analysis::make_closed_loop(a.controller, model, iopt, a.slope);
   const int d = model->section_dim();
   analysis::NewtonOptions newton;
   newton.period = a.period;
@@ -162,7 +163,7 @@ Action add_fixed_point(CLI::App& app) {
   app.add_option("--starts", a->starts, "random starts of the search")->capture_default_str();
   app.add_option("--seed", a->seed, "seed of the search's start sampler")->capture_default_str();
   app.add_option("--tol", a->tolerance, "Newton tolerance on max|P^k(s) - s|")->capture_default_str();
-  app.add_option("--controller", a->controller, "passive | torque:U")->capture_default_str();
+  app.add_option("--controller", a->controller, saunter::controller_forms())->capture_default_str();
   app.add_option("--out", a->out, "CSV, one row per orbit point")->capture_default_str();
   app.add_flag("--json", a->json, "print one JSON document on stdout");
   return [a] { return run_fixed_point(*a); };

@@ -11,6 +11,7 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "saunter/analysis/walk_summary.hpp"
+#include "saunter/analysis/closed_loop.hpp"
 #include "saunter/control/make_controller.hpp"
 #include "saunter/io/csv_writer.hpp"
 #include "saunter/io/parse_number.hpp"
@@ -94,7 +95,7 @@ int run_simulate(const SimulateArgs& a) {
   std::ostringstream tspec;
   tspec.precision(17);
   if (a.torque) tspec << "torque:" << *a.torque;
-  const std::unique_ptr<Controller> ctl = make_controller(a.torque ? tspec.str() : a.controller, *model);
+  const std::unique_ptr<Controller> ctl = analysis::make_closed_loop(a.torque ? tspec.str() : a.controller, model, iopt, slope);
   analysis::WalkSummaryOptions sopt;
   sopt.convergence_tol = a.convergence_tol;
   sopt.validate();
@@ -186,7 +187,7 @@ Action add_simulate(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--steps", a->steps, "number of steps")->capture_default_str();
   app.add_option("--torque", a->torque, "constant hip torque U [N m] (same as --controller torque:U)");
-  app.add_option("--controller", a->controller, "passive | torque:U")->capture_default_str();
+  app.add_option("--controller", a->controller, saunter::controller_forms())->capture_default_str();
   app.add_option("--out", a->out, "per-step CSV")->capture_default_str();
   app.add_option("--trajectory", a->trajectory, "trajectory CSV sampled every --dt");
   app.add_option("--dt", a->dt, "trajectory sampling interval [s]")->capture_default_str();

@@ -10,6 +10,7 @@ add_executable(saunter_tests
   sim/step_jacobian_test.cpp
   sim/integrator_agreement_test.cpp
   sim/sensitivity_agreement_test.cpp
+  control/controller_test.cpp
   io/io_test.cpp
   analysis/walk_summary_test.cpp
   analysis/orbit_diagram_test.cpp

@@ -1,0 +1,42 @@
+#pragma once
+/// Closed loops that need analysis to be built: energy shaping about a reference gait found by
+/// the fixed-point search, and energy shaping at its best (gain tuned per slope by NLopt).
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "saunter/analysis/fixed_point.hpp"
+#include "saunter/control/energy_shaping_controller.hpp"
+
+namespace saunter::analysis {
+
+/// The most stable passive period-1 gait at `slope` (seeded search), if any.
+std::optional<FixedPoint> passive_gait(const ModelPtr& model, double slope, const IntegratorOptions& iopt,
+                                       std::uint64_t seed = 1);
+
+struct EnergyTuningOptions {
+  double k_max = 50.0;   ///< gains searched in [0, k_max]
+  double u_max = 10.0;   ///< torque bound of the tuned controller
+  std::optional<double> reference_slope;  ///< default: the slope itself
+  int max_evaluations = 40;
+  void validate() const;
+};
+
+struct EnergyTuning {
+  bool found = false;            ///< false: no reference gait, or no gain gives a closed-loop gait
+  EnergyShapingParameters parameters;
+  FixedPoint gait;               ///< the closed-loop gait with the tuned gain
+  std::string message;
+};
+
+/// The gain minimising the spectral radius of the closed-loop period-1 gait at `slope`.
+EnergyTuning tune_energy_shaping(const ModelPtr& model, double slope, const IntegratorOptions& iopt,
+                                 const EnergyTuningOptions& opt = {});
+
+/// Every --controller form, including energy:k=K,ref=SLOPE (E_ref of the passive gait at SLOPE)
+/// and energy-best (tuned at `slope`; commands spanning many slopes pass nothing and get an error
+/// saying so). Throws std::invalid_argument on bad input.
+std::unique_ptr<Controller> make_closed_loop(const std::string& spec, const ModelPtr& model,
+                                             const IntegratorOptions& iopt, std::optional<double> slope);
+
+}  // namespace saunter::analysis

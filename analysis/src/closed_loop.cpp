@@ -1,0 +1,135 @@
+#include "saunter/analysis/closed_loop.hpp"
+
+#include <cmath>
+#include <functional>
+#include <stdexcept>
+
+#include <nlopt.hpp>
+
+#include "saunter/analysis/fixed_point_search.hpp"
+#include "saunter/control/make_controller.hpp"
+#include "saunter/control/passive_controller.hpp"
+
+namespace saunter::analysis {
+
+std::optional<FixedPoint> passive_gait(const ModelPtr& model, double slope, const IntegratorOptions& iopt,
+                                       std::uint64_t seed) {
+  StepMap map(model, iopt);
+  PassiveController passive;
+  SearchOptions so;
+  so.seed = seed;
+  auto found = search_fixed_points(map, slope, passive, so);
+  if (found.empty()) return std::nullopt;
+  return found.front();
+}
+
+void EnergyTuningOptions::validate() const {
+  if (!(std::isfinite(k_max) && k_max > 0)) throw std::invalid_argument("energy tuning: k_max must be > 0");
+  if (!(std::isfinite(u_max) && u_max > 0)) throw std::invalid_argument("energy tuning: u_max must be > 0");
+  if (max_evaluations < 5) throw std::invalid_argument("energy tuning: max_evaluations must be >= 5");
+}
+
+EnergyTuning tune_energy_shaping(const ModelPtr& model, double slope, const IntegratorOptions& iopt,
+                                 const EnergyTuningOptions& opt) {
+  opt.validate();
+  EnergyTuning t;
+  const double ref_slope = opt.reference_slope.value_or(slope);
+  const auto ref = passive_gait(model, ref_slope, iopt);
+  if (!ref) {
+    t.message = "no passive period-1 gait at the reference slope " + std::to_string(ref_slope);
+    return t;
+  }
+  StepMap map(model, iopt);
+  EnergyShapingParameters p;
+  p.u_max = opt.u_max;
+  p.reference_slope = ref_slope;
+  p.reference_energy = model->energy(model->section_to_state(ref->state, ref_slope), ref_slope);
+  StateVector guess = ref->state;
+  // Spectral radius of the closed-loop gait for gain k (a penalty where there is none).
+  auto radius = [&](double k, FixedPoint* out) {
+    EnergyShapingParameters q = p;
+    q.gain = k;
+    EnergyShapingController ctl(model, q);
+    const FixedPoint fp = find_fixed_point(map, guess, slope, ctl);
+    if (!fp.converged()) return 10.0;
+    if (out) *out = fp;
+    return fp.floquet.spectral_radius;
+  };
+  // Coarse log-spaced scan, then a bounded local search from the best gain.
+  double best_k = 0.0, best = radius(0.0, nullptr);
+  for (int i = 0; i <= 10; ++i) {
+    const double k = opt.k_max * std::pow(10.0, -3.0 + 0.3 * i);
+    const double r = radius(k, nullptr);
+    if (r < best) best = r, best_k = k;
+  }
+  nlopt::opt local(nlopt::LN_COBYLA, 1);
+  local.set_lower_bounds(std::vector<double>{0.0});
+  local.set_upper_bounds(std::vector<double>{opt.k_max});
+  local.set_maxeval(opt.max_evaluations);
+  local.set_xtol_abs(1e-6 * opt.k_max);
+  local.set_initial_step(std::max(1e-3 * opt.k_max, 0.2 * best_k));
+  auto obj = [](unsigned, const double* x, double*, void* data) {
+    auto* f = static_cast<std::function<double(double)>*>(data);
+    return (*f)(x[0]);
+  };
+  std::function<double(double)> f = [&](double k) { return radius(k, nullptr); };
+  local.set_min_objective(obj, &f);
+  std::vector<double> x{best_k};
+  double fx = best;
+  try {
+    local.optimize(x, fx);
+  } catch (const std::exception&) {
+    // NLopt reports roundoff-limited stops as exceptions; x holds its best point.
+  }
+  if (fx < best) best = fx, best_k = x[0];
+  FixedPoint gait;
+  if (radius(best_k, &gait) >= 10.0) {
+    t.message = "no gain in [0, k_max] gives a closed-loop period-1 gait";
+    return t;
+  }
+  t.found = true;
+  t.parameters = p;
+  t.parameters.gain = best_k;
+  t.gait = gait;
+  return t;
+}
+
+std::unique_ptr<Controller> make_closed_loop(const std::string& spec, const ModelPtr& model,
+                                             const IntegratorOptions& iopt, std::optional<double> slope) {
+  const std::string where = "controller '" + spec + "'";
+  if (spec.rfind("energy:", 0) == 0 && spec.find("ref=") != std::string::npos &&
+      spec.find("eref=") == std::string::npos) {
+    auto kv = parse_key_values(spec.substr(7), where);
+    for (const auto& [k, v] : kv)
+      if (k != "k" && k != "ref" && k != "umax")
+        throw std::invalid_argument(where + ": unknown key '" + k + "' (allowed: k, eref, ref, umax)");
+    if (!kv.count("k")) throw std::invalid_argument(where + ": needs k=GAIN");
+    const auto gait = passive_gait(model, kv.at("ref"), iopt);
+    if (!gait) throw std::invalid_argument(where + ": no passive period-1 gait at the reference slope " + std::to_string(kv.at("ref")));
+    EnergyShapingParameters p;
+    p.gain = kv.at("k");
+    p.reference_slope = kv.at("ref");
+    p.reference_energy = model->energy(model->section_to_state(gait->state, p.reference_slope), p.reference_slope);
+    if (kv.count("umax")) p.u_max = kv.at("umax");
+    return std::make_unique<EnergyShapingController>(model, p);
+  }
+  if (spec == "energy-best" || spec.rfind("energy-best:", 0) == 0) {
+    if (!slope) throw std::invalid_argument(where + ": energy-best is tuned per slope; this command spans many slopes (use energy:k=..,ref=.. or saunter compare)");
+    EnergyTuningOptions o;
+    if (spec.size() > 12) {
+      for (const auto& [k, v] : parse_key_values(spec.substr(12), where)) {
+        if (k == "kmax") o.k_max = v;
+        else if (k == "umax") o.u_max = v;
+        else if (k == "ref") o.reference_slope = v;
+        else throw std::invalid_argument(where + ": unknown key '" + k + "' (allowed: kmax, umax, ref)");
+      }
+    }
+    if (!model->has_actuator()) throw std::invalid_argument(where + ": model " + model->name() + " has no hip actuator");
+    const EnergyTuning t = tune_energy_shaping(model, *slope, iopt, o);
+    if (!t.found) throw std::invalid_argument(where + ": " + t.message);
+    return std::make_unique<EnergyShapingController>(model, t.parameters);
+  }
+  return make_controller(spec, model);
+}
+
+}  // namespace saunter::analysis
