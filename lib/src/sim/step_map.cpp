@@ -22,10 +22,16 @@ StepResult StepMap::step(const StateVector& s, double slope, Controller& ctl, lo
 StepResult StepMap::step_from_state(const StateVector& x0, double slope, Controller& ctl,
                                     long step_index, const Sampling* sampling) {
   StepResult r;
+  SwingResult sw;
+  run_step(*integrator_, x0, slope, ctl, step_index, sampling, r, sw);
+  return r;
+}
+
+void StepMap::run_step(SwingIntegrator& integrator, const StateVector& x0, double slope, Controller& ctl,
+                       long step_index, const Sampling* sampling, StepResult& r, SwingResult& sw) const {
   r.start = x0;
-  const StateVector s0 = model_->state_to_section(x0);
-  ctl.begin_step(StepContext{s0, x0, slope, step_index});
-  const SwingResult sw = integrator_->integrate(x0, slope, ctl, sampling);
+  ctl.begin_step(StepContext{model_->state_to_section(x0), x0, slope, step_index});
+  sw = integrator.integrate(x0, slope, ctl, sampling);
   r.reason = sw.reason;
   r.pre_impact = sw.x;
   r.duration = sw.t;
@@ -33,13 +39,12 @@ StepResult StepMap::step_from_state(const StateVector& x0, double slope, Control
   r.effort = sw.effort;
   r.n_steps = sw.n_steps;
   r.n_evals = sw.n_evals;
-  if (!r.walked()) return r;
+  if (!r.walked()) return;
   const ImpactResult imp = model_->impact(sw.x, x0, slope);
   r.post_impact = imp.post;
   r.step_length = imp.step_length;
   r.energy_loss = imp.energy_loss;
   r.section = model_->state_to_section(imp.post);
-  return r;
 }
 
 StepJacobian StepMap::step_with_jacobian(const StateVector& s, double slope, Controller& ctl, long step_index) {
@@ -48,23 +53,9 @@ StepJacobian StepMap::step_with_jacobian(const StateVector& s, double slope, Con
   const WalkerModel& m = *model_;
   const StateVector x0 = m.section_to_state(s, slope);
   StepJacobian J;
-  StepResult& r = J.result;
-  r.start = x0;
-  ctl.begin_step(StepContext{s, x0, slope, step_index});
-  const SwingResult sw = sensitivity_integrator_->integrate(x0, slope, ctl, nullptr);
-  r.reason = sw.reason;
-  r.pre_impact = sw.x;
-  r.duration = sw.t;
-  r.work = sw.work;
-  r.effort = sw.effort;
-  r.n_steps = sw.n_steps;
-  r.n_evals = sw.n_evals;
-  if (!r.walked()) return J;
-  const ImpactResult imp = m.impact(sw.x, x0, slope);
-  r.post_impact = imp.post;
-  r.step_length = imp.step_length;
-  r.energy_loss = imp.energy_loss;
-  r.section = m.state_to_section(imp.post);
+  SwingResult sw;
+  run_step(*sensitivity_integrator_, x0, slope, ctl, step_index, nullptr, J.result, sw);
+  if (!J.result.walked()) return J;
 
   // Saltation: the heel-strike time moves with the start, dT = -(grad g . dx) / (grad g . f).
   const SwingSensitivity& sens = *sw.sensitivity;
@@ -79,7 +70,7 @@ StepJacobian StepMap::step_with_jacobian(const StateVector& s, double slope, Con
   const StateVector dx_du = sens.phi_u + sens.f_end * J.dT_du;
   const StateVector dx_dslope = sens.phi_slope + sens.f_end * J.dT_dslope;
   // Through the impact map and back to section coordinates.
-  const StateMatrix M = m.state_to_section_jacobian(imp.post) * m.impact_jacobian(sw.x);
+  const StateMatrix M = m.state_to_section_jacobian(J.result.post_impact) * m.impact_jacobian(sw.x);
   J.dP_ds = M * dx_ds;
   J.dP_du = M * dx_du;
   J.dP_dslope = M * dx_dslope;

@@ -59,6 +59,10 @@ class StepMap {
                              const Sampling* sampling = nullptr);
 
  private:
+  // One swing phase and the impact, shared by step_from_state() and step_with_jacobian().
+  void run_step(SwingIntegrator& integrator, const StateVector& x0, double slope, Controller& ctl, long step_index,
+                const Sampling* sampling, StepResult& r, SwingResult& sw) const;
+
   ModelPtr model_;
   IntegratorOptions opt_;
   std::unique_ptr<SwingIntegrator> integrator_;
