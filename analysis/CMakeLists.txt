@@ -7,7 +7,9 @@ add_library(saunter_analysis
   src/fixed_point_search.cpp
   src/continuation.cpp
   src/closed_loop.cpp
+  src/controller_comparison.cpp
   src/orbit_diagram.cpp
+  src/basin_grid.cpp src/attractor_registry.cpp src/basin_map.cpp src/basin_output.cpp src/cell_mapping.cpp src/basin_sweep.cpp src/detail/sparse_graph.cpp
 )
 add_library(saunter::analysis ALIAS saunter_analysis)
 target_include_directories(saunter_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -13,5 +13,8 @@ Action add_models(CLI::App& app);
 Action add_bifurcation(CLI::App& app);
 Action add_fixed_point(CLI::App& app);
 Action add_continue(CLI::App& app);
+Action add_compare(CLI::App& app);
+Action add_basin(CLI::App& app);
+Action add_basin_sweep(CLI::App& app);
 
 }  // namespace saunter::cli

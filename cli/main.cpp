@@ -24,6 +24,9 @@ int main(int argc, char** argv) {
   add("bifurcation", "final-state (orbit) diagram over slope with the largest Lyapunov exponent", add_bifurcation);
   add("fixed-point", "period-k gaits at one slope with Floquet multipliers (Newton or search)", add_fixed_point);
   add("continue", "continue a gait in slope: period doublings, folds, the cascade, the end of walking", add_continue);
+  add("compare", "closed loops side by side over slopes: gait, stability, basin, convergence, cost", add_compare);
+  add("basin", "basin of attraction map over a slice of the section: direct, cell mapping or gcm", add_basin);
+  add("basin-sweep", "basin size (area or volume fraction per attractor) over slope", add_basin_sweep);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

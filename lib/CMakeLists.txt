@@ -22,6 +22,8 @@ add_library(saunter_core
   src/io/initial_states.cpp
   src/io/run_metadata.cpp
   src/io/progress_reporter.cpp
+  src/io/png_image.cpp
+  src/io/partial_results.cpp
 )
 add_library(saunter::core ALIAS saunter_core)
 target_include_directories(saunter_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -16,9 +16,11 @@ add_executable(saunter_tests
   analysis/orbit_diagram_test.cpp
   analysis/fixed_point_test.cpp
   analysis/continuation_test.cpp
+  analysis/controller_comparison_test.cpp
   cli/cli_test.cpp
   cli/bifurcation_cli_test.cpp
   cli/analysis_cli_test.cpp
+  analysis/basin_map_test.cpp analysis/cell_mapping_test.cpp analysis/basin_sweep_test.cpp cli/basin_cli_test.cpp io/png_image_test.cpp io/partial_results_test.cpp
 )
 target_link_libraries(saunter_tests PRIVATE saunter::analysis saunter::core GTest::gtest_main saunter_warnings)
 target_include_directories(saunter_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

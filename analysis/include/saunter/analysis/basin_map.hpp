@@ -1,0 +1,165 @@
+#pragma once
+/// Basins of attraction by direct simulation: every cell centre of a grid over the section state
+/// (basin_grid.hpp) is walked for up to N steps and labelled converged (to which attractor), walking
+/// (neither converged nor fell), fell (with the reason) or invalid (model.invalid_start). Attractors
+/// are found on the fly: a recurrence |s_k - s_{k-p}| < tol (p <= max_period) is polished by Newton
+/// at period p; a stable orbit joins the map's AttractorRegistry. Parallel over rows of cells
+/// (std::thread, one StepMap and controller clone per thread); interruptible and resumable by rows.
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "saunter/analysis/attractor_registry.hpp"
+#include "saunter/analysis/basin_grid.hpp"
+#include "saunter/analysis/fixed_point.hpp"
+#include "saunter/sim/step_map.hpp"
+
+namespace saunter::analysis {
+
+/// What became of a start.
+enum class CellLabel : std::uint8_t {
+  converged,  ///< came within the convergence tolerance of an attractor
+  walking,    ///< still walking after the step limit without converging (chaotic or slow walking)
+  fell,       ///< fell (reason in CellOutcome::fall_reason)
+  invalid,    ///< not a valid start (model.invalid_start)
+  outside,    ///< cell mapping only: the image left the grid and did not come back
+};
+/// "converged", "walking", "fell", "invalid", "outside".
+std::string to_string(CellLabel l);
+std::optional<CellLabel> parse_cell_label(const std::string& s);
+
+/// The outcome of one cell.
+struct CellOutcome {
+  CellLabel label = CellLabel::walking;
+  int attractor = 0;          ///< id (>= 1) of the attractor for converged cells, else 0
+  int steps_to_converge = -1; ///< converged: first step within the tolerance (0: the start itself); else -1
+  int steps_to_fall = -1;     ///< fell: 1-based step that fell; else -1
+  FallReason fall_reason = FallReason::none;
+  double probability = NAN;   ///< generalized cell mapping: probability of the labelled outcome
+  friend bool operator==(const CellOutcome& a, const CellOutcome& b) {
+    return a.label == b.label && a.attractor == b.attractor && a.steps_to_converge == b.steps_to_converge &&
+           a.steps_to_fall == b.steps_to_fall && a.fall_reason == b.fall_reason &&
+           ((std::isnan(a.probability) && std::isnan(b.probability)) || a.probability == b.probability);
+  }
+};
+
+/// How one start is followed (direct maps; the identification of cell-mapping groups).
+struct FollowOptions {
+  long max_steps = 50;           ///< steps per start, in [1, 10^6]
+  double convergence_tol = 1e-6; ///< max-norm distance to an orbit point that counts as converged, in (0, 1)
+  int max_period = 8;            ///< longest period detected by recurrence, in [1, 64]
+  NewtonOptions newton;          ///< polishing of a recurrence (its period is set per recurrence)
+  /// Throws std::invalid_argument whose message starts with the field name.
+  void validate() const;
+  /// Tolerance under which two polished orbits are one attractor: max(convergence_tol, 1e-8).
+  double match_tol() const { return std::max(convergence_tol, 1e-8); }
+};
+
+/// Follows starts at one slope: a per-thread object (its own StepMap and controller clones)
+/// sharing the map's registry.
+class CellFollower {
+ public:
+  /// `on_new` is called (under the registry's lock) for each attractor this follower registers.
+  CellFollower(const ModelPtr& model, const IntegratorOptions& integrator, const Controller& ctl, double slope,
+               const FollowOptions& opt, AttractorRegistry& registry,
+               std::function<void(const Attractor&)> on_new = {});
+  ~CellFollower();
+  CellFollower(const CellFollower&) = delete;
+  CellFollower& operator=(const CellFollower&) = delete;
+
+  /// Walks from section state s0 and labels it.
+  CellOutcome follow(const StateVector& s0);
+  /// One step from s (for cell mapping); a next state that is not a valid start counts as a fall.
+  StepResult step(const StateVector& s, long step_index);
+  /// Newton from s at `period` (reduced to the orbit's minimal period); registers a stable orbit
+  /// and returns its id, or 0 if Newton fails or the orbit is unstable.
+  int polish(const StateVector& s, int period);
+  StepMap& step_map() { return map_; }
+
+ private:
+  int near_known(const StateVector& s, double* dist = nullptr);
+
+  StepMap map_;
+  std::unique_ptr<Controller> ctl_, polish_ctl_;
+  double slope_;
+  FollowOptions opt_;
+  AttractorRegistry& registry_;
+  std::function<void(const Attractor&)> on_new_;
+  std::vector<Attractor> known_;
+  long known_version_ = -1;
+  std::vector<StateVector> hist_;
+};
+
+struct DirectBasinOptions {
+  BasinGrid grid;
+  double slope = 0.0;  ///< [rad], finite, |slope| < pi/2
+  FollowOptions follow;
+  int threads = 0;     ///< worker threads, >= 0; 0 = all cores
+  void validate(const WalkerModel& model) const;
+  /// Threads that will run (resolves 0; never more than there are rows).
+  int resolved_threads() const;
+};
+
+/// A basin map by any method.
+struct BasinMap {
+  std::string method;               ///< "direct", "cell" (simple cell mapping), "gcm"
+  BasinGrid grid;
+  double slope = 0.0;
+  std::vector<CellOutcome> cells;   ///< by cell number (BasinGrid::cell)
+  std::vector<Attractor> attractors;///< ids 1..K in attractor_less order; attractors[id - 1]
+  std::vector<char> row_done;       ///< which rows were computed (all, unless interrupted)
+  long finished_rows() const;
+  bool complete() const;
+  const Attractor* attractor(int id) const {
+    return id >= 1 && id <= static_cast<int>(attractors.size()) ? &attractors[static_cast<std::size_t>(id - 1)] : nullptr;
+  }
+};
+
+/// Cells of each outcome.
+struct BasinCounts {
+  long total = 0, converged = 0, walking = 0, fell = 0, invalid = 0, outside = 0;
+  std::vector<long> per_attractor;  ///< by id - 1
+};
+BasinCounts count_outcomes(const BasinMap& m);
+
+/// Rows finished by an interrupted run (provisional attractor ids as in `attractors`).
+struct BasinPartial {
+  std::vector<Attractor> attractors;
+  std::vector<std::pair<long, std::vector<CellOutcome>>> rows;
+};
+
+/// Run control of direct_basin_map().
+struct BasinHooks {
+  /// Checked before each row starts: once true, the rows in progress finish and the run returns.
+  const std::atomic<bool>* stop = nullptr;
+  /// Each finished row with its cells (provisional attractor ids), never concurrently.
+  std::function<void(long row, const std::vector<CellOutcome>& cells)> on_row_done;
+  /// Each attractor when it is registered (provisional id), before any row referring to it.
+  std::function<void(const Attractor&)> on_attractor;
+};
+
+/// The direct map over opt.grid. Cell outcomes do not depend on the number of threads or on
+/// resuming; final ids follow attractor_less. Throws std::invalid_argument for bad options.
+BasinMap direct_basin_map(const ModelPtr& model, const IntegratorOptions& integrator, const Controller& ctl,
+                          const DirectBasinOptions& opt, const BasinPartial& previous = {},
+                          const BasinHooks& hooks = {});
+
+/// Renumbers the registry's attractors by attractor_less, dropping those no cell refers to, and
+/// rewrites the cells' ids (used by every method at the end of a map).
+void finalize_attractor_ids(BasinMap& m, const std::vector<Attractor>& registered);
+
+/// Fraction of cells of two maps on the same grid with the same outcome: the same label, and for
+/// converged cells attractors that are the same (same_attractor with `tol`).
+double basin_agreement(const BasinMap& a, const BasinMap& b, double tol);
+
+/// The options and everything else a map depends on, as stored in meta.json and compared when
+/// resuming: model, controller, integrator, slope, grid, follow options.
+nlohmann::json direct_basin_parameters(const WalkerModel& model, const Controller& ctl,
+                                       const IntegratorOptions& integrator, const DirectBasinOptions& opt);
+nlohmann::json follow_options_json(const FollowOptions& f);
+
+}  // namespace saunter::analysis

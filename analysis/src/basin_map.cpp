@@ -1,0 +1,347 @@
+#include "saunter/analysis/basin_map.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <exception>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <numbers>
+#include <stdexcept>
+#include <thread>
+
+#include "saunter/analysis/fixed_point_search.hpp"
+#include "saunter/control/controller.hpp"
+#include "saunter/io/run_metadata.hpp"
+
+namespace saunter::analysis {
+
+namespace {
+
+std::string fmt(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+int hardware_threads() { return std::max(1, static_cast<int>(std::thread::hardware_concurrency())); }
+
+}  // namespace
+
+std::string to_string(CellLabel l) {
+  switch (l) {
+    case CellLabel::converged: return "converged";
+    case CellLabel::walking: return "walking";
+    case CellLabel::fell: return "fell";
+    case CellLabel::invalid: return "invalid";
+    case CellLabel::outside: return "outside";
+  }
+  return "unknown";
+}
+
+std::optional<CellLabel> parse_cell_label(const std::string& s) {
+  for (CellLabel l : {CellLabel::converged, CellLabel::walking, CellLabel::fell, CellLabel::invalid, CellLabel::outside})
+    if (to_string(l) == s) return l;
+  return std::nullopt;
+}
+
+void FollowOptions::validate() const {
+  if (max_steps < 1 || max_steps > 1'000'000)
+    throw std::invalid_argument("max_steps = " + std::to_string(max_steps) + ": must be in [1, 1000000]");
+  if (!(std::isfinite(convergence_tol) && convergence_tol > 0.0 && convergence_tol < 1.0))
+    throw std::invalid_argument("convergence_tol = " + fmt(convergence_tol) + ": must be in (0, 1)");
+  if (max_period < 1 || max_period > 64)
+    throw std::invalid_argument("max_period = " + std::to_string(max_period) + ": must be in [1, 64]");
+  newton.validate();
+}
+
+nlohmann::json follow_options_json(const FollowOptions& f) {
+  return {{"max_steps", f.max_steps},
+          {"convergence_tol", f.convergence_tol},
+          {"max_period", f.max_period},
+          {"newton_tolerance", f.newton.tolerance},
+          {"newton_max_iterations", f.newton.max_iterations}};
+}
+
+// ---- one start ----------------------------------------------------------------------------
+
+CellFollower::CellFollower(const ModelPtr& model, const IntegratorOptions& integrator, const Controller& ctl,
+                           double slope, const FollowOptions& opt, AttractorRegistry& registry,
+                           std::function<void(const Attractor&)> on_new)
+    : map_(model, integrator),
+      ctl_(ctl.clone()),
+      polish_ctl_(ctl.clone()),
+      slope_(slope),
+      opt_(opt),
+      registry_(registry),
+      on_new_(std::move(on_new)) {
+  hist_.reserve(static_cast<std::size_t>(std::min<long>(opt.max_steps + 1, 100000)));
+}
+
+CellFollower::~CellFollower() = default;
+
+int CellFollower::near_known(const StateVector& s, double* dist) {
+  const long v = registry_.version();
+  if (v != known_version_) {
+    known_ = registry_.snapshot();
+    known_version_ = v;
+  }
+  // The closest attractor within the tolerance, so that the answer does not depend on the order
+  // in which the threads registered them.
+  int best = 0;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (const Attractor& a : known_) {
+    const double d = distance_to_orbit(s, a);
+    if (d < opt_.convergence_tol && d < best_d) best = a.id, best_d = d;
+  }
+  if (dist) *dist = best_d;
+  return best;
+}
+
+int CellFollower::polish(const StateVector& s, int period) {
+  NewtonOptions no = opt_.newton;
+  no.period = period;
+  FixedPoint fp = find_fixed_point(map_, s, slope_, *polish_ctl_, no);
+  if (!fp.converged()) return 0;
+  const int m = minimal_period(fp, opt_.match_tol());
+  if (m < period) {
+    no.period = m;
+    fp = find_fixed_point(map_, fp.state, slope_, *polish_ctl_, no);
+    if (!fp.converged()) return 0;
+  }
+  if (!fp.floquet.stable) return 0;
+  return registry_.add(attractor_from_fixed_point(fp), on_new_);
+}
+
+StepResult CellFollower::step(const StateVector& s, long step_index) {
+  StepResult r = map_.step(s, slope_, *ctl_, step_index);
+  if (r.walked() && map_.model().invalid_start(r.section, slope_))
+    // The orbit left the admissible starts (the convention of periodic_map).
+    r.reason = r.section.allFinite() ? FallReason::walked_backward : FallReason::non_finite;
+  return r;
+}
+
+CellOutcome CellFollower::follow(const StateVector& s0) {
+  CellOutcome out;
+  if (map_.model().invalid_start(s0, slope_)) {
+    out.label = CellLabel::invalid;
+    return out;
+  }
+  if (const int id = near_known(s0)) {
+    out.label = CellLabel::converged;
+    out.attractor = id;
+    out.steps_to_converge = 0;
+    return out;
+  }
+  hist_.clear();
+  hist_.push_back(s0);
+  std::uint64_t tried = 0;  // periods already polished from this start (bit p - 1)
+  StateVector s = s0;
+  for (long k = 1; k <= opt_.max_steps; ++k) {
+    const StepResult r = step(s, k - 1);
+    if (!r.walked()) {
+      out.label = CellLabel::fell;
+      out.fall_reason = r.reason;
+      out.steps_to_fall = static_cast<int>(k);
+      return out;
+    }
+    s = r.section;
+    hist_.push_back(s);
+    if (const int id = near_known(s)) {
+      out.label = CellLabel::converged;
+      out.attractor = id;
+      out.steps_to_converge = static_cast<int>(k);
+      return out;
+    }
+    const int pmax = static_cast<int>(std::min<long>(opt_.max_period, k));
+    for (int p = 1; p <= pmax; ++p) {
+      if (!((s - hist_[static_cast<std::size_t>(k - p)]).cwiseAbs().maxCoeff() < opt_.convergence_tol)) continue;
+      // The smallest recurring period only: a multiple of it would polish to the same orbit.
+      const std::uint64_t bit = std::uint64_t{1} << (p - 1);
+      if (!(tried & bit)) {
+        tried |= bit;
+        if (polish(s, p)) {
+          // The first state of this walk within the tolerance of the (now known) attractor.
+          for (long j = 0; j <= k; ++j)
+            if (const int id = near_known(hist_[static_cast<std::size_t>(j)])) {
+              out.label = CellLabel::converged;
+              out.attractor = id;
+              out.steps_to_converge = static_cast<int>(j);
+              return out;
+            }
+        }
+      }
+      break;
+    }
+  }
+  out.label = CellLabel::walking;
+  return out;
+}
+
+// ---- the map ------------------------------------------------------------------------------
+
+void DirectBasinOptions::validate(const WalkerModel& model) const {
+  if (!(std::isfinite(slope) && std::abs(slope) < std::numbers::pi / 2))
+    throw std::invalid_argument("slope = " + fmt(slope) + ": must be finite with |slope| < pi/2 rad");
+  grid.validate(model);
+  follow.validate();
+  if (threads < 0 || threads > 4096)
+    throw std::invalid_argument("threads = " + std::to_string(threads) + ": must be in [0, 4096]");
+}
+
+int DirectBasinOptions::resolved_threads() const {
+  const long t = threads > 0 ? threads : hardware_threads();
+  return static_cast<int>(std::clamp(t, 1L, std::max(1L, grid.row_count())));
+}
+
+long BasinMap::finished_rows() const { return static_cast<long>(std::count(row_done.begin(), row_done.end(), 1)); }
+
+bool BasinMap::complete() const { return finished_rows() == static_cast<long>(row_done.size()); }
+
+BasinCounts count_outcomes(const BasinMap& m) {
+  BasinCounts c;
+  c.per_attractor.assign(m.attractors.size(), 0);
+  for (const CellOutcome& o : m.cells) {
+    ++c.total;
+    switch (o.label) {
+      case CellLabel::converged:
+        ++c.converged;
+        if (o.attractor >= 1 && o.attractor <= static_cast<int>(c.per_attractor.size()))
+          ++c.per_attractor[static_cast<std::size_t>(o.attractor - 1)];
+        break;
+      case CellLabel::walking: ++c.walking; break;
+      case CellLabel::fell: ++c.fell; break;
+      case CellLabel::invalid: ++c.invalid; break;
+      case CellLabel::outside: ++c.outside; break;
+    }
+  }
+  return c;
+}
+
+void finalize_attractor_ids(BasinMap& m, const std::vector<Attractor>& registered) {
+  std::map<int, long> used;
+  for (const CellOutcome& o : m.cells)
+    if (o.label == CellLabel::converged && o.attractor > 0) ++used[o.attractor];
+  std::vector<Attractor> keep;
+  for (const Attractor& a : registered)
+    if (used.count(a.id)) keep.push_back(a);
+  std::sort(keep.begin(), keep.end(), attractor_less);
+  std::map<int, int> renumber;
+  for (std::size_t i = 0; i < keep.size(); ++i) {
+    renumber[keep[i].id] = static_cast<int>(i) + 1;
+    keep[i].id = static_cast<int>(i) + 1;
+  }
+  for (CellOutcome& o : m.cells)
+    if (o.label == CellLabel::converged && o.attractor > 0) {
+      auto it = renumber.find(o.attractor);
+      if (it == renumber.end()) throw std::logic_error("finalize_attractor_ids: a cell refers to an unknown attractor");
+      o.attractor = it->second;
+    }
+  m.attractors = std::move(keep);
+}
+
+BasinMap direct_basin_map(const ModelPtr& model, const IntegratorOptions& integrator, const Controller& ctl,
+                          const DirectBasinOptions& opt, const BasinPartial& previous, const BasinHooks& hooks) {
+  opt.validate(*model);
+  BasinMap m;
+  m.method = "direct";
+  m.grid = opt.grid;
+  m.slope = opt.slope;
+  const long rows = opt.grid.row_count(), len = opt.grid.row_length();
+  m.cells.assign(static_cast<std::size_t>(opt.grid.cell_count()), CellOutcome{});
+  m.row_done.assign(static_cast<std::size_t>(rows), 0);
+
+  AttractorRegistry registry(opt.follow.match_tol());
+  for (const Attractor& a : previous.attractors) registry.restore(a);
+  for (const auto& [row, cells] : previous.rows) {
+    if (row < 0 || row >= rows || static_cast<long>(cells.size()) != len)
+      throw std::invalid_argument("resumed row " + std::to_string(row) + " does not fit the grid");
+    std::copy(cells.begin(), cells.end(), m.cells.begin() + row * len);
+    m.row_done[static_cast<std::size_t>(row)] = 1;
+  }
+  std::vector<long> todo;
+  for (long r = 0; r < rows; ++r)
+    if (!m.row_done[static_cast<std::size_t>(r)]) todo.push_back(r);
+
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> abort{false};
+  std::mutex mu;
+  std::exception_ptr error;
+  auto worker = [&] {
+    try {
+      CellFollower follower(model, integrator, ctl, opt.slope, opt.follow, registry, hooks.on_attractor);
+      std::vector<CellOutcome> out(static_cast<std::size_t>(len));
+      while (!abort.load()) {
+        if (hooks.stop && hooks.stop->load()) break;
+        const std::size_t i = next.fetch_add(1);
+        if (i >= todo.size()) break;
+        const long row = todo[i];
+        for (long c = 0; c < len; ++c)
+          out[static_cast<std::size_t>(c)] = follower.follow(opt.grid.centre_point(row * len + c));
+        std::lock_guard<std::mutex> lock(mu);
+        std::copy(out.begin(), out.end(), m.cells.begin() + row * len);
+        m.row_done[static_cast<std::size_t>(row)] = 1;
+        if (hooks.on_row_done) hooks.on_row_done(row, out);
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mu);
+      if (!error) error = std::current_exception();
+      abort = true;
+    }
+  };
+  const int nt = std::min<int>(opt.resolved_threads(), static_cast<int>(std::max<std::size_t>(1, todo.size())));
+  if (nt <= 1) {
+    worker();
+  } else {
+    std::vector<std::thread> pool;
+    for (int t = 0; t < nt; ++t) pool.emplace_back(worker);
+    for (auto& th : pool) th.join();
+  }
+  if (error) std::rethrow_exception(error);
+  // Cells of unfinished rows (an interrupted run) refer to nothing.
+  for (long r = 0; r < rows; ++r)
+    if (!m.row_done[static_cast<std::size_t>(r)])
+      std::fill(m.cells.begin() + r * len, m.cells.begin() + (r + 1) * len, CellOutcome{});
+  finalize_attractor_ids(m, registry.snapshot());
+  return m;
+}
+
+double basin_agreement(const BasinMap& a, const BasinMap& b, double tol) {
+  if (a.cells.size() != b.cells.size() || a.cells.empty())
+    throw std::invalid_argument("basin_agreement: the maps have different grids");
+  // Attractor of a -> matching attractor of b (0: none).
+  std::vector<int> match(a.attractors.size() + 1, 0);
+  for (const Attractor& x : a.attractors)
+    for (const Attractor& y : b.attractors)
+      if (same_attractor(x, y, tol)) {
+        match[static_cast<std::size_t>(x.id)] = y.id;
+        break;
+      }
+  long same = 0;
+  for (std::size_t i = 0; i < a.cells.size(); ++i) {
+    const CellOutcome &x = a.cells[i], &y = b.cells[i];
+    if (x.label != y.label) continue;
+    if (x.label == CellLabel::converged &&
+        !(x.attractor >= 1 && static_cast<std::size_t>(x.attractor) < match.size() &&
+          match[static_cast<std::size_t>(x.attractor)] == y.attractor && y.attractor != 0))
+      continue;
+    ++same;
+  }
+  return static_cast<double>(same) / static_cast<double>(a.cells.size());
+}
+
+nlohmann::json direct_basin_parameters(const WalkerModel& model, const Controller& ctl,
+                                       const IntegratorOptions& integrator, const DirectBasinOptions& opt) {
+  const nlohmann::json run = make_run_metadata("", model, ctl, integrator, std::nullopt);
+  nlohmann::json j;
+  j["method"] = "direct";
+  j["model"] = run["model"];
+  j["controller"] = run["controller"];
+  j["integrator"] = run["integrator"];
+  j["slope"] = opt.slope;
+  j["grid"] = opt.grid.to_json(model);
+  j["follow"] = follow_options_json(opt.follow);
+  return j;
+}
+
+}  // namespace saunter::analysis

@@ -1,0 +1,625 @@
+#include "saunter/analysis/cell_mapping.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <exception>
+#include <map>
+#include <mutex>
+#include <numbers>
+#include <stdexcept>
+#include <thread>
+
+#include <Eigen/QR>
+
+#include "detail/sparse_graph.hpp"
+#include "saunter/io/run_metadata.hpp"
+
+namespace saunter::analysis {
+
+namespace {
+
+int hardware_threads() { return std::max(1, static_cast<int>(std::thread::hardware_concurrency())); }
+
+std::string fmt(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+// Runs fn(state, i) for i in [0, count) on `threads` threads, each with its own state from make().
+// Stops handing out work once `stop` is set; rethrows the first exception.
+template <class Make, class Fn>
+void parallel_for(int threads, long count, Make make, Fn fn, const std::atomic<bool>* stop = nullptr) {
+  std::atomic<long> next{0};
+  std::atomic<bool> abort{false};
+  std::mutex mu;
+  std::exception_ptr error;
+  auto worker = [&] {
+    try {
+      auto state = make();
+      while (!abort.load()) {
+        if (stop && stop->load()) break;
+        const long i = next.fetch_add(1);
+        if (i >= count) break;
+        fn(*state, i);
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mu);
+      if (!error) error = std::current_exception();
+      abort = true;
+    }
+  };
+  const int nt = static_cast<int>(std::clamp<long>(threads, 1, std::max(1L, count)));
+  if (nt == 1) {
+    worker();
+  } else {
+    std::vector<std::thread> pool;
+    for (int t = 0; t < nt; ++t) pool.emplace_back(worker);
+    for (auto& th : pool) th.join();
+  }
+  if (error) std::rethrow_exception(error);
+}
+
+// Where one sample point goes: a cell or a sink, in how many steps, and why it fell.
+struct Image {
+  long node = 0;
+  int steps = 0;
+  FallReason reason = FallReason::none;
+};
+
+Image map_point(CellFollower& f, const WalkerModel& model, double slope, const BasinGrid& grid, const CellSinks& sinks,
+                long outside_steps, const StateVector& s0) {
+  if (model.invalid_start(s0, slope)) return {sinks.invalid, 0, FallReason::none};
+  StepResult r = f.step(s0, 0);
+  int w = 1;
+  while (true) {
+    if (!r.walked()) return {sinks.fell, w, r.reason};
+    if (const auto c = grid.locate(r.section)) return {*c, w, FallReason::none};
+    if (w > outside_steps) return {sinks.outside, w, FallReason::none};
+    r = f.step(r.section, w);
+    ++w;
+  }
+}
+
+// The outcome every cell of a periodic/persistent group shares.
+struct GroupOutcome {
+  CellOutcome o;  // label, attractor (provisional id), steps_to_fall for a group that falls
+};
+
+bool near_group(const BasinGrid& grid, const std::vector<long>& nodes, long cells, const StateVector& q) {
+  const auto c = grid.locate(q);
+  if (!c) return false;
+  long qi[3] = {0, 0, 0};
+  grid.index(*c, qi);
+  for (long n : nodes) {
+    if (n >= cells) continue;
+    long ni[3] = {0, 0, 0};
+    grid.index(n, ni);
+    bool close = true;
+    for (int k = 0; k < grid.dim() && close; ++k) close = std::abs(ni[k] - qi[k]) <= 1;
+    if (close) return true;
+  }
+  return false;
+}
+
+GroupOutcome identify_group(CellFollower& f, AttractorRegistry& reg, const BasinGrid& grid, const std::vector<long>& nodes,
+                            long cells, const FollowOptions& fo) {
+  const std::size_t m = std::min<std::size_t>(8, nodes.size());
+  GroupOutcome first;
+  for (std::size_t k = 0; k < m; ++k) {
+    const long cand = nodes[k * nodes.size() / m];
+    const CellOutcome o = f.follow(grid.centre_point(cand));
+    if (k == 0) first.o = o;
+    if (o.label == CellLabel::converged) {
+      GroupOutcome g;
+      g.o.label = CellLabel::converged;
+      g.o.attractor = o.attractor;
+      return g;
+    }
+  }
+  // No walk from the group converged: the group may still be a coarse image of an attractor whose
+  // basin is thinner than a cell (Newton finds it from nearby).
+  const StateVector s = grid.centre_point(nodes[0]);
+  for (int p = 1; p <= fo.max_period; ++p) {
+    const int id = f.polish(s, p);
+    if (!id) continue;
+    for (const Attractor& a : reg.snapshot())
+      if (a.id == id)
+        for (const StateVector& q : a.orbit)
+          if (near_group(grid, nodes, cells, q)) {
+            GroupOutcome g;
+            g.o.label = CellLabel::converged;
+            g.o.attractor = id;
+            return g;
+          }
+  }
+  first.o.steps_to_converge = -1;
+  if (first.o.label != CellLabel::fell) first.o.steps_to_fall = -1;
+  if (first.o.label == CellLabel::invalid) first.o.label = CellLabel::walking;  // cannot happen: group cells are valid
+  return first;
+}
+
+}  // namespace
+
+std::string to_string(CellMappingMethod m) { return m == CellMappingMethod::simple ? "cell" : "gcm"; }
+
+void CellMappingOptions::validate(const WalkerModel& model) const {
+  if (!(std::isfinite(slope) && std::abs(slope) < std::numbers::pi / 2))
+    throw std::invalid_argument("slope = " + fmt(slope) + ": must be finite with |slope| < pi/2 rad");
+  grid.validate(model);
+  if (samples < 1 || samples > 16)
+    throw std::invalid_argument("samples = " + std::to_string(samples) + ": must be in [1, 16]");
+  if (outside_steps < 0 || outside_steps > 10'000)
+    throw std::invalid_argument("outside_steps = " + std::to_string(outside_steps) + ": must be in [0, 10000]");
+  if (depth < 0 || depth > 99 || (depth > 0 && depth % 2 == 0))
+    throw std::invalid_argument("depth = " + std::to_string(depth) +
+                                ": must be odd in [1, 99] (the slice is the middle layer), or 0 (no embedding)");
+  if (depth_span && !(std::isfinite(*depth_span) && *depth_span > 0.0))
+    throw std::invalid_argument("depth_span = " + fmt(*depth_span) + ": must be finite and > 0");
+  if (depth > 0 && model.section_dim() > 3)
+    throw std::invalid_argument("depth = " + std::to_string(depth) + ": embedding needs a section of at most 3 coordinates");
+  follow.validate();
+  if (threads < 0 || threads > 4096)
+    throw std::invalid_argument("threads = " + std::to_string(threads) + ": must be in [0, 4096]");
+}
+
+BasinGrid cell_mapping_grid(const WalkerModel& model, const CellMappingOptions& opt) {
+  const int sd = model.section_dim();
+  BasinGrid g = opt.grid;
+  if (opt.depth == 0 || g.dim() >= sd) return g;
+  const SectionBox box = model.plausible_section_box(opt.slope);
+  const StateVector width = box.hi - box.lo;
+  if (!g.direction_mode()) {
+    for (int i = 0; i < sd; ++i) {
+      bool used = false;
+      for (const auto& a : g.axes) used = used || a.coordinate == i;
+      if (used) continue;
+      const double h = opt.depth_span.value_or(width[i] / 8.0);
+      BasinAxis a;
+      a.coordinate = i;
+      a.lo = g.base[i] - h;
+      a.hi = g.base[i] + h;
+      a.cells = opt.depth;
+      g.axes.push_back(a);
+    }
+    return g;
+  }
+  // Direction mode: unit normals of the plane (the complement of the directions' span).
+  Eigen::MatrixXd D(sd, g.dim());
+  for (int k = 0; k < g.dim(); ++k) D.col(k) = Eigen::VectorXd(g.axes[static_cast<std::size_t>(k)].direction);
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(D);
+  const Eigen::MatrixXd Q = qr.householderQ() * Eigen::MatrixXd::Identity(sd, sd);
+  for (int k = g.dim(); k < sd; ++k) {
+    BasinAxis a;
+    a.direction = Q.col(k);
+    double h = 0.0;
+    for (int i = 0; i < sd; ++i) h = std::max(h, std::abs(a.direction[i]) * width[i] / 8.0);
+    h = opt.depth_span.value_or(h);
+    a.lo = -h;
+    a.hi = h;
+    a.cells = opt.depth;
+    g.axes.push_back(a);
+  }
+  return g;
+}
+
+int CellMappingOptions::resolved_threads() const {
+  const long t = threads > 0 ? threads : hardware_threads();
+  return static_cast<int>(std::clamp(t, 1L, std::max(1L, grid.row_count())));
+}
+
+// ---- graph analyses -----------------------------------------------------------------------
+
+SimpleCellAnalysis analyze_simple_cell_map(const std::vector<long>& image, const std::vector<int>& weight) {
+  const long n = static_cast<long>(image.size());
+  detail::DirectedGraph g;
+  g.n = n;
+  g.ptr.resize(static_cast<std::size_t>(n) + 1);
+  g.succ = image;
+  for (long i = 0; i <= n; ++i) g.ptr[static_cast<std::size_t>(i)] = i;
+  const detail::Components comp = detail::strongly_connected_components(g);
+  std::vector<char> closed(static_cast<std::size_t>(comp.count), 1);
+  for (long i = 0; i < n; ++i)
+    if (comp.component[static_cast<std::size_t>(image[static_cast<std::size_t>(i)])] != comp.component[static_cast<std::size_t>(i)])
+      closed[static_cast<std::size_t>(comp.component[static_cast<std::size_t>(i)])] = 0;
+  SimpleCellAnalysis a;
+  a.group.assign(static_cast<std::size_t>(n), -1);
+  a.steps.assign(static_cast<std::size_t>(n), 0);
+  a.last.assign(static_cast<std::size_t>(n), -1);
+  std::vector<long> group_of_comp(static_cast<std::size_t>(comp.count), -1);
+  for (long i = 0; i < n; ++i) {
+    const long c = comp.component[static_cast<std::size_t>(i)];
+    if (!closed[static_cast<std::size_t>(c)]) continue;
+    if (group_of_comp[static_cast<std::size_t>(c)] < 0) {
+      group_of_comp[static_cast<std::size_t>(c)] = static_cast<long>(a.groups.size());
+      a.groups.emplace_back();
+    }
+    const long gi = group_of_comp[static_cast<std::size_t>(c)];
+    a.groups[static_cast<std::size_t>(gi)].push_back(i);
+    a.group[static_cast<std::size_t>(i)] = gi;
+    a.last[static_cast<std::size_t>(i)] = i;
+  }
+  // Every other node's chain ends in a group: follow it, then unwind the path.
+  std::vector<long> path;
+  for (long i = 0; i < n; ++i) {
+    if (a.group[static_cast<std::size_t>(i)] >= 0) continue;
+    path.clear();
+    long u = i;
+    while (a.group[static_cast<std::size_t>(u)] < 0) {
+      path.push_back(u);
+      u = image[static_cast<std::size_t>(u)];
+    }
+    for (auto it = path.rbegin(); it != path.rend(); ++it) {
+      const long v = *it, nx = image[static_cast<std::size_t>(v)];
+      a.group[static_cast<std::size_t>(v)] = a.group[static_cast<std::size_t>(nx)];
+      a.steps[static_cast<std::size_t>(v)] = weight[static_cast<std::size_t>(v)] + a.steps[static_cast<std::size_t>(nx)];
+      const bool nx_in_group = closed[static_cast<std::size_t>(comp.component[static_cast<std::size_t>(nx)])];
+      a.last[static_cast<std::size_t>(v)] = nx_in_group ? v : a.last[static_cast<std::size_t>(nx)];
+    }
+  }
+  return a;
+}
+
+MarkovAnalysis analyze_markov_chain(long n, const std::vector<Transition>& t) {
+  detail::DirectedGraph g;
+  g.n = n;
+  g.ptr.assign(static_cast<std::size_t>(n) + 1, 0);
+  for (const Transition& x : t)
+    if (x.p > 0.0) ++g.ptr[static_cast<std::size_t>(x.from) + 1];
+  for (long i = 0; i < n; ++i) g.ptr[static_cast<std::size_t>(i) + 1] += g.ptr[static_cast<std::size_t>(i)];
+  g.succ.resize(static_cast<std::size_t>(g.ptr.back()));
+  std::vector<long> fill(g.ptr.begin(), g.ptr.end() - 1);
+  for (const Transition& x : t)
+    if (x.p > 0.0) g.succ[static_cast<std::size_t>(fill[static_cast<std::size_t>(x.from)]++)] = x.to;
+  const detail::Components comp = detail::strongly_connected_components(g);
+  std::vector<char> closed(static_cast<std::size_t>(comp.count), 1);
+  for (long i = 0; i < n; ++i)
+    for (long k = g.ptr[static_cast<std::size_t>(i)]; k < g.ptr[static_cast<std::size_t>(i) + 1]; ++k)
+      if (comp.component[static_cast<std::size_t>(g.succ[static_cast<std::size_t>(k)])] != comp.component[static_cast<std::size_t>(i)])
+        closed[static_cast<std::size_t>(comp.component[static_cast<std::size_t>(i)])] = 0;
+  MarkovAnalysis a;
+  a.persistent_of.assign(static_cast<std::size_t>(n), -1);
+  std::vector<long> group_of_comp(static_cast<std::size_t>(comp.count), -1);
+  for (long i = 0; i < n; ++i) {
+    const long c = comp.component[static_cast<std::size_t>(i)];
+    if (!closed[static_cast<std::size_t>(c)]) continue;
+    if (group_of_comp[static_cast<std::size_t>(c)] < 0) {
+      group_of_comp[static_cast<std::size_t>(c)] = static_cast<long>(a.persistent.size());
+      a.persistent.emplace_back();
+    }
+    a.persistent[static_cast<std::size_t>(group_of_comp[static_cast<std::size_t>(c)])].push_back(i);
+    a.persistent_of[static_cast<std::size_t>(i)] = group_of_comp[static_cast<std::size_t>(c)];
+  }
+  return a;
+}
+
+std::vector<double> absorption_probabilities(long n, const std::vector<Transition>& t, const MarkovAnalysis& a,
+                                             const std::vector<std::vector<long>>& classes) {
+  const int m = static_cast<int>(classes.size());
+  std::vector<int> class_of_group(a.persistent.size(), -1);
+  for (int k = 0; k < m; ++k)
+    for (long g : classes[static_cast<std::size_t>(k)]) class_of_group[static_cast<std::size_t>(g)] = k;
+  std::vector<long> index(static_cast<std::size_t>(n), -1);
+  long nt = 0;
+  for (long i = 0; i < n; ++i)
+    if (a.persistent_of[static_cast<std::size_t>(i)] < 0) index[static_cast<std::size_t>(i)] = nt++;
+  detail::Triplets A;
+  A.n = nt;
+  for (long i = 0; i < n; ++i)
+    if (index[static_cast<std::size_t>(i)] >= 0) {
+      A.row.push_back(index[static_cast<std::size_t>(i)]);
+      A.col.push_back(index[static_cast<std::size_t>(i)]);
+      A.val.push_back(1.0);
+    }
+  std::vector<double> b(static_cast<std::size_t>(nt) * static_cast<std::size_t>(m), 0.0);
+  for (const Transition& x : t) {
+    const long r = index[static_cast<std::size_t>(x.from)];
+    if (r < 0 || x.p == 0.0) continue;
+    const long c = index[static_cast<std::size_t>(x.to)];
+    if (c >= 0) {
+      A.row.push_back(r);
+      A.col.push_back(c);
+      A.val.push_back(-x.p);
+    } else {
+      const int k = class_of_group[static_cast<std::size_t>(a.persistent_of[static_cast<std::size_t>(x.to)])];
+      if (k >= 0) b[static_cast<std::size_t>(k) * static_cast<std::size_t>(nt) + static_cast<std::size_t>(r)] += x.p;
+    }
+  }
+  const std::vector<double> x = detail::sparse_lu_solve(A, b, m);
+  std::vector<double> out(static_cast<std::size_t>(n) * static_cast<std::size_t>(m), 0.0);
+  for (long i = 0; i < n; ++i)
+    for (int k = 0; k < m; ++k) {
+      const std::size_t o = static_cast<std::size_t>(k) * static_cast<std::size_t>(n) + static_cast<std::size_t>(i);
+      const long r = index[static_cast<std::size_t>(i)];
+      if (r >= 0)
+        out[o] = std::clamp(x[static_cast<std::size_t>(k) * static_cast<std::size_t>(nt) + static_cast<std::size_t>(r)], 0.0, 1.0);
+      else
+        out[o] = class_of_group[static_cast<std::size_t>(a.persistent_of[static_cast<std::size_t>(i)])] == k ? 1.0 : 0.0;
+    }
+  return out;
+}
+
+// ---- the basin map ------------------------------------------------------------------------
+
+BasinMap cell_mapping_basin_map(const ModelPtr& model, const IntegratorOptions& integrator, const Controller& ctl,
+                                const CellMappingOptions& opt, const CellMappingHooks& hooks) {
+  opt.validate(*model);
+  if (opt.depth > 0 && opt.grid.dim() < model->section_dim()) {
+    // Map the box the slice is embedded in, then read off its middle layer.
+    CellMappingOptions box = opt;
+    box.grid = cell_mapping_grid(*model, opt);
+    box.depth = 0;
+    box.grid.validate(*model);
+    const BasinMap full = cell_mapping_basin_map(model, integrator, ctl, box, hooks);
+    BasinMap m;
+    m.method = full.method;
+    m.grid = opt.grid;
+    m.slope = opt.slope;
+    m.cells.assign(static_cast<std::size_t>(opt.grid.cell_count()), CellOutcome{});
+    m.row_done.assign(static_cast<std::size_t>(opt.grid.row_count()), full.complete() ? 1 : 0);
+    if (!full.complete()) return m;
+    long idx[3] = {0, 0, 0};
+    for (int k = opt.grid.dim(); k < box.grid.dim(); ++k) idx[k] = opt.depth / 2;
+    for (long c = 0; c < opt.grid.cell_count(); ++c) {
+      long sub[3] = {0, 0, 0};
+      opt.grid.index(c, sub);
+      for (int k = 0; k < opt.grid.dim(); ++k) idx[k] = sub[k];
+      m.cells[static_cast<std::size_t>(c)] = full.cells[static_cast<std::size_t>(box.grid.cell(idx))];
+    }
+    finalize_attractor_ids(m, full.attractors);
+    return m;
+  }
+  const BasinGrid& grid = opt.grid;
+  const long N = grid.cell_count(), rows = grid.row_count(), len = grid.row_length();
+  const CellSinks sinks(N);
+  const long nodes = N + 3;
+  const bool gcm = opt.method == CellMappingMethod::generalized;
+  const int d = grid.dim();
+  long per_cell = 1;
+  for (int k = 0; k < d; ++k) per_cell *= gcm ? opt.samples : 1;
+
+  BasinMap m;
+  m.method = to_string(opt.method);
+  m.grid = grid;
+  m.slope = opt.slope;
+  m.cells.assign(static_cast<std::size_t>(N), CellOutcome{});
+  m.row_done.assign(static_cast<std::size_t>(rows), 0);
+
+  AttractorRegistry registry(opt.follow.match_tol());
+  auto make_follower = [&] {
+    return std::make_unique<CellFollower>(model, integrator, ctl, opt.slope, opt.follow, registry);
+  };
+
+  // 1. Map every cell one step: its centre (simple cell mapping), and for the generalized method
+  //    also its samples^dim sub-cell points (the centre is one of them for an odd count).
+  std::vector<long> image(static_cast<std::size_t>(nodes));
+  std::vector<int> weight(static_cast<std::size_t>(nodes), 0);
+  std::vector<FallReason> reason(static_cast<std::size_t>(N), FallReason::none);
+  std::vector<FallReason> sample_reason(gcm ? static_cast<std::size_t>(N) : 0, FallReason::none);
+  std::vector<char> invalid(static_cast<std::size_t>(N), 0);
+  std::vector<std::vector<Transition>> row_transitions(gcm ? static_cast<std::size_t>(rows) : 0);
+  const int mid = (opt.samples - 1) / 2;
+  const bool centre_sampled = opt.samples % 2 == 1;
+  std::mutex mu;
+  parallel_for(
+      opt.resolved_threads(), rows, make_follower,
+      [&](CellFollower& f, long row) {
+        std::vector<Transition> local;
+        for (long c = row * len; c < (row + 1) * len; ++c) {
+          const StateVector centre = grid.centre_point(c);
+          if (model->invalid_start(centre, opt.slope)) {
+            invalid[static_cast<std::size_t>(c)] = 1;
+            image[static_cast<std::size_t>(c)] = sinks.invalid;
+            if (gcm) local.push_back({c, sinks.invalid, 1.0});
+            continue;
+          }
+          auto set_centre = [&](const Image& im) {
+            image[static_cast<std::size_t>(c)] = im.node;
+            weight[static_cast<std::size_t>(c)] = im.steps;
+            reason[static_cast<std::size_t>(c)] = im.reason;
+          };
+          if (!gcm || !centre_sampled) set_centre(map_point(f, *model, opt.slope, grid, sinks, opt.outside_steps, centre));
+          if (!gcm) continue;
+          long idx[3] = {0, 0, 0};
+          grid.index(c, idx);
+          std::map<long, int> counts;
+          std::map<FallReason, int> reasons;
+          for (long q = 0; q < per_cell; ++q) {
+            double t[3] = {0, 0, 0};
+            long r = q;
+            bool is_centre = centre_sampled;
+            for (int k = 0; k < d; ++k) {
+              const long sub = r % opt.samples;
+              r /= opt.samples;
+              is_centre = is_centre && sub == mid;
+              const BasinAxis& a = grid.axes[static_cast<std::size_t>(k)];
+              t[k] = a.lo + grid.cell_width(k) * (static_cast<double>(idx[k]) +
+                                                  (static_cast<double>(sub) + 0.5) / static_cast<double>(opt.samples));
+            }
+            const Image im = map_point(f, *model, opt.slope, grid, sinks, opt.outside_steps, is_centre ? centre : grid.point(t));
+            if (is_centre) set_centre(im);
+            ++counts[im.node];
+            if (im.node == sinks.fell) ++reasons[im.reason];
+          }
+          for (const auto& [to, n] : counts)
+            local.push_back({c, to, static_cast<double>(n) / static_cast<double>(per_cell)});
+          int best = 0;
+          for (const auto& [r, n] : reasons)
+            if (n > best) best = n, sample_reason[static_cast<std::size_t>(c)] = r;
+        }
+        std::lock_guard<std::mutex> lock(mu);
+        if (gcm) row_transitions[static_cast<std::size_t>(row)] = std::move(local);
+        m.row_done[static_cast<std::size_t>(row)] = 1;
+        if (hooks.on_cells_mapped) hooks.on_cells_mapped(len);
+      },
+      hooks.stop);
+  if (!m.complete()) return m;
+
+  // 2. Simple cell mapping of the centres: periodic groups (closed strongly connected components)
+  //    and what each is: a sink, an attractor, or cells that fall or walk on.
+  for (long s : {sinks.fell, sinks.invalid, sinks.outside}) image[static_cast<std::size_t>(s)] = s;
+  const SimpleCellAnalysis sca = analyze_simple_cell_map(image, weight);
+  auto identify_all = [&](const std::vector<std::vector<long>>& groups) {
+    std::vector<GroupOutcome> outcome(groups.size());
+    std::vector<long> todo;
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+      const long first = groups[g].front();
+      if (first == sinks.fell)
+        outcome[g].o.label = CellLabel::fell;
+      else if (first == sinks.invalid)
+        outcome[g].o.label = CellLabel::invalid;
+      else if (first == sinks.outside)
+        outcome[g].o.label = CellLabel::outside;
+      else
+        todo.push_back(static_cast<long>(g));
+    }
+    parallel_for(opt.resolved_threads(), static_cast<long>(todo.size()), make_follower, [&](CellFollower& f, long i) {
+      const std::size_t g = static_cast<std::size_t>(todo[static_cast<std::size_t>(i)]);
+      outcome[g] = identify_group(f, registry, grid, groups[g], N, opt.follow);
+    });
+    return outcome;
+  };
+  const std::vector<GroupOutcome> periodic = identify_all(sca.groups);
+
+  if (!gcm) {
+    for (long c = 0; c < N; ++c) {
+      CellOutcome& o = m.cells[static_cast<std::size_t>(c)];
+      if (invalid[static_cast<std::size_t>(c)]) {
+        o.label = CellLabel::invalid;
+        continue;
+      }
+      const long g = sca.group[static_cast<std::size_t>(c)];
+      const long steps = sca.steps[static_cast<std::size_t>(c)];
+      const CellOutcome& go = periodic[static_cast<std::size_t>(g)].o;
+      o.label = go.label;
+      if (go.label == CellLabel::converged) {
+        o.attractor = go.attractor;
+        o.steps_to_converge = static_cast<int>(steps);
+      } else if (go.label == CellLabel::fell) {
+        if (sca.groups[static_cast<std::size_t>(g)].front() == sinks.fell) {
+          o.fall_reason = reason[static_cast<std::size_t>(sca.last[static_cast<std::size_t>(c)])];
+          o.steps_to_fall = static_cast<int>(steps);
+        } else {  // a group whose own cells fall when walked
+          o.fall_reason = go.fall_reason;
+          o.steps_to_fall = static_cast<int>(steps) + std::max(0, go.steps_to_fall);
+        }
+      }
+    }
+    finalize_attractor_ids(m, registry.snapshot());
+    return m;
+  }
+
+  // 3. Generalized: the cells holding a point of an attractor found above absorb (a basin thinner
+  //    than a cell leaks probability, so its group of cells would not be closed), then the closed
+  //    classes of the chain (cs_dl_scc again) and the absorption probabilities (UMFPACK).
+  std::map<long, int> attractor_cell;  // cell -> provisional attractor id
+  {
+    const std::vector<Attractor> reg = registry.snapshot();
+    for (std::size_t g = 0; g < sca.groups.size(); ++g) {
+      const CellOutcome& go = periodic[g].o;
+      if (go.label != CellLabel::converged) continue;
+      bool placed = false;
+      for (const Attractor& a : reg)
+        if (a.id == go.attractor)
+          for (const StateVector& q : a.orbit)
+            if (const auto c = grid.locate(q); c && !invalid[static_cast<std::size_t>(*c)]) {
+              attractor_cell.emplace(*c, a.id);
+              placed = true;
+            }
+      if (!placed)  // the orbit lies outside the grid: its periodic group stands in for it
+        for (long c : sca.groups[g]) attractor_cell.emplace(c, go.attractor);
+    }
+  }
+  std::vector<Transition> trans;
+  {
+    std::size_t total = 3 + attractor_cell.size();
+    for (const auto& r : row_transitions) total += r.size();
+    trans.reserve(total);
+    for (auto& r : row_transitions) {
+      for (const Transition& x : r)
+        if (!attractor_cell.count(x.from)) trans.push_back(x);
+      std::vector<Transition>().swap(r);
+    }
+    for (const auto& [c, id] : attractor_cell) trans.push_back({c, c, 1.0});
+    for (long s : {sinks.fell, sinks.invalid, sinks.outside}) trans.push_back({s, s, 1.0});
+  }
+  const MarkovAnalysis ma = analyze_markov_chain(nodes, trans);
+  std::vector<GroupOutcome> persistent(ma.persistent.size());
+  {
+    std::vector<std::vector<long>> unknown;
+    std::vector<std::size_t> where;
+    for (std::size_t g = 0; g < ma.persistent.size(); ++g) {
+      const long first = ma.persistent[g].front();
+      if (const auto it = attractor_cell.find(first); it != attractor_cell.end() && ma.persistent[g].size() == 1) {
+        persistent[g].o.label = CellLabel::converged;
+        persistent[g].o.attractor = it->second;
+      } else {
+        unknown.push_back(ma.persistent[g]);
+        where.push_back(g);
+      }
+    }
+    const std::vector<GroupOutcome> found = identify_all(unknown);
+    for (std::size_t i = 0; i < found.size(); ++i) persistent[where[i]] = found[i];
+  }
+
+  // Outcome classes, in a fixed order: attractors (attractor_less), fell, walking, outside, invalid.
+  const std::vector<Attractor> reg = registry.snapshot();
+  std::map<int, const Attractor*> by_id;
+  for (const auto& a : reg) by_id[a.id] = &a;
+  std::vector<int> ids;
+  for (const auto& go : persistent)
+    if (go.o.label == CellLabel::converged && std::find(ids.begin(), ids.end(), go.o.attractor) == ids.end())
+      ids.push_back(go.o.attractor);
+  std::sort(ids.begin(), ids.end(), [&](int x, int y) { return attractor_less(*by_id.at(x), *by_id.at(y)); });
+  struct Key {
+    CellLabel label;
+    int attractor;
+  };
+  std::vector<Key> keys;
+  for (int id : ids) keys.push_back({CellLabel::converged, id});
+  for (CellLabel l : {CellLabel::fell, CellLabel::walking, CellLabel::outside, CellLabel::invalid}) keys.push_back({l, 0});
+  std::vector<std::vector<long>> classes(keys.size());
+  for (std::size_t g = 0; g < persistent.size(); ++g)
+    for (std::size_t k = 0; k < keys.size(); ++k)
+      if (keys[k].label == persistent[g].o.label && keys[k].attractor == persistent[g].o.attractor)
+        classes[k].push_back(static_cast<long>(g));
+  const std::vector<double> p = absorption_probabilities(nodes, trans, ma, classes);
+  for (long c = 0; c < N; ++c) {
+    CellOutcome& o = m.cells[static_cast<std::size_t>(c)];
+    if (invalid[static_cast<std::size_t>(c)]) {
+      o.label = CellLabel::invalid;
+      continue;
+    }
+    std::size_t best = 0;
+    for (std::size_t k = 1; k < keys.size(); ++k)
+      if (p[k * static_cast<std::size_t>(nodes) + static_cast<std::size_t>(c)] >
+          p[best * static_cast<std::size_t>(nodes) + static_cast<std::size_t>(c)])
+        best = k;
+    o.label = keys[best].label;
+    o.attractor = keys[best].attractor;
+    o.probability = p[best * static_cast<std::size_t>(nodes) + static_cast<std::size_t>(c)];
+    if (o.label == CellLabel::fell) o.fall_reason = sample_reason[static_cast<std::size_t>(c)];
+  }
+  finalize_attractor_ids(m, registry.snapshot());
+  return m;
+}
+
+nlohmann::json cell_mapping_parameters(const WalkerModel& model, const Controller& ctl,
+                                       const IntegratorOptions& integrator, const CellMappingOptions& opt) {
+  const nlohmann::json run = make_run_metadata("", model, ctl, integrator, std::nullopt);
+  nlohmann::json j;
+  j["method"] = to_string(opt.method);
+  j["model"] = run["model"];
+  j["controller"] = run["controller"];
+  j["integrator"] = run["integrator"];
+  j["slope"] = opt.slope;
+  j["grid"] = opt.grid.to_json(model);
+  j["samples_per_axis"] = opt.method == CellMappingMethod::generalized ? nlohmann::json(opt.samples) : nlohmann::json(1);
+  j["outside_steps"] = opt.outside_steps;
+  j["follow"] = follow_options_json(opt.follow);
+  const BasinGrid g = cell_mapping_grid(model, opt);
+  j["mapped_grid"] = g.dim() > opt.grid.dim() ? g.to_json(model) : nlohmann::json(nullptr);
+  return j;
+}
+
+}  // namespace saunter::analysis

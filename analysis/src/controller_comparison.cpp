@@ -1,0 +1,140 @@
+#include "saunter/analysis/controller_comparison.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "saunter/analysis/basin_map.hpp"
+#include "saunter/analysis/closed_loop.hpp"
+#include "saunter/analysis/fixed_point_search.hpp"
+#include "saunter/analysis/walk_summary.hpp"
+#include "saunter/io/initial_states.hpp"
+
+namespace saunter::analysis {
+
+void ComparisonOptions::validate() const {
+  if (controllers.empty()) throw std::invalid_argument("compare: give at least one --controller");
+  if (!(std::isfinite(slope_min) && std::isfinite(slope_max) && slope_min <= slope_max))
+    throw std::invalid_argument("compare: need finite --slope-min <= --slope-max");
+  if (slopes < 1) throw std::invalid_argument("compare: --slopes must be >= 1");
+  if (basin_cells < 0 || basin_cells > 1000) throw std::invalid_argument("compare: --basin-cells must be in [0, 1000]");
+  if (basin_steps < 1 || walk_steps < 1) throw std::invalid_argument("compare: step counts must be >= 1");
+  if (!(convergence_tol > 0)) throw std::invalid_argument("compare: convergence tolerance must be > 0");
+}
+
+namespace {
+
+std::string walk_outcome(StepMap& map, const StateVector& s0, double slope, Controller& ctl, long steps, double tol,
+                         long& converged_at) {
+  converged_at = -1;
+  if (map.model().invalid_start(s0, slope)) return "invalid";
+  WalkOptions w;
+  w.steps = steps;
+  const WalkResult r = walk(map, s0, slope, ctl, w);
+  WalkSummaryOptions so;
+  so.convergence_tol = tol;
+  const WalkSummary sum = summarize_walk(r, s0, so);
+  if (sum.fell) return std::string(to_string(sum.fall_reason));
+  if (sum.converged_at) {
+    converged_at = *sum.converged_at;
+    return "converged";
+  }
+  return "walking";
+}
+
+}  // namespace
+
+std::vector<ComparisonRow> compare_controllers(const ModelPtr& model, const IntegratorOptions& iopt,
+                                               const ComparisonOptions& opt) {
+  opt.validate();
+  std::vector<ComparisonRow> rows;
+  const int d = model->section_dim();
+  double total_mass = 1.0;
+  const auto params = model->parameters_json();
+  if (params.contains("m1") && params.contains("m2")) total_mass = 2 * params["m1"].get<double>() + params["m2"].get<double>();
+  const double g = params.contains("g") ? params["g"].get<double>() : 1.0;
+  for (int k = 0; k < opt.slopes; ++k) {
+    const double slope = opt.slopes == 1 ? opt.slope_min
+                                         : opt.slope_min + (opt.slope_max - opt.slope_min) * k / (opt.slopes - 1);
+    const auto passive = passive_gait(model, slope, iopt, opt.seed);
+    for (const std::string& spec : opt.controllers) {
+      ComparisonRow row;
+      row.controller = spec;
+      row.slope = slope;
+      std::unique_ptr<Controller> ctl;
+      try {
+        ctl = make_closed_loop(spec, model, iopt, slope);
+      } catch (const std::invalid_argument& e) {
+        // energy-best without a reference gait at this slope is a result of the comparison.
+        if (spec.rfind("energy-best", 0) != 0) throw;
+        row.status = e.what();
+        rows.push_back(row);
+        continue;
+      }
+      row.resolved = ctl->name();
+      row.status = "ok";
+      StepMap map(model, iopt);
+      SearchOptions so;
+      so.seed = opt.seed;
+      std::vector<FixedPoint> gaits = search_fixed_points(map, slope, *ctl, so);
+      // Newton from the passive gait too: closed loops that keep it (energy shaping about it) can
+      // have a slow direction that makes the search's residual flat.
+      if (passive) {
+        FixedPoint fp = find_fixed_point(map, passive->state, slope, *ctl);
+        if (fp.converged()) gaits.push_back(std::move(fp));
+      }
+      std::sort(gaits.begin(), gaits.end(), [](const FixedPoint& x, const FixedPoint& y) {
+        return x.floquet.spectral_radius < y.floquet.spectral_radius;
+      });
+      if (!gaits.empty()) {
+        const FixedPoint& fp = gaits.front();
+        row.gait = true;
+        row.stable = fp.floquet.stable;
+        row.spectral_radius = fp.floquet.spectral_radius;
+        row.gait_state = fp.state;
+        row.gait_period = fp.gait_period;
+        const StepResult on = map.step(fp.state, slope, *ctl);
+        row.step_length = on.step_length;
+        row.u_rms = std::sqrt(on.effort / on.duration);
+        row.cost_of_transport = std::abs(on.work) / (total_mass * g * on.step_length);
+      }
+      for (const auto& [name, steps, outcome] : {std::tuple{"a", &row.steps_a, &row.outcome_a}, std::tuple{"b", &row.steps_b, &row.outcome_b}}) {
+        StateVector s0 = d == 3 ? find_table3_state(name)->section : StateVector();
+        if (d != 3) {
+          *outcome = "n/a";
+          continue;
+        }
+        *outcome = walk_outcome(map, s0, slope, *ctl, opt.walk_steps, opt.convergence_tol, *steps);
+      }
+      if (opt.basin_cells > 0 && passive && row.gait && row.stable) {
+        DirectBasinOptions bo;
+        bo.slope = slope;
+        bo.grid.base = passive->state;
+        for (int c = 0; c < std::min(2, d); ++c) {
+          BasinAxis ax;
+          ax.coordinate = c;
+          const double v = passive->state[c], half = 0.4 * std::max(std::abs(v), 1e-3);
+          ax.lo = v - half, ax.hi = v + half, ax.cells = opt.basin_cells;
+          bo.grid.axes.push_back(ax);
+        }
+        bo.follow.max_steps = opt.basin_steps;
+        bo.follow.convergence_tol = opt.convergence_tol;
+        bo.threads = opt.threads;
+        const BasinMap bm = direct_basin_map(model, iopt, *ctl, bo);
+        // The share of cells converging to the closed loop's own gait.
+        long hits = 0;
+        for (const CellOutcome& c : bm.cells) {
+          if (c.label != CellLabel::converged) continue;
+          const Attractor* a = bm.attractor(c.attractor);
+          if (!a || a->period != 1) continue;
+          if ((a->orbit.front() - row.gait_state).cwiseAbs().maxCoeff() < 1e-5) ++hits;
+        }
+        row.basin_fraction = static_cast<double>(hits) / static_cast<double>(bm.cells.size());
+      }
+      rows.push_back(row);
+    }
+  }
+  return rows;
+}
+
+}  // namespace saunter::analysis

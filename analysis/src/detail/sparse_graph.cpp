@@ -1,0 +1,90 @@
+#include "sparse_graph.hpp"
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include <cs.h>
+#include <umfpack.h>
+
+namespace saunter::analysis::detail {
+
+namespace {
+
+struct CsFree {
+  void operator()(cs_dl* a) const { cs_dl_spfree(a); }
+  void operator()(cs_dld* d) const { cs_dl_dfree(d); }
+};
+using CsMatrix = std::unique_ptr<cs_dl, CsFree>;
+using CsDm = std::unique_ptr<cs_dld, CsFree>;
+
+// Compressed-column matrix from triplets (duplicates summed).
+CsMatrix compress(long n, const std::vector<long>& row, const std::vector<long>& col, const std::vector<double>* val) {
+  CsMatrix t(cs_dl_spalloc(n, n, static_cast<cs_long_t>(std::max<std::size_t>(1, row.size())), 1, 1));
+  if (!t) throw std::runtime_error("CSparse: out of memory");
+  for (std::size_t k = 0; k < row.size(); ++k)
+    if (!cs_dl_entry(t.get(), row[k], col[k], val ? (*val)[k] : 1.0)) throw std::runtime_error("CSparse: out of memory");
+  CsMatrix c(cs_dl_compress(t.get()));
+  if (!c || !cs_dl_dupl(c.get())) throw std::runtime_error("CSparse: out of memory");
+  // UMFPACK wants the row indices of each column sorted: transposing twice sorts them.
+  CsMatrix ct(cs_dl_transpose(c.get(), 1));
+  if (!ct) throw std::runtime_error("CSparse: out of memory");
+  CsMatrix s(cs_dl_transpose(ct.get(), 1));
+  if (!s) throw std::runtime_error("CSparse: out of memory");
+  return s;
+}
+
+}  // namespace
+
+Components strongly_connected_components(const DirectedGraph& g) {
+  // Column j of A holds the successors of node j (A(i, j) != 0 for an edge j -> i).
+  std::vector<long> row, col;
+  row.reserve(g.succ.size());
+  col.reserve(g.succ.size());
+  for (long j = 0; j < g.n; ++j)
+    for (long k = g.ptr[static_cast<std::size_t>(j)]; k < g.ptr[static_cast<std::size_t>(j) + 1]; ++k) {
+      row.push_back(g.succ[static_cast<std::size_t>(k)]);
+      col.push_back(j);
+    }
+  const CsMatrix a = compress(g.n, row, col, nullptr);
+  const CsDm d(cs_dl_scc(a.get()));
+  if (!d) throw std::runtime_error("CSparse cs_dl_scc failed (out of memory)");
+  Components c;
+  c.count = d->nb;
+  c.component.assign(static_cast<std::size_t>(g.n), -1);
+  for (cs_long_t b = 0; b < d->nb; ++b)
+    for (cs_long_t k = d->r[b]; k < d->r[b + 1]; ++k) c.component[static_cast<std::size_t>(d->p[k])] = b;
+  return c;
+}
+
+std::vector<double> sparse_lu_solve(const Triplets& t, const std::vector<double>& b, int m) {
+  const long n = t.n;
+  if (static_cast<long>(b.size()) != n * m) throw std::logic_error("sparse_lu_solve: right-hand side size");
+  std::vector<double> x(b.size(), 0.0);
+  if (n == 0) return x;
+  const CsMatrix a = compress(n, t.row, t.col, &t.val);
+  double control[UMFPACK_CONTROL], info[UMFPACK_INFO];
+  umfpack_dl_defaults(control);
+  void* symbolic = nullptr;
+  void* numeric = nullptr;
+  long st = umfpack_dl_symbolic(n, n, a->p, a->i, a->x, &symbolic, control, info);
+  if (st != UMFPACK_OK) throw std::runtime_error("UMFPACK symbolic factorisation failed (status " + std::to_string(st) + ")");
+  st = umfpack_dl_numeric(a->p, a->i, a->x, symbolic, &numeric, control, info);
+  umfpack_dl_free_symbolic(&symbolic);
+  if (st != UMFPACK_OK) {
+    if (numeric) umfpack_dl_free_numeric(&numeric);
+    throw std::runtime_error("UMFPACK numeric factorisation failed (status " + std::to_string(st) + ")");
+  }
+  for (int k = 0; k < m; ++k) {
+    st = umfpack_dl_solve(UMFPACK_A, a->p, a->i, a->x, x.data() + static_cast<std::size_t>(k) * static_cast<std::size_t>(n),
+                          b.data() + static_cast<std::size_t>(k) * static_cast<std::size_t>(n), numeric, control, info);
+    if (st != UMFPACK_OK) {
+      umfpack_dl_free_numeric(&numeric);
+      throw std::runtime_error("UMFPACK solve failed (status " + std::to_string(st) + ")");
+    }
+  }
+  umfpack_dl_free_numeric(&numeric);
+  return x;
+}
+
+}  // namespace saunter::analysis::detail

@@ -1,0 +1,69 @@
+#pragma once
+/// The checkpoint of a long job whose output is `out`, in the scheme of the bifurcation command:
+/// finished work is appended as CSV rows to `out.partial` (and to side files `out.partial.<name>`),
+/// flushed once per unit of work, with `out.partial.meta.json` whose "parameters" must equal the
+/// resuming run's. A torn last line (a crash mid-write) is dropped on loading.
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace saunter {
+
+/// One CSV file of a checkpoint: `out.partial` (empty suffix) or `out.partial.<suffix>`.
+struct PartialStream {
+  std::string suffix;
+  std::vector<std::string> header;
+};
+
+/// Rows are vectors of already formatted fields (without commas, quotes or newlines).
+using PartialRows = std::vector<std::vector<std::string>>;
+
+class PartialResults {
+ public:
+  static std::filesystem::path path(const std::filesystem::path& out, const std::string& suffix = "");
+  static std::filesystem::path meta_path(const std::filesystem::path& out);
+  /// Whether the meta file or any of the streams exists.
+  static bool exists(const std::filesystem::path& out, const std::vector<PartialStream>& streams);
+  static void remove(const std::filesystem::path& out, const std::vector<PartialStream>& streams);
+  /// The complete rows of each stream (in order), after checking the meta file's "parameters"
+  /// against `parameters`. Throws std::invalid_argument with a one-line message if there is no
+  /// checkpoint, a file cannot be read or has another header, or the parameters differ (naming the
+  /// first differing key). Rows with the wrong field count are dropped.
+  static std::vector<PartialRows> load(const std::filesystem::path& out, const std::vector<PartialStream>& streams,
+                                       const nlohmann::json& parameters);
+
+  /// Starts a checkpoint: writes `meta` (it must hold "parameters") and every stream with its
+  /// header and `initial` rows (atomically), then keeps the streams open for appending. Throws
+  /// std::invalid_argument if a file cannot be created.
+  PartialResults(const std::filesystem::path& out, std::vector<PartialStream> streams, const nlohmann::json& meta,
+                 const std::vector<PartialRows>& initial = {});
+  ~PartialResults();
+  PartialResults(const PartialResults&) = delete;
+  PartialResults& operator=(const PartialResults&) = delete;
+
+  /// Appends rows to stream `i` and flushes; thread-safe. Throws std::runtime_error on a write failure.
+  void append(std::size_t i, const PartialRows& rows);
+  void close();
+
+ private:
+  std::filesystem::path out_;
+  std::vector<PartialStream> streams_;
+  std::vector<std::unique_ptr<std::ofstream>> files_;
+  std::mutex mu_;
+};
+
+/// Fields of one CSV line written by PartialResults (no quoting).
+std::vector<std::string> split_partial_line(const std::string& line);
+/// "%.17g" (round-trips exactly); NaN as an empty field.
+std::string format_partial_double(double v);
+/// Parses a field written by format_partial_double (empty: NaN); throws std::invalid_argument naming `file`.
+double parse_partial_double(const std::string& s, const std::filesystem::path& file);
+/// Parses an integer field; throws std::invalid_argument naming `file`.
+long parse_partial_long(const std::string& s, const std::filesystem::path& file);
+
+}  // namespace saunter

@@ -1,0 +1,191 @@
+#include "saunter/io/partial_results.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <stdexcept>
+
+#include "saunter/io/atomic_file.hpp"
+
+namespace saunter {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string join(const std::vector<std::string>& f) {
+  std::string s;
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    if (i) s += ',';
+    s += f[i];
+  }
+  s += '\n';
+  return s;
+}
+
+// The complete lines of a file (a torn last line, without its newline, is left out).
+std::vector<std::string> read_lines(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw std::invalid_argument("checkpoint file " + p.string() + ": cannot be read");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  std::vector<std::string> lines;
+  std::size_t b = 0;
+  for (std::size_t e; (e = text.find('\n', b)) != std::string::npos; b = e + 1) lines.push_back(text.substr(b, e - b));
+  return lines;
+}
+
+std::string short_dump(const nlohmann::json& j) {
+  std::string s = j.is_null() ? "none" : j.dump();
+  if (s.size() > 60) s = s.substr(0, 57) + "...";
+  return s;
+}
+
+}  // namespace
+
+std::vector<std::string> split_partial_line(const std::string& line) {
+  std::vector<std::string> out;
+  std::size_t b = 0;
+  while (true) {
+    const std::size_t e = line.find(',', b);
+    out.push_back(line.substr(b, e == std::string::npos ? std::string::npos : e - b));
+    if (e == std::string::npos) break;
+    b = e + 1;
+  }
+  return out;
+}
+
+std::string format_partial_double(double v) {
+  if (std::isnan(v)) return {};
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+double parse_partial_double(const std::string& s, const fs::path& file) {
+  if (s.empty()) return NAN;
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (end != s.c_str() + s.size())
+    throw std::invalid_argument("checkpoint file " + file.string() + ": '" + s + "' is not a number");
+  return v;
+}
+
+long parse_partial_long(const std::string& s, const fs::path& file) {
+  char* end = nullptr;
+  const long v = std::strtol(s.c_str(), &end, 10);
+  if (s.empty() || end != s.c_str() + s.size())
+    throw std::invalid_argument("checkpoint file " + file.string() + ": '" + s + "' is not an integer");
+  return v;
+}
+
+fs::path PartialResults::path(const fs::path& out, const std::string& suffix) {
+  fs::path p = out;
+  p += suffix.empty() ? std::string(".partial") : ".partial." + suffix;
+  return p;
+}
+
+fs::path PartialResults::meta_path(const fs::path& out) { return path(out, "meta.json"); }
+
+bool PartialResults::exists(const fs::path& out, const std::vector<PartialStream>& streams) {
+  std::error_code ec;
+  if (fs::exists(meta_path(out), ec)) return true;
+  for (const auto& s : streams)
+    if (fs::exists(path(out, s.suffix), ec)) return true;
+  return false;
+}
+
+void PartialResults::remove(const fs::path& out, const std::vector<PartialStream>& streams) {
+  std::error_code ec;
+  for (const auto& s : streams) fs::remove(path(out, s.suffix), ec);
+  fs::remove(meta_path(out), ec);
+}
+
+std::vector<PartialRows> PartialResults::load(const fs::path& out, const std::vector<PartialStream>& streams,
+                                              const nlohmann::json& parameters) {
+  const fs::path mp = meta_path(out);
+  std::error_code ec;
+  if (!fs::exists(mp, ec))
+    throw std::invalid_argument("no checkpoint to resume: " + mp.string() +
+                                " does not exist (the run finished, or was never started with this output)");
+  nlohmann::json meta;
+  {
+    std::ifstream in(mp);
+    meta = nlohmann::json::parse(in, nullptr, false);
+  }
+  if (meta.is_discarded() || !meta.is_object() || !meta.contains("parameters"))
+    throw std::invalid_argument("checkpoint file " + mp.string() + ": not a checkpoint description (no parameters)");
+  const nlohmann::json& theirs = meta["parameters"];
+  if (theirs != parameters) {
+    std::string key = "parameters";
+    for (const auto& [k, v] : parameters.items())
+      if (!theirs.contains(k) || theirs[k] != v) {
+        key = k;
+        break;
+      }
+    if (key == "parameters" && theirs.is_object())
+      for (const auto& [k, v] : theirs.items())
+        if (!parameters.contains(k)) {
+          key = k;
+          break;
+        }
+    throw std::invalid_argument("checkpoint " + mp.string() + " was made with different parameters (" + key + ": " +
+                                short_dump(theirs.contains(key) ? theirs[key] : nlohmann::json()) + " there, " +
+                                short_dump(parameters.contains(key) ? parameters[key] : nlohmann::json()) +
+                                " here); rerun with its arguments, or delete " + path(out).string() +
+                                "* to start over");
+  }
+  std::vector<PartialRows> rows;
+  for (const auto& s : streams) {
+    const fs::path p = path(out, s.suffix);
+    const std::vector<std::string> lines = read_lines(p);
+    if (lines.empty() || split_partial_line(lines[0]) != s.header)
+      throw std::invalid_argument("checkpoint file " + p.string() + ": unexpected header");
+    PartialRows r;
+    for (std::size_t l = 1; l < lines.size(); ++l) {
+      std::vector<std::string> f = split_partial_line(lines[l]);
+      if (f.size() == s.header.size()) r.push_back(std::move(f));
+    }
+    rows.push_back(std::move(r));
+  }
+  return rows;
+}
+
+PartialResults::PartialResults(const fs::path& out, std::vector<PartialStream> streams, const nlohmann::json& meta,
+                               const std::vector<PartialRows>& initial)
+    : out_(out), streams_(std::move(streams)) {
+  if (!meta.is_object() || !meta.contains("parameters"))
+    throw std::logic_error("PartialResults: meta must hold the run's parameters");
+  write_file_atomically(meta_path(out_), meta.dump(2) + "\n");
+  for (std::size_t i = 0; i < streams_.size(); ++i) {
+    std::string text = join(streams_[i].header);
+    if (i < initial.size())
+      for (const auto& r : initial[i]) text += join(r);
+    const fs::path p = path(out_, streams_[i].suffix);
+    write_file_atomically(p, text);
+    auto f = std::make_unique<std::ofstream>(p, std::ios::out | std::ios::app | std::ios::binary);
+    if (!*f) throw std::invalid_argument("checkpoint file " + p.string() + ": cannot be opened for appending");
+    files_.push_back(std::move(f));
+  }
+}
+
+PartialResults::~PartialResults() { close(); }
+
+void PartialResults::append(std::size_t i, const PartialRows& rows) {
+  std::string text;
+  for (const auto& r : rows) text += join(r);
+  std::lock_guard<std::mutex> lock(mu_);
+  std::ofstream& f = *files_.at(i);
+  f << text << std::flush;
+  if (!f) throw std::runtime_error("checkpoint file " + path(out_, streams_[i].suffix).string() + ": write failed");
+}
+
+void PartialResults::close() {
+  std::lock_guard<std::mutex> lock(mu_);
+  for (auto& f : files_)
+    if (f && f->is_open()) f->close();
+}
+
+}  // namespace saunter

@@ -1,0 +1,46 @@
+#include "saunter/analysis/controller_comparison.hpp"
+
+#include <gtest/gtest.h>
+
+#include "saunter/io/model_file.hpp"
+
+namespace saunter::analysis {
+namespace {
+
+TEST(ControllerComparison, PassiveAgainstEnergyBestAtOneSlope) {
+  const ModelPtr m = make_model("arc-foot");
+  ComparisonOptions o;
+  o.controllers = {"passive", "energy-best"};
+  o.slope_min = o.slope_max = 0.078;
+  o.slopes = 1;
+  o.basin_cells = 8;
+  o.basin_steps = 30;
+  o.walk_steps = 60;
+  const auto rows = compare_controllers(m, {}, o);
+  ASSERT_EQ(rows.size(), 2u);
+  const ComparisonRow& passive = rows[0];
+  EXPECT_TRUE(passive.gait && passive.stable);
+  EXPECT_NEAR(passive.spectral_radius, 0.319, 1e-3);  // the passive gait at 0.078 (docs/model.md)
+  EXPECT_EQ(passive.u_rms, 0.0);
+  EXPECT_GT(passive.basin_fraction, 0.0);
+  EXPECT_LE(passive.basin_fraction, 1.0);
+  EXPECT_EQ(passive.outcome_a, "hip_too_low");  // the passive walker falls from Table 3 state a
+  const ComparisonRow& best = rows[1];
+  EXPECT_EQ(best.status, "ok");
+  EXPECT_TRUE(best.stable);
+  EXPECT_LE(best.spectral_radius, passive.spectral_radius + 1e-9);
+  EXPECT_NE(best.resolved.find("energy:k="), std::string::npos);
+}
+
+TEST(ControllerComparison, BadOptionsThrow) {
+  ComparisonOptions o;
+  o.controllers.clear();
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+  o = {};
+  o.slope_min = 0.2;
+  o.slope_max = 0.1;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace saunter::analysis

@@ -1,0 +1,248 @@
+// End-to-end: `saunter basin` and `saunter basin-sweep` as a user runs them: files and their
+// vocabulary, the PNG, bad input, Ctrl-C and --resume.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "cli/cli_fixture.hpp"
+#include "saunter/io/png_image.hpp"
+#include "test_support.hpp"
+
+namespace saunter {
+namespace {
+
+namespace fs = std::filesystem;
+using test::Cli;
+using test::CliRun;
+using test::slurp;
+
+using BasinCli = Cli;
+
+const std::string kSimplest = "basin --model simplest --slope 0.009 --init 0.20031090049483,-0.19983247291764 ";
+const std::string kArc =
+    "basin --model arc-foot --slope 0.078 --init 0.39946283421933887,-1.6331256938020737,1.7518529674884624 ";
+
+long count_lines(const fs::path& p) {
+  const std::string s = slurp(p);
+  return static_cast<long>(std::count(s.begin(), s.end(), '\n'));
+}
+
+TEST_F(BasinCli, DirectMapWritesCellsAttractorsMetaAndImage) {
+  const CliRun r = run(kSimplest + "--span1 0.1 --span2 0.05 --cells 31,21 --pixel 2 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);  // throws if anything else is printed
+  EXPECT_EQ(j["model"], "simplest");
+  EXPECT_EQ(j["method"], "direct");
+  EXPECT_EQ(j["counts"]["total"], 31 * 21);
+  ASSERT_EQ(j["attractors"].size(), 1u);
+  EXPECT_EQ(j["attractors"][0]["period"], 1);
+  EXPECT_NEAR(j["attractors"][0]["orbit"][0]["theta"].get<double>(), 0.20031090049483, 1e-8);
+  EXPECT_EQ(j["png"], "basin.png");
+
+  const auto cells = test::read_csv(dir_ / "basin.csv");
+  EXPECT_EQ(cells.header, (std::vector<std::string>{"ix", "iy", "theta", "dtheta", "label", "attractor",
+                                                    "steps_to_converge", "steps_to_fall", "fall_reason", "probability"}));
+  ASSERT_EQ(cells.rows.size(), 651u);
+  long converged = 0;
+  for (std::size_t i = 0; i < cells.rows.size(); ++i) converged += cells.text(i, "label") == "converged";
+  EXPECT_EQ(converged, j["counts"]["converged"].get<long>());
+  const auto att = test::read_csv(dir_ / "basin_attractors.csv");
+  ASSERT_EQ(att.rows.size(), 1u);
+  EXPECT_EQ(att.num(0, "cells"), converged);
+
+  const auto meta = nlohmann::json::parse(slurp(dir_ / "basin.meta.json"));
+  EXPECT_EQ(meta["command"], "basin");
+  EXPECT_EQ(meta["method"], "direct");
+  EXPECT_TRUE(meta["seed"].is_null());
+  EXPECT_EQ(meta["grid"]["axes"][0]["name"], "theta");
+  EXPECT_EQ(meta["grid"]["axes"][0]["cells"], 31);
+  EXPECT_DOUBLE_EQ(meta["image"]["axes"][1]["lo"].get<double>(), -0.19983247291764 - 0.05);
+  EXPECT_EQ(meta["image"]["axes"][1]["image_direction"], "bottom to top");
+  EXPECT_EQ(meta["image"]["width"], 62);
+  EXPECT_TRUE(fs::exists(dir_ / "basin_attractors.meta.json"));
+  EXPECT_FALSE(fs::exists(dir_ / "basin.csv.partial"));
+  EXPECT_FALSE(fs::exists(dir_ / "basin.csv.partial.meta.json"));
+
+  PngText text;
+  const RgbImage img = read_png(dir_ / "basin.png", &text);
+  EXPECT_EQ(img.width(), 62);
+  EXPECT_EQ(img.height(), 42);
+  // The gait's own cell (the middle one, ix 15, iy 10 of the 31 x 21 grid) in the attractor's colour.
+  const std::string conv = meta["image"]["palette"]["converged"][0];
+  const Rgb px = img.at(2 * 15, 2 * (20 - 10));
+  char hex[8];
+  std::snprintf(hex, sizeof hex, "#%02x%02x%02x", px.r, px.g, px.b);
+  EXPECT_EQ(std::string(hex), conv);
+  EXPECT_EQ(cells.text(10 * 31 + 15, "label"), "converged");
+  EXPECT_EQ(cells.text(10 * 31 + 15, "steps_to_converge"), "0");
+  bool has_axes = false;
+  for (const auto& [k, v] : text) has_axes = has_axes || (k == "saunter-basin" && v.find("theta") != std::string::npos);
+  EXPECT_TRUE(has_axes);
+}
+
+TEST_F(BasinCli, CellMappingsAndThreeAxisMaps) {
+  CliRun r = run(kSimplest + "--range1 0.17 0.23 --range2 -0.23 -0.17 --cells 20 --method gcm --samples 2 --out g.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("gcm map"), std::string::npos) << r.out;
+  const auto g = test::read_csv(dir_ / "g.csv");
+  ASSERT_EQ(g.rows.size(), 400u);
+  EXPECT_NE(g.text(0, "probability"), "");
+  EXPECT_TRUE(fs::exists(dir_ / "g.png"));
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "g.meta.json"))["samples_per_axis"], 2);
+
+  r = run(kArc + "--axes theta1,dtheta1,dtheta2 --range1 0.05 0.75 --range2 -3.5 -0.5 --range3 1.5 2.0 --cells 6 "
+                 "--method cell --out box.csv --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["counts"]["total"], 216);
+  EXPECT_TRUE(j["png"].is_null());
+  EXPECT_FALSE(fs::exists(dir_ / "box.png"));
+  const auto box = test::read_csv(dir_ / "box.csv");
+  EXPECT_EQ(box.header[2], "iz");
+  EXPECT_EQ(box.rows.size(), 216u);
+
+  r = run(kArc + "--range1 0.05 0.75 --range2 -3.5 -0.5 --cells 10 --method cell --out slice.csv --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["counts"]["total"], 100);
+  const auto sm = nlohmann::json::parse(slurp(dir_ / "slice.meta.json"));
+  ASSERT_TRUE(sm["mapped_grid"].is_object());
+  EXPECT_EQ(sm["mapped_grid"]["axes"][2]["name"], "dtheta2");
+  EXPECT_EQ(sm["mapped_grid"]["axes"][2]["cells"], 5);
+  r = run(kArc + "--range1 0.05 0.75 --range2 -3.5 -0.5 --cells 10 --method cell --depth 0 --out proj.csv --no-png");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(nlohmann::json::parse(slurp(dir_ / "proj.meta.json"))["mapped_grid"].is_null());
+
+  r = run(kArc + "--dir1 1,0,0 --dir2 0,1,1 --range1 -0.1 0.1 --range2 -0.3 0.3 --cells 8 --out plane.csv --no-png");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto p = test::read_csv(dir_ / "plane.csv");
+  EXPECT_EQ(p.header[5], "u1");
+  EXPECT_EQ(p.header[6], "u2");
+  EXPECT_NEAR(p.num(0, "dtheta2") - 1.7518529674884624, p.num(0, "u2"), 1e-12);
+  EXPECT_FALSE(fs::exists(dir_ / "plane.png"));
+}
+
+TEST_F(BasinCli, BadInputIsOneLineAndExitTwoAndWritesNothing) {
+  const std::string base = kSimplest + "--cells 4 ";
+  expect_bad_input(base + "--range1 0.3 0.1", "--range1");
+  expect_bad_input(base + "--range1 0.2 0.2", "empty");
+  expect_bad_input(kSimplest + "--cells 0", "--cells");
+  expect_bad_input(kSimplest + "--cells 4,4,4", "--cells");
+  expect_bad_input(base + "--axes theta,omega", "not a section coordinate");
+  expect_bad_input(base + "--axes theta,theta", "twice");
+  expect_bad_input(base + "--axes theta,dtheta --dir1 1,0", "exclude");
+  expect_bad_input(base + "--dir1 1,0,0 --range1 -1 1", "--dir1");
+  expect_bad_input(base + "--dir1 1,0", "--range1");
+  expect_bad_input(base + "--dir1 1,1 --dir2 2,2 --range1 -1 1 --range2 -1 1", "linearly independent");
+  expect_bad_input(base + "--method monte-carlo", "--method");
+  expect_bad_input(base + "--method cell --resume", "--resume");
+  expect_bad_input(base + "--steps 0", "--steps");
+  expect_bad_input(base + "--convergence-tol 0", "--convergence-tol");
+  expect_bad_input(base + "--samples 0 --method gcm", "--samples");
+  expect_bad_input(base + "--resume", "no checkpoint");
+  expect_bad_input(base + "--out nodir/b.csv", "nodir");
+  expect_bad_input(base + "--controller torque:1", "actuator");
+  expect_bad_input(base + "--range3 0 1", "--range3");
+  expect_bad_input(base + "--span1 0.1 --range1 0 1", "exclude");
+  expect_bad_input(base + "--span2 0", "--span2");
+  expect_bad_input(base + "--method cell --depth 2", "--depth");
+  expect_bad_input(kArc + "--axes theta1,dtheta1,dtheta2 --cells 4 --png box.png", "--png");
+  expect_bad_input("basin --model simplest --init 0.2,-0.2 --cells 4", "--slope");
+  expect_bad_input("basin-sweep --model simplest --slope-min 0.01 --slope-max 0.009 --slopes 2 --cells 4", "--slope-max");
+  expect_bad_input("basin-sweep --model simplest --slope-min 0.01 --slope-max 0.02 --slopes 2 --cells 4 --axes x", "--axes");
+  expect_bad_input("basin-sweep --model simplest --slope-min 0.01 --slope-max 0.02 --slopes 0 --cells 4", "--slopes");
+}
+
+// Runs saunter in dir without waiting; returns its pid (the shell execs it, so the pid is saunter's).
+pid_t spawn(const fs::path& dir, const std::string& args) {
+  const std::string cmd = "cd '" + dir.string() + "' && exec '" SAUNTER_EXE "' " + args + " > stdout.txt 2> stderr.txt";
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  return pid;
+}
+
+TEST_F(BasinCli, CtrlCKeepsTheFinishedRowsAndResumeCompletesThemIdentically) {
+  const std::string args = kArc + "--range1 0.05 0.75 --range2 -3.5 -0.5 --cells 60,120 --threads 2 --no-png";
+  const CliRun ref = run(args + " --out ref.csv");
+  ASSERT_EQ(ref.code, 0) << ref.err;
+
+  const pid_t pid = spawn(dir_, args + " --out b.csv");
+  ASSERT_GT(pid, 0);
+  const fs::path partial = dir_ / "b.csv.partial";
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (!(fs::exists(partial) && count_lines(partial) >= 1 + 4 * 60) && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  ASSERT_EQ(::kill(pid, SIGINT), 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  const std::string err = slurp(dir_ / "stderr.txt");
+  fs::remove(dir_ / "stdout.txt");
+  fs::remove(dir_ / "stderr.txt");
+  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_EQ(WEXITSTATUS(status), 130) << err;
+  EXPECT_NE(err.find("interrupted"), std::string::npos) << err;
+  EXPECT_NE(err.find("--resume"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(dir_ / "b.csv"));
+  ASSERT_TRUE(fs::exists(partial));
+  ASSERT_TRUE(fs::exists(dir_ / "b.csv.partial.meta.json"));
+  ASSERT_TRUE(fs::exists(dir_ / "b.csv.partial.attractors"));
+  const long kept_rows = (count_lines(partial) - 1) / 60;
+  EXPECT_GE(kept_rows, 4);
+  EXPECT_LT(kept_rows, 120);
+
+  // Without --resume the checkpoint is not overwritten; with other parameters it is not used.
+  const std::string before = slurp(partial);
+  CliRun r = run(args + " --out b.csv");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--resume"), std::string::npos) << r.err;
+  r = run(args + " --steps 40 --out b.csv --resume");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find("follow"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(partial), before);
+
+  r = run(args + " --out b.csv --resume --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_GE(j["resumed_rows"].get<long>(), kept_rows);
+  EXPECT_EQ(slurp(dir_ / "b.csv"), slurp(dir_ / "ref.csv"));
+  EXPECT_FALSE(fs::exists(partial));
+  EXPECT_FALSE(fs::exists(dir_ / "b.csv.partial.attractors"));
+  EXPECT_FALSE(fs::exists(dir_ / "b.csv.partial.meta.json"));
+  // The attractor tables agree (to the polishing accuracy: Newton may start from another cell).
+  const auto a = test::read_csv(dir_ / "b_attractors.csv"), b = test::read_csv(dir_ / "ref_attractors.csv");
+  ASSERT_EQ(a.rows.size(), b.rows.size());
+  for (std::size_t i = 0; i < a.rows.size(); ++i) {
+    EXPECT_NEAR(a.num(i, "theta1"), b.num(i, "theta1"), 1e-9);
+    EXPECT_EQ(a.num(i, "cells"), b.num(i, "cells"));
+  }
+}
+
+TEST_F(BasinCli, SweepWritesFractionsPerSlope) {
+  const CliRun r = run("basin-sweep --model simplest --init 0.2,-0.2 --span1 0.03 --span2 0.03 --cells 20 "
+                       "--slope-min 0.009 --slope-max 0.012 --slopes 3 --method cell --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["per_slope"].size(), 3u);
+  EXPECT_EQ(j["per_slope"][0]["cells"], 400);
+  for (int i = 0; i < 3; ++i) ASSERT_EQ(j["per_slope"][i]["attractors"].size(), 1u) << i;
+  EXPECT_EQ(j["per_slope"][2]["attractors"][0]["branch"], 1);
+  const auto t = test::read_csv(dir_ / "basin_sweep.csv");
+  EXPECT_EQ(t.rows.size(), 15u);
+  EXPECT_EQ(t.header[1], "outcome");
+  const auto meta = nlohmann::json::parse(slurp(dir_ / "basin_sweep.meta.json"));
+  EXPECT_EQ(meta["command"], "basin-sweep");
+  EXPECT_EQ(meta["fraction_of"], "area of the 2-D slice");
+  EXPECT_FALSE(fs::exists(dir_ / "basin_sweep.csv.partial"));
+}
+
+}  // namespace
+}  // namespace saunter
