@@ -54,7 +54,22 @@ TEST_F(Cli, ContinueFindsTheSimplestWalkerCascade) {
   EXPECT_TRUE(std::filesystem::exists(dir_ / "b.meta.json"));
 }
 
+TEST_F(Cli, CompareWritesOneRowPerControllerAndSlope) {
+  const CliRun r = run("compare --model simplest --slope-min 0.009 --slopes 1 --basin-cells 6 --basin-steps 20 --json --out c.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["rows"].size(), 1u);
+  EXPECT_TRUE(j["rows"][0]["stable"].get<bool>());
+  EXPECT_NEAR(j["rows"][0]["spectral_radius"].get<double>(), 0.58911, 1e-4);
+  EXPECT_EQ(j["rows"][0]["outcome_a"], "n/a");  // Table 3 is for the 3-D section
+  const auto csv = test::read_csv(dir_ / "c.csv");
+  EXPECT_EQ(csv.rows.size(), 1u);
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "c.meta.json"));
+}
+
 TEST_F(Cli, AnalysisBadInput) {
+  expect_bad_input("compare --slope-min 0.2 --slope-max 0.1 --out c.csv", "slope");
+  expect_bad_input("compare --controller pid:3 --slopes 1 --out c.csv", "pid:3");
   expect_bad_input("continue --model simplest --slope-min 0.02 --slope-max 0.01 --out b.csv --special s.csv", "slope-min");
   expect_bad_input("continue --model simplest --period 0 --out b.csv --special s.csv", "--period");
   expect_bad_input("fixed-point --model simplest --slope 0.009 --guess 0.2,-0.2,0.1 --out fp.csv", "2 values");
