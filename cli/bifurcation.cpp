@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
+#include "sigint_guard.hpp"
 #include "commands.hpp"
 #include "saunter/analysis/orbit_diagram.hpp"
 #include "saunter/analysis/closed_loop.hpp"
@@ -28,37 +29,6 @@ using analysis::OrbitCheckpoint;
 using analysis::OrbitDiagram;
 using analysis::OrbitDiagramOptions;
 using analysis::OrbitRegime;
-
-/// Exit code of a run stopped by SIGINT (128 + 2, the shell convention).
-constexpr int kExitInterrupted = 130;
-
-std::atomic<bool> g_interrupted{false};
-static_assert(std::atomic<bool>::is_always_lock_free, "the SIGINT handler needs a lock-free flag");
-
-void on_sigint(int) {
-  g_interrupted.store(true);
-  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process at once (the checkpoint stays valid)
-}
-
-// Installs on_sigint for the lifetime of the object.
-class SigintGuard {
- public:
-  SigintGuard() {
-    g_interrupted.store(false);
-    struct sigaction sa {};
-    sa.sa_handler = on_sigint;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, &old_);
-    // A job started with SIGINT ignored (a background job of a script) keeps it ignored.
-    if (old_.sa_handler == SIG_IGN) sigaction(SIGINT, &old_, nullptr);
-  }
-  ~SigintGuard() { sigaction(SIGINT, &old_, nullptr); }
-  SigintGuard(const SigintGuard&) = delete;
-  SigintGuard& operator=(const SigintGuard&) = delete;
-
- private:
-  struct sigaction old_ {};
-};
 
 struct BifurcationArgs {
   ModelOptions model;
@@ -184,7 +154,7 @@ int run_bifurcation(const BifurcationArgs& a) {
     ProgressReporter progress(opt.slope_count, "slopes", resumed);
     SigintGuard sigint;
     analysis::OrbitDiagramHooks hooks;
-    hooks.stop = &g_interrupted;
+    hooks.stop = &sigint_flag();
     hooks.on_slope_done = [&](const analysis::SlopeOrbit& o) {
       checkpoint.append(o);
       progress.advance();
