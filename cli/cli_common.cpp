@@ -6,6 +6,7 @@
 
 #include "saunter/io/initial_states.hpp"
 #include "saunter/io/model_file.hpp"
+#include "saunter/model/slope_trig.hpp"
 #include "saunter/io/parse_number.hpp"
 #include "saunter/model/rimless_wheel.hpp"
 
@@ -50,10 +51,7 @@ void set_command_line(int argc, char** argv) {
   for (int i = 0; i < argc; ++i) g_command_line += (i ? " " : "") + quote(argv[i]);
 }
 
-void check_slope(double slope) {
-  if (!(std::isfinite(slope) && std::abs(slope) < std::numbers::pi / 2))
-    throw std::invalid_argument("--slope " + std::to_string(slope) + ": must be finite with |slope| < pi/2 rad");
-}
+void check_slope(double slope) { require_valid_slope("--slope", slope); }
 
 StartState default_start(const WalkerModel& m) {
   const std::string n = m.name();

@@ -1,3 +1,4 @@
+#include "saunter/model/slope_trig.hpp"
 #include "saunter/analysis/basin_sweep.hpp"
 
 #include <algorithm>
@@ -24,10 +25,6 @@ std::string fmt(double v) {
   return buf;
 }
 
-void check_slope_field(const char* field, double v) {
-  if (!(std::isfinite(v) && std::abs(v) < std::numbers::pi / 2))
-    throw std::invalid_argument(std::string(field) + " = " + fmt(v) + ": must be finite with |slope| < pi/2 rad");
-}
 
 // Max-norm distance between two orbits of one period: the farthest point of either from the other.
 double orbit_distance(const Attractor& a, const Attractor& b) {
@@ -56,8 +53,8 @@ BasinMethod parse_basin_method(const std::string& s) {
 }
 
 void BasinSweepOptions::validate(const WalkerModel& model) const {
-  check_slope_field("slope_min", slope_min);
-  check_slope_field("slope_max", slope_max);
+  require_valid_slope("slope_min", slope_min);
+  require_valid_slope("slope_max", slope_max);
   if (slope_max < slope_min)
     throw std::invalid_argument("slope_max = " + fmt(slope_max) + " is below slope_min = " + fmt(slope_min) +
                                 ": the slope range must not be inverted");

@@ -1,3 +1,4 @@
+#include "saunter/model/slope_trig.hpp"
 #include "saunter/analysis/orbit_diagram.hpp"
 
 #include <algorithm>
@@ -52,10 +53,6 @@ std::string fmt(double v) {
   return buf;
 }
 
-void check_slope_field(const char* field, double v) {
-  if (!(std::isfinite(v) && std::abs(v) < std::numbers::pi / 2))
-    throw std::invalid_argument(std::string(field) + " = " + fmt(v) + ": must be finite with |slope| < pi/2 rad");
-}
 
 void check_range(const char* field, long v, long lo, long hi) {
   if (v < lo || v > hi)
@@ -68,8 +65,8 @@ int hardware_threads() { return std::max(1, static_cast<int>(std::thread::hardwa
 }  // namespace
 
 void OrbitDiagramOptions::validate() const {
-  check_slope_field("slope_min", slope_min);
-  check_slope_field("slope_max", slope_max);
+  require_valid_slope("slope_min", slope_min);
+  require_valid_slope("slope_max", slope_max);
   if (slope_max < slope_min)
     throw std::invalid_argument("slope_max = " + fmt(slope_max) + " is below slope_min = " + fmt(slope_min) +
                                 ": the slope range must not be inverted");

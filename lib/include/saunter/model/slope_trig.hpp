@@ -1,5 +1,9 @@
 #pragma once
 #include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <stdexcept>
+#include <string>
 
 namespace saunter {
 
@@ -8,5 +12,13 @@ struct SlopeTrig {
   double phi = 0.0, s = 0.0, c = 1.0;
   explicit SlopeTrig(double slope = 0.0) : phi(slope), s(std::sin(slope)), c(std::cos(slope)) {}
 };
+
+/// Throws std::invalid_argument("<field> = v: must be finite with |slope| < pi/2 rad") otherwise.
+inline void require_valid_slope(const std::string& field, double slope) {
+  if (std::isfinite(slope) && std::abs(slope) < std::numbers::pi / 2) return;
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", slope);
+  throw std::invalid_argument(field + " = " + buf + ": must be finite with |slope| < pi/2 rad");
+}
 
 }  // namespace saunter
