@@ -79,13 +79,7 @@ int run_basin(const BasinArgs& a) {
   // Validate every input before anything runs or is written.
   const ModelPtr model = a.model.make();
   const IntegratorOptions iopt = a.model.integrator_options();
-  const analysis::BasinMethod method = [&] {
-    try {
-      return analysis::parse_basin_method(a.grid.method);
-    } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument("--" + std::string(e.what()));
-    }
-  }();
+  const analysis::BasinMethod method = a.grid.method_kind();
   StartState start = resolve_start(a.grid.init, a.slope, *model, true);
   const std::unique_ptr<Controller> ctl = analysis::make_closed_loop(a.controller, model, iopt, start.slope);
   if (a.polish) {

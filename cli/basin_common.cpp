@@ -161,6 +161,14 @@ analysis::BasinGrid BasinGridArgs::grid(const WalkerModel& model, const StateVec
   return g;
 }
 
+analysis::BasinMethod BasinGridArgs::method_kind() const {
+  try {
+    return analysis::parse_basin_method(method);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument("--" + std::string(e.what()));
+  }
+}
+
 analysis::FollowOptions BasinGridArgs::follow() const {
   analysis::FollowOptions f;
   f.max_steps = steps;

@@ -34,6 +34,8 @@ struct BasinGridArgs {
   /// The grid through `base` (checked against the model, flags named in messages).
   analysis::BasinGrid grid(const WalkerModel& model, const StateVector& base) const;
   analysis::FollowOptions follow() const;
+  /// --method parsed (the error names the flag).
+  analysis::BasinMethod method_kind() const;
 };
 
 /// Rewrites a library message's field names into the flags the user typed.

@@ -43,13 +43,7 @@ struct BasinSweepArgs {
 int run_basin_sweep(const BasinSweepArgs& a) {
   const ModelPtr model = a.model.make();
   const IntegratorOptions iopt = a.model.integrator_options();
-  const analysis::BasinMethod method = [&] {
-    try {
-      return analysis::parse_basin_method(a.grid.method);
-    } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument("--" + std::string(e.what()));
-    }
-  }();
+  const analysis::BasinMethod method = a.grid.method_kind();
   const StartState start = resolve_start(a.grid.init, std::nullopt, *model, false);
   const std::unique_ptr<Controller> ctl = analysis::make_closed_loop(a.controller, model, iopt, std::nullopt);
   analysis::BasinSweepOptions opt;

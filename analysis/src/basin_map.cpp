@@ -332,12 +332,8 @@ double basin_agreement(const BasinMap& a, const BasinMap& b, double tol) {
 
 nlohmann::json direct_basin_parameters(const WalkerModel& model, const Controller& ctl,
                                        const IntegratorOptions& integrator, const DirectBasinOptions& opt) {
-  const nlohmann::json run = make_run_metadata("", model, ctl, integrator, std::nullopt);
-  nlohmann::json j;
+  nlohmann::json j = run_identity(model, ctl, integrator);
   j["method"] = "direct";
-  j["model"] = run["model"];
-  j["controller"] = run["controller"];
-  j["integrator"] = run["integrator"];
   j["slope"] = opt.slope;
   j["grid"] = opt.grid.to_json(model);
   j["follow"] = follow_options_json(opt.follow);

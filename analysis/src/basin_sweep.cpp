@@ -227,12 +227,8 @@ void write_basin_sweep_csv(const fs::path& path, const WalkerModel& model, const
 
 nlohmann::json basin_sweep_parameters(const WalkerModel& model, const Controller& ctl,
                                       const IntegratorOptions& integrator, const BasinSweepOptions& opt) {
-  const nlohmann::json run = make_run_metadata("", model, ctl, integrator, std::nullopt);
-  nlohmann::json j;
+  nlohmann::json j = run_identity(model, ctl, integrator);
   j["method"] = to_string(opt.method);
-  j["model"] = run["model"];
-  j["controller"] = run["controller"];
-  j["integrator"] = run["integrator"];
   j["slope_min"] = opt.slope_min;
   j["slope_max"] = opt.slope_max;
   j["slope_count"] = opt.slope_count;

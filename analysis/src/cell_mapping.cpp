@@ -606,12 +606,8 @@ BasinMap cell_mapping_basin_map(const ModelPtr& model, const IntegratorOptions& 
 
 nlohmann::json cell_mapping_parameters(const WalkerModel& model, const Controller& ctl,
                                        const IntegratorOptions& integrator, const CellMappingOptions& opt) {
-  const nlohmann::json run = make_run_metadata("", model, ctl, integrator, std::nullopt);
-  nlohmann::json j;
+  nlohmann::json j = run_identity(model, ctl, integrator);
   j["method"] = to_string(opt.method);
-  j["model"] = run["model"];
-  j["controller"] = run["controller"];
-  j["integrator"] = run["integrator"];
   j["slope"] = opt.slope;
   j["grid"] = opt.grid.to_json(model);
   j["samples_per_axis"] = opt.method == CellMappingMethod::generalized ? nlohmann::json(opt.samples) : nlohmann::json(1);

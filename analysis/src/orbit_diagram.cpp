@@ -341,11 +341,7 @@ std::vector<RegimeRange> regime_ranges(const OrbitDiagram& d) {
 
 nlohmann::json orbit_diagram_parameters(const WalkerModel& model, const Controller& ctl,
                                         const IntegratorOptions& integrator, const OrbitDiagramOptions& opt) {
-  const nlohmann::json run = make_run_metadata("", model, ctl, integrator, std::nullopt);
-  nlohmann::json j;
-  j["model"] = run["model"];
-  j["controller"] = run["controller"];
-  j["integrator"] = run["integrator"];
+  nlohmann::json j = run_identity(model, ctl, integrator);
   j["slope_min"] = opt.slope_min;
   j["slope_max"] = opt.slope_max;
   j["slope_count"] = opt.slope_count;

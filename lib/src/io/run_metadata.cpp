@@ -13,12 +13,8 @@ namespace saunter {
 
 const char* saunter_version() { return SAUNTER_VERSION; }
 
-nlohmann::json make_run_metadata(const std::string& command_line, const WalkerModel& model,
-                                 const Controller& controller, const IntegratorOptions& integrator,
-                                 std::optional<unsigned long long> seed) {
+nlohmann::json run_identity(const WalkerModel& model, const Controller& controller, const IntegratorOptions& integrator) {
   nlohmann::json j;
-  j["command_line"] = command_line;
-  j["version"] = saunter_version();
   j["model"] = {{"name", model.name()}, {"parameters", model.parameters_json()}};
   j["controller"] = controller.describe();
   j["controller"]["name"] = controller.name();
@@ -27,6 +23,15 @@ nlohmann::json make_run_metadata(const std::string& command_line, const WalkerMo
                      {"atol", integrator.atol},
                      {"t_max", integrator.t_max.value_or(model.default_t_max())},
                      {"min_hip_height", integrator.min_hip_height.value_or(model.default_min_hip_height())}};
+  return j;
+}
+
+nlohmann::json make_run_metadata(const std::string& command_line, const WalkerModel& model,
+                                 const Controller& controller, const IntegratorOptions& integrator,
+                                 std::optional<unsigned long long> seed) {
+  nlohmann::json j = run_identity(model, controller, integrator);
+  j["command_line"] = command_line;
+  j["version"] = saunter_version();
   j["seed"] = seed ? nlohmann::json(*seed) : nlohmann::json(nullptr);
   j["units"] = "SI (scaled for the simplest walker); angles in radians";
   return j;

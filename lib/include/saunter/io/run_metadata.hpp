@@ -15,6 +15,10 @@ struct IntegratorOptions;
 /// The toolkit version (CMake project version).
 const char* saunter_version();
 
+/// What determines a run's numbers: {"model", "controller", "integrator"} (also the parameters a
+/// resumed run must match).
+nlohmann::json run_identity(const WalkerModel& model, const Controller& controller, const IntegratorOptions& integrator);
+
 /// The common part of every meta.json: command line, version, model with parameters, controller,
 /// integrator settings and seed (null when the run draws no random numbers).
 nlohmann::json make_run_metadata(const std::string& command_line, const WalkerModel& model,
