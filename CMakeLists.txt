@@ -12,9 +12,29 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(SAUNTER_BUILD_TESTS "Build the unit and CLI tests" ON)
 option(SAUNTER_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+# The learner's matrix products run 2-3x faster with AVX2 and FMA. x86-64-v3 (not -march=native):
+# GCC 12 emits false -Wmaybe-uninitialized warnings inside its own AVX-512 intrinsics (GCC PR 105593),
+# and AVX-512 gained only ~25% more here. Applied to every target alike, because Eigen's alignment
+# and ABI must agree across translation units; only if the building machine runs such code.
+# ISO C++ mode (no extensions) keeps -ffp-contract=off, so the physics is not silently re-associated.
+set(SAUNTER_ARCH "x86-64-v3" CACHE STRING "-march value for all targets (empty: the compiler's default)")
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(SaunterDependencies)
+
+if(SAUNTER_ARCH)
+  include(CheckCXXSourceRuns)
+  set(CMAKE_REQUIRED_FLAGS "-march=${SAUNTER_ARCH}")
+  check_cxx_source_runs("#include <immintrin.h>
+    int main() { volatile float a = 1.0f; __m256 v = _mm256_fmadd_ps(_mm256_set1_ps(a), _mm256_set1_ps(a), _mm256_set1_ps(a));
+    return _mm256_cvtss_f32(v) == 2.0f ? 0 : 1; }" SAUNTER_ARCH_RUNS)
+  unset(CMAKE_REQUIRED_FLAGS)
+  if(SAUNTER_ARCH_RUNS)
+    add_compile_options(-march=${SAUNTER_ARCH})
+  else()
+    message(STATUS "saunter: -march=${SAUNTER_ARCH} does not run on this machine; using the compiler's default")
+  endif()
+endif()
 
 # Warnings on everywhere; never -ffast-math (NaN checks detect divergence).
 add_library(saunter_warnings INTERFACE)

@@ -16,5 +16,7 @@ Action add_continue(CLI::App& app);
 Action add_compare(CLI::App& app);
 Action add_basin(CLI::App& app);
 Action add_basin_sweep(CLI::App& app);
+Action add_evaluate(CLI::App& app);
+Action add_train(CLI::App& app);
 
 }  // namespace saunter::cli

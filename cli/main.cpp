@@ -27,6 +27,8 @@ int main(int argc, char** argv) {
   add("compare", "closed loops side by side over slopes: gait, stability, basin, convergence, cost", add_compare);
   add("basin", "basin of attraction map over a slice of the section: direct, cell mapping or gcm", add_basin);
   add("basin-sweep", "basin size (area or volume fraction per attractor) over slope", add_basin_sweep);
+  add("evaluate", "a policy or controller on the fixed evaluation set: success by slope and from Table 3", add_evaluate);
+  add("train", "train a hip-torque policy: DDPG with prioritized replay, or Ape-X DPG", add_train);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -31,3 +31,15 @@ target_compile_definitions(saunter_core PRIVATE SAUNTER_VERSION="${PROJECT_VERSI
 target_link_libraries(saunter_core
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Boost::headers
   PRIVATE saunter_warnings SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared tomlplusplus::tomlplusplus PNG::PNG)
+
+# Learning: small float networks on Eigen, replay, DDPG, Ape-X DPG, the walking MDP.
+add_library(saunter_learn
+  src/learn/seed_sequence.cpp
+  src/learn/sum_tree.cpp src/learn/replay_buffer.cpp
+  src/learn/mlp.cpp src/learn/adam.cpp src/learn/exploration_noise.cpp src/learn/ddpg_learner.cpp
+  src/learn/interaction_unit.cpp src/learn/trainer.cpp
+  src/learn/walking_env.cpp
+)
+add_library(saunter::learn ALIAS saunter_learn)
+target_include_directories(saunter_learn PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(saunter_learn PUBLIC saunter::core PRIVATE saunter_warnings)

@@ -21,8 +21,11 @@ add_executable(saunter_tests
   cli/bifurcation_cli_test.cpp
   cli/analysis_cli_test.cpp
   analysis/basin_map_test.cpp analysis/cell_mapping_test.cpp analysis/basin_sweep_test.cpp cli/basin_cli_test.cpp io/png_image_test.cpp io/partial_results_test.cpp
+  learn/mlp_test.cpp learn/ddpg_learner_test.cpp
+  learn/sum_tree_test.cpp learn/replay_buffer_test.cpp
+  learn/walking_env_test.cpp analysis/policy_evaluation_test.cpp cli/evaluate_cli_test.cpp
 )
-target_link_libraries(saunter_tests PRIVATE saunter::analysis saunter::core GTest::gtest_main saunter_warnings)
+target_link_libraries(saunter_tests PRIVATE saunter::analysis saunter::learn saunter::core GTest::gtest_main saunter_warnings)
 target_include_directories(saunter_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(saunter_tests PRIVATE
   SAUNTER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -1,0 +1,146 @@
+#pragma once
+/// Training of a hip-torque policy: DDPG with (prioritized) replay, and Ape-X DPG with several
+/// interaction units feeding one shared replay and one learner (Horgan et al. 2018). DDPG is the
+/// special case of one unit with OU noise that steps once per update and leaves priorities to the
+/// replay (new transitions get the maximum priority).
+///
+/// Two schedules. Lock-step: one thread runs the units in turn and the learner, every random stream
+/// derived from the run seed, so a run is bit-identical for a seed and a checkpoint resumes it
+/// exactly. Threaded (Ape-X only): each unit in its own thread, the learner in the calling thread;
+/// a sample-to-insert limit (updates per inserted transition) throttles whichever side runs ahead,
+/// so results depend on the configuration and the seed, and only slightly on scheduling.
+#include <atomic>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "saunter/learn/ddpg_learner.hpp"
+#include "saunter/learn/interaction_unit.hpp"
+#include "saunter/learn/replay_buffer.hpp"
+
+namespace saunter::learn {
+
+struct TrainerOptions {
+  DdpgOptions ddpg;
+  ReplayOptions replay;
+  std::vector<NoiseOptions> units{NoiseOptions{}};  ///< one entry per interaction unit
+  bool unit_priorities = false;   ///< Ape-X: units compute initial priorities from n-step TD errors
+  bool threaded = false;          ///< false: lock-step, deterministic
+  int batch_size = 256;
+  double gamma = 0.99;
+  int n_step = 1;
+  long warmup = 2000;             ///< transitions in the replay before the first update
+  double beta0 = 0.4;             ///< importance exponent, annealed linearly to 1 ...
+  long beta_anneal_updates = 100000;  ///< ... over this many updates
+  double updates_per_insert = 1.0;    ///< sample-to-insert limit: learner updates per inserted transition
+  int unit_batch = 1;             ///< environment steps a unit takes before sending its transitions
+  int sync_every = 1;             ///< unit steps between parameter refreshes from the learner (K)
+  double max_seconds = 600.0;     ///< wall-time budget (0: none)
+  long max_updates = 0;           ///< update budget (0: none); at least one budget must be set
+  long eval_every = 5000;         ///< updates between evaluations (and log rows)
+  double stop_at_success = 0.0;   ///< stop once an evaluation reaches this success rate (0: never)
+  long checkpoint_every = 0;      ///< updates between checkpoints (0: only at the end / on interrupt)
+  std::uint64_t seed = 1;
+  void validate() const;          ///< throws std::invalid_argument naming the field
+};
+
+/// What the evaluator reports about a policy (fractions of the evaluation set).
+struct EvaluationScore {
+  double success = 0.0, walked = 0.0, converged = 0.0;
+};
+/// Scores the learner's actor; called in the learner's thread.
+using Evaluator = std::function<EvaluationScore(const Mlp& actor)>;
+
+/// One row of the learning curve.
+struct LogRow {
+  double wall_time = 0.0;   ///< [s] since the start of the run (summed over resumed segments)
+  long env_steps = 0;
+  long updates = 0;
+  long episodes = 0;
+  double mean_return = 0.0; ///< over the episodes finished since the previous row (NaN if none)
+  double fall_rate = 0.0;   ///< share of those episodes that ended in a fall
+  EvaluationScore score;
+  double critic_loss = 0.0, mean_q = 0.0;
+  double param_sigma = 0.0; ///< mean parameter-noise std over parameter-noise units (0 if none)
+};
+
+struct TrainingResult {
+  std::vector<LogRow> log;
+  Mlp best_actor;           ///< the actor with the highest evaluation success so far
+  EvaluationScore best;
+  long best_updates = -1;   ///< updates when the best was evaluated (-1: never evaluated)
+  bool interrupted = false;
+  bool reached_target = false;
+  std::string stop_reason;
+};
+
+/// Makes the environment of unit i (each unit owns one).
+using EnvFactory = std::function<WalkingEnv(int unit)>;
+
+class Trainer {
+ public:
+  /// Throws std::invalid_argument on bad options.
+  Trainer(TrainerOptions opt, const EnvFactory& make_env);
+  ~Trainer();
+
+  /// Train until a budget is spent, the target is reached, or *stop becomes true (then the state is
+  /// checkpointed if a checkpoint file is set). on_row is called after each evaluation.
+  TrainingResult run(const Evaluator& evaluate, const std::function<void(const LogRow&)>& on_row = {},
+                     const std::atomic<bool>* stop = nullptr);
+
+  /// Checkpoint file written atomically every checkpoint_every updates and when run() returns.
+  void set_checkpoint(std::filesystem::path file) { checkpoint_file_ = std::move(file); }
+  /// Continue from a checkpoint written by a run with the same options (checked by `identity`).
+  void resume(const std::filesystem::path& file);
+  /// A string identifying the options that must match for a resume (stored in the checkpoint).
+  void set_identity(std::string identity) { identity_ = std::move(identity); }
+
+  const DdpgLearner& learner() const { return learner_; }
+  const ReplayBuffer& replay() const { return *replay_; }
+  const TrainingResult& result() const { return result_; }
+  long env_steps() const { return env_steps_; }
+
+ private:
+  struct Shared;
+  void lockstep_loop(const Evaluator& evaluate, const std::function<void(const LogRow&)>& on_row,
+                     const std::atomic<bool>* stop);
+  void threaded_loop(const Evaluator& evaluate, const std::function<void(const LogRow&)>& on_row,
+                     const std::atomic<bool>* stop);
+  /// One learner update if the sample-to-insert limit allows it.
+  bool can_update() const;
+  void learner_update();
+  /// Evaluate, log, checkpoint and test the budgets after an update; true to stop.
+  bool after_update(const Evaluator& evaluate, const std::function<void(const LogRow&)>& on_row,
+                    double now, bool stop_requested);
+  void add_episodes(const std::vector<EpisodeRecord>& e);
+  void write_checkpoint() const;
+  double wall_time() const;
+
+  TrainerOptions opt_;
+  DdpgLearner learner_;
+  std::unique_ptr<ReplayBuffer> replay_;
+  std::vector<InteractionUnit> units_;
+  Rng learner_rng_;
+  ReplayBatch batch_;
+  Eigen::RowVectorXd td_;
+  UpdateStats last_stats_;
+  std::atomic<long> env_steps_{0};
+  long episodes_ = 0;
+  double return_sum_ = 0.0;
+  long returns_ = 0, falls_ = 0;
+  double wall_offset_ = 0.0;
+  double start_ = 0.0;
+  TrainingResult result_;
+  std::filesystem::path checkpoint_file_;
+  std::string identity_;
+};
+
+/// Units of a noise allocation: presets ddpg (1 OU), apex-2 (1 Gaussian + 1 OU), apex-4 (2 Gaussian +
+/// 1 OU + 1 parameter), apex-6 (2 + 2 + 2) from the seed's Table 2, or a custom list such as
+/// "gaussian:3,parameter:1". `base` supplies the noise scales. Throws std::invalid_argument.
+std::vector<NoiseOptions> unit_allocation(const std::string& spec, const NoiseOptions& base = {});
+
+}  // namespace saunter::learn

@@ -1,0 +1,143 @@
+#pragma once
+/// The walking MDP (docs/learning.md, "The walking MDP"): one decision per step. At each heel
+/// strike the agent sees the section state and the slope, normalised, and picks the hip torque held
+/// over the coming step; the reward favours survival and period-1 convergence at a small torque cost.
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "saunter/control/constant_torque_controller.hpp"
+#include "saunter/learn/seed_sequence.hpp"
+#include "saunter/model/fall_reason.hpp"
+#include "saunter/model/walker_model.hpp"
+#include "saunter/sim/integrator_options.hpp"
+#include "saunter/sim/step_map.hpp"
+
+namespace saunter::learn {
+
+/// r_k = alive_bonus - convergence_weight * |(s_{k+1} - s_k) .* input_scale|^2
+///       - torque_weight * (u / u_max)^2 for a step that walked; -fall_penalty for a step that fell.
+/// The distance is measured in normalised coordinates (state_scale = 1 / input_scale), so every
+/// coordinate counts alike. Defaults and their reasons: docs/learning.md (in short: any persistent
+/// walk on the training slopes, even the passive period-2 gait at 0.16, earns more than a fall).
+struct RewardOptions {
+  double alive_bonus = 1.0;          ///< per walked step, >= 0
+  double convergence_weight = 0.25;  ///< on the squared normalised step-to-step change, >= 0
+  double torque_weight = 0.1;       ///< on (u / u_max)^2, >= 0
+  double fall_penalty = 10.0;       ///< reward of the step that fell is -fall_penalty, >= 0
+  /// Throws std::invalid_argument naming the bad field.
+  void validate() const;
+};
+
+/// A passive period-1 gait at `slope` [rad]: the centre of the perturbed starts near that slope.
+struct StartAnchor {
+  double slope = 0.0;
+  StateVector gait;  ///< section state
+};
+
+/// A fixed start (e.g. seed Table 3 state a or b), taken as it is, at its own slope [rad].
+struct StartState {
+  std::string label;
+  double slope = 0.0;
+  StateVector state;  ///< section state
+};
+
+/// The integrator settings of the environment: the fast path at rtol 1e-8, atol 1e-10 (at most a
+/// few 1e-6 error per step on the section state, far below the 1e-3 convergence tolerance of the
+/// evaluation; a third cheaper than rtol 1e-10; docs/learning.md).
+IntegratorOptions learning_integrator_options();
+
+struct WalkingEnvOptions {
+  double slope_min = 0.02, slope_max = 0.16;  ///< training slopes [rad], sampled uniformly
+  int max_steps = 100;                        ///< episode bound (truncation, not a terminal), >= 1
+  double u_max = 0.5;                         ///< |u| <= u_max [N m] (docs/learning.md for why 0.5)
+  double perturbation = 0.2;                  ///< relative, per coordinate, uniform in [-p, p], in [0, 1)
+  double fixed_start_probability = 0.1;       ///< share of episodes from a fixed start, in [0, 1]
+  int max_start_attempts = 50;                ///< draws before reset() gives up, >= 1
+  RewardOptions reward;
+  IntegratorOptions integrator = learning_integrator_options();
+  /// Throws std::invalid_argument naming the bad field and its allowed range.
+  void validate() const;
+};
+
+/// One episode at a time; per-thread (it owns its step map). reset() then step() until the step
+/// reports `fell` or `truncated`; step() after that without reset() is a logic error.
+class WalkingEnv {
+ public:
+  /// Throws std::invalid_argument if the options are bad, the model has no actuator, there are no
+  /// anchors, or an anchor or fixed start has the wrong dimension or cannot start a step. With no
+  /// fixed starts every episode starts from an anchor.
+  WalkingEnv(ModelPtr model, std::vector<StartAnchor> anchors, std::vector<StartState> fixed_starts,
+             WalkingEnvOptions opt = {});
+
+  const WalkingEnvOptions& options() const { return opt_; }
+  const WalkerModel& model() const { return map_.model(); }
+  /// Section dimension + 1 (the slope).
+  int observation_dim() const { return static_cast<int>(offset_.size()); }
+  /// Normalised observation = (x - offset) .* scale with x = (section..., slope): fixed from the
+  /// starts the environment can produce, so they map into about [-1, 1]. These go into the policy file.
+  const Eigen::VectorXd& input_offset() const { return offset_; }
+  const Eigen::VectorXd& input_scale() const { return scale_; }
+  /// The model's section names, then "slope" (PolicyNetwork::inputs).
+  std::vector<std::string> input_names() const;
+  /// Writes the normalised observation of (section, slope) into `obs` (observation_dim() entries).
+  void normalise(const StateVector& section, double slope, Eigen::Ref<Eigen::VectorXf> obs) const;
+
+  /// Starts an episode: with probability fixed_start_probability one of the fixed starts (chosen
+  /// uniformly), otherwise a slope uniform in [slope_min, slope_max], the gait of the anchor of
+  /// nearest slope and a relative perturbation of each coordinate, uniform in [-p, p]. Draws that
+  /// cannot start a step, or from which the first step falls with every one of u = 0, +u_max and
+  /// -u_max, are drawn again (at most max_start_attempts draws; then the anchor gait itself is used).
+  /// Writes the first observation into `obs`.
+  void reset(Rng& rng, Eigen::Ref<Eigen::VectorXf> obs);
+
+  struct Step {
+    double reward = 0.0;
+    bool fell = false;       ///< terminal: the walker fell in this step
+    bool truncated = false;  ///< max_steps reached without a fall (not a terminal: bootstrap)
+    FallReason reason = FallReason::none;
+    double u = 0.0;          ///< the torque applied (the action clamped to [-u_max, u_max]) [N m]
+    double change = 0.0;     ///< |(s_{k+1} - s_k) .* input_scale|^2 (0 if fell)
+    double duration = 0.0;   ///< step period [s]
+  };
+  /// Applies torque u [N m] (clamped to [-u_max, u_max]; must be finite) over one step and writes
+  /// the observation after it into `next_obs` (after a fall: that of the last valid state, which a
+  /// trainer must not bootstrap from). Allocates nothing.
+  Step step(double u, Eigen::Ref<Eigen::VectorXf> next_obs);
+
+  double slope() const { return slope_; }
+  /// Section state at the current step start.
+  const StateVector& section() const { return section_; }
+  /// Steps taken in this episode.
+  int steps() const { return steps_; }
+  /// Whether the episode has ended (fell or truncated).
+  bool done() const { return done_; }
+  /// The fixed start of this episode, or -1 if it started from an anchor.
+  int fixed_start_index() const { return fixed_index_; }
+
+  /// The episode in progress (slope, section state, step count), for training checkpoints; load()
+  /// restores it into an environment built with the same model, anchors and options.
+  void save(std::ostream& os) const;
+  void load(std::istream& is);  ///< throws std::invalid_argument on a corrupt stream
+
+ private:
+  // Whether a walk can start at (s, slope) and survive its first step with some torque in {0, +-u_max}.
+  bool viable_start(const StateVector& s, double slope);
+  void start_at(const StateVector& s, double slope, Eigen::Ref<Eigen::VectorXf> obs);
+
+  WalkingEnvOptions opt_;
+  std::vector<StartAnchor> anchors_;
+  std::vector<StartState> fixed_;
+  StepMap map_;
+  ConstantTorqueController torque_{0.0};
+  Eigen::VectorXd offset_, scale_;
+  StateVector section_, state_;
+  double slope_ = 0.0;
+  int steps_ = 0;
+  bool done_ = true;
+  int fixed_index_ = -1;
+};
+
+}  // namespace saunter::learn

@@ -1,0 +1,191 @@
+#include "saunter/learn/interaction_unit.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <istream>
+#include <ostream>
+#include <sstream>
+#include <stdexcept>
+
+#include "saunter/learn/detail/binary_io.hpp"
+
+namespace saunter::learn {
+
+void TransitionBatch::clear(int obs_dim, int action_dim) {
+  obs.resize(obs_dim, 0);
+  action.resize(action_dim, 0);
+  next_obs.resize(obs_dim, 0);
+  reward.resize(0);
+  discount.resize(0);
+  td_errors.resize(0);
+}
+
+void TransitionBatch::push(const Eigen::VectorXf& o, float a, float r, const Eigen::VectorXf& next, float disc) {
+  const Eigen::Index k = obs.cols();
+  // conservativeResize keeps the columns; batches are small (tens to hundreds of transitions).
+  obs.conservativeResize(o.size(), k + 1);
+  next_obs.conservativeResize(next.size(), k + 1);
+  action.conservativeResize(1, k + 1);
+  reward.conservativeResize(k + 1);
+  discount.conservativeResize(k + 1);
+  obs.col(k) = o;
+  next_obs.col(k) = next;
+  action(0, k) = a;
+  reward[k] = r;
+  discount[k] = disc;
+}
+
+InteractionUnit::InteractionUnit(WalkingEnv env, const NoiseOptions& noise, double gamma, int n_step,
+                                 std::uint64_t seed)
+    : env_(std::move(env)), noise_opt_(noise), action_noise_(noise), param_noise_(noise), gamma_(gamma),
+      n_step_(n_step), rng_(seed) {
+  if (!(gamma > 0.0 && gamma <= 1.0)) throw std::invalid_argument("gamma must be in (0, 1]");
+  if (n_step < 1 || n_step > 100) throw std::invalid_argument("n-step must be in [1, 100]");
+  obs_.setZero(env_.observation_dim());
+  next_obs_.setZero(env_.observation_dim());
+}
+
+void InteractionUnit::refresh(const NetworkSnapshot& nets) { nets_ = nets; }
+
+void InteractionUnit::begin_episode() {
+  env_.reset(rng_, obs_);
+  action_noise_.reset();
+  if (noise_opt_.kind == NoiseKind::parameter) param_noise_.perturb(nets_.actor, perturbed_, rng_);
+  episode_obs_.clear();
+  pending_.clear();
+  current_ = {};
+  need_reset_ = false;
+}
+
+float InteractionUnit::act() {
+  obs_col_ = obs_;
+  const bool param = noise_opt_.kind == NoiseKind::parameter;
+  const Mlp& net = param ? perturbed_ : nets_.actor;
+  double a = static_cast<double>(net.forward(obs_col_, ws_)(0, 0));
+  if (!param) a += action_noise_.sample(rng_);
+  return static_cast<float>(std::clamp(a, -1.0, 1.0));
+}
+
+// Emit the oldest pending transition (or all of them): n-step return over what is pending,
+// bootstrapping from next_obs_ unless the episode ended in a fall.
+void InteractionUnit::flush(bool all, bool fell, TransitionBatch& out) {
+  while (!pending_.empty()) {
+    const std::size_t m = pending_.size();
+    double ret = 0.0, g = 1.0;
+    for (std::size_t k = 0; k < m; ++k) {
+      ret += g * static_cast<double>(pending_[k].reward);
+      g *= gamma_;
+    }
+    out.push(pending_.front().obs, pending_.front().action, static_cast<float>(ret), next_obs_,
+             fell ? 0.0f : static_cast<float>(g));
+    pending_.pop_front();
+    if (!all) break;
+  }
+}
+
+void InteractionUnit::collect(int steps, TransitionBatch& out, std::vector<EpisodeRecord>& episodes) {
+  if (out.obs.rows() != env_.observation_dim()) out.clear(env_.observation_dim(), 1);
+  for (int i = 0; i < steps; ++i) {
+    if (need_reset_) begin_episode();
+    const float a = act();
+    if (noise_opt_.kind == NoiseKind::parameter) episode_obs_.push_back(obs_);
+    const WalkingEnv::Step st = env_.step(static_cast<double>(a) * env_.options().u_max, next_obs_);
+    ++steps_taken_;
+    pending_.push_back({obs_, a, static_cast<float>(st.reward)});
+    current_.episode_return += st.reward;
+    ++current_.steps;
+    if (st.fell || st.truncated) {
+      current_.fell = st.fell;
+      flush(true, st.fell, out);
+      episodes.push_back(current_);
+      if (noise_opt_.kind == NoiseKind::parameter && !episode_obs_.empty()) {
+        Matrix o(obs_.size(), static_cast<Eigen::Index>(episode_obs_.size()));
+        for (std::size_t k = 0; k < episode_obs_.size(); ++k) o.col(static_cast<Eigen::Index>(k)) = episode_obs_[k];
+        last_distance_ = action_distance(nets_.actor, perturbed_, o, ws_);
+        param_noise_.adapt(last_distance_);
+      }
+      need_reset_ = true;
+    } else {
+      if (static_cast<int>(pending_.size()) == n_step_) flush(false, false, out);
+      obs_ = next_obs_;
+    }
+  }
+}
+
+void InteractionUnit::compute_priorities(TransitionBatch& out) {
+  if (out.size() == 0) {
+    out.td_errors.resize(0);
+    return;
+  }
+  out.td_errors = td_errors(nets_, out.obs, out.action, out.reward, out.next_obs, out.discount, ws_);
+}
+
+void InteractionUnit::save(std::ostream& os) const {
+  detail::write_tag(os, "unt1");
+  std::ostringstream r;
+  r << rng_;
+  detail::write_string(os, r.str());
+  detail::write_pod(os, action_noise_.state());
+  detail::write_pod(os, param_noise_.sigma());
+  detail::write_pod(os, last_distance_);
+  detail::write_pod(os, static_cast<std::int64_t>(steps_taken_));
+  detail::write_pod(os, static_cast<std::int32_t>(need_reset_));
+  detail::write_pod(os, current_);
+  detail::write_vector(os, obs_);
+  detail::write_pod(os, static_cast<std::uint64_t>(pending_.size()));
+  for (const Pending& p : pending_) {
+    detail::write_vector(os, p.obs);
+    detail::write_pod(os, p.action);
+    detail::write_pod(os, p.reward);
+  }
+  detail::write_pod(os, static_cast<std::uint64_t>(episode_obs_.size()));
+  for (const auto& o : episode_obs_) detail::write_vector(os, o);
+  nets_.actor.save(os);
+  nets_.critic.save(os);
+  nets_.target_actor.save(os);
+  nets_.target_critic.save(os);
+  detail::write_pod(os, static_cast<std::int64_t>(nets_.version));
+  const bool has_perturbed = perturbed_.parameter_count() > 0;
+  detail::write_pod(os, static_cast<std::int32_t>(has_perturbed));
+  if (has_perturbed) perturbed_.save(os);
+  env_.save(os);
+}
+
+void InteractionUnit::load(std::istream& is) {
+  detail::read_tag(is, "unt1");
+  std::istringstream r(detail::read_string(is));
+  r >> rng_;
+  if (!r) throw std::invalid_argument("checkpoint: corrupt generator state");
+  action_noise_.set_state(detail::read_pod<double>(is));
+  param_noise_.set_sigma(detail::read_pod<double>(is));
+  last_distance_ = detail::read_pod<double>(is);
+  steps_taken_ = static_cast<long>(detail::read_pod<std::int64_t>(is));
+  need_reset_ = detail::read_pod<std::int32_t>(is) != 0;
+  current_ = detail::read_pod<EpisodeRecord>(is);
+  obs_ = detail::read_vector<Eigen::VectorXf>(is);
+  const auto np = detail::read_pod<std::uint64_t>(is);
+  if (np > 100) throw std::invalid_argument("checkpoint: corrupt actor state");
+  pending_.clear();
+  for (std::uint64_t k = 0; k < np; ++k) {
+    Pending p;
+    p.obs = detail::read_vector<Eigen::VectorXf>(is);
+    p.action = detail::read_pod<float>(is);
+    p.reward = detail::read_pod<float>(is);
+    pending_.push_back(std::move(p));
+  }
+  const auto ne = detail::read_pod<std::uint64_t>(is);
+  if (ne > 100000) throw std::invalid_argument("checkpoint: corrupt actor state");
+  episode_obs_.clear();
+  for (std::uint64_t k = 0; k < ne; ++k) episode_obs_.push_back(detail::read_vector<Eigen::VectorXf>(is));
+  nets_.actor = Mlp::load(is);
+  nets_.critic = Mlp::load(is);
+  nets_.target_actor = Mlp::load(is);
+  nets_.target_critic = Mlp::load(is);
+  nets_.version = static_cast<long>(detail::read_pod<std::int64_t>(is));
+  if (detail::read_pod<std::int32_t>(is) != 0) perturbed_ = Mlp::load(is);
+  env_.load(is);
+  if (obs_.size() != env_.observation_dim()) throw std::invalid_argument("checkpoint: actor state does not match the environment");
+  next_obs_.setZero(env_.observation_dim());
+}
+
+}  // namespace saunter::learn

@@ -1,0 +1,382 @@
+#include "saunter/learn/replay_buffer.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <cstring>
+#include <istream>
+#include <ostream>
+#include <sstream>
+#include <stdexcept>
+
+namespace saunter::learn {
+namespace {
+
+constexpr std::size_t max_capacity = std::size_t{1} << 40;
+constexpr int max_dim = 1 << 20;
+
+// A double in [0, 1) from the top 53 bits of one draw: fully specified, unlike
+// std::uniform_real_distribution, so a seeded sample is the same batch with every standard library.
+double uniform01(Rng& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+std::string num(double v) {
+  std::ostringstream s;
+  s.precision(17);
+  s << v;
+  return s.str();
+}
+
+// Checkpoint layout (native byte order):
+//   magic[8] u32 version u32 byte_order i32 obs_dim i32 action_dim u64 capacity u8 prioritized
+//   f64 alpha f64 epsilon u64 inserted u64 header_checksum
+//   f32 obs[obs_dim*n] f32 action[action_dim*n] f32 next_obs[obs_dim*n] f32 reward[n] f32 discount[n]
+//   f64 priority[n] u64 checksum          (n = stored transitions, slots 0..n-1; checksums FNV-1a 64)
+constexpr char magic[8] = {'S', 'A', 'U', 'N', 'T', 'R', 'P', 'B'};
+constexpr std::uint32_t format_version = 1;
+constexpr std::uint32_t byte_order_mark = 0x01020304u;
+
+struct Fnv1a {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  void update(const void* p, std::size_t n) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 0x100000001b3ULL;
+  }
+};
+
+class Writer {
+ public:
+  explicit Writer(std::ostream& os) : os_(os) {}
+  void bytes(const void* p, std::size_t n) {
+    hash_.update(p, n);
+    os_.write(static_cast<const char*>(p), static_cast<std::streamsize>(n));
+  }
+  template <class T>
+  void pod(const T& v) { bytes(&v, sizeof v); }
+  void checksum() { const std::uint64_t h = hash_.h; pod(h); }
+
+ private:
+  std::ostream& os_;
+  Fnv1a hash_;
+};
+
+class Reader {
+ public:
+  explicit Reader(std::istream& is) : is_(is) {}
+  void bytes(void* p, std::size_t n, const char* what) {
+    is_.read(static_cast<char*>(p), static_cast<std::streamsize>(n));
+    const auto got = static_cast<std::size_t>(is_.gcount());
+    if (got != n)
+      throw std::invalid_argument("replay checkpoint truncated while reading " + std::string(what) + ": expected " +
+                                  std::to_string(n) + " bytes, got " + std::to_string(got));
+    hash_.update(p, n);
+  }
+  template <class T>
+  T pod(const char* what) {
+    T v;
+    bytes(&v, sizeof v, what);
+    return v;
+  }
+  void checksum(const char* what) {
+    const std::uint64_t expected = hash_.h;
+    if (pod<std::uint64_t>(what) != expected)
+      throw std::invalid_argument(std::string("replay checkpoint corrupt: ") + what + " does not match the contents");
+  }
+
+ private:
+  std::istream& is_;
+  Fnv1a hash_;
+};
+
+std::size_t validated_capacity(const ReplayOptions& opt) {
+  opt.validate();
+  return opt.capacity;
+}
+
+}  // namespace
+
+void ReplayOptions::validate() const {
+  if (capacity < 1 || capacity > max_capacity)
+    throw std::invalid_argument("replay capacity = " + std::to_string(capacity) + ": must be in [1, 2^40]");
+  if (!(std::isfinite(alpha) && alpha >= 0.0 && alpha <= 1.0))
+    throw std::invalid_argument("replay alpha = " + num(alpha) + ": must be in [0, 1]");
+  if (!(std::isfinite(epsilon) && epsilon > 0.0))
+    throw std::invalid_argument("replay epsilon = " + num(epsilon) + ": must be finite and > 0");
+}
+
+ReplayBuffer::ReplayBuffer(int obs_dim, int action_dim, ReplayOptions opt)
+    : obs_dim_(obs_dim), action_dim_(action_dim), opt_(opt), tree_(validated_capacity(opt)) {
+  if (obs_dim < 1 || obs_dim > max_dim)
+    throw std::invalid_argument("replay obs_dim = " + std::to_string(obs_dim) + ": must be in [1, 2^20]");
+  if (action_dim < 1 || action_dim > max_dim)
+    throw std::invalid_argument("replay action_dim = " + std::to_string(action_dim) + ": must be in [1, 2^20]");
+  const auto cap = static_cast<Eigen::Index>(opt_.capacity);
+  obs_.setZero(obs_dim_, cap);
+  action_.setZero(action_dim_, cap);
+  next_obs_.setZero(obs_dim_, cap);
+  reward_.setZero(cap);
+  discount_.setZero(cap);
+}
+
+// The lock on `other` is a temporary of the delegating call, held until the members are moved.
+ReplayBuffer::ReplayBuffer(ReplayBuffer&& other) noexcept
+    : ReplayBuffer(std::move(other), std::lock_guard<std::mutex>(other.mutex_)) {}
+
+ReplayBuffer::ReplayBuffer(ReplayBuffer&& other, const std::lock_guard<std::mutex>& /*held*/) noexcept
+    : obs_dim_(other.obs_dim_),
+      action_dim_(other.action_dim_),
+      opt_(other.opt_),
+      obs_(std::move(other.obs_)),
+      action_(std::move(other.action_)),
+      next_obs_(std::move(other.next_obs_)),
+      reward_(std::move(other.reward_)),
+      discount_(std::move(other.discount_)),
+      tree_(std::move(other.tree_)),
+      inserted_(other.inserted_) {}
+
+ReplayBuffer& ReplayBuffer::operator=(ReplayBuffer&& other) noexcept {
+  if (this == &other) return *this;
+  const std::scoped_lock lock(mutex_, other.mutex_);
+  obs_dim_ = other.obs_dim_;
+  action_dim_ = other.action_dim_;
+  opt_ = other.opt_;
+  obs_ = std::move(other.obs_);
+  action_ = std::move(other.action_);
+  next_obs_ = std::move(other.next_obs_);
+  reward_ = std::move(other.reward_);
+  discount_ = std::move(other.discount_);
+  tree_ = std::move(other.tree_);
+  inserted_ = other.inserted_;
+  return *this;
+}
+
+double ReplayBuffer::priority_of(double td_error) const {
+  // alpha <= 1 and a finite error keep this finite; epsilon > 0 keeps it positive.
+  return std::pow(std::abs(td_error) + opt_.epsilon, opt_.alpha);
+}
+
+void ReplayBuffer::insert(const Eigen::MatrixXf& obs, const Eigen::MatrixXf& action,
+                          const Eigen::RowVectorXf& reward, const Eigen::MatrixXf& next_obs,
+                          const Eigen::RowVectorXf& discount, const Eigen::RowVectorXd* td_errors) {
+  const Eigen::Index k = obs.cols();
+  auto shape = [&](const char* name, Eigen::Index rows, Eigen::Index cols, Eigen::Index want_rows) {
+    if (rows != want_rows || cols != k)
+      throw std::invalid_argument("replay insert: " + std::string(name) + " is " + std::to_string(rows) + " x " +
+                                  std::to_string(cols) + ", expected " + std::to_string(want_rows) + " x " +
+                                  std::to_string(k));
+  };
+  shape("obs", obs.rows(), obs.cols(), obs_dim_);
+  shape("action", action.rows(), action.cols(), action_dim_);
+  shape("reward", reward.rows(), reward.cols(), 1);
+  shape("next_obs", next_obs.rows(), next_obs.cols(), obs_dim_);
+  shape("discount", discount.rows(), discount.cols(), 1);
+  if (td_errors) shape("td_errors", td_errors->rows(), td_errors->cols(), 1);
+  // A non-finite value would poison every batch it is sampled into; reject it at the door.
+  auto finite = [](const char* name, bool ok) {
+    if (!ok) throw std::invalid_argument("replay insert: " + std::string(name) + " has a non-finite entry");
+  };
+  finite("obs", obs.allFinite());
+  finite("action", action.allFinite());
+  finite("reward", reward.allFinite());
+  finite("next_obs", next_obs.allFinite());
+  finite("td_errors", !td_errors || td_errors->allFinite());
+  if (!((discount.array() >= 0.0f) && (discount.array() <= 1.0f)).all())
+    throw std::invalid_argument("replay insert: discount has an entry outside [0, 1]");
+  if (k == 0) return;
+
+  const auto cap = static_cast<std::uint64_t>(opt_.capacity);
+  const std::lock_guard lock(mutex_);
+  const double max_priority = inserted_ == 0 ? 1.0 : tree_.max();
+  // Columns that would be overwritten within this same batch are counted but never written.
+  const auto count = static_cast<std::uint64_t>(k);
+  const auto skip = static_cast<Eigen::Index>(count > cap ? count - cap : 0);
+  inserted_ += static_cast<std::uint64_t>(skip);
+  for (Eigen::Index j = skip; j < k; ++j, ++inserted_) {
+    const auto slot = static_cast<Eigen::Index>(inserted_ % cap);
+    obs_.col(slot) = obs.col(j);
+    action_.col(slot) = action.col(j);
+    next_obs_.col(slot) = next_obs.col(j);
+    reward_(slot) = reward(j);
+    discount_(slot) = discount(j);
+    tree_.set(static_cast<std::size_t>(slot), td_errors ? priority_of((*td_errors)(j)) : max_priority);
+  }
+}
+
+void ReplayBuffer::sample(int batch_size, double beta, Rng& rng, ReplayBatch& out) const {
+  if (batch_size < 1)
+    throw std::invalid_argument("replay sample: batch_size = " + std::to_string(batch_size) + ": must be >= 1");
+  if (!(beta >= 0.0 && beta <= 1.0))
+    throw std::invalid_argument("replay sample: beta = " + num(beta) + ": must be in [0, 1]");
+  const Eigen::Index b = batch_size;
+  // Eigen's resize() and vector::resize() keep the storage when the shape is unchanged.
+  out.obs.resize(obs_dim_, b);
+  out.action.resize(action_dim_, b);
+  out.next_obs.resize(obs_dim_, b);
+  out.reward.resize(b);
+  out.discount.resize(b);
+  out.weight.resize(b);
+  out.ids.resize(static_cast<std::size_t>(batch_size));
+
+  const auto cap = static_cast<std::uint64_t>(opt_.capacity);
+  const std::lock_guard lock(mutex_);
+  const std::uint64_t n = std::min(inserted_, cap);
+  assert(n > 0 && "ReplayBuffer::sample on an empty buffer; check size() first");
+  if (n == 0) throw std::logic_error("ReplayBuffer::sample on an empty buffer");
+  // Slot s holds the newest id congruent to s: before the first wrap that is s itself.
+  const std::uint64_t head = inserted_ % cap;
+  auto id_of = [&](std::uint64_t s) { return inserted_ <= cap ? s : inserted_ - cap + (s + cap - head) % cap; };
+
+  const double total = tree_.total();
+  const double segment = total / static_cast<double>(batch_size);
+  for (Eigen::Index k = 0; k < b; ++k) {
+    std::uint64_t slot = 0;
+    if (opt_.prioritized) {
+      slot = tree_.find_prefix((static_cast<double>(k) + uniform01(rng)) * segment);
+    } else {
+      slot = std::min(static_cast<std::uint64_t>(uniform01(rng) * static_cast<double>(n)), n - 1);
+    }
+    assert(slot < n);
+    const auto s = static_cast<Eigen::Index>(slot);
+    out.obs.col(k) = obs_.col(s);
+    out.action.col(k) = action_.col(s);
+    out.next_obs.col(k) = next_obs_.col(s);
+    out.reward(k) = reward_(s);
+    out.discount(k) = discount_(s);
+    out.ids[static_cast<std::size_t>(k)] = id_of(slot);
+  }
+  if (!opt_.prioritized) {
+    out.weight.setOnes();
+    return;
+  }
+  // w_i / max_j w_j = (P_i / P_min)^-beta with P_min over the batch; N and the total cancel.
+  double min_leaf = tree_.get(static_cast<std::size_t>(out.ids[0] % cap));
+  for (const std::uint64_t id : out.ids) min_leaf = std::min(min_leaf, tree_.get(static_cast<std::size_t>(id % cap)));
+  for (Eigen::Index k = 0; k < b; ++k) {
+    const double leaf = tree_.get(static_cast<std::size_t>(out.ids[static_cast<std::size_t>(k)] % cap));
+    out.weight(k) = static_cast<float>(std::pow(min_leaf / leaf, beta));
+  }
+}
+
+void ReplayBuffer::update_priorities(const std::vector<std::uint64_t>& ids, const Eigen::RowVectorXd& td_errors) {
+  if (static_cast<std::size_t>(td_errors.size()) != ids.size())
+    throw std::invalid_argument("replay update_priorities: " + std::to_string(ids.size()) + " ids but " +
+                                std::to_string(td_errors.size()) + " td_errors");
+  if (!td_errors.allFinite())
+    throw std::invalid_argument("replay update_priorities: td_errors has a non-finite entry");
+  const auto cap = static_cast<std::uint64_t>(opt_.capacity);
+  const std::lock_guard lock(mutex_);
+  const std::uint64_t n = std::min(inserted_, cap);
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    const std::uint64_t id = ids[i];
+    assert(id < inserted_ && "update_priorities for an id never inserted");
+    if (id >= inserted_ || inserted_ - id > n) continue;  // evicted: its slot holds a newer transition
+    tree_.set(static_cast<std::size_t>(id % cap), priority_of(td_errors(static_cast<Eigen::Index>(i))));
+  }
+}
+
+std::size_t ReplayBuffer::size() const {
+  const std::lock_guard lock(mutex_);
+  return static_cast<std::size_t>(std::min<std::uint64_t>(inserted_, opt_.capacity));
+}
+
+std::uint64_t ReplayBuffer::inserted() const {
+  const std::lock_guard lock(mutex_);
+  return inserted_;
+}
+
+std::optional<double> ReplayBuffer::priority(std::uint64_t id) const {
+  const std::lock_guard lock(mutex_);
+  const std::uint64_t n = std::min<std::uint64_t>(inserted_, opt_.capacity);
+  if (id >= inserted_ || inserted_ - id > n) return std::nullopt;
+  return tree_.get(static_cast<std::size_t>(id % opt_.capacity));
+}
+
+std::string ReplayBuffer::check_invariants() const {
+  const std::lock_guard lock(mutex_);
+  if (std::string tree = tree_.check_invariants(); !tree.empty()) return "sum tree: " + tree;
+  const std::uint64_t n = std::min<std::uint64_t>(inserted_, opt_.capacity);
+  for (std::size_t s = 0; s < opt_.capacity; ++s) {
+    const double p = tree_.get(s);
+    if (s < n && !(std::isfinite(p) && p > 0.0))
+      return "slot " + std::to_string(s) + " priority " + num(p) + " is not finite and > 0";
+    if (s >= n && p != 0.0) return "empty slot " + std::to_string(s) + " has priority " + num(p);
+  }
+  return {};
+}
+
+void ReplayBuffer::save(std::ostream& os) const {
+  const std::lock_guard lock(mutex_);
+  const std::uint64_t n = std::min<std::uint64_t>(inserted_, opt_.capacity);
+  Writer w(os);
+  w.bytes(magic, sizeof magic);
+  w.pod(format_version);
+  w.pod(byte_order_mark);
+  w.pod(static_cast<std::int32_t>(obs_dim_));
+  w.pod(static_cast<std::int32_t>(action_dim_));
+  w.pod(static_cast<std::uint64_t>(opt_.capacity));
+  w.pod(static_cast<std::uint8_t>(opt_.prioritized ? 1 : 0));
+  w.pod(opt_.alpha);
+  w.pod(opt_.epsilon);
+  w.pod(inserted_);
+  w.checksum();
+  // Slots 0..n-1 are exactly the stored transitions, and columns are contiguous (column-major).
+  const auto floats = [&](const float* p, std::uint64_t count) { w.bytes(p, count * sizeof(float)); };
+  floats(obs_.data(), n * static_cast<std::uint64_t>(obs_dim_));
+  floats(action_.data(), n * static_cast<std::uint64_t>(action_dim_));
+  floats(next_obs_.data(), n * static_cast<std::uint64_t>(obs_dim_));
+  floats(reward_.data(), n);
+  floats(discount_.data(), n);
+  for (std::size_t s = 0; s < n; ++s) w.pod(tree_.get(s));
+  w.checksum();
+  if (!os) throw std::runtime_error("replay checkpoint: writing to the stream failed");
+}
+
+ReplayBuffer ReplayBuffer::load(std::istream& is) {
+  Reader r(is);
+  char m[sizeof magic];
+  r.bytes(m, sizeof m, "the magic number");
+  if (std::memcmp(m, magic, sizeof magic) != 0)
+    throw std::invalid_argument("not a saunter replay checkpoint (bad magic number)");
+  if (const auto v = r.pod<std::uint32_t>("the format version"); v != format_version)
+    throw std::invalid_argument("replay checkpoint format version " + std::to_string(v) + ": only version " +
+                                std::to_string(format_version) + " is supported");
+  if (r.pod<std::uint32_t>("the byte-order mark") != byte_order_mark)
+    throw std::invalid_argument("replay checkpoint written with another byte order (or corrupt)");
+  const auto obs_dim = r.pod<std::int32_t>("obs_dim");
+  const auto action_dim = r.pod<std::int32_t>("action_dim");
+  ReplayOptions opt;
+  opt.capacity = static_cast<std::size_t>(r.pod<std::uint64_t>("capacity"));
+  const auto prioritized = r.pod<std::uint8_t>("prioritized");
+  opt.prioritized = prioritized != 0;
+  opt.alpha = r.pod<double>("alpha");
+  opt.epsilon = r.pod<double>("epsilon");
+  const auto inserted = r.pod<std::uint64_t>("inserted");
+  // Checked before any allocation, so a damaged header cannot ask for absurd storage.
+  r.checksum("the header checksum");
+  if (prioritized > 1) throw std::invalid_argument("replay checkpoint corrupt: prioritized flag is not 0 or 1");
+  ReplayBuffer buf = [&] {
+    try {
+      return ReplayBuffer(obs_dim, action_dim, opt);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("replay checkpoint: ") + e.what());
+    }
+  }();
+  buf.inserted_ = inserted;
+  const std::uint64_t n = std::min<std::uint64_t>(inserted, opt.capacity);
+  const auto floats = [&](float* p, std::uint64_t count, const char* what) { r.bytes(p, count * sizeof(float), what); };
+  floats(buf.obs_.data(), n * static_cast<std::uint64_t>(obs_dim), "obs");
+  floats(buf.action_.data(), n * static_cast<std::uint64_t>(action_dim), "action");
+  floats(buf.next_obs_.data(), n * static_cast<std::uint64_t>(obs_dim), "next_obs");
+  floats(buf.reward_.data(), n, "reward");
+  floats(buf.discount_.data(), n, "discount");
+  std::vector<double> priorities(static_cast<std::size_t>(n));
+  r.bytes(priorities.data(), priorities.size() * sizeof(double), "priorities");
+  r.checksum("the checksum");
+  for (std::size_t s = 0; s < priorities.size(); ++s)
+    if (!(std::isfinite(priorities[s]) && priorities[s] > 0.0))
+      throw std::invalid_argument("replay checkpoint corrupt: priority of slot " + std::to_string(s) + " = " +
+                                  num(priorities[s]) + " is not finite and > 0");
+  buf.tree_.assign(priorities);
+  return buf;
+}
+
+}  // namespace saunter::learn

@@ -1,0 +1,442 @@
+#include "saunter/learn/trainer.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <fstream>
+#include <limits>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "saunter/io/atomic_file.hpp"
+#include "saunter/learn/detail/binary_io.hpp"
+
+namespace saunter::learn {
+
+namespace {
+
+double now_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// Stream ids for derive_seed: one per unit (0, 1, ...), and these for the learner's own streams.
+constexpr std::uint64_t kLearnerInitStream = 1u << 20;
+constexpr std::uint64_t kLearnerSampleStream = (1u << 20) + 1;
+
+}  // namespace
+
+void TrainerOptions::validate() const {
+  ddpg.validate();
+  replay.validate();
+  if (units.empty()) throw std::invalid_argument("training needs at least one interaction unit");
+  if (units.size() > 64) throw std::invalid_argument("at most 64 interaction units");
+  for (const auto& u : units) u.validate();
+  if (batch_size < 1 || batch_size > 65536) throw std::invalid_argument("batch size must be in [1, 65536]");
+  if (!(gamma > 0.0 && gamma < 1.0)) throw std::invalid_argument("gamma must be in (0, 1)");
+  if (n_step < 1 || n_step > 100) throw std::invalid_argument("n-step must be in [1, 100]");
+  if (warmup < 1) throw std::invalid_argument("warmup must be >= 1 transition");
+  if (static_cast<std::size_t>(warmup) > replay.capacity) throw std::invalid_argument("warmup must not exceed the replay capacity");
+  if (!(beta0 >= 0.0 && beta0 <= 1.0)) throw std::invalid_argument("beta0 must be in [0, 1]");
+  if (beta_anneal_updates < 1) throw std::invalid_argument("beta anneal updates must be >= 1");
+  if (!(updates_per_insert > 0.0 && updates_per_insert <= 64.0))
+    throw std::invalid_argument("updates per insert (sample-to-insert limit) must be in (0, 64]");
+  if (unit_batch < 1 || unit_batch > 100000) throw std::invalid_argument("unit batch must be in [1, 100000] steps");
+  if (sync_every < 1) throw std::invalid_argument("sync-every must be >= 1 step");
+  if (!(max_seconds >= 0.0) || !std::isfinite(max_seconds)) throw std::invalid_argument("time budget must be >= 0 s");
+  if (max_updates < 0) throw std::invalid_argument("update budget must be >= 0");
+  if (max_seconds == 0.0 && max_updates == 0) throw std::invalid_argument("set a time or an update budget");
+  if (eval_every < 1) throw std::invalid_argument("eval-every must be >= 1 update");
+  if (!(stop_at_success >= 0.0 && stop_at_success <= 1.0)) throw std::invalid_argument("stop-at success must be in [0, 1]");
+  if (checkpoint_every < 0) throw std::invalid_argument("checkpoint-every must be >= 0");
+  bool param = false;
+  for (const auto& u : units) param = param || u.kind == NoiseKind::parameter;
+  if (param && !ddpg.actor_layer_norm)
+    throw std::invalid_argument("parameter-space noise needs layer normalisation in the actor (Plappert et al.)");
+}
+
+Trainer::Trainer(TrainerOptions opt, const EnvFactory& make_env) : opt_(std::move(opt)) {
+  opt_.validate();
+  std::vector<WalkingEnv> envs;
+  for (std::size_t i = 0; i < opt_.units.size(); ++i) envs.push_back(make_env(static_cast<int>(i)));
+  const int obs_dim = envs.front().observation_dim();
+  Rng init(derive_seed(opt_.seed, kLearnerInitStream));
+  learner_ = DdpgLearner(obs_dim, 1, opt_.ddpg, init);
+  replay_ = std::make_unique<ReplayBuffer>(obs_dim, 1, opt_.replay);
+  learner_rng_.seed(derive_seed(opt_.seed, kLearnerSampleStream));
+  for (std::size_t i = 0; i < envs.size(); ++i) {
+    units_.emplace_back(std::move(envs[i]), opt_.units[i], opt_.gamma, opt_.n_step, derive_seed(opt_.seed, i));
+    units_.back().refresh(learner_.networks());
+  }
+  result_.best_actor = learner_.actor();
+}
+
+Trainer::~Trainer() = default;
+
+double Trainer::wall_time() const { return wall_offset_ + (now_seconds() - start_); }
+
+bool Trainer::can_update() const {
+  const auto inserted = static_cast<double>(replay_->inserted());
+  if (replay_->size() < static_cast<std::size_t>(opt_.warmup)) return false;
+  return static_cast<double>(learner_.updates()) < opt_.updates_per_insert * (inserted - static_cast<double>(opt_.warmup) + 1.0);
+}
+
+void Trainer::learner_update() {
+  const double frac = std::min(1.0, static_cast<double>(learner_.updates()) / static_cast<double>(opt_.beta_anneal_updates));
+  const double beta = opt_.beta0 + (1.0 - opt_.beta0) * frac;
+  replay_->sample(opt_.batch_size, beta, learner_rng_, batch_);
+  last_stats_ = learner_.update(batch_, &td_);
+  if (opt_.replay.prioritized) replay_->update_priorities(batch_.ids, td_);
+}
+
+void Trainer::add_episodes(const std::vector<EpisodeRecord>& eps) {
+  for (const auto& e : eps) {
+    ++episodes_;
+    ++returns_;
+    return_sum_ += e.episode_return;
+    falls_ += e.fell ? 1 : 0;
+  }
+}
+
+bool Trainer::after_update(const Evaluator& evaluate, const std::function<void(const LogRow&)>& on_row,
+                           double now, bool stop_requested) {
+  const long u = learner_.updates();
+  const bool interrupted = stop_requested;
+  const bool out_of_updates = opt_.max_updates > 0 && u >= opt_.max_updates;
+  const bool out_of_time = opt_.max_seconds > 0.0 && now >= opt_.max_seconds;
+  const bool ending = interrupted || out_of_updates || out_of_time;
+  const bool evaluated_now = !result_.log.empty() && result_.log.back().updates == u;
+  if ((u % opt_.eval_every == 0 || ending) && !evaluated_now) {
+    LogRow row;
+    row.score = evaluate(learner_.actor());
+    row.wall_time = wall_time();
+    row.env_steps = env_steps_.load();
+    row.updates = u;
+    row.episodes = episodes_;
+    row.mean_return = returns_ > 0 ? return_sum_ / static_cast<double>(returns_) : std::numeric_limits<double>::quiet_NaN();
+    row.fall_rate = returns_ > 0 ? static_cast<double>(falls_) / static_cast<double>(returns_) : 0.0;
+    row.critic_loss = last_stats_.critic_loss;
+    row.mean_q = last_stats_.mean_q;
+    double sig = 0.0;
+    int np = 0;
+    for (const auto& unit : units_)
+      if (unit.noise().kind == NoiseKind::parameter) {
+        sig += unit.parameter_sigma();
+        ++np;
+      }
+    row.param_sigma = np > 0 ? sig / np : 0.0;
+    return_sum_ = 0.0;
+    returns_ = falls_ = 0;
+    if (result_.best_updates < 0 || row.score.success > result_.best.success) {
+      result_.best = row.score;
+      result_.best_actor = learner_.actor();
+      result_.best_updates = u;
+    }
+    result_.log.push_back(row);
+    if (on_row) on_row(row);
+    if (opt_.stop_at_success > 0.0 && row.score.success >= opt_.stop_at_success) {
+      result_.reached_target = true;
+      result_.stop_reason = "reached the target success rate";
+      return true;
+    }
+  }
+  if (opt_.checkpoint_every > 0 && u % opt_.checkpoint_every == 0 && !checkpoint_file_.empty()) write_checkpoint();
+  if (interrupted) {
+    result_.interrupted = true;
+    result_.stop_reason = "interrupted";
+  } else if (out_of_updates) {
+    result_.stop_reason = "update budget spent";
+  } else if (out_of_time) {
+    result_.stop_reason = "time budget spent";
+  }
+  return ending;
+}
+
+void Trainer::lockstep_loop(const Evaluator& evaluate, const std::function<void(const LogRow&)>& on_row,
+                            const std::atomic<bool>* stop) {
+  TransitionBatch tb;
+  std::vector<EpisodeRecord> eps;
+  std::vector<long> since_sync(units_.size(), 0);
+  for (;;) {
+    for (std::size_t i = 0; i < units_.size(); ++i) {
+      tb.clear(learner_.obs_dim(), 1);
+      eps.clear();
+      units_[i].collect(opt_.unit_batch, tb, eps);
+      if (opt_.unit_priorities) units_[i].compute_priorities(tb);
+      if (tb.size() > 0)
+        replay_->insert(tb.obs, tb.action, tb.reward, tb.next_obs, tb.discount,
+                        tb.td_errors.size() > 0 ? &tb.td_errors : nullptr);
+      env_steps_ += opt_.unit_batch;
+      add_episodes(eps);
+      since_sync[i] += opt_.unit_batch;
+      if (since_sync[i] >= opt_.sync_every) {
+        units_[i].refresh(learner_.networks());
+        since_sync[i] = 0;
+      }
+    }
+    bool updated = false;
+    while (can_update()) {
+      learner_update();
+      updated = true;
+      if (after_update(evaluate, on_row, wall_time(), stop && stop->load())) return;
+    }
+    // Budgets and Ctrl-C also apply during the warm-up, when there is no update to hang them on.
+    if (!updated && ((stop && stop->load()) || (opt_.max_seconds > 0.0 && wall_time() >= opt_.max_seconds))) {
+      after_update(evaluate, on_row, wall_time(), stop && stop->load());
+      return;
+    }
+  }
+}
+
+void Trainer::threaded_loop(const Evaluator& evaluate, const std::function<void(const LogRow&)>& on_row,
+                            const std::atomic<bool>* stop) {
+  std::mutex mu;
+  std::condition_variable cv;
+  bool quit = false, pause = false;
+  int paused = 0;
+  std::atomic<long> updates{learner_.updates()};
+  auto published = std::make_shared<const NetworkSnapshot>(learner_.networks());
+  std::vector<EpisodeRecord> finished;
+  const double slack = static_cast<double>(opt_.unit_batch) * static_cast<double>(units_.size());
+  // Units may run ahead of the learner by at most `slack` transitions beyond what the
+  // sample-to-insert limit has consumed, so neither side outruns the other.
+  auto may_insert = [&] {
+    return static_cast<double>(replay_->inserted()) <
+           static_cast<double>(opt_.warmup) + static_cast<double>(updates.load()) / opt_.updates_per_insert + slack;
+  };
+  auto unit_main = [&](std::size_t i) {
+    TransitionBatch tb;
+    std::vector<EpisodeRecord> eps;
+    long since_sync = 0;
+    for (;;) {
+      {
+        std::unique_lock lk(mu);
+        for (;;) {
+          if (quit) return;
+          if (pause) {
+            ++paused;
+            cv.notify_all();
+            cv.wait(lk, [&] { return !pause || quit; });
+            --paused;
+            continue;
+          }
+          if (may_insert()) break;
+          cv.wait(lk);
+        }
+      }
+      tb.clear(learner_.obs_dim(), 1);
+      eps.clear();
+      units_[i].collect(opt_.unit_batch, tb, eps);
+      if (opt_.unit_priorities) units_[i].compute_priorities(tb);
+      if (tb.size() > 0)
+        replay_->insert(tb.obs, tb.action, tb.reward, tb.next_obs, tb.discount,
+                        tb.td_errors.size() > 0 ? &tb.td_errors : nullptr);
+      env_steps_ += opt_.unit_batch;
+      std::shared_ptr<const NetworkSnapshot> snap;
+      {
+        std::lock_guard lk(mu);
+        finished.insert(finished.end(), eps.begin(), eps.end());
+        since_sync += opt_.unit_batch;
+        if (since_sync >= opt_.sync_every) {
+          snap = published;
+          since_sync = 0;
+        }
+      }
+      cv.notify_all();
+      if (snap) units_[i].refresh(*snap);
+    }
+  };
+  std::vector<std::thread> threads;
+  for (std::size_t i = 0; i < units_.size(); ++i) threads.emplace_back(unit_main, i);
+  auto with_units_paused = [&](const std::function<void()>& f) {
+    std::unique_lock lk(mu);
+    pause = true;
+    cv.notify_all();
+    cv.wait(lk, [&] { return paused == static_cast<int>(units_.size()); });
+    f();
+    pause = false;
+    cv.notify_all();
+  };
+  const long publish_every = std::max<long>(1, std::lround(opt_.sync_every * opt_.updates_per_insert));
+  for (;;) {
+    {
+      std::unique_lock lk(mu);
+      cv.wait_for(lk, std::chrono::milliseconds(50), [&] { return can_update(); });
+      add_episodes(finished);
+      finished.clear();
+    }
+    if (!can_update()) {
+      if ((stop && stop->load()) || (opt_.max_seconds > 0.0 && wall_time() >= opt_.max_seconds)) {
+        const double t = wall_time();
+        const bool st = stop && stop->load();
+        with_units_paused([&] { after_update(evaluate, on_row, t, st); });
+        break;
+      }
+      continue;
+    }
+    learner_update();
+    updates.store(learner_.updates());
+    if (learner_.updates() % publish_every == 0) {
+      auto snap = std::make_shared<const NetworkSnapshot>(learner_.networks());
+      std::lock_guard lk(mu);
+      published = std::move(snap);
+    }
+    cv.notify_all();
+    const long u = learner_.updates();
+    // Evaluations, checkpoints and the end read or write the units' state: pause them (they would
+    // soon wait for the learner anyway, by the sample-to-insert limit).
+    const double t = wall_time();
+    const bool st = stop && stop->load();
+    const bool due = (opt_.checkpoint_every > 0 && u % opt_.checkpoint_every == 0) || u % opt_.eval_every == 0 || st ||
+                     (opt_.max_updates > 0 && u >= opt_.max_updates) || (opt_.max_seconds > 0.0 && t >= opt_.max_seconds);
+    bool done = false;
+    if (due)
+      with_units_paused([&] { done = after_update(evaluate, on_row, t, st); });
+    else
+      done = after_update(evaluate, on_row, t, st);
+    if (done) break;
+  }
+  {
+    std::lock_guard lk(mu);
+    quit = true;
+  }
+  cv.notify_all();
+  for (auto& t : threads) t.join();
+}
+
+TrainingResult Trainer::run(const Evaluator& evaluate, const std::function<void(const LogRow&)>& on_row,
+                            const std::atomic<bool>* stop) {
+  start_ = now_seconds();
+  if (opt_.threaded && units_.size() > 0)
+    threaded_loop(evaluate, on_row, stop);
+  else
+    lockstep_loop(evaluate, on_row, stop);
+  if (!checkpoint_file_.empty()) write_checkpoint();
+  wall_offset_ = wall_time();
+  start_ = now_seconds();
+  return result_;
+}
+
+// ---- checkpoints ---------------------------------------------------------------------------------
+
+void Trainer::write_checkpoint() const {
+  std::ostringstream os(std::ios::binary);
+  detail::write_tag(os, "SNTR");
+  detail::write_tag(os, "trn1");
+  detail::write_string(os, identity_);
+  detail::write_pod(os, static_cast<std::int64_t>(env_steps_.load()));
+  detail::write_pod(os, static_cast<std::int64_t>(episodes_));
+  detail::write_pod(os, return_sum_);
+  detail::write_pod(os, static_cast<std::int64_t>(returns_));
+  detail::write_pod(os, static_cast<std::int64_t>(falls_));
+  detail::write_pod(os, wall_time());
+  detail::write_pod(os, last_stats_);
+  std::ostringstream r;
+  r << learner_rng_;
+  detail::write_string(os, r.str());
+  learner_.save(os);
+  replay_->save(os);
+  detail::write_pod(os, static_cast<std::uint64_t>(units_.size()));
+  for (const auto& u : units_) u.save(os);
+  result_.best_actor.save(os);
+  detail::write_pod(os, result_.best);
+  detail::write_pod(os, static_cast<std::int64_t>(result_.best_updates));
+  detail::write_pod(os, static_cast<std::uint64_t>(result_.log.size()));
+  for (const auto& row : result_.log) detail::write_pod(os, row);
+  detail::write_tag(os, "end.");
+  write_file_atomically(checkpoint_file_, os.str());
+}
+
+void Trainer::resume(const std::filesystem::path& file) {
+  std::ifstream is(file, std::ios::binary);
+  if (!is) throw std::invalid_argument("checkpoint " + file.string() + ": cannot be read");
+  try {
+    detail::read_tag(is, "SNTR");
+    detail::read_tag(is, "trn1");
+    const std::string id = detail::read_string(is);
+    if (id != identity_)
+      throw std::invalid_argument("it was written by a run with other options (resume with the same flags, or start afresh)");
+    env_steps_ = static_cast<long>(detail::read_pod<std::int64_t>(is));
+    episodes_ = static_cast<long>(detail::read_pod<std::int64_t>(is));
+    return_sum_ = detail::read_pod<double>(is);
+    returns_ = static_cast<long>(detail::read_pod<std::int64_t>(is));
+    falls_ = static_cast<long>(detail::read_pod<std::int64_t>(is));
+    wall_offset_ = detail::read_pod<double>(is);
+    last_stats_ = detail::read_pod<UpdateStats>(is);
+    std::istringstream r(detail::read_string(is));
+    r >> learner_rng_;
+    if (!r) throw std::invalid_argument("corrupt generator state");
+    learner_ = DdpgLearner::load(is, opt_.ddpg);
+    replay_ = std::make_unique<ReplayBuffer>(ReplayBuffer::load(is));
+    const auto n = detail::read_pod<std::uint64_t>(is);
+    if (n != units_.size()) throw std::invalid_argument("it has " + std::to_string(n) + " interaction units, this run " + std::to_string(units_.size()));
+    for (auto& u : units_) u.load(is);
+    result_ = {};
+    result_.best_actor = Mlp::load(is);
+    result_.best = detail::read_pod<EvaluationScore>(is);
+    result_.best_updates = static_cast<long>(detail::read_pod<std::int64_t>(is));
+    const auto rows = detail::read_pod<std::uint64_t>(is);
+    if (rows > 100000000) throw std::invalid_argument("corrupt log");
+    for (std::uint64_t k = 0; k < rows; ++k) result_.log.push_back(detail::read_pod<LogRow>(is));
+    detail::read_tag(is, "end.");
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument("checkpoint " + file.string() + ": " + e.what());
+  }
+}
+
+// ---- noise allocations ---------------------------------------------------------------------------
+
+std::vector<NoiseOptions> unit_allocation(const std::string& spec, const NoiseOptions& base) {
+  auto make = [&](NoiseKind k, int n, std::vector<NoiseOptions>& out) {
+    NoiseOptions o = base;
+    o.kind = k;
+    for (int i = 0; i < n; ++i) out.push_back(o);
+  };
+  std::vector<NoiseOptions> out;
+  if (spec == "ddpg") {
+    make(NoiseKind::ou, 1, out);
+  } else if (spec == "apex-2") {
+    make(NoiseKind::gaussian, 1, out);
+    make(NoiseKind::ou, 1, out);
+  } else if (spec == "apex-4") {
+    make(NoiseKind::gaussian, 2, out);
+    make(NoiseKind::ou, 1, out);
+    make(NoiseKind::parameter, 1, out);
+  } else if (spec == "apex-6") {
+    make(NoiseKind::gaussian, 2, out);
+    make(NoiseKind::ou, 2, out);
+    make(NoiseKind::parameter, 2, out);
+  } else {
+    std::stringstream ss(spec);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      const auto colon = item.find(':');
+      const std::string kind = item.substr(0, colon);
+      int n = 1;
+      if (colon != std::string::npos) {
+        try {
+          std::size_t used = 0;
+          n = std::stoi(item.substr(colon + 1), &used);
+          if (used != item.size() - colon - 1) throw std::invalid_argument("");
+        } catch (const std::exception&) {
+          n = -1;
+        }
+      }
+      NoiseKind k;
+      try {
+        k = parse_noise_kind(kind);
+      } catch (const std::invalid_argument&) {
+        throw std::invalid_argument("--actors '" + spec +
+                                    "': expected ddpg, apex-2, apex-4, apex-6 or a list like gaussian:2,ou:1,parameter:1");
+      }
+      if (n < 1 || n > 64) throw std::invalid_argument("--actors '" + spec + "': counts must be in [1, 64]");
+      make(k, n, out);
+    }
+    if (out.empty() || out.size() > 64) throw std::invalid_argument("--actors '" + spec + "': between 1 and 64 units");
+  }
+  return out;
+}
+
+}  // namespace saunter::learn

@@ -1,0 +1,246 @@
+#include "saunter/learn/walking_env.hpp"
+
+#include <istream>
+#include <ostream>
+
+#include "saunter/learn/detail/binary_io.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <iterator>
+#include <stdexcept>
+
+namespace saunter::learn {
+namespace {
+
+// Uniform in [0, 1) from the top 53 bits: portable, unlike std::uniform_real_distribution.
+double uniform01(Rng& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+void require_nonnegative(double v, const char* field) {
+  if (!(std::isfinite(v) && v >= 0.0))
+    throw std::invalid_argument(std::string("walking env: ") + field + " must be finite and >= 0, got " + std::to_string(v));
+}
+
+}  // namespace
+
+void RewardOptions::validate() const {
+  require_nonnegative(alive_bonus, "reward.alive_bonus");
+  require_nonnegative(convergence_weight, "reward.convergence_weight");
+  require_nonnegative(torque_weight, "reward.torque_weight");
+  require_nonnegative(fall_penalty, "reward.fall_penalty");
+}
+
+IntegratorOptions learning_integrator_options() {
+  IntegratorOptions o;
+  o.kind = IntegratorKind::fast;
+  o.rtol = 1e-8;
+  o.atol = 1e-10;
+  return o;
+}
+
+void WalkingEnvOptions::validate() const {
+  if (!(std::isfinite(slope_min) && std::isfinite(slope_max) && slope_min <= slope_max &&
+        std::abs(slope_min) < 1.5 && std::abs(slope_max) < 1.5))
+    throw std::invalid_argument("walking env: need finite slope_min <= slope_max within (-1.5, 1.5) rad, got [" +
+                                std::to_string(slope_min) + ", " + std::to_string(slope_max) + "]");
+  if (max_steps < 1) throw std::invalid_argument("walking env: max_steps must be >= 1, got " + std::to_string(max_steps));
+  if (!(std::isfinite(u_max) && u_max > 0.0))
+    throw std::invalid_argument("walking env: u_max must be finite and > 0, got " + std::to_string(u_max));
+  if (!(perturbation >= 0.0 && perturbation < 1.0))
+    throw std::invalid_argument("walking env: perturbation must be in [0, 1), got " + std::to_string(perturbation));
+  if (!(fixed_start_probability >= 0.0 && fixed_start_probability <= 1.0))
+    throw std::invalid_argument("walking env: fixed_start_probability must be in [0, 1], got " +
+                                std::to_string(fixed_start_probability));
+  if (max_start_attempts < 1)
+    throw std::invalid_argument("walking env: max_start_attempts must be >= 1, got " + std::to_string(max_start_attempts));
+  reward.validate();
+  integrator.validate();
+}
+
+WalkingEnv::WalkingEnv(ModelPtr model, std::vector<StartAnchor> anchors, std::vector<StartState> fixed_starts,
+                       WalkingEnvOptions opt)
+    : opt_(std::move(opt)), anchors_(std::move(anchors)), fixed_(std::move(fixed_starts)),
+      map_((opt_.validate(), std::move(model)), opt_.integrator) {
+  const WalkerModel& m = map_.model();
+  if (!m.has_actuator()) throw std::invalid_argument("walking env: model " + m.name() + " has no hip actuator");
+  if (anchors_.empty()) throw std::invalid_argument("walking env: needs at least one start anchor (a gait)");
+  const int d = m.section_dim();
+  for (const StartAnchor& a : anchors_) {
+    const std::string where = "walking env: anchor at slope " + std::to_string(a.slope);
+    if (a.gait.size() != d)
+      throw std::invalid_argument(where + ": the gait has " + std::to_string(a.gait.size()) + " values, model " +
+                                  m.name() + " has " + std::to_string(d));
+    if (!std::isfinite(a.slope)) throw std::invalid_argument(where + ": slope is not finite");
+    if (auto why = m.invalid_start(a.gait, a.slope)) throw std::invalid_argument(where + ": " + *why);
+  }
+  for (const StartState& f : fixed_) {
+    const std::string where = "walking env: fixed start '" + f.label + "'";
+    if (f.state.size() != d)
+      throw std::invalid_argument(where + ": has " + std::to_string(f.state.size()) + " values, model " + m.name() +
+                                  " has " + std::to_string(d));
+    if (!std::isfinite(f.slope)) throw std::invalid_argument(where + ": slope is not finite");
+    if (auto why = m.invalid_start(f.state, f.slope)) throw std::invalid_argument(where + ": " + *why);
+  }
+  std::stable_sort(anchors_.begin(), anchors_.end(),
+                   [](const StartAnchor& x, const StartAnchor& y) { return x.slope < y.slope; });
+
+  // Normalisation: the box holding every start reset() can produce maps onto [-1, 1].
+  Eigen::VectorXd lo(d + 1), hi(d + 1);
+  lo.setConstant(INFINITY);
+  hi.setConstant(-INFINITY);
+  const double p = opt_.perturbation;
+  for (const StartAnchor& a : anchors_)
+    for (int i = 0; i < d; ++i) {
+      lo[i] = std::min(lo[i], a.gait[i] - p * std::abs(a.gait[i]));
+      hi[i] = std::max(hi[i], a.gait[i] + p * std::abs(a.gait[i]));
+    }
+  lo[d] = opt_.slope_min, hi[d] = opt_.slope_max;
+  if (opt_.fixed_start_probability > 0.0)
+    for (const StartState& f : fixed_) {
+      for (int i = 0; i < d; ++i) lo[i] = std::min(lo[i], f.state[i]), hi[i] = std::max(hi[i], f.state[i]);
+      lo[d] = std::min(lo[d], f.slope), hi[d] = std::max(hi[d], f.slope);
+    }
+  offset_ = 0.5 * (lo + hi);
+  scale_.resize(d + 1);
+  for (int i = 0; i <= d; ++i) {
+    const double half = 0.5 * (hi[i] - lo[i]);
+    // A coordinate that never varies (one anchor, no perturbation): keep it O(1) by its magnitude.
+    scale_[i] = half > 1e-9 * (1.0 + std::abs(offset_[i])) ? 1.0 / half : 1.0 / std::max(std::abs(offset_[i]), 1.0);
+  }
+  section_ = anchors_.front().gait;
+  state_ = m.section_to_state(section_, anchors_.front().slope);
+  slope_ = anchors_.front().slope;
+}
+
+std::vector<std::string> WalkingEnv::input_names() const {
+  std::vector<std::string> n = map_.model().section_names();
+  n.emplace_back("slope");
+  return n;
+}
+
+void WalkingEnv::normalise(const StateVector& section, double slope, Eigen::Ref<Eigen::VectorXf> obs) const {
+  const Eigen::Index d = section.size();
+  assert(obs.size() == d + 1 && d + 1 == offset_.size());
+  for (Eigen::Index i = 0; i < d; ++i) obs[i] = static_cast<float>((section[i] - offset_[i]) * scale_[i]);
+  obs[d] = static_cast<float>((slope - offset_[d]) * scale_[d]);
+}
+
+bool WalkingEnv::viable_start(const StateVector& s, double slope) {
+  const WalkerModel& m = map_.model();
+  if (m.invalid_start(s, slope)) return false;
+  const StateVector x0 = m.section_to_state(s, slope);
+  for (const double u : {0.0, opt_.u_max, -opt_.u_max}) {
+    torque_ = ConstantTorqueController(u);
+    if (map_.step_from_state(x0, slope, torque_, 0).walked()) return true;
+  }
+  return false;
+}
+
+void WalkingEnv::start_at(const StateVector& s, double slope, Eigen::Ref<Eigen::VectorXf> obs) {
+  section_ = s;
+  slope_ = slope;
+  state_ = map_.model().section_to_state(s, slope);
+  steps_ = 0;
+  done_ = false;
+  normalise(section_, slope_, obs);
+}
+
+void WalkingEnv::reset(Rng& rng, Eigen::Ref<Eigen::VectorXf> obs) {
+  if (obs.size() != observation_dim())
+    throw std::invalid_argument("walking env: observation buffer has " + std::to_string(obs.size()) +
+                                " entries, expected " + std::to_string(observation_dim()));
+  const int d = map_.model().section_dim();
+  const StartAnchor* anchor = &anchors_.front();
+  for (int attempt = 0; attempt < opt_.max_start_attempts; ++attempt) {
+    if (!fixed_.empty() && uniform01(rng) < opt_.fixed_start_probability) {
+      const std::size_t i = static_cast<std::size_t>(rng() % fixed_.size());
+      fixed_index_ = static_cast<int>(i);
+      start_at(fixed_[i].state, fixed_[i].slope, obs);
+      return;  // fixed starts are taken as they are, even if no torque saves them
+    }
+    const double slope = opt_.slope_min + (opt_.slope_max - opt_.slope_min) * uniform01(rng);
+    // The anchor of nearest slope (the lower one on a tie).
+    auto it = std::lower_bound(anchors_.begin(), anchors_.end(), slope,
+                               [](const StartAnchor& a, double v) { return a.slope < v; });
+    if (it == anchors_.end()) --it;
+    else if (it != anchors_.begin() && slope - std::prev(it)->slope <= it->slope - slope) --it;
+    anchor = &*it;
+    StateVector s = anchor->gait;
+    for (int i = 0; i < d; ++i) s[i] *= 1.0 + opt_.perturbation * (2.0 * uniform01(rng) - 1.0);
+    if (viable_start(s, slope)) {
+      fixed_index_ = -1;
+      start_at(s, slope, obs);
+      return;
+    }
+  }
+  fixed_index_ = -1;
+  start_at(anchor->gait, anchor->slope, obs);
+}
+
+WalkingEnv::Step WalkingEnv::step(double u, Eigen::Ref<Eigen::VectorXf> next_obs) {
+  if (done_) throw std::logic_error("walking env: step() after the episode ended; call reset()");
+  if (!std::isfinite(u)) throw std::invalid_argument("walking env: the action (hip torque) is not finite");
+  if (next_obs.size() != observation_dim())
+    throw std::invalid_argument("walking env: observation buffer has " + std::to_string(next_obs.size()) +
+                                " entries, expected " + std::to_string(observation_dim()));
+  Step st;
+  st.u = std::clamp(u, -opt_.u_max, opt_.u_max);
+  torque_ = ConstantTorqueController(st.u);
+  const StepResult r = map_.step_from_state(state_, slope_, torque_, steps_);
+  ++steps_;
+  st.duration = r.duration;
+  st.reason = r.reason;
+  const RewardOptions& w = opt_.reward;
+  if (!r.walked()) {
+    st.fell = true;
+    st.reward = -w.fall_penalty;
+    done_ = true;
+    normalise(section_, slope_, next_obs);
+    return st;
+  }
+  const Eigen::Index d = section_.size();
+  double change = 0.0;
+  for (Eigen::Index i = 0; i < d; ++i) {
+    const double z = (r.section[i] - section_[i]) * scale_[i];
+    change += z * z;
+  }
+  const double un = st.u / opt_.u_max;
+  st.change = change;
+  st.reward = w.alive_bonus - w.convergence_weight * change - w.torque_weight * un * un;
+  section_ = r.section;
+  state_ = r.post_impact;
+  if (steps_ >= opt_.max_steps) {
+    st.truncated = true;
+    done_ = true;
+  }
+  normalise(section_, slope_, next_obs);
+  return st;
+}
+
+void WalkingEnv::save(std::ostream& os) const {
+  detail::write_tag(os, "env1");
+  detail::write_pod(os, slope_);
+  detail::write_pod(os, static_cast<std::int32_t>(steps_));
+  detail::write_pod(os, static_cast<std::int32_t>(done_));
+  detail::write_pod(os, static_cast<std::int32_t>(fixed_index_));
+  const Eigen::VectorXd s = section_, x = state_;
+  detail::write_vector(os, s);
+  detail::write_vector(os, x);
+}
+
+void WalkingEnv::load(std::istream& is) {
+  detail::read_tag(is, "env1");
+  slope_ = detail::read_pod<double>(is);
+  steps_ = detail::read_pod<std::int32_t>(is);
+  done_ = detail::read_pod<std::int32_t>(is) != 0;
+  fixed_index_ = detail::read_pod<std::int32_t>(is);
+  const auto s = detail::read_vector<Eigen::VectorXd>(is);
+  const auto x = detail::read_vector<Eigen::VectorXd>(is);
+  if (s.size() != map_.model().section_dim() || x.size() > 8 || steps_ < 0 || fixed_index_ >= static_cast<int>(fixed_.size()))
+    throw std::invalid_argument("checkpoint: environment state does not match the model");
+  section_ = s;
+  state_ = x;
+}
+
+}  // namespace saunter::learn
