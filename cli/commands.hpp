@@ -18,5 +18,6 @@ Action add_basin(CLI::App& app);
 Action add_basin_sweep(CLI::App& app);
 Action add_evaluate(CLI::App& app);
 Action add_train(CLI::App& app);
+Action add_learning_study(CLI::App& app);
 
 }  // namespace saunter::cli

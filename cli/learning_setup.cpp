@@ -94,6 +94,8 @@ void TrainingFlags::add_to(CLI::App& app) {
   app.add_option("--eval-slopes", eval.slopes, "evaluation slopes over the training range")->capture_default_str();
   app.add_option("--eval-per-slope", eval.per_slope, "evaluation starts per slope")->capture_default_str();
   app.add_option("--eval-seed", eval.seed, "seed of the evaluation starts (fixed; not the run seed)")->capture_default_str();
+  app.add_option("--eval-perturbation", eval.perturbation, "relative perturbation of the evaluation starts")
+      ->capture_default_str();
 }
 
 void TrainingFlags::finalize() {
@@ -166,7 +168,8 @@ nlohmann::json TrainingFlags::describe() const {
             {"convergence_weight", env.reward.convergence_weight},
             {"torque_weight", env.reward.torque_weight},
             {"fall_penalty", env.reward.fall_penalty}}},
-          {"evaluation", {{"slopes", eval.slopes}, {"per_slope", eval.per_slope}, {"seed", eval.seed}}}};
+          {"evaluation",
+           {{"slopes", eval.slopes}, {"per_slope", eval.per_slope}, {"seed", eval.seed}, {"perturbation", eval.perturbation}}}};
 }
 
 LearningSetup::LearningSetup(const TrainingFlags& flags) : flags_(flags) {

@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   add("basin-sweep", "basin size (area or volume fraction per attractor) over slope", add_basin_sweep);
   add("evaluate", "a policy or controller on the fixed evaluation set: success by slope and from Table 3", add_evaluate);
   add("train", "train a hip-torque policy: DDPG with prioritized replay, or Ape-X DPG", add_train);
+  add("learning-study", "the seed's Table 2 study: each noise allocation for several seeds, time to learn", add_learning_study);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -21,9 +21,10 @@ add_executable(saunter_tests
   cli/bifurcation_cli_test.cpp
   cli/analysis_cli_test.cpp
   analysis/basin_map_test.cpp analysis/cell_mapping_test.cpp analysis/basin_sweep_test.cpp cli/basin_cli_test.cpp io/png_image_test.cpp io/partial_results_test.cpp
-  learn/mlp_test.cpp learn/ddpg_learner_test.cpp
+  learn/mlp_test.cpp learn/ddpg_learner_test.cpp learn/shipped_policy_test.cpp
   learn/sum_tree_test.cpp learn/replay_buffer_test.cpp
   learn/walking_env_test.cpp analysis/policy_evaluation_test.cpp cli/evaluate_cli_test.cpp
+  learn/trainer_test.cpp cli/train_cli_test.cpp
 )
 target_link_libraries(saunter_tests PRIVATE saunter::analysis saunter::learn saunter::core GTest::gtest_main saunter_warnings)
 target_include_directories(saunter_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -34,6 +35,6 @@ add_dependencies(saunter_tests saunter)
 gtest_discover_tests(saunter_tests DISCOVERY_TIMEOUT 60 WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
 if(SAUNTER_BUILD_BENCHMARKS)
-  add_executable(saunter_bench bench/step_map_bench.cpp)
-  target_link_libraries(saunter_bench PRIVATE saunter::core benchmark::benchmark saunter_warnings)
+  add_executable(saunter_bench bench/step_map_bench.cpp bench/learn_bench.cpp)
+  target_link_libraries(saunter_bench PRIVATE saunter::learn saunter::core benchmark::benchmark saunter_warnings)
 endif()

@@ -94,9 +94,9 @@ TEST(WalkingEnv, RewardOfOneStepIsTheFormula) {
     const double z = (r.section[i] - start.state[i]) * env.input_scale()[i];
     d2 += z * z;
   }
-  const double want = 1.5 - 0.7 * d2 - 0.3 * (0.4 / 2.0) * (0.4 / 2.0);
+  const double want = 1.5 - 0.7 * std::sqrt(d2) - 0.3 * (0.4 / 2.0) * (0.4 / 2.0);
   EXPECT_NEAR(st.reward, want, 1e-12);
-  EXPECT_NEAR(st.change, d2, 1e-12);
+  EXPECT_NEAR(st.change, std::sqrt(d2), 1e-12);
   EXPECT_GT(d2, 0.01);  // a visible term: Table 3 states are far from the gait
   EXPECT_NEAR(st.duration, r.duration, 1e-12);
   EXPECT_LT((env.section() - r.section).cwiseAbs().maxCoeff(), 1e-12);

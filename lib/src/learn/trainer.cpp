@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <exception>
 #include <fstream>
 #include <limits>
 #include <mutex>
@@ -70,6 +71,7 @@ Trainer::Trainer(TrainerOptions opt, const EnvFactory& make_env) : opt_(std::mov
     units_.emplace_back(std::move(envs[i]), opt_.units[i], opt_.gamma, opt_.n_step, derive_seed(opt_.seed, i));
     units_.back().refresh(learner_.networks());
   }
+  since_sync_.assign(units_.size(), 0);
   result_.best_actor = learner_.actor();
 }
 
@@ -77,7 +79,14 @@ Trainer::~Trainer() = default;
 
 double Trainer::wall_time() const { return wall_offset_ + (now_seconds() - start_); }
 
+bool Trainer::budget_spent(double now) const {
+  return (opt_.max_updates > 0 && learner_.updates() >= opt_.max_updates) ||
+         (opt_.max_seconds > 0.0 && now >= opt_.max_seconds);
+}
+
 bool Trainer::can_update() const {
+  // A run resumed with its update budget already spent must not update again.
+  if (opt_.max_updates > 0 && learner_.updates() >= opt_.max_updates) return false;
   const auto inserted = static_cast<double>(replay_->inserted());
   if (replay_->size() < static_cast<std::size_t>(opt_.warmup)) return false;
   return static_cast<double>(learner_.updates()) < opt_.updates_per_insert * (inserted - static_cast<double>(opt_.warmup) + 1.0);
@@ -158,8 +167,22 @@ void Trainer::lockstep_loop(const Evaluator& evaluate, const std::function<void(
                             const std::atomic<bool>* stop) {
   TransitionBatch tb;
   std::vector<EpisodeRecord> eps;
-  std::vector<long> since_sync(units_.size(), 0);
   for (;;) {
+    // Updates first: a run resumed from a checkpoint taken mid-round continues exactly where the
+    // uninterrupted run would (a fresh run has nothing to update on until the warm-up is done).
+    bool updated = false;
+    while (can_update()) {
+      learner_update();
+      updated = true;
+      if (after_update(evaluate, on_row, wall_time(), stop && stop->load())) return;
+    }
+    // Budgets and Ctrl-C also apply during the warm-up (or to a resumed run whose budget is spent),
+    // when there is no update to hang them on.
+    const double t = wall_time();
+    if (!updated && ((stop && stop->load()) || budget_spent(t))) {
+      after_update(evaluate, on_row, t, stop && stop->load());
+      return;
+    }
     for (std::size_t i = 0; i < units_.size(); ++i) {
       tb.clear(learner_.obs_dim(), 1);
       eps.clear();
@@ -170,22 +193,11 @@ void Trainer::lockstep_loop(const Evaluator& evaluate, const std::function<void(
                         tb.td_errors.size() > 0 ? &tb.td_errors : nullptr);
       env_steps_ += opt_.unit_batch;
       add_episodes(eps);
-      since_sync[i] += opt_.unit_batch;
-      if (since_sync[i] >= opt_.sync_every) {
+      since_sync_[i] += opt_.unit_batch;
+      if (since_sync_[i] >= opt_.sync_every) {
         units_[i].refresh(learner_.networks());
-        since_sync[i] = 0;
+        since_sync_[i] = 0;
       }
-    }
-    bool updated = false;
-    while (can_update()) {
-      learner_update();
-      updated = true;
-      if (after_update(evaluate, on_row, wall_time(), stop && stop->load())) return;
-    }
-    // Budgets and Ctrl-C also apply during the warm-up, when there is no update to hang them on.
-    if (!updated && ((stop && stop->load()) || (opt_.max_seconds > 0.0 && wall_time() >= opt_.max_seconds))) {
-      after_update(evaluate, on_row, wall_time(), stop && stop->load());
-      return;
     }
   }
 }
@@ -196,6 +208,8 @@ void Trainer::threaded_loop(const Evaluator& evaluate, const std::function<void(
   std::condition_variable cv;
   bool quit = false, pause = false;
   int paused = 0;
+  int alive = static_cast<int>(units_.size());  // unit threads still running
+  std::exception_ptr unit_error;                 // the first exception a unit thread threw
   std::atomic<long> updates{learner_.updates()};
   auto published = std::make_shared<const NetworkSnapshot>(learner_.networks());
   std::vector<EpisodeRecord> finished;
@@ -206,10 +220,9 @@ void Trainer::threaded_loop(const Evaluator& evaluate, const std::function<void(
     return static_cast<double>(replay_->inserted()) <
            static_cast<double>(opt_.warmup) + static_cast<double>(updates.load()) / opt_.updates_per_insert + slack;
   };
-  auto unit_main = [&](std::size_t i) {
+  auto unit_loop = [&](std::size_t i) {
     TransitionBatch tb;
     std::vector<EpisodeRecord> eps;
-    long since_sync = 0;
     for (;;) {
       {
         std::unique_lock lk(mu);
@@ -238,72 +251,109 @@ void Trainer::threaded_loop(const Evaluator& evaluate, const std::function<void(
       {
         std::lock_guard lk(mu);
         finished.insert(finished.end(), eps.begin(), eps.end());
-        since_sync += opt_.unit_batch;
-        if (since_sync >= opt_.sync_every) {
+        since_sync_[i] += opt_.unit_batch;
+        if (since_sync_[i] >= opt_.sync_every) {
           snap = published;
-          since_sync = 0;
+          since_sync_[i] = 0;
         }
       }
       cv.notify_all();
       if (snap) units_[i].refresh(*snap);
     }
   };
+  // A unit that throws (a diverged actor's NaN action, say) ends the run: the learner sees the
+  // error at its next wait and rethrows it after every thread has been joined.
+  auto unit_main = [&](std::size_t i) {
+    try {
+      unit_loop(i);
+    } catch (...) {
+      std::lock_guard lk(mu);
+      if (!unit_error) unit_error = std::current_exception();
+      quit = true;
+    }
+    {
+      std::lock_guard lk(mu);
+      --alive;
+    }
+    cv.notify_all();
+  };
   std::vector<std::thread> threads;
-  for (std::size_t i = 0; i < units_.size(); ++i) threads.emplace_back(unit_main, i);
+  auto stop_units = [&] {
+    {
+      std::lock_guard lk(mu);
+      quit = true;
+    }
+    cv.notify_all();
+    for (auto& t : threads)
+      if (t.joinable()) t.join();
+  };
   auto with_units_paused = [&](const std::function<void()>& f) {
     std::unique_lock lk(mu);
     pause = true;
     cv.notify_all();
-    cv.wait(lk, [&] { return paused == static_cast<int>(units_.size()); });
-    f();
+    cv.wait(lk, [&] { return paused == alive || unit_error; });
+    if (unit_error) {
+      pause = false;
+      return;
+    }
+    try {
+      f();
+    } catch (...) {
+      pause = false;
+      throw;
+    }
     pause = false;
     cv.notify_all();
   };
   const long publish_every = std::max<long>(1, std::lround(opt_.sync_every * opt_.updates_per_insert));
-  for (;;) {
-    {
-      std::unique_lock lk(mu);
-      cv.wait_for(lk, std::chrono::milliseconds(50), [&] { return can_update(); });
-      add_episodes(finished);
-      finished.clear();
-    }
-    if (!can_update()) {
-      if ((stop && stop->load()) || (opt_.max_seconds > 0.0 && wall_time() >= opt_.max_seconds)) {
+  try {
+    for (std::size_t i = 0; i < units_.size(); ++i) threads.emplace_back(unit_main, i);
+    for (;;) {
+      {
+        std::unique_lock lk(mu);
+        cv.wait_for(lk, std::chrono::milliseconds(50), [&] { return can_update() || unit_error; });
+        if (unit_error) break;
+        add_episodes(finished);
+        finished.clear();
+      }
+      if (!can_update()) {
         const double t = wall_time();
         const bool st = stop && stop->load();
-        with_units_paused([&] { after_update(evaluate, on_row, t, st); });
-        break;
+        if (st || budget_spent(t)) {
+          with_units_paused([&] { after_update(evaluate, on_row, t, st); });
+          break;
+        }
+        continue;
       }
-      continue;
+      learner_update();
+      updates.store(learner_.updates());
+      if (learner_.updates() % publish_every == 0) {
+        auto snap = std::make_shared<const NetworkSnapshot>(learner_.networks());
+        std::lock_guard lk(mu);
+        published = std::move(snap);
+      }
+      cv.notify_all();
+      const long u = learner_.updates();
+      // Evaluations, checkpoints and the end read or write the units' state: pause them (they
+      // would soon wait for the learner anyway, by the sample-to-insert limit).
+      const double t = wall_time();
+      const bool st = stop && stop->load();
+      const bool due =
+          (opt_.checkpoint_every > 0 && u % opt_.checkpoint_every == 0) || u % opt_.eval_every == 0 || st || budget_spent(t);
+      bool done = false;
+      if (due)
+        with_units_paused([&] { done = after_update(evaluate, on_row, t, st); });
+      else
+        done = after_update(evaluate, on_row, t, st);
+      if (done || unit_error) break;
     }
-    learner_update();
-    updates.store(learner_.updates());
-    if (learner_.updates() % publish_every == 0) {
-      auto snap = std::make_shared<const NetworkSnapshot>(learner_.networks());
-      std::lock_guard lk(mu);
-      published = std::move(snap);
-    }
-    cv.notify_all();
-    const long u = learner_.updates();
-    // Evaluations, checkpoints and the end read or write the units' state: pause them (they would
-    // soon wait for the learner anyway, by the sample-to-insert limit).
-    const double t = wall_time();
-    const bool st = stop && stop->load();
-    const bool due = (opt_.checkpoint_every > 0 && u % opt_.checkpoint_every == 0) || u % opt_.eval_every == 0 || st ||
-                     (opt_.max_updates > 0 && u >= opt_.max_updates) || (opt_.max_seconds > 0.0 && t >= opt_.max_seconds);
-    bool done = false;
-    if (due)
-      with_units_paused([&] { done = after_update(evaluate, on_row, t, st); });
-    else
-      done = after_update(evaluate, on_row, t, st);
-    if (done) break;
+  } catch (...) {
+    stop_units();
+    throw;
   }
-  {
-    std::lock_guard lk(mu);
-    quit = true;
-  }
-  cv.notify_all();
-  for (auto& t : threads) t.join();
+  stop_units();
+  add_episodes(finished);
+  if (unit_error) std::rethrow_exception(unit_error);
 }
 
 TrainingResult Trainer::run(const Evaluator& evaluate, const std::function<void(const LogRow&)>& on_row,
@@ -340,6 +390,7 @@ void Trainer::write_checkpoint() const {
   replay_->save(os);
   detail::write_pod(os, static_cast<std::uint64_t>(units_.size()));
   for (const auto& u : units_) u.save(os);
+  for (long k : since_sync_) detail::write_pod(os, static_cast<std::int64_t>(k));
   result_.best_actor.save(os);
   detail::write_pod(os, result_.best);
   detail::write_pod(os, static_cast<std::int64_t>(result_.best_updates));
@@ -373,6 +424,7 @@ void Trainer::resume(const std::filesystem::path& file) {
     const auto n = detail::read_pod<std::uint64_t>(is);
     if (n != units_.size()) throw std::invalid_argument("it has " + std::to_string(n) + " interaction units, this run " + std::to_string(units_.size()));
     for (auto& u : units_) u.load(is);
+    for (long& k : since_sync_) k = static_cast<long>(detail::read_pod<std::int64_t>(is));
     result_ = {};
     result_.best_actor = Mlp::load(is);
     result_.best = detail::read_pod<EvaluationScore>(is);

@@ -206,8 +206,8 @@ WalkingEnv::Step WalkingEnv::step(double u, Eigen::Ref<Eigen::VectorXf> next_obs
     change += z * z;
   }
   const double un = st.u / opt_.u_max;
-  st.change = change;
-  st.reward = w.alive_bonus - w.convergence_weight * change - w.torque_weight * un * un;
+  st.change = std::sqrt(change);
+  st.reward = w.alive_bonus - w.convergence_weight * st.change - w.torque_weight * un * un;
   section_ = r.section;
   state_ = r.post_impact;
   if (steps_ >= opt_.max_steps) {

@@ -20,10 +20,10 @@ struct NoiseOptions {
   /// Std of the action noise in normalised action units (u / u_max): Gaussian, and the stationary
   /// std of OU. Small, because a hip torque held over a whole step moves the walker a lot: at
   /// u_max = 1 N m, sigma = 0.1 makes 98% of episodes from the passive gaits fall (docs/learning.md).
-  double sigma = 0.05;
+  double sigma = 0.02;
   double ou_theta = 0.15;       ///< OU mean reversion per step (one step = one decision)
-  double param_target = 0.05;   ///< target action-space distance of parameter noise
-  double param_initial = 0.01;  ///< initial parameter std
+  double param_target = 0.02;   ///< target action-space distance of parameter noise (as sigma)
+  double param_initial = 0.005; ///< initial parameter std
   double param_adapt = 1.01;    ///< multiplicative adaptation factor
   void validate() const;        ///< throws std::invalid_argument naming the field
 };

@@ -30,8 +30,8 @@ struct TrainerOptions {
   bool unit_priorities = false;   ///< Ape-X: units compute initial priorities from n-step TD errors
   bool threaded = false;          ///< false: lock-step, deterministic
   int batch_size = 256;
-  double gamma = 0.99;
-  int n_step = 1;
+  double gamma = 0.95;            ///< horizon ~20 steps: a bad torque shows within a few steps, and at 0.99 the critic diverged
+  int n_step = 3;                 ///< n-step returns: at 1 the greedy policy's success swung between 0.2 and 1 (docs/learning.md)
   long warmup = 2000;             ///< transitions in the replay before the first update
   double beta0 = 0.4;             ///< importance exponent, annealed linearly to 1 ...
   long beta_anneal_updates = 100000;  ///< ... over this many updates
@@ -109,8 +109,9 @@ class Trainer {
                      const std::atomic<bool>* stop);
   void threaded_loop(const Evaluator& evaluate, const std::function<void(const LogRow&)>& on_row,
                      const std::atomic<bool>* stop);
-  /// One learner update if the sample-to-insert limit allows it.
+  /// Whether the sample-to-insert limit (and the update budget) allow one more learner update.
   bool can_update() const;
+  bool budget_spent(double now) const;
   void learner_update();
   /// Evaluate, log, checkpoint and test the budgets after an update; true to stop.
   bool after_update(const Evaluator& evaluate, const std::function<void(const LogRow&)>& on_row,
@@ -123,6 +124,7 @@ class Trainer {
   DdpgLearner learner_;
   std::unique_ptr<ReplayBuffer> replay_;
   std::vector<InteractionUnit> units_;
+  std::vector<long> since_sync_;  // unit steps since each unit's last parameter refresh
   Rng learner_rng_;
   ReplayBatch batch_;
   Eigen::RowVectorXd td_;

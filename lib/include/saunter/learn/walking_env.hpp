@@ -17,14 +17,16 @@
 
 namespace saunter::learn {
 
-/// r_k = alive_bonus - convergence_weight * |(s_{k+1} - s_k) .* input_scale|^2
+/// r_k = alive_bonus - convergence_weight * |(s_{k+1} - s_k) .* input_scale|
 ///       - torque_weight * (u / u_max)^2 for a step that walked; -fall_penalty for a step that fell.
 /// The distance is measured in normalised coordinates (state_scale = 1 / input_scale), so every
-/// coordinate counts alike. Defaults and their reasons: docs/learning.md (in short: any persistent
-/// walk on the training slopes, even the passive period-2 gait at 0.16, earns more than a fall).
+/// coordinate counts alike; it is the norm, not its square, so that small residual oscillations
+/// still cost something and the agent is paid for settling, not only for surviving. Defaults and
+/// their reasons: docs/learning.md (in short: any persistent walk on the training slopes, even the
+/// passive period-2 gait at 0.16, earns more than a fall).
 struct RewardOptions {
   double alive_bonus = 1.0;          ///< per walked step, >= 0
-  double convergence_weight = 0.25;  ///< on the squared normalised step-to-step change, >= 0
+  double convergence_weight = 0.5;   ///< on the normalised step-to-step change, >= 0
   double torque_weight = 0.1;       ///< on (u / u_max)^2, >= 0
   double fall_penalty = 10.0;       ///< reward of the step that fell is -fall_penalty, >= 0
   /// Throws std::invalid_argument naming the bad field.
@@ -99,7 +101,7 @@ class WalkingEnv {
     bool truncated = false;  ///< max_steps reached without a fall (not a terminal: bootstrap)
     FallReason reason = FallReason::none;
     double u = 0.0;          ///< the torque applied (the action clamped to [-u_max, u_max]) [N m]
-    double change = 0.0;     ///< |(s_{k+1} - s_k) .* input_scale|^2 (0 if fell)
+    double change = 0.0;     ///< |(s_{k+1} - s_k) .* input_scale| (0 if fell)
     double duration = 0.0;   ///< step period [s]
   };
   /// Applies torque u [N m] (clamped to [-u_max, u_max]; must be finite) over one step and writes
