@@ -158,28 +158,15 @@ TEST_F(BasinCli, BadInputIsOneLineAndExitTwoAndWritesNothing) {
   expect_bad_input("basin-sweep --model simplest --slope-min 0.01 --slope-max 0.02 --slopes 0 --cells 4", "--slopes");
 }
 
-// Runs saunter in dir without waiting; returns its pid (the shell execs it, so the pid is saunter's).
-pid_t spawn(const fs::path& dir, const std::string& args) {
-  const std::string cmd = "cd '" + dir.string() + "' && exec '" SAUNTER_EXE "' " + args + " > stdout.txt 2> stderr.txt";
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  return pid;
-}
-
 TEST_F(BasinCli, CtrlCKeepsTheFinishedRowsAndResumeCompletesThemIdentically) {
   const std::string args = kArc + "--range1 0.05 0.75 --range2 -3.5 -0.5 --cells 60,120 --threads 2 --no-png";
   const CliRun ref = run(args + " --out ref.csv");
   ASSERT_EQ(ref.code, 0) << ref.err;
 
-  const pid_t pid = spawn(dir_, args + " --out b.csv");
+  const pid_t pid = spawn(args + " --out b.csv");
   ASSERT_GT(pid, 0);
   const fs::path partial = dir_ / "b.csv.partial";
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  while (!(fs::exists(partial) && count_lines(partial) >= 1 + 4 * 60) && std::chrono::steady_clock::now() < deadline)
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  wait_until([&] { return fs::exists(partial) && count_lines(partial) >= 1 + 4 * 60; });
   ASSERT_EQ(::kill(pid, SIGINT), 0);
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);

@@ -106,29 +106,16 @@ TEST_F(BifurcationCli, BadInputGetsOneLineAndExitCode2) {
                    "nodir");
 }
 
-// Runs saunter in dir_ without waiting; returns its pid (the shell execs it, so the pid is saunter's).
-pid_t spawn(const fs::path& dir, const std::string& args) {
-  const std::string cmd = "cd '" + dir.string() + "' && exec '" SAUNTER_EXE "' " + args + " > stdout.txt 2> stderr.txt";
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  return pid;
-}
-
 TEST_F(BifurcationCli, CtrlCKeepsTheFinishedSlopesAndResumeCompletesThemIdentically) {
   const std::string args = "bifurcation --model simplest --slope-min 0.009 --slope-max 0.0149 --slopes 200 "
                            "--transient 100 --record 32 --mode continue --chunks 2 --threads 2";
   const CliRun ref = run(args + " --out ref.csv --summary ref_summary.csv");
   ASSERT_EQ(ref.code, 0) << ref.err;
 
-  const pid_t pid = spawn(dir_, args + " --out o.csv --summary s.csv");
+  const pid_t pid = spawn(args + " --out o.csv --summary s.csv");
   ASSERT_GT(pid, 0);
   const fs::path done = dir_ / "o.csv.partial.summary";
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  while (!(fs::exists(done) && count_lines(done) >= 4) && std::chrono::steady_clock::now() < deadline)
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  wait_until([&] { return fs::exists(done) && count_lines(done) >= 4; });
   ASSERT_EQ(::kill(pid, SIGINT), 0);
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);

@@ -4,6 +4,9 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
+#include <functional>
+#include <thread>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -37,6 +40,24 @@ class Cli : public ::testing::Test {
     fs::create_directories(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }
+
+  // Runs saunter in the test directory without waiting; returns its pid (the shell execs it, so
+  // the pid is saunter's): the Ctrl-C tests signal it.
+  pid_t spawn(const std::string& args) const {
+    const std::string cmd = "cd '" + dir_.string() + "' && exec '" SAUNTER_EXE "' " + args + " > stdout.txt 2> stderr.txt";
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    return pid;
+  }
+  // Polls `ready` every millisecond for up to 20 s; returns its last value.
+  static bool wait_until(const std::function<bool()>& ready) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (!ready() && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    return ready();
+  }
 
   CliRun run(const std::string& args) const {
     const std::string cmd = "cd '" + dir_.string() + "' && '" SAUNTER_EXE "' " + args + " > stdout.txt 2> stderr.txt";

@@ -196,25 +196,12 @@ TEST_F(TrainCli, BadFlagsAreOneLineErrors) {
   expect_bad_input(kTiny + "--out ''", "--out");
 }
 
-// Runs saunter in dir without waiting; returns its pid (the shell execs it, so the pid is saunter's).
-pid_t spawn(const fs::path& dir, const std::string& args) {
-  const std::string cmd = "cd '" + dir.string() + "' && exec '" SAUNTER_EXE "' " + args + " > stdout.txt 2> stderr.txt";
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  return pid;
-}
-
 TEST_F(TrainCli, CtrlCExits130WritesThePolicyAndLeavesACheckpoint) {
-  const pid_t pid = spawn(dir_, kTiny + "--budget 60s --out p.json --log c.csv");
+  const pid_t pid = spawn(kTiny + "--budget 60s --out p.json --log c.csv");
   ASSERT_GT(pid, 0);
   // The first curve row is written from inside the run, once the SIGINT handler is in place.
   const fs::path curve = dir_ / "c.csv";
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  while (!fs::exists(curve) && std::chrono::steady_clock::now() < deadline)
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  wait_until([&] { return fs::exists(curve); });
   ASSERT_TRUE(fs::exists(curve));
   ASSERT_EQ(::kill(pid, SIGINT), 0);
   int status = 0;

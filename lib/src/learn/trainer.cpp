@@ -100,6 +100,17 @@ void Trainer::learner_update() {
   if (opt_.replay.prioritized) replay_->update_priorities(batch_.ids, td_);
 }
 
+void Trainer::collect_and_insert(std::size_t i, TransitionBatch& tb, std::vector<EpisodeRecord>& eps) {
+  tb.clear(learner_.obs_dim(), 1);
+  eps.clear();
+  units_[i].collect(opt_.unit_batch, tb, eps);
+  if (opt_.unit_priorities) units_[i].compute_priorities(tb);
+  if (tb.size() > 0)
+    replay_->insert(tb.obs, tb.action, tb.reward, tb.next_obs, tb.discount,
+                    tb.td_errors.size() > 0 ? &tb.td_errors : nullptr);
+  env_steps_ += opt_.unit_batch;
+}
+
 void Trainer::add_episodes(const std::vector<EpisodeRecord>& eps) {
   for (const auto& e : eps) {
     ++episodes_;
@@ -184,14 +195,7 @@ void Trainer::lockstep_loop(const Evaluator& evaluate, const std::function<void(
       return;
     }
     for (std::size_t i = 0; i < units_.size(); ++i) {
-      tb.clear(learner_.obs_dim(), 1);
-      eps.clear();
-      units_[i].collect(opt_.unit_batch, tb, eps);
-      if (opt_.unit_priorities) units_[i].compute_priorities(tb);
-      if (tb.size() > 0)
-        replay_->insert(tb.obs, tb.action, tb.reward, tb.next_obs, tb.discount,
-                        tb.td_errors.size() > 0 ? &tb.td_errors : nullptr);
-      env_steps_ += opt_.unit_batch;
+      collect_and_insert(i, tb, eps);
       add_episodes(eps);
       since_sync_[i] += opt_.unit_batch;
       if (since_sync_[i] >= opt_.sync_every) {
@@ -239,14 +243,7 @@ void Trainer::threaded_loop(const Evaluator& evaluate, const std::function<void(
           cv.wait(lk);
         }
       }
-      tb.clear(learner_.obs_dim(), 1);
-      eps.clear();
-      units_[i].collect(opt_.unit_batch, tb, eps);
-      if (opt_.unit_priorities) units_[i].compute_priorities(tb);
-      if (tb.size() > 0)
-        replay_->insert(tb.obs, tb.action, tb.reward, tb.next_obs, tb.discount,
-                        tb.td_errors.size() > 0 ? &tb.td_errors : nullptr);
-      env_steps_ += opt_.unit_batch;
+      collect_and_insert(i, tb, eps);
       std::shared_ptr<const NetworkSnapshot> snap;
       {
         std::lock_guard lk(mu);

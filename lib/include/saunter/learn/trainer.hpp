@@ -116,6 +116,8 @@ class Trainer {
   /// Evaluate, log, checkpoint and test the budgets after an update; true to stop.
   bool after_update(const Evaluator& evaluate, const std::function<void(const LogRow&)>& on_row,
                     double now, bool stop_requested);
+  /// Unit i plays one unit batch and sends it to the replay (thread-safe for distinct units).
+  void collect_and_insert(std::size_t i, TransitionBatch& tb, std::vector<EpisodeRecord>& eps);
   void add_episodes(const std::vector<EpisodeRecord>& e);
   void write_checkpoint() const;
   double wall_time() const;
