@@ -46,7 +46,8 @@ void TrainingFlags::add_to(CLI::App& app) {
       ->check(CLI::IsMember({"ddpg", "apex"}))
       ->capture_default_str();
   app.add_option("--actors", actors,
-                 "apex noise allocation: apex-2, apex-4 (default), apex-6, ddpg, or e.g. gaussian:2,ou:1,parameter:1");
+                 "noise allocation: apex-2, apex-4 (apex default), apex-6, ddpg (ddpg default: one OU unit), "
+                 "or e.g. gaussian:2,ou:1,parameter:1 (ddpg: one unit, e.g. gaussian:1)");
   app.add_option("--per", per, "prioritized replay (off: uniform, for ablations)")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
@@ -106,9 +107,11 @@ void TrainingFlags::finalize() {
   trainer.stop_at_success = stop_at;
   parse_budget(budget, trainer);
   if (algo == "ddpg") {
-    if (!actors.empty() && actors != "ddpg") throw std::invalid_argument("--actors is for --algo apex (ddpg has one OU unit)");
     if (lockstep) throw std::invalid_argument("--lockstep is for --algo apex (ddpg is always single-threaded)");
-    trainer.units = learn::unit_allocation("ddpg", base);
+    // One unit: OU by default (the seed's DDPG), or e.g. --actors gaussian:1 for Gaussian noise.
+    trainer.units = learn::unit_allocation(actors.empty() ? "ddpg" : actors, base);
+    if (trainer.units.size() != 1)
+      throw std::invalid_argument("--actors '" + actors + "': ddpg has one unit (ou:1, gaussian:1 or parameter:1)");
     trainer.unit_priorities = false;
     trainer.threaded = false;
     trainer.unit_batch = 1;
@@ -137,7 +140,7 @@ nlohmann::json TrainingFlags::describe() const {
                      {"param_target", u.param_target}});
   return {{"model", model},
           {"algo", algo},
-          {"actors", algo == "apex" ? (actors.empty() ? "apex-4" : actors) : "ddpg"},
+          {"actors", actors.empty() ? (algo == "apex" ? "apex-4" : "ddpg") : actors},
           {"per", per},
           {"seed", seed},
           {"lockstep", algo == "ddpg" || lockstep},

@@ -88,6 +88,15 @@ TEST_F(TrainCli, DdpgWritesAPolicyEvaluateAcceptsACurveAndItsMeta) {
   EXPECT_EQ(j["summary"]["cases"], 6);
 }
 
+TEST_F(TrainCli, DdpgTakesGaussianNoiseInsteadOfOu) {
+  const CliRun r = run(kTiny + "--budget 100-updates --actors gaussian:1 --out g.json --log g.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto meta = nlohmann::json::parse(slurp(dir_ / "g.meta.json"));
+  ASSERT_EQ(meta["parameters"]["units"].size(), 1u);
+  EXPECT_EQ(meta["parameters"]["units"][0]["noise"], "gaussian");
+  EXPECT_EQ(meta["parameters"]["algo"], "ddpg");
+}
+
 TEST_F(TrainCli, ApexLockstepIsRepeatable) {
   const std::string args = kTiny + "--algo apex --lockstep --actors apex-2 --budget 200-updates ";
   const CliRun a = run(args + "--out a.json --log a.csv");
@@ -184,7 +193,8 @@ TEST_F(TrainCli, BadFlagsAreOneLineErrors) {
   expect_bad_input(kTiny + "--algo apex --actors foo:2", "--actors");
   expect_bad_input(kTiny + "--algo apex --actors gaussian:0", "--actors");
   expect_bad_input(kTiny + "--algo apex --actors apex-5", "--actors");
-  expect_bad_input(kTiny + "--actors apex-2", "--actors");  // ddpg has one OU unit
+  expect_bad_input(kTiny + "--actors apex-2", "--actors");  // ddpg has one unit
+  expect_bad_input(kTiny + "--actors gaussian:2", "--actors");
   expect_bad_input(kTiny + "--lockstep", "--lockstep");
   expect_bad_input(kTiny + "--per maybe", "--per");
   expect_bad_input(kTiny + "--algo sac", "--algo");
