@@ -115,7 +115,14 @@ int run_study(StudyArgs& a) {
   if (a.seeds < 1 || a.seeds > 100) throw std::invalid_argument("--seeds must be in [1, 100]");
   if (!(a.threshold > 0.0 && a.threshold <= 1.0)) throw std::invalid_argument("--threshold must be in (0, 1]");
   if (a.presets.empty()) throw std::invalid_argument("--presets: give at least one noise allocation");
-  for (const auto& p : a.presets) learn::unit_allocation(p);  // validates the names
+  for (const auto& p : a.presets) {
+    try {
+      learn::unit_allocation(p);
+    } catch (const std::invalid_argument&) {
+      throw std::invalid_argument("--presets '" + p +
+                                  "': expected ddpg, apex-2, apex-4, apex-6 or a list like gaussian:2,ou:1,parameter:1");
+    }
+  }
   if (a.out.empty()) throw std::invalid_argument("--out must name a directory");
   const std::filesystem::path dir(a.out), runs = dir / "runs";
   std::filesystem::create_directories(runs);

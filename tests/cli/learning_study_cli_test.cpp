@@ -1,0 +1,57 @@
+// saunter learning-study: runs each preset for each seed, writes the summary and the curves, keeps
+// finished runs so the same command resumes, and refuses a directory made with other flags.
+#include <gtest/gtest.h>
+
+#include "cli_fixture.hpp"
+#include "test_support.hpp"
+
+namespace saunter::test {
+namespace {
+
+using LearningStudyCli = Cli;
+
+const std::string kStudy =
+    "learning-study --presets ddpg apex-2 --seeds 2 --budget 300-updates --warmup 100 --batch 32 --hidden 16 16 "
+    "--eval-every 100 --eval-slopes 3 --eval-per-slope 2 --episode-steps 30 --threshold 1.0 ";
+
+TEST_F(LearningStudyCli, WritesSummaryAndCurvesAndResumesFinishedRuns) {
+  const CliRun r = run(kStudy + "--out st");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto summary = read_csv(dir_ / "st/summary.csv");
+  ASSERT_EQ(summary.header,
+            (std::vector<std::string>{"preset", "seed", "reached", "time_to_threshold", "updates_to_threshold",
+                                      "steps_to_threshold", "final_success", "best_success", "wall_time", "updates",
+                                      "env_steps", "paper_hours"}));
+  ASSERT_EQ(summary.rows.size(), 4u);  // 2 presets x 2 seeds
+  EXPECT_EQ(summary.rows[0][0], "ddpg");
+  EXPECT_EQ(summary.rows[3][0], "apex-2");
+  EXPECT_EQ(summary.num(3, "seed"), 2.0);
+  EXPECT_DOUBLE_EQ(summary.num(0, "paper_hours"), 6.4);  // the paper's hours beside each run
+  EXPECT_DOUBLE_EQ(summary.num(2, "paper_hours"), 4.2);
+  EXPECT_EQ(summary.num(0, "updates"), 300.0);  // the whole budget: a threshold of 1.0 is not reached here
+  const auto curves = read_csv(dir_ / "st/curves.csv");
+  EXPECT_EQ(curves.rows.size(), 4u * 3u);  // evaluations at 100, 200, 300 updates
+  EXPECT_TRUE(fs::exists(dir_ / "st/summary.meta.json"));
+  EXPECT_TRUE(fs::exists(dir_ / "st/runs/apex-2-seed2.policy.json"));
+  EXPECT_NE(r.out.find("paper [h]"), std::string::npos);
+
+  // The same command again keeps every finished run and writes the same summary.
+  const CliRun again = run(kStudy + "--out st");
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_NE(again.err.find("done before, kept"), std::string::npos);
+  EXPECT_EQ(read_csv(dir_ / "st/summary.csv").rows, summary.rows);
+
+  // Other flags in the same directory are refused.
+  const CliRun other = run(kStudy + "--gamma 0.9 --out st");
+  EXPECT_EQ(other.code, 2);
+  EXPECT_NE(other.err.find("other flags"), std::string::npos) << other.err;
+}
+
+TEST_F(LearningStudyCli, BadFlagsAreOneLineErrors) {
+  expect_bad_input(kStudy + "--presets apex-5 --out st", "--presets");
+  expect_bad_input(kStudy + "--seeds 0 --out st", "--seeds");
+  expect_bad_input(kStudy + "--threshold 1.5 --out st", "--threshold");
+}
+
+}  // namespace
+}  // namespace saunter::test
