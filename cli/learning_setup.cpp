@@ -68,10 +68,10 @@ void TrainingFlags::add_to(CLI::App& app) {
   app.add_option("--alpha", trainer.replay.alpha, "priority exponent")->capture_default_str();
   app.add_option("--beta0", trainer.beta0, "initial importance exponent (annealed to 1)")->capture_default_str();
   app.add_option("--beta-updates", trainer.beta_anneal_updates, "updates over which beta reaches 1")->capture_default_str();
-  app.add_option("--ratio", trainer.updates_per_insert,
+  app.add_option("--ratio", ratio,
                  "sample-to-insert limit: learner updates per inserted transition (default: 1 ddpg, 0.25 apex)");
-  app.add_option("--unit-batch", trainer.unit_batch, "apex: steps a unit takes before sending (default 16)");
-  app.add_option("--sync-every", trainer.sync_every, "apex: unit steps between parameter refreshes (default 64)");
+  app.add_option("--unit-batch", unit_batch, "apex: steps a unit takes before sending (default 16)");
+  app.add_option("--sync-every", sync_every, "apex: unit steps between parameter refreshes (default 64)");
   app.add_option("--actor-lr", trainer.ddpg.actor_adam.learning_rate, "actor learning rate")->capture_default_str();
   app.add_option("--critic-lr", trainer.ddpg.critic_adam.learning_rate, "critic learning rate")->capture_default_str();
   app.add_option("--tau", trainer.ddpg.tau, "soft target update rate")->capture_default_str();
@@ -114,15 +114,19 @@ void TrainingFlags::finalize() {
       throw std::invalid_argument("--actors '" + actors + "': ddpg has one unit (ou:1, gaussian:1 or parameter:1)");
     trainer.unit_priorities = false;
     trainer.threaded = false;
+    // One step per update: the seed's DDPG. --ratio still sets the replay ratio.
+    if ((unit_batch && *unit_batch != 1) || (sync_every && *sync_every != 1))
+      throw std::invalid_argument("--unit-batch and --sync-every are for --algo apex (ddpg steps once per update)");
     trainer.unit_batch = 1;
     trainer.sync_every = 1;
+    trainer.updates_per_insert = ratio.value_or(1.0);
   } else {
     trainer.units = learn::unit_allocation(actors.empty() ? "apex-4" : actors, base);
     trainer.unit_priorities = trainer.replay.prioritized;
     trainer.threaded = !lockstep;
-    if (trainer.updates_per_insert == 1.0) trainer.updates_per_insert = 0.25;
-    if (trainer.unit_batch == 1) trainer.unit_batch = 16;
-    if (trainer.sync_every == 1) trainer.sync_every = 64;
+    trainer.updates_per_insert = ratio.value_or(0.25);
+    trainer.unit_batch = unit_batch.value_or(16);
+    trainer.sync_every = sync_every.value_or(64);
   }
   for (const auto& u : trainer.units) trainer.ddpg.actor_layer_norm = trainer.ddpg.actor_layer_norm || u.kind == learn::NoiseKind::parameter;
   if (eval_threads < 1 || eval_threads > 64) throw std::invalid_argument("--eval-threads must be in [1, 64]");

@@ -3,6 +3,7 @@
 // interaction unit (anchored on the passive gaits over the training slopes, plus the Table 3
 // starts), the evaluation set, the evaluator, the trainer's flags and the policy file written.
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -27,6 +28,8 @@ struct TrainingFlags {
   int eval_threads = 2;
   double stop_at = 0.0;
   learn::TrainerOptions trainer;      ///< hyper-parameters (defaults set by finalize())
+  std::optional<double> ratio;        ///< --ratio (default by algorithm)
+  std::optional<int> unit_batch, sync_every;
   learn::WalkingEnvOptions env;
   analysis::EvaluationSetOptions eval;
 

@@ -97,6 +97,17 @@ TEST_F(TrainCli, DdpgTakesGaussianNoiseInsteadOfOu) {
   EXPECT_EQ(meta["parameters"]["algo"], "ddpg");
 }
 
+TEST_F(TrainCli, ExplicitApexSchedulingFlagsAreKeptEvenAtTheDdpgValues) {
+  expect_bad_input(kTiny + "--budget 100-updates --unit-batch 4", "--unit-batch");  // ddpg steps once per update
+  const CliRun r = run(kTiny + "--budget 100-updates --algo apex --lockstep --actors apex-2 --ratio 1 --unit-batch 1 "
+                               "--sync-every 1 --out x.json --log x.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto meta = nlohmann::json::parse(slurp(dir_ / "x.meta.json"));
+  EXPECT_EQ(meta["parameters"]["updates_per_insert"], 1.0);
+  EXPECT_EQ(meta["parameters"]["unit_batch"], 1);
+  EXPECT_EQ(meta["parameters"]["sync_every"], 1);
+}
+
 TEST_F(TrainCli, ApexLockstepIsRepeatable) {
   const std::string args = kTiny + "--algo apex --lockstep --actors apex-2 --budget 200-updates ";
   const CliRun a = run(args + "--out a.json --log a.csv");
