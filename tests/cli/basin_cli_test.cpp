@@ -167,14 +167,9 @@ TEST_F(BasinCli, CtrlCKeepsTheFinishedRowsAndResumeCompletesThemIdentically) {
   ASSERT_GT(pid, 0);
   const fs::path partial = dir_ / "b.csv.partial";
   wait_until([&] { return fs::exists(partial) && count_lines(partial) >= 1 + 4 * 60; });
-  ASSERT_EQ(::kill(pid, SIGINT), 0);
-  int status = 0;
-  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
-  const std::string err = slurp(dir_ / "stderr.txt");
-  fs::remove(dir_ / "stdout.txt");
-  fs::remove(dir_ / "stderr.txt");
-  ASSERT_TRUE(WIFEXITED(status));
-  ASSERT_EQ(WEXITSTATUS(status), 130) << err;
+  const CliRun sigint = interrupt(pid);
+  const std::string& err = sigint.err;
+  ASSERT_EQ(sigint.code, 130) << err;
   EXPECT_NE(err.find("interrupted"), std::string::npos) << err;
   EXPECT_NE(err.find("--resume"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(dir_ / "b.csv"));

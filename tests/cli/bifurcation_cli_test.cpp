@@ -116,14 +116,9 @@ TEST_F(BifurcationCli, CtrlCKeepsTheFinishedSlopesAndResumeCompletesThemIdentica
   ASSERT_GT(pid, 0);
   const fs::path done = dir_ / "o.csv.partial.summary";
   wait_until([&] { return fs::exists(done) && count_lines(done) >= 4; });
-  ASSERT_EQ(::kill(pid, SIGINT), 0);
-  int status = 0;
-  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
-  const std::string err = slurp(dir_ / "stderr.txt");
-  fs::remove(dir_ / "stdout.txt");
-  fs::remove(dir_ / "stderr.txt");
-  ASSERT_TRUE(WIFEXITED(status));
-  ASSERT_EQ(WEXITSTATUS(status), 130) << err;
+  const CliRun sigint = interrupt(pid);
+  const std::string& err = sigint.err;
+  ASSERT_EQ(sigint.code, 130) << err;
   EXPECT_NE(err.find("interrupted"), std::string::npos) << err;
   EXPECT_NE(err.find("--resume"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(dir_ / "o.csv"));

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <csignal>
 #include <chrono>
 #include <functional>
 #include <thread>
@@ -57,6 +58,20 @@ class Cli : public ::testing::Test {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
     while (!ready() && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(1));
     return ready();
+  }
+
+  // Sends SIGINT to a spawned run and waits for it; code -1 unless it exited (it must not crash).
+  CliRun interrupt(pid_t pid) const {
+    CliRun r;
+    if (::kill(pid, SIGINT) != 0) return r;
+    int status = 0;
+    if (::waitpid(pid, &status, 0) != pid) return r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = slurp(dir_ / "stdout.txt");
+    r.err = slurp(dir_ / "stderr.txt");
+    fs::remove(dir_ / "stdout.txt");
+    fs::remove(dir_ / "stderr.txt");
+    return r;
   }
 
   CliRun run(const std::string& args) const {

@@ -224,14 +224,9 @@ TEST_F(TrainCli, CtrlCExits130WritesThePolicyAndLeavesACheckpoint) {
   const fs::path curve = dir_ / "c.csv";
   wait_until([&] { return fs::exists(curve); });
   ASSERT_TRUE(fs::exists(curve));
-  ASSERT_EQ(::kill(pid, SIGINT), 0);
-  int status = 0;
-  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
-  const std::string err = slurp(dir_ / "stderr.txt");
-  fs::remove(dir_ / "stdout.txt");
-  fs::remove(dir_ / "stderr.txt");
-  ASSERT_TRUE(WIFEXITED(status)) << err;
-  ASSERT_EQ(WEXITSTATUS(status), 130) << err;
+  const CliRun sigint = interrupt(pid);
+  const std::string& err = sigint.err;
+  ASSERT_EQ(sigint.code, 130) << err;
   EXPECT_NE(err.find("interrupted"), std::string::npos) << err;
   EXPECT_NE(err.find("--resume"), std::string::npos) << err;
   ASSERT_TRUE(fs::exists(dir_ / "p.json.ckpt"));
