@@ -7,6 +7,7 @@
 #include "saunter/control/policy_controller.hpp"
 #include "saunter/io/initial_states.hpp"
 #include "saunter/io/parse_number.hpp"
+#include "saunter/io/run_metadata.hpp"
 #include "saunter/learn/seed_sequence.hpp"
 
 namespace saunter::cli {
@@ -177,6 +178,19 @@ nlohmann::json TrainingFlags::describe() const {
             {"fall_penalty", env.reward.fall_penalty}}},
           {"evaluation",
            {{"slopes", eval.slopes}, {"per_slope", eval.per_slope}, {"seed", eval.seed}, {"perturbation", eval.perturbation}}}};
+}
+
+nlohmann::json training_record(const TrainingFlags& flags, const learn::TrainingResult& res, long env_steps) {
+  return {{"command", command_line()},
+          {"version", saunter_version()},
+          {"seed", flags.seed},
+          {"parameters", flags.describe()},
+          {"updates", res.best_updates},
+          {"env_steps", env_steps},
+          {"evaluation",
+           {{"success_rate", res.best.success}, {"walked_rate", res.best.walked}, {"converged_rate", res.best.converged}}},
+          {"wall_time", res.log.empty() ? 0.0 : res.log.back().wall_time},
+          {"stop_reason", res.stop_reason}};
 }
 
 LearningSetup::LearningSetup(const TrainingFlags& flags) : flags_(flags) {

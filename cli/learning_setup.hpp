@@ -61,6 +61,9 @@ class LearningSetup {
   std::shared_ptr<learn::WalkingEnv> prototype_env_;  // for the normalisation of the policy file
 };
 
+/// The `training` record of a policy file written by a run (docs/policy-format.md).
+nlohmann::json training_record(const TrainingFlags& flags, const learn::TrainingResult& result, long env_steps);
+
 /// "10m", "90s", "1.5h", "20000-updates" (or "20000updates") into the trainer's budget fields.
 void parse_budget(const std::string& s, learn::TrainerOptions& opt);
 

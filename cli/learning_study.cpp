@@ -187,9 +187,7 @@ int run_study(StudyArgs& a) {
         r.env_steps = static_cast<double>(res.log.back().env_steps);
       }
       r.best_success = res.best.success;
-      nlohmann::json training = {{"command", command_line()}, {"seed", f.seed}, {"parameters", f.describe()},
-                                 {"updates", res.best_updates}, {"evaluation", {{"success_rate", res.best.success}}}};
-      setup.to_policy(res.best_actor, training).save(runs / (name + ".policy.json"));
+      setup.to_policy(res.best_actor, training_record(f, res, trainer.env_steps())).save(runs / (name + ".policy.json"));
       write_file_atomically(result, to_json(r, identity).dump(1) + "\n");
       std::filesystem::remove(ckpt);
       records.push_back(std::move(r));

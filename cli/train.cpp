@@ -58,7 +58,7 @@ int run_train(TrainArgs& a) {
                          {"evaluation_cases", setup.evaluation_set().cases.size()}};
   const bool tty = isatty(fileno(stderr)) != 0;
   auto on_row = [&](const learn::LogRow& r) {
-    write_curve(a.log, trainer.result().log.empty() ? std::vector<learn::LogRow>{r} : trainer.result().log, meta);
+    write_curve(a.log, trainer.result().log, meta);  // the row is in the log already
     if (tty)
       std::cerr << std::fixed << std::setprecision(1) << "[" << std::setw(6) << r.wall_time << " s] updates " << r.updates
                 << "  steps " << r.env_steps << "  episodes " << r.episodes << "  success "
@@ -68,18 +68,7 @@ int run_train(TrainArgs& a) {
   const learn::TrainingResult res = trainer.run(setup.evaluator(), on_row, guard.flag());
   write_curve(a.log, res.log, meta);
 
-  nlohmann::json training = {{"command", command_line()},
-                             {"version", saunter_version()},
-                             {"seed", a.flags.seed},
-                             {"parameters", params},
-                             {"updates", res.best_updates},
-                             {"env_steps", trainer.env_steps()},
-                             {"evaluation", {{"success_rate", res.best.success},
-                                             {"walked_rate", res.best.walked},
-                                             {"converged_rate", res.best.converged}}},
-                             {"wall_time", res.log.empty() ? 0.0 : res.log.back().wall_time},
-                             {"stop_reason", res.stop_reason}};
-  setup.to_policy(res.best_actor, training).save(a.out);
+  setup.to_policy(res.best_actor, training_record(a.flags, res, trainer.env_steps())).save(a.out);
   std::cout << "trained " << a.flags.algo << " (seed " << a.flags.seed << "): " << res.stop_reason << " after "
             << (res.log.empty() ? 0L : res.log.back().updates) << " updates, " << trainer.env_steps() << " steps, "
             << std::fixed << std::setprecision(1) << (res.log.empty() ? 0.0 : res.log.back().wall_time) << " s\n"

@@ -28,6 +28,20 @@ void stack(const Matrix& top, const Matrix& bottom, Matrix& out) {
 
 }  // namespace
 
+void NetworkSnapshot::save(std::ostream& os) const {
+  actor.save(os);
+  critic.save(os);
+  target_actor.save(os);
+  target_critic.save(os);
+}
+
+void NetworkSnapshot::load(std::istream& is) {
+  actor = Mlp::load(is);
+  critic = Mlp::load(is);
+  target_actor = Mlp::load(is);
+  target_critic = Mlp::load(is);
+}
+
 Eigen::RowVectorXd td_errors(const NetworkSnapshot& nets, const Matrix& obs, const Matrix& action,
                              const Eigen::RowVectorXf& reward, const Matrix& next_obs,
                              const Eigen::RowVectorXf& discount, MlpWorkspace& ws) {
@@ -107,10 +121,7 @@ void DdpgLearner::save(std::ostream& os) const {
   detail::write_pod(os, static_cast<std::int32_t>(obs_dim_));
   detail::write_pod(os, static_cast<std::int32_t>(action_dim_));
   detail::write_pod(os, static_cast<std::int64_t>(updates_));
-  nets_.actor.save(os);
-  nets_.critic.save(os);
-  nets_.target_actor.save(os);
-  nets_.target_critic.save(os);
+  nets_.save(os);
   actor_opt_.save(os);
   critic_opt_.save(os);
 }
@@ -123,10 +134,7 @@ DdpgLearner DdpgLearner::load(std::istream& is, const DdpgOptions& opt) {
   l.obs_dim_ = detail::read_pod<std::int32_t>(is);
   l.action_dim_ = detail::read_pod<std::int32_t>(is);
   l.updates_ = static_cast<long>(detail::read_pod<std::int64_t>(is));
-  l.nets_.actor = Mlp::load(is);
-  l.nets_.critic = Mlp::load(is);
-  l.nets_.target_actor = Mlp::load(is);
-  l.nets_.target_critic = Mlp::load(is);
+  l.nets_.load(is);
   l.actor_opt_ = Adam::load(is);
   l.critic_opt_ = Adam::load(is);
   l.nets_.version = l.updates_;

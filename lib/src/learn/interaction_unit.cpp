@@ -36,16 +36,24 @@ void TransitionBatch::push(const Eigen::VectorXf& o, float a, float r, const Eig
 }
 
 InteractionUnit::InteractionUnit(WalkingEnv env, const NoiseOptions& noise, double gamma, int n_step,
-                                 std::uint64_t seed)
+                                 std::uint64_t seed, bool computes_priorities)
     : env_(std::move(env)), noise_opt_(noise), action_noise_(noise), param_noise_(noise), gamma_(gamma),
-      n_step_(n_step), rng_(seed) {
+      n_step_(n_step), computes_priorities_(computes_priorities), rng_(seed) {
   if (!(gamma > 0.0 && gamma <= 1.0)) throw std::invalid_argument("gamma must be in (0, 1]");
   if (n_step < 1 || n_step > 100) throw std::invalid_argument("n-step must be in [1, 100]");
   obs_.setZero(env_.observation_dim());
   next_obs_.setZero(env_.observation_dim());
 }
 
-void InteractionUnit::refresh(const NetworkSnapshot& nets) { nets_ = nets; }
+void InteractionUnit::refresh(const NetworkSnapshot& nets) {
+  nets_.actor = nets.actor;
+  nets_.version = nets.version;
+  if (computes_priorities_) {
+    nets_.critic = nets.critic;
+    nets_.target_actor = nets.target_actor;
+    nets_.target_critic = nets.target_critic;
+  }
+}
 
 void InteractionUnit::begin_episode() {
   env_.reset(rng_, obs_);
@@ -113,6 +121,7 @@ void InteractionUnit::collect(int steps, TransitionBatch& out, std::vector<Episo
 }
 
 void InteractionUnit::compute_priorities(TransitionBatch& out) {
+  if (!computes_priorities_) throw std::logic_error("interaction unit: built without priorities, its critics are stale");
   if (out.size() == 0) {
     out.td_errors.resize(0);
     return;
@@ -140,10 +149,10 @@ void InteractionUnit::save(std::ostream& os) const {
   }
   detail::write_pod(os, static_cast<std::uint64_t>(episode_obs_.size()));
   for (const auto& o : episode_obs_) detail::write_vector(os, o);
-  nets_.actor.save(os);
-  nets_.critic.save(os);
-  nets_.target_actor.save(os);
-  nets_.target_critic.save(os);
+  if (computes_priorities_)
+    nets_.save(os);
+  else
+    nets_.actor.save(os);  // the critics are never copied into a unit that computes no priorities
   detail::write_pod(os, static_cast<std::int64_t>(nets_.version));
   const bool has_perturbed = perturbed_.parameter_count() > 0;
   detail::write_pod(os, static_cast<std::int32_t>(has_perturbed));
@@ -177,10 +186,10 @@ void InteractionUnit::load(std::istream& is) {
   if (ne > 100000) throw std::invalid_argument("checkpoint: corrupt actor state");
   episode_obs_.clear();
   for (std::uint64_t k = 0; k < ne; ++k) episode_obs_.push_back(detail::read_vector<Eigen::VectorXf>(is));
-  nets_.actor = Mlp::load(is);
-  nets_.critic = Mlp::load(is);
-  nets_.target_actor = Mlp::load(is);
-  nets_.target_critic = Mlp::load(is);
+  if (computes_priorities_)
+    nets_.load(is);
+  else
+    nets_.actor = Mlp::load(is);
   nets_.version = static_cast<long>(detail::read_pod<std::int64_t>(is));
   if (detail::read_pod<std::int32_t>(is) != 0) perturbed_ = Mlp::load(is);
   env_.load(is);

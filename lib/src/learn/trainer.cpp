@@ -68,7 +68,8 @@ Trainer::Trainer(TrainerOptions opt, const EnvFactory& make_env) : opt_(std::mov
   replay_ = std::make_unique<ReplayBuffer>(obs_dim, 1, opt_.replay);
   learner_rng_.seed(derive_seed(opt_.seed, kLearnerSampleStream));
   for (std::size_t i = 0; i < envs.size(); ++i) {
-    units_.emplace_back(std::move(envs[i]), opt_.units[i], opt_.gamma, opt_.n_step, derive_seed(opt_.seed, i));
+    units_.emplace_back(std::move(envs[i]), opt_.units[i], opt_.gamma, opt_.n_step, derive_seed(opt_.seed, i),
+                        opt_.unit_priorities);
     units_.back().refresh(learner_.networks());
   }
   since_sync_.assign(units_.size(), 0);

@@ -27,6 +27,9 @@ struct DdpgOptions {
 struct NetworkSnapshot {
   Mlp actor, critic, target_actor, target_critic;
   long version = 0;  ///< learner updates when it was taken
+  /// The four networks (not `version`, which checkpoints keep with their own counters).
+  void save(std::ostream& os) const;
+  void load(std::istream& is);  ///< throws std::invalid_argument on a corrupt stream
 };
 
 /// |TD error| of each transition (columns) under `nets`:

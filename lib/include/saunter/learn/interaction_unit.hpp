@@ -33,8 +33,10 @@ struct EpisodeRecord {
 class InteractionUnit {
  public:
   /// `gamma`, `n_step`: the returns folded into each transition (reward = sum_k gamma^k r_k,
-  /// discount = gamma^n, 0 after a fall).
-  InteractionUnit(WalkingEnv env, const NoiseOptions& noise, double gamma, int n_step, std::uint64_t seed);
+  /// discount = gamma^n, 0 after a fall). `computes_priorities`: whether compute_priorities() is
+  /// used (Ape-X); without it refresh() copies only the actor (DDPG refreshes at every step).
+  InteractionUnit(WalkingEnv env, const NoiseOptions& noise, double gamma, int n_step, std::uint64_t seed,
+                  bool computes_priorities = true);
 
   /// Take the learner's networks (a new parameter-noise perturbation is drawn at the next episode).
   void refresh(const NetworkSnapshot& nets);
@@ -70,6 +72,7 @@ class InteractionUnit {
   ParameterNoise param_noise_;
   double gamma_;
   int n_step_;
+  bool computes_priorities_;
   Rng rng_;
   NetworkSnapshot nets_;
   Mlp perturbed_;
