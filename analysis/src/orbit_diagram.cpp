@@ -16,6 +16,7 @@
 #include "saunter/control/controller.hpp"
 #include "saunter/io/atomic_file.hpp"
 #include "saunter/io/csv_writer.hpp"
+#include "saunter/io/partial_results.hpp"
 #include "saunter/io/run_metadata.hpp"
 
 namespace saunter::analysis {
@@ -374,12 +375,6 @@ std::vector<std::string> summary_fields(const SlopeOrbit& o) {
           o.fell() ? std::string() : std::to_string(o.distinct_points)};
 }
 
-std::string join(const std::vector<std::string>& f) {
-  std::string s;
-  for (std::size_t i = 0; i < f.size(); ++i) s += (i ? "," : "") + f[i];
-  return s + "\n";
-}
-
 std::vector<std::vector<std::string>> orbit_rows(const SlopeOrbit& o, int dim) {
   std::vector<std::vector<std::string>> rows;
   for (std::size_t j = 0; j < o.states.size(); ++j) {
@@ -412,42 +407,8 @@ std::vector<std::string> partial_summary_header() {
   return h;
 }
 
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::size_t b = 0;
-  while (true) {
-    const std::size_t e = line.find(',', b);
-    out.push_back(line.substr(b, e == std::string::npos ? std::string::npos : e - b));
-    if (e == std::string::npos) break;
-    b = e + 1;
-  }
-  return out;
-}
-
-// The complete lines of a file (a torn last line, without its newline, is left out).
-std::vector<std::string> read_lines(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw std::invalid_argument("checkpoint file " + p.string() + ": cannot be read");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
-  std::vector<std::string> lines;
-  std::size_t b = 0;
-  for (std::size_t e; (e = text.find('\n', b)) != std::string::npos; b = e + 1) lines.push_back(text.substr(b, e - b));
-  return lines;
-}
-
-double parse_field(const std::string& s, const fs::path& p) {
-  if (s.empty()) return NAN;
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (end != s.c_str() + s.size())
-    throw std::invalid_argument("checkpoint file " + p.string() + ": '" + s + "' is not a number");
-  return v;
-}
-
 long parse_long(const std::string& s, const fs::path& p) {
-  const double v = parse_field(s, p);
+  const double v = parse_partial_double(s, p);
   if (!(std::isfinite(v) && v == std::floor(v)))
     throw std::invalid_argument("checkpoint file " + p.string() + ": '" + s + "' is not an integer");
   return static_cast<long>(v);
@@ -468,12 +429,6 @@ long grid_index(double slope, const OrbitDiagramOptions& opt, const fs::path& p)
   if (i < 0 || i >= opt.slope_count || opt.slope(i) != slope)
     throw std::invalid_argument("checkpoint file " + p.string() + ": slope " + fmt(slope) + " is not on this run's grid");
   return i;
-}
-
-std::string short_dump(const nlohmann::json& j) {
-  std::string s = j.is_null() ? "none" : j.dump();
-  if (s.size() > 60) s = s.substr(0, 57) + "...";
-  return s;
 }
 
 }  // namespace
@@ -509,12 +464,6 @@ void write_orbit_summary_csv(const fs::path& path, const OrbitDiagram& d) {
 
 namespace {
 
-fs::path with_suffix(const fs::path& out, const char* suffix) {
-  fs::path p = out;
-  p += suffix;
-  return p;
-}
-
 std::vector<std::string> partial_summary_fields(const SlopeOrbit& o) {
   std::vector<std::string> f = summary_fields(o);
   f.push_back(field(o.lyapunov_benettin));
@@ -547,67 +496,35 @@ bool rows_match(const SlopeOrbit& o, const std::vector<OrbitRow>& rows, const Or
 
 }  // namespace
 
-struct OrbitCheckpoint::Files {
-  fs::path orbit_path, summary_path;
-  std::ofstream orbit, summary;
-};
+namespace {
 
-fs::path OrbitCheckpoint::orbit_path(const fs::path& out) { return with_suffix(out, ".partial"); }
-fs::path OrbitCheckpoint::summary_path(const fs::path& out) { return with_suffix(out, ".partial.summary"); }
-fs::path OrbitCheckpoint::meta_path(const fs::path& out) { return with_suffix(out, ".partial.meta.json"); }
-
-bool OrbitCheckpoint::exists(const fs::path& out) {
-  std::error_code ec;
-  return fs::exists(orbit_path(out), ec) || fs::exists(summary_path(out), ec) || fs::exists(meta_path(out), ec);
+// The two streams of the checkpoint: orbit rows (`out.partial`) and one summary row per finished
+// slope (`out.partial.summary`). exists() and remove() need only the names.
+std::vector<PartialStream> checkpoint_streams(const WalkerModel* model) {
+  return {{"", model ? orbit_csv_header(*model) : std::vector<std::string>{}},
+          {"summary", model ? partial_summary_header() : std::vector<std::string>{}}};
 }
 
-void OrbitCheckpoint::remove(const fs::path& out) {
-  std::error_code ec;
-  fs::remove(orbit_path(out), ec);
-  fs::remove(summary_path(out), ec);
-  fs::remove(meta_path(out), ec);
-}
+}  // namespace
+
+fs::path OrbitCheckpoint::orbit_path(const fs::path& out) { return PartialResults::path(out); }
+fs::path OrbitCheckpoint::summary_path(const fs::path& out) { return PartialResults::path(out, "summary"); }
+fs::path OrbitCheckpoint::meta_path(const fs::path& out) { return PartialResults::meta_path(out); }
+
+bool OrbitCheckpoint::exists(const fs::path& out) { return PartialResults::exists(out, checkpoint_streams(nullptr)); }
+
+void OrbitCheckpoint::remove(const fs::path& out) { PartialResults::remove(out, checkpoint_streams(nullptr)); }
 
 std::vector<SlopeOrbit> OrbitCheckpoint::load(const fs::path& out, const WalkerModel& model,
                                               const OrbitDiagramOptions& opt, const nlohmann::json& parameters) {
-  const fs::path mp = meta_path(out);
-  std::error_code ec;
-  if (!fs::exists(mp, ec)) throw std::invalid_argument("no checkpoint to resume: " + mp.string() +
-                                " does not exist (the run finished, or was never started with this output)");
-  nlohmann::json meta;
-  {
-    std::ifstream in(mp);
-    meta = nlohmann::json::parse(in, nullptr, false);
-  }
-  if (meta.is_discarded() || !meta.is_object() || !meta.contains("parameters"))
-    throw std::invalid_argument("checkpoint file " + mp.string() + ": not a checkpoint description (no parameters)");
-  const nlohmann::json& theirs = meta["parameters"];
-  if (theirs != parameters) {
-    std::string key = "parameters";
-    for (const auto& [k, v] : parameters.items())
-      if (!theirs.contains(k) || theirs[k] != v) {
-        key = k;
-        break;
-      }
-    throw std::invalid_argument("checkpoint " + mp.string() + " was made with different parameters (" + key + ": " +
-                                short_dump(theirs.contains(key) ? theirs[key] : nlohmann::json()) + " there, " +
-                                short_dump(parameters.contains(key) ? parameters[key] : nlohmann::json()) +
-                                " here); rerun with its arguments, or delete " + orbit_path(out).string() +
-                                "* to start over");
-  }
+  const std::vector<PartialRows> rows = PartialResults::load(out, checkpoint_streams(&model), parameters);
+  const fs::path sp = summary_path(out), op = orbit_path(out);
 
   // Finished slopes: those with a summary row.
-  const fs::path sp = summary_path(out), op = orbit_path(out);
-  const std::vector<std::string> slines = read_lines(sp);
-  const std::vector<std::string> sh = partial_summary_header();
-  if (slines.empty() || split(slines[0]) != sh)
-    throw std::invalid_argument("checkpoint file " + sp.string() + ": unexpected header");
   std::map<long, SlopeOrbit> done;
-  for (std::size_t l = 1; l < slines.size(); ++l) {
-    const std::vector<std::string> f = split(slines[l]);
-    if (f.size() != sh.size()) continue;  // damaged row: that slope is recomputed
+  for (const std::vector<std::string>& f : rows[1]) {
     SlopeOrbit o;
-    o.slope = parse_field(f[0], sp);
+    o.slope = parse_partial_double(f[0], sp);
     o.index = grid_index(o.slope, opt, sp);
     const bool fell = f[1] == "fell";
     if (!fell && f[1] != "walked") continue;
@@ -615,41 +532,35 @@ std::vector<SlopeOrbit> OrbitCheckpoint::load(const fs::path& out, const WalkerM
     if (fell != o.fell()) continue;
     if (fell) o.fall_step = parse_long(f[3], sp);
     if (!f[4].empty()) o.period = static_cast<int>(parse_long(f[4], sp));
-    o.lyapunov = parse_field(f[5], sp);
-    o.mean_step_period = parse_field(f[6], sp);
+    o.lyapunov = parse_partial_double(f[5], sp);
+    o.mean_step_period = parse_partial_double(f[6], sp);
     o.distinct_points = f[7].empty() ? 0 : static_cast<int>(parse_long(f[7], sp));
-    o.lyapunov_benettin = parse_field(f[8], sp);
+    o.lyapunov_benettin = parse_partial_double(f[8], sp);
     done.emplace(o.index, std::move(o));
   }
 
   // Their orbit rows.
   const int dim = model.section_dim();
-  const std::vector<std::string> olines = read_lines(op);
-  const std::vector<std::string> oh = orbit_csv_header(model);
-  if (olines.empty() || split(olines[0]) != oh)
-    throw std::invalid_argument("checkpoint file " + op.string() + ": unexpected header");
-  std::map<long, std::vector<OrbitRow>> rows;
-  for (std::size_t l = 1; l < olines.size(); ++l) {
-    const std::vector<std::string> f = split(olines[l]);
-    if (f.size() != oh.size()) continue;
-    const long idx = grid_index(parse_field(f[0], op), opt, op);
+  std::map<long, std::vector<OrbitRow>> by_slope;
+  for (const std::vector<std::string>& f : rows[0]) {
+    const long idx = grid_index(parse_partial_double(f[0], op), opt, op);
     if (!done.count(idx)) continue;
     OrbitRow r;
     r.step = parse_long(f[1], op);
     const std::string& status = f[static_cast<std::size_t>(dim) + 3];
     r.fell = status == "fell";
-    r.step_period = parse_field(f[static_cast<std::size_t>(dim) + 2], op);
+    r.step_period = parse_partial_double(f[static_cast<std::size_t>(dim) + 2], op);
     r.reason = parse_reason(f[static_cast<std::size_t>(dim) + 4], op);
     if (!r.fell) {
       r.state.resize(dim);
-      for (int i = 0; i < dim; ++i) r.state[i] = parse_field(f[static_cast<std::size_t>(i) + 2], op);
+      for (int i = 0; i < dim; ++i) r.state[i] = parse_partial_double(f[static_cast<std::size_t>(i) + 2], op);
     }
-    rows[idx].push_back(std::move(r));
+    by_slope[idx].push_back(std::move(r));
   }
 
   std::vector<SlopeOrbit> out_slopes;
   for (auto& [idx, o] : done) {
-    const std::vector<OrbitRow>& rs = rows[idx];
+    const std::vector<OrbitRow>& rs = by_slope[idx];
     if (!rows_match(o, rs, opt)) continue;
     for (const OrbitRow& r : rs) {
       if (r.fell) {
@@ -667,41 +578,27 @@ std::vector<SlopeOrbit> OrbitCheckpoint::load(const fs::path& out, const WalkerM
 
 OrbitCheckpoint::OrbitCheckpoint(const fs::path& out, const WalkerModel& model, const nlohmann::json& meta,
                                  const std::vector<SlopeOrbit>& finished)
-    : files_(std::make_unique<Files>()), section_dim_(model.section_dim()) {
+    : section_dim_(model.section_dim()) {
   if (!meta.is_object() || !meta.contains("parameters"))
     throw std::logic_error("OrbitCheckpoint: meta must hold the run's parameters");
-  files_->orbit_path = orbit_path(out);
-  files_->summary_path = summary_path(out);
-  std::string orbit = join(orbit_csv_header(model)), summary = join(partial_summary_header());
+  std::vector<PartialRows> initial(2);
   for (const SlopeOrbit& o : finished) {
-    for (const auto& r : orbit_rows(o, section_dim_)) orbit += join(r);
-    summary += join(partial_summary_fields(o));
+    for (auto& r : orbit_rows(o, section_dim_)) initial[0].push_back(std::move(r));
+    initial[1].push_back(partial_summary_fields(o));
   }
-  write_file_atomically(meta_path(out), meta.dump(2) + "\n");
-  write_file_atomically(files_->orbit_path, orbit);
-  write_file_atomically(files_->summary_path, summary);
-  files_->orbit.open(files_->orbit_path, std::ios::out | std::ios::app | std::ios::binary);
-  files_->summary.open(files_->summary_path, std::ios::out | std::ios::app | std::ios::binary);
-  if (!files_->orbit || !files_->summary)
-    throw std::invalid_argument("checkpoint file " + files_->orbit_path.string() + ": cannot be opened for appending");
+  files_ = std::make_unique<PartialResults>(out, checkpoint_streams(&model), meta, initial);
 }
 
 OrbitCheckpoint::~OrbitCheckpoint() { close(); }
 
 void OrbitCheckpoint::append(const SlopeOrbit& o) {
-  std::string rows;
-  for (const auto& r : orbit_rows(o, section_dim_)) rows += join(r);
   // Orbit rows first: a slope counts as finished only once its summary row follows.
-  files_->orbit << rows << std::flush;
-  if (!files_->orbit) throw std::runtime_error("checkpoint file " + files_->orbit_path.string() + ": write failed");
-  files_->summary << join(partial_summary_fields(o)) << std::flush;
-  if (!files_->summary) throw std::runtime_error("checkpoint file " + files_->summary_path.string() + ": write failed");
+  files_->append(0, orbit_rows(o, section_dim_));
+  files_->append(1, {partial_summary_fields(o)});
 }
 
 void OrbitCheckpoint::close() {
-  if (!files_) return;
-  if (files_->orbit.is_open()) files_->orbit.close();
-  if (files_->summary.is_open()) files_->summary.close();
+  if (files_) files_->close();
 }
 
 }  // namespace saunter::analysis

@@ -15,6 +15,10 @@
 
 #include "saunter/sim/step_map.hpp"
 
+namespace saunter {
+class PartialResults;
+}
+
 namespace saunter::analysis {
 
 /// Where each slope's walk starts.
@@ -181,8 +185,7 @@ class OrbitCheckpoint {
   void close();
 
  private:
-  struct Files;
-  std::unique_ptr<Files> files_;
+  std::unique_ptr<PartialResults> files_;  // the io/partial_results scheme, with two streams
   int section_dim_;
 };
 
