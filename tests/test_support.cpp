@@ -1,8 +1,12 @@
 #include "test_support.hpp"
 
+#include <unistd.h>
+
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+
+#include <gtest/gtest.h>
 
 namespace saunter::test {
 
@@ -43,6 +47,21 @@ StateVector vec(std::initializer_list<double> v) {
   Eigen::Index i = 0;
   for (double x : v) s[i++] = x;
   return s;
+}
+
+const StateVector kGarcia009 = vec({0.20031090049483, -0.19983247291764});
+const StateVector kArcGait = vec({0.39946283421933887, -1.6331256938020737, 1.7518529674884624});
+
+TempDir::TempDir(const std::string& prefix) {
+  path_ = std::filesystem::temp_directory_path() /
+          (prefix + std::to_string(::getpid()) + "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  std::filesystem::remove_all(path_);
+  std::filesystem::create_directories(path_);
+}
+
+TempDir::~TempDir() {
+  std::error_code ec;
+  std::filesystem::remove_all(path_, ec);
 }
 
 }  // namespace saunter::test

@@ -24,4 +24,23 @@ CsvTable read_csv(const std::filesystem::path& p);
 
 StateVector vec(std::initializer_list<double> v);
 
+/// Garcia's stable simplest-walker gait at slope 0.009, and the arc-foot walker's passive gait at
+/// 0.078 (docs/model.md): the centres of the small basin and orbit runs.
+extern const StateVector kGarcia009;
+extern const StateVector kArcGait;
+
+/// A fresh directory under the system's temporary directory, named after the running test and
+/// removed with everything in it at the end of the scope.
+class TempDir {
+ public:
+  explicit TempDir(const std::string& prefix);
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
 }  // namespace saunter::test

@@ -24,9 +24,10 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::vec;
+using test::kGarcia009;
+using test::kArcGait;
+using test::TempDir;
 
-const StateVector kGarcia009 = vec({0.20031090049483, -0.19983247291764});
-const StateVector kArcGait = vec({0.39946283421933887, -1.6331256938020737, 1.7518529674884624});
 constexpr double kArcSlope = 0.078;
 
 BasinAxis axis(int coordinate, double lo, double hi, long cells) {
@@ -53,21 +54,6 @@ DirectBasinOptions arc_options(long n) {
   o.grid.axes = {axis(0, 0.05, 0.75, n), axis(1, -3.5, -0.5, n)};
   return o;
 }
-
-class TempDir {
- public:
-  TempDir() {
-    path_ = fs::temp_directory_path() / ("saunter_basin_test_" + std::to_string(::getpid()) + "_" +
-                                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
 
 // ---- grid -------------------------------------------------------------------------------------
 
@@ -347,7 +333,7 @@ TEST(DirectBasinMap, AnInterruptedMapResumedEqualsTheUninterruptedOne) {
   EXPECT_LT(first.finished_rows(), 16);
 
   // Through the checkpoint files, as the CLI does.
-  TempDir dir;
+  TempDir dir("saunter_basin_test_");
   const fs::path out = dir.path() / "basin.csv";
   const nlohmann::json params = direct_basin_parameters(*model, ctl, {}, o);
   {
@@ -405,7 +391,7 @@ TEST(BasinOutput, CsvAttractorTableAndImageFollowTheMap) {
   PassiveController ctl;
   const DirectBasinOptions o = simplest_options(20);
   const BasinMap m = direct_basin_map(model, {}, ctl, o);
-  TempDir dir;
+  TempDir dir("saunter_basin_test_");
   write_basin_csv(dir.path() / "b.csv", *model, m);
   write_attractor_csv(dir.path() / "a.csv", *model, m);
   const auto t = test::read_csv(dir.path() / "b.csv");

@@ -18,6 +18,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::vec;
+using test::TempDir;
 
 BasinSweepOptions simplest_sweep(BasinMethod m) {
   BasinSweepOptions o;
@@ -32,21 +33,6 @@ BasinSweepOptions simplest_sweep(BasinMethod m) {
   o.method = m;
   return o;
 }
-
-class TempDir {
- public:
-  TempDir() {
-    path_ = fs::temp_directory_path() / ("saunter_sweep_test_" + std::to_string(::getpid()) + "_" +
-                                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
 
 void expect_same(const std::vector<SlopeBasins>& a, const std::vector<SlopeBasins>& b) {
   ASSERT_EQ(a.size(), b.size());
@@ -140,7 +126,7 @@ TEST(BasinSweep, CsvHasOneRowPerAttractorAndOutcome) {
   const ModelPtr model = make_model("simplest");
   PassiveController ctl;
   const auto slopes = basin_sweep(model, {}, ctl, simplest_sweep(BasinMethod::direct));
-  TempDir dir;
+  TempDir dir("saunter_sweep_test_");
   write_basin_sweep_csv(dir.path() / "s.csv", *model, slopes);
   const auto t = test::read_csv(dir.path() / "s.csv");
   EXPECT_EQ(t.header, (std::vector<std::string>{"slope", "outcome", "attractor", "branch", "period", "theta", "dtheta",
@@ -161,7 +147,7 @@ TEST(BasinSweep, AnInterruptedSweepResumesFromItsCheckpoint) {
   const BasinSweepOptions o = simplest_sweep(BasinMethod::direct);
   const auto ref = basin_sweep(model, {}, ctl, o);
 
-  TempDir dir;
+  TempDir dir("saunter_sweep_test_");
   const fs::path out = dir.path() / "sweep.csv";
   const nlohmann::json params = basin_sweep_parameters(*model, ctl, {}, o);
   std::atomic<bool> stop{false};

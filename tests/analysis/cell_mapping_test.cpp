@@ -14,9 +14,9 @@ namespace saunter::analysis {
 namespace {
 
 using test::vec;
+using test::kGarcia009;
+using test::kArcGait;
 
-const StateVector kGarcia009 = vec({0.20031090049483, -0.19983247291764});
-const StateVector kArcGait = vec({0.39946283421933887, -1.6331256938020737, 1.7518529674884624});
 
 BasinAxis axis(int coordinate, double lo, double hi, long cells) {
   BasinAxis a;

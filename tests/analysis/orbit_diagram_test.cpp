@@ -21,8 +21,9 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::vec;
+using test::kGarcia009;
+using test::TempDir;
 
-const StateVector kGarcia009 = vec({0.20031090049483, -0.19983247291764});  // stable gait at slope 0.009
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p);
@@ -30,21 +31,6 @@ std::string slurp(const fs::path& p) {
   ss << in.rdbuf();
   return ss.str();
 }
-
-class TempDir {
- public:
-  TempDir() {
-    path_ = fs::temp_directory_path() / ("saunter_orbit_test_" + std::to_string(::getpid()) + "_" +
-                                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
 
 // The simplest walker followed by continuation from its 0.009 gait up the period-doubling cascade.
 OrbitDiagramOptions cascade_options() {
@@ -124,7 +110,7 @@ TEST(OrbitDiagram, SimplestWalkerDoublesItsPeriodThenFalls) {
 }
 
 TEST(OrbitDiagram, ThreadCountDoesNotChangeResults) {
-  TempDir tmp;
+  TempDir tmp("saunter_orbit_test_");
   const ModelPtr model = make_model("simplest");
   PassiveController ctl;
   for (OrbitStartMode mode : {OrbitStartMode::fixed_start, OrbitStartMode::continue_from_previous}) {
@@ -150,7 +136,7 @@ TEST(OrbitDiagram, ThreadCountDoesNotChangeResults) {
 }
 
 TEST(OrbitDiagram, ResumeAfterAnInterruptionGivesTheUninterruptedFiles) {
-  TempDir tmp;
+  TempDir tmp("saunter_orbit_test_");
   const ModelPtr model = make_model("simplest");
   PassiveController ctl;
   const IntegratorOptions iopt;
@@ -218,7 +204,7 @@ TEST(OrbitDiagram, ResumeAfterAnInterruptionGivesTheUninterruptedFiles) {
 }
 
 TEST(OrbitDiagram, CheckpointOfOtherParametersIsRejected) {
-  TempDir tmp;
+  TempDir tmp("saunter_orbit_test_");
   const ModelPtr model = make_model("simplest");
   PassiveController ctl;
   OrbitDiagramOptions o = cascade_options();
