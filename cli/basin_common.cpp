@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "saunter/io/parse_number.hpp"
+#include "saunter/util/parse_number.hpp"
 
 namespace saunter::cli {
 

@@ -7,7 +7,7 @@
 #include "saunter/io/initial_states.hpp"
 #include "saunter/io/model_file.hpp"
 #include "saunter/model/slope_trig.hpp"
-#include "saunter/io/parse_number.hpp"
+#include "saunter/util/parse_number.hpp"
 #include "saunter/model/rimless_wheel.hpp"
 
 namespace saunter::cli {

@@ -13,7 +13,7 @@
 #include "saunter/analysis/fixed_point_search.hpp"
 #include "saunter/analysis/closed_loop.hpp"
 #include "saunter/control/make_controller.hpp"
-#include "saunter/io/parse_number.hpp"
+#include "saunter/util/parse_number.hpp"
 #include "saunter/io/run_metadata.hpp"
 
 namespace saunter::cli {

@@ -6,7 +6,7 @@
 #include "saunter/analysis/gait_table.hpp"
 #include "saunter/control/policy_controller.hpp"
 #include "saunter/io/initial_states.hpp"
-#include "saunter/io/parse_number.hpp"
+#include "saunter/util/parse_number.hpp"
 #include "saunter/io/run_metadata.hpp"
 #include "saunter/learn/seed_sequence.hpp"
 

@@ -14,7 +14,7 @@
 #include "commands.hpp"
 #include "learning_setup.hpp"
 #include "sigint_guard.hpp"
-#include "saunter/io/atomic_file.hpp"
+#include "saunter/util/atomic_file.hpp"
 #include "saunter/io/csv_writer.hpp"
 #include "saunter/io/run_metadata.hpp"
 

@@ -14,7 +14,7 @@
 #include "saunter/analysis/closed_loop.hpp"
 #include "saunter/control/make_controller.hpp"
 #include "saunter/io/csv_writer.hpp"
-#include "saunter/io/parse_number.hpp"
+#include "saunter/util/parse_number.hpp"
 #include "saunter/io/run_metadata.hpp"
 #include "saunter/sim/walk.hpp"
 

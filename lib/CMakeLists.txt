@@ -1,3 +1,13 @@
+# Utilities that depend on nothing of ours: number formatting and parsing, atomic files.
+add_library(saunter_util
+  src/util/format.cpp
+  src/util/atomic_file.cpp
+  src/util/parse_number.cpp
+)
+add_library(saunter::util ALIAS saunter_util)
+target_include_directories(saunter_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(saunter_util PRIVATE saunter_warnings)
+
 add_library(saunter_core
   src/model/fall_reason.cpp
   src/model/arc_foot_biped.cpp
@@ -5,6 +15,7 @@ add_library(saunter_core
   src/model/rimless_wheel.cpp
   src/sim/integrator_options.cpp
   src/sim/sundials_swing_integrator.cpp
+  src/sim/fast_integrator_factory.cpp
   src/sim/step_map.cpp
   src/sim/walk.cpp
   src/control/controller.cpp
@@ -15,8 +26,6 @@ add_library(saunter_core
   src/control/policy_network.cpp
   src/control/policy_controller.cpp
   src/control/make_controller.cpp
-  src/io/parse_number.cpp
-  src/io/atomic_file.cpp
   src/io/csv_writer.cpp
   src/io/model_file.cpp
   src/io/initial_states.cpp
@@ -29,7 +38,7 @@ add_library(saunter::core ALIAS saunter_core)
 target_include_directories(saunter_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_definitions(saunter_core PRIVATE SAUNTER_VERSION="${PROJECT_VERSION}")
 target_link_libraries(saunter_core
-  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Boost::headers
+  PUBLIC saunter::util Eigen3::Eigen nlohmann_json::nlohmann_json Boost::headers
   PRIVATE saunter_warnings SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared tomlplusplus::tomlplusplus PNG::PNG)
 
 # Learning: small float networks on Eigen, replay, DDPG, Ape-X DPG, the walking MDP.

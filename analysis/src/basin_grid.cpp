@@ -1,3 +1,4 @@
+#include "saunter/util/format.hpp"
 #include "saunter/analysis/basin_grid.hpp"
 
 #include <cmath>
@@ -9,12 +10,6 @@
 namespace saunter::analysis {
 
 namespace {
-
-std::string fmt(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
 
 constexpr long kMaxCells = 100'000'000;
 
@@ -135,9 +130,9 @@ void BasinGrid::validate(const WalkerModel& model) const {
         throw std::invalid_argument(ax + " direction: must be finite and not zero");
     }
     if (!(std::isfinite(a.lo) && std::isfinite(a.hi)))
-      throw std::invalid_argument(ax + " range: bounds must be finite, got " + fmt(a.lo) + " .. " + fmt(a.hi));
+      throw std::invalid_argument(ax + " range: bounds must be finite, got " + format_g(a.lo) + " .. " + format_g(a.hi));
     if (!(a.lo < a.hi))
-      throw std::invalid_argument(ax + " range: " + fmt(a.lo) + " .. " + fmt(a.hi) + " is empty; lo must be below hi");
+      throw std::invalid_argument(ax + " range: " + format_g(a.lo) + " .. " + format_g(a.hi) + " is empty; lo must be below hi");
     if (a.cells < 1 || a.cells > kMaxCells)
       throw std::invalid_argument(ax + " cells: " + std::to_string(a.cells) + " must be in [1, " +
                                   std::to_string(kMaxCells) + "]");
@@ -145,7 +140,7 @@ void BasinGrid::validate(const WalkerModel& model) const {
   double total = 1.0;
   for (const auto& a : axes) total *= static_cast<double>(a.cells);
   if (total > static_cast<double>(kMaxCells))
-    throw std::invalid_argument("cells: " + fmt(total) + " cells in all; at most " + std::to_string(kMaxCells));
+    throw std::invalid_argument("cells: " + format_g(total) + " cells in all; at most " + std::to_string(kMaxCells));
   if (dir) {
     Eigen::MatrixXd D(sd, dim());
     for (int k = 0; k < dim(); ++k) D.col(k) = Eigen::VectorXd(axes[static_cast<std::size_t>(k)].direction).normalized();

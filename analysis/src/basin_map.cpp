@@ -1,3 +1,4 @@
+#include "saunter/util/format.hpp"
 #include "saunter/analysis/basin_map.hpp"
 
 #include <algorithm>
@@ -17,12 +18,6 @@
 namespace saunter::analysis {
 
 namespace {
-
-std::string fmt(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
 
 int hardware_threads() { return std::max(1, static_cast<int>(std::thread::hardware_concurrency())); }
 
@@ -49,7 +44,7 @@ void FollowOptions::validate() const {
   if (max_steps < 1 || max_steps > 1'000'000)
     throw std::invalid_argument("max_steps = " + std::to_string(max_steps) + ": must be in [1, 1000000]");
   if (!(std::isfinite(convergence_tol) && convergence_tol > 0.0 && convergence_tol < 1.0))
-    throw std::invalid_argument("convergence_tol = " + fmt(convergence_tol) + ": must be in (0, 1)");
+    throw std::invalid_argument("convergence_tol = " + format_g(convergence_tol) + ": must be in (0, 1)");
   if (max_period < 1 || max_period > 64)
     throw std::invalid_argument("max_period = " + std::to_string(max_period) + ": must be in [1, 64]");
   newton.validate();
@@ -182,7 +177,7 @@ CellOutcome CellFollower::follow(const StateVector& s0) {
 
 void DirectBasinOptions::validate(const WalkerModel& model) const {
   if (!(std::isfinite(slope) && std::abs(slope) < std::numbers::pi / 2))
-    throw std::invalid_argument("slope = " + fmt(slope) + ": must be finite with |slope| < pi/2 rad");
+    throw std::invalid_argument("slope = " + format_g(slope) + ": must be finite with |slope| < pi/2 rad");
   grid.validate(model);
   follow.validate();
   if (threads < 0 || threads > 4096)

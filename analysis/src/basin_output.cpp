@@ -55,13 +55,6 @@ std::vector<std::string> attractor_partial_header(const WalkerModel& model) {
   return h;
 }
 
-FallReason parse_reason(const std::string& s, const fs::path& p) {
-  for (FallReason r : {FallReason::none, FallReason::hip_too_low, FallReason::walked_backward,
-                       FallReason::no_heel_strike, FallReason::non_finite, FallReason::integrator_failure})
-    if (to_string(r) == s) return r;
-  throw std::invalid_argument("checkpoint file " + p.string() + ": unknown fall reason '" + s + "'");
-}
-
 }  // namespace
 
 // ---- CSV ----------------------------------------------------------------------------------
@@ -281,7 +274,7 @@ BasinPartial BasinCheckpoint::load(const fs::path& out, const WalkerModel& model
     o.attractor = static_cast<int>(parse_partial_long(f[3], cp));
     o.steps_to_converge = static_cast<int>(parse_partial_long(f[4], cp));
     o.steps_to_fall = static_cast<int>(parse_partial_long(f[5], cp));
-    o.fall_reason = parse_reason(f[6], cp);
+    o.fall_reason = parse_partial_fall_reason(f[6], cp);
     v[static_cast<std::size_t>(i)] = o;
     s[static_cast<std::size_t>(i)] += 1;
   }

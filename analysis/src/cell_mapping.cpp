@@ -1,3 +1,4 @@
+#include "saunter/util/format.hpp"
 #include "saunter/analysis/cell_mapping.hpp"
 
 #include <algorithm>
@@ -19,12 +20,6 @@ namespace saunter::analysis {
 namespace {
 
 int hardware_threads() { return std::max(1, static_cast<int>(std::thread::hardware_concurrency())); }
-
-std::string fmt(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
 
 // Runs fn(state, i) for i in [0, count) on `threads` threads, each with its own state from make().
 // Stops handing out work once `stop` is set; rethrows the first exception.
@@ -145,7 +140,7 @@ std::string to_string(CellMappingMethod m) { return m == CellMappingMethod::simp
 
 void CellMappingOptions::validate(const WalkerModel& model) const {
   if (!(std::isfinite(slope) && std::abs(slope) < std::numbers::pi / 2))
-    throw std::invalid_argument("slope = " + fmt(slope) + ": must be finite with |slope| < pi/2 rad");
+    throw std::invalid_argument("slope = " + format_g(slope) + ": must be finite with |slope| < pi/2 rad");
   grid.validate(model);
   if (samples < 1 || samples > 16)
     throw std::invalid_argument("samples = " + std::to_string(samples) + ": must be in [1, 16]");
@@ -155,7 +150,7 @@ void CellMappingOptions::validate(const WalkerModel& model) const {
     throw std::invalid_argument("depth = " + std::to_string(depth) +
                                 ": must be odd in [1, 99] (the slice is the middle layer), or 0 (no embedding)");
   if (depth_span && !(std::isfinite(*depth_span) && *depth_span > 0.0))
-    throw std::invalid_argument("depth_span = " + fmt(*depth_span) + ": must be finite and > 0");
+    throw std::invalid_argument("depth_span = " + format_g(*depth_span) + ": must be finite and > 0");
   if (depth > 0 && model.section_dim() > 3)
     throw std::invalid_argument("depth = " + std::to_string(depth) + ": embedding needs a section of at most 3 coordinates");
   follow.validate();

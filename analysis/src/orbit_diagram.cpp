@@ -1,3 +1,4 @@
+#include "saunter/util/format.hpp"
 #include "saunter/model/slope_trig.hpp"
 #include "saunter/analysis/orbit_diagram.hpp"
 
@@ -14,7 +15,7 @@
 
 #include "saunter/analysis/floquet.hpp"
 #include "saunter/control/controller.hpp"
-#include "saunter/io/atomic_file.hpp"
+#include "saunter/util/atomic_file.hpp"
 #include "saunter/io/csv_writer.hpp"
 #include "saunter/io/partial_results.hpp"
 #include "saunter/io/run_metadata.hpp"
@@ -48,12 +49,6 @@ OrbitRegime regime(const SlopeOrbit& o) {
 
 namespace {
 
-std::string fmt(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
 
 void check_range(const char* field, long v, long lo, long hi) {
   if (v < lo || v > hi)
@@ -69,7 +64,7 @@ void OrbitDiagramOptions::validate() const {
   require_valid_slope("slope_min", slope_min);
   require_valid_slope("slope_max", slope_max);
   if (slope_max < slope_min)
-    throw std::invalid_argument("slope_max = " + fmt(slope_max) + " is below slope_min = " + fmt(slope_min) +
+    throw std::invalid_argument("slope_max = " + format_exact(slope_max) + " is below slope_min = " + format_exact(slope_min) +
                                 ": the slope range must not be inverted");
   check_range("slope_count", slope_count, 1, 10'000'000);
   if (slope_max == slope_min && slope_count != 1)
@@ -86,7 +81,7 @@ void OrbitDiagramOptions::validate() const {
   check_range("threads", threads, 0, 4096);
   check_range("chunks", chunks, 0, 10'000'000);
   if (!(std::isfinite(cluster_tol) && cluster_tol > 0.0))
-    throw std::invalid_argument("cluster_tol = " + fmt(cluster_tol) + ": must be finite and > 0");
+    throw std::invalid_argument("cluster_tol = " + format_exact(cluster_tol) + ": must be finite and > 0");
 }
 
 void OrbitDiagramOptions::validate(const WalkerModel& model) const {
@@ -96,7 +91,7 @@ void OrbitDiagramOptions::validate(const WalkerModel& model) const {
                                 " values, got " + std::to_string(start.size()));
   for (long i = 0; i < slope_count; ++i)
     if (auto why = model.invalid_start(start, slope(i)))
-      throw std::invalid_argument("start: " + *why + " (at slope " + fmt(slope(i)) + ")");
+      throw std::invalid_argument("start: " + *why + " (at slope " + format_exact(slope(i)) + ")");
 }
 
 double OrbitDiagramOptions::slope(long i) const {
@@ -248,7 +243,7 @@ OrbitDiagram orbit_diagram(const ModelPtr& model, const IntegratorOptions& integ
   d.slopes.resize(static_cast<std::size_t>(n));
   for (SlopeOrbit& p : previous) {
     if (p.index < 0 || p.index >= n || p.slope != opt.slope(p.index))
-      throw std::invalid_argument("previous results: slope " + fmt(p.slope) + " is not on this slope grid");
+      throw std::invalid_argument("previous results: slope " + format_exact(p.slope) + " is not on this slope grid");
     auto& slot = d.slopes[static_cast<std::size_t>(p.index)];
     if (!slot) slot = std::move(p);
   }
@@ -362,10 +357,10 @@ nlohmann::json orbit_diagram_parameters(const WalkerModel& model, const Controll
 namespace {
 
 // Empty field for "does not apply" (NaN), otherwise 17 significant digits (round-trips exactly).
-std::string field(double v) { return std::isnan(v) ? std::string() : fmt(v); }
+std::string field(double v) { return std::isnan(v) ? std::string() : format_exact(v); }
 
 std::vector<std::string> summary_fields(const SlopeOrbit& o) {
-  return {fmt(o.slope),
+  return {format_exact(o.slope),
           o.fell() ? "fell" : "walked",
           std::string(to_string(o.fall_reason)),
           o.fell() ? std::to_string(o.fall_step) : std::string(),
@@ -378,17 +373,17 @@ std::vector<std::string> summary_fields(const SlopeOrbit& o) {
 std::vector<std::vector<std::string>> orbit_rows(const SlopeOrbit& o, int dim) {
   std::vector<std::vector<std::string>> rows;
   for (std::size_t j = 0; j < o.states.size(); ++j) {
-    std::vector<std::string> f{fmt(o.slope), std::to_string(o.first_step + static_cast<long>(j))};
-    for (int i = 0; i < dim; ++i) f.push_back(fmt(o.states[j][i]));
-    f.push_back(fmt(o.step_periods[j]));
+    std::vector<std::string> f{format_exact(o.slope), std::to_string(o.first_step + static_cast<long>(j))};
+    for (int i = 0; i < dim; ++i) f.push_back(format_exact(o.states[j][i]));
+    f.push_back(format_exact(o.step_periods[j]));
     f.emplace_back("walked");
     f.emplace_back("");
     rows.push_back(std::move(f));
   }
   if (o.fell()) {
-    std::vector<std::string> f{fmt(o.slope), std::to_string(o.fall_step)};
+    std::vector<std::string> f{format_exact(o.slope), std::to_string(o.fall_step)};
     for (int i = 0; i < dim; ++i) f.emplace_back("");
-    f.push_back(fmt(o.fall_step_period));
+    f.push_back(format_exact(o.fall_step_period));
     f.emplace_back("fell");
     f.emplace_back(to_string(o.fall_reason));
     rows.push_back(std::move(f));
@@ -414,20 +409,13 @@ long parse_long(const std::string& s, const fs::path& p) {
   return static_cast<long>(v);
 }
 
-FallReason parse_reason(const std::string& s, const fs::path& p) {
-  for (FallReason r : {FallReason::none, FallReason::hip_too_low, FallReason::walked_backward,
-                       FallReason::no_heel_strike, FallReason::non_finite, FallReason::integrator_failure})
-    if (to_string(r) == s) return r;
-  throw std::invalid_argument("checkpoint file " + p.string() + ": unknown fall reason '" + s + "'");
-}
-
 // Grid index of a slope read back from a checkpoint (written with 17 digits: exact).
 long grid_index(double slope, const OrbitDiagramOptions& opt, const fs::path& p) {
   long i = 0;
   if (opt.slope_count > 1)
     i = std::lround((slope - opt.slope_min) / (opt.slope_max - opt.slope_min) * static_cast<double>(opt.slope_count - 1));
   if (i < 0 || i >= opt.slope_count || opt.slope(i) != slope)
-    throw std::invalid_argument("checkpoint file " + p.string() + ": slope " + fmt(slope) + " is not on this run's grid");
+    throw std::invalid_argument("checkpoint file " + p.string() + ": slope " + format_exact(slope) + " is not on this run's grid");
   return i;
 }
 
@@ -528,7 +516,7 @@ std::vector<SlopeOrbit> OrbitCheckpoint::load(const fs::path& out, const WalkerM
     o.index = grid_index(o.slope, opt, sp);
     const bool fell = f[1] == "fell";
     if (!fell && f[1] != "walked") continue;
-    o.fall_reason = parse_reason(f[2], sp);
+    o.fall_reason = parse_partial_fall_reason(f[2], sp);
     if (fell != o.fell()) continue;
     if (fell) o.fall_step = parse_long(f[3], sp);
     if (!f[4].empty()) o.period = static_cast<int>(parse_long(f[4], sp));
@@ -550,7 +538,7 @@ std::vector<SlopeOrbit> OrbitCheckpoint::load(const fs::path& out, const WalkerM
     const std::string& status = f[static_cast<std::size_t>(dim) + 3];
     r.fell = status == "fell";
     r.step_period = parse_partial_double(f[static_cast<std::size_t>(dim) + 2], op);
-    r.reason = parse_reason(f[static_cast<std::size_t>(dim) + 4], op);
+    r.reason = parse_partial_fall_reason(f[static_cast<std::size_t>(dim) + 4], op);
     if (!r.fell) {
       r.state.resize(dim);
       for (int i = 0; i < dim; ++i) r.state[i] = parse_partial_double(f[static_cast<std::size_t>(i) + 2], op);

@@ -4,11 +4,11 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "saunter/io/atomic_file.hpp"
+#include "saunter/util/atomic_file.hpp"
 #include "saunter/io/csv_writer.hpp"
 #include "saunter/io/initial_states.hpp"
 #include "saunter/io/model_file.hpp"
-#include "saunter/io/parse_number.hpp"
+#include "saunter/util/parse_number.hpp"
 #include "saunter/model/arc_foot_biped.hpp"
 #include "test_support.hpp"
 

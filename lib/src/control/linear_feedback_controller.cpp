@@ -6,7 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "saunter/io/atomic_file.hpp"
+#include "saunter/util/atomic_file.hpp"
 
 namespace saunter {
 

@@ -8,7 +8,7 @@
 #include "saunter/control/linear_feedback_controller.hpp"
 #include "saunter/control/passive_controller.hpp"
 #include "saunter/control/policy_controller.hpp"
-#include "saunter/io/parse_number.hpp"
+#include "saunter/util/parse_number.hpp"
 
 namespace saunter {
 

@@ -4,7 +4,7 @@
 #include <fstream>
 #include <stdexcept>
 
-#include "saunter/io/atomic_file.hpp"
+#include "saunter/util/atomic_file.hpp"
 
 namespace saunter {
 

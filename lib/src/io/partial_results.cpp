@@ -6,7 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "saunter/io/atomic_file.hpp"
+#include "saunter/util/atomic_file.hpp"
 
 namespace saunter {
 
@@ -79,6 +79,11 @@ long parse_partial_long(const std::string& s, const fs::path& file) {
   if (s.empty() || end != s.c_str() + s.size())
     throw std::invalid_argument("checkpoint file " + file.string() + ": '" + s + "' is not an integer");
   return v;
+}
+
+FallReason parse_partial_fall_reason(const std::string& s, const fs::path& file) {
+  if (const auto r = parse_fall_reason(s)) return *r;
+  throw std::invalid_argument("checkpoint file " + file.string() + ": unknown fall reason '" + s + "'");
 }
 
 fs::path PartialResults::path(const fs::path& out, const std::string& suffix) {

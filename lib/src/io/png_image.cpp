@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include "saunter/io/atomic_file.hpp"
+#include "saunter/util/atomic_file.hpp"
 
 namespace saunter {
 

@@ -1,7 +1,7 @@
 #include "saunter/io/run_metadata.hpp"
 
 #include "saunter/control/controller.hpp"
-#include "saunter/io/atomic_file.hpp"
+#include "saunter/util/atomic_file.hpp"
 #include "saunter/model/walker_model.hpp"
 #include "saunter/sim/integrator_options.hpp"
 

@@ -12,7 +12,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "saunter/io/atomic_file.hpp"
+#include "saunter/util/atomic_file.hpp"
 #include "saunter/learn/detail/binary_io.hpp"
 
 namespace saunter::learn {

@@ -5,7 +5,6 @@
 #include <nlohmann/json.hpp>
 
 #include "detail_validate.hpp"
-#include "saunter/sim/detail/fast_swing_integrator.hpp"
 
 namespace saunter {
 
@@ -20,7 +19,7 @@ void ArcFootParameters::validate() const {
   detail::require_nonnegative("J1", J1);
   detail::require_positive("g", g);
   require(std::abs(l2 - (l1 + c)) <= 1e-12 * l2, "l2", l2,
-          "equal to l1 + c = " + detail::fmt(l1 + c) + " (arc centre, leg centre of mass and hip on the leg axis)");
+          "equal to l1 + c = " + format_exact(l1 + c) + " (arc centre, leg centre of mass and hip on the leg axis)");
   require(r < leg_length(), "r", r, "below the leg length l = l2 + r");
 }
 
@@ -51,7 +50,7 @@ std::optional<std::string> ArcFootBiped::invalid_start(const StateVector& s, dou
   if (s.size() != 3) return "the " + name_ + " section state has 3 values (theta1, dtheta1, dtheta2), got " + std::to_string(s.size());
   if (!s.allFinite()) return std::string("section state values must be finite");
   if (!(s[0] > 0.0 && s[0] < std::numbers::pi / 2))
-    return "theta1 = " + detail::fmt(s[0]) +
+    return "theta1 = " + format_exact(s[0]) +
            ": a step starts with the stance leg leaning back, 0 < theta1 < pi/2 (otherwise the swing "
            "foot starts in front of the stance foot and moves below the ground)";
   return std::nullopt;
@@ -92,11 +91,6 @@ SectionBox ArcFootBiped::plausible_section_box(double) const {
 nlohmann::json ArcFootBiped::parameters_json() const {
   return {{"m1", p_.m1}, {"m2", p_.m2}, {"r", p_.r}, {"l1", p_.l1}, {"l2", p_.l2},
           {"c", p_.c},   {"J1", p_.J1}, {"g", p_.g}, {"l", p_.leg_length()}};
-}
-
-std::unique_ptr<SwingIntegrator> ArcFootBiped::make_fast_integrator(const IntegratorOptions& opt,
-                                                          bool sensitivities) const {
-  return sim::detail::make_fast_swing_integrator(*this, opt, sensitivities);
 }
 
 }  // namespace saunter

@@ -1,21 +1,15 @@
 #pragma once
 // Parameter checks shared by the models' validate(): each names the field and the allowed range.
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
+#include "saunter/util/format.hpp"
+
 namespace saunter::detail {
 
-inline std::string fmt(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
-
 inline void require(bool ok, const std::string& field, double v, const std::string& allowed) {
-  if (!ok) throw std::invalid_argument("parameter " + field + " = " + fmt(v) + ": must be " + allowed);
+  if (!ok) throw std::invalid_argument("parameter " + field + " = " + format_exact(v) + ": must be " + allowed);
 }
 inline void require_positive(const std::string& field, double v) {
   require(std::isfinite(v) && v > 0.0, field, v, "finite and > 0");

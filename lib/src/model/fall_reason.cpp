@@ -14,4 +14,10 @@ std::string_view to_string(FallReason r) {
   return "unknown";
 }
 
+std::optional<FallReason> parse_fall_reason(std::string_view s) {
+  for (FallReason r : kFallReasons)
+    if (to_string(r) == s) return r;
+  return std::nullopt;
+}
+
 }  // namespace saunter

@@ -5,7 +5,6 @@
 #include <nlohmann/json.hpp>
 
 #include "detail_validate.hpp"
-#include "saunter/sim/detail/fast_swing_integrator.hpp"
 
 namespace saunter {
 
@@ -63,11 +62,6 @@ SectionBox RimlessWheel::plausible_section_box(double) const {
 
 nlohmann::json RimlessWheel::parameters_json() const {
   return {{"l", p_.l}, {"alpha", p_.alpha}, {"g", p_.g}, {"mass", 1.0}};
-}
-
-std::unique_ptr<SwingIntegrator> RimlessWheel::make_fast_integrator(const IntegratorOptions& opt,
-                                                          bool sensitivities) const {
-  return sim::detail::make_fast_swing_integrator(*this, opt, sensitivities);
 }
 
 }  // namespace saunter

@@ -5,7 +5,6 @@
 #include <nlohmann/json.hpp>
 
 #include "detail_validate.hpp"
-#include "saunter/sim/detail/fast_swing_integrator.hpp"
 
 namespace saunter {
 
@@ -18,7 +17,7 @@ std::optional<std::string> SimplestWalker::invalid_start(const StateVector& s, d
   if (s.size() != 2) return "the simplest walker's section state has 2 values (theta, dtheta), got " + std::to_string(s.size());
   if (!s.allFinite()) return std::string("section state values must be finite");
   if (!(s[0] > 0.0 && s[0] < std::numbers::pi / 2))
-    return "theta = " + detail::fmt(s[0]) +
+    return "theta = " + format_exact(s[0]) +
            ": a step starts with the stance leg leaning back, 0 < theta < pi/2";
   return std::nullopt;
 }
@@ -47,11 +46,6 @@ SectionBox SimplestWalker::plausible_section_box(double) const {
 
 nlohmann::json SimplestWalker::parameters_json() const {
   return {{"g", 1.0}, {"l", 1.0}, {"note", "scaled: g = l = 1, hip mass 1, foot mass -> 0"}};
-}
-
-std::unique_ptr<SwingIntegrator> SimplestWalker::make_fast_integrator(const IntegratorOptions& opt,
-                                                          bool sensitivities) const {
-  return sim::detail::make_fast_swing_integrator(*this, opt, sensitivities);
 }
 
 }  // namespace saunter

@@ -3,7 +3,7 @@
 #include <stdexcept>
 
 #include "saunter/control/controller.hpp"
-#include "saunter/sim/sundials_swing_integrator.hpp"
+#include "saunter/sim/swing_integrator.hpp"
 
 namespace saunter {
 

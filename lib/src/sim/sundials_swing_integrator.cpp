@@ -285,15 +285,9 @@ class SundialsSwingIntegrator final : public SwingIntegrator {
 
 }  // namespace
 
-std::unique_ptr<SwingIntegrator> make_sundials_swing_integrator(ModelPtr model,
-                                                                const IntegratorOptions& opt) {
-  return std::make_unique<SundialsSwingIntegrator>(std::move(model), opt);
-}
-
-std::unique_ptr<SwingIntegrator> make_swing_integrator(const ModelPtr& model, const IntegratorOptions& opt,
-                                                       bool sensitivities) {
-  if (opt.kind == IntegratorKind::sundials) return std::make_unique<SundialsSwingIntegrator>(model, opt, sensitivities);
-  return model->make_fast_integrator(opt, sensitivities);
+std::unique_ptr<SwingIntegrator> make_sundials_swing_integrator(ModelPtr model, const IntegratorOptions& opt,
+                                                                bool sensitivities) {
+  return std::make_unique<SundialsSwingIntegrator>(std::move(model), opt, sensitivities);
 }
 
 }  // namespace saunter

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "saunter/io/atomic_file.hpp"
+#include "saunter/util/atomic_file.hpp"
 
 namespace saunter {
 

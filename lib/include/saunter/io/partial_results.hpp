@@ -12,6 +12,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "saunter/model/fall_reason.hpp"
+
 namespace saunter {
 
 /// One CSV file of a checkpoint: `out.partial` (empty suffix) or `out.partial.<suffix>`.
@@ -65,5 +67,7 @@ std::string format_partial_double(double v);
 double parse_partial_double(const std::string& s, const std::filesystem::path& file);
 /// Parses an integer field; throws std::invalid_argument naming `file`.
 long parse_partial_long(const std::string& s, const std::filesystem::path& file);
+/// Parses a fall reason field (to_string(FallReason)); throws std::invalid_argument naming `file`.
+FallReason parse_partial_fall_reason(const std::string& s, const std::filesystem::path& file);
 
 }  // namespace saunter

@@ -108,8 +108,6 @@ class ArcFootBiped final : public WalkerModelKernels<ArcFootBiped, 4, 3> {
   double default_min_hip_height() const override { return 0.5 * p_.leg_length(); }
   SectionBox plausible_section_box(double slope) const override;
   nlohmann::json parameters_json() const override;
-  std::unique_ptr<SwingIntegrator> make_fast_integrator(const IntegratorOptions& opt,
-                                                        bool sensitivities) const override;
 
  private:
   ArcFootParameters p_;

@@ -1,4 +1,6 @@
 #pragma once
+#include <array>
+#include <optional>
 #include <string_view>
 
 namespace saunter {
@@ -13,7 +15,14 @@ enum class FallReason {
   integrator_failure, ///< the integrator gave up (step size underflow, too many steps)
 };
 
+/// Every reason, `none` first: the one list that parsers and tables iterate over.
+inline constexpr std::array<FallReason, 6> kFallReasons{FallReason::none,           FallReason::hip_too_low,
+                                                        FallReason::walked_backward, FallReason::no_heel_strike,
+                                                        FallReason::non_finite,      FallReason::integrator_failure};
+
 /// The CSV/JSON spelling of a fall reason ("" for none).
 std::string_view to_string(FallReason r);
+/// The reason spelled `s` by to_string(), or nothing.
+std::optional<FallReason> parse_fall_reason(std::string_view s);
 
 }  // namespace saunter

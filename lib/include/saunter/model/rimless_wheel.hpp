@@ -67,8 +67,6 @@ class RimlessWheel final : public WalkerModelKernels<RimlessWheel, 2, 1> {
   double default_min_hip_height() const override { return 0.0; }
   SectionBox plausible_section_box(double slope) const override;
   nlohmann::json parameters_json() const override;
-  std::unique_ptr<SwingIntegrator> make_fast_integrator(const IntegratorOptions& opt,
-                                                        bool sensitivities) const override;
 
  private:
   RimlessWheelParameters p_;

@@ -61,8 +61,6 @@ class SimplestWalker final : public WalkerModelKernels<SimplestWalker, 4, 2> {
   double default_min_hip_height() const override { return 0.5; }
   SectionBox plausible_section_box(double slope) const override;
   nlohmann::json parameters_json() const override;
-  std::unique_ptr<SwingIntegrator> make_fast_integrator(const IntegratorOptions& opt,
-                                                        bool sensitivities) const override;
 };
 
 }  // namespace saunter

@@ -12,8 +12,6 @@
 
 namespace saunter {
 
-class SwingIntegrator;
-struct IntegratorOptions;
 
 /// Result of the impact (reset) map at a heel strike, legs already swapped.
 struct ImpactResult {
@@ -101,11 +99,6 @@ class WalkerModel {
   virtual SectionBox plausible_section_box(double slope) const = 0;
   /// Model parameters as JSON (for meta.json and `saunter models`).
   virtual nlohmann::json parameters_json() const = 0;
-
-  /// The fast fixed-size integrator specialised for this model (per-thread object); with
-  /// `sensitivities` it also integrates the variational equations (SwingResult::sensitivity).
-  virtual std::unique_ptr<SwingIntegrator> make_fast_integrator(const IntegratorOptions& opt,
-                                                                bool sensitivities = false) const = 0;
 };
 
 using ModelPtr = std::shared_ptr<const WalkerModel>;

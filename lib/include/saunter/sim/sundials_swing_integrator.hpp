@@ -8,13 +8,9 @@
 
 namespace saunter {
 
-/// A CVODES-based integrator for any model. The SUNDIALS objects are owned per instance.
-std::unique_ptr<SwingIntegrator> make_sundials_swing_integrator(ModelPtr model,
-                                                                const IntegratorOptions& opt);
-
-/// The integrator `opt.kind` selects for `model`; with `sensitivities`, one that also integrates the
-/// variational equations (the fast path; CVODES forward sensitivities for kind sundials).
-std::unique_ptr<SwingIntegrator> make_swing_integrator(const ModelPtr& model, const IntegratorOptions& opt,
-                                                       bool sensitivities = false);
+/// A CVODES-based integrator for any model (with `sensitivities`, CVODES forward sensitivities).
+/// The SUNDIALS objects are owned per instance.
+std::unique_ptr<SwingIntegrator> make_sundials_swing_integrator(ModelPtr model, const IntegratorOptions& opt,
+                                                                bool sensitivities = false);
 
 }  // namespace saunter

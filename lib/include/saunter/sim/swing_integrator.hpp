@@ -1,10 +1,12 @@
 #pragma once
 /// Integration of one swing phase from the step start to the heel strike (or the fall).
+#include <memory>
 #include <optional>
 #include <string>
 
 #include "saunter/model/fall_reason.hpp"
 #include "saunter/model/state_vector.hpp"
+#include "saunter/model/walker_model.hpp"
 #include "saunter/sim/integrator_options.hpp"
 
 namespace saunter {
@@ -55,5 +57,10 @@ class SwingIntegrator {
   virtual SwingResult integrate(const StateVector& x0, double slope, const Controller& ctl,
                                 const Sampling* sampling) = 0;
 };
+
+/// The integrator `opt.kind` selects for `model`: the fast fixed-size DOP853 of a built-in model
+/// or CVODES; with `sensitivities`, one that also integrates the variational equations.
+std::unique_ptr<SwingIntegrator> make_swing_integrator(const ModelPtr& model, const IntegratorOptions& opt,
+                                                       bool sensitivities = false);
 
 }  // namespace saunter

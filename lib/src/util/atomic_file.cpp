@@ -1,4 +1,4 @@
-#include "saunter/io/atomic_file.hpp"
+#include "saunter/util/atomic_file.hpp"
 
 #include <unistd.h>
 

@@ -1,4 +1,4 @@
-#include "saunter/io/parse_number.hpp"
+#include "saunter/util/parse_number.hpp"
 
 #include <charconv>
 #include <cmath>
