@@ -14,6 +14,7 @@ saunter_require(tomlplusplus libtomlplusplus-dev CONFIG)
 saunter_require(nlohmann_json nlohmann-json3-dev CONFIG)
 saunter_require(Boost libboost-dev)
 saunter_require(PNG libpng-dev)
+saunter_require(TBB libtbb-dev CONFIG)       # the parallel engine (util/parallel)
 saunter_require(SuiteSparse libsuitesparse-dev)   # cmake/FindSuiteSparse.cmake (Debian ships no config)
 find_package(Threads REQUIRED)
 

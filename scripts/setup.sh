@@ -6,7 +6,7 @@ cd "$(dirname "$0")/.."
 
 packages=(cmake g++ make pkg-config
   libeigen3-dev libsundials-dev libnlopt-dev libnlopt-cxx-dev libsuitesparse-dev libcli11-dev
-  libtomlplusplus-dev nlohmann-json3-dev libboost-dev libpng-dev libgtest-dev libbenchmark-dev)
+  libtomlplusplus-dev nlohmann-json3-dev libboost-dev libpng-dev libgtest-dev libbenchmark-dev libtbb-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
