@@ -3,6 +3,8 @@ add_library(saunter_util
   src/util/format.cpp
   src/util/atomic_file.cpp
   src/util/parse_number.cpp
+  src/util/option_error.cpp
+  src/util/output_path.cpp
 )
 add_library(saunter::util ALIAS saunter_util)
 target_include_directories(saunter_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -1,4 +1,5 @@
 #include "saunter/util/format.hpp"
+#include "saunter/util/option_error.hpp"
 #include "saunter/analysis/basin_grid.hpp"
 
 #include <cmath>
@@ -101,51 +102,49 @@ std::vector<std::string> BasinGrid::axis_names(const WalkerModel& model) const {
 void BasinGrid::validate(const WalkerModel& model) const {
   const int sd = model.section_dim();
   if (axes.empty() || dim() > 3 || dim() > sd)
-    throw std::invalid_argument("axes: " + std::to_string(dim()) + " given; a basin grid has 1 to " +
-                                std::to_string(std::min(3, sd)) + " axes for model " + model.name() + " (its section has " +
-                                std::to_string(sd) + " coordinates)");
+    throw OptionError("axes", "", std::to_string(dim()) + " given; a basin grid has 1 to " +
+                                      std::to_string(std::min(3, sd)) + " axes for model " + model.name() +
+                                      " (its section has " + std::to_string(sd) + " coordinates)");
   if (base.size() != sd)
-    throw std::invalid_argument("base: model " + model.name() + " takes " + std::to_string(sd) + " values, got " +
-                                std::to_string(base.size()));
-  if (!base.allFinite()) throw std::invalid_argument("base: section state values must be finite");
+    throw OptionError("base", "", "model " + model.name() + " takes " + std::to_string(sd) + " values, got " +
+                                      std::to_string(base.size()));
+  if (!base.allFinite()) throw OptionError("base", "", "section state values must be finite");
   const bool dir = direction_mode();
   for (int k = 0; k < dim(); ++k) {
     const BasinAxis& a = axes[static_cast<std::size_t>(k)];
-    const std::string ax = "axis " + std::to_string(k + 1);
-    if ((a.coordinate < 0) != dir)
-      throw std::invalid_argument(ax + ": axes are either all section coordinates or all directions");
+    const std::string ax = "axis " + std::to_string(k + 1), n = std::to_string(k + 1);
+    if ((a.coordinate < 0) != dir) throw OptionError("axes", "", "axes are either all section coordinates or all directions");
     if (!dir) {
       if (a.coordinate >= sd)
-        throw std::invalid_argument(ax + ": coordinate index " + std::to_string(a.coordinate) +
-                                    " is not a section coordinate of model " + model.name());
+        throw OptionError("axes", "", ax + ": coordinate index " + std::to_string(a.coordinate) +
+                                          " is not a section coordinate of model " + model.name());
       for (int j = 0; j < k; ++j)
         if (axes[static_cast<std::size_t>(j)].coordinate == a.coordinate)
-          throw std::invalid_argument(ax + ": coordinate " + model.section_names()[static_cast<std::size_t>(a.coordinate)] +
-                                      " is used twice");
+          throw OptionError("axes", "", ax + ": coordinate " +
+                                            model.section_names()[static_cast<std::size_t>(a.coordinate)] + " is used twice");
     } else {
       if (a.direction.size() != sd)
-        throw std::invalid_argument(ax + " direction: model " + model.name() + " takes " + std::to_string(sd) +
-                                    " values, got " + std::to_string(a.direction.size()));
+        throw OptionError("dir" + n, "", "model " + model.name() + " takes " + std::to_string(sd) + " values, got " +
+                                             std::to_string(a.direction.size()));
       if (!a.direction.allFinite() || a.direction.cwiseAbs().maxCoeff() == 0.0)
-        throw std::invalid_argument(ax + " direction: must be finite and not zero");
+        throw OptionError("dir" + n, "", "must be finite and not zero");
     }
     if (!(std::isfinite(a.lo) && std::isfinite(a.hi)))
-      throw std::invalid_argument(ax + " range: bounds must be finite, got " + format_g(a.lo) + " .. " + format_g(a.hi));
+      throw OptionError("range" + n, format_g(a.lo) + " " + format_g(a.hi), "bounds must be finite");
     if (!(a.lo < a.hi))
-      throw std::invalid_argument(ax + " range: " + format_g(a.lo) + " .. " + format_g(a.hi) + " is empty; lo must be below hi");
+      throw OptionError("range" + n, format_g(a.lo) + " " + format_g(a.hi), "the range is empty; LO must be below HI");
     if (a.cells < 1 || a.cells > kMaxCells)
-      throw std::invalid_argument(ax + " cells: " + std::to_string(a.cells) + " must be in [1, " +
-                                  std::to_string(kMaxCells) + "]");
+      throw OptionError("cells", std::to_string(a.cells), ax + ": must be in [1, " + std::to_string(kMaxCells) + "]");
   }
   double total = 1.0;
   for (const auto& a : axes) total *= static_cast<double>(a.cells);
   if (total > static_cast<double>(kMaxCells))
-    throw std::invalid_argument("cells: " + format_g(total) + " cells in all; at most " + std::to_string(kMaxCells));
+    throw OptionError("cells", "", format_g(total) + " cells in all; at most " + std::to_string(kMaxCells));
   if (dir) {
     Eigen::MatrixXd D(sd, dim());
     for (int k = 0; k < dim(); ++k) D.col(k) = Eigen::VectorXd(axes[static_cast<std::size_t>(k)].direction).normalized();
     if (Eigen::FullPivLU<Eigen::MatrixXd>(D).rank() < dim())
-      throw std::invalid_argument("axes: the directions must be linearly independent");
+      throw OptionError("axes", "", "the directions must be linearly independent");
   }
 }
 

@@ -1,4 +1,5 @@
 #include "saunter/util/format.hpp"
+#include "saunter/util/option_error.hpp"
 #include "saunter/analysis/basin_map.hpp"
 
 #include <algorithm>
@@ -42,11 +43,11 @@ std::optional<CellLabel> parse_cell_label(const std::string& s) {
 
 void FollowOptions::validate() const {
   if (max_steps < 1 || max_steps > 1'000'000)
-    throw std::invalid_argument("max_steps = " + std::to_string(max_steps) + ": must be in [1, 1000000]");
+    throw OptionError("max_steps", std::to_string(max_steps), "must be in [1, 1000000]");
   if (!(std::isfinite(convergence_tol) && convergence_tol > 0.0 && convergence_tol < 1.0))
-    throw std::invalid_argument("convergence_tol = " + format_g(convergence_tol) + ": must be in (0, 1)");
+    throw OptionError("convergence_tol", format_g(convergence_tol), "must be in (0, 1)");
   if (max_period < 1 || max_period > 64)
-    throw std::invalid_argument("max_period = " + std::to_string(max_period) + ": must be in [1, 64]");
+    throw OptionError("max_period", std::to_string(max_period), "must be in [1, 64]");
   newton.validate();
 }
 
@@ -177,11 +178,10 @@ CellOutcome CellFollower::follow(const StateVector& s0) {
 
 void DirectBasinOptions::validate(const WalkerModel& model) const {
   if (!(std::isfinite(slope) && std::abs(slope) < std::numbers::pi / 2))
-    throw std::invalid_argument("slope = " + format_g(slope) + ": must be finite with |slope| < pi/2 rad");
+    throw OptionError("slope", format_g(slope), "must be finite with |slope| < pi/2 rad");
   grid.validate(model);
   follow.validate();
-  if (threads < 0 || threads > 4096)
-    throw std::invalid_argument("threads = " + std::to_string(threads) + ": must be in [0, 4096]");
+  if (threads < 0 || threads > 4096) throw OptionError("threads", std::to_string(threads), "must be in [0, 4096]");
 }
 
 int DirectBasinOptions::resolved_threads() const {

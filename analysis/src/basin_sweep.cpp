@@ -1,4 +1,5 @@
 #include "saunter/util/format.hpp"
+#include "saunter/util/option_error.hpp"
 #include "saunter/model/slope_trig.hpp"
 #include "saunter/analysis/basin_sweep.hpp"
 
@@ -51,14 +52,14 @@ void BasinSweepOptions::validate(const WalkerModel& model) const {
   require_valid_slope("slope_min", slope_min);
   require_valid_slope("slope_max", slope_max);
   if (slope_max < slope_min)
-    throw std::invalid_argument("slope_max = " + format_g(slope_max) + " is below slope_min = " + format_g(slope_min) +
-                                ": the slope range must not be inverted");
+    throw OptionError("slope_max", format_g(slope_max),
+                      "is below {slope_min} = " + format_g(slope_min) + "; the slope range must not be inverted");
   if (slope_count < 1 || slope_count > 100'000)
-    throw std::invalid_argument("slope_count = " + std::to_string(slope_count) + ": must be in [1, 100000]");
+    throw OptionError("slope_count", std::to_string(slope_count), "must be in [1, 100000]");
   if (slope_max == slope_min && slope_count != 1)
-    throw std::invalid_argument("slope_count = " + std::to_string(slope_count) + ": must be 1 when slope_min == slope_max");
+    throw OptionError("slope_count", std::to_string(slope_count), "must be 1 when {slope_min} == {slope_max}");
   if (!(std::isfinite(branch_tol) && branch_tol > 0.0))
-    throw std::invalid_argument("branch_tol = " + format_g(branch_tol) + ": must be finite and > 0");
+    throw OptionError("branch_tol", format_g(branch_tol), "must be finite and > 0");
   cell_mapping(0).validate(model);
 }
 

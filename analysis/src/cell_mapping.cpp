@@ -1,4 +1,5 @@
 #include "saunter/util/format.hpp"
+#include "saunter/util/option_error.hpp"
 #include "saunter/analysis/cell_mapping.hpp"
 
 #include <algorithm>
@@ -140,22 +141,21 @@ std::string to_string(CellMappingMethod m) { return m == CellMappingMethod::simp
 
 void CellMappingOptions::validate(const WalkerModel& model) const {
   if (!(std::isfinite(slope) && std::abs(slope) < std::numbers::pi / 2))
-    throw std::invalid_argument("slope = " + format_g(slope) + ": must be finite with |slope| < pi/2 rad");
+    throw OptionError("slope", format_g(slope), "must be finite with |slope| < pi/2 rad");
   grid.validate(model);
   if (samples < 1 || samples > 16)
-    throw std::invalid_argument("samples = " + std::to_string(samples) + ": must be in [1, 16]");
+    throw OptionError("samples", std::to_string(samples), "must be in [1, 16]");
   if (outside_steps < 0 || outside_steps > 10'000)
-    throw std::invalid_argument("outside_steps = " + std::to_string(outside_steps) + ": must be in [0, 10000]");
+    throw OptionError("outside_steps", std::to_string(outside_steps), "must be in [0, 10000]");
   if (depth < 0 || depth > 99 || (depth > 0 && depth % 2 == 0))
-    throw std::invalid_argument("depth = " + std::to_string(depth) +
-                                ": must be odd in [1, 99] (the slice is the middle layer), or 0 (no embedding)");
+    throw OptionError("depth", std::to_string(depth),
+                      "must be odd in [1, 99] (the slice is the middle layer), or 0 (no embedding)");
   if (depth_span && !(std::isfinite(*depth_span) && *depth_span > 0.0))
-    throw std::invalid_argument("depth_span = " + format_g(*depth_span) + ": must be finite and > 0");
+    throw OptionError("depth_span", format_g(*depth_span), "must be finite and > 0");
   if (depth > 0 && model.section_dim() > 3)
-    throw std::invalid_argument("depth = " + std::to_string(depth) + ": embedding needs a section of at most 3 coordinates");
+    throw OptionError("depth", std::to_string(depth), "embedding needs a section of at most 3 coordinates");
   follow.validate();
-  if (threads < 0 || threads > 4096)
-    throw std::invalid_argument("threads = " + std::to_string(threads) + ": must be in [0, 4096]");
+  if (threads < 0 || threads > 4096) throw OptionError("threads", std::to_string(threads), "must be in [0, 4096]");
 }
 
 BasinGrid cell_mapping_grid(const WalkerModel& model, const CellMappingOptions& opt) {

@@ -1,4 +1,7 @@
 #include "saunter/analysis/continuation.hpp"
+#include "saunter/util/format.hpp"
+#include "saunter/util/option_error.hpp"
+#include "saunter/model/slope_trig.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -14,14 +17,23 @@
 namespace saunter::analysis {
 
 void ContinuationOptions::validate() const {
-  if (!(std::isfinite(slope_min) && std::isfinite(slope_max) && slope_min < slope_max))
-    throw std::invalid_argument("slope range: need finite slope_min < slope_max");
-  if (!(initial_step > 0 && min_step > 0 && max_step >= initial_step && initial_step >= min_step))
-    throw std::invalid_argument("continuation steps: need 0 < min_step <= initial_step <= max_step");
-  if (max_points < 2) throw std::invalid_argument("max_points must be >= 2");
-  if (max_period < 1) throw std::invalid_argument("max_period must be >= 1");
-  if (!(max_slope_step >= 0)) throw std::invalid_argument("max_slope_step must be >= 0");
-  if (!(locate_tolerance > 0)) throw std::invalid_argument("locate_tolerance must be > 0");
+  require_valid_slope("slope_min", slope_min);
+  require_valid_slope("slope_max", slope_max);
+  require_option(slope_min < slope_max, "slope_min", format_g(slope_min), "must be below {slope_max} = " + format_g(slope_max));
+  require_option(std::isfinite(min_step) && min_step > 0, "min_step", format_g(min_step), "must be finite and > 0");
+  require_option(std::isfinite(max_step) && max_step >= min_step, "max_step", format_g(max_step),
+                 "must be finite and >= {min_step} = " + format_g(min_step));
+  require_option(std::isfinite(initial_step) && initial_step >= min_step && initial_step <= max_step, "initial_step",
+                 format_g(initial_step), "must be in [{min_step}, {max_step}] = [" + format_g(min_step) + ", " +
+                                             format_g(max_step) + "]");
+  require_option(max_points >= 2, "max_points", std::to_string(max_points), "must be >= 2");
+  require_option(max_period >= 1 && max_period <= 1024, "max_period", std::to_string(max_period), "must be in [1, 1024]");
+  require_option(max_period >= newton.period, "max_period", std::to_string(max_period),
+                 "must be >= {period} = " + std::to_string(newton.period));
+  require_option(std::isfinite(max_slope_step) && max_slope_step >= 0, "max_slope_step", format_g(max_slope_step),
+                 "must be finite and >= 0");
+  require_option(std::isfinite(locate_tolerance) && locate_tolerance > 0, "locate_tolerance", format_g(locate_tolerance),
+                 "must be finite and > 0");
   newton.validate();
 }
 

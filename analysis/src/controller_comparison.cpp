@@ -1,4 +1,7 @@
 #include "saunter/analysis/controller_comparison.hpp"
+#include "saunter/util/format.hpp"
+#include "saunter/util/option_error.hpp"
+#include "saunter/model/slope_trig.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -13,13 +16,17 @@
 namespace saunter::analysis {
 
 void ComparisonOptions::validate() const {
-  if (controllers.empty()) throw std::invalid_argument("compare: give at least one --controller");
-  if (!(std::isfinite(slope_min) && std::isfinite(slope_max) && slope_min <= slope_max))
-    throw std::invalid_argument("compare: need finite --slope-min <= --slope-max");
-  if (slopes < 1) throw std::invalid_argument("compare: --slopes must be >= 1");
-  if (basin_cells < 0 || basin_cells > 1000) throw std::invalid_argument("compare: --basin-cells must be in [0, 1000]");
-  if (basin_steps < 1 || walk_steps < 1) throw std::invalid_argument("compare: step counts must be >= 1");
-  if (!(convergence_tol > 0)) throw std::invalid_argument("compare: convergence tolerance must be > 0");
+  require_option(!controllers.empty(), "controllers", "", "give at least one controller");
+  require_valid_slope("slope_min", slope_min);
+  require_valid_slope("slope_max", slope_max);
+  require_option(slope_min <= slope_max, "slope_min", format_g(slope_min), "must be <= {slope_max} = " + format_g(slope_max));
+  require_option(slopes >= 1, "slopes", std::to_string(slopes), "must be >= 1");
+  require_option(basin_cells >= 0 && basin_cells <= 1000, "basin_cells", std::to_string(basin_cells), "must be in [0, 1000]");
+  require_option(basin_steps >= 1, "basin_steps", std::to_string(basin_steps), "must be >= 1");
+  require_option(walk_steps >= 1, "walk_steps", std::to_string(walk_steps), "must be >= 1");
+  require_option(std::isfinite(convergence_tol) && convergence_tol > 0, "convergence_tol", format_g(convergence_tol),
+                 "must be finite and > 0");
+  require_option(threads >= 0 && threads <= 4096, "threads", std::to_string(threads), "must be in [0, 4096]");
 }
 
 namespace {

@@ -1,4 +1,7 @@
 #include "saunter/analysis/fixed_point.hpp"
+#include "saunter/util/format.hpp"
+#include "saunter/util/option_error.hpp"
+#include "saunter/model/slope_trig.hpp"
 
 #include <cmath>
 #include <stdexcept>
@@ -8,11 +11,10 @@
 namespace saunter::analysis {
 
 void NewtonOptions::validate() const {
-  if (period < 1) throw std::invalid_argument("period must be >= 1, got " + std::to_string(period));
-  if (!(std::isfinite(tolerance) && tolerance > 0.0))
-    throw std::invalid_argument("Newton tolerance must be finite and > 0");
-  if (max_iterations < 1) throw std::invalid_argument("Newton max_iterations must be >= 1");
-  if (!(min_damping > 0.0 && min_damping <= 1.0)) throw std::invalid_argument("min_damping must be in (0, 1]");
+  require_option(period >= 1, "period", std::to_string(period), "must be >= 1");
+  require_option(std::isfinite(tolerance) && tolerance > 0.0, "tolerance", format_g(tolerance), "must be finite and > 0");
+  require_option(max_iterations >= 1, "max_iterations", std::to_string(max_iterations), "must be >= 1");
+  require_option(min_damping > 0.0 && min_damping <= 1.0, "min_damping", format_g(min_damping), "must be in (0, 1]");
 }
 
 std::string to_string(FixedPointStatus s) {

@@ -1,4 +1,5 @@
 #include "saunter/analysis/fixed_point_search.hpp"
+#include "saunter/util/option_error.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,15 +11,15 @@
 namespace saunter::analysis {
 
 void SearchOptions::validate(int section_dim) const {
-  if (period < 1) throw std::invalid_argument("period must be >= 1, got " + std::to_string(period));
-  if (starts < 1) throw std::invalid_argument("search starts must be >= 1, got " + std::to_string(starts));
-  if (max_evaluations < 10) throw std::invalid_argument("search max_evaluations must be >= 10");
+  require_option(period >= 1, "period", std::to_string(period), "must be >= 1");
+  require_option(starts >= 1, "starts", std::to_string(starts), "must be >= 1");
+  require_option(max_evaluations >= 10, "max_evaluations", std::to_string(max_evaluations), "must be >= 10");
   if (box) {
     if (box->lo.size() != section_dim || box->hi.size() != section_dim)
-      throw std::invalid_argument("search box must have " + std::to_string(section_dim) + " values per bound");
+      throw OptionError("box", "", "must have " + std::to_string(section_dim) + " values per bound");
     for (int i = 0; i < section_dim; ++i)
       if (!(std::isfinite(box->lo[i]) && std::isfinite(box->hi[i]) && box->lo[i] < box->hi[i]))
-        throw std::invalid_argument("search box: need finite lo < hi in every coordinate");
+        throw OptionError("box", "", "need finite lo < hi in every coordinate");
   }
   newton.validate();
 }

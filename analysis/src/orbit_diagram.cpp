@@ -1,4 +1,5 @@
 #include "saunter/util/format.hpp"
+#include "saunter/util/option_error.hpp"
 #include "saunter/model/slope_trig.hpp"
 #include "saunter/analysis/orbit_diagram.hpp"
 
@@ -50,10 +51,9 @@ OrbitRegime regime(const SlopeOrbit& o) {
 namespace {
 
 
-void check_range(const char* field, long v, long lo, long hi) {
+void check_range(const std::string& field, long v, long lo, long hi) {
   if (v < lo || v > hi)
-    throw std::invalid_argument(std::string(field) + " = " + std::to_string(v) + ": must be in [" +
-                                std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    throw OptionError(field, std::to_string(v), "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
 }
 
 int hardware_threads() { return std::max(1, static_cast<int>(std::thread::hardware_concurrency())); }
@@ -64,34 +64,34 @@ void OrbitDiagramOptions::validate() const {
   require_valid_slope("slope_min", slope_min);
   require_valid_slope("slope_max", slope_max);
   if (slope_max < slope_min)
-    throw std::invalid_argument("slope_max = " + format_exact(slope_max) + " is below slope_min = " + format_exact(slope_min) +
-                                ": the slope range must not be inverted");
+    throw OptionError("slope_max", format_exact(slope_max),
+                      "is below {slope_min} = " + format_exact(slope_min) + "; the slope range must not be inverted");
   check_range("slope_count", slope_count, 1, 10'000'000);
   if (slope_max == slope_min && slope_count != 1)
-    throw std::invalid_argument("slope_count = " + std::to_string(slope_count) +
-                                ": must be 1 when slope_min == slope_max");
+    throw OptionError("slope_count", std::to_string(slope_count), "must be 1 when {slope_min} == {slope_max}");
   check_range("transient", transient, 0, 100'000'000);
   check_range("record", record, 2, 1'000'000);
   // Every recorded state is kept in memory (72 bytes) and written as one CSV row.
   if (static_cast<double>(slope_count) * static_cast<double>(record) > 5e7)
-    throw std::invalid_argument("record = " + std::to_string(record) + ": with slope_count = " +
-                                std::to_string(slope_count) + " that is more than 5e7 recorded states (memory and CSV size)");
-  if (start.size() == 0) throw std::invalid_argument("start: a section state is required");
-  if (!start.allFinite()) throw std::invalid_argument("start: section state values must be finite");
+    throw OptionError("record", std::to_string(record),
+                      "with {slope_count} = " + std::to_string(slope_count) +
+                          " that is more than 5e7 recorded states (memory and CSV size)");
+  if (start.size() == 0) throw OptionError("start", "", "a section state is required");
+  if (!start.allFinite()) throw OptionError("start", "", "section state values must be finite");
   check_range("threads", threads, 0, 4096);
   check_range("chunks", chunks, 0, 10'000'000);
   if (!(std::isfinite(cluster_tol) && cluster_tol > 0.0))
-    throw std::invalid_argument("cluster_tol = " + format_exact(cluster_tol) + ": must be finite and > 0");
+    throw OptionError("cluster_tol", format_exact(cluster_tol), "must be finite and > 0");
 }
 
 void OrbitDiagramOptions::validate(const WalkerModel& model) const {
   validate();
   if (start.size() != model.section_dim())
-    throw std::invalid_argument("start: model " + model.name() + " takes " + std::to_string(model.section_dim()) +
-                                " values, got " + std::to_string(start.size()));
+    throw OptionError("start", "", "model " + model.name() + " takes " + std::to_string(model.section_dim()) +
+                                       " values, got " + std::to_string(start.size()));
   for (long i = 0; i < slope_count; ++i)
     if (auto why = model.invalid_start(start, slope(i)))
-      throw std::invalid_argument("start: " + *why + " (at slope " + format_exact(slope(i)) + ")");
+      throw OptionError("start", "", *why + " (at slope " + format_exact(slope(i)) + ")");
 }
 
 double OrbitDiagramOptions::slope(long i) const {

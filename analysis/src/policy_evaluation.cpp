@@ -1,4 +1,7 @@
 #include "saunter/analysis/policy_evaluation.hpp"
+#include "saunter/util/format.hpp"
+#include "saunter/util/option_error.hpp"
+#include "saunter/model/slope_trig.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -33,18 +36,17 @@ constexpr int kMaxDraws = 1000;
 }  // namespace
 
 void EvaluationSetOptions::validate() const {
-  if (!(std::isfinite(slope_min) && std::isfinite(slope_max) && slope_min <= slope_max))
-    throw std::invalid_argument("evaluation set: need finite slope_min <= slope_max, got [" + std::to_string(slope_min) +
-                                ", " + std::to_string(slope_max) + "]");
-  if (slopes < 1) throw std::invalid_argument("evaluation set: slopes must be >= 1, got " + std::to_string(slopes));
-  if (per_slope < 0) throw std::invalid_argument("evaluation set: per_slope must be >= 0, got " + std::to_string(per_slope));
-  if (!(perturbation >= 0.0 && perturbation < 1.0))
-    throw std::invalid_argument("evaluation set: perturbation must be in [0, 1), got " + std::to_string(perturbation));
-  if (steps < 2) throw std::invalid_argument("evaluation set: steps must be >= 2, got " + std::to_string(steps));
-  if (!(std::isfinite(convergence_tol) && convergence_tol > 0.0))
-    throw std::invalid_argument("evaluation set: convergence_tol must be finite and > 0, got " + std::to_string(convergence_tol));
-  if (window < 1 || window > steps)
-    throw std::invalid_argument("evaluation set: window must be in [1, steps], got " + std::to_string(window));
+  require_valid_slope("slope_min", slope_min);
+  require_valid_slope("slope_max", slope_max);
+  require_option(slope_min <= slope_max, "slope_min", format_g(slope_min), "must be <= {slope_max} = " + format_g(slope_max));
+  require_option(slopes >= 1, "slopes", std::to_string(slopes), "must be >= 1");
+  require_option(per_slope >= 0, "per_slope", std::to_string(per_slope), "must be >= 0");
+  require_option(perturbation >= 0.0 && perturbation < 1.0, "perturbation", format_g(perturbation), "must be in [0, 1)");
+  require_option(steps >= 2, "steps", std::to_string(steps), "must be >= 2");
+  require_option(std::isfinite(convergence_tol) && convergence_tol > 0.0, "convergence_tol", format_g(convergence_tol),
+                 "must be finite and > 0");
+  require_option(window >= 1 && window <= steps, "window", std::to_string(window),
+                 "must be in [1, {steps}] = [1, " + std::to_string(steps) + "]");
 }
 
 EvaluationSet build_evaluation_set(const ModelPtr& model, const IntegratorOptions& iopt, const EvaluationSetOptions& opt) {

@@ -1,4 +1,5 @@
 #include "saunter/analysis/walk_summary.hpp"
+#include "saunter/util/option_error.hpp"
 
 #include <cmath>
 #include <stdexcept>
@@ -8,7 +9,7 @@ namespace saunter::analysis {
 
 void WalkSummaryOptions::validate() const {
   if (!(std::isfinite(convergence_tol) && convergence_tol > 0.0))
-    throw std::invalid_argument("convergence tolerance must be finite and > 0, got " + std::to_string(convergence_tol));
+    throw OptionError("convergence_tol", std::to_string(convergence_tol), "must be finite and > 0");
 }
 
 WalkSummary summarize_walk(const WalkResult& walk, const StateVector& s0, const WalkSummaryOptions& opt) {

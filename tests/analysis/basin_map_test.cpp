@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include "saunter/util/option_error.hpp"
+
 #include "saunter/analysis/basin_output.hpp"
 #include "saunter/analysis/fixed_point.hpp"
 #include "saunter/control/passive_controller.hpp"
@@ -98,8 +100,8 @@ TEST(BasinGrid, BadGridsNameTheField) {
     try {
       g.validate(*model);
       ADD_FAILURE() << "no exception for " << needle;
-    } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    } catch (const OptionError& e) {
+      EXPECT_TRUE(e.field() == needle || std::string(e.what()).find(needle) != std::string::npos) << e.what();
     }
   };
   BasinGrid ok;
@@ -108,10 +110,10 @@ TEST(BasinGrid, BadGridsNameTheField) {
   ok.validate(*model);
   BasinGrid g = ok;
   g.axes[1].hi = g.axes[1].lo;
-  expect(g, "axis 2 range");
+  expect(g, "range2");
   g = ok;
   g.axes[0].cells = 0;
-  expect(g, "axis 1 cells");
+  expect(g, "cells");
   g = ok;
   g.axes[1].coordinate = 2;
   expect(g, "not a section coordinate");

@@ -1,4 +1,5 @@
 #include "saunter/sim/walk.hpp"
+#include "saunter/util/option_error.hpp"
 
 #include <cmath>
 #include <stdexcept>
@@ -7,10 +8,9 @@
 namespace saunter {
 
 void WalkOptions::validate(bool with_trajectory) const {
-  if (steps < 0) throw std::invalid_argument("steps must be >= 0, got " + std::to_string(steps));
-  if (with_trajectory && !(std::isfinite(sample_dt) && sample_dt > 0.0))
-    throw std::invalid_argument("trajectory sampling interval dt must be finite and > 0, got " +
-                                std::to_string(sample_dt));
+  require_option(steps >= 0, "steps", std::to_string(steps), "must be >= 0");
+  if (with_trajectory)
+    require_option(std::isfinite(sample_dt) && sample_dt > 0.0, "sample_dt", std::to_string(sample_dt), "must be finite and > 0");
 }
 
 namespace {

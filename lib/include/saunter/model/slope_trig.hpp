@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "saunter/util/option_error.hpp"
+
 namespace saunter {
 
 /// A slope angle [rad] with its sine and cosine, computed once per step instead of per evaluation.
@@ -13,12 +15,12 @@ struct SlopeTrig {
   explicit SlopeTrig(double slope = 0.0) : phi(slope), s(std::sin(slope)), c(std::cos(slope)) {}
 };
 
-/// Throws std::invalid_argument("<field> = v: must be finite with |slope| < pi/2 rad") otherwise.
+/// Throws OptionError(field, v, "must be finite with |slope| < pi/2 rad") otherwise.
 inline void require_valid_slope(const std::string& field, double slope) {
   if (std::isfinite(slope) && std::abs(slope) < std::numbers::pi / 2) return;
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.17g", slope);
-  throw std::invalid_argument(field + " = " + buf + ": must be finite with |slope| < pi/2 rad");
+  throw OptionError(field, buf, "must be finite with |slope| < pi/2 rad");
 }
 
 }  // namespace saunter

@@ -1,0 +1,20 @@
+#pragma once
+/// The one check of an output path, made before any work starts or any file is written.
+#include <filesystem>
+#include <string>
+
+namespace saunter {
+
+/// Throws OptionError(field, path, why) unless `path` can be written as an output file: it is not
+/// empty, not a directory, its folder exists and is writable, and an existing file there is
+/// writable.
+void check_output_path(const std::string& field, const std::filesystem::path& path);
+
+/// Throws OptionError(field_b, b, "must differ from {field_a}") if the two name the same file.
+void check_distinct_outputs(const std::string& field_a, const std::filesystem::path& a, const std::string& field_b,
+                            const std::filesystem::path& b);
+
+/// `dir/stem<suffix>` for `dir/stem.ext` (basin.csv -> basin_attractors.csv).
+std::filesystem::path sibling_path(const std::filesystem::path& path, const std::string& suffix);
+
+}  // namespace saunter
