@@ -42,6 +42,7 @@ target_compile_options(saunter_warnings INTERFACE -Wall -Wextra -Wpedantic)
 
 add_subdirectory(lib)
 add_subdirectory(analysis)
+add_subdirectory(app)
 add_subdirectory(cli)
 
 if(SAUNTER_BUILD_TESTS)

@@ -1,17 +1,15 @@
 #include "cli_common.hpp"
 
-#include <cmath>
-#include <numbers>
-#include <stdexcept>
+#include <unistd.h>
 
-#include "saunter/io/initial_states.hpp"
-#include "saunter/io/model_file.hpp"
-#include "saunter/model/slope_trig.hpp"
-#include "saunter/util/parse_number.hpp"
-#include "saunter/model/rimless_wheel.hpp"
+#include <iostream>
+
+#include "saunter/io/progress_reporter.hpp"
+#include "sigint_guard.hpp"
 
 namespace saunter::cli {
 namespace {
+
 std::string g_command_line;
 
 std::string quote(const std::string& a) {
@@ -20,28 +18,42 @@ std::string quote(const std::string& a) {
   for (char ch : a) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
   return q + "'";
 }
+
+// Progress of each phase as one updating line on stderr (silent unless it is a terminal).
+class TerminalProgress final : public app::ProgressSink {
+ public:
+  void begin(long total, const std::string& unit, long done) override {
+    reporter_ = std::make_unique<ProgressReporter>(total, unit, done);
+  }
+  void advance(long n) override {
+    if (reporter_) reporter_->advance(n);
+  }
+  void end() override {
+    if (reporter_) reporter_->finish();
+    reporter_.reset();
+  }
+
+ private:
+  std::unique_ptr<ProgressReporter> reporter_;
+};
+
 }  // namespace
 
-void ModelOptions::add_to(CLI::App& app) {
-  app.add_option("--model", model, "walker model: arc-foot, compass-gait, simplest, rimless")
-      ->capture_default_str();
-  app.add_option("--params", params, "TOML parameter file (data/models/*.toml); overrides the built-in parameters");
-  app.add_option("--rtol", rtol, "relative tolerance of the swing-phase integration")->capture_default_str();
-  app.add_option("--integrator", integrator, "fast (DOP853) or sundials (CVODES)")->capture_default_str();
-  app.add_option("--t-max", t_max, "longest step duration before 'no heel strike' (default: the model's)");
+std::string flag_name(const CLI::App& sub, const Command& cmd, const std::string& field) {
+  if (field.empty() || field[0] == '-') return field;
+  if (auto it = cmd.flag_of.find(field); it != cmd.flag_of.end()) return it->second;
+  std::string flag = "--" + field;
+  for (char& c : flag)
+    if (c == '_') c = '-';
+  return sub.get_option_no_throw(flag) ? flag : field;
 }
 
-ModelPtr ModelOptions::make() const {
-  return make_model(model, params.empty() ? std::nullopt : std::optional<std::filesystem::path>(params));
-}
-
-IntegratorOptions ModelOptions::integrator_options() const {
-  IntegratorOptions o;
-  o.kind = parse_integrator_kind(integrator);
-  o.rtol = rtol;
-  o.t_max = t_max;
-  o.validate();
-  return o;
+void add_model_flags(CLI::App& app, app::ModelSpec& m) {
+  app.add_option("--model", m.model, "walker model: arc-foot, compass-gait, simplest, rimless")->capture_default_str();
+  app.add_option("--params", m.params, "TOML parameter file (data/models/*.toml); overrides the built-in parameters");
+  app.add_option("--rtol", m.rtol, "relative tolerance of the swing-phase integration")->capture_default_str();
+  app.add_option("--integrator", m.integrator, "fast (DOP853) or sundials (CVODES)")->capture_default_str();
+  app.add_option("--t-max", m.t_max, "longest step duration before 'no heel strike' (default: the model's)");
 }
 
 std::string command_line() { return g_command_line; }
@@ -51,58 +63,35 @@ void set_command_line(int argc, char** argv) {
   for (int i = 0; i < argc; ++i) g_command_line += (i ? " " : "") + quote(argv[i]);
 }
 
-void check_slope(double slope) { require_valid_slope("--slope", slope); }
+struct Session::Impl {
+  std::optional<SigintGuard> sigint;
+  TerminalProgress progress;
+};
 
-StartState default_start(const WalkerModel& m) {
-  const std::string n = m.name();
-  if (n == "arc-foot") {
-    const auto a = *find_table3_state("a");
-    return {a.section, a.slope, "seed Table 3, state a"};
+Session::Session(int threads, bool resume, bool interruptible) : impl_(std::make_unique<Impl>()) {
+  if (interruptible) {
+    impl_->sigint.emplace();
+    ctx_.stop = impl_->sigint->flag();
   }
-  if (n == "compass-gait") {
-    StateVector s(3);
-    s << 0.27102868049905704, -1.0923835898842393, -0.37737394890586157;
-    return {s, 3.0 * M_PI / 180.0, "period-1 gait at a 3 degree slope (docs/model.md)"};
-  }
-  if (n == "simplest") {
-    StateVector s(2);
-    s << 0.20031090049483, -0.19983247291764;
-    return {s, 0.009, "Garcia et al. 1998, long-period gait at slope 0.009"};
-  }
-  const auto& rw = dynamic_cast<const RimlessWheel&>(m);
-  StateVector s(1);
-  s << rw.analytic_omega(0.1);
-  return {s, 0.1, "analytic steady rolling at slope 0.1"};
+  ctx_.progress = &impl_->progress;
+  ctx_.threads = threads;
+  ctx_.resume = resume;
+  ctx_.command_line = command_line();
+  ctx_.resume_hint = command_line() + (resume ? "" : " --resume");
+  ctx_.log = [](const std::string& line) { std::cerr << line << "\n"; };
 }
 
-StartState resolve_start(const std::string& init, const std::optional<double>& slope_flag, const WalkerModel& m,
-                         bool slope_required) {
-  StartState st;
-  if (init == "default") {
-    st = default_start(m);
-  } else if (auto t3 = find_table3_state(init)) {
-    if (m.section_dim() != 3)
-      throw std::invalid_argument("--init " + init + ": Table 3 states have 3 values; model " + m.name() +
-                                  " has a " + std::to_string(m.section_dim()) + "-value section state");
-    st = {t3->section, t3->slope, "seed Table 3, state " + init};
-  } else {
-    const std::vector<double> v = parse_double_list(init, "--init");
-    if (static_cast<int>(v.size()) != m.section_dim()) {
-      std::string names;
-      for (const auto& nm : m.section_names()) names += (names.empty() ? "" : ",") + nm;
-      throw std::invalid_argument("--init: model " + m.name() + " takes " + std::to_string(m.section_dim()) +
-                                  " values (" + names + "), got " + std::to_string(v.size()));
-    }
-    st.section.resize(m.section_dim());
-    for (int i = 0; i < m.section_dim(); ++i) st.section[i] = v[static_cast<std::size_t>(i)];
-    st.slope = 0.0;
-    st.source = "command line";
-    if (slope_required && !slope_flag) throw std::invalid_argument("--slope is required with --init v1,v2,...");
+Session::~Session() = default;
+
+int finish(const app::JobResult& r, bool json) {
+  r.write();
+  if (r.complete() || r.reports_when_incomplete()) {
+    if (json) std::cout << r.json().dump(2) << "\n";
+    else r.report(std::cout);
   }
-  if (slope_flag) st.slope = *slope_flag;
-  check_slope(st.slope);
-  if (auto why = m.invalid_start(st.section, st.slope)) throw std::invalid_argument("--init: " + *why);
-  return st;
+  if (r.complete()) return 0;
+  std::cerr << "saunter: " << r.interruption() << "\n";
+  return kExitInterrupted;
 }
 
 }  // namespace saunter::cli

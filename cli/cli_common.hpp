@@ -1,56 +1,61 @@
 #pragma once
-// Shared pieces of the subcommands: the model/integrator options and the error convention.
+// What every subcommand shares: its registration, the flags of the model, the run context of a
+// command-line run (Ctrl-C, progress on a terminal, notes on stderr), and how a result is handed
+// on (files, then --json or the report, then the exit code).
+#include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
-#include "saunter/model/walker_model.hpp"
-#include "saunter/sim/integrator_options.hpp"
+#include "saunter/app/job_result.hpp"
+#include "saunter/app/model_spec.hpp"
+#include "saunter/app/run_context.hpp"
 
 namespace saunter::cli {
 
-/// Exit code for bad input (a flag, a file, a parameter).
-inline constexpr int kExitBadInput = 2;
+inline constexpr int kExitFailed = 1;        ///< the run failed (a file could not be written)
+inline constexpr int kExitBadInput = 2;      ///< bad input: a flag, a file, a parameter
+inline constexpr int kExitInterrupted = 130; ///< stopped by SIGINT (128 + 2, the shell convention)
 
-/// --model, --params, --rtol, --integrator, --t-max: the options every simulating command takes.
-struct ModelOptions {
-  std::string model = "arc-foot";
-  std::string params;
-  double rtol = 1e-10;
-  std::string integrator = "fast";
-  std::optional<double> t_max;
-
-  void add_to(CLI::App& app);
-  ModelPtr make() const;
-  IntegratorOptions integrator_options() const;
+/// A registered subcommand: what runs after parsing, and the flags of option fields that are not
+/// named "--" + the field with '-' for '_' (e.g. "slope_count" -> "--slopes").
+struct Command {
+  std::function<int()> run;
+  std::map<std::string, std::string> flag_of;
 };
+
+/// The flag (or name) a user typed for option `field` of subcommand `sub`.
+std::string flag_name(const CLI::App& sub, const Command& cmd, const std::string& field);
+
+/// --model, --params, --rtol, --integrator, --t-max.
+void add_model_flags(CLI::App& app, app::ModelSpec& m);
 
 /// The command line as one shell-quoted string (for meta.json).
 std::string command_line();
 void set_command_line(int argc, char** argv);
 
-/// Throws std::invalid_argument("slope ...") unless |slope| < pi/2 and finite.
-void check_slope(double slope);
+/// The run context of one command-line run: with `interruptible`, the first Ctrl-C asks the job to
+/// stop (finished work is kept) and a second one ends the process; progress is drawn on stderr
+/// when it is a terminal; notes go to stderr.
+class Session {
+ public:
+  Session(int threads, bool resume, bool interruptible);
+  ~Session();
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
+  const app::RunContext& context() const { return ctx_; }
 
-/// A start for a walk: section state, slope [rad] and where they came from (for meta.json).
-struct StartState {
-  StateVector section;
-  double slope = 0.0;
-  std::string source;
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  app::RunContext ctx_;
 };
 
-/// The start a model walks from when --init is not given: a state on or near its period-1 gait
-/// (arc-foot: Table 3 state a; compass-gait: its gait at 3 degrees; simplest: Garcia's long-period
-/// gait at 0.009; rimless: the analytic steady rolling at 0.1).
-StartState default_start(const WalkerModel& m);
-
-/// The start named by --init: "default", "a" or "b" (seed Table 3, with its slope), or "v1,v2,..."
-/// (a section state). `slope` (--slope) overrides the start's slope; with "v1,v2,..." it is required
-/// unless `slope_required` is false (the slope is then 0: for commands that sweep the slope). Checks
-/// the slope and that the state can start a step; throws std::invalid_argument naming the flag.
-StartState resolve_start(const std::string& init, const std::optional<double>& slope, const WalkerModel& m,
-                         bool slope_required = true);
+/// Writes the result's files, prints its JSON document (`json`) or its report, and returns the
+/// exit code (kExitInterrupted, with the interruption note on stderr, for an incomplete run).
+int finish(const app::JobResult& result, bool json);
 
 }  // namespace saunter::cli

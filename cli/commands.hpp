@@ -1,23 +1,21 @@
 #pragma once
-// One function per subcommand: registers its options and returns the action to run after parsing.
-#include <functional>
-
+// One function per subcommand: registers its flags and returns the command to run after parsing.
 #include <CLI/CLI.hpp>
+
+#include "cli_common.hpp"
 
 namespace saunter::cli {
 
-using Action = std::function<int()>;
-
-Action add_simulate(CLI::App& app);
-Action add_models(CLI::App& app);
-Action add_bifurcation(CLI::App& app);
-Action add_fixed_point(CLI::App& app);
-Action add_continue(CLI::App& app);
-Action add_compare(CLI::App& app);
-Action add_basin(CLI::App& app);
-Action add_basin_sweep(CLI::App& app);
-Action add_evaluate(CLI::App& app);
-Action add_train(CLI::App& app);
-Action add_learning_study(CLI::App& app);
+Command add_simulate(CLI::App& app);
+Command add_models(CLI::App& app);
+Command add_bifurcation(CLI::App& app);
+Command add_fixed_point(CLI::App& app);
+Command add_continue(CLI::App& app);
+Command add_compare(CLI::App& app);
+Command add_basin(CLI::App& app);
+Command add_basin_sweep(CLI::App& app);
+Command add_evaluate(CLI::App& app);
+Command add_train(CLI::App& app);
+Command add_learning_study(CLI::App& app);
 
 }  // namespace saunter::cli

@@ -1,12 +1,16 @@
-// The `saunter` command: thin over the libraries; one source file per subcommand.
+// The `saunter` command: a thin client of the application layer (saunter::app). Each subcommand
+// parses its flags into a job's options, runs the job and prints; errors are reported here, once,
+// by tier: bad input (exit 2), a failed write (exit 1), a broken invariant of ours (internal error).
 #include <iostream>
+#include <new>
+#include <stdexcept>
 #include <utility>
 #include <vector>
-#include <stdexcept>
 
-#include "cli_common.hpp"
 #include "commands.hpp"
 #include "saunter/io/run_metadata.hpp"
+#include "saunter/util/io_error.hpp"
+#include "saunter/util/option_error.hpp"
 
 int main(int argc, char** argv) {
   using namespace saunter::cli;
@@ -14,10 +18,10 @@ int main(int argc, char** argv) {
   CLI::App app{"saunter: gait stability of passive and quasi-passive walkers on slopes"};
   app.set_version_flag("--version", std::string("saunter ") + saunter::saunter_version());
   app.require_subcommand(1);
-  std::vector<std::pair<CLI::App*, Action>> actions;
-  auto add = [&](const char* name, const char* help, Action (*reg)(CLI::App&)) {
+  std::vector<std::pair<CLI::App*, Command>> commands;
+  auto add = [&](const char* name, const char* help, Command (*reg)(CLI::App&)) {
     CLI::App* sub = app.add_subcommand(name, help);
-    actions.emplace_back(sub, reg(*sub));
+    commands.emplace_back(sub, reg(*sub));
   };
   add("simulate", "simulate a walk: per-step CSV, optional trajectory CSV", add_simulate);
   add("models", "list the walker models with their parameters and units", add_models);
@@ -29,7 +33,8 @@ int main(int argc, char** argv) {
   add("basin-sweep", "basin size (area or volume fraction per attractor) over slope", add_basin_sweep);
   add("evaluate", "a policy or controller on the fixed evaluation set: success by slope and from Table 3", add_evaluate);
   add("train", "train a hip-torque policy: DDPG with prioritized replay, or Ape-X DPG", add_train);
-  add("learning-study", "the seed's Table 2 study: each noise allocation for several seeds, time to learn", add_learning_study);
+  add("learning-study", "the seed's Table 2 study: each noise allocation for several seeds, time to learn",
+      add_learning_study);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -42,15 +47,26 @@ int main(int argc, char** argv) {
     std::cerr << "saunter: error: " << e.what() << "\n";
     return kExitBadInput;
   }
-  try {
-    for (auto& [sub, action] : actions)
-      if (sub->parsed()) return action();
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "saunter: error: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::exception& e) {
-    std::cerr << "saunter: internal error: " << e.what() << "\n";
-    return 1;
+  for (auto& [sub, cmd] : commands) {
+    if (!sub->parsed()) continue;
+    try {
+      return cmd.run();
+    } catch (const saunter::OptionError& e) {
+      std::cerr << "saunter: error: " << e.message([&](const std::string& f) { return flag_name(*sub, cmd, f); }) << "\n";
+      return kExitBadInput;
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "saunter: error: " << e.what() << "\n";
+      return kExitBadInput;
+    } catch (const saunter::IoError& e) {
+      std::cerr << "saunter: error: cannot write " << e.what() << "\n";
+      return kExitFailed;
+    } catch (const std::bad_alloc&) {
+      std::cerr << "saunter: error: out of memory (the request needs more memory than this machine has)\n";
+      return kExitFailed;
+    } catch (const std::exception& e) {
+      std::cerr << "saunter: internal error: " << e.what() << "\n";
+      return kExitFailed;
+    }
   }
   return 0;
 }

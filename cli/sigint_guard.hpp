@@ -1,13 +1,10 @@
 #pragma once
 // Ctrl-C for long commands: the first SIGINT sets a flag the run polls (finished work is kept in
-// the checkpoint), a second one ends the process at once. The scheme of `saunter bifurcation`.
+// the checkpoint), a second one ends the process at once.
 #include <atomic>
 #include <csignal>
 
 namespace saunter::cli {
-
-/// Exit code of a run stopped by SIGINT (128 + 2, the shell convention).
-inline constexpr int kExitInterrupted = 130;
 
 inline std::atomic<bool>& sigint_flag() {
   static std::atomic<bool> flag{false};

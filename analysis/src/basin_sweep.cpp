@@ -44,8 +44,8 @@ std::string to_string(BasinMethod m) {
 BasinMethod parse_basin_method(const std::string& s) {
   for (BasinMethod m : {BasinMethod::direct, BasinMethod::cell, BasinMethod::gcm})
     if (to_string(m) == s) return m;
-  throw std::invalid_argument("method " + s + ": must be direct (simulate every cell), cell (simple cell mapping) or "
-                              "gcm (generalized cell mapping)");
+  throw OptionError("method", s,
+                    "must be direct (simulate every cell), cell (simple cell mapping) or gcm (generalized cell mapping)");
 }
 
 void BasinSweepOptions::validate(const WalkerModel& model) const {

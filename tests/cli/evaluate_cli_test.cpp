@@ -104,7 +104,7 @@ TEST_F(Cli, EvaluateBadInput) {
   expect_bad_input("evaluate " + (side / "compass.json").string() + " --model arc-foot --out e.csv", "compass.json");
   expect_bad_input("evaluate --controller pid:3 --out e.csv", "pid:3");
   expect_bad_input("evaluate --controller energy-best --out e.csv", "energy-best");
-  expect_bad_input("evaluate --controller passive --per-slope -1 --out e.csv", "per_slope");
+  expect_bad_input("evaluate --controller passive --per-slope -1 --out e.csv", "--per-slope -1");
   expect_bad_input("evaluate --controller passive --slopes 0 --out e.csv", "slopes");
   expect_bad_input("evaluate --controller passive --perturbation 1.5 --out e.csv", "perturbation");
   expect_bad_input("evaluate --controller passive --threads -1 --out e.csv", "--threads");

@@ -2,6 +2,8 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
+
+#include "saunter/util/io_error.hpp"
 #include <nlohmann/json.hpp>
 
 #include "saunter/util/atomic_file.hpp"
@@ -103,7 +105,7 @@ TEST(AtomicFile, NothingAppearsUntilCommit) {
   }
   const auto t = test::read_csv(p);
   EXPECT_EQ(t.num(0, "b"), 0.1);  // 17 significant digits round-trip
-  EXPECT_THROW(AtomicFile(d / "no_such_dir" / "x.csv"), std::invalid_argument);
+  EXPECT_THROW(AtomicFile(d / "no_such_dir" / "x.csv"), IoError);
   fs::remove_all(d);
 }
 

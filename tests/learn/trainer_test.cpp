@@ -19,6 +19,8 @@
 
 #include <gtest/gtest.h>
 
+#include "saunter/util/option_error.hpp"
+
 #include "saunter/analysis/fixed_point.hpp"
 #include "saunter/control/passive_controller.hpp"
 #include "saunter/learn/interaction_unit.hpp"
@@ -539,14 +541,14 @@ TEST(TrainerAllocation, PresetsAndCustomLists) {
   }
 }
 
-TEST(TrainerAllocation, BadSpecsThrowNamingTheFlag) {
+TEST(TrainerAllocation, BadSpecsThrowNamingTheField) {
   for (const std::string bad : {"", "apex-3", "gauss:2", "gaussian:0", "gaussian:-1", "gaussian:x", "gaussian:2x",
                                 "gaussian:65", "gaussian:40,ou:40", "gaussian:2,,ou:1", "gaussian:", ",", "DDPG"}) {
     try {
       learn::unit_allocation(bad);
       ADD_FAILURE() << "'" << bad << "' accepted";
-    } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find("--actors"), std::string::npos) << bad << ": " << e.what();
+    } catch (const OptionError& e) {
+      EXPECT_EQ(e.field(), "actors") << bad << ": " << e.what();
     }
   }
 }

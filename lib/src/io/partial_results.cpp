@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "saunter/util/atomic_file.hpp"
+#include "saunter/util/io_error.hpp"
 
 namespace saunter {
 
@@ -171,7 +172,7 @@ PartialResults::PartialResults(const fs::path& out, std::vector<PartialStream> s
     const fs::path p = path(out_, streams_[i].suffix);
     write_file_atomically(p, text);
     auto f = std::make_unique<std::ofstream>(p, std::ios::out | std::ios::app | std::ios::binary);
-    if (!*f) throw std::invalid_argument("checkpoint file " + p.string() + ": cannot be opened for appending");
+    if (!*f) throw IoError(p, "cannot be opened for appending");
     files_.push_back(std::move(f));
   }
 }
@@ -184,7 +185,7 @@ void PartialResults::append(std::size_t i, const PartialRows& rows) {
   std::lock_guard<std::mutex> lock(mu_);
   std::ofstream& f = *files_.at(i);
   f << text << std::flush;
-  if (!f) throw std::runtime_error("checkpoint file " + path(out_, streams_[i].suffix).string() + ": write failed");
+  if (!f) throw IoError(path(out_, streams_[i].suffix), "write failed (disk full?)");
 }
 
 void PartialResults::close() {

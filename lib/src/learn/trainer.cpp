@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "saunter/util/atomic_file.hpp"
+#include "saunter/util/option_error.hpp"
 #include "saunter/learn/detail/binary_io.hpp"
 
 namespace saunter::learn {
@@ -478,13 +479,13 @@ std::vector<NoiseOptions> unit_allocation(const std::string& spec, const NoiseOp
       try {
         k = parse_noise_kind(kind);
       } catch (const std::invalid_argument&) {
-        throw std::invalid_argument("--actors '" + spec +
-                                    "': expected ddpg, apex-2, apex-4, apex-6 or a list like gaussian:2,ou:1,parameter:1");
+        throw OptionError("actors", "'" + spec + "'",
+                          "expected ddpg, apex-2, apex-4, apex-6 or a list like gaussian:2,ou:1,parameter:1");
       }
-      if (n < 1 || n > 64) throw std::invalid_argument("--actors '" + spec + "': counts must be in [1, 64]");
+      if (n < 1 || n > 64) throw OptionError("actors", "'" + spec + "'", "counts must be in [1, 64]");
       make(k, n, out);
     }
-    if (out.empty() || out.size() > 64) throw std::invalid_argument("--actors '" + spec + "': between 1 and 64 units");
+    if (out.empty() || out.size() > 64) throw OptionError("actors", "'" + spec + "'", "between 1 and 64 units");
   }
   return out;
 }

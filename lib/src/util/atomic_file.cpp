@@ -2,8 +2,11 @@
 
 #include <unistd.h>
 
-#include <stdexcept>
+#include <cerrno>
+#include <cstring>
 #include <string>
+
+#include "saunter/util/io_error.hpp"
 
 namespace saunter {
 
@@ -11,7 +14,7 @@ AtomicFile::AtomicFile(std::filesystem::path path) : path_(std::move(path)) {
   tmp_ = path_;
   tmp_ += ".tmp." + std::to_string(::getpid());
   out_.open(tmp_, std::ios::out | std::ios::trunc);
-  if (!out_) throw std::invalid_argument("output file " + path_.string() + ": cannot be created (does its directory exist and is it writable?)");
+  if (!out_) throw IoError(path_, std::string("cannot be created: ") + std::strerror(errno));
 }
 
 AtomicFile::~AtomicFile() {
@@ -26,10 +29,10 @@ void AtomicFile::commit() {
   out_.flush();
   const bool ok = static_cast<bool>(out_);
   out_.close();
-  if (!ok) throw std::runtime_error("output file " + path_.string() + ": write failed");
+  if (!ok) throw IoError(path_, "write failed (disk full?)");
   std::error_code ec;
   std::filesystem::rename(tmp_, path_, ec);
-  if (ec) throw std::runtime_error("output file " + path_.string() + ": rename failed: " + ec.message());
+  if (ec) throw IoError(path_, "cannot replace it with " + tmp_.filename().string() + ": " + ec.message());
   committed_ = true;
 }
 

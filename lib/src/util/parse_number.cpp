@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "saunter/util/option_error.hpp"
+
 namespace saunter {
 
 double parse_double(const std::string& text, const std::string& what) {
@@ -13,8 +15,8 @@ double parse_double(const std::string& text, const std::string& what) {
   if (b != e && *b == '+') ++b;
   const auto [p, ec] = std::from_chars(b, e, v);
   if (text.empty() || ec != std::errc() || p != e)
-    throw std::invalid_argument(what + ": '" + text + "' is not a number");
-  if (!std::isfinite(v)) throw std::invalid_argument(what + ": '" + text + "' is not finite");
+    throw OptionError(what, "", "'" + text + "' is not a number");
+  if (!std::isfinite(v)) throw OptionError(what, "", "'" + text + "' is not finite");
   return v;
 }
 

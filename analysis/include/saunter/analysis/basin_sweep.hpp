@@ -21,7 +21,7 @@ namespace saunter::analysis {
 enum class BasinMethod { direct, cell, gcm };
 /// "direct", "cell", "gcm".
 std::string to_string(BasinMethod m);
-/// Throws std::invalid_argument("method ...: must be direct, cell or gcm").
+/// Throws OptionError on "method" unless s is direct, cell or gcm.
 BasinMethod parse_basin_method(const std::string& s);
 
 struct BasinSweepOptions {

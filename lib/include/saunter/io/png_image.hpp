@@ -38,7 +38,7 @@ using PngText = std::vector<std::pair<std::string, std::string>>;
 /// The image as PNG file contents. Throws std::runtime_error if libpng fails.
 std::string encode_png(const RgbImage& img, const PngText& text = {});
 /// Writes the image to `path` atomically (temporary file, then rename). Throws
-/// std::invalid_argument if the file cannot be created, std::runtime_error on a libpng failure.
+/// IoError if the file cannot be created or written, std::runtime_error on a libpng failure.
 void write_png(const std::filesystem::path& path, const RgbImage& img, const PngText& text = {});
 /// Reads an 8-bit RGB (or gray/palette/alpha, converted) PNG; throws std::invalid_argument naming
 /// the file if it cannot be read or is not a PNG. `text` receives its tEXt chunks if given.

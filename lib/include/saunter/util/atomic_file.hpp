@@ -7,8 +7,7 @@ namespace saunter {
 
 class AtomicFile {
  public:
-  /// Opens a temporary file next to `path`; throws std::invalid_argument naming the path if it
-  /// cannot be created.
+  /// Opens a temporary file next to `path`; throws IoError naming the path if it cannot be created.
   explicit AtomicFile(std::filesystem::path path);
   /// Removes the temporary unless commit() succeeded.
   ~AtomicFile();
@@ -16,7 +15,8 @@ class AtomicFile {
   AtomicFile& operator=(const AtomicFile&) = delete;
 
   std::ostream& stream() { return out_; }
-  /// Flushes, closes and renames onto the target; throws std::runtime_error on an I/O failure.
+  /// Flushes, closes and renames onto the target; throws IoError on an I/O failure (the target is
+  /// then unchanged).
   void commit();
   const std::filesystem::path& path() const { return path_; }
 

@@ -4,7 +4,7 @@
 
 namespace saunter {
 
-/// Parses the whole of `text` as a finite double; throws std::invalid_argument naming `what`.
+/// Parses the whole of `text` as a finite double; throws OptionError(what, "", why) otherwise.
 double parse_double(const std::string& text, const std::string& what);
 /// Parses a comma-separated list of finite doubles.
 std::vector<double> parse_double_list(const std::string& text, const std::string& what);

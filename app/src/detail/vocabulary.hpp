@@ -1,16 +1,17 @@
 #pragma once
-// Output pieces shared by the analysis commands: multiplier columns and JSON in the project's
-// vocabulary (mult_re_i, mult_im_i in CSV; {"re", "im"} in JSON).
+// The project's output vocabulary, shared by the jobs: multiplier columns (mult_re_i, mult_im_i)
+// and JSON ({"re", "im"}), section states as {name: value}.
+#include <cmath>
 #include <complex>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
-#include "saunter/analysis/fixed_point.hpp"
 #include "saunter/io/csv_writer.hpp"
+#include "saunter/model/state_vector.hpp"
 
-namespace saunter::cli {
+namespace saunter::app::detail {
 
 inline std::vector<std::string> multiplier_columns(int d) {
   std::vector<std::string> h;
@@ -23,7 +24,8 @@ inline std::vector<std::string> multiplier_columns(int d) {
 
 inline void write_multipliers(CsvWriter& csv, const std::vector<std::complex<double>>& mu, int d) {
   for (int i = 0; i < d; ++i) {
-    const std::complex<double> m = i < static_cast<int>(mu.size()) ? mu[static_cast<std::size_t>(i)] : std::complex<double>(NAN, NAN);
+    const std::complex<double> m =
+        i < static_cast<int>(mu.size()) ? mu[static_cast<std::size_t>(i)] : std::complex<double>(NAN, NAN);
     csv << m.real() << m.imag();
   }
 }
@@ -40,4 +42,6 @@ inline nlohmann::json section_json(const StateVector& s, const std::vector<std::
   return j;
 }
 
-}  // namespace saunter::cli
+inline std::vector<double> to_vector(const StateVector& s) { return std::vector<double>(s.data(), s.data() + s.size()); }
+
+}  // namespace saunter::app::detail

@@ -1,0 +1,23 @@
+# The application layer: one job per command (options + run context -> result that writes its
+# files, gives its JSON document and its report). Every front end (the CLI, Python) calls these.
+add_library(saunter_app
+  src/model_spec.cpp
+  src/start_state.cpp
+  src/resumable_run.cpp
+  src/simulate_job.cpp
+  src/fixed_point_job.cpp
+  src/continue_job.cpp
+  src/bifurcation_job.cpp
+  src/basin_settings.cpp
+  src/basin_job.cpp
+  src/basin_sweep_job.cpp
+  src/compare_job.cpp
+  src/evaluate_job.cpp
+  src/training_spec.cpp
+  src/learning_setup.cpp
+  src/train_job.cpp
+  src/learning_study_job.cpp
+)
+add_library(saunter::app ALIAS saunter_app)
+target_include_directories(saunter_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(saunter_app PUBLIC saunter::analysis saunter::learn saunter::core PRIVATE saunter_warnings)

@@ -1,0 +1,59 @@
+#pragma once
+/// Job `basin`: a basin-of-attraction map over a slice (or box) of the section state, by direct
+/// simulation of every cell or by simple / generalized cell mapping; cell CSV, attractor CSV, PNG.
+/// The direct method is interruptible and resumable by rows.
+#include <optional>
+#include <string>
+
+#include "saunter/app/basin_settings.hpp"
+#include "saunter/app/job_result.hpp"
+#include "saunter/app/model_spec.hpp"
+#include "saunter/app/run_context.hpp"
+#include "saunter/app/start_state.hpp"
+
+namespace saunter::app {
+
+struct BasinOptions {
+  ModelSpec model;
+  BasinGridSpec grid;
+  BasinMethodSettings method;
+  std::string init = "default";       ///< base section state: default | a | b | v1,v2,...
+  std::optional<double> slope;        ///< [rad]; default: the init state's (required with values)
+  bool polish = false;                ///< move the base to the period-1 gait Newton finds from init
+  std::string controller = "passive";
+  std::string out = "basin.csv";      ///< cell CSV
+  std::string attractors;             ///< attractor CSV (default: <out stem>_attractors.csv)
+  std::string png;                    ///< image (default: <out stem>.png)
+  bool no_png = false;                ///< write no image
+  int pixel = 0;                      ///< image pixels per cell, in [0, 64] (0: at least 400 pixels a side)
+};
+
+class BasinResult final : public JobResult {
+ public:
+  BasinOptions options;
+  ModelPtr model;
+  std::string controller;
+  analysis::BasinMethod method = analysis::BasinMethod::direct;
+  StartState base;
+  analysis::BasinGrid grid;
+  analysis::BasinGrid mapped_grid;   ///< cell mappings: the grid actually mapped (a thin box around a slice)
+  analysis::FollowOptions follow;
+  analysis::BasinMap map;
+  analysis::BasinCounts counts;
+  long resumed_rows = 0;
+  double elapsed_seconds = 0.0;
+  std::string attractor_path, png_path;  ///< resolved; png_path "" when no image is written
+  int pixel = 1;
+  nlohmann::json meta;
+  std::string interrupted_note;
+
+  bool complete() const override { return map.complete(); }
+  void write() const override;
+  nlohmann::json json() const override;
+  void report(std::ostream& os) const override;
+  std::string interruption() const override { return interrupted_note; }
+};
+
+BasinResult run_basin(const BasinOptions& options, const RunContext& ctx);
+
+}  // namespace saunter::app

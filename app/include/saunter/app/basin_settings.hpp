@@ -1,0 +1,44 @@
+#pragma once
+/// What the basin jobs (`basin`, `basin-sweep`) share: the grid of starts (slice axes, ranges,
+/// cells, base state) and how each start is followed (directly or by cell mapping).
+#include <array>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "saunter/analysis/basin_grid.hpp"
+#include "saunter/analysis/basin_map.hpp"
+#include "saunter/analysis/basin_sweep.hpp"
+#include "saunter/analysis/cell_mapping.hpp"
+
+namespace saunter::app {
+
+/// The grid as the user names it. Coordinate mode: `axes` (section coordinate names; empty: the
+/// first two) with ranges from `range`/`span` or the model's plausible box. Direction mode: `dir`
+/// (section-state directions through the base) with `range`/`span` as offsets.
+struct BasinGridSpec {
+  std::vector<std::string> axes;                                  ///< fields "axes"
+  std::array<std::vector<double>, 3> dir;                         ///< "dir1" .. "dir3"
+  std::array<std::optional<std::pair<double, double>>, 3> range;  ///< "range1" .. "range3": LO HI
+  std::array<std::optional<double>, 3> span;                      ///< "span1" .. "span3": half-widths
+  std::vector<long> cells{100};                                   ///< "cells": one count, or one per axis
+
+  /// The grid through `base`; OptionError on the fields above.
+  analysis::BasinGrid resolve(const WalkerModel& model, const StateVector& base) const;
+};
+
+/// How each start is followed, and the cell-mapping settings.
+struct BasinMethodSettings {
+  std::string method = "direct";      ///< direct | cell | gcm
+  analysis::FollowOptions follow;     ///< steps per start, convergence, longest period
+  int samples = 3;                    ///< gcm: sample points per axis and cell
+  long outside_steps = 10;            ///< cell mappings: steps an image outside the grid is followed
+  int depth = 5;                      ///< cell mappings of a slice: cells along each left-out direction
+  std::optional<double> depth_span;   ///< half-width of that box (default: 1/8 of the plausible range)
+
+  /// `method` parsed (OptionError on "method").
+  analysis::BasinMethod method_kind() const;
+};
+
+}  // namespace saunter::app

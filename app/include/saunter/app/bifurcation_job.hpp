@@ -1,0 +1,53 @@
+#pragma once
+/// Job `bifurcation`: the final-state (orbit) diagram over slope with the largest Lyapunov exponent;
+/// orbit CSV, optional per-slope summary CSV; interruptible and resumable by slope.
+#include <optional>
+#include <string>
+
+#include "saunter/analysis/orbit_diagram.hpp"
+#include "saunter/app/job_result.hpp"
+#include "saunter/app/model_spec.hpp"
+#include "saunter/app/run_context.hpp"
+#include "saunter/app/start_state.hpp"
+
+namespace saunter::app {
+
+struct BifurcationOptions {
+  ModelSpec model;
+  /// Slope grid, transient, record, chunks, Lyapunov, cluster tolerance. Its `start` is set from
+  /// `init`, its `mode` from `mode` and its `threads` from the run context.
+  analysis::OrbitDiagramOptions diagram;
+  std::string init = "default";       ///< start: default | a | b | v1,v2,... (section state)
+  std::string mode = "fixed";         ///< fixed (every slope from the start) | continue (from the previous slope)
+  std::string controller = "passive";
+  std::string out = "orbit.csv";      ///< orbit CSV, one row per recorded step
+  std::string summary;                ///< per-slope summary CSV ("": none)
+};
+
+class BifurcationResult final : public JobResult {
+ public:
+  BifurcationOptions options;
+  analysis::OrbitDiagramOptions diagram;  ///< as run (start, mode, threads resolved)
+  ModelPtr model;
+  std::string controller;
+  StartState start;
+  analysis::OrbitDiagram orbits;
+  long resumed_slopes = 0;
+  nlohmann::json parameters;  ///< what the numbers depend on (checkpoint identity)
+  nlohmann::json meta;
+  std::string interrupted_note;
+
+  bool complete() const override { return orbits.complete(); }
+  /// The orbit and summary CSVs with their meta.json; removes the checkpoint. Nothing if incomplete.
+  void write() const override;
+  nlohmann::json json() const override;
+  void report(std::ostream& os) const override;
+  std::string interruption() const override { return interrupted_note; }
+};
+
+BifurcationResult run_bifurcation(const BifurcationOptions& options, const RunContext& ctx);
+
+/// "fixed" | "continue" (or the enumerators' names); OptionError on "mode" otherwise.
+analysis::OrbitStartMode parse_orbit_mode(const std::string& mode);
+
+}  // namespace saunter::app

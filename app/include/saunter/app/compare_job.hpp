@@ -1,0 +1,39 @@
+#pragma once
+/// Job `compare`: closed loops side by side over a slope grid (the seed paper's comparison): gait,
+/// stability, basin share of a standard slice, convergence from Table 3 states a and b, cost.
+#include <map>
+#include <string>
+#include <vector>
+
+#include "saunter/analysis/controller_comparison.hpp"
+#include "saunter/app/job_result.hpp"
+#include "saunter/app/model_spec.hpp"
+#include "saunter/app/run_context.hpp"
+
+namespace saunter::app {
+
+struct CompareOptions {
+  ModelSpec model;
+  /// Controllers, slope grid, basin and walk settings, seed (its `threads` come from the context).
+  analysis::ComparisonOptions comparison;
+  std::string out = "compare.csv";  ///< one row per controller and slope
+};
+
+class CompareResult final : public JobResult {
+ public:
+  CompareOptions options;
+  analysis::ComparisonOptions comparison;  ///< as run
+  ModelPtr model;
+  std::vector<analysis::ComparisonRow> rows;
+  nlohmann::json meta;
+
+  /// Slope interval of stable walking per controller: the lowest and highest grid slope with a stable gait.
+  std::map<std::string, std::pair<double, double>> stable_intervals() const;
+  void write() const override;
+  nlohmann::json json() const override;
+  void report(std::ostream& os) const override;
+};
+
+CompareResult run_compare(const CompareOptions& options, const RunContext& ctx);
+
+}  // namespace saunter::app

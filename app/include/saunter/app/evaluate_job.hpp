@@ -1,0 +1,46 @@
+#pragma once
+/// Job `evaluate`: a policy (or any controller) on the fixed evaluation set (docs/learning.md):
+/// per-case CSV and a summary of success by slope and from Table 3 states a and b.
+#include <string>
+
+#include "saunter/analysis/policy_evaluation.hpp"
+#include "saunter/app/job_result.hpp"
+#include "saunter/app/model_spec.hpp"
+#include "saunter/app/run_context.hpp"
+
+namespace saunter::app {
+
+struct EvaluateOptions {
+  /// model "" means: the policy's model (or arc-foot for a controller); a model named here must be
+  /// the policy's.
+  ModelSpec model = [] {
+    ModelSpec m;
+    m.model.clear();
+    return m;
+  }();
+  std::string policy;       ///< policy JSON file (docs/policy-format.md) ...
+  std::string controller;   ///< ... or a controller spec: exactly one of the two
+  analysis::EvaluationSetOptions set;
+  std::string out = "evaluation.csv";  ///< one row per case
+};
+
+class EvaluateResult final : public JobResult {
+ public:
+  EvaluateOptions options;
+  ModelPtr model;
+  std::string controller;
+  analysis::EvaluationSet set;
+  analysis::EvaluationReport report_data;
+  int threads = 0;
+  nlohmann::json meta;
+
+  nlohmann::json options_json() const;
+  nlohmann::json summary_json() const;
+  void write() const override;
+  nlohmann::json json() const override;
+  void report(std::ostream& os) const override;
+};
+
+EvaluateResult run_evaluate(const EvaluateOptions& options, const RunContext& ctx);
+
+}  // namespace saunter::app

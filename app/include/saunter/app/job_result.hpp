@@ -1,0 +1,31 @@
+#pragma once
+/// What every job returns: its numbers (members of the concrete result), and the three ways to
+/// hand them on, in the spirit of Ceres' Solver::Summary.
+#include <iosfwd>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace saunter::app {
+
+class JobResult {
+ public:
+  virtual ~JobResult() = default;
+  /// False if the run was stopped (RunContext::stop) before the end; its finished work is kept in
+  /// its checkpoint and interruption() says how to go on.
+  virtual bool complete() const { return true; }
+  /// Writes the job's files (CSV, meta.json, images, policies) atomically and clears its
+  /// checkpoint. An incomplete result writes what it can stand behind (training: the best policy so
+  /// far), or nothing. Throws IoError naming a file that could not be written.
+  virtual void write() const = 0;
+  /// The job's JSON document (the CLI's --json).
+  virtual nlohmann::json json() const = 0;
+  /// The brief report for a person.
+  virtual void report(std::ostream& os) const = 0;
+  /// Whether report() and json() mean something for an incomplete run.
+  virtual bool reports_when_incomplete() const { return false; }
+  /// For an incomplete run: what is finished, where it is kept, how to resume.
+  virtual std::string interruption() const { return {}; }
+};
+
+}  // namespace saunter::app

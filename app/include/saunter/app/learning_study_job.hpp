@@ -1,0 +1,60 @@
+#pragma once
+/// Job `learning-study`: the seed's Table 2 study. Trains each noise allocation (DDPG+PER and the
+/// Ape-X DPG presets) for several seeds; learning curves (success rate against wall time and
+/// updates) and a summary: wall time, updates and environment steps to the success threshold,
+/// final and best success, with the paper's learning times beside them. Each finished run is kept
+/// in <out>/runs/, so an interrupted study resumes where it stopped.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "saunter/app/job_result.hpp"
+#include "saunter/app/run_context.hpp"
+#include "saunter/app/training_spec.hpp"
+
+namespace saunter::app {
+
+struct LearningStudyOptions {
+  TrainingSpec training;  ///< every run's settings; algo, actors, seed and stop_at are set per run
+  std::vector<std::string> presets{"ddpg", "apex-2", "apex-4", "apex-6"};
+  int seeds = 3;                 ///< seeds per preset, in [1, 100]
+  std::uint64_t first_seed = 1;  ///< seeds are first_seed, first_seed + 1, ...
+  double threshold = 0.95;       ///< success rate that counts as learned, in (0, 1]
+  bool full_budget = false;      ///< keep training after the threshold
+  std::string out = "learning-study";  ///< output directory
+};
+
+/// One finished run of the study.
+struct StudyRun {
+  std::string preset;
+  std::uint64_t seed = 0;
+  bool reached = false;
+  double time_to_threshold = NAN, updates_to_threshold = NAN, steps_to_threshold = NAN;
+  double final_success = NAN, best_success = NAN, wall_time = NAN, updates = NAN, env_steps = NAN;
+  std::vector<learn::LogRow> curve;
+};
+
+class LearningStudyResult final : public JobResult {
+ public:
+  LearningStudyOptions options;
+  std::vector<StudyRun> runs;  ///< finished runs (all of them unless interrupted)
+  bool interrupted = false;
+  nlohmann::json meta;
+
+  bool complete() const override { return !interrupted; }
+  bool reports_when_incomplete() const override { return true; }
+  /// curves.csv and summary.csv over the finished runs (also for a stopped study).
+  void write() const override;
+  nlohmann::json json() const override;
+  void report(std::ostream& os) const override;
+  std::string interruption() const override {
+    return "interrupted; rerun the same command to resume (finished runs are kept)";
+  }
+};
+
+LearningStudyResult run_learning_study(const LearningStudyOptions& options, const RunContext& ctx);
+
+/// The seed paper's learning time of a preset (Table 2) [h]; NaN for others.
+double paper_hours(const std::string& preset);
+
+}  // namespace saunter::app

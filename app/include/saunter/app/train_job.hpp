@@ -1,0 +1,50 @@
+#pragma once
+/// Job `train`: DDPG with prioritized replay, or Ape-X DPG, on the walking MDP (docs/learning.md).
+/// Writes the best policy (by evaluation success) and the learning curve; a stopped run still
+/// writes them and leaves a checkpoint that a resumed run continues.
+#include <functional>
+#include <string>
+
+#include "saunter/app/job_result.hpp"
+#include "saunter/app/run_context.hpp"
+#include "saunter/app/training_spec.hpp"
+#include "saunter/control/policy_network.hpp"
+#include "saunter/learn/trainer.hpp"
+
+namespace saunter::app {
+
+struct TrainOptions {
+  TrainingSpec training;
+  std::string out = "policy.json";  ///< best policy (saunter-policy JSON)
+  std::string log = "curve.csv";    ///< learning curve CSV
+  std::string checkpoint;           ///< checkpoint file (default: <out>.ckpt)
+  /// Called after each evaluation with the new learning-curve row (e.g. to print it).
+  std::function<void(const learn::LogRow&)> on_row;
+};
+
+class TrainResult final : public JobResult {
+ public:
+  TrainOptions options;
+  std::string checkpoint;        ///< resolved path
+  std::string resume_hint;       ///< RunContext::resume_hint of the run
+  learn::TrainingResult result;
+  long env_steps = 0;
+  long evaluation_cases = 0;
+  PolicyNetwork policy;          ///< the best actor as a policy file
+  nlohmann::json curve_meta;
+
+  bool complete() const override { return !result.interrupted; }
+  bool reports_when_incomplete() const override { return true; }
+  /// The learning curve and the best policy (also for a stopped run).
+  void write() const override;
+  nlohmann::json json() const override;
+  void report(std::ostream& os) const override;
+  std::string interruption() const override;
+};
+
+TrainResult run_train(const TrainOptions& options, const RunContext& ctx);
+
+/// The learning-curve CSV of `rows`, with `meta` beside it.
+void write_learning_curve(const std::string& path, const std::vector<learn::LogRow>& rows, const nlohmann::json& meta);
+
+}  // namespace saunter::app

@@ -1,0 +1,45 @@
+#pragma once
+/// A training run as the user describes it (algorithm, noise allocation, budget, hyper-parameters,
+/// the walking MDP and the evaluation set), and what it resolves to: the options of learn::Trainer.
+/// What `train` and `learning-study` share.
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "saunter/analysis/policy_evaluation.hpp"
+#include "saunter/learn/trainer.hpp"
+#include "saunter/learn/walking_env.hpp"
+
+namespace saunter::app {
+
+struct TrainingSpec {
+  std::string model = "arc-foot";
+  std::string algo = "ddpg";     ///< ddpg | apex
+  std::string actors;            ///< noise allocation (apex default apex-4; ddpg: one unit, default ou:1)
+  std::string per = "on";        ///< prioritized replay: on | off
+  std::uint64_t seed = 1;        ///< run seed (every random stream derives from it)
+  std::string budget = "10m";    ///< wall time (10m, 90s, 1.5h) or updates (20000-updates)
+  bool lockstep = false;         ///< apex: units and learner in one thread, bit-identical for a seed
+  int eval_threads = 2;          ///< threads of each evaluation, in [1, 64]
+  double stop_at = 0.0;          ///< stop once the evaluation success reaches this (0: whole budget)
+  learn::TrainerOptions trainer; ///< hyper-parameters; units.front() is the noise template
+  std::optional<double> ratio;   ///< learner updates per inserted transition (default 1 ddpg, 0.25 apex)
+  std::optional<int> unit_batch, sync_every;  ///< apex (defaults 16, 64)
+  learn::WalkingEnvOptions env;
+  analysis::EvaluationSetOptions eval;
+
+  /// The spec with algo, actors, per, budget and seed applied to `trainer`, validated (OptionError
+  /// naming the field, or the learn library's std::invalid_argument).
+  TrainingSpec resolved() const;
+  /// The parameters that define the run (meta.json, the policy file, checkpoint identity); call on
+  /// a resolved spec.
+  nlohmann::json describe() const;
+};
+
+/// "10m", "90s", "1.5h", "20000-updates" (or "20000updates") into the trainer's budget fields;
+/// OptionError on "budget".
+void parse_budget(const std::string& s, learn::TrainerOptions& opt);
+
+}  // namespace saunter::app

@@ -1,0 +1,262 @@
+#include "saunter/app/basin_job.hpp"
+
+#include <chrono>
+#include <filesystem>
+#include <iomanip>
+#include <ostream>
+#include <sstream>
+
+#include "detail/vocabulary.hpp"
+#include "saunter/analysis/basin_output.hpp"
+#include "saunter/analysis/closed_loop.hpp"
+#include "saunter/analysis/fixed_point.hpp"
+#include "saunter/app/progress_sink.hpp"
+#include "saunter/app/resumable_run.hpp"
+#include "saunter/io/png_image.hpp"
+#include "saunter/io/run_metadata.hpp"
+#include "saunter/sim/step_map.hpp"
+#include "saunter/util/format.hpp"
+#include "saunter/util/option_error.hpp"
+#include "saunter/util/output_path.hpp"
+
+namespace saunter::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string pct(long n, long total) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(2) << 100.0 * static_cast<double>(n) / static_cast<double>(std::max(1L, total))
+    << "%";
+  return s.str();
+}
+
+nlohmann::json counts_json(const analysis::BasinCounts& c) {
+  return {{"total", c.total}, {"converged", c.converged}, {"walking", c.walking},
+          {"fell", c.fell},   {"invalid", c.invalid},     {"outside", c.outside}};
+}
+
+nlohmann::json attractors_json(const analysis::BasinMap& m, const analysis::BasinCounts& c,
+                               const std::vector<std::string>& names) {
+  nlohmann::json ja = nlohmann::json::array();
+  for (const auto& a : m.attractors) {
+    nlohmann::json orbit = nlohmann::json::array();
+    for (const auto& p : a.orbit) orbit.push_back(detail::section_json(p, names));
+    const long n = c.per_attractor[static_cast<std::size_t>(a.id - 1)];
+    ja.push_back({{"id", a.id},
+                  {"period", a.period},
+                  {"orbit", orbit},
+                  {"gait_period", a.gait_period},
+                  {"spectral_radius", a.spectral_radius},
+                  {"multipliers", detail::multipliers_json(a.multipliers)},
+                  {"cells", n},
+                  {"fraction", static_cast<double>(n) / static_cast<double>(std::max(1L, c.total))}});
+  }
+  return ja;
+}
+
+}  // namespace
+
+BasinResult run_basin(const BasinOptions& o, const RunContext& ctx) {
+  // Every input is checked before anything runs or is written.
+  BasinResult r;
+  r.options = o;
+  r.model = o.model.make();
+  const IntegratorOptions iopt = o.model.integrator_options();
+  r.method = o.method.method_kind();
+  r.base = resolve_start(o.init, o.slope, *r.model, true);
+  const auto ctl = analysis::make_closed_loop(o.controller, r.model, iopt, r.base.slope);
+  r.controller = ctl->name();
+  if (o.polish) {
+    StepMap map(r.model, iopt);
+    const analysis::FixedPoint fp = analysis::find_fixed_point(map, r.base.section, r.base.slope, *ctl);
+    if (!fp.converged())
+      throw OptionError("polish", "", "Newton from the {init} state found no period-1 gait at slope " +
+                                          std::to_string(r.base.slope) + " (" + fp.message + ")");
+    r.base.section = fp.state;
+    r.base.source += ", polished to its period-1 gait by Newton";
+  }
+  r.grid = o.grid.resolve(*r.model, r.base.section);
+  r.follow = o.method.follow;
+  r.follow.validate();
+  const bool direct = r.method == analysis::BasinMethod::direct;
+  analysis::DirectBasinOptions dopt;
+  dopt.grid = r.grid;
+  dopt.slope = r.base.slope;
+  dopt.follow = r.follow;
+  dopt.threads = ctx.threads;
+  analysis::CellMappingOptions copt;
+  copt.grid = r.grid;
+  copt.slope = r.base.slope;
+  copt.method = r.method == analysis::BasinMethod::gcm ? analysis::CellMappingMethod::generalized
+                                                        : analysis::CellMappingMethod::simple;
+  copt.samples = o.method.samples;
+  copt.outside_steps = o.method.outside_steps;
+  copt.depth = o.method.depth;
+  copt.depth_span = o.method.depth_span;
+  copt.follow = r.follow;
+  copt.threads = ctx.threads;
+  if (direct) dopt.validate(*r.model);
+  else copt.validate(*r.model);
+  r.attractor_path = o.attractors.empty() ? sibling_path(o.out, "_attractors.csv").string() : o.attractors;
+  const bool want_png = !o.no_png && r.grid.dim() <= 2;
+  if (!o.png.empty() && r.grid.dim() > 2) throw OptionError("png", o.png, "a 3-axis map has no image (use a 2-D slice)");
+  require_option(o.pixel >= 0 && o.pixel <= 64, "pixel", std::to_string(o.pixel), "must be in [0, 64] (0: automatic)");
+  r.pixel = o.pixel > 0 ? o.pixel : analysis::auto_pixel(r.grid);
+  if (want_png) r.png_path = o.png.empty() ? sibling_path(o.out, ".png").string() : o.png;
+  check_output_path("out", o.out);
+  check_output_path("attractors", r.attractor_path);
+  if (want_png) check_output_path("png", r.png_path);
+  check_distinct_outputs("out", o.out, "attractors", r.attractor_path);
+  if (want_png) {
+    check_distinct_outputs("out", o.out, "png", r.png_path);
+    check_distinct_outputs("attractors", r.attractor_path, "png", r.png_path);
+    const long nx = r.grid.axes[0].cells, ny = r.grid.dim() > 1 ? r.grid.axes[1].cells : 1;
+    if (nx * r.pixel > 65536 || ny * r.pixel > 65536)
+      throw OptionError("pixel", std::to_string(r.pixel), "the image would exceed 65536 pixels a side");
+  }
+  require_option(!ctx.resume || direct, "resume", "",
+                 "only the direct method keeps a checkpoint (a cell mapping is rerun whole)");
+
+  const nlohmann::json params = direct ? analysis::direct_basin_parameters(*r.model, *ctl, iopt, dopt)
+                                       : analysis::cell_mapping_parameters(*r.model, *ctl, iopt, copt);
+  if (!direct) r.mapped_grid = analysis::cell_mapping_grid(*r.model, copt);
+  analysis::BasinPartial finished;
+  std::optional<ResumableRun> run;
+  if (direct) {
+    run.emplace(ctx, "out", o.out, PartialResults::path(o.out), analysis::BasinCheckpoint::exists(o.out, *r.model));
+    if (run->resuming()) finished = analysis::BasinCheckpoint::load(o.out, *r.model, r.grid, params);
+  }
+  r.resumed_rows = static_cast<long>(finished.rows.size());
+
+  nlohmann::json& meta = r.meta;
+  meta = make_run_metadata(ctx.command_line, *r.model, *ctl, iopt, std::nullopt);
+  meta["command"] = "basin";
+  meta["method"] = to_string(r.method);
+  meta["slope"] = r.base.slope;
+  meta["grid"] = r.grid.to_json(*r.model);
+  meta["follow"] = analysis::follow_options_json(r.follow);
+  if (!direct) {
+    meta["samples_per_axis"] = params["samples_per_axis"];
+    meta["outside_steps"] = copt.outside_steps;
+    meta["mapped_grid"] = params["mapped_grid"];
+  }
+  meta["threads"] = direct ? dopt.resolved_threads() : copt.resolved_threads();
+  meta["base_section"] = detail::to_vector(r.base.section);
+  meta["base_section_names"] = r.model->section_names();
+  meta["base_source"] = r.base.source;
+  meta["resumed_rows"] = r.resumed_rows;
+  meta["cell_csv"] = fs::path(o.out).filename().string();
+  meta["attractor_csv"] = fs::path(r.attractor_path).filename().string();
+
+  const auto t0 = std::chrono::steady_clock::now();
+  {
+    const long cells_done = r.resumed_rows * r.grid.row_length();
+    const long to_map = direct ? r.grid.cell_count() : r.mapped_grid.cell_count();
+    ScopedProgress progress(ctx.progress, to_map, "cells", cells_done);
+    if (direct) {
+      nlohmann::json pmeta;
+      pmeta["parameters"] = params;
+      pmeta["command_line"] = ctx.command_line;
+      pmeta["version"] = saunter_version();
+      pmeta["out"] = o.out;
+      analysis::BasinCheckpoint checkpoint(o.out, *r.model, pmeta, finished);
+      analysis::BasinHooks hooks;
+      hooks.stop = ctx.stop;
+      hooks.on_row_done = [&](long row, const std::vector<analysis::CellOutcome>& cells) {
+        checkpoint.append_row(row, cells);
+        progress.advance(static_cast<long>(cells.size()));
+      };
+      hooks.on_attractor = [&](const analysis::Attractor& att) { checkpoint.append_attractor(att); };
+      r.map = analysis::direct_basin_map(r.model, iopt, *ctl, dopt, finished, hooks);
+      checkpoint.close();
+    } else {
+      analysis::CellMappingHooks hooks;
+      hooks.stop = ctx.stop;
+      hooks.on_cells_mapped = [&](long n) { progress.advance(n); };
+      r.map = analysis::cell_mapping_basin_map(r.model, iopt, *ctl, copt, hooks);
+    }
+  }
+  r.elapsed_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!r.map.complete()) {
+    r.interrupted_note = direct ? run->interruption(std::to_string(r.map.finished_rows()) + " of " +
+                                                    std::to_string(r.grid.row_count()) + " rows finished")
+                                : "interrupted: a cell mapping keeps no checkpoint; nothing was written";
+    return r;
+  }
+  r.counts = count_outcomes(r.map);
+  meta["counts"] = counts_json(r.counts);
+  meta["attractors"] = r.map.attractors.size();
+  if (!r.png_path.empty())
+    meta["image"] = analysis::basin_image_json(*r.model, r.map, r.pixel, fs::path(r.png_path).filename().string());
+  return r;
+}
+
+void BasinResult::write() const {
+  if (!complete()) return;
+  analysis::write_basin_csv(options.out, *model, map);
+  write_metadata_beside(options.out, meta);
+  analysis::write_attractor_csv(attractor_path, *model, map);
+  write_metadata_beside(attractor_path, meta);
+  if (!png_path.empty()) {
+    const nlohmann::json img = meta["image"];
+    write_png(png_path, analysis::basin_image(map, pixel),
+              {{"Software", std::string("saunter ") + saunter_version()}, {"saunter-basin", img.dump()}});
+    if (meta_path_for(png_path) != meta_path_for(options.out)) write_metadata_beside(png_path, meta);
+  }
+  if (method == analysis::BasinMethod::direct) analysis::BasinCheckpoint::remove(options.out, *model);
+}
+
+nlohmann::json BasinResult::json() const {
+  const auto names = model->section_names();
+  nlohmann::json j;
+  j["model"] = model->name();
+  j["controller"] = controller;
+  j["method"] = to_string(method);
+  j["slope"] = base.slope;
+  j["grid"] = grid.to_json(*model);
+  j["base"] = detail::section_json(base.section, names);
+  j["base_source"] = base.source;
+  j["counts"] = counts_json(counts);
+  j["attractors"] = attractors_json(map, counts, names);
+  j["resumed_rows"] = resumed_rows;
+  j["elapsed_seconds"] = elapsed_seconds;
+  j["out"] = options.out;
+  j["attractor_csv"] = attractor_path;
+  j["png"] = png_path.empty() ? nlohmann::json(nullptr) : nlohmann::json(png_path);
+  return j;
+}
+
+void BasinResult::report(std::ostream& os) const {
+  const auto axis_names = grid.axis_names(*model);
+  os << "model " << model->name() << ", controller " << controller << ", slope " << base.slope << ", "
+     << to_string(method) << " map of ";
+  for (int k = 0; k < grid.dim(); ++k) {
+    const auto& ax = grid.axes[static_cast<std::size_t>(k)];
+    os << (k ? " x " : "") << ax.cells << " " << axis_names[static_cast<std::size_t>(k)] << " in [" << ax.lo << ", "
+       << ax.hi << "]";
+  }
+  if (method == analysis::BasinMethod::direct) {
+    os << " (" << counts.total << " cells, up to " << follow.max_steps << " steps each)\n";
+  } else {
+    os << " (" << counts.total << " cells";
+    if (mapped_grid.dim() > grid.dim()) os << ", the middle layer of " << mapped_grid.cell_count() << " mapped cells";
+    os << ")\n";
+  }
+  if (resumed_rows > 0) os << "resumed: " << resumed_rows << " rows were taken from the checkpoint\n";
+  os << "  converged " << counts.converged << " (" << pct(counts.converged, counts.total) << ")\n";
+  for (const auto& att : map.attractors) {
+    os << "    attractor " << att.id << ": period " << att.period << " at (";
+    for (Eigen::Index i = 0; i < att.orbit[0].size(); ++i) os << (i ? ", " : "") << att.orbit[0][i];
+    const long n = counts.per_attractor[static_cast<std::size_t>(att.id - 1)];
+    os << "), spectral radius " << att.spectral_radius << ", " << n << " cells (" << pct(n, counts.total) << ")\n";
+  }
+  os << "  walking " << counts.walking << " (" << pct(counts.walking, counts.total) << ")\n";
+  os << "  fell " << counts.fell << " (" << pct(counts.fell, counts.total) << ")\n";
+  if (counts.invalid) os << "  invalid " << counts.invalid << " (" << pct(counts.invalid, counts.total) << ")\n";
+  if (counts.outside) os << "  outside " << counts.outside << " (" << pct(counts.outside, counts.total) << ")\n";
+  os << "wrote " << options.out << ", " << attractor_path << (png_path.empty() ? std::string() : ", " + png_path)
+     << " in " << std::setprecision(3) << elapsed_seconds << " s\n";
+}
+
+}  // namespace saunter::app

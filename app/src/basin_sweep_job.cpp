@@ -1,0 +1,156 @@
+#include "saunter/app/basin_sweep_job.hpp"
+
+#include <algorithm>
+#include <iomanip>
+#include <ostream>
+#include <sstream>
+
+#include "detail/vocabulary.hpp"
+#include "saunter/analysis/closed_loop.hpp"
+#include "saunter/app/progress_sink.hpp"
+#include "saunter/app/resumable_run.hpp"
+#include "saunter/io/partial_results.hpp"
+#include "saunter/io/run_metadata.hpp"
+#include "saunter/util/output_path.hpp"
+
+namespace saunter::app {
+
+BasinSweepResult run_basin_sweep(const BasinSweepJobOptions& o, const RunContext& ctx) {
+  BasinSweepResult r;
+  r.options = o;
+  r.model = o.model.make();
+  const IntegratorOptions iopt = o.model.integrator_options();
+  const analysis::BasinMethod method = o.method.method_kind();
+  r.base = resolve_start(o.init, std::nullopt, *r.model, false);
+  const auto ctl = analysis::make_closed_loop(o.controller, r.model, iopt, std::nullopt);
+  r.controller = ctl->name();
+  analysis::BasinSweepOptions& opt = r.sweep;
+  opt.grid = o.grid.resolve(*r.model, r.base.section);
+  opt.slope_min = o.slope_min;
+  opt.slope_max = o.slope_max;
+  opt.slope_count = o.slope_count;
+  opt.method = method;
+  opt.follow = o.method.follow;
+  opt.follow.validate();
+  opt.samples = o.method.samples;
+  opt.outside_steps = o.method.outside_steps;
+  opt.depth = o.method.depth;
+  opt.depth_span = o.method.depth_span;
+  opt.threads = ctx.threads;
+  opt.branch_tol = o.branch_tol;
+  opt.validate(*r.model);
+  check_output_path("out", o.out);
+
+  const nlohmann::json params = analysis::basin_sweep_parameters(*r.model, *ctl, iopt, opt);
+  const ResumableRun run(ctx, "out", o.out, PartialResults::path(o.out),
+                         analysis::BasinSweepCheckpoint::exists(o.out, *r.model));
+  std::vector<analysis::SlopeBasins> finished;
+  if (run.resuming()) finished = analysis::BasinSweepCheckpoint::load(o.out, *r.model, opt, params);
+  r.resumed_slopes = static_cast<long>(finished.size());
+
+  nlohmann::json& meta = r.meta;
+  meta = make_run_metadata(ctx.command_line, *r.model, *ctl, iopt, std::nullopt);
+  meta["command"] = "basin-sweep";
+  meta["method"] = to_string(method);
+  meta["slope_min"] = opt.slope_min;
+  meta["slope_max"] = opt.slope_max;
+  meta["slope_count"] = opt.slope_count;
+  meta["grid"] = opt.grid.to_json(*r.model);
+  meta["follow"] = analysis::follow_options_json(opt.follow);
+  meta["samples_per_axis"] = params["samples_per_axis"];
+  meta["outside_steps"] = params["outside_steps"];
+  if (params.contains("mapped_grid")) meta["mapped_grid"] = params["mapped_grid"];
+  meta["branch_tol"] = opt.branch_tol;
+  meta["threads"] = ctx.threads;
+  meta["base_section"] = detail::to_vector(r.base.section);
+  meta["base_section_names"] = r.model->section_names();
+  meta["base_source"] = r.base.source;
+  meta["resumed_slopes"] = r.resumed_slopes;
+  meta["fraction_of"] = opt.grid.dim() == 3 ? "volume of the 3-D box"
+                        : opt.grid.dim() == 2 ? "area of the 2-D slice"
+                                              : "length of the 1-D grid";
+  {
+    nlohmann::json pmeta;
+    pmeta["parameters"] = params;
+    pmeta["command_line"] = ctx.command_line;
+    pmeta["version"] = saunter_version();
+    pmeta["out"] = o.out;
+    analysis::BasinSweepCheckpoint checkpoint(o.out, *r.model, pmeta, finished);
+    const long cells = opt.cells_per_map(*r.model);
+    ScopedProgress progress(ctx.progress, cells * opt.slope_count, "cells", cells * r.resumed_slopes);
+    analysis::BasinSweepHooks hooks;
+    hooks.stop = ctx.stop;
+    hooks.on_slope_done = [&](const analysis::SlopeBasins& s) { checkpoint.append(s); };
+    hooks.on_cells = [&](long n) { progress.advance(n); };
+    r.slopes = analysis::basin_sweep(r.model, iopt, *ctl, opt, std::move(finished), hooks);
+    checkpoint.close();
+  }
+  if (!r.complete())
+    r.interrupted_note = run.interruption(std::to_string(r.slopes.size()) + " of " + std::to_string(opt.slope_count) +
+                                          " slopes finished");
+  return r;
+}
+
+void BasinSweepResult::write() const {
+  if (!complete()) return;
+  analysis::write_basin_sweep_csv(options.out, *model, slopes);
+  write_metadata_beside(options.out, meta);
+  analysis::BasinSweepCheckpoint::remove(options.out, *model);
+}
+
+nlohmann::json BasinSweepResult::json() const {
+  const auto names = model->section_names();
+  nlohmann::json j;
+  j["model"] = model->name();
+  j["controller"] = controller;
+  j["method"] = to_string(sweep.method);
+  j["slope_min"] = sweep.slope_min;
+  j["slope_max"] = sweep.slope_max;
+  j["slopes"] = sweep.slope_count;
+  j["grid"] = sweep.grid.to_json(*model);
+  j["resumed_slopes"] = resumed_slopes;
+  nlohmann::json js = nlohmann::json::array();
+  for (const analysis::SlopeBasins& s : slopes) {
+    const double total = static_cast<double>(std::max(1L, s.total));
+    nlohmann::json ja = nlohmann::json::array();
+    for (const auto& x : s.attractors)
+      ja.push_back({{"attractor", x.attractor.id},
+                    {"branch", x.branch},
+                    {"period", x.attractor.period},
+                    {"point", detail::section_json(x.attractor.orbit[0], names)},
+                    {"spectral_radius", x.attractor.spectral_radius},
+                    {"cells", x.cells},
+                    {"fraction", static_cast<double>(x.cells) / total}});
+    js.push_back({{"slope", s.slope},
+                  {"cells", s.total},
+                  {"attractors", ja},
+                  {"walking", static_cast<double>(s.walking) / total},
+                  {"fell", static_cast<double>(s.fell) / total},
+                  {"invalid", static_cast<double>(s.invalid) / total},
+                  {"outside", static_cast<double>(s.outside) / total}});
+  }
+  j["per_slope"] = js;
+  j["out"] = options.out;
+  return j;
+}
+
+void BasinSweepResult::report(std::ostream& os) const {
+  os << "model " << model->name() << ", controller " << controller << ", " << to_string(sweep.method) << " maps of "
+     << sweep.grid.cell_count() << " cells at " << sweep.slope_count << " slopes in [" << sweep.slope_min << ", "
+     << sweep.slope_max << "] rad\n";
+  if (resumed_slopes > 0) os << "resumed: " << resumed_slopes << " slopes were taken from the checkpoint\n";
+  os << "  slope        basin fractions (branch: fraction), fell\n";
+  for (const analysis::SlopeBasins& s : slopes) {
+    const double total = static_cast<double>(std::max(1L, s.total));
+    std::ostringstream line;
+    line << "  " << std::left << std::setw(12) << std::setprecision(6) << s.slope << " ";
+    for (const auto& x : s.attractors)
+      line << "b" << x.branch << " (period " << x.attractor.period << "): " << std::setprecision(4)
+           << static_cast<double>(x.cells) / total << "  ";
+    line << "fell " << std::setprecision(4) << static_cast<double>(s.fell) / total;
+    os << line.str() << "\n";
+  }
+  os << "wrote " << options.out << "\n";
+}
+
+}  // namespace saunter::app

@@ -1,0 +1,178 @@
+#include "saunter/app/bifurcation_job.hpp"
+
+#include <iomanip>
+#include <map>
+#include <ostream>
+#include <sstream>
+
+#include "detail/vocabulary.hpp"
+#include "saunter/analysis/closed_loop.hpp"
+#include "saunter/app/progress_sink.hpp"
+#include "saunter/app/resumable_run.hpp"
+#include "saunter/io/run_metadata.hpp"
+#include "saunter/util/option_error.hpp"
+#include "saunter/util/output_path.hpp"
+
+namespace saunter::app {
+namespace {
+
+using analysis::OrbitCheckpoint;
+using analysis::OrbitRegime;
+
+std::string regime_label(const analysis::RegimeRange& r) {
+  return r.regime == OrbitRegime::periodic ? "period " + std::to_string(r.period) : to_string(r.regime);
+}
+
+std::string regime_key(const analysis::RegimeRange& r) {
+  return r.regime == OrbitRegime::periodic ? "period_" + std::to_string(r.period) : to_string(r.regime);
+}
+
+}  // namespace
+
+analysis::OrbitStartMode parse_orbit_mode(const std::string& m) {
+  if (m == "fixed" || m == "fixed_start") return analysis::OrbitStartMode::fixed_start;
+  if (m == "continue" || m == "continue_from_previous") return analysis::OrbitStartMode::continue_from_previous;
+  throw OptionError("mode", m,
+                    "must be fixed (every slope from the start) or continue (each slope from the previous slope's "
+                    "final state)");
+}
+
+BifurcationResult run_bifurcation(const BifurcationOptions& o, const RunContext& ctx) {
+  // Every input is checked before anything runs or is written.
+  BifurcationResult r;
+  r.options = o;
+  r.model = o.model.make();
+  const IntegratorOptions iopt = o.model.integrator_options();
+  r.start = resolve_start(o.init, std::nullopt, *r.model, false);
+  const auto ctl = analysis::make_closed_loop(o.controller, r.model, iopt, std::nullopt);
+  r.controller = ctl->name();
+  analysis::OrbitDiagramOptions& opt = r.diagram;
+  opt = o.diagram;
+  opt.start = r.start.section;
+  opt.mode = parse_orbit_mode(o.mode);
+  opt.threads = ctx.threads;
+  opt.validate(*r.model);
+  check_output_path("out", o.out);
+  if (!o.summary.empty()) {
+    check_output_path("summary", o.summary);
+    check_distinct_outputs("out", o.out, "summary", o.summary);
+  }
+
+  r.parameters = analysis::orbit_diagram_parameters(*r.model, *ctl, iopt, opt);
+  const ResumableRun run(ctx, "out", o.out, OrbitCheckpoint::orbit_path(o.out), OrbitCheckpoint::exists(o.out));
+  std::vector<analysis::SlopeOrbit> finished;
+  if (run.resuming()) finished = OrbitCheckpoint::load(o.out, *r.model, opt, r.parameters);
+  r.resumed_slopes = static_cast<long>(finished.size());
+
+  nlohmann::json& meta = r.meta;
+  meta = make_run_metadata(ctx.command_line, *r.model, *ctl, iopt, std::nullopt);
+  meta["command"] = "bifurcation";
+  meta["slope_min"] = opt.slope_min;
+  meta["slope_max"] = opt.slope_max;
+  meta["slope_count"] = opt.slope_count;
+  meta["transient"] = opt.transient;
+  meta["record"] = opt.record;
+  meta["mode"] = to_string(opt.mode);
+  meta["chunks"] = r.parameters["chunks"];
+  meta["threads"] = opt.resolved_threads();
+  meta["lyapunov"] = opt.lyapunov;
+  meta["cluster_tol"] = opt.cluster_tol;
+  meta["initial_section"] = detail::to_vector(opt.start);
+  meta["initial_section_names"] = r.model->section_names();
+  meta["initial_source"] = r.start.source;
+  meta["resumed_slopes"] = r.resumed_slopes;
+
+  nlohmann::json pmeta;
+  pmeta["parameters"] = r.parameters;
+  pmeta["command_line"] = ctx.command_line;
+  pmeta["version"] = saunter_version();
+  pmeta["out"] = o.out;
+  {
+    OrbitCheckpoint checkpoint(o.out, *r.model, pmeta, finished);
+    ScopedProgress progress(ctx.progress, opt.slope_count, "slopes", r.resumed_slopes);
+    analysis::OrbitDiagramHooks hooks;
+    hooks.stop = ctx.stop;
+    hooks.on_slope_done = [&](const analysis::SlopeOrbit& s) {
+      checkpoint.append(s);
+      progress.advance();
+    };
+    r.orbits = analysis::orbit_diagram(r.model, iopt, *ctl, opt, std::move(finished), hooks);
+  }
+  if (!r.orbits.complete())
+    r.interrupted_note = run.interruption(std::to_string(r.orbits.finished()) + " of " +
+                                          std::to_string(opt.slope_count) + " slopes finished");
+  return r;
+}
+
+void BifurcationResult::write() const {
+  if (!complete()) return;
+  analysis::write_orbit_csv(options.out, *model, orbits);
+  write_metadata_beside(options.out, meta);
+  if (!options.summary.empty()) {
+    analysis::write_orbit_summary_csv(options.summary, orbits);
+    write_metadata_beside(options.summary, meta);
+  }
+  OrbitCheckpoint::remove(options.out);
+}
+
+nlohmann::json BifurcationResult::json() const {
+  const std::vector<analysis::RegimeRange> ranges = analysis::regime_ranges(orbits);
+  std::map<std::string, long> counts;
+  for (const auto& x : ranges) counts[regime_key(x)] += x.count;
+  const analysis::OrbitDiagramOptions& opt = diagram;
+  nlohmann::json j;
+  j["model"] = model->name();
+  j["controller"] = controller;
+  j["slope_min"] = opt.slope_min;
+  j["slope_max"] = opt.slope_max;
+  j["slopes"] = opt.slope_count;
+  j["transient"] = opt.transient;
+  j["record"] = opt.record;
+  j["mode"] = to_string(opt.mode);
+  j["chunks"] = parameters["chunks"];
+  j["threads"] = opt.resolved_threads();
+  j["lyapunov"] = opt.lyapunov;
+  j["start"] = detail::section_json(opt.start, model->section_names());
+  j["start_source"] = start.source;
+  j["resumed_slopes"] = resumed_slopes;
+  j["counts"] = counts;
+  nlohmann::json jr = nlohmann::json::array();
+  for (const auto& x : ranges)
+    jr.push_back({{"regime", to_string(x.regime)},
+                  {"period", x.regime == OrbitRegime::periodic ? nlohmann::json(x.period) : nlohmann::json(nullptr)},
+                  {"slope_from", x.slope_from},
+                  {"slope_to", x.slope_to},
+                  {"slopes", x.count}});
+  j["ranges"] = jr;
+  j["out"] = options.out;
+  j["summary"] = options.summary.empty() ? nlohmann::json(nullptr) : nlohmann::json(options.summary);
+  return j;
+}
+
+void BifurcationResult::report(std::ostream& os) const {
+  const analysis::OrbitDiagramOptions& opt = diagram;
+  const std::vector<analysis::RegimeRange> ranges = analysis::regime_ranges(orbits);
+  std::map<std::string, long> counts;
+  for (const auto& x : ranges) counts[regime_key(x)] += x.count;
+  os << "model " << model->name() << ", controller " << controller << ", " << opt.slope_count << " slopes in ["
+     << opt.slope_min << ", " << opt.slope_max << "] rad, " << opt.transient << " transient + " << opt.record
+     << " recorded steps, "
+     << (opt.mode == analysis::OrbitStartMode::continue_from_previous ? "continuation" : "fixed start") << " from "
+     << start.source << "\n";
+  if (resumed_slopes > 0) os << "resumed: " << resumed_slopes << " slopes were taken from the checkpoint\n";
+  constexpr std::size_t kMaxRanges = 40;
+  for (std::size_t i = 0; i < ranges.size() && i < kMaxRanges; ++i) {
+    const auto& x = ranges[i];
+    std::ostringstream span;
+    span << std::setprecision(6) << x.slope_from;
+    if (x.count > 1) span << " .. " << x.slope_to;
+    os << "  " << std::left << std::setw(12) << regime_label(x) << std::setw(24) << span.str() << "(" << x.count
+       << (x.count == 1 ? " slope)" : " slopes)") << "\n";
+  }
+  if (ranges.size() > kMaxRanges) os << "  ... " << ranges.size() - kMaxRanges << " more ranges (see the summary CSV)\n";
+  os << "totals:";
+  for (const auto& [k, n] : counts) os << " " << k << " " << n << ";";
+  os << "\nwrote " << options.out << (options.summary.empty() ? std::string() : " and " + options.summary) << "\n";
+}
+
+}  // namespace saunter::app

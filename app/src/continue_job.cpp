@@ -1,0 +1,209 @@
+#include "saunter/app/continue_job.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <numbers>
+#include <ostream>
+
+#include "detail/vocabulary.hpp"
+#include "saunter/analysis/closed_loop.hpp"
+#include "saunter/analysis/fixed_point_search.hpp"
+#include "saunter/app/start_state.hpp"
+#include "saunter/io/csv_writer.hpp"
+#include "saunter/io/run_metadata.hpp"
+#include "saunter/model/slope_trig.hpp"
+#include "saunter/sim/step_map.hpp"
+#include "saunter/util/format.hpp"
+#include "saunter/util/option_error.hpp"
+#include "saunter/util/output_path.hpp"
+
+namespace saunter::app {
+
+SlopeRange continue_default_range(const std::string& model) {
+  constexpr double deg = std::numbers::pi / 180.0;
+  if (model == "arc-foot") return {0.005, 0.2, 0.078};
+  if (model == "compass-gait") return {0.5 * deg, 6.0 * deg, 3.0 * deg};
+  if (model == "simplest") return {0.002, 0.0195, 0.005};
+  return {0.02, 0.35, 0.1};
+}
+
+std::vector<std::pair<double, double>> stable_intervals(const analysis::Branch& b) {
+  std::vector<std::pair<double, double>> out;
+  bool in = false;
+  for (const auto& p : b.points) {
+    if (p.floquet.stable && !in) out.push_back({p.slope, p.slope}), in = true;
+    if (p.floquet.stable)
+      out.back().first = std::min(out.back().first, p.slope), out.back().second = std::max(out.back().second, p.slope);
+    if (!p.floquet.stable) in = false;
+  }
+  return out;
+}
+
+ContinueResult run_continue(const ContinueOptions& o, const RunContext& ctx) {
+  ContinueResult r;
+  r.options = o;
+  r.model = o.model.make();
+  const IntegratorOptions iopt = o.model.integrator_options();
+  const auto ctl = analysis::make_closed_loop(o.controller, r.model, iopt, std::nullopt);
+  r.controller = ctl->name();
+  const SlopeRange def = continue_default_range(r.model->name());
+  analysis::ContinuationOptions& c = r.continuation;
+  c.slope_min = o.slope_min.value_or(def.lo);
+  c.slope_max = o.slope_max.value_or(def.hi);
+  require_valid_slope("slope_min", c.slope_min);
+  require_valid_slope("slope_max", c.slope_max);
+  require_option(c.slope_min < c.slope_max, "slope_min", format_g(c.slope_min),
+                 "must be below {slope_max} = " + format_g(c.slope_max));
+  r.start_slope = o.slope.value_or(std::clamp(def.start, c.slope_min, c.slope_max));
+  require_valid_slope("slope", r.start_slope);
+  require_option(r.start_slope >= c.slope_min && r.start_slope <= c.slope_max, "slope", format_g(r.start_slope),
+                 "the start slope must lie in [{slope_min}, {slope_max}]");
+  require_option(o.period >= 1, "period", std::to_string(o.period), "must be >= 1");
+  require_option(o.max_period >= o.period, "max_period", std::to_string(o.max_period), "must be >= {period}");
+  require_option(std::isfinite(o.step) && o.step > 0, "step", format_g(o.step), "must be finite and > 0");
+  check_output_path("out", o.out);
+  check_output_path("special", o.special);
+  check_distinct_outputs("out", o.out, "special", o.special);
+  c.max_period = o.max_period;
+  c.newton.period = o.period;
+  c.initial_step = std::min(o.step, c.max_step);
+  c.both_directions = !o.one_direction;
+  c.validate();
+
+  StepMap map(r.model, iopt);
+  std::optional<StateVector> start;
+  if (!o.guess.empty()) {
+    const StateVector g = parse_section_state(o.guess, *r.model, "guess");
+    if (auto why = r.model->invalid_start(g, r.start_slope)) throw OptionError("guess", "", *why);
+    start = g;
+    r.start_source = "--guess";
+  } else {
+    analysis::SearchOptions so;
+    so.period = o.period;
+    so.seed = o.seed;
+    const auto found = analysis::search_fixed_points(map, r.start_slope, *ctl, so);
+    if (!found.empty()) start = found.front().state, r.start_source = "search (most stable gait found)";
+  }
+
+  if (start) {
+    r.result = analysis::continue_in_slope(map, *ctl, *start, r.start_slope, c);
+  } else {
+    analysis::SpecialPoint sp;
+    sp.kind = analysis::SpecialKind::fall;
+    sp.slope = r.start_slope;
+    sp.period = o.period;
+    sp.note = "no period-" + std::to_string(o.period) + " gait found at the start slope";
+    r.result.special.push_back(sp);
+  }
+
+  r.meta = make_run_metadata(ctx.command_line, *r.model, *ctl, iopt,
+                             o.guess.empty() ? std::optional<unsigned long long>(o.seed) : std::nullopt);
+  r.meta["command"] = "continue";
+  r.meta["slope_min"] = c.slope_min;
+  r.meta["slope_max"] = c.slope_max;
+  r.meta["start_slope"] = r.start_slope;
+  r.meta["start_source"] = r.start_source;
+  r.meta["period"] = o.period;
+  r.meta["max_period"] = o.max_period;
+  r.meta["locate_tolerance"] = c.locate_tolerance;
+  r.meta["cascade"] = r.result.cascade;
+  r.meta["feigenbaum_ratios"] = r.result.feigenbaum_ratios;
+  return r;
+}
+
+void ContinueResult::write() const {
+  const int d = model->section_dim();
+  const auto names = model->section_names();
+  const auto mc = detail::multiplier_columns(d);
+  std::vector<std::string> h{"branch", "period", "parent", "slope"};
+  h.insert(h.end(), names.begin(), names.end());
+  for (const char* c : {"gait_period", "spectral_radius", "stable"}) h.emplace_back(c);
+  h.insert(h.end(), mc.begin(), mc.end());
+  CsvWriter bcsv(options.out, h);
+  for (const auto& b : result.branches)
+    for (const auto& p : b.points) {
+      bcsv << b.id << b.period << b.parent << p.slope;
+      for (int i = 0; i < d; ++i) bcsv << p.state[i];
+      bcsv << p.gait_period << p.floquet.spectral_radius << (p.floquet.stable ? "true" : "false");
+      detail::write_multipliers(bcsv, p.floquet.multipliers, d);
+      bcsv.end_row();
+    }
+  std::vector<std::string> hs{"type", "branch", "period", "slope"};
+  hs.insert(hs.end(), names.begin(), names.end());
+  hs.emplace_back("spectral_radius");
+  hs.insert(hs.end(), mc.begin(), mc.end());
+  hs.emplace_back("note");
+  CsvWriter scsv(options.special, hs);
+  for (const auto& sp : result.special) {
+    scsv << analysis::to_string(sp.kind) << sp.branch << sp.period << sp.slope;
+    for (int i = 0; i < d; ++i) scsv << (sp.state.size() == d ? sp.state[i] : NAN);
+    scsv << sp.floquet.spectral_radius;
+    detail::write_multipliers(scsv, sp.floquet.multipliers, d);
+    scsv << sp.note;
+    scsv.end_row();
+  }
+  bcsv.commit();
+  scsv.commit();
+  write_metadata_beside(options.out, meta);
+  write_metadata_beside(options.special, meta);
+}
+
+nlohmann::json ContinueResult::json() const {
+  const int d = model->section_dim();
+  const auto names = model->section_names();
+  nlohmann::json j;
+  j["model"] = model->name();
+  j["controller"] = controller;
+  j["slope_min"] = continuation.slope_min;
+  j["slope_max"] = continuation.slope_max;
+  j["branches"] = nlohmann::json::array();
+  for (const auto& b : result.branches) {
+    nlohmann::json jb{{"branch", b.id}, {"period", b.period}, {"parent", b.parent}, {"points", b.points.size()}, {"end", b.end}};
+    jb["slope_range"] = {b.points.front().slope, b.points.back().slope};
+    jb["stable_intervals"] = nlohmann::json::array();
+    for (const auto& [lo, hi] : stable_intervals(b)) jb["stable_intervals"].push_back({lo, hi});
+    j["branches"].push_back(jb);
+  }
+  j["special_points"] = nlohmann::json::array();
+  for (const auto& sp : result.special)
+    j["special_points"].push_back(
+        {{"type", analysis::to_string(sp.kind)},
+         {"branch", sp.branch},
+         {"period", sp.period},
+         {"slope", sp.slope},
+         {"state", sp.state.size() == d ? detail::section_json(sp.state, names) : nlohmann::json(nullptr)},
+         {"multipliers", detail::multipliers_json(sp.floquet.multipliers)},
+         {"note", sp.note}});
+  j["cascade"] = result.cascade;
+  j["feigenbaum_ratios"] = result.feigenbaum_ratios;
+  return j;
+}
+
+void ContinueResult::report(std::ostream& os) const {
+  os << std::setprecision(10) << "model " << model->name() << ", slopes [" << continuation.slope_min << ", "
+     << continuation.slope_max << "] rad, start slope " << start_slope << " ("
+     << (start_source.empty() ? "no gait" : start_source) << ")\n";
+  for (const auto& b : result.branches) {
+    os << "branch " << b.id << ": period " << b.period
+       << (b.parent > 0 ? " (from branch " + std::to_string(b.parent) + ")" : "") << ", " << b.points.size()
+       << " points, slope " << b.points.front().slope << " .. " << b.points.back().slope << " (ends: " << b.end << ")\n";
+    for (const auto& [lo, hi] : stable_intervals(b)) os << "   stable for slope in [" << lo << ", " << hi << "]\n";
+  }
+  for (const auto& sp : result.special)
+    os << analysis::to_string(sp.kind) << " on branch " << sp.branch << " (period " << sp.period << ") at slope "
+       << std::setprecision(12) << sp.slope << std::setprecision(10) << (sp.note.empty() ? "" : ": " + sp.note) << "\n";
+  if (!result.cascade.empty()) {
+    os << "period-doubling cascade at slopes:";
+    for (double c : result.cascade) os << " " << std::setprecision(12) << c;
+    os << "\n";
+  }
+  if (!result.feigenbaum_ratios.empty()) {
+    os << "Feigenbaum ratio estimates:";
+    for (double f : result.feigenbaum_ratios) os << " " << std::setprecision(5) << f;
+    os << " (theory: 4.6692)\n";
+  }
+  os << "wrote " << options.out << " and " << options.special << "\n";
+}
+
+}  // namespace saunter::app

@@ -1,0 +1,187 @@
+#include "saunter/app/evaluate_job.hpp"
+
+#include <cmath>
+#include <iomanip>
+#include <ostream>
+#include <sstream>
+
+#include "saunter/analysis/closed_loop.hpp"
+#include "saunter/app/progress_sink.hpp"
+#include "saunter/control/policy_controller.hpp"
+#include "saunter/io/csv_writer.hpp"
+#include "saunter/io/run_metadata.hpp"
+#include "saunter/util/option_error.hpp"
+#include "saunter/util/output_path.hpp"
+
+namespace saunter::app {
+namespace {
+
+std::string percent(int n, int of) {
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(1) << (of ? 100.0 * n / of : 0.0) << "%";
+  return os.str();
+}
+
+std::string describe_outcome(const analysis::Table3Outcome& t) {
+  if (t.outcome == "converged") return "converged (settled from step " + std::to_string(t.converged_at) + ")";
+  if (t.outcome == "walking") return "walked all steps without settling on a period-1 gait";
+  return "fell at step " + std::to_string(t.steps_walked + 1) + " (" + t.outcome + ")";
+}
+
+}  // namespace
+
+EvaluateResult run_evaluate(const EvaluateOptions& o, const RunContext& ctx) {
+  require_option(o.policy.empty() != o.controller.empty(), "policy", "",
+                 "give a policy file or {controller} SPEC (exactly one)");
+  check_output_path("out", o.out);
+  require_option(ctx.threads >= 0, "threads", std::to_string(ctx.threads), "must be >= 0 (0: all cores)");
+  o.set.validate();
+
+  EvaluateResult r;
+  r.options = o;
+  r.threads = ctx.threads;
+  std::unique_ptr<Controller> ctl;
+  const IntegratorOptions iopt = o.model.integrator_options();
+  if (!o.policy.empty()) {
+    const std::string where = "policy file " + o.policy;
+    auto net = std::make_shared<const PolicyNetwork>(PolicyNetwork::load(o.policy));
+    if (!o.model.model.empty() && o.model.model != net->model)
+      throw OptionError("model", o.model.model, where + " was made for model '" + net->model + "'");
+    ModelSpec mo = o.model;
+    mo.model = net->model;
+    try {
+      r.model = mo.make();
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(where + ": " + e.what());
+    }
+    if (r.model->name() != net->model)
+      throw std::invalid_argument(where + ": made for model '" + net->model + "', not '" + r.model->name() + "'");
+    try {
+      ctl = std::make_unique<PolicyController>(net, r.model->section_names(), "policy:" + o.policy);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(where + ": " + e.what());
+    }
+  } else {
+    ModelSpec mo = o.model;
+    if (mo.model.empty()) mo.model = "arc-foot";
+    r.model = mo.make();
+    ctl = analysis::make_closed_loop(o.controller, r.model, iopt, std::nullopt);
+  }
+  r.controller = ctl->name();
+
+  r.set = analysis::build_evaluation_set(r.model, iopt, o.set);
+  {
+    ScopedProgress progress(ctx.progress, static_cast<long>(r.set.cases.size()), "cases");
+    analysis::EvaluationHooks hooks;
+    hooks.on_case_done = [&] { progress.advance(); };
+    r.report_data = analysis::evaluate(r.set, *ctl, r.model, iopt, ctx.threads, hooks);
+  }
+
+  r.meta = make_run_metadata(ctx.command_line, *r.model, *ctl, iopt, o.set.seed);
+  r.meta["command"] = "evaluate";
+  if (!o.policy.empty()) r.meta["policy"] = o.policy;
+  r.meta["evaluation_set"] = r.options_json();
+  r.meta["evaluation_set"]["definition"] =
+      "Table 3 states a and b at their slopes, then per grid slope per_slope starts: the passive period-1 gait "
+      "of the slope (or of the nearest slope with one), each coordinate scaled by 1 + U(-p, p); success: walked "
+      "all steps and max over the last `window` steps of max|s_{k+1} - s_k| < convergence_tol";
+  r.meta["threads"] = ctx.threads;
+  r.meta["summary"] = r.summary_json();
+  return r;
+}
+
+nlohmann::json EvaluateResult::options_json() const {
+  const analysis::EvaluationSetOptions& s = options.set;
+  return {{"slope_min", s.slope_min}, {"slope_max", s.slope_max},         {"slopes", s.slopes},
+          {"per_slope", s.per_slope}, {"perturbation", s.perturbation},   {"steps", s.steps},
+          {"convergence_tol", s.convergence_tol}, {"window", s.window}, {"include_table3", s.include_table3}};
+}
+
+nlohmann::json EvaluateResult::summary_json() const {
+  const analysis::EvaluationSummary& s = report_data.summary;
+  nlohmann::json per_slope = nlohmann::json::array();
+  for (const auto& p : s.per_slope)
+    per_slope.push_back({{"slope", p.slope},
+                         {"cases", p.cases},
+                         {"successes", p.successes},
+                         {"walked", p.walked},
+                         {"success_rate", p.rate()}});
+  nlohmann::json table3 = nlohmann::json::array();
+  for (const auto& t : s.table3)
+    table3.push_back({{"label", t.label},
+                      {"slope", t.slope},
+                      {"outcome", t.outcome},
+                      {"steps_walked", t.steps_walked},
+                      {"converged_at", t.converged_at}});
+  return {{"cases", s.cases},
+          {"successes", s.successes},
+          {"success_rate", s.success_rate},
+          {"walked_rate", s.walked_rate},
+          {"converged_rate", s.converged_rate},
+          {"mean_converged_at",
+           std::isfinite(s.mean_converged_at) ? nlohmann::json(s.mean_converged_at) : nlohmann::json()},
+          {"per_slope", per_slope},
+          {"table3", table3}};
+}
+
+void EvaluateResult::write() const {
+  const auto names = model->section_names();
+  std::vector<std::string> h{"case", "label", "table3", "slope"};
+  for (const auto& n : names) h.push_back(n);
+  for (const char* c : {"steps_walked", "outcome", "fall_reason", "converged", "converged_at", "final_step_change",
+                        "window_step_change", "mean_abs_u", "mean_step_period", "success"})
+    h.emplace_back(c);
+  CsvWriter csv(options.out, h);
+  for (std::size_t i = 0; i < set.cases.size(); ++i) {
+    const analysis::EvaluationCase& c = set.cases[i];
+    const analysis::CaseResult& x = report_data.results[i];
+    csv << static_cast<long>(i) << c.label << (c.table3 ? "true" : "false") << c.slope;
+    for (int k = 0; k < c.start.size(); ++k) csv << c.start[k];
+    csv << x.steps_walked << analysis::outcome(x) << std::string(to_string(x.fall_reason))
+        << (x.converged ? "true" : "false") << x.converged_at << x.final_change << x.window_change << x.mean_abs_u
+        << x.mean_step_period << (x.success() ? "true" : "false");
+    csv.end_row();
+  }
+  csv.commit();
+  write_metadata_beside(options.out, meta);
+}
+
+nlohmann::json EvaluateResult::json() const {
+  nlohmann::json j;
+  j["model"] = model->name();
+  j["controller"] = controller;
+  j["seed"] = options.set.seed;
+  j["options"] = options_json();
+  j["summary"] = summary_json();
+  j["seconds"] = report_data.seconds;
+  j["out"] = options.out;
+  return j;
+}
+
+void EvaluateResult::report(std::ostream& os) const {
+  const analysis::EvaluationSummary& s = report_data.summary;
+  const analysis::EvaluationSetOptions& o = options.set;
+  os << "evaluation of " << controller << " on " << model->name() << ": " << s.cases << " cases (";
+  if (!s.table3.empty()) os << "Table 3 a, b + ";
+  os << o.slopes << " slopes x " << o.per_slope << " starts within " << 100 * o.perturbation
+     << "% of the passive gait, seed " << o.seed << "), " << o.steps << " steps each\n";
+  os << "success " << percent(s.successes, s.cases) << " (" << s.successes << "/" << s.cases << "); walked all steps "
+     << percent(s.walked, s.cases) << "; converged among those " << percent(s.converged, s.walked);
+  if (s.successes) os << "; settled after " << std::setprecision(3) << s.mean_converged_at << " steps on average";
+  os << "\n";
+  if (o.per_slope > 0) {
+    os << std::left << std::setw(10) << "slope" << std::setw(10) << "success" << "walked\n";
+    for (const auto& p : s.per_slope) {
+      std::ostringstream sl;
+      sl << std::fixed << std::setprecision(4) << p.slope;
+      os << std::setw(10) << sl.str() << std::setw(10) << (std::to_string(p.successes) + "/" + std::to_string(p.cases))
+         << p.walked << "/" << p.cases << "\n";
+    }
+  }
+  for (const auto& t : s.table3) os << "Table 3 " << t.label << " (slope " << t.slope << "): " << describe_outcome(t) << "\n";
+  std::ostringstream secs;
+  secs << std::setprecision(3) << report_data.seconds;
+  os << "wrote " << options.out << " (" << secs.str() << " s)\n";
+}
+
+}  // namespace saunter::app

@@ -1,0 +1,149 @@
+#include "saunter/app/fixed_point_job.hpp"
+
+#include <iomanip>
+#include <ostream>
+
+#include "detail/vocabulary.hpp"
+#include "saunter/analysis/closed_loop.hpp"
+#include "saunter/analysis/fixed_point_search.hpp"
+#include "saunter/app/start_state.hpp"
+#include "saunter/io/csv_writer.hpp"
+#include "saunter/io/run_metadata.hpp"
+#include "saunter/model/slope_trig.hpp"
+#include "saunter/sim/step_map.hpp"
+#include "saunter/util/option_error.hpp"
+#include "saunter/util/output_path.hpp"
+
+namespace saunter::app {
+
+FixedPointResult run_fixed_point(const FixedPointOptions& o, const RunContext& ctx) {
+  require_valid_slope("slope", o.slope);
+  require_option(o.period >= 1, "period", std::to_string(o.period), "must be >= 1");
+  require_option(o.starts >= 1, "starts", std::to_string(o.starts), "must be >= 1");
+  check_output_path("out", o.out);
+  FixedPointResult r;
+  r.options = o;
+  r.model = o.model.make();
+  const IntegratorOptions iopt = o.model.integrator_options();
+  const auto ctl = analysis::make_closed_loop(o.controller, r.model, iopt, o.slope);
+  r.controller = ctl->name();
+  analysis::NewtonOptions newton;
+  newton.period = o.period;
+  newton.tolerance = o.tolerance;
+  newton.validate();
+  std::optional<StateVector> guess;
+  if (!o.guess.empty()) {
+    const StateVector g = parse_section_state(o.guess, *r.model, "guess");
+    if (auto why = r.model->invalid_start(g, o.slope)) throw OptionError("guess", "", *why);
+    guess = g;
+  }
+  r.from_guess = guess.has_value();
+
+  StepMap map(r.model, iopt);
+  if (guess) {
+    r.fixed_points.push_back(analysis::find_fixed_point(map, *guess, o.slope, *ctl, newton));
+  } else {
+    analysis::SearchOptions so;
+    so.period = o.period;
+    so.starts = o.starts;
+    so.seed = o.seed;
+    so.newton = newton;
+    r.fixed_points = analysis::search_fixed_points(map, o.slope, *ctl, so);
+  }
+
+  r.meta = make_run_metadata(ctx.command_line, *r.model, *ctl, iopt,
+                             guess ? std::nullopt : std::optional<unsigned long long>(o.seed));
+  r.meta["command"] = "fixed-point";
+  r.meta["slope"] = o.slope;
+  r.meta["period"] = o.period;
+  r.meta["newton_tolerance"] = o.tolerance;
+  if (guess) r.meta["guess"] = detail::to_vector(*guess);
+  else r.meta["search"] = {{"starts", o.starts}, {"box", "model default (plausible_section_box)"}};
+  return r;
+}
+
+void FixedPointResult::write() const {
+  const int d = model->section_dim();
+  const auto names = model->section_names();
+  std::vector<std::string> h{"id", "period", "point", "slope"};
+  h.insert(h.end(), names.begin(), names.end());
+  for (const char* c :
+       {"step_period", "gait_period", "residual", "iterations", "status", "stable", "spectral_radius", "dominant"})
+    h.emplace_back(c);
+  const auto mc = detail::multiplier_columns(d);
+  h.insert(h.end(), mc.begin(), mc.end());
+  CsvWriter csv(options.out, h);
+  for (std::size_t id = 0; id < fixed_points.size(); ++id) {
+    const auto& fp = fixed_points[id];
+    const std::size_t npts = fp.converged() ? fp.orbit.size() : 1;
+    for (std::size_t p = 0; p < npts; ++p) {
+      const StateVector& s = fp.converged() ? fp.orbit[p] : fp.state;
+      csv << static_cast<long>(id + 1) << fp.period << static_cast<long>(p) << options.slope;
+      for (int i = 0; i < d; ++i) csv << s[i];
+      csv << (p < fp.step_periods.size() ? fp.step_periods[p] : NAN) << fp.gait_period << fp.residual << fp.iterations
+          << to_string(fp.status) << (fp.floquet.stable ? "true" : "false") << fp.floquet.spectral_radius
+          << analysis::to_string(fp.floquet.dominant);
+      detail::write_multipliers(csv, fp.floquet.multipliers, d);
+      csv.end_row();
+    }
+  }
+  csv.commit();
+  write_metadata_beside(options.out, meta);
+}
+
+nlohmann::json FixedPointResult::json() const {
+  const auto names = model->section_names();
+  nlohmann::json j;
+  j["model"] = model->name();
+  j["slope"] = options.slope;
+  j["period"] = options.period;
+  j["controller"] = controller;
+  j["seed"] = from_guess ? nlohmann::json(nullptr) : nlohmann::json(options.seed);
+  j["fixed_points"] = nlohmann::json::array();
+  for (const auto& fp : fixed_points) {
+    nlohmann::json f;
+    f["status"] = to_string(fp.status);
+    f["state"] = detail::section_json(fp.state, names);
+    f["orbit"] = nlohmann::json::array();
+    for (const auto& p : fp.orbit) f["orbit"].push_back(detail::section_json(p, names));
+    f["gait_period"] = fp.gait_period;
+    f["residual"] = fp.residual;
+    f["iterations"] = fp.iterations;
+    f["stable"] = fp.floquet.stable;
+    f["spectral_radius"] = fp.floquet.spectral_radius;
+    f["dominant"] = analysis::to_string(fp.floquet.dominant);
+    f["multipliers"] = detail::multipliers_json(fp.floquet.multipliers);
+    if (!fp.message.empty()) f["message"] = fp.message;
+    j["fixed_points"].push_back(f);
+  }
+  return j;
+}
+
+void FixedPointResult::report(std::ostream& os) const {
+  const int d = model->section_dim();
+  const auto names = model->section_names();
+  os << "model " << model->name() << ", slope " << options.slope << " rad, period " << options.period
+     << ", controller " << controller
+     << (from_guess ? ", Newton from the guess" : ", search with seed " + std::to_string(options.seed)) << "\n";
+  if (fixed_points.empty()) os << "no period-" << options.period << " gait found\n";
+  os << std::setprecision(12);
+  for (std::size_t id = 0; id < fixed_points.size(); ++id) {
+    const auto& fp = fixed_points[id];
+    os << "#" << id + 1 << " " << to_string(fp.status);
+    if (!fp.message.empty()) os << " (" << fp.message << ")";
+    os << ":";
+    for (int i = 0; i < d; ++i) os << " " << names[static_cast<std::size_t>(i)] << "=" << fp.state[i];
+    os << "\n   gait period " << fp.gait_period << ", residual " << std::setprecision(2) << fp.residual
+       << std::setprecision(12) << ", " << (fp.floquet.stable ? "stable" : "unstable") << " (spectral radius "
+       << std::setprecision(8) << fp.floquet.spectral_radius << ", dominant " << analysis::to_string(fp.floquet.dominant)
+       << ")\n   multipliers:";
+    for (const auto& m : fp.floquet.multipliers) {
+      os << " " << m.real();
+      if (m.imag() != 0) os << (m.imag() > 0 ? "+" : "") << m.imag() << "i";
+    }
+    os << std::setprecision(12) << "\n";
+  }
+  os << "wrote " << options.out << "\n";
+}
+
+}  // namespace saunter::app

@@ -1,0 +1,260 @@
+#include "saunter/app/learning_study_job.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <ostream>
+
+#include "saunter/app/learning_setup.hpp"
+#include "saunter/io/csv_writer.hpp"
+#include "saunter/io/run_metadata.hpp"
+#include "saunter/util/atomic_file.hpp"
+#include "saunter/util/format.hpp"
+#include "saunter/util/option_error.hpp"
+
+namespace saunter::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+nlohmann::json to_json(const StudyRun& r, const std::string& identity) {
+  nlohmann::json curve = nlohmann::json::array();
+  for (const auto& row : r.curve)
+    curve.push_back({row.wall_time, row.env_steps, row.updates, row.score.success, row.score.walked, row.score.converged,
+                     row.mean_return, row.fall_rate, row.param_sigma});
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  return {{"identity", identity},
+          {"preset", r.preset},
+          {"seed", r.seed},
+          {"reached", r.reached},
+          {"time_to_threshold", num(r.time_to_threshold)},
+          {"updates_to_threshold", num(r.updates_to_threshold)},
+          {"steps_to_threshold", num(r.steps_to_threshold)},
+          {"final_success", num(r.final_success)},
+          {"best_success", num(r.best_success)},
+          {"wall_time", num(r.wall_time)},
+          {"updates", num(r.updates)},
+          {"env_steps", num(r.env_steps)},
+          {"curve", curve}};
+}
+
+StudyRun from_json(const nlohmann::json& j) {
+  auto num = [&](const char* k) { return j.at(k).is_null() ? NAN : j.at(k).get<double>(); };
+  StudyRun r;
+  r.preset = j.at("preset").get<std::string>();
+  r.seed = j.at("seed").get<std::uint64_t>();
+  r.reached = j.at("reached").get<bool>();
+  r.time_to_threshold = num("time_to_threshold");
+  r.updates_to_threshold = num("updates_to_threshold");
+  r.steps_to_threshold = num("steps_to_threshold");
+  r.final_success = num("final_success");
+  r.best_success = num("best_success");
+  r.wall_time = num("wall_time");
+  r.updates = num("updates");
+  r.env_steps = num("env_steps");
+  for (const auto& c : j.at("curve")) {
+    learn::LogRow row;
+    row.wall_time = c[0].get<double>();
+    row.env_steps = c[1].get<long>();
+    row.updates = c[2].get<long>();
+    row.score.success = c[3].get<double>();
+    row.score.walked = c[4].get<double>();
+    row.score.converged = c[5].get<double>();
+    row.mean_return = c[6].is_null() ? NAN : c[6].get<double>();
+    row.fall_rate = c[7].get<double>();
+    row.param_sigma = c[8].get<double>();
+    r.curve.push_back(row);
+  }
+  return r;
+}
+
+// Median of the finite values (NaN if none); with infinite entries kept, runs that never reached
+// the threshold count as slower than every run that did.
+double median(std::vector<double> v, bool drop_infinite = true) {
+  v.erase(std::remove_if(v.begin(), v.end(), [&](double x) { return std::isnan(x) || (drop_infinite && std::isinf(x)); }),
+          v.end());
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+}  // namespace
+
+double paper_hours(const std::string& preset) {
+  if (preset == "ddpg") return 6.4;
+  if (preset == "apex-2") return 4.2;
+  if (preset == "apex-4") return 4.2;
+  if (preset == "apex-6") return 4.3;
+  return NAN;
+}
+
+LearningStudyResult run_learning_study(const LearningStudyOptions& o, const RunContext& ctx) {
+  require_option(o.seeds >= 1 && o.seeds <= 100, "seeds", std::to_string(o.seeds), "must be in [1, 100]");
+  require_option(o.threshold > 0.0 && o.threshold <= 1.0, "threshold", format_g(o.threshold), "must be in (0, 1]");
+  require_option(!o.presets.empty(), "presets", "", "give at least one noise allocation");
+  for (const auto& p : o.presets) {
+    try {
+      learn::unit_allocation(p);
+    } catch (const std::invalid_argument&) {
+      throw OptionError("presets", "'" + p + "'",
+                        "expected ddpg, apex-2, apex-4, apex-6 or a list like gaussian:2,ou:1,parameter:1");
+    }
+  }
+  require_option(!o.out.empty(), "out", "", "must name a directory");
+  const fs::path dir(o.out), runs_dir = dir / "runs";
+  fs::create_directories(runs_dir);
+
+  LearningStudyResult r;
+  r.options = o;
+  for (const std::string& preset : o.presets) {
+    for (int k = 0; k < o.seeds && !r.interrupted; ++k) {
+      TrainingSpec f = o.training;
+      f.seed = o.first_seed + static_cast<std::uint64_t>(k);
+      f.algo = preset == "ddpg" ? "ddpg" : "apex";
+      f.actors = preset == "ddpg" ? "" : preset;
+      f.stop_at = o.full_budget ? 0.0 : o.threshold;
+      f = f.resolved();
+      const std::string name = preset + "-seed" + std::to_string(f.seed);
+      const fs::path result = runs_dir / (name + ".json"), ckpt = runs_dir / (name + ".ckpt");
+      const std::string identity =
+          f.describe().dump() + " threshold=" + std::to_string(o.threshold) + (o.full_budget ? " full" : "");
+      if (fs::exists(result)) {
+        std::ifstream in(result);
+        const auto j = nlohmann::json::parse(in, nullptr, false);
+        if (j.is_discarded() || !j.contains("identity"))
+          throw std::invalid_argument("learning-study: " + result.string() + " is corrupt; delete it to rerun that run");
+        if (j.at("identity").get<std::string>() != identity)
+          throw OptionError("out", o.out, "holds runs made with other flags; use another {out} or the same flags");
+        r.runs.push_back(from_json(j));
+        ctx.note(name + ": done before, kept");
+        continue;
+      }
+      const LearningSetup setup(f);
+      learn::Trainer trainer(f.trainer, [&](int) { return setup.make_env(); });
+      trainer.set_identity(identity);
+      trainer.set_checkpoint(ckpt);
+      if (fs::exists(ckpt)) {
+        trainer.resume(ckpt);
+        ctx.note(name + ": resuming from its checkpoint");
+      }
+      ctx.note(name + ": training (" + f.budget + " budget, threshold " + format_g(o.threshold, 6) + ")");
+      const learn::TrainingResult res = trainer.run(setup.evaluator(), {}, ctx.stop);
+      if (res.interrupted) {
+        r.interrupted = true;
+        break;
+      }
+      StudyRun run;
+      run.preset = preset;
+      run.seed = f.seed;
+      run.curve = res.log;
+      for (const auto& row : res.log)
+        if (row.score.success >= o.threshold) {
+          run.reached = true;
+          run.time_to_threshold = row.wall_time;
+          run.updates_to_threshold = static_cast<double>(row.updates);
+          run.steps_to_threshold = static_cast<double>(row.env_steps);
+          break;
+        }
+      if (!res.log.empty()) {
+        run.final_success = res.log.back().score.success;
+        run.wall_time = res.log.back().wall_time;
+        run.updates = static_cast<double>(res.log.back().updates);
+        run.env_steps = static_cast<double>(res.log.back().env_steps);
+      }
+      run.best_success = res.best.success;
+      setup.to_policy(res.best_actor, training_record(f, res, trainer.env_steps(), ctx.command_line))
+          .save(runs_dir / (name + ".policy.json"));
+      write_file_atomically(result, to_json(run, identity).dump(1) + "\n");
+      fs::remove(ckpt);
+      r.runs.push_back(std::move(run));
+      ctx.note(name + ": " + (r.runs.back().reached ? "reached the threshold" : "did not reach the threshold") +
+               ", best success " + format_g(r.runs.back().best_success, 6));
+    }
+    if (r.interrupted) break;
+  }
+  r.meta = {{"command", ctx.command_line},
+            {"version", saunter_version()},
+            {"seed", o.first_seed},
+            {"parameters",
+             {{"presets", o.presets},
+              {"seeds", o.seeds},
+              {"threshold", o.threshold},
+              {"full_budget", o.full_budget},
+              {"training", o.training.describe()}}}};
+  return r;
+}
+
+void LearningStudyResult::write() const {
+  const fs::path dir(options.out);
+  {
+    const auto path = dir / "curves.csv";
+    CsvWriter csv(path, {"preset", "seed", "wall_time", "updates", "env_steps", "success_rate", "walked_rate",
+                         "converged_rate", "mean_return", "fall_rate", "param_sigma"});
+    for (const auto& x : runs)
+      for (const auto& row : x.curve) {
+        csv << x.preset << static_cast<long>(x.seed) << row.wall_time << row.updates << row.env_steps << row.score.success
+            << row.score.walked << row.score.converged << row.mean_return << row.fall_rate << row.param_sigma;
+        csv.end_row();
+      }
+    csv.commit();
+    write_metadata_beside(path, meta);
+  }
+  {
+    const auto path = dir / "summary.csv";
+    CsvWriter csv(path, {"preset", "seed", "reached", "time_to_threshold", "updates_to_threshold", "steps_to_threshold",
+                         "final_success", "best_success", "wall_time", "updates", "env_steps", "paper_hours"});
+    for (const auto& x : runs) {
+      csv << x.preset << static_cast<long>(x.seed) << (x.reached ? 1L : 0L) << x.time_to_threshold
+          << x.updates_to_threshold << x.steps_to_threshold << x.final_success << x.best_success << x.wall_time
+          << x.updates << x.env_steps << paper_hours(x.preset);
+      csv.end_row();
+    }
+    csv.commit();
+    write_metadata_beside(path, meta);
+  }
+}
+
+nlohmann::json LearningStudyResult::json() const {
+  nlohmann::json j = nlohmann::json::array();
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  for (const auto& x : runs)
+    j.push_back({{"preset", x.preset},
+                 {"seed", x.seed},
+                 {"reached", x.reached},
+                 {"time_to_threshold", num(x.time_to_threshold)},
+                 {"updates_to_threshold", num(x.updates_to_threshold)},
+                 {"best_success", num(x.best_success)},
+                 {"final_success", num(x.final_success)}});
+  return {{"runs", j}, {"out", options.out}, {"complete", complete()}};
+}
+
+void LearningStudyResult::report(std::ostream& os) const {
+  const fs::path dir(options.out);
+  os << "preset   runs reached  median time [s]  median updates  median steps  median best  paper [h]\n";
+  for (const std::string& preset : options.presets) {
+    std::vector<double> t, u, s, b;
+    int n = 0, reached = 0;
+    for (const auto& x : runs)
+      if (x.preset == preset) {
+        ++n;
+        reached += x.reached ? 1 : 0;
+        // Runs that never reached it count as the whole budget spent (a lower bound on their time).
+        t.push_back(x.reached ? x.time_to_threshold : INFINITY);
+        u.push_back(x.reached ? x.updates_to_threshold : INFINITY);
+        s.push_back(x.reached ? x.steps_to_threshold : INFINITY);
+        b.push_back(x.best_success);
+      }
+    auto med_inf = [](const std::vector<double>& v) { return median(v, false); };
+    os << std::left << std::setw(9) << preset << std::setw(5) << n << std::setw(9) << reached << std::fixed
+       << std::setprecision(1) << std::setw(17) << med_inf(t) << std::setprecision(0) << std::setw(16) << med_inf(u)
+       << std::setw(14) << med_inf(s) << std::setprecision(3) << std::setw(13) << median(b) << std::setprecision(1)
+       << paper_hours(preset) << "\n";
+  }
+  os.unsetf(std::ios::floatfield);
+  os << "wrote " << (dir / "summary.csv").string() << " and " << (dir / "curves.csv").string() << "\n";
+}
+
+}  // namespace saunter::app

@@ -1,0 +1,181 @@
+#include "saunter/app/simulate_job.hpp"
+
+#include <cmath>
+#include <iomanip>
+#include <ostream>
+#include <sstream>
+
+#include "detail/vocabulary.hpp"
+#include "saunter/analysis/closed_loop.hpp"
+#include "saunter/io/csv_writer.hpp"
+#include "saunter/io/run_metadata.hpp"
+#include "saunter/sim/step_map.hpp"
+#include "saunter/util/option_error.hpp"
+#include "saunter/util/output_path.hpp"
+
+namespace saunter::app {
+namespace {
+
+class TrajectoryRecorder final : public WalkTrajectorySink {
+ public:
+  explicit TrajectoryRecorder(Trajectory& t) : t_(t) {}
+  void row(long step, double t, const StateVector& x, SlopePoint hip, double u) override {
+    t_.step.push_back(step);
+    t_.t.push_back(t);
+    t_.state.push_back(x);
+    t_.hip_x.push_back(hip.x);
+    t_.hip_y.push_back(hip.y);
+    t_.u.push_back(u);
+  }
+
+ private:
+  Trajectory& t_;
+};
+
+void write_trajectory(const std::string& path, const WalkerModel& m, const Trajectory& t) {
+  std::vector<std::string> h{"step", "t"};
+  for (const auto& n : m.state_names()) h.push_back(n);
+  for (const char* n : {"hip_x", "hip_y", "u"}) h.emplace_back(n);
+  CsvWriter csv(path, h);
+  for (std::size_t i = 0; i < t.t.size(); ++i) {
+    csv << t.step[i] << t.t[i];
+    for (int k = 0; k < t.state[i].size(); ++k) csv << t.state[i][k];
+    csv << t.hip_x[i] << t.hip_y[i] << t.u[i];
+    csv.end_row();
+  }
+  csv.commit();
+}
+
+void write_steps(const std::string& path, const WalkerModel& m, const StateVector& s0, double slope, const WalkResult& w) {
+  std::vector<std::string> h{"step", "t", "slope"};
+  for (const auto& n : m.section_names()) h.push_back(n);
+  for (const char* n : {"step_period", "step_length", "energy_loss", "work", "effort", "status", "fall_reason"})
+    h.emplace_back(n);
+  CsvWriter csv(path, h);
+  csv << 0L << 0.0 << slope;
+  for (int i = 0; i < s0.size(); ++i) csv << s0[i];
+  csv << 0.0 << 0.0 << 0.0 << 0.0 << 0.0 << "start" << "";
+  csv.end_row();
+  for (const WalkStep& ws : w.steps) {
+    const StepResult& r = ws.result;
+    const StateVector s = r.walked() ? r.section : m.state_to_section(r.pre_impact);
+    csv << ws.step << ws.t_start + r.duration << slope;
+    for (int i = 0; i < s.size(); ++i) csv << s[i];
+    csv << r.duration << r.step_length << r.energy_loss << r.work << r.effort << (r.walked() ? "walked" : "fell")
+        << std::string(to_string(r.reason));
+    csv.end_row();
+  }
+  csv.commit();
+}
+
+}  // namespace
+
+SimulateResult run_simulate(const SimulateOptions& o, const RunContext& ctx) {
+  // Every input is checked before anything runs or is written.
+  require_option(o.steps >= 0, "steps", std::to_string(o.steps), "must be >= 0");
+  require_option(std::isfinite(o.dt) && o.dt > 0.0, "dt", "", "must be finite and > 0");
+  require_option(!o.torque || o.controller == "passive", "torque", "", "give {torque} or {controller}, not both");
+  check_output_path("out", o.out);
+  if (!o.trajectory.empty()) {
+    check_output_path("trajectory", o.trajectory);
+    check_distinct_outputs("out", o.out, "trajectory", o.trajectory);
+  }
+  SimulateResult r;
+  r.options = o;
+  r.model = o.model.make();
+  const IntegratorOptions iopt = o.model.integrator_options();
+  r.start = resolve_start(o.init, o.slope, *r.model);
+  std::ostringstream tspec;
+  tspec.precision(17);
+  if (o.torque) tspec << "torque:" << *o.torque;
+  const auto ctl = analysis::make_closed_loop(o.torque ? tspec.str() : o.controller, r.model, iopt, r.start.slope);
+  r.controller = ctl->name();
+  analysis::WalkSummaryOptions sopt;
+  sopt.convergence_tol = o.convergence_tol;
+  sopt.validate();
+
+  StepMap map(r.model, iopt);
+  WalkOptions wopt;
+  wopt.steps = o.steps;
+  wopt.sample_dt = o.dt;
+  TrajectoryRecorder rec(r.trajectory);
+  r.walk = walk(map, r.start.section, r.start.slope, *ctl, wopt, o.trajectory.empty() ? nullptr : &rec);
+  r.summary = analysis::summarize_walk(r.walk, r.start.section, sopt);
+
+  r.meta = make_run_metadata(ctx.command_line, *r.model, *ctl, iopt, std::nullopt);
+  r.meta["command"] = "simulate";
+  r.meta["slope"] = r.start.slope;
+  r.meta["steps"] = o.steps;
+  r.meta["initial_section"] = detail::to_vector(r.start.section);
+  r.meta["initial_section_names"] = r.model->section_names();
+  r.meta["initial_source"] = r.start.source;
+  return r;
+}
+
+StateVector SimulateResult::last_section() const {
+  StateVector last = start.section;
+  for (const WalkStep& ws : walk.steps)
+    if (ws.result.walked()) last = ws.result.section;
+  return last;
+}
+
+void SimulateResult::write() const {
+  write_steps(options.out, *model, start.section, start.slope, walk);
+  write_metadata_beside(options.out, meta);
+  if (!options.trajectory.empty()) {
+    write_trajectory(options.trajectory, *model, trajectory);
+    nlohmann::json tm = meta;
+    tm["sample_dt"] = options.dt;
+    write_metadata_beside(options.trajectory, tm);
+  }
+}
+
+nlohmann::json SimulateResult::json() const {
+  const analysis::WalkSummary& s = summary;
+  nlohmann::json j;
+  j["model"] = model->name();
+  j["slope"] = start.slope;
+  j["controller"] = controller;
+  j["steps_attempted"] = s.steps_attempted;
+  j["steps_walked"] = s.steps_walked;
+  j["status"] = s.fell ? "fell" : "walked";
+  j["fall_reason"] = std::string(to_string(s.fall_reason));
+  j["fall_step"] = s.fell ? nlohmann::json(s.fall_step) : nlohmann::json(nullptr);
+  j["converged_at"] = s.converged_at ? nlohmann::json(*s.converged_at) : nlohmann::json(nullptr);
+  j["final_step_change"] = s.final_step_change;
+  j["mean_step_period"] = s.mean_step_period;
+  j["mean_step_length"] = s.mean_step_length;
+  j["distance"] = s.distance;
+  j["duration"] = s.duration;
+  j["final_section"] = detail::section_json(last_section(), model->section_names());
+  j["out"] = options.out;
+  return j;
+}
+
+void SimulateResult::report(std::ostream& os) const {
+  const analysis::WalkSummary& s = summary;
+  os << "model " << model->name() << ", slope " << start.slope << " rad, controller " << controller
+     << ", start: " << start.source << "\n";
+  if (s.fell)
+    os << "fell at step " << s.fall_step << " (" << to_string(s.fall_reason) << ") after walking " << s.steps_walked
+       << " steps\n";
+  else
+    os << "walked " << s.steps_walked << " of " << options.steps << " steps\n";
+  if (s.converged_at)
+    os << "converged to a period-1 gait after " << *s.converged_at << " steps (|s_k+1 - s_k| < "
+       << options.convergence_tol << ")\n";
+  else if (!s.fell && s.steps_walked >= 2)
+    os << "not converged: last step changed the section state by " << s.final_step_change << "\n";
+  if (s.steps_walked > 0) {
+    os << std::setprecision(10) << "mean step period " << s.mean_step_period << " s, mean step length "
+       << s.mean_step_length << " m, distance " << s.distance << " m\n";
+    os << "last section state:";
+    const auto names = model->section_names();
+    const StateVector last = last_section();
+    for (int i = 0; i < last.size(); ++i) os << " " << names[static_cast<std::size_t>(i)] << "=" << last[i];
+    os << "\n";
+  }
+  os << "wrote " << options.out << (options.trajectory.empty() ? std::string() : " and " + options.trajectory) << "\n";
+}
+
+}  // namespace saunter::app

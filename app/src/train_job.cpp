@@ -1,0 +1,97 @@
+#include "saunter/app/train_job.hpp"
+
+#include <filesystem>
+#include <iomanip>
+#include <ostream>
+
+#include "saunter/app/learning_setup.hpp"
+#include "saunter/app/resumable_run.hpp"
+#include "saunter/io/csv_writer.hpp"
+#include "saunter/io/run_metadata.hpp"
+#include "saunter/util/output_path.hpp"
+
+namespace saunter::app {
+
+void write_learning_curve(const std::string& path, const std::vector<learn::LogRow>& rows, const nlohmann::json& meta) {
+  CsvWriter csv(path, {"wall_time", "env_steps", "updates", "episodes", "mean_return", "fall_rate", "success_rate",
+                       "walked_rate", "converged_rate", "critic_loss", "mean_q", "param_sigma"});
+  for (const auto& r : rows) {
+    csv << r.wall_time << r.env_steps << r.updates << r.episodes << r.mean_return << r.fall_rate << r.score.success
+        << r.score.walked << r.score.converged << r.critic_loss << r.mean_q << r.param_sigma;
+    csv.end_row();
+  }
+  csv.commit();
+  write_metadata_beside(path, meta);
+}
+
+TrainResult run_train(const TrainOptions& o, const RunContext& ctx) {
+  const TrainingSpec spec = o.training.resolved();
+  check_output_path("out", o.out);
+  check_output_path("log", o.log);
+  TrainResult r;
+  r.options = o;
+  r.checkpoint = o.checkpoint.empty() ? o.out + ".ckpt" : o.checkpoint;
+  r.resume_hint = ctx.resume_hint;
+  check_output_path("checkpoint", r.checkpoint);
+  // A training checkpoint is kept after the run too (a later run extends it with a larger budget),
+  // so only resuming without one is refused here.
+  if (ctx.resume) ResumableRun(ctx, "out", o.out, r.checkpoint, std::filesystem::exists(r.checkpoint));
+
+  const LearningSetup setup(spec);
+  learn::Trainer trainer(spec.trainer, [&](int) { return setup.make_env(); });
+  const nlohmann::json params = spec.describe();
+  trainer.set_identity(params.dump());
+  trainer.set_checkpoint(r.checkpoint);
+  if (ctx.resume) trainer.resume(r.checkpoint);
+
+  r.evaluation_cases = static_cast<long>(setup.evaluation_set().cases.size());
+  r.curve_meta = {{"command", ctx.command_line},
+                  {"version", saunter_version()},
+                  {"seed", spec.seed},
+                  {"parameters", params},
+                  {"evaluation_cases", r.evaluation_cases}};
+  auto on_row = [&](const learn::LogRow& row) {
+    write_learning_curve(o.log, trainer.result().log, r.curve_meta);  // the row is in the log already
+    if (o.on_row) o.on_row(row);
+  };
+  r.result = trainer.run(setup.evaluator(), on_row, ctx.stop);
+  r.env_steps = trainer.env_steps();
+  r.policy = setup.to_policy(r.result.best_actor, training_record(spec, r.result, r.env_steps, ctx.command_line));
+  return r;
+}
+
+void TrainResult::write() const {
+  write_learning_curve(options.log, result.log, curve_meta);
+  policy.save(options.out);
+}
+
+nlohmann::json TrainResult::json() const {
+  return {{"algo", options.training.algo},
+          {"seed", options.training.seed},
+          {"stop_reason", result.stop_reason},
+          {"updates", result.log.empty() ? 0L : result.log.back().updates},
+          {"env_steps", env_steps},
+          {"wall_time", result.log.empty() ? 0.0 : result.log.back().wall_time},
+          {"best_updates", result.best_updates},
+          {"best", {{"success_rate", result.best.success}, {"walked_rate", result.best.walked},
+                    {"converged_rate", result.best.converged}}},
+          {"evaluation_cases", evaluation_cases},
+          {"out", options.out},
+          {"log", options.log},
+          {"checkpoint", checkpoint}};
+}
+
+void TrainResult::report(std::ostream& os) const {
+  os << "trained " << options.training.algo << " (seed " << options.training.seed << "): " << result.stop_reason
+     << " after " << (result.log.empty() ? 0L : result.log.back().updates) << " updates, " << env_steps << " steps, "
+     << std::fixed << std::setprecision(1) << (result.log.empty() ? 0.0 : result.log.back().wall_time) << " s\n"
+     << "best policy (" << result.best_updates << " updates): success " << std::setprecision(3) << result.best.success
+     << ", walked " << result.best.walked << " of " << evaluation_cases << " evaluation cases -> " << options.out << "\n";
+  os.unsetf(std::ios::floatfield);
+}
+
+std::string TrainResult::interruption() const {
+  return "interrupted; the checkpoint " + checkpoint + " continues the run; to resume, run:\n  " + resume_hint;
+}
+
+}  // namespace saunter::app

@@ -1,0 +1,125 @@
+#include "saunter/app/training_spec.hpp"
+
+#include <cmath>
+
+#include "saunter/util/option_error.hpp"
+
+namespace saunter::app {
+
+void parse_budget(const std::string& s, learn::TrainerOptions& opt) {
+  const std::string why = "expected a wall time such as 10m, 90s, 1.5h, or N-updates such as 20000-updates";
+  const OptionError bad("budget", "'" + s + "'", why);
+  auto number = [&](const std::string& t) {
+    try {
+      std::size_t used = 0;
+      const double v = std::stod(t, &used);
+      if (used != t.size() || !(v > 0.0) || !std::isfinite(v)) throw bad;
+      return v;
+    } catch (const std::exception&) {
+      throw bad;
+    }
+  };
+  for (const std::string suffix : {"-updates", "updates"}) {
+    if (s.size() > suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0) {
+      const double n = number(s.substr(0, s.size() - suffix.size()));
+      if (n != std::floor(n) || n > 1e12) throw bad;
+      opt.max_updates = static_cast<long>(n);
+      opt.max_seconds = 0.0;
+      return;
+    }
+  }
+  if (s.empty()) throw bad;
+  const char unit = s.back();
+  const double scale = unit == 's' ? 1.0 : unit == 'm' ? 60.0 : unit == 'h' ? 3600.0 : 0.0;
+  if (scale == 0.0) throw bad;
+  opt.max_seconds = number(s.substr(0, s.size() - 1)) * scale;
+  opt.max_updates = 0;
+}
+
+TrainingSpec TrainingSpec::resolved() const {
+  TrainingSpec r = *this;
+  learn::TrainerOptions& t = r.trainer;
+  const learn::NoiseOptions base = t.units.front();
+  require_option(algo == "ddpg" || algo == "apex", "algo", algo, "must be ddpg or apex");
+  require_option(per == "on" || per == "off", "per", per, "must be on or off");
+  t.ddpg.critic_hidden = t.ddpg.actor_hidden;
+  t.replay.prioritized = per == "on";
+  t.seed = seed;
+  t.stop_at_success = stop_at;
+  parse_budget(budget, t);
+  if (algo == "ddpg") {
+    require_option(!lockstep, "lockstep", "", "is for {algo} apex (ddpg is always single-threaded)");
+    // One unit: OU by default (the seed's DDPG), or e.g. gaussian:1 for Gaussian noise.
+    t.units = learn::unit_allocation(actors.empty() ? "ddpg" : actors, base);
+    if (t.units.size() != 1)
+      throw OptionError("actors", "'" + actors + "'", "ddpg has one unit (ou:1, gaussian:1 or parameter:1)");
+    t.unit_priorities = false;
+    t.threaded = false;
+    // One step per update: the seed's DDPG. The ratio still sets the replay ratio.
+    if ((unit_batch && *unit_batch != 1) || (sync_every && *sync_every != 1))
+      throw OptionError(unit_batch && *unit_batch != 1 ? "unit_batch" : "sync_every", "",
+                        "{unit_batch} and {sync_every} are for {algo} apex (ddpg steps once per update)");
+    t.unit_batch = 1;
+    t.sync_every = 1;
+    t.updates_per_insert = ratio.value_or(1.0);
+  } else {
+    t.units = learn::unit_allocation(actors.empty() ? "apex-4" : actors, base);
+    t.unit_priorities = t.replay.prioritized;
+    t.threaded = !lockstep;
+    t.updates_per_insert = ratio.value_or(0.25);
+    t.unit_batch = unit_batch.value_or(16);
+    t.sync_every = sync_every.value_or(64);
+  }
+  for (const auto& u : t.units) t.ddpg.actor_layer_norm = t.ddpg.actor_layer_norm || u.kind == learn::NoiseKind::parameter;
+  require_option(eval_threads >= 1 && eval_threads <= 64, "eval_threads", std::to_string(eval_threads), "must be in [1, 64]");
+  r.eval.slope_min = r.env.slope_min;
+  r.eval.slope_max = r.env.slope_max;
+  r.env.validate();
+  r.eval.validate();
+  t.validate();
+  return r;
+}
+
+nlohmann::json TrainingSpec::describe() const {
+  nlohmann::json units = nlohmann::json::array();
+  for (const auto& u : trainer.units)
+    units.push_back({{"noise", learn::to_string(u.kind)}, {"sigma", u.sigma}, {"ou_theta", u.ou_theta},
+                     {"param_target", u.param_target}});
+  return {{"model", model},
+          {"algo", algo},
+          {"actors", actors.empty() ? (algo == "apex" ? "apex-4" : "ddpg") : actors},
+          {"per", per},
+          {"seed", seed},
+          {"lockstep", algo == "ddpg" || lockstep},
+          {"units", units},
+          {"batch", trainer.batch_size},
+          {"gamma", trainer.gamma},
+          {"n_step", trainer.n_step},
+          {"warmup", trainer.warmup},
+          {"replay_capacity", trainer.replay.capacity},
+          {"alpha", trainer.replay.alpha},
+          {"beta0", trainer.beta0},
+          {"beta_updates", trainer.beta_anneal_updates},
+          {"updates_per_insert", trainer.updates_per_insert},
+          {"unit_batch", trainer.unit_batch},
+          {"sync_every", trainer.sync_every},
+          {"hidden", trainer.ddpg.actor_hidden},
+          {"actor_layer_norm", trainer.ddpg.actor_layer_norm},
+          {"actor_lr", trainer.ddpg.actor_adam.learning_rate},
+          {"critic_lr", trainer.ddpg.critic_adam.learning_rate},
+          {"tau", trainer.ddpg.tau},
+          {"hard_update", trainer.ddpg.hard_update_every},
+          {"u_max", env.u_max},
+          {"train_slopes", {env.slope_min, env.slope_max}},
+          {"episode_steps", env.max_steps},
+          {"perturbation", env.perturbation},
+          {"reward",
+           {{"alive_bonus", env.reward.alive_bonus},
+            {"convergence_weight", env.reward.convergence_weight},
+            {"torque_weight", env.reward.torque_weight},
+            {"fall_penalty", env.reward.fall_penalty}}},
+          {"evaluation",
+           {{"slopes", eval.slopes}, {"per_slope", eval.per_slope}, {"seed", eval.seed}, {"perturbation", eval.perturbation}}}};
+}
+
+}  // namespace saunter::app
