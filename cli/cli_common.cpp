@@ -84,6 +84,10 @@ Session::Session(int threads, bool resume, bool interruptible) : impl_(std::make
 Session::~Session() = default;
 
 int finish(const app::JobResult& r, bool json) {
+  if (const std::string why = r.failure(); !why.empty()) {
+    std::cerr << "saunter: no result: " << why << "\n";
+    return kExitNoResult;
+  }
   r.write();
   if (r.complete() || r.reports_when_incomplete()) {
     if (json) std::cout << r.json().dump(2) << "\n";

@@ -18,6 +18,7 @@ namespace saunter::cli {
 
 inline constexpr int kExitFailed = 1;        ///< the run failed (a file could not be written)
 inline constexpr int kExitBadInput = 2;      ///< bad input: a flag, a file, a parameter
+inline constexpr int kExitNoResult = 3;      ///< the numerics could not produce a result (nothing written)
 inline constexpr int kExitInterrupted = 130; ///< stopped by SIGINT (128 + 2, the shell convention)
 
 /// A registered subcommand: what runs after parsing, and the flags of option fields that are not

@@ -1,6 +1,7 @@
 // The `saunter` command: a thin client of the application layer (saunter::app). Each subcommand
 // parses its flags into a job's options, runs the job and prints; errors are reported here, once,
-// by tier: bad input (exit 2), a failed write (exit 1), a broken invariant of ours (internal error).
+// by tier: bad input (exit 2), a failed write (exit 1), numerics that could not produce a result
+// (exit 3), a broken invariant of ours (internal error, exit 1).
 #include <iostream>
 #include <new>
 #include <stdexcept>
@@ -10,6 +11,7 @@
 #include "commands.hpp"
 #include "saunter/io/run_metadata.hpp"
 #include "saunter/util/io_error.hpp"
+#include "saunter/util/numerical_failure.hpp"
 #include "saunter/util/option_error.hpp"
 
 int main(int argc, char** argv) {
@@ -60,6 +62,9 @@ int main(int argc, char** argv) {
     } catch (const saunter::IoError& e) {
       std::cerr << "saunter: error: cannot write " << e.what() << "\n";
       return kExitFailed;
+    } catch (const saunter::NumericalFailure& e) {
+      std::cerr << "saunter: no result: " << e.what() << "\n";
+      return kExitNoResult;
     } catch (const std::bad_alloc&) {
       std::cerr << "saunter: error: out of memory (the request needs more memory than this machine has)\n";
       return kExitFailed;

@@ -16,6 +16,7 @@
 #include "saunter/io/run_metadata.hpp"
 #include "saunter/sim/step_map.hpp"
 #include "saunter/util/format.hpp"
+#include "saunter/util/numerical_failure.hpp"
 #include "saunter/util/option_error.hpp"
 #include "saunter/util/output_path.hpp"
 
@@ -174,7 +175,12 @@ BasinResult run_basin(const BasinOptions& o, const RunContext& ctx) {
       analysis::CellMappingHooks hooks;
       hooks.stop = ctx.stop;
       hooks.on_cells_mapped = [&](long n) { progress.advance(n); };
-      r.map = analysis::cell_mapping_basin_map(r.model, iopt, *ctl, copt, hooks);
+      try {
+        r.map = analysis::cell_mapping_basin_map(r.model, iopt, *ctl, copt, hooks);
+      } catch (const NumericalFailure& e) {
+        r.failure_note = std::string("the ") + to_string(r.method) + " map could not be computed: " + e.what();
+        return r;
+      }
     }
   }
   r.elapsed_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -193,7 +199,7 @@ BasinResult run_basin(const BasinOptions& o, const RunContext& ctx) {
 }
 
 void BasinResult::write() const {
-  if (!complete()) return;
+  if (!complete() || !failure_note.empty()) return;
   analysis::write_basin_csv(options.out, *model, map);
   write_metadata_beside(options.out, meta);
   analysis::write_attractor_csv(attractor_path, *model, map);

@@ -87,3 +87,27 @@ TEST_F(Cli, BadInputGetsOneLineAndExitCode2) {
 
 }  // namespace
 }  // namespace saunter
+
+namespace saunter {
+namespace {
+
+// A write that fails part-way (here the file-size limit, as a full disk would) is a failed run:
+// exit 1, one line naming the file, the earlier file intact and no temporary left behind.
+TEST_F(Cli, AFailedWriteNamesTheFileAndKeepsTheEarlierOutput) {
+  std::ofstream(dir_ / "s.csv") << "old\n";
+  const std::string cmd = "cd '" + dir_.string() + "' && ulimit -f 1 && trap '' XFSZ && exec '" SAUNTER_EXE
+                          "' simulate --steps 300 --out s.csv > stdout.txt 2> stderr.txt";
+  const int status = std::system(("sh -c \"" + cmd + "\"").c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  const std::string err = slurp(dir_ / "stderr.txt");
+  EXPECT_EQ(err.rfind("saunter: error: cannot write ", 0), 0u) << err;
+  EXPECT_NE(err.find("s.csv"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_EQ(slurp(dir_ / "s.csv"), "old\n");
+  for (const auto& e : fs::directory_iterator(dir_))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+}
+
+}  // namespace
+}  // namespace saunter

@@ -1,11 +1,14 @@
 #include "sparse_graph.hpp"
 
 #include <memory>
+#include <new>
 #include <stdexcept>
 #include <string>
 
 #include <cs.h>
 #include <umfpack.h>
+
+#include "saunter/util/numerical_failure.hpp"
 
 namespace saunter::analysis::detail {
 
@@ -68,19 +71,23 @@ std::vector<double> sparse_lu_solve(const Triplets& t, const std::vector<double>
   void* symbolic = nullptr;
   void* numeric = nullptr;
   long st = umfpack_dl_symbolic(n, n, a->p, a->i, a->x, &symbolic, control, info);
-  if (st != UMFPACK_OK) throw std::runtime_error("UMFPACK symbolic factorisation failed (status " + std::to_string(st) + ")");
+  if (st == UMFPACK_ERROR_out_of_memory) throw std::bad_alloc();
+  if (st != UMFPACK_OK) throw NumericalFailure("UMFPACK symbolic factorisation failed (status " + std::to_string(st) + ")");
   st = umfpack_dl_numeric(a->p, a->i, a->x, symbolic, &numeric, control, info);
   umfpack_dl_free_symbolic(&symbolic);
   if (st != UMFPACK_OK) {
     if (numeric) umfpack_dl_free_numeric(&numeric);
-    throw std::runtime_error("UMFPACK numeric factorisation failed (status " + std::to_string(st) + ")");
+    if (st == UMFPACK_ERROR_out_of_memory) throw std::bad_alloc();
+    throw NumericalFailure(st == UMFPACK_WARNING_singular_matrix
+                               ? std::string("the absorption system is singular (UMFPACK numeric factorisation)")
+                               : "UMFPACK numeric factorisation failed (status " + std::to_string(st) + ")");
   }
   for (int k = 0; k < m; ++k) {
     st = umfpack_dl_solve(UMFPACK_A, a->p, a->i, a->x, x.data() + static_cast<std::size_t>(k) * static_cast<std::size_t>(n),
                           b.data() + static_cast<std::size_t>(k) * static_cast<std::size_t>(n), numeric, control, info);
     if (st != UMFPACK_OK) {
       umfpack_dl_free_numeric(&numeric);
-      throw std::runtime_error("UMFPACK solve failed (status " + std::to_string(st) + ")");
+      throw NumericalFailure("UMFPACK solve failed (status " + std::to_string(st) + ")");
     }
   }
   umfpack_dl_free_numeric(&numeric);

@@ -27,7 +27,8 @@ struct Triplets {
 };
 
 /// Solves A X = B with UMFPACK (one factorisation, m right-hand sides stored column after column in
-/// B, n values each). Throws std::runtime_error if UMFPACK fails or A is singular.
+/// B, n values each). Throws NumericalFailure if A is singular or UMFPACK fails, std::bad_alloc
+/// if it runs out of memory.
 std::vector<double> sparse_lu_solve(const Triplets& a, const std::vector<double>& b, int m);
 
 }  // namespace saunter::analysis::detail

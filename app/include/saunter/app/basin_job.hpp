@@ -46,8 +46,10 @@ class BasinResult final : public JobResult {
   int pixel = 1;
   nlohmann::json meta;
   std::string interrupted_note;
+  std::string failure_note;  ///< a cell mapping whose numerics failed (NumericalFailure)
 
-  bool complete() const override { return map.complete(); }
+  bool complete() const override { return !failure_note.empty() || map.complete(); }
+  std::string failure() const override { return failure_note; }
   void write() const override;
   nlohmann::json json() const override;
   void report(std::ostream& os) const override;

@@ -26,6 +26,9 @@ class JobResult {
   virtual bool reports_when_incomplete() const { return false; }
   /// For an incomplete run: what is finished, where it is kept, how to resume.
   virtual std::string interruption() const { return {}; }
+  /// Non-empty if the numerics could not produce a result (a NumericalFailure inside the job): why.
+  /// Such a result is complete() but write() writes nothing and report() says only this.
+  virtual std::string failure() const { return {}; }
 };
 
 }  // namespace saunter::app
