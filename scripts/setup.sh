@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-packages=(cmake g++ make pkg-config
+packages=(cmake g++ make pkg-config python3
   libeigen3-dev libsundials-dev libnlopt-dev libnlopt-cxx-dev libsuitesparse-dev libcli11-dev
   libtomlplusplus-dev nlohmann-json3-dev libboost-dev libpng-dev libgtest-dev libbenchmark-dev libtbb-dev)
 missing=()

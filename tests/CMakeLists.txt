@@ -39,3 +39,9 @@ if(SAUNTER_BUILD_BENCHMARKS)
   add_executable(saunter_bench bench/step_map_bench.cpp bench/learn_bench.cpp)
   target_link_libraries(saunter_bench PRIVATE saunter::learn saunter::core benchmark::benchmark saunter_warnings)
 endif()
+
+# The layers run one way (docs/architecture.md): every include of the tree is checked.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME layering COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/check_layers.py)
+endif()
