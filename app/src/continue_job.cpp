@@ -51,25 +51,20 @@ ContinueResult run_continue(const ContinueOptions& o, const RunContext& ctx) {
   analysis::ContinuationOptions& c = r.continuation;
   c.slope_min = o.slope_min.value_or(def.lo);
   c.slope_max = o.slope_max.value_or(def.hi);
-  require_valid_slope("slope_min", c.slope_min);
-  require_valid_slope("slope_max", c.slope_max);
-  require_option(c.slope_min < c.slope_max, "slope_min", format_g(c.slope_min),
-                 "must be below {slope_max} = " + format_g(c.slope_max));
-  r.start_slope = o.slope.value_or(std::clamp(def.start, c.slope_min, c.slope_max));
-  require_valid_slope("slope", r.start_slope);
-  require_option(r.start_slope >= c.slope_min && r.start_slope <= c.slope_max, "slope", format_g(r.start_slope),
-                 "the start slope must lie in [{slope_min}, {slope_max}]");
-  require_option(o.period >= 1, "period", std::to_string(o.period), "must be >= 1");
-  require_option(o.max_period >= o.period, "max_period", std::to_string(o.max_period), "must be >= {period}");
+  // The step is the largest first step: an infinite one would silently become max_step.
   require_option(std::isfinite(o.step) && o.step > 0, "step", format_g(o.step), "must be finite and > 0");
-  check_output_path("out", o.out);
-  check_output_path("special", o.special);
-  check_distinct_outputs("out", o.out, "special", o.special);
   c.max_period = o.max_period;
   c.newton.period = o.period;
   c.initial_step = std::min(o.step, c.max_step);
   c.both_directions = !o.one_direction;
   c.validate();
+  r.start_slope = o.slope.value_or(std::clamp(def.start, c.slope_min, c.slope_max));
+  require_valid_slope("slope", r.start_slope);
+  require_option(r.start_slope >= c.slope_min && r.start_slope <= c.slope_max, "slope", format_g(r.start_slope),
+                 "the start slope must lie in [{slope_min}, {slope_max}]");
+  check_output_path("out", o.out);
+  check_output_path("special", o.special);
+  check_distinct_outputs("out", o.out, "special", o.special);
 
   StepMap map(r.model, iopt);
   std::optional<StateVector> start;
