@@ -59,8 +59,9 @@ void add_model_flags(CLI::App& app, app::ModelSpec& m) {
 std::string command_line() { return g_command_line; }
 
 void set_command_line(int argc, char** argv) {
-  g_command_line.clear();
-  for (int i = 0; i < argc; ++i) g_command_line += (i ? " " : "") + quote(argv[i]);
+  // The program as users call it, not the path it was run from (which differs between machines).
+  g_command_line = "saunter";
+  for (int i = 1; i < argc; ++i) g_command_line += " " + quote(argv[i]);
 }
 
 struct Session::Impl {

@@ -11,7 +11,7 @@ namespace {
 struct Flags {
   app::EvaluateOptions o;
   bool no_table3 = false, json = false;
-  int threads = 2;
+  int threads = 0;
 };
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "suggestions.hpp"
 #include "saunter/io/run_metadata.hpp"
 #include "saunter/util/io_error.hpp"
 #include "saunter/util/numerical_failure.hpp"
@@ -46,7 +47,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << "saunter: error: " << e.what() << "\n";
+    std::cerr << "saunter: error: " << parse_error_message(app, e, argc, argv) << "\n";
     return kExitBadInput;
   }
   for (auto& [sub, cmd] : commands) {

@@ -37,12 +37,13 @@ Command add_train(CLI::App& app) {
   app.add_option("--log", f->o.log, "learning curve CSV (meta.json beside)")->capture_default_str();
   app.add_option("--checkpoint", f->o.checkpoint, "checkpoint file (default: <out>.ckpt)");
   app.add_flag("--resume", f->resume, "continue from the checkpoint with the same flags");
+  app.add_flag("--force", f->o.force, "replace an existing policy, curve and checkpoint instead of refusing");
   return {[f] {
             if (isatty(fileno(stderr))) f->o.on_row = print_row;
             const Session s(0, f->resume, true);
             return finish(app::run_train(f->o, s.context()), false);
           },
-          {{"batch_size", "--batch"}}};
+          {{"batch_size", "--batch"}, {"eval_threads", "--threads"}}};
 }
 
 }  // namespace saunter::cli

@@ -18,7 +18,8 @@ void add_training_flags(CLI::App& app, app::TrainingSpec& t) {
   app.add_flag("--lockstep", t.lockstep, "apex: run the units and the learner in one thread, bit-identical for a seed");
   app.add_option("--stop-at", t.stop_at, "stop once the evaluation success rate reaches this (0: use the whole budget)")
       ->capture_default_str();
-  app.add_option("--eval-threads", t.eval_threads, "threads of each evaluation")->capture_default_str();
+  app.add_option("--threads,--eval-threads", t.eval_threads, "threads of each evaluation (0: all cores)")
+      ->capture_default_str();
   app.add_option("--eval-every", t.trainer.eval_every, "updates between evaluations (learning-curve rows)")->capture_default_str();
   app.add_option("--checkpoint-every", t.trainer.checkpoint_every, "updates between checkpoints (0: at the end only)")
       ->capture_default_str();

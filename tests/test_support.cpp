@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -40,7 +41,10 @@ const std::string& CsvTable::text(std::size_t row, const std::string& col) const
   throw std::runtime_error("no column " + col);
 }
 
-double CsvTable::num(std::size_t row, const std::string& col) const { return std::stod(text(row, col)); }
+double CsvTable::num(std::size_t row, const std::string& col) const {
+  const std::string& t = text(row, col);
+  return t.empty() ? std::nan("") : std::stod(t);
+}
 
 StateVector vec(std::initializer_list<double> v) {
   StateVector s(static_cast<Eigen::Index>(v.size()));

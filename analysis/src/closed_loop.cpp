@@ -1,3 +1,4 @@
+#include "saunter/util/format.hpp"
 #include "saunter/analysis/closed_loop.hpp"
 
 #include <cmath>
@@ -36,7 +37,7 @@ EnergyTuning tune_energy_shaping(const ModelPtr& model, double slope, const Inte
   const double ref_slope = opt.reference_slope.value_or(slope);
   const auto ref = passive_gait(model, ref_slope, iopt);
   if (!ref) {
-    t.message = "no passive period-1 gait at the reference slope " + std::to_string(ref_slope);
+    t.message = "no passive period-1 gait at the reference slope " + format_g(ref_slope);
     return t;
   }
   StepMap map(model, iopt);

@@ -408,7 +408,7 @@ ContinuationResult continue_in_slope(StepMap& map, Controller& ctl, const StateV
     throw std::invalid_argument("start state has " + std::to_string(start.size()) + " values; model " +
                                 map.model().name() + " has " + std::to_string(map.model().section_dim()));
   if (!(slope0 >= opt.slope_min && slope0 <= opt.slope_max))
-    throw std::invalid_argument("start slope " + std::to_string(slope0) + " is outside the continuation range");
+    throw std::invalid_argument("start slope " + format_g(slope0) + " is outside the continuation range");
   Continuer c(map, ctl, opt);
   return c.run(start, slope0);
 }

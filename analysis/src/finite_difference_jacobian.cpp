@@ -1,3 +1,4 @@
+#include "saunter/util/format.hpp"
 #include "saunter/analysis/finite_difference_jacobian.hpp"
 
 #include <cmath>
@@ -13,7 +14,7 @@ namespace saunter::analysis {
 
 void FiniteDifferenceOptions::validate() const {
   if (!(std::isfinite(step) && step > 0.0))
-    throw std::invalid_argument("finite-difference step must be finite and > 0, got " + std::to_string(step));
+    throw std::invalid_argument("finite-difference step must be finite and > 0, got " + format_g(step));
 }
 
 namespace {

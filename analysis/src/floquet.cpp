@@ -39,4 +39,26 @@ FloquetAnalysis floquet(const StateMatrix& J) {
   return f;
 }
 
+std::string leading_multiplier(const FloquetAnalysis& f) {
+  switch (f.dominant) {
+    case MultiplierKind::torus: return "complex_pair";
+    case MultiplierKind::period_doubling: return "real_negative";
+    case MultiplierKind::fold: return "real_positive";
+  }
+  return "unknown";
+}
+
+std::string crossing(const FloquetAnalysis& f) { return to_string(f.dominant); }
+
+std::string describe_leading(const FloquetAnalysis& f) {
+  std::string shape = leading_multiplier(f);
+  for (char& c : shape)
+    if (c == '_') c = ' ';
+  const char* what = f.dominant == MultiplierKind::torus           ? "a torus (Neimark-Sacker) bifurcation"
+                     : f.dominant == MultiplierKind::period_doubling ? "a period doubling (through -1)"
+                                                                     : "a fold (through +1)";
+  return "leading multiplier: " + shape + (f.stable ? " (crossing the unit circle would be " : " (it has crossed: ") +
+         what + ")";
+}
+
 }  // namespace saunter::analysis

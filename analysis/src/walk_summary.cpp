@@ -1,3 +1,4 @@
+#include "saunter/util/format.hpp"
 #include "saunter/analysis/walk_summary.hpp"
 #include "saunter/util/option_error.hpp"
 
@@ -9,7 +10,7 @@ namespace saunter::analysis {
 
 void WalkSummaryOptions::validate() const {
   if (!(std::isfinite(convergence_tol) && convergence_tol > 0.0))
-    throw OptionError("convergence_tol", std::to_string(convergence_tol), "must be finite and > 0");
+    throw OptionError("convergence_tol", format_g(convergence_tol), "must be finite and > 0");
 }
 
 WalkSummary summarize_walk(const WalkResult& walk, const StateVector& s0, const WalkSummaryOptions& opt) {

@@ -73,7 +73,7 @@ BasinResult run_basin(const BasinOptions& o, const RunContext& ctx) {
     const analysis::FixedPoint fp = analysis::find_fixed_point(map, r.base.section, r.base.slope, *ctl);
     if (!fp.converged())
       throw OptionError("polish", "", "Newton from the {init} state found no period-1 gait at slope " +
-                                          std::to_string(r.base.slope) + " (" + fp.message + ")");
+                                          format_g(r.base.slope) + " (" + fp.message + ")");
     r.base.section = fp.state;
     r.base.source += ", polished to its period-1 gait by Newton";
   }

@@ -9,6 +9,7 @@
 #include "saunter/control/passive_controller.hpp"
 #include "saunter/io/csv_writer.hpp"
 #include "saunter/io/run_metadata.hpp"
+#include "saunter/util/format.hpp"
 #include "saunter/util/output_path.hpp"
 
 namespace saunter::app {
@@ -118,7 +119,7 @@ void CompareResult::report(std::ostream& os) const {
     auto it = interval.find(c);
     os << "  " << c << ": ";
     if (it == interval.end()) os << "none\n";
-    else os << "[" << std::to_string(it->second.first) << ", " << std::to_string(it->second.second) << "]\n";
+    else os << "[" << format_g(it->second.first) << ", " << format_g(it->second.second) << "]\n";
   }
   os << "wrote " << options.out << "\n";
 }

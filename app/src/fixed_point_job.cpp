@@ -6,6 +6,7 @@
 #include "detail/vocabulary.hpp"
 #include "saunter/analysis/closed_loop.hpp"
 #include "saunter/analysis/fixed_point_search.hpp"
+#include "saunter/analysis/floquet.hpp"
 #include "saunter/app/start_state.hpp"
 #include "saunter/io/csv_writer.hpp"
 #include "saunter/io/run_metadata.hpp"
@@ -68,7 +69,8 @@ void FixedPointResult::write() const {
   std::vector<std::string> h{"id", "period", "point", "slope"};
   h.insert(h.end(), names.begin(), names.end());
   for (const char* c :
-       {"step_period", "gait_period", "residual", "iterations", "status", "stable", "spectral_radius", "dominant"})
+       {"step_period", "gait_period", "residual", "iterations", "status", "stable", "spectral_radius",
+        "leading_multiplier", "crossing"})
     h.emplace_back(c);
   const auto mc = detail::multiplier_columns(d);
   h.insert(h.end(), mc.begin(), mc.end());
@@ -82,7 +84,7 @@ void FixedPointResult::write() const {
       for (int i = 0; i < d; ++i) csv << s[i];
       csv << (p < fp.step_periods.size() ? fp.step_periods[p] : NAN) << fp.gait_period << fp.residual << fp.iterations
           << to_string(fp.status) << (fp.floquet.stable ? "true" : "false") << fp.floquet.spectral_radius
-          << analysis::to_string(fp.floquet.dominant);
+          << analysis::leading_multiplier(fp.floquet) << analysis::crossing(fp.floquet);
       detail::write_multipliers(csv, fp.floquet.multipliers, d);
       csv.end_row();
     }
@@ -111,7 +113,8 @@ nlohmann::json FixedPointResult::json() const {
     f["iterations"] = fp.iterations;
     f["stable"] = fp.floquet.stable;
     f["spectral_radius"] = fp.floquet.spectral_radius;
-    f["dominant"] = analysis::to_string(fp.floquet.dominant);
+    f["leading_multiplier"] = analysis::leading_multiplier(fp.floquet);
+    f["crossing"] = analysis::crossing(fp.floquet);
     f["multipliers"] = detail::multipliers_json(fp.floquet.multipliers);
     if (!fp.message.empty()) f["message"] = fp.message;
     j["fixed_points"].push_back(f);
@@ -135,7 +138,7 @@ void FixedPointResult::report(std::ostream& os) const {
     for (int i = 0; i < d; ++i) os << " " << names[static_cast<std::size_t>(i)] << "=" << fp.state[i];
     os << "\n   gait period " << fp.gait_period << ", residual " << std::setprecision(2) << fp.residual
        << std::setprecision(12) << ", " << (fp.floquet.stable ? "stable" : "unstable") << " (spectral radius "
-       << std::setprecision(8) << fp.floquet.spectral_radius << ", dominant " << analysis::to_string(fp.floquet.dominant)
+       << std::setprecision(8) << fp.floquet.spectral_radius << "; " << analysis::describe_leading(fp.floquet)
        << ")\n   multipliers:";
     for (const auto& m : fp.floquet.multipliers) {
       os << " " << m.real();

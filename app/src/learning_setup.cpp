@@ -13,7 +13,8 @@ namespace saunter::app {
 
 nlohmann::json training_record(const TrainingSpec& spec, const learn::TrainingResult& res, long env_steps,
                                const std::string& command_line) {
-  return {{"command", command_line},
+  return {{"command", "train"},
+          {"command_line", command_line},
           {"version", saunter_version()},
           {"seed", spec.seed},
           {"parameters", spec.describe()},

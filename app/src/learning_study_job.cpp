@@ -8,6 +8,7 @@
 #include <ostream>
 
 #include "saunter/app/learning_setup.hpp"
+#include "saunter/app/progress_sink.hpp"
 #include "saunter/io/csv_writer.hpp"
 #include "saunter/io/run_metadata.hpp"
 #include "saunter/util/atomic_file.hpp"
@@ -109,6 +110,7 @@ LearningStudyResult run_learning_study(const LearningStudyOptions& o, const RunC
 
   LearningStudyResult r;
   r.options = o;
+  ScopedProgress progress(ctx.progress, static_cast<long>(o.presets.size()) * o.seeds, "runs");
   for (const std::string& preset : o.presets) {
     for (int k = 0; k < o.seeds && !r.interrupted; ++k) {
       TrainingSpec f = o.training;
@@ -130,6 +132,7 @@ LearningStudyResult run_learning_study(const LearningStudyOptions& o, const RunC
           throw OptionError("out", o.out, "holds runs made with other flags; use another {out} or the same flags");
         r.runs.push_back(from_json(j));
         ctx.note(name + ": done before, kept");
+        progress.advance();
         continue;
       }
       const LearningSetup setup(f);
@@ -172,10 +175,12 @@ LearningStudyResult run_learning_study(const LearningStudyOptions& o, const RunC
       r.runs.push_back(std::move(run));
       ctx.note(name + ": " + (r.runs.back().reached ? "reached the threshold" : "did not reach the threshold") +
                ", best success " + format_g(r.runs.back().best_success, 6));
+      progress.advance();
     }
     if (r.interrupted) break;
   }
-  r.meta = {{"command", ctx.command_line},
+  r.meta = {{"command", "learning-study"},
+            {"command_line", ctx.command_line},
             {"version", saunter_version()},
             {"seed", o.first_seed},
             {"parameters",

@@ -8,6 +8,7 @@
 #include "saunter/app/resumable_run.hpp"
 #include "saunter/io/csv_writer.hpp"
 #include "saunter/io/run_metadata.hpp"
+#include "saunter/util/option_error.hpp"
 #include "saunter/util/output_path.hpp"
 
 namespace saunter::app {
@@ -33,9 +34,21 @@ TrainResult run_train(const TrainOptions& o, const RunContext& ctx) {
   r.checkpoint = o.checkpoint.empty() ? o.out + ".ckpt" : o.checkpoint;
   r.resume_hint = ctx.resume_hint;
   check_output_path("checkpoint", r.checkpoint);
-  // A training checkpoint is kept after the run too (a later run extends it with a larger budget),
-  // so only resuming without one is refused here.
-  if (ctx.resume) ResumableRun(ctx, "out", o.out, r.checkpoint, std::filesystem::exists(r.checkpoint));
+  check_distinct_outputs("out", o.out, "log", o.log);
+  check_distinct_outputs("out", o.out, "checkpoint", r.checkpoint);
+  check_distinct_outputs("log", o.log, "checkpoint", r.checkpoint);
+  // A training checkpoint is kept after the run too (a later run extends it with a larger budget).
+  if (ctx.resume) {
+    ResumableRun(ctx, "out", o.out, r.checkpoint, std::filesystem::exists(r.checkpoint));
+  } else if (!o.force) {
+    // A trained policy is hours of work: a fresh run never replaces one silently.
+    for (const auto& [field, path] : {std::pair<std::string, std::string>{"out", o.out}, {"log", o.log},
+                                      {"checkpoint", r.checkpoint}})
+      if (std::filesystem::exists(path))
+        throw OptionError(field, path,
+                          "exists (a trained policy, its learning curve or its checkpoint); add {resume} to continue "
+                          "that run or {force} to replace it");
+  }
 
   const LearningSetup setup(spec);
   learn::Trainer trainer(spec.trainer, [&](int) { return setup.make_env(); });
@@ -45,7 +58,8 @@ TrainResult run_train(const TrainOptions& o, const RunContext& ctx) {
   if (ctx.resume) trainer.resume(r.checkpoint);
 
   r.evaluation_cases = static_cast<long>(setup.evaluation_set().cases.size());
-  r.curve_meta = {{"command", ctx.command_line},
+  r.curve_meta = {{"command", "train"},
+                  {"command_line", ctx.command_line},
                   {"version", saunter_version()},
                   {"seed", spec.seed},
                   {"parameters", params},

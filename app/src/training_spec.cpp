@@ -71,7 +71,8 @@ TrainingSpec TrainingSpec::resolved() const {
     t.sync_every = sync_every.value_or(64);
   }
   for (const auto& u : t.units) t.ddpg.actor_layer_norm = t.ddpg.actor_layer_norm || u.kind == learn::NoiseKind::parameter;
-  require_option(eval_threads >= 1 && eval_threads <= 64, "eval_threads", std::to_string(eval_threads), "must be in [1, 64]");
+  require_option(eval_threads >= 0 && eval_threads <= 4096, "eval_threads", std::to_string(eval_threads),
+                 "must be in [0, 4096] (0: all cores)");
   r.eval.slope_min = r.env.slope_min;
   r.eval.slope_max = r.env.slope_max;
   r.env.validate();

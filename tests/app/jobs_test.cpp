@@ -71,14 +71,13 @@ TEST(AppJobs, BifurcationWritesWhatTheCliWrites) {
 }
 
 TEST(AppJobs, EvaluateWritesWhatTheCliWrites) {
-  expect_golden("evaluate_policy", [](const fs::path& d, app::RunContext ctx) {
+  expect_golden("evaluate_policy", [](const fs::path& d, const app::RunContext& ctx) {
     app::EvaluateOptions o;
     o.policy = (source_dir() / "data/policies/arc-foot-ddpg-per.json").string();
     o.set.slopes = 3;
     o.set.per_slope = 2;
     o.set.steps = 40;
     o.out = (d / "ev.csv").string();
-    ctx.threads = 2;
     return app::run_evaluate(o, ctx);
   });
 }

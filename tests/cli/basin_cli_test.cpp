@@ -145,7 +145,7 @@ TEST_F(BasinCli, BadInputIsOneLineAndExitTwoAndWritesNothing) {
   expect_bad_input(base + "--convergence-tol 0", "--convergence-tol");
   expect_bad_input(base + "--samples 0 --method gcm", "--samples");
   expect_bad_input(base + "--resume", "no checkpoint");
-  expect_bad_input(base + "--out nodir/b.csv", "nodir");
+  expect_bad_input(base + "--out /dev/null/b.csv", "/dev/null");  // a file where a folder must be
   expect_bad_input(base + "--controller torque:1", "actuator");
   expect_bad_input(base + "--range3 0 1", "--range3");
   expect_bad_input(base + "--span1 0.1 --range1 0 1", "exclude");

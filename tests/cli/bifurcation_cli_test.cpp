@@ -102,8 +102,8 @@ TEST_F(BifurcationCli, BadInputGetsOneLineAndExitCode2) {
   expect_bad_input(base + "--slope-min 0.01 --slope-max 0.02 --slopes 5 --controller torque:1", "actuator");
   expect_bad_input(base + "--slope-min 0.01 --slope-max 0.02 --slopes 5 --resume", "no checkpoint");
   expect_bad_input(base + "--slope-max 0.02 --slopes 5", "slope-min");
-  expect_bad_input("bifurcation --model simplest --slope-min 0.01 --slope-max 0.02 --slopes 5 --out nodir/o.csv",
-                   "nodir");
+  expect_bad_input("bifurcation --model simplest --slope-min 0.01 --slope-max 0.02 --slopes 5 --out /dev/null/o.csv",
+                   "/dev/null");
 }
 
 TEST_F(BifurcationCli, CtrlCKeepsTheFinishedSlopesAndResumeCompletesThemIdentically) {

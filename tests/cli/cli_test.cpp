@@ -111,3 +111,30 @@ TEST_F(Cli, AFailedWriteNamesTheFileAndKeepsTheEarlierOutput) {
 
 }  // namespace
 }  // namespace saunter
+
+namespace saunter {
+namespace {
+
+TEST_F(Cli, OutputFoldersAreCreated) {
+  const CliRun r = run("simulate --steps 3 --out new/deeper/s.csv --trajectory new/t.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir_ / "new/deeper/s.csv"));
+  EXPECT_TRUE(fs::exists(dir_ / "new/deeper/s.meta.json"));
+  EXPECT_TRUE(fs::exists(dir_ / "new/t.csv"));
+}
+
+TEST_F(Cli, TrainRefusesToReplaceATrainedPolicy) {
+  const std::string args = "train --budget 100-updates --warmup 50 --batch 16 --hidden 8 --eval-every 100 "
+                           "--eval-slopes 2 --eval-per-slope 1 --episode-steps 20 --out p.json --log c.csv";
+  ASSERT_EQ(run(args).code, 0);
+  const std::string before = slurp(dir_ / "p.json");
+  const CliRun again = run(args);
+  EXPECT_EQ(again.code, 2) << again.err;
+  EXPECT_NE(again.err.find("--resume"), std::string::npos) << again.err;
+  EXPECT_NE(again.err.find("--force"), std::string::npos) << again.err;
+  EXPECT_EQ(slurp(dir_ / "p.json"), before);
+  EXPECT_EQ(run(args + " --force").code, 0);
+}
+
+}  // namespace
+}  // namespace saunter

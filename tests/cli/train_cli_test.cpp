@@ -209,7 +209,7 @@ TEST_F(TrainCli, BadFlagsAreOneLineErrors) {
   expect_bad_input(kTiny + "--lockstep", "--lockstep");
   expect_bad_input(kTiny + "--per maybe", "--per");
   expect_bad_input(kTiny + "--algo sac", "--algo");
-  expect_bad_input(kTiny + "--eval-threads 0", "--eval-threads");
+  expect_bad_input(kTiny + "--threads -1", "--threads");
   // Trainer options are checked before the (slow) setup too; kTiny sets --batch and --warmup already.
   expect_bad_input("train --batch 0 --budget 10-updates", "batch size");
   expect_bad_input("train --warmup 6000 --replay-capacity 5000 --budget 10-updates", "warmup");

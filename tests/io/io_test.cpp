@@ -1,17 +1,19 @@
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <sstream>
 
 #include <gtest/gtest.h>
-
-#include "saunter/util/io_error.hpp"
 #include <nlohmann/json.hpp>
 
-#include "saunter/util/atomic_file.hpp"
 #include "saunter/io/csv_writer.hpp"
 #include "saunter/io/initial_states.hpp"
 #include "saunter/io/model_file.hpp"
-#include "saunter/util/parse_number.hpp"
+#include "saunter/io/progress_reporter.hpp"
 #include "saunter/model/arc_foot_biped.hpp"
+#include "saunter/util/atomic_file.hpp"
+#include "saunter/util/io_error.hpp"
+#include "saunter/util/parse_number.hpp"
 #include "test_support.hpp"
 
 namespace saunter {
@@ -105,7 +107,10 @@ TEST(AtomicFile, NothingAppearsUntilCommit) {
   }
   const auto t = test::read_csv(p);
   EXPECT_EQ(t.num(0, "b"), 0.1);  // 17 significant digits round-trip
-  EXPECT_THROW(AtomicFile(d / "no_such_dir" / "x.csv"), IoError);
+  std::ofstream(d / "plain_file") << "x";
+  EXPECT_THROW(AtomicFile(d / "plain_file" / "x.csv"), IoError);  // a file where its folder must be
+  { AtomicFile created(d / "new_dir" / "x.csv"); }                 // a missing folder is created
+  EXPECT_TRUE(fs::is_directory(d / "new_dir"));
   fs::remove_all(d);
 }
 
@@ -126,6 +131,31 @@ TEST(ParseNumber, StrictAndFinite) {
   EXPECT_THROW(parse_double("inf", "x"), std::invalid_argument);
   EXPECT_EQ(parse_double_list("1,2.5,-3", "x"), (std::vector<double>{1, 2.5, -3}));
   EXPECT_THROW(parse_double_list("1,,3", "x"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace saunter
+
+namespace saunter {
+namespace {
+
+TEST(ProgressReporter, OnANonTerminalWritesWholeLinesAtMostEverySoOften) {
+  std::ostringstream every;
+  {
+    ProgressReporter p(4, "runs", 0, every, ProgressReporter::Mode::log, 0.0);
+    p.advance();
+    p.advance();
+  }
+  const std::string s = every.str();
+  EXPECT_EQ(s.find('\r'), std::string::npos);
+  EXPECT_EQ(std::count(s.begin(), s.end(), '\n'), 3);  // two advances and the end
+  EXPECT_EQ(s.rfind("runs 1/4 (25.0%)", 0), 0u) << s;
+  std::ostringstream rare;
+  {
+    ProgressReporter p(4, "runs", 0, rare, ProgressReporter::Mode::log, 3600.0);
+    p.advance(4);
+  }
+  EXPECT_TRUE(rare.str().empty());  // a short job stays silent
 }
 
 }  // namespace

@@ -66,8 +66,7 @@ TEST(PngImage, BadInputThrowsNamingIt) {
     EXPECT_NE(std::string(e.what()).find("not a PNG"), std::string::npos) << e.what();
   }
   fs::remove(p);
-  EXPECT_THROW(write_png("/nonexistent_dir_saunter/x.png", RgbImage(2, 2)), IoError);
-  EXPECT_FALSE(fs::exists("/nonexistent_dir_saunter/x.png"));
+  EXPECT_THROW(write_png("/dev/null/x.png", RgbImage(2, 2)), IoError);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "saunter/io/csv_writer.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
@@ -17,6 +18,7 @@ void CsvWriter::sep() {
 
 CsvWriter& CsvWriter::operator<<(double v) {
   sep();
+  if (std::isnan(v)) return *this;  // a missing value is an empty field (pandas reads it as NaN)
   std::snprintf(buf_, sizeof buf_, "%.17g", v);
   file_.stream() << buf_;
   return *this;

@@ -21,19 +21,21 @@ std::string format_duration(double seconds) {
 }
 
 ProgressReporter::ProgressReporter(long total, std::string label, long already_done)
-    : ProgressReporter(total, std::move(label), already_done, std::cerr, ::isatty(STDERR_FILENO) == 1) {}
+    : ProgressReporter(total, std::move(label), already_done, std::cerr,
+                       ::isatty(STDERR_FILENO) == 1 ? Mode::terminal : Mode::log) {}
 
-ProgressReporter::ProgressReporter(long total, std::string label, long already_done, std::ostream& out,
-                                   bool enabled)
+ProgressReporter::ProgressReporter(long total, std::string label, long already_done, std::ostream& out, Mode mode,
+                                   double log_every)
     : total_(std::max(0L, total)),
       done_(std::clamp(already_done, 0L, std::max(0L, total))),
       done_at_start_(done_),
       label_(std::move(label)),
       out_(&out),
-      enabled_(enabled),
+      mode_(mode),
+      log_every_(log_every),
       start_(Clock::now()),
       last_draw_(start_) {
-  if (enabled_) {
+  if (mode_ == Mode::terminal) {
     std::lock_guard<std::mutex> lock(mu_);
     draw_locked(start_);
   }
@@ -67,6 +69,12 @@ std::string ProgressReporter::line_locked(Clock::time_point now) const {
 }
 
 void ProgressReporter::draw_locked(Clock::time_point now) {
+  if (mode_ == Mode::log) {
+    *out_ << line_locked(now) << '\n' << std::flush;
+    last_draw_ = now;
+    logged_ = true;
+    return;
+  }
   std::string s = line_locked(now);
   // Pad over the previous line's tail: it may have been longer.
   const std::size_t width = s.size();
@@ -79,8 +87,12 @@ void ProgressReporter::draw_locked(Clock::time_point now) {
 void ProgressReporter::advance(long n) {
   std::lock_guard<std::mutex> lock(mu_);
   done_ = std::min(total_, done_ + std::max(0L, n));
-  if (!enabled_ || finished_) return;
+  if (mode_ == Mode::off || finished_) return;
   const auto now = Clock::now();
+  if (mode_ == Mode::log) {
+    if (now - last_draw_ >= std::chrono::duration<double>(log_every_)) draw_locked(now);
+    return;
+  }
   if (done_ >= total_ || now - last_draw_ >= std::chrono::milliseconds(200)) draw_locked(now);
 }
 
@@ -88,9 +100,9 @@ void ProgressReporter::finish() {
   std::lock_guard<std::mutex> lock(mu_);
   if (finished_) return;
   finished_ = true;
-  if (!enabled_) return;
+  if (mode_ == Mode::off || (mode_ == Mode::log && !logged_)) return;
   draw_locked(Clock::now());
-  *out_ << '\n' << std::flush;
+  if (mode_ == Mode::terminal) *out_ << '\n' << std::flush;
 }
 
 }  // namespace saunter

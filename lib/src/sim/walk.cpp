@@ -1,3 +1,4 @@
+#include "saunter/util/format.hpp"
 #include "saunter/sim/walk.hpp"
 #include "saunter/util/option_error.hpp"
 
@@ -10,7 +11,7 @@ namespace saunter {
 void WalkOptions::validate(bool with_trajectory) const {
   require_option(steps >= 0, "steps", std::to_string(steps), "must be >= 0");
   if (with_trajectory)
-    require_option(std::isfinite(sample_dt) && sample_dt > 0.0, "sample_dt", std::to_string(sample_dt), "must be finite and > 0");
+    require_option(std::isfinite(sample_dt) && sample_dt > 0.0, "sample_dt", format_g(sample_dt), "must be finite and > 0");
 }
 
 namespace {

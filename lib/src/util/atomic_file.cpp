@@ -13,6 +13,8 @@ namespace saunter {
 AtomicFile::AtomicFile(std::filesystem::path path) : path_(std::move(path)) {
   tmp_ = path_;
   tmp_ += ".tmp." + std::to_string(::getpid());
+  std::error_code ec;
+  if (path_.has_parent_path()) std::filesystem::create_directories(path_.parent_path(), ec);
   out_.open(tmp_, std::ios::out | std::ios::trunc);
   if (!out_) throw IoError(path_, std::string("cannot be created: ") + std::strerror(errno));
 }

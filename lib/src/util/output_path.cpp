@@ -13,10 +13,18 @@ void check_output_path(const std::string& field, const fs::path& path) {
   const std::string p = path.string();
   std::error_code ec;
   if (fs::is_directory(path, ec)) throw OptionError(field, p, "is a directory");
-  const fs::path dir = path.parent_path();
-  if (!dir.empty() && !fs::is_directory(dir, ec)) throw OptionError(field, p, "directory " + dir.string() + " does not exist");
-  if (::access(dir.empty() ? "." : dir.c_str(), W_OK | X_OK) != 0)
-    throw OptionError(field, p, "directory " + (dir.empty() ? std::string(".") : dir.string()) + " is not writable");
+  // The folder is created when the file is written: the nearest existing ancestor must be a
+  // writable directory (and nothing on the way may be a file).
+  fs::path dir = path.parent_path();
+  if (dir.empty()) dir = ".";
+  fs::path existing = dir;
+  while (!fs::exists(existing, ec) && existing.has_parent_path() && existing.parent_path() != existing)
+    existing = existing.parent_path();
+  if (!fs::exists(existing, ec)) existing = ".";
+  if (!fs::is_directory(existing, ec))
+    throw OptionError(field, p, existing.string() + " is not a directory, so " + dir.string() + " cannot be created");
+  if (::access(existing.c_str(), W_OK | X_OK) != 0)
+    throw OptionError(field, p, "directory " + existing.string() + " is not writable");
   if (fs::exists(path, ec) && ::access(path.c_str(), W_OK) != 0) throw OptionError(field, p, "the file is not writable");
 }
 

@@ -23,4 +23,14 @@ struct FloquetAnalysis {
 /// Eigenvalues of the monodromy (step-map Jacobian) matrix J with the classification above.
 FloquetAnalysis floquet(const StateMatrix& J);
 
+/// The leading (largest) multiplier's shape, in the output vocabulary: "real_negative",
+/// "real_positive" or "complex_pair".
+std::string leading_multiplier(const FloquetAnalysis& f);
+/// The bifurcation its crossing of the unit circle is (or would be): "period_doubling", "fold" or
+/// "torus" (to_string(f.dominant)).
+std::string crossing(const FloquetAnalysis& f);
+/// For a person: "leading multiplier: complex pair (crossing the unit circle would be a torus
+/// (Neimark-Sacker) bifurcation)", or "... (it has crossed -1: period doubling)" for an unstable gait.
+std::string describe_leading(const FloquetAnalysis& f);
+
 }  // namespace saunter::analysis

@@ -18,6 +18,8 @@ struct TrainOptions {
   std::string out = "policy.json";  ///< best policy (saunter-policy JSON)
   std::string log = "curve.csv";    ///< learning curve CSV
   std::string checkpoint;           ///< checkpoint file (default: <out>.ckpt)
+  /// Replace an existing policy, curve or checkpoint (a fresh run refuses to, unless it resumes).
+  bool force = false;
   /// Called after each evaluation with the new learning-curve row (e.g. to print it).
   std::function<void(const learn::LogRow&)> on_row;
 };

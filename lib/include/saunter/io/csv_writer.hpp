@@ -11,7 +11,8 @@ namespace saunter {
 class CsvWriter {
  public:
   CsvWriter(const std::filesystem::path& path, const std::vector<std::string>& header);
-  /// Appends one field (numbers with 17 significant digits, so values round-trip exactly).
+  /// Appends one field (numbers with 17 significant digits, so values round-trip exactly; NaN, a
+  /// missing value, as an empty field).
   CsvWriter& operator<<(double v);
   CsvWriter& operator<<(long v);
   CsvWriter& operator<<(int v) { return *this << static_cast<long>(v); }

@@ -7,7 +7,8 @@ namespace saunter {
 
 class AtomicFile {
  public:
-  /// Opens a temporary file next to `path`; throws IoError naming the path if it cannot be created.
+  /// Opens a temporary file next to `path` (creating its folder); throws IoError naming the path if
+  /// it cannot be created.
   explicit AtomicFile(std::filesystem::path path);
   /// Removes the temporary unless commit() succeeded.
   ~AtomicFile();

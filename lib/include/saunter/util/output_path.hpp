@@ -6,8 +6,8 @@
 namespace saunter {
 
 /// Throws OptionError(field, path, why) unless `path` can be written as an output file: it is not
-/// empty, not a directory, its folder exists and is writable, and an existing file there is
-/// writable.
+/// empty, not a directory, its folder exists and is writable or can be created (AtomicFile creates
+/// it), and an existing file there is writable (a read-only file is refused, as cp does).
 void check_output_path(const std::string& field, const std::filesystem::path& path);
 
 /// Throws OptionError(field_b, b, "must differ from {field_a}") if the two name the same file.
