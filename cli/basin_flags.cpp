@@ -40,7 +40,7 @@ void BasinFlags::add_to(CLI::App& app, app::BasinMethodSettings& m, std::string&
   app.add_option("--cells", cells, "cells per axis: N (all axes) or N1,N2[,N3]")->capture_default_str();
   app.add_option("--steps", m.follow.max_steps, "steps walked per start at most")->capture_default_str();
   app.add_option("--convergence-tol", m.follow.convergence_tol,
-                 "converged: max-norm distance to a point of an attractor's orbit below this")
+                 "converged: max-norm distance of the section state to a point of an attractor's orbit below this")
       ->capture_default_str();
   app.add_option("--max-period", m.follow.max_period, "longest gait period detected by recurrence")->capture_default_str();
   app.add_option("--samples", m.samples, "gcm: sample points per axis and cell")->capture_default_str();

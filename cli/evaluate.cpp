@@ -32,7 +32,7 @@ Command add_evaluate(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--seed", set.seed, "seed of the perturbed starts")->capture_default_str();
   app.add_option("--steps", set.steps, "steps walked per case")->capture_default_str();
-  app.add_option("--convergence-tol", set.convergence_tol, "max step-to-step change (max-norm) of a converged walk")
+  app.add_option("--convergence-tol", set.convergence_tol, "converged: max over the last --window steps of max_i |s_{k+1} - s_k|_i (section state) below this")
       ->capture_default_str();
   app.add_option("--window", set.window, "last steps over which the change must stay below the tolerance")
       ->capture_default_str();

@@ -20,7 +20,7 @@ Command add_simulate(CLI::App& app) {
   app.add_option("--out", o->out, "per-step CSV")->capture_default_str();
   app.add_option("--trajectory", o->trajectory, "trajectory CSV sampled every --dt");
   app.add_option("--dt", o->dt, "trajectory sampling interval [s]")->capture_default_str();
-  app.add_option("--convergence-tol", o->convergence_tol, "period-1 convergence tolerance on the section state")
+  app.add_option("--convergence-tol", o->convergence_tol, "converged to a period-1 gait from the first step after which every max_i |s_{k+1} - s_k|_i stays below this")
       ->capture_default_str();
   app.add_flag("--json", *json, "print one JSON document on stdout instead of the summary");
   return {[o, json] {

@@ -121,8 +121,10 @@ LearningStudyResult run_learning_study(const LearningStudyOptions& o, const RunC
       f = f.resolved();
       const std::string name = preset + "-seed" + std::to_string(f.seed);
       const fs::path result = runs_dir / (name + ".json"), ckpt = runs_dir / (name + ".ckpt");
-      const std::string identity =
-          f.describe().dump() + " threshold=" + std::to_string(o.threshold) + (o.full_budget ? " full" : "");
+      // The budget is part of a run's identity: a run made with another budget is not reused, so
+      // that what summary.meta.json says was run is what was run.
+      const std::string identity = f.describe().dump() + " budget=" + f.budget +
+                                   " threshold=" + std::to_string(o.threshold) + (o.full_budget ? " full" : "");
       if (fs::exists(result)) {
         std::ifstream in(result);
         const auto j = nlohmann::json::parse(in, nullptr, false);

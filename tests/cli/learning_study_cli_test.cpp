@@ -45,6 +45,13 @@ TEST_F(LearningStudyCli, WritesSummaryAndCurvesAndResumesFinishedRuns) {
   const CliRun other = run(kStudy + "--gamma 0.9 --out st");
   EXPECT_EQ(other.code, 2);
   EXPECT_NE(other.err.find("other flags"), std::string::npos) << other.err;
+
+  // So is another budget: the summary's meta.json would otherwise misstate what was run.
+  std::string longer = kStudy;
+  longer.replace(longer.find("300-updates"), 11, "400-updates");
+  const CliRun budget = run(longer + "--out st");
+  EXPECT_EQ(budget.code, 2) << budget.err;
+  EXPECT_NE(budget.err.find("other flags"), std::string::npos) << budget.err;
 }
 
 TEST_F(LearningStudyCli, BadFlagsAreOneLineErrors) {
