@@ -7,6 +7,7 @@ add_library(saunter_analysis
   src/fixed_point_search.cpp
   src/continuation.cpp
   src/closed_loop.cpp
+  src/energy_baseline.cpp
   src/controller_comparison.cpp
   src/orbit_diagram.cpp
   src/gait_table.cpp src/policy_evaluation.cpp

@@ -23,6 +23,7 @@ add_library(saunter_core
   src/control/controller.cpp
   src/control/passive_controller.cpp
   src/control/constant_torque_controller.cpp
+  src/control/energy_schedule.cpp
   src/control/energy_shaping_controller.cpp
   src/control/linear_feedback_controller.cpp
   src/control/policy_network.cpp

@@ -26,6 +26,7 @@ add_executable(saunter_tests
   learn/walking_env_test.cpp analysis/policy_evaluation_test.cpp cli/evaluate_cli_test.cpp
   learn/trainer_test.cpp cli/train_cli_test.cpp cli/shipped_policy_cli_test.cpp cli/learning_study_cli_test.cpp
   golden/golden_files.cpp cli/golden_cli_test.cpp app/jobs_test.cpp analysis/sparse_graph_test.cpp
+  control/energy_schedule_test.cpp analysis/energy_baseline_test.cpp
 )
 target_link_libraries(saunter_tests PRIVATE saunter::app saunter::analysis saunter::learn saunter::core GTest::gtest_main saunter_warnings)
 target_include_directories(saunter_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -7,6 +7,7 @@
 
 #include <nlopt.hpp>
 
+#include "saunter/analysis/energy_baseline.hpp"
 #include "saunter/analysis/fixed_point_search.hpp"
 #include "saunter/control/make_controller.hpp"
 #include "saunter/control/passive_controller.hpp"
@@ -35,17 +36,22 @@ EnergyTuning tune_energy_shaping(const ModelPtr& model, double slope, const Inte
   opt.validate();
   EnergyTuning t;
   const double ref_slope = opt.reference_slope.value_or(slope);
-  const auto ref = passive_gait(model, ref_slope, iopt);
-  if (!ref) {
-    t.message = "no passive period-1 gait at the reference slope " + format_g(ref_slope);
-    return t;
+  StateVector guess;
+  if (opt.reference_gait) {
+    guess = *opt.reference_gait;
+  } else {
+    const auto ref = passive_gait(model, ref_slope, iopt);
+    if (!ref) {
+      t.message = "no passive period-1 gait at the reference slope " + format_g(ref_slope);
+      return t;
+    }
+    guess = ref->state;
   }
   StepMap map(model, iopt);
   EnergyShapingParameters p;
   p.u_max = opt.u_max;
   p.reference_slope = ref_slope;
-  p.reference_energy = model->energy(model->section_to_state(ref->state, ref_slope), ref_slope);
-  StateVector guess = ref->state;
+  p.reference_energy = model->energy(model->section_to_state(guess, ref_slope), ref_slope);
   // Spectral radius of the closed-loop gait for gain k (a penalty where there is none).
   auto radius = [&](double k, FixedPoint* out) {
     EnergyShapingParameters q = p;
@@ -56,10 +62,11 @@ EnergyTuning tune_energy_shaping(const ModelPtr& model, double slope, const Inte
     if (out) *out = fp;
     return fp.floquet.spectral_radius;
   };
-  // Coarse log-spaced scan, then a bounded local search from the best gain.
+  // Coarse log-spaced scan over five decades below k_max (the best gains of the arc-foot walker
+  // are near 0.01), then a bounded local search from the best gain.
   double best_k = 0.0, best = radius(0.0, nullptr);
-  for (int i = 0; i <= 10; ++i) {
-    const double k = opt.k_max * std::pow(10.0, -3.0 + 0.3 * i);
+  for (int i = 0; i <= 16; ++i) {
+    const double k = opt.k_max * std::pow(10.0, -5.0 + 0.3125 * i);
     const double r = radius(k, nullptr);
     if (r < best) best = r, best_k = k;
   }
@@ -98,6 +105,23 @@ EnergyTuning tune_energy_shaping(const ModelPtr& model, double slope, const Inte
 std::unique_ptr<Controller> make_closed_loop(const std::string& spec, const ModelPtr& model,
                                              const IntegratorOptions& iopt, std::optional<double> slope) {
   const std::string where = "controller '" + spec + "'";
+  if (spec.rfind("energy:", 0) == 0 && spec.find("ref=") == std::string::npos) {
+    // energy:k=K with no reference: E_ref follows the passive gait of the current slope.
+    const auto kv = parse_key_values(spec.substr(7), where);
+    for (const auto& [k, v] : kv)
+      if (k != "k" && k != "umax" && k != "from" && k != "to")
+        throw std::invalid_argument(where + ": unknown key '" + k + "' (allowed: k, umax, from, to; or eref=, ref=)");
+    if (!kv.count("k")) throw std::invalid_argument(where + ": needs k=GAIN");
+    EnergyShapingParameters p;
+    p.gain = kv.at("k");
+    if (kv.count("umax")) p.u_max = kv.at("umax");
+    p.validate();
+    if (!model->has_actuator()) throw std::invalid_argument(where + ": model " + model->name() + " has no hip actuator");
+    EnergyScheduleOptions so;
+    if (kv.count("from")) so.slope_min = kv.at("from");
+    if (kv.count("to")) so.slope_max = kv.at("to");
+    return std::make_unique<EnergyShapingController>(model, p, build_energy_schedule(model, iopt, so));
+  }
   if (spec.rfind("energy:", 0) == 0 && spec.find("ref=") != std::string::npos &&
       spec.find("eref=") == std::string::npos) {
     auto kv = parse_key_values(spec.substr(7), where);
@@ -115,17 +139,29 @@ std::unique_ptr<Controller> make_closed_loop(const std::string& spec, const Mode
     return std::make_unique<EnergyShapingController>(model, p);
   }
   if (spec == "energy-best" || spec.rfind("energy-best:", 0) == 0) {
-    if (!slope) throw std::invalid_argument(where + ": energy-best is tuned per slope; this command spans many slopes (use energy:k=..,ref=.. or saunter compare)");
-    EnergyTuningOptions o;
+    EnergyScheduleOptions so;
+    EnergyTuningOptions o = slope ? EnergyTuningOptions{} : so.tuning;
     if (spec.size() > 12) {
       for (const auto& [k, v] : parse_key_values(spec.substr(12), where)) {
         if (k == "kmax") o.k_max = v;
         else if (k == "umax") o.u_max = v;
-        else if (k == "ref") o.reference_slope = v;
-        else throw std::invalid_argument(where + ": unknown key '" + k + "' (allowed: kmax, umax, ref)");
+        else if (k == "ref" && slope) o.reference_slope = v;
+        else if (k == "from" && !slope) so.slope_min = v;
+        else if (k == "to" && !slope) so.slope_max = v;
+        else
+          throw std::invalid_argument(where + ": unknown key '" + k + "' (allowed: kmax, umax, and " +
+                                      (slope ? "ref at one slope" : "from, to for a job spanning slopes") + ")");
       }
     }
     if (!model->has_actuator()) throw std::invalid_argument(where + ": model " + model->name() + " has no hip actuator");
+    if (!slope) {
+      // A job spanning slopes: the gain tuned per slope and E_ref of each slope's passive gait.
+      so.tune_gain = true;
+      so.tuning = o;
+      EnergyShapingParameters p;
+      p.u_max = o.u_max;
+      return std::make_unique<EnergyShapingController>(model, p, build_energy_schedule(model, iopt, so));
+    }
     const EnergyTuning t = tune_energy_shaping(model, *slope, iopt, o);
     if (!t.found) throw std::invalid_argument(where + ": " + t.message);
     return std::make_unique<EnergyShapingController>(model, t.parameters);

@@ -13,7 +13,8 @@
 namespace saunter {
 
 const char* controller_forms() {
-  return "passive, torque:U, energy:k=K,eref=E[,umax=U], energy:k=K,ref=SLOPE[,umax=U], energy-best, linear:FILE, policy:FILE";
+  return "passive, torque:U, energy:k=K[,umax=U] (E_ref of each slope's passive gait), energy:k=K,eref=E, "
+         "energy:k=K,ref=SLOPE, energy-best (gain tuned per slope), linear:FILE, policy:FILE";
 }
 
 std::map<std::string, double> parse_key_values(const std::string& list, const std::string& what) {
@@ -47,7 +48,9 @@ std::unique_ptr<Controller> make_controller(const std::string& spec, const Model
     if (kv.count("ref"))
       throw std::invalid_argument(where + ": ref=SLOPE needs the reference gait, which the analysis layer finds "
                                   "(saunter::analysis::make_closed_loop)");
-    if (!kv.count("eref")) throw std::invalid_argument(where + ": needs eref=ENERGY or ref=SLOPE");
+    if (!kv.count("eref"))
+      throw std::invalid_argument(where + ": needs eref=ENERGY here; ref=SLOPE and the slope schedule (no eref) need "
+                                  "the passive gaits, which the analysis layer finds (saunter::analysis::make_closed_loop)");
     EnergyShapingParameters p;
     p.gain = kv.at("k");
     p.reference_energy = kv.at("eref");

@@ -18,6 +18,8 @@ struct EnergyTuningOptions {
   double k_max = 50.0;   ///< gains searched in [0, k_max]
   double u_max = 10.0;   ///< torque bound of the tuned controller
   std::optional<double> reference_slope;  ///< default: the slope itself
+  /// The passive period-1 gait at the reference slope, if known (skips its search).
+  std::optional<StateVector> reference_gait;
   int max_evaluations = 40;
   void validate() const;
 };
@@ -33,9 +35,10 @@ struct EnergyTuning {
 EnergyTuning tune_energy_shaping(const ModelPtr& model, double slope, const IntegratorOptions& iopt,
                                  const EnergyTuningOptions& opt = {});
 
-/// Every --controller form, including energy:k=K,ref=SLOPE (E_ref of the passive gait at SLOPE)
-/// and energy-best (tuned at `slope`; commands spanning many slopes pass nothing and get an error
-/// saying so). Throws std::invalid_argument on bad input.
+/// Every --controller form (docs/control.md), including energy:k=K (E_ref of the passive gait of
+/// the current slope, from an energy schedule), energy:k=K,ref=SLOPE (E_ref of the passive gait at
+/// SLOPE) and energy-best (the gain tuned at `slope`; for jobs spanning slopes, which pass no
+/// slope, the gain tuned per slope and scheduled). Throws std::invalid_argument on bad input.
 std::unique_ptr<Controller> make_closed_loop(const std::string& spec, const ModelPtr& model,
                                              const IntegratorOptions& iopt, std::optional<double> slope);
 
