@@ -103,7 +103,7 @@ TEST_F(Cli, EvaluateBadInput) {
   expect_bad_input("evaluate " + (side / "good.json").string() + " --model compass-gait --out e.csv", "good.json");
   expect_bad_input("evaluate " + (side / "compass.json").string() + " --model arc-foot --out e.csv", "compass.json");
   expect_bad_input("evaluate --controller pid:3 --out e.csv", "pid:3");
-  expect_bad_input("evaluate --controller energy-best --out e.csv", "energy-best");
+  expect_bad_input("evaluate --controller energy-best:ref=0.1 --out e.csv", "energy-best");
   expect_bad_input("evaluate --controller passive --per-slope -1 --out e.csv", "--per-slope -1");
   expect_bad_input("evaluate --controller passive --slopes 0 --out e.csv", "slopes");
   expect_bad_input("evaluate --controller passive --perturbation 1.5 --out e.csv", "perturbation");

@@ -241,7 +241,11 @@ TEST(MakeController, SpecsAndErrors) {
   const auto ref = analysis::make_closed_loop("energy:k=2,ref=0.078", m, {}, std::nullopt);
   const double eref = ref->describe()["eref"].get<double>();
   EXPECT_NEAR(eref, m->energy(m->section_to_state(kGait078, 0.078), 0.078), 1e-8);
-  EXPECT_THROW(analysis::make_closed_loop("energy-best", m, {}, std::nullopt), std::invalid_argument);
+  // Without a slope (a job spanning slopes) energy-best is scheduled; a reference slope makes no
+  // sense there.
+  const auto sched = analysis::make_closed_loop("energy-best", m, {}, std::nullopt);
+  EXPECT_EQ(sched->describe()["k"], "scheduled");
+  EXPECT_THROW(analysis::make_closed_loop("energy-best:ref=0.1", m, {}, std::nullopt), std::invalid_argument);
 }
 
 TEST(EnergyBest, TunedGainIsNoWorseThanPassiveOrAFixedGain) {
