@@ -26,7 +26,13 @@ Command add_compare(CLI::App& app) {
   app.add_option("--slopes", c.slopes, "number of slopes on the grid")->capture_default_str();
   app.add_option("--basin-cells", c.basin_cells, "cells per axis of the standard basin slice (0: skip)")->capture_default_str();
   app.add_option("--basin-steps", c.basin_steps, "steps per basin cell")->capture_default_str();
-  app.add_option("--walk-steps", c.walk_steps, "steps from Table 3 states a and b")->capture_default_str();
+  app.add_option("--walk-steps", c.walk_steps, "steps from Table 3 states a and b and from the perturbed starts")
+      ->capture_default_str();
+  app.add_option("--effort-starts", c.effort_starts,
+                 "perturbed starts per slope whose walks measure the effort (with Table 3 a and b)")
+      ->capture_default_str();
+  app.add_option("--perturbation", c.perturbation, "relative perturbation of those starts per coordinate")
+      ->capture_default_str();
   app.add_option("--threads", f->threads, "basin threads (0: all cores)")->capture_default_str();
   app.add_option("--seed", c.seed, "seed of the fixed-point searches")->capture_default_str();
   app.add_option("--out", f->o.out, "CSV, one row per controller and slope")->capture_default_str();

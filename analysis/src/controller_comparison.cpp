@@ -1,4 +1,5 @@
 #include "saunter/analysis/controller_comparison.hpp"
+#include "saunter/analysis/perturbed_starts.hpp"
 #include "saunter/util/format.hpp"
 #include "saunter/util/option_error.hpp"
 #include "saunter/model/slope_trig.hpp"
@@ -24,6 +25,9 @@ void ComparisonOptions::validate() const {
   require_option(basin_cells >= 0 && basin_cells <= 1000, "basin_cells", std::to_string(basin_cells), "must be in [0, 1000]");
   require_option(basin_steps >= 1, "basin_steps", std::to_string(basin_steps), "must be >= 1");
   require_option(walk_steps >= 1, "walk_steps", std::to_string(walk_steps), "must be >= 1");
+  require_option(effort_starts >= 0 && effort_starts <= 10000, "effort_starts", std::to_string(effort_starts),
+                 "must be in [0, 10000]");
+  require_option(perturbation >= 0.0 && perturbation < 1.0, "perturbation", format_g(perturbation), "must be in [0, 1)");
   require_option(std::isfinite(convergence_tol) && convergence_tol > 0, "convergence_tol", format_g(convergence_tol),
                  "must be finite and > 0");
   require_option(threads >= 0 && threads <= 4096, "threads", std::to_string(threads), "must be in [0, 4096]");
@@ -31,13 +35,30 @@ void ComparisonOptions::validate() const {
 
 namespace {
 
+// The effort of walks, summed over their walked steps.
+struct Effort {
+  double effort = 0, duration = 0, abs_work = 0, distance = 0;
+  long steps = 0;
+  void add(const WalkResult& r) {
+    for (const WalkStep& s : r.steps) {
+      if (!s.result.walked()) continue;
+      effort += s.result.effort;
+      duration += s.result.duration;
+      abs_work += std::abs(s.result.work);
+      distance += s.result.step_length;
+      ++steps;
+    }
+  }
+};
+
 std::string walk_outcome(StepMap& map, const StateVector& s0, double slope, Controller& ctl, long steps, double tol,
-                         long& converged_at) {
+                         long& converged_at, Effort& effort) {
   converged_at = -1;
   if (map.model().invalid_start(s0, slope)) return "invalid";
   WalkOptions w;
   w.steps = steps;
   const WalkResult r = walk(map, s0, slope, ctl, w);
+  effort.add(r);
   WalkSummaryOptions so;
   so.convergence_tol = tol;
   const WalkSummary sum = summarize_walk(r, s0, so);
@@ -52,7 +73,7 @@ std::string walk_outcome(StepMap& map, const StateVector& s0, double slope, Cont
 }  // namespace
 
 std::vector<ComparisonRow> compare_controllers(const ModelPtr& model, const IntegratorOptions& iopt,
-                                               const ComparisonOptions& opt) {
+                                               const ComparisonOptions& opt, const ComparisonProgress& on_row) {
   opt.validate();
   std::vector<ComparisonRow> rows;
   const int d = model->section_dim();
@@ -64,6 +85,12 @@ std::vector<ComparisonRow> compare_controllers(const ModelPtr& model, const Inte
     const double slope = opt.slopes == 1 ? opt.slope_min
                                          : opt.slope_min + (opt.slope_max - opt.slope_min) * k / (opt.slopes - 1);
     const auto passive = passive_gait(model, slope, iopt, opt.seed);
+    // The same perturbed starts for every controller at this slope.
+    const std::vector<StateVector> starts =
+        passive && opt.effort_starts > 0
+            ? perturbed_starts(*model, passive->state, slope, opt.effort_starts, opt.perturbation, opt.seed,
+                               static_cast<std::uint64_t>(k))
+            : std::vector<StateVector>{};
     for (const std::string& spec : opt.controllers) {
       ComparisonRow row;
       row.controller = spec;
@@ -75,7 +102,9 @@ std::vector<ComparisonRow> compare_controllers(const ModelPtr& model, const Inte
         // energy-best without a reference gait at this slope is a result of the comparison.
         if (spec.rfind("energy-best", 0) != 0) throw;
         row.status = e.what();
+        row.assessment = "n/a";
         rows.push_back(row);
+        if (on_row) on_row();
         continue;
       }
       row.resolved = ctl->name();
@@ -102,16 +131,30 @@ std::vector<ComparisonRow> compare_controllers(const ModelPtr& model, const Inte
         row.gait_period = fp.gait_period;
         const StepResult on = map.step(fp.state, slope, *ctl);
         row.step_length = on.step_length;
-        row.u_rms = std::sqrt(on.effort / on.duration);
-        row.cost_of_transport = std::abs(on.work) / (total_mass * g * on.step_length);
+        row.gait_u_rms = std::sqrt(on.effort / on.duration);
+        row.gait_cost_of_transport = std::abs(on.work) / (total_mass * g * on.step_length);
       }
+      Effort effort;
       for (const auto& [name, steps, outcome] : {std::tuple{"a", &row.steps_a, &row.outcome_a}, std::tuple{"b", &row.steps_b, &row.outcome_b}}) {
         StateVector s0 = d == 3 ? find_table3_state(name)->section : StateVector();
         if (d != 3) {
           *outcome = "n/a";
           continue;
         }
-        *outcome = walk_outcome(map, s0, slope, *ctl, opt.walk_steps, opt.convergence_tol, *steps);
+        *outcome = walk_outcome(map, s0, slope, *ctl, opt.walk_steps, opt.convergence_tol, *steps, effort);
+      }
+      for (const StateVector& s0 : starts) {
+        const auto c = ctl->clone();
+        WalkOptions w;
+        w.steps = opt.walk_steps;
+        const WalkResult r = walk(map, s0, slope, *c, w);
+        effort.add(r);
+        if (!r.fell()) ++row.starts_walked;
+      }
+      row.walk_steps_walked = effort.steps;
+      if (effort.steps > 0) {
+        row.walk_u_rms = std::sqrt(effort.effort / effort.duration);
+        row.walk_cost_of_transport = effort.abs_work / (total_mass * g * effort.distance);
       }
       if (opt.basin_cells > 0 && passive && row.gait && row.stable) {
         DirectBasinOptions bo;
@@ -138,7 +181,15 @@ std::vector<ComparisonRow> compare_controllers(const ModelPtr& model, const Inte
         }
         row.basin_fraction = static_cast<double>(hits) / static_cast<double>(bm.cells.size());
       }
+      const bool falls_ab = row.outcome_a != "converged" && row.outcome_a != "walking" && row.outcome_a != "n/a" &&
+                            row.outcome_b != "converged" && row.outcome_b != "walking" && row.outcome_b != "n/a";
+      row.assessment = !row.gait               ? "no gait"
+                       : !row.stable           ? "unstable"
+                       : row.basin_fraction == 0 ? "stable, empty basin"
+                       : falls_ab              ? "stable, falls from a and b"
+                                               : "stable";
       rows.push_back(row);
+      if (on_row) on_row();
     }
   }
   return rows;

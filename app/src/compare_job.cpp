@@ -6,6 +6,7 @@
 #include <ostream>
 #include <sstream>
 
+#include "saunter/app/progress_sink.hpp"
 #include "saunter/control/passive_controller.hpp"
 #include "saunter/io/csv_writer.hpp"
 #include "saunter/io/run_metadata.hpp"
@@ -23,7 +24,11 @@ CompareResult run_compare(const CompareOptions& o, const RunContext& ctx) {
   check_output_path("out", o.out);
   r.model = o.model.make();
   const IntegratorOptions iopt = o.model.integrator_options();
-  r.rows = analysis::compare_controllers(r.model, iopt, r.comparison);
+  {
+    ScopedProgress progress(ctx.progress, static_cast<long>(r.comparison.slopes) *
+                                              static_cast<long>(r.comparison.controllers.size()), "rows");
+    r.rows = analysis::compare_controllers(r.model, iopt, r.comparison, [&] { progress.advance(); });
+  }
   PassiveController passive;
   const analysis::ComparisonOptions& c = r.comparison;
   r.meta = make_run_metadata(ctx.command_line, *r.model, passive, iopt, c.seed);
@@ -36,6 +41,11 @@ CompareResult run_compare(const CompareOptions& o, const RunContext& ctx) {
                      {"steps", c.basin_steps},
                      {"slice", "first two section coordinates, +-40% around the passive period-1 gait of each slope"}};
   r.meta["walk_steps"] = c.walk_steps;
+  r.meta["effort"] = {{"starts_per_slope", c.effort_starts},
+                      {"perturbation", c.perturbation},
+                      {"walks", "Table 3 a and b, and the perturbed starts around the passive gait of the slope"},
+                      {"walk_u_rms", "sqrt(sum of integral u^2 dt / sum of step periods) over every step walked [N m]"},
+                      {"walk_cost_of_transport", "sum |actuator work per step| / (m_total g sum of step lengths)"}};
   r.meta["convergence_tol"] = c.convergence_tol;
   return r;
 }
@@ -43,7 +53,7 @@ CompareResult run_compare(const CompareOptions& o, const RunContext& ctx) {
 std::map<std::string, std::pair<double, double>> CompareResult::stable_intervals() const {
   std::map<std::string, std::pair<double, double>> interval;
   for (const auto& x : rows)
-    if (x.stable) {
+    if (x.assessment == "stable") {
       auto it = interval.find(x.controller);
       if (it == interval.end()) interval[x.controller] = {x.slope, x.slope};
       else it->second.first = std::min(it->second.first, x.slope), it->second.second = std::max(it->second.second, x.slope);
@@ -53,18 +63,20 @@ std::map<std::string, std::pair<double, double>> CompareResult::stable_intervals
 
 void CompareResult::write() const {
   const auto names = model->section_names();
-  std::vector<std::string> h{"controller", "resolved", "slope", "status", "gait", "stable", "spectral_radius"};
+  std::vector<std::string> h{"controller", "resolved", "slope", "status", "assessment", "gait", "stable",
+                             "spectral_radius", "basin_fraction", "steps_a", "outcome_a", "steps_b", "outcome_b"};
   for (const auto& n : names) h.push_back(n);
-  for (const char* col : {"gait_period", "step_length", "u_rms", "cost_of_transport", "basin_fraction", "steps_a",
-                          "outcome_a", "steps_b", "outcome_b"})
+  for (const char* col : {"gait_period", "step_length", "gait_u_rms", "gait_cost_of_transport", "walk_u_rms",
+                          "walk_cost_of_transport", "walk_steps_walked", "starts_walked"})
     h.emplace_back(col);
   CsvWriter csv(options.out, h);
   for (const auto& x : rows) {
-    csv << x.controller << x.resolved << x.slope << x.status << (x.gait ? "true" : "false") << (x.stable ? "true" : "false")
-        << x.spectral_radius;
+    csv << x.controller << x.resolved << x.slope << x.status << x.assessment << (x.gait ? "true" : "false")
+        << (x.stable ? "true" : "false") << x.spectral_radius << x.basin_fraction << x.steps_a << x.outcome_a << x.steps_b
+        << x.outcome_b;
     for (int i = 0; i < model->section_dim(); ++i) csv << (x.gait ? x.gait_state[i] : NAN);
-    csv << x.gait_period << x.step_length << x.u_rms << x.cost_of_transport << x.basin_fraction << x.steps_a << x.outcome_a
-        << x.steps_b << x.outcome_b;
+    csv << x.gait_period << x.step_length << x.gait_u_rms << x.gait_cost_of_transport << x.walk_u_rms
+        << x.walk_cost_of_transport << x.walk_steps_walked << static_cast<long>(x.starts_walked);
     csv.end_row();
   }
   csv.commit();
@@ -80,6 +92,7 @@ nlohmann::json CompareResult::json() const {
                          {"resolved", x.resolved},
                          {"slope", x.slope},
                          {"status", x.status},
+                         {"assessment", x.assessment},
                          {"gait", x.gait},
                          {"stable", x.stable},
                          {"spectral_radius", x.spectral_radius},
@@ -88,32 +101,39 @@ nlohmann::json CompareResult::json() const {
                          {"outcome_a", x.outcome_a},
                          {"steps_b", x.steps_b},
                          {"outcome_b", x.outcome_b},
-                         {"u_rms", x.u_rms},
-                         {"cost_of_transport", x.cost_of_transport}});
+                         {"gait_u_rms", x.gait_u_rms},
+                         {"gait_cost_of_transport", x.gait_cost_of_transport},
+                         {"walk_u_rms", x.walk_u_rms},
+                         {"walk_cost_of_transport", x.walk_cost_of_transport},
+                         {"walk_steps_walked", x.walk_steps_walked},
+                         {"starts_walked", x.starts_walked}});
   j["stable_interval"] = nlohmann::json::object();
   for (const auto& [c, iv] : stable_intervals()) j["stable_interval"][c] = {iv.first, iv.second};
   return j;
 }
 
 void CompareResult::report(std::ostream& os) const {
-  os << std::left << std::setw(28) << "controller" << std::setw(9) << "slope" << std::setw(8) << "stable" << std::setw(10)
-     << "radius" << std::setw(10) << "basin" << std::setw(18) << "from a" << std::setw(18) << "from b" << std::setw(9)
-     << "u_rms" << "CoT\n";
+  os << std::left << std::setw(28) << "controller" << std::setw(9) << "slope" << std::setw(28) << "assessment"
+     << std::setw(10) << "radius" << std::setw(10) << "basin" << std::setw(17) << "from a" << std::setw(17) << "from b"
+     << std::setw(13) << "walks u_rms" << "walks CoT\n";
   auto from = [](long steps, const std::string& outcome) {
     return outcome == "converged" ? "conv. " + std::to_string(steps) : outcome;
   };
   for (const auto& x : rows) {
     std::ostringstream radius, basin, u, cot;
-    radius << std::setprecision(4) << x.spectral_radius;
-    basin << std::setprecision(3) << x.basin_fraction;
-    u << std::setprecision(3) << x.u_rms;
-    cot << std::setprecision(3) << x.cost_of_transport;
-    os << std::setw(28) << x.controller.substr(0, 27) << std::setw(9) << x.slope << std::setw(8)
-       << (x.status != "ok" ? "n/a" : x.stable ? "yes" : x.gait ? "no" : "no gait") << std::setw(10) << radius.str()
-       << std::setw(10) << basin.str() << std::setw(18) << from(x.steps_a, x.outcome_a) << std::setw(18)
-       << from(x.steps_b, x.outcome_b) << std::setw(9) << u.str() << cot.str() << "\n";
+    auto num = [](std::ostringstream& os, double v, int digits) {
+      if (std::isnan(v)) os << "-";
+      else os << std::setprecision(digits) << v;
+    };
+    num(radius, x.spectral_radius, 4);
+    num(basin, x.basin_fraction, 3);
+    num(u, x.walk_u_rms, 3);
+    num(cot, x.walk_cost_of_transport, 3);
+    os << std::setw(28) << x.controller.substr(0, 27) << std::setw(9) << x.slope << std::setw(28) << x.assessment
+       << std::setw(10) << radius.str() << std::setw(10) << basin.str() << std::setw(17) << from(x.steps_a, x.outcome_a)
+       << std::setw(17) << from(x.steps_b, x.outcome_b) << std::setw(13) << u.str() << cot.str() << "\n";
   }
-  os << "stable walking on the slope grid:\n";
+  os << "stable walking on the slope grid (a stable gait with a non-empty basin):\n";
   const auto interval = stable_intervals();
   for (const auto& c : comparison.controllers) {
     auto it = interval.find(c);

@@ -2,6 +2,7 @@
 /// The seed paper's comparison of closed loops, per controller and slope: is there a stable
 /// period-1 gait, how stable, how large its basin on a standard slice, how fast it is reached from
 /// Table 3 states a and b, and what it costs.
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -16,10 +17,14 @@ struct ComparisonOptions {
   int slopes = 8;                 ///< >= 1 (one slope: slope_min)
   int basin_cells = 30;           ///< per axis of the standard slice (0: no basin)
   long basin_steps = 40;
-  long walk_steps = 100;          ///< from the Table 3 states
+  long walk_steps = 100;          ///< from the Table 3 states and the perturbed starts
   double convergence_tol = 1e-6;
+  /// Perturbed starts per slope whose walks (with those from Table 3 a and b) measure the effort
+  /// of the transient, where a controller works (on its gait energy shaping does nothing).
+  int effort_starts = 10;
+  double perturbation = 0.2;      ///< relative, per coordinate, of those starts (around the passive gait)
   int threads = 0;
-  std::uint64_t seed = 1;         ///< of the fixed-point searches
+  std::uint64_t seed = 1;         ///< of the fixed-point searches and the perturbed starts
   void validate() const;
 };
 
@@ -33,17 +38,30 @@ struct ComparisonRow {
   double spectral_radius = NAN;
   StateVector gait_state;
   double gait_period = NAN, step_length = NAN;
-  double u_rms = NAN;            ///< sqrt(integral u^2 dt / T) on the gait [N m]
-  double cost_of_transport = NAN;  ///< |actuator work| / (m_total g step length) per step on the gait
+  double gait_u_rms = NAN;           ///< sqrt(integral u^2 dt / T) on the gait [N m]
+  double gait_cost_of_transport = NAN;  ///< |actuator work| / (m_total g step length) per step on the gait
+  /// Over every step walked from Table 3 a, b and the perturbed starts: sqrt(sum integral u^2 dt /
+  /// sum T) [N m], and the mechanical cost of transport sum |actuator work per step| /
+  /// (m_total g sum step length); NaN if no step was walked.
+  double walk_u_rms = NAN, walk_cost_of_transport = NAN;
+  long walk_steps_walked = 0;        ///< the steps those figures are over
+  int starts_walked = 0;             ///< perturbed starts that walked all walk_steps
   double basin_fraction = NAN;   ///< converged-to-the-gait share of the standard slice
   long steps_a = -1, steps_b = -1; ///< steps to converge from Table 3 a / b (-1: did not converge)
   std::string outcome_a, outcome_b;  ///< "converged", "walking", or the fall reason
+  /// One word on what the row means, so that a stable gait nobody reaches is not read as a success:
+  /// "no gait", "unstable", "stable, empty basin" (no cell of the slice reaches it), "stable, falls
+  /// from a and b" (both Table 3 walks fall), or "stable".
+  std::string assessment;
 };
+
+/// Called once per finished row (controller and slope).
+using ComparisonProgress = std::function<void()>;
 
 /// The standard slice for a slope: theta1 and dtheta1 (the first two section coordinates) around
 /// the passive period-1 gait of that slope (the search's most stable one), +-40% and +-40% of
 /// their values, the remaining coordinates at the gait. The same slice for every controller.
 std::vector<ComparisonRow> compare_controllers(const ModelPtr& model, const IntegratorOptions& iopt,
-                                               const ComparisonOptions& opt);
+                                               const ComparisonOptions& opt, const ComparisonProgress& on_row = {});
 
 }  // namespace saunter::analysis

@@ -27,7 +27,8 @@ class CompareResult final : public JobResult {
   std::vector<analysis::ComparisonRow> rows;
   nlohmann::json meta;
 
-  /// Slope interval of stable walking per controller: the lowest and highest grid slope with a stable gait.
+  /// Slope interval of stable walking per controller: the lowest and highest grid slope whose row
+  /// is assessed "stable" (a stable gait that some start of the basin slice reaches).
   std::map<std::string, std::pair<double, double>> stable_intervals() const;
   void write() const override;
   nlohmann::json json() const override;
