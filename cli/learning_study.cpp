@@ -27,7 +27,7 @@ Command add_learning_study(CLI::App& app) {
             const Session s(0, false, true);
             return finish(app::run_learning_study(*o, s.context()), false);
           },
-          {{"batch_size", "--batch"}, {"eval_threads", "--threads"}}};
+          {{"batch_size", "--batch"}, {"eval_threads", "--threads"}, {"eval_seed", "--eval-seed"}}};
 }
 
 }  // namespace saunter::cli

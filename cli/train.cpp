@@ -43,7 +43,7 @@ Command add_train(CLI::App& app) {
             const Session s(0, f->resume, true);
             return finish(app::run_train(f->o, s.context()), false);
           },
-          {{"batch_size", "--batch"}, {"eval_threads", "--threads"}}};
+          {{"batch_size", "--batch"}, {"eval_threads", "--threads"}, {"eval_seed", "--eval-seed"}}};
 }
 
 }  // namespace saunter::cli

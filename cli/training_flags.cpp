@@ -58,6 +58,9 @@ void add_training_flags(CLI::App& app, app::TrainingSpec& t) {
   app.add_option("--eval-slopes", t.eval.slopes, "evaluation slopes over the training range")->capture_default_str();
   app.add_option("--eval-per-slope", t.eval.per_slope, "evaluation starts per slope")->capture_default_str();
   app.add_option("--eval-seed", t.eval.seed, "seed of the evaluation starts (fixed; not the run seed)")->capture_default_str();
+  app.add_option("--validation-seed", t.validation_seed,
+                 "seed of the validation starts, on which the best policy is selected (not the evaluation seed)")
+      ->capture_default_str();
   app.add_option("--eval-perturbation", t.eval.perturbation, "relative perturbation of the evaluation starts")
       ->capture_default_str();
 }

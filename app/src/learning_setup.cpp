@@ -11,8 +11,30 @@
 
 namespace saunter::app {
 
-nlohmann::json training_record(const TrainingSpec& spec, const learn::TrainingResult& res, long env_steps,
-                               const std::string& command_line) {
+namespace {
+
+nlohmann::json score_json(const learn::EvaluationScore& s) {
+  return {{"success_rate", s.success}, {"walked_rate", s.walked}, {"converged_rate", s.converged}};
+}
+
+}  // namespace
+
+TrainingScores score_training(const LearningSetup& setup, const learn::TrainingResult& result,
+                              const learn::Mlp& final_actor) {
+  TrainingScores t;
+  t.best_updates = result.best_updates;
+  t.best_validation = result.best;
+  t.best_evaluation = setup.score_on_evaluation_set(result.best_actor);
+  if (!result.log.empty()) {
+    t.final_updates = result.log.back().updates;
+    t.final_validation = result.log.back().score;
+  }
+  t.final_evaluation = setup.score_on_evaluation_set(final_actor);
+  return t;
+}
+
+nlohmann::json training_record(const TrainingSpec& spec, const learn::TrainingResult& res, const TrainingScores& sc,
+                               long env_steps, const std::string& command_line) {
   return {{"command", "train"},
           {"command_line", command_line},
           {"version", saunter_version()},
@@ -20,8 +42,13 @@ nlohmann::json training_record(const TrainingSpec& spec, const learn::TrainingRe
           {"parameters", spec.describe()},
           {"updates", res.best_updates},
           {"env_steps", env_steps},
-          {"evaluation",
-           {{"success_rate", res.best.success}, {"walked_rate", res.best.walked}, {"converged_rate", res.best.converged}}},
+          {"selected_by", "validation set (seed " + std::to_string(spec.validation_seed) + ")"},
+          {"validation", score_json(sc.best_validation)},
+          {"evaluation", score_json(sc.best_evaluation)},
+          {"final",
+           {{"updates", sc.final_updates},
+            {"validation", score_json(sc.final_validation)},
+            {"evaluation", score_json(sc.final_evaluation)}}},
           {"wall_time", res.log.empty() ? 0.0 : res.log.back().wall_time},
           {"stop_reason", res.stop_reason}};
 }
@@ -41,6 +68,9 @@ LearningSetup::LearningSetup(TrainingSpec spec) : spec_(std::move(spec)) {
     for (const auto& t : table3_states())
       if (t.slope >= env.slope_min && t.slope <= env.slope_max) fixed_.push_back({t.name, t.slope, t.section});
   set_ = analysis::build_evaluation_set(model_, iopt_, spec_.eval);
+  analysis::EvaluationSetOptions v = spec_.eval;
+  v.seed = spec_.validation_seed;
+  validation_ = analysis::build_evaluation_set(model_, iopt_, v);
   prototype_env_ = std::make_shared<learn::WalkingEnv>(make_env());
 }
 
@@ -60,17 +90,23 @@ PolicyNetwork LearningSetup::to_policy(const learn::Mlp& actor, nlohmann::json t
   return p;
 }
 
+learn::EvaluationScore LearningSetup::score(const analysis::EvaluationSet& set, const learn::Mlp& actor) const {
+  auto policy = std::make_shared<const PolicyNetwork>(to_policy(actor, nlohmann::json::object()));
+  const PolicyController ctl(policy, model_->section_names());
+  const auto report = analysis::evaluate(set, ctl, model_, iopt_, spec_.eval_threads);
+  learn::EvaluationScore s;
+  s.success = report.summary.success_rate;
+  s.walked = report.summary.walked_rate;
+  s.converged = report.summary.converged_rate;
+  return s;
+}
+
 learn::Evaluator LearningSetup::evaluator() const {
-  return [this](const learn::Mlp& actor) {
-    auto policy = std::make_shared<const PolicyNetwork>(to_policy(actor, nlohmann::json::object()));
-    const PolicyController ctl(policy, model_->section_names());
-    const auto report = analysis::evaluate(set_, ctl, model_, iopt_, spec_.eval_threads);
-    learn::EvaluationScore s;
-    s.success = report.summary.success_rate;
-    s.walked = report.summary.walked_rate;
-    s.converged = report.summary.converged_rate;
-    return s;
-  };
+  return [this](const learn::Mlp& actor) { return score(validation_, actor); };
+}
+
+learn::EvaluationScore LearningSetup::score_on_evaluation_set(const learn::Mlp& actor) const {
+  return score(set_, actor);
 }
 
 }  // namespace saunter::app

@@ -33,8 +33,10 @@ nlohmann::json to_json(const StudyRun& r, const std::string& identity) {
           {"time_to_threshold", num(r.time_to_threshold)},
           {"updates_to_threshold", num(r.updates_to_threshold)},
           {"steps_to_threshold", num(r.steps_to_threshold)},
-          {"final_success", num(r.final_success)},
-          {"best_success", num(r.best_success)},
+          {"best_validation_success", num(r.best_validation)},
+          {"best_evaluation_success", num(r.best_evaluation)},
+          {"final_validation_success", num(r.final_validation)},
+          {"final_evaluation_success", num(r.final_evaluation)},
           {"wall_time", num(r.wall_time)},
           {"updates", num(r.updates)},
           {"env_steps", num(r.env_steps)},
@@ -50,8 +52,10 @@ StudyRun from_json(const nlohmann::json& j) {
   r.time_to_threshold = num("time_to_threshold");
   r.updates_to_threshold = num("updates_to_threshold");
   r.steps_to_threshold = num("steps_to_threshold");
-  r.final_success = num("final_success");
-  r.best_success = num("best_success");
+  r.best_validation = num("best_validation_success");
+  r.best_evaluation = num("best_evaluation_success");
+  r.final_validation = num("final_validation_success");
+  r.final_evaluation = num("final_evaluation_success");
   r.wall_time = num("wall_time");
   r.updates = num("updates");
   r.env_steps = num("env_steps");
@@ -164,19 +168,23 @@ LearningStudyResult run_learning_study(const LearningStudyOptions& o, const RunC
           break;
         }
       if (!res.log.empty()) {
-        run.final_success = res.log.back().score.success;
         run.wall_time = res.log.back().wall_time;
         run.updates = static_cast<double>(res.log.back().updates);
         run.env_steps = static_cast<double>(res.log.back().env_steps);
       }
-      run.best_success = res.best.success;
-      setup.to_policy(res.best_actor, training_record(f, res, trainer.env_steps(), ctx.command_line))
+      const TrainingScores sc = score_training(setup, res, trainer.learner().actor());
+      run.best_validation = sc.best_validation.success;
+      run.best_evaluation = sc.best_evaluation.success;
+      run.final_validation = sc.final_validation.success;
+      run.final_evaluation = sc.final_evaluation.success;
+      setup.to_policy(res.best_actor, training_record(f, res, sc, trainer.env_steps(), ctx.command_line))
           .save(runs_dir / (name + ".policy.json"));
       write_file_atomically(result, to_json(run, identity).dump(1) + "\n");
       fs::remove(ckpt);
       r.runs.push_back(std::move(run));
       ctx.note(name + ": " + (r.runs.back().reached ? "reached the threshold" : "did not reach the threshold") +
-               ", best success " + format_g(r.runs.back().best_success, 6));
+               ", best validation success " + format_g(r.runs.back().best_validation, 6) + ", on the evaluation set " +
+               format_g(r.runs.back().best_evaluation, 6));
       progress.advance();
     }
     if (r.interrupted) break;
@@ -212,10 +220,12 @@ void LearningStudyResult::write() const {
   {
     const auto path = dir / "summary.csv";
     CsvWriter csv(path, {"preset", "seed", "reached", "time_to_threshold", "updates_to_threshold", "steps_to_threshold",
-                         "final_success", "best_success", "wall_time", "updates", "env_steps", "paper_hours"});
+                         "best_validation_success", "best_evaluation_success", "final_validation_success",
+                         "final_evaluation_success", "wall_time", "updates", "env_steps", "paper_hours"});
     for (const auto& x : runs) {
       csv << x.preset << static_cast<long>(x.seed) << (x.reached ? 1L : 0L) << x.time_to_threshold
-          << x.updates_to_threshold << x.steps_to_threshold << x.final_success << x.best_success << x.wall_time
+          << x.updates_to_threshold << x.steps_to_threshold << x.best_validation << x.best_evaluation
+          << x.final_validation << x.final_evaluation << x.wall_time
           << x.updates << x.env_steps << paper_hours(x.preset);
       csv.end_row();
     }
@@ -233,14 +243,16 @@ nlohmann::json LearningStudyResult::json() const {
                  {"reached", x.reached},
                  {"time_to_threshold", num(x.time_to_threshold)},
                  {"updates_to_threshold", num(x.updates_to_threshold)},
-                 {"best_success", num(x.best_success)},
-                 {"final_success", num(x.final_success)}});
+                 {"best_validation_success", num(x.best_validation)},
+                 {"best_evaluation_success", num(x.best_evaluation)},
+                 {"final_validation_success", num(x.final_validation)},
+                 {"final_evaluation_success", num(x.final_evaluation)}});
   return {{"runs", j}, {"out", options.out}, {"complete", complete()}};
 }
 
 void LearningStudyResult::report(std::ostream& os) const {
   const fs::path dir(options.out);
-  os << "preset   runs reached  median time [s]  median updates  median steps  median best  paper [h]\n";
+  os << "preset   runs reached  median time [s]  median updates  median steps  best (eval. set)  paper [h]\n";
   for (const std::string& preset : options.presets) {
     std::vector<double> t, u, s, b;
     int n = 0, reached = 0;
@@ -252,12 +264,12 @@ void LearningStudyResult::report(std::ostream& os) const {
         t.push_back(x.reached ? x.time_to_threshold : INFINITY);
         u.push_back(x.reached ? x.updates_to_threshold : INFINITY);
         s.push_back(x.reached ? x.steps_to_threshold : INFINITY);
-        b.push_back(x.best_success);
+        b.push_back(x.best_evaluation);
       }
     auto med_inf = [](const std::vector<double>& v) { return median(v, false); };
     os << std::left << std::setw(9) << preset << std::setw(5) << n << std::setw(9) << reached << std::fixed
        << std::setprecision(1) << std::setw(17) << med_inf(t) << std::setprecision(0) << std::setw(16) << med_inf(u)
-       << std::setw(14) << med_inf(s) << std::setprecision(3) << std::setw(13) << median(b) << std::setprecision(1)
+       << std::setw(14) << med_inf(s) << std::setprecision(3) << std::setw(18) << median(b) << std::setprecision(1)
        << paper_hours(preset) << "\n";
   }
   os.unsetf(std::ios::floatfield);

@@ -70,7 +70,9 @@ TrainResult run_train(const TrainOptions& o, const RunContext& ctx) {
   };
   r.result = trainer.run(setup.evaluator(), on_row, ctx.stop);
   r.env_steps = trainer.env_steps();
-  r.policy = setup.to_policy(r.result.best_actor, training_record(spec, r.result, r.env_steps, ctx.command_line));
+  r.scores = score_training(setup, r.result, trainer.learner().actor());
+  r.policy =
+      setup.to_policy(r.result.best_actor, training_record(spec, r.result, r.scores, r.env_steps, ctx.command_line));
   return r;
 }
 
@@ -87,8 +89,12 @@ nlohmann::json TrainResult::json() const {
           {"env_steps", env_steps},
           {"wall_time", result.log.empty() ? 0.0 : result.log.back().wall_time},
           {"best_updates", result.best_updates},
-          {"best", {{"success_rate", result.best.success}, {"walked_rate", result.best.walked},
-                    {"converged_rate", result.best.converged}}},
+          {"best", {{"validation_success", scores.best_validation.success},
+                    {"evaluation_success", scores.best_evaluation.success},
+                    {"evaluation_walked", scores.best_evaluation.walked}}},
+          {"final", {{"updates", scores.final_updates},
+                     {"validation_success", scores.final_validation.success},
+                     {"evaluation_success", scores.final_evaluation.success}}},
           {"evaluation_cases", evaluation_cases},
           {"out", options.out},
           {"log", options.log},
@@ -99,8 +105,12 @@ void TrainResult::report(std::ostream& os) const {
   os << "trained " << options.training.algo << " (seed " << options.training.seed << "): " << result.stop_reason
      << " after " << (result.log.empty() ? 0L : result.log.back().updates) << " updates, " << env_steps << " steps, "
      << std::fixed << std::setprecision(1) << (result.log.empty() ? 0.0 : result.log.back().wall_time) << " s\n"
-     << "best policy (" << result.best_updates << " updates): success " << std::setprecision(3) << result.best.success
-     << ", walked " << result.best.walked << " of " << evaluation_cases << " evaluation cases -> " << options.out << "\n";
+     << "best policy (" << result.best_updates << " updates, selected on the validation set: success "
+     << std::setprecision(3) << scores.best_validation.success << "): on the " << evaluation_cases
+     << " evaluation cases success " << scores.best_evaluation.success << ", walked " << scores.best_evaluation.walked
+     << " -> " << options.out << "\n"
+     << "final policy (" << scores.final_updates << " updates): validation success " << scores.final_validation.success
+     << ", evaluation success " << scores.final_evaluation.success << "\n";
   os.unsetf(std::ios::floatfield);
 }
 

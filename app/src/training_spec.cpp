@@ -75,6 +75,8 @@ TrainingSpec TrainingSpec::resolved() const {
                  "must be in [0, 4096] (0: all cores)");
   r.eval.slope_min = r.env.slope_min;
   r.eval.slope_max = r.env.slope_max;
+  require_option(validation_seed != eval.seed, "validation_seed", std::to_string(validation_seed),
+                 "must differ from the evaluation seed {eval_seed} (the validation set must be another set)");
   r.env.validate();
   r.eval.validate();
   t.validate();
@@ -120,7 +122,8 @@ nlohmann::json TrainingSpec::describe() const {
             {"torque_weight", env.reward.torque_weight},
             {"fall_penalty", env.reward.fall_penalty}}},
           {"evaluation",
-           {{"slopes", eval.slopes}, {"per_slope", eval.per_slope}, {"seed", eval.seed}, {"perturbation", eval.perturbation}}}};
+           {{"slopes", eval.slopes}, {"per_slope", eval.per_slope}, {"seed", eval.seed}, {"perturbation", eval.perturbation}}},
+          {"validation", {{"seed", validation_seed}, {"design", "the evaluation set's, with this seed"}}}};
 }
 
 }  // namespace saunter::app

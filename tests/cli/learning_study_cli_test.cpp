@@ -20,7 +20,8 @@ TEST_F(LearningStudyCli, WritesSummaryAndCurvesAndResumesFinishedRuns) {
   const auto summary = read_csv(dir_ / "st/summary.csv");
   ASSERT_EQ(summary.header,
             (std::vector<std::string>{"preset", "seed", "reached", "time_to_threshold", "updates_to_threshold",
-                                      "steps_to_threshold", "final_success", "best_success", "wall_time", "updates",
+                                      "steps_to_threshold", "best_validation_success", "best_evaluation_success",
+                                      "final_validation_success", "final_evaluation_success", "wall_time", "updates",
                                       "env_steps", "paper_hours"}));
   ASSERT_EQ(summary.rows.size(), 4u);  // 2 presets x 2 seeds
   EXPECT_EQ(summary.rows[0][0], "ddpg");

@@ -43,7 +43,15 @@ TEST_F(TrainCli, DdpgWritesAPolicyEvaluateAcceptsACurveAndItsMeta) {
   const CliRun r = run(kTiny + "--budget 300-updates --out p.json --log c.csv");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("trained ddpg (seed 1): update budget spent after 300 updates"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("of 8 evaluation cases -> p.json"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("selected on the validation set"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("on the 8 evaluation cases success"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("final policy (300 updates)"), std::string::npos) << r.out;
+  // The policy's record keeps the selection score and the evaluation score apart.
+  const auto policy = nlohmann::json::parse(slurp(dir_ / "p.json"));
+  EXPECT_EQ(policy["training"]["selected_by"], "validation set (seed 2)");
+  EXPECT_TRUE(policy["training"]["validation"].contains("success_rate"));
+  EXPECT_TRUE(policy["training"]["evaluation"].contains("success_rate"));
+  EXPECT_EQ(policy["training"]["final"]["updates"], 300);
 
   const auto meta = nlohmann::json::parse(slurp(dir_ / "c.meta.json"));
   const double n_step = meta["parameters"]["n_step"].get<double>();

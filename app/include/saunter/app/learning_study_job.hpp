@@ -30,7 +30,10 @@ struct StudyRun {
   std::uint64_t seed = 0;
   bool reached = false;
   double time_to_threshold = NAN, updates_to_threshold = NAN, steps_to_threshold = NAN;
-  double final_success = NAN, best_success = NAN, wall_time = NAN, updates = NAN, env_steps = NAN;
+  /// Success of the best policy (selected on the validation set) and of the final one, on the
+  /// validation set (where the threshold is judged) and on the evaluation set.
+  double best_validation = NAN, best_evaluation = NAN, final_validation = NAN, final_evaluation = NAN;
+  double wall_time = NAN, updates = NAN, env_steps = NAN;
   std::vector<learn::LogRow> curve;
 };
 

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "saunter/app/job_result.hpp"
+#include "saunter/app/learning_setup.hpp"
 #include "saunter/app/run_context.hpp"
 #include "saunter/app/training_spec.hpp"
 #include "saunter/control/policy_network.hpp"
@@ -30,6 +31,7 @@ class TrainResult final : public JobResult {
   std::string checkpoint;        ///< resolved path
   std::string resume_hint;       ///< RunContext::resume_hint of the run
   learn::TrainingResult result;
+  TrainingScores scores;         ///< best and final policy on the validation and evaluation sets
   long env_steps = 0;
   long evaluation_cases = 0;
   PolicyNetwork policy;          ///< the best actor as a policy file

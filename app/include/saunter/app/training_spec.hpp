@@ -28,7 +28,13 @@ struct TrainingSpec {
   std::optional<double> ratio;   ///< learner updates per inserted transition (default 1 ddpg, 0.25 apex)
   std::optional<int> unit_batch, sync_every;  ///< apex (defaults 16, 64)
   learn::WalkingEnvOptions env;
+  /// The evaluation set: the best policy and the final one are scored on it after training, and
+  /// it is what `saunter evaluate` uses by default.
   analysis::EvaluationSetOptions eval;
+  /// The validation set selects the best policy during training: the evaluation set's design with
+  /// its own seed, so the score reported on the evaluation set is not the one the policy was
+  /// picked on.
+  std::uint64_t validation_seed = 2;
 
   /// The spec with algo, actors, per, budget and seed applied to `trainer`, validated (OptionError
   /// naming the field, or the learn library's std::invalid_argument).
