@@ -201,14 +201,14 @@ BasinResult run_basin(const BasinOptions& o, const RunContext& ctx) {
 void BasinResult::write() const {
   if (!complete() || !failure_note.empty()) return;
   analysis::write_basin_csv(options.out, *model, map);
-  write_metadata_beside(options.out, meta);
+  write_metadata_beside(options.out, meta, "basin_cells");
   analysis::write_attractor_csv(attractor_path, *model, map);
-  write_metadata_beside(attractor_path, meta);
+  write_metadata_beside(attractor_path, meta, "basin_attractors");
   if (!png_path.empty()) {
     const nlohmann::json img = meta["image"];
     write_png(png_path, analysis::basin_image(map, pixel),
               {{"Software", std::string("saunter ") + saunter_version()}, {"saunter-basin", img.dump()}});
-    if (meta_path_for(png_path) != meta_path_for(options.out)) write_metadata_beside(png_path, meta);
+    if (meta_path_for(png_path) != meta_path_for(options.out)) write_metadata_beside(png_path, meta, "basin_image");
   }
   if (method == analysis::BasinMethod::direct) analysis::BasinCheckpoint::remove(options.out, *model);
 }

@@ -94,7 +94,7 @@ BasinSweepResult run_basin_sweep(const BasinSweepJobOptions& o, const RunContext
 void BasinSweepResult::write() const {
   if (!complete()) return;
   analysis::write_basin_sweep_csv(options.out, *model, slopes);
-  write_metadata_beside(options.out, meta);
+  write_metadata_beside(options.out, meta, "basin_sweep");
   analysis::BasinSweepCheckpoint::remove(options.out, *model);
 }
 

@@ -107,10 +107,10 @@ BifurcationResult run_bifurcation(const BifurcationOptions& o, const RunContext&
 void BifurcationResult::write() const {
   if (!complete()) return;
   analysis::write_orbit_csv(options.out, *model, orbits);
-  write_metadata_beside(options.out, meta);
+  write_metadata_beside(options.out, meta, "orbit_diagram");
   if (!options.summary.empty()) {
     analysis::write_orbit_summary_csv(options.summary, orbits);
-    write_metadata_beside(options.summary, meta);
+    write_metadata_beside(options.summary, meta, "orbit_summary");
   }
   OrbitCheckpoint::remove(options.out);
 }

@@ -80,7 +80,7 @@ void CompareResult::write() const {
     csv.end_row();
   }
   csv.commit();
-  write_metadata_beside(options.out, meta);
+  write_metadata_beside(options.out, meta, "comparison");
 }
 
 nlohmann::json CompareResult::json() const {

@@ -140,8 +140,8 @@ void ContinueResult::write() const {
   }
   bcsv.commit();
   scsv.commit();
-  write_metadata_beside(options.out, meta);
-  write_metadata_beside(options.special, meta);
+  write_metadata_beside(options.out, meta, "branches");
+  write_metadata_beside(options.special, meta, "special_points");
 }
 
 nlohmann::json ContinueResult::json() const {

@@ -143,7 +143,7 @@ void EvaluateResult::write() const {
     csv.end_row();
   }
   csv.commit();
-  write_metadata_beside(options.out, meta);
+  write_metadata_beside(options.out, meta, "evaluation");
 }
 
 nlohmann::json EvaluateResult::json() const {

@@ -90,7 +90,7 @@ void FixedPointResult::write() const {
     }
   }
   csv.commit();
-  write_metadata_beside(options.out, meta);
+  write_metadata_beside(options.out, meta, "fixed_points");
 }
 
 nlohmann::json FixedPointResult::json() const {

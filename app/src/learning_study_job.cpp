@@ -215,7 +215,7 @@ void LearningStudyResult::write() const {
         csv.end_row();
       }
     csv.commit();
-    write_metadata_beside(path, meta);
+    write_metadata_beside(path, meta, "study_curves");
   }
   {
     const auto path = dir / "summary.csv";
@@ -230,7 +230,7 @@ void LearningStudyResult::write() const {
       csv.end_row();
     }
     csv.commit();
-    write_metadata_beside(path, meta);
+    write_metadata_beside(path, meta, "study_summary");
   }
 }
 

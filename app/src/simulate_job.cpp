@@ -121,12 +121,12 @@ StateVector SimulateResult::last_section() const {
 
 void SimulateResult::write() const {
   write_steps(options.out, *model, start.section, start.slope, walk);
-  write_metadata_beside(options.out, meta);
+  write_metadata_beside(options.out, meta, "steps");
   if (!options.trajectory.empty()) {
     write_trajectory(options.trajectory, *model, trajectory);
     nlohmann::json tm = meta;
     tm["sample_dt"] = options.dt;
-    write_metadata_beside(options.trajectory, tm);
+    write_metadata_beside(options.trajectory, tm, "trajectory");
   }
 }
 

@@ -22,7 +22,7 @@ void write_learning_curve(const std::string& path, const std::vector<learn::LogR
     csv.end_row();
   }
   csv.commit();
-  write_metadata_beside(path, meta);
+  write_metadata_beside(path, meta, "learning_curve");
 }
 
 TrainResult run_train(const TrainOptions& o, const RunContext& ctx) {

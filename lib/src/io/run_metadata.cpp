@@ -43,8 +43,9 @@ std::filesystem::path meta_path_for(const std::filesystem::path& csv) {
   return p;
 }
 
-void write_metadata_beside(const std::filesystem::path& csv, nlohmann::json meta) {
+void write_metadata_beside(const std::filesystem::path& csv, nlohmann::json meta, const std::string& kind) {
   meta["file"] = csv.filename().string();
+  meta["kind"] = kind;
   write_file_atomically(meta_path_for(csv), meta.dump(2) + "\n");
 }
 

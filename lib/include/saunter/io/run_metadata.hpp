@@ -28,7 +28,8 @@ nlohmann::json make_run_metadata(const std::string& command_line, const WalkerMo
 /// `dir/name.meta.json` for `dir/name.csv`.
 std::filesystem::path meta_path_for(const std::filesystem::path& csv);
 
-/// Writes `meta` (plus the CSV's file name) atomically beside `csv`.
-void write_metadata_beside(const std::filesystem::path& csv, nlohmann::json meta);
+/// Writes `meta` (plus the CSV's file name and `kind`, what the file holds, e.g. "orbit_diagram")
+/// atomically beside `csv`. `saunter plot` recognises a CSV by its kind (docs/plotting.md).
+void write_metadata_beside(const std::filesystem::path& csv, nlohmann::json meta, const std::string& kind);
 
 }  // namespace saunter
