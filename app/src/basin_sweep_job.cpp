@@ -139,7 +139,7 @@ void BasinSweepResult::report(std::ostream& os) const {
      << sweep.grid.cell_count() << " cells at " << sweep.slope_count << " slopes in [" << sweep.slope_min << ", "
      << sweep.slope_max << "] rad\n";
   if (resumed_slopes > 0) os << "resumed: " << resumed_slopes << " slopes were taken from the checkpoint\n";
-  os << "  slope        basin fractions (branch: fraction), fell\n";
+  os << "  slope        basin fractions (branch: fraction), then the other outcomes (all add up to 1)\n";
   for (const analysis::SlopeBasins& s : slopes) {
     const double total = static_cast<double>(std::max(1L, s.total));
     std::ostringstream line;
@@ -148,6 +148,9 @@ void BasinSweepResult::report(std::ostream& os) const {
       line << "b" << x.branch << " (period " << x.attractor.period << "): " << std::setprecision(4)
            << static_cast<double>(x.cells) / total << "  ";
     line << "fell " << std::setprecision(4) << static_cast<double>(s.fell) / total;
+    for (const auto& [name, n] : {std::pair<const char*, long>{"walking", s.walking}, {"outside", s.outside},
+                                  {"invalid", s.invalid}})
+      if (n > 0) line << "  " << name << " " << std::setprecision(4) << static_cast<double>(n) / total;
     os << line.str() << "\n";
   }
   os << "wrote " << options.out << "\n";
