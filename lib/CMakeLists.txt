@@ -2,6 +2,7 @@
 add_library(saunter_util
   src/util/format.cpp
   src/util/atomic_file.cpp
+  src/util/binary_codec.cpp
   src/util/parse_number.cpp
   src/util/option_error.cpp
   src/util/output_path.cpp

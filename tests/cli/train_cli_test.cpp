@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <fstream>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -174,6 +175,20 @@ TEST_F(TrainCli, ResumeContinuesTheRun) {
   EXPECT_EQ(other.code, 2) << other.err;
   EXPECT_EQ(std::count(other.err.begin(), other.err.end(), '\n'), 1) << other.err;
   EXPECT_NE(other.err.find("p.json.ckpt"), std::string::npos) << other.err;
+
+  // A damaged copy (one bit of the actor's weights flipped) is refused in one line naming the file
+  // and the section, not resumed.
+  std::string bytes = slurp(dir_ / "p.json.ckpt");
+  const std::size_t actor = bytes.find("ACTR");
+  ASSERT_NE(actor, std::string::npos);
+  bytes[actor + 100] = static_cast<char>(bytes[actor + 100] ^ 0x08);
+  {
+    std::ofstream out(dir_ / "bad.ckpt", std::ios::binary);
+    out << bytes;
+  }
+  const CliRun damaged = run(args + "--budget 400-updates --resume --checkpoint bad.ckpt");
+  EXPECT_EQ(damaged.code, 2) << damaged.err;
+  EXPECT_EQ(damaged.err, "saunter: error: checkpoint bad.ckpt: section 'ACTR' is corrupt (checksum mismatch)\n");
 
   const CliRun second = run(args + "--budget 400-updates --resume");
   ASSERT_EQ(second.code, 0) << second.err;

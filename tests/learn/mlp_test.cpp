@@ -123,12 +123,14 @@ TEST(Mlp, LayerRoundTripAndBinaryRoundTrip) {
   const Mlp back = Mlp::from_layers(m.to_layers());
   EXPECT_EQ(back.parameters(), m.parameters());
   std::stringstream ss;
-  m.save(ss);
-  const Mlp loaded = Mlp::load(ss);
+  m.save(ss, "TEST");
+  const Mlp loaded = Mlp::load(ss, "TEST");
   EXPECT_EQ(loaded.parameters(), m.parameters());
   EXPECT_EQ(loaded.spec().hidden, m.spec().hidden);
   std::stringstream bad(ss.str().substr(0, 20));
-  EXPECT_THROW(Mlp::load(bad), std::invalid_argument);
+  EXPECT_THROW(Mlp::load(bad, "TEST"), std::invalid_argument);
+  std::stringstream other(ss.str());
+  EXPECT_THROW(Mlp::load(other, "ACTR"), std::invalid_argument);  // another section
 }
 
 TEST(Mlp, RejectsLayersItCannotRepresent) {
@@ -175,8 +177,8 @@ TEST(Adam, ClipsTheGlobalNormAndRoundTrips) {
   b.step(p2, g / 500.0f);  // the clipped gradient itself
   EXPECT_TRUE(p1.isApprox(p2, 1e-6f));
   std::stringstream ss;
-  a.save(ss);
-  Adam c = Adam::load(ss);
+  a.save(ss, "AOPT");
+  Adam c = Adam::load(ss, "AOPT");
   Eigen::VectorXf p3 = p1;
   a.step(p1, g);
   c.step(p3, g);

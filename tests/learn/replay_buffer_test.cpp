@@ -421,11 +421,20 @@ TEST(ReplayBuffer, TruncatedOrCorruptCheckpointIsRejected) {
   };
   std::string bad = bytes;
   bad[0] = 'X';
-  EXPECT_NE(load_error(bad).find("magic"), std::string::npos);
-  for (const std::size_t at : {std::size_t{30}, bytes.size() / 2, bytes.size() - 9}) {  // header, data, priorities
+  EXPECT_EQ(load_error(bad), "expected section 'RPLY', found 'XPLY' (corrupt, or written by something else)");
+  bad = bytes;
+  bad[30] = static_cast<char>(bad[30] ^ 0x10);
+  EXPECT_EQ(load_error(bad), "section 'RPLY' is corrupt (checksum mismatch)");
+  for (const std::size_t at : {bytes.size() / 2, bytes.size() - 9}) {  // data, priorities
     bad = bytes;
     bad[at] = static_cast<char>(bad[at] ^ 0x10);
-    EXPECT_NE(load_error(bad).find("corrupt"), std::string::npos) << "byte " << at;
+    EXPECT_EQ(load_error(bad), "section 'RPLD' is corrupt (checksum mismatch)") << "byte " << at;
+  }
+  // Every single-bit flip anywhere is refused.
+  for (std::size_t at = 0; at < bytes.size(); ++at) {
+    bad = bytes;
+    bad[at] = static_cast<char>(bad[at] ^ (1 << (at % 8)));
+    ASSERT_NE(load_error(bad), "accepted") << "byte " << at;
   }
 }
 

@@ -12,6 +12,7 @@
 #include <functional>
 #include <memory>
 #include <random>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <unistd.h>
@@ -370,6 +371,120 @@ TEST(TrainerResume, RefusesAnotherIdentityAndATruncatedFile) {
     t.set_identity("run one");
     EXPECT_THROW(t.resume(missing.path), std::invalid_argument);
   }
+}
+
+// A small Ape-X run: tiny networks and replay, one unit with parameter noise and priorities (so
+// every kind of section is in its checkpoint: the unit's four networks and its perturbed actor), a
+// few updates.
+TrainerOptions tiny_options() {
+  TrainerOptions o = apex_options(4);
+  o.units = learn::unit_allocation("parameter:1");
+  o.ddpg.actor_hidden = {4};
+  o.ddpg.critic_hidden = {4};
+  o.replay.capacity = 24;
+  o.batch_size = 4;
+  o.warmup = 8;
+  o.eval_every = 2;
+  o.unit_batch = 4;
+  o.sync_every = 4;
+  o.updates_per_insert = 1.0;
+  return o;
+}
+
+std::string file_bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void write_bytes(const fs::path& p, const std::string& bytes) {
+  std::ofstream out(p, std::ios::binary | std::ios::trunc);
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+// Every truncation and every single-bit flip of a checkpoint is refused with a one-line message
+// naming the file; nothing is resumed silently into a wrong state.
+TEST(TrainerResume, RefusesEveryTruncationAndEveryBitFlipOfASmallCheckpoint) {
+  const TrainerOptions opt = tiny_options();
+  TempFile ckpt("small.ckpt");
+  {
+    Trainer t(opt, env_factory());
+    t.set_identity("small");
+    t.set_checkpoint(ckpt.path);
+    t.run(score_by_outputs());
+    ASSERT_EQ(t.learner().updates(), 4);
+  }
+  const std::string bytes = file_bytes(ckpt.path);
+  ASSERT_GT(bytes.size(), 1000u);
+  RecordProperty("checkpoint_bytes", static_cast<int>(bytes.size()));
+  // One trainer for every attempt: a refused resume leaves it unusable, but that does not matter
+  // here, and every attempt must throw whatever state it starts from. From memory, as files would
+  // make this I/O-bound.
+  Trainer t(opt, env_factory());
+  t.set_identity("small");
+  auto error_of = [&](const std::string& content) -> std::string {
+    std::istringstream is(content);
+    try {
+      t.resume(is, "small.ckpt");
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
+  const std::string prefix = "checkpoint small.ckpt: ";
+  auto expect_refused = [&](const std::string& e, const std::string& what) {
+    ASSERT_EQ(e.rfind(prefix, 0), 0u) << what << ": " << e;
+    ASSERT_EQ(e.find('\n'), std::string::npos) << what << ": " << e;
+  };
+  for (std::size_t len = 0; len < bytes.size(); ++len) expect_refused(error_of(bytes.substr(0, len)), "cut at " + std::to_string(len));
+  for (std::size_t at = 0; at < bytes.size(); ++at) {
+    std::string flipped = bytes;
+    flipped[at] = static_cast<char>(flipped[at] ^ (1 << (at % 8)));
+    expect_refused(error_of(flipped), "bit flip at byte " + std::to_string(at));
+  }
+  // The message names the section: the learner's actor, then a unit's.
+  const std::size_t actor = bytes.find("ACTR");
+  ASSERT_NE(actor, std::string::npos);
+  std::string flipped = bytes;
+  flipped[actor + 40] ^= 0x04;
+  EXPECT_EQ(error_of(flipped), prefix + "section 'ACTR' is corrupt (checksum mismatch)");
+  const std::size_t unit_actor = bytes.find("ACTR", bytes.find("UNIT"));
+  ASSERT_NE(unit_actor, std::string::npos);
+  flipped = bytes;
+  flipped[unit_actor + 40] ^= 0x04;
+  EXPECT_EQ(error_of(flipped), prefix + "interaction unit 0: section 'ACTR' is corrupt (checksum mismatch)");
+  EXPECT_EQ(error_of(bytes + "x"), prefix + "bytes after its end section");
+  // The intact file still resumes, into the state it was written in.
+  Trainer u(opt, env_factory());
+  u.set_identity("small");
+  u.resume(ckpt.path);
+  EXPECT_EQ(u.learner().updates(), 4);
+  EXPECT_EQ(u.result().log.size(), 2u);
+  EXPECT_EQ(u.replay().check_invariants(), "");
+}
+
+TEST(TrainerResume, RefusesAnOldFormatAndAForeignFile) {
+  const TrainerOptions opt = tiny_options();
+  TempFile f("old.ckpt");
+  Trainer t(opt, env_factory());
+  auto error_of = [&](const std::string& content) -> std::string {
+    write_bytes(f.path, content);
+    try {
+      t.resume(f.path);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
+  // Format 1 began with the tags "SNTR" "trn1" and the identity.
+  const std::string old = error_of(std::string("SNTRtrn1") + std::string(8, '\0') + "whatever follows");
+  EXPECT_NE(old.find("checkpoint " + f.path.string() + ": written by an earlier saunter (checkpoint format 1)"),
+            std::string::npos)
+      << old;
+  EXPECT_EQ(error_of("a text file, not a checkpoint at all\n"),
+            "checkpoint " + f.path.string() + ": not a saunter training checkpoint (bad magic number)");
+  EXPECT_EQ(error_of(""), "checkpoint " + f.path.string() + ": truncated (no complete file header: 0 of 24 bytes)");
 }
 
 // ---- stop flag -----------------------------------------------------------------------------------

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "saunter/learn/detail/binary_io.hpp"
+#include "saunter/util/binary_codec.hpp"
 
 namespace saunter::learn {
 
@@ -44,23 +44,29 @@ double Adam::step(Eigen::VectorXf& params, const Eigen::VectorXf& grad) {
   return norm;
 }
 
-void Adam::save(std::ostream& os) const {
-  detail::write_tag(os, "adm1");
-  detail::write_pod(os, opt_);
-  detail::write_pod(os, static_cast<std::int64_t>(t_));
-  detail::write_vector(os, m_);
-  detail::write_vector(os, v_);
+void Adam::save(std::ostream& os, std::string_view tag) const {
+  SectionWriter s(tag);
+  s.pod(opt_);
+  s.pod(static_cast<std::int64_t>(t_));
+  s.array(m_);
+  s.array(v_);
+  s.write_to(os);
 }
 
-Adam Adam::load(std::istream& is) {
-  detail::read_tag(is, "adm1");
+Adam Adam::load(std::istream& is, std::string_view tag) {
+  SectionReader s(is, tag);
   Adam a;
-  a.opt_ = detail::read_pod<AdamOptions>(is);
-  a.opt_.validate();
-  a.t_ = static_cast<long>(detail::read_pod<std::int64_t>(is));
-  a.m_ = detail::read_vector<Eigen::VectorXf>(is);
-  a.v_ = detail::read_vector<Eigen::VectorXf>(is);
-  if (a.m_.size() != a.v_.size() || a.t_ < 0) throw std::invalid_argument("checkpoint: corrupt optimiser state");
+  a.opt_ = s.pod<AdamOptions>();
+  try {
+    a.opt_.validate();
+  } catch (const std::invalid_argument& e) {
+    s.corrupt(e.what());
+  }
+  a.t_ = static_cast<long>(s.pod<std::int64_t>());
+  a.m_ = s.array<Eigen::VectorXf>();
+  a.v_ = s.array<Eigen::VectorXf>();
+  if (a.m_.size() != a.v_.size() || a.t_ < 0) s.corrupt("moment sizes or step count");
+  s.finish();
   a.g_.setZero(a.m_.size());
   return a;
 }

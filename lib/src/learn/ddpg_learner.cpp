@@ -5,7 +5,7 @@
 #include <ostream>
 #include <stdexcept>
 
-#include "saunter/learn/detail/binary_io.hpp"
+#include "saunter/util/binary_codec.hpp"
 
 namespace saunter::learn {
 
@@ -29,17 +29,17 @@ void stack(const Matrix& top, const Matrix& bottom, Matrix& out) {
 }  // namespace
 
 void NetworkSnapshot::save(std::ostream& os) const {
-  actor.save(os);
-  critic.save(os);
-  target_actor.save(os);
-  target_critic.save(os);
+  actor.save(os, "ACTR");
+  critic.save(os, "CRIT");
+  target_actor.save(os, "TACT");
+  target_critic.save(os, "TCRT");
 }
 
 void NetworkSnapshot::load(std::istream& is) {
-  actor = Mlp::load(is);
-  critic = Mlp::load(is);
-  target_actor = Mlp::load(is);
-  target_critic = Mlp::load(is);
+  actor = Mlp::load(is, "ACTR");
+  critic = Mlp::load(is, "CRIT");
+  target_actor = Mlp::load(is, "TACT");
+  target_critic = Mlp::load(is, "TCRT");
 }
 
 Eigen::RowVectorXd td_errors(const NetworkSnapshot& nets, const Matrix& obs, const Matrix& action,
@@ -117,31 +117,39 @@ UpdateStats DdpgLearner::update(const ReplayBatch& b, Eigen::RowVectorXd* td_abs
 }
 
 void DdpgLearner::save(std::ostream& os) const {
-  detail::write_tag(os, "ddp1");
-  detail::write_pod(os, static_cast<std::int32_t>(obs_dim_));
-  detail::write_pod(os, static_cast<std::int32_t>(action_dim_));
-  detail::write_pod(os, static_cast<std::int64_t>(updates_));
+  SectionWriter s("LRNR");
+  s.pod(static_cast<std::int32_t>(obs_dim_));
+  s.pod(static_cast<std::int32_t>(action_dim_));
+  s.pod(static_cast<std::int64_t>(updates_));
+  s.write_to(os);
   nets_.save(os);
-  actor_opt_.save(os);
-  critic_opt_.save(os);
+  actor_opt_.save(os, "AOPT");
+  critic_opt_.save(os, "COPT");
 }
 
 DdpgLearner DdpgLearner::load(std::istream& is, const DdpgOptions& opt) {
-  detail::read_tag(is, "ddp1");
   DdpgLearner l;
   l.opt_ = opt;
   l.opt_.validate();
-  l.obs_dim_ = detail::read_pod<std::int32_t>(is);
-  l.action_dim_ = detail::read_pod<std::int32_t>(is);
-  l.updates_ = static_cast<long>(detail::read_pod<std::int64_t>(is));
+  {
+    SectionReader s(is, "LRNR");
+    l.obs_dim_ = s.pod<std::int32_t>();
+    l.action_dim_ = s.pod<std::int32_t>();
+    l.updates_ = static_cast<long>(s.pod<std::int64_t>());
+    s.finish();
+  }
   l.nets_.load(is);
-  l.actor_opt_ = Adam::load(is);
-  l.critic_opt_ = Adam::load(is);
+  l.actor_opt_ = Adam::load(is, "AOPT");
+  l.critic_opt_ = Adam::load(is, "COPT");
   l.nets_.version = l.updates_;
+  // Each section is intact (checksums); these catch sections that are intact but do not belong together.
   if (l.nets_.actor.inputs() != l.obs_dim_ || l.nets_.actor.outputs() != l.action_dim_ ||
-      l.nets_.critic.inputs() != l.obs_dim_ + l.action_dim_ ||
-      l.actor_opt_.steps() != l.updates_ || l.critic_opt_.steps() != l.updates_)
-    throw std::invalid_argument("checkpoint: learner state is inconsistent");
+      l.nets_.critic.inputs() != l.obs_dim_ + l.action_dim_ || l.nets_.critic.outputs() != 1 ||
+      l.nets_.target_actor.parameter_count() != l.nets_.actor.parameter_count() ||
+      l.nets_.target_critic.parameter_count() != l.nets_.critic.parameter_count() ||
+      l.actor_opt_.steps() != l.updates_ || l.critic_opt_.steps() != l.updates_ ||
+      l.actor_opt_.size() != l.nets_.actor.parameter_count() || l.critic_opt_.size() != l.nets_.critic.parameter_count())
+    throw std::invalid_argument("the learner's sections LRNR, ACTR, CRIT, TACT, TCRT, AOPT, COPT do not belong together");
   return l;
 }
 

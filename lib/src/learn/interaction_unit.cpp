@@ -7,7 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "saunter/learn/detail/binary_io.hpp"
+#include "saunter/util/binary_codec.hpp"
 
 namespace saunter::learn {
 
@@ -130,70 +130,87 @@ void InteractionUnit::compute_priorities(TransitionBatch& out) {
 }
 
 void InteractionUnit::save(std::ostream& os) const {
-  detail::write_tag(os, "unt1");
+  SectionWriter w("UNIT");
   std::ostringstream r;
   r << rng_;
-  detail::write_string(os, r.str());
-  detail::write_pod(os, action_noise_.state());
-  detail::write_pod(os, param_noise_.sigma());
-  detail::write_pod(os, last_distance_);
-  detail::write_pod(os, static_cast<std::int64_t>(steps_taken_));
-  detail::write_pod(os, static_cast<std::int32_t>(need_reset_));
-  detail::write_pod(os, current_);
-  detail::write_vector(os, obs_);
-  detail::write_pod(os, static_cast<std::uint64_t>(pending_.size()));
+  w.string(r.str());
+  w.pod(action_noise_.state());
+  w.pod(param_noise_.sigma());
+  w.pod(last_distance_);
+  w.pod(static_cast<std::int64_t>(steps_taken_));
+  w.flag(need_reset_);
+  w.pod(current_.episode_return);  // field by field: the struct's padding is not state
+  w.pod(static_cast<std::int32_t>(current_.steps));
+  w.flag(current_.fell);
+  w.array(obs_);
+  w.pod(static_cast<std::uint64_t>(pending_.size()));
   for (const Pending& p : pending_) {
-    detail::write_vector(os, p.obs);
-    detail::write_pod(os, p.action);
-    detail::write_pod(os, p.reward);
+    w.array(p.obs);
+    w.pod(p.action);
+    w.pod(p.reward);
   }
-  detail::write_pod(os, static_cast<std::uint64_t>(episode_obs_.size()));
-  for (const auto& o : episode_obs_) detail::write_vector(os, o);
+  w.pod(static_cast<std::uint64_t>(episode_obs_.size()));
+  for (const auto& o : episode_obs_) w.array(o);
+  w.pod(static_cast<std::int64_t>(nets_.version));
+  const bool has_perturbed = perturbed_.parameter_count() > 0;
+  w.flag(has_perturbed);
+  w.write_to(os);
   if (computes_priorities_)
     nets_.save(os);
   else
-    nets_.actor.save(os);  // the critics are never copied into a unit that computes no priorities
-  detail::write_pod(os, static_cast<std::int64_t>(nets_.version));
-  const bool has_perturbed = perturbed_.parameter_count() > 0;
-  detail::write_pod(os, static_cast<std::int32_t>(has_perturbed));
-  if (has_perturbed) perturbed_.save(os);
+    nets_.actor.save(os, "ACTR");  // the critics are never copied into a unit that computes no priorities
+  if (has_perturbed) perturbed_.save(os, "PERT");
   env_.save(os);
 }
 
 void InteractionUnit::load(std::istream& is) {
-  detail::read_tag(is, "unt1");
-  std::istringstream r(detail::read_string(is));
-  r >> rng_;
-  if (!r) throw std::invalid_argument("checkpoint: corrupt generator state");
-  action_noise_.set_state(detail::read_pod<double>(is));
-  param_noise_.set_sigma(detail::read_pod<double>(is));
-  last_distance_ = detail::read_pod<double>(is);
-  steps_taken_ = static_cast<long>(detail::read_pod<std::int64_t>(is));
-  need_reset_ = detail::read_pod<std::int32_t>(is) != 0;
-  current_ = detail::read_pod<EpisodeRecord>(is);
-  obs_ = detail::read_vector<Eigen::VectorXf>(is);
-  const auto np = detail::read_pod<std::uint64_t>(is);
-  if (np > 100) throw std::invalid_argument("checkpoint: corrupt actor state");
-  pending_.clear();
-  for (std::uint64_t k = 0; k < np; ++k) {
-    Pending p;
-    p.obs = detail::read_vector<Eigen::VectorXf>(is);
-    p.action = detail::read_pod<float>(is);
-    p.reward = detail::read_pod<float>(is);
-    pending_.push_back(std::move(p));
+  bool has_perturbed = false;
+  {
+    SectionReader s(is, "UNIT");
+    std::istringstream r(s.string());
+    r >> rng_;
+    if (!r) s.corrupt("generator state");
+    action_noise_.set_state(s.pod<double>());
+    param_noise_.set_sigma(s.pod<double>());
+    last_distance_ = s.pod<double>();
+    steps_taken_ = static_cast<long>(s.pod<std::int64_t>());
+    need_reset_ = s.flag();
+    current_.episode_return = s.pod<double>();
+    current_.steps = s.pod<std::int32_t>();
+    current_.fell = s.flag();
+    obs_ = s.array<Eigen::VectorXf>();
+    // Each array takes at least its 20-byte shape, which bounds the counts by the section's length.
+    constexpr std::size_t kArrayHead = 2 * sizeof(std::int64_t) + sizeof(std::uint32_t);
+    const auto np = s.count(kArrayHead + 2 * sizeof(float));
+    if (np > 100) s.corrupt(std::to_string(np) + " pending steps");
+    pending_.clear();
+    for (std::uint64_t k = 0; k < np; ++k) {
+      Pending p;
+      p.obs = s.array<Eigen::VectorXf>();
+      p.action = s.pod<float>();
+      p.reward = s.pod<float>();
+      if (p.obs.size() != obs_.size()) s.corrupt("a pending observation of another size");
+      pending_.push_back(std::move(p));
+    }
+    const auto ne = s.count(kArrayHead);
+    episode_obs_.clear();
+    for (std::uint64_t k = 0; k < ne; ++k) {
+      episode_obs_.push_back(s.array<Eigen::VectorXf>());
+      if (episode_obs_.back().size() != obs_.size()) s.corrupt("an episode observation of another size");
+    }
+    nets_.version = static_cast<long>(s.pod<std::int64_t>());
+    has_perturbed = s.flag();
+    s.finish();
   }
-  const auto ne = detail::read_pod<std::uint64_t>(is);
-  if (ne > 100000) throw std::invalid_argument("checkpoint: corrupt actor state");
-  episode_obs_.clear();
-  for (std::uint64_t k = 0; k < ne; ++k) episode_obs_.push_back(detail::read_vector<Eigen::VectorXf>(is));
   if (computes_priorities_)
     nets_.load(is);
   else
-    nets_.actor = Mlp::load(is);
-  nets_.version = static_cast<long>(detail::read_pod<std::int64_t>(is));
-  if (detail::read_pod<std::int32_t>(is) != 0) perturbed_ = Mlp::load(is);
+    nets_.actor = Mlp::load(is, "ACTR");
+  perturbed_ = has_perturbed ? Mlp::load(is, "PERT") : Mlp();
   env_.load(is);
-  if (obs_.size() != env_.observation_dim()) throw std::invalid_argument("checkpoint: actor state does not match the environment");
+  if (obs_.size() != env_.observation_dim() || nets_.actor.inputs() != env_.observation_dim() ||
+      (has_perturbed && perturbed_.parameter_count() != nets_.actor.parameter_count()))
+    throw std::invalid_argument("the unit's sections UNIT, ACTR, PERT, WENV do not belong together");
   next_obs_.setZero(env_.observation_dim());
 }
 

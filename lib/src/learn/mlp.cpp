@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "saunter/learn/detail/binary_io.hpp"
+#include "saunter/util/binary_codec.hpp"
 
 namespace saunter::learn {
 
@@ -207,40 +207,47 @@ Mlp Mlp::from_layers(const std::vector<DenseLayer>& layers, double ln_eps_expect
   return m;
 }
 
-void Mlp::save(std::ostream& os) const {
-  detail::write_tag(os, "mlp1");
-  detail::write_pod(os, static_cast<std::int32_t>(spec_.inputs));
-  detail::write_pod(os, static_cast<std::int32_t>(spec_.outputs));
-  detail::write_pod(os, static_cast<std::int32_t>(spec_.hidden.size()));
-  for (int h : spec_.hidden) detail::write_pod(os, static_cast<std::int32_t>(h));
-  detail::write_pod(os, static_cast<std::int32_t>(spec_.hidden_activation));
-  detail::write_pod(os, static_cast<std::int32_t>(spec_.output_activation));
-  detail::write_pod(os, static_cast<std::int32_t>(spec_.layer_norm));
-  detail::write_pod(os, spec_.final_init);
-  detail::write_vector(os, theta_);
+void Mlp::save(std::ostream& os, std::string_view tag) const {
+  SectionWriter s(tag);
+  s.pod(static_cast<std::int32_t>(spec_.inputs));
+  s.pod(static_cast<std::int32_t>(spec_.outputs));
+  s.pod(static_cast<std::int32_t>(spec_.hidden.size()));
+  for (int h : spec_.hidden) s.pod(static_cast<std::int32_t>(h));
+  s.pod(static_cast<std::int32_t>(spec_.hidden_activation));
+  s.pod(static_cast<std::int32_t>(spec_.output_activation));
+  s.flag(spec_.layer_norm);
+  s.pod(spec_.final_init);
+  s.array(theta_);
+  s.write_to(os);
 }
 
-Mlp Mlp::load(std::istream& is) {
-  detail::read_tag(is, "mlp1");
+Mlp Mlp::load(std::istream& is, std::string_view tag) {
+  SectionReader s(is, tag);
   Mlp m;
-  m.spec_.inputs = detail::read_pod<std::int32_t>(is);
-  m.spec_.outputs = detail::read_pod<std::int32_t>(is);
-  const auto nh = detail::read_pod<std::int32_t>(is);
-  if (nh < 0 || nh > 64) throw std::invalid_argument("checkpoint: corrupt network (hidden layer count)");
+  m.spec_.inputs = s.pod<std::int32_t>();
+  m.spec_.outputs = s.pod<std::int32_t>();
+  const auto nh = s.pod<std::int32_t>();
+  if (nh < 0 || nh > 64) s.corrupt("hidden layer count " + std::to_string(nh));
   m.spec_.hidden.resize(static_cast<std::size_t>(nh));
-  for (auto& h : m.spec_.hidden) h = detail::read_pod<std::int32_t>(is);
+  for (auto& h : m.spec_.hidden) h = s.pod<std::int32_t>();
   auto act = [&](std::int32_t v) {
-    if (v < 0 || v > 2) throw std::invalid_argument("checkpoint: corrupt network (activation)");
+    if (v < 0 || v > 2) s.corrupt("activation " + std::to_string(v));
     return static_cast<Activation>(v);
   };
-  m.spec_.hidden_activation = act(detail::read_pod<std::int32_t>(is));
-  m.spec_.output_activation = act(detail::read_pod<std::int32_t>(is));
-  m.spec_.layer_norm = detail::read_pod<std::int32_t>(is) != 0;
-  m.spec_.final_init = detail::read_pod<double>(is);
-  m.spec_.validate();
+  m.spec_.hidden_activation = act(s.pod<std::int32_t>());
+  m.spec_.output_activation = act(s.pod<std::int32_t>());
+  m.spec_.layer_norm = s.flag();
+  m.spec_.final_init = s.pod<double>();
+  try {
+    m.spec_.validate();
+  } catch (const std::invalid_argument& e) {
+    s.corrupt(e.what());
+  }
   m.build_layout();
-  Vector theta = detail::read_vector<Vector>(is);
-  if (theta.size() != m.theta_.size()) throw std::invalid_argument("checkpoint: corrupt network (parameter count)");
+  Vector theta = s.array<Vector>();
+  if (theta.size() != m.theta_.size())
+    s.corrupt(std::to_string(theta.size()) + " parameters for a network of " + std::to_string(m.theta_.size()));
+  s.finish();
   m.theta_ = std::move(theta);
   return m;
 }

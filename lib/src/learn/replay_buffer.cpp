@@ -9,6 +9,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "saunter/util/binary_codec.hpp"
+
 namespace saunter::learn {
 namespace {
 
@@ -26,66 +28,16 @@ std::string num(double v) {
   return s.str();
 }
 
-// Checkpoint layout (native byte order):
-//   magic[8] u32 version u32 byte_order i32 obs_dim i32 action_dim u64 capacity u8 prioritized
-//   f64 alpha f64 epsilon u64 inserted u64 header_checksum
-//   f32 obs[obs_dim*n] f32 action[action_dim*n] f32 next_obs[obs_dim*n] f32 reward[n] f32 discount[n]
-//   f64 priority[n] u64 checksum          (n = stored transitions, slots 0..n-1; checksums FNV-1a 64)
-constexpr char magic[8] = {'S', 'A', 'U', 'N', 'T', 'R', 'P', 'B'};
-constexpr std::uint32_t format_version = 1;
-constexpr std::uint32_t byte_order_mark = 0x01020304u;
+// Checkpoint sections (util/binary_codec.hpp):
+//   RPLY  i32 obs_dim, i32 action_dim, u64 capacity, flag prioritized, f64 alpha, f64 epsilon, u64 inserted
+//   RPLD  f32 obs[obs_dim*n], f32 action[action_dim*n], f32 next_obs[obs_dim*n], f32 reward[n],
+//         f32 discount[n], f64 priority[n]          (n = stored transitions, slots 0..n-1)
 
-struct Fnv1a {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  void update(const void* p, std::size_t n) {
-    const auto* b = static_cast<const unsigned char*>(p);
-    for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 0x100000001b3ULL;
-  }
-};
-
-class Writer {
- public:
-  explicit Writer(std::ostream& os) : os_(os) {}
-  void bytes(const void* p, std::size_t n) {
-    hash_.update(p, n);
-    os_.write(static_cast<const char*>(p), static_cast<std::streamsize>(n));
-  }
-  template <class T>
-  void pod(const T& v) { bytes(&v, sizeof v); }
-  void checksum() { const std::uint64_t h = hash_.h; pod(h); }
-
- private:
-  std::ostream& os_;
-  Fnv1a hash_;
-};
-
-class Reader {
- public:
-  explicit Reader(std::istream& is) : is_(is) {}
-  void bytes(void* p, std::size_t n, const char* what) {
-    is_.read(static_cast<char*>(p), static_cast<std::streamsize>(n));
-    const auto got = static_cast<std::size_t>(is_.gcount());
-    if (got != n)
-      throw std::invalid_argument("replay checkpoint truncated while reading " + std::string(what) + ": expected " +
-                                  std::to_string(n) + " bytes, got " + std::to_string(got));
-    hash_.update(p, n);
-  }
-  template <class T>
-  T pod(const char* what) {
-    T v;
-    bytes(&v, sizeof v, what);
-    return v;
-  }
-  void checksum(const char* what) {
-    const std::uint64_t expected = hash_.h;
-    if (pod<std::uint64_t>(what) != expected)
-      throw std::invalid_argument(std::string("replay checkpoint corrupt: ") + what + " does not match the contents");
-  }
-
- private:
-  std::istream& is_;
-  Fnv1a hash_;
-};
+// Bytes of one stored transition in RPLD.
+std::uint64_t transition_bytes(int obs_dim, int action_dim) {
+  return (2 * static_cast<std::uint64_t>(obs_dim) + static_cast<std::uint64_t>(action_dim) + 2) * sizeof(float) +
+         sizeof(double);
+}
 
 std::size_t validated_capacity(const ReplayOptions& opt) {
   opt.validate();
@@ -306,75 +258,70 @@ std::string ReplayBuffer::check_invariants() const {
 void ReplayBuffer::save(std::ostream& os) const {
   const std::lock_guard lock(mutex_);
   const std::uint64_t n = std::min<std::uint64_t>(inserted_, opt_.capacity);
-  Writer w(os);
-  w.bytes(magic, sizeof magic);
-  w.pod(format_version);
-  w.pod(byte_order_mark);
-  w.pod(static_cast<std::int32_t>(obs_dim_));
-  w.pod(static_cast<std::int32_t>(action_dim_));
-  w.pod(static_cast<std::uint64_t>(opt_.capacity));
-  w.pod(static_cast<std::uint8_t>(opt_.prioritized ? 1 : 0));
-  w.pod(opt_.alpha);
-  w.pod(opt_.epsilon);
-  w.pod(inserted_);
-  w.checksum();
+  SectionWriter h("RPLY");
+  h.pod(static_cast<std::int32_t>(obs_dim_));
+  h.pod(static_cast<std::int32_t>(action_dim_));
+  h.pod(static_cast<std::uint64_t>(opt_.capacity));
+  h.flag(opt_.prioritized);
+  h.pod(opt_.alpha);
+  h.pod(opt_.epsilon);
+  h.pod(inserted_);
+  h.write_to(os);
   // Slots 0..n-1 are exactly the stored transitions, and columns are contiguous (column-major).
-  const auto floats = [&](const float* p, std::uint64_t count) { w.bytes(p, count * sizeof(float)); };
+  SectionWriter d("RPLD");
+  d.reserve(static_cast<std::size_t>(n * transition_bytes(obs_dim_, action_dim_)));
+  const auto floats = [&](const float* p, std::uint64_t count) { d.bytes(p, count * sizeof(float)); };
   floats(obs_.data(), n * static_cast<std::uint64_t>(obs_dim_));
   floats(action_.data(), n * static_cast<std::uint64_t>(action_dim_));
   floats(next_obs_.data(), n * static_cast<std::uint64_t>(obs_dim_));
   floats(reward_.data(), n);
   floats(discount_.data(), n);
-  for (std::size_t s = 0; s < n; ++s) w.pod(tree_.get(s));
-  w.checksum();
-  if (!os) throw std::runtime_error("replay checkpoint: writing to the stream failed");
+  for (std::size_t s = 0; s < n; ++s) d.pod(tree_.get(s));
+  d.write_to(os);
 }
 
 ReplayBuffer ReplayBuffer::load(std::istream& is) {
-  Reader r(is);
-  char m[sizeof magic];
-  r.bytes(m, sizeof m, "the magic number");
-  if (std::memcmp(m, magic, sizeof magic) != 0)
-    throw std::invalid_argument("not a saunter replay checkpoint (bad magic number)");
-  if (const auto v = r.pod<std::uint32_t>("the format version"); v != format_version)
-    throw std::invalid_argument("replay checkpoint format version " + std::to_string(v) + ": only version " +
-                                std::to_string(format_version) + " is supported");
-  if (r.pod<std::uint32_t>("the byte-order mark") != byte_order_mark)
-    throw std::invalid_argument("replay checkpoint written with another byte order (or corrupt)");
-  const auto obs_dim = r.pod<std::int32_t>("obs_dim");
-  const auto action_dim = r.pod<std::int32_t>("action_dim");
+  int obs_dim = 0, action_dim = 0;
   ReplayOptions opt;
-  opt.capacity = static_cast<std::size_t>(r.pod<std::uint64_t>("capacity"));
-  const auto prioritized = r.pod<std::uint8_t>("prioritized");
-  opt.prioritized = prioritized != 0;
-  opt.alpha = r.pod<double>("alpha");
-  opt.epsilon = r.pod<double>("epsilon");
-  const auto inserted = r.pod<std::uint64_t>("inserted");
-  // Checked before any allocation, so a damaged header cannot ask for absurd storage.
-  r.checksum("the header checksum");
-  if (prioritized > 1) throw std::invalid_argument("replay checkpoint corrupt: prioritized flag is not 0 or 1");
+  std::uint64_t inserted = 0;
+  {
+    SectionReader h(is, "RPLY");
+    obs_dim = h.pod<std::int32_t>();
+    action_dim = h.pod<std::int32_t>();
+    opt.capacity = static_cast<std::size_t>(h.pod<std::uint64_t>());
+    opt.prioritized = h.flag();
+    opt.alpha = h.pod<double>();
+    opt.epsilon = h.pod<double>();
+    inserted = h.pod<std::uint64_t>();
+    h.finish();
+  }
+  // The header is intact (its checksum), so the allocation below is the one the saved buffer had.
   ReplayBuffer buf = [&] {
     try {
       return ReplayBuffer(obs_dim, action_dim, opt);
     } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(std::string("replay checkpoint: ") + e.what());
+      throw std::invalid_argument(std::string("section 'RPLY': ") + e.what());
     }
   }();
   buf.inserted_ = inserted;
   const std::uint64_t n = std::min<std::uint64_t>(inserted, opt.capacity);
-  const auto floats = [&](float* p, std::uint64_t count, const char* what) { r.bytes(p, count * sizeof(float), what); };
-  floats(buf.obs_.data(), n * static_cast<std::uint64_t>(obs_dim), "obs");
-  floats(buf.action_.data(), n * static_cast<std::uint64_t>(action_dim), "action");
-  floats(buf.next_obs_.data(), n * static_cast<std::uint64_t>(obs_dim), "next_obs");
-  floats(buf.reward_.data(), n, "reward");
-  floats(buf.discount_.data(), n, "discount");
+  SectionReader d(is, "RPLD");
+  // Exactly the bytes for n transitions, checked before reading any.
+  const std::uint64_t per = transition_bytes(obs_dim, action_dim);
+  if (d.remaining() / per != n || d.remaining() % per != 0)
+    d.corrupt(std::to_string(d.remaining()) + " bytes for " + std::to_string(n) + " transitions");
+  const auto floats = [&](float* p, std::uint64_t count) { d.bytes(p, count * sizeof(float)); };
+  floats(buf.obs_.data(), n * static_cast<std::uint64_t>(obs_dim));
+  floats(buf.action_.data(), n * static_cast<std::uint64_t>(action_dim));
+  floats(buf.next_obs_.data(), n * static_cast<std::uint64_t>(obs_dim));
+  floats(buf.reward_.data(), n);
+  floats(buf.discount_.data(), n);
   std::vector<double> priorities(static_cast<std::size_t>(n));
-  r.bytes(priorities.data(), priorities.size() * sizeof(double), "priorities");
-  r.checksum("the checksum");
+  d.bytes(priorities.data(), priorities.size() * sizeof(double));
+  d.finish();
   for (std::size_t s = 0; s < priorities.size(); ++s)
     if (!(std::isfinite(priorities[s]) && priorities[s] > 0.0))
-      throw std::invalid_argument("replay checkpoint corrupt: priority of slot " + std::to_string(s) + " = " +
-                                  num(priorities[s]) + " is not finite and > 0");
+      d.corrupt("priority of slot " + std::to_string(s) + " = " + num(priorities[s]) + " is not finite and > 0");
   buf.tree_.assign(priorities);
   return buf;
 }

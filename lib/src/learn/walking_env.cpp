@@ -3,7 +3,7 @@
 #include <istream>
 #include <ostream>
 
-#include "saunter/learn/detail/binary_io.hpp"
+#include "saunter/util/binary_codec.hpp"
 
 #include <algorithm>
 #include <cassert>
@@ -219,26 +219,32 @@ WalkingEnv::Step WalkingEnv::step(double u, Eigen::Ref<Eigen::VectorXf> next_obs
 }
 
 void WalkingEnv::save(std::ostream& os) const {
-  detail::write_tag(os, "env1");
-  detail::write_pod(os, slope_);
-  detail::write_pod(os, static_cast<std::int32_t>(steps_));
-  detail::write_pod(os, static_cast<std::int32_t>(done_));
-  detail::write_pod(os, static_cast<std::int32_t>(fixed_index_));
-  const Eigen::VectorXd s = section_, x = state_;
-  detail::write_vector(os, s);
-  detail::write_vector(os, x);
+  SectionWriter w("WENV");
+  w.pod(slope_);
+  w.pod(static_cast<std::int32_t>(steps_));
+  w.flag(done_);
+  w.pod(static_cast<std::int32_t>(fixed_index_));
+  w.array(section_);
+  w.array(state_);
+  w.write_to(os);
 }
 
 void WalkingEnv::load(std::istream& is) {
-  detail::read_tag(is, "env1");
-  slope_ = detail::read_pod<double>(is);
-  steps_ = detail::read_pod<std::int32_t>(is);
-  done_ = detail::read_pod<std::int32_t>(is) != 0;
-  fixed_index_ = detail::read_pod<std::int32_t>(is);
-  const auto s = detail::read_vector<Eigen::VectorXd>(is);
-  const auto x = detail::read_vector<Eigen::VectorXd>(is);
-  if (s.size() != map_.model().section_dim() || x.size() > 8 || steps_ < 0 || fixed_index_ >= static_cast<int>(fixed_.size()))
-    throw std::invalid_argument("checkpoint: environment state does not match the model");
+  SectionReader r(is, "WENV");
+  const auto slope = r.pod<double>();
+  const auto steps = r.pod<std::int32_t>();
+  const bool done = r.flag();
+  const auto fixed_index = r.pod<std::int32_t>();
+  const auto s = r.array<StateVector>();  // at most 8 entries by its type
+  const auto x = r.array<StateVector>();
+  r.finish();
+  if (s.size() != map_.model().section_dim() || x.size() < s.size() || steps < 0 || fixed_index < -1 ||
+      fixed_index >= static_cast<int>(fixed_.size()) || !std::isfinite(slope))
+    throw std::invalid_argument("section 'WENV': the environment state does not match this run's model");
+  slope_ = slope;
+  steps_ = steps;
+  done_ = done;
+  fixed_index_ = fixed_index;
   section_ = s;
   state_ = x;
 }

@@ -2,6 +2,7 @@
 /// Adam (Kingma & Ba 2015) on a flat parameter vector, with optional clipping of the gradient's
 /// global 2-norm (a few huge TD errors early in training otherwise throw the critic far off).
 #include <iosfwd>
+#include <string_view>
 
 #include <Eigen/Core>
 
@@ -26,9 +27,12 @@ class Adam {
   double step(Eigen::VectorXf& params, const Eigen::VectorXf& grad);
   const AdamOptions& options() const { return opt_; }
   long steps() const { return t_; }
+  Eigen::Index size() const { return m_.size(); }  ///< parameters it steps
 
-  void save(std::ostream& os) const;
-  static Adam load(std::istream& is);  ///< throws std::invalid_argument on a corrupt stream
+  /// One checkpoint section tagged `tag` (4 characters); load() throws std::invalid_argument naming
+  /// the section on a truncated, corrupt or foreign stream.
+  void save(std::ostream& os, std::string_view tag) const;
+  static Adam load(std::istream& is, std::string_view tag);
 
  private:
   AdamOptions opt_;

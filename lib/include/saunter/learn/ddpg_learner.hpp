@@ -27,9 +27,10 @@ struct DdpgOptions {
 struct NetworkSnapshot {
   Mlp actor, critic, target_actor, target_critic;
   long version = 0;  ///< learner updates when it was taken
-  /// The four networks (not `version`, which checkpoints keep with their own counters).
+  /// The four networks as checkpoint sections ACTR, CRIT, TACT, TCRT (not `version`, which
+  /// checkpoints keep with their own counters).
   void save(std::ostream& os) const;
-  void load(std::istream& is);  ///< throws std::invalid_argument on a corrupt stream
+  void load(std::istream& is);  ///< throws std::invalid_argument naming the section on a corrupt stream
 };
 
 /// |TD error| of each transition (columns) under `nets`:
@@ -60,8 +61,11 @@ class DdpgLearner {
   int obs_dim() const { return obs_dim_; }
   int action_dim() const { return action_dim_; }
 
+  /// Checkpoint sections LRNR (dimensions, update count), the four networks, AOPT and COPT (the
+  /// optimisers). load(): opt is the run's (not stored); throws std::invalid_argument naming the
+  /// section on a truncated, corrupt or foreign stream.
   void save(std::ostream& os) const;
-  static DdpgLearner load(std::istream& is, const DdpgOptions& opt);  ///< opt: the run's (not stored)
+  static DdpgLearner load(std::istream& is, const DdpgOptions& opt);
 
  private:
   DdpgOptions opt_;

@@ -5,6 +5,7 @@
 /// parameter-space noise). Converts to and from the double-precision policy file format.
 #include <cstdint>
 #include <iosfwd>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -64,8 +65,11 @@ class Mlp {
   /// From a policy's layers; throws std::invalid_argument if they are not an MLP of this kind.
   static Mlp from_layers(const std::vector<DenseLayer>& layers, double ln_eps_expected = 1e-5);
 
-  void save(std::ostream& os) const;
-  static Mlp load(std::istream& is);  ///< throws std::invalid_argument on a corrupt stream
+  /// One checkpoint section tagged `tag` (4 characters: the network's role, e.g. "ACTR"); see
+  /// util/binary_codec.hpp. load() throws std::invalid_argument naming the section on a truncated,
+  /// corrupt or foreign stream.
+  void save(std::ostream& os, std::string_view tag) const;
+  static Mlp load(std::istream& is, std::string_view tag);
 
  private:
   struct Layout {

@@ -105,13 +105,13 @@ class ReplayBuffer {
   std::string check_invariants() const;
 
   /// Binary checkpoint of everything: options, dimensions, counters, the stored transitions and their
-  /// priorities (the maximum priority is the maximum of the stored ones, so it is restored with them).
-  /// Native byte order (checked on load), with checksums. Holds the lock while writing.
-  /// Throws std::runtime_error if the stream fails.
+  /// priorities (the maximum priority is the maximum of the stored ones, so it is restored with them),
+  /// as the checkpoint sections RPLY (header) and RPLD (data) of util/binary_codec.hpp, each with its
+  /// checksum. Holds the lock while writing. Throws std::runtime_error if the stream fails.
   void save(std::ostream& os) const;
   /// Reads a checkpoint written by save(); the result equals the saved buffer bit for bit, so the same
   /// seeded sample() gives the same batch. Reads exactly the bytes save() wrote. Throws
-  /// std::invalid_argument with the reason on a truncated, corrupt or foreign stream.
+  /// std::invalid_argument naming the section on a truncated, corrupt or foreign stream.
   static ReplayBuffer load(std::istream& is);
 
  private:

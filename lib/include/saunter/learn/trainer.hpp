@@ -12,6 +12,7 @@
 #include <atomic>
 #include <filesystem>
 #include <functional>
+#include <iosfwd>
 #include <memory>
 #include <optional>
 #include <string>
@@ -94,7 +95,11 @@ class Trainer {
   /// Checkpoint file written atomically every checkpoint_every updates and when run() returns.
   void set_checkpoint(std::filesystem::path file) { checkpoint_file_ = std::move(file); }
   /// Continue from a checkpoint written by a run with the same options (checked by `identity`).
+  /// Throws std::invalid_argument in one line naming the file (and the section) if it cannot be read,
+  /// is truncated, corrupt, of another format or of another run; the trainer must then not be run.
   void resume(const std::filesystem::path& file);
+  /// The same from a stream holding a checkpoint's bytes; `name` stands for the file in messages.
+  void resume(std::istream& is, const std::string& name);
   /// A string identifying the options that must match for a resume (stored in the checkpoint).
   void set_identity(std::string identity) { identity_ = std::move(identity); }
 

@@ -119,10 +119,11 @@ class WalkingEnv {
   /// The fixed start of this episode, or -1 if it started from an anchor.
   int fixed_start_index() const { return fixed_index_; }
 
-  /// The episode in progress (slope, section state, step count), for training checkpoints; load()
-  /// restores it into an environment built with the same model, anchors and options.
+  /// The episode in progress (slope, section state, step count) as the checkpoint section WENV;
+  /// load() restores it into an environment built with the same model, anchors and options, and
+  /// throws std::invalid_argument naming the section on a truncated, corrupt or foreign stream.
   void save(std::ostream& os) const;
-  void load(std::istream& is);  ///< throws std::invalid_argument on a corrupt stream
+  void load(std::istream& is);
 
  private:
   // Whether a walk can start at (s, slope) and survive its first step with some torque in {0, +-u_max}.
