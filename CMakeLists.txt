@@ -14,14 +14,22 @@ option(SAUNTER_BUILD_TESTS "Build the unit and CLI tests" ON)
 option(SAUNTER_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 # The learner's matrix products run 2-3x faster with AVX2 and FMA. x86-64-v3 (not -march=native):
 # GCC 12 emits false -Wmaybe-uninitialized warnings inside its own AVX-512 intrinsics (GCC PR 105593),
-# and AVX-512 gained only ~25% more here. Applied to every target alike, because Eigen's alignment
-# and ABI must agree across translation units; only if the building machine runs such code.
-# ISO C++ mode (no extensions) keeps -ffp-contract=off, so the physics is not silently re-associated.
+# and AVX-512 gained only ~25% more here. Applied to every target alike (below: saunter_arch), because
+# Eigen's alignment and ABI must agree across translation units; only if the building machine runs such code.
+# Note: GCC 12 contracts a*b+c into FMA in C++ even in ISO mode (-ffp-contract=fast is its C++ default,
+# unlike ISO C; checked with -std=c++20 -march=x86-64-v3), so the recorded results include FMA
+# contraction. A consumer compiling our inline code with the same -march and GCC contracts alike.
 set(SAUNTER_ARCH "x86-64-v3" CACHE STRING "-march value for all targets (empty: the compiler's default)")
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(SaunterDependencies)
 
+# The -march choice travels with the targets as an INTERFACE compile option of saunter_arch, which
+# saunter::util links PUBLIC, so every saunter target and every consumer of the installed package
+# (saunter::arch is exported with them) compiles with the same -march. A consumer built without it
+# would see other vector widths and alignments in the fixed-size Eigen types of our headers (an ODR
+# and ABI mismatch that fails at run time, not at link time).
+add_library(saunter_arch INTERFACE)
 if(SAUNTER_ARCH)
   include(CheckCXXSourceRuns)
   set(CMAKE_REQUIRED_FLAGS "-march=${SAUNTER_ARCH}")
@@ -30,7 +38,7 @@ if(SAUNTER_ARCH)
     return _mm256_cvtss_f32(v) == 2.0f ? 0 : 1; }" SAUNTER_ARCH_RUNS)
   unset(CMAKE_REQUIRED_FLAGS)
   if(SAUNTER_ARCH_RUNS)
-    add_compile_options(-march=${SAUNTER_ARCH})
+    target_compile_options(saunter_arch INTERFACE -march=${SAUNTER_ARCH})
   else()
     message(STATUS "saunter: -march=${SAUNTER_ARCH} does not run on this machine; using the compiler's default")
   endif()
@@ -44,6 +52,17 @@ add_subdirectory(lib)
 add_subdirectory(analysis)
 add_subdirectory(app)
 add_subdirectory(cli)
+
+# cmake --install: the libraries, their headers and the CMake package saunter (cmake/SaunterInstall.cmake).
+include(SaunterInstall)
+saunter_install_library(saunter_arch)
+saunter_install_library(saunter_warnings)  # build-only flags; in the set only because static libraries name it
+saunter_install_library(saunter_util)
+saunter_install_library(saunter_core)
+saunter_install_library(saunter_learn)
+saunter_install_library(saunter_analysis)
+saunter_install_library(saunter_app)
+saunter_install_package()
 
 if(SAUNTER_BUILD_TESTS)
   enable_testing()

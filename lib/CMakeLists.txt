@@ -8,6 +8,8 @@ add_library(saunter_util
   src/util/output_path.cpp
 )
 add_library(saunter::util ALIAS saunter_util)
+target_link_libraries(saunter_util PUBLIC saunter_arch)  # the -march of every target and consumer (top CMakeLists.txt)
+target_compile_features(saunter_util PUBLIC cxx_std_20)  # our headers are C++20, for consumers too
 target_include_directories(saunter_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(saunter_util PRIVATE saunter_warnings)
 

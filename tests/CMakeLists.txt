@@ -47,3 +47,18 @@ find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME layering COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/check_layers.py)
 endif()
+
+# The installed package (label install): cmake --install into a prefix under the build tree, then
+# examples/consumer and every installed header built against that prefix alone (install/install_test.cmake).
+set(saunter_install_test ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_test -DGENERATOR=${CMAKE_GENERATOR} -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+  "-DEXPECT_FLAGS=$<TARGET_PROPERTY:saunter_arch,INTERFACE_COMPILE_OPTIONS>")
+add_test(NAME install.prefix COMMAND ${saunter_install_test} -DMODE=install -P ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.cmake)
+add_test(NAME install.consumer COMMAND ${saunter_install_test} -DMODE=consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.cmake)
+add_test(NAME install.headers COMMAND ${saunter_install_test} -DMODE=headers -P ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.cmake)
+set_tests_properties(install.prefix install.consumer install.headers PROPERTIES LABELS install)
+set_tests_properties(install.prefix PROPERTIES FIXTURES_SETUP saunter_installed)
+set_tests_properties(install.consumer install.headers PROPERTIES FIXTURES_REQUIRED saunter_installed)
+# Started first: on a fresh build tree the header check is the longest test (every header compiled once).
+set_tests_properties(install.prefix PROPERTIES COST 1000)
+set_tests_properties(install.headers PROPERTIES COST 900)

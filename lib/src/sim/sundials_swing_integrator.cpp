@@ -7,7 +7,7 @@
 
 #include "saunter/control/controller.hpp"
 #include "saunter/sim/detail/event_crossing.hpp"
-#include "saunter/sim/detail/sundials_handles.hpp"
+#include "detail/sundials_handles.hpp"  // private: SUNDIALS stays out of the installed headers
 
 namespace saunter {
 namespace {
