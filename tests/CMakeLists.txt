@@ -23,6 +23,7 @@ add_executable(saunter_tests
   analysis/basin_map_test.cpp analysis/cell_mapping_test.cpp analysis/basin_sweep_test.cpp cli/basin_cli_test.cpp io/png_image_test.cpp io/partial_results_test.cpp
   learn/mlp_test.cpp learn/ddpg_learner_test.cpp learn/shipped_policy_test.cpp
   learn/sum_tree_test.cpp learn/replay_buffer_test.cpp
+  util/binary_codec_test.cpp
   learn/walking_env_test.cpp analysis/policy_evaluation_test.cpp cli/evaluate_cli_test.cpp
   learn/trainer_test.cpp cli/train_cli_test.cpp cli/shipped_policy_cli_test.cpp cli/learning_study_cli_test.cpp
   golden/golden_files.cpp cli/golden_cli_test.cpp app/jobs_test.cpp analysis/sparse_graph_test.cpp
@@ -46,3 +47,18 @@ find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME layering COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/check_layers.py)
 endif()
+
+# The installed package (label install): cmake --install into a prefix under the build tree, then
+# examples/consumer and every installed header built against that prefix alone (install/install_test.cmake).
+set(saunter_install_test ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_test -DGENERATOR=${CMAKE_GENERATOR} -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+  "-DEXPECT_FLAGS=$<TARGET_PROPERTY:saunter_arch,INTERFACE_COMPILE_OPTIONS>")
+add_test(NAME install.prefix COMMAND ${saunter_install_test} -DMODE=install -P ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.cmake)
+add_test(NAME install.consumer COMMAND ${saunter_install_test} -DMODE=consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.cmake)
+add_test(NAME install.headers COMMAND ${saunter_install_test} -DMODE=headers -P ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.cmake)
+set_tests_properties(install.prefix install.consumer install.headers PROPERTIES LABELS install)
+set_tests_properties(install.prefix PROPERTIES FIXTURES_SETUP saunter_installed)
+set_tests_properties(install.consumer install.headers PROPERTIES FIXTURES_REQUIRED saunter_installed)
+# Started first: on a fresh build tree the header check is the longest test (every header compiled once).
+set_tests_properties(install.prefix PROPERTIES COST 1000)
+set_tests_properties(install.headers PROPERTIES COST 900)
