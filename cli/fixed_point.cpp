@@ -22,7 +22,7 @@ Command add_fixed_point(CLI::App& app) {
   app.add_option("--out", o->out, "CSV, one row per orbit point")->capture_default_str();
   app.add_flag("--json", *json, "print one JSON document on stdout");
   return {[o, json] {
-            const Session s(0, false, false);
+            const Session s(0, false, true);
             return finish(app::run_fixed_point(*o, s.context()), *json);
           },
           {{"tolerance", "--tol"}}};

@@ -1,6 +1,7 @@
 #pragma once
-// Ctrl-C for long commands: the first SIGINT sets a flag the run polls (finished work is kept in
-// the checkpoint), a second one ends the process at once.
+// Ctrl-C for long commands: the first SIGINT (or SIGTERM, which batch systems such as Slurm send at
+// a time limit) sets a flag the run polls (finished work is kept in the checkpoint), a second one
+// ends the process at once.
 #include <atomic>
 #include <csignal>
 
@@ -23,8 +24,12 @@ class SigintGuard {
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, &old_);
     if (old_.sa_handler == SIG_IGN) sigaction(SIGINT, &old_, nullptr);
+    sigaction(SIGTERM, &sa, &old_term_);
   }
-  ~SigintGuard() { sigaction(SIGINT, &old_, nullptr); }
+  ~SigintGuard() {
+    sigaction(SIGINT, &old_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
   SigintGuard(const SigintGuard&) = delete;
   SigintGuard& operator=(const SigintGuard&) = delete;
   const std::atomic<bool>* flag() const { return &sigint_flag(); }
@@ -33,8 +38,10 @@ class SigintGuard {
   static void on_sigint(int) {
     sigint_flag().store(true);
     std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
   }
   struct sigaction old_ {};
+  struct sigaction old_term_ {};
 };
 
 }  // namespace saunter::cli

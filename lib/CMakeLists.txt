@@ -6,6 +6,7 @@ add_library(saunter_util
   src/util/parse_number.cpp
   src/util/option_error.cpp
   src/util/output_path.cpp
+  src/util/resources.cpp
 )
 add_library(saunter::util ALIAS saunter_util)
 target_link_libraries(saunter_util PUBLIC saunter_arch)  # the -march of every target and consumer (top CMakeLists.txt)

@@ -80,6 +80,13 @@ std::vector<FixedPoint> search_fixed_points(StepMap& map, double slope, Controll
   std::vector<FixedPoint> found;
   std::vector<double> lo(box.lo.data(), box.lo.data() + d), hi(box.hi.data(), box.hi.data() + d);
   for (int k = 0; k < opt.starts; ++k) {
+    if (opt.stop && opt.stop->load(std::memory_order_relaxed)) break;
+    struct Done {
+      const std::function<void()>& f;
+      ~Done() {
+        if (f) f();
+      }
+    } done{opt.on_start_done};
     std::vector<double> x(static_cast<std::size_t>(d));
     for (int i = 0; i < d; ++i) x[static_cast<std::size_t>(i)] = lo[static_cast<std::size_t>(i)] + unit(rng) * (hi[static_cast<std::size_t>(i)] - lo[static_cast<std::size_t>(i)]);
     double fval = objective(static_cast<unsigned>(d), x.data(), nullptr, &obj);

@@ -19,6 +19,7 @@
 #include "saunter/util/numerical_failure.hpp"
 #include "saunter/util/option_error.hpp"
 #include "saunter/util/output_path.hpp"
+#include "saunter/util/resources.hpp"
 
 namespace saunter::app {
 namespace {
@@ -113,9 +114,18 @@ BasinResult run_basin(const BasinOptions& o, const RunContext& ctx) {
     check_distinct_outputs("out", o.out, "png", r.png_path);
     check_distinct_outputs("attractors", r.attractor_path, "png", r.png_path);
     const long nx = r.grid.axes[0].cells, ny = r.grid.dim() > 1 ? r.grid.axes[1].cells : 1;
-    if (nx * r.pixel > 65536 || ny * r.pixel > 65536)
-      throw OptionError("pixel", std::to_string(r.pixel), "the image would exceed 65536 pixels a side");
+    // Beyond this an image takes minutes to encode and no viewer shows it whole.
+    if (nx * r.pixel > 16384 || ny * r.pixel > 16384)
+      throw OptionError("pixel", std::to_string(r.pixel),
+                        "the image would be " + std::to_string(nx * r.pixel) + " x " + std::to_string(ny * r.pixel) +
+                            " pixels; at most 16384 a side (fewer --cells or a smaller {pixel})");
+    // The raster and libpng's copy of it.
+    require_memory("pixel", std::to_string(r.pixel), 2.0 * 3.0 * nx * r.pixel * static_cast<double>(ny) * r.pixel,
+                   "a " + std::to_string(nx * r.pixel) + " x " + std::to_string(ny * r.pixel) + " image");
   }
+  const double cells = static_cast<double>(direct ? r.grid.cell_count() : 4 * r.grid.cell_count());
+  require_memory("cells", std::to_string(r.grid.cell_count()), cells * 200.0, "the map's cells");
+  require_disk("cells", std::to_string(r.grid.cell_count()), o.out, cells * 120.0, "the cell CSV");
   require_option(!ctx.resume || direct, "resume", "",
                  "only the direct method keeps a checkpoint (a cell mapping is rerun whole)");
 

@@ -12,6 +12,7 @@
 #include "saunter/io/run_metadata.hpp"
 #include "saunter/util/option_error.hpp"
 #include "saunter/util/output_path.hpp"
+#include "saunter/util/resources.hpp"
 
 namespace saunter::app {
 namespace {
@@ -58,6 +59,11 @@ BifurcationResult run_bifurcation(const BifurcationOptions& o, const RunContext&
     check_distinct_outputs("out", o.out, "summary", o.summary);
   }
 
+  const double states = static_cast<double>(opt.slope_count) * static_cast<double>(opt.record);
+  const std::string n = std::to_string(opt.slope_count);
+  require_memory("slope_count", n, states * (sizeof(StateVector) + 24.0) + 400.0 * opt.slope_count,
+                 "the recorded states");
+  require_disk("slope_count", n, o.out, states * 25.0 * (r.model->section_dim() + 4), "the orbit CSV");
   r.parameters = analysis::orbit_diagram_parameters(*r.model, *ctl, iopt, opt);
   const ResumableRun run(ctx, "out", o.out, OrbitCheckpoint::orbit_path(o.out), OrbitCheckpoint::exists(o.out));
   std::vector<analysis::SlopeOrbit> finished;

@@ -12,6 +12,7 @@
 #include "saunter/io/run_metadata.hpp"
 #include "saunter/util/format.hpp"
 #include "saunter/util/output_path.hpp"
+#include "saunter/util/resources.hpp"
 
 namespace saunter::app {
 
@@ -22,6 +23,9 @@ CompareResult run_compare(const CompareOptions& o, const RunContext& ctx) {
   r.comparison.threads = ctx.threads;
   r.comparison.validate();
   check_output_path("out", o.out);
+  const double rows = static_cast<double>(r.comparison.slopes) * static_cast<double>(r.comparison.controllers.size());
+  require_memory("slopes", std::to_string(r.comparison.slopes), rows * (sizeof(analysis::ComparisonRow) + 200.0),
+                 "the comparison's rows");
   r.model = o.model.make();
   const IntegratorOptions iopt = o.model.integrator_options();
   {

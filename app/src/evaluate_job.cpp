@@ -12,6 +12,7 @@
 #include "saunter/io/run_metadata.hpp"
 #include "saunter/util/option_error.hpp"
 #include "saunter/util/output_path.hpp"
+#include "saunter/util/resources.hpp"
 
 namespace saunter::app {
 namespace {
@@ -36,6 +37,14 @@ EvaluateResult run_evaluate(const EvaluateOptions& o, const RunContext& ctx) {
   check_output_path("out", o.out);
   require_option(ctx.threads >= 0, "threads", std::to_string(ctx.threads), "must be >= 0 (0: all cores)");
   o.set.validate();
+  // Named after the larger of the two factors of the case count.
+  const bool by_slopes = o.set.slopes >= o.set.per_slope;
+  const std::string size_field = by_slopes ? "slopes" : "per_slope";
+  const std::string size_value = std::to_string(by_slopes ? o.set.slopes : o.set.per_slope);
+  require_memory(size_field, size_value, 600.0 * (static_cast<double>(o.set.slopes) * o.set.per_slope + 2),
+                 "the evaluation set");
+  require_disk(size_field, size_value, o.out,
+               250.0 * (static_cast<double>(o.set.slopes) * o.set.per_slope + 2), "the per-case CSV");
 
   EvaluateResult r;
   r.options = o;

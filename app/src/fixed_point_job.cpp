@@ -7,6 +7,7 @@
 #include "saunter/analysis/closed_loop.hpp"
 #include "saunter/analysis/fixed_point_search.hpp"
 #include "saunter/analysis/floquet.hpp"
+#include "saunter/app/progress_sink.hpp"
 #include "saunter/app/start_state.hpp"
 #include "saunter/io/csv_writer.hpp"
 #include "saunter/io/run_metadata.hpp"
@@ -14,6 +15,7 @@
 #include "saunter/sim/step_map.hpp"
 #include "saunter/util/option_error.hpp"
 #include "saunter/util/output_path.hpp"
+#include "saunter/util/resources.hpp"
 
 namespace saunter::app {
 
@@ -22,6 +24,9 @@ FixedPointResult run_fixed_point(const FixedPointOptions& o, const RunContext& c
   require_option(o.period >= 1, "period", std::to_string(o.period), "must be >= 1");
   require_option(o.starts >= 1, "starts", std::to_string(o.starts), "must be >= 1");
   check_output_path("out", o.out);
+  // A period-k orbit keeps k states and k Jacobians.
+  require_memory("period", std::to_string(o.period), static_cast<double>(o.period) * 300.0 * 4,
+                 "a period-" + std::to_string(o.period) + " orbit");
   FixedPointResult r;
   r.options = o;
   r.model = o.model.make();
@@ -49,7 +54,14 @@ FixedPointResult run_fixed_point(const FixedPointOptions& o, const RunContext& c
     so.starts = o.starts;
     so.seed = o.seed;
     so.newton = newton;
+    so.stop = ctx.stop;
+    ScopedProgress progress(ctx.progress, o.starts, "starts");
+    so.on_start_done = [&] {
+      ++r.starts_done;
+      progress.advance();
+    };
     r.fixed_points = analysis::search_fixed_points(map, o.slope, *ctl, so);
+    r.stopped = r.starts_done < o.starts;
   }
 
   r.meta = make_run_metadata(ctx.command_line, *r.model, *ctl, iopt,
@@ -63,7 +75,13 @@ FixedPointResult run_fixed_point(const FixedPointOptions& o, const RunContext& c
   return r;
 }
 
+std::string FixedPointResult::interruption() const {
+  return "the search stopped after " + std::to_string(starts_done) + " of " + std::to_string(options.starts) +
+         " starts; nothing was written (a search is short and is not checkpointed: run it again)";
+}
+
 void FixedPointResult::write() const {
+  if (stopped) return;  // a partial search is not the answer to the question asked
   const int d = model->section_dim();
   const auto names = model->section_names();
   std::vector<std::string> h{"id", "period", "point", "slope"};
@@ -146,7 +164,8 @@ void FixedPointResult::report(std::ostream& os) const {
     }
     os << std::setprecision(12) << "\n";
   }
-  os << "wrote " << options.out << "\n";
+  if (stopped) os << "(found in the first " << starts_done << " of " << options.starts << " starts)\n";
+  else os << "wrote " << options.out << "\n";
 }
 
 }  // namespace saunter::app

@@ -1,5 +1,6 @@
 #include "saunter/app/simulate_job.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <ostream>
@@ -10,8 +11,10 @@
 #include "saunter/io/csv_writer.hpp"
 #include "saunter/io/run_metadata.hpp"
 #include "saunter/sim/step_map.hpp"
+#include "saunter/util/format.hpp"
 #include "saunter/util/option_error.hpp"
 #include "saunter/util/output_path.hpp"
+#include "saunter/util/resources.hpp"
 
 namespace saunter::app {
 namespace {
@@ -94,7 +97,21 @@ SimulateResult run_simulate(const SimulateOptions& o, const RunContext& ctx) {
   sopt.convergence_tol = o.convergence_tol;
   sopt.validate();
 
+  // Every step is kept (and written): refuse what cannot fit before walking.
+  const double per_step = sizeof(WalkStep) + 8.0 * r.model->state_dim() * 4;
+  require_memory("steps", std::to_string(o.steps), per_step * static_cast<double>(o.steps), "the walk's record");
+  require_disk("steps", std::to_string(o.steps), o.out, 25.0 * (r.model->section_dim() + 10) * static_cast<double>(o.steps),
+               "the per-step CSV");
   StepMap map(r.model, iopt);
+  if (!o.trajectory.empty() && o.steps > 0) {
+    // Samples per step from the first step's duration (one step walked ahead).
+    auto probe = ctl->clone();
+    const StepResult first = map.step(r.start.section, r.start.slope, *probe);
+    const double rows = static_cast<double>(o.steps) * (std::max(first.duration, 1e-3) / o.dt + 1.0);
+    const std::string dt = format_g(o.dt);
+    require_memory("dt", dt, rows * (sizeof(StateVector) + 48.0), "a trajectory of about " + format_g(rows, 3) + " samples");
+    require_disk("dt", dt, o.trajectory, rows * 25.0 * (r.model->state_dim() + 5), "the trajectory CSV");
+  }
   WalkOptions wopt;
   wopt.steps = o.steps;
   wopt.sample_dt = o.dt;

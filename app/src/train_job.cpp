@@ -6,10 +6,13 @@
 
 #include "saunter/app/learning_setup.hpp"
 #include "saunter/app/resumable_run.hpp"
+#include "saunter/learn/replay_buffer.hpp"
 #include "saunter/io/csv_writer.hpp"
+#include "saunter/io/model_file.hpp"
 #include "saunter/io/run_metadata.hpp"
 #include "saunter/util/option_error.hpp"
 #include "saunter/util/output_path.hpp"
+#include "saunter/util/resources.hpp"
 
 namespace saunter::app {
 
@@ -50,6 +53,15 @@ TrainResult run_train(const TrainOptions& o, const RunContext& ctx) {
                           "that run or {force} to replace it");
   }
 
+  // The replay allocates its whole capacity at once; the checkpoint holds what it stores.
+  const int obs_dim = make_model(spec.model)->section_dim() + 1;
+  const double replay = learn::ReplayBuffer::memory_bytes(obs_dim, 1, static_cast<double>(spec.trainer.replay.capacity));
+  const std::string cap = std::to_string(spec.trainer.replay.capacity);
+  require_memory("replay_capacity", cap, replay, "the replay buffer");
+  require_disk("replay_capacity", cap, r.checkpoint, replay, "a checkpoint of a full replay buffer");
+  require_memory("eval_slopes", std::to_string(spec.eval.slopes),
+                 600.0 * 2 * (static_cast<double>(spec.eval.slopes) * spec.eval.per_slope + 2),
+                 "the evaluation and validation sets");
   const LearningSetup setup(spec);
   learn::Trainer trainer(spec.trainer, [&](int) { return setup.make_env(); });
   const nlohmann::json params = spec.describe();

@@ -85,6 +85,23 @@ TEST_F(Cli, BadInputGetsOneLineAndExitCode2) {
   EXPECT_FALSE(fs::exists(dir_ / "s.csv"));
 }
 
+// Requests that cannot fit are refused before any work, with how much they would take.
+TEST_F(Cli, SizesThatCannotFitAreRefusedUpFront) {
+  ::setenv("SAUNTER_MEMORY_LIMIT", "2000000000", 1);
+  expect_bad_input("simulate --model rimless --steps 2000000000", "--steps 2000000000");
+  expect_bad_input("simulate --dt 1e-9 --trajectory t.csv", "--dt");
+  expect_bad_input("train --replay-capacity 1000000000 --out p.json", "replay buffer");
+  expect_bad_input("evaluate --controller passive --slopes 1000000000", "--slopes 1000000000");
+  expect_bad_input("evaluate --controller passive --per-slope 1000000000", "--per-slope");
+  expect_bad_input("compare --slopes 100000000", "--slopes");
+  expect_bad_input("fixed-point --slope 0.078 --period 2000000000", "--period");
+  expect_bad_input("basin --pixel 64 --cells 700", "16384");
+  ::unsetenv("SAUNTER_MEMORY_LIMIT");
+  ::setenv("SAUNTER_DISK_LIMIT", "100000", 1);
+  expect_bad_input("simulate --model rimless --steps 100000", "on disk");
+  ::unsetenv("SAUNTER_DISK_LIMIT");
+}
+
 }  // namespace
 }  // namespace saunter
 

@@ -39,6 +39,15 @@ std::uint64_t transition_bytes(int obs_dim, int action_dim) {
          sizeof(double);
 }
 
+}  // namespace
+
+double ReplayBuffer::memory_bytes(int obs_dim, int action_dim, double capacity) {
+  // Columns of floats per transition, and the sum tree's two doubles per leaf.
+  return capacity * static_cast<double>((2 * obs_dim + action_dim + 2) * sizeof(float) + 2 * sizeof(double));
+}
+
+namespace {
+
 std::size_t validated_capacity(const ReplayOptions& opt) {
   opt.validate();
   return opt.capacity;

@@ -1,7 +1,9 @@
 #pragma once
 /// Fixed points without a guess: multi-start bounded minimisation of |P^k(s) - s|^2 (NLopt BOBYQA,
 /// falls penalised) from seeded random starts in a box of section states, each polished by Newton.
+#include <atomic>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -17,6 +19,10 @@ struct SearchOptions {
   std::optional<SectionBox> box;    ///< default: the model's plausible_section_box()
   double distinct_tolerance = 1e-7; ///< fixed points closer than this (max-norm) are one
   NewtonOptions newton;             ///< polishing (its period is overridden by `period`)
+  /// Called after each start (for progress); may be empty.
+  std::function<void()> on_start_done;
+  /// Checked before each start: once true, the search returns what it has found so far.
+  const std::atomic<bool>* stop = nullptr;
   void validate(int section_dim) const;
 };
 

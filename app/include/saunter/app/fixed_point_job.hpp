@@ -31,7 +31,12 @@ class FixedPointResult final : public JobResult {
   bool from_guess = false;
   std::vector<analysis::FixedPoint> fixed_points;  ///< most stable first (search) or the one from the guess
   nlohmann::json meta;
+  bool stopped = false;  ///< the search was stopped (RunContext::stop) before its last start
+  long starts_done = 0;  ///< starts the search finished
 
+  bool complete() const override { return !stopped; }
+  bool reports_when_incomplete() const override { return true; }
+  std::string interruption() const override;
   void write() const override;
   nlohmann::json json() const override;
   void report(std::ostream& os) const override;

@@ -59,6 +59,9 @@ class ReplayBuffer {
   /// `capacity` transitions is allocated at once. Throws std::invalid_argument on bad dimensions or
   /// options.
   ReplayBuffer(int obs_dim, int action_dim, ReplayOptions opt);
+  /// The memory a buffer of `capacity` transitions allocates [bytes] (storage and sum tree), for
+  /// refusing a capacity that cannot fit before allocating it.
+  static double memory_bytes(int obs_dim, int action_dim, double capacity);
   ReplayBuffer(ReplayBuffer&& other) noexcept;
   ReplayBuffer& operator=(ReplayBuffer&& other) noexcept;
   ReplayBuffer(const ReplayBuffer&) = delete;
