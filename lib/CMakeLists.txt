@@ -1,4 +1,5 @@
-# Utilities that depend on nothing of ours: number formatting and parsing, atomic files.
+# Utilities that depend on nothing of ours: number formatting and parsing, atomic files, the
+# parallel loop (on oneTBB, which stays out of the public headers).
 add_library(saunter_util
   src/util/format.cpp
   src/util/atomic_file.cpp
@@ -6,12 +7,13 @@ add_library(saunter_util
   src/util/parse_number.cpp
   src/util/option_error.cpp
   src/util/output_path.cpp
+  src/util/parallel.cpp
 )
 add_library(saunter::util ALIAS saunter_util)
 target_link_libraries(saunter_util PUBLIC saunter_arch)  # the -march of every target and consumer (top CMakeLists.txt)
 target_compile_features(saunter_util PUBLIC cxx_std_20)  # our headers are C++20, for consumers too
 target_include_directories(saunter_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(saunter_util PRIVATE saunter_warnings)
+target_link_libraries(saunter_util PRIVATE saunter_warnings TBB::tbb)
 
 add_library(saunter_core
   src/model/fall_reason.cpp
