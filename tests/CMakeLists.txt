@@ -21,7 +21,7 @@ add_executable(saunter_tests
   cli/cli_test.cpp
   cli/bifurcation_cli_test.cpp
   cli/analysis_cli_test.cpp
-  analysis/basin_map_test.cpp analysis/cell_mapping_test.cpp analysis/basin_sweep_test.cpp cli/basin_cli_test.cpp io/png_image_test.cpp io/partial_results_test.cpp
+  analysis/attractor_registry_test.cpp analysis/basin_map_test.cpp analysis/cell_mapping_test.cpp analysis/basin_sweep_test.cpp cli/basin_cli_test.cpp io/png_image_test.cpp io/partial_results_test.cpp
   learn/mlp_test.cpp learn/ddpg_learner_test.cpp learn/shipped_policy_test.cpp
   learn/sum_tree_test.cpp learn/replay_buffer_test.cpp
   util/binary_codec_test.cpp

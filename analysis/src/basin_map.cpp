@@ -4,25 +4,17 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <exception>
 #include <limits>
 #include <map>
-#include <mutex>
 #include <numbers>
 #include <stdexcept>
-#include <thread>
 
 #include "saunter/analysis/fixed_point_search.hpp"
 #include "saunter/control/controller.hpp"
 #include "saunter/io/run_metadata.hpp"
+#include "saunter/util/parallel.hpp"
 
 namespace saunter::analysis {
-
-namespace {
-
-int hardware_threads() { return std::max(1, static_cast<int>(std::thread::hardware_concurrency())); }
-
-}  // namespace
 
 std::string to_string(CellLabel l) {
   switch (l) {
@@ -62,24 +54,31 @@ nlohmann::json follow_options_json(const FollowOptions& f) {
 // ---- one start ----------------------------------------------------------------------------
 
 CellFollower::CellFollower(const ModelPtr& model, const IntegratorOptions& integrator, const Controller& ctl,
-                           double slope, const FollowOptions& opt, AttractorRegistry& registry,
-                           std::function<void(const Attractor&)> on_new)
+                           double slope, const FollowOptions& opt, AttractorRegistry& registry)
     : map_(model, integrator),
+      proto_(ctl.clone()),
       ctl_(ctl.clone()),
       polish_ctl_(ctl.clone()),
       slope_(slope),
       opt_(opt),
-      registry_(registry),
-      on_new_(std::move(on_new)) {
+      registry_(&registry) {
   hist_.reserve(static_cast<std::size_t>(std::min<long>(opt.max_steps + 1, 100000)));
 }
 
 CellFollower::~CellFollower() = default;
 
+void CellFollower::restart(AttractorRegistry& registry) {
+  ctl_ = proto_->clone();
+  polish_ctl_ = proto_->clone();
+  registry_ = &registry;
+  known_.clear();
+  known_version_ = -1;  // versions of different registries are not comparable
+}
+
 int CellFollower::near_known(const StateVector& s, double* dist) {
-  const long v = registry_.version();
+  const long v = registry_->version();
   if (v != known_version_) {
-    known_ = registry_.snapshot();
+    known_ = registry_->snapshot();
     known_version_ = v;
   }
   // The closest attractor within the tolerance, so that the answer does not depend on the order
@@ -106,7 +105,7 @@ int CellFollower::polish(const StateVector& s, int period) {
     if (!fp.converged()) return 0;
   }
   if (!fp.floquet.stable) return 0;
-  return registry_.add(attractor_from_fixed_point(fp), on_new_);
+  return registry_->add(attractor_from_fixed_point(fp));
 }
 
 StepResult CellFollower::step(const StateVector& s, long step_index) {
@@ -184,10 +183,7 @@ void DirectBasinOptions::validate(const WalkerModel& model) const {
   if (threads < 0 || threads > 4096) throw OptionError("threads", std::to_string(threads), "must be in [0, 4096]");
 }
 
-int DirectBasinOptions::resolved_threads() const {
-  const long t = threads > 0 ? threads : hardware_threads();
-  return static_cast<int>(std::clamp(t, 1L, std::max(1L, grid.row_count())));
-}
+int DirectBasinOptions::resolved_threads() const { return workers({threads, nullptr}, grid.row_count()); }
 
 long BasinMap::finished_rows() const { return static_cast<long>(std::count(row_done.begin(), row_done.end(), 1)); }
 
@@ -246,8 +242,6 @@ BasinMap direct_basin_map(const ModelPtr& model, const IntegratorOptions& integr
   m.cells.assign(static_cast<std::size_t>(opt.grid.cell_count()), CellOutcome{});
   m.row_done.assign(static_cast<std::size_t>(rows), 0);
 
-  AttractorRegistry registry(opt.follow.match_tol());
-  for (const Attractor& a : previous.attractors) registry.restore(a);
   for (const auto& [row, cells] : previous.rows) {
     if (row < 0 || row >= rows || static_cast<long>(cells.size()) != len)
       throw std::invalid_argument("resumed row " + std::to_string(row) + " does not fit the grid");
@@ -258,46 +252,38 @@ BasinMap direct_basin_map(const ModelPtr& model, const IntegratorOptions& integr
   for (long r = 0; r < rows; ++r)
     if (!m.row_done[static_cast<std::size_t>(r)]) todo.push_back(r);
 
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> abort{false};
-  std::mutex mu;
-  std::exception_ptr error;
-  auto worker = [&] {
-    try {
-      CellFollower follower(model, integrator, ctl, opt.slope, opt.follow, registry, hooks.on_attractor);
-      std::vector<CellOutcome> out(static_cast<std::size_t>(len));
-      while (!abort.load()) {
-        if (hooks.stop && hooks.stop->load()) break;
-        const std::size_t i = next.fetch_add(1);
-        if (i >= todo.size()) break;
-        const long row = todo[i];
-        for (long c = 0; c < len; ++c)
-          out[static_cast<std::size_t>(c)] = follower.follow(opt.grid.centre_point(row * len + c));
-        std::lock_guard<std::mutex> lock(mu);
-        std::copy(out.begin(), out.end(), m.cells.begin() + row * len);
+  // The rows run in parallel, each into its own cells of m; OrderedAttractorDiscovery makes the
+  // result that of running them in order (re-running the rare row that missed an attractor an
+  // earlier row found) and commits them in order, which is when the hooks see them.
+  const long n = static_cast<long>(todo.size());
+  OrderedAttractorDiscovery discovery(
+      opt.follow.match_tol(), n, previous.attractors, [&](long i, const std::vector<Attractor>& found) {
+        const long row = todo[static_cast<std::size_t>(i)];
         m.row_done[static_cast<std::size_t>(row)] = 1;
-        if (hooks.on_row_done) hooks.on_row_done(row, out);
-      }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(mu);
-      if (!error) error = std::current_exception();
-      abort = true;
-    }
-  };
-  const int nt = std::min<int>(opt.resolved_threads(), static_cast<int>(std::max<std::size_t>(1, todo.size())));
-  if (nt <= 1) {
-    worker();
-  } else {
-    std::vector<std::thread> pool;
-    for (int t = 0; t < nt; ++t) pool.emplace_back(worker);
-    for (auto& th : pool) th.join();
-  }
-  if (error) std::rethrow_exception(error);
-  // Cells of unfinished rows (an interrupted run) refer to nothing.
+        if (hooks.on_attractor)
+          for (const Attractor& a : found) hooks.on_attractor(a);
+        if (hooks.on_row_done)
+          hooks.on_row_done(row, std::vector<CellOutcome>(m.cells.begin() + row * len, m.cells.begin() + (row + 1) * len));
+      });
+  const ParallelOptions popt{opt.threads, hooks.stop};
+  AttractorRegistry unused(opt.follow.match_tol());  // followers start on a row's registry
+  WorkerLocal<CellFollower> followers(popt, n, [&] {
+    return std::make_unique<CellFollower>(model, integrator, ctl, opt.slope, opt.follow, unused);
+  });
+  parallel_for(n, popt, [&](long i, int worker) {
+    CellFollower& follower = followers.get(worker);
+    discovery.process(i, [&](long item, AttractorRegistry& registry) {
+      follower.restart(registry);
+      const long row = todo[static_cast<std::size_t>(item)];
+      for (long c = row * len; c < (row + 1) * len; ++c)
+        m.cells[static_cast<std::size_t>(c)] = follower.follow(opt.grid.centre_point(c));
+    });
+  });
+  // Cells of rows not committed (an interrupted run) refer to nothing.
   for (long r = 0; r < rows; ++r)
     if (!m.row_done[static_cast<std::size_t>(r)])
       std::fill(m.cells.begin() + r * len, m.cells.begin() + (r + 1) * len, CellOutcome{});
-  finalize_attractor_ids(m, registry.snapshot());
+  finalize_attractor_ids(m, discovery.attractors());
   return m;
 }
 

@@ -4,57 +4,20 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <exception>
 #include <map>
 #include <mutex>
 #include <numbers>
 #include <stdexcept>
-#include <thread>
 
 #include <Eigen/QR>
 
 #include "detail/sparse_graph.hpp"
 #include "saunter/io/run_metadata.hpp"
+#include "saunter/util/parallel.hpp"
 
 namespace saunter::analysis {
 
 namespace {
-
-int hardware_threads() { return std::max(1, static_cast<int>(std::thread::hardware_concurrency())); }
-
-// Runs fn(state, i) for i in [0, count) on `threads` threads, each with its own state from make().
-// Stops handing out work once `stop` is set; rethrows the first exception.
-template <class Make, class Fn>
-void parallel_for(int threads, long count, Make make, Fn fn, const std::atomic<bool>* stop = nullptr) {
-  std::atomic<long> next{0};
-  std::atomic<bool> abort{false};
-  std::mutex mu;
-  std::exception_ptr error;
-  auto worker = [&] {
-    try {
-      auto state = make();
-      while (!abort.load()) {
-        if (stop && stop->load()) break;
-        const long i = next.fetch_add(1);
-        if (i >= count) break;
-        fn(*state, i);
-      }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(mu);
-      if (!error) error = std::current_exception();
-      abort = true;
-    }
-  };
-  const int nt = static_cast<int>(std::clamp<long>(threads, 1, std::max(1L, count)));
-  if (nt == 1) {
-    worker();
-  } else {
-    std::vector<std::thread> pool;
-    for (int t = 0; t < nt; ++t) pool.emplace_back(worker);
-    for (auto& th : pool) th.join();
-  }
-  if (error) std::rethrow_exception(error);
-}
 
 // Where one sample point goes: a cell or a sink, in how many steps, and why it fell.
 struct Image {
@@ -198,10 +161,7 @@ BasinGrid cell_mapping_grid(const WalkerModel& model, const CellMappingOptions& 
   return g;
 }
 
-int CellMappingOptions::resolved_threads() const {
-  const long t = threads > 0 ? threads : hardware_threads();
-  return static_cast<int>(std::clamp(t, 1L, std::max(1L, grid.row_count())));
-}
+int CellMappingOptions::resolved_threads() const { return workers({threads, nullptr}, grid.row_count()); }
 
 // ---- graph analyses -----------------------------------------------------------------------
 
@@ -380,9 +340,11 @@ BasinMap cell_mapping_basin_map(const ModelPtr& model, const IntegratorOptions& 
   m.cells.assign(static_cast<std::size_t>(N), CellOutcome{});
   m.row_done.assign(static_cast<std::size_t>(rows), 0);
 
-  AttractorRegistry registry(opt.follow.match_tol());
+  // Attractors found so far, in id order: grown by each identification of groups below.
+  std::vector<Attractor> attractors;
+  AttractorRegistry unused(opt.follow.match_tol());  // followers start on a unit's own registry
   auto make_follower = [&] {
-    return std::make_unique<CellFollower>(model, integrator, ctl, opt.slope, opt.follow, registry);
+    return std::make_unique<CellFollower>(model, integrator, ctl, opt.slope, opt.follow, unused);
   };
 
   // 1. Map every cell one step: its centre (simple cell mapping), and for the generalized method
@@ -396,9 +358,13 @@ BasinMap cell_mapping_basin_map(const ModelPtr& model, const IntegratorOptions& 
   const int mid = (opt.samples - 1) / 2;
   const bool centre_sampled = opt.samples % 2 == 1;
   std::mutex mu;
+  const ParallelOptions mapping{opt.threads, hooks.stop};
+  WorkerLocal<CellFollower> mappers(mapping, rows, make_follower);
   parallel_for(
-      opt.resolved_threads(), rows, make_follower,
-      [&](CellFollower& f, long row) {
+      rows, mapping,
+      [&](long row, int worker) {
+        CellFollower& f = mappers.get(worker);
+        f.restart(unused);  // fresh controllers: a row's images depend on nothing mapped before
         std::vector<Transition> local;
         for (long c = row * len; c < (row + 1) * len; ++c) {
           const StateVector centre = grid.centre_point(c);
@@ -446,8 +412,7 @@ BasinMap cell_mapping_basin_map(const ModelPtr& model, const IntegratorOptions& 
         if (gcm) row_transitions[static_cast<std::size_t>(row)] = std::move(local);
         m.row_done[static_cast<std::size_t>(row)] = 1;
         if (hooks.on_cells_mapped) hooks.on_cells_mapped(len);
-      },
-      hooks.stop);
+      });
   if (!m.complete()) return m;
 
   // 2. Simple cell mapping of the centres: periodic groups (closed strongly connected components)
@@ -468,10 +433,21 @@ BasinMap cell_mapping_basin_map(const ModelPtr& model, const IntegratorOptions& 
       else
         todo.push_back(static_cast<long>(g));
     }
-    parallel_for(opt.resolved_threads(), static_cast<long>(todo.size()), make_follower, [&](CellFollower& f, long i) {
-      const std::size_t g = static_cast<std::size_t>(todo[static_cast<std::size_t>(i)]);
-      outcome[g] = identify_group(f, registry, grid, groups[g], N, opt.follow);
+    // Groups in parallel with the result of identifying them in order (attractors are registered
+    // by the group that found them first in that order, with its orbit).
+    const long n = static_cast<long>(todo.size());
+    OrderedAttractorDiscovery discovery(opt.follow.match_tol(), n, attractors);
+    const ParallelOptions popt{opt.threads, nullptr};
+    WorkerLocal<CellFollower> followers(popt, n, make_follower);
+    parallel_for(n, popt, [&](long i, int worker) {
+      CellFollower& f = followers.get(worker);
+      discovery.process(i, [&](long item, AttractorRegistry& registry) {
+        f.restart(registry);
+        const std::size_t g = static_cast<std::size_t>(todo[static_cast<std::size_t>(item)]);
+        outcome[g] = identify_group(f, registry, grid, groups[g], N, opt.follow);
+      });
     });
+    attractors = discovery.attractors();
     return outcome;
   };
   const std::vector<GroupOutcome> periodic = identify_all(sca.groups);
@@ -500,7 +476,7 @@ BasinMap cell_mapping_basin_map(const ModelPtr& model, const IntegratorOptions& 
         }
       }
     }
-    finalize_attractor_ids(m, registry.snapshot());
+    finalize_attractor_ids(m, attractors);
     return m;
   }
 
@@ -509,7 +485,7 @@ BasinMap cell_mapping_basin_map(const ModelPtr& model, const IntegratorOptions& 
   //    classes of the chain (cs_dl_scc again) and the absorption probabilities (UMFPACK).
   std::map<long, int> attractor_cell;  // cell -> provisional attractor id
   {
-    const std::vector<Attractor> reg = registry.snapshot();
+    const std::vector<Attractor>& reg = attractors;
     for (std::size_t g = 0; g < sca.groups.size(); ++g) {
       const CellOutcome& go = periodic[g].o;
       if (go.label != CellLabel::converged) continue;
@@ -558,7 +534,7 @@ BasinMap cell_mapping_basin_map(const ModelPtr& model, const IntegratorOptions& 
   }
 
   // Outcome classes, in a fixed order: attractors (attractor_less), fell, walking, outside, invalid.
-  const std::vector<Attractor> reg = registry.snapshot();
+  const std::vector<Attractor>& reg = attractors;
   std::map<int, const Attractor*> by_id;
   for (const auto& a : reg) by_id[a.id] = &a;
   std::vector<int> ids;
@@ -595,7 +571,7 @@ BasinMap cell_mapping_basin_map(const ModelPtr& model, const IntegratorOptions& 
     o.probability = p[best * static_cast<std::size_t>(nodes) + static_cast<std::size_t>(c)];
     if (o.label == CellLabel::fell) o.fall_reason = sample_reason[static_cast<std::size_t>(c)];
   }
-  finalize_attractor_ids(m, registry.snapshot());
+  finalize_attractor_ids(m, attractors);
   return m;
 }
 

@@ -7,7 +7,8 @@
 
 #include <atomic>
 #include <filesystem>
-#include <mutex>
+#include <fstream>
+#include <iterator>
 
 #include <gtest/gtest.h>
 
@@ -295,18 +296,54 @@ TEST(DirectBasinMap, ArcFootConvergedCellsConvergeOnTheirOwnAndTheGaitIsInItsBas
   EXPECT_GT(n.fell, 200);
 }
 
-TEST(DirectBasinMap, OneAndTwoThreadsGiveTheSameMap) {
+// Every field of every attractor, compared with == (orbits, step periods, multipliers).
+void expect_identical_attractors(const BasinMap& a, const BasinMap& b) {
+  ASSERT_EQ(a.attractors.size(), b.attractors.size());
+  for (std::size_t i = 0; i < a.attractors.size(); ++i) {
+    const Attractor &x = a.attractors[i], &y = b.attractors[i];
+    EXPECT_EQ(x.id, y.id);
+    EXPECT_EQ(x.period, y.period);
+    ASSERT_EQ(x.orbit.size(), y.orbit.size());
+    for (std::size_t k = 0; k < x.orbit.size(); ++k) EXPECT_TRUE(x.orbit[k] == y.orbit[k]) << "attractor " << x.id;
+    EXPECT_EQ(x.step_periods, y.step_periods);
+    EXPECT_EQ(x.gait_period, y.gait_period);
+    EXPECT_EQ(x.multipliers, y.multipliers);
+    EXPECT_EQ(x.spectral_radius, y.spectral_radius);
+  }
+}
+
+// The cell and attractor CSVs of a map, as one string.
+std::string written_files(const WalkerModel& model, const BasinMap& m) {
+  TempDir dir("saunter_basin_test_");
+  write_basin_csv(dir.path() / "b.csv", model, m);
+  write_attractor_csv(dir.path() / "a.csv", model, m);
+  std::string text;
+  for (const char* name : {"b.csv", "a.csv"}) {
+    std::ifstream in(dir.path() / name, std::ios::binary);
+    text.append(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  return text;
+}
+
+TEST(DirectBasinMap, TheThreadCountDoesNotChangeTheMapBitForBit) {
+  // Rows that find attractors (a period-1 gait near the middle, and others) while other rows run:
+  // the attractors' orbits come from the row that finds them first in row order, whatever ran first.
   const ModelPtr model = make_model("arc-foot");
   PassiveController ctl;
   DirectBasinOptions o = arc_options(16);
   o.threads = 1;
   const BasinMap a = direct_basin_map(model, {}, ctl, o);
-  o.threads = 2;
-  const BasinMap b = direct_basin_map(model, {}, ctl, o);
-  EXPECT_EQ(a.cells, b.cells);
-  ASSERT_EQ(a.attractors.size(), b.attractors.size());
-  for (std::size_t i = 0; i < a.attractors.size(); ++i) EXPECT_TRUE(same_attractor(a.attractors[i], b.attractors[i], 1e-9));
-  EXPECT_DOUBLE_EQ(basin_agreement(a, b, 1e-6), 1.0);
+  ASSERT_FALSE(a.attractors.empty());
+  const std::string files = written_files(*model, a);
+  for (int t : {2, 4}) {
+    for (int repeat = 0; repeat < 2; ++repeat) {
+      o.threads = t;
+      const BasinMap b = direct_basin_map(model, {}, ctl, o);
+      EXPECT_EQ(a.cells, b.cells) << "threads " << t;
+      expect_identical_attractors(a, b);
+      EXPECT_EQ(written_files(*model, b), files) << "threads " << t;
+    }
+  }
 }
 
 TEST(DirectBasinMap, AnInterruptedMapResumedEqualsTheUninterruptedOne) {
@@ -317,7 +354,6 @@ TEST(DirectBasinMap, AnInterruptedMapResumedEqualsTheUninterruptedOne) {
   const BasinMap ref = direct_basin_map(model, {}, ctl, o);
 
   std::atomic<bool> stop{false};
-  std::mutex mu;
   BasinPartial part;
   BasinHooks hooks;
   hooks.stop = &stop;
@@ -325,10 +361,7 @@ TEST(DirectBasinMap, AnInterruptedMapResumedEqualsTheUninterruptedOne) {
     part.rows.emplace_back(row, cells);
     if (part.rows.size() >= 5) stop = true;
   };
-  hooks.on_attractor = [&](const Attractor& a) {
-    std::lock_guard<std::mutex> lock(mu);
-    part.attractors.push_back(a);
-  };
+  hooks.on_attractor = [&](const Attractor& a) { part.attractors.push_back(a); };
   const BasinMap first = direct_basin_map(model, {}, ctl, o, {}, hooks);
   EXPECT_FALSE(first.complete());
   EXPECT_GE(first.finished_rows(), 5);
@@ -350,12 +383,15 @@ TEST(DirectBasinMap, AnInterruptedMapResumedEqualsTheUninterruptedOne) {
   other["slope"] = 0.07;
   EXPECT_THROW(BasinCheckpoint::load(out, *model, o.grid, other), std::invalid_argument);
 
-  const BasinMap resumed = direct_basin_map(model, {}, ctl, o, loaded);
-  ASSERT_TRUE(resumed.complete());
-  EXPECT_EQ(resumed.cells, ref.cells);
-  ASSERT_EQ(resumed.attractors.size(), ref.attractors.size());
-  for (std::size_t i = 0; i < ref.attractors.size(); ++i)
-    EXPECT_TRUE(same_attractor(resumed.attractors[i], ref.attractors[i], 1e-9));
+  // The interrupted run kept the rows before its first unfinished one, in order.
+  for (std::size_t i = 0; i < part.rows.size(); ++i) EXPECT_EQ(part.rows[i].first, static_cast<long>(i));
+  for (int t : {1, 4}) {
+    o.threads = t;
+    const BasinMap resumed = direct_basin_map(model, {}, ctl, o, loaded);
+    ASSERT_TRUE(resumed.complete());
+    EXPECT_EQ(resumed.cells, ref.cells);
+    expect_identical_attractors(resumed, ref);
+  }
 }
 
 TEST(DirectBasinMap, BadOptionsNameTheField) {

@@ -4,8 +4,13 @@
 // independence, and the step counts along chains of cells.
 #include "saunter/analysis/cell_mapping.hpp"
 
+#include <fstream>
+#include <iterator>
+#include <utility>
+
 #include <gtest/gtest.h>
 
+#include "saunter/analysis/basin_output.hpp"
 #include "saunter/control/passive_controller.hpp"
 #include "saunter/io/model_file.hpp"
 #include "test_support.hpp"
@@ -16,6 +21,7 @@ namespace {
 using test::vec;
 using test::kGarcia009;
 using test::kArcGait;
+using test::TempDir;
 
 
 BasinAxis axis(int coordinate, double lo, double hi, long cells) {
@@ -186,17 +192,45 @@ TEST(CellMapping, ASliceOfTheArcFootSectionIsMappedInsideABoxAndAgreesWithTheDir
   EXPECT_GE(basin_agreement(cell, plane, 1e-6), 0.97);
 }
 
-TEST(CellMapping, OneAndTwoThreadsGiveTheSameMap) {
-  const ModelPtr model = make_model("simplest");
+// The cell and attractor CSVs of a map, as one string (doubles written with 17 digits).
+std::string written_files(const WalkerModel& model, const BasinMap& m) {
+  TempDir dir("saunter_cell_test_");
+  write_basin_csv(dir.path() / "b.csv", model, m);
+  write_attractor_csv(dir.path() / "a.csv", model, m);
+  std::string text;
+  for (const char* name : {"b.csv", "a.csv"}) {
+    std::ifstream in(dir.path() / name, std::ios::binary);
+    text.append(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  return text;
+}
+
+TEST(CellMapping, TheThreadCountDoesNotChangeTheMapBitForBit) {
+  // The simplest walker's section, and a slice of the arc-foot section in its 3-D box (groups
+  // identified in parallel, each walking and polishing against the attractors found before it).
+  const ModelPtr simplest = make_model("simplest"), arc = make_model("arc-foot");
   PassiveController ctl;
   for (CellMappingMethod m : {CellMappingMethod::simple, CellMappingMethod::generalized}) {
-    CellMappingOptions o = simplest_zoom(20, m);
-    o.threads = 1;
-    const BasinMap a = cell_mapping_basin_map(model, {}, ctl, o);
-    o.threads = 2;
-    const BasinMap b = cell_mapping_basin_map(model, {}, ctl, o);
-    EXPECT_EQ(a.cells, b.cells) << to_string(m);
-    EXPECT_EQ(a.attractors.size(), b.attractors.size());
+    CellMappingOptions a = simplest_zoom(20, m);
+    CellMappingOptions b;
+    b.slope = 0.078;
+    b.grid.base = kArcGait;
+    b.grid.axes = {axis(0, 0.05, 0.75, 12), axis(1, -3.5, -0.5, 12)};
+    b.depth = 3;
+    b.samples = 2;
+    b.method = m;
+    for (auto [model, o] : {std::pair{simplest, a}, std::pair{arc, b}}) {
+      o.threads = 1;
+      const BasinMap one = cell_mapping_basin_map(model, {}, ctl, o);
+      ASSERT_FALSE(one.attractors.empty());
+      const std::string files = written_files(*model, one);
+      for (int t : {2, 4}) {
+        o.threads = t;
+        const BasinMap many = cell_mapping_basin_map(model, {}, ctl, o);
+        EXPECT_EQ(one.cells, many.cells) << to_string(m) << ", " << model->name() << ", threads " << t;
+        EXPECT_EQ(written_files(*model, many), files) << to_string(m) << ", " << model->name() << ", threads " << t;
+      }
+    }
   }
 }
 

@@ -4,11 +4,13 @@
 /// (neither converged nor fell), fell (with the reason) or invalid (model.invalid_start). Attractors
 /// are found on the fly: a recurrence |s_k - s_{k-p}| < tol (p <= max_period) is polished by Newton
 /// at period p; a stable orbit joins the map's AttractorRegistry. Parallel over rows of cells
-/// (std::thread, one StepMap and controller clone per thread); interruptible and resumable by rows.
+/// (util/parallel, one CellFollower per worker), with the results of mapping the rows one after
+/// another (OrderedAttractorDiscovery); interruptible and resumable by rows.
 #include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -59,17 +61,19 @@ struct FollowOptions {
   double match_tol() const { return std::max(convergence_tol, 1e-8); }
 };
 
-/// Follows starts at one slope: a per-thread object (its own StepMap and controller clones)
-/// sharing the map's registry.
+/// Follows starts at one slope: a per-worker object (its own StepMap and controller clones)
+/// looking up and registering attractors in a registry.
 class CellFollower {
  public:
-  /// `on_new` is called (under the registry's lock) for each attractor this follower registers.
   CellFollower(const ModelPtr& model, const IntegratorOptions& integrator, const Controller& ctl, double slope,
-               const FollowOptions& opt, AttractorRegistry& registry,
-               std::function<void(const Attractor&)> on_new = {});
+               const FollowOptions& opt, AttractorRegistry& registry);
   ~CellFollower();
   CellFollower(const CellFollower&) = delete;
   CellFollower& operator=(const CellFollower&) = delete;
+
+  /// Starts a unit of work (a row of cells, a cell group) against `registry`, with fresh controller
+  /// clones, so that what the unit computes depends on nothing this follower did before.
+  void restart(AttractorRegistry& registry);
 
   /// Walks from section state s0 and labels it.
   CellOutcome follow(const StateVector& s0);
@@ -84,11 +88,10 @@ class CellFollower {
   int near_known(const StateVector& s, double* dist = nullptr);
 
   StepMap map_;
-  std::unique_ptr<Controller> ctl_, polish_ctl_;
+  std::unique_ptr<Controller> proto_, ctl_, polish_ctl_;
   double slope_;
   FollowOptions opt_;
-  AttractorRegistry& registry_;
-  std::function<void(const Attractor&)> on_new_;
+  AttractorRegistry* registry_;
   std::vector<Attractor> known_;
   long known_version_ = -1;
   std::vector<StateVector> hist_;
@@ -98,7 +101,7 @@ struct DirectBasinOptions {
   BasinGrid grid;
   double slope = 0.0;  ///< [rad], finite, |slope| < pi/2
   FollowOptions follow;
-  int threads = 0;     ///< worker threads, >= 0; 0 = all cores
+  int threads = 0;     ///< thread budget, in [0, 4096]; 0 = all cores. Results do not depend on it.
   void validate(const WalkerModel& model) const;
   /// Threads that will run (resolves 0; never more than there are rows).
   int resolved_threads() const;
@@ -134,16 +137,21 @@ struct BasinPartial {
 
 /// Run control of direct_basin_map().
 struct BasinHooks {
-  /// Checked before each row starts: once true, the rows in progress finish and the run returns.
+  /// Checked before each row starts: once true, the rows in progress finish and the run returns
+  /// with the rows before the first unfinished one (finished rows after it are dropped: they may
+  /// depend on it).
   const std::atomic<bool>* stop = nullptr;
-  /// Each finished row with its cells (provisional attractor ids), never concurrently.
+  /// Each finished row with its cells (provisional attractor ids), in row order, never concurrently.
   std::function<void(long row, const std::vector<CellOutcome>& cells)> on_row_done;
-  /// Each attractor when it is registered (provisional id), before any row referring to it.
+  /// The attractors a row found (provisional id), just before that row's on_row_done.
   std::function<void(const Attractor&)> on_attractor;
 };
 
-/// The direct map over opt.grid. Cell outcomes do not depend on the number of threads or on
-/// resuming; final ids follow attractor_less. Throws std::invalid_argument for bad options.
+/// The direct map over opt.grid. The result, attractor orbits included, is that of mapping the
+/// rows one after another in order (cells in order within a row) with one registry: it does not
+/// depend on the number of threads or on their timing, and a run resumed from the rows before its
+/// first unfinished one (what an interrupted run keeps) gives it too. Final ids follow
+/// attractor_less. Throws std::invalid_argument for bad options.
 BasinMap direct_basin_map(const ModelPtr& model, const IntegratorOptions& integrator, const Controller& ctl,
                           const DirectBasinOptions& opt, const BasinPartial& previous = {},
                           const BasinHooks& hooks = {});

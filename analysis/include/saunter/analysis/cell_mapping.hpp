@@ -50,7 +50,7 @@ struct CellMappingOptions {
   /// plausible section box along it.
   std::optional<double> depth_span;
   FollowOptions follow;  ///< walks and polishing that identify the groups
-  int threads = 0;       ///< worker threads, >= 0; 0 = all cores
+  int threads = 0;       ///< thread budget, in [0, 4096]; 0 = all cores. Results do not depend on it.
   void validate(const WalkerModel& model) const;
   int resolved_threads() const;
 };
