@@ -12,7 +12,6 @@
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 
 #include "saunter/analysis/floquet.hpp"
 #include "saunter/control/controller.hpp"
@@ -20,6 +19,7 @@
 #include "saunter/io/csv_writer.hpp"
 #include "saunter/io/partial_results.hpp"
 #include "saunter/io/run_metadata.hpp"
+#include "saunter/util/parallel.hpp"
 
 namespace saunter::analysis {
 
@@ -55,8 +55,6 @@ void check_range(const std::string& field, long v, long lo, long hi) {
   if (v < lo || v > hi)
     throw OptionError(field, std::to_string(v), "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
 }
-
-int hardware_threads() { return std::max(1, static_cast<int>(std::thread::hardware_concurrency())); }
 
 }  // namespace
 
@@ -102,14 +100,13 @@ double OrbitDiagramOptions::slope(long i) const {
 
 long OrbitDiagramOptions::resolved_chunks() const {
   if (mode != OrbitStartMode::continue_from_previous) return 0;
-  const long c = chunks > 0 ? chunks : (threads > 0 ? threads : hardware_threads());
+  const long c = chunks > 0 ? chunks : resolve_threads(threads);
   return std::clamp(c, 1L, std::max(1L, slope_count));
 }
 
 int OrbitDiagramOptions::resolved_threads() const {
-  const long t = threads > 0 ? threads : hardware_threads();
   const long items = mode == OrbitStartMode::continue_from_previous ? resolved_chunks() : slope_count;
-  return static_cast<int>(std::clamp(std::min(t, items), 1L, 4096L));
+  return workers({threads, nullptr}, items);
 }
 
 int count_distinct_points(const std::vector<StateVector>& states, double tol) {
@@ -268,49 +265,31 @@ OrbitDiagram orbit_diagram(const ModelPtr& model, const IntegratorOptions& integ
   }
   if (items.empty()) return d;
 
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> abort{false};
   std::mutex mu;
-  std::exception_ptr error;
-  auto stopped = [&] { return abort.load() || (hooks.stop && hooks.stop->load()); };
-  auto worker = [&] {
-    try {
-      StepMap map(model, integrator);
-      while (!stopped()) {
-        const std::size_t w = next.fetch_add(1);
-        if (w >= items.size()) return;
-        const StateVector* seed = nullptr;
-        for (long i = items[w].first; i < items[w].second; ++i) {
-          auto& slot = d.slopes[static_cast<std::size_t>(i)];  // only this thread touches this chunk
-          if (!slot) {
-            if (stopped()) return;
-            const double slope = opt.slope(i);
-            const bool use_seed = cont && seed && !model->invalid_start(*seed, slope);
-            slot = orbit_at_slope(map, ctl, i, slope, use_seed ? *seed : opt.start, opt);
-            if (hooks.on_slope_done) {
-              std::lock_guard<std::mutex> lock(mu);
-              hooks.on_slope_done(*slot);
-            }
-          }
-          seed = slot->final_state();
+  const ParallelOptions popt{opt.threads, hooks.stop};
+  // A chunk is long: it also ends early between slopes on a stop or when another item threw.
+  auto stopped = [&] { return parallel_cancelled() || (hooks.stop && hooks.stop->load()); };
+  WorkerLocal<StepMap> maps(popt, static_cast<long>(items.size()),
+                            [&] { return std::make_unique<StepMap>(model, integrator); });
+  parallel_for(static_cast<long>(items.size()), popt, [&](long w, int worker) {
+    StepMap& map = maps.get(worker);
+    const auto [first, last] = items[static_cast<std::size_t>(w)];
+    const StateVector* seed = nullptr;
+    for (long i = first; i < last; ++i) {
+      auto& slot = d.slopes[static_cast<std::size_t>(i)];  // only this item touches its slopes
+      if (!slot) {
+        if (stopped()) return;
+        const double slope = opt.slope(i);
+        const bool use_seed = cont && seed && !model->invalid_start(*seed, slope);
+        slot = orbit_at_slope(map, ctl, i, slope, use_seed ? *seed : opt.start, opt);
+        if (hooks.on_slope_done) {
+          std::lock_guard<std::mutex> lock(mu);
+          hooks.on_slope_done(*slot);
         }
       }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(mu);
-      if (!error) error = std::current_exception();
-      abort = true;
+      seed = slot->final_state();
     }
-  };
-  const int nt = std::min<int>(opt.resolved_threads(), static_cast<int>(items.size()));
-  if (nt <= 1) {
-    worker();
-  } else {
-    std::vector<std::thread> pool;
-    pool.reserve(static_cast<std::size_t>(nt));
-    for (int t = 0; t < nt; ++t) pool.emplace_back(worker);
-    for (auto& th : pool) th.join();
-  }
-  if (error) std::rethrow_exception(error);
+  });
   return d;
 }
 

@@ -4,18 +4,16 @@
 #include "saunter/model/slope_trig.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <exception>
 #include <memory>
 #include <mutex>
 #include <random>
 #include <stdexcept>
-#include <thread>
 
 #include "saunter/io/initial_states.hpp"
 #include "saunter/sim/walk.hpp"
+#include "saunter/util/parallel.hpp"
 
 namespace saunter::analysis {
 namespace {
@@ -183,7 +181,6 @@ EvaluationReport evaluate(const EvaluationSet& set, const Controller& prototype,
                           const IntegratorOptions& iopt, int threads, const EvaluationHooks& hooks) {
   set.options.validate();
   if (threads < 0) throw std::invalid_argument("evaluate: threads must be >= 0, got " + std::to_string(threads));
-  if (threads == 0) threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   for (const EvaluationCase& c : set.cases)
     if (c.start.size() != model->section_dim())
       throw std::invalid_argument("evaluate: case " + c.label + " has " + std::to_string(c.start.size()) +
@@ -195,33 +192,19 @@ EvaluationReport evaluate(const EvaluationSet& set, const Controller& prototype,
   rep.controller = prototype.name();
   rep.results.resize(set.cases.size());
   const long n = static_cast<long>(set.cases.size());
-  threads = static_cast<int>(std::min<long>(threads, std::max(1L, n)));
-  std::atomic<long> next{0};
   std::mutex mu;
-  std::exception_ptr error;
-  auto worker = [&] {
-    try {
-      StepMap map(model, iopt);
-      for (long i = next++; i < n; i = next++) {
-        // A fresh clone per case: a controller's per-walk state cannot leak between cases.
-        const std::unique_ptr<Controller> ctl = prototype.clone();
-        rep.results[static_cast<std::size_t>(i)] = run_case(map, set.cases[static_cast<std::size_t>(i)], *ctl, set.options);
-        if (hooks.on_case_done) {
-          const std::lock_guard<std::mutex> lock(mu);
-          hooks.on_case_done();
-        }
-      }
-    } catch (...) {
+  const ParallelOptions popt{threads, nullptr};
+  WorkerLocal<StepMap> maps(popt, n, [&] { return std::make_unique<StepMap>(model, iopt); });
+  parallel_for(n, popt, [&](long i, int worker) {
+    // A fresh clone per case: a controller's per-walk state cannot leak between cases.
+    const std::unique_ptr<Controller> ctl = prototype.clone();
+    rep.results[static_cast<std::size_t>(i)] =
+        run_case(maps.get(worker), set.cases[static_cast<std::size_t>(i)], *ctl, set.options);
+    if (hooks.on_case_done) {
       const std::lock_guard<std::mutex> lock(mu);
-      if (!error) error = std::current_exception();
-      next = n;
+      hooks.on_case_done();
     }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& th : pool) th.join();
-  if (error) std::rethrow_exception(error);
+  });
   rep.summary = summarize_evaluation(set, rep.results);
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return rep;

@@ -121,17 +121,19 @@ TEST(OrbitDiagram, ThreadCountDoesNotChangeResults) {
     o.record = 16;
     o.mode = mode;
     o.chunks = 3;
-    std::string csv[2];
-    for (int t : {1, 2}) {
-      o.threads = t;
+    std::string csv[3];
+    const int threads[3] = {1, 2, 4};
+    for (int k = 0; k < 3; ++k) {
+      o.threads = threads[k];
       const OrbitDiagram d = orbit_diagram(model, {}, ctl, o);
       ASSERT_TRUE(d.complete());
-      const fs::path p = tmp.path() / ("o" + std::to_string(t) + ".csv");
+      const fs::path p = tmp.path() / ("o" + std::to_string(k) + ".csv");
       write_orbit_csv(p, *model, d);
       write_orbit_summary_csv(tmp.path() / "s.csv", d);
-      csv[t - 1] = slurp(p) + slurp(tmp.path() / "s.csv");
+      csv[k] = slurp(p) + slurp(tmp.path() / "s.csv");
     }
     EXPECT_EQ(csv[0], csv[1]) << to_string(mode);
+    EXPECT_EQ(csv[0], csv[2]) << to_string(mode);
   }
 }
 

@@ -1,6 +1,7 @@
 // The passive gait table and the evaluation set: determinism, contents, agreement with walk(),
 // independence of the thread count.
 #include <chrono>
+#include <cmath>
 
 #include <gtest/gtest.h>
 
@@ -176,6 +177,33 @@ TEST(EvaluationSet, PassiveResultsAgreeWithADirectWalkAndNotWithTheThreads) {
   EXPECT_EQ(per + (one.results[0].success() ? 1 : 0) + (one.results[1].success() ? 1 : 0), successes);
   // The passive walker does settle at 0.05 (radius well below 1) from most of these starts.
   EXPECT_GE(one.summary.per_slope[0].successes, 1);
+}
+
+TEST(EvaluationSet, TheThreadCountDoesNotChangeTheResultsBitForBit) {
+  const EvaluationSet set = build_evaluation_set(arc_foot(), IntegratorOptions{}, small_set());
+  ConstantTorqueController ctl(0.03);
+  const EvaluationReport one = evaluate(set, ctl, arc_foot(), IntegratorOptions{}, 1);
+  auto same = [](double a, double b) { return (std::isnan(a) && std::isnan(b)) || a == b; };
+  for (int t : {2, 4}) {
+    const EvaluationReport many = evaluate(set, ctl, arc_foot(), IntegratorOptions{}, t);
+    ASSERT_EQ(many.results.size(), one.results.size());
+    for (std::size_t i = 0; i < one.results.size(); ++i) {
+      const CaseResult &r = one.results[i], &q = many.results[i];
+      EXPECT_EQ(r.steps_walked, q.steps_walked) << "case " << i << ", threads " << t;
+      EXPECT_EQ(r.fell, q.fell);
+      EXPECT_EQ(r.fall_reason, q.fall_reason);
+      EXPECT_EQ(r.converged, q.converged);
+      EXPECT_EQ(r.converged_at, q.converged_at);
+      EXPECT_TRUE(same(r.final_change, q.final_change));
+      EXPECT_TRUE(same(r.window_change, q.window_change));
+      EXPECT_EQ(r.mean_abs_u, q.mean_abs_u);
+      EXPECT_EQ(r.mean_step_period, q.mean_step_period);
+      EXPECT_TRUE(r.final_state == q.final_state);
+    }
+    EXPECT_EQ(many.summary.successes, one.summary.successes);
+    EXPECT_EQ(many.summary.success_rate, one.summary.success_rate);
+    EXPECT_TRUE(same(many.summary.mean_converged_at, one.summary.mean_converged_at));
+  }
 }
 
 TEST(EvaluationSet, ATorqueShowsInTheMeanTorque) {

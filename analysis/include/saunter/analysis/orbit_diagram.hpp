@@ -37,7 +37,8 @@ struct OrbitDiagramOptions {
   long record = 64;        ///< steps recorded after the transient (M), in [2, 10^6]; slope_count x record <= 5e7
   StateVector start;       ///< section state the walks start from (section_dim values)
   OrbitStartMode mode = OrbitStartMode::fixed_start;
-  /// Worker threads, >= 0; 0 = all cores (std::thread::hardware_concurrency()).
+  /// Thread budget, in [0, 4096]; 0 = all cores (resolve_threads). Results do not depend on it
+  /// (but `chunks` = 0 takes its resolved value).
   int threads = 0;
   /// continue_from_previous only: the slope range is split into this many contiguous chunks, each
   /// walked in slope order and seeded from `start` (the parallelism of the inherently sequential

@@ -99,12 +99,12 @@ struct EvaluationReport {
 };
 
 struct EvaluationHooks {
-  /// Called once per finished case (from the worker threads, serialised).
+  /// Called once per finished case (from the worker threads, never concurrently).
   std::function<void()> on_case_done;
 };
 
-/// Walks every case of `set` with a clone of `prototype` (one per case), on `threads` threads
-/// (>= 1; 0: all cores). Results do not depend on the thread count.
+/// Walks every case of `set` with a clone of `prototype` (one per case), on a budget of `threads`
+/// threads (>= 0; 0: all cores; 1: in the calling thread). Results do not depend on the thread count.
 EvaluationReport evaluate(const EvaluationSet& set, const Controller& prototype, const ModelPtr& model,
                           const IntegratorOptions& iopt, int threads = 2, const EvaluationHooks& hooks = {});
 
