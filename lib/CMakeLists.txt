@@ -45,7 +45,13 @@ add_library(saunter_core
 )
 add_library(saunter::core ALIAS saunter_core)
 target_include_directories(saunter_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_compile_definitions(saunter_core PRIVATE SAUNTER_VERSION="${PROJECT_VERSION}")
+# What made the numbers: another compiler, optimisation level, vector width or sanitizer changes the
+# floating-point rounding, so outputs record it (bit-for-bit promises hold within one build).
+string(TOUPPER "${CMAKE_BUILD_TYPE}" _saunter_config)
+string(STRIP "${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}, ${CMAKE_BUILD_TYPE}, -march=${SAUNTER_ARCH} ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_saunter_config}}" SAUNTER_BUILD_ID)
+string(REGEX REPLACE " +" " " SAUNTER_BUILD_ID "${SAUNTER_BUILD_ID}")
+string(REPLACE "\"" "'" SAUNTER_BUILD_ID "${SAUNTER_BUILD_ID}")
+target_compile_definitions(saunter_core PRIVATE SAUNTER_VERSION="${PROJECT_VERSION}" SAUNTER_BUILD="${SAUNTER_BUILD_ID}")
 target_link_libraries(saunter_core
   PUBLIC saunter::util Eigen3::Eigen nlohmann_json::nlohmann_json Boost::headers
   PRIVATE saunter_warnings SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared tomlplusplus::tomlplusplus PNG::PNG)

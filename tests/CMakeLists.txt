@@ -2,6 +2,7 @@ include(GoogleTest)
 
 add_executable(saunter_tests
   test_support.cpp
+  alloc_counter.cpp
   util/parallel_test.cpp
   model/arc_foot_biped_test.cpp
   model/simplest_walker_test.cpp

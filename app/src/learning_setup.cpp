@@ -38,6 +38,7 @@ nlohmann::json training_record(const TrainingSpec& spec, const learn::TrainingRe
   return {{"command", "train"},
           {"command_line", command_line},
           {"version", saunter_version()},
+          {"build", saunter_build()},
           {"seed", spec.seed},
           {"parameters", spec.describe()},
           {"updates", res.best_updates},

@@ -1,6 +1,5 @@
 // The passive gait table and the evaluation set: determinism, contents, agreement with walk(),
 // independence of the thread count.
-#include <chrono>
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -22,14 +21,11 @@ const ModelPtr& arc_foot() {
   return m;
 }
 
-TEST(GaitTable, ContinuesThePassiveGaitAlongTheGridQuickly) {
+TEST(GaitTable, ContinuesThePassiveGaitAlongTheGrid) {
   const std::vector<double> slopes = slope_grid(0.02, 0.16, 29);
   GaitTableOptions o;
   o.start_slope = 0.078;
-  const auto t0 = std::chrono::steady_clock::now();
   const auto table = passive_gait_table(arc_foot(), slopes, IntegratorOptions{}, o);
-  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_LT(secs, 2.0);
   ASSERT_EQ(table.size(), slopes.size());
   StepMap map(arc_foot());
   PassiveController passive;

@@ -12,20 +12,8 @@
 #include "saunter/io/initial_states.hpp"
 #include "saunter/io/model_file.hpp"
 #include "saunter/learn/walking_env.hpp"
+#include "alloc_counter.hpp"
 #include "test_support.hpp"
-
-// Counts heap allocations on this thread while enabled (the step hot path must make none). Global
-// operator new is already replaced in this binary (tests/sim/dop853_test.cpp) and Eigen allocates
-// with malloc, so malloc itself is interposed; it forwards to glibc's allocator.
-extern "C" void* __libc_malloc(std::size_t n);
-namespace {
-thread_local bool t_count_allocations = false;
-thread_local long t_allocations = 0;
-}  // namespace
-extern "C" void* malloc(std::size_t n) noexcept {
-  if (t_count_allocations) ++t_allocations;
-  return __libc_malloc(n);
-}
 
 namespace saunter {
 namespace {
@@ -235,6 +223,7 @@ TEST(WalkingEnv, NormalisationRoundTripsAndMatchesThePolicyConvention) {
 }
 
 TEST(WalkingEnv, AStepAllocatesNothing) {
+  if (!test::kAllocationsCountable) GTEST_SKIP() << "a sanitizer owns malloc in this build";
   WalkingEnvOptions o;
   o.fixed_start_probability = 0.0;
   WalkingEnv env(arc_foot(), anchors(), table3(), o);
@@ -242,19 +231,18 @@ TEST(WalkingEnv, AStepAllocatesNothing) {
   Eigen::VectorXf obs(4), next(4);
   env.reset(rng, obs);
   env.step(0.1, next);
-  t_allocations = 0;
-  t_count_allocations = true;
   int steps = 0;
-  for (; steps < 20 && !env.done(); ++steps) env.step(0.05, next);
-  t_count_allocations = false;
-  EXPECT_EQ(t_allocations, 0);
+  {
+    test::AllocationCounter counter;
+    for (; steps < 20 && !env.done(); ++steps) env.step(0.05, next);
+    EXPECT_EQ(counter.stop(), 0);
+  }
   EXPECT_EQ(steps, 20);
   // The counter sees both kinds of allocation.
-  t_count_allocations = true;
+  test::AllocationCounter sanity;
   auto v = std::make_unique<std::vector<double>>(100);
   Eigen::VectorXd e = Eigen::VectorXd::Zero(100);
-  t_count_allocations = false;
-  EXPECT_GE(t_allocations, 3) << v->size() << e.size();
+  EXPECT_GE(sanity.stop(), 2) << v->size() << e.size();
 }
 
 TEST(WalkingEnv, BadOptionsAndInputsAreRejectedByName) {

@@ -19,20 +19,7 @@
 #include <tuple>
 #include <vector>
 
-// ---- heap-allocation counter (replaces global new for this test binary) -----
-namespace {
-std::atomic<long> g_allocs{0};
-std::atomic<bool> g_count_allocs{false};
-}  // namespace
-
-[[gnu::noinline]] void* operator new(std::size_t n) {
-  if (g_count_allocs.load(std::memory_order_relaxed)) g_allocs.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-// noinline: keeps GCC from pairing the inlined free() with new-expressions (-Wmismatched-new-delete).
-[[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
-[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "alloc_counter.hpp"
 
 namespace {
 
@@ -940,11 +927,11 @@ TEST(Dop853OptionsTest, PureRelativeToleranceWithZeroComponent) {
 // ---- no heap allocation ----------------------------------------------------------
 
 TEST(Dop853Alloc, NoHeapAllocationWhileIntegrating) {
+  if (!saunter::test::kAllocationsCountable) GTEST_SKIP() << "a sanitizer owns malloc in this build";
   Kepler f;
   Dop853<4> s;
   Dop853Options o;
-  g_allocs = 0;
-  g_count_allocs = true;
+  saunter::test::AllocationCounter counter;
   s.init(f, 0.0, Kepler::y0(0.7), o);
   double acc = 0;
   while (s.t() != 20.0) {
@@ -952,16 +939,14 @@ TEST(Dop853Alloc, NoHeapAllocationWhileIntegrating) {
     s.prepare_dense(f);
     acc += s.dense(0.5 * (s.t_prev() + s.t()))[0];
   }
-  g_count_allocs = false;
+  EXPECT_EQ(counter.stop(), 0);
   EXPECT_EQ(s.t(), 20.0);
   EXPECT_TRUE(std::isfinite(acc));
-  EXPECT_EQ(g_allocs.load(), 0);
   // Sanity: the counter works.
-  g_count_allocs = true;
+  saunter::test::AllocationCounter sanity;
   auto* p = new std::vector<double>(10);
-  g_count_allocs = false;
+  EXPECT_GE(sanity.stop(), 1);
   delete p;
-  EXPECT_GE(g_allocs.load(), 1);
 }
 
 }  // namespace

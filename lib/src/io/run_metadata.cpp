@@ -12,6 +12,7 @@
 namespace saunter {
 
 const char* saunter_version() { return SAUNTER_VERSION; }
+const char* saunter_build() { return SAUNTER_BUILD; }
 
 nlohmann::json run_identity(const WalkerModel& model, const Controller& controller, const IntegratorOptions& integrator) {
   nlohmann::json j;
@@ -32,6 +33,7 @@ nlohmann::json make_run_metadata(const std::string& command_line, const WalkerMo
   nlohmann::json j = run_identity(model, controller, integrator);
   j["command_line"] = command_line;
   j["version"] = saunter_version();
+  j["build"] = saunter_build();
   j["seed"] = seed ? nlohmann::json(*seed) : nlohmann::json(nullptr);
   j["units"] = "SI (scaled for the simplest walker); angles in radians";
   return j;

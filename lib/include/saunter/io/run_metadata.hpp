@@ -14,6 +14,8 @@ struct IntegratorOptions;
 
 /// The toolkit version (CMake project version).
 const char* saunter_version();
+/// The build that computes: compiler and version, build type, -march, extra flags (sanitizers).
+const char* saunter_build();
 
 /// What determines a run's numbers: {"model", "controller", "integrator"} (also the parameters a
 /// resumed run must match).
