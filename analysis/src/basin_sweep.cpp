@@ -123,7 +123,8 @@ std::vector<SlopeBasins> basin_sweep(const ModelPtr& model, const IntegratorOpti
       if (hooks.on_cells) h.on_row_done = [&](long, const std::vector<CellOutcome>& c) { hooks.on_cells(static_cast<long>(c.size())); };
       m = direct_basin_map(model, integrator, ctl, d, {}, h);
     } else {
-      const CellMappingOptions c = opt.cell_mapping(i);
+      CellMappingOptions c = opt.cell_mapping(i);
+      if (c.depth > 0 && c.grid.dim() < model->section_dim()) c.hold = slice_attractor_points(model, integrator, ctl, c);
       CellMappingHooks h;
       h.stop = hooks.stop;
       h.on_cells_mapped = hooks.on_cells;

@@ -3,6 +3,7 @@
 #include "saunter/analysis/cell_mapping.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <mutex>
@@ -121,6 +122,61 @@ void CellMappingOptions::validate(const WalkerModel& model) const {
   if (threads < 0 || threads > 4096) throw OptionError("threads", std::to_string(threads), "must be in [0, 4096]");
 }
 
+namespace {
+
+// Half-width and cell count of an added axis of half-width h and `cells` cells, widened at the
+// same cell width (the count kept odd, so that the slice stays the middle layer, and at most 99)
+// until every offset lies inside, half a cell from the edge.
+std::pair<double, int> widened(double h, int cells, const std::vector<double>& offsets) {
+  double need = 0.0;
+  const double width = 2.0 * h / cells;
+  for (double t : offsets) need = std::max(need, std::abs(t) + 0.5 * width);
+  if (need <= h) return {h, cells};
+  int n = static_cast<int>(std::ceil(2.0 * need / width));
+  if (n % 2 == 0) ++n;
+  if (n > 99) return {need, 99};  // coarser cells rather than a box that misses the attractor
+  return {0.5 * n * width, n};
+}
+
+}  // namespace
+
+std::vector<StateVector> slice_attractor_points(const ModelPtr& model, const IntegratorOptions& integrator,
+                                                const Controller& ctl, const CellMappingOptions& opt, int per_axis) {
+  opt.validate(*model);
+  const BasinGrid& g = opt.grid;
+  AttractorRegistry registry(opt.follow.match_tol());
+  CellFollower follower(model, integrator, ctl, opt.slope, opt.follow, registry);
+  follower.restart(registry);
+  long idx[3] = {0, 0, 0}, count[3] = {1, 1, 1};
+  for (int k = 0; k < g.dim(); ++k) count[k] = std::min<long>(per_axis, g.axes[static_cast<std::size_t>(k)].cells);
+  for (idx[2] = 0; idx[2] < count[2]; ++idx[2])
+    for (idx[1] = 0; idx[1] < count[1]; ++idx[1])
+      for (idx[0] = 0; idx[0] < count[0]; ++idx[0]) {
+        long cell[3] = {0, 0, 0};
+        double t[3] = {0, 0, 0};
+        for (int k = 0; k < g.dim(); ++k) {
+          const long n = g.axes[static_cast<std::size_t>(k)].cells;
+          // Evenly spread over the axis, the middle of each of count[k] stretches.
+          cell[k] = std::min(n - 1, (2 * idx[k] + 1) * n / (2 * count[k]));
+          t[k] = g.centre(k, cell[k]);
+        }
+        const StateVector s0 = g.point(t);
+        if (model->invalid_start(s0, opt.slope)) continue;
+        follower.follow(s0);
+      }
+  std::vector<StateVector> points;
+  for (const Attractor& a : registry.snapshot())
+    for (const StateVector& p : a.orbit) points.push_back(p);
+  return points;
+}
+
+std::vector<StateVector> points_outside(const BasinGrid& grid, const std::vector<StateVector>& points) {
+  std::vector<StateVector> out;
+  for (const StateVector& p : points)
+    if (!grid.locate(p)) out.push_back(p);
+  return out;
+}
+
 BasinGrid cell_mapping_grid(const WalkerModel& model, const CellMappingOptions& opt) {
   const int sd = model.section_dim();
   BasinGrid g = opt.grid;
@@ -135,9 +191,12 @@ BasinGrid cell_mapping_grid(const WalkerModel& model, const CellMappingOptions& 
       const double h = opt.depth_span.value_or(width[i] / 8.0);
       BasinAxis a;
       a.coordinate = i;
-      a.lo = g.base[i] - h;
-      a.hi = g.base[i] + h;
-      a.cells = opt.depth;
+      std::vector<double> offsets;
+      for (const StateVector& p : opt.hold) offsets.push_back(p[i] - g.base[i]);
+      const auto [half, cells] = widened(h, opt.depth, offsets);
+      a.lo = g.base[i] - half;
+      a.hi = g.base[i] + half;
+      a.cells = cells;
       g.axes.push_back(a);
     }
     return g;
@@ -153,9 +212,12 @@ BasinGrid cell_mapping_grid(const WalkerModel& model, const CellMappingOptions& 
     double h = 0.0;
     for (int i = 0; i < sd; ++i) h = std::max(h, std::abs(a.direction[i]) * width[i] / 8.0);
     h = opt.depth_span.value_or(h);
-    a.lo = -h;
-    a.hi = h;
-    a.cells = opt.depth;
+    std::vector<double> offsets;
+    for (const StateVector& p : opt.hold) offsets.push_back((p - g.base).dot(a.direction));
+    const auto [half, cells] = widened(h, opt.depth, offsets);
+    a.lo = -half;
+    a.hi = half;
+    a.cells = cells;
     g.axes.push_back(a);
   }
   return g;

@@ -123,7 +123,14 @@ BasinResult run_basin(const BasinOptions& o, const RunContext& ctx) {
     require_memory("pixel", std::to_string(r.pixel), 2.0 * 3.0 * nx * r.pixel * static_cast<double>(ny) * r.pixel,
                    "a " + std::to_string(nx * r.pixel) + " x " + std::to_string(ny * r.pixel) + " image");
   }
-  const double cells = static_cast<double>(direct ? r.grid.cell_count() : 4 * r.grid.cell_count());
+  if (!direct && copt.depth > 0 && r.grid.dim() < r.model->section_dim()) {
+    // The embedding must hold the attractors the slice's starts reach, or cell mapping cannot see
+    // them (their basins would map "outside").
+    copt.hold = analysis::slice_attractor_points(r.model, iopt, *ctl, copt);
+  }
+  if (!direct) r.mapped_grid = analysis::cell_mapping_grid(*r.model, copt);
+  if (!direct) r.unheld = analysis::points_outside(r.mapped_grid, copt.hold);
+  const double cells = static_cast<double>(direct ? r.grid.cell_count() : 4 * r.mapped_grid.cell_count());
   require_memory("cells", std::to_string(r.grid.cell_count()), cells * 200.0, "the map's cells");
   require_disk("cells", std::to_string(r.grid.cell_count()), o.out, cells * 120.0, "the cell CSV");
   require_option(!ctx.resume || direct, "resume", "",
@@ -131,7 +138,6 @@ BasinResult run_basin(const BasinOptions& o, const RunContext& ctx) {
 
   const nlohmann::json params = direct ? analysis::direct_basin_parameters(*r.model, *ctl, iopt, dopt)
                                        : analysis::cell_mapping_parameters(*r.model, *ctl, iopt, copt);
-  if (!direct) r.mapped_grid = analysis::cell_mapping_grid(*r.model, copt);
   analysis::BasinPartial finished;
   std::optional<ResumableRun> run;
   if (direct) {
@@ -236,6 +242,10 @@ nlohmann::json BasinResult::json() const {
   j["counts"] = counts_json(counts);
   j["attractors"] = attractors_json(map, counts, names);
   j["resumed_rows"] = resumed_rows;
+  if (method != analysis::BasinMethod::direct && mapped_grid.dim() > grid.dim()) {  // an embedded slice
+    j["mapped_grid"] = mapped_grid.to_json(*model);
+    j["attractor_points_outside_mapped_box"] = static_cast<long>(unheld.size());
+  }
   j["elapsed_seconds"] = elapsed_seconds;
   j["out"] = options.out;
   j["attractor_csv"] = attractor_path;
@@ -258,6 +268,16 @@ void BasinResult::report(std::ostream& os) const {
     os << " (" << counts.total << " cells";
     if (mapped_grid.dim() > grid.dim()) os << ", the middle layer of " << mapped_grid.cell_count() << " mapped cells";
     os << ")\n";
+    const auto mapped_names = mapped_grid.axis_names(*model);
+    for (int k = grid.dim(); k < mapped_grid.dim(); ++k) {
+      const auto& ax = mapped_grid.axes[static_cast<std::size_t>(k)];
+      if (ax.cells > options.method.depth)
+        os << "  the mapped box was widened to " << ax.cells << " cells along " << mapped_names[static_cast<std::size_t>(k)]
+           << " ([" << ax.lo << ", " << ax.hi << "]) to hold the attractors reached from the slice\n";
+    }
+    if (!unheld.empty())
+      os << "  warning: " << unheld.size() << " orbit point(s) reached from the slice lie outside the mapped box "
+         << "even so; cell mapping cannot see those attractors (--method direct follows every start)\n";
   }
   if (resumed_rows > 0) os << "resumed: " << resumed_rows << " rows were taken from the checkpoint\n";
   os << "  converged " << counts.converged << " (" << pct(counts.converged, counts.total) << ")\n";
@@ -270,7 +290,13 @@ void BasinResult::report(std::ostream& os) const {
   os << "  walking " << counts.walking << " (" << pct(counts.walking, counts.total) << ")\n";
   os << "  fell " << counts.fell << " (" << pct(counts.fell, counts.total) << ")\n";
   if (counts.invalid) os << "  invalid " << counts.invalid << " (" << pct(counts.invalid, counts.total) << ")\n";
-  if (counts.outside) os << "  outside " << counts.outside << " (" << pct(counts.outside, counts.total) << ")\n";
+  if (counts.outside) {
+    os << "  outside " << counts.outside << " (" << pct(counts.outside, counts.total) << ")";
+    if (method != analysis::BasinMethod::direct)
+      os << ": these starts leave the mapped box and do not come back within " << options.method.outside_steps
+         << " steps; where they end is not known";
+    os << "\n";
+  }
   os << "wrote " << options.out << ", " << attractor_path << (png_path.empty() ? std::string() : ", " + png_path)
      << " in " << std::setprecision(3) << elapsed_seconds << " s\n";
 }

@@ -192,6 +192,48 @@ TEST(CellMapping, ASliceOfTheArcFootSectionIsMappedInsideABoxAndAgreesWithTheDir
   EXPECT_GE(basin_agreement(cell, plane, 1e-6), 0.97);
 }
 
+// The embedding holds given points: widened symmetrically at the same cell width, the count odd
+// (the slice stays the middle layer), at most 99 cells; points inside already change nothing.
+TEST(CellMapping, TheEmbeddingIsWidenedToHoldTheGivenPoints) {
+  const ModelPtr model = make_model("arc-foot");
+  CellMappingOptions o;
+  o.slope = 0.078;
+  o.grid.base = kArcGait;
+  o.grid.axes = {axis(0, 0.05, 0.75, 8), axis(1, -3.5, -0.5, 8)};
+  const BasinGrid plain = cell_mapping_grid(*model, o);
+  const double width = plain.cell_width(2);
+  StateVector inside = kArcGait, far = kArcGait, very_far = kArcGait;
+  inside[2] += 0.5 * width;
+  far[2] -= 6.2 * width;
+  very_far[2] += 1000 * width;
+  o.hold = {inside};
+  EXPECT_EQ(cell_mapping_grid(*model, o).axes[2].cells, 5);
+  o.hold = {inside, far};
+  const BasinGrid wide = cell_mapping_grid(*model, o);
+  EXPECT_EQ(wide.axes[2].cells, 15);  // 6.2 + 0.5 cells each side: 13.4 -> 14 -> odd 15
+  EXPECT_NEAR(wide.cell_width(2), width, 1e-12 * width);
+  EXPECT_NEAR(wide.centre(2, 7), kArcGait[2], 1e-12);
+  EXPECT_TRUE(points_outside(wide, o.hold).empty());
+  EXPECT_EQ(points_outside(plain, o.hold).size(), 1u);
+  o.hold = {very_far};
+  const BasinGrid capped = cell_mapping_grid(*model, o);
+  EXPECT_EQ(capped.axes[2].cells, 99);
+  EXPECT_TRUE(points_outside(capped, o.hold).empty());  // coarser cells, but it holds the point
+}
+
+// What the slice's starts converge to: the gait, found from the slice through it.
+TEST(CellMapping, SliceAttractorPointsAreTheOrbitsTheSliceReaches) {
+  const ModelPtr model = make_model("arc-foot");
+  PassiveController ctl;
+  CellMappingOptions o;
+  o.slope = 0.078;
+  o.grid.base = kArcGait;
+  o.grid.axes = {axis(0, 0.05, 0.75, 24), axis(1, -3.5, -0.5, 24)};
+  const auto points = slice_attractor_points(model, {}, ctl, o);
+  ASSERT_EQ(points.size(), 1u);
+  EXPECT_LT((points[0] - kArcGait).cwiseAbs().maxCoeff(), 1e-6);
+}
+
 // The cell and attractor CSVs of a map, as one string (doubles written with 17 digits).
 std::string written_files(const WalkerModel& model, const BasinMap& m) {
   TempDir dir("saunter_cell_test_");

@@ -101,5 +101,39 @@ TEST(AppJobs, BadOptionsNameTheirField) {
   EXPECT_TRUE(fs::is_empty(dir.path()));  // nothing written
 }
 
+
+// The slice through Table 3 state a at 0.075 lies far from the gait along dtheta2: the default
+// embedding (5 cells around the slice) does not hold the attractor, and cell mapping saw none of
+// its basin (0% converged, 19% "outside", where walking every start finds 19.75%). The box is
+// widened to hold what the slice's starts converge to, and the two methods then agree.
+TEST(AppJobs, CellMappingWidensItsBoxToHoldTheAttractorTheSliceReaches) {
+  const TempDir dir("app_jobs_cell_box");
+  auto basin = [&](const std::string& method) {
+    app::BasinOptions o;
+    o.init = "a";
+    o.slope = 0.075;
+    o.grid.cells = {20};
+    o.method.method = method;
+    o.no_png = true;
+    o.out = (dir.path() / (method + ".csv")).string();
+    return app::run_basin(o, {});
+  };
+  const app::BasinResult cell = basin("cell"), direct = basin("direct");
+  ASSERT_EQ(direct.counts.total, 400);
+  EXPECT_EQ(direct.counts.converged, 79);
+  EXPECT_EQ(cell.counts.outside, 0);
+  EXPECT_TRUE(cell.unheld.empty());
+  ASSERT_EQ(cell.mapped_grid.dim(), 3);
+  EXPECT_GT(cell.mapped_grid.axes[2].cells, 5);  // widened
+  EXPECT_EQ(cell.mapped_grid.axes[2].cells % 2, 1);
+  // Cell mapping approximates the map by cell centres: on this coarse grid 374 of 400 cells agree
+  // (the rest lie on the basin boundary).
+  EXPECT_NEAR(static_cast<double>(cell.counts.converged), static_cast<double>(direct.counts.converged), 8.0);
+  long agree = 0;
+  for (std::size_t c = 0; c < cell.map.cells.size(); ++c)
+    agree += cell.map.cells[c].label == direct.map.cells[c].label;
+  EXPECT_GE(agree, 360);
+}
+
 }  // namespace
 }  // namespace saunter::test

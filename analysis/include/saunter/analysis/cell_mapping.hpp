@@ -49,6 +49,11 @@ struct CellMappingOptions {
   /// Half-width of the embedding along each left-out direction (> 0); default: 1/8 of the model's
   /// plausible section box along it.
   std::optional<double> depth_span;
+  /// Section states the embedding must contain (the attractors seen from the slice, see
+  /// slice_attractor_points): the box is widened symmetrically along a left-out direction, at the
+  /// same cell width, up to 99 cells, until it holds them. An attractor outside the box is
+  /// invisible to cell mapping: its basin would map "outside".
+  std::vector<StateVector> hold;
   FollowOptions follow;  ///< walks and polishing that identify the groups
   int threads = 0;       ///< thread budget, in [0, 4096]; 0 = all cores. Results do not depend on it.
   void validate(const WalkerModel& model) const;
@@ -96,9 +101,20 @@ struct CellMappingHooks {
   std::function<void(long cells)> on_cells_mapped;
 };
 
-/// The grid actually cell-mapped: opt.grid, or the box it is embedded in (see `depth`), whose
-/// middle layer along the added axes is opt.grid.
+/// The grid actually cell-mapped: opt.grid, or the box it is embedded in (see `depth` and `hold`),
+/// whose middle layer along the added axes is opt.grid.
 BasinGrid cell_mapping_grid(const WalkerModel& model, const CellMappingOptions& opt);
+
+/// The orbit points of the stable attractors reached by walks (opt.follow) from up to
+/// `per_axis` evenly spaced cell centres along each axis of the slice opt.grid: what the embedding
+/// must hold for cell mapping to see the attractors that the slice's starts converge to.
+/// Deterministic (sequential walks in a fixed order).
+std::vector<StateVector> slice_attractor_points(const ModelPtr& model, const IntegratorOptions& integrator,
+                                                const Controller& ctl, const CellMappingOptions& opt,
+                                                int per_axis = 8);
+
+/// The points of `points` that lie outside `grid` (the mapped box).
+std::vector<StateVector> points_outside(const BasinGrid& grid, const std::vector<StateVector>& points);
 
 /// The basin map by simple or generalized cell mapping (method "cell" or "gcm"). Steps to converge
 /// or fall are counted along the chain of cells (simple); generalized maps give the probability

@@ -37,6 +37,7 @@ class BasinResult final : public JobResult {
   StartState base;
   analysis::BasinGrid grid;
   analysis::BasinGrid mapped_grid;   ///< cell mappings: the grid actually mapped (a thin box around a slice)
+  std::vector<StateVector> unheld;   ///< cell mappings: orbit points reached from the slice outside mapped_grid
   analysis::FollowOptions follow;
   analysis::BasinMap map;
   analysis::BasinCounts counts;
