@@ -1,4 +1,5 @@
 #include "saunter/analysis/policy_evaluation.hpp"
+#include "saunter/analysis/perturbed_starts.hpp"
 #include "saunter/util/format.hpp"
 #include "saunter/util/option_error.hpp"
 #include "saunter/model/slope_trig.hpp"
@@ -16,23 +17,6 @@
 #include "saunter/util/parallel.hpp"
 
 namespace saunter::analysis {
-namespace {
-
-std::uint64_t splitmix(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-
-// Uniform in [0, 1) from the top 53 bits: portable, unlike std::uniform_real_distribution.
-double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
-
-// Draws of one perturbed start before giving up on a slope (a valid draw is the rule).
-constexpr int kMaxDraws = 1000;
-
-}  // namespace
-
 void EvaluationSetOptions::validate() const {
   require_valid_slope("slope_min", slope_min);
   require_valid_slope("slope_max", slope_max);
@@ -72,7 +56,12 @@ EvaluationSet build_evaluation_set(const ModelPtr& model, const IntegratorOption
     const double slope = set.slopes[k];
     const StateVector& g = set.gaits[k].gait;
     // One stream per slope, so a slope's starts do not depend on the other slopes' draws.
-    std::mt19937_64 rng(splitmix(splitmix(opt.seed) ^ (0x632be59bd9b4e019ULL * (k + 1))));
+    std::vector<StateVector> starts;
+    try {
+      starts = perturbed_starts(*model, g, slope, opt.per_slope, opt.perturbation, opt.seed, k);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("evaluation set: ") + e.what());
+    }
     for (int j = 0; j < opt.per_slope; ++j) {
       EvaluationCase c;
       c.label = std::to_string(k);  // built by appending: GCC 12 warns falsely (-Wrestrict) on "s" + string
@@ -81,14 +70,7 @@ EvaluationSet build_evaluation_set(const ModelPtr& model, const IntegratorOption
       c.label += std::to_string(j);
       c.slope_index = static_cast<int>(k);
       c.slope = slope;
-      int draws = 0;
-      do {
-        if (++draws > kMaxDraws)
-          throw std::invalid_argument("evaluation set: no valid perturbed start at slope " + std::to_string(slope) +
-                                      " (perturbation " + std::to_string(opt.perturbation) + ")");
-        c.start = g;
-        for (int i = 0; i < d; ++i) c.start[i] *= 1.0 + opt.perturbation * (2.0 * uniform01(rng) - 1.0);
-      } while (model->invalid_start(c.start, slope));
+      c.start = starts[static_cast<std::size_t>(j)];
       set.cases.push_back(c);
     }
   }
