@@ -99,4 +99,17 @@ int finish(const app::JobResult& r, bool json) {
   return kExitInterrupted;
 }
 
+std::string nonsense_value(const CLI::App& sub) {
+  for (const CLI::Option* opt : sub.get_options()) {
+    if (opt->count() == 0 || opt->get_type_size_max() == 0) continue;  // not given, or a plain flag
+    const std::string name = opt->get_name();
+    for (const std::string& v : opt->results()) {
+      if (v.empty()) return name + ": an empty value; give one or leave the flag out";
+      const bool seed = name.size() >= 4 && name.compare(name.size() - 4, 4, "seed") == 0;
+      if (seed && v.find('-') != std::string::npos) return name + " " + v + ": must be >= 0";
+    }
+  }
+  return {};
+}
+
 }  // namespace saunter::cli

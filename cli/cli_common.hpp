@@ -35,6 +35,11 @@ std::string flag_name(const CLI::App& sub, const Command& cmd, const std::string
 void add_model_flags(CLI::App& app, app::ModelSpec& m);
 
 /// The command line as one shell-quoted string (for meta.json).
+/// What no flag of ours accepts, checked once for every subcommand after parsing: an empty value
+/// (`--summary ""`) and a negative seed (which unsigned parsing would wrap to 2^64 - 1). Returns
+/// the one-line error, or "" if every given value passes.
+std::string nonsense_value(const CLI::App& sub);
+
 std::string command_line();
 void set_command_line(int argc, char** argv);
 

@@ -52,6 +52,10 @@ int main(int argc, char** argv) {
   }
   for (auto& [sub, cmd] : commands) {
     if (!sub->parsed()) continue;
+    if (const std::string why = nonsense_value(*sub); !why.empty()) {
+      std::cerr << "saunter: error: " << why << "\n";
+      return kExitBadInput;
+    }
     try {
       return cmd.run();
     } catch (const saunter::OptionError& e) {

@@ -85,6 +85,24 @@ TEST_F(Cli, BadInputGetsOneLineAndExitCode2) {
   EXPECT_FALSE(fs::exists(dir_ / "s.csv"));
 }
 
+// Nonsense that parses: refused by one check for every subcommand and flag.
+TEST_F(Cli, EmptyValuesNegativeSeedsAndReadOnlyOutputsAreRefused) {
+  expect_bad_input("bifurcation --slope-min 0.07 --slope-max 0.08 --slopes 2 --summary ''", "--summary");
+  expect_bad_input("basin --axes '' --cells 4", "--axes");
+  expect_bad_input("fixed-point --slope 0.078 --seed -1", "--seed -1");
+  expect_bad_input("learning-study --first-seed -1 --out st", "--first-seed");
+  expect_bad_input("train --eval-seed -3 --out p.json", "--eval-seed");
+  expect_bad_input("simulate --t-max 1e300", "--t-max");
+  expect_bad_input("continue --slope 0.078 --slope-min 0.07 --slope-max 0.08 --step inf", "--step");
+  std::ofstream(dir_ / "s.csv") << "keep me\n";
+  fs::permissions(dir_ / "s.csv", fs::perms::owner_read | fs::perms::group_read);
+  const CliRun r = run("simulate --steps 2 --out s.csv");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("read-only"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(dir_ / "s.csv"), "keep me\n");
+  EXPECT_FALSE(fs::exists(dir_ / "steps.csv"));
+}
+
 // Requests that cannot fit are refused before any work, with how much they would take.
 TEST_F(Cli, SizesThatCannotFitAreRefusedUpFront) {
   ::setenv("SAUNTER_MEMORY_LIMIT", "2000000000", 1);

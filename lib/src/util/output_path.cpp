@@ -26,6 +26,13 @@ void check_output_path(const std::string& field, const fs::path& path) {
   if (::access(existing.c_str(), W_OK | X_OK) != 0)
     throw OptionError(field, p, "directory " + existing.string() + " is not writable");
   if (fs::exists(path, ec) && ::access(path.c_str(), W_OK) != 0) throw OptionError(field, p, "the file is not writable");
+  // A read-only file is a request not to replace it, also for root (whom access() lets write) and
+  // although the atomic rename could replace it: refused in every command alike.
+  using fs::perms;
+  const fs::file_status st = fs::status(path, ec);
+  if (!ec && fs::is_regular_file(st) &&
+      (st.permissions() & (perms::owner_write | perms::group_write | perms::others_write)) == perms::none)
+    throw OptionError(field, p, "the file is read-only; make it writable or choose another name");
 }
 
 void check_distinct_outputs(const std::string& field_a, const fs::path& a, const std::string& field_b, const fs::path& b) {
