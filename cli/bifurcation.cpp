@@ -24,18 +24,31 @@ Command add_bifurcation(CLI::App& app) {
   app.add_option("--slope-min", o.diagram.slope_min, "smallest slope [rad]")->required();
   app.add_option("--slope-max", o.diagram.slope_max, "largest slope [rad]")->required();
   app.add_option("--slopes", o.diagram.slope_count, "number of evenly spaced slopes, both ends included")->required();
-  app.add_option("--transient", o.diagram.transient, "steps dropped at each slope")->capture_default_str();
+  app.add_option("--transient", o.diagram.transient,
+                 "steps dropped at least at each slope; the walk goes on until it settles on a cycle, up to "
+                 "--transient-max")
+      ->capture_default_str();
+  app.add_option("--transient-max", o.diagram.transient_max,
+                 "most steps dropped before the record (at most --transient: a fixed transient)")
+      ->capture_default_str();
   app.add_option("--record", o.diagram.record, "steps recorded after the transient (M)")->capture_default_str();
-  app.add_option("--init", o.init, "start: a | b (seed Table 3) | v1,v2,... (section state) | default")
+  app.add_option("--init", o.init,
+                 "start: default (each slope's period-1 gait, continued from the model's default start) | a | b "
+                 "(seed Table 3) | v1,v2,... (section state)")
       ->capture_default_str();
   app.add_option("--mode", o.mode, "fixed (every slope from the start) | continue (from the previous slope)")
       ->capture_default_str();
   app.add_option("--threads", f->threads, "worker threads (0: all cores)")->capture_default_str();
   app.add_option("--chunks", o.diagram.chunks,
-                 "continue mode: contiguous slope chunks, each from the start (0: one per thread)")
+                 "continue mode: contiguous slope chunks walked in parallel, each from its first slope's start")
       ->capture_default_str();
-  app.add_flag("--no-lyapunov", f->no_lyapunov, "skip the Lyapunov exponent (no step-map Jacobians)");
-  app.add_option("--cluster-tol", o.diagram.cluster_tol, "distance below which two section states count as one point")
+  app.add_flag("--no-lyapunov", f->no_lyapunov, "skip the Lyapunov exponent");
+  app.add_option("--lyapunov-steps", o.diagram.lyapunov_steps,
+                 "orbits that did not settle: most steps with Jacobians for the exponent and its uncertainty")
+      ->capture_default_str();
+  app.add_option("--cluster-tol", o.diagram.cluster_tol,
+                 "max-norm distance below which two section states count as one point, and within which of a "
+                 "stable cycle an orbit has settled")
       ->capture_default_str();
   app.add_option("--controller", o.controller, saunter::controller_forms())->capture_default_str();
   app.add_option("--out", o.out, "orbit CSV (one row per recorded step)")->capture_default_str();

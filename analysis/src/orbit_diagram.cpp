@@ -13,6 +13,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <Eigen/LU>
+
+#include "saunter/analysis/fixed_point.hpp"
 #include "saunter/analysis/floquet.hpp"
 #include "saunter/control/controller.hpp"
 #include "saunter/util/atomic_file.hpp"
@@ -33,19 +36,31 @@ std::string to_string(OrbitRegime r) {
   switch (r) {
     case OrbitRegime::periodic: return "period";
     case OrbitRegime::chaotic: return "chaotic";
-    case OrbitRegime::unresolved: return "unresolved";
+    case OrbitRegime::unsettled: return "unsettled";
     case OrbitRegime::fell: return "fell";
+    case OrbitRegime::missed_gait: return "missed_gait";
+  }
+  return "unknown";
+}
+
+std::string to_string(GaitStatus g) {
+  switch (g) {
+    case GaitStatus::not_looked_up: return "";
+    case GaitStatus::none: return "none";
+    case GaitStatus::stable: return "stable";
+    case GaitStatus::unstable: return "unstable";
   }
   return "unknown";
 }
 
 OrbitRegime regime(const SlopeOrbit& o) {
-  if (o.fell()) return OrbitRegime::fell;
+  if (o.fell()) return o.gait == GaitStatus::stable ? OrbitRegime::missed_gait : OrbitRegime::fell;
   if (o.period) return OrbitRegime::periodic;
-  // Both conditions: a slowly converging orbit near a bifurcation has few distinct points, and its
-  // finite-M Benettin estimate can come out slightly positive.
-  const bool many = 2 * static_cast<std::size_t>(o.distinct_points) > o.states.size();
-  return many && o.lyapunov > 0.0 ? OrbitRegime::chaotic : OrbitRegime::unresolved;
+  // Chaos only when the exponent is positive beyond its own uncertainty: near a bifurcation a
+  // short estimate of a slowly converging orbit comes out slightly positive.
+  const bool positive = o.lyapunov_steps >= (kLyapunovMinBlocks + 1) * kLyapunovBlock && o.lyapunov > 0.0 &&
+                        o.lyapunov > kLyapunovSigmas * o.lyapunov_error;
+  return positive ? OrbitRegime::chaotic : OrbitRegime::unsettled;
 }
 
 namespace {
@@ -54,6 +69,26 @@ namespace {
 void check_range(const std::string& field, long v, long lo, long hi) {
   if (v < lo || v > hi)
     throw OptionError(field, std::to_string(v), "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+
+// The fixed generic unit direction (1, 1/sqrt 2, 1/sqrt 3, ...): no random draw, so runs repeat.
+Eigen::VectorXd generic_direction(Eigen::Index d) {
+  Eigen::VectorXd v(d);
+  for (Eigen::Index i = 0; i < d; ++i) v[i] = 1.0 / std::sqrt(static_cast<double>(i + 1));
+  return v.normalized();
+}
+
+// The smallest p <= n/2 with |s[k+p] - s[k]| <= tol for every k, over n states given by `at`.
+template <class At>
+std::optional<int> repeating_period(int n, const At& at, double tol) {
+  // Counting clusters instead would call a period-2 orbit still drifting towards its cycle (near a
+  // bifurcation) "period 6". The oldest pairs are compared first: a converging orbit fails there.
+  for (int p = 1; p <= n / 2; ++p) {
+    bool repeats = true;
+    for (int k = 0; k + p < n && repeats; ++k) repeats = (at(k + p) - at(k)).cwiseAbs().maxCoeff() <= tol;
+    if (repeats) return p;
+  }
+  return std::nullopt;
 }
 
 }  // namespace
@@ -68,6 +103,7 @@ void OrbitDiagramOptions::validate() const {
   if (slope_max == slope_min && slope_count != 1)
     throw OptionError("slope_count", std::to_string(slope_count), "must be 1 when {slope_min} == {slope_max}");
   check_range("transient", transient, 0, 100'000'000);
+  check_range("transient_max", transient_max, 0, 100'000'000);
   check_range("record", record, 2, 1'000'000);
   // Every recorded state is kept in memory (72 bytes) and written as one CSV row.
   if (static_cast<double>(slope_count) * static_cast<double>(record) > 5e7)
@@ -77,9 +113,20 @@ void OrbitDiagramOptions::validate() const {
   if (start.size() == 0) throw OptionError("start", "", "a section state is required");
   if (!start.allFinite()) throw OptionError("start", "", "section state values must be finite");
   check_range("threads", threads, 0, 4096);
-  check_range("chunks", chunks, 0, 10'000'000);
+  if (chunks == 0)
+    throw OptionError("chunks", "0",
+                      "must be in [1, 10000000] (0, one chunk per thread, made results depend on the machine)");
+  check_range("chunks", chunks, 1, 10'000'000);
+  check_range("lyapunov_steps", lyapunov_steps, (kLyapunovMinBlocks + 1) * kLyapunovBlock, 100'000'000);
   if (!(std::isfinite(cluster_tol) && cluster_tol > 0.0))
     throw OptionError("cluster_tol", format_exact(cluster_tol), "must be finite and > 0");
+  if (gait_guess.size() > 0) {
+    require_valid_slope("gait_slope", gait_slope);
+    if (gait_guess.size() != start.size())
+      throw OptionError("gait_guess", "", "has " + std::to_string(gait_guess.size()) + " values, {start} has " +
+                                              std::to_string(start.size()));
+    if (!gait_guess.allFinite()) throw OptionError("gait_guess", "", "section state values must be finite");
+  }
 }
 
 void OrbitDiagramOptions::validate(const WalkerModel& model) const {
@@ -100,14 +147,15 @@ double OrbitDiagramOptions::slope(long i) const {
 
 long OrbitDiagramOptions::resolved_chunks() const {
   if (mode != OrbitStartMode::continue_from_previous) return 0;
-  const long c = chunks > 0 ? chunks : resolve_threads(threads);
-  return std::clamp(c, 1L, std::max(1L, slope_count));
+  return std::clamp(chunks, 1L, std::max(1L, slope_count));
 }
 
 int OrbitDiagramOptions::resolved_threads() const {
   const long items = mode == OrbitStartMode::continue_from_previous ? resolved_chunks() : slope_count;
   return workers({threads, nullptr}, items);
 }
+
+long OrbitDiagramOptions::transient_cap() const { return std::max(transient, transient_max); }
 
 int count_distinct_points(const std::vector<StateVector>& states, double tol) {
   std::vector<const StateVector*> centres;
@@ -124,25 +172,16 @@ int count_distinct_points(const std::vector<StateVector>& states, double tol) {
 }
 
 std::optional<int> orbit_period(const std::vector<StateVector>& states, double tol) {
-  const int n = static_cast<int>(states.size());
-  // The smallest p with s[k+p] ~ s[k] along the whole record. Counting clusters instead would
-  // call a period-2 orbit still drifting towards its cycle (near a bifurcation) "period 6".
-  for (int p = 1; p <= n / 2; ++p) {
-    bool repeats = true;
-    for (int k = 0; k + p < n && repeats; ++k)
-      repeats = (states[static_cast<std::size_t>(k + p)] - states[static_cast<std::size_t>(k)]).cwiseAbs().maxCoeff() <= tol;
-    if (repeats) return p;
-  }
-  return std::nullopt;
+  return repeating_period(
+      static_cast<int>(states.size()), [&](int k) -> const StateVector& { return states[static_cast<std::size_t>(k)]; },
+      tol);
 }
 
 double benettin_exponent(const std::vector<StateMatrix>& jacobians) {
   if (jacobians.empty()) return NAN;
   const Eigen::Index d = jacobians.front().cols();
   // A fixed generic start vector (no random draw), so the estimate is reproducible.
-  Eigen::VectorXd v(d), w(d);
-  for (Eigen::Index i = 0; i < d; ++i) v[i] = 1.0 / std::sqrt(static_cast<double>(i + 1));
-  v.normalize();
+  Eigen::VectorXd v = generic_direction(d), w(d);
   double sum = 0.0;
   for (const StateMatrix& J : jacobians) {
     w.noalias() = J * v;
@@ -164,6 +203,229 @@ double periodic_orbit_exponent(const std::vector<StateMatrix>& jacobians, int p)
   return std::log(floquet(P).spectral_radius) / static_cast<double>(p);
 }
 
+// ---- Lyapunov blocks ----------------------------------------------------------------------
+
+LyapunovBlocks::LyapunovBlocks(long block) : block_(block) {
+  if (block < 1) throw std::invalid_argument("LyapunovBlocks: block must be >= 1");
+}
+
+void LyapunovBlocks::add(const StateMatrix& J) {
+  if (!ok_) return;
+  if (v_.size() == 0) v_ = generic_direction(J.cols()), w_.resize(J.cols());
+  w_.noalias() = J * v_;
+  v_.swap(w_);
+  const double nv = v_.norm();
+  if (!(nv > 0.0) || !std::isfinite(nv)) {
+    ok_ = false;
+    return;
+  }
+  const double g = std::log(nv);
+  v_ /= nv;
+  ++steps_;
+  total_ += g;
+  block_sum_ += g;
+  if (++in_block_ == block_) {
+    // The first block is the warm-up: the tangent vector is still turning towards the leading
+    // direction, which biases its growth.
+    if (steps_ > block_) means_.push_back(block_sum_ / static_cast<double>(block_));
+    in_block_ = 0;
+    block_sum_ = 0.0;
+  }
+}
+
+double LyapunovBlocks::mean() const {
+  if (means_.empty()) return NAN;
+  double s = 0.0;
+  for (double m : means_) s += m;
+  return s / static_cast<double>(means_.size());
+}
+
+double LyapunovBlocks::error() const {
+  const std::size_t n = means_.size();
+  if (n < 2) return NAN;
+  const double m = mean();
+  double ss = 0.0;
+  for (double x : means_) ss += (x - m) * (x - m);
+  return std::sqrt(ss / static_cast<double>(n - 1) / static_cast<double>(n));
+}
+
+double LyapunovBlocks::benettin() const { return steps_ > 0 ? total_ / static_cast<double>(steps_) : NAN; }
+
+bool LyapunovBlocks::decided() const {
+  return ok_ && blocks() >= kLyapunovMinBlocks && std::abs(mean()) > kLyapunovSigmas * error();
+}
+
+// ---- the period-1 gait over the grid -------------------------------------------------------
+
+namespace {
+
+// The gait's slope tangent ds*/dslope = (I - J)^-1 dP/dslope (zero where I - J is near singular).
+StateVector gait_tangent(const FixedPoint& fp) {
+  const Eigen::Index d = fp.state.size();
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(Eigen::MatrixXd(StateMatrix::Identity(d, d) - fp.jacobian));
+  if (!lu.isInvertible() || fp.dslope.size() != d) return StateVector::Zero(d);
+  return lu.solve(Eigen::VectorXd(fp.dslope));
+}
+
+SlopeGait to_slope_gait(const FixedPoint& fp) {
+  SlopeGait g;
+  g.status = fp.floquet.stable ? GaitStatus::stable : GaitStatus::unstable;
+  g.state = fp.state;
+  g.spectral_radius = fp.floquet.spectral_radius;
+  return g;
+}
+
+}  // namespace
+
+std::vector<SlopeGait> period_one_gaits(StepMap& map, const Controller& ctl_proto, const OrbitDiagramOptions& opt,
+                                        const std::atomic<bool>* stop) {
+  const long n = opt.slope_count;
+  std::vector<SlopeGait> gaits(static_cast<std::size_t>(n));
+  if (opt.gait_guess.size() == 0) return gaits;
+  for (SlopeGait& g : gaits) g.status = GaitStatus::none;
+  const WalkerModel& m = map.model();
+  const std::unique_ptr<Controller> ctl = ctl_proto.clone();
+  NewtonOptions nopt;
+  nopt.period = 1;
+  auto newton = [&](const StateVector& guess, double slope) -> std::optional<FixedPoint> {
+    if (guess.size() != m.section_dim() || !guess.allFinite() || m.invalid_start(guess, slope)) return std::nullopt;
+    FixedPoint fp = find_fixed_point(map, guess, slope, *ctl, nopt);
+    if (!fp.converged()) return std::nullopt;
+    return fp;
+  };
+  const std::optional<FixedPoint> seed = newton(opt.gait_guess, opt.gait_slope);
+  if (!seed) return gaits;
+  // Natural-parameter steps no longer than the grid spacing (the grid's own resolution), halved
+  // up to four times where Newton fails, before the branch is declared ended on that side.
+  const double spacing = n > 1 ? (opt.slope_max - opt.slope_min) / static_cast<double>(n - 1) : 0.0;
+  const double h_max = spacing > 0.0 ? spacing : 0.002;
+  auto reach = [&](const FixedPoint& from, double from_slope, double to) -> std::optional<FixedPoint> {
+    const long base = std::max(1L, static_cast<long>(std::ceil(std::abs(to - from_slope) / h_max - 1e-9)));
+    for (long pieces = base; pieces <= 16 * base; pieces *= 2) {
+      std::optional<FixedPoint> cur = from;
+      double at = from_slope;
+      for (long j = 1; j <= pieces && cur; ++j) {
+        const double next = j == pieces ? to : from_slope + (to - from_slope) * static_cast<double>(j) / pieces;
+        std::optional<FixedPoint> fp = newton(cur->state + gait_tangent(*cur) * (next - at), next);
+        if (!fp) fp = newton(cur->state, next);
+        cur = std::move(fp);
+        at = next;
+      }
+      if (cur) return cur;
+      if (stop && stop->load()) break;
+    }
+    return std::nullopt;
+  };
+  auto sweep = [&](long first, long last, long dir) {
+    FixedPoint at = *seed;
+    double at_slope = opt.gait_slope;
+    for (long i = first; i != last; i += dir) {
+      if (stop && stop->load()) return;
+      const double s = opt.slope(i);
+      std::optional<FixedPoint> fp = s == at_slope ? std::optional<FixedPoint>(at) : reach(at, at_slope, s);
+      if (!fp) return;  // the branch ends (a fold, or where the walker falls): none beyond
+      gaits[static_cast<std::size_t>(i)] = to_slope_gait(*fp);
+      at = std::move(*fp);
+      at_slope = s;
+    }
+  };
+  // Up from the first grid slope at or above gait_slope, down from the one below it.
+  long split = 0;
+  while (split < n && opt.slope(split) < opt.gait_slope) ++split;
+  sweep(split, n, 1);
+  sweep(split - 1, -1, -1);
+  return gaits;
+}
+
+StateVector gait_start(const std::vector<SlopeGait>& gaits, long i, const WalkerModel& model,
+                       const OrbitDiagramOptions& opt) {
+  const double slope = opt.slope(i);
+  const std::size_t n = gaits.size();
+  const SlopeGait* g = nullptr;
+  if (static_cast<std::size_t>(i) < n && gaits[static_cast<std::size_t>(i)].found()) {
+    g = &gaits[static_cast<std::size_t>(i)];
+  } else {
+    double best = INFINITY;
+    for (std::size_t j = 0; j < n; ++j)
+      if (gaits[j].found() && std::abs(opt.slope(static_cast<long>(j)) - slope) < best)
+        best = std::abs(opt.slope(static_cast<long>(j)) - slope), g = &gaits[j];
+  }
+  if (!g) return opt.start;
+  StateVector s = g->state;
+  // On an unstable gait the walk would stay for as long as rounding errors take to grow (a
+  // multiplier of -1.05 needs some 280 steps to leave 1e-6): start just off it.
+  if (g->status == GaitStatus::unstable) s += 1e-4 * generic_direction(s.size());
+  return model.invalid_start(s, slope) ? opt.start : s;
+}
+
+// ---- one slope -----------------------------------------------------------------------------
+
+namespace {
+
+// A stable cycle that the walk at section state `s` is within `tol` of.
+struct SettledCycle {
+  bool settled = false;
+  int period = 0;
+  double exponent = NAN;  // log(spectral radius of the cycle's monodromy matrix) / period
+  long wait = 1;          // if not settled: steps to walk before looking again
+};
+
+// The minimal period of an orbit found by Newton (the divisor of its length it repeats with).
+int minimal_period(const std::vector<StateVector>& orbit) {
+  const int k = static_cast<int>(orbit.size());
+  for (int d = 1; d < k; ++d) {
+    if (k % d != 0) continue;
+    bool repeats = true;
+    for (int j = 0; j + d < k && repeats; ++j)
+      repeats = (orbit[static_cast<std::size_t>(j + d)] - orbit[static_cast<std::size_t>(j)]).cwiseAbs().maxCoeff() <= 1e-8;
+    if (repeats) return d;
+  }
+  return k;
+}
+
+// The recorded states repeating with period p within tol is not enough: an orbit still
+// converging onto a period-1 gait whose multiplier is near -1 repeats every 2 steps within tol
+// long before it is near the gait. Newton says which cycle it is and how far away: the walk has
+// settled when a stable cycle (of a divisor of p, smallest first) lies within tol of it.
+SettledCycle confirm_cycle(StepMap& map, const Controller& ctl_proto, const StateVector& s, double slope, int p,
+                           double tol, long record) {
+  SettledCycle out;
+  out.wait = std::max(1L, record / 2);
+  // Its own controller: Newton's trial steps must not touch the state of the walk's.
+  const std::unique_ptr<Controller> ctl = ctl_proto.clone();
+  NewtonOptions nopt;
+  // From within the tolerance of a cycle Newton needs two or three iterations; more would only be
+  // spent on a cycle far from the walk.
+  nopt.max_iterations = 10;
+  for (int d = 1; d <= p; ++d) {
+    if (p % d != 0) continue;
+    nopt.period = d;
+    const FixedPoint fp = find_fixed_point(map, s, slope, *ctl, nopt);
+    if (!fp.converged() || !fp.floquet.stable) continue;
+    double dist = INFINITY;
+    for (const StateVector& c : fp.orbit) dist = std::min(dist, (s - c).cwiseAbs().maxCoeff());
+    const double rate = std::pow(fp.floquet.spectral_radius, 1.0 / static_cast<double>(d));  // per step
+    if (dist <= tol) {
+      out.settled = true;
+      out.period = minimal_period(fp.orbit);
+      out.exponent = std::log(rate);
+      return out;
+    }
+    // An orbit approaching this cycle from `dist` repeats every p steps to about
+    // (1 - rate^p) dist; if that is far above tol, the cycle is another one (try the next divisor).
+    if ((1.0 - std::pow(rate, p)) * dist > 10.0 * tol) continue;
+    // Approaching it: walk as many steps as the slowest multiplier needs to cover the distance.
+    if (rate > 0.0 && rate < 1.0) {
+      const double need = std::ceil(std::log(tol / dist) / std::log(rate));
+      out.wait = static_cast<long>(std::clamp(need, 1.0, 1e8));
+    }
+    return out;
+  }
+  return out;
+}
+
+}  // namespace
+
 SlopeOrbit orbit_at_slope(StepMap& map, const Controller& ctl_proto, long index, double slope,
                           const StateVector& start, const OrbitDiagramOptions& opt) {
   const WalkerModel& m = map.model();
@@ -172,36 +434,58 @@ SlopeOrbit orbit_at_slope(StepMap& map, const Controller& ctl_proto, long index,
   o.slope = slope;
   // A fresh controller per slope: a result must not depend on which slopes a thread did before.
   const std::unique_ptr<Controller> ctl = ctl_proto.clone();
+  auto fall = [&](const StepResult& r, long k) {
+    o.fall_reason = r.reason, o.fall_step = k + 1, o.fall_step_period = r.duration;
+  };
+
+  // Transient: at least opt.transient steps, then on until settled or the cap. The last `record`
+  // section states (the start included) are kept in a ring for the cheap repetition test.
+  const int window = static_cast<int>(std::min<long>(opt.record, 1'000'000));
+  std::vector<StateVector> ring(static_cast<std::size_t>(window));
+  long seen = 0;  // states pushed into the ring
+  auto push = [&](const StateVector& s) { ring[static_cast<std::size_t>(seen++ % window)] = s; };
+  auto ring_at = [&](int k) -> const StateVector& {  // k-th oldest of the states in the ring
+    const long n = std::min<long>(seen, window);
+    return ring[static_cast<std::size_t>((seen - n + k) % window)];
+  };
   StateVector x = m.section_to_state(start, slope);
-  long k = 0;
-  for (; k < opt.transient; ++k) {
+  push(start);
+  const long cap = opt.transient_cap();
+  long k = 0, next_check = opt.transient;
+  SettledCycle cycle;
+  for (;;) {
+    if (k >= next_check) {
+      // The test costs up to window/2 comparisons when nothing repeats: with long records, look
+      // every window/64 steps (a delay small against the window itself).
+      next_check = k + std::max(1, window / 64);
+      const int n = static_cast<int>(std::min<long>(seen, window));
+      if (const std::optional<int> p = repeating_period(n, ring_at, opt.cluster_tol)) {
+        cycle = confirm_cycle(map, *ctl, ring_at(n - 1), slope, *p, opt.cluster_tol, opt.record);
+        if (cycle.settled) break;
+        next_check = k + cycle.wait;
+      }
+      next_check = std::min(next_check, std::max(cap, k + 1));  // the cap is always looked at
+    }
+    if (k >= cap) break;
     const StepResult r = map.step_from_state(x, slope, *ctl, k);
     if (!r.walked()) {
-      o.fall_reason = r.reason, o.fall_step = k + 1, o.fall_step_period = r.duration;
+      fall(r, k);
       return o;
     }
     x = r.post_impact;
+    push(r.section);
+    ++k;
   }
+  o.settled = cycle.settled;
+
+  // The record.
   o.first_step = k + 1;
   o.states.reserve(static_cast<std::size_t>(opt.record));
   o.step_periods.reserve(static_cast<std::size_t>(opt.record));
-  std::vector<StateMatrix> jac;
-  bool jac_ok = opt.lyapunov;
-  if (opt.lyapunov) jac.reserve(static_cast<std::size_t>(opt.record));
   for (long j = 0; j < opt.record; ++j, ++k) {
-    StepResult r;
-    const StateVector s = m.state_to_section(x);
-    if (jac_ok && !m.invalid_start(s, slope)) {
-      // One integration gives the step and its Jacobian, exactly along the recorded orbit.
-      StepJacobian J = map.step_with_jacobian(s, slope, *ctl, k);
-      r = std::move(J.result);
-      if (r.walked()) jac.push_back(J.dP_ds);
-    } else {
-      jac_ok = false;
-      r = map.step_from_state(x, slope, *ctl, k);
-    }
+    const StepResult r = map.step_from_state(x, slope, *ctl, k);
     if (!r.walked()) {
-      o.fall_reason = r.reason, o.fall_step = k + 1, o.fall_step_period = r.duration;
+      fall(r, k);
       break;
     }
     o.states.push_back(r.section);
@@ -215,12 +499,33 @@ SlopeOrbit orbit_at_slope(StepMap& map, const Controller& ctl_proto, long index,
   }
   if (o.fell()) return o;
   o.distinct_points = count_distinct_points(o.states, opt.cluster_tol);
-  o.period = orbit_period(o.states, opt.cluster_tol);
-  if (jac_ok && static_cast<long>(jac.size()) == opt.record) {
-    o.lyapunov_benettin = benettin_exponent(jac);
-    // Benettin's finite-M estimate errs by O(1/M) (rotating, non-normal Jacobians make the constant
-    // large); a resolved cycle has the exact value from its monodromy matrix.
-    o.lyapunov = o.period ? periodic_orbit_exponent(jac, *o.period) : o.lyapunov_benettin;
+  if (o.settled) {
+    o.period = cycle.period;
+    if (opt.lyapunov) o.lyapunov = cycle.exponent;  // exact: the cycle's own monodromy matrix
+    return o;
+  }
+  if (!opt.lyapunov) return o;
+
+  // Not settled: the exponent from blocks of Jacobians along the walk that follows the record,
+  // until its sign is known beyond its uncertainty or the step budget is spent.
+  LyapunovBlocks est;
+  while (est.steps() < opt.lyapunov_steps && !est.decided() && est.ok()) {
+    const StateVector s = m.state_to_section(x);
+    if (m.invalid_start(s, slope)) break;
+    StepJacobian J = map.step_with_jacobian(s, slope, *ctl, k);
+    if (!J.result.walked()) {
+      fall(J.result, k);
+      return o;
+    }
+    est.add(J.dP_ds);
+    x = J.result.post_impact;
+    ++k;
+  }
+  o.lyapunov_steps = est.steps();
+  o.lyapunov_benettin = est.benettin();
+  if (est.ok()) {
+    o.lyapunov = est.mean();
+    o.lyapunov_error = est.error();
   }
   return o;
 }
@@ -263,7 +568,17 @@ OrbitDiagram orbit_diagram(const ModelPtr& model, const IntegratorOptions& integ
     for (long i = 0; i < n; ++i)
       if (pending(i, i + 1)) items.emplace_back(i, i + 1);
   }
-  if (items.empty()) return d;
+
+  // The gaits first, on one thread: a continuation is sequential, and it costs a few Newton
+  // solves per slope against hundreds of steps per slope for the diagram.
+  {
+    StepMap map(model, integrator);
+    d.gaits = period_one_gaits(map, ctl, opt, hooks.stop);
+  }
+  if (items.empty() || (hooks.stop && hooks.stop->load())) return d;
+  auto start_of = [&](long i) {
+    return opt.start_on_gait ? gait_start(d.gaits, i, *model, opt) : opt.start;
+  };
 
   std::mutex mu;
   const ParallelOptions popt{opt.threads, hooks.stop};
@@ -281,7 +596,10 @@ OrbitDiagram orbit_diagram(const ModelPtr& model, const IntegratorOptions& integ
         if (stopped()) return;
         const double slope = opt.slope(i);
         const bool use_seed = cont && seed && !model->invalid_start(*seed, slope);
-        slot = orbit_at_slope(map, ctl, i, slope, use_seed ? *seed : opt.start, opt);
+        slot = orbit_at_slope(map, ctl, i, slope, use_seed ? *seed : start_of(i), opt);
+        const SlopeGait& g = d.gaits[static_cast<std::size_t>(i)];
+        slot->gait = g.status;
+        slot->gait_spectral_radius = g.spectral_radius;
         if (hooks.on_slope_done) {
           std::lock_guard<std::mutex> lock(mu);
           hooks.on_slope_done(*slot);
@@ -321,12 +639,17 @@ nlohmann::json orbit_diagram_parameters(const WalkerModel& model, const Controll
   j["slope_max"] = opt.slope_max;
   j["slope_count"] = opt.slope_count;
   j["transient"] = opt.transient;
+  j["transient_max"] = opt.transient_max;
   j["record"] = opt.record;
   j["start"] = std::vector<double>(opt.start.data(), opt.start.data() + opt.start.size());
+  j["start_on_gait"] = opt.start_on_gait;
+  j["gait_guess"] = std::vector<double>(opt.gait_guess.data(), opt.gait_guess.data() + opt.gait_guess.size());
+  j["gait_slope"] = opt.gait_guess.size() > 0 ? nlohmann::json(opt.gait_slope) : nlohmann::json(nullptr);
   j["mode"] = to_string(opt.mode);
   j["chunks"] = opt.mode == OrbitStartMode::continue_from_previous ? nlohmann::json(opt.resolved_chunks())
                                                                    : nlohmann::json(nullptr);
   j["lyapunov"] = opt.lyapunov;
+  j["lyapunov_steps"] = opt.lyapunov_steps;
   j["cluster_tol"] = opt.cluster_tol;
   return j;
 }
@@ -346,7 +669,14 @@ std::vector<std::string> summary_fields(const SlopeOrbit& o) {
           o.period ? std::to_string(*o.period) : std::string(),
           field(o.lyapunov),
           field(o.mean_step_period),
-          o.fell() ? std::string() : std::to_string(o.distinct_points)};
+          o.fell() ? std::string() : std::to_string(o.distinct_points),
+          to_string(regime(o)),
+          o.recorded() ? std::to_string(o.transient_steps()) : std::string(),
+          o.recorded() ? (o.settled ? "true" : "false") : std::string(),
+          field(o.lyapunov_error),
+          o.lyapunov_steps > 0 ? std::to_string(o.lyapunov_steps) : std::string(),
+          to_string(o.gait),
+          field(o.gait_spectral_radius)};
 }
 
 std::vector<std::vector<std::string>> orbit_rows(const SlopeOrbit& o, int dim) {
@@ -408,8 +738,10 @@ std::vector<std::string> orbit_csv_header(const WalkerModel& model) {
 }
 
 std::vector<std::string> orbit_summary_header() {
-  return {"slope", "status", "fall_reason", "fall_step", "period_estimate", "lyapunov", "mean_step_period",
-          "distinct_points"};
+  // New columns go at the end: scripts and `saunter plot` read the others by name.
+  return {"slope",          "status",          "fall_reason", "fall_step",      "period_estimate",
+          "lyapunov",       "mean_step_period", "distinct_points", "regime",      "transient_steps",
+          "settled",        "lyapunov_error",  "lyapunov_steps", "gait",          "gait_spectral_radius"};
 }
 
 void write_orbit_csv(const fs::path& path, const WalkerModel& model, const OrbitDiagram& d) {
@@ -437,6 +769,12 @@ std::vector<std::string> partial_summary_fields(const SlopeOrbit& o) {
   return f;
 }
 
+GaitStatus parse_gait(const std::string& s, const fs::path& p) {
+  for (GaitStatus g : {GaitStatus::not_looked_up, GaitStatus::none, GaitStatus::stable, GaitStatus::unstable})
+    if (s == to_string(g)) return g;
+  throw std::invalid_argument("checkpoint file " + p.string() + ": '" + s + "' is not a gait status");
+}
+
 // One orbit row read back from a checkpoint.
 struct OrbitRow {
   long step = 0;
@@ -448,11 +786,12 @@ struct OrbitRow {
 
 // Whether the rows read for a slope are exactly what a finished slope writes.
 bool rows_match(const SlopeOrbit& o, const std::vector<OrbitRow>& rows, const OrbitDiagramOptions& opt) {
-  const long walked = o.fell() ? std::max(0L, o.fall_step - 1 - opt.transient) : opt.record;
+  long walked = 0;
+  if (o.recorded()) walked = o.fell() ? std::clamp(o.fall_step - o.first_step, 0L, opt.record) : opt.record;
   if (static_cast<long>(rows.size()) != walked + (o.fell() ? 1 : 0)) return false;
   for (long j = 0; j < walked; ++j) {
     const OrbitRow& r = rows[static_cast<std::size_t>(j)];
-    if (r.fell || r.step != opt.transient + 1 + j) return false;
+    if (r.fell || r.step != o.first_step + j) return false;
   }
   if (o.fell()) {
     const OrbitRow& r = rows.back();
@@ -502,7 +841,14 @@ std::vector<SlopeOrbit> OrbitCheckpoint::load(const fs::path& out, const WalkerM
     o.lyapunov = parse_partial_double(f[5], sp);
     o.mean_step_period = parse_partial_double(f[6], sp);
     o.distinct_points = f[7].empty() ? 0 : static_cast<int>(parse_long(f[7], sp));
-    o.lyapunov_benettin = parse_partial_double(f[8], sp);
+    if (!f[9].empty()) o.first_step = parse_long(f[9], sp) + 1;
+    o.settled = f[10] == "true";
+    o.lyapunov_error = parse_partial_double(f[11], sp);
+    o.lyapunov_steps = f[12].empty() ? 0 : parse_long(f[12], sp);
+    o.gait = parse_gait(f[13], sp);
+    o.gait_spectral_radius = parse_partial_double(f[14], sp);
+    o.lyapunov_benettin = parse_partial_double(f[15], sp);
+    if (f[8] != to_string(regime(o))) continue;  // not a row this version wrote: recompute the slope
     done.emplace(o.index, std::move(o));
   }
 
@@ -533,7 +879,6 @@ std::vector<SlopeOrbit> OrbitCheckpoint::load(const fs::path& out, const WalkerM
       if (r.fell) {
         o.fall_step_period = r.step_period;
       } else {
-        if (o.states.empty()) o.first_step = r.step;
         o.states.push_back(r.state);
         o.step_periods.push_back(r.step_period);
       }

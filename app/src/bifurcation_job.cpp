@@ -21,7 +21,12 @@ using analysis::OrbitCheckpoint;
 using analysis::OrbitRegime;
 
 std::string regime_label(const analysis::RegimeRange& r) {
-  return r.regime == OrbitRegime::periodic ? "period " + std::to_string(r.period) : to_string(r.regime);
+  switch (r.regime) {
+    case OrbitRegime::periodic: return "period " + std::to_string(r.period);
+    case OrbitRegime::fell: return "fell (no stable period-1 gait)";
+    case OrbitRegime::missed_gait: return "fell (period-1 gait missed)";
+    default: return to_string(r.regime);
+  }
 }
 
 std::string regime_key(const analysis::RegimeRange& r) {
@@ -50,6 +55,14 @@ BifurcationResult run_bifurcation(const BifurcationOptions& o, const RunContext&
   analysis::OrbitDiagramOptions& opt = r.diagram;
   opt = o.diagram;
   opt.start = r.start.section;
+  // Falls are told apart by the model's period-1 gait, continued over the grid from its default
+  // start; without --init that gait is also where each slope (or continuation) starts.
+  r.gait_source = default_start(*r.model);
+  opt.gait_guess = r.gait_source.section;
+  opt.gait_slope = r.gait_source.slope;
+  opt.start_on_gait = o.init == "default";
+  if (opt.start_on_gait)
+    r.start.source = "the period-1 gait of each slope, continued from " + r.gait_source.source;
   opt.mode = parse_orbit_mode(o.mode);
   opt.threads = ctx.threads;
   opt.validate(*r.model);
@@ -77,15 +90,21 @@ BifurcationResult run_bifurcation(const BifurcationOptions& o, const RunContext&
   meta["slope_max"] = opt.slope_max;
   meta["slope_count"] = opt.slope_count;
   meta["transient"] = opt.transient;
+  meta["transient_max"] = opt.transient_max;
   meta["record"] = opt.record;
   meta["mode"] = to_string(opt.mode);
   meta["chunks"] = r.parameters["chunks"];
   meta["threads"] = opt.resolved_threads();
   meta["lyapunov"] = opt.lyapunov;
+  meta["lyapunov_steps"] = opt.lyapunov_steps;
   meta["cluster_tol"] = opt.cluster_tol;
   meta["initial_section"] = detail::to_vector(opt.start);
   meta["initial_section_names"] = r.model->section_names();
   meta["initial_source"] = r.start.source;
+  meta["start_on_gait"] = opt.start_on_gait;
+  meta["gait_guess"] = detail::to_vector(opt.gait_guess);
+  meta["gait_slope"] = opt.gait_slope;
+  meta["gait_source"] = r.gait_source.source;
   meta["resumed_slopes"] = r.resumed_slopes;
 
   nlohmann::json pmeta;
@@ -133,13 +152,18 @@ nlohmann::json BifurcationResult::json() const {
   j["slope_max"] = opt.slope_max;
   j["slopes"] = opt.slope_count;
   j["transient"] = opt.transient;
+  j["transient_max"] = opt.transient_max;
   j["record"] = opt.record;
   j["mode"] = to_string(opt.mode);
   j["chunks"] = parameters["chunks"];
   j["threads"] = opt.resolved_threads();
   j["lyapunov"] = opt.lyapunov;
+  j["lyapunov_steps"] = opt.lyapunov_steps;
   j["start"] = detail::section_json(opt.start, model->section_names());
   j["start_source"] = start.source;
+  j["start_on_gait"] = opt.start_on_gait;
+  j["gait_source"] = gait_source.source;
+  j["gait_slope"] = gait_source.slope;
   j["resumed_slopes"] = resumed_slopes;
   j["counts"] = counts;
   nlohmann::json jr = nlohmann::json::array();
@@ -161,8 +185,9 @@ void BifurcationResult::report(std::ostream& os) const {
   std::map<std::string, long> counts;
   for (const auto& x : ranges) counts[regime_key(x)] += x.count;
   os << "model " << model->name() << ", controller " << controller << ", " << opt.slope_count << " slopes in ["
-     << opt.slope_min << ", " << opt.slope_max << "] rad, " << opt.transient << " transient + " << opt.record
-     << " recorded steps, "
+     << opt.slope_min << ", " << opt.slope_max << "] rad, " << opt.transient;
+  if (opt.transient_cap() > opt.transient) os << " to " << opt.transient_cap() << " (until settled)";
+  os << " transient + " << opt.record << " recorded steps, "
      << (opt.mode == analysis::OrbitStartMode::continue_from_previous ? "continuation" : "fixed start") << " from "
      << start.source << "\n";
   if (resumed_slopes > 0) os << "resumed: " << resumed_slopes << " slopes were taken from the checkpoint\n";
@@ -172,13 +197,25 @@ void BifurcationResult::report(std::ostream& os) const {
     std::ostringstream span;
     span << std::setprecision(6) << x.slope_from;
     if (x.count > 1) span << " .. " << x.slope_to;
-    os << "  " << std::left << std::setw(12) << regime_label(x) << std::setw(24) << span.str() << "(" << x.count
+    os << "  " << std::left << std::setw(32) << regime_label(x) << std::setw(24) << span.str() << "(" << x.count
        << (x.count == 1 ? " slope)" : " slopes)") << "\n";
   }
   if (ranges.size() > kMaxRanges) os << "  ... " << ranges.size() - kMaxRanges << " more ranges (see the summary CSV)\n";
   os << "totals:";
   for (const auto& [k, n] : counts) os << " " << k << " " << n << ";";
-  os << "\nwrote " << options.out << (options.summary.empty() ? std::string() : " and " + options.summary) << "\n";
+  os << "\n";
+  // What the labels that are not plain periods claim, so that none is read as more than it is.
+  if (counts.count("unsettled"))
+    os << "unsettled: no stable cycle within " << opt.cluster_tol << " after " << opt.transient_cap()
+       << " steps, and the Lyapunov exponent is not positive beyond " << analysis::kLyapunovSigmas
+       << " standard errors\n";
+  if (counts.count("fell"))
+    os << "fell (no stable period-1 gait): Newton, continued from " << gait_source.source
+       << ", finds none or only an unstable one at these slopes\n";
+  if (counts.count("missed_gait"))
+    os << "fell (period-1 gait missed): a stable period-1 gait exists at these slopes, but the walk from this start "
+          "is outside its basin\n";
+  os << "wrote " << options.out << (options.summary.empty() ? std::string() : " and " + options.summary) << "\n";
 }
 
 }  // namespace saunter::app

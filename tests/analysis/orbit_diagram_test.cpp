@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <random>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -21,6 +22,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::vec;
+using test::kArcGait;
 using test::kGarcia009;
 using test::TempDir;
 
@@ -65,12 +67,15 @@ TEST(OrbitDiagram, PeriodOneExponentIsTheLogOfTheLargestMultiplier) {
   ASSERT_TRUE(s.period.has_value());
   EXPECT_EQ(*s.period, 1);
   EXPECT_EQ(regime(s), OrbitRegime::periodic);
+  EXPECT_TRUE(s.settled);
+  EXPECT_EQ(s.transient_steps(), 20);  // it starts on the gait: settled at once
   EXPECT_LT(s.lyapunov, 0.0);
   EXPECT_NEAR(s.lyapunov, expected, 1e-3);
-  // Benettin's estimate converges like 1/M; with a rotating, non-normal Jacobian the constant is
-  // large, which is why resolved cycles use their monodromy matrix.
-  EXPECT_NEAR(s.lyapunov_benettin, expected, 0.1);
+  EXPECT_TRUE(std::isnan(s.lyapunov_error));  // exact, from the cycle's monodromy matrix
   EXPECT_NEAR(s.mean_step_period, 3.8824637529, 1e-8);
+  // Benettin's estimate converges like 1/M; with a rotating, non-normal Jacobian the constant is
+  // large, which is why settled cycles use their monodromy matrix.
+  EXPECT_NEAR(benettin_exponent(std::vector<StateMatrix>(64, J.dP_ds)), expected, 0.1);
 
   // The same through the parallel driver.
   const OrbitDiagram d = orbit_diagram(model, {}, ctl, o);
@@ -144,13 +149,15 @@ TEST(OrbitDiagram, ResumeAfterAnInterruptionGivesTheUninterruptedFiles) {
   const IntegratorOptions iopt;
   for (OrbitStartMode mode : {OrbitStartMode::fixed_start, OrbitStartMode::continue_from_previous}) {
     OrbitDiagramOptions o = cascade_options();
-    o.slope_min = 0.0145;  // fixed start: some slopes fall
+    o.slope_min = 0.0145;  // fixed start: some slopes fall; continued: chaos near the end
     o.slope_count = 12;
     o.transient = 60;
     o.record = 16;
     o.mode = mode;
     o.chunks = 2;
     o.threads = 2;
+    o.gait_guess = kGarcia009;  // the gait columns round-trip too
+    o.gait_slope = 0.009;
     const nlohmann::json params = orbit_diagram_parameters(*model, ctl, iopt, o);
     const fs::path full = tmp.path() / "full.csv", out = tmp.path() / "orbit.csv";
     const OrbitDiagram ref = orbit_diagram(model, iopt, ctl, o);
@@ -249,6 +256,10 @@ TEST(OrbitDiagram, OptionsNameTheBadField) {
   EXPECT_EQ(bad([](auto& o) { o.slope_max = o.slope_min; }).rfind("slope_count", 0), 0u);
   EXPECT_EQ(bad([](auto& o) { o.record = 0; }).rfind("record", 0), 0u);
   EXPECT_EQ(bad([](auto& o) { o.transient = -1; }).rfind("transient", 0), 0u);
+  EXPECT_EQ(bad([](auto& o) { o.transient_max = -1; }).rfind("transient_max", 0), 0u);
+  EXPECT_EQ(bad([](auto& o) { o.lyapunov_steps = 100; }).rfind("lyapunov_steps", 0), 0u);
+  EXPECT_EQ(bad([](auto& o) { o.chunks = 0; }).rfind("chunks", 0), 0u);
+  EXPECT_EQ(bad([](auto& o) { o.gait_guess = vec({0.2}); }).rfind("gait_guess", 0), 0u);
   EXPECT_EQ(bad([](auto& o) { o.threads = -1; }).rfind("threads", 0), 0u);
   EXPECT_EQ(bad([](auto& o) { o.cluster_tol = 0; }).rfind("cluster_tol", 0), 0u);
   EXPECT_EQ(bad([](auto& o) { o.start = vec({0.2, -0.2, 1.0}); }).rfind("start", 0), 0u);
@@ -275,6 +286,108 @@ TEST(OrbitDiagram, PeriodAndExponentEstimators) {
   StateMatrix B(2, 2);  // a period-2 product with spectral radius 0.5 * 3 = 1.5 per two steps
   B << 0.0, 3.0, 0.5, 0.0;
   EXPECT_NEAR(periodic_orbit_exponent({B, B, B, B}, 2), std::log(1.5) / 2, 1e-12);
+}
+
+// Issue 12: the arc-foot walker from its 0.078 gait at 0.13697, where the gait's multipliers have
+// modulus 0.94: after 200 steps the record repeated every 2 steps within 1e-6 but not every step,
+// and the code as found called it period 2. Newton says which cycle the walk approaches and how
+// far it still is: it settles on the period-1 gait after a few more steps.
+TEST(OrbitDiagram, ASlowlyConvergingOrbitIsNotTakenForAPeriodTwoCycle) {
+  const ModelPtr model = make_model("arc-foot");
+  StepMap map(model);
+  PassiveController ctl;
+  const double slope = 0.13696969696969699;  // grid slope 67 of 100 over [0.005, 0.2]
+  OrbitDiagramOptions o;
+  o.slope_min = o.slope_max = slope;
+  o.start = kArcGait;
+  SlopeOrbit s = orbit_at_slope(map, ctl, 0, slope, kArcGait, o);
+  ASSERT_FALSE(s.fell());
+  EXPECT_TRUE(s.settled);
+  EXPECT_GT(s.transient_steps(), 200);
+  ASSERT_TRUE(s.period.has_value());
+  EXPECT_EQ(*s.period, 1);
+  EXPECT_NEAR(s.lyapunov, std::log(0.9418369415), 1e-6);  // the gait's spectral radius
+  EXPECT_EQ(regime(s), OrbitRegime::periodic);
+
+  // With the transient fixed at 200 steps the walk has not settled, and says so.
+  o.transient_max = 0;
+  s = orbit_at_slope(map, ctl, 0, slope, kArcGait, o);
+  EXPECT_FALSE(s.settled);
+  EXPECT_EQ(s.transient_steps(), 200);
+  EXPECT_FALSE(s.period.has_value());
+  EXPECT_EQ(regime(s), OrbitRegime::unsettled);
+  EXPECT_LT(s.lyapunov, 0.0);  // the block estimate: converging
+}
+
+TEST(OrbitDiagram, LyapunovBlocksGiveTheExponentWithItsUncertainty) {
+  // A constant contraction: the exact exponent, no spread.
+  StateMatrix A(2, 2);
+  A << 0.5, 0.0, 0.0, -0.25;
+  LyapunovBlocks c;
+  for (int k = 0; k < 1100; ++k) c.add(A);
+  EXPECT_EQ(c.blocks(), 10);  // the warm-up block is not counted
+  EXPECT_NEAR(c.mean(), std::log(0.5), 1e-12);
+  EXPECT_LT(c.error(), 1e-12);
+  EXPECT_TRUE(c.decided());
+
+  // Growth exp(0.05 + U(-0.5, 0.5)) per step: block means of 100 steps spread by 0.5/sqrt(3)/10.
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  LyapunovBlocks b;
+  StateMatrix J(1, 1);
+  for (int k = 0; k < 5000; ++k) {
+    J(0, 0) = std::exp(0.05 + u(rng));
+    b.add(J);
+  }
+  EXPECT_EQ(b.blocks(), 49);
+  const double expected_error = 0.5 / std::sqrt(3.0) / 10.0 / std::sqrt(49.0);
+  EXPECT_GT(b.error(), 0.6 * expected_error);
+  EXPECT_LT(b.error(), 1.5 * expected_error);
+  EXPECT_NEAR(b.mean(), 0.05, 4 * b.error());
+  EXPECT_TRUE(b.decided());
+
+  // Positive, but not beyond its uncertainty: not chaos.
+  SlopeOrbit o;
+  o.first_step = 201;
+  o.states.assign(64, vec({0.0, 0.0}));
+  o.distinct_points = 64;
+  o.lyapunov = 0.013;
+  o.lyapunov_error = 0.01;
+  o.lyapunov_steps = 1100;
+  EXPECT_EQ(regime(o), OrbitRegime::unsettled);
+  o.lyapunov_error = 0.002;
+  EXPECT_EQ(regime(o), OrbitRegime::chaotic);
+  o.lyapunov_steps = 64;  // too short an estimate to decide anything
+  EXPECT_EQ(regime(o), OrbitRegime::unsettled);
+}
+
+TEST(OrbitDiagram, PeriodOneGaitIsContinuedOverTheGrid) {
+  const ModelPtr model = make_model("simplest");
+  StepMap map(model);
+  PassiveController ctl;
+  OrbitDiagramOptions o = cascade_options();
+  o.slope_min = 0.012;  // the continuation starts at 0.009, below the grid
+  o.slope_count = 16;
+  o.gait_guess = kGarcia009;
+  o.gait_slope = 0.009;
+  const std::vector<SlopeGait> g = period_one_gaits(map, ctl, o);
+  ASSERT_EQ(g.size(), 16u);
+  for (long i = 0; i < 16; ++i) {
+    const SlopeGait& e = g[static_cast<std::size_t>(i)];
+    const double slope = o.slope(i);
+    ASSERT_TRUE(e.found()) << slope;  // the branch goes on, unstable, past the doubling at 0.0150884
+    EXPECT_EQ(e.status, slope < 0.0150884 ? GaitStatus::stable : GaitStatus::unstable) << slope;
+    const StepResult r = map.step(e.state, slope, ctl);
+    ASSERT_TRUE(r.walked());
+    EXPECT_LT((r.section - e.state).cwiseAbs().maxCoeff(), 1e-10) << slope;
+  }
+  // Where the gait is unstable the start is nudged off it, so that the walk leaves it.
+  const StateVector s = gait_start(g, 15, *model, o);
+  EXPECT_GT((s - g[15].state).cwiseAbs().maxCoeff(), 1e-5);
+  EXPECT_EQ(gait_start(g, 0, *model, o), g[0].state);
+  // Without a guess nothing is looked up, and the diagram's falls cannot be told apart.
+  o.gait_guess = StateVector();
+  for (const SlopeGait& e : period_one_gaits(map, ctl, o)) EXPECT_EQ(e.status, GaitStatus::not_looked_up);
 }
 
 TEST(ProgressReporter, DrawsOneUpdatingLineWithAnEta) {

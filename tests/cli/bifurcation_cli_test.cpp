@@ -56,8 +56,11 @@ TEST_F(BifurcationCli, JsonIsOneDocumentAndFilesFollowTheVocabulary) {
   EXPECT_EQ(orbit.text(last, "theta"), "");
 
   const auto sum = test::read_csv(dir_ / "summary.csv");
-  const std::vector<std::string> sh{"slope",    "status",           "fall_reason",    "fall_step",
-                                    "period_estimate", "lyapunov", "mean_step_period", "distinct_points"};
+  // The first eight columns keep their names (plots read them by name); the rest were added.
+  const std::vector<std::string> sh{"slope",          "status",           "fall_reason",     "fall_step",
+                                    "period_estimate", "lyapunov",        "mean_step_period", "distinct_points",
+                                    "regime",         "transient_steps",  "settled",         "lyapunov_error",
+                                    "lyapunov_steps", "gait",             "gait_spectral_radius"};
   EXPECT_EQ(sum.header, sh);
   ASSERT_EQ(sum.rows.size(), 22u);
   EXPECT_EQ(sum.text(0, "period_estimate"), "1");
@@ -93,6 +96,9 @@ TEST_F(BifurcationCli, BadInputGetsOneLineAndExitCode2) {
   expect_bad_input(base + "--slope-min 0.01 --slope-max 0.02 --slopes 0", "--slopes");
   expect_bad_input(base + "--slope-min 0.01 --slope-max 0.02 --slopes 5 --record 0", "--record");
   expect_bad_input(base + "--slope-min 0.01 --slope-max 0.02 --slopes 5 --transient -1", "--transient");
+  expect_bad_input(base + "--slope-min 0.01 --slope-max 0.02 --slopes 5 --transient-max -1", "--transient-max");
+  expect_bad_input(base + "--slope-min 0.01 --slope-max 0.02 --slopes 5 --lyapunov-steps 10", "--lyapunov-steps");
+  expect_bad_input(base + "--slope-min 0.01 --slope-max 0.02 --slopes 5 --mode continue --chunks 0", "--chunks");
   expect_bad_input(base + "--slope-min nan --slope-max 0.02 --slopes 5", "--slope-min");
   expect_bad_input(base + "--slope-min 0.01 --slope-max inf --slopes 5", "--slope-max");
   expect_bad_input(base + "--slope-min 0.01 --slope-max 0.02 --slopes 5 --init 0.2", "2 values");
@@ -150,6 +156,113 @@ TEST_F(BifurcationCli, CtrlCKeepsTheFinishedSlopesAndResumeCompletesThemIdentica
   EXPECT_FALSE(test::fs::exists(dir_ / "o.csv.partial"));
   EXPECT_FALSE(fs::exists(dir_ / "o.csv.partial.summary"));
   EXPECT_FALSE(fs::exists(dir_ / "o.csv.partial.meta.json"));
+}
+
+// Issue 12: next to a period doubling (a multiplier near -1) a 200-step transient has not decayed.
+// Both slopes start where the README's continuation had arrived at the previous grid slope; the
+// code as found labelled them "chaotic" (Lyapunov +0.033 and +0.049).
+TEST_F(BifurcationCli, TheTransientRunsUntilTheOrbitHasSettled) {
+  CliRun r = run("bifurcation --model arc-foot --slope-min 0.1389 --slope-max 0.1389 --slopes 1 "
+                 "--init 0.4978450917,-1.7316651723,3.9468694781 --out o.csv --summary s.csv --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["counts"]["period_1"], 1) << r.out;
+  auto sum = test::read_csv(dir_ / "s.csv");
+  EXPECT_EQ(sum.text(0, "regime"), "period");
+  EXPECT_EQ(sum.text(0, "settled"), "true");
+  EXPECT_GT(sum.num(0, "transient_steps"), 200);  // it needed more than the minimum
+  EXPECT_LT(sum.num(0, "lyapunov"), 0.0);
+  EXPECT_EQ(test::read_csv(dir_ / "o.csv").num(0, "step"), sum.num(0, "transient_steps") + 1);
+
+  r = run("bifurcation --model simplest --slope-min 0.01512 --slope-max 0.01512 --slopes 1 "
+          "--init 0.237045892,-0.231827488 --out o.csv --summary s.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  sum = test::read_csv(dir_ / "s.csv");
+  EXPECT_EQ(sum.text(0, "regime"), "period") << r.out;
+  EXPECT_EQ(sum.text(0, "period_estimate"), "2");
+  EXPECT_EQ(sum.text(0, "settled"), "true");
+}
+
+// Issue 12: an orbit that has not settled is chaotic only if its exponent is positive beyond its
+// uncertainty. With the transient fixed at 200 steps (--transient-max 0, as the code was), the
+// walk at 0.1389 is still converging; the code as found called its 64-step estimate of +0.033 chaos.
+TEST_F(BifurcationCli, AnUnsettledOrbitIsNotCalledChaoticWithoutAClearlyPositiveExponent) {
+  CliRun r = run("bifurcation --model arc-foot --slope-min 0.1389 --slope-max 0.1389 --slopes 1 --transient-max 0 "
+                 "--init 0.4978450917,-1.7316651723,3.9468694781 --out o.csv --summary s.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto sum = test::read_csv(dir_ / "s.csv");
+  EXPECT_EQ(sum.text(0, "settled"), "false");
+  EXPECT_EQ(sum.num(0, "transient_steps"), 200);
+  EXPECT_EQ(sum.text(0, "regime"), "unsettled") << r.out;
+  EXPECT_NE(r.out.find("unsettled"), std::string::npos) << r.out;
+  EXPECT_GE(sum.num(0, "lyapunov_steps"), 1100);
+  EXPECT_GT(sum.num(0, "lyapunov_error"), 0.0);
+  EXPECT_LE(sum.num(0, "lyapunov"), 3 * sum.num(0, "lyapunov_error"));
+  EXPECT_EQ(sum.text(0, "period_estimate"), "");
+
+  // Real chaos passes the test: the simplest walker at 0.0187 (exponent about +0.31).
+  r = run("bifurcation --model simplest --slope-min 0.0187 --slope-max 0.0187 --slopes 1 --out o.csv --summary s.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  sum = test::read_csv(dir_ / "s.csv");
+  EXPECT_EQ(sum.text(0, "regime"), "chaotic") << r.out;
+  EXPECT_EQ(sum.text(0, "settled"), "false");
+  EXPECT_GT(sum.num(0, "lyapunov"), 3 * sum.num(0, "lyapunov_error"));
+  EXPECT_NEAR(sum.num(0, "lyapunov"), 0.31, 0.1);
+}
+
+// Issue 12: the default chunking of --mode continue split the slopes into one chunk per thread,
+// so the diagram depended on the machine. Every file must be the same for any thread count.
+TEST_F(BifurcationCli, ThreadCountDoesNotChangeAnyOutput) {
+  for (const std::string mode : {"continue", "fixed"}) {
+    const std::string args = "bifurcation --model simplest --slope-min 0.0142 --slope-max 0.0182 --slopes 8 "
+                             "--record 16 --mode " + mode;
+    const CliRun one = run(args + " --threads 1 --out o1.csv --summary s1.csv");
+    ASSERT_EQ(one.code, 0) << one.err;
+    const CliRun two = run(args + " --threads 2 --out o2.csv --summary s2.csv");
+    ASSERT_EQ(two.code, 0) << two.err;
+    EXPECT_EQ(slurp(dir_ / "o1.csv"), slurp(dir_ / "o2.csv")) << mode;
+    EXPECT_EQ(slurp(dir_ / "s1.csv"), slurp(dir_ / "s2.csv")) << mode;
+    auto text = [](std::string s) { return s.substr(0, s.find("wrote")); };  // the file names differ
+    EXPECT_EQ(text(one.out), text(two.out)) << mode;
+    auto m1 = nlohmann::json::parse(slurp(dir_ / "o1.meta.json")), m2 = nlohmann::json::parse(slurp(dir_ / "o2.meta.json"));
+    EXPECT_EQ(m1["chunks"], m2["chunks"]) << mode;
+  }
+}
+
+// Issue 12: "fell" said nothing about whether a gait exists. From Table 3 state a the walker falls
+// at 0.03-0.06, where the period-1 gait continued from 0.078 exists and is stable: the start misses
+// its basin. By default the diagram starts on that gait and walks it.
+TEST_F(BifurcationCli, AFallSaysWhetherAStableGaitExistsThere) {
+  const std::string args = "bifurcation --model arc-foot --slope-min 0.03 --slope-max 0.06 --slopes 3 --out o.csv "
+                           "--summary s.csv --json";
+  CliRun r = run(args + " --init a");
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["counts"]["missed_gait"], 3) << r.out;
+  EXPECT_FALSE(j["counts"].contains("fell")) << r.out;
+  auto sum = test::read_csv(dir_ / "s.csv");
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(sum.text(i, "status"), "fell");
+    EXPECT_EQ(sum.text(i, "regime"), "missed_gait");
+    EXPECT_EQ(sum.text(i, "gait"), "stable");
+    EXPECT_LT(sum.num(i, "gait_spectral_radius"), 1.0);
+  }
+  r = run(args);  // the default start: each slope's gait
+  ASSERT_EQ(r.code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["counts"]["period_1"], 3) << r.out;
+  EXPECT_EQ(j["start_on_gait"], true);
+  sum = test::read_csv(dir_ / "s.csv");
+  EXPECT_EQ(sum.text(0, "transient_steps"), "200");  // on the gait from the first step
+
+  // Where the period-1 gait is unstable (past the simplest walker's cascade) a fall is "fell".
+  r = run("bifurcation --model simplest --slope-min 0.0195 --slope-max 0.0195 --slopes 1 --out o.csv --summary s.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  sum = test::read_csv(dir_ / "s.csv");
+  EXPECT_EQ(sum.text(0, "status"), "fell");
+  EXPECT_EQ(sum.text(0, "regime"), "fell");
+  EXPECT_EQ(sum.text(0, "gait"), "unstable");
+  EXPECT_NE(r.out.find("fell (no stable period-1 gait)"), std::string::npos) << r.out;
 }
 
 }  // namespace

@@ -17,7 +17,9 @@ struct BifurcationOptions {
   /// Slope grid, transient, record, chunks, Lyapunov, cluster tolerance. Its `start` is set from
   /// `init`, its `mode` from `mode` and its `threads` from the run context.
   analysis::OrbitDiagramOptions diagram;
-  std::string init = "default";       ///< start: default | a | b | v1,v2,... (section state)
+  /// start: default (each slope's period-1 gait, continued from the model's default start) | a | b |
+  /// v1,v2,... (section state)
+  std::string init = "default";
   std::string mode = "fixed";         ///< fixed (every slope from the start) | continue (from the previous slope)
   std::string controller = "passive";
   std::string out = "orbit.csv";      ///< orbit CSV, one row per recorded step
@@ -31,6 +33,7 @@ class BifurcationResult final : public JobResult {
   ModelPtr model;
   std::string controller;
   StartState start;
+  StartState gait_source;  ///< where the period-1 gait is continued from (the model's default start)
   analysis::OrbitDiagram orbits;
   long resumed_slopes = 0;
   nlohmann::json parameters;  ///< what the numbers depend on (checkpoint identity)
