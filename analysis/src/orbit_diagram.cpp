@@ -58,9 +58,14 @@ OrbitRegime regime(const SlopeOrbit& o) {
   if (o.period) return OrbitRegime::periodic;
   // Chaos only when the exponent is positive beyond its own uncertainty: near a bifurcation a
   // short estimate of a slowly converging orbit comes out slightly positive.
-  const bool positive = o.lyapunov_steps >= (kLyapunovMinBlocks + 1) * kLyapunovBlock && o.lyapunov > 0.0 &&
-                        o.lyapunov > kLyapunovSigmas * o.lyapunov_error;
-  return positive ? OrbitRegime::chaotic : OrbitRegime::unsettled;
+  const long blocks = o.lyapunov_steps / kLyapunovBlock - 1;  // the warm-up block does not count
+  return lyapunov_beyond_zero(o.lyapunov, o.lyapunov_error, blocks) ? OrbitRegime::chaotic : OrbitRegime::unsettled;
+}
+
+bool lyapunov_beyond_zero(double mean, double error, long blocks, int sign) {
+  const double m = sign * mean;
+  return blocks >= kLyapunovMinBlocks && m > 0.0 && m > kLyapunovSigmas * error &&
+         m * static_cast<double>(blocks * kLyapunovBlock) >= kLyapunovMinEFolds;
 }
 
 namespace {
@@ -252,7 +257,7 @@ double LyapunovBlocks::error() const {
 double LyapunovBlocks::benettin() const { return steps_ > 0 ? total_ / static_cast<double>(steps_) : NAN; }
 
 bool LyapunovBlocks::decided() const {
-  return ok_ && blocks() >= kLyapunovMinBlocks && std::abs(mean()) > kLyapunovSigmas * error();
+  return ok_ && (lyapunov_beyond_zero(mean(), error(), blocks(), 1) || lyapunov_beyond_zero(mean(), error(), blocks(), -1));
 }
 
 // ---- the period-1 gait over the grid -------------------------------------------------------

@@ -208,7 +208,7 @@ void BifurcationResult::report(std::ostream& os) const {
   if (counts.count("unsettled"))
     os << "unsettled: no stable cycle within " << opt.cluster_tol << " after " << opt.transient_cap()
        << " steps, and the Lyapunov exponent is not positive beyond " << analysis::kLyapunovSigmas
-       << " standard errors\n";
+       << " standard errors and " << analysis::kLyapunovMinEFolds << " e-folds over its estimate\n";
   if (counts.count("fell"))
     os << "fell (no stable period-1 gait): Newton, continued from " << gait_source.source
        << ", finds none or only an unstable one at these slopes\n";

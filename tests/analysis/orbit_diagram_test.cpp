@@ -359,6 +359,35 @@ TEST(OrbitDiagram, LyapunovBlocksGiveTheExponentWithItsUncertainty) {
   EXPECT_EQ(regime(o), OrbitRegime::chaotic);
   o.lyapunov_steps = 64;  // too short an estimate to decide anything
   EXPECT_EQ(regime(o), OrbitRegime::unsettled);
+  // Many standard errors above zero, but 0.025 e-folds over 1000 steps: a slow drift, not chaos.
+  o.lyapunov_steps = 1100;
+  o.lyapunov = 2.5e-5;
+  o.lyapunov_error = 3.5e-6;
+  EXPECT_EQ(regime(o), OrbitRegime::unsettled);
+}
+
+// The arc-foot walker 1e-5 past its period doubling, started just off its (barely) unstable gait:
+// the walk drifts away from it for thousands of steps at a rate of about 1e-4 per step, which a
+// block estimate measures as a small positive exponent many standard errors from zero.
+TEST(OrbitDiagram, ASlowDepartureFromAnUnstableGaitIsNotChaos) {
+  const ModelPtr model = make_model("arc-foot");
+  StepMap map(model);
+  PassiveController ctl;
+  OrbitDiagramOptions o;
+  o.slope_min = o.slope_max = 0.13988721804511278;  // grid slope 276 of 400 over [0.005, 0.2]
+  o.start = kArcGait;
+  o.gait_guess = kArcGait;
+  o.gait_slope = 0.078;
+  o.transient_max = 2000;
+  o.lyapunov_steps = 2000;
+  const std::vector<SlopeGait> g = period_one_gaits(map, ctl, o);
+  ASSERT_EQ(g[0].status, GaitStatus::unstable);
+  EXPECT_LT(g[0].spectral_radius, 1.001);
+  const SlopeOrbit s = orbit_at_slope(map, ctl, 0, o.slope_min, gait_start(g, 0, *model, o), o);
+  ASSERT_FALSE(s.fell());
+  EXPECT_FALSE(s.settled);
+  EXPECT_LT(std::abs(s.lyapunov), 1e-3);
+  EXPECT_EQ(regime(s), OrbitRegime::unsettled) << s.lyapunov << " +- " << s.lyapunov_error;
 }
 
 TEST(OrbitDiagram, PeriodOneGaitIsContinuedOverTheGrid) {

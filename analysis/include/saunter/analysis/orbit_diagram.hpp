@@ -89,8 +89,15 @@ struct OrbitDiagramOptions {
 /// Block length and minimum block count of the Lyapunov estimate of an unsettled orbit.
 inline constexpr long kLyapunovBlock = 100;
 inline constexpr long kLyapunovMinBlocks = 10;
-/// An exponent is told from zero when it is this many standard errors away from it.
+/// An exponent is told from zero when it is this many standard errors away from it, and when a
+/// perturbation growing (or shrinking) at that rate changes by at least kLyapunovMinEFolds
+/// e-folds over the blocks behind it: a slow departure from an unstable cycle has a positive
+/// exponent of 1e-5 that is many standard errors from zero and still says nothing of chaos.
 inline constexpr double kLyapunovSigmas = 3.0;
+inline constexpr double kLyapunovMinEFolds = 10.0;
+/// Whether a block estimate `mean` +- `error` over `blocks` blocks (warm-up not counted) is
+/// positive (or negative, `sign` -1) beyond its uncertainty by the rules above.
+bool lyapunov_beyond_zero(double mean, double error, long blocks, int sign = 1);
 
 /// The period-1 gait at one slope of the grid, as period_one_gaits found it.
 enum class GaitStatus {
@@ -147,7 +154,7 @@ struct SlopeOrbit {
 /// How a slope is classified in summaries.
 enum class OrbitRegime {
   periodic,     ///< settled on a stable cycle
-  chaotic,      ///< did not settle; exponent positive beyond its uncertainty
+  chaotic,      ///< did not settle; exponent positive beyond its uncertainty (lyapunov_beyond_zero)
   unsettled,    ///< did not settle; exponent not positive beyond its uncertainty (or not computed)
   fell,         ///< fell, and no stable period-1 gait was found at this slope
   missed_gait,  ///< fell, though a stable period-1 gait exists here: the start is outside its basin
@@ -172,7 +179,7 @@ class LyapunovBlocks {
   double error() const;
   /// Benettin's estimate over every step added (warm-up included).
   double benettin() const;
-  /// At least kLyapunovMinBlocks blocks and |mean| > kLyapunovSigmas x error: the sign is known.
+  /// The sign is known (lyapunov_beyond_zero either way).
   bool decided() const;
   /// Whether the tangent vector has stayed finite.
   bool ok() const { return ok_; }
