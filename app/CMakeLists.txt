@@ -17,6 +17,16 @@ add_library(saunter_app
   src/learning_setup.cpp
   src/train_job.cpp
   src/learning_study_job.cpp
+  src/plot_job.cpp
+  src/detail/csv_table.cpp
+  src/detail/gnuplot_script.cpp
+  src/detail/gnuplot_process.cpp
+  src/detail/plot_style.cpp
+  src/detail/figures.cpp
+  src/detail/figures_walk.cpp
+  src/detail/figures_orbit.cpp
+  src/detail/figures_basin.cpp
+  src/detail/figures_learning.cpp
 )
 add_library(saunter::app ALIAS saunter_app)
 target_include_directories(saunter_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -17,5 +17,6 @@ Command add_basin_sweep(CLI::App& app);
 Command add_evaluate(CLI::App& app);
 Command add_train(CLI::App& app);
 Command add_learning_study(CLI::App& app);
+Command add_plot(CLI::App& app);
 
 }  // namespace saunter::cli

@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   add("train", "train a hip-torque policy: DDPG with prioritized replay, or Ape-X DPG", add_train);
   add("learning-study", "the seed's Table 2 study: each noise allocation for several seeds, time to learn",
       add_learning_study);
+  add("plot", "the standard figure of a CSV saunter wrote, with the gnuplot script that draws it", add_plot);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

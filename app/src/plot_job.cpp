@@ -1,0 +1,327 @@
+#include "saunter/app/plot_job.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <cstdlib>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <ostream>
+#include <sstream>
+
+#include "detail/csv_table.hpp"
+#include "detail/figures.hpp"
+#include "detail/gnuplot_process.hpp"
+#include "detail/gnuplot_script.hpp"
+#include "saunter/io/run_metadata.hpp"
+#include "saunter/util/format.hpp"
+#include "saunter/util/io_error.hpp"
+#include "saunter/util/option_error.hpp"
+#include "saunter/util/output_path.hpp"
+#include "saunter/util/parse_number.hpp"
+
+namespace saunter::app {
+namespace {
+
+namespace fs = std::filesystem;
+using detail::gp_str;
+
+std::string known_kinds() {
+  std::string s;
+  for (const auto& k : detail::figure_kinds()) s += (s.empty() ? "" : ", ") + k;
+  return s;
+}
+
+// The meta.json of a CSV, or nullopt if there is none; throws on one that is not JSON.
+std::optional<nlohmann::json> read_meta(const fs::path& csv, const std::string& field) {
+  const fs::path mp = meta_path_for(csv);
+  std::error_code ec;
+  if (!fs::is_regular_file(mp, ec)) return std::nullopt;
+  std::ifstream in(mp);
+  nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.is_object())
+    throw OptionError(field, csv.string(), "its " + mp.filename().string() + " is not a JSON object");
+  return j;
+}
+
+std::string meta_kind(const nlohmann::json& j) {
+  return j.contains("kind") && j["kind"].is_string() ? j["kind"].get<std::string>() : "";
+}
+
+// A file the figure uses beside the input: the one its meta.json names, else the one whose
+// meta.json has the wanted kind and the same command line (the same run wrote both).
+std::optional<fs::path> find_companion(const fs::path& csv, const nlohmann::json& meta, const detail::Companion& c) {
+  const fs::path dir = csv.parent_path().empty() ? fs::path(".") : csv.parent_path();
+  std::error_code ec;
+  auto fits = [&](const fs::path& p) {
+    if (!fs::is_regular_file(p, ec) || fs::equivalent(p, csv, ec)) return false;
+    const fs::path mp = meta_path_for(p);
+    std::ifstream in(mp);
+    const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    return j.is_object() && meta_kind(j) == c.kind;
+  };
+  if (meta.contains(c.meta_field) && meta[c.meta_field].is_string()) {
+    const fs::path named = dir / fs::path(meta[c.meta_field].get<std::string>()).filename();
+    if (fits(named)) return named;
+  }
+  const std::string line = meta.contains("command_line") && meta["command_line"].is_string()
+                               ? meta["command_line"].get<std::string>() : "";
+  if (line.empty()) return std::nullopt;
+  std::vector<fs::path> found;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.size() < 10 || name.compare(name.size() - 10, 10, ".meta.json") != 0) continue;
+    std::ifstream in(it->path());
+    const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    if (!j.is_object() || meta_kind(j) != c.kind || !j.contains("file") || !j["file"].is_string()) continue;
+    if (!j.contains("command_line") || j["command_line"] != line) continue;
+    const fs::path p = dir / fs::path(j["file"].get<std::string>()).filename();
+    if (fits(p)) found.push_back(p);
+  }
+  std::sort(found.begin(), found.end());
+  if (found.empty()) return std::nullopt;
+  return found.front();
+}
+
+// How the script's folder names `p`.
+std::string relative_to(const fs::path& p, const fs::path& dir) {
+  std::error_code ec;
+  const fs::path a = fs::weakly_canonical(fs::absolute(p, ec), ec);
+  const fs::path b = fs::weakly_canonical(fs::absolute(dir.empty() ? fs::path(".") : dir, ec), ec);
+  fs::path rel = a.lexically_relative(b);
+  return rel.empty() ? a.string() : rel.string();
+}
+
+std::string short_controller(const std::string& name) {
+  for (const char* prefix : {"policy:", "linear:"})
+    if (name.rfind(prefix, 0) == 0) return prefix + fs::path(name.substr(std::string(prefix).size())).filename().string();
+  return name;
+}
+
+std::string json_str(const nlohmann::json& j, std::initializer_list<const char*> path) {
+  const nlohmann::json* p = &j;
+  for (const char* k : path) {
+    if (!p->is_object() || !p->contains(k)) return "";
+    p = &(*p)[k];
+  }
+  return p->is_string() ? p->get<std::string>() : "";
+}
+
+std::string format_of_extension(const fs::path& p) {
+  std::string e = p.extension().string();
+  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (e == ".png" || e == ".svg" || e == ".pdf") return e.substr(1);
+  return "";
+}
+
+std::string terminal_line(const std::string& format, double w, double h) {
+  std::ostringstream s;
+  if (format == "pdf")
+    s << "set terminal pdfcairo size " << format_g(w, 4) << "in," << format_g(h, 4)
+      << "in noenhanced font 'Sans,9' linewidth 1 background rgb 'white'";
+  else
+    s << "set terminal " << (format == "svg" ? "svg" : "pngcairo") << " size " << std::lround(w) << ","
+      << std::lround(h) << " noenhanced font 'Sans,13' linewidth 1.2 background rgb 'white'";
+  return s.str();
+}
+
+}  // namespace
+
+const std::vector<std::string>& plot_kinds() { return detail::figure_kinds(); }
+
+PlotResult run_plot(const PlotOptions& o, const RunContext& ctx) {
+  // Every input is checked, and the script made, before gnuplot runs or anything is written.
+  PlotResult r;
+  r.options = o;
+  std::error_code ec;
+  const fs::path input(o.input);
+  if (o.input.empty()) throw OptionError("input", "", "must name a CSV file written by saunter");
+  if (!fs::exists(input, ec)) throw OptionError("input", o.input, "no such file");
+  if (!fs::is_regular_file(input, ec)) throw OptionError("input", o.input, "is not a regular file");
+  const auto meta = read_meta(input, "input");
+  if (!meta)
+    throw OptionError("input", o.input,
+                      "has no " + meta_path_for(input).filename().string() +
+                          " beside it (saunter plot draws the CSV files saunter writes, by the kind their meta.json records)");
+  r.kind = meta_kind(*meta);
+  if (r.kind.empty())
+    throw OptionError("input", o.input,
+                      "its " + meta_path_for(input).filename().string() +
+                          " has no \"kind\" (written by an older saunter? rerun the command that made it)");
+  const auto& kinds = detail::figure_kinds();
+  if (std::find(kinds.begin(), kinds.end(), r.kind) == kinds.end())
+    throw OptionError("input", o.input,
+                      "its " + meta_path_for(input).filename().string() + " has kind '" + r.kind +
+                          "', which has no figure (kinds with one: " + known_kinds() + ")");
+
+  // Format and figure path.
+  require_option(o.format.empty() || o.format == "png" || o.format == "svg" || o.format == "pdf", "format", o.format,
+                 "must be png, svg or pdf");
+  if (!o.out.empty()) {
+    const std::string ext = format_of_extension(o.out);
+    if (!o.format.empty() && !ext.empty() && ext != o.format)
+      throw OptionError("format", o.format, "differs from the extension of {out} " + o.out);
+    if (o.format.empty() && ext.empty())
+      throw OptionError("out", o.out, "has no .png, .svg or .pdf extension (or give {format})");
+    r.format = o.format.empty() ? ext : o.format;
+    r.figure = o.out;
+  } else {
+    r.format = o.format.empty() ? "png" : o.format;
+    r.figure = sibling_path(input, "." + r.format);
+    // Keep the basin command's own image (basin.png beside basin.csv).
+    if (json_str(*meta, {"image", "file"}) == r.figure.filename().string())
+      r.figure = sibling_path(input, "_figure." + r.format);
+  }
+  r.script = sibling_path(r.figure, ".gp");
+  check_output_path("out", r.figure);
+  check_output_path("script", r.script);
+  check_distinct_outputs("input", input, "out", r.figure);
+  check_distinct_outputs("input", input, "script", r.script);
+  check_distinct_outputs("input", meta_path_for(input), "out", r.figure);
+
+  // The data: the CSV, and the files beside it that its figure uses.
+  const fs::path dir = r.figure.parent_path();
+  detail::FigureRequest req;
+  req.kind = r.kind;
+  req.data = {"datafile", relative_to(input, dir), detail::CsvTable::read(input), *meta};
+  for (const auto& c : detail::figure_companions(r.kind)) {
+    const auto p = find_companion(input, *meta, c);
+    if (!p) continue;
+    check_distinct_outputs("input", *p, "out", r.figure);
+    auto m = read_meta(*p, "input");
+    req.beside[c.kind] = {c.var, relative_to(*p, dir), detail::CsvTable::read(*p), m ? *m : nlohmann::json::object()};
+    r.uses.push_back(p->lexically_normal().string());
+  }
+  req.model = json_str(*meta, {"model", "name"});
+  if (req.model.empty()) req.model = json_str(*meta, {"parameters", "model"});
+  if (req.model.empty()) req.model = json_str(*meta, {"parameters", "training", "model"});
+  req.controller = short_controller(json_str(*meta, {"controller", "name"}));
+  const detail::Figure fig = detail::make_figure(req);
+  r.panels = fig.rows * fig.cols;
+  r.note = fig.note;
+
+  // Size: given, or by the panels.
+  const bool pdf = r.format == "pdf";
+  if (!o.size.empty()) {
+    std::string s = o.size;
+    for (char& c : s)
+      if (c == 'x' || c == 'X') c = ',';
+    const std::vector<double> wh = parse_double_list(s, "size");
+    require_option(wh.size() == 2, "size", o.size, "must be W,H");
+    const double lo = pdf ? 1 : 100, hi = pdf ? 100 : 20000;
+    require_option(wh[0] >= lo && wh[0] <= hi && wh[1] >= lo && wh[1] <= hi, "size", o.size,
+                   pdf ? "must be in [1, 100] inches a side for pdf" : "must be in [100, 20000] pixels a side");
+    r.width = wh[0];
+    r.height = wh[1];
+  } else {
+    r.width = fig.scale * (pdf ? (fig.cols > 1 ? 9.0 : 5.5) : (fig.cols > 1 ? 1300 : 820));
+    r.height = fig.scale * (pdf ? (fig.rows == 1 ? 3.8 : fig.rows == 2 ? 6.0 : 8.0)
+                                : (fig.rows == 1 ? 580 : fig.rows == 2 ? 900 : 1250));
+  }
+
+  const auto gp = detail::find_gnuplot();
+  if (!gp) {
+    const char* env = std::getenv("SAUNTER_GNUPLOT");
+    throw std::invalid_argument(env && *env ? std::string("SAUNTER_GNUPLOT=") + env + " is not an executable gnuplot"
+                                            : std::string("gnuplot is not installed (no gnuplot on PATH): install "
+                                                          "gnuplot-nox (Debian: apt-get install gnuplot-nox) or set "
+                                                          "SAUNTER_GNUPLOT to its path"));
+  }
+  r.gnuplot = *gp;
+
+  // The script: what made it, how to rerun it, the names it reads and writes, the common look,
+  // then the figure.
+  std::ostringstream s;
+  s << "# saunter plot: the " << r.kind << " figure of " << input.filename().string() << " (saunter " << saunter_version()
+    << ")\n";
+  if (!ctx.command_line.empty()) s << "# made by: " << ctx.command_line << "\n";
+  if (const std::string made = json_str(*meta, {"command_line"}); !made.empty()) s << "# data made by: " << made << "\n";
+  s << "#\n# Redraw: gnuplot " << r.script.filename().string() << "   (from any folder: names are relative to this one)\n";
+  s << "# Another file: gnuplot -e \"outfile='other." << r.format << "'\" " << r.script.filename().string()
+    << "; another format: change 'set terminal' below\n";
+  s << "# (pngcairo, svg, pdfcairo) and the extension of outfile. Columns are read by name: column('slope').\n\n";
+  s << "script_dir = ''\n";
+  s << "if (exists('ARG0')) { do for [i = strlen(ARG0):1:-1] { if (script_dir eq '' && ARG0[i:i] eq '/') { script_dir = ARG0[1:i] } } }\n";
+  s << "if (script_dir ne '') { cd script_dir }\n";
+  s << "if (!exists('datafile')) { datafile = " << gp_str(req.data.ref) << " }\n";
+  for (const auto& [k, d] : req.beside) s << "if (!exists('" << d.var << "')) { " << d.var << " = " << gp_str(d.ref) << " }\n";
+  s << "if (!exists('outfile')) { outfile = " << gp_str(r.figure.filename().string()) << " }\n\n";
+  s << terminal_line(r.format, r.width, r.height) << "\n";
+  s << "set output outfile\nset encoding utf8\n";
+  s << "set datafile separator comma\nset datafile columnheaders\n";
+  s << "# A curve selects its rows by giving the others NaN: skipped, so curves of interleaved rows stay joined.\n";
+  s << "set datafile missing NaN\n";
+  s << "set grid back lc rgb '#E0E0E0' lw 1\nset border lw 1.2\nset key noautotitle\n\n";
+  s << "# ---- the figure ----\n" << fig.body;
+  s << "unset output\n";
+  r.script_text = s.str();
+  return r;
+}
+
+void PlotResult::write() const {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string suffix = ".tmp." + std::to_string(::getpid());
+  fs::path fig_tmp = figure, script_tmp = script;
+  fig_tmp += suffix;
+  script_tmp += suffix;
+  std::error_code ec;
+  const fs::path dir = figure.parent_path();
+  if (!dir.empty()) fs::create_directories(dir, ec);
+  struct Cleanup {
+    std::vector<fs::path> paths;
+    ~Cleanup() {
+      std::error_code e;
+      for (const auto& p : paths) fs::remove(p, e);
+    }
+  } cleanup{{fig_tmp, script_tmp}};
+  {
+    std::ofstream out(script_tmp);
+    out << script_text;
+    out.close();
+    if (!out) throw IoError(script, "cannot be written");
+  }
+  const detail::ProcessOutcome run = detail::run_process(
+      gnuplot, {"-e", "outfile = " + gp_str(fig_tmp.filename().string()), script_tmp.filename().string()}, dir);
+  if (run.exit_code != 0 || !fs::is_regular_file(fig_tmp, ec) || fs::file_size(fig_tmp, ec) == 0) {
+    std::string why = run.exit_code == 0 ? "it wrote no figure" : detail::gnuplot_error_line(run.errors);
+    for (std::size_t at; (at = why.find(script_tmp.filename().string())) != std::string::npos;)
+      why.replace(at, script_tmp.filename().string().size(), script.filename().string());
+    throw std::runtime_error("gnuplot (" + gnuplot.string() + ") failed on the " + kind + " figure of " + options.input +
+                             ": " + why);
+  }
+  fs::rename(fig_tmp, figure, ec);
+  if (ec) throw IoError(figure, "cannot replace it with " + fig_tmp.filename().string() + ": " + ec.message());
+  fs::rename(script_tmp, script, ec);
+  if (ec) throw IoError(script, "cannot replace it with " + script_tmp.filename().string() + ": " + ec.message());
+  elapsed_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+nlohmann::json PlotResult::json() const {
+  nlohmann::json j;
+  j["input"] = options.input;
+  j["kind"] = kind;
+  j["figure"] = figure.string();
+  j["script"] = script.string();
+  j["format"] = format;
+  j["panels"] = panels;
+  j["size"] = {width, height};
+  j["size_unit"] = format == "pdf" ? "in" : "px";
+  j["uses"] = uses;
+  j["note"] = note.empty() ? nlohmann::json(nullptr) : nlohmann::json(note);
+  j["gnuplot"] = gnuplot.string();
+  j["elapsed_seconds"] = elapsed_seconds;
+  return j;
+}
+
+void PlotResult::report(std::ostream& os) const {
+  os << "wrote " << figure.string() << " (" << kind << " figure of " << options.input;
+  for (const auto& u : uses) os << " and " << u;
+  if (!note.empty()) os << "; " << note;
+  os << ") and its script " << script.string() << " in " << std::fixed << std::setprecision(2) << elapsed_seconds
+     << " s\n";
+}
+
+}  // namespace saunter::app
