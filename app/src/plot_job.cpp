@@ -117,6 +117,28 @@ std::string format_of_extension(const fs::path& p) {
   return "";
 }
 
+// The gnuplot to run, checked to have the cairo terminal of `format` (Debian's gnuplot-nox has
+// them; a gnuplot built without cairo would fail only after the script had been written).
+fs::path usable_gnuplot(const std::string& format) {
+  const char* env = std::getenv("SAUNTER_GNUPLOT");
+  const bool from_env = env && *env;
+  const auto gp = detail::find_gnuplot();
+  if (!gp) {
+    if (from_env) throw OptionError("SAUNTER_GNUPLOT", env, "is not an executable gnuplot");
+    throw OptionError("gnuplot", "",
+                      "not found on PATH: install gnuplot-nox (Debian: apt-get install gnuplot-nox) or set "
+                      "SAUNTER_GNUPLOT to its path");
+  }
+  const std::string terminal = format == "pdf" ? "pdfcairo" : format == "svg" ? "svg" : "pngcairo";
+  const detail::ProcessOutcome probe = detail::run_process(*gp, {"-e", "set terminal " + terminal}, {});
+  if (probe.exit_code != 0)
+    throw OptionError(from_env ? "SAUNTER_GNUPLOT" : "gnuplot", gp->string(),
+                      "cannot draw " + format + " ('set terminal " + terminal +
+                          "' failed: " + detail::gnuplot_error_line(probe.errors) +
+                          "); install gnuplot-nox, which has the cairo terminals");
+  return *gp;
+}
+
 std::string terminal_line(const std::string& format, double w, double h) {
   std::ostringstream s;
   if (format == "pdf")
@@ -156,6 +178,11 @@ PlotResult run_plot(const PlotOptions& o, const RunContext& ctx) {
     throw OptionError("input", o.input,
                       "its " + meta_path_for(input).filename().string() + " has kind '" + r.kind +
                           "', which has no figure (kinds with one: " + known_kinds() + ")");
+  // basin.png and basin.csv share basin.meta.json: the kind is the CSV's, not the image's.
+  if (const std::string file = json_str(*meta, {"file"}); !file.empty() && file != input.filename().string())
+    throw OptionError("input", o.input,
+                      "its " + meta_path_for(input).filename().string() + " describes " + file + ", not " +
+                          input.filename().string() + " (plot the CSV it names)");
 
   // Format and figure path.
   require_option(o.format.empty() || o.format == "png" || o.format == "svg" || o.format == "pdf", "format", o.format,
@@ -218,19 +245,12 @@ PlotResult run_plot(const PlotOptions& o, const RunContext& ctx) {
     r.height = wh[1];
   } else {
     r.width = fig.scale * (pdf ? (fig.cols > 1 ? 9.0 : 5.5) : (fig.cols > 1 ? 1300 : 820));
-    r.height = fig.scale * (pdf ? (fig.rows == 1 ? 3.8 : fig.rows == 2 ? 6.0 : 8.0)
-                                : (fig.rows == 1 ? 580 : fig.rows == 2 ? 900 : 1250));
+    r.height = fig.scale * (pdf ? (fig.rows == 1 ? 3.8 : fig.rows == 2 ? 6.0 : fig.rows == 3 ? 8.0 : 10.0)
+                                : (fig.rows == 1 ? 580 : fig.rows == 2 ? 900 : fig.rows == 3 ? 1250 : 1550));
+    if (fig.aspect > 0) r.height = r.width * fig.aspect;
   }
 
-  const auto gp = detail::find_gnuplot();
-  if (!gp) {
-    const char* env = std::getenv("SAUNTER_GNUPLOT");
-    throw std::invalid_argument(env && *env ? std::string("SAUNTER_GNUPLOT=") + env + " is not an executable gnuplot"
-                                            : std::string("gnuplot is not installed (no gnuplot on PATH): install "
-                                                          "gnuplot-nox (Debian: apt-get install gnuplot-nox) or set "
-                                                          "SAUNTER_GNUPLOT to its path"));
-  }
-  r.gnuplot = *gp;
+  r.gnuplot = usable_gnuplot(r.format);
 
   // The script: what made it, how to rerun it, the names it reads and writes, the common look,
   // then the figure.

@@ -76,6 +76,14 @@ std::string title_line(const FigureRequest& r, const std::string& what) {
          (t.find('\n') == std::string::npos ? "3" : "4.5") + "\n";
 }
 
+std::string slope_xrange(const nlohmann::json& meta, double pad) {
+  const auto number = [&](const char* k) { return meta.contains(k) && meta[k].is_number(); };
+  if (!number("slope_min") || !number("slope_max")) return "set autoscale x\n";
+  const double lo = meta["slope_min"].get<double>(), hi = meta["slope_max"].get<double>();
+  if (!(lo < hi)) return "set autoscale x\n";
+  return "set xrange [" + gp_num(lo - pad * (hi - lo)) + ":" + gp_num(hi + pad * (hi - lo)) + "]\n";
+}
+
 std::string plot_command(const std::vector<std::string>& clauses) {
   if (clauses.empty()) return "plot NaN notitle\n";
   std::string s = "plot ";
@@ -104,14 +112,14 @@ std::string plot_with_key_below(const std::vector<std::string>& clauses) {
 }
 
 std::string stacked_panels(const FigureRequest& r, int rows, const std::string& what,
-                           const std::vector<std::string>& keys) {
+                           const std::vector<std::string>& keys, double left, double canvas) {
   std::size_t key_chars = 0;
   for (const auto& k : keys) key_chars = std::max(key_chars, display_chars(k));
-  // The key's width on the default canvas (820 px, 13 pt type): about 8.6 px a character plus the sample.
+  // The key's width at 13 pt type: about 8.6 px a character plus the sample.
   const double right =
-      key_chars == 0 ? 0.95 : std::clamp(0.96 - (8.6 * static_cast<double>(key_chars) + 75.0) / 820.0, 0.45, 0.8);
+      key_chars == 0 ? 0.95 : std::clamp(0.96 - (8.6 * static_cast<double>(key_chars) + 75.0) / canvas, 0.45, 0.8);
   return "set multiplot layout " + std::to_string(rows) + ",1 title " + gp_str(figure_title(r, what)) +
-         "\nset lmargin at screen 0.13\nset rmargin at screen " + format_g(right, 3) + "\n";
+         "\nset lmargin at screen " + format_g(left, 3) + "\nset rmargin at screen " + format_g(right, 3) + "\n";
 }
 
 }  // namespace saunter::app::detail

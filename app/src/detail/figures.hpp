@@ -32,6 +32,7 @@ struct Figure {
   std::string body;         ///< gnuplot commands after the common preamble (terminal, CSV format)
   std::string note;         ///< what the reader should know (e.g. "the middle layer of 5")
   double scale = 1;         ///< of the default canvas (a basin map needs more room than a curve)
+  double aspect = 0;        ///< height / width of the canvas if > 0 (a map of cells fits its shape)
 };
 
 /// A file beside a CSV that the figure of its kind uses: its kind, and the meta.json field of the
@@ -63,9 +64,14 @@ std::string figure_title(const FigureRequest& r, const std::string& what);
 std::string title_line(const FigureRequest& r, const std::string& what);
 /// "set multiplot layout rows,1 title ..." with the same left and right margins on every panel so
 /// that stacked axes line up, and room on the right for keys outside the panels with entries `keys`.
+/// `left`: the left margin (screen fraction), wider when the y tics are words; `canvas`: the
+/// canvas width in pixels at the default size (820, or 984 for a figure of scale 1.2).
 std::string stacked_panels(const FigureRequest& r, int rows, const std::string& what,
-                           const std::vector<std::string>& keys);
+                           const std::vector<std::string>& keys, double left = 0.13, double canvas = 820);
 
+/// "set xrange [lo:hi]" from meta.json's slope_min and slope_max, widened by `pad` of the range on
+/// each side (so that symbols at the ends are not cut by the border); "set autoscale x" without them.
+std::string slope_xrange(const nlohmann::json& meta, double pad = 0);
 /// "plot c1, \\ c2, ...\n" ("plot NaN notitle" for none).
 std::string plot_command(const std::vector<std::string>& clauses);
 /// The key below the plot, with a bottom margin that leaves room for its rows and the x label

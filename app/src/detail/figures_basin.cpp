@@ -152,12 +152,19 @@ Figure basin_cells_figure(const FigureRequest& r) {
   if (d.meta.contains("slope") && d.meta["slope"].is_number())
     what += " at slope " + format_g(d.meta["slope"].get<double>(), 6) + " rad";
   if (d.meta.contains("method") && d.meta["method"].is_string()) what += ", " + d.meta["method"].get<std::string>();
-  what += ", " + std::to_string(nx) + (dim > 1 ? " × " + std::to_string(ny) : std::string()) + " cells";
+  what += ", " + std::to_string(nx);
+  for (int k = 1; k < dim; ++k) what += " × " + std::to_string(axes[static_cast<std::size_t>(k)].cells);
+  what += " cells";
   Figure f;
   if (dim > 2) {
     f.note = "the middle layer (" + std::to_string(mid + 1) + " of " + std::to_string(axes[2].cells) + ") of the 3-axis box";
-    what += "; middle layer " + axes[2].name + " = " + format_g(axes[2].centre(mid), 4) + " (" + std::to_string(mid + 1) +
-            " of " + std::to_string(axes[2].cells) + ")";
+    // "θ̇₂ [rad/s]" -> "θ̇₂ = 0.391 rad/s": the layer's value with its unit.
+    const std::string label = axis_title(axes[2], r.model);
+    const auto open = label.find(" [");
+    const std::string unit = open == std::string::npos ? "" : " " + label.substr(open + 2, label.size() - open - 3);
+    what += "; middle layer " + (open == std::string::npos ? axes[2].name : label.substr(0, open)) + " = " +
+            format_g(axes[2].centre(mid), 4) + unit + " (" + std::to_string(mid + 1) + " of " +
+            std::to_string(axes[2].cells) + ")";
   }
   s << title_line(r, what);
   s << colour_functions();
@@ -220,6 +227,17 @@ Figure basin_cells_figure(const FigureRequest& r) {
   s << "\n";
   f.body = s.str();
   f.scale = 1.2;
+  // The canvas follows the map's shape: on the default 984 px canvas the map gets what the left
+  // margin and the key (about 8.6 px a character) leave of the width; the title and x label
+  // take about 190 px of the height, and the key must fit beside the map.
+  std::size_t key_chars = 0, key_rows = 0;
+  for (const auto& c : clauses)
+    if (const auto at = c.find(" title '"); at != std::string::npos)
+      key_chars = std::max(key_chars, c.size() - at - 9), ++key_rows;
+  const double map_w = std::max(300.0, 984.0 - 130.0 - (8.6 * static_cast<double>(key_chars) + 90.0));
+  const double ratio = dim > 1 ? static_cast<double>(ny) / static_cast<double>(nx) : 0.12;
+  const double height = std::clamp(map_w * ratio + 190.0, 24.0 * static_cast<double>(key_rows) + 190.0, 1300.0);
+  f.aspect = std::max(300.0, height) / 984.0;
   return f;
 }
 
@@ -265,10 +283,7 @@ Figure basin_sweep_figure(const FigureRequest& r) {
   for (const char* c : {"slope", "outcome", "fraction"}) require_column(d, c, r.kind);
   std::ostringstream s;
   s << title_line(r, "basin size over slope");
-  if (d.meta.contains("slope_min") && d.meta.contains("slope_max") && d.meta["slope_min"].is_number() &&
-      d.meta["slope_max"].is_number() && d.meta["slope_min"].get<double>() < d.meta["slope_max"].get<double>())
-    s << "set xrange [" << gp_num(d.meta["slope_min"].get<double>()) << ":" << gp_num(d.meta["slope_max"].get<double>())
-      << "]\n";
+  s << slope_xrange(d.meta, 0.03);
   s << "set xlabel " << gp_str(axis_label("slope", r.model)) << "\n";
   std::string of = "basin fraction";
   if (d.meta.contains("fraction_of") && d.meta["fraction_of"].is_string())

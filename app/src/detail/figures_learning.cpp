@@ -65,6 +65,38 @@ std::string preset_tics(const std::vector<std::string>& presets) {
   return t + ")\nset xrange [-0.6:" + format_g(static_cast<double>(presets.size()) - 0.4, 6) + "]\n";
 }
 
+// The walks from Table 3 states a and b: one row of symbols per state, the controllers side by side
+// in each row, the symbol saying how the walk ended.
+std::string table3_panel(const FigureData& d, const std::vector<std::string>& names,
+                         const std::map<std::string, std::string>& select, const std::map<std::string, LineStyle>& styles) {
+  std::ostringstream s;
+  s << "unset logscale y\nset yrange [-0.6:1.6]\nset ytics ('b' 0, 'a' 1)\nset ylabel 'Table 3 start'\n";
+  s << "set key outside right top\n";
+  const double n = static_cast<double>(names.size());
+  std::vector<std::string> clauses;
+  s << "# the symbol of an outcome: converged (filled), still walking after the steps (open), fell (cross)\n";
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const LineStyle& st = styles.at(names[i]);
+    const double offset = (static_cast<double>(i) - (n - 1) / 2) * std::min(0.2, 0.8 / std::max(1.0, n));
+    for (const auto& [column, row] : {std::pair<std::string, int>{"outcome_a", 1}, {"outcome_b", 0}}) {
+      const std::string o = "strcol(" + gp_str(column) + ")";
+      const std::pair<std::string, int> outcomes[] = {
+          {o + " eq 'converged'", 7}, {o + " eq 'walking'", 6},
+          {o + " ne 'converged' && " + o + " ne 'walking' && " + o + " ne ''", 2}};
+      for (const auto& [test, point] : outcomes)
+        clauses.push_back(d.var + " using (" + gp_col("slope") + "):(" + select.at(names[i]) + " && " + test + " ? " +
+                          gp_num(row + offset) + " : NaN) with points pt " + std::to_string(point) +
+                          " ps 1.5 lw 2 lc rgb " + gp_str(st.colour) + " notitle");
+    }
+  }
+  clauses.push_back("keyentry with points pt 7 ps 1.5 lc rgb '#000000' title 'converged'");
+  clauses.push_back("keyentry with points pt 6 ps 1.5 lw 2 lc rgb '#000000' title 'still walking'");
+  clauses.push_back("keyentry with points pt 2 ps 1.5 lw 2 lc rgb '#000000' title 'fell'");
+  s << plot_command(clauses);
+  s << "set autoscale y\nset ytics autofreq\n";
+  return s.str();
+}
+
 }  // namespace
 
 Figure comparison_figure(const FigureRequest& r) {
@@ -77,25 +109,29 @@ Figure comparison_figure(const FigureRequest& r) {
   };
   static const Panel wanted[] = {{"spectral_radius", "spectral radius of the gait"},
                                  {"basin_fraction", "basin fraction of the standard slice"},
+                                 {"outcome_a", "how the walks from Table 3 states a and b end"},
                                  {"walk_u_rms", "effort over the walks"}};
   std::vector<Panel> panels;
   for (const auto& p : wanted)
-    if (d.table.any_number(p.column)) panels.push_back(p);
+    if (p.column == std::string("outcome_a") ? d.table.has("outcome_a") && d.table.has("outcome_b") && d.table.size() > 0
+                                             : d.table.any_number(p.column))
+      panels.push_back(p);
   const std::vector<std::string> names = d.table.distinct("controller");
   const auto select = gp_row_selectors(d.table, "controller");
   const auto styles = controller_styles(names);
 
   Figure f;
   f.rows = std::max<int>(1, static_cast<int>(panels.size()));
+  // Wider than a curve's canvas: the controllers' names sit in a key beside the panels.
+  f.scale = 1.2;
+  f.aspect = (250.0 + 330.0 * f.rows) / 984.0;
   std::ostringstream s;
   std::vector<std::string> keys = names;
   keys.emplace_back("ρ = 1 (stability limit)");
-  s << stacked_panels(r, f.rows, "closed loops over slope", keys);
+  keys.emplace_back("still walking");
+  s << stacked_panels(r, f.rows, "closed loops over slope", keys, 0.13, 984);
   s << "# one curve per controller; rows of controllers are interleaved, so 'smooth unique' joins each one's points\n";
-  if (d.meta.contains("slope_min") && d.meta.contains("slope_max") && d.meta["slope_min"].is_number() &&
-      d.meta["slope_max"].is_number() && d.meta["slope_min"].get<double>() < d.meta["slope_max"].get<double>())
-    s << "set xrange [" << gp_num(d.meta["slope_min"].get<double>()) << ":" << gp_num(d.meta["slope_max"].get<double>())
-      << "]\n";
+  s << slope_xrange(d.meta, 0.03);
   s << "set offsets graph 0.02, graph 0.02, graph 0.05, graph 0.05\n";
   if (panels.empty()) s << "set label 'no spectral radius, basin fraction or effort in this file' at graph 0.5, graph 0.5 center\nplot NaN notitle\n";
   for (std::size_t p = 0; p < panels.size(); ++p) {
@@ -105,6 +141,10 @@ Figure comparison_figure(const FigureRequest& r) {
     s << "set ylabel " << gp_str(axis_label(col, r.model)) << "\n";
     if (p == 0) s << "set key outside right top\n";
     else s << "unset key\n";
+    if (col == "outcome_a") {
+      s << table3_panel(d, names, select, styles);
+      continue;
+    }
     std::vector<std::string> clauses;
     if (col == "spectral_radius") s << "set logscale y\n";
     else s << "unset logscale y\n";

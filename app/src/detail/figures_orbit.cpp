@@ -14,14 +14,6 @@ namespace {
 
 using namespace okabe_ito;
 
-std::string slope_range(const nlohmann::json& meta) {
-  if (meta.contains("slope_min") && meta.contains("slope_max") && meta["slope_min"].is_number() &&
-      meta["slope_max"].is_number() && meta["slope_min"].get<double>() < meta["slope_max"].get<double>())
-    return "set xrange [" + gp_num(meta["slope_min"].get<double>()) + ":" + gp_num(meta["slope_max"].get<double>()) +
-           "]\n";
-  return "set autoscale x\n";
-}
-
 // The Lyapunov panel: λ over slope from `d` (a summary, or a diagram that has the column), zero marked.
 std::string lyapunov_panel(const FigureRequest& r, const FigureData& d) {
   std::ostringstream s;
@@ -72,7 +64,7 @@ Figure orbit_diagram_figure(const FigureRequest& r) {
     what += " (last " + std::to_string(d.meta["record"].get<long>()) + " steps of each walk)";
   if (lyap) s << stacked_panels(r, 2, what, {"final states", "λ = 0"});
   else s << title_line(r, what);
-  s << slope_range(d.meta);
+  s << slope_xrange(d.meta);
   s << "\n# final states: the section state after the transient, at every slope\n";
   if (any) {
     s << "stats " << d.var << " using (" << gp_col(y) << ") nooutput\n";
@@ -124,9 +116,9 @@ Figure orbit_summary_figure(const FigureRequest& r) {
   f.rows = lyap ? 2 : 1;
   std::ostringstream s;
   const std::string what = "regime over slope";
-  if (lyap) s << stacked_panels(r, 2, what, {"period " + std::to_string(top), "aperiodic"});
+  if (lyap) s << stacked_panels(r, 2, what, {"period " + std::to_string(top), "aperiodic"}, 0.17);
   else s << title_line(r, what);
-  s << slope_range(d.meta);
+  s << slope_xrange(d.meta, 0.02);  // the symbols at the ends stay whole
   s << "\n# the period found after the transient; no period up to the record length: aperiodic\n";
   s << period_colour_function(periods);
   s << "set logscale y 2\nset yrange [0.35:" << gp_num(aperiodic * 1.5) << "]\n";
@@ -177,7 +169,7 @@ Figure branches_figure(const FigureRequest& r) {
   const std::string y = coords[0];
   std::ostringstream s;
   s << title_line(r, "gait branches over slope");
-  s << slope_range(main.meta);
+  s << slope_xrange(main.meta);
   s << "set xlabel " << gp_str(axis_label("slope", r.model)) << "\n";
   s << "set ylabel " << gp_str(axis_label(y, r.model)) << "\n";
   s << "";

@@ -136,12 +136,24 @@ Figure trajectory_figure(const FigureRequest& r) {
   }
   s << "\n";
   if (phase) {
-    s << "\n# phase portrait of the stance leg\n";
-    s << "unset key\n";
-    s << "set xlabel " << gp_str(axis_label(a, r.model)) << "\n";
-    s << "set ylabel " << gp_str(axis_label(da, r.model)) << "\n";
-    s << "plot " << d.var << " using (" << gp_col(a) << "):(" << gp_col(da) << ") with lines lw 2 lc rgb "
-      << gp_str(controller_colour(r.controller.empty() ? "passive" : r.controller)) << " notitle\n";
+    // Each leg's angle against its rate, in the colours of the left panel; the legs swap at heel
+    // strike, so a period-1 gait is one closed curve per leg joined by the impact jumps.
+    s << "\n# phase portraits: each angle against its rate\n";
+    s << "set key top right\n";
+    s << "set xlabel " << gp_str("angle [rad]") << "\n";
+    const std::string rate_label = axis_label(da, r.model);  // "θ̇₁ [rad/s]": the unit of every rate
+    s << "set ylabel " << gp_str("angular rate " + rate_label.substr(rate_label.find('['))) << "\n";
+    s << "plot ";
+    std::size_t drawn = 0;
+    for (std::size_t i = 0; i < angles.size(); ++i) {
+      const std::string rate = "d" + angles[i];
+      if (!d.table.has(rate)) continue;
+      const std::string label = axis_label(angles[i], r.model), rlabel = axis_label(rate, r.model);
+      s << (drawn++ ? ", \\\n     " : "") << d.var << " using (" << gp_col(angles[i]) << "):(" << gp_col(rate)
+        << ") with lines lw 2 lc rgb " << gp_str(series_colour(i)) << " title "
+        << gp_str(rlabel.substr(0, rlabel.find(' ')) + " over " + label.substr(0, label.find(' ')));
+    }
+    s << "\n";
     s << "unset multiplot\n";
   }
   f.body = s.str();
