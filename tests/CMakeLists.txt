@@ -30,6 +30,8 @@ add_executable(saunter_tests
   learn/trainer_test.cpp cli/train_cli_test.cpp cli/shipped_policy_cli_test.cpp cli/learning_study_cli_test.cpp
   golden/golden_files.cpp cli/golden_cli_test.cpp app/jobs_test.cpp analysis/sparse_graph_test.cpp
   control/energy_schedule_test.cpp analysis/energy_baseline_test.cpp
+  app/plot_job_test.cpp app/detail/csv_table_test.cpp app/detail/gnuplot_script_test.cpp app/detail/plot_style_test.cpp
+  cli/plot_cli_test.cpp
 )
 target_link_libraries(saunter_tests PRIVATE saunter::app saunter::analysis saunter::learn saunter::core GTest::gtest_main saunter_warnings)
 target_include_directories(saunter_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -48,6 +50,11 @@ endif()
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME layering COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/check_layers.py)
+  # docs/plotting.md as a user runs it: its commands, then its pandas/matplotlib snippets (skipped,
+  # exit 77, where no Python has pandas and matplotlib).
+  add_test(NAME plotting_docs COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/check_plotting_docs.py
+    $<TARGET_FILE:saunter> ${PROJECT_SOURCE_DIR}/docs/plotting.md)
+  set_tests_properties(plotting_docs PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 COST 800)
 endif()
 
 # The installed package (label install): cmake --install into a prefix under the build tree, then

@@ -16,6 +16,7 @@
 #include "detail/figures.hpp"
 #include "detail/gnuplot_process.hpp"
 #include "detail/gnuplot_script.hpp"
+#include "detail/plot_style.hpp"
 #include "saunter/io/run_metadata.hpp"
 #include "saunter/util/format.hpp"
 #include "saunter/util/io_error.hpp"
@@ -93,12 +94,6 @@ std::string relative_to(const fs::path& p, const fs::path& dir) {
   const fs::path b = fs::weakly_canonical(fs::absolute(dir.empty() ? fs::path(".") : dir, ec), ec);
   fs::path rel = a.lexically_relative(b);
   return rel.empty() ? a.string() : rel.string();
-}
-
-std::string short_controller(const std::string& name) {
-  for (const char* prefix : {"policy:", "linear:"})
-    if (name.rfind(prefix, 0) == 0) return prefix + fs::path(name.substr(std::string(prefix).size())).filename().string();
-  return name;
 }
 
 std::string json_str(const nlohmann::json& j, std::initializer_list<const char*> path) {
@@ -225,7 +220,7 @@ PlotResult run_plot(const PlotOptions& o, const RunContext& ctx) {
   req.model = json_str(*meta, {"model", "name"});
   if (req.model.empty()) req.model = json_str(*meta, {"parameters", "model"});
   if (req.model.empty()) req.model = json_str(*meta, {"parameters", "training", "model"});
-  req.controller = short_controller(json_str(*meta, {"controller", "name"}));
+  req.controller = detail::controller_label(json_str(*meta, {"controller", "name"}));
   const detail::Figure fig = detail::make_figure(req);
   r.panels = fig.rows * fig.cols;
   r.note = fig.note;
@@ -248,6 +243,7 @@ PlotResult run_plot(const PlotOptions& o, const RunContext& ctx) {
     r.height = fig.scale * (pdf ? (fig.rows == 1 ? 3.8 : fig.rows == 2 ? 6.0 : fig.rows == 3 ? 8.0 : 10.0)
                                 : (fig.rows == 1 ? 580 : fig.rows == 2 ? 900 : fig.rows == 3 ? 1250 : 1550));
     if (fig.aspect > 0) r.height = r.width * fig.aspect;
+    if (!pdf) r.width = std::round(r.width), r.height = std::round(r.height);  // whole pixels, as drawn
   }
 
   r.gnuplot = usable_gnuplot(r.format);
@@ -309,8 +305,9 @@ void PlotResult::write() const {
     std::string why = run.exit_code == 0 ? "it wrote no figure" : detail::gnuplot_error_line(run.errors);
     for (std::size_t at; (at = why.find(script_tmp.filename().string())) != std::string::npos;)
       why.replace(at, script_tmp.filename().string().size(), script.filename().string());
-    throw std::runtime_error("gnuplot (" + gnuplot.string() + ") failed on the " + kind + " figure of " + options.input +
-                             ": " + why);
+    // The request was valid and checked; the figure could not be made: a failed write (exit 1).
+    throw IoError(figure, "gnuplot (" + gnuplot.string() + ") failed on the " + kind + " figure of " + options.input +
+                              ": " + why);
   }
   fs::rename(fig_tmp, figure, ec);
   if (ec) throw IoError(figure, "cannot replace it with " + fig_tmp.filename().string() + ": " + ec.message());

@@ -174,7 +174,7 @@ Figure basin_cells_figure(const FigureRequest& r) {
   else s << "set yrange [0:1]\n";
   s << "set xlabel " << gp_str(axis_title(axes[0], r.model)) << "\n";
   s << "set ylabel " << gp_str(dim > 1 ? axis_title(axes[1], r.model) : "") << "\n";
-  s << "set key outside right top spacing 1.3\nset tics out\nunset grid\n";
+  s << "set tics out\nunset grid\n";
   if (dim == 1) s << "unset ytics\n";
   s << "set size ratio " << format_g(dim > 1 ? static_cast<double>(ny) / static_cast<double>(nx) : 0.12, 6)
     << "   # square cells\n";
@@ -222,22 +222,23 @@ Figure basin_cells_figure(const FigureRequest& r) {
       clauses.push_back(att->var + " using " + ax + " with points pt 6 ps 1.6 lw 2 lc rgb '#000000' title 'gait (orbit points)'");
     }
   }
-  s << "plot ";
-  for (std::size_t i = 0; i < clauses.size(); ++i) s << (i ? ", \\\n     " : "") << clauses[i];
-  s << "\n";
-  f.body = s.str();
-  f.scale = 1.2;
-  // The canvas follows the map's shape: on the default 984 px canvas the map gets what the left
-  // margin and the key (about 8.6 px a character) leave of the width; the title and x label
-  // take about 190 px of the height, and the key must fit beside the map.
-  std::size_t key_chars = 0, key_rows = 0;
+  // The key below the map, so that the map has the width of the canvas (984 px): entries side by
+  // side as they fit (about 8.6 px a character plus the sample), a bottom margin for their rows.
+  std::size_t key_chars = 0, entries = 0;
   for (const auto& c : clauses)
     if (const auto at = c.find(" title '"); at != std::string::npos)
-      key_chars = std::max(key_chars, c.size() - at - 9), ++key_rows;
-  const double map_w = std::max(300.0, 984.0 - 130.0 - (8.6 * static_cast<double>(key_chars) + 90.0));
+      key_chars = std::max(key_chars, c.size() - at - 9), ++entries;
+  const auto per_row = std::max<std::size_t>(1, static_cast<std::size_t>(880.0 / (8.6 * static_cast<double>(key_chars) + 90.0)));
+  const std::size_t key_rows = (entries + per_row - 1) / per_row;
+  s << "set key outside bottom center horizontal spacing 1.2\nset bmargin " << 5 + key_rows << "\n";
+  s << plot_command(clauses);
+  f.body = s.str();
+  f.scale = 1.2;
+  // The canvas follows the map's shape: the map about 840 px wide (at most 640 px high), the title
+  // about 100 px, the x axis 60 px and each row of the key 25 px.
   const double ratio = dim > 1 ? static_cast<double>(ny) / static_cast<double>(nx) : 0.12;
-  const double height = std::clamp(map_w * ratio + 190.0, 24.0 * static_cast<double>(key_rows) + 190.0, 1300.0);
-  f.aspect = std::max(300.0, height) / 984.0;
+  const double height = std::min(640.0, 840.0 * ratio) + 180.0 + 25.0 * static_cast<double>(key_rows);
+  f.aspect = std::max(320.0, height) / 984.0;
   return f;
 }
 

@@ -126,7 +126,8 @@ Figure comparison_figure(const FigureRequest& r) {
   f.scale = 1.2;
   f.aspect = (250.0 + 330.0 * f.rows) / 984.0;
   std::ostringstream s;
-  std::vector<std::string> keys = names;
+  std::vector<std::string> keys;
+  for (const auto& n : names) keys.push_back(controller_label(n));
   keys.emplace_back("ρ = 1 (stability limit)");
   keys.emplace_back("still walking");
   s << stacked_panels(r, f.rows, "closed loops over slope", keys, 0.13, 984);
@@ -157,7 +158,7 @@ Figure comparison_figure(const FigureRequest& r) {
       const LineStyle& st = styles.at(n);
       clauses.push_back(d.var + " using (" + gp_col("slope") + "):(" + select.at(n) + " ? " + gp_col(col) +
                         " : NaN) smooth unique with linespoints lw 2.5 dt " + std::to_string(st.dash) + " pt " +
-                        std::to_string(st.point) + " ps 1.2 lc rgb " + gp_str(st.colour) + " title " + gp_str(n));
+                        std::to_string(st.point) + " ps 1.2 lc rgb " + gp_str(st.colour) + " title " + gp_str(controller_label(n)));
     }
     if (col == "spectral_radius")
       clauses.push_back("1 with lines dt 3 lw 1.5 lc rgb '#7F7F7F' title 'ρ = 1 (stability limit)'");

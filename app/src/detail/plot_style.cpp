@@ -1,6 +1,7 @@
 #include "plot_style.hpp"
 
 #include <cstdint>
+#include <filesystem>
 #include <map>
 #include <vector>
 
@@ -39,6 +40,12 @@ std::string controller_colour(const std::string& c) {
   if (starts_with(c, "linear")) return bluish_green;
   if (starts_with(c, "torque")) return reddish_purple;
   return by_hash(c);
+}
+
+std::string controller_label(const std::string& c) {
+  for (const std::string prefix : {"policy:", "linear:"})
+    if (starts_with(c, prefix)) return prefix + std::filesystem::path(c.substr(prefix.size())).filename().string();
+  return c;
 }
 
 std::string preset_colour(const std::string& p) {

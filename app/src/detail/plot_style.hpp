@@ -20,6 +20,9 @@ inline constexpr const char* reddish_purple = "#CC79A7";
 /// passive black, energy:... orange, energy-best... vermillion, policy:... blue, linear:... bluish
 /// green, torque:... reddish purple; any other name a colour chosen by a hash of the name.
 std::string controller_colour(const std::string& controller);
+/// How a figure names a controller: policy and linear-feedback files by their file name alone
+/// ("policy:data/policies/p.json" -> "policy:p.json"), other names as they are.
+std::string controller_label(const std::string& controller);
 /// Learning-study presets: ddpg blue, apex-2 orange, apex-4 bluish green, apex-6 vermillion,
 /// others by hash.
 std::string preset_colour(const std::string& preset);

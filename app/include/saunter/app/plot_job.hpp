@@ -35,8 +35,8 @@ class PlotResult final : public JobResult {
   mutable double elapsed_seconds = 0;  ///< gnuplot's run, measured by write()
 
   /// Runs gnuplot on the script into a temporary beside the figure, then renames the figure and the
-  /// script into place. A gnuplot failure throws std::runtime_error with its message (nothing is
-  /// left behind); a failed rename throws IoError.
+  /// script into place. A gnuplot failure throws IoError naming the figure with gnuplot's message
+  /// (nothing is left behind), as does a failed rename.
   void write() const override;
   nlohmann::json json() const override;
   void report(std::ostream& os) const override;
