@@ -23,6 +23,7 @@
 #include "saunter/util/option_error.hpp"
 #include "saunter/util/output_path.hpp"
 #include "saunter/util/parse_number.hpp"
+#include "saunter/util/resources.hpp"
 
 namespace saunter::app {
 namespace {
@@ -85,6 +86,14 @@ std::optional<fs::path> find_companion(const fs::path& csv, const nlohmann::json
   std::sort(found.begin(), found.end());
   if (found.empty()) return std::nullopt;
   return found.front();
+}
+
+// A CSV read whole, refused up front if it would not fit in memory.
+detail::CsvTable read_table(const fs::path& p) {
+  std::error_code ec;
+  const auto bytes = fs::file_size(p, ec);
+  if (!ec) require_memory("input", p.string(), detail::CsvTable::memory_estimate(static_cast<double>(bytes)), "reading it");
+  return detail::CsvTable::read(p);
 }
 
 // How the script's folder names `p`.
@@ -208,13 +217,13 @@ PlotResult run_plot(const PlotOptions& o, const RunContext& ctx) {
   const fs::path dir = r.figure.parent_path();
   detail::FigureRequest req;
   req.kind = r.kind;
-  req.data = {"datafile", relative_to(input, dir), detail::CsvTable::read(input), *meta};
+  req.data = {"datafile", relative_to(input, dir), read_table(input), *meta};
   for (const auto& c : detail::figure_companions(r.kind)) {
     const auto p = find_companion(input, *meta, c);
     if (!p) continue;
     check_distinct_outputs("input", *p, "out", r.figure);
     auto m = read_meta(*p, "input");
-    req.beside[c.kind] = {c.var, relative_to(*p, dir), detail::CsvTable::read(*p), m ? *m : nlohmann::json::object()};
+    req.beside[c.kind] = {c.var, relative_to(*p, dir), read_table(*p), m ? *m : nlohmann::json::object()};
     r.uses.push_back(p->lexically_normal().string());
   }
   req.model = json_str(*meta, {"model", "name"});

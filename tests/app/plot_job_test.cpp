@@ -142,6 +142,10 @@ TEST_F(PlotJob, BadInputIsAnOptionErrorNamingTheOption) {
   EXPECT_EQ(with([&](app::PlotOptions& c) { c.input = at("odd.csv").string(); }), "input");  // another file's
 
   {
+    const ScopedEnv memory("SAUNTER_MEMORY_LIMIT", "1000");  // a CSV that would not fit is refused up front
+    EXPECT_EQ(refused_field(o), "input");
+  }
+  {
     const ScopedEnv path("PATH", "/nonexistent");
     EXPECT_EQ(refused_field(o), "gnuplot");
   }

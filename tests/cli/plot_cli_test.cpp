@@ -138,6 +138,9 @@ const Kind kKinds[] = {
      "study/summary.csv", "#7F7F7F"},
 };
 
+// gtest_discover_tests names a case by its parameter: the kind, not the bytes of the struct.
+void PrintTo(const Kind& k, std::ostream* os) { *os << k.kind; }
+
 class PlotKind : public PlotCli, public ::testing::WithParamInterface<Kind> {};
 
 TEST_P(PlotKind, DrawsANonBlankFigureWithItsScript) {

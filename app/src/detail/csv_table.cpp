@@ -6,17 +6,17 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
-#include <sstream>
 #include <stdexcept>
 
 namespace saunter::app::detail {
 
 CsvTable CsvTable::read(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw std::invalid_argument(path.string() + ": cannot be read: " + std::strerror(errno));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
+  std::string text(static_cast<std::size_t>(in.tellg()), '\0');  // one copy of the file, not two
+  in.seekg(0);
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  if (!in) throw std::invalid_argument(path.string() + ": cannot be read: " + std::strerror(errno));
 
   CsvTable t;
   std::vector<std::vector<std::string>> records;

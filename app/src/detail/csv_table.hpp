@@ -12,8 +12,11 @@ class CsvTable {
  public:
   /// Reads `path` (RFC 4180: quoted fields may hold commas, "" and newlines). Throws
   /// std::invalid_argument naming the file if it cannot be read, has no header or a row whose
-  /// field count differs from the header's.
+  /// field count differs from the header's. Holds several times the file's size (memory_estimate).
   static CsvTable read(const std::filesystem::path& path);
+  /// What read() is estimated to hold for a file of `file_bytes` [bytes] (measured: 382 MB for a
+  /// 48 MB steps CSV, with the text it was parsed from).
+  static double memory_estimate(double file_bytes) { return 8.0 * file_bytes; }
 
   const std::vector<std::string>& header() const { return header_; }
   const std::vector<std::vector<std::string>>& rows() const { return rows_; }

@@ -125,7 +125,7 @@ Figure trajectory_figure(const FigureRequest& r) {
     s << title_line(r, what);
   }
   s << "\n# angles over time (the jumps are the heel strikes, where the legs swap)\n";
-  s << "set key top right\n";
+  s << "set key top right\nset offsets 0, 0, graph 0.18, 0   # a band above the curves for the key\n";
   s << "set xlabel " << gp_str(axis_label("t", r.model)) << "\n";
   s << "set ylabel " << gp_str("angles [rad]") << "\n";
   s << "plot ";
