@@ -51,7 +51,9 @@ int main(int argc, char** argv) {
     std::cerr << "saunter: error: " << parse_error_message(app, e, argc, argv) << "\n";
     return kExitBadInput;
   }
-  for (auto& [sub, cmd] : commands) {
+  for (auto& entry : commands) {
+    CLI::App* sub = entry.first;  // not a structured binding: clang 14 cannot capture those
+    const Command& cmd = entry.second;
     if (!sub->parsed()) continue;
     if (const std::string why = nonsense_value(*sub); !why.empty()) {
       std::cerr << "saunter: error: " << why << "\n";
