@@ -8,6 +8,7 @@ add_library(saunter_util
   src/util/option_error.cpp
   src/util/output_path.cpp
   src/util/resources.cpp
+  src/util/output_lock.cpp
   src/util/parallel.cpp
 )
 add_library(saunter::util ALIAS saunter_util)

@@ -107,6 +107,7 @@ BasinResult run_basin(const BasinOptions& o, const RunContext& ctx) {
   r.pixel = o.pixel > 0 ? o.pixel : analysis::auto_pixel(r.grid);
   if (want_png) r.png_path = o.png.empty() ? sibling_path(o.out, ".png").string() : o.png;
   check_output_path("out", o.out);
+  r.lock_output("out", o.out);
   check_output_path("attractors", r.attractor_path);
   if (want_png) check_output_path("png", r.png_path);
   check_distinct_outputs("out", o.out, "attractors", r.attractor_path);

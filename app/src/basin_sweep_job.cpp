@@ -40,6 +40,7 @@ BasinSweepResult run_basin_sweep(const BasinSweepJobOptions& o, const RunContext
   opt.branch_tol = o.branch_tol;
   opt.validate(*r.model);
   check_output_path("out", o.out);
+  r.lock_output("out", o.out);
 
   const nlohmann::json params = analysis::basin_sweep_parameters(*r.model, *ctl, iopt, opt);
   const ResumableRun run(ctx, "out", o.out, PartialResults::path(o.out),

@@ -67,6 +67,7 @@ BifurcationResult run_bifurcation(const BifurcationOptions& o, const RunContext&
   opt.threads = ctx.threads;
   opt.validate(*r.model);
   check_output_path("out", o.out);
+  r.lock_output("out", o.out);
   if (!o.summary.empty()) {
     check_output_path("summary", o.summary);
     check_distinct_outputs("out", o.out, "summary", o.summary);

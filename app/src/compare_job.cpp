@@ -23,6 +23,7 @@ CompareResult run_compare(const CompareOptions& o, const RunContext& ctx) {
   r.comparison.threads = ctx.threads;
   r.comparison.validate();
   check_output_path("out", o.out);
+  r.lock_output("out", o.out);
   const double rows = static_cast<double>(r.comparison.slopes) * static_cast<double>(r.comparison.controllers.size());
   require_memory("slopes", std::to_string(r.comparison.slopes), rows * (sizeof(analysis::ComparisonRow) + 200.0),
                  "the comparison's rows");

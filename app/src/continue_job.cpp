@@ -63,6 +63,7 @@ ContinueResult run_continue(const ContinueOptions& o, const RunContext& ctx) {
   require_option(r.start_slope >= c.slope_min && r.start_slope <= c.slope_max, "slope", format_g(r.start_slope),
                  "the start slope must lie in [{slope_min}, {slope_max}]");
   check_output_path("out", o.out);
+  r.lock_output("out", o.out);
   check_output_path("special", o.special);
   check_distinct_outputs("out", o.out, "special", o.special);
 

@@ -47,6 +47,7 @@ EvaluateResult run_evaluate(const EvaluateOptions& o, const RunContext& ctx) {
                250.0 * (static_cast<double>(o.set.slopes) * o.set.per_slope + 2), "the per-case CSV");
 
   EvaluateResult r;
+  r.lock_output("out", o.out);
   r.options = o;
   r.threads = ctx.threads;
   std::unique_ptr<Controller> ctl;

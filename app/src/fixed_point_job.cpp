@@ -28,6 +28,7 @@ FixedPointResult run_fixed_point(const FixedPointOptions& o, const RunContext& c
   require_memory("period", std::to_string(o.period), static_cast<double>(o.period) * 300.0 * 4,
                  "a period-" + std::to_string(o.period) + " orbit");
   FixedPointResult r;
+  r.lock_output("out", o.out);
   r.options = o;
   r.model = o.model.make();
   const IntegratorOptions iopt = o.model.integrator_options();

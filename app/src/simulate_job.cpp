@@ -84,6 +84,7 @@ SimulateResult run_simulate(const SimulateOptions& o, const RunContext& ctx) {
     check_distinct_outputs("out", o.out, "trajectory", o.trajectory);
   }
   SimulateResult r;
+  r.lock_output("out", o.out);
   r.options = o;
   r.model = o.model.make();
   const IntegratorOptions iopt = o.model.integrator_options();

@@ -33,6 +33,7 @@ TrainResult run_train(const TrainOptions& o, const RunContext& ctx) {
   check_output_path("out", o.out);
   check_output_path("log", o.log);
   TrainResult r;
+  r.lock_output("out", o.out);
   r.options = o;
   r.checkpoint = o.checkpoint.empty() ? o.out + ".ckpt" : o.checkpoint;
   r.resume_hint = ctx.resume_hint;

@@ -158,6 +158,24 @@ TEST_F(BasinCli, BadInputIsOneLineAndExitTwoAndWritesNothing) {
   expect_bad_input("basin-sweep --model simplest --slope-min 0.01 --slope-max 0.02 --slopes 0 --cells 4", "--slopes");
 }
 
+// Two runs on one output at once: the second is refused before any work and the first goes on.
+TEST_F(BasinCli, ASecondRunOnTheSameOutputIsRefusedWhileTheFirstRuns) {
+  const std::string args = kArc + "--range1 0.05 0.75 --range2 -3.5 -0.5 --cells 60,120 --threads 1 --no-png --out b.csv";
+  const pid_t pid = spawn(args);
+  ASSERT_GT(pid, 0);
+  const fs::path partial = dir_ / "b.csv.partial";
+  ASSERT_TRUE(wait_until([&] { return fs::exists(partial); }));
+  const CliRun second = run(kArc + "--cells 8 --no-png --out b.csv");
+  EXPECT_EQ(second.code, 2) << second.err;
+  EXPECT_EQ(std::count(second.err.begin(), second.err.end(), '\n'), 1) << second.err;
+  EXPECT_NE(second.err.find("another saunter run"), std::string::npos) << second.err;
+  const CliRun first = interrupt(pid);  // it may have finished already on a fast machine
+  ASSERT_TRUE(first.code == 130 || first.code == 0) << first.err;
+  // Once the first has ended, the output is free again.
+  const CliRun third = run(args + (first.code == 130 ? " --resume" : ""));
+  EXPECT_EQ(third.code, 0) << third.err;
+}
+
 TEST_F(BasinCli, CtrlCKeepsTheFinishedRowsAndResumeCompletesThemIdentically) {
   const std::string args = kArc + "--range1 0.05 0.75 --range2 -3.5 -0.5 --cells 60,120 --threads 2 --no-png";
   const CliRun ref = run(args + " --out ref.csv");

@@ -1,10 +1,14 @@
 #pragma once
 /// What every job returns: its numbers (members of the concrete result), and the three ways to
 /// hand them on, in the spirit of Ceres' Solver::Summary.
+#include <filesystem>
 #include <iosfwd>
+#include <memory>
 #include <string>
 
 #include <nlohmann/json.hpp>
+
+#include "saunter/util/output_lock.hpp"
 
 namespace saunter::app {
 
@@ -29,6 +33,15 @@ class JobResult {
   /// Non-empty if the numerics could not produce a result (a NumericalFailure inside the job): why.
   /// Such a result is complete() but write() writes nothing and report() says only this.
   virtual std::string failure() const { return {}; }
+
+  /// Takes the lock of the job's main output `out` (option `field`) until the result, and every
+  /// copy of it, is gone: a second run on the same output is refused (OptionError) before work.
+  void lock_output(const std::string& field, const std::filesystem::path& out) {
+    output_lock_ = std::make_shared<OutputLock>(field, out);
+  }
+
+ private:
+  std::shared_ptr<OutputLock> output_lock_;
 };
 
 }  // namespace saunter::app
