@@ -18,6 +18,7 @@ add_library(saunter_app
   src/train_job.cpp
   src/learning_study_job.cpp
   src/plot_job.cpp
+  src/study_job.cpp
   src/detail/csv_table.cpp
   src/detail/gnuplot_script.cpp
   src/detail/gnuplot_process.cpp
@@ -31,3 +32,5 @@ add_library(saunter_app
 add_library(saunter::app ALIAS saunter_app)
 target_include_directories(saunter_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(saunter_app PUBLIC saunter::analysis saunter::learn saunter::core PRIVATE saunter_warnings)
+# The study finds the shipped policy in the source tree it was built from, as the tests do.
+set_source_files_properties(src/study_job.cpp PROPERTIES COMPILE_DEFINITIONS SAUNTER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -18,5 +18,6 @@ Command add_evaluate(CLI::App& app);
 Command add_train(CLI::App& app);
 Command add_learning_study(CLI::App& app);
 Command add_plot(CLI::App& app);
+Command add_study(CLI::App& app);
 
 }  // namespace saunter::cli

@@ -39,6 +39,7 @@ int main(int argc, char** argv) {
   add("learning-study", "the seed's Table 2 study: each noise allocation for several seeds, time to learn",
       add_learning_study);
   add("plot", "the standard figure of a CSV saunter wrote, with the gnuplot script that draws it", add_plot);
+  add("study", "the seed paper's study in one run: report.md and report.html with figures", add_study);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,78 @@
+#pragma once
+/// Job `study`: the seed paper's study in one run, as a pipeline of the other jobs (continue,
+/// bifurcation, simulate, basin, compare, plot): each stage writes its CSVs, meta.json and figures
+/// under <out>/<stage>/ and a stage.json recording the options it ran with, so a stage whose
+/// stage.json matches is reused and an interrupted study resumes; then <out>/report.md and a
+/// self-contained <out>/report.html (cmark, figures as data URIs). Every number in the report is
+/// read back from the CSVs, so a reused stage reports exactly what a fresh one does.
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "saunter/app/job_result.hpp"
+#include "saunter/app/run_context.hpp"
+
+namespace saunter::app {
+
+struct StudyOptions {
+  std::string out = "study";        ///< output folder (created; may exist)
+  double slope_a = 0.078;           ///< [rad] slope of seed Table 3 state a
+  double slope_b = 0.121;           ///< [rad] slope of seed Table 3 state b
+  std::string policy;               ///< learned policy JSON; "": the shipped data/policies/arc-foot-ddpg-per.json
+  // 1. continuation and orbit diagram
+  int max_period = 8;               ///< continuation follows period doublings up to this period
+  double slope_min = 0.02, slope_max = 0.2;  ///< [rad] interval of the continuation and the orbit diagram
+  long orbit_slopes = 120;          ///< slopes of the orbit diagram
+  long orbit_record = 64;           ///< steps recorded per slope
+  long orbit_transient_max = 4000;  ///< cap of the adaptive transient
+  // 2. Table 3 walks
+  long walk_steps = 60;
+  // 3. basins
+  int basin_cells = 40;             ///< per axis of the theta1 x dtheta1 slice
+  long basin_steps = 60;            ///< steps per cell
+  // 4. compare over slope
+  double compare_slope_min = 0.04, compare_slope_max = 0.16;
+  int compare_slopes = 7;
+  int compare_basin_cells = 16;
+  long compare_walk_steps = 60;
+  int compare_effort_starts = 4;
+  bool figures = true;              ///< draw the figures (also skipped, with a note, if gnuplot is missing)
+  bool html = true;                 ///< render report.html (skipped, with a note, if cmark is missing)
+
+  /// The --quick study: small grids and few slopes (about a minute on 2 cores).
+  static StudyOptions quick();
+  void validate() const;
+};
+
+struct StudyStage {
+  std::string name;                 ///< folder under out
+  bool reused = false;              ///< outputs taken from an earlier run with the same options
+  double seconds = 0.0;             ///< time this run spent on it (0 when reused)
+  std::vector<std::string> figures; ///< paths relative to out
+};
+
+class StudyResult final : public JobResult {
+ public:
+  StudyOptions options;
+  std::vector<StudyStage> stages;
+  std::string report_md;            ///< the text of report.md
+  mutable std::string html_note;    ///< why report.html was not written ("" if it was); set by write()
+  std::string figures_note;         ///< why figures are missing ("" if drawn)
+  std::string interrupted_note;
+  std::string failure_note;
+
+  bool complete() const override { return interrupted_note.empty(); }
+  std::string interruption() const override { return interrupted_note; }
+  std::string failure() const override { return failure_note; }
+  /// The stages write their files as they finish (so that a stopped study keeps them); write()
+  /// writes report.md and report.html.
+  void write() const override;
+  nlohmann::json json() const override;
+  void report(std::ostream& os) const override;
+};
+
+/// Checks the options and the output folder, then runs every stage not already done.
+StudyResult run_study(const StudyOptions& options, const RunContext& ctx);
+
+}  // namespace saunter::app
