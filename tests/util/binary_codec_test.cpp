@@ -194,57 +194,66 @@ TEST(BinaryCodec, SizesAreBoundedByTheSection) {
     w.pod(std::int64_t{1} << 31);
     w.pod(std::int64_t{1} << 31);
     w.pod(std::uint32_t{4});
-    auto [is, r] = reader(w);
+    auto is_r = reader(w);  // no structured binding: clang 14 cannot capture one
+    auto& r = is_r.second;
     expect_corrupt([&] { (void)r.array<Eigen::MatrixXf>(); }, "huge array");
   }
   {
     SectionWriter w("SIZE");  // 9 entries for a StateVector (at most 8)
     w.array(Eigen::VectorXd::Zero(9));
-    auto [is, r] = reader(w);
+    auto is_r = reader(w);  // no structured binding: clang 14 cannot capture one
+    auto& r = is_r.second;
     expect_corrupt([&] { (void)r.array<StateVector>(); }, "StateVector of 9");
   }
   {
     SectionWriter w("SIZE");  // doubles read as floats
     w.array(Eigen::VectorXd::Zero(2));
-    auto [is, r] = reader(w);
+    auto is_r = reader(w);  // no structured binding: clang 14 cannot capture one
+    auto& r = is_r.second;
     expect_corrupt([&] { (void)r.array<Eigen::VectorXf>(); }, "scalar size");
   }
   {
     SectionWriter w("SIZE");  // a 2 x 2 matrix read as a vector
     w.array(Eigen::MatrixXd::Zero(2, 2));
-    auto [is, r] = reader(w);
+    auto is_r = reader(w);  // no structured binding: clang 14 cannot capture one
+    auto& r = is_r.second;
     expect_corrupt([&] { (void)r.array<Eigen::VectorXd>(); }, "shape");
   }
   {
     SectionWriter w("SIZE");
     w.pod(std::numeric_limits<std::uint64_t>::max());  // a string longer than the section
-    auto [is, r] = reader(w);
+    auto is_r = reader(w);  // no structured binding: clang 14 cannot capture one
+    auto& r = is_r.second;
     expect_corrupt([&] { (void)r.string(); }, "string");
   }
   {
     SectionWriter w("SIZE");
     w.pod(std::uint64_t{3});  // three 8-byte items in 8 bytes
     w.pod(std::uint64_t{0});
-    auto [is, r] = reader(w);
+    auto is_r = reader(w);  // no structured binding: clang 14 cannot capture one
+    auto& r = is_r.second;
     expect_corrupt([&] { (void)r.count(8); }, "count");
   }
   {
     SectionWriter w("SIZE");
     w.pod(std::uint8_t{2});
-    auto [is, r] = reader(w);
+    auto is_r = reader(w);  // no structured binding: clang 14 cannot capture one
+    auto& r = is_r.second;
     expect_corrupt([&] { (void)r.flag(); }, "flag");
   }
   {
     SectionWriter w("SIZE");
     w.pod(std::int32_t{1});
-    auto [is, r] = reader(w);
+    auto is_r = reader(w);  // no structured binding: clang 14 cannot capture one
+    auto& r = is_r.second;
     expect_corrupt([&] { (void)r.pod<double>(); }, "field past the end");
   }
   {
     SectionWriter w("SIZE");
     w.pod(std::int32_t{1});
     w.pod(std::int32_t{2});
-    auto [is, r] = reader(w);
+    auto is_r = reader(w);  // no structured binding: clang 14 cannot capture one
+    auto& r = is_r.second;
     (void)r.pod<std::int32_t>();
     expect_corrupt([&] { r.finish(); }, "bytes left");
   }
