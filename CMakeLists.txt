@@ -21,6 +21,22 @@ option(SAUNTER_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 # contraction. A consumer compiling our inline code with the same -march and GCC contracts alike.
 set(SAUNTER_ARCH "x86-64-v3" CACHE STRING "-march value for all targets (empty: the compiler's default)")
 
+# The Python module (python/, docs/python.md): on by default when pybind11 and the Python headers are found.
+include(python/cmake/SaunterPython.cmake)
+option(SAUNTER_BUILD_PYTHON "Build the Python module saunter (pybind11-dev, python3-dev)" ${SAUNTER_PYTHON_FOUND})
+if(SAUNTER_BUILD_PYTHON)
+  if(NOT SAUNTER_PYTHON_FOUND)
+    message(FATAL_ERROR "saunter: SAUNTER_BUILD_PYTHON needs pybind11 and the Python headers (apt-get install pybind11-dev python3-dev)")
+  endif()
+  # The module is a shared object linking our static libraries, so they are compiled -fPIC; with
+  # -fno-semantic-interposition GCC inlines as it does without -fPIC, so the code (and every
+  # recorded result) stays that of the non-PIC build.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+    add_compile_options(-fno-semantic-interposition)
+  endif()
+endif()
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(SaunterDependencies)
 
@@ -52,6 +68,9 @@ add_subdirectory(lib)
 add_subdirectory(analysis)
 add_subdirectory(app)
 add_subdirectory(cli)
+if(SAUNTER_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 # cmake --install: the libraries, their headers and the CMake package saunter (cmake/SaunterInstall.cmake).
 include(SaunterInstall)

@@ -50,6 +50,11 @@ if(Python3_Interpreter_FOUND)
   add_test(NAME layering COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/check_layers.py)
 endif()
 
+# The Python module (python/, docs/python.md): pytest, one CTest per file (label python).
+if(SAUNTER_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+
 # The installed package (label install): cmake --install into a prefix under the build tree, then
 # examples/consumer and every installed header built against that prefix alone (install/install_test.cmake).
 set(saunter_install_test ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}

@@ -1,0 +1,46 @@
+# The Python module `saunter`: the pure-Python package python/saunter/ and its extension
+# saunter._saunter (pybind11), a thin client of the application layer like the CLI.
+#
+# The build tree holds an importable package: PYTHONPATH=<build>/python (the .py files are copied
+# there at build time, beside the extension). `cmake --install` puts it in SAUNTER_INSTALL_PYTHONDIR.
+set(saunter_python_sources
+  src/module.cpp
+  src/convert.cpp
+  src/errors.cpp
+  src/job_runner.cpp
+  src/models.cpp
+  src/controllers.cpp
+  src/step_map.cpp
+  src/results.cpp
+  src/jobs_gaits.cpp
+  src/jobs_basins.cpp
+  src/jobs_learning.cpp
+)
+# NO_EXTRAS: no LTO (it would only lengthen the link; the hot code is in the static libraries).
+pybind11_add_module(saunter_python MODULE NO_EXTRAS ${saunter_python_sources})
+target_link_libraries(saunter_python PRIVATE saunter::app saunter::analysis saunter::learn saunter::core saunter_warnings)
+set_target_properties(saunter_python PROPERTIES
+  OUTPUT_NAME _saunter
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/saunter
+  CXX_VISIBILITY_PRESET hidden)
+
+# The pure-Python part, copied beside the extension whenever it changes.
+file(GLOB saunter_python_package CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/saunter/*.py)
+set(saunter_python_copied "")
+foreach(src IN LISTS saunter_python_package)
+  get_filename_component(name ${src} NAME)
+  set(dst ${CMAKE_CURRENT_BINARY_DIR}/saunter/${name})
+  add_custom_command(OUTPUT ${dst} COMMAND ${CMAKE_COMMAND} -E copy_if_different ${src} ${dst} DEPENDS ${src}
+                     COMMENT "saunter python: ${name}" VERBATIM)
+  list(APPEND saunter_python_copied ${dst})
+endforeach()
+add_custom_target(saunter_python_package ALL DEPENDS ${saunter_python_copied})
+add_dependencies(saunter_python saunter_python_package)
+
+# site-packages of the interpreter's version under the prefix (Debian's python3 also reads
+# /usr/local/lib/python3/dist-packages; set this to that for a system-wide install).
+set(SAUNTER_INSTALL_PYTHONDIR
+  "${CMAKE_INSTALL_LIBDIR}/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/site-packages"
+  CACHE STRING "Where the Python package saunter is installed, relative to the prefix")
+install(TARGETS saunter_python LIBRARY DESTINATION ${SAUNTER_INSTALL_PYTHONDIR}/saunter)
+install(FILES ${saunter_python_package} DESTINATION ${SAUNTER_INSTALL_PYTHONDIR}/saunter)

@@ -1,0 +1,130 @@
+// Conversions between the library's types (Eigen states, JSON) and Python's (NumPy, plain objects).
+#include <charconv>
+#include <cmath>
+
+#include "common.hpp"
+
+namespace saunter::python {
+
+py::array_t<double> to_array(const StateVector& v) {
+  py::array_t<double> a(static_cast<py::ssize_t>(v.size()));
+  auto w = a.mutable_unchecked<1>();
+  for (Eigen::Index i = 0; i < v.size(); ++i) w(i) = v[i];
+  return a;
+}
+
+py::array_t<double> to_array(const StateMatrix& m) {
+  py::array_t<double> a({static_cast<py::ssize_t>(m.rows()), static_cast<py::ssize_t>(m.cols())});
+  auto w = a.mutable_unchecked<2>();
+  for (Eigen::Index i = 0; i < m.rows(); ++i)
+    for (Eigen::Index j = 0; j < m.cols(); ++j) w(i, j) = m(i, j);
+  return a;
+}
+
+py::array_t<double> to_array(const std::vector<double>& v) { return to_array_of(v); }
+
+py::array_t<double> to_array(const std::vector<StateVector>& rows, int dim) {
+  py::array_t<double> a({static_cast<py::ssize_t>(rows.size()), static_cast<py::ssize_t>(dim)});
+  auto w = a.mutable_unchecked<2>();
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    for (int j = 0; j < dim; ++j)
+      w(static_cast<py::ssize_t>(i), j) = j < rows[i].size() ? rows[i][j] : NAN;
+  return a;
+}
+
+py::array_t<std::complex<double>> to_array(const std::vector<std::complex<double>>& v) { return to_array_of(v); }
+
+StateVector to_state(py::handle h, int dim, const std::string& what) {
+  py::array_t<double, py::array::c_style | py::array::forcecast> a;
+  try {
+    a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(h);
+  } catch (const py::error_already_set&) {
+    a = {};
+  }
+  if (!a || a.ndim() != 1)
+    throw std::invalid_argument(what + ": expected a sequence of " + std::to_string(dim) + " numbers");
+  if (a.shape(0) != dim)
+    throw std::invalid_argument(what + ": expected " + std::to_string(dim) + " numbers, got " +
+                                std::to_string(a.shape(0)));
+  StateVector s(dim);
+  auto r = a.unchecked<1>();
+  for (int i = 0; i < dim; ++i) s[i] = r(i);
+  return s;
+}
+
+StateMatrix to_matrix(py::handle h, const std::string& what) {
+  py::array_t<double, py::array::c_style | py::array::forcecast> a;
+  try {
+    a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(h);
+  } catch (const py::error_already_set&) {
+    a = {};
+  }
+  // StateMatrix has inline storage for at most 8 x 8 (the largest state of any model).
+  if (!a || a.ndim() != 2 || a.shape(0) != a.shape(1) || a.shape(0) < 1 || a.shape(0) > 8)
+    throw std::invalid_argument(what + ": expected a square matrix of size 1 to 8");
+  const auto n = static_cast<Eigen::Index>(a.shape(0));
+  StateMatrix m(n, n);
+  auto r = a.unchecked<2>();
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = 0; j < n; ++j) m(i, j) = r(i, j);
+  return m;
+}
+
+py::object to_python(const nlohmann::json& j) {
+  switch (j.type()) {
+    case nlohmann::json::value_t::null:
+      return py::none();
+    case nlohmann::json::value_t::boolean:
+      return py::bool_(j.get<bool>());
+    case nlohmann::json::value_t::number_integer:
+      return py::int_(j.get<long long>());
+    case nlohmann::json::value_t::number_unsigned:
+      return py::int_(j.get<unsigned long long>());
+    case nlohmann::json::value_t::number_float:
+      return py::float_(j.get<double>());
+    case nlohmann::json::value_t::string:
+      return py::str(j.get<std::string>());
+    case nlohmann::json::value_t::array: {
+      py::list l;
+      for (const auto& e : j) l.append(to_python(e));
+      return l;
+    }
+    case nlohmann::json::value_t::object: {
+      py::dict d;
+      for (auto it = j.begin(); it != j.end(); ++it) d[py::str(it.key())] = to_python(it.value());
+      return d;
+    }
+    default:  // binary and discarded values do not occur in our documents
+      return py::none();
+  }
+}
+
+nlohmann::json to_json(py::handle h) {
+  if (h.is_none()) return nullptr;
+  if (py::isinstance<py::bool_>(h)) return h.cast<bool>();
+  if (py::isinstance<py::int_>(h)) return h.cast<long long>();
+  if (py::isinstance<py::float_>(h)) return h.cast<double>();
+  if (py::isinstance<py::str>(h)) return h.cast<std::string>();
+  if (py::isinstance<py::dict>(h)) {
+    nlohmann::json j = nlohmann::json::object();
+    for (auto item : py::reinterpret_borrow<py::dict>(h)) j[py::str(item.first).cast<std::string>()] = to_json(item.second);
+    return j;
+  }
+  if (py::isinstance<py::sequence>(h)) {
+    nlohmann::json j = nlohmann::json::array();
+    for (auto e : py::reinterpret_borrow<py::sequence>(h)) j.push_back(to_json(e));
+    return j;
+  }
+  // NumPy scalars and anything else with __float__.
+  return py::float_(py::reinterpret_borrow<py::object>(h)).cast<double>();
+}
+
+py::object table(const py::dict& columns) { return py::module_::import("saunter").attr("_table")(columns); }
+
+std::string number_text(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+}  // namespace saunter::python

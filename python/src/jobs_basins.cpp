@@ -1,0 +1,431 @@
+// The basin jobs: basin (direct, simple and generalized cell mapping) and basin_sweep.
+#include <pybind11/stl.h>
+
+#include "jobs.hpp"
+#include "saunter/analysis/basin_output.hpp"
+#include "saunter/app/basin_job.hpp"
+#include "saunter/app/basin_sweep_job.hpp"
+#include "saunter/util/format.hpp"
+#include "saunter/util/option_error.hpp"
+#include "saunter/util/parse_number.hpp"
+
+namespace saunter::python {
+namespace {
+
+std::vector<std::string> split_names(py::handle h, const std::string& name) {
+  std::vector<std::string> out;
+  if (detail::is_text(h)) {
+    const std::string text = detail::text_of(h);
+    std::size_t b = 0;
+    while (true) {
+      const std::size_t e = text.find(',', b);
+      out.push_back(text.substr(b, e == std::string::npos ? std::string::npos : e - b));
+      if (e == std::string::npos) break;
+      b = e + 1;
+    }
+    return out;
+  }
+  return Convert<std::vector<std::string>>::from(h, name);
+}
+
+// A list of numbers, also written as "v1,v2,..." (as the CLI's --dir1).
+std::vector<double> numbers(py::handle h, const std::string& name) {
+  if (detail::is_text(h)) {
+    try {
+      return parse_double_list(detail::text_of(h), name);
+    } catch (...) {
+      rethrow_as_python({});
+    }
+  }
+  return Convert<std::vector<double>>::from(h, name);
+}
+
+/// The grid, follow and cell-mapping keywords both basin jobs take (BasinFlags of the CLI).
+template <class S>
+void add_grid_options(OptionTable<S>& t, std::function<app::BasinGridSpec&(S&)> grid,
+                      std::function<app::BasinMethodSettings&(S&)> method, std::function<std::string&(S&)> init) {
+  t.add("init", init, "base section state (the fixed coordinates, or the point the plane passes through): "
+                      "'default', 'a', 'b' or values", {"base"});
+  t.add_custom(
+      "axes", [grid](S& s, py::handle h) { grid(s).axes = split_names(h, "axes"); },
+      [grid](const S& s) -> py::object {
+        const auto& a = grid(const_cast<S&>(s)).axes;
+        return a.empty() ? py::object(py::none()) : Convert<std::vector<std::string>>::to(a);
+      },
+      "slice axes: 1-3 section coordinate names, 'theta1,dtheta1' or a list (None: the first two)");
+  for (int k = 0; k < 3; ++k) {
+    const std::string n = std::to_string(k + 1);
+    const auto ku = static_cast<std::size_t>(k);
+    t.add_custom(
+        "dir" + n,
+        [grid, ku, n](S& s, py::handle h) {
+          if (!h.is_none()) grid(s).dir[ku] = numbers(h, "dir" + n);
+        },
+        [](const S&) { return py::none(); }, "direction mode: axis " + n + " along this section-state direction");
+    t.add("range" + n, [grid, ku](S& s) -> std::optional<std::pair<double, double>>& { return grid(s).range[ku]; },
+          "axis " + n + " range (lo, hi) (coordinate values; offsets in direction mode)");
+    t.add("span" + n, [grid, ku](S& s) -> std::optional<double>& { return grid(s).span[ku]; },
+          "axis " + n + " range base - H .. base + H (offsets -H .. H in direction mode)");
+  }
+  t.add("cells", [grid](S& s) -> std::vector<long>& { return grid(s).cells; }, "cells per axis: N (all axes) or [N1, N2(, N3)]");
+  t.add("steps", [method](S& s) -> long& { return method(s).follow.max_steps; }, "steps walked per start at most",
+        {"max_steps"});
+  t.add("convergence_tol", [method](S& s) -> double& { return method(s).follow.convergence_tol; },
+        "converged: max-norm distance of the section state to a point of an attractor's orbit below this");
+  t.add("max_period", [method](S& s) -> int& { return method(s).follow.max_period; },
+        "longest gait period detected by recurrence");
+  t.add("samples", [method](S& s) -> int& { return method(s).samples; }, "gcm: sample points per axis and cell");
+  t.add("outside_steps", [method](S& s) -> long& { return method(s).outside_steps; },
+        "cell mapping: steps an image outside the grid is followed");
+  t.add("depth", [method](S& s) -> int& { return method(s).depth; },
+        "cell mapping of a slice: cells along each left-out direction of its embedding box (odd; 0: project)");
+  t.add("depth_span", [method](S& s) -> std::optional<double>& { return method(s).depth_span; },
+        "half-width of that box along each left-out direction (None: 1/8 of the plausible range)");
+  t.add("method", [method](S& s) -> std::string& { return method(s).method; },
+        "direct | cell (simple cell mapping) | gcm (generalized cell mapping)");
+}
+
+// A per-cell quantity as an array shaped like the grid, the last axis first (numpy's order for
+// cells numbered first axis fastest): shape (n2, n1) for a slice, so that imshow(origin="lower",
+// extent=result.extent) puts axis 1 to the right and axis 2 upwards.
+template <class T, class F>
+py::array_t<T> cell_array(const analysis::BasinMap& m, F value) {
+  std::vector<py::ssize_t> shape;
+  for (int k = m.grid.dim() - 1; k >= 0; --k) shape.push_back(static_cast<py::ssize_t>(m.grid.axes[static_cast<std::size_t>(k)].cells));
+  py::array_t<T> a(shape);
+  T* p = a.mutable_data();
+  for (std::size_t c = 0; c < m.cells.size(); ++c) p[c] = value(m.cells[c]);
+  return a;
+}
+
+py::list axes_list(const WalkerModel& model, const analysis::BasinGrid& g) {
+  py::list l;
+  const auto names = g.axis_names(model);
+  for (int k = 0; k < g.dim(); ++k) {
+    const auto& a = g.axes[static_cast<std::size_t>(k)];
+    std::vector<double> centres;
+    for (long i = 0; i < a.cells; ++i) centres.push_back(g.centre(k, i));
+    py::dict d;
+    d["name"] = names[static_cast<std::size_t>(k)];
+    d["lo"] = a.lo;
+    d["hi"] = a.hi;
+    d["cells"] = a.cells;
+    d["centres"] = to_array(centres);
+    if (a.coordinate < 0) d["direction"] = to_array(a.direction);
+    l.append(py::module_::import("types").attr("SimpleNamespace")(**d));
+  }
+  return l;
+}
+
+py::list attractor_list(const WalkerModel& model, const std::vector<analysis::Attractor>& atts,
+                        const std::vector<long>& cells, long total) {
+  py::list l;
+  for (std::size_t i = 0; i < atts.size(); ++i) {
+    const auto& a = atts[i];
+    py::dict d;
+    d["id"] = a.id;
+    d["period"] = a.period;
+    d["orbit"] = to_array(a.orbit, model.section_dim());
+    d["step_periods"] = to_array(a.step_periods);
+    d["gait_period"] = a.gait_period;
+    d["spectral_radius"] = a.spectral_radius;
+    d["multipliers"] = to_array(a.multipliers);
+    const long n = i < cells.size() ? cells[i] : 0;
+    d["cells"] = n;
+    d["fraction"] = static_cast<double>(n) / static_cast<double>(std::max(1L, total));
+    l.append(py::module_::import("types").attr("SimpleNamespace")(**d));
+  }
+  return l;
+}
+
+// ---- basin ------------------------------------------------------------------------------------
+
+struct BasinCall {
+  app::BasinOptions o;
+  RunOptions run;
+};
+
+void init_basin(py::module_& m) {
+  using S = BasinCall;
+  auto t = std::make_shared<OptionTable<S>>();
+  add_model_options(*t, [](S& s) -> app::ModelSpec& { return s.o.model; });
+  add_grid_options<S>(*t, [](S& s) -> app::BasinGridSpec& { return s.o.grid; },
+                      [](S& s) -> app::BasinMethodSettings& { return s.o.method; },
+                      [](S& s) -> std::string& { return s.o.init; });
+  t->add("slope", [](S& s) -> std::optional<double>& { return s.o.slope; },
+         "slope [rad] (None: the init state's; required with values)");
+  t->add("polish", [](S& s) -> bool& { return s.o.polish; }, "move the base to the period-1 gait Newton finds from init");
+  add_controller_option<S>(*t, [](S& s) -> std::string& { return s.o.controller; });
+  add_out_option<S>(*t, [](S& s) -> std::string& { return s.o.out; }, "cell CSV (with the attractor CSV and the PNG beside it)");
+  t->add("attractors", [](S& s) -> std::string& { return s.o.attractors; }, "attractor CSV ('': <out stem>_attractors.csv)");
+  t->add("png", [](S& s) -> std::string& { return s.o.png; }, "image of the map ('': <out stem>.png)");
+  t->add("no_png", [](S& s) -> bool& { return s.o.no_png; }, "write no image");
+  t->add("pixel", [](S& s) -> int& { return s.o.pixel; }, "image pixels per cell (0: at least 400 pixels a side)");
+  add_run_options(*t, true, true);
+
+  auto def = std::make_shared<JobDef<S, app::BasinResult>>();
+  def->function = "basin";
+  def->command = "basin";
+  def->positional = {"model"};
+  def->paths = [](S& s, const ScratchDir* scratch) {
+    if (!scratch) return;
+    s.o.out = scratch->file("basin.csv");
+    s.o.attractors.clear();
+    s.o.png.clear();
+  };
+  def->run = [](const S& s, const app::RunContext& ctx) { return app::run_basin(s.o, ctx); };
+  def_job(m, def, t,
+          "A basin-of-attraction map over a slice (or box) of the section state (`saunter basin`), by direct "
+          "simulation of every cell or by simple / generalized cell mapping. Returns a BasinResult: attractor "
+          "(id per cell, 0 if it did not converge) and label arrays shaped like the grid (last axis first), "
+          "extent, axes, attractors, counts, cells (the cell CSV's columns), image().");
+
+  using H = Held<app::BasinResult>;
+  ResultClass<app::BasinResult>(m, "BasinResult")
+      .def_property_readonly("model", [](const H& h) { return h.r.model->name(); })
+      .def_property_readonly("controller", [](const H& h) { return h.r.controller; })
+      .def_property_readonly("method", [](const H& h) { return analysis::to_string(h.r.method); })
+      .def_property_readonly("slope", [](const H& h) { return h.r.base.slope; })
+      .def_property_readonly("base", [](const H& h) { return to_array(h.r.base.section); }, "the base section state")
+      .def_property_readonly("elapsed_seconds", [](const H& h) { return h.r.elapsed_seconds; },
+                             "wall time of the map itself (what the CLI reports)")
+      .def_property_readonly("shape", [](const H& h) {
+        py::tuple t(h.r.map.grid.dim());
+        for (int k = 0; k < h.r.map.grid.dim(); ++k)
+          t[static_cast<std::size_t>(k)] = h.r.map.grid.axes[static_cast<std::size_t>(h.r.map.grid.dim() - 1 - k)].cells;
+        return t;
+      }, "the shape of the cell arrays: (n2, n1) for a slice")
+      .def_property_readonly("axes", [](const H& h) { return axes_list(*h.r.model, h.r.map.grid); },
+                             "per axis: name, lo, hi, cells, centres (and direction in direction mode)")
+      .def_property_readonly("extent", [](const H& h) {
+        py::list e;
+        for (const auto& a : h.r.map.grid.axes) {
+          e.append(a.lo);
+          e.append(a.hi);
+        }
+        return py::tuple(e);
+      }, "(lo1, hi1, lo2, hi2[, lo3, hi3]) for matplotlib's imshow")
+      .def_property_readonly("attractor", [](const H& h) {
+        return cell_array<std::int32_t>(h.r.map, [](const analysis::CellOutcome& o) { return o.attractor; });
+      }, "attractor id (>= 1) each cell converged to, 0 if it did not")
+      .def_property_readonly("label", [](const H& h) {
+        return cell_array<std::int8_t>(h.r.map, [](const analysis::CellOutcome& o) { return static_cast<std::int8_t>(o.label); });
+      }, "outcome code per cell: an index into saunter.CELL_LABELS")
+      .def_property_readonly("steps_to_converge", [](const H& h) {
+        return cell_array<std::int32_t>(h.r.map, [](const analysis::CellOutcome& o) { return o.steps_to_converge; });
+      }, "first step within the tolerance of the attractor (-1 if it did not converge)")
+      .def_property_readonly("steps_to_fall", [](const H& h) {
+        return cell_array<std::int32_t>(h.r.map, [](const analysis::CellOutcome& o) { return o.steps_to_fall; });
+      }, "1-based step that fell (-1 if it did not fall)")
+      .def_property_readonly("probability", [](const H& h) {
+        return cell_array<double>(h.r.map, [](const analysis::CellOutcome& o) { return o.probability; });
+      }, "gcm: probability of the labelled outcome (NaN for the other methods)")
+      .def_property_readonly("counts", [](const H& h) {
+        const auto& c = h.r.counts;
+        py::dict d;
+        d["total"] = c.total;
+        d["converged"] = c.converged;
+        d["walking"] = c.walking;
+        d["fell"] = c.fell;
+        d["invalid"] = c.invalid;
+        d["outside"] = c.outside;
+        d["per_attractor"] = c.per_attractor;
+        return d;
+      })
+      .def_property_readonly("attractors", [](const H& h) {
+        return attractor_list(*h.r.model, h.r.map.attractors, h.r.counts.per_attractor, h.r.counts.total);
+      }, "the stable gaits found: id, period, orbit, step_periods, gait_period, spectral_radius, multipliers, "
+         "cells, fraction")
+      .def_property_readonly("cells", [](const H& h) {
+        const auto& mp = h.r.map;
+        const auto& g = mp.grid;
+        const int d = g.dim();
+        std::vector<std::vector<long>> idx(static_cast<std::size_t>(d));
+        std::vector<std::vector<double>> u(static_cast<std::size_t>(d));
+        std::vector<StateVector> centre;
+        std::vector<std::string> label, reason;
+        std::vector<double> attractor, stc, stf, prob;
+        for (long c = 0; c < g.cell_count(); ++c) {
+          long ix[3] = {0, 0, 0};
+          g.index(c, ix);
+          for (int k = 0; k < d; ++k) {
+            idx[static_cast<std::size_t>(k)].push_back(ix[k]);
+            u[static_cast<std::size_t>(k)].push_back(g.centre(k, ix[k]));
+          }
+          centre.push_back(g.centre_point(c));
+          const auto& o = mp.cells[static_cast<std::size_t>(c)];
+          label.push_back(analysis::to_string(o.label));
+          attractor.push_back(o.attractor > 0 ? o.attractor : NAN);
+          stc.push_back(o.steps_to_converge >= 0 ? o.steps_to_converge : NAN);
+          stf.push_back(o.steps_to_fall >= 0 ? o.steps_to_fall : NAN);
+          reason.emplace_back(to_string(o.fall_reason));
+          prob.push_back(o.probability);
+        }
+        Columns cols;
+        const char* ixn[] = {"ix", "iy", "iz"};
+        for (int k = 0; k < d; ++k) cols.add(ixn[k], idx[static_cast<std::size_t>(k)]);
+        cols.add_states(h.r.model->section_names(), centre);
+        if (g.direction_mode())
+          for (int k = 0; k < d; ++k) cols.add("u" + std::to_string(k + 1), u[static_cast<std::size_t>(k)]);
+        cols.add("label", label);
+        cols.add("attractor", attractor);
+        cols.add("steps_to_converge", stc);
+        cols.add("steps_to_fall", stf);
+        cols.add("fall_reason", reason);
+        cols.add("probability", prob);
+        return cols.table();
+      }, "one row per cell (first axis fastest), the cell CSV's columns; NaN where a value does not apply")
+      .def(
+          "image",
+          [](const H& h, int pixel) {
+            const RgbImage img = [&] {
+              try {
+                return analysis::basin_image(h.r.map, pixel);
+              } catch (...) {
+                rethrow_as_python({});
+              }
+            }();
+            py::array_t<std::uint8_t> a({img.height(), img.width(), 3});
+            std::copy(img.bytes().begin(), img.bytes().end(), a.mutable_data());
+            return a;
+          },
+          py::arg("pixel") = 1,
+          "the map in the colours of the CLI's PNG as a height x width x 3 uint8 array (top row = highest value "
+          "of axis 2; imshow(img, extent=result.extent) without origin='lower')")
+      .def("__repr__", [](const H& h) {
+        const auto& c = h.r.counts;
+        std::string s = "BasinResult(" + h.r.model->name() + ", " + analysis::to_string(h.r.method) + ", slope " +
+                        format_g(h.r.base.slope) + ", " + std::to_string(c.total) + " cells: " +
+                        std::to_string(c.converged) + " converged to " + std::to_string(h.r.map.attractors.size()) +
+                        " attractor(s), " + std::to_string(c.fell) + " fell, " + std::to_string(c.walking) + " walking";
+        if (!h.r.map.complete()) s += "; stopped after " + std::to_string(h.r.map.finished_rows()) + " rows";
+        return s + ")";
+      });
+}
+
+// ---- basin-sweep ------------------------------------------------------------------------------
+
+struct BasinSweepCall {
+  app::BasinSweepJobOptions o;
+  RunOptions run;
+};
+
+void init_basin_sweep(py::module_& m) {
+  using S = BasinSweepCall;
+  auto t = std::make_shared<OptionTable<S>>();
+  add_model_options(*t, [](S& s) -> app::ModelSpec& { return s.o.model; });
+  add_grid_options<S>(*t, [](S& s) -> app::BasinGridSpec& { return s.o.grid; },
+                      [](S& s) -> app::BasinMethodSettings& { return s.o.method; },
+                      [](S& s) -> std::string& { return s.o.init; });
+  t->add("slope_min", [](S& s) -> double& { return s.o.slope_min; }, "smallest slope [rad] (required)");
+  t->add("slope_max", [](S& s) -> double& { return s.o.slope_max; }, "largest slope [rad] (required)");
+  t->add("slopes", [](S& s) -> long& { return s.o.slope_count; },
+         "number of evenly spaced slopes, both ends included (required)", {"slope_count"});
+  t->add("branch_tol", [](S& s) -> double& { return s.o.branch_tol; },
+         "attractors of neighbouring slopes closer than this are one branch");
+  add_controller_option<S>(*t, [](S& s) -> std::string& { return s.o.controller; });
+  add_out_option<S>(*t, [](S& s) -> std::string& { return s.o.out; }, "basin-size CSV");
+  add_run_options(*t, true, true);
+
+  auto def = std::make_shared<JobDef<S, app::BasinSweepResult>>();
+  def->function = "basin_sweep";
+  def->command = "basin-sweep";
+  def->positional = {"model"};
+  def->paths = [](S& s, const ScratchDir* scratch) {
+    if (scratch) s.o.out = scratch->file("basin_sweep.csv");
+  };
+  def->run = [](const S& s, const app::RunContext& ctx) { return app::run_basin_sweep(s.o, ctx); };
+  def_job(m, def, t,
+          "Basin size over slope (`saunter basin-sweep`): at each slope a basin map over the same cells. Returns a "
+          "BasinSweepResult: rows (the CSV's columns: per slope one row per attractor, then walking, fell, "
+          "invalid, outside) and slopes (per slope its counts and attractors).");
+
+  using H = Held<app::BasinSweepResult>;
+  ResultClass<app::BasinSweepResult>(m, "BasinSweepResult")
+      .def_property_readonly("model", [](const H& h) { return h.r.model->name(); })
+      .def_property_readonly("controller", [](const H& h) { return h.r.controller; })
+      .def_property_readonly("rows", [](const H& h) {
+        std::vector<double> slope, attractor, branch, period, rho, fraction;
+        std::vector<long> cells;
+        std::vector<std::string> outcome;
+        std::vector<StateVector> st;
+        for (const auto& s : h.r.slopes) {
+          const double total = static_cast<double>(std::max(1L, s.total));
+          for (const auto& a : s.attractors) {
+            slope.push_back(s.slope);
+            outcome.emplace_back("converged");
+            attractor.push_back(a.attractor.id);
+            branch.push_back(a.branch);
+            period.push_back(a.attractor.period);
+            st.push_back(a.attractor.orbit.at(0));
+            rho.push_back(a.attractor.spectral_radius);
+            cells.push_back(a.cells);
+            fraction.push_back(static_cast<double>(a.cells) / total);
+          }
+          const std::pair<const char*, long> others[] = {
+              {"walking", s.walking}, {"fell", s.fell}, {"invalid", s.invalid}, {"outside", s.outside}};
+          for (const auto& [name, n] : others) {
+            slope.push_back(s.slope);
+            outcome.emplace_back(name);
+            attractor.push_back(NAN);
+            branch.push_back(NAN);
+            period.push_back(NAN);
+            st.emplace_back();
+            rho.push_back(NAN);
+            cells.push_back(n);
+            fraction.push_back(static_cast<double>(n) / total);
+          }
+        }
+        Columns c;
+        c.add("slope", slope);
+        c.add("outcome", outcome);
+        c.add("attractor", attractor);
+        c.add("branch", branch);
+        c.add("period", period);
+        c.add_states(h.r.model->section_names(), st);
+        c.add("spectral_radius", rho);
+        c.add("cells", cells);
+        c.add("fraction", fraction);
+        return c.table();
+      }, "the CSV's rows and columns (NaN where a value does not apply)")
+      .def_property_readonly("slopes", [](const H& h) {
+        py::list l;
+        for (const auto& s : h.r.slopes) {
+          std::vector<analysis::Attractor> atts;
+          std::vector<long> cells;
+          for (const auto& a : s.attractors) {
+            atts.push_back(a.attractor);
+            cells.push_back(a.cells);
+          }
+          py::list al = attractor_list(*h.r.model, atts, cells, s.total);
+          for (std::size_t i = 0; i < s.attractors.size(); ++i) al[i].attr("branch") = s.attractors[i].branch;
+          py::dict d;
+          d["slope"] = s.slope;
+          d["total"] = s.total;
+          d["walking"] = s.walking;
+          d["fell"] = s.fell;
+          d["invalid"] = s.invalid;
+          d["outside"] = s.outside;
+          d["attractors"] = al;
+          l.append(py::module_::import("types").attr("SimpleNamespace")(**d));
+        }
+        return l;
+      }, "per slope: slope, total, walking, fell, invalid, outside and its attractors (with their branch)")
+      .def("__repr__", [](const H& h) {
+        return "BasinSweepResult(" + h.r.model->name() + ", " + std::to_string(h.r.slopes.size()) + " of " +
+               std::to_string(h.r.sweep.slope_count) + " slopes)";
+      });
+}
+
+}  // namespace
+
+void init_basin_jobs(py::module_& m) {
+  // The codes of BasinResult.label: the enumerators of CellLabel in order.
+  py::tuple labels(5);
+  for (std::size_t i = 0; i < 5; ++i) labels[i] = analysis::to_string(static_cast<analysis::CellLabel>(i));
+  m.attr("CELL_LABELS") = labels;
+  init_basin(m);
+  init_basin_sweep(m);
+}
+
+}  // namespace saunter::python

@@ -1,0 +1,625 @@
+// The jobs about gaits: simulate, fixed_point, continuation (`saunter continue`), bifurcation, compare.
+#include <pybind11/stl.h>
+
+#include "jobs.hpp"
+#include "saunter/app/bifurcation_job.hpp"
+#include "saunter/app/compare_job.hpp"
+#include "saunter/app/continue_job.hpp"
+#include "saunter/app/fixed_point_job.hpp"
+#include "saunter/app/simulate_job.hpp"
+#include "saunter/util/format.hpp"
+#include "saunter/util/output_path.hpp"
+
+namespace saunter::python {
+namespace {
+
+// ---- simulate ---------------------------------------------------------------------------------
+
+struct SimulateCall {
+  app::SimulateOptions o;
+  RunOptions run;
+  bool trajectory = false;  // trajectory=True: record one (its file beside out)
+};
+
+void init_simulate(py::module_& m) {
+  using S = SimulateCall;
+  auto t = std::make_shared<OptionTable<S>>();
+  add_model_options(*t, [](S& s) -> app::ModelSpec& { return s.o.model; });
+  t->add("slope", [](S& s) -> std::optional<double>& { return s.o.slope; }, "slope [rad] (None: that of the start state)");
+  t->add("init", [](S& s) -> std::string& { return s.o.init; },
+         "start: 'default', 'a' or 'b' (seed Table 3, with its slope), or a section state (values)");
+  t->add("steps", [](S& s) -> long& { return s.o.steps; }, "number of steps");
+  t->add("torque", [](S& s) -> std::optional<double>& { return s.o.torque; },
+         "constant hip torque U [N m] (same as controller='torque:U')");
+  add_controller_option<S>(*t, [](S& s) -> std::string& { return s.o.controller; });
+  add_out_option<S>(*t, [](S& s) -> std::string& { return s.o.out; }, "per-step CSV");
+  t->add_custom(
+      "trajectory",
+      [](S& s, py::handle h) {
+        if (h.is_none()) return;
+        if (py::isinstance<py::bool_>(h)) s.trajectory = h.cast<bool>();
+        else s.o.trajectory = Convert<std::string>::from(h, "trajectory");
+      },
+      [](const S&) { return py::bool_(false); },
+      "record the trajectory sampled every dt: True, or the path of its CSV (True: <out stem>_trajectory.csv)");
+  t->add("dt", [](S& s) -> double& { return s.o.dt; }, "trajectory sampling interval [s]");
+  t->add("convergence_tol", [](S& s) -> double& { return s.o.convergence_tol; },
+         "converged to a period-1 gait from the first step after which every max_i |s_{k+1} - s_k|_i stays below this");
+  add_run_options(*t, false, false);
+
+  auto def = std::make_shared<JobDef<S, app::SimulateResult>>();
+  def->function = "simulate";
+  def->command = "simulate";
+  def->positional = {"model"};
+  def->paths = [](S& s, const ScratchDir* scratch) {
+    const bool traj = s.trajectory || !s.o.trajectory.empty();
+    if (scratch) {
+      s.o.out = scratch->file("steps.csv");
+      if (traj) s.o.trajectory = scratch->file("trajectory.csv");
+    } else if (s.trajectory && s.o.trajectory.empty()) {
+      s.o.trajectory = sibling_path(s.o.out, "_trajectory.csv").string();
+    }
+  };
+  def->run = [](const S& s, const app::RunContext& ctx) { return app::run_simulate(s.o, ctx); };
+  def_job(m, def, t,
+          "Walk a model for N steps from a start (`saunter simulate`). Returns a SimulateResult: steps (a table "
+          "like the per-step CSV, the start first), summary, trajectory (if asked for), final_section.");
+
+  using H = Held<app::SimulateResult>;
+  ResultClass<app::SimulateResult>(m, "SimulateResult")
+      .def_property_readonly("model", [](const H& h) { return h.r.model->name(); })
+      .def_property_readonly("slope", [](const H& h) { return h.r.start.slope; })
+      .def_property_readonly("controller", [](const H& h) { return h.r.controller; })
+      .def_property_readonly("start", [](const H& h) { return to_array(h.r.start.section); })
+      .def_property_readonly("start_source", [](const H& h) { return h.r.start.source; })
+      .def_property_readonly("final_section", [](const H& h) { return to_array(h.r.last_section()); })
+      .def_property_readonly("steps", [](const H& h) {
+        const auto& w = h.r.walk;
+        const WalkerModel& mdl = *h.r.model;
+        std::vector<long> step{0};
+        std::vector<double> t{0.0}, slope{h.r.start.slope}, period{0}, length{0}, loss{0}, work{0}, effort{0};
+        std::vector<StateVector> s{h.r.start.section};
+        std::vector<std::string> status{"start"}, reason{""};
+        for (const auto& ws : w.steps) {
+          const StepResult& r = ws.result;
+          step.push_back(ws.step);
+          t.push_back(ws.t_start + r.duration);
+          slope.push_back(h.r.start.slope);
+          s.push_back(r.walked() ? r.section : mdl.state_to_section(r.pre_impact));
+          period.push_back(r.duration);
+          length.push_back(r.step_length);
+          loss.push_back(r.energy_loss);
+          work.push_back(r.work);
+          effort.push_back(r.effort);
+          status.emplace_back(r.walked() ? "walked" : "fell");
+          reason.emplace_back(to_string(r.reason));
+        }
+        Columns c;
+        c.add("step", step);
+        c.add("t", t);
+        c.add("slope", slope);
+        c.add_states(mdl.section_names(), s);
+        c.add("step_period", period);
+        c.add("step_length", length);
+        c.add("energy_loss", loss);
+        c.add("work", work);
+        c.add("effort", effort);
+        c.add("status", status);
+        c.add("fall_reason", reason);
+        return c.table();
+      }, "one row per step (the start as step 0), the per-step CSV's columns")
+      .def_property_readonly("summary", [](const H& h) {
+        py::dict d(to_python(h.r.json()));
+        d.attr("pop")("out");
+        return d;
+      }, "steps_walked, status, fall_reason, fall_step, converged_at, mean_step_period, ...")
+      .def_property_readonly("trajectory", [](const H& h) -> py::object {
+        const auto& tr = h.r.trajectory;
+        if (tr.t.empty()) return py::none();
+        Columns c;
+        c.add("step", tr.step);
+        c.add("t", tr.t);
+        c.add_states(h.r.model->state_names(), tr.state);
+        c.add("hip_x", tr.hip_x);
+        c.add("hip_y", tr.hip_y);
+        c.add("u", tr.u);
+        return c.table();
+      }, "the full state sampled every dt (the trajectory CSV's columns), or None")
+      .def("__repr__", [](const H& h) {
+        const auto& s = h.r.summary;
+        return "SimulateResult(" + h.r.model->name() + ", slope " + format_g(h.r.start.slope) + ", " +
+               h.r.controller + ": " +
+               (s.fell ? "fell at step " + std::to_string(s.fall_step) + " (" + std::string(to_string(s.fall_reason)) + ")"
+                       : "walked " + std::to_string(s.steps_walked) + " steps") +
+               ")";
+      });
+}
+
+// ---- fixed-point ------------------------------------------------------------------------------
+
+struct FixedPointCall {
+  app::FixedPointOptions o;
+  RunOptions run;
+};
+
+void init_fixed_point(py::module_& m) {
+  using S = FixedPointCall;
+  auto t = std::make_shared<OptionTable<S>>();
+  add_model_options(*t, [](S& s) -> app::ModelSpec& { return s.o.model; });
+  t->add("slope", [](S& s) -> double& { return s.o.slope; }, "slope [rad] (required)");
+  t->add("guess", [](S& s) -> std::string& { return s.o.guess; },
+         "initial guess (section state values) for Newton; without it, a seeded search");
+  t->add("period", [](S& s) -> int& { return s.o.period; }, "period k of the gait (fixed point of P^k)");
+  t->add("starts", [](S& s) -> int& { return s.o.starts; }, "random starts of the search");
+  t->add("seed", [](S& s) -> unsigned long long& { return s.o.seed; }, "seed of the search's start sampler");
+  t->add("tol", [](S& s) -> double& { return s.o.tolerance; }, "Newton tolerance on max|P^k(s) - s|", {"tolerance"});
+  add_controller_option<S>(*t, [](S& s) -> std::string& { return s.o.controller; });
+  add_out_option<S>(*t, [](S& s) -> std::string& { return s.o.out; }, "CSV, one row per orbit point");
+  add_run_options(*t, false, false);
+
+  auto def = std::make_shared<JobDef<S, app::FixedPointResult>>();
+  def->function = "fixed_point";
+  def->command = "fixed-point";
+  def->positional = {"model"};
+  def->paths = [](S& s, const ScratchDir* scratch) {
+    if (scratch) s.o.out = scratch->file("fixed_points.csv");
+  };
+  def->run = [](const S& s, const app::RunContext& ctx) { return app::run_fixed_point(s.o, ctx); };
+  def_job(m, def, t,
+          "Period-k gaits at one slope with their Floquet multipliers (`saunter fixed-point`): Newton from `guess`, "
+          "or a seeded search without one. Returns a FixedPointResult, a sequence of saunter.FixedPoint (most "
+          "stable first); print() it for the CLI's report.");
+
+  using H = Held<app::FixedPointResult>;
+  const auto points = [](const H& h) {
+    py::list l;
+    for (const auto& fp : h.r.fixed_points) l.append(wrap(fp, *h.r.model));
+    return l;
+  };
+  ResultClass<app::FixedPointResult>(m, "FixedPointResult")
+      .def_property_readonly("model", [](const H& h) { return h.r.model->name(); })
+      .def_property_readonly("slope", [](const H& h) { return h.r.options.slope; })
+      .def_property_readonly("controller", [](const H& h) { return h.r.controller; })
+      .def_property_readonly("from_guess", [](const H& h) { return h.r.from_guess; })
+      .def_property_readonly("fixed_points", points, "the gaits found (saunter.FixedPoint), most stable first")
+      .def_property_readonly("gait", [](const H& h) -> py::object {
+        for (const auto& fp : h.r.fixed_points)
+          if (fp.converged()) return wrap(fp, *h.r.model);
+        return py::none();
+      }, "the first converged gait (the most stable one a search found), or None")
+      .def_property_readonly("starts_done", [](const H& h) { return h.r.starts_done; })
+      .def("__len__", [](const H& h) { return h.r.fixed_points.size(); })
+      .def("__getitem__", [points](const H& h, py::object i) { return py::object(points(h)[i]); })
+      .def("__iter__", [points](const H& h) { return py::iter(points(h)); })
+      .def("__repr__", [](const H& h) {
+        std::string s = "FixedPointResult(model " + h.r.model->name() + ", slope " + format_g(h.r.options.slope) +
+                        ", period " + std::to_string(h.r.options.period) + ", controller " + h.r.controller + ", " +
+                        std::to_string(h.r.fixed_points.size()) + " gait(s)";
+        if (h.r.stopped) s += ", stopped after " + std::to_string(h.r.starts_done) + " starts";
+        s += ")";
+        const auto names = h.r.model->section_names();
+        for (std::size_t i = 0; i < h.r.fixed_points.size(); ++i) {
+          const auto& fp = h.r.fixed_points[i];
+          s += "\n  #" + std::to_string(i + 1) + " " + to_string(fp.status) + ":";
+          for (std::size_t k = 0; k < names.size() && static_cast<Eigen::Index>(k) < fp.state.size(); ++k)
+            s += " " + names[k] + "=" + format_g(fp.state[static_cast<Eigen::Index>(k)], 12);
+          if (fp.converged())
+            s += "\n     gait period " + format_g(fp.gait_period) + " s, " + (fp.floquet.stable ? "stable" : "unstable") +
+                 ", spectral radius " + format_g(fp.floquet.spectral_radius, 8) + "\n     multipliers " +
+                 multipliers_text(fp.floquet.multipliers);
+          if (!fp.message.empty()) s += " (" + fp.message + ")";
+        }
+        return s;
+      });
+}
+
+// ---- continue ---------------------------------------------------------------------------------
+
+struct ContinueCall {
+  app::ContinueOptions o;
+  RunOptions run;
+};
+
+void init_continue(py::module_& m) {
+  using S = ContinueCall;
+  auto t = std::make_shared<OptionTable<S>>();
+  add_model_options(*t, [](S& s) -> app::ModelSpec& { return s.o.model; });
+  t->add("slope_min", [](S& s) -> std::optional<double>& { return s.o.slope_min; },
+         "lower end of the slope interval [rad] (None: per model)");
+  t->add("slope_max", [](S& s) -> std::optional<double>& { return s.o.slope_max; }, "upper end [rad]");
+  t->add("slope", [](S& s) -> std::optional<double>& { return s.o.slope; },
+         "start slope [rad] (None: per model, clamped into the interval)");
+  t->add("guess", [](S& s) -> std::string& { return s.o.guess; },
+         "start guess (section state values); default: the most stable gait a seeded search finds");
+  t->add("period", [](S& s) -> int& { return s.o.period; }, "period of the start gait");
+  t->add("max_period", [](S& s) -> int& { return s.o.max_period; }, "switch branches at period doublings up to this period");
+  t->add("seed", [](S& s) -> unsigned long long& { return s.o.seed; }, "seed of the start search");
+  t->add("step", [](S& s) -> double& { return s.o.step; }, "initial arclength step", {"initial_step"});
+  add_controller_option<S>(*t, [](S& s) -> std::string& { return s.o.controller; });
+  add_out_option<S>(*t, [](S& s) -> std::string& { return s.o.out; }, "branches CSV");
+  t->add("special", [](S& s) -> std::string& { return s.o.special; }, "special points CSV");
+  t->add("one_direction", [](S& s) -> bool& { return s.o.one_direction; }, "follow increasing slope only from the start");
+  add_run_options(*t, false, false);
+
+  auto def = std::make_shared<JobDef<S, app::ContinueResult>>();
+  def->function = "continuation";
+  def->command = "continue";
+  def->positional = {"model"};
+  def->paths = [](S& s, const ScratchDir* scratch) {
+    if (!scratch) return;
+    s.o.out = scratch->file("branches.csv");
+    s.o.special = scratch->file("special_points.csv");
+  };
+  def->run = [](const S& s, const app::RunContext& ctx) { return app::run_continue(s.o, ctx); };
+  def_job(m, def, t,
+          "Pseudo-arclength continuation of a gait in slope with its period doublings, folds, tori and the end of "
+          "walking, switching branches up the cascade (`saunter continue`). Returns a ContinueResult: points (all "
+          "branches, the branches CSV's columns), branches, special_points, cascade, feigenbaum_ratios.");
+
+  using H = Held<app::ContinueResult>;
+  ResultClass<app::ContinueResult>(m, "ContinueResult")
+      .def_property_readonly("model", [](const H& h) { return h.r.model->name(); })
+      .def_property_readonly("controller", [](const H& h) { return h.r.controller; })
+      .def_property_readonly("start_slope", [](const H& h) { return h.r.start_slope; })
+      .def_property_readonly("start_source", [](const H& h) { return h.r.start_source; })
+      .def_property_readonly("cascade", [](const H& h) { return to_array(h.r.result.cascade); },
+                             "slopes of the successive period doublings found by switching branches")
+      .def_property_readonly("feigenbaum_ratios", [](const H& h) { return to_array(h.r.result.feigenbaum_ratios); })
+      .def_property_readonly("points", [](const H& h) {
+        const int d = h.r.model->section_dim();
+        std::vector<long> branch, period, parent;
+        std::vector<double> slope, gait_period, rho;
+        std::vector<bool> stable;
+        std::vector<StateVector> s;
+        std::vector<std::vector<std::complex<double>>> mu;
+        for (const auto& b : h.r.result.branches)
+          for (const auto& p : b.points) {
+            branch.push_back(b.id);
+            period.push_back(b.period);
+            parent.push_back(b.parent);
+            slope.push_back(p.slope);
+            s.push_back(p.state);
+            gait_period.push_back(p.gait_period);
+            rho.push_back(p.floquet.spectral_radius);
+            stable.push_back(p.floquet.stable);
+            mu.push_back(p.floquet.multipliers);
+          }
+        Columns c;
+        c.add("branch", branch);
+        c.add("period", period);
+        c.add("parent", parent);
+        c.add("slope", slope);
+        c.add_states(h.r.model->section_names(), s);
+        c.add("gait_period", gait_period);
+        c.add("spectral_radius", rho);
+        c.add("stable", stable);
+        c.add_multipliers(mu, d);
+        return c.table();
+      }, "every branch point, the branches CSV's columns")
+      .def_property_readonly("branches", [](const H& h) {
+        py::list l;
+        const int d = h.r.model->section_dim();
+        for (const auto& b : h.r.result.branches) {
+          std::vector<double> slope, gp, rho;
+          std::vector<bool> stable;
+          std::vector<StateVector> st;
+          py::array_t<std::complex<double>> mu({static_cast<py::ssize_t>(b.points.size()), static_cast<py::ssize_t>(d)});
+          auto w = mu.mutable_unchecked<2>();
+          for (std::size_t i = 0; i < b.points.size(); ++i) {
+            const auto& p = b.points[i];
+            slope.push_back(p.slope);
+            gp.push_back(p.gait_period);
+            rho.push_back(p.floquet.spectral_radius);
+            stable.push_back(p.floquet.stable);
+            st.push_back(p.state);
+            for (int k = 0; k < d; ++k)
+              w(static_cast<py::ssize_t>(i), k) = k < static_cast<int>(p.floquet.multipliers.size())
+                                                      ? p.floquet.multipliers[static_cast<std::size_t>(k)]
+                                                      : std::complex<double>(NAN, NAN);
+          }
+          py::dict x;
+          x["id"] = b.id;
+          x["period"] = b.period;
+          x["parent"] = b.parent;
+          x["end"] = b.end;
+          x["slope"] = to_array(slope);
+          x["state"] = to_array(st, d);
+          x["gait_period"] = to_array(gp);
+          x["spectral_radius"] = to_array(rho);
+          x["stable"] = to_array_of(stable);
+          x["multipliers"] = mu;
+          l.append(py::module_::import("types").attr("SimpleNamespace")(**x));
+        }
+        return l;
+      }, "one namespace per branch: id, period, parent, end, and per point slope, state, gait_period, "
+         "spectral_radius, stable, multipliers")
+      .def_property_readonly("special_points", [](const H& h) {
+        const int d = h.r.model->section_dim();
+        std::vector<std::string> kind, note;
+        std::vector<long> branch, period;
+        std::vector<double> slope, rho;
+        std::vector<StateVector> st;
+        std::vector<std::vector<std::complex<double>>> mu;
+        for (const auto& sp : h.r.result.special) {
+          kind.push_back(analysis::to_string(sp.kind));
+          branch.push_back(sp.branch);
+          period.push_back(sp.period);
+          slope.push_back(sp.slope);
+          st.push_back(sp.state.size() == d ? sp.state : StateVector());
+          rho.push_back(sp.floquet.spectral_radius);
+          mu.push_back(sp.floquet.multipliers);
+          note.push_back(sp.note);
+        }
+        Columns c;
+        c.add("type", kind);
+        c.add("branch", branch);
+        c.add("period", period);
+        c.add("slope", slope);
+        c.add_states(h.r.model->section_names(), st);
+        c.add("spectral_radius", rho);
+        c.add_multipliers(mu, d);
+        c.add("note", note);
+        return c.table();
+      }, "period doublings, folds, tori, falls and boundaries, the special points CSV's columns")
+      .def("__repr__", [](const H& h) {
+        std::size_t n = 0;
+        for (const auto& b : h.r.result.branches) n += b.points.size();
+        return "ContinueResult(" + h.r.model->name() + ", " + std::to_string(h.r.result.branches.size()) +
+               " branch(es), " + std::to_string(n) + " points, " + std::to_string(h.r.result.special.size()) +
+               " special points)";
+      });
+}
+
+// ---- bifurcation ------------------------------------------------------------------------------
+
+struct BifurcationCall {
+  app::BifurcationOptions o;
+  RunOptions run;
+  bool no_lyapunov = false;
+};
+
+void init_bifurcation(py::module_& m) {
+  using S = BifurcationCall;
+  auto t = std::make_shared<OptionTable<S>>();
+  add_model_options(*t, [](S& s) -> app::ModelSpec& { return s.o.model; });
+  t->add("slope_min", [](S& s) -> double& { return s.o.diagram.slope_min; }, "smallest slope [rad] (required)");
+  t->add("slope_max", [](S& s) -> double& { return s.o.diagram.slope_max; }, "largest slope [rad] (required)");
+  t->add("slopes", [](S& s) -> long& { return s.o.diagram.slope_count; },
+         "number of evenly spaced slopes, both ends included (required)", {"slope_count"});
+  t->add("transient", [](S& s) -> long& { return s.o.diagram.transient; }, "steps dropped at each slope");
+  t->add("record", [](S& s) -> long& { return s.o.diagram.record; }, "steps recorded after the transient");
+  t->add("init", [](S& s) -> std::string& { return s.o.init; },
+         "start: 'default', 'a', 'b' or a section state (values)", {"start"});
+  t->add("mode", [](S& s) -> std::string& { return s.o.mode; },
+         "fixed (every slope from the start) | continue (from the previous slope)");
+  t->add("chunks", [](S& s) -> long& { return s.o.diagram.chunks; },
+         "continue mode: contiguous slope chunks, each from the start (0: one per thread)");
+  t->add("no_lyapunov", [](S& s) -> bool& { return s.no_lyapunov; }, "skip the Lyapunov exponent (no step-map Jacobians)");
+  t->add("cluster_tol", [](S& s) -> double& { return s.o.diagram.cluster_tol; },
+         "distance below which two section states count as one point");
+  add_controller_option<S>(*t, [](S& s) -> std::string& { return s.o.controller; });
+  add_out_option<S>(*t, [](S& s) -> std::string& { return s.o.out; }, "orbit CSV");
+  t->add("summary", [](S& s) -> std::string& { return s.o.summary; }, "per-slope summary CSV");
+  add_run_options(*t, true, true);
+
+  auto def = std::make_shared<JobDef<S, app::BifurcationResult>>();
+  def->function = "bifurcation";
+  def->command = "bifurcation";
+  def->positional = {"model"};
+  def->paths = [](S& s, const ScratchDir* scratch) {
+    s.o.diagram.lyapunov = !s.no_lyapunov;
+    if (!scratch) return;
+    s.o.out = scratch->file("orbit.csv");
+    s.o.summary.clear();  // the summary table is there anyway
+  };
+  def->run = [](const S& s, const app::RunContext& ctx) { return app::run_bifurcation(s.o, ctx); };
+  def_job(m, def, t,
+          "The final-state (orbit) diagram over slope with the largest Lyapunov exponent (`saunter bifurcation`). "
+          "Returns a BifurcationResult: points (the orbit CSV's columns), summary (the summary CSV's, one row per "
+          "slope, with its regime).");
+
+  using H = Held<app::BifurcationResult>;
+  ResultClass<app::BifurcationResult>(m, "BifurcationResult")
+      .def_property_readonly("model", [](const H& h) { return h.r.model->name(); })
+      .def_property_readonly("controller", [](const H& h) { return h.r.controller; })
+      .def_property_readonly("start", [](const H& h) { return to_array(h.r.start.section); })
+      .def_property_readonly("points", [](const H& h) {
+        std::vector<double> slope, period;
+        std::vector<long> step;
+        std::vector<StateVector> st;
+        std::vector<std::string> status, reason;
+        for (const auto& o : h.r.orbits.slopes) {
+          if (!o) continue;
+          for (std::size_t j = 0; j < o->states.size(); ++j) {
+            slope.push_back(o->slope);
+            step.push_back(o->first_step + static_cast<long>(j));
+            st.push_back(o->states[j]);
+            period.push_back(o->step_periods[j]);
+            status.emplace_back("walked");
+            reason.emplace_back("");
+          }
+          if (o->fell()) {
+            slope.push_back(o->slope);
+            step.push_back(o->fall_step);
+            st.emplace_back();
+            period.push_back(o->fall_step_period);
+            status.emplace_back("fell");
+            reason.emplace_back(to_string(o->fall_reason));
+          }
+        }
+        Columns c;
+        c.add("slope", slope);
+        c.add("step", step);
+        c.add_states(h.r.model->section_names(), st);
+        c.add("step_period", period);
+        c.add("status", status);
+        c.add("fall_reason", reason);
+        return c.table();
+      }, "one row per recorded step (and one per fall), the orbit CSV's columns")
+      .def_property_readonly("summary", [](const H& h) {
+        std::vector<double> slope, lyap, benettin, mean_period, fall_step, period, distinct;
+        std::vector<std::string> status, reason, regime;
+        for (const auto& o : h.r.orbits.slopes) {
+          if (!o) continue;
+          slope.push_back(o->slope);
+          status.emplace_back(o->fell() ? "fell" : "walked");
+          reason.emplace_back(to_string(o->fall_reason));
+          fall_step.push_back(o->fell() ? static_cast<double>(o->fall_step) : NAN);
+          period.push_back(o->period ? static_cast<double>(*o->period) : NAN);
+          lyap.push_back(o->lyapunov);
+          mean_period.push_back(o->mean_step_period);
+          distinct.push_back(o->fell() ? NAN : static_cast<double>(o->distinct_points));
+          regime.push_back(analysis::to_string(analysis::regime(*o)));
+          benettin.push_back(o->lyapunov_benettin);
+        }
+        Columns c;
+        c.add("slope", slope);
+        c.add("status", status);
+        c.add("fall_reason", reason);
+        c.add("fall_step", fall_step);
+        c.add("period_estimate", period);
+        c.add("lyapunov", lyap);
+        c.add("mean_step_period", mean_period);
+        c.add("distinct_points", distinct);
+        c.add("regime", regime);
+        c.add("lyapunov_benettin", benettin);
+        return c.table();
+      }, "one row per slope: the summary CSV's columns (NaN where a value does not apply), then regime "
+         "(period | chaotic | unresolved | fell) and lyapunov_benettin")
+      .def_property_readonly("slopes_done", [](const H& h) { return h.r.orbits.finished(); })
+      .def("__repr__", [](const H& h) {
+        return "BifurcationResult(" + h.r.model->name() + ", " + std::to_string(h.r.orbits.finished()) + " of " +
+               std::to_string(h.r.orbits.slopes.size()) + " slopes, controller " + h.r.controller + ")";
+      });
+}
+
+// ---- compare ----------------------------------------------------------------------------------
+
+struct CompareCall {
+  app::CompareOptions o;
+  RunOptions run;
+};
+
+void init_compare(py::module_& m) {
+  using S = CompareCall;
+  auto t = std::make_shared<OptionTable<S>>();
+  add_model_options(*t, [](S& s) -> app::ModelSpec& { return s.o.model; });
+  t->add_custom(
+      "controller",
+      [](S& s, py::handle h) {
+        if (h.is_none()) return;
+        std::vector<std::string> specs;
+        if (py::isinstance<py::str>(h) || !py::isinstance<py::sequence>(h)) specs.push_back(controller_spec(h, "controller"));
+        else
+          for (auto e : py::reinterpret_borrow<py::sequence>(h)) specs.push_back(controller_spec(e, "controller"));
+        s.o.comparison.controllers = specs;
+      },
+      [](const S& s) { return Convert<std::vector<std::string>>::to(s.o.comparison.controllers); },
+      "controllers to compare: one spec or a list of them (specs, saunter.Policy objects)", {"controllers"});
+  t->add("slope_min", [](S& s) -> double& { return s.o.comparison.slope_min; }, "lowest slope [rad]");
+  t->add("slope_max", [](S& s) -> double& { return s.o.comparison.slope_max; }, "highest slope [rad]");
+  t->add("slopes", [](S& s) -> int& { return s.o.comparison.slopes; }, "number of slopes on the grid");
+  t->add("basin_cells", [](S& s) -> int& { return s.o.comparison.basin_cells; },
+         "cells per axis of the standard basin slice (0: skip)");
+  t->add("basin_steps", [](S& s) -> long& { return s.o.comparison.basin_steps; }, "steps per basin cell");
+  t->add("walk_steps", [](S& s) -> long& { return s.o.comparison.walk_steps; },
+         "steps from Table 3 states a and b and from the perturbed starts");
+  t->add("effort_starts", [](S& s) -> int& { return s.o.comparison.effort_starts; },
+         "perturbed starts per slope whose walks measure the effort");
+  t->add("perturbation", [](S& s) -> double& { return s.o.comparison.perturbation; },
+         "relative perturbation of those starts per coordinate");
+  t->add("seed", [](S& s) -> std::uint64_t& { return s.o.comparison.seed; }, "seed of the fixed-point searches");
+  add_out_option<S>(*t, [](S& s) -> std::string& { return s.o.out; }, "CSV, one row per controller and slope");
+  add_run_options(*t, true, false);
+
+  auto def = std::make_shared<JobDef<S, app::CompareResult>>();
+  def->function = "compare";
+  def->command = "compare";
+  def->positional = {"model"};
+  def->paths = [](S& s, const ScratchDir* scratch) {
+    if (scratch) s.o.out = scratch->file("compare.csv");
+  };
+  def->run = [](const S& s, const app::RunContext& ctx) { return app::run_compare(s.o, ctx); };
+  def_job(m, def, t,
+          "Closed loops side by side over slopes (`saunter compare`): gait, stability, basin share, convergence "
+          "from Table 3 a and b, effort. Returns a CompareResult: rows (the CSV's columns), stable_intervals.");
+
+  using H = Held<app::CompareResult>;
+  ResultClass<app::CompareResult>(m, "CompareResult")
+      .def_property_readonly("model", [](const H& h) { return h.r.model->name(); })
+      .def_property_readonly("rows", [](const H& h) {
+        std::vector<std::string> controller, resolved, status, assessment, oa, ob;
+        std::vector<double> slope, rho, basin, gp, sl, gu, gc, wu, wc;
+        std::vector<bool> gait, stable;
+        std::vector<long> sa, sb, wsw, stw;
+        std::vector<StateVector> st;
+        for (const auto& x : h.r.rows) {
+          controller.push_back(x.controller);
+          resolved.push_back(x.resolved);
+          slope.push_back(x.slope);
+          status.push_back(x.status);
+          assessment.push_back(x.assessment);
+          gait.push_back(x.gait);
+          stable.push_back(x.stable);
+          rho.push_back(x.spectral_radius);
+          basin.push_back(x.basin_fraction);
+          sa.push_back(x.steps_a);
+          oa.push_back(x.outcome_a);
+          sb.push_back(x.steps_b);
+          ob.push_back(x.outcome_b);
+          st.push_back(x.gait ? x.gait_state : StateVector());
+          gp.push_back(x.gait_period);
+          sl.push_back(x.step_length);
+          gu.push_back(x.gait_u_rms);
+          gc.push_back(x.gait_cost_of_transport);
+          wu.push_back(x.walk_u_rms);
+          wc.push_back(x.walk_cost_of_transport);
+          wsw.push_back(x.walk_steps_walked);
+          stw.push_back(x.starts_walked);
+        }
+        Columns c;
+        c.add("controller", controller);
+        c.add("resolved", resolved);
+        c.add("slope", slope);
+        c.add("status", status);
+        c.add("assessment", assessment);
+        c.add("gait", gait);
+        c.add("stable", stable);
+        c.add("spectral_radius", rho);
+        c.add("basin_fraction", basin);
+        c.add("steps_a", sa);
+        c.add("outcome_a", oa);
+        c.add("steps_b", sb);
+        c.add("outcome_b", ob);
+        c.add_states(h.r.model->section_names(), st);
+        c.add("gait_period", gp);
+        c.add("step_length", sl);
+        c.add("gait_u_rms", gu);
+        c.add("gait_cost_of_transport", gc);
+        c.add("walk_u_rms", wu);
+        c.add("walk_cost_of_transport", wc);
+        c.add("walk_steps_walked", wsw);
+        c.add("starts_walked", stw);
+        return c.table();
+      }, "one row per controller and slope, the CSV's columns")
+      .def_property_readonly("stable_intervals", [](const H& h) {
+        py::dict d;
+        for (const auto& [k, v] : h.r.stable_intervals()) d[py::str(k)] = py::make_tuple(v.first, v.second);
+        return d;
+      }, "controller -> (lowest, highest) grid slope assessed stable")
+      .def("__repr__", [](const H& h) {
+        return "CompareResult(" + h.r.model->name() + ", " + std::to_string(h.r.rows.size()) + " rows)";
+      });
+}
+
+}  // namespace
+
+void init_gait_jobs(py::module_& m) {
+  init_simulate(m);
+  init_fixed_point(m);
+  init_continue(m);
+  init_bifurcation(m);
+  init_compare(m);
+}
+
+}  // namespace saunter::python

@@ -1,0 +1,17 @@
+// The extension module saunter._saunter; python/saunter/__init__.py is its public face.
+#include "common.hpp"
+#include "saunter/io/run_metadata.hpp"
+
+PYBIND11_MODULE(_saunter, m) {
+  using namespace saunter::python;
+  m.doc() = "saunter's C++ core: models, step maps, controllers and one function per CLI command (docs/python.md).";
+  m.attr("__version__") = saunter::saunter_version();
+  init_errors(m);
+  init_results(m);
+  init_models(m);
+  init_controllers(m);
+  init_step_map(m);
+  init_gait_jobs(m);
+  init_basin_jobs(m);
+  init_learning_jobs(m);
+}

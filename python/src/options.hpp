@@ -1,0 +1,271 @@
+#pragma once
+// Keyword arguments into a job's options struct. One table per job names each keyword (the CLI's
+// flag with '_' for '-', e.g. --slope-min -> slope_min), the member it sets, the option-struct
+// fields that OptionError reports under it when they are named otherwise (the CLI's flag_of
+// table: "tolerance" -> tol), and a line of help. The defaults shown are read from a
+// default-constructed struct: the table holds no copy of them.
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <optional>
+#include <set>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include "common.hpp"
+
+namespace saunter::python {
+
+/// Converts a keyword's value to the member's type; raises saunter.OptionError naming `name`.
+template <class T>
+struct Convert;
+
+namespace detail {
+
+inline std::string describe(py::handle h) {
+  std::string r = py::repr(h).cast<std::string>();
+  return r.size() > 60 ? r.substr(0, 57) + "..." : r;
+}
+
+inline bool is_text(py::handle h) {
+  return py::isinstance<py::str>(h) || py::hasattr(h, "__fspath__");
+}
+
+inline std::string text_of(py::handle h) {
+  if (py::isinstance<py::str>(h)) return h.cast<std::string>();
+  return py::str(py::module_::import("os").attr("fspath")(h)).cast<std::string>();
+}
+
+inline long long integer(py::handle h, const std::string& name) {
+  // Integers and NumPy integers (anything with __index__), not floats or bools.
+  if (py::isinstance<py::bool_>(h) || !PyIndex_Check(h.ptr()))
+    raise_option_error(name, describe(h), "must be an integer");
+  PyObject* index = PyNumber_Index(h.ptr());
+  if (!index) {
+    PyErr_Clear();
+    raise_option_error(name, describe(h), "must be an integer");
+  }
+  const long long v = PyLong_AsLongLong(index);
+  Py_DECREF(index);
+  if (v == -1 && PyErr_Occurred()) {
+    PyErr_Clear();
+    raise_option_error(name, describe(h), "integer out of range");
+  }
+  return v;
+}
+
+}  // namespace detail
+
+template <>
+struct Convert<double> {
+  static double from(py::handle h, const std::string& name) {
+    if (py::isinstance<py::bool_>(h) || detail::is_text(h) || !PyNumber_Check(h.ptr()))
+      raise_option_error(name, detail::describe(h), "must be a number");
+    const double v = PyFloat_AsDouble(h.ptr());
+    if (v == -1.0 && PyErr_Occurred()) {
+      PyErr_Clear();
+      raise_option_error(name, detail::describe(h), "must be a real number");
+    }
+    return v;
+  }
+  static py::object to(double v) { return py::float_(v); }
+};
+
+template <class I>
+  requires(std::is_integral_v<I> && !std::is_same_v<I, bool>)
+struct Convert<I> {
+  static I from(py::handle h, const std::string& name) {
+    const long long v = detail::integer(h, name);
+    if constexpr (std::is_unsigned_v<I>) {
+      if (v < 0) raise_option_error(name, std::to_string(v), "must be >= 0");
+    } else {
+      if (v < static_cast<long long>(std::numeric_limits<I>::min()) ||
+          v > static_cast<long long>(std::numeric_limits<I>::max()))
+        raise_option_error(name, std::to_string(v), "integer out of range");
+    }
+    return static_cast<I>(v);
+  }
+  static py::object to(I v) { return py::int_(v); }
+};
+
+template <>
+struct Convert<bool> {
+  static bool from(py::handle h, const std::string& name) {
+    if (py::isinstance<py::bool_>(h)) return h.cast<bool>();
+    // NumPy bools and 0 / 1.
+    if (PyIndex_Check(h.ptr())) {
+      const long long v = detail::integer(h, name);
+      if (v == 0 || v == 1) return v == 1;
+    }
+    if (py::hasattr(h, "dtype") && py::str(h.attr("dtype").attr("kind")).cast<std::string>() == "b")
+      return PyObject_IsTrue(h.ptr()) == 1;
+    raise_option_error(name, detail::describe(h), "must be True or False");
+  }
+  static py::object to(bool v) { return py::bool_(v); }
+};
+
+/// Text options. Besides str and paths, a sequence is written out the way the CLI takes lists:
+/// numbers (a state, a direction) as "v1,v2,..." with every digit that the double needs, names
+/// (slice axes) as "theta1,dtheta1".
+template <>
+struct Convert<std::string> {
+  static std::string from(py::handle h, const std::string& name) {
+    if (detail::is_text(h)) return detail::text_of(h);
+    if (py::isinstance<py::sequence>(h) || py::hasattr(h, "__array__")) {
+      py::object seq = py::isinstance<py::sequence>(h) ? py::reinterpret_borrow<py::object>(h)
+                                                       : py::module_::import("numpy").attr("ravel")(h);
+      std::string out;
+      for (auto e : seq) {
+        if (!out.empty()) out += ",";
+        if (py::isinstance<py::str>(e)) out += e.cast<std::string>();
+        else out += number_text(Convert<double>::from(e, name));
+      }
+      if (out.empty()) raise_option_error(name, "[]", "must not be empty");
+      return out;
+    }
+    raise_option_error(name, detail::describe(h), "must be a string");
+  }
+  static py::object to(const std::string& v) { return py::str(v); }
+};
+
+template <class T>
+struct Convert<std::optional<T>> {
+  static std::optional<T> from(py::handle h, const std::string& name) {
+    if (h.is_none()) return std::nullopt;
+    return Convert<T>::from(h, name);
+  }
+  static py::object to(const std::optional<T>& v) { return v ? Convert<T>::to(*v) : py::none(); }
+};
+
+/// Lists: one value stands for a list of one (cells=100 as --cells 100).
+template <class T>
+struct Convert<std::vector<T>> {
+  static std::vector<T> from(py::handle h, const std::string& name) {
+    std::vector<T> out;
+    if (detail::is_text(h) || !(py::isinstance<py::sequence>(h) || py::hasattr(h, "__array__"))) {
+      out.push_back(Convert<T>::from(h, name));
+      return out;
+    }
+    py::object seq = py::isinstance<py::sequence>(h) ? py::reinterpret_borrow<py::object>(h)
+                                                     : py::module_::import("numpy").attr("ravel")(h);
+    for (auto e : seq) out.push_back(Convert<T>::from(e, name));
+    return out;
+  }
+  static py::object to(const std::vector<T>& v) {
+    py::list l;
+    for (const auto& e : v) l.append(Convert<T>::to(e));
+    return l;
+  }
+};
+
+template <>
+struct Convert<std::pair<double, double>> {
+  static std::pair<double, double> from(py::handle h, const std::string& name) {
+    if (detail::is_text(h) || !py::isinstance<py::sequence>(h) || py::len(h) != 2)
+      raise_option_error(name, detail::describe(h), "must be a pair (lo, hi)");
+    auto s = py::reinterpret_borrow<py::sequence>(h);
+    return {Convert<double>::from(s[0], name), Convert<double>::from(s[1], name)};
+  }
+  static py::object to(const std::pair<double, double>& v) { return py::make_tuple(v.first, v.second); }
+};
+
+/// The keyword arguments of one job: `S` holds the job's options and the settings of its run that
+/// the CLI takes as flags outside the options struct (threads, resume, --no-... flags).
+template <class S>
+class OptionTable {
+ public:
+  struct Entry {
+    std::string name, help;
+    std::function<void(S&, py::handle)> set;
+    std::function<py::object(const S&)> get;
+    bool nullable = false;  ///< None is a value (an optional member, a custom setter); else None keeps the default
+  };
+
+  /// `member(s)` returns a reference to the member the keyword `name` sets. `fields`: the
+  /// option-struct fields OptionError reports for this keyword when they are not named `name`.
+  template <class Member>
+  OptionTable& add(const std::string& name, Member member, const std::string& help,
+                   const std::vector<std::string>& fields = {}) {
+    using T = std::remove_cvref_t<decltype(member(std::declval<S&>()))>;
+    entries_.push_back({name, help, [member, name](S& s, py::handle h) { member(s) = Convert<T>::from(h, name); },
+                        [member](const S& s) { return Convert<T>::to(member(const_cast<S&>(s))); },
+                        is_optional<T>::value});
+    for (const auto& f : fields) names_[f] = name;
+    return *this;
+  }
+  /// A keyword with its own setter and shown default.
+  OptionTable& add_custom(const std::string& name, std::function<void(S&, py::handle)> set,
+                          std::function<py::object(const S&)> get, const std::string& help,
+                          const std::vector<std::string>& fields = {}) {
+    entries_.push_back({name, help, std::move(set), std::move(get), true});
+    for (const auto& f : fields) names_[f] = name;
+    return *this;
+  }
+  /// A field OptionError reports under a keyword of another table entry (or of the run).
+  OptionTable& rename(const std::string& field, const std::string& name) {
+    names_[field] = name;
+    return *this;
+  }
+
+  /// Sets the given keywords (None leaves an option at its default, unless the member is an
+  /// optional); returns their names. Unknown keywords raise TypeError naming the closest ones.
+  std::set<std::string> apply(S& s, const py::kwargs& kw, const std::set<std::string>& also_allowed = {}) const {
+    std::set<std::string> given;
+    for (auto item : kw) {
+      const std::string key = item.first.cast<std::string>();
+      if (also_allowed.count(key)) continue;
+      const Entry* e = find(key);
+      if (!e) unknown(key, also_allowed);
+      if (item.second.is_none() && !e->nullable) continue;
+      e->set(s, item.second);
+      given.insert(key);
+    }
+    return given;
+  }
+
+  const NameMap& names() const { return names_; }
+  const std::vector<Entry>& entries() const { return entries_; }
+
+  /// "name=default  help" per keyword, after `intro`.
+  std::string doc(const std::string& intro, const std::vector<std::pair<std::string, std::string>>& extra = {}) const {
+    S defaults{};
+    std::string d = intro + "\n\nKeyword arguments (the CLI's flags, '-' written '_'; docs/cli.md):\n";
+    for (const auto& e : entries_) {
+      const std::string shown = static_cast<std::string>(py::repr(e.get(defaults)));
+      d += "  " + e.name + "=" + shown + "\n      " + e.help + "\n";
+    }
+    for (const auto& [n, h] : extra) d += "  " + n + "\n      " + h + "\n";
+    return d;
+  }
+
+ private:
+  const Entry* find(const std::string& key) const {
+    for (const auto& e : entries_)
+      if (e.name == key) return &e;
+    return nullptr;
+  }
+  template <class T>
+  struct is_optional : std::false_type {};
+  template <class T>
+  struct is_optional<std::optional<T>> : std::true_type {};
+
+  [[noreturn]] void unknown(const std::string& key, const std::set<std::string>& also) const {
+    std::vector<std::string> all(also.begin(), also.end());
+    for (const auto& e : entries_) all.push_back(e.name);
+    py::list names;
+    for (const auto& n : all) names.append(n);
+    py::list close = py::module_::import("difflib").attr("get_close_matches")(key, names, 3, 0.6);
+    std::string hint;
+    for (auto c : close) hint += (hint.empty() ? "" : ", ") + c.cast<std::string>();
+    throw py::type_error("unexpected keyword argument '" + key + "'" +
+                         (hint.empty() ? std::string() : " (did you mean " + hint + "?)"));
+  }
+
+  std::vector<Entry> entries_;
+  NameMap names_;
+};
+
+}  // namespace saunter::python

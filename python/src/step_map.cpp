@@ -1,0 +1,444 @@
+// saunter.StepMap (one step, a batch of starts, a walk, k steps with Jacobians, Newton and the
+// fixed-point search), saunter.FixedPoint and saunter.floquet.
+#include <cstdio>
+#include <map>
+#include <mutex>
+
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include "common.hpp"
+#include "job_runner.hpp"
+#include "objects.hpp"
+#include "saunter/analysis/fixed_point_search.hpp"
+#include "saunter/analysis/floquet.hpp"
+#include "saunter/analysis/periodic_map.hpp"
+#include "saunter/analysis/walk_summary.hpp"
+#include "saunter/app/model_spec.hpp"
+#include "saunter/sim/step_map.hpp"
+#include "saunter/sim/walk.hpp"
+#include "saunter/util/format.hpp"
+#include "saunter/util/parallel.hpp"
+
+namespace saunter::python {
+namespace {
+
+py::object ns(py::dict d) { return py::module_::import("types").attr("SimpleNamespace")(**d); }
+
+py::object reason_of(FallReason r) {
+  return r == FallReason::none ? py::object(py::none()) : py::object(py::str(std::string(to_string(r))));
+}
+
+py::dict floquet_dict(const analysis::FloquetAnalysis& f) {
+  py::dict d;
+  d["multipliers"] = to_array(f.multipliers);
+  d["spectral_radius"] = f.spectral_radius;
+  d["stable"] = f.stable;
+  d["leading_multiplier"] = analysis::leading_multiplier(f);
+  d["crossing"] = analysis::crossing(f);
+  return d;
+}
+
+struct PyStepMap {
+  PyModel model;
+  IntegratorOptions iopt;
+  std::unique_ptr<StepMap> map;
+  std::mutex mu;  // the map owns one integrator: one call at a time (Python threads may overlap)
+  std::map<std::string, std::shared_ptr<const Controller>> specs;  // made once per (spec, slope)
+
+  std::unique_ptr<Controller> controller(py::handle h, double slope) {
+    if (!py::isinstance<py::str>(h)) return make_py_controller(h, model.ptr, iopt, slope);
+    const std::string key = h.cast<std::string>() + "@" + format_exact(slope);
+    auto it = specs.find(key);
+    if (it == specs.end())
+      it = specs.emplace(key, std::shared_ptr<const Controller>(make_py_controller(h, model.ptr, iopt, slope))).first;
+    return it->second->clone();
+  }
+  StateVector section(py::handle s) const { return to_state(s, model.ptr->section_dim(), "section"); }
+};
+
+// Waits for the map without holding the GIL: the thread that has the map may need the GIL to finish
+// (a Python controller, a progress callback), and would wait for us forever.
+std::unique_lock<std::mutex> lock_map(std::mutex& mu) {
+  py::gil_scoped_release nogil;
+  return std::unique_lock<std::mutex>(mu);
+}
+
+// Runs f with the GIL released (a Python controller takes it back per step); C++ exceptions and a
+// Python controller's exception come back as Python exceptions.
+template <class F>
+auto released(F&& f) {
+  try {
+    py::gil_scoped_release nogil;
+    return f();
+  } catch (...) {
+    rethrow_as_python({});
+  }
+}
+
+py::dict step_dict(const StepResult& r) {
+  py::dict d;
+  d["walked"] = r.walked();
+  d["fall_reason"] = reason_of(r.reason);
+  d["section"] = to_array(r.section);
+  d["start"] = to_array(r.start);
+  d["pre_impact"] = to_array(r.pre_impact);
+  d["post_impact"] = to_array(r.post_impact);
+  d["step_period"] = r.duration;
+  d["step_length"] = r.step_length;
+  d["energy_loss"] = r.energy_loss;
+  d["work"] = r.work;
+  d["effort"] = r.effort;
+  d["integrator_steps"] = r.n_steps;
+  d["rhs_evaluations"] = r.n_evals;
+  return d;
+}
+
+std::unique_ptr<PyStepMap> make_step_map(py::object model, std::optional<std::filesystem::path> params, double rtol,
+                                         const std::string& integrator, std::optional<double> t_max) {
+  auto sm = std::make_unique<PyStepMap>();
+  try {
+    if (py::isinstance<PyModel>(model)) {
+      sm->model = model.cast<PyModel>();
+    } else if (py::isinstance<py::str>(model)) {
+      sm->model = make_py_model(model.cast<std::string>(), params ? params->string() : "");
+    } else {
+      throw py::type_error("model: expected a model name or a saunter.Model");
+    }
+    app::ModelSpec spec;
+    spec.rtol = rtol;
+    spec.integrator = integrator;
+    spec.t_max = t_max;
+    sm->iopt = spec.integrator_options();
+  } catch (py::error_already_set&) {
+    throw;
+  } catch (...) {
+    rethrow_as_python({});
+  }
+  sm->map = std::make_unique<StepMap>(sm->model.ptr, sm->iopt);
+  return sm;
+}
+
+}  // namespace
+
+std::string multipliers_text(const std::vector<std::complex<double>>& mu, int digits) {
+  std::string s;
+  for (const auto& z : mu) {
+    if (!s.empty()) s += ", ";
+    s += format_g(z.real(), digits);
+    if (z.imag() != 0) {
+      // Appended piece by piece: "+" + std::string trips GCC 12's false -Wrestrict (PR 105651).
+      s += z.imag() > 0 ? '+' : '-';
+      s += format_g(std::abs(z.imag()), digits);
+      s += 'j';
+    }
+  }
+  return s;
+}
+
+py::object wrap(const analysis::FixedPoint& fp, const WalkerModel& model) {
+  return py::cast(PyFixedPoint{fp, model.section_names()});
+}
+
+void init_step_map(py::module_& m) {
+  m.def(
+      "floquet",
+      [](py::handle J) { return ns(floquet_dict(analysis::floquet(to_matrix(J, "J")))); }, py::arg("J"),
+      "Floquet multipliers of a monodromy matrix (a step-map Jacobian D P^k): multipliers (largest modulus "
+      "first), spectral_radius, stable, leading_multiplier (real_negative | real_positive | complex_pair) "
+      "and crossing (the bifurcation its crossing of the unit circle would be).");
+
+  py::class_<PyFixedPoint>(m, "FixedPoint", "A period-k gait: a fixed point of P^k with its Floquet analysis.")
+      .def_property_readonly("status", [](const PyFixedPoint& x) { return to_string(x.fp.status); },
+                             "converged | not_converged | fell | singular")
+      .def_property_readonly("converged", [](const PyFixedPoint& x) { return x.fp.converged(); })
+      .def_property_readonly("period", [](const PyFixedPoint& x) { return x.fp.period; })
+      .def_property_readonly("names", [](const PyFixedPoint& x) { return x.names; })
+      .def_property_readonly("state", [](const PyFixedPoint& x) { return to_array(x.fp.state); },
+                             "the section state (first point of the orbit)")
+      .def_property_readonly("orbit", [](const PyFixedPoint& x) {
+        return to_array(x.fp.orbit, static_cast<int>(x.names.size()));
+      }, "the k section states, k x section_dim")
+      .def_property_readonly("step_periods", [](const PyFixedPoint& x) { return to_array(x.fp.step_periods); })
+      .def_property_readonly("gait_period", [](const PyFixedPoint& x) { return x.fp.gait_period; })
+      .def_property_readonly("residual", [](const PyFixedPoint& x) { return x.fp.residual; })
+      .def_property_readonly("iterations", [](const PyFixedPoint& x) { return x.fp.iterations; })
+      .def_property_readonly("jacobian", [](const PyFixedPoint& x) { return to_array(x.fp.jacobian); },
+                             "D P^k at the fixed point (the monodromy matrix)")
+      .def_property_readonly("dslope", [](const PyFixedPoint& x) { return to_array(x.fp.dslope); })
+      .def_property_readonly("multipliers", [](const PyFixedPoint& x) { return to_array(x.fp.floquet.multipliers); },
+                             "Floquet multipliers, largest modulus first")
+      .def_property_readonly("spectral_radius", [](const PyFixedPoint& x) { return x.fp.floquet.spectral_radius; })
+      .def_property_readonly("stable", [](const PyFixedPoint& x) { return x.fp.floquet.stable; })
+      .def_property_readonly("leading_multiplier",
+                             [](const PyFixedPoint& x) { return analysis::leading_multiplier(x.fp.floquet); })
+      .def_property_readonly("crossing", [](const PyFixedPoint& x) { return analysis::crossing(x.fp.floquet); })
+      .def_property_readonly("message", [](const PyFixedPoint& x) { return x.fp.message; })
+      .def("as_dict", [](const PyFixedPoint& x) {
+        py::dict d;
+        for (const char* k : {"status", "period", "state", "orbit", "step_periods", "gait_period", "residual",
+                              "iterations", "jacobian", "multipliers", "spectral_radius", "stable",
+                              "leading_multiplier", "crossing", "message"})
+          d[k] = py::cast(x).attr(k);
+        return d;
+      })
+      .def("__repr__", [](const PyFixedPoint& x) {
+        std::string s = "FixedPoint(" + to_string(x.fp.status) + ", period " + std::to_string(x.fp.period) + ":";
+        for (std::size_t i = 0; i < x.names.size() && static_cast<Eigen::Index>(i) < x.fp.state.size(); ++i)
+          s += " " + x.names[i] + "=" + format_g(x.fp.state[static_cast<Eigen::Index>(i)], 12);
+        if (x.fp.converged()) {
+          s += "; gait period " + format_g(x.fp.gait_period, 10) + " s; " + (x.fp.floquet.stable ? "stable" : "unstable") +
+               ", spectral radius " + format_g(x.fp.floquet.spectral_radius, 6) + "; multipliers " +
+               multipliers_text(x.fp.floquet.multipliers);
+        }
+        if (!x.fp.message.empty()) s += "; " + x.fp.message;
+        return s + ")";
+      });
+
+  py::class_<PyStepMap>(m, "StepMap",
+                        "The step-to-step (Poincare) map P of a model: section state just after heel strike -> the "
+                        "next one. Holds its own integrator (one call at a time; make one per thread). `model`: "
+                        "a name or a saunter.Model; rtol, integrator (fast | sundials) and t_max as the CLI's flags.")
+      .def(py::init(&make_step_map), py::arg("model") = "arc-foot", py::arg("params") = py::none(),
+           py::arg("rtol") = 1e-10, py::arg("integrator") = "fast", py::arg("t_max") = py::none())
+      .def_property_readonly("model", [](const PyStepMap& s) { return s.model; })
+      .def(
+          "step",
+          [](PyStepMap& sm, py::handle s, double slope, py::handle controller, long step_index) {
+            auto lock = lock_map(sm.mu);
+            const StateVector s0 = sm.section(s);
+            auto ctl = sm.controller(controller, slope);
+            const StepResult r = released([&] { return sm.map->step(s0, slope, *ctl, step_index); });
+            return ns(step_dict(r));
+          },
+          py::arg("section"), py::arg("slope"), py::arg("controller") = "passive", py::arg("step_index") = 0,
+          "One step from a section state at a slope [rad]: walked, fall_reason (None if it walked), section (the "
+          "next section state), start / pre_impact / post_impact (full states), step_period [s], step_length [m], "
+          "energy_loss [J], work [J], effort (integral of u^2 dt). ValueError if the state cannot start a step.")
+      .def(
+          "map",
+          [](PyStepMap& sm, py::handle starts, double slope, py::handle controller, int threads) {
+            auto lock = lock_map(sm.mu);
+            const int d = sm.model.ptr->section_dim();
+            auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(starts);
+            if (!a || a.ndim() != 2 || a.shape(1) != d)
+              throw py::value_error("starts: expected an N x " + std::to_string(d) + " array of section states");
+            const long n = static_cast<long>(a.shape(0));
+            std::vector<StateVector> s0(static_cast<std::size_t>(n), StateVector(d));
+            auto r = a.unchecked<2>();
+            for (long i = 0; i < n; ++i)
+              for (int j = 0; j < d; ++j) s0[static_cast<std::size_t>(i)][j] = r(i, j);
+            std::shared_ptr<const Controller> proto = sm.controller(controller, slope);
+            std::vector<StepResult> out(static_cast<std::size_t>(n));
+            std::vector<char> invalid(static_cast<std::size_t>(n), 0);
+            RunSettings rs;
+            rs.threads = threads;
+            JobRunner runner(rs);
+            runner.run([&](const app::RunContext& ctx) {
+              ParallelOptions po;
+              po.threads = ctx.threads;
+              po.stop = ctx.stop;
+              struct Worker {
+                Worker(const ModelPtr& model, const IntegratorOptions& o) : map(model, o) {}
+                StepMap map;
+                std::unique_ptr<Controller> ctl;
+              };
+              WorkerLocal<Worker> local(po, n, [&] { return std::make_unique<Worker>(sm.model.ptr, sm.iopt); });
+              parallel_for(n, po, [&](long i, int w) {
+                Worker& k = local.get(w);
+                const auto u = static_cast<std::size_t>(i);
+                if (sm.model.ptr->invalid_start(s0[u], slope)) {
+                  invalid[u] = 1;
+                  return;
+                }
+                k.ctl = proto->clone();  // each start from a fresh controller, as a walk would
+                out[u] = k.map.step(s0[u], slope, *k.ctl, 0);
+              });
+            });
+            if (runner.interrupted()) runner.raise_interruption("stopped", py::none());
+            py::array_t<double> next({static_cast<py::ssize_t>(n), static_cast<py::ssize_t>(d)});
+            py::array_t<bool> walked(n);
+            py::array_t<double> period(n), length(n), loss(n), work(n);
+            py::list reasons;
+            auto wn = next.mutable_unchecked<2>();
+            for (long i = 0; i < n; ++i) {
+              const StepResult& x = out[static_cast<std::size_t>(i)];
+              const bool ok = !invalid[static_cast<std::size_t>(i)] && x.walked();
+              walked.mutable_at(i) = ok;
+              for (int j = 0; j < d; ++j) wn(i, j) = ok ? x.section[j] : NAN;
+              period.mutable_at(i) = invalid[static_cast<std::size_t>(i)] ? NAN : x.duration;
+              length.mutable_at(i) = ok ? x.step_length : NAN;
+              loss.mutable_at(i) = ok ? x.energy_loss : NAN;
+              work.mutable_at(i) = invalid[static_cast<std::size_t>(i)] ? NAN : x.work;
+              reasons.append(invalid[static_cast<std::size_t>(i)] ? py::object(py::str("invalid")) : reason_of(x.reason));
+            }
+            py::dict res;
+            res["section"] = next;
+            res["walked"] = walked;
+            res["fall_reason"] = reasons;
+            res["step_period"] = period;
+            res["step_length"] = length;
+            res["energy_loss"] = loss;
+            res["work"] = work;
+            return ns(res);
+          },
+          py::arg("starts"), py::arg("slope"), py::arg("controller") = "passive", py::arg("threads") = 0,
+          "One step from each row of an N x section_dim array, in parallel (threads: 0 = all cores): section "
+          "(N x d, NaN where it fell), walked, fall_reason ('invalid' for states that cannot start a step), "
+          "step_period, step_length, energy_loss, work.")
+      .def(
+          "jacobian",
+          [](PyStepMap& sm, py::handle s, double slope, py::handle controller, long step_index) {
+            auto lock = lock_map(sm.mu);
+            const StateVector s0 = sm.section(s);
+            auto ctl = sm.controller(controller, slope);
+            const StepJacobian j = released([&] { return sm.map->step_with_jacobian(s0, slope, *ctl, step_index); });
+            py::dict d = step_dict(j.result);
+            const bool ok = j.result.walked();
+            d["dP_ds"] = ok ? py::object(to_array(j.dP_ds)) : py::object(py::none());
+            d["dP_du"] = ok ? py::object(to_array(j.dP_du)) : py::object(py::none());
+            d["dP_dslope"] = ok ? py::object(to_array(j.dP_dslope)) : py::object(py::none());
+            d["dT_ds"] = ok ? py::object(to_array(j.dT_ds)) : py::object(py::none());
+            d["dT_du"] = j.dT_du;
+            d["dT_dslope"] = j.dT_dslope;
+            return ns(d);
+          },
+          py::arg("section"), py::arg("slope"), py::arg("controller") = "passive", py::arg("step_index") = 0,
+          "One step with the exact Jacobians of P (variational equations with the saltation term): what step() "
+          "returns, and dP_ds (d x d), dP_du (a constant torque offset), dP_dslope, dT_ds, dT_du, dT_dslope "
+          "(the step period's gradients); None where the walker fell.")
+      .def(
+          "periodic",
+          [](PyStepMap& sm, py::handle s, double slope, int period, py::handle controller) {
+            auto lock = lock_map(sm.mu);
+            if (period < 1) raise_option_error("period", std::to_string(period), "must be >= 1");
+            const StateVector s0 = sm.section(s);
+            auto ctl = sm.controller(controller, slope);
+            const auto r = released([&] { return analysis::periodic_map(*sm.map, s0, slope, *ctl, period); });
+            const int d = sm.model.ptr->section_dim();
+            py::dict out;
+            out["walked"] = r.walked();
+            out["fall_reason"] = reason_of(r.reason);
+            out["fell_at"] = r.fell_at;
+            out["end"] = r.walked() ? py::object(to_array(r.end)) : py::object(py::none());
+            out["points"] = to_array(r.points, d);
+            out["step_periods"] = to_array(r.step_periods);
+            out["gait_period"] = r.gait_period;
+            out["dF_ds"] = r.walked() ? py::object(to_array(r.dF_ds)) : py::object(py::none());
+            out["dF_dslope"] = r.walked() ? py::object(to_array(r.dF_dslope)) : py::object(py::none());
+            return ns(out);
+          },
+          py::arg("section"), py::arg("slope"), py::arg("period") = 1, py::arg("controller") = "passive",
+          "P^k from a section state with its Jacobians: end (P^k(s)), points (s_0 .. s_{k-1}), step_periods, "
+          "gait_period, dF_ds, dF_dslope; walked / fall_reason / fell_at (1-based).")
+      .def(
+          "walk",
+          [](PyStepMap& sm, py::handle s, double slope, long steps, py::handle controller, double convergence_tol) {
+            auto lock = lock_map(sm.mu);
+            const StateVector s0 = sm.section(s);
+            auto ctl = sm.controller(controller, slope);
+            WalkOptions wo;
+            wo.steps = steps;
+            analysis::WalkSummaryOptions so;
+            so.convergence_tol = convergence_tol;
+            WalkResult w;
+            analysis::WalkSummary sum;
+            released([&] {
+              wo.validate(false);
+              so.validate();
+              w = walk(*sm.map, s0, slope, *ctl, wo);
+              sum = analysis::summarize_walk(w, s0, so);
+              return 0;
+            });
+            const int d = sm.model.ptr->section_dim();
+            std::vector<StateVector> sections{s0};
+            std::vector<double> t, period, length, loss, work;
+            for (const auto& st : w.steps) {
+              if (!st.result.walked()) break;
+              sections.push_back(st.result.section);
+              t.push_back(st.t_start);
+              period.push_back(st.result.duration);
+              length.push_back(st.result.step_length);
+              loss.push_back(st.result.energy_loss);
+              work.push_back(st.result.work);
+            }
+            py::dict out;
+            out["sections"] = to_array(sections, d);
+            out["t_start"] = to_array(t);
+            out["step_period"] = to_array(period);
+            out["step_length"] = to_array(length);
+            out["energy_loss"] = to_array(loss);
+            out["work"] = to_array(work);
+            out["steps_walked"] = sum.steps_walked;
+            out["fell"] = sum.fell;
+            out["fall_reason"] = reason_of(sum.fall_reason);
+            out["fall_step"] = sum.fell ? py::object(py::int_(sum.fall_step)) : py::object(py::none());
+            out["converged_at"] = sum.converged_at ? py::object(py::int_(*sum.converged_at)) : py::object(py::none());
+            out["final_step_change"] = sum.final_step_change;
+            out["distance"] = sum.distance;
+            out["duration"] = sum.duration;
+            return ns(out);
+          },
+          py::arg("section"), py::arg("slope"), py::arg("steps") = 10, py::arg("controller") = "passive",
+          py::arg("convergence_tol") = 1e-8,
+          "A walk of up to `steps` steps: sections ((walked + 1) x d, the start first), t_start, step_period, "
+          "step_length, energy_loss, work per walked step; steps_walked, fell, fall_reason, fall_step, "
+          "converged_at (first step after which every change stays below convergence_tol), distance [m], "
+          "duration [s].")
+      .def(
+          "newton",
+          [](PyStepMap& sm, py::handle guess, double slope, py::handle controller, int period, double tol,
+             int max_iterations) {
+            auto lock = lock_map(sm.mu);
+            const StateVector g = sm.section(guess);
+            auto ctl = sm.controller(controller, slope);
+            analysis::NewtonOptions no;
+            no.period = period;
+            no.tolerance = tol;
+            no.max_iterations = max_iterations;
+            const auto fp = released([&] {
+              no.validate();
+              return analysis::find_fixed_point(*sm.map, g, slope, *ctl, no);
+            });
+            return wrap(fp, *sm.model.ptr);
+          },
+          py::arg("guess"), py::arg("slope"), py::arg("controller") = "passive", py::arg("period") = 1,
+          py::arg("tol") = 1e-11, py::arg("max_iterations") = 40,
+          "Newton on P^k(s) - s from a guess: a saunter.FixedPoint (its status says whether it converged).")
+      .def(
+          "search",
+          [](PyStepMap& sm, double slope, py::handle controller, int period, int starts, unsigned long long seed,
+             py::object progress) {
+            auto lock = lock_map(sm.mu);
+            auto ctl = sm.controller(controller, slope);
+            analysis::SearchOptions so;
+            so.period = period;
+            so.starts = starts;
+            so.seed = seed;
+            std::vector<analysis::FixedPoint> found;
+            RunSettings rs;
+            rs.progress = progress;
+            JobRunner runner(rs);
+            runner.run([&](const app::RunContext& ctx) {
+              so.stop = ctx.stop;
+              so.validate(sm.model.ptr->section_dim());
+              app::ScopedProgress p(ctx.progress, starts, "starts");
+              so.on_start_done = [&] { p.advance(); };
+              found = analysis::search_fixed_points(*sm.map, slope, *ctl, so);
+            });
+            py::list out;
+            for (const auto& fp : found) out.append(wrap(fp, *sm.model.ptr));
+            if (runner.interrupted()) runner.raise_interruption("the search was stopped", out);
+            return out;
+          },
+          py::arg("slope"), py::arg("controller") = "passive", py::arg("period") = 1, py::arg("starts") = 200,
+          py::arg("seed") = 1, py::arg("progress") = py::none(),
+          "The fixed-point search without a guess (seeded multi-start minimisation, each polished by Newton): "
+          "the distinct period-k gaits found, most stable first.")
+      .def("__repr__", [](const PyStepMap& s) {
+        return "StepMap(" + s.model.ptr->name() + ", integrator=" + to_string(s.iopt.kind) +
+               ", rtol=" + format_g(s.iopt.rtol) + ")";
+      });
+}
+
+}  // namespace saunter::python
