@@ -37,8 +37,8 @@ endforeach()
 add_custom_target(saunter_python_package ALL DEPENDS ${saunter_python_copied})
 add_dependencies(saunter_python saunter_python_package)
 
-# site-packages of the interpreter's version under the prefix (Debian's python3 also reads
-# /usr/local/lib/python3/dist-packages; set this to that for a system-wide install).
+# site-packages of the interpreter's version under the prefix, where PYTHONPATH points (Debian's
+# python3 reads /usr/local/lib/python3.X/dist-packages: lib/python3.X/dist-packages for /usr/local).
 set(SAUNTER_INSTALL_PYTHONDIR
   "${CMAKE_INSTALL_LIBDIR}/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/site-packages"
   CACHE STRING "Where the Python package saunter is installed, relative to the prefix")

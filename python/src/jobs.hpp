@@ -22,7 +22,16 @@ struct HeldResult {
   virtual const app::JobResult& job() const = 0;
   std::string command;   ///< the CLI command ("basin")
   bool written = false;  ///< out was given: the files were written (write() writes them again)
+  std::string scratch;   ///< the scratch directory the job's paths pointed into (out not given), gone now
 };
+
+/// What a stopped run kept, for the user: a checkpoint in the scratch directory is gone with it.
+inline std::string interruption_text(const HeldResult& h) {
+  const std::string note = h.job().complete() ? std::string() : h.job().interruption();
+  if (!h.written && !h.scratch.empty() && note.find(h.scratch) != std::string::npos)
+    return "stopped before the end; no checkpoint was kept (pass out= to keep one that resume=True continues)";
+  return note;
+}
 
 template <class R>
 struct Held final : HeldResult {
@@ -198,6 +207,7 @@ py::object call_job(const JobDef<S, R>& def, const OptionTable<S>& table, const 
       rethrow_as_python({});
     }
   }
+  if (scratch) held->scratch = scratch->path().string();
   if (def.paths) def.paths(s, scratch.get());
 
   RunSettings rs;
@@ -228,7 +238,7 @@ py::object call_job(const JobDef<S, R>& def, const OptionTable<S>& table, const 
     }
   }
   py::object result = py::cast(std::static_pointer_cast<HeldResult>(held));
-  if (runner.interrupted()) runner.raise_interruption(r.complete() ? std::string() : r.interruption(), result);
+  if (runner.interrupted()) runner.raise_interruption(interruption_text(*held), result);
   return result;
 }
 

@@ -27,13 +27,20 @@ std::string report_text(const HeldResult& h) {
   std::ostringstream os;
   const app::JobResult& r = h.job();
   if (!r.failure().empty()) return "no result: " + r.failure() + "\n";
-  if (!r.complete() && !r.reports_when_incomplete()) return r.interruption() + "\n";
+  if (!r.complete() && !r.reports_when_incomplete()) return interruption_text(h) + "\n";
   r.report(os);
   if (h.written) return os.str();
   std::istringstream in(os.str());
   std::string out, line;
-  while (std::getline(in, line))
-    if (line.rfind("wrote ", 0) != 0) out += line + "\n";
+  while (std::getline(in, line)) {
+    if (line.rfind("wrote ", 0) == 0) continue;
+    // A path into the scratch directory names no file the user has ("-> <scratch>/policy.json").
+    for (std::size_t p; !h.scratch.empty() && (p = line.find(h.scratch)) != std::string::npos;) {
+      const std::size_t e = line.find(' ', p);
+      line.replace(p, e == std::string::npos ? std::string::npos : e - p, "(no file: out= not given)");
+    }
+    out += line + "\n";
+  }
   return out;
 }
 
@@ -48,7 +55,7 @@ void init_results(py::module_& m) {
       .def_property_readonly("command", [](const HeldResult& h) { return h.command; }, "the CLI command of the job")
       .def_property_readonly("complete", [](const HeldResult& h) { return h.job().complete(); },
                              "False if the run was stopped before its end")
-      .def_property_readonly("interruption", [](const HeldResult& h) { return h.job().interruption(); },
+      .def_property_readonly("interruption", &interruption_text,
                              "for a stopped run: what was kept and how to resume")
       .def_property_readonly("written", [](const HeldResult& h) { return h.written; },
                              "whether the job's files were written (out= was given)")

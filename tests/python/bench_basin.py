@@ -12,6 +12,7 @@
 """
 import argparse
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -20,6 +21,11 @@ import time
 import numpy as np
 
 import saunter
+
+
+def children_cpu():
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
 
 
 def main():
@@ -32,22 +38,33 @@ def main():
     ap.add_argument("--walk-steps", type=int, default=20000)
     a = ap.parse_args()
 
-    cli_times, py_times = [], []
+    times = {"CLI": [], "Python": [], "Python, out=": []}
+    cpu = {k: [] for k in times}  # CPU seconds (user + system, all threads): less sensitive to other load
+    opts = dict(init="a", cells=a.cells, steps=a.steps, threads=a.threads)
     with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "b.csv")
         cmd = [a.exe, "basin", "--init", "a", "--cells", str(a.cells), "--steps", str(a.steps), "--threads",
-               str(a.threads), "--no-png", "--out", os.path.join(tmp, "b.csv")]
-        for _ in range(a.repeat):
-            t0 = time.perf_counter()
+               str(a.threads), "--no-png", "--out", out]
+        for _ in range(a.repeat):  # alternating, so that a change of the machine's load hits all three
+            c0, t0 = children_cpu(), time.perf_counter()
             subprocess.run(cmd, check=True, capture_output=True)
-            cli_times.append(time.perf_counter() - t0)
-            os.remove(os.path.join(tmp, "b.csv"))
-            t0 = time.perf_counter()
-            r = saunter.basin(init="a", cells=a.cells, steps=a.steps, threads=a.threads)
-            py_times.append(time.perf_counter() - t0)
-    print(f"basin {a.cells}x{a.cells}, {a.steps} steps, threads {a.threads}: "
-          f"CLI {min(cli_times):.2f} s (runs {', '.join(f'{t:.2f}' for t in cli_times)}), "
-          f"Python {min(py_times):.2f} s (runs {', '.join(f'{t:.2f}' for t in py_times)}), "
-          f"Python/CLI {min(py_times) / min(cli_times):.3f}; map itself {r.elapsed_seconds:.2f} s; "
+            times["CLI"].append(time.perf_counter() - t0)
+            cpu["CLI"].append(children_cpu() - c0)
+            c0, t0 = time.process_time(), time.perf_counter()
+            r = saunter.basin(**opts)
+            times["Python"].append(time.perf_counter() - t0)
+            cpu["Python"].append(time.process_time() - c0)
+            c0, t0 = time.process_time(), time.perf_counter()
+            saunter.basin(**opts, no_png=True, out=out)
+            times["Python, out="].append(time.perf_counter() - t0)
+            cpu["Python, out="].append(time.process_time() - c0)
+    cli = min(times["CLI"])
+    print(f"basin {a.cells}x{a.cells}, {a.steps} steps, threads {a.threads}, best of {a.repeat}:")
+    cli_cpu = min(cpu["CLI"])
+    for name, ts in times.items():
+        print(f"  {name:13s} wall {min(ts):6.2f} s ({min(ts) / cli:.3f} of the CLI; runs "
+              f"{', '.join(f'{t:.2f}' for t in ts)}), CPU {min(cpu[name]):6.2f} s ({min(cpu[name]) / cli_cpu:.3f})")
+    print(f"  the map itself (BasinResult.elapsed_seconds) {r.elapsed_seconds:.2f} s; "
           f"{r.counts['converged']} of {r.counts['total']} cells converge")
 
     sm = saunter.StepMap()
