@@ -46,17 +46,25 @@ def main(argv=None):
     out.mkdir(parents=True, exist_ok=True)
     saunter.tables_as = "dict"  # columns as NumPy arrays, with or without pandas
 
-    # The bifurcation diagram: theta1 after heel strike against slope, continuing each slope from
-    # the previous one's final state (how a slowly steepening slope would be walked).
+    # The bifurcation diagram: theta1 after heel strike against slope, each slope walked from the
+    # previous one's final state (one chunk: a slowly steepening slope), starting on the stable gait
+    # of the lowest slope; and the period doublings that continuation locates on the branches.
     t0 = time.monotonic()
+    start = saunter.fixed_point("arc-foot", slope=args.slope_min).gait
     d = saunter.bifurcation("arc-foot", slope_min=args.slope_min, slope_max=args.slope_max, slopes=args.slopes,
-                            transient=args.transient, record=args.record, mode="continue", threads=args.threads)
+                            transient=args.transient, record=args.record, mode="continue", chunks=1,
+                            init=start.state, threads=args.threads)
+    c = saunter.continuation("arc-foot", slope_min=args.slope_min, slope_max=args.slope_max)
     pts, summary = d.points, d.summary
     walked = pts["status"] == "walked"
     fig, (ax, axl) = plt.subplots(2, 1, figsize=(7, 6), sharex=True, gridspec_kw={"height_ratios": [3, 1]})
     ax.plot(pts["slope"][walked], pts["theta1"][walked], ",", color="k")
+    sp = c.special_points
+    for x in sp["slope"][sp["type"] == "period_doubling"]:
+        for a in (ax, axl):
+            a.axvline(x, color="tab:red", lw=0.6, ls=":")
     ax.set_ylabel(r"$\theta_1$ after heel strike [rad]")
-    ax.set_title("arc-foot walker, passive: final states over slope")
+    ax.set_title("arc-foot walker, passive: final states over slope (red: period doublings)")
     axl.plot(summary["slope"], summary["lyapunov"], "-", lw=0.8)
     axl.axhline(0, color="grey", lw=0.5)
     axl.set_xlabel("slope [rad]")
@@ -66,10 +74,11 @@ def main(argv=None):
     plt.close(fig)
     periods = summary["period_estimate"][np.isfinite(summary["period_estimate"])]
     print(f"bifurcation: {args.slopes} slopes, {walked.sum()} recorded states, periods seen "
-          f"{sorted(set(periods.astype(int).tolist()))}, {time.monotonic() - t0:.1f} s")
+          f"{sorted(set(periods.astype(int).tolist()))}; period doublings at "
+          f"{', '.join(f'{x:.4f}' for x in c.cascade)}; {time.monotonic() - t0:.1f} s")
 
-    # The basins at slope 0.078 over (theta1, dtheta1) through the passive gait, passive and with
-    # the policy, on the same grid.
+    # The basins at slope 0.078 over (theta1, dtheta1) through Table 3 state a (the model's
+    # plausible range), passive and with the policy, on the same grid.
     t0 = time.monotonic()
     policy = saunter.Policy(args.policy)
     common = dict(init="a", cells=args.cells, steps=args.steps, threads=args.threads)

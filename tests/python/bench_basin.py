@@ -6,7 +6,8 @@
    best of --repeat. The CLI is timed as a process (start-up and its files included, --no-png); the
    Python call as the call (no files: out is not given).
 2. A per-step torque law as a Python function against the same law as a spec: steps per second of
-   a walk with controller="torque:0.05" and with lambda s, slope: 0.05 (equal walks).
+   a walk with controller="torque:0.05" and with lambda s, slope: 0.05 (equal walks), and of
+   StepMap.map over a grid of starts on --threads threads.
 
     PYTHONPATH=build/python python3 tests/python/bench_basin.py --exe build/cli/saunter [--cells 200]
 """
@@ -77,6 +78,18 @@ def main():
         rates[name] = w.steps_walked / dt
         print(f"walk, {name}: {w.steps_walked} steps in {dt:.2f} s = {rates[name]:,.0f} steps/s")
     print(f"Python function / spec: {rates['Python function'] / rates['spec torque:0.05']:.2f} of the speed")
+
+    # One step from each of N starts on all threads: the law's calls take the GIL in turn.
+    g = np.linspace(0.8, 1.2, int(np.sqrt(a.walk_steps)))
+    starts = np.array([gait * [x, y, 1.0] for x in g for y in g])
+    for name, ctl in (("spec torque:0.05", "torque:0.05"), ("Python function", lambda s, slope: 0.05)):
+        t0 = time.perf_counter()
+        b = sm.map(starts, 0.078, controller=ctl, threads=a.threads)
+        dt = time.perf_counter() - t0
+        rates["map " + name] = len(starts) / dt
+        print(f"map, {name}, threads {a.threads}: {len(starts)} starts ({int(b.walked.sum())} walked) in {dt:.2f} s = "
+              f"{len(starts) / dt:,.0f} steps/s")
+    print(f"Python function / spec: {rates['map Python function'] / rates['map spec torque:0.05']:.2f} of the speed")
     return 0
 
 
