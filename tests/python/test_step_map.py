@@ -121,3 +121,17 @@ def test_controllers_and_policies():
     # A policy as a Python function gives the same walk too (the per-step law is the same).
     by_function = sm.walk(GAIT, SLOPE, steps=10, controller=lambda s, slope: pol(s, slope))
     np.testing.assert_array_equal(by_function.sections, by_spec.sections)
+
+
+def test_tables_are_data_frames_where_pandas_is_installed():
+    pd = pytest.importorskip("pandas")
+    r = saunter.simulate(init="a", steps=5)
+    try:
+        saunter.tables_as = "auto"
+        frame = r.steps
+    finally:
+        saunter.tables_as = "dict"
+    assert isinstance(frame, pd.DataFrame)
+    columns = r.steps
+    assert list(frame.columns) == list(columns)
+    np.testing.assert_array_equal(frame["theta1"].to_numpy(), columns["theta1"])
