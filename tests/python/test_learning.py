@@ -1,0 +1,41 @@
+"""train and learning_study from Python on tiny budgets: the policy and the curve come back, on_row
+sees each learning-curve row on the calling thread, out= writes the CLI's files."""
+import json
+import threading
+
+import numpy as np
+
+import saunter
+
+TINY = dict(budget="400-updates", eval_every=200, warmup=100, eval_slopes=2, eval_per_slope=2, threads=2)
+
+
+def test_train_returns_its_policy_and_curve(tmp_path):
+    rows, caller = [], threading.get_ident()
+    r = saunter.train(**TINY, on_row=lambda row: rows.append((row, threading.get_ident())))
+    assert r.complete and r.stop_reason
+    np.testing.assert_array_equal(r.curve["updates"], [200, 400])
+    assert [row["updates"] for row, _ in rows] == [200, 400] and all(t == caller for _, t in rows)
+    pol = r.policy
+    assert pol.model == "arc-foot" and pol.path is None
+    assert abs(pol([0.4, -1.6, 1.75], 0.078)) <= pol.u_max
+    assert set(r.scores) >= {"best_evaluation", "final_validation"}
+    # Saved, the policy is a controller of the jobs like the shipped one.
+    pol.save(tmp_path / "p.json")
+    ev = saunter.evaluate(pol, slopes=2, per_slope=1, steps=20)
+    assert ev.cases["label"].size == 4  # Table 3 a and b, and one start per slope
+
+
+def test_train_with_out_writes_the_policy_and_curve(tmp_path):
+    out = tmp_path / "policy.json"
+    r = saunter.train(**TINY, out=out, log=tmp_path / "curve.csv")
+    assert r.written and json.loads(out.read_text())["model"] == "arc-foot"
+    assert (tmp_path / "curve.csv").read_text().startswith("wall_time,")
+    assert r.policy.path == str(out)
+
+
+def test_learning_study():
+    s = saunter.learning_study(presets=["ddpg"], seeds=1, budget="200-updates", eval_every=200, warmup=100,
+                               eval_slopes=2, eval_per_slope=1, threads=2)
+    assert s.complete
+    assert list(s.runs["preset"]) == ["ddpg"] and list(s.curves) == ["ddpg:1"]
