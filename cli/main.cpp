@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   add("train", "train a hip-torque policy: DDPG with prioritized replay, or Ape-X DPG", add_train);
   add("learning-study", "the seed's Table 2 study: each noise allocation for several seeds, time to learn",
       add_learning_study);
+  add("plot", "the standard figure of a CSV saunter wrote, with the gnuplot script that draws it", add_plot);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -50,8 +51,14 @@ int main(int argc, char** argv) {
     std::cerr << "saunter: error: " << parse_error_message(app, e, argc, argv) << "\n";
     return kExitBadInput;
   }
-  for (auto& [sub, cmd] : commands) {
+  for (auto& entry : commands) {
+    CLI::App* sub = entry.first;  // not a structured binding: clang 14 cannot capture those
+    const Command& cmd = entry.second;
     if (!sub->parsed()) continue;
+    if (const std::string why = nonsense_value(*sub); !why.empty()) {
+      std::cerr << "saunter: error: " << why << "\n";
+      return kExitBadInput;
+    }
     try {
       return cmd.run();
     } catch (const saunter::OptionError& e) {
