@@ -36,6 +36,7 @@ from ._saunter import (  # noqa: F401  (the public names)
     Model,
     NumericalFailure,
     OptionError,
+    PlotResult,
     SimulateResult,
     StepMap,
     TrainResult,
@@ -166,11 +167,13 @@ basin_sweep = _job("basin_sweep")
 evaluate = _job("evaluate")
 train = _job("train")
 learning_study = _job("learning_study")
+plot = _job("plot")
 
 __all__ = [
     "BasinResult", "BasinSweepResult", "BifurcationResult", "CELL_LABELS", "CompareResult", "ContinueResult",
     "Controller", "EvaluateResult", "FixedPoint", "FixedPointResult", "JobResult", "LearningStudyResult",
-    "Model", "NumericalFailure", "OptionError", "Policy", "SimulateResult", "StepMap", "TrainResult",
+    "Model", "NumericalFailure", "OptionError", "PlotResult", "Policy", "SimulateResult", "StepMap", "TrainResult",
     "basin", "basin_sweep", "bifurcation", "compare", "continuation", "continue_", "evaluate", "fixed_point",
-    "floquet", "learning_study", "load_policy", "models", "print_progress", "simulate", "tables_as", "train",
+    "floquet", "learning_study", "load_policy", "models", "plot", "print_progress", "simulate", "tables_as",
+    "train",
 ]

@@ -86,5 +86,6 @@ void init_results(py::module_& m);
 void init_gait_jobs(py::module_& m);
 void init_basin_jobs(py::module_& m);
 void init_learning_jobs(py::module_& m);
+void init_plot_job(py::module_& m);
 
 }  // namespace saunter::python

@@ -173,6 +173,8 @@ struct JobDef {
   std::string function;  ///< Python name ("basin")
   std::string command;   ///< CLI command ("basin")
   std::vector<std::string> positional;  ///< keywords that may be given positionally, in order
+  /// The job's files are its result (plot): written whether or not out is given, no scratch.
+  bool always_writes = false;
   /// Sets the job's output paths: all into `scratch` if out was not given (nothing is written
   /// where the user looks), else those the Python call derives from out (scratch is null).
   std::function<void(S&, const ScratchDir*)> paths;
@@ -197,7 +199,7 @@ py::object call_job(const JobDef<S, R>& def, const OptionTable<S>& table, const 
 
   auto held = std::make_shared<Held<R>>();
   held->command = def.command;
-  held->written = all.contains("out") && !all["out"].is_none();
+  held->written = def.always_writes || (all.contains("out") && !all["out"].is_none());
   std::unique_ptr<ScratchDir> scratch;
   if (!held->written) {
     if (s.run.resume) raise_option_error("resume", "", "needs out= (the checkpoint is kept beside it)");

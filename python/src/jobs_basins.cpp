@@ -220,6 +220,8 @@ void init_basin(py::module_& m) {
       .def_property_readonly("probability", [](const H& h) {
         return cell_array<double>(h.r.map, [](const analysis::CellOutcome& o) { return o.probability; });
       }, "gcm: probability of the labelled outcome (NaN for the other methods)")
+      .def_property_readonly("unheld", [](const H& h) { return to_array(h.r.unheld, h.r.model->section_dim()); },
+                             "cell mappings: orbit points reached from the slice that lie outside the mapped grid")
       .def_property_readonly("counts", [](const H& h) {
         const auto& c = h.r.counts;
         py::dict d;

@@ -386,17 +386,24 @@ void init_bifurcation(py::module_& m) {
   t->add("slope_max", [](S& s) -> double& { return s.o.diagram.slope_max; }, "largest slope [rad] (required)");
   t->add("slopes", [](S& s) -> long& { return s.o.diagram.slope_count; },
          "number of evenly spaced slopes, both ends included (required)", {"slope_count"});
-  t->add("transient", [](S& s) -> long& { return s.o.diagram.transient; }, "steps dropped at each slope");
+  t->add("transient", [](S& s) -> long& { return s.o.diagram.transient; },
+         "steps dropped at least at each slope; the walk goes on until it settles on a cycle, up to transient_max");
+  t->add("transient_max", [](S& s) -> long& { return s.o.diagram.transient_max; },
+         "most steps dropped before the record (at most transient: a fixed transient)");
   t->add("record", [](S& s) -> long& { return s.o.diagram.record; }, "steps recorded after the transient");
   t->add("init", [](S& s) -> std::string& { return s.o.init; },
-         "start: 'default', 'a', 'b' or a section state (values)", {"start"});
+         "start: 'default' (each slope's period-1 gait, continued from the model's default start), 'a', 'b' "
+         "or a section state (values)", {"start"});
   t->add("mode", [](S& s) -> std::string& { return s.o.mode; },
          "fixed (every slope from the start) | continue (from the previous slope)");
   t->add("chunks", [](S& s) -> long& { return s.o.diagram.chunks; },
-         "continue mode: contiguous slope chunks, each from the start (0: one per thread)");
-  t->add("no_lyapunov", [](S& s) -> bool& { return s.no_lyapunov; }, "skip the Lyapunov exponent (no step-map Jacobians)");
+         "continue mode: contiguous slope chunks walked in parallel, each from its first slope's start");
+  t->add("no_lyapunov", [](S& s) -> bool& { return s.no_lyapunov; }, "skip the Lyapunov exponent");
+  t->add("lyapunov_steps", [](S& s) -> long& { return s.o.diagram.lyapunov_steps; },
+         "orbits that did not settle: most steps with Jacobians for the exponent and its uncertainty");
   t->add("cluster_tol", [](S& s) -> double& { return s.o.diagram.cluster_tol; },
-         "distance below which two section states count as one point");
+         "max-norm distance below which two section states count as one point, and within which of a stable "
+         "cycle an orbit has settled");
   add_controller_option<S>(*t, [](S& s) -> std::string& { return s.o.controller; });
   add_out_option<S>(*t, [](S& s) -> std::string& { return s.o.out; }, "orbit CSV");
   t->add("summary", [](S& s) -> std::string& { return s.o.summary; }, "per-slope summary CSV");
@@ -457,8 +464,10 @@ void init_bifurcation(py::module_& m) {
         return c.table();
       }, "one row per recorded step (and one per fall), the orbit CSV's columns")
       .def_property_readonly("summary", [](const H& h) {
-        std::vector<double> slope, lyap, benettin, mean_period, fall_step, period, distinct;
-        std::vector<std::string> status, reason, regime;
+        std::vector<double> slope, lyap, mean_period, fall_step, period, distinct, transient, lyap_error, lyap_steps,
+            gait_rho, benettin;
+        std::vector<std::string> status, reason, regime, gait;
+        std::vector<bool> settled;
         for (const auto& o : h.r.orbits.slopes) {
           if (!o) continue;
           slope.push_back(o->slope);
@@ -470,6 +479,12 @@ void init_bifurcation(py::module_& m) {
           mean_period.push_back(o->mean_step_period);
           distinct.push_back(o->fell() ? NAN : static_cast<double>(o->distinct_points));
           regime.push_back(analysis::to_string(analysis::regime(*o)));
+          transient.push_back(o->recorded() ? static_cast<double>(o->transient_steps()) : NAN);
+          settled.push_back(o->settled);
+          lyap_error.push_back(o->lyapunov_error);
+          lyap_steps.push_back(o->lyapunov_steps > 0 ? static_cast<double>(o->lyapunov_steps) : NAN);
+          gait.push_back(analysis::to_string(o->gait));
+          gait_rho.push_back(o->gait_spectral_radius);
           benettin.push_back(o->lyapunov_benettin);
         }
         Columns c;
@@ -482,10 +497,34 @@ void init_bifurcation(py::module_& m) {
         c.add("mean_step_period", mean_period);
         c.add("distinct_points", distinct);
         c.add("regime", regime);
+        c.add("transient_steps", transient);
+        c.add("settled", settled);
+        c.add("lyapunov_error", lyap_error);
+        c.add("lyapunov_steps", lyap_steps);
+        c.add("gait", gait);
+        c.add("gait_spectral_radius", gait_rho);
         c.add("lyapunov_benettin", benettin);
         return c.table();
-      }, "one row per slope: the summary CSV's columns (NaN where a value does not apply), then regime "
-         "(period | chaotic | unresolved | fell) and lyapunov_benettin")
+      }, "one row per slope: the summary CSV's columns (NaN where a value does not apply; settled False where "
+         "the walk fell before the record), then lyapunov_benettin")
+      .def_property_readonly("gaits", [](const H& h) -> py::object {
+        const auto& g = h.r.orbits.gaits;
+        std::vector<double> slope, rho;
+        std::vector<std::string> status;
+        std::vector<StateVector> st;
+        for (std::size_t i = 0; i < g.size(); ++i) {
+          slope.push_back(h.r.diagram.slope(static_cast<long>(i)));
+          status.push_back(analysis::to_string(g[i].status));
+          rho.push_back(g[i].spectral_radius);
+          st.push_back(g[i].found() ? g[i].state : StateVector());
+        }
+        Columns c;
+        c.add("slope", slope);
+        c.add("gait", status);
+        c.add_states(h.r.model->section_names(), st);
+        c.add("spectral_radius", rho);
+        return c.table();
+      }, "the period-1 gait at each grid slope as continued over the grid ('' where not looked up)")
       .def_property_readonly("slopes_done", [](const H& h) { return h.r.orbits.finished(); })
       .def("__repr__", [](const H& h) {
         return "BifurcationResult(" + h.r.model->name() + ", " + std::to_string(h.r.orbits.finished()) + " of " +

@@ -14,4 +14,5 @@ PYBIND11_MODULE(_saunter, m) {
   init_gait_jobs(m);
   init_basin_jobs(m);
   init_learning_jobs(m);
+  init_plot_job(m);
 }

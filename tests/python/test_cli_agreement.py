@@ -12,12 +12,16 @@ import saunter
 from conftest import SHIPPED_POLICY, as_float, read_csv
 
 
-def assert_table_equals_csv(table, path, skip=()):
+def assert_table_equals_csv(table, path, skip=(), blank_false=()):
+    """Every column of the CSV equals the table's; `blank_false`: boolean columns whose empty CSV
+    fields the table gives as False."""
     cols = read_csv(path)
     assert cols, path
     for name, texts in cols.items():
         if name in skip:
             continue
+        if name in blank_false:
+            texts = [t or "false" for t in texts]
         assert name in table, f"{name} of {path} is not a column of the result's table"
         got = np.asarray(table[name])
         assert len(got) == len(texts), name
@@ -81,7 +85,7 @@ def test_bifurcation(cli, tmp_path):
     cli(f"bifurcation {args} --out o.csv --summary s.csv")
     r = saunter.bifurcation(slope_min=0.05, slope_max=0.15, slopes=12, transient=60, record=16, threads=2)
     assert_table_equals_csv(r.points, tmp_path / "o.csv")
-    assert_table_equals_csv(r.summary, tmp_path / "s.csv")
+    assert_table_equals_csv(r.summary, tmp_path / "s.csv", blank_false={"settled"})
 
 
 def test_continuation(cli, tmp_path):
@@ -145,3 +149,15 @@ def test_no_out_writes_nothing(tmp_path, monkeypatch):
     # The report is the CLI's without "wrote ..." lines.
     assert "wrote" not in r.report() and "converged" in r.report()
     assert r.json()["counts"]["total"] == 36
+
+
+def test_plot_draws_the_figure_of_a_job_file(tmp_path):
+    import shutil
+
+    if not shutil.which("gnuplot"):
+        pytest.skip("gnuplot is not installed (Debian: gnuplot-nox)")
+    saunter.bifurcation(slope_min=0.05, slope_max=0.15, slopes=6, transient=40, record=8, out=tmp_path / "o.csv")
+    p = saunter.plot(tmp_path / "o.csv")
+    assert p.written and p.kind and pathlib.Path(p.figure).exists() and pathlib.Path(p.script).exists()
+    with pytest.raises(ValueError):
+        saunter.plot(tmp_path / "missing.csv")

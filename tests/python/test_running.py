@@ -92,14 +92,16 @@ def test_resume_after_an_interruption(tmp_path):
         pass
 
     def stop_early(done, total, unit):
-        if done >= 40 * 5:
+        if done > 0:
             raise Stop()
 
+    # Big enough to be running at the first progress report (a tenth of a second in).
+    opts = dict(init="a", cells=150, steps=30, threads=1)
     with pytest.raises(Stop):
-        saunter.basin(init="a", cells=40, steps=30, threads=1, out=out, progress=stop_early)
+        saunter.basin(**opts, out=out, progress=stop_early)
     assert os.path.exists(str(out) + ".partial")
-    resumed = saunter.basin(init="a", cells=40, steps=30, threads=1, out=out, resume=True)
-    fresh = saunter.basin(init="a", cells=40, steps=30, threads=1)
+    resumed = saunter.basin(**opts, out=out, resume=True)
+    fresh = saunter.basin(**opts)
     assert resumed.complete
     assert (resumed.attractor == fresh.attractor).all() and (resumed.label == fresh.label).all()
 
