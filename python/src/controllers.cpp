@@ -112,6 +112,8 @@ std::string label_of(const py::object& f) {
 
 }  // namespace
 
+bool is_python_law(const Controller& c) { return dynamic_cast<const PyStepLaw*>(&c) != nullptr; }
+
 std::unique_ptr<Controller> make_py_controller(py::handle h, const ModelPtr& model, const IntegratorOptions& iopt,
                                                std::optional<double> slope) {
   if (py::isinstance<PyController>(h)) {

@@ -30,6 +30,9 @@ struct PyController {
   std::string spec;  ///< the spec it was made from ("" for a Python function or a Policy object)
 };
 
+/// Whether `c` is a per-step law written in Python (its calls take the GIL).
+bool is_python_law(const Controller& c);
+
 /// saunter.FixedPoint: a gait with its Floquet analysis and the names of its coordinates.
 struct PyFixedPoint {
   analysis::FixedPoint fp;

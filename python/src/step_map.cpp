@@ -232,7 +232,9 @@ void init_step_map(py::module_& m) {
             std::vector<StepResult> out(static_cast<std::size_t>(n));
             std::vector<char> invalid(static_cast<std::size_t>(n), 0);
             RunSettings rs;
-            rs.threads = threads;
+            // A Python law's calls queue for the GIL: more threads only add contention (measured:
+            // two threads at a third of one thread's speed), so "all cores" means one for it.
+            rs.threads = threads == 0 && is_python_law(*proto) ? 1 : threads;
             JobRunner runner(rs);
             runner.run([&](const app::RunContext& ctx) {
               ParallelOptions po;
@@ -283,7 +285,8 @@ void init_step_map(py::module_& m) {
             return ns(res);
           },
           py::arg("starts"), py::arg("slope"), py::arg("controller") = "passive", py::arg("threads") = 0,
-          "One step from each row of an N x section_dim array, in parallel (threads: 0 = all cores): section "
+          "One step from each row of an N x section_dim array, in parallel (threads: 0 = all cores, one for a "
+          "Python torque law, whose calls queue for the GIL): section "
           "(N x d, NaN where it fell), walked, fall_reason ('invalid' for states that cannot start a step), "
           "step_period, step_length, energy_loss, work.")
       .def(
