@@ -6,21 +6,6 @@
 #include "saunter/util/parse_number.hpp"
 
 namespace saunter::cli {
-namespace {
-
-std::vector<std::string> split(const std::string& text) {
-  std::vector<std::string> out;
-  std::size_t b = 0;
-  while (true) {
-    const std::size_t e = text.find(',', b);
-    out.push_back(text.substr(b, e == std::string::npos ? std::string::npos : e - b));
-    if (e == std::string::npos) break;
-    b = e + 1;
-  }
-  return out;
-}
-
-}  // namespace
 
 void BasinFlags::add_to(CLI::App& app, app::BasinMethodSettings& m, std::string& init) {
   app.add_option("--init", init,
@@ -59,7 +44,7 @@ void BasinFlags::add_to(CLI::App& app, app::BasinMethodSettings& m, std::string&
 
 app::BasinGridSpec BasinFlags::grid() const {
   app::BasinGridSpec g;
-  if (!axes.empty()) g.axes = split(axes);
+  if (!axes.empty()) g.axes = split_commas(axes);
   for (int k = 0; k < 3; ++k) {
     const std::string n = std::to_string(k + 1);
     if (!dir[k].empty()) g.dir[static_cast<std::size_t>(k)] = parse_double_list(dir[k], "--dir" + n);

@@ -15,6 +15,40 @@
 #include "saunter/util/numerical_failure.hpp"
 #include "saunter/util/option_error.hpp"
 
+namespace {
+
+// Runs the parsed subcommand; every error is reported here, once, by tier.
+int run_command(const CLI::App& sub, const saunter::cli::Command& cmd) {
+  using namespace saunter::cli;
+  if (const std::string why = nonsense_value(sub); !why.empty()) {
+    std::cerr << "saunter: error: " << why << "\n";
+    return kExitBadInput;
+  }
+  try {
+    return cmd.run();
+  } catch (const saunter::OptionError& e) {
+    std::cerr << "saunter: error: " << e.message([&](const std::string& f) { return flag_name(sub, cmd, f); }) << "\n";
+    return kExitBadInput;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "saunter: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const saunter::IoError& e) {
+    std::cerr << "saunter: error: cannot write " << e.what() << "\n";
+    return kExitFailed;
+  } catch (const saunter::NumericalFailure& e) {
+    std::cerr << "saunter: no result: " << e.what() << "\n";
+    return kExitNoResult;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "saunter: error: out of memory (the request needs more memory than this machine has)\n";
+    return kExitFailed;
+  } catch (const std::exception& e) {
+    std::cerr << "saunter: internal error: " << e.what() << "\n";
+    return kExitFailed;
+  }
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace saunter::cli;
   set_command_line(argc, argv);
@@ -52,35 +86,7 @@ int main(int argc, char** argv) {
     std::cerr << "saunter: error: " << parse_error_message(app, e, argc, argv) << "\n";
     return kExitBadInput;
   }
-  for (auto& entry : commands) {
-    CLI::App* sub = entry.first;  // not a structured binding: clang 14 cannot capture those
-    const Command& cmd = entry.second;
-    if (!sub->parsed()) continue;
-    if (const std::string why = nonsense_value(*sub); !why.empty()) {
-      std::cerr << "saunter: error: " << why << "\n";
-      return kExitBadInput;
-    }
-    try {
-      return cmd.run();
-    } catch (const saunter::OptionError& e) {
-      std::cerr << "saunter: error: " << e.message([&](const std::string& f) { return flag_name(*sub, cmd, f); }) << "\n";
-      return kExitBadInput;
-    } catch (const std::invalid_argument& e) {
-      std::cerr << "saunter: error: " << e.what() << "\n";
-      return kExitBadInput;
-    } catch (const saunter::IoError& e) {
-      std::cerr << "saunter: error: cannot write " << e.what() << "\n";
-      return kExitFailed;
-    } catch (const saunter::NumericalFailure& e) {
-      std::cerr << "saunter: no result: " << e.what() << "\n";
-      return kExitNoResult;
-    } catch (const std::bad_alloc&) {
-      std::cerr << "saunter: error: out of memory (the request needs more memory than this machine has)\n";
-      return kExitFailed;
-    } catch (const std::exception& e) {
-      std::cerr << "saunter: internal error: " << e.what() << "\n";
-      return kExitFailed;
-    }
-  }
+  for (auto& [sub, cmd] : commands)
+    if (sub->parsed()) return run_command(*sub, cmd);
   return 0;
 }

@@ -1,8 +1,10 @@
 #include "training_flags.hpp"
 
 namespace saunter::cli {
+namespace {
 
-void add_training_flags(CLI::App& app, app::TrainingSpec& t) {
+// The run, the algorithm, the replay and the networks.
+void add_learner_flags(CLI::App& app, app::TrainingSpec& t) {
   app.add_option("--model", t.model, "walker model (an actuated one)")->capture_default_str();
   app.add_option("--algo", t.algo, "ddpg (one OU unit, one update per step) or apex (Ape-X DPG)")
       ->check(CLI::IsMember({"ddpg", "apex"}))
@@ -45,6 +47,10 @@ void add_training_flags(CLI::App& app, app::TrainingSpec& t) {
       ->capture_default_str();
   app.add_option("--param-target", t.trainer.units.front().param_target, "parameter noise: target action distance")
       ->capture_default_str();
+}
+
+// The walking environment, its reward, and the evaluation and validation sets.
+void add_task_flags(CLI::App& app, app::TrainingSpec& t) {
   app.add_option("--u-max", t.env.u_max, "torque bound [N m]")->capture_default_str();
   app.add_option("--train-slope-min", t.env.slope_min, "training slopes, lower end [rad]")->capture_default_str();
   app.add_option("--train-slope-max", t.env.slope_max, "training slopes, upper end [rad]")->capture_default_str();
@@ -63,6 +69,13 @@ void add_training_flags(CLI::App& app, app::TrainingSpec& t) {
       ->capture_default_str();
   app.add_option("--eval-perturbation", t.eval.perturbation, "relative perturbation of the evaluation starts")
       ->capture_default_str();
+}
+
+}  // namespace
+
+void add_training_flags(CLI::App& app, app::TrainingSpec& t) {
+  add_learner_flags(app, t);
+  add_task_flags(app, t);
 }
 
 }  // namespace saunter::cli

@@ -9,16 +9,7 @@ packages=(cmake g++ make pkg-config python3
   libtomlplusplus-dev nlohmann-json3-dev libboost-dev libpng-dev libgtest-dev libbenchmark-dev libtbb-dev
   gnuplot-nox cmark
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib)  # the last line: the Python module and its tests
-missing=()
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  echo "setup: installing ${missing[*]}" >&2
-  export DEBIAN_FRONTEND=noninteractive
-  apt-get update -q
-  apt-get install -y -q --no-install-recommends "${missing[@]}"
-fi
+bash scripts/install-missing.sh "${packages[@]}"
 
 if [ ! -f build/CMakeCache.txt ]; then
   cmake -S . -B build -DCMAKE_BUILD_TYPE=Release

@@ -13,18 +13,7 @@ namespace saunter::python {
 namespace {
 
 std::vector<std::string> split_names(py::handle h, const std::string& name) {
-  std::vector<std::string> out;
-  if (detail::is_text(h)) {
-    const std::string text = detail::text_of(h);
-    std::size_t b = 0;
-    while (true) {
-      const std::size_t e = text.find(',', b);
-      out.push_back(text.substr(b, e == std::string::npos ? std::string::npos : e - b));
-      if (e == std::string::npos) break;
-      b = e + 1;
-    }
-    return out;
-  }
+  if (detail::is_text(h)) return split_commas(detail::text_of(h));
   return Convert<std::vector<std::string>>::from(h, name);
 }
 

@@ -8,6 +8,7 @@
 
 #include "saunter/util/atomic_file.hpp"
 #include "saunter/util/io_error.hpp"
+#include "saunter/util/parse_number.hpp"
 
 namespace saunter {
 
@@ -46,17 +47,7 @@ std::string short_dump(const nlohmann::json& j) {
 
 }  // namespace
 
-std::vector<std::string> split_partial_line(const std::string& line) {
-  std::vector<std::string> out;
-  std::size_t b = 0;
-  while (true) {
-    const std::size_t e = line.find(',', b);
-    out.push_back(line.substr(b, e == std::string::npos ? std::string::npos : e - b));
-    if (e == std::string::npos) break;
-    b = e + 1;
-  }
-  return out;
-}
+std::vector<std::string> split_partial_line(const std::string& line) { return split_commas(line); }
 
 std::string format_partial_double(double v) {
   if (std::isnan(v)) return {};

@@ -20,15 +20,21 @@ double parse_double(const std::string& text, const std::string& what) {
   return v;
 }
 
+std::vector<std::string> split_commas(const std::string& text) {
+  std::vector<std::string> out;
+  std::size_t b = 0;
+  while (true) {
+    const std::size_t e = text.find(',', b);
+    out.push_back(text.substr(b, e == std::string::npos ? std::string::npos : e - b));
+    if (e == std::string::npos) break;
+    b = e + 1;
+  }
+  return out;
+}
+
 std::vector<double> parse_double_list(const std::string& text, const std::string& what) {
   std::vector<double> out;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = text.find(',', start);
-    out.push_back(parse_double(text.substr(start, comma - start), what));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
+  for (const std::string& field : split_commas(text)) out.push_back(parse_double(field, what));
   return out;
 }
 
