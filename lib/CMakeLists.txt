@@ -7,6 +7,7 @@ add_library(saunter_util
   src/util/parse_number.cpp
   src/util/option_error.cpp
   src/util/output_path.cpp
+  src/util/json_file.cpp
   src/util/resources.cpp
   src/util/output_lock.cpp
   src/util/parallel.cpp
@@ -43,6 +44,7 @@ add_library(saunter_core
   src/io/progress_reporter.cpp
   src/io/png_image.cpp
   src/io/partial_results.cpp
+  src/io/sealed_json.cpp
 )
 add_library(saunter::core ALIAS saunter_core)
 target_include_directories(saunter_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -11,14 +11,18 @@
 #include "saunter/app/progress_sink.hpp"
 #include "saunter/io/csv_writer.hpp"
 #include "saunter/io/run_metadata.hpp"
+#include "saunter/io/sealed_json.hpp"
 #include "saunter/util/atomic_file.hpp"
 #include "saunter/util/format.hpp"
 #include "saunter/util/option_error.hpp"
+#include "saunter/util/output_path.hpp"
 
 namespace saunter::app {
 namespace {
 
 namespace fs = std::filesystem;
+
+std::string first_line(const std::string& s) { return s.substr(0, s.find('\n')); }
 
 nlohmann::json to_json(const StudyRun& r, const std::string& identity) {
   nlohmann::json curve = nlohmann::json::array();
@@ -109,6 +113,15 @@ LearningStudyResult run_learning_study(const LearningStudyOptions& o, const RunC
     }
   }
   require_option(!o.out.empty(), "out", "", "must name a directory");
+  // Every flag is checked before the folder is made: each preset's training spec resolves (and
+  // validates) the same way the runs below resolve it.
+  for (const std::string& preset : o.presets) {
+    TrainingSpec f = o.training;
+    f.algo = preset == "ddpg" ? "ddpg" : "apex";
+    f.actors = preset == "ddpg" ? "" : preset;
+    (void)f.resolved();
+  }
+  check_output_directory("out", o.out);
   const fs::path dir(o.out), runs_dir = dir / "runs";
   fs::create_directories(runs_dir);
 
@@ -130,13 +143,21 @@ LearningStudyResult run_learning_study(const LearningStudyOptions& o, const RunC
       const std::string identity = f.describe().dump() + " budget=" + f.budget +
                                    " threshold=" + std::to_string(o.threshold) + (o.full_budget ? " full" : "");
       if (fs::exists(result)) {
-        std::ifstream in(result);
-        const auto j = nlohmann::json::parse(in, nullptr, false);
-        if (j.is_discarded() || !j.contains("identity"))
-          throw std::invalid_argument("learning-study: " + result.string() + " is corrupt; delete it to rerun that run");
+        // A finished run is reused as it is: its record is sealed, so an edited or damaged one is
+        // refused rather than reported.
+        nlohmann::json j;
+        StudyRun kept;
+        try {
+          j = read_sealed_json(result);
+          if (!j.contains("identity") || !j.at("identity").is_string()) throw std::invalid_argument("no identity");
+          kept = from_json(j);
+        } catch (const std::exception& e) {
+          throw std::invalid_argument("learning-study: run record " + result.string() + " is corrupt (" +
+                                      first_line(e.what()) + "); delete it to rerun that run");
+        }
         if (j.at("identity").get<std::string>() != identity)
           throw OptionError("out", o.out, "holds runs made with other flags; use another {out} or the same flags");
-        r.runs.push_back(from_json(j));
+        r.runs.push_back(std::move(kept));
         ctx.note(name + ": done before, kept");
         progress.advance();
         continue;
@@ -179,7 +200,9 @@ LearningStudyResult run_learning_study(const LearningStudyOptions& o, const RunC
       run.final_evaluation = sc.final_evaluation.success;
       setup.to_policy(res.best_actor, training_record(f, res, sc, trainer.env_steps(), ctx.command_line))
           .save(runs_dir / (name + ".policy.json"));
-      write_file_atomically(result, to_json(run, identity).dump(1) + "\n");
+      nlohmann::json record = to_json(run, identity);
+      seal_json(record);
+      write_file_atomically(result, record.dump(1) + "\n");
       fs::remove(ckpt);
       r.runs.push_back(std::move(run));
       ctx.note(name + ": " + (r.runs.back().reached ? "reached the threshold" : "did not reach the threshold") +

@@ -68,15 +68,20 @@ TrainResult run_train(const TrainOptions& o, const RunContext& ctx) {
   const nlohmann::json params = spec.describe();
   trainer.set_identity(params.dump());
   trainer.set_checkpoint(r.checkpoint);
+  trainer.set_origin(ctx.command_line);
   if (ctx.resume) trainer.resume(r.checkpoint);
+  // A resumed run's policy and curve name the command that started the run (so they equal the
+  // uninterrupted run's); the curve's meta.json also says which command resumed it.
+  const std::string& origin = trainer.origin();
 
   r.evaluation_cases = static_cast<long>(setup.evaluation_set().cases.size());
   r.curve_meta = {{"command", "train"},
-                  {"command_line", ctx.command_line},
+                  {"command_line", origin},
                   {"version", saunter_version()},
                   {"seed", spec.seed},
                   {"parameters", params},
                   {"evaluation_cases", r.evaluation_cases}};
+  if (ctx.resume) r.curve_meta["resumed_by"] = ctx.command_line;
   auto on_row = [&](const learn::LogRow& row) {
     write_learning_curve(o.log, trainer.result().log, r.curve_meta);  // the row is in the log already
     if (o.on_row) o.on_row(row);
@@ -85,7 +90,7 @@ TrainResult run_train(const TrainOptions& o, const RunContext& ctx) {
   r.env_steps = trainer.env_steps();
   r.scores = score_training(setup, r.result, trainer.learner().actor());
   r.policy =
-      setup.to_policy(r.result.best_actor, training_record(spec, r.result, r.scores, r.env_steps, ctx.command_line));
+      setup.to_policy(r.result.best_actor, training_record(spec, r.result, r.scores, r.env_steps, origin));
   return r;
 }
 

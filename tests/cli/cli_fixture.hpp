@@ -60,10 +60,11 @@ class Cli : public ::testing::Test {
     return ready();
   }
 
-  // Sends SIGINT to a spawned run and waits for it; code -1 unless it exited (it must not crash).
-  CliRun interrupt(pid_t pid) const {
+  // Sends `signal` (SIGINT: Ctrl-C) to a spawned run and waits for it; code -1 unless it exited
+  // (after SIGINT or SIGTERM it must exit, not crash; SIGKILL always gives -1).
+  CliRun interrupt(pid_t pid, int signal = SIGINT) const {
     CliRun r;
-    if (::kill(pid, SIGINT) != 0) return r;
+    if (::kill(pid, signal) != 0) return r;
     int status = 0;
     if (::waitpid(pid, &status, 0) != pid) return r;
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

@@ -1,5 +1,8 @@
 // saunter learning-study: runs each preset for each seed, writes the summary and the curves, keeps
 // finished runs so the same command resumes, and refuses a directory made with other flags.
+#include <algorithm>
+#include <fstream>
+
 #include <gtest/gtest.h>
 
 #include "cli_fixture.hpp"
@@ -53,6 +56,61 @@ TEST_F(LearningStudyCli, WritesSummaryAndCurvesAndResumesFinishedRuns) {
   const CliRun budget = run(longer + "--out st");
   EXPECT_EQ(budget.code, 2) << budget.err;
   EXPECT_NE(budget.err.find("other flags"), std::string::npos) << budget.err;
+}
+
+// A table without the columns that hold wall times.
+std::vector<std::vector<std::string>> without_columns(const CsvTable& t, const std::vector<std::string>& drop) {
+  std::vector<std::size_t> keep;
+  for (std::size_t c = 0; c < t.header.size(); ++c)
+    if (std::find(drop.begin(), drop.end(), t.header[c]) == drop.end()) keep.push_back(c);
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& r : t.rows) {
+    rows.emplace_back();
+    for (std::size_t c : keep) rows.back().push_back(r[c]);
+  }
+  return rows;
+}
+
+TEST_F(LearningStudyCli, AnInterruptedStudyResumesToTheSameResultsAndRefusesAnEditedRunRecord) {
+  // DDPG runs are deterministic for a seed (threaded Ape-X runs are not: their results would differ
+  // between two uninterrupted studies too).
+  std::string study = kStudy;
+  study.replace(study.find("--presets ddpg apex-2"), 21, "--presets ddpg");
+  const CliRun whole = run(study + "--out ref");
+  ASSERT_EQ(whole.code, 0) << whole.err;
+  const std::vector<std::string> wall = {"wall_time", "time_to_threshold"};
+  const auto ref_summary = without_columns(read_csv(dir_ / "ref/summary.csv"), wall);
+  const auto ref_curves = without_columns(read_csv(dir_ / "ref/curves.csv"), wall);
+
+  // Stopped during its second run (the first is finished and kept), then the same command again.
+  const pid_t pid = spawn(study + "--out st");
+  ASSERT_GT(pid, 0);
+  wait_until([&] { return fs::exists(dir_ / "st/runs/ddpg-seed1.json"); });
+  const CliRun stopped = interrupt(pid);
+  if (stopped.code != 0) {  // a loaded machine may let it finish first
+    ASSERT_EQ(stopped.code, 130) << stopped.err;
+    const CliRun resumed = run(study + "--out st");
+    ASSERT_EQ(resumed.code, 0) << resumed.err;
+    EXPECT_NE(resumed.err.find("done before, kept"), std::string::npos) << resumed.err;
+  }
+  EXPECT_EQ(without_columns(read_csv(dir_ / "st/summary.csv"), wall), ref_summary);
+  EXPECT_EQ(without_columns(read_csv(dir_ / "st/curves.csv"), wall), ref_curves);
+
+  // A finished run's record edited by hand (its best success raised) is refused, not reported.
+  const fs::path record = dir_ / "st/runs/ddpg-seed1.json";
+  std::string text = slurp(record);
+  const std::size_t at = text.find("\"best_validation_success\": ");
+  ASSERT_NE(at, std::string::npos) << text.substr(0, 200);
+  const std::size_t value = at + std::string("\"best_validation_success\": ").size();
+  text = text.substr(0, value) + "1" + text.substr(value);
+  { std::ofstream(record, std::ios::trunc) << text; }
+  const std::string summary_before = slurp(dir_ / "st/summary.csv");
+  const CliRun edited = run(study + "--out st");
+  EXPECT_EQ(edited.code, 2) << edited.err;
+  EXPECT_EQ(std::count(edited.err.begin(), edited.err.end(), '\n'), 1) << edited.err;
+  EXPECT_NE(edited.err.find("ddpg-seed1.json"), std::string::npos) << edited.err;
+  EXPECT_NE(edited.err.find("checksum"), std::string::npos) << edited.err;
+  EXPECT_EQ(slurp(dir_ / "st/summary.csv"), summary_before);
 }
 
 TEST_F(LearningStudyCli, BadFlagsAreOneLineErrors) {

@@ -240,6 +240,13 @@ TEST_F(TrainCli, BadFlagsAreOneLineErrors) {
   expect_bad_input(kTiny + "--out ''", "--out");
 }
 
+// The policy file without what may differ between equal runs: the wall time.
+nlohmann::json policy_without_wall_time(const fs::path& p) {
+  nlohmann::json j = nlohmann::json::parse(slurp(p));
+  j["training"].erase("wall_time");
+  return j;
+}
+
 TEST_F(TrainCli, CtrlCExits130WritesThePolicyAndLeavesACheckpoint) {
   const pid_t pid = spawn(kTiny + "--budget 60s --out p.json --log c.csv");
   ASSERT_GT(pid, 0);
@@ -256,17 +263,55 @@ TEST_F(TrainCli, CtrlCExits130WritesThePolicyAndLeavesACheckpoint) {
   const PolicyNetwork p = PolicyNetwork::load(dir_ / "p.json");
   EXPECT_EQ(p.training["stop_reason"], "interrupted");
   const auto csv = test::read_csv(curve);
-  ASSERT_GE(csv.rows.size(), 2u);  // the first row, and the last at the interruption
+  ASSERT_GE(csv.rows.size(), 1u);  // the rows of the regular evaluations (none at the interruption)
+  for (std::size_t i = 0; i < csv.rows.size(); ++i) EXPECT_EQ(csv.num(i, "updates"), 100.0 * static_cast<double>(i + 1));
   EXPECT_TRUE(fs::exists(dir_ / "c.meta.json"));
 
   // The checkpoint continues the run from where it stopped.
-  const long stopped = static_cast<long>(csv.num(csv.rows.size() - 1, "updates"));
-  EXPECT_GT(stopped, 100);
-  const CliRun r = run(kTiny + "--budget " + std::to_string(stopped + 100) + "-updates --out p.json --log c.csv --resume");
+  const long evaluated = static_cast<long>(csv.num(csv.rows.size() - 1, "updates"));
+  const CliRun r = run(kTiny + "--budget " + std::to_string(evaluated + 200) + "-updates --out p.json --log c.csv --resume");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto resumed = test::read_csv(curve);
   EXPECT_GT(resumed.rows.size(), csv.rows.size());
-  EXPECT_EQ(resumed.num(resumed.rows.size() - 1, "updates"), static_cast<double>(stopped + 100));
+  EXPECT_EQ(resumed.num(resumed.rows.size() - 1, "updates"), static_cast<double>(evaluated + 200));
+}
+
+// Stopped by Ctrl-C, SIGTERM or kill -9 at several moments, then resumed: the policy and the curve
+// are the uninterrupted run's byte for byte (wall time aside), and name the command that began it.
+TEST_F(TrainCli, AnInterruptedRunResumesToTheUninterruptedRunBitForBit) {
+  const std::string args = kTiny + "--budget 900-updates --checkpoint-every 100 --out p.json --log c.csv";
+  const CliRun whole = run(args);
+  ASSERT_EQ(whole.code, 0) << whole.err;
+  const auto ref_curve = without_wall_time(test::read_csv(dir_ / "c.csv"));
+  const nlohmann::json ref_policy = policy_without_wall_time(dir_ / "p.json");
+  ASSERT_EQ(ref_curve.size(), 9u);
+  EXPECT_EQ(ref_policy["training"]["command_line"], "saunter " + args);
+
+  struct Stop {
+    int signal;
+    std::size_t after_rows;  // curve rows on disk before the signal
+  };
+  for (const Stop stop : {Stop{SIGINT, 2}, Stop{SIGKILL, 3}, Stop{SIGTERM, 6}}) {
+    for (const char* f : {"p.json", "p.json.ckpt", "c.csv", "c.meta.json"}) fs::remove(dir_ / f);
+    const pid_t pid = spawn(args);
+    ASSERT_GT(pid, 0);
+    wait_until([&] { return fs::exists(dir_ / "c.csv") && test::read_csv(dir_ / "c.csv").rows.size() >= stop.after_rows; });
+    const CliRun stopped = interrupt(pid, stop.signal);
+    const bool finished = stopped.code == 0;  // a loaded machine may let it finish first: resume then refuses nothing
+    if (!finished) {
+      EXPECT_EQ(stopped.code, stop.signal == SIGKILL ? -1 : 130) << stopped.err;
+      ASSERT_TRUE(fs::exists(dir_ / "p.json.ckpt")) << "signal " << stop.signal;
+      const CliRun resumed = run(args + " --resume");
+      ASSERT_EQ(resumed.code, 0) << resumed.err;
+      const nlohmann::json meta = nlohmann::json::parse(slurp(dir_ / "c.meta.json"));
+      EXPECT_EQ(meta["command_line"], "saunter " + args);
+      EXPECT_EQ(meta["resumed_by"], "saunter " + args + " --resume");
+    }
+    EXPECT_EQ(without_wall_time(test::read_csv(dir_ / "c.csv")), ref_curve) << "signal " << stop.signal;
+    EXPECT_EQ(policy_without_wall_time(dir_ / "p.json"), ref_policy) << "signal " << stop.signal;
+    for (const auto& e : fs::directory_iterator(dir_))
+      EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path() << " left behind";
+  }
 }
 
 }  // namespace

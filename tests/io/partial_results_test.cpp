@@ -1,5 +1,5 @@
-// Checkpoints of long jobs: parameters must match, torn lines and bad rows are dropped, appends
-// survive, and the helper's number formatting round-trips.
+// Checkpoints of long jobs: parameters must match, torn lines are dropped, damaged lines and
+// streams of other runs are refused, appends survive, and the number formatting round-trips.
 #include "saunter/io/partial_results.hpp"
 
 #include <unistd.h>
@@ -36,12 +36,11 @@ TEST_F(PartialResultsTest, AppendedRowsLoadBackAndTornLinesAreDropped) {
     p.append(0, {{"3", "4"}, {"5", "6"}});
     p.append(1, {{"s"}});
   }
-  { std::ofstream(PartialResults::path(out_), std::ios::app) << "7,8\n9"; }  // a torn last line
-  { std::ofstream(PartialResults::path(out_), std::ios::app) << ""; }
+  { std::ofstream(PartialResults::path(out_), std::ios::app) << "7,8"; }  // a torn last line
   EXPECT_TRUE(PartialResults::exists(out_, streams_));
   const auto rows = PartialResults::load(out_, streams_, params);
   ASSERT_EQ(rows.size(), 2u);
-  const PartialRows expect{{"1", "2"}, {"3", "4"}, {"5", "6"}, {"7", "8"}};
+  const PartialRows expect{{"1", "2"}, {"3", "4"}, {"5", "6"}};
   EXPECT_EQ(rows[0], expect);
   EXPECT_EQ(rows[1], (PartialRows{{"s"}}));
   PartialResults::remove(out_, streams_);
@@ -65,6 +64,50 @@ TEST_F(PartialResultsTest, OtherParametersOrNoCheckpointAreOneLineErrors) {
     EXPECT_NE(m.find("n: 3 there, 4 here"), std::string::npos) << m;
     EXPECT_EQ(m.find('\n'), std::string::npos) << m;
   }
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+void spit(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary | std::ios::trunc) << text; }
+
+void expect_refused(const fs::path& out, const std::vector<PartialStream>& streams, const nlohmann::json& params,
+                    const std::string& needle) {
+  try {
+    PartialResults::load(out, streams, params);
+    ADD_FAILURE() << "a damaged checkpoint was loaded";
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(needle), std::string::npos) << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  }
+}
+
+TEST_F(PartialResultsTest, AFlippedDigitAnEditedLineOrAnotherRunsStreamIsRefused) {
+  const nlohmann::json params = {{"n", 3}};
+  { PartialResults p(out_, streams_, {{"parameters", params}}, {{{"0.125", "2"}, {"0.25", "3"}}, {{"s"}}}); }
+  const fs::path main = PartialResults::path(out_), side = PartialResults::path(out_, "side");
+  const std::string good = slurp(main);
+  ASSERT_EQ(PartialResults::load(out_, streams_, params)[0].size(), 2u);
+
+  std::string flipped = good;
+  flipped[flipped.find("0.25")] = '9';  // "9.25": a digit flipped in a row
+  spit(main, flipped);
+  expect_refused(out_, streams_, params, "line 3 is corrupt");
+
+  std::string dropped_field = good;
+  dropped_field.erase(dropped_field.find("0.125"), 6);  // a field removed: the line no longer checks
+  spit(main, dropped_field);
+  expect_refused(out_, streams_, params, "line 2 is corrupt");
+  spit(main, good);
+
+  // The side stream of a run with other parameters, put beside this run's meta.json.
+  const fs::path other = dir_ / "other.csv";
+  { PartialResults p(other, streams_, {{"parameters", {{"n", 4}}}}, {{}, {{"s"}}}); }
+  spit(side, slurp(PartialResults::path(other, "side")));
+  expect_refused(out_, streams_, params, "another run");
 }
 
 TEST(PartialNumbers, RoundTrip) {

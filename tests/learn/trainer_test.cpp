@@ -508,11 +508,12 @@ TEST(TrainerStop, AFlagSetByTheEvaluatorInterruptsTheRun) {
   EXPECT_TRUE(r.interrupted);
   EXPECT_EQ(r.stop_reason, "interrupted");
   EXPECT_FALSE(r.reached_target);
-  // Stopped at the update after the second evaluation, which is evaluated too (the run's end).
+  // Stopped at the update after the second evaluation, which adds no evaluation of its own (the
+  // uninterrupted run has none there: a resumed run must end with the same curve).
   EXPECT_EQ(t.learner().updates(), 2 * opt.eval_every + 1);
-  ASSERT_EQ(r.log.size(), 3u);
-  EXPECT_EQ(r.log.back().updates, 2 * opt.eval_every + 1);
-  EXPECT_EQ(evaluated.size(), 3u);
+  ASSERT_EQ(r.log.size(), 2u);
+  EXPECT_EQ(r.log.back().updates, 2 * opt.eval_every);
+  EXPECT_EQ(evaluated.size(), 2u);
   EXPECT_TRUE(fs::exists(ckpt.path));
   // best_actor is an evaluated actor, the first with the highest success, evaluated at best_updates.
   std::size_t best = 0;
@@ -532,9 +533,8 @@ TEST(TrainerStop, AFlagSetBeforeTheWarmupEndsStopsAtOnce) {
   EXPECT_TRUE(r.interrupted);
   EXPECT_EQ(r.stop_reason, "interrupted");
   EXPECT_EQ(t.learner().updates(), 0);
-  ASSERT_EQ(r.log.size(), 1u);
-  EXPECT_EQ(r.log[0].updates, 0);
-  EXPECT_EQ(r.best_updates, 0);
+  EXPECT_EQ(r.log.size(), 0u);  // nothing evaluated: the interruption adds no row
+  EXPECT_EQ(r.best_updates, -1);
 }
 
 // ---- threaded Ape-X ------------------------------------------------------------------------------
@@ -587,12 +587,12 @@ TEST(TrainerThreaded, StopFlagInterruptsAThreadedRun) {
   const TrainingResult r = t.run(evaluate, {}, &stop);
   EXPECT_TRUE(r.interrupted);
   EXPECT_EQ(r.stop_reason, "interrupted");
-  // Stopped at the next update (evaluated as the end), or, if the learner had to wait for the
-  // units, at the second evaluation itself.
+  // Stopped at the next update, or, if the learner had to wait for the units, at the second
+  // evaluation itself; the interruption adds no row.
   const long u = t.learner().updates();
   EXPECT_TRUE(u == 100 || u == 101) << u;
-  EXPECT_EQ(r.log.size(), u == 101 ? 3u : 2u);
-  EXPECT_EQ(r.log.back().updates, u);
+  EXPECT_EQ(r.log.size(), 2u);
+  EXPECT_EQ(r.log.back().updates, 100);
   EXPECT_EQ(t.replay().check_invariants(), "");
 }
 

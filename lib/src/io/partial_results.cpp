@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "saunter/util/atomic_file.hpp"
+#include "saunter/util/binary_codec.hpp"
 #include "saunter/util/io_error.hpp"
 #include "saunter/util/parse_number.hpp"
 
@@ -16,14 +17,44 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string join(const std::vector<std::string>& f) {
+std::string join_fields(const std::vector<std::string>& f) {
   std::string s;
   for (std::size_t i = 0; i < f.size(); ++i) {
     if (i) s += ',';
     s += f[i];
   }
+  return s;
+}
+
+// Every line of a stream ends with a checksum field: FNV-1a 64 of the line before it, continuing
+// from a hash of the run's parameters and the stream's name. A flipped digit, a line edited by hand
+// or a stream copied from a run with other parameters then fails its check instead of resuming into
+// a wrong result.
+constexpr const char* kCheckColumn = "check";
+
+std::uint64_t stream_seed(const nlohmann::json& parameters, const std::string& suffix) {
+  const std::string key = parameters.dump() + '\0' + suffix;
+  return fnv1a64(key.data(), key.size());
+}
+
+std::string hex16(std::uint64_t h) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+std::string checked_line(const std::vector<std::string>& f, std::uint64_t seed) {
+  std::string s = join_fields(f);
+  const std::uint64_t h = fnv1a64(s.data(), s.size(), seed);
+  s += ',';
+  s += hex16(h);
   s += '\n';
   return s;
+}
+
+std::vector<std::string> with_check_column(std::vector<std::string> header) {
+  header.emplace_back(kCheckColumn);
+  return header;
 }
 
 // The complete lines of a file (a torn last line, without its newline, is left out).
@@ -138,12 +169,21 @@ std::vector<PartialRows> PartialResults::load(const fs::path& out, const std::ve
   for (const auto& s : streams) {
     const fs::path p = path(out, s.suffix);
     const std::vector<std::string> lines = read_lines(p);
-    if (lines.empty() || split_partial_line(lines[0]) != s.header)
-      throw std::invalid_argument("checkpoint file " + p.string() + ": unexpected header");
+    const std::uint64_t seed = stream_seed(parameters, s.suffix);
+    if (lines.empty() || lines[0] + '\n' != checked_line(with_check_column(s.header), seed))
+      throw std::invalid_argument("checkpoint file " + p.string() +
+                                  ": unexpected header or made by another run; delete " + path(out).string() +
+                                  "* to start over");
     PartialRows r;
     for (std::size_t l = 1; l < lines.size(); ++l) {
       std::vector<std::string> f = split_partial_line(lines[l]);
-      if (f.size() == s.header.size()) r.push_back(std::move(f));
+      const bool ok = f.size() == s.header.size() + 1 && checked_line({f.begin(), f.end() - 1}, seed) == lines[l] + '\n';
+      if (!ok)
+        throw std::invalid_argument("checkpoint file " + p.string() + " line " + std::to_string(l + 1) +
+                                    " is corrupt (checksum mismatch); delete " + path(out).string() +
+                                    "* to start over");
+      f.pop_back();
+      r.push_back(std::move(f));
     }
     rows.push_back(std::move(r));
   }
@@ -157,9 +197,10 @@ PartialResults::PartialResults(const fs::path& out, std::vector<PartialStream> s
     throw std::logic_error("PartialResults: meta must hold the run's parameters");
   write_file_atomically(meta_path(out_), meta.dump(2) + "\n");
   for (std::size_t i = 0; i < streams_.size(); ++i) {
-    std::string text = join(streams_[i].header);
+    seeds_.push_back(stream_seed(meta["parameters"], streams_[i].suffix));
+    std::string text = checked_line(with_check_column(streams_[i].header), seeds_[i]);
     if (i < initial.size())
-      for (const auto& r : initial[i]) text += join(r);
+      for (const auto& r : initial[i]) text += checked_line(r, seeds_[i]);
     const fs::path p = path(out_, streams_[i].suffix);
     write_file_atomically(p, text);
     auto f = std::make_unique<std::ofstream>(p, std::ios::out | std::ios::app | std::ios::binary);
@@ -172,7 +213,7 @@ PartialResults::~PartialResults() { close(); }
 
 void PartialResults::append(std::size_t i, const PartialRows& rows) {
   std::string text;
-  for (const auto& r : rows) text += join(r);
+  for (const auto& r : rows) text += checked_line(r, seeds_.at(i));
   std::lock_guard<std::mutex> lock(mu_);
   std::ofstream& f = *files_.at(i);
   f << text << std::flush;

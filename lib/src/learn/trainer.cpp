@@ -28,7 +28,7 @@ double now_seconds() {
 // Checkpoint file: the codec's header with this magic and format version, then the sections of
 // write_checkpoint() in order (util/binary_codec.hpp). Format 1 (before the codec) began "SNTRtrn1".
 constexpr std::string_view kCheckpointMagic = "SNTRckpt";
-constexpr std::uint32_t kCheckpointVersion = 2;
+constexpr std::uint32_t kCheckpointVersion = 3;  // 3: the origin (first run's command line) in TRNR
 
 // Stream ids for derive_seed: one per unit (0, 1, ...), and these for the learner's own streams.
 constexpr std::uint64_t kLearnerInitStream = 1u << 20;
@@ -136,7 +136,10 @@ bool Trainer::after_update(const Evaluator& evaluate, const std::function<void(c
   const bool out_of_time = opt_.max_seconds > 0.0 && now >= opt_.max_seconds;
   const bool ending = interrupted || out_of_updates || out_of_time;
   const bool evaluated_now = !result_.log.empty() && result_.log.back().updates == u;
-  if ((u % opt_.eval_every == 0 || ending) && !evaluated_now) {
+  // An interruption evaluates nothing: a row (or a new best) at the moment of a Ctrl-C would not be
+  // in the uninterrupted run, and the resumed run must end with the same curve and policy.
+  const bool due = (u > 0 && u % opt_.eval_every == 0) || out_of_updates || out_of_time;
+  if (due && !evaluated_now) {
     LogRow row;
     row.score = evaluate(learner_.actor());
     row.wall_time = wall_time();
@@ -382,6 +385,7 @@ void Trainer::write_checkpoint() const {
   {
     SectionWriter w("TRNR");
     w.string(identity_);
+    w.string(origin_);
     w.pod(static_cast<std::int64_t>(env_steps_.load()));
     w.pod(static_cast<std::int64_t>(episodes_));
     w.pod(return_sum_);
@@ -435,6 +439,7 @@ void Trainer::resume(std::istream& is, const std::string& name) {
       SectionReader r(is, "TRNR");
       if (r.string() != identity_)
         throw std::invalid_argument("it was written by a run with other options (resume with the same flags, or start afresh)");
+      origin_ = r.string();
       env_steps_ = static_cast<long>(r.pod<std::int64_t>());
       episodes_ = static_cast<long>(r.pod<std::int64_t>());
       return_sum_ = r.pod<double>();

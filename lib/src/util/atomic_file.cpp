@@ -1,5 +1,6 @@
 #include "saunter/util/atomic_file.hpp"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -10,11 +11,37 @@
 
 namespace saunter {
 
+namespace {
+
+// A temporary "<name>.tmp.<pid>" beside `target` whose process is gone was left by a run killed
+// between writing and renaming (kill -9, a power cut): remove it. A live process's temporary is
+// left alone (two runs on one output are kept apart by the output lock, not here).
+void remove_stale_temporaries(const std::filesystem::path& target) {
+  const std::filesystem::path dir = target.has_parent_path() ? target.parent_path() : ".";
+  const std::string prefix = target.filename().string() + ".tmp.";
+  std::error_code ec;
+  for (std::filesystem::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string digits = name.substr(prefix.size());
+    if (digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const pid_t pid = static_cast<pid_t>(std::stol(digits));
+    if (pid <= 0 || pid == ::getpid()) continue;
+    if (::kill(pid, 0) != 0 && errno == ESRCH) {
+      std::error_code rm;
+      std::filesystem::remove(it->path(), rm);
+    }
+  }
+}
+
+}  // namespace
+
 AtomicFile::AtomicFile(std::filesystem::path path) : path_(std::move(path)) {
   tmp_ = path_;
   tmp_ += ".tmp." + std::to_string(::getpid());
   std::error_code ec;
   if (path_.has_parent_path()) std::filesystem::create_directories(path_.parent_path(), ec);
+  remove_stale_temporaries(path_);
   out_.open(tmp_, std::ios::out | std::ios::trunc);
   if (!out_) throw IoError(path_, std::string("cannot be created: ") + std::strerror(errno));
 }

@@ -2,9 +2,12 @@
 /// The checkpoint of a long job whose output is `out`, in the scheme of the bifurcation command:
 /// finished work is appended as CSV rows to `out.partial` (and to side files `out.partial.<name>`),
 /// flushed once per unit of work, with `out.partial.meta.json` whose "parameters" must equal the
-/// resuming run's. A torn last line (a crash mid-write) is dropped on loading.
+/// resuming run's. Every line (the header too) ends with a checksum field seeded by the run's
+/// parameters and the stream, so a damaged line or a stream of another run is refused on loading;
+/// a torn last line (a crash mid-write, no newline) is dropped.
 #include <filesystem>
 #include <fstream>
+#include <cstdint>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -34,8 +37,8 @@ class PartialResults {
   static void remove(const std::filesystem::path& out, const std::vector<PartialStream>& streams);
   /// The complete rows of each stream (in order), after checking the meta file's "parameters"
   /// against `parameters`. Throws std::invalid_argument with a one-line message if there is no
-  /// checkpoint, a file cannot be read or has another header, or the parameters differ (naming the
-  /// first differing key). Rows with the wrong field count are dropped.
+  /// checkpoint, a file cannot be read or has another header, the parameters differ (naming the
+  /// first differing key), or a complete line fails its checksum (naming the file and line).
   static std::vector<PartialRows> load(const std::filesystem::path& out, const std::vector<PartialStream>& streams,
                                        const nlohmann::json& parameters);
 
@@ -56,6 +59,7 @@ class PartialResults {
   std::filesystem::path out_;
   std::vector<PartialStream> streams_;
   std::vector<std::unique_ptr<std::ofstream>> files_;
+  std::vector<std::uint64_t> seeds_;  // checksum seed per stream
   std::mutex mu_;
 };
 

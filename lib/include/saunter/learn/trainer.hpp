@@ -102,6 +102,10 @@ class Trainer {
   void resume(std::istream& is, const std::string& name);
   /// A string identifying the options that must match for a resume (stored in the checkpoint).
   void set_identity(std::string identity) { identity_ = std::move(identity); }
+  /// Where the run began (the first segment's command line): stored in the checkpoint, and replaced
+  /// by the stored one on resume, so a resumed run's outputs name the command that started it.
+  void set_origin(std::string origin) { origin_ = std::move(origin); }
+  const std::string& origin() const { return origin_; }
 
   const DdpgLearner& learner() const { return learner_; }
   const ReplayBuffer& replay() const { return *replay_; }
@@ -145,6 +149,7 @@ class Trainer {
   TrainingResult result_;
   std::filesystem::path checkpoint_file_;
   std::string identity_;
+  std::string origin_;
 };
 
 /// Units of a noise allocation: presets ddpg (1 OU), apex-2 (1 Gaussian + 1 OU), apex-4 (2 Gaussian +

@@ -7,8 +7,9 @@ namespace saunter {
 
 class AtomicFile {
  public:
-  /// Opens a temporary file next to `path` (creating its folder); throws IoError naming the path if
-  /// it cannot be created.
+  /// Opens a temporary file `<path>.tmp.<pid>` next to `path` (creating its folder), after removing
+  /// such temporaries of processes that no longer run; throws IoError naming the path if it cannot
+  /// be created.
   explicit AtomicFile(std::filesystem::path path);
   /// Removes the temporary unless commit() succeeded.
   ~AtomicFile();
