@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <cmath>
+#include <cstdlib>
 #include <iostream>
 
 #include "saunter/io/progress_reporter.hpp"
@@ -107,6 +109,13 @@ std::string nonsense_value(const CLI::App& sub) {
       if (v.empty()) return name + ": an empty value; give one or leave the flag out";
       const bool seed = name.size() >= 4 && name.compare(name.size() - 4, 4, "seed") == 0;
       if (seed && v.find('-') != std::string::npos) return name + " " + v + ": must be >= 0";
+      // No quantity of saunter is infinite or NaN: refused here once, for every number flag.
+      const std::string type = opt->get_type_name();
+      if (type.rfind("FLOAT", 0) == 0 || type.rfind("INT", 0) == 0 || type.rfind("UINT", 0) == 0) {
+        char* end = nullptr;
+        const double x = std::strtod(v.c_str(), &end);
+        if (end != v.c_str() && !std::isfinite(x)) return name + " " + v + ": must be a finite number";
+      }
     }
   }
   return {};

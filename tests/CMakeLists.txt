@@ -26,13 +26,13 @@ add_executable(saunter_tests
   learn/mlp_test.cpp learn/ddpg_learner_test.cpp learn/shipped_policy_test.cpp
   learn/sum_tree_test.cpp learn/replay_buffer_test.cpp
   util/binary_codec_test.cpp
-  util/resources_test.cpp
+  util/resources_test.cpp util/atomic_file_test.cpp
   learn/walking_env_test.cpp analysis/policy_evaluation_test.cpp cli/evaluate_cli_test.cpp
   learn/trainer_test.cpp cli/train_cli_test.cpp cli/shipped_policy_cli_test.cpp cli/learning_study_cli_test.cpp
   golden/golden_files.cpp cli/golden_cli_test.cpp app/jobs_test.cpp analysis/sparse_graph_test.cpp
   control/energy_schedule_test.cpp analysis/energy_baseline_test.cpp
   app/plot_job_test.cpp app/study_job_test.cpp cli/study_cli_test.cpp app/detail/csv_table_test.cpp app/detail/gnuplot_script_test.cpp app/detail/plot_style_test.cpp
-  cli/plot_cli_test.cpp
+  cli/plot_cli_test.cpp cli/bad_input_test.cpp
 )
 target_link_libraries(saunter_tests PRIVATE saunter::app saunter::analysis saunter::learn saunter::core GTest::gtest_main saunter_warnings)
 target_include_directories(saunter_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -102,8 +102,24 @@ EnergyTuning tune_energy_shaping(const ModelPtr& model, double slope, const Inte
   return t;
 }
 
+namespace {
+std::unique_ptr<Controller> build_closed_loop(const std::string& spec, const ModelPtr& model,
+                                              const IntegratorOptions& iopt, std::optional<double> slope);
+}  // namespace
+
 std::unique_ptr<Controller> make_closed_loop(const std::string& spec, const ModelPtr& model,
                                              const IntegratorOptions& iopt, std::optional<double> slope) {
+  try {
+    return build_closed_loop(spec, model, iopt, slope);
+  } catch (const std::invalid_argument& e) {
+    throw_controller_error(spec, e);
+  }
+}
+
+namespace {
+
+std::unique_ptr<Controller> build_closed_loop(const std::string& spec, const ModelPtr& model,
+                                              const IntegratorOptions& iopt, std::optional<double> slope) {
   const std::string where = "controller '" + spec + "'";
   if (spec.rfind("energy:", 0) == 0 && spec.find("ref=") == std::string::npos) {
     // energy:k=K with no reference: E_ref follows the passive gait of the current slope.
@@ -168,5 +184,7 @@ std::unique_ptr<Controller> make_closed_loop(const std::string& spec, const Mode
   }
   return make_controller(spec, model);
 }
+
+}  // namespace
 
 }  // namespace saunter::analysis

@@ -101,6 +101,7 @@ BasinResult run_basin(const BasinOptions& o, const RunContext& ctx) {
   if (direct) dopt.validate(*r.model);
   else copt.validate(*r.model);
   r.attractor_path = o.attractors.empty() ? sibling_path(o.out, "_attractors.csv").string() : o.attractors;
+  require_option(!(o.no_png && !o.png.empty()), "png", o.png, "contradicts {no_png}: give one of them");
   const bool want_png = !o.no_png && r.grid.dim() <= 2;
   if (!o.png.empty() && r.grid.dim() > 2) throw OptionError("png", o.png, "a 3-axis map has no image (use a 2-D slice)");
   require_option(o.pixel >= 0 && o.pixel <= 64, "pixel", std::to_string(o.pixel), "must be in [0, 64] (0: automatic)");

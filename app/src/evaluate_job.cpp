@@ -32,8 +32,9 @@ std::string describe_outcome(const analysis::Table3Outcome& t) {
 }  // namespace
 
 EvaluateResult run_evaluate(const EvaluateOptions& o, const RunContext& ctx) {
-  require_option(o.policy.empty() != o.controller.empty(), "policy", "",
-                 "give a policy file or {controller} SPEC (exactly one)");
+  require_option(o.policy.empty() != o.controller.empty(), "policy", o.policy,
+                 o.policy.empty() ? "give a policy file or {controller} SPEC (exactly one)"
+                                  : "and {controller} " + o.controller + " are both given: give exactly one");
   check_output_path("out", o.out);
   require_option(ctx.threads >= 0, "threads", std::to_string(ctx.threads), "must be >= 0 (0: all cores)");
   o.set.validate();

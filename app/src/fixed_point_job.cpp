@@ -22,7 +22,8 @@ namespace saunter::app {
 FixedPointResult run_fixed_point(const FixedPointOptions& o, const RunContext& ctx) {
   require_valid_slope("slope", o.slope);
   require_option(o.period >= 1, "period", std::to_string(o.period), "must be >= 1");
-  require_option(o.starts >= 1, "starts", std::to_string(o.starts), "must be >= 1");
+  // A start is a Newton solve of a few ms: a million is about an hour on one core already.
+  require_option(o.starts >= 1 && o.starts <= 1000000, "starts", std::to_string(o.starts), "must be in [1, 1000000]");
   check_output_path("out", o.out);
   // A period-k orbit keeps k states and k Jacobians.
   require_memory("period", std::to_string(o.period), static_cast<double>(o.period) * 300.0 * 4,

@@ -28,6 +28,7 @@
 #include "saunter/util/format.hpp"
 #include "saunter/util/io_error.hpp"
 #include "saunter/util/option_error.hpp"
+#include "saunter/util/output_path.hpp"
 
 namespace saunter::app {
 namespace fs = std::filesystem;
@@ -465,6 +466,7 @@ StudyOptions StudyOptions::quick() {
 void StudyOptions::validate() const {
   require_option(!out.empty(), "out", out, "must name a folder");
   require_option(!fs::exists(out) || fs::is_directory(out), "out", out, "names a file; must be a folder");
+  check_output_directory("out", out);
   require_option(std::isfinite(slope_min) && std::isfinite(slope_max) && slope_min < slope_max, "slope_min",
                  format_g(slope_min), "must be finite and below {slope_max}");
   require_option(max_period >= 1 && max_period <= 64, "max_period", std::to_string(max_period), "must be in [1, 64]");

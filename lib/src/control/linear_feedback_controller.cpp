@@ -1,5 +1,7 @@
 #include "saunter/control/linear_feedback_controller.hpp"
 
+#include "saunter/util/json_file.hpp"
+
 #include <cmath>
 #include <fstream>
 #include <stdexcept>
@@ -35,20 +37,16 @@ StateVector vector_field(const nlohmann::json& j, const char* key, const std::st
 
 LinearFeedbackParameters LinearFeedbackParameters::load(const std::filesystem::path& file) {
   const std::string where = "linear feedback file " + file.string();
-  std::ifstream in(file);
-  if (!in) throw std::invalid_argument(where + ": cannot be read");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw std::invalid_argument(where + ": not valid JSON (" + std::string(e.what()) + ")");
-  }
-  if (j.value("type", "") != "linear") throw std::invalid_argument(where + ": \"type\" must be \"linear\"");
+  const nlohmann::json j = read_json_file(file, where);
+  if (!j.is_object()) throw std::invalid_argument(where + ": must hold one JSON object");
   LinearFeedbackParameters p;
-  p.u0 = j.value("u0", 0.0);
-  p.u_max = j.value("u_max", 10.0);
-  p.gain = vector_field(j, "K", where);
-  p.s_star = vector_field(j, "s_star", where);
+  with_json_fields(where, [&] {
+    if (j.value("type", "") != "linear") throw std::invalid_argument(where + ": \"type\" must be \"linear\"");
+    p.u0 = j.value("u0", 0.0);
+    p.u_max = j.value("u_max", 10.0);
+    p.gain = vector_field(j, "K", where);
+    p.s_star = vector_field(j, "s_star", where);
+  });
   try {
     p.validate();
   } catch (const std::invalid_argument& e) {

@@ -8,6 +8,7 @@
 #include "saunter/control/linear_feedback_controller.hpp"
 #include "saunter/control/passive_controller.hpp"
 #include "saunter/control/policy_controller.hpp"
+#include "saunter/util/option_error.hpp"
 #include "saunter/util/parse_number.hpp"
 
 namespace saunter {
@@ -32,7 +33,9 @@ std::map<std::string, double> parse_key_values(const std::string& list, const st
   return kv;
 }
 
-std::unique_ptr<Controller> make_controller(const std::string& spec, const ModelPtr& model) {
+namespace {
+
+std::unique_ptr<Controller> build_controller(const std::string& spec, const ModelPtr& model) {
   std::unique_ptr<Controller> ctl;
   const std::string where = "controller '" + spec + "'";
   if (spec == "passive") {
@@ -75,6 +78,27 @@ std::unique_ptr<Controller> make_controller(const std::string& spec, const Model
   if (!model->has_actuator() && !ctl->is_passive())
     throw std::invalid_argument(where + ": model " + model->name() + " has no hip actuator; only passive is allowed");
   return ctl;
+}
+
+}  // namespace
+
+std::unique_ptr<Controller> make_controller(const std::string& spec, const ModelPtr& model) {
+  // Every refusal as an OptionError on "controller" (front ends name their flag); the reason keeps
+  // what the parser said, without its own "controller '<spec>'" prefix.
+  try {
+    return build_controller(spec, model);
+  } catch (const std::invalid_argument& e) {
+    throw_controller_error(spec, e);
+  }
+}
+
+void throw_controller_error(const std::string& spec, const std::invalid_argument& e) {
+  if (const auto* oe = dynamic_cast<const OptionError*>(&e); oe && oe->field() == "controller") throw *oe;
+  std::string why = e.what();
+  const std::string prefix = "controller '" + spec + "'";
+  if (why.rfind(prefix, 0) == 0) why = why.substr(prefix.size());
+  while (!why.empty() && (why[0] == ':' || why[0] == ' ')) why.erase(0, 1);
+  throw OptionError("controller", "'" + spec + "'", why);
 }
 
 std::unique_ptr<Controller> make_controller(const std::string& spec, const WalkerModel& model) {

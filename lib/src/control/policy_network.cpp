@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "saunter/util/atomic_file.hpp"
+#include "saunter/util/json_file.hpp"
 
 namespace saunter {
 
@@ -113,7 +114,18 @@ nlohmann::json PolicyNetwork::to_json() const {
   return j;
 }
 
+namespace {
+PolicyNetwork parse_policy(const nlohmann::json& j, const std::string& where);
+}  // namespace
+
 PolicyNetwork PolicyNetwork::from_json(const nlohmann::json& j, const std::string& where) {
+  return with_json_fields(where, [&] { return parse_policy(j, where); });
+}
+
+namespace {
+
+PolicyNetwork parse_policy(const nlohmann::json& j, const std::string& where) {
+  constexpr int kFormatVersion = PolicyNetwork::kFormatVersion;
   if (!j.is_object()) throw std::invalid_argument(where + ": not a JSON object");
   if (j.value("format", "") != "saunter-policy") throw std::invalid_argument(where + ": \"format\" must be \"saunter-policy\"");
   if (j.value("version", -1) != kFormatVersion)
@@ -166,16 +178,11 @@ PolicyNetwork PolicyNetwork::from_json(const nlohmann::json& j, const std::strin
   return p;
 }
 
+}  // namespace
+
 PolicyNetwork PolicyNetwork::load(const std::filesystem::path& file) {
   const std::string where = "policy file " + file.string();
-  std::ifstream in(file);
-  if (!in) throw std::invalid_argument(where + ": cannot be read");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw std::invalid_argument(where + ": not valid JSON (NaN and Infinity are not JSON) (" + std::string(e.what()) + ")");
-  }
+  const nlohmann::json j = read_json_file(file, where);
   return from_json(j, where);
 }
 

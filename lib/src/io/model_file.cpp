@@ -1,5 +1,7 @@
 #include "saunter/io/model_file.hpp"
 
+#include "saunter/util/option_error.hpp"
+
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -84,7 +86,7 @@ ModelPtr build(const std::string& name, const toml::table* tbl, const std::files
       throw std::invalid_argument(file.string() + ": the simplest walker has no parameters (g = l = 1; the slope is set per run)");
     return std::make_shared<SimplestWalker>();
   }
-  throw std::invalid_argument("model '" + name + "': allowed models are " + allowed_names());
+  throw OptionError("model", name, "allowed models are " + allowed_names());
 }
 
 toml::table parse_file(const std::filesystem::path& file) {

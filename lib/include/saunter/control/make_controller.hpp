@@ -1,6 +1,7 @@
 #pragma once
 #include <map>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 #include "saunter/control/controller.hpp"
@@ -19,6 +20,10 @@ const char* controller_forms();
 std::unique_ptr<Controller> make_controller(const std::string& spec, const ModelPtr& model);
 /// Same, for a model the caller keeps alive longer than the controller.
 std::unique_ptr<Controller> make_controller(const std::string& spec, const WalkerModel& model);
+
+/// Rethrows a refusal of controller `spec` as OptionError on "controller" (its reason without the
+/// parser's own "controller '<spec>'" prefix), so that every front end names its flag.
+[[noreturn]] void throw_controller_error(const std::string& spec, const std::invalid_argument& e);
 
 /// "a=1,b=2" -> {a: 1, b: 2}; throws std::invalid_argument naming `what`.
 std::map<std::string, double> parse_key_values(const std::string& list, const std::string& what);

@@ -10,6 +10,10 @@ namespace saunter {
 /// it), and an existing file there is writable (a read-only file is refused, as cp does).
 void check_output_path(const std::string& field, const std::filesystem::path& path);
 
+/// An output folder (a study's, a learning study's): an existing one must be a directory; a new one
+/// must be creatable, by the rules of check_output_path. Throws OptionError on `field`.
+void check_output_directory(const std::string& field, const std::filesystem::path& dir);
+
 /// Throws OptionError(field_b, b, "must differ from {field_a}") if the two name the same file.
 void check_distinct_outputs(const std::string& field_a, const std::filesystem::path& a, const std::string& field_b,
                             const std::filesystem::path& b);
