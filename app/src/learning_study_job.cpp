@@ -121,6 +121,8 @@ LearningStudyResult run_learning_study(const LearningStudyOptions& o, const RunC
       f.seed = o.first_seed + static_cast<std::uint64_t>(k);
       f.algo = preset == "ddpg" ? "ddpg" : "apex";
       f.actors = preset == "ddpg" ? "" : preset;
+      // training.lockstep asks for the Ape-X runs in lock-step; DDPG always runs so (and refuses the flag).
+      f.lockstep = o.training.lockstep && preset != "ddpg";
       f.stop_at = o.full_budget ? 0.0 : o.threshold;
       f = f.resolved();
       const std::string name = preset + "-seed" + std::to_string(f.seed);

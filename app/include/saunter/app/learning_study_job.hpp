@@ -15,7 +15,9 @@
 namespace saunter::app {
 
 struct LearningStudyOptions {
-  TrainingSpec training;  ///< every run's settings; algo, actors, seed and stop_at are set per run
+  /// Every run's settings; algo, actors, seed and stop_at are set per run, and lockstep applies to
+  /// the Ape-X runs (DDPG always runs in one thread).
+  TrainingSpec training;
   std::vector<std::string> presets{"ddpg", "apex-2", "apex-4", "apex-6"};
   int seeds = 3;                 ///< seeds per preset, in [1, 100]
   std::uint64_t first_seed = 1;  ///< seeds are first_seed, first_seed + 1, ...
