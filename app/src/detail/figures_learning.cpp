@@ -283,8 +283,9 @@ set format x '% h'
   for (std::size_t k = 0; k < presets.size(); ++k) {
     const std::string c = gp_str(preset_colour(presets[k]));
     clauses.push_back("$STUDY index " + std::to_string(k) + " using 1:3:4 with filledcurves lc rgb " + c + " notitle");
-    clauses.push_back("$STUDY index " + std::to_string(k) + " using 1:2 with lines lw 2.5 lc rgb " + c + " title " +
-                      gp_str(presets[k] + " (median, range)"));
+    // Points too: a preset whose runs all stop at their first evaluation (the threshold met) has one.
+    clauses.push_back("$STUDY index " + std::to_string(k) + " using 1:2 with linespoints pt 7 ps 0.9 lw 2.5 lc rgb " + c +
+                      " title " + gp_str(presets[k] + " (median, range)"));
   }
   if (std::isfinite(threshold))
     clauses.push_back(gp_num(threshold) + " with lines dt 2 lw 1.5 lc rgb '#7F7F7F' title " +
