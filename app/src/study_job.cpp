@@ -12,6 +12,7 @@
 #include <functional>
 #include <map>
 #include <optional>
+#include <regex>
 #include <ostream>
 #include <set>
 #include <sstream>
@@ -19,11 +20,13 @@
 #include "detail/csv_table.hpp"
 #include "detail/gnuplot_process.hpp"
 #include "saunter/app/basin_job.hpp"
+#include "saunter/app/basin_sweep_job.hpp"
 #include "saunter/app/bifurcation_job.hpp"
 #include "saunter/app/compare_job.hpp"
 #include "saunter/app/continue_job.hpp"
 #include "saunter/app/plot_job.hpp"
 #include "saunter/app/simulate_job.hpp"
+#include "saunter/learn/trainer.hpp"
 #include "saunter/util/atomic_file.hpp"
 #include "saunter/util/format.hpp"
 #include "saunter/util/io_error.hpp"
@@ -143,7 +146,17 @@ class Pipeline {
     s.dir = fs::path(o_.out) / name;
     identity["figures"] = figures_;
     s.identity = identity;
-    const fs::path record = s.dir / "stage.json";
+    const fs::path record = s.dir / "stage.json", started = s.dir / "stage.started.json";
+    // The identity this folder's files were made with: finished (stage.json) or begun (stage.started.json).
+    std::optional<nlohmann::json> previous;
+    for (const fs::path& f : {record, started}) {
+      if (previous || !fs::exists(f)) continue;
+      try {
+        previous = nlohmann::json::parse(slurp(f)).at("identity");
+      } catch (const std::exception&) {
+        // An unreadable record is no record.
+      }
+    }
     if (fs::exists(record)) {
       try {
         const auto j = nlohmann::json::parse(slurp(record));
@@ -160,9 +173,17 @@ class Pipeline {
         // An unreadable record is no record: the stage runs again.
       }
     }
+    // Files made with other options (a checkpoint, a learning run) would be refused by the job or
+    // mixed into this run's outputs: the stage starts from an empty folder. Files made with these
+    // options are kept, so that a stopped job resumes from its checkpoint.
+    if (previous && *previous != identity && fs::is_directory(s.dir)) {
+      ctx_.note("study: " + name + ": options changed, its earlier files are removed");
+      for (const auto& e : fs::directory_iterator(s.dir)) fs::remove_all(e.path());
+    }
     fs::create_directories(s.dir);
     // A stale record would vouch for outputs about to change; it is written again at the end.
     fs::remove(record);
+    write_file_atomically(started, nlohmann::json{{"stage", name}, {"identity", identity}}.dump(1) + "\n");
     const auto t0 = std::chrono::steady_clock::now();
     outputs_.clear();
     if (!body(s)) return false;
@@ -173,6 +194,7 @@ class Pipeline {
     j["outputs"] = outputs_;
     j["figures"] = s.info.figures;
     write_file_atomically(record, j.dump(1) + "\n");
+    fs::remove(started);
     ctx_.note("study: " + name + ": done in " + format_g(s.info.seconds, 3) + " s");
     r_.stages.push_back(s.info);
     return true;
@@ -231,7 +253,43 @@ const StudyStage* find_stage(const StudyResult& r, const std::string& name) {
 
 double numd(const CsvTable& t, std::size_t i, const std::string& c) { return t.number(i, c).value_or(NAN); }
 
-void section_gait(std::ostream& md, const StudyResult& r) {
+// What the sections read from the CSVs and the claims table (section 6) judges.
+struct Findings {
+  // 1. stable intervals of the passive period-1 gait, the highest walking slope of the orbit diagram
+  std::vector<std::pair<double, double>> passive_stable;
+  double last_walk = NAN;
+  // 2. per "state/controller": the step it settled at (-1: did not settle), or the fall
+  std::map<std::string, long> settle;
+  std::map<std::string, bool> fell;
+  // 3. per "state/controller": the share of cells converging to an attractor; per controller:
+  // the mean of that share over the sweep's slopes and the slopes with a non-empty basin
+  std::map<std::string, double> basin_share;
+  std::map<std::string, double> sweep_mean;
+  std::map<std::string, std::pair<double, double>> sweep_range;
+  // 4. per controller label: the stable slope range of the comparison
+  std::map<std::string, std::pair<double, double>> stable_range;
+  // 5. per preset
+  struct Preset {
+    int runs = 0, reached = 0;
+    double updates = NAN, steps = NAN, best = NAN;  // medians; updates and steps are inf if not reached
+  };
+  std::map<std::string, Preset> learning;
+  bool have_learning = false;
+};
+
+std::string label_of(const std::string& controller) { return controller.rfind("policy:", 0) == 0 ? "policy" : controller; }
+
+// Median; with infinities kept, runs that never reached the threshold count as slower than every
+// run that did (as the learning-study job reports them).
+double median_of(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return std::isnan(x); }), v.end());
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+void section_gait(std::ostream& md, const StudyResult& r, Findings& f) {
   const fs::path root = r.options.out;
   md << "## 1. The passive gait over slope\n\n";
   const auto br = CsvTable::read(root / "continuation/branches.csv");
@@ -257,6 +315,19 @@ void section_gait(std::ostream& md, const StudyResult& r) {
       prev = s;
     }
     if (!std::isnan(run_lo)) stable += (stable.empty() ? "" : ", ") + ("[" + num(run_lo, 5) + ", " + num(prev, 5) + "]");
+    if (b == "1") {
+      // The same runs again, kept as numbers for the claims table.
+      double lo1 = NAN, pv = NAN;
+      for (std::size_t i = 0; i < br.size(); ++i) {
+        if (br.at(i, "branch") != b) continue;
+        const double x = numd(br, i, "slope");
+        const bool st = br.at(i, "stable") == "true";
+        if (st && std::isnan(lo1)) lo1 = x;
+        if (!st && !std::isnan(lo1)) f.passive_stable.emplace_back(lo1, pv), lo1 = NAN;
+        pv = x;
+      }
+      if (!std::isnan(lo1)) f.passive_stable.emplace_back(lo1, pv);
+    }
     md << "| " << b << " | " << period << " | " << num(lo, 5) << " .. " << num(hi, 5) << " | " << n << " | "
        << (stable.empty() ? "nowhere" : stable) << " |\n";
   }
@@ -327,6 +398,7 @@ void section_gait(std::ostream& md, const StudyResult& r) {
   }
   md << "| outcome | slopes |\n|---|---|\n";
   for (const auto& [k, n] : regimes) md << "| " << k << " | " << n << " |\n";
+  f.last_walk = last_walk;
   md << "\nThe end of walking: the highest slope that walks is " << num(last_walk, 5) << " rad";
   if (!std::isnan(first_fall)) md << "; the first fall above walking slopes is at " << num(first_fall, 5) << " rad";
   md << ". Longest period recorded: " << max_period << "; largest Lyapunov exponent " << num(max_lyap, 4) << " at slope "
@@ -342,7 +414,7 @@ std::vector<Controller> controllers_of(const StudyOptions& o, const std::string&
   return c;
 }
 
-void section_walks(std::ostream& md, const StudyResult& r, const std::vector<Controller>& cs) {
+void section_walks(std::ostream& md, const StudyResult& r, const std::vector<Controller>& cs, Findings& f) {
   const fs::path root = r.options.out;
   md << "## 2. Seed Table 3 states a and b\n\n";
   md << "Walks of at most " << r.options.walk_steps << " steps from state a (slope " << num(r.options.slope_a)
@@ -365,6 +437,8 @@ void section_walks(std::ostream& md, const StudyResult& r, const std::vector<Con
           if (d < 1e-6) settle = static_cast<long>(numd(t, i, "step"));
         }
       }
+      f.settle[std::string(st) + "/" + c.label] = settle;
+      f.fell[std::string(st) + "/" + c.label] = !fall.empty();
       const std::string outcome = !fall.empty() ? "fell: " + fall
                                   : settle >= 0 ? "settled at step " + std::to_string(settle)
                                                 : "walking, not settled";
@@ -374,7 +448,7 @@ void section_walks(std::ostream& md, const StudyResult& r, const std::vector<Con
   if (const auto* s = find_stage(r, "walks")) md_figures(md, *s, "walk");
 }
 
-void section_basins(std::ostream& md, const StudyResult& r, const std::vector<Controller>& cs) {
+void section_basins(std::ostream& md, const StudyResult& r, const std::vector<Controller>& cs, Findings& f) {
   const fs::path root = r.options.out;
   md << "## 3. Basins of attraction at both slopes\n\n";
   md << "Direct maps on a " << r.options.basin_cells << " x " << r.options.basin_cells
@@ -391,6 +465,7 @@ void section_basins(std::ostream& md, const StudyResult& r, const std::vector<Co
       for (std::size_t i = 0; i < t.size(); ++i) ++labels[t.at(i, "label")];
       std::string share;
       for (const auto& [k, n] : labels) share += (share.empty() ? "" : ", ") + k + " " + num(100.0 * n / t.size(), 3) + "%";
+      f.basin_share[std::string(st) + "/" + c.label] = t.size() ? static_cast<double>(labels["converged"]) / t.size() : NAN;
       std::set<std::string> ids;
       std::optional<std::size_t> best;
       for (std::size_t i = 0; i < a.size(); ++i) {
@@ -410,7 +485,7 @@ void section_basins(std::ostream& md, const StudyResult& r, const std::vector<Co
   if (const auto* s = find_stage(r, "basins")) md_figures(md, *s, "basin");
 }
 
-void section_compare(std::ostream& md, const StudyResult& r) {
+void section_compare(std::ostream& md, const StudyResult& r, Findings& f) {
   const fs::path root = r.options.out;
   const auto t = CsvTable::read(root / "compare/compare.csv");
   md << "## 4. Closed-loop stability over slope\n\n";
@@ -437,14 +512,259 @@ void section_compare(std::ostream& md, const StudyResult& r) {
   md << "\nStable slope range on the grid (a stable gait with a non-empty basin):\n\n";
   for (const auto& c : t.distinct("controller")) {
     const auto it = range.find(c);
-    md << "- " << (c.rfind("policy:", 0) == 0 ? "policy" : c) << ": "
+    md << "- " << label_of(c) << ": "
        << (it == range.end() ? "none" : "[" + num(it->second.first) + ", " + num(it->second.second) + "] rad") << "\n";
+    if (it != range.end()) f.stable_range[label_of(c)] = it->second;
   }
   md << "\n";
   if (const auto* s = find_stage(r, "compare")) md_figures(md, *s, "comparison");
 }
 
+void section_sweep(std::ostream& md, const StudyResult& r, const std::vector<Controller>& cs, Findings& f) {
+  const fs::path root = r.options.out;
+  const StudyOptions& o = r.options;
+  md << "### Basin size over slope\n\n";
+  md << "Direct basin maps of each controller on a " << o.sweep_cells << " x " << o.sweep_cells
+     << " grid of the standard slice (theta1 x dtheta1 through the default state) at " << o.sweep_slopes
+     << " slopes in [" << num(o.sweep_slope_min) << ", " << num(o.sweep_slope_max) << "] rad, " << o.sweep_steps
+     << " steps per cell (`basin_sweep/sweep_<controller>.csv`): the share of the slice that converges to an "
+        "attractor.\n\n";
+  std::vector<std::string> slopes;  // as written, in order
+  std::map<std::string, std::map<std::string, double>> share;  // controller -> slope -> converged share
+  std::map<std::string, std::map<std::string, long>> attractors;
+  for (const auto& c : cs) {
+    const auto t = CsvTable::read(root / "basin_sweep" / ("sweep_" + c.label + ".csv"));
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      const std::string s = t.at(i, "slope");
+      if (std::find(slopes.begin(), slopes.end(), s) == slopes.end()) slopes.push_back(s);
+      auto& x = share[c.label][s];
+      if (t.at(i, "outcome") == "converged") x += numd(t, i, "fraction"), ++attractors[c.label][s];
+    }
+    std::vector<double> v;
+    double lo = NAN, hi = NAN;
+    for (const auto& [s, x] : share[c.label]) {
+      v.push_back(x);
+      const double sl = std::stod(s);
+      if (x > 0) lo = std::isnan(lo) ? sl : std::min(lo, sl), hi = std::isnan(hi) ? sl : std::max(hi, sl);
+    }
+    double mean = 0;
+    for (double x : v) mean += x;
+    f.sweep_mean[c.label] = v.empty() ? NAN : mean / v.size();
+    if (!std::isnan(lo)) f.sweep_range[c.label] = {lo, hi};
+  }
+  std::sort(slopes.begin(), slopes.end(), [](const std::string& a, const std::string& b) { return std::stod(a) < std::stod(b); });
+  md << "| slope [rad] |";
+  for (const auto& c : cs) md << " " << c.label << " |";
+  md << "\n|---|";
+  for (std::size_t k = 0; k < cs.size(); ++k) md << "---|";
+  md << "\n";
+  for (const auto& s : slopes) {
+    md << "| " << num(std::stod(s), 4) << " |";
+    for (const auto& c : cs) {
+      const auto it = share[c.label].find(s);
+      md << " " << (it == share[c.label].end() ? std::string("-") : num(100 * it->second, 3) + "%");
+      const long n = attractors[c.label][s];
+      if (n > 1) md << " (" << n << " attractors)";
+      md << " |";
+    }
+    md << "\n";
+  }
+  md << "| mean |";
+  for (const auto& c : cs) md << " " << num(100 * f.sweep_mean[c.label], 3) << "% |";
+  md << "\n\n";
+  if (const auto* s = find_stage(r, "basin_sweep")) md_figures(md, *s, "basin size over slope");
+}
+
+// Table 2's columns: units per noise kind of a preset.
+std::string allocation(const std::string& preset) {
+  int n[3] = {0, 0, 0};
+  for (const auto& u : learn::unit_allocation(preset)) ++n[static_cast<int>(u.kind)];
+  return std::to_string(n[0]) + " / " + std::to_string(n[1]) + " / " + std::to_string(n[2]);
+}
+
+std::string count(double v) {
+  if (std::isinf(v)) return "not reached";
+  return std::isfinite(v) ? std::to_string(std::llround(v)) : std::string("-");
+}
+
+void section_learning(std::ostream& md, const StudyResult& r, Findings& f) {
+  const fs::path root = r.options.out;
+  const LearningStudyOptions& l = r.options.learning;
+  const auto t = CsvTable::read(root / "learning/summary.csv");
+  f.have_learning = true;
+  md << "## 5. The Table 2 learning study\n\n";
+  md << "Each noise allocation of the seed's Table 2 trained on the walking MDP (docs/learning.md) for " << l.seeds
+     << (l.seeds == 1 ? " seed" : " seeds") << " (" << l.first_seed;
+  if (l.seeds > 1) md << " to " << l.first_seed + static_cast<std::uint64_t>(l.seeds) - 1;
+  std::string budget = l.training.budget;  // "10000-updates" (validate() allows only update budgets)
+  budget = budget.substr(0, budget.find_first_not_of("0123456789"));
+  md << "), lock-step (every run bit-identical for its seed), at most " << budget
+     << " learner updates per run, scored on the validation set every " << l.training.trainer.eval_every
+     << " updates and stopped at the first evaluation whose success rate reaches " << num(l.threshold, 3)
+     << "; training and evaluation starts perturbed by up to " << num(100 * l.training.env.perturbation, 3) << "% and "
+     << num(100 * l.training.eval.perturbation, 3)
+     << "% per coordinate (`learning/summary.csv`, `learning/curves.csv`, the runs and their policies in "
+        "`learning/runs/`). Time is counted in learner updates and environment steps, which a seed fixes; the "
+        "wall time is this machine's, beside them, and no conclusion below rests on it. An Ape-X run makes "
+     << "several environment steps per update (its sample-to-insert ratio), DDPG one.\n\n";
+  md << "| preset | Gaussian / OU / parameter units | runs reaching " << num(l.threshold, 3)
+     << " | updates to it: median (min - max) | env. steps: median | best success, evaluation set: median | "
+        "wall time to it: median | paper |\n|---|---|---|---|---|---|---|---|\n";
+  for (const auto& preset : l.presets) {
+    Findings::Preset p;
+    std::vector<double> u, st, best, wall;
+    double umin = INFINITY, umax = -INFINITY;
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      if (t.at(i, "preset") != preset) continue;
+      ++p.runs;
+      const bool reached = t.at(i, "reached") == "1";
+      p.reached += reached ? 1 : 0;
+      const double ui = reached ? numd(t, i, "updates_to_threshold") : INFINITY;
+      u.push_back(ui);
+      umin = std::min(umin, ui), umax = std::max(umax, ui);
+      st.push_back(reached ? numd(t, i, "steps_to_threshold") : INFINITY);
+      best.push_back(numd(t, i, "best_evaluation_success"));
+      if (reached) wall.push_back(numd(t, i, "time_to_threshold"));
+    }
+    p.updates = median_of(u), p.steps = median_of(st), p.best = median_of(best);
+    f.learning[preset] = p;
+    const double wall_median = median_of(wall);
+    md << "| " << preset << " | " << allocation(preset) << " | " << p.reached << " / " << p.runs << " | " << count(p.updates);
+    if (p.runs > 1) md << " (" << count(umin) << " - " << count(umax) << ")";
+    md << " | " << count(p.steps) << " | " << num(p.best, 3) << " | "
+       << (std::isfinite(wall_median) ? num(wall_median, 3) + " s wall" + (p.reached < p.runs ? " (reached runs)" : "")
+                                      : std::string("-"))
+       << " | " << num(paper_hours(preset), 2) << " h |\n";
+  }
+  md << "\nA run that does not reach the threshold within its budget counts as slower than every run that does "
+        "(\"not reached\" as a median: fewer than half the runs reached it).\n\n";
+  if (const auto* s = find_stage(r, "learning")) md_figures(md, *s, "learning curves");
+}
+
+std::string range_text(const std::map<std::string, std::pair<double, double>>& m, const std::string& k) {
+  const auto it = m.find(k);
+  return it == m.end() ? "none" : "[" + num(it->second.first) + ", " + num(it->second.second) + "]";
+}
+
+double width(const std::map<std::string, std::pair<double, double>>& m, const std::string& k) {
+  const auto it = m.find(k);
+  return it == m.end() ? -1.0 : it->second.second - it->second.first;
+}
+
+void section_claims(std::ostream& md, const StudyResult& r, const Findings& f, bool policy) {
+  md << "## 6. The paper's claims and what this run found\n\n";
+  md << "The claims as the seed's summary states them; each verdict is computed from the numbers beside it, "
+        "which are those of the sections above.\n\n";
+  md << "| claim | this run | verdict |\n|---|---|---|\n";
+  // 1. passive walking down slopes
+  {
+    std::string iv;
+    double total = 0;
+    for (const auto& [lo, hi] : f.passive_stable) iv += (iv.empty() ? "" : ", ") + ("[" + num(lo, 5) + ", " + num(hi, 5) + "]"), total += hi - lo;
+    md << "| The passive biped with arc feet walks down slopes (a stable passive gait) | stable period-1 gait for slope in "
+       << (iv.empty() ? "no interval" : iv) << " rad (continuation); walking up to " << num(f.last_walk, 5)
+       << " rad (orbit diagram) | " << (total > 0 ? "supported" : "not supported") << " |\n";
+  }
+  // 2-3. Ape-X DPG against DDPG+PER
+  const auto ddpg = f.learning.find("ddpg");
+  std::vector<std::string> apex;
+  for (const auto& [k, v] : f.learning)
+    if (k != "ddpg") apex.push_back(k);
+  if (ddpg == f.learning.end() || apex.empty()) {
+    md << "| Ape-X DPG learns faster and better than DDPG+PER | the learning study did not train both | not tested |\n";
+  } else {
+    const auto& d = ddpg->second;
+    int faster = 0, better = 0, worse = 0;
+    std::string speed, quality;
+    for (const auto& k : apex) {
+      const auto& a = f.learning.at(k);
+      faster += a.updates < d.updates ? 1 : 0;
+      better += a.best > d.best ? 1 : 0;
+      worse += a.best < d.best ? 1 : 0;
+      speed += ", " + k + " " + count(a.updates);
+      if (std::isfinite(a.updates) && std::isfinite(d.updates) && d.updates > 0)
+        speed += " (" + num(a.updates / d.updates, 3) + " of DDPG's)";
+      quality += ", " + k + " " + num(a.best, 3);
+    }
+    const int n = static_cast<int>(apex.size());
+    auto verdict = [n](int yes) { return yes == n ? "supported" : yes == 0 ? "not supported" : "partly supported"; };
+    const int seeds = r.options.learning.seeds;
+    const std::string over = " over " + std::to_string(seeds) + (seeds == 1 ? " seed" : " seeds") + " per preset";
+    md << "| Ape-X DPG learns faster than DDPG+PER (Table 2: " << num(paper_hours("apex-2"), 2) << " - "
+       << num(paper_hours("apex-6"), 2) << " h against " << num(paper_hours("ddpg"), 2) << " h, "
+       << num(paper_hours("apex-2") / paper_hours("ddpg"), 3) << " of DDPG's time) | median updates to "
+       << num(r.options.learning.threshold, 3) << over << ": ddpg " << count(d.updates) << speed << " ("
+       << faster << " of " << n << " Ape-X presets faster; in environment steps, Ape-X makes several per update) | "
+       << verdict(faster) << " |\n";
+    md << "| Ape-X DPG learns better than DDPG+PER | median best success on the evaluation set" << over << ": ddpg " << num(d.best, 3)
+       << quality << " (" << better << " higher, " << worse << " lower) | "
+       << (better == n ? "supported" : better == 0 && worse == 0 ? "not separated (equal)" : better == 0 ? "not supported" : "partly supported")
+       << " |\n";
+  }
+  if (!policy) {
+    md << "| The learned policy beats energy shaping (faster convergence, larger basin, larger slope range) | the "
+          "study ran without a policy | not tested |\n\n";
+    return;
+  }
+  // 4. convergence from the Table 3 states
+  {
+    std::string txt;
+    int wins = 0;
+    for (const char* st : {"a", "b"}) {
+      auto said = [&](const std::string& c) {
+        const std::string k = std::string(st) + "/" + c;
+        return f.fell.at(k) ? std::string("fell") : f.settle.at(k) < 0 ? std::string("not settled") : "step " + std::to_string(f.settle.at(k));
+      };
+      const long p = f.fell.at(std::string(st) + "/policy") ? -1 : f.settle.at(std::string(st) + "/policy");
+      const long e = f.fell.at(std::string(st) + "/energy-best") ? -1 : f.settle.at(std::string(st) + "/energy-best");
+      wins += p >= 0 && (e < 0 || p < e) ? 1 : 0;
+      txt += std::string(txt.empty() ? "" : "; ") + st + ": policy " + said("policy") + ", energy-best " + said("energy-best");
+    }
+    md << "| The learned policy makes the gait converge faster than energy shaping | settled (section 2) from " << txt
+       << " | " << (wins == 2 ? "supported" : wins == 0 ? "not supported" : "partly supported (one of two states)") << " |\n";
+  }
+  // 5. basins
+  {
+    int wins = 0;
+    std::string txt;
+    for (const char* st : {"a", "b"}) {
+      const double p = f.basin_share.at(std::string(st) + "/policy"), e = f.basin_share.at(std::string(st) + "/energy-best");
+      wins += p > e ? 1 : 0;
+      txt += std::string(txt.empty() ? "" : "; ") + st + ": policy " + num(100 * p, 3) + "%, energy-best " + num(100 * e, 3) + "%";
+    }
+    const double sp = f.sweep_mean.at("policy"), se = f.sweep_mean.at("energy-best");
+    wins += sp > se ? 1 : 0;
+    md << "| The learned policy has a larger basin of attraction than energy shaping | converged share of the slice "
+          "(section 3) at " << txt << "; mean over the sweep's slopes: policy " << num(100 * sp, 3) << "%, energy-best "
+       << num(100 * se, 3) << "% | "
+       << (wins == 3 ? "supported" : wins == 0 ? "not supported" : "partly supported (" + std::to_string(wins) + " of 3 comparisons)")
+       << " |\n";
+  }
+  // 6. slope range
+  {
+    const double p = width(f.stable_range, "policy"), e = width(f.stable_range, "energy-best"),
+                 pa = width(f.sweep_range, "policy"), ea = width(f.sweep_range, "energy-best");
+    const int wins = (p > e ? 1 : 0) + (pa > ea ? 1 : 0), ties = (p == e ? 1 : 0) + (pa == ea ? 1 : 0);
+    md << "| The learned policy walks stably over a larger range of slopes than energy shaping | stable slope range "
+          "(section 4): policy " << range_text(f.stable_range, "policy") << ", energy-best "
+       << range_text(f.stable_range, "energy-best") << " rad; slopes with a non-empty basin (section 3): policy "
+       << range_text(f.sweep_range, "policy") << ", energy-best " << range_text(f.sweep_range, "energy-best") << " rad | "
+       << (wins == 2 ? "supported" : wins == 0 && ties == 2 ? "not separated on this slope grid" : wins == 0 ? "not supported" : "partly supported")
+       << " |\n";
+  }
+  md << "\n";
+}
+
 }  // namespace
+
+// The runs' common settings as an Ape-X spec (lockstep is refused for DDPG, which always runs
+// so), to check them and to name them in the stage's identity.
+static TrainingSpec learning_template(const TrainingSpec& t) {
+  TrainingSpec a = t;
+  a.algo = "apex";
+  a.actors = "";
+  return a;
+}
 
 StudyOptions StudyOptions::quick() {
   StudyOptions o;
@@ -459,7 +779,27 @@ StudyOptions StudyOptions::quick() {
   o.compare_basin_cells = 8;
   o.compare_walk_steps = 40;
   o.compare_effort_starts = 2;
+  o.sweep_slopes = 3;  // 0.04, 0.12, 0.2
+  o.sweep_cells = 8;
+  o.sweep_steps = 40;
+  o.learning.seeds = 1;
+  o.learning.training.budget = "3000-updates";
   return o;
+}
+
+LearningStudyOptions StudyOptions::default_learning() {
+  LearningStudyOptions l;
+  l.seeds = 3;
+  l.threshold = 0.85;
+  // The harder set of docs/learning.md (starts perturbed by up to 40%), where the best fixed
+  // energy-shaping laws reach 80-86%: on the default 20% set every allocation reaches 0.95 at its
+  // first evaluations and nothing is separated.
+  l.training.env.perturbation = 0.4;
+  l.training.eval.perturbation = 0.4;
+  l.training.budget = "10000-updates";
+  l.training.trainer.eval_every = 1000;
+  l.training.lockstep = true;
+  return l;
 }
 
 void StudyOptions::validate() const {
@@ -479,6 +819,31 @@ void StudyOptions::validate() const {
                  "must be at most {compare_slope_max}");
   require_option(compare_basin_cells >= 0, "compare_basin_cells", std::to_string(compare_basin_cells), "must be >= 0");
   require_option(!policy.empty() ? fs::is_regular_file(policy) : true, "policy", policy, "no such file");
+  require_option(std::isfinite(sweep_slope_min) && std::isfinite(sweep_slope_max) && sweep_slope_min <= sweep_slope_max,
+                 "sweep_slope_min", format_g(sweep_slope_min), "must be finite and at most {sweep_slope_max}");
+  require_option(sweep_slopes >= 1, "sweep_slopes", std::to_string(sweep_slopes), "must be at least 1");
+  require_option(sweep_cells >= 2, "sweep_cells", std::to_string(sweep_cells), "must be at least 2");
+  require_option(sweep_steps >= 1, "sweep_steps", std::to_string(sweep_steps), "must be at least 1");
+  // The learning study's own checks, here so that bad input stops the study before any stage runs.
+  const LearningStudyOptions& l = learning;
+  require_option(l.seeds >= 1 && l.seeds <= 100, "learning.seeds", std::to_string(l.seeds), "must be in [1, 100]");
+  require_option(l.threshold > 0.0 && l.threshold <= 1.0, "learning.threshold", format_g(l.threshold), "must be in (0, 1]");
+  require_option(!l.presets.empty(), "learning.presets", "", "give at least one noise allocation");
+  for (const auto& p : l.presets) {
+    try {
+      learn::unit_allocation(p);
+    } catch (const std::invalid_argument&) {
+      throw OptionError("learning.presets", "'" + p + "'",
+                        "expected ddpg, apex-2, apex-4, apex-6 or a list like gaussian:2,ou:1,parameter:1");
+    }
+  }
+  // Reproducible on one commit: a budget of updates, not of wall time, and lock-step training.
+  const std::string& b = l.training.budget;
+  require_option(b.size() > 7 && b.substr(b.size() - 7) == "updates", "learning.training.budget", b,
+                 "must be a number of updates (e.g. 10000-updates), so that the study does not depend on wall time");
+  require_option(l.training.lockstep, "learning.training.lockstep", "false",
+                 "must be set, so that every run is bit-identical for its seed");
+  (void)learning_template(l.training).resolved();  // the hyper-parameters' own checks
 }
 
 StudyResult run_study(const StudyOptions& options, const RunContext& ctx) {
@@ -592,6 +957,30 @@ StudyResult run_study(const StudyOptions& options, const RunContext& ctx) {
                });
   if (!ok || stopped()) return r;
 
+  // 3. basin size over slope per controller
+  ok = p.stage("basin_sweep",
+               {{"slope_min", options.sweep_slope_min}, {"slope_max", options.sweep_slope_max},
+                {"slopes", options.sweep_slopes}, {"cells", options.sweep_cells}, {"steps", options.sweep_steps},
+                {"policy", policy_id}},
+               [&](Stage& s) {
+                 for (const auto& c : cs) {
+                   BasinSweepJobOptions b;
+                   b.slope_min = options.sweep_slope_min, b.slope_max = options.sweep_slope_max;
+                   b.slope_count = options.sweep_slopes;
+                   b.grid.cells = {options.sweep_cells};
+                   b.method.follow.max_steps = options.sweep_steps;
+                   b.controller = c.spec;
+                   b.out = p.output(s, "sweep_" + c.label + ".csv");
+                   const auto res = run_basin_sweep(b, p.job_context(b.out));
+                   if (!p.kept(res)) return false;
+                   res.write();
+                   p.figure(s, "sweep_" + c.label + ".csv", "sweep_" + c.label + ".png");
+                   if (ctx.stop_requested()) return false;
+                 }
+                 return true;
+               });
+  if (!ok || stopped()) return r;
+
   // 4. closed-loop comparison over slope
   ok = p.stage("compare",
                {{"slope_min", options.compare_slope_min}, {"slope_max", options.compare_slope_max},
@@ -614,10 +1003,46 @@ StudyResult run_study(const StudyOptions& options, const RunContext& ctx) {
                });
   if (!ok || stopped()) return r;
 
+  // 5. the Table 2 learning study; it keeps each finished run in learning/runs/, so a stopped
+  // stage goes on inside the job from its finished runs. The unfinished run starts again: resumed
+  // from its checkpoint, a lock-step run is not the run it would have been (the test of a stopped
+  // study finds another best policy), and the study's numbers must not depend on where it stopped.
+  {
+    const LearningStudyOptions& l = options.learning;
+    nlohmann::json runs = {{"presets", l.presets},        {"seeds", l.seeds},
+                           {"first_seed", l.first_seed},  {"threshold", l.threshold},
+                           {"full_budget", l.full_budget}, {"budget", l.training.budget},
+                           {"training", learning_template(l.training).resolved().describe()}};
+    ok = p.stage("learning", {{"runs", runs}}, [&](Stage& s) {
+      LearningStudyOptions run = l;
+      run.out = s.dir.string();
+      if (fs::is_directory(s.dir / "runs"))
+        for (const auto& e : fs::directory_iterator(s.dir / "runs"))
+          if (e.path().extension() == ".ckpt") {
+            ctx.note("study: learning: " + e.path().stem().string() + " was stopped; it starts again");
+            fs::remove(e.path());
+          }
+      run.training.eval_threads = ctx.threads;  // results do not depend on it
+      const auto res = run_learning_study(run, ctx);
+      if (!res.complete()) {
+        r.interrupted_note = "study stopped in the learning study (" + std::to_string(res.runs.size()) + " of " +
+                             std::to_string(l.presets.size() * static_cast<std::size_t>(l.seeds)) +
+                             " runs finished, kept); run the same study again to go on";
+        return false;
+      }
+      p.output(s, "summary.csv");
+      p.output(s, "curves.csv");
+      res.write();
+      p.figure(s, "curves.csv", "curves.png");
+      return true;
+    });
+    if (!ok || stopped()) return r;
+  }
+
   std::ostringstream md;
   md << "# saunter study\n\n";
   md << "The seed paper's study of the arc-foot biped, reproduced by `saunter study`"
-     << " into `" << options.out << "`. Every number below is read from the CSV files beside this report; "
+     << ". Every number below is read from the CSV files beside this report; "
      << "each stage's folder holds its CSVs, their meta.json, its figures with their gnuplot scripts, and the "
      << "stage.json that lets a later run reuse it.\n\n";
   if (!r.figures_note.empty()) md << "Note: " << r.figures_note << ".\n\n";
@@ -625,13 +1050,16 @@ StudyResult run_study(const StudyOptions& options, const RunContext& ctx) {
   if (!pol.empty()) md << "; policy (`" << fs::path(pol).filename().string() << "`, the shipped learned policy)";
   md << ".\n\n| stage | this run |\n|---|---|\n";
   for (const auto& s : r.stages)
-    md << "| " << s.name << " | " << (s.reused ? std::string("reused") : "computed in " + format_g(s.seconds, 3) + " s") << " |\n";
+    md << "| " << s.name << " | " << (s.reused ? std::string("reused") : "computed, " + format_g(s.seconds, 3) + " s wall") << " |\n";
   md << "\n";
-  section_gait(md, r);
-  section_walks(md, r, cs);
-  section_basins(md, r, cs);
-  section_compare(md, r);
-  md << "## 5. The Table 2 learning study\n\nNot part of this version of the study: run `saunter learning-study`.\n";
+  Findings f;
+  section_gait(md, r, f);
+  section_walks(md, r, cs, f);
+  section_basins(md, r, cs, f);
+  section_sweep(md, r, cs, f);
+  section_compare(md, r, f);
+  section_learning(md, r, f);
+  section_claims(md, r, f, !pol.empty());
   r.report_md = md.str();
   return r;
 }
@@ -679,6 +1107,15 @@ void StudyResult::report(std::ostream& os) const {
   os << "wrote " << (fs::path(options.out) / "report.md").string();
   if (html_note.empty() && options.html) os << " and " << (fs::path(options.out) / "report.html").string();
   os << "\n";
+}
+
+}  // namespace saunter::app
+
+namespace saunter::app {
+
+std::string strip_wall_times(const std::string& report_md) {
+  static const std::regex wall("[0-9][0-9.]*(e[-+]?[0-9]+)? s wall\\b");
+  return std::regex_replace(report_md, wall, "- s wall");
 }
 
 }  // namespace saunter::app

@@ -1,5 +1,8 @@
 // The study job on a study smaller than --quick: the report has its sections (and figures when
-// gnuplot is installed), every stage has its files, and a second run reuses every stage.
+// gnuplot is installed), every stage has its files, and a second run reuses every stage; a study
+// stopped between stages or inside the learning study goes on from there, and reports what a
+// study that was never stopped does.
+#include <atomic>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -39,8 +42,22 @@ app::StudyOptions tiny(const fs::path& out) {
   o.compare_basin_cells = 0;
   o.compare_walk_steps = 12;
   o.compare_effort_starts = 1;
+  o.sweep_slopes = 2;
+  o.sweep_cells = 4;
+  o.sweep_steps = 15;
+  o.learning.presets = {"ddpg", "apex-2"};
+  o.learning.training.budget = "600-updates";
+  o.learning.training.trainer.warmup = 200;
+  o.learning.training.trainer.eval_every = 300;
+  o.learning.training.eval.slopes = 3;
+  o.learning.training.eval.per_slope = 2;
   o.figures = have_gnuplot();
   return o;
+}
+
+std::string from_section_1(const std::string& md) {
+  const auto at = md.find("## 1.");
+  return at == std::string::npos ? std::string() : app::strip_wall_times(md.substr(at));
 }
 
 TEST(StudyJob, WritesTheReportAndReusesItsStages) {
@@ -52,18 +69,29 @@ TEST(StudyJob, WritesTheReportAndReusesItsStages) {
   r.write();
   const std::string md = read(out / "report.md");
   for (const char* h : {"## 1. The passive gait over slope", "### Orbit diagram", "## 2. Seed Table 3 states a and b",
-                        "## 3. Basins of attraction", "## 4. Closed-loop stability over slope"})
+                        "## 3. Basins of attraction", "### Basin size over slope", "## 4. Closed-loop stability over slope",
+                        "## 5. The Table 2 learning study", "## 6. The paper's claims"})
     EXPECT_NE(md.find(h), std::string::npos) << h;
   EXPECT_NE(md.find("Feigenbaum"), std::string::npos);
   for (const char* f : {"continuation/branches.csv", "continuation/branches.meta.json", "orbit/orbit_summary.csv",
                         "walks/steps_a_passive.csv", "walks/steps_b_energy-best.csv", "basins/basin_a_policy.csv",
-                        "compare/compare.csv", "compare/stage.json"})
+                        "compare/compare.csv", "compare/stage.json", "basin_sweep/sweep_energy-best.csv",
+                        "basin_sweep/sweep_policy.meta.json", "learning/summary.csv", "learning/curves.csv",
+                        "learning/runs/apex-2-seed1.policy.json", "learning/stage.json"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
-  ASSERT_EQ(r.stages.size(), 5u);
+  EXPECT_FALSE(fs::exists(out / "learning/stage.started.json"));
+  ASSERT_EQ(r.stages.size(), 7u);
+  // Section 5 has a row per preset with the paper's hours, section 6 a verdict per claim.
+  EXPECT_NE(md.find("| ddpg | 0 / 1 / 0 | "), std::string::npos) << md;
+  EXPECT_NE(md.find("| apex-2 | 1 / 1 / 0 | "), std::string::npos) << md;
+  EXPECT_NE(md.find(" | 6.4 h |"), std::string::npos);
+  EXPECT_NE(md.find("| Ape-X DPG learns faster than DDPG+PER"), std::string::npos);
+  EXPECT_NE(md.find("| The learned policy has a larger basin of attraction than energy shaping"), std::string::npos);
   for (const auto& s : r.stages) EXPECT_FALSE(s.reused) << s.name;
   if (o.figures) {
     for (const char* f : {"continuation/branches.png", "orbit/orbit.png", "walks/trajectory_a_policy.png",
-                          "basins/basin_b_passive.png", "compare/compare.png"}) {
+                          "basins/basin_b_passive.png", "compare/compare.png", "basin_sweep/sweep_passive.png",
+                          "learning/curves.png"}) {
       EXPECT_TRUE(fs::exists(out / f)) << f;
       EXPECT_NE(md.find(std::string("](") + f + ")"), std::string::npos) << f;
     }
@@ -88,6 +116,109 @@ TEST(StudyJob, WritesTheReportAndReusesItsStages) {
   more.walk_steps = 14;
   const app::StudyResult third = app::run_study(more, {});
   for (const auto& s : third.stages) EXPECT_EQ(s.reused, s.name != "walks") << s.name;
+
+  // A changed learning study starts from an empty folder (the learning-study job refuses runs
+  // made with other flags): the old runs are gone, the new ones are there.
+  more.learning.presets = {"ddpg"};
+  std::vector<std::string> notes;
+  app::RunContext ctx;
+  ctx.log = [&](const std::string& l) { notes.push_back(l); };
+  const app::StudyResult fourth = app::run_study(more, ctx);
+  ASSERT_TRUE(fourth.complete()) << fourth.interruption();
+  for (const auto& s : fourth.stages) EXPECT_EQ(s.reused, s.name != "learning") << s.name;
+  EXPECT_FALSE(fs::exists(out / "learning/runs/apex-2-seed1.json"));
+  EXPECT_TRUE(fs::exists(out / "learning/runs/ddpg-seed1.json"));
+  EXPECT_NE(std::find(notes.begin(), notes.end(), "study: learning: options changed, its earlier files are removed"), notes.end());
+}
+
+TEST(StudyJob, AStoppedStudyGoesOnFromItsFinishedStagesAndReportsWhatAFreshOneDoes) {
+  const test::TempDir tmp("study_stop");
+  const fs::path out = tmp.path() / "stopped";
+  const app::StudyOptions o = tiny(out);
+  std::atomic<bool> stop{false};
+  std::vector<std::string> notes;
+  std::string stop_after;  // stop when a note starts with this and is not the start of a training run
+  app::RunContext ctx;
+  ctx.stop = &stop;
+  ctx.log = [&](const std::string& l) {
+    notes.push_back(l);
+    if (!stop_after.empty() && l.rfind(stop_after, 0) == 0 && l.find(": training (") == std::string::npos) stop = true;
+  };
+  auto reused = [](const app::StudyResult& r) {
+    std::vector<std::string> v;
+    for (const auto& s : r.stages)
+      if (s.reused) v.push_back(s.name);
+    return v;
+  };
+
+  // Stopped between two stages: the finished ones have their stage.json, no report is written.
+  stop_after = "study: walks: done";
+  const app::StudyResult first = app::run_study(o, ctx);
+  EXPECT_FALSE(first.complete());
+  EXPECT_NE(first.interruption().find("finished stages are kept"), std::string::npos) << first.interruption();
+  first.write();
+  EXPECT_FALSE(fs::exists(out / "report.md"));
+  for (const char* s : {"continuation", "orbit", "walks"}) EXPECT_TRUE(fs::exists(out / s / "stage.json")) << s;
+  EXPECT_FALSE(fs::exists(out / "basins"));
+
+  // Stopped inside the learning study, after its first run: that run is kept.
+  stop = false;
+  stop_after = "ddpg-seed1: ";
+  const app::StudyResult second = app::run_study(o, ctx);
+  EXPECT_FALSE(second.complete());
+  EXPECT_NE(second.interruption().find("learning study (1 of 2 runs finished"), std::string::npos) << second.interruption();
+  EXPECT_EQ(reused(second), (std::vector<std::string>{"continuation", "orbit", "walks"}));
+  EXPECT_TRUE(fs::exists(out / "learning/runs/ddpg-seed1.json"));
+  EXPECT_TRUE(fs::exists(out / "learning/runs/apex-2-seed1.ckpt"));
+  EXPECT_FALSE(fs::exists(out / "learning/stage.json"));
+
+  // The rerun reuses every finished stage and the finished learning run.
+  stop = false;
+  stop_after.clear();
+  notes.clear();
+  const app::StudyResult third = app::run_study(o, ctx);
+  ASSERT_TRUE(third.complete()) << third.interruption();
+  third.write();
+  EXPECT_EQ(reused(third), (std::vector<std::string>{"continuation", "orbit", "walks", "basins", "basin_sweep", "compare"}));
+  EXPECT_NE(std::find(notes.begin(), notes.end(), "ddpg-seed1: done before, kept"), notes.end());
+  // The stopped run starts again (resumed, a lock-step run is not the one never stopped).
+  EXPECT_NE(std::find(notes.begin(), notes.end(), "study: learning: apex-2-seed1 was stopped; it starts again"), notes.end());
+  EXPECT_FALSE(fs::exists(out / "learning/runs/apex-2-seed1.ckpt"));
+
+  // A study never stopped reports the same numbers (wall times apart).
+  const fs::path fresh_out = tmp.path() / "fresh";
+  const app::StudyResult fresh = app::run_study(tiny(fresh_out), {});
+  ASSERT_TRUE(fresh.complete());
+  fresh.write();
+  const std::string a = from_section_1(read(out / "report.md")), b = from_section_1(read(fresh_out / "report.md"));
+  ASSERT_FALSE(a.empty());
+  EXPECT_EQ(a, b);
+}
+
+TEST(StudyJob, StripsWallTimesOnly) {
+  EXPECT_EQ(app::strip_wall_times("| orbit | computed, 12.5 s wall |\n| 1.2e-05 s wall | 3 s walls 4 s\n"),
+            "| orbit | computed, - s wall |\n| - s wall | 3 s walls 4 s\n");
+}
+
+TEST(StudyJob, RefusesALearningBudgetOfWallTimeBeforeAnyStage) {
+  const test::TempDir tmp("study_budget");
+  app::StudyOptions o = tiny(tmp.path() / "study");
+  o.learning.training.budget = "2m";
+  try {
+    (void)app::run_study(o, {});
+    FAIL() << "no error";
+  } catch (const OptionError& e) {
+    EXPECT_EQ(e.field(), "learning.training.budget");
+  }
+  o.learning.training.budget = "600-updates";
+  o.learning.presets = {"ddpg", "apex-3"};
+  try {
+    (void)app::run_study(o, {});
+    FAIL() << "no error";
+  } catch (const OptionError& e) {
+    EXPECT_EQ(e.field(), "learning.presets");
+  }
+  EXPECT_FALSE(fs::exists(tmp.path() / "study"));
 }
 
 TEST(StudyJob, RefusesAnOutputThatIsAFile) {

@@ -1,4 +1,5 @@
-// saunter study on the command line: bad input is one line, exit 2, nothing written.
+// saunter study on the command line: bad input is one line, exit 2, nothing written; the --quick
+// study (what CI runs of the main job) writes its report with every section and says where it is.
 #include "cli/cli_fixture.hpp"
 
 namespace saunter::test {
@@ -14,6 +15,20 @@ TEST_F(StudyCli, OutNamingAFileIsBadInput) {
   EXPECT_NE(r.err.find("--out"), std::string::npos) << r.err;
   EXPECT_EQ(slurp(dir_ / "taken"), "x");
   EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator{}), 1);
+}
+
+TEST_F(StudyCli, QuickStudyWritesTheReportAndSaysWhereItIs) {
+  const CliRun r = run("study --quick --out q");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("wrote q/report.md"), std::string::npos) << r.out;
+  const std::string md = slurp(dir_ / "q/report.md");
+  for (const char* h : {"## 1. ", "## 2. ", "## 3. ", "### Basin size over slope", "## 4. ", "## 5. The Table 2 learning study",
+                        "## 6. The paper's claims"})
+    EXPECT_NE(md.find(h), std::string::npos) << h;
+  // One learning seed per preset, all four of Table 2.
+  for (const char* p : {"ddpg", "apex-2", "apex-4", "apex-6"})
+    EXPECT_TRUE(fs::exists(dir_ / "q/learning/runs" / (std::string(p) + "-seed1.json"))) << p;
+  EXPECT_FALSE(fs::exists(dir_ / "q/learning/runs/ddpg-seed2.json"));
 }
 
 }  // namespace

@@ -1,16 +1,20 @@
 #pragma once
 /// Job `study`: the seed paper's study in one run, as a pipeline of the other jobs (continue,
-/// bifurcation, simulate, basin, compare, plot): each stage writes its CSVs, meta.json and figures
-/// under <out>/<stage>/ and a stage.json recording the options it ran with, so a stage whose
-/// stage.json matches is reused and an interrupted study resumes; then <out>/report.md and a
+/// bifurcation, simulate, basin, basin-sweep, compare, learning-study, plot): each stage writes
+/// its CSVs, meta.json and figures under <out>/<stage>/ and a stage.json recording the options it
+/// ran with, so a stage whose stage.json matches is reused and an interrupted study resumes; then
+/// <out>/report.md and a
 /// self-contained <out>/report.html (cmark, figures as data URIs). Every number in the report is
-/// read back from the CSVs, so a reused stage reports exactly what a fresh one does.
+/// read back from the CSVs, so a reused stage reports exactly what a fresh one does; wall times
+/// are the only numbers that differ between two runs on one commit, and each is written as
+/// "<number> s wall" (strip_wall_times removes them).
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "saunter/app/job_result.hpp"
+#include "saunter/app/learning_study_job.hpp"
 #include "saunter/app/run_context.hpp"
 
 namespace saunter::app {
@@ -37,11 +41,23 @@ struct StudyOptions {
   int compare_basin_cells = 16;
   long compare_walk_steps = 60;
   int compare_effort_starts = 4;
+  // 3. basin size over slope (one basin-sweep per controller, the standard slice through the
+  // default state; up to 0.2, beyond the passive end of walking, so that slope ranges can differ)
+  double sweep_slope_min = 0.04, sweep_slope_max = 0.2;  ///< [rad]
+  int sweep_slopes = 9;
+  int sweep_cells = 16;             ///< per axis
+  long sweep_steps = 60;            ///< steps per cell
+  // 5. the Table 2 learning study; `out` is set by the study (<out>/learning). The defaults of
+  // StudyOptions make it reproducible: update budgets and lock-step training (required), so that
+  // the numbers do not depend on wall time or thread timing.
+  LearningStudyOptions learning = default_learning();
   bool figures = true;              ///< draw the figures (also skipped, with a note, if gnuplot is missing)
   bool html = true;                 ///< render report.html (skipped, with a note, if cmark is missing)
 
-  /// The --quick study: small grids and few slopes (about a minute on 2 cores).
+  /// The --quick study: small grids and few slopes, one learning seed (about a minute on 2 cores).
   static StudyOptions quick();
+  /// The learning study of the default study (its budget, evaluation interval, threshold, seeds).
+  static LearningStudyOptions default_learning();
   void validate() const;
 };
 
@@ -74,5 +90,9 @@ class StudyResult final : public JobResult {
 
 /// Checks the options and the output folder, then runs every stage not already done.
 StudyResult run_study(const StudyOptions& options, const RunContext& ctx);
+
+/// The report with every wall time ("<number> s wall") replaced by "- s wall": what two runs of
+/// one study on one commit agree on byte for byte.
+std::string strip_wall_times(const std::string& report_md);
 
 }  // namespace saunter::app
