@@ -1005,8 +1005,10 @@ StudyResult run_study(const StudyOptions& options, const RunContext& ctx) {
 
   // 5. the Table 2 learning study; it keeps each finished run in learning/runs/, so a stopped
   // stage goes on inside the job from its finished runs. The unfinished run starts again: resumed
-  // from its checkpoint, a lock-step run is not the run it would have been (the test of a stopped
-  // study finds another best policy), and the study's numbers must not depend on where it stopped.
+  // from its checkpoint, a lock-step run trains as the run never stopped, but the evaluation made
+  // when it stopped stays in its curve (an extra row) and takes part in the choice of the best
+  // policy (the test of a stopped study found another best policy), and the study's numbers must
+  // not depend on where it stopped.
   {
     const LearningStudyOptions& l = options.learning;
     nlohmann::json runs = {{"presets", l.presets},        {"seeds", l.seeds},
