@@ -55,6 +55,24 @@ TEST_F(LearningStudyCli, WritesSummaryAndCurvesAndResumesFinishedRuns) {
   EXPECT_NE(budget.err.find("other flags"), std::string::npos) << budget.err;
 }
 
+TEST_F(LearningStudyCli, LockstepStudiesAgreeOnEverythingButWallTime) {
+  // DDPG refuses --lockstep in train (it always runs so); the study applies it to the Ape-X runs.
+  const CliRun a = run(kStudy + "--lockstep --out a");
+  ASSERT_EQ(a.code, 0) << a.err;
+  const CliRun b = run(kStudy + "--lockstep --out b");
+  ASSERT_EQ(b.code, 0) << b.err;
+  const auto sa = read_csv(dir_ / "a/summary.csv"), sb = read_csv(dir_ / "b/summary.csv");
+  ASSERT_EQ(sa.rows.size(), 4u);
+  ASSERT_EQ(sb.rows.size(), 4u);
+  for (std::size_t i = 0; i < sa.rows.size(); ++i)
+    for (const char* c : {"updates", "env_steps", "best_validation_success", "best_evaluation_success",
+                          "final_validation_success", "final_evaluation_success"})
+      EXPECT_EQ(sa.num(i, c), sb.num(i, c)) << "row " << i << " " << c;
+  // The Ape-X run's policy records how it was trained.
+  const std::string policy = slurp(dir_ / "a/runs/apex-2-seed1.policy.json");
+  EXPECT_NE(policy.find("\"lockstep\": true"), std::string::npos) << policy.substr(0, 2000);
+}
+
 TEST_F(LearningStudyCli, BadFlagsAreOneLineErrors) {
   expect_bad_input(kStudy + "--presets apex-5 --out st", "--presets");
   expect_bad_input(kStudy + "--seeds 0 --out st", "--seeds");
