@@ -24,6 +24,18 @@ namespace fs = std::filesystem;
 
 std::string first_line(const std::string& s) { return s.substr(0, s.find('\n')); }
 
+// The training spec of run k of `preset`, resolved (and so validated).
+TrainingSpec run_spec(const LearningStudyOptions& o, const std::string& preset, int k) {
+  TrainingSpec f = o.training;
+  f.seed = o.first_seed + static_cast<std::uint64_t>(k);
+  f.algo = preset == "ddpg" ? "ddpg" : "apex";
+  f.actors = preset == "ddpg" ? "" : preset;
+  // training.lockstep asks for the Ape-X runs in lock-step; DDPG always runs so (and refuses the flag).
+  f.lockstep = o.training.lockstep && preset != "ddpg";
+  f.stop_at = o.full_budget ? 0.0 : o.threshold;
+  return f.resolved();
+}
+
 nlohmann::json to_json(const StudyRun& r, const std::string& identity) {
   nlohmann::json curve = nlohmann::json::array();
   for (const auto& row : r.curve)
@@ -115,12 +127,7 @@ LearningStudyResult run_learning_study(const LearningStudyOptions& o, const RunC
   require_option(!o.out.empty(), "out", "", "must name a directory");
   // Every flag is checked before the folder is made: each preset's training spec resolves (and
   // validates) the same way the runs below resolve it.
-  for (const std::string& preset : o.presets) {
-    TrainingSpec f = o.training;
-    f.algo = preset == "ddpg" ? "ddpg" : "apex";
-    f.actors = preset == "ddpg" ? "" : preset;
-    (void)f.resolved();
-  }
+  for (const std::string& preset : o.presets) (void)run_spec(o, preset, 0);
   check_output_directory("out", o.out);
   const fs::path dir(o.out), runs_dir = dir / "runs";
   fs::create_directories(runs_dir);
@@ -130,12 +137,7 @@ LearningStudyResult run_learning_study(const LearningStudyOptions& o, const RunC
   ScopedProgress progress(ctx.progress, static_cast<long>(o.presets.size()) * o.seeds, "runs");
   for (const std::string& preset : o.presets) {
     for (int k = 0; k < o.seeds && !r.interrupted; ++k) {
-      TrainingSpec f = o.training;
-      f.seed = o.first_seed + static_cast<std::uint64_t>(k);
-      f.algo = preset == "ddpg" ? "ddpg" : "apex";
-      f.actors = preset == "ddpg" ? "" : preset;
-      f.stop_at = o.full_budget ? 0.0 : o.threshold;
-      f = f.resolved();
+      const TrainingSpec f = run_spec(o, preset, k);
       const std::string name = preset + "-seed" + std::to_string(f.seed);
       const fs::path result = runs_dir / (name + ".json"), ckpt = runs_dir / (name + ".ckpt");
       // The budget is part of a run's identity: a run made with another budget is not reused, so
