@@ -1,6 +1,11 @@
 #pragma once
 /// Shared event bookkeeping of both integrators: the three swing-phase events and their directions.
+#include <algorithm>
 #include <array>
+#include <cmath>
+#include <cstdint>
+
+#include <boost/math/tools/toms748_solve.hpp>
 
 #include "saunter/model/fall_reason.hpp"
 
@@ -17,6 +22,37 @@ inline constexpr std::array<FallReason, kEventCount> kEventReason{
 /// zero at the start does not count (the step starts on the heel-strike guard).
 inline bool crossed(int i, double before, double after) {
   return kEventDirection[i] < 0 ? (before > 0.0 && after <= 0.0) : (before < 0.0 && after >= 0.0);
+}
+
+/// Narrows [a, b] to the first sub-interval where event i crosses in its direction, sampling
+/// g(t) (event i on a step's dense output); false if the samples show no crossing. Shared by the
+/// scalar and the ensemble integrators so that both look for grazing heel strikes alike.
+template <class G>
+bool bracket_inside(int i, double& a, double& b, double& ga, double& gb, G&& g) {
+  constexpr int kSamples = 16;
+  const double t0 = a, h = (b - a) / kSamples;
+  double g_prev = ga;
+  for (int k = 1; k <= kSamples; ++k) {
+    const double tk = k == kSamples ? b : t0 + k * h;
+    const double gk = k == kSamples ? gb : g(tk);
+    if (crossed(i, g_prev, gk)) {
+      a = tk - h, b = tk, ga = g_prev, gb = gk;
+      return true;
+    }
+    g_prev = gk;
+  }
+  return false;
+}
+
+/// Root of g in [a, b] (g(a) = g0, g(b) = g1 of opposite signs or g1 = 0) by Alefeld-Potra-Shi
+/// (TOMS 748), to a few ulps of t.
+template <class G>
+double locate_event(double a, double b, double g0, double g1, G&& g) {
+  if (g1 == 0.0) return b;
+  auto tol = [](double lo, double hi) { return std::abs(hi - lo) <= 4e-16 * std::max(1.0, std::abs(hi)); };
+  std::uintmax_t iters = 60;
+  const auto r = boost::math::tools::toms748_solve(g, a, b, g0, g1, tol, iters);
+  return 0.5 * (r.first + r.second);
 }
 
 }  // namespace saunter::sim::detail

@@ -10,8 +10,6 @@
 #include <cstdint>
 #include <memory>
 
-#include <boost/math/tools/toms748_solve.hpp>
-
 #include "saunter/control/controller.hpp"
 #include "saunter/model/detail/autodiff.hpp"
 #include "saunter/model/slope_trig.hpp"
@@ -47,12 +45,26 @@ class FastSwingIntegrator final : public SwingIntegrator {
 
   SwingResult integrate(const StateVector& x0, double slope, const Controller& ctl,
                         const Sampling* sampling) override {
+    // A passive loop skips the controller's virtual call and the state copy it needs, at every one
+    // of the ~240 evaluations of a step; u = 0 keeps the arithmetic, and so every result, the same.
+    if constexpr (!Sens) {
+      if (ctl.is_passive()) return run<true>(x0, slope, ctl, sampling);
+    }
+    return run<false>(x0, slope, ctl, sampling);
+  }
+
+ private:
+  template <bool Passive>
+  SwingResult run(const StateVector& x0, double slope, const Controller& ctl, const Sampling* sampling) {
     const SlopeTrig sl(slope);
     StateVector xs(n);  // the controller's view of the state
     StateVector dudx(n);
     auto f = [&](double t, const Vec& y, Vec& dy) {
-      xs = y.template head<n>();
-      const double u = ctl.torque(t, xs, slope);
+      double u = 0.0;
+      if constexpr (!Passive) {
+        xs = y.template head<n>();
+        u = ctl.torque(t, xs, slope);
+      }
       if constexpr (Sens) {
         using VecN = Eigen::Matrix<double, n, 1>;
         using MatN = Eigen::Matrix<double, n, n>;
@@ -139,9 +151,14 @@ class FastSwingIntegrator final : public SwingIntegrator {
     }
   }
 
- private:
   std::array<double, kEventCount> events(const Vec& y) const {
     return {model_.guard_t(y), model_.backward_t(y), model_.hip_height_t(y) - hip_min_};
+  }
+
+  // Event i alone: root finding on the dense output needs one function, and only the hip height
+  // costs a cos.
+  double event(int i, const Vec& y) const {
+    return i == 0 ? model_.guard_t(y) : i == 1 ? model_.backward_t(y) : model_.hip_height_t(y) - hip_min_;
   }
 
   bool admissible(int i, const Vec& y, double slope) const {
@@ -161,34 +178,14 @@ class FastSwingIntegrator final : public SwingIntegrator {
     return r;
   }
 
-  // Narrows [a, b] to the first sub-interval where event i crosses in its direction, sampling the
-  // dense output; false if the samples show no crossing.
+  // Narrows [a, b] to the first sub-interval where event i crosses, on the dense output.
   bool bracket_inside(int i, double& a, double& b, double& ga, double& gb) const {
-    constexpr int kSamples = 16;
-    const double t0 = a, h = (b - a) / kSamples;
-    double g_prev = ga;
-    for (int k = 1; k <= kSamples; ++k) {
-      const double tk = k == kSamples ? b : t0 + k * h;
-      const double gk = k == kSamples ? gb : events(stepper_.dense(tk))[i];
-      if (crossed(i, g_prev, gk)) {
-        a = tk - h, b = tk, ga = g_prev, gb = gk;
-        return true;
-      }
-      g_prev = gk;
-    }
-    return false;
+    return detail::bracket_inside(i, a, b, ga, gb, [&](double t) { return event(i, stepper_.dense(t)); });
   }
 
-  // Root of event i in [a, b] on the dense output of the last step (Alefeld-Potra-Shi, TOMS 748).
+  // Root of event i in [a, b] on the dense output of the last step.
   double locate(int i, double a, double b, double g0, double g1) const {
-    if (g1 == 0.0) return b;
-    auto g = [&](double t) { return events(stepper_.dense(t))[i]; };
-    auto tol = [](double lo, double hi) {
-      return std::abs(hi - lo) <= 4e-16 * std::max(1.0, std::abs(hi));
-    };
-    std::uintmax_t iters = 60;
-    const auto r = boost::math::tools::toms748_solve(g, a, b, g0, g1, tol, iters);
-    return 0.5 * (r.first + r.second);
+    return locate_event(a, b, g0, g1, [&](double t) { return event(i, stepper_.dense(t)); });
   }
 
   void emit(const Sampling& s, const Controller& ctl, double slope, double t, const Vec& y) const {
