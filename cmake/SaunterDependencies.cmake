@@ -15,6 +15,7 @@ saunter_require(nlohmann_json nlohmann-json3-dev CONFIG)
 saunter_require(Boost libboost-dev)
 saunter_require(PNG libpng-dev)
 saunter_require(TBB libtbb-dev CONFIG)       # the parallel engine (util/parallel)
+saunter_require(xsimd libxsimd-dev CONFIG)   # SIMD lanes of the ensemble step map (header-only, private)
 saunter_require(SuiteSparse libsuitesparse-dev)   # cmake/FindSuiteSparse.cmake (Debian ships no config)
 find_package(Threads REQUIRED)
 

@@ -26,6 +26,7 @@ add_library(saunter_core
   src/sim/sundials_swing_integrator.cpp
   src/sim/fast_integrator_factory.cpp
   src/sim/step_map.cpp
+  src/sim/ensemble_step_map.cpp
   src/sim/walk.cpp
   src/control/controller.cpp
   src/control/passive_controller.cpp
@@ -55,7 +56,11 @@ string(REPLACE "\"" "'" SAUNTER_BUILD_ID "${SAUNTER_BUILD_ID}")
 target_compile_definitions(saunter_core PRIVATE SAUNTER_VERSION="${PROJECT_VERSION}" SAUNTER_BUILD="${SAUNTER_BUILD_ID}")
 target_link_libraries(saunter_core
   PUBLIC saunter::util Eigen3::Eigen nlohmann_json::nlohmann_json Boost::headers
-  PRIVATE saunter_warnings SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared tomlplusplus::tomlplusplus PNG::PNG)
+  PRIVATE saunter_warnings SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared tomlplusplus::tomlplusplus PNG::PNG
+)
+# xsimd: header-only, included by private headers only, so consumers need none. Its headers alone:
+# Debian's target also names xtl for link, which xsimd's batch types do not need.
+target_include_directories(saunter_core PRIVATE $<TARGET_PROPERTY:xsimd,INTERFACE_INCLUDE_DIRECTORIES>)
 
 # Learning: small float networks on Eigen, replay, DDPG, Ape-X DPG, the walking MDP.
 add_library(saunter_learn

@@ -9,6 +9,7 @@ add_executable(saunter_tests
   model/rimless_wheel_test.cpp
   sim/dop853_test.cpp
   sim/step_map_test.cpp
+  sim/ensemble_step_map_test.cpp
   sim/step_jacobian_test.cpp
   sim/integrator_agreement_test.cpp
   sim/sensitivity_agreement_test.cpp

@@ -1,0 +1,71 @@
+#pragma once
+/// The step map on SIMD lanes: many independent walkers stepped at once, one per lane of the same
+/// DOP853 pair as the scalar fast path (same tolerances, per-lane step size and error control, the
+/// heel strike located per lane on the dense output, the impact per lane). A lane whose walker
+/// has finished takes the next job at once, so lanes never idle while work remains. For passive
+/// arc-foot walkers (and the compass gait, the same model); everything else stays on StepMap.
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "saunter/model/walker_model.hpp"
+#include "saunter/sim/integrator_options.hpp"
+#include "saunter/sim/step_map.hpp"
+
+namespace saunter {
+
+class Controller;
+
+/// The walker a lane takes: a section state and its slope [rad] (lanes may differ in slope).
+struct LaneStart {
+  StateVector section;
+  double slope = 0.0;
+};
+
+/// Doubles per SIMD register of the ensemble in this build (4 with AVX2), or 0 if the processor
+/// running it lacks that instruction set (then only the scalar path runs).
+int simd_lane_width();
+/// The lane counts `lanes` may take: 1 (the scalar path), then simd_lane_width() x {1, 2, 4}.
+std::vector<int> allowed_lane_counts();
+/// 0 -> the default (2 registers per lane group where SIMD runs, else 1); others unchanged.
+int resolve_lanes(int lanes);
+/// Throws OptionError("lanes", ...) naming the allowed values unless lanes is 0 or allowed.
+void validate_lanes(int lanes);
+
+class EnsembleStepMap {
+ public:
+  /// Next job for `lane`, or nullopt when the queue is empty (the lane then idles until run ends).
+  using NextJob = std::function<std::optional<LaneStart>(int lane)>;
+  /// Called after every step of a lane's walker (in lane order within a round, never
+  /// concurrently): true steps it again from r.section (which must be a valid start), false ends
+  /// the walker and the lane takes the next job.
+  using OnStep = std::function<bool(int lane, const StepResult& r)>;
+
+  /// Whether run() can take walkers of this model, controller and integrator with `lanes` lanes
+  /// (after resolve_lanes): the fast integrator, an ArcFootBiped, a passive controller, lanes > 1.
+  static bool supports(const WalkerModel& model, const Controller& ctl, const IntegratorOptions& opt, int lanes);
+
+  /// Throws std::invalid_argument unless supports() (with a passive controller).
+  EnsembleStepMap(ModelPtr model, const IntegratorOptions& opt, int lanes);
+  ~EnsembleStepMap();
+  EnsembleStepMap(const EnsembleStepMap&) = delete;
+  EnsembleStepMap& operator=(const EnsembleStepMap&) = delete;
+
+  int lanes() const;
+  const WalkerModel& model() const { return *model_; }
+
+  /// Steps walkers until no lane has one and next() has none left. Each step's StepResult is what
+  /// StepMap::step gives from the same start, to the integrator's rounding (work and effort are
+  /// zero: the walkers are passive). A start that is not valid throws std::invalid_argument.
+  void run(const NextJob& next, const OnStep& on_step);
+
+  class Engine;  // the lanes of one SIMD width (private, src/sim/detail)
+
+ private:
+  ModelPtr model_;
+  std::unique_ptr<Engine> engine_;
+};
+
+}  // namespace saunter
