@@ -28,6 +28,10 @@ void BasinFlags::add_to(CLI::App& app, app::BasinMethodSettings& m, std::string&
                  "converged: max-norm distance of the section state to a point of an attractor's orbit below this")
       ->capture_default_str();
   app.add_option("--max-period", m.follow.max_period, "longest gait period detected by recurrence")->capture_default_str();
+  app.add_option("--lanes", m.follow.lanes,
+                 "direct maps: walkers stepped together on SIMD lanes (0: auto, 1: one at a time, the scalar "
+                 "reference; passive arc-foot maps only)")
+      ->capture_default_str();
   app.add_option("--samples", m.samples, "gcm: sample points per axis and cell")->capture_default_str();
   app.add_option("--outside-steps", m.outside_steps, "cell mapping: steps an image outside the grid is followed")
       ->capture_default_str();

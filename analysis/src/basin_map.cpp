@@ -41,6 +41,7 @@ void FollowOptions::validate() const {
   if (max_period < 1 || max_period > 64)
     throw OptionError("max_period", std::to_string(max_period), "must be in [1, 64]");
   newton.validate();
+  validate_lanes(lanes);
 }
 
 nlohmann::json follow_options_json(const FollowOptions& f) {
@@ -62,7 +63,10 @@ CellFollower::CellFollower(const ModelPtr& model, const IntegratorOptions& integ
       slope_(slope),
       opt_(opt),
       registry_(&registry) {
-  hist_.reserve(static_cast<std::size_t>(std::min<long>(opt.max_steps + 1, 100000)));
+  walk_.hist.reserve(static_cast<std::size_t>(std::min<long>(opt.max_steps + 1, 100000)));
+  const int lanes = resolve_lanes(opt.lanes);
+  if (EnsembleStepMap::supports(*model, ctl, integrator, lanes))
+    ensemble_ = std::make_unique<EnsembleStepMap>(model, integrator, lanes);
 }
 
 CellFollower::~CellFollower() = default;
@@ -108,7 +112,7 @@ int CellFollower::polish(const StateVector& s, int period) {
   return registry_->add(attractor_from_fixed_point(fp));
 }
 
-StepResult CellFollower::step(const StateVector& s, long step_index) {
+StepResult CellFollower::step(const StateVector& s, long step_index) {  // cell mapping
   StepResult r = map_.step(s, slope_, *ctl_, step_index);
   if (r.walked() && map_.model().invalid_start(r.section, slope_))
     // The orbit left the admissible starts (the convention of periodic_map).
@@ -116,7 +120,9 @@ StepResult CellFollower::step(const StateVector& s, long step_index) {
   return r;
 }
 
-CellOutcome CellFollower::follow(const StateVector& s0) {
+// follow() as a resumable walk: begin() then advance() after every step, so that the same rules
+// label a cell whether its steps come from StepMap one at a time or from an ensemble lane.
+std::optional<CellOutcome> CellFollower::begin(Walk& w, const StateVector& s0) {
   CellOutcome out;
   if (map_.model().invalid_start(s0, slope_)) {
     out.label = CellLabel::invalid;
@@ -128,49 +134,100 @@ CellOutcome CellFollower::follow(const StateVector& s0) {
     out.steps_to_converge = 0;
     return out;
   }
-  hist_.clear();
-  hist_.push_back(s0);
-  std::uint64_t tried = 0;  // periods already polished from this start (bit p - 1)
-  StateVector s = s0;
-  for (long k = 1; k <= opt_.max_steps; ++k) {
-    const StepResult r = step(s, k - 1);
-    if (!r.walked()) {
-      out.label = CellLabel::fell;
-      out.fall_reason = r.reason;
-      out.steps_to_fall = static_cast<int>(k);
-      return out;
-    }
-    s = r.section;
-    hist_.push_back(s);
-    if (const int id = near_known(s)) {
-      out.label = CellLabel::converged;
-      out.attractor = id;
-      out.steps_to_converge = static_cast<int>(k);
-      return out;
-    }
-    const int pmax = static_cast<int>(std::min<long>(opt_.max_period, k));
-    for (int p = 1; p <= pmax; ++p) {
-      if (!((s - hist_[static_cast<std::size_t>(k - p)]).cwiseAbs().maxCoeff() < opt_.convergence_tol)) continue;
-      // The smallest recurring period only: a multiple of it would polish to the same orbit.
-      const std::uint64_t bit = std::uint64_t{1} << (p - 1);
-      if (!(tried & bit)) {
-        tried |= bit;
-        if (polish(s, p)) {
-          // The first state of this walk within the tolerance of the (now known) attractor.
-          for (long j = 0; j <= k; ++j)
-            if (const int id = near_known(hist_[static_cast<std::size_t>(j)])) {
-              out.label = CellLabel::converged;
-              out.attractor = id;
-              out.steps_to_converge = static_cast<int>(j);
-              return out;
-            }
-        }
-      }
-      break;
-    }
+  w.hist.clear();
+  w.hist.push_back(s0);
+  w.tried = 0;
+  w.k = 0;
+  return std::nullopt;
+}
+
+std::optional<CellOutcome> CellFollower::advance(Walk& w, StepResult r) {
+  CellOutcome out;
+  const long k = ++w.k;
+  if (r.walked() && map_.model().invalid_start(r.section, slope_))
+    // The orbit left the admissible starts (the convention of periodic_map).
+    r.reason = r.section.allFinite() ? FallReason::walked_backward : FallReason::non_finite;
+  if (!r.walked()) {
+    out.label = CellLabel::fell;
+    out.fall_reason = r.reason;
+    out.steps_to_fall = static_cast<int>(k);
+    return out;
   }
-  out.label = CellLabel::walking;
-  return out;
+  const StateVector& s = r.section;
+  w.hist.push_back(s);
+  if (const int id = near_known(s)) {
+    out.label = CellLabel::converged;
+    out.attractor = id;
+    out.steps_to_converge = static_cast<int>(k);
+    return out;
+  }
+  const int pmax = static_cast<int>(std::min<long>(opt_.max_period, k));
+  for (int p = 1; p <= pmax; ++p) {
+    if (!((s - w.hist[static_cast<std::size_t>(k - p)]).cwiseAbs().maxCoeff() < opt_.convergence_tol)) continue;
+    // The smallest recurring period only: a multiple of it would polish to the same orbit.
+    const std::uint64_t bit = std::uint64_t{1} << (p - 1);
+    if (!(w.tried & bit)) {
+      w.tried |= bit;
+      if (polish(s, p)) {
+        // The first state of this walk within the tolerance of the (now known) attractor.
+        for (long j = 0; j <= k; ++j)
+          if (const int id = near_known(w.hist[static_cast<std::size_t>(j)])) {
+            out.label = CellLabel::converged;
+            out.attractor = id;
+            out.steps_to_converge = static_cast<int>(j);
+            return out;
+          }
+      }
+    }
+    break;
+  }
+  if (k >= opt_.max_steps) {
+    out.label = CellLabel::walking;
+    return out;
+  }
+  return std::nullopt;
+}
+
+CellOutcome CellFollower::follow(const StateVector& s0) {
+  if (auto o = begin(walk_, s0)) return *o;
+  for (;;) {
+    const StateVector& s = walk_.hist.back();
+    if (auto o = advance(walk_, map_.step(s, slope_, *ctl_, walk_.k))) return *o;
+  }
+}
+
+void CellFollower::follow_all(const std::function<StateVector(long)>& start, long count,
+                              const std::function<void(long, const CellOutcome&)>& done) {
+  if (!ensemble_) {
+    for (long i = 0; i < count; ++i) done(i, follow(start(i)));
+    return;
+  }
+  // Lane l walks job job_[l] with walks_[l]; a finished cell hands its lane the next one.
+  const int lanes = ensemble_->lanes();
+  walks_.resize(static_cast<std::size_t>(lanes));
+  job_.assign(static_cast<std::size_t>(lanes), -1);
+  long next = 0;
+  ensemble_->run(
+      [&](int lane) -> std::optional<LaneStart> {
+        while (next < count) {
+          const long i = next++;
+          Walk& w = walks_[static_cast<std::size_t>(lane)];
+          const StateVector s0 = start(i);
+          if (auto o = begin(w, s0)) {
+            done(i, *o);
+            continue;
+          }
+          job_[static_cast<std::size_t>(lane)] = i;
+          return LaneStart{s0, slope_};
+        }
+        return std::nullopt;
+      },
+      [&](int lane, const StepResult& r) {
+        const auto o = advance(walks_[static_cast<std::size_t>(lane)], r);
+        if (!o) return true;
+        done(job_[static_cast<std::size_t>(lane)], *o);
+        return false;
+      });
 }
 
 // ---- the map ------------------------------------------------------------------------------
@@ -274,9 +331,9 @@ BasinMap direct_basin_map(const ModelPtr& model, const IntegratorOptions& integr
     CellFollower& follower = followers.get(worker);
     discovery.process(i, [&](long item, AttractorRegistry& registry) {
       follower.restart(registry);
-      const long row = todo[static_cast<std::size_t>(item)];
-      for (long c = row * len; c < (row + 1) * len; ++c)
-        m.cells[static_cast<std::size_t>(c)] = follower.follow(opt.grid.centre_point(c));
+      const long first = todo[static_cast<std::size_t>(item)] * len;
+      follower.follow_all([&](long j) { return opt.grid.centre_point(first + j); }, len,
+                          [&](long j, const CellOutcome& o) { m.cells[static_cast<std::size_t>(first + j)] = o; });
     });
   });
   // Cells of rows not committed (an interrupted run) refer to nothing.

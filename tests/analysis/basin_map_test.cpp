@@ -19,6 +19,7 @@
 #include "saunter/control/passive_controller.hpp"
 #include "saunter/io/model_file.hpp"
 #include "saunter/io/png_image.hpp"
+#include "saunter/sim/ensemble_step_map.hpp"
 #include "saunter/sim/walk.hpp"
 #include "test_support.hpp"
 
@@ -477,6 +478,45 @@ TEST(BasinOutput, CsvAttractorTableAndImageFollowTheMap) {
   EXPECT_EQ(ij["axes"][1]["lo"], -0.3);
   EXPECT_EQ(ij["width"], 60);
   EXPECT_EQ(auto_pixel(o.grid), 20);
+}
+
+}  // namespace
+}  // namespace saunter::analysis
+
+namespace saunter::analysis {
+namespace {
+
+TEST(DirectBasinMap, LanesAgreeWithTheScalarMapAndNotWithTheThreadCount) {
+  // The ensemble path (FollowOptions::lanes) labels >= 99.9% of cells as the scalar path does, and
+  // gives one map, bit for bit, whatever the thread count.
+  const ModelPtr model = make_model("arc-foot");
+  PassiveController ctl;
+  DirectBasinOptions o = arc_options(24);
+  o.follow.max_steps = 30;
+  o.threads = 1;
+  const BasinMap scalar = direct_basin_map(model, {}, ctl, o);
+  for (int lanes : allowed_lane_counts()) {
+    if (lanes == 1) continue;
+    o.follow.lanes = lanes;
+    o.threads = 1;
+    const BasinMap a = direct_basin_map(model, {}, ctl, o);
+    EXPECT_GE(basin_agreement(scalar, a, 1e-6), 0.999) << "lanes " << lanes;
+    EXPECT_EQ(a.attractors.size(), scalar.attractors.size()) << "lanes " << lanes;
+    o.threads = 2;
+    const BasinMap b = direct_basin_map(model, {}, ctl, o);
+    EXPECT_EQ(a.cells, b.cells) << "lanes " << lanes;
+  }
+}
+
+TEST(DirectBasinMap, LanesAreValidated) {
+  FollowOptions f;
+  f.lanes = 3;
+  try {
+    f.validate();
+    FAIL() << "lanes 3 accepted";
+  } catch (const OptionError& e) {
+    EXPECT_EQ(e.field(), "lanes");
+  }
 }
 
 }  // namespace

@@ -246,3 +246,47 @@ TEST_F(BasinCli, SweepWritesFractionsPerSlope) {
 
 }  // namespace
 }  // namespace saunter
+
+namespace saunter {
+namespace {
+
+using BasinLanesCli = test::Cli;
+
+TEST_F(BasinLanesCli, LanesFlagIsValidatedAndAgreesWithTheScalarMap) {
+  const std::string arc =
+      "basin --model arc-foot --slope 0.078 --init 0.39946283421933887,-1.6331256938020737,1.7518529674884624 "
+      "--range1 0.25 0.55 --range2 -2.2 -1.0 --cells 20 --steps 30 --no-png ";
+  test::CliRun r = run(arc + "--lanes 3");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find("--lanes 3"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("1 (the scalar path)"), std::string::npos) << r.err;
+  r = run(arc + "--lanes 1 --out scalar.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run(arc + "--lanes 0 --out lanes.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  // Each cell's row without steps_to_converge (column 8), which may differ by one where a state
+  // lies on the convergence tolerance.
+  auto rows = [&](const char* name) {
+    std::istringstream in(test::slurp(dir_ / name));
+    std::vector<std::string> out;
+    for (std::string line; std::getline(in, line);) {
+      std::string row;
+      int col = 0;
+      std::istringstream fields(line);
+      for (std::string f; std::getline(fields, f, ','); ++col)
+        if (col != 7) row += f + ",";
+      out.push_back(row);
+    }
+    return out;
+  };
+  const auto a = rows("scalar.csv"), b = rows("lanes.csv");
+  ASSERT_EQ(a.size(), 401u);
+  ASSERT_EQ(a.size(), b.size());
+  long same = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) same += a[i] == b[i];
+  EXPECT_GE(static_cast<double>(same) / static_cast<double>(a.size()), 0.999);
+}
+
+}  // namespace
+}  // namespace saunter

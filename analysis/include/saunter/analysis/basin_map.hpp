@@ -18,6 +18,7 @@
 #include "saunter/analysis/attractor_registry.hpp"
 #include "saunter/analysis/basin_grid.hpp"
 #include "saunter/analysis/fixed_point.hpp"
+#include "saunter/sim/ensemble_step_map.hpp"
 #include "saunter/sim/step_map.hpp"
 
 namespace saunter::analysis {
@@ -55,6 +56,11 @@ struct FollowOptions {
   double convergence_tol = 1e-6; ///< max-norm distance to an orbit point that counts as converged, in (0, 1)
   int max_period = 8;            ///< longest period detected by recurrence, in [1, 64]
   NewtonOptions newton;          ///< polishing of a recurrence (its period is set per recurrence)
+  /// Walkers stepped together on SIMD lanes (sim/ensemble_step_map.hpp): 0 = auto (the widest
+  /// that pays on this processor), 1 = one at a time on StepMap (the reference), else one of
+  /// allowed_lane_counts(). Only passive arc-foot maps use lanes; others run one at a time.
+  /// Labels agree with lanes = 1 on >= 99.9% of cells (a walk's rounding differs by ~1e-12).
+  int lanes = 1;
   /// Throws std::invalid_argument whose message starts with the field name.
   void validate() const;
   /// Tolerance under which two polished orbits are one attractor: max(convergence_tol, 1e-8).
@@ -77,6 +83,11 @@ class CellFollower {
 
   /// Walks from section state s0 and labels it.
   CellOutcome follow(const StateVector& s0);
+  /// Labels starts start(0 .. count-1), calling done(i, outcome) for each (in any order): on
+  /// ensemble lanes when FollowOptions::lanes allows it, else one after another with follow().
+  /// The outcomes depend only on the starts and the registry's attractors, not on timing.
+  void follow_all(const std::function<StateVector(long)>& start, long count,
+                  const std::function<void(long, const CellOutcome&)>& done);
   /// One step from s (for cell mapping); a next state that is not a valid start counts as a fall.
   StepResult step(const StateVector& s, long step_index);
   /// Newton from s at `period` (reduced to the orbit's minimal period); registers a stable orbit
@@ -85,6 +96,16 @@ class CellFollower {
   StepMap& step_map() { return map_; }
 
  private:
+  // One start's walk in progress: its section states so far, the periods polished, the steps.
+  struct Walk {
+    std::vector<StateVector> hist;
+    std::uint64_t tried = 0;
+    long k = 0;
+  };
+  // Labels at once (invalid, or on a known attractor), else starts w.
+  std::optional<CellOutcome> begin(Walk& w, const StateVector& s0);
+  // After step k of w: the label if the walk ends here.
+  std::optional<CellOutcome> advance(Walk& w, StepResult r);
   int near_known(const StateVector& s, double* dist = nullptr);
 
   StepMap map_;
@@ -94,7 +115,10 @@ class CellFollower {
   AttractorRegistry* registry_;
   std::vector<Attractor> known_;
   long known_version_ = -1;
-  std::vector<StateVector> hist_;
+  Walk walk_;
+  std::unique_ptr<EnsembleStepMap> ensemble_;  // when lanes allow it for this model and controller
+  std::vector<Walk> walks_;                    // one per lane
+  std::vector<long> job_;                      // the start each lane walks
 };
 
 struct DirectBasinOptions {
