@@ -1,8 +1,13 @@
 // Step-map throughput of both integrators (docs/performance.md records the figures).
 #include <benchmark/benchmark.h>
 
+#include <memory>
+#include <optional>
+#include <vector>
+
 #include "saunter/control/passive_controller.hpp"
 #include "saunter/io/model_file.hpp"
+#include "saunter/sim/ensemble_step_map.hpp"
 #include "saunter/sim/step_map.hpp"
 
 namespace {
@@ -59,7 +64,62 @@ void BM_Simplest_Fast(benchmark::State& st) {
   bench_step(st, "simplest", IntegratorKind::fast, v({0.20031090049483, -0.19983247291764}), 0.009);
 }
 
+// The direct basin's workload: walkers from the cells of a 20 x 20 slice of the arc-foot section
+// at 0.078 (G's narrow slice of docs/performance.md), each walked up to 50 steps or until it falls,
+// stepped one at a time on StepMap (lanes 1) or on `lanes` SIMD lanes (the same jobs). Items are
+// walking steps (falls included), so items_per_second compares the paths directly.
+void BM_ArcFoot_BasinWalks(benchmark::State& state) {
+  const int lanes = static_cast<int>(state.range(0));
+  if (lanes > 1 && !EnsembleStepMap::supports(*make_model("arc-foot"), PassiveController{}, {}, lanes)) {
+    state.SkipWithError("no SIMD lanes of this width here");
+    return;
+  }
+  const ModelPtr model = make_model("arc-foot");
+  const double slope = 0.078;
+  constexpr int kCells = 20, kMaxSteps = 50;
+  std::vector<StateVector> starts;
+  for (int i = 0; i < kCells; ++i)
+    for (int j = 0; j < kCells; ++j) {
+      const StateVector s = v({0.25 + 0.3 * (i + 0.5) / kCells, -2.2 + 1.2 * (j + 0.5) / kCells, kArcGait[2]});
+      if (!model->invalid_start(s, slope)) starts.push_back(s);
+    }
+  PassiveController ctl;
+  StepMap map(model);
+  std::unique_ptr<EnsembleStepMap> ens;
+  if (lanes > 1) ens = std::make_unique<EnsembleStepMap>(model, IntegratorOptions{}, lanes);
+  long steps = 0;
+  for (auto _ : state) {
+    if (!ens) {
+      for (const StateVector& s0 : starts) {
+        StateVector s = s0;
+        for (int k = 0; k < kMaxSteps; ++k) {
+          const StepResult r = map.step(s, slope, ctl);
+          ++steps;
+          if (!r.walked() || model->invalid_start(r.section, slope)) break;
+          s = r.section;
+        }
+      }
+    } else {
+      std::size_t next = 0;
+      std::vector<int> taken(static_cast<std::size_t>(lanes), 0);
+      ens->run(
+          [&](int lane) -> std::optional<LaneStart> {
+            if (next == starts.size()) return std::nullopt;
+            taken[static_cast<std::size_t>(lane)] = 0;
+            return LaneStart{starts[next++], slope};
+          },
+          [&](int lane, const StepResult& r) {
+            ++steps;
+            return r.walked() && !model->invalid_start(r.section, slope) &&
+                   ++taken[static_cast<std::size_t>(lane)] < kMaxSteps;
+          });
+    }
+  }
+  state.SetItemsProcessed(steps);
+}
+
 BENCHMARK(BM_ArcFoot_Fast);
+BENCHMARK(BM_ArcFoot_BasinWalks)->Arg(1)->Arg(4)->Arg(8)->Arg(16)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ArcFoot_Sundials);
 BENCHMARK(BM_CompassGait_Fast);
 BENCHMARK(BM_CompassGait_Sundials);
