@@ -12,7 +12,7 @@ add_library(saunter_analysis
   src/controller_comparison.cpp
   src/orbit_diagram.cpp
   src/gait_table.cpp src/policy_evaluation.cpp
-  src/basin_grid.cpp src/attractor_registry.cpp src/basin_map.cpp src/basin_output.cpp src/cell_mapping.cpp src/basin_sweep.cpp src/detail/sparse_graph.cpp
+  src/basin_grid.cpp src/attractor_registry.cpp src/basin_map.cpp src/basin_output.cpp src/cell_mapping.cpp src/basin_sweep.cpp src/detail/sparse_graph.cpp src/detail/item_codec.cpp
 )
 add_library(saunter::analysis ALIAS saunter_analysis)
 target_include_directories(saunter_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "saunter/io/progress_reporter.hpp"
+#include "process_group.hpp"
 #include "sigint_guard.hpp"
 
 namespace saunter::cli {
@@ -80,11 +81,20 @@ Session::Session(int threads, bool resume, bool interruptible) : impl_(std::make
   ctx_.command_line = command_line();
   ctx_.resume_hint = command_line() + (resume ? "" : " --resume");
   ctx_.log = [](const std::string& line) { std::cerr << line << "\n"; };
+  ctx_.distributor = current_distributor();
+  if (!ctx_.writes()) {
+    // Another MPI rank: silent, and stopped only by rank 0 (which sees the signal and stops handing
+    // out work); a stop of its own would cut short what rank 0 expects it to compute.
+    ctx_.stop = nullptr;
+    ctx_.progress = nullptr;
+    ctx_.log = {};
+  }
 }
 
 Session::~Session() = default;
 
 int finish(const app::JobResult& r, bool json) {
+  if (ItemDistributor* d = current_distributor(); d && !d->gathers()) return 0;  // rank 0 writes and reports
   if (const std::string why = r.failure(); !why.empty()) {
     std::cerr << "saunter: no result: " << why << "\n";
     return kExitNoResult;

@@ -3,17 +3,24 @@
 // by tier: bad input (exit 2), a failed write (exit 1), numerics that could not produce a result
 // (exit 3), a broken invariant of ours (internal error, exit 1).
 #include <iostream>
+#include <memory>
 #include <new>
 #include <stdexcept>
+#include <string>
 #include <utility>
 #include <vector>
 
 #include "commands.hpp"
+#include "process_group.hpp"
 #include "suggestions.hpp"
 #include "saunter/io/run_metadata.hpp"
 #include "saunter/util/io_error.hpp"
 #include "saunter/util/numerical_failure.hpp"
 #include "saunter/util/option_error.hpp"
+#ifdef SAUNTER_HAVE_MPI
+#include "saunter/dist/job_ended.hpp"
+#include "saunter/dist/lost_rank.hpp"
+#endif
 
 namespace {
 
@@ -26,6 +33,13 @@ int run_command(const CLI::App& sub, const saunter::cli::Command& cmd) {
   }
   try {
     return cmd.run();
+#ifdef SAUNTER_HAVE_MPI
+  } catch (const saunter::dist::JobEnded&) {
+    return kExitJobEnded;
+  } catch (const saunter::dist::LostRank& e) {
+    std::cerr << "saunter: error: " << e.what() << "; finished work is in the checkpoint, rerun with --resume\n";
+    return kExitFailed;
+#endif
   } catch (const saunter::OptionError& e) {
     std::cerr << "saunter: error: " << e.message([&](const std::string& f) { return flag_name(sub, cmd, f); }) << "\n";
     return kExitBadInput;
@@ -47,9 +61,12 @@ int run_command(const CLI::App& sub, const saunter::cli::Command& cmd) {
   }
 }
 
-}  // namespace
+// The commands whose loops are shared over MPI ranks (docs/distributed.md); the others run on rank 0 alone.
+bool distributed(const std::string& command) {
+  return command == "bifurcation" || command == "basin" || command == "evaluate" || command == "learning-study";
+}
 
-int main(int argc, char** argv) {
+int run_main(int argc, char** argv, saunter::cli::ProcessGroup& group) {
   using namespace saunter::cli;
   set_command_line(argc, argv);
   CLI::App app{"saunter: gait stability of passive and quasi-passive walkers on slopes"};
@@ -86,7 +103,33 @@ int main(int argc, char** argv) {
     std::cerr << "saunter: error: " << parse_error_message(app, e, argc, argv) << "\n";
     return kExitBadInput;
   }
-  for (auto& [sub, cmd] : commands)
-    if (sub->parsed()) return run_command(*sub, cmd);
+  for (auto& [sub, cmd] : commands) {
+    if (!sub->parsed()) continue;
+    if (group.distributor() && !distributed(sub->get_name())) {
+      if (!group.run_alone()) return 0;
+      std::cerr << "saunter: note: " << sub->get_name() << " is not shared over MPI ranks; rank 0 runs it alone\n";
+    }
+    return run_command(*sub, cmd);
+  }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace saunter::cli;
+  std::unique_ptr<ProcessGroup> group;
+  try {
+    group = std::make_unique<ProcessGroup>(&argc, &argv);
+  } catch (const std::exception& e) {
+    std::cerr << "saunter: error: " << e.what() << "\n";
+    return kExitFailed;
+  }
+  const int code = run_main(argc, argv, *group);
+  try {
+    return group->finish(code);
+  } catch (const std::exception& e) {  // a rank lost at the end of the job
+    std::cerr << "saunter: error: " << e.what() << "\n";
+    return kExitFailed;
+  }
 }

@@ -10,6 +10,7 @@ add_library(saunter_util
   src/util/resources.cpp
   src/util/output_lock.cpp
   src/util/parallel.cpp
+  src/util/item_distributor.cpp
 )
 add_library(saunter::util ALIAS saunter_util)
 target_link_libraries(saunter_util PUBLIC saunter_arch)  # the -march of every target and consumer (top CMakeLists.txt)

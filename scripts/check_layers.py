@@ -16,8 +16,11 @@ ALLOWED = {
     "learn": {"util", "model", "control", "sim", "io", "learn"},
     "analysis": {"util", "model", "control", "sim", "io", "analysis"},
     "app": {"util", "model", "control", "sim", "io", "learn", "analysis", "app"},
-    # the CLI: the application layer, plus help texts and the model catalogue from the core
-    "cli": {"util", "io", "control", "app"},
+    # MPI ranks for the util layer's distributed loops: knows no job
+    "dist": {"util", "dist"},
+    # the CLI: the application layer, plus help texts and the model catalogue from the core, and
+    # the MPI ranks it runs a job on
+    "cli": {"util", "io", "control", "app", "dist"},
 }
 INCLUDE = re.compile(r'^\s*#\s*include\s+"saunter/([a-z_]+)/')
 
@@ -26,7 +29,7 @@ def layer_of(path: pathlib.Path) -> str | None:
     rel = path.relative_to(ROOT).parts
     if rel[0] == "lib" and len(rel) > 2:
         return rel[3] if rel[1] == "include" else rel[2]  # lib/include/saunter/<layer>, lib/src/<layer>
-    if rel[0] in ("analysis", "app", "cli"):
+    if rel[0] in ("analysis", "app", "cli", "dist"):
         return rel[0]
     return None
 

@@ -8,6 +8,7 @@ packages=(cmake g++ make pkg-config python3
   libeigen3-dev libsundials-dev libnlopt-dev libnlopt-cxx-dev libsuitesparse-dev libcli11-dev
   libtomlplusplus-dev nlohmann-json3-dev libboost-dev libpng-dev libgtest-dev libbenchmark-dev libtbb-dev
   gnuplot-nox cmark
+  libopenmpi-dev openmpi-bin
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib)  # the last line: the Python module and its tests
 bash scripts/install-missing.sh "${packages[@]}"
 

@@ -128,11 +128,23 @@ void OrderedAttractorDiscovery::process(long item, const Run& run) {
     known = committed_;
   }
   std::vector<Attractor> found = run_against(item, known, run);
+  deliver(item, known.size(), std::move(found), run);
+}
 
+std::vector<Attractor> OrderedAttractorDiscovery::known() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return committed_;
+}
+
+void OrderedAttractorDiscovery::deliver(long item, std::size_t seen, std::vector<Attractor> found, const Run& run) {
+  if (item < 0 || item >= static_cast<long>(slots_.size()))
+    throw std::logic_error("OrderedAttractorDiscovery: item " + std::to_string(item) + " out of range");
   std::unique_lock<std::mutex> lock(mu_);
   Slot& mine = slots_[static_cast<std::size_t>(item)];
+  if (mine.state != Slot::pending || seen > committed_.size())
+    throw std::logic_error("OrderedAttractorDiscovery: item " + std::to_string(item) + " delivered twice or ahead");
   mine.state = Slot::ran;
-  mine.seen = known.size();
+  mine.seen = seen;
   mine.found = std::move(found);
   // Commit in index order as far as items have run. Nothing commits past an item that has not, so
   // the committed attractors only grow at the front of the line.

@@ -3,6 +3,7 @@
 #include "saunter/analysis/basin_map.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <limits>
 #include <map>
@@ -12,7 +13,10 @@
 #include "saunter/analysis/fixed_point_search.hpp"
 #include "saunter/control/controller.hpp"
 #include "saunter/io/run_metadata.hpp"
+#include "saunter/util/item_distributor.hpp"
 #include "saunter/util/parallel.hpp"
+#include "saunter/util/section_bytes.hpp"
+#include "detail/item_codec.hpp"
 
 namespace saunter::analysis {
 
@@ -270,15 +274,56 @@ BasinMap direct_basin_map(const ModelPtr& model, const IntegratorOptions& integr
   WorkerLocal<CellFollower> followers(popt, n, [&] {
     return std::make_unique<CellFollower>(model, integrator, ctl, opt.slope, opt.follow, unused);
   });
-  parallel_for(n, popt, [&](long i, int worker) {
+  auto map_row = [&](CellFollower& follower, AttractorRegistry& registry, long row) {
+    follower.restart(registry);
+    for (long c = row * len; c < (row + 1) * len; ++c)
+      m.cells[static_cast<std::size_t>(c)] = follower.follow(opt.grid.centre_point(c));
+  };
+  auto row_run = [&](CellFollower& follower) {
+    return [&](long item, AttractorRegistry& registry) { map_row(follower, registry, todo[static_cast<std::size_t>(item)]); };
+  };
+  // Another process maps a row against the attractors committed when it is handed out; the rare
+  // row that must run again (an earlier row found an attractor meanwhile) runs here.
+  std::unique_ptr<CellFollower> rerun_follower;
+  RemoteItems remote;
+  remote.task = [&](long i) {
+    SectionWriter t("BTSK");
+    t.pod(static_cast<std::int64_t>(i));
+    t.pod(static_cast<std::int64_t>(todo[static_cast<std::size_t>(i)]));
+    detail::put(t, discovery.known());
+    return section_bytes(t);
+  };
+  remote.run = [&](const std::string& task, int worker) {
+    SectionReader t = read_section_bytes(task, "BTSK");
+    const long item = t.pod<std::int64_t>(), row = t.pod<std::int64_t>();
+    const std::vector<Attractor> known = detail::get_attractors(t);
+    t.finish();
+    if (row < 0 || row >= rows) t.corrupt("row out of range");
     CellFollower& follower = followers.get(worker);
-    discovery.process(i, [&](long item, AttractorRegistry& registry) {
-      follower.restart(registry);
-      const long row = todo[static_cast<std::size_t>(item)];
-      for (long c = row * len; c < (row + 1) * len; ++c)
-        m.cells[static_cast<std::size_t>(c)] = follower.follow(opt.grid.centre_point(c));
-    });
-  });
+    const std::vector<Attractor> found =
+        discovery.run_against(item, known, [&](long, AttractorRegistry& registry) { map_row(follower, registry, row); });
+    SectionWriter res("BRES");
+    res.pod(static_cast<std::int64_t>(item));
+    res.pod(static_cast<std::uint64_t>(known.size()));
+    detail::put(res, found);
+    for (long c = row * len; c < (row + 1) * len; ++c) detail::put(res, m.cells[static_cast<std::size_t>(c)]);
+    return section_bytes(res);
+  };
+  remote.accept = [&](long i, const std::string& result) {
+    SectionReader res = read_section_bytes(result, "BRES");
+    if (res.pod<std::int64_t>() != i) res.corrupt("the result of another row");
+    const auto seen = static_cast<std::size_t>(res.pod<std::uint64_t>());
+    std::vector<Attractor> found = detail::get_attractors(res);
+    const long row = todo[static_cast<std::size_t>(i)];
+    for (long c = row * len; c < (row + 1) * len; ++c) m.cells[static_cast<std::size_t>(c)] = detail::get_cell(res);
+    res.finish();
+    if (!rerun_follower)
+      rerun_follower = std::make_unique<CellFollower>(model, integrator, ctl, opt.slope, opt.follow, unused);
+    discovery.deliver(i, seen, std::move(found), row_run(*rerun_follower));
+  };
+  distributed_for(n, popt, opt.distributor, [&](long i, int worker) {
+    discovery.process(i, row_run(followers.get(worker)));
+  }, remote);
   // Cells of rows not committed (an interrupted run) refer to nothing.
   for (long r = 0; r < rows; ++r)
     if (!m.row_done[static_cast<std::size_t>(r)])

@@ -4,12 +4,14 @@
 #include "saunter/analysis/orbit_diagram.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <map>
 #include <mutex>
 #include <numbers>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -23,6 +25,9 @@
 #include "saunter/io/partial_results.hpp"
 #include "saunter/io/run_metadata.hpp"
 #include "saunter/util/parallel.hpp"
+#include "saunter/util/item_distributor.hpp"
+#include "saunter/util/section_bytes.hpp"
+#include "detail/item_codec.hpp"
 
 namespace saunter::analysis {
 
@@ -580,7 +585,6 @@ OrbitDiagram orbit_diagram(const ModelPtr& model, const IntegratorOptions& integ
     StepMap map(model, integrator);
     d.gaits = period_one_gaits(map, ctl, opt, hooks.stop);
   }
-  if (items.empty() || (hooks.stop && hooks.stop->load())) return d;
   auto start_of = [&](long i) {
     return opt.start_on_gait ? gait_start(d.gaits, i, *model, opt) : opt.start;
   };
@@ -591,28 +595,81 @@ OrbitDiagram orbit_diagram(const ModelPtr& model, const IntegratorOptions& integ
   auto stopped = [&] { return parallel_cancelled() || (hooks.stop && hooks.stop->load()); };
   WorkerLocal<StepMap> maps(popt, static_cast<long>(items.size()),
                             [&] { return std::make_unique<StepMap>(model, integrator); });
-  parallel_for(static_cast<long>(items.size()), popt, [&](long w, int worker) {
-    StepMap& map = maps.get(worker);
-    const auto [first, last] = items[static_cast<std::size_t>(w)];
-    const StateVector* seed = nullptr;
+  // Walks slopes [first, last) into `put` (from `seed` in continue mode); `done(i)` tells the
+  // slopes finished before, which are only looked at for the seed of the next.
+  auto walk = [&](StepMap& map, long first, long last, std::optional<StateVector> seed,
+                  const std::function<const SlopeOrbit*(long)>& done, const std::function<void(SlopeOrbit&&)>& put) {
     for (long i = first; i < last; ++i) {
-      auto& slot = d.slopes[static_cast<std::size_t>(i)];  // only this item touches its slopes
-      if (!slot) {
-        if (stopped()) return;
-        const double slope = opt.slope(i);
-        const bool use_seed = cont && seed && !model->invalid_start(*seed, slope);
-        slot = orbit_at_slope(map, ctl, i, slope, use_seed ? *seed : start_of(i), opt);
-        const SlopeGait& g = d.gaits[static_cast<std::size_t>(i)];
-        slot->gait = g.status;
-        slot->gait_spectral_radius = g.spectral_radius;
-        if (hooks.on_slope_done) {
-          std::lock_guard<std::mutex> lock(mu);
-          hooks.on_slope_done(*slot);
-        }
+      if (const SlopeOrbit* prev = done(i)) {
+        seed = prev->final_state() ? std::optional<StateVector>(*prev->final_state()) : std::nullopt;
+        continue;
       }
-      seed = slot->final_state();
+      if (stopped()) return;
+      const double slope = opt.slope(i);
+      const bool use_seed = cont && seed && !model->invalid_start(*seed, slope);
+      SlopeOrbit o = orbit_at_slope(map, ctl, i, slope, use_seed ? *seed : start_of(i), opt);
+      const SlopeGait& g = d.gaits[static_cast<std::size_t>(i)];
+      o.gait = g.status;
+      o.gait_spectral_radius = g.spectral_radius;
+      seed = o.final_state() ? std::optional<StateVector>(*o.final_state()) : std::nullopt;
+      put(std::move(o));
     }
-  });
+  };
+  auto finished = [&](long i) -> const SlopeOrbit* {
+    const auto& slot = d.slopes[static_cast<std::size_t>(i)];  // only the item of slope i touches it
+    return slot ? &*slot : nullptr;
+  };
+  auto commit = [&](SlopeOrbit&& o) {
+    auto& slot = d.slopes[static_cast<std::size_t>(o.index)];
+    if (slot) return;  // a chunk another process walked from its start again
+    slot = std::move(o);
+    if (hooks.on_slope_done) {
+      std::lock_guard<std::mutex> lock(mu);
+      hooks.on_slope_done(*slot);
+    }
+  };
+  RemoteItems remote;
+  // Another process walks a chunk from its first unfinished slope with the seed that slope has here.
+  remote.task = [&](long w) {
+    auto [first, last] = items[static_cast<std::size_t>(w)];
+    std::optional<StateVector> seed;
+    for (; first < last && finished(first); ++first)
+      seed = finished(first)->final_state() ? std::optional<StateVector>(*finished(first)->final_state()) : std::nullopt;
+    SectionWriter t("OTSK");
+    t.pod(static_cast<std::int64_t>(first));
+    t.pod(static_cast<std::int64_t>(last));
+    t.flag(seed.has_value());
+    if (seed) detail::put(t, *seed);
+    return section_bytes(t);
+  };
+  remote.run = [&](const std::string& task, int worker) {
+    SectionReader t = read_section_bytes(task, "OTSK");
+    const long first = t.pod<std::int64_t>(), last = t.pod<std::int64_t>();
+    std::optional<StateVector> seed;
+    if (t.flag()) seed = detail::get_state(t);
+    t.finish();
+    if (first < 0 || last > n || first > last) t.corrupt("slopes out of range");
+    std::vector<SlopeOrbit> out;
+    walk(maps.get(worker), first, last, seed, [](long) { return nullptr; },
+         [&](SlopeOrbit&& o) { out.push_back(std::move(o)); });
+    SectionWriter res("ORES");
+    res.pod(static_cast<std::uint64_t>(out.size()));
+    for (const SlopeOrbit& o : out) detail::put(res, o);
+    return section_bytes(res);
+  };
+  remote.accept = [&](long, const std::string& result) {
+    SectionReader res = read_section_bytes(result, "ORES");
+    for (auto k = res.count(8); k > 0; --k) {
+      SlopeOrbit o = detail::get_orbit(res);
+      if (o.index < 0 || o.index >= n || o.slope != opt.slope(o.index)) res.corrupt("a slope not on this grid");
+      commit(std::move(o));
+    }
+    res.finish();
+  };
+  distributed_for(static_cast<long>(items.size()), popt, opt.distributor, [&](long w, int worker) {
+    const auto [first, last] = items[static_cast<std::size_t>(w)];
+    walk(maps.get(worker), first, last, std::nullopt, finished, commit);
+  }, remote);
   return d;
 }
 

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cmath>
 #include <memory>
 #include <mutex>
@@ -14,7 +15,10 @@
 
 #include "saunter/io/initial_states.hpp"
 #include "saunter/sim/walk.hpp"
+#include "saunter/util/item_distributor.hpp"
 #include "saunter/util/parallel.hpp"
+#include "saunter/util/section_bytes.hpp"
+#include "detail/item_codec.hpp"
 
 namespace saunter::analysis {
 void EvaluationSetOptions::validate() const {
@@ -177,16 +181,41 @@ EvaluationReport evaluate(const EvaluationSet& set, const Controller& prototype,
   std::mutex mu;
   const ParallelOptions popt{threads, nullptr};
   WorkerLocal<StepMap> maps(popt, n, [&] { return std::make_unique<StepMap>(model, iopt); });
-  parallel_for(n, popt, [&](long i, int worker) {
+  auto one_case = [&](long i, int worker) {
     // A fresh clone per case: a controller's per-walk state cannot leak between cases.
     const std::unique_ptr<Controller> ctl = prototype.clone();
-    rep.results[static_cast<std::size_t>(i)] =
-        run_case(maps.get(worker), set.cases[static_cast<std::size_t>(i)], *ctl, set.options);
+    return run_case(maps.get(worker), set.cases[static_cast<std::size_t>(i)], *ctl, set.options);
+  };
+  auto done = [&](long i, CaseResult&& c) {
+    rep.results[static_cast<std::size_t>(i)] = std::move(c);
     if (hooks.on_case_done) {
       const std::lock_guard<std::mutex> lock(mu);
       hooks.on_case_done();
     }
-  });
+  };
+  // Every process builds the same set, so a case travels as its index.
+  RemoteItems remote;
+  remote.task = [](long i) {
+    SectionWriter t("ETSK");
+    t.pod(static_cast<std::int64_t>(i));
+    return section_bytes(t);
+  };
+  remote.run = [&](const std::string& task, int worker) {
+    SectionReader t = read_section_bytes(task, "ETSK");
+    const long i = t.pod<std::int64_t>();
+    t.finish();
+    if (i < 0 || i >= n) t.corrupt("case out of range");
+    SectionWriter res("ERES");
+    detail::put(res, one_case(i, worker));
+    return section_bytes(res);
+  };
+  remote.accept = [&](long i, const std::string& result) {
+    SectionReader res = read_section_bytes(result, "ERES");
+    CaseResult c = detail::get_case(res);
+    res.finish();
+    done(i, std::move(c));
+  };
+  distributed_for(n, popt, hooks.distributor, [&](long i, int worker) { done(i, one_case(i, worker)); }, remote);
   rep.summary = summarize_evaluation(set, rep.results);
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return rep;

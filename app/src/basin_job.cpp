@@ -87,6 +87,7 @@ BasinResult run_basin(const BasinOptions& o, const RunContext& ctx) {
   dopt.slope = r.base.slope;
   dopt.follow = r.follow;
   dopt.threads = ctx.threads;
+  dopt.distributor = ctx.distributor;
   analysis::CellMappingOptions copt;
   copt.grid = r.grid;
   copt.slope = r.base.slope;
@@ -107,7 +108,7 @@ BasinResult run_basin(const BasinOptions& o, const RunContext& ctx) {
   r.pixel = o.pixel > 0 ? o.pixel : analysis::auto_pixel(r.grid);
   if (want_png) r.png_path = o.png.empty() ? sibling_path(o.out, ".png").string() : o.png;
   check_output_path("out", o.out);
-  r.lock_output("out", o.out);
+  if (ctx.writes()) r.lock_output("out", o.out);
   check_output_path("attractors", r.attractor_path);
   if (want_png) check_output_path("png", r.png_path);
   check_distinct_outputs("out", o.out, "attractors", r.attractor_path);
@@ -142,8 +143,10 @@ BasinResult run_basin(const BasinOptions& o, const RunContext& ctx) {
   analysis::BasinPartial finished;
   std::optional<ResumableRun> run;
   if (direct) {
-    run.emplace(ctx, "out", o.out, PartialResults::path(o.out), analysis::BasinCheckpoint::exists(o.out, *r.model));
-    if (run->resuming()) finished = analysis::BasinCheckpoint::load(o.out, *r.model, r.grid, params);
+    // Only the process that writes keeps (and reads) the checkpoint; the others run what it sends.
+    run.emplace(ctx, "out", o.out, PartialResults::path(o.out),
+                ctx.writes() ? analysis::BasinCheckpoint::exists(o.out, *r.model) : ctx.resume);
+    if (run->resuming() && ctx.writes()) finished = analysis::BasinCheckpoint::load(o.out, *r.model, r.grid, params);
   }
   r.resumed_rows = static_cast<long>(finished.rows.size());
 
@@ -160,6 +163,7 @@ BasinResult run_basin(const BasinOptions& o, const RunContext& ctx) {
     meta["mapped_grid"] = params["mapped_grid"];
   }
   meta["threads"] = direct ? dopt.resolved_threads() : copt.resolved_threads();
+  if (ctx.distributor) meta["ranks"] = ctx.distributor->processes();
   meta["base_section"] = detail::to_vector(r.base.section);
   meta["base_section_names"] = r.model->section_names();
   meta["base_source"] = r.base.source;
@@ -178,17 +182,20 @@ BasinResult run_basin(const BasinOptions& o, const RunContext& ctx) {
       pmeta["command_line"] = ctx.command_line;
       pmeta["version"] = saunter_version();
       pmeta["out"] = o.out;
-      analysis::BasinCheckpoint checkpoint(o.out, *r.model, pmeta, finished);
+      std::optional<analysis::BasinCheckpoint> checkpoint;
+      if (ctx.writes()) checkpoint.emplace(o.out, *r.model, pmeta, finished);
       analysis::BasinHooks hooks;
       hooks.stop = ctx.stop;
       hooks.on_row_done = [&](long row, const std::vector<analysis::CellOutcome>& cells) {
-        checkpoint.append_row(row, cells);
+        if (checkpoint) checkpoint->append_row(row, cells);
         progress.advance(static_cast<long>(cells.size()));
       };
-      hooks.on_attractor = [&](const analysis::Attractor& att) { checkpoint.append_attractor(att); };
+      hooks.on_attractor = [&](const analysis::Attractor& att) {
+        if (checkpoint) checkpoint->append_attractor(att);
+      };
       r.map = analysis::direct_basin_map(r.model, iopt, *ctl, dopt, finished, hooks);
-      checkpoint.close();
-    } else {
+      if (checkpoint) checkpoint->close();
+    } else if (ctx.writes()) {  // a cell mapping is not shared out: the writing process maps it alone
       analysis::CellMappingHooks hooks;
       hooks.stop = ctx.stop;
       hooks.on_cells_mapped = [&](long n) { progress.advance(n); };

@@ -2,6 +2,7 @@
 
 #include <iomanip>
 #include <map>
+#include <optional>
 #include <ostream>
 #include <sstream>
 
@@ -65,9 +66,10 @@ BifurcationResult run_bifurcation(const BifurcationOptions& o, const RunContext&
     r.start.source = "the period-1 gait of each slope, continued from " + r.gait_source.source;
   opt.mode = parse_orbit_mode(o.mode);
   opt.threads = ctx.threads;
+  opt.distributor = ctx.distributor;
   opt.validate(*r.model);
   check_output_path("out", o.out);
-  r.lock_output("out", o.out);
+  if (ctx.writes()) r.lock_output("out", o.out);
   if (!o.summary.empty()) {
     check_output_path("summary", o.summary);
     check_distinct_outputs("out", o.out, "summary", o.summary);
@@ -79,9 +81,11 @@ BifurcationResult run_bifurcation(const BifurcationOptions& o, const RunContext&
                  "the recorded states");
   require_disk("slope_count", n, o.out, states * 25.0 * (r.model->section_dim() + 4), "the orbit CSV");
   r.parameters = analysis::orbit_diagram_parameters(*r.model, *ctl, iopt, opt);
-  const ResumableRun run(ctx, "out", o.out, OrbitCheckpoint::orbit_path(o.out), OrbitCheckpoint::exists(o.out));
+  // Only the process that writes keeps (and reads) the checkpoint; the others run what it sends.
+  const ResumableRun run(ctx, "out", o.out, OrbitCheckpoint::orbit_path(o.out),
+                         ctx.writes() ? OrbitCheckpoint::exists(o.out) : ctx.resume);
   std::vector<analysis::SlopeOrbit> finished;
-  if (run.resuming()) finished = OrbitCheckpoint::load(o.out, *r.model, opt, r.parameters);
+  if (run.resuming() && ctx.writes()) finished = OrbitCheckpoint::load(o.out, *r.model, opt, r.parameters);
   r.resumed_slopes = static_cast<long>(finished.size());
 
   nlohmann::json& meta = r.meta;
@@ -96,6 +100,7 @@ BifurcationResult run_bifurcation(const BifurcationOptions& o, const RunContext&
   meta["mode"] = to_string(opt.mode);
   meta["chunks"] = r.parameters["chunks"];
   meta["threads"] = opt.resolved_threads();
+  if (ctx.distributor) meta["ranks"] = ctx.distributor->processes();
   meta["lyapunov"] = opt.lyapunov;
   meta["lyapunov_steps"] = opt.lyapunov_steps;
   meta["cluster_tol"] = opt.cluster_tol;
@@ -114,12 +119,13 @@ BifurcationResult run_bifurcation(const BifurcationOptions& o, const RunContext&
   pmeta["version"] = saunter_version();
   pmeta["out"] = o.out;
   {
-    OrbitCheckpoint checkpoint(o.out, *r.model, pmeta, finished);
+    std::optional<OrbitCheckpoint> checkpoint;
+    if (ctx.writes()) checkpoint.emplace(o.out, *r.model, pmeta, finished);
     ScopedProgress progress(ctx.progress, opt.slope_count, "slopes", r.resumed_slopes);
     analysis::OrbitDiagramHooks hooks;
     hooks.stop = ctx.stop;
     hooks.on_slope_done = [&](const analysis::SlopeOrbit& s) {
-      checkpoint.append(s);
+      if (checkpoint) checkpoint->append(s);
       progress.advance();
     };
     r.orbits = analysis::orbit_diagram(r.model, iopt, *ctl, opt, std::move(finished), hooks);

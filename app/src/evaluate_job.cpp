@@ -47,7 +47,7 @@ EvaluateResult run_evaluate(const EvaluateOptions& o, const RunContext& ctx) {
                250.0 * (static_cast<double>(o.set.slopes) * o.set.per_slope + 2), "the per-case CSV");
 
   EvaluateResult r;
-  r.lock_output("out", o.out);
+  if (ctx.writes()) r.lock_output("out", o.out);
   r.options = o;
   r.threads = ctx.threads;
   std::unique_ptr<Controller> ctl;
@@ -84,6 +84,7 @@ EvaluateResult run_evaluate(const EvaluateOptions& o, const RunContext& ctx) {
     ScopedProgress progress(ctx.progress, static_cast<long>(r.set.cases.size()), "cases");
     analysis::EvaluationHooks hooks;
     hooks.on_case_done = [&] { progress.advance(); };
+    hooks.distributor = ctx.distributor;
     r.report_data = analysis::evaluate(r.set, *ctl, r.model, iopt, ctx.threads, hooks);
   }
 
@@ -96,6 +97,7 @@ EvaluateResult run_evaluate(const EvaluateOptions& o, const RunContext& ctx) {
       "of the slope (or of the nearest slope with one), each coordinate scaled by 1 + U(-p, p); success: walked "
       "all steps and max over the last `window` steps of max|s_{k+1} - s_k| < convergence_tol";
   r.meta["threads"] = ctx.threads;
+  if (ctx.distributor) r.meta["ranks"] = ctx.distributor->processes();
   r.meta["summary"] = r.summary_json();
   return r;
 }

@@ -2,16 +2,22 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <mutex>
+#include <optional>
 #include <ostream>
+#include <utility>
 
 #include "saunter/app/learning_setup.hpp"
 #include "saunter/app/progress_sink.hpp"
 #include "saunter/io/csv_writer.hpp"
 #include "saunter/io/run_metadata.hpp"
 #include "saunter/util/atomic_file.hpp"
+#include "saunter/util/item_distributor.hpp"
+#include "saunter/util/section_bytes.hpp"
 #include "saunter/util/format.hpp"
 #include "saunter/util/option_error.hpp"
 
@@ -110,84 +116,148 @@ LearningStudyResult run_learning_study(const LearningStudyOptions& o, const RunC
   }
   require_option(!o.out.empty(), "out", "", "must name a directory");
   const fs::path dir(o.out), runs_dir = dir / "runs";
-  fs::create_directories(runs_dir);
+  if (ctx.writes()) fs::create_directories(runs_dir);  // the other MPI ranks write nothing
 
   LearningStudyResult r;
   r.options = o;
-  ScopedProgress progress(ctx.progress, static_cast<long>(o.presets.size()) * o.seeds, "runs");
-  for (const std::string& preset : o.presets) {
-    for (int k = 0; k < o.seeds && !r.interrupted; ++k) {
+  // The runs in the order of the study (preset by preset, seed by seed): the items of one loop,
+  // shared over MPI ranks when there are several (each rank trains whole runs, one at a time).
+  struct Planned {
+    std::string preset, name, identity;
+    TrainingSpec spec;
+  };
+  std::vector<Planned> plan;
+  for (const std::string& preset : o.presets)
+    for (int k = 0; k < o.seeds; ++k) {
       TrainingSpec f = o.training;
       f.seed = o.first_seed + static_cast<std::uint64_t>(k);
       f.algo = preset == "ddpg" ? "ddpg" : "apex";
       f.actors = preset == "ddpg" ? "" : preset;
       f.stop_at = o.full_budget ? 0.0 : o.threshold;
       f = f.resolved();
-      const std::string name = preset + "-seed" + std::to_string(f.seed);
-      const fs::path result = runs_dir / (name + ".json"), ckpt = runs_dir / (name + ".ckpt");
       // The budget is part of a run's identity: a run made with another budget is not reused, so
       // that what summary.meta.json says was run is what was run.
       const std::string identity = f.describe().dump() + " budget=" + f.budget +
                                    " threshold=" + std::to_string(o.threshold) + (o.full_budget ? " full" : "");
-      if (fs::exists(result)) {
-        std::ifstream in(result);
-        const auto j = nlohmann::json::parse(in, nullptr, false);
-        if (j.is_discarded() || !j.contains("identity"))
-          throw std::invalid_argument("learning-study: " + result.string() + " is corrupt; delete it to rerun that run");
-        if (j.at("identity").get<std::string>() != identity)
-          throw OptionError("out", o.out, "holds runs made with other flags; use another {out} or the same flags");
-        r.runs.push_back(from_json(j));
-        ctx.note(name + ": done before, kept");
-        progress.advance();
-        continue;
-      }
-      const LearningSetup setup(f);
-      learn::Trainer trainer(f.trainer, [&](int) { return setup.make_env(); });
-      trainer.set_identity(identity);
+      plan.push_back({preset, preset + "-seed" + std::to_string(f.seed), identity, f});
+    }
+  std::vector<std::optional<StudyRun>> done(plan.size());
+  ScopedProgress progress(ctx.progress, static_cast<long>(plan.size()), "runs");
+  std::vector<long> todo;
+  for (std::size_t k = 0; k < plan.size(); ++k) {
+    const fs::path result = runs_dir / (plan[k].name + ".json");
+    if (ctx.writes() && fs::exists(result)) {
+      std::ifstream in(result);
+      const auto j = nlohmann::json::parse(in, nullptr, false);
+      if (j.is_discarded() || !j.contains("identity"))
+        throw std::invalid_argument("learning-study: " + result.string() + " is corrupt; delete it to rerun that run");
+      if (j.at("identity").get<std::string>() != plan[k].identity)
+        throw OptionError("out", o.out, "holds runs made with other flags; use another {out} or the same flags");
+      done[k] = from_json(j);
+      ctx.note(plan[k].name + ": done before, kept");
+      progress.advance();
+    } else {
+      todo.push_back(static_cast<long>(k));
+    }
+  }
+
+  // Trains run k: its result document and its policy file as text, or nothing if stopped. Only
+  // the writing process keeps a training checkpoint (another rank's run starts again if stopped).
+  auto train = [&](std::size_t k) -> std::optional<std::pair<std::string, std::string>> {
+    const Planned& p = plan[k];
+    const TrainingSpec& f = p.spec;
+    const fs::path ckpt = runs_dir / (p.name + ".ckpt");
+    const LearningSetup setup(f);
+    learn::Trainer trainer(f.trainer, [&](int) { return setup.make_env(); });
+    trainer.set_identity(p.identity);
+    if (ctx.writes()) {
       trainer.set_checkpoint(ckpt);
       if (fs::exists(ckpt)) {
         trainer.resume(ckpt);
-        ctx.note(name + ": resuming from its checkpoint");
+        ctx.note(p.name + ": resuming from its checkpoint");
       }
-      ctx.note(name + ": training (" + f.budget + " budget, threshold " + format_g(o.threshold, 6) + ")");
-      const learn::TrainingResult res = trainer.run(setup.evaluator(), {}, ctx.stop);
-      if (res.interrupted) {
-        r.interrupted = true;
+    }
+    ctx.note(p.name + ": training (" + f.budget + " budget, threshold " + format_g(o.threshold, 6) + ")");
+    const learn::TrainingResult res = trainer.run(setup.evaluator(), {}, ctx.stop);
+    if (res.interrupted) return std::nullopt;
+    StudyRun run;
+    run.preset = p.preset;
+    run.seed = f.seed;
+    run.curve = res.log;
+    for (const auto& row : res.log)
+      if (row.score.success >= o.threshold) {
+        run.reached = true;
+        run.time_to_threshold = row.wall_time;
+        run.updates_to_threshold = static_cast<double>(row.updates);
+        run.steps_to_threshold = static_cast<double>(row.env_steps);
         break;
       }
-      StudyRun run;
-      run.preset = preset;
-      run.seed = f.seed;
-      run.curve = res.log;
-      for (const auto& row : res.log)
-        if (row.score.success >= o.threshold) {
-          run.reached = true;
-          run.time_to_threshold = row.wall_time;
-          run.updates_to_threshold = static_cast<double>(row.updates);
-          run.steps_to_threshold = static_cast<double>(row.env_steps);
-          break;
-        }
-      if (!res.log.empty()) {
-        run.wall_time = res.log.back().wall_time;
-        run.updates = static_cast<double>(res.log.back().updates);
-        run.env_steps = static_cast<double>(res.log.back().env_steps);
-      }
-      const TrainingScores sc = score_training(setup, res, trainer.learner().actor());
-      run.best_validation = sc.best_validation.success;
-      run.best_evaluation = sc.best_evaluation.success;
-      run.final_validation = sc.final_validation.success;
-      run.final_evaluation = sc.final_evaluation.success;
-      setup.to_policy(res.best_actor, training_record(f, res, sc, trainer.env_steps(), ctx.command_line))
-          .save(runs_dir / (name + ".policy.json"));
-      write_file_atomically(result, to_json(run, identity).dump(1) + "\n");
-      fs::remove(ckpt);
-      r.runs.push_back(std::move(run));
-      ctx.note(name + ": " + (r.runs.back().reached ? "reached the threshold" : "did not reach the threshold") +
-               ", best validation success " + format_g(r.runs.back().best_validation, 6) + ", on the evaluation set " +
-               format_g(r.runs.back().best_evaluation, 6));
-      progress.advance();
+    if (!res.log.empty()) {
+      run.wall_time = res.log.back().wall_time;
+      run.updates = static_cast<double>(res.log.back().updates);
+      run.env_steps = static_cast<double>(res.log.back().env_steps);
     }
-    if (r.interrupted) break;
+    const TrainingScores sc = score_training(setup, res, trainer.learner().actor());
+    run.best_validation = sc.best_validation.success;
+    run.best_evaluation = sc.best_evaluation.success;
+    run.final_validation = sc.final_validation.success;
+    run.final_evaluation = sc.final_evaluation.success;
+    PolicyNetwork policy =
+        setup.to_policy(res.best_actor, training_record(f, res, sc, trainer.env_steps(), ctx.command_line));
+    policy.validate();
+    return std::make_pair(to_json(run, p.identity).dump(1) + "\n", policy.to_json().dump(1) + "\n");
+  };
+  // Written by the writing process whichever rank trained the run: the policy, then the result
+  // document that marks the run finished.
+  auto keep = [&](std::size_t k, const std::string& result, const std::string& policy) {
+    const Planned& p = plan[k];
+    write_file_atomically(runs_dir / (p.name + ".policy.json"), policy);
+    write_file_atomically(runs_dir / (p.name + ".json"), result);
+    fs::remove(runs_dir / (p.name + ".ckpt"));
+    done[k] = from_json(nlohmann::json::parse(result));
+    const StudyRun& x = *done[k];
+    ctx.note(p.name + ": " + (x.reached ? "reached the threshold" : "did not reach the threshold") +
+             ", best validation success " + format_g(x.best_validation, 6) + ", on the evaluation set " +
+             format_g(x.best_evaluation, 6));
+    progress.advance();
+  };
+  std::mutex mu;  // keep() runs for a local run and for one from another rank at the same time
+  RemoteItems remote;
+  remote.task = [&](long i) {
+    SectionWriter t("LTSK");
+    t.pod(static_cast<std::int64_t>(todo[static_cast<std::size_t>(i)]));
+    return section_bytes(t);
+  };
+  remote.run = [&](const std::string& task, int) {
+    SectionReader t = read_section_bytes(task, "LTSK");
+    const auto k = t.pod<std::int64_t>();
+    t.finish();
+    if (k < 0 || k >= static_cast<std::int64_t>(plan.size())) t.corrupt("run out of range");
+    const auto out = train(static_cast<std::size_t>(k));
+    SectionWriter res("LRES");
+    res.flag(out.has_value());
+    res.string(out ? out->first : std::string());
+    res.string(out ? out->second : std::string());
+    return section_bytes(res);
+  };
+  remote.accept = [&](long i, const std::string& bytes) {
+    SectionReader res = read_section_bytes(bytes, "LRES");
+    const bool finished = res.flag();
+    const std::string result = res.string(), policy = res.string();
+    res.finish();
+    std::lock_guard<std::mutex> lock(mu);
+    if (finished) keep(static_cast<std::size_t>(todo[static_cast<std::size_t>(i)]), result, policy);
+  };
+  const ParallelOptions one_at_a_time{1, ctx.stop};
+  distributed_for(static_cast<long>(todo.size()), one_at_a_time, ctx.distributor, [&](long i, int) {
+    const auto k = static_cast<std::size_t>(todo[static_cast<std::size_t>(i)]);
+    const auto out = train(k);
+    std::lock_guard<std::mutex> lock(mu);
+    if (out) keep(k, out->first, out->second);
+  }, remote);
+  for (const auto& x : done) {
+    if (x) r.runs.push_back(*x);
+    else r.interrupted = true;
   }
   r.meta = {{"command", "learning-study"},
             {"command_line", ctx.command_line},

@@ -91,6 +91,15 @@ class OrderedAttractorDiscovery {
   /// Runs item `item` with `run` (once per item, from any thread), and commits every item that can
   /// be, running again those that need it (with `run`, on this thread).
   void process(long item, const Run& run);
+  /// The attractors committed so far, in id order: what an item run now elsewhere (another
+  /// process) runs against.
+  std::vector<Attractor> known() const;
+  /// Runs one item against `known` (a snapshot of known()) with `run` and returns the attractors it
+  /// added, as process() does: the part of process() another process can do.
+  std::vector<Attractor> run_against(long item, const std::vector<Attractor>& known, const Run& run) const;
+  /// Takes in an item run elsewhere against the first `seen` committed attractors, which added
+  /// `found`, and commits what can be, as process() does (with `run` for an item that must run again).
+  void deliver(long item, std::size_t seen, std::vector<Attractor> found, const Run& run);
 
   /// Items committed: items 0 .. committed() - 1 (all of them unless a stop or an exception
   /// ended the loop early).
@@ -106,7 +115,6 @@ class OrderedAttractorDiscovery {
     std::size_t seen = 0;         // committed attractors it ran against
     std::vector<Attractor> found; // attractors it added
   };
-  std::vector<Attractor> run_against(long item, const std::vector<Attractor>& known, const Run& run) const;
 
   double match_tol_;
   Commit commit_;

@@ -20,6 +20,10 @@
 #include "saunter/analysis/fixed_point.hpp"
 #include "saunter/sim/step_map.hpp"
 
+namespace saunter {
+class ItemDistributor;
+}
+
 namespace saunter::analysis {
 
 /// What became of a start.
@@ -102,6 +106,8 @@ struct DirectBasinOptions {
   double slope = 0.0;  ///< [rad], finite, |slope| < pi/2
   FollowOptions follow;
   int threads = 0;     ///< thread budget, in [0, 4096]; 0 = all cores. Results do not depend on it.
+  /// Other processes to share the rows with (MPI ranks); null: this process only. Results do not depend on it.
+  ItemDistributor* distributor = nullptr;
   void validate(const WalkerModel& model) const;
   /// Threads that will run (resolves 0; never more than there are rows).
   int resolved_threads() const;

@@ -19,6 +19,7 @@
 
 namespace saunter {
 class PartialResults;
+class ItemDistributor;
 }
 
 namespace saunter::analysis {
@@ -47,6 +48,9 @@ struct OrbitDiagramOptions {
   OrbitStartMode mode = OrbitStartMode::fixed_start;
   /// Thread budget, in [0, 4096]; 0 = all cores (resolve_threads). Results do not depend on it.
   int threads = 0;
+  /// Other processes to share the slopes (or chunks) with (MPI ranks); null: this process only.
+  /// Results do not depend on it. Not part of the parameters.
+  ItemDistributor* distributor = nullptr;
   /// continue_from_previous only: the slope range is split into this many contiguous chunks, each
   /// walked in slope order from its first slope's start (the parallelism of the inherently
   /// sequential continuation), in [1, 10^7]. Results depend on it, never on `threads`.

@@ -11,6 +11,10 @@
 #include "saunter/analysis/gait_table.hpp"
 #include "saunter/control/controller.hpp"
 
+namespace saunter {
+class ItemDistributor;
+}
+
 namespace saunter::analysis {
 
 struct EvaluationSetOptions {
@@ -101,6 +105,8 @@ struct EvaluationReport {
 struct EvaluationHooks {
   /// Called once per finished case (from the worker threads, never concurrently).
   std::function<void()> on_case_done;
+  /// Other processes to share the cases with (MPI ranks); null: this process only.
+  ItemDistributor* distributor = nullptr;
 };
 
 /// Walks every case of `set` with a clone of `prototype` (one per case), on a budget of `threads`

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "saunter/app/progress_sink.hpp"
+#include "saunter/util/item_distributor.hpp"
 
 namespace saunter::app {
 
@@ -18,6 +19,10 @@ struct RunContext {
   ProgressSink* progress = nullptr;
   /// Worker threads, >= 0; 0: all cores. Results never depend on it.
   int threads = 0;
+  /// Other processes (MPI ranks) that share the job's parallel loops; null: this process alone.
+  /// Every process runs the job with the same options; only the one that gathers() reads
+  /// checkpoints and writes files. Results never depend on it.
+  ItemDistributor* distributor = nullptr;
   /// Continue from the checkpoint an interrupted run left (the same options are required).
   bool resume = false;
   /// Recorded in every meta.json as the command that made the file ("" for a library call).
@@ -29,6 +34,8 @@ struct RunContext {
   /// study); null: dropped. The CLI prints them on stderr.
   std::function<void(const std::string&)> log;
 
+  /// Whether this process writes the job's files and checkpoints (false on the other MPI ranks).
+  bool writes() const { return !distributor || distributor->gathers(); }
   bool stop_requested() const { return stop && stop->load(); }
   void note(const std::string& line) const {
     if (log) log(line);

@@ -1,0 +1,325 @@
+#include "saunter/dist/mpi_distributor.hpp"
+
+#include <mpi.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "saunter/dist/job_ended.hpp"
+#include "saunter/dist/lost_rank.hpp"
+
+namespace saunter::dist {
+namespace {
+
+// Tags: a worker thread's request (with the result of its previous item), rank 0's reply (an item,
+// the end of the loop, or the end of the job), a rank's "job over", rank 0's exit code.
+constexpr int kRequest = 11, kReply = 12, kDone = 13, kExit = 14;
+enum Status : std::uint8_t { kHello = 0, kResult = 1, kError = 2 };
+enum Reply : std::uint8_t { kTask = 0, kEndLoop = 1, kEndJob = 2 };
+
+struct Out {
+  std::string b;
+  template <class T>
+  void put(T v) {
+    b.append(reinterpret_cast<const char*>(&v), sizeof v);
+  }
+};
+
+struct In {
+  const std::string& b;
+  std::size_t pos = 0;
+  template <class T>
+  T get() {
+    if (pos + sizeof(T) > b.size()) throw std::logic_error("MPI message too short");
+    T v;
+    std::memcpy(&v, b.data() + pos, sizeof v);
+    pos += sizeof v;
+    return v;
+  }
+  std::string rest() const { return b.substr(pos); }
+};
+
+void check(int rc, int peer, const char* what) {
+  if (rc == MPI_SUCCESS) return;
+  char msg[MPI_MAX_ERROR_STRING];
+  int len = 0;
+  MPI_Error_string(rc, msg, &len);
+  throw LostRank(peer, std::string(what) + ": " + std::string(msg, static_cast<std::size_t>(len)));
+}
+
+// Waits for a message without spinning: OpenMPI's blocking calls poll at full speed, which would
+// take a core from the work on a machine whose cores all compute. The pause grows to 1 ms while
+// nothing comes (items take milliseconds), and starts short again for each message.
+void wait_message(int source, int tag, MPI_Status* st) {
+  auto pause = std::chrono::microseconds(10);
+  for (;;) {
+    int flag = 0;
+    check(MPI_Iprobe(source, tag, MPI_COMM_WORLD, &flag, st), source, "waiting for a message");
+    if (flag) return;
+    std::this_thread::sleep_for(pause);
+    pause = std::min(pause * 2, std::chrono::microseconds(1000));
+  }
+}
+
+std::string receive(const MPI_Status& st) {
+  int n = 0;
+  MPI_Get_count(&st, MPI_BYTE, &n);
+  std::string b(static_cast<std::size_t>(n), '\0');
+  check(MPI_Recv(b.data(), n, MPI_BYTE, st.MPI_SOURCE, st.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE), st.MPI_SOURCE,
+        "receiving");
+  return b;
+}
+
+void send(const std::string& b, int dest, int tag) {
+  if (b.size() > static_cast<std::size_t>(INT32_MAX)) throw std::length_error("an MPI message of more than 2 GiB");
+  check(MPI_Send(b.data(), static_cast<int>(b.size()), MPI_BYTE, dest, tag, MPI_COMM_WORLD), dest, "sending");
+}
+
+}  // namespace
+
+struct MpiDistributor::State {
+  int rank = 0, size = 1;
+  std::uint64_t loops = 0;  // distributed loops entered: every rank counts alike
+  // Rank 0: the ranks whose job is over, with their exit code and error line.
+  std::vector<char> done;
+  std::vector<int> done_code;
+  std::vector<std::string> done_message;
+  std::string worker_error;
+  // Other ranks: one exchange with rank 0 at a time (MPI_THREAD_SERIALIZED), and whether rank 0
+  // has ended the job.
+  std::mutex mpi;
+  bool ended = false;
+};
+
+bool MpiDistributor::launched() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"})
+    if (std::getenv(v)) return true;
+  return false;
+}
+
+MpiDistributor::MpiDistributor(int* argc, char*** argv) : s_(std::make_unique<State>()) {
+  int provided = 0;
+  if (MPI_Init_thread(argc, argv, MPI_THREAD_SERIALIZED, &provided) != MPI_SUCCESS)
+    throw std::runtime_error("MPI could not start (MPI_Init_thread)");
+  MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN);
+  if (provided < MPI_THREAD_SERIALIZED) {
+    MPI_Finalize();
+    throw std::runtime_error("this MPI library does not support MPI_THREAD_SERIALIZED");
+  }
+  MPI_Comm_rank(MPI_COMM_WORLD, &s_->rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &s_->size);
+  s_->done.assign(static_cast<std::size_t>(s_->size), 0);
+  s_->done_code.assign(static_cast<std::size_t>(s_->size), 0);
+  s_->done_message.assign(static_cast<std::size_t>(s_->size), "");
+}
+
+MpiDistributor::~MpiDistributor() { MPI_Finalize(); }
+
+bool MpiDistributor::gathers() const { return s_->rank == 0; }
+int MpiDistributor::processes() const { return s_->size; }
+int MpiDistributor::rank() const { return s_->rank; }
+
+long MpiDistributor::run(long count, const ParallelOptions& opt, const std::function<void(long, int)>& body,
+                         const RemoteItems& remote) {
+  State& s = *s_;
+  const std::uint64_t loop = ++s.loops;
+  const int nw = workers(opt, count);
+  const ParallelOptions local{opt.threads, nullptr};
+
+  if (s.rank != 0) {
+    // Each worker slot asks for an item, runs it, and asks again with the result.
+    parallel_for(nw, local, [&](long, int w) {
+      long item = -1;
+      Status status = kHello;
+      std::string payload;
+      for (;;) {
+        Out req;
+        req.put(loop);
+        req.put(static_cast<std::int32_t>(nw));
+        req.put(static_cast<std::int64_t>(item));
+        req.put(static_cast<std::uint8_t>(status));
+        req.b += payload;
+        std::string rep;
+        {
+          std::lock_guard<std::mutex> lock(s.mpi);
+          if (s.ended) throw JobEnded();
+          send(req.b, 0, kRequest);
+          MPI_Status st;
+          wait_message(0, kReply, &st);
+          rep = receive(st);
+          if (!rep.empty() && static_cast<std::uint8_t>(rep[0]) == kEndJob) s.ended = true;
+        }
+        In in{rep};
+        const auto kind = in.get<std::uint8_t>();
+        item = static_cast<long>(in.get<std::int64_t>());
+        if (kind == kEndLoop) return;
+        if (kind == kEndJob) throw JobEnded();
+        try {
+          payload = remote.run(in.rest(), w);
+          status = kResult;
+        } catch (const std::exception& e) {
+          payload = e.what();
+          status = kError;
+        }
+      }
+    });
+    return 0;
+  }
+
+  // Rank 0: one counter hands items out in index order, to its own threads and to the requests
+  // of the other ranks, which a thread of its own serves.
+  std::mutex mu;
+  long next = 0;
+  bool halt = false;
+  std::exception_ptr error;
+  auto take = [&]() -> long {
+    std::lock_guard<std::mutex> lock(mu);
+    if (halt || next >= count || (opt.stop && opt.stop->load())) return -1;
+    return next++;
+  };
+  auto fail = [&](std::exception_ptr e) {
+    std::lock_guard<std::mutex> lock(mu);
+    if (!error) error = e;
+    halt = true;
+  };
+  std::thread service([&] {
+    try {
+      const auto n = static_cast<std::size_t>(s.size);
+      std::vector<int> slots(n, -1), ended(n, 0);
+      std::vector<long> busy(n, 0);
+      auto over = [&] {
+        for (std::size_t r = 1; r < n; ++r)
+          if (!s.done[r] && (slots[r] < 0 || ended[r] < slots[r])) return false;
+        return true;
+      };
+      while (!over()) {
+        MPI_Status st;
+        wait_message(MPI_ANY_SOURCE, MPI_ANY_TAG, &st);
+        const int r = st.MPI_SOURCE;
+        const auto ru = static_cast<std::size_t>(r);
+        const std::string msg = receive(st);
+        In in{msg};
+        if (st.MPI_TAG == kDone) {  // its job ended before or in this loop (an error on that rank)
+          s.done[ru] = 1;
+          s.done_code[ru] = in.get<std::int32_t>();
+          s.done_message[ru] = in.rest();
+          if (busy[ru] > 0) throw LostRank(r, "its job ended with items unfinished: " + s.done_message[ru]);
+          continue;
+        }
+        if (st.MPI_TAG != kRequest) throw std::logic_error("unexpected MPI message tag " + std::to_string(st.MPI_TAG));
+        const auto l = in.get<std::uint64_t>();
+        slots[ru] = in.get<std::int32_t>();
+        const long item = static_cast<long>(in.get<std::int64_t>());
+        const auto status = in.get<std::uint8_t>();
+        if (l != loop)
+          throw std::logic_error("rank " + std::to_string(r) + " is in distributed loop " + std::to_string(l) +
+                                 ", rank 0 in loop " + std::to_string(loop));
+        if (status == kResult) {
+          --busy[ru];
+          try {
+            remote.accept(item, in.rest());
+          } catch (...) {
+            fail(std::current_exception());
+          }
+        } else if (status == kError) {
+          --busy[ru];
+          fail(std::make_exception_ptr(std::runtime_error("rank " + std::to_string(r) + ": " + in.rest())));
+        }
+        Out rep;
+        long i = take();
+        std::string task;
+        if (i >= 0) {
+          try {
+            task = remote.task(i);
+          } catch (...) {
+            fail(std::current_exception());
+            i = -1;
+          }
+        }
+        if (i >= 0) {
+          rep.put(static_cast<std::uint8_t>(kTask));
+          rep.put(static_cast<std::int64_t>(i));
+          rep.b += task;
+          ++busy[ru];
+        } else {
+          rep.put(static_cast<std::uint8_t>(kEndLoop));
+          rep.put(static_cast<std::int64_t>(-1));
+          ++ended[ru];
+        }
+        send(rep.b, r, kReply);
+      }
+    } catch (...) {
+      fail(std::current_exception());
+    }
+  });
+  try {
+    parallel_for(nw, local, [&](long, int w) {
+      for (long i; (i = take()) >= 0;) body(i, w);
+    });
+  } catch (...) {
+    fail(std::current_exception());
+  }
+  service.join();
+  if (error) std::rethrow_exception(error);
+  return std::min(next, count);
+}
+
+int MpiDistributor::finish(int exit_code, const std::string& error) {
+  State& s = *s_;
+  if (s.rank != 0) {
+    Out done;
+    done.put(static_cast<std::int32_t>(exit_code));
+    done.b += error;
+    send(done.b, 0, kDone);
+    MPI_Status st;
+    wait_message(0, kExit, &st);
+    const std::string msg = receive(st);
+    In in{msg};
+    return in.get<std::int32_t>();
+  }
+  // Ranks still waiting in a loop rank 0 has left (it failed or was stopped before reaching it)
+  // are told the job is over.
+  const auto n = static_cast<std::size_t>(s.size);
+  for (;;) {
+    if (std::count(s.done.begin() + 1, s.done.end(), 1) == static_cast<long>(n) - 1) break;
+    MPI_Status st;
+    wait_message(MPI_ANY_SOURCE, MPI_ANY_TAG, &st);
+    const std::string msg = receive(st);
+    const auto r = static_cast<std::size_t>(st.MPI_SOURCE);
+    if (st.MPI_TAG == kDone) {
+      In in{msg};
+      s.done[r] = 1;
+      s.done_code[r] = in.get<std::int32_t>();
+      s.done_message[r] = in.rest();
+    } else if (st.MPI_TAG == kRequest) {
+      Out rep;
+      rep.put(static_cast<std::uint8_t>(kEndJob));
+      rep.put(static_cast<std::int64_t>(-1));
+      send(rep.b, st.MPI_SOURCE, kReply);
+    }
+  }
+  // Rank 0's code, unless it succeeded where another rank did not.
+  int code = exit_code;
+  for (std::size_t r = 1; r < n && code == 0; ++r)
+    if (s.done_code[r] != 0) {
+      code = s.done_code[r];
+      s.worker_error = "rank " + std::to_string(r) + ": " + s.done_message[r];
+    }
+  Out c;
+  c.put(static_cast<std::int32_t>(code));
+  for (std::size_t r = 1; r < n; ++r) send(c.b, static_cast<int>(r), kExit);
+  return code;
+}
+
+std::string MpiDistributor::worker_error() const { return s_->worker_error; }
+
+}  // namespace saunter::dist
