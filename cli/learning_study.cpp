@@ -13,7 +13,7 @@ namespace saunter::cli {
 Command add_learning_study(CLI::App& app) {
   auto o = std::make_shared<app::LearningStudyOptions>();
   add_training_flags(app, o->training);
-  for (const char* per_run : {"--algo", "--actors", "--seed", "--stop-at", "--lockstep"})
+  for (const char* per_run : {"--algo", "--actors", "--seed", "--stop-at"})
     app.remove_option(app.get_option(per_run));
   app.add_option("--presets", o->presets, "noise allocations: ddpg, apex-2, apex-4, apex-6 or custom lists")
       ->delimiter(' ')

@@ -58,6 +58,17 @@ if(Python3_Interpreter_FOUND)
   set_tests_properties(plotting_docs PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 COST 800)
 endif()
 
+# MPI (docs/distributed.md): `mpirun -np 1/2/3 saunter <sweep>` writes the single-process run's
+# files byte for byte, and a killed run resumes on another rank count (label mpi). As root mpirun
+# needs --allow-run-as-root; --oversubscribe runs 3 ranks on fewer cores (for correctness only).
+if(SAUNTER_HAVE_MPI AND Python3_Interpreter_FOUND AND MPIEXEC_EXECUTABLE)
+  foreach(case bifurcation bifurcation-continue basin evaluate learning-study resume lost-rank)
+    add_test(NAME mpi.${case} COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_identical.py ${case}
+      --saunter $<TARGET_FILE:saunter> --mpirun ${MPIEXEC_EXECUTABLE} --work ${CMAKE_CURRENT_BINARY_DIR}/mpi_work)
+    set_tests_properties(mpi.${case} PROPERTIES LABELS mpi TIMEOUT 900 RESOURCE_LOCK mpi)
+  endforeach()
+endif()
+
 # The Python module (python/, docs/python.md): pytest, one CTest per file (label python).
 if(SAUNTER_BUILD_PYTHON)
   add_subdirectory(python)

@@ -133,6 +133,7 @@ LearningStudyResult run_learning_study(const LearningStudyOptions& o, const RunC
       f.seed = o.first_seed + static_cast<std::uint64_t>(k);
       f.algo = preset == "ddpg" ? "ddpg" : "apex";
       f.actors = preset == "ddpg" ? "" : preset;
+      f.lockstep = o.training.lockstep && preset != "ddpg";  // DDPG is always one thread
       f.stop_at = o.full_budget ? 0.0 : o.threshold;
       f = f.resolved();
       // The budget is part of a run's identity: a run made with another budget is not reused, so

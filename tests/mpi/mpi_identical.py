@@ -1,0 +1,262 @@
+#!/usr/bin/env python3
+"""The MPI promise, end to end: a sweep run by `mpirun -np N saunter ...` writes the files the
+single-process run writes, byte for byte, for every N; and a run killed part way resumes with
+--resume, on another N, to the same files. meta.json files record timing, threads and ranks and are
+left out; so are the wall-clock columns of a learning study (see NORMALISE).
+
+usage: mpi_identical.py CASE --saunter PATH --mpirun PATH --work DIR
+CASE: bifurcation | basin | evaluate | learning-study | resume | lost-rank"""
+import argparse
+import json
+import os
+import pathlib
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+CASES = {
+    "bifurcation": ["bifurcation", "--model", "simplest", "--slope-min", "0.009", "--slope-max", "0.0195",
+                    "--slopes", "40", "--transient", "100", "--transient-max", "400", "--record", "16",
+                    "--lyapunov-steps", "1100", "--out", "orbit.csv", "--summary", "summary.csv"],
+    "bifurcation-continue": ["bifurcation", "--model", "simplest", "--slope-min", "0.009", "--slope-max", "0.0195",
+                             "--slopes", "40", "--mode", "continue", "--chunks", "5", "--transient", "100",
+                             "--transient-max", "400", "--record", "16", "--lyapunov-steps", "1100",
+                             "--out", "orbit.csv", "--summary", "summary.csv"],
+    "basin": ["basin", "--init", "a", "--cells", "24", "--out", "basin.csv"],
+    "evaluate": ["evaluate", "--controller", "passive", "--slopes", "6", "--per-slope", "4", "--out", "eval.csv"],
+    "learning-study": ["learning-study", "--presets", "ddpg", "apex-2", "--seeds", "2", "--budget", "200-updates",
+                       "--lockstep", "--warmup", "100", "--batch", "32", "--hidden", "16", "16", "--eval-every", "100",
+                       "--eval-slopes", "3", "--eval-per-slope", "2", "--episode-steps", "30", "--threshold", "1.0",
+                       "--out", "st"],
+}
+# Columns and keys that are wall-clock measurements, not results.
+WALL_COLUMNS = {"wall_time", "time_to_threshold"}
+
+
+def normalise(path: pathlib.Path) -> bytes:
+    data = path.read_bytes()
+    if path.suffix == ".csv" and path.parent.name in ("st",):
+        lines = data.decode().splitlines()
+        head = lines[0].split(",")
+        keep = [i for i, h in enumerate(head) if h not in WALL_COLUMNS]
+        return "\n".join(",".join(r.split(",")[i] for i in keep) for r in lines).encode()
+    if path.suffix == ".json" and "runs" in path.parts:
+        def drop(x):
+            if isinstance(x, dict):
+                return {k: drop(v) for k, v in x.items() if "wall" not in k and "time" not in k and "second" not in k}
+            if isinstance(x, list):
+                return [drop(v) for v in x]
+            return x
+        j = json.loads(data)
+        if "curve" in j:
+            j["curve"] = [row[1:] for row in j["curve"]]  # the first entry of a curve row is its wall time
+        return json.dumps(drop(j), sort_keys=True).encode()
+    return data
+
+
+def outputs(d: pathlib.Path) -> dict:
+    return {p.relative_to(d).as_posix(): p for p in sorted(d.rglob("*"))
+            if p.is_file() and not p.name.endswith(".meta.json") and ".partial" not in p.name
+            and not p.name.endswith(".ckpt") and not p.name.endswith(".lock")}
+
+
+def same(ref: pathlib.Path, got: pathlib.Path, what: str) -> bool:
+    a, b = outputs(ref), outputs(got)
+    if a.keys() != b.keys():
+        print(f"FAIL {what}: files {sorted(a)} != {sorted(b)}")
+        return False
+    ok = True
+    for k in a:
+        if normalise(a[k]) != normalise(b[k]):
+            print(f"FAIL {what}: {k} differs from the single-process run")
+            ok = False
+    if ok:
+        print(f"ok   {what}: {len(a)} files identical to the single-process run")
+    return ok
+
+
+def run(cmd, cwd, **kw):
+    r = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, **kw)
+    return r
+
+
+def mpi(args, n):
+    return [args.mpirun, "--allow-run-as-root", "--oversubscribe", "-np", str(n),
+            "--mca", "btl", "self,vader,tcp", args.saunter]
+
+
+def fresh(d: pathlib.Path) -> pathlib.Path:
+    shutil.rmtree(d, ignore_errors=True)
+    d.mkdir(parents=True)
+    return d
+
+
+def sweep_case(args, name) -> bool:
+    cmd = CASES[name]
+    work = pathlib.Path(args.work) / name
+    ref = fresh(work / "single")
+    r = run([args.saunter] + cmd + ["--threads", "1"] if name != "learning-study" else [args.saunter] + cmd, ref)
+    if r.returncode != 0:
+        print(f"FAIL single-process run: exit {r.returncode}\n{r.stderr}")
+        return False
+    ok = True
+    for n in (1, 2, 3):
+        d = fresh(work / f"np{n}")
+        threads = [] if name == "learning-study" else ["--threads", "1" if n > 1 else "2"]
+        r = run(mpi(args, n) + cmd + threads, d)
+        if r.returncode != 0:
+            print(f"FAIL mpirun -np {n}: exit {r.returncode}\n{r.stdout}\n{r.stderr}")
+            ok = False
+            continue
+        ok = same(ref, d, f"mpirun -np {n} {name}") and ok
+    return ok
+
+
+def wait_for_rows(path: pathlib.Path, rows: int, proc, timeout=120.0) -> bool:
+    t0 = time.time()
+    while time.time() - t0 < timeout:
+        if path.exists() and len(path.read_text().splitlines()) > rows:
+            return True
+        if proc.poll() is not None:
+            return False
+        time.sleep(0.05)
+    return False
+
+
+def ranks_in(d: pathlib.Path) -> list:
+    """The pids of the processes working in d (the ranks of a job started there)."""
+    pids = []
+    for pid in os.listdir("/proc"):
+        if pid.isdigit():
+            try:
+                if os.readlink(f"/proc/{pid}/cwd") == str(d):
+                    pids.append(int(pid))
+            except OSError:
+                pass
+    return pids
+
+
+def kill_job(p, d: pathlib.Path):
+    # mpirun and every rank, as a node failure or scancel would: SIGKILL, nothing can clean up.
+    os.killpg(p.pid, signal.SIGKILL)
+    for pid in ranks_in(d):
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except OSError:
+            pass
+    p.wait()
+    t0 = time.time()
+    while ranks_in(d) and time.time() - t0 < 30:
+        time.sleep(0.05)
+
+
+def resume_case(args) -> bool:
+    # A bifurcation run on 2 ranks killed part way (the whole job, as a node failure or scancel
+    # would), resumed on 3 ranks, then on 1: the files of the uninterrupted single-process run.
+    cmd = CASES["bifurcation"][:]
+    cmd[cmd.index("--slopes") + 1] = "400"
+    work = pathlib.Path(args.work) / "resume"
+    ref = fresh(work / "single")
+    if run([args.saunter] + cmd, ref).returncode != 0:
+        print("FAIL single-process run")
+        return False
+    ok = True
+    for first, then in ((2, 3), (3, 1)):
+        d = fresh(work / f"np{first}-np{then}")
+        p = subprocess.Popen(mpi(args, first) + cmd + ["--threads", "1"], cwd=d, stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, start_new_session=True)
+        if not wait_for_rows(d / "orbit.csv.partial.summary", 5, p):
+            p.wait()
+            print(f"FAIL the run on {first} ranks ended before it could be interrupted")
+            ok = False
+            continue
+        kill_job(p, d)
+        partial = len((d / "orbit.csv.partial.summary").read_text().splitlines()) - 1
+        if (d / "orbit.csv").exists():
+            print("FAIL the killed run wrote its output")
+            ok = False
+        r = run(mpi(args, then) + cmd + ["--threads", "1", "--resume"], d)
+        if r.returncode != 0:
+            print(f"FAIL resume on {then} ranks: exit {r.returncode}\n{r.stderr}")
+            ok = False
+            continue
+        print(f"     killed on {first} ranks with {partial} slopes kept, resumed on {then}")
+        ok = same(ref, d, f"resume np{first} -> np{then}") and ok
+    return ok
+
+
+def lost_rank_case(args) -> bool:
+    # One rank killed: the job ends with one line naming a lost rank (rank 0's message, or
+    # mpirun's), and resumes from rank 0's checkpoint.
+    cmd = CASES["bifurcation"][:]
+    cmd[cmd.index("--slopes") + 1] = "400"
+    work = pathlib.Path(args.work) / "lost-rank"
+    ref = fresh(work / "single")
+    if run([args.saunter] + cmd, ref).returncode != 0:
+        print("FAIL single-process run")
+        return False
+    d = fresh(work / "np3")
+    p = subprocess.Popen(mpi(args, 3) + cmd + ["--threads", "1"], cwd=d, stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True, start_new_session=True)
+    if not wait_for_rows(d / "orbit.csv.partial.summary", 5, p):
+        print("FAIL the run ended before a rank could be killed")
+        return False
+    victim = None
+    for pid in os.listdir("/proc"):
+        if not pid.isdigit():
+            continue
+        try:
+            env = pathlib.Path(f"/proc/{pid}/environ").read_bytes().split(b"\0")
+            cwd = os.readlink(f"/proc/{pid}/cwd")
+        except OSError:
+            continue
+        if cwd == str(d) and b"OMPI_COMM_WORLD_RANK=2" in env:
+            victim = int(pid)
+    if victim is None:
+        print("FAIL rank 2 not found")
+        return False
+    os.kill(victim, signal.SIGKILL)
+    try:
+        out, err = p.communicate(timeout=120)
+    except subprocess.TimeoutExpired:
+        os.killpg(p.pid, signal.SIGKILL)
+        print("FAIL the job did not end after rank 2 was killed")
+        return False
+    ok = True
+    if p.returncode == 0:
+        print("FAIL the job with a lost rank exited 0")
+        ok = False
+    if "rank 2" not in err:
+        print(f"FAIL no line names rank 2:\n{err}")
+        ok = False
+    else:
+        line = next(l for l in err.splitlines() if "rank 2" in l)
+        print(f"     lost rank reported: {line.strip()}")
+    r = run(mpi(args, 2) + cmd + ["--threads", "1", "--resume"], d)
+    if r.returncode != 0:
+        print(f"FAIL resume after the lost rank: exit {r.returncode}\n{r.stderr}")
+        return False
+    return same(ref, d, "resume after a lost rank") and ok
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("case")
+    ap.add_argument("--saunter", required=True)
+    ap.add_argument("--mpirun", required=True)
+    ap.add_argument("--work", required=True)
+    args = ap.parse_args()
+    args.saunter = str(pathlib.Path(args.saunter).resolve())
+    if args.case == "resume":
+        ok = resume_case(args)
+    elif args.case == "lost-rank":
+        ok = lost_rank_case(args)
+    else:
+        ok = sweep_case(args, args.case)
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
