@@ -1006,11 +1006,8 @@ StudyResult run_study(const StudyOptions& options, const RunContext& ctx) {
   if (!ok || stopped()) return r;
 
   // 5. the Table 2 learning study; it keeps each finished run in learning/runs/, so a stopped
-  // stage goes on inside the job from its finished runs. The unfinished run starts again: resumed
-  // from its checkpoint, a lock-step run trains as the run never stopped, but the evaluation made
-  // when it stopped stays in its curve (an extra row) and takes part in the choice of the best
-  // policy (the test of a stopped study found another best policy), and the study's numbers must
-  // not depend on where it stopped.
+  // stage goes on inside the job from its finished runs, and an unfinished lock-step run resumes
+  // from its checkpoint to the run that never stopped (an interruption adds nothing to a run).
   {
     const LearningStudyOptions& l = options.learning;
     nlohmann::json runs = {{"presets", l.presets},        {"seeds", l.seeds},
@@ -1020,12 +1017,6 @@ StudyResult run_study(const StudyOptions& options, const RunContext& ctx) {
     ok = p.stage("learning", {{"runs", runs}}, [&](Stage& s) {
       LearningStudyOptions run = l;
       run.out = s.dir.string();
-      if (fs::is_directory(s.dir / "runs"))
-        for (const auto& e : fs::directory_iterator(s.dir / "runs"))
-          if (e.path().extension() == ".ckpt") {
-            ctx.note("study: learning: " + e.path().stem().string() + " was stopped; it starts again");
-            fs::remove(e.path());
-          }
       run.training.eval_threads = ctx.threads;  // results do not depend on it
       const auto res = run_learning_study(run, ctx);
       if (!res.complete()) {

@@ -169,7 +169,7 @@ TEST(StudyJob, AStoppedStudyGoesOnFromItsFinishedStagesAndReportsWhatAFreshOneDo
   EXPECT_NE(second.interruption().find("learning study (1 of 2 runs finished"), std::string::npos) << second.interruption();
   EXPECT_EQ(reused(second), (std::vector<std::string>{"continuation", "orbit", "walks"}));
   EXPECT_TRUE(fs::exists(out / "learning/runs/ddpg-seed1.json"));
-  EXPECT_TRUE(fs::exists(out / "learning/runs/apex-2-seed1.ckpt"));
+  EXPECT_FALSE(fs::exists(out / "learning/runs/apex-2-seed1.json"));
   EXPECT_FALSE(fs::exists(out / "learning/stage.json"));
 
   // The rerun reuses every finished stage and the finished learning run.
@@ -181,9 +181,7 @@ TEST(StudyJob, AStoppedStudyGoesOnFromItsFinishedStagesAndReportsWhatAFreshOneDo
   third.write();
   EXPECT_EQ(reused(third), (std::vector<std::string>{"continuation", "orbit", "walks", "basins", "basin_sweep", "compare"}));
   EXPECT_NE(std::find(notes.begin(), notes.end(), "ddpg-seed1: done before, kept"), notes.end());
-  // The stopped run starts again (resumed, a lock-step run is not the one never stopped).
-  EXPECT_NE(std::find(notes.begin(), notes.end(), "study: learning: apex-2-seed1 was stopped; it starts again"), notes.end());
-  EXPECT_FALSE(fs::exists(out / "learning/runs/apex-2-seed1.ckpt"));
+  EXPECT_FALSE(fs::exists(out / "learning/runs/apex-2-seed1.ckpt"));  // a finished run leaves no checkpoint
 
   // A study never stopped reports the same numbers (wall times apart).
   const fs::path fresh_out = tmp.path() / "fresh";
