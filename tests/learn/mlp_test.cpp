@@ -6,6 +6,7 @@
 
 #include "saunter/learn/adam.hpp"
 #include "saunter/learn/mlp.hpp"
+#include "saunter/util/binary_codec.hpp"
 
 namespace saunter::learn {
 namespace {
@@ -131,6 +132,29 @@ TEST(Mlp, LayerRoundTripAndBinaryRoundTrip) {
   EXPECT_THROW(Mlp::load(bad, "TEST"), std::invalid_argument);
   std::stringstream other(ss.str());
   EXPECT_THROW(Mlp::load(other, "ACTR"), std::invalid_argument);  // another section
+}
+
+// Found by fuzzing (fuzz_checkpoint): a well-formed section whose spec asks for a huge network of
+// valid layer sizes must be refused before the parameters are allocated, not end in bad_alloc.
+TEST(Mlp, ASectionWhoseSpecNeedsMoreParametersThanItHoldsIsRefusedBeforeAllocating) {
+  SectionWriter w("TEST");
+  w.pod(std::int32_t{4});   // inputs
+  w.pod(std::int32_t{1});   // outputs
+  w.pod(std::int32_t{64});  // hidden layers
+  for (int i = 0; i < 64; ++i) w.pod(std::int32_t{4096});
+  w.pod(std::int32_t{0});  // relu
+  w.pod(std::int32_t{0});
+  w.flag(false);
+  w.pod(3e-3);
+  w.array(Eigen::VectorXf::Zero(3));
+  std::stringstream ss;
+  w.write_to(ss);
+  try {
+    Mlp::load(ss, "TEST");
+    ADD_FAILURE() << "a network of a billion parameters was read from 12 bytes";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("more than the section holds"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Mlp, RejectsLayersItCannotRepresent) {

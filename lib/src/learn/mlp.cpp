@@ -243,6 +243,22 @@ Mlp Mlp::load(std::istream& is, std::string_view tag) {
   } catch (const std::invalid_argument& e) {
     s.corrupt(e.what());
   }
+  // The parameters the spec asks for must be in the section before anything is allocated for
+  // them: a damaged or foreign spec of valid sizes can ask for gigabytes (found by fuzzing).
+  {
+    long double count = 0;
+    long in = m.spec_.inputs;
+    const std::size_t layers = m.spec_.hidden.size() + 1;
+    for (std::size_t i = 0; i < layers; ++i) {
+      const bool last = i + 1 == layers;
+      const long out = last ? m.spec_.outputs : m.spec_.hidden[i];
+      count += static_cast<long double>(in) * out + out + (!last && m.spec_.layer_norm ? 2.0L * out : 0.0L);
+      in = out;
+    }
+    if (count * sizeof(Vector::Scalar) > static_cast<long double>(s.remaining()))
+      s.corrupt("its network needs " + std::to_string(static_cast<unsigned long long>(count)) +
+                " parameters, more than the section holds");
+  }
   m.build_layout();
   Vector theta = s.array<Vector>();
   if (theta.size() != m.theta_.size())
