@@ -37,18 +37,9 @@ std::uint64_t stream_seed(const nlohmann::json& parameters, const std::string& s
   return fnv1a64(key.data(), key.size());
 }
 
-std::string hex16(std::uint64_t h) {
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
-}
-
 std::string checked_line(const std::vector<std::string>& f, std::uint64_t seed) {
   std::string s = join_fields(f);
-  const std::uint64_t h = fnv1a64(s.data(), s.size(), seed);
-  s += ',';
-  s += hex16(h);
-  s += '\n';
+  s += ',' + fnv1a64_hex(s, seed) + '\n';
   return s;
 }
 

@@ -1,6 +1,5 @@
 #include "saunter/io/sealed_json.hpp"
 
-#include <cstdio>
 #include <fstream>
 #include <stdexcept>
 #include <string>
@@ -11,12 +10,8 @@ namespace saunter {
 
 namespace {
 
-std::string checksum_of(const nlohmann::json& object) {
-  const std::string text = object.dump();  // keys sorted, numbers in their shortest round-trip form
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(fnv1a64(text.data(), text.size())));
-  return buf;
-}
+// Of the compact dump: keys sorted, numbers in their shortest round-trip form.
+std::string checksum_of(const nlohmann::json& object) { return fnv1a64_hex(object.dump()); }
 
 }  // namespace
 

@@ -1,5 +1,7 @@
 #include "saunter/util/binary_codec.hpp"
 
+#include <cstdio>
+
 #include <algorithm>
 #include <istream>
 #include <ostream>
@@ -33,6 +35,12 @@ std::uint64_t fnv1a64(const void* data, std::size_t n, std::uint64_t h) {
   const auto* b = static_cast<const unsigned char*>(data);
   for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 0x100000001b3ULL;
   return h;
+}
+
+std::string fnv1a64_hex(std::string_view text, std::uint64_t h) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(fnv1a64(text.data(), text.size(), h)));
+  return buf;
 }
 
 // ---- file header ---------------------------------------------------------------------------------

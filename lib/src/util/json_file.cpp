@@ -17,10 +17,8 @@ nlohmann::json read_json_file(const std::filesystem::path& file, const std::stri
   try {
     return nlohmann::json::parse(text.str());
   } catch (const nlohmann::json::exception& e) {
-    std::string what = e.what();
-    if (const auto b = what.find("] "); b != std::string::npos) what = what.substr(b + 2);
     throw std::invalid_argument(where + ": not valid JSON, or a number beyond double (NaN and Infinity are not JSON): " +
-                                what);
+                                json_error_text(e));
   }
 }
 

@@ -10,20 +10,13 @@
 #include <map>
 #include <mutex>
 
+#include "saunter/util/binary_codec.hpp"
 #include "saunter/util/option_error.hpp"
 
 namespace saunter {
 namespace {
 
 // FNV-1a: the same name for the same path in every build (std::hash promises no such thing).
-std::uint64_t fnv1a(const std::string& s) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ULL;
-  }
-  return h;
-}
 
 // Locks this process holds, by lock file, with their descriptor and count: a second job on the same
 // output in one process (a Python session keeping an earlier result) is its own business, and
@@ -44,9 +37,7 @@ OutputLock::OutputLock(const std::string& field, const std::filesystem::path& pa
   if (ec) return;
   dir /= "saunter-locks";
   std::filesystem::create_directories(dir, ec);
-  char name[32];
-  std::snprintf(name, sizeof name, "%016llx.lock", static_cast<unsigned long long>(fnv1a(key)));
-  lock_path_ = dir / name;
+  lock_path_ = dir / (fnv1a64_hex(key) + ".lock");
   const std::lock_guard<std::mutex> guard(g_mu);
   Held& h = g_held[lock_path_.string()];
   if (h.count > 0) {

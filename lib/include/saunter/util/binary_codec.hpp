@@ -27,6 +27,8 @@ namespace saunter {
 inline constexpr std::uint64_t kFnv1a64Offset = 0xcbf29ce484222325ULL;
 /// FNV-1a 64 of n bytes, continuing from `h` (the offset basis for a fresh hash).
 std::uint64_t fnv1a64(const void* data, std::size_t n, std::uint64_t h = kFnv1a64Offset);
+/// The same of `text` as 16 lowercase hex digits (checksums and names in text files).
+std::string fnv1a64_hex(std::string_view text, std::uint64_t h = kFnv1a64Offset);
 
 /// Writes the file header: `magic` must have exactly 8 characters.
 void write_binary_header(std::ostream& os, std::string_view magic, std::uint32_t version);
