@@ -12,6 +12,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(SAUNTER_BUILD_TESTS "Build the unit and CLI tests" ON)
 option(SAUNTER_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(SAUNTER_BUILD_FUZZERS "Build the libFuzzer targets (fuzz/; clang; scripts/sanitize.sh asan turns it on)" OFF)
 # The learner's matrix products run 2-3x faster with AVX2 and FMA. x86-64-v3 (not -march=native):
 # GCC 12 emits false -Wmaybe-uninitialized warnings inside its own AVX-512 intrinsics (GCC PR 105593),
 # and AVX-512 gained only ~25% more here. Applied to every target alike (below: saunter_arch), because
@@ -103,4 +104,10 @@ saunter_install_package()
 if(SAUNTER_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(SAUNTER_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "saunter: SAUNTER_BUILD_FUZZERS needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_subdirectory(fuzz)
 endif()

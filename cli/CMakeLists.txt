@@ -1,10 +1,16 @@
-add_executable(saunter main.cpp cli_common.cpp simulate.cpp models.cpp fixed_point.cpp continue.cpp bifurcation.cpp
-  compare.cpp basin.cpp basin_sweep.cpp basin_flags.cpp evaluate.cpp train.cpp learning_study.cpp training_flags.cpp suggestions.cpp
-  plot.cpp study.cpp process_group.cpp)
-target_link_libraries(saunter PRIVATE saunter::app CLI11::CLI11 saunter_warnings)
+# Everything of the command line but main(): the `saunter` executable, and the CLI fuzz target
+# (fuzz/), which parses argument lists with the same subcommands.
+add_library(saunter_cli_objects OBJECT cli_common.cpp command_table.cpp simulate.cpp models.cpp fixed_point.cpp
+  continue.cpp bifurcation.cpp compare.cpp basin.cpp basin_sweep.cpp basin_flags.cpp evaluate.cpp train.cpp
+  learning_study.cpp training_flags.cpp suggestions.cpp plot.cpp study.cpp process_group.cpp)
+target_link_libraries(saunter_cli_objects PUBLIC saunter::app CLI11::CLI11 PRIVATE saunter_warnings)
+target_include_directories(saunter_cli_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 if(SAUNTER_HAVE_MPI)
-  target_link_libraries(saunter PRIVATE saunter_dist)
-  target_compile_definitions(saunter PRIVATE SAUNTER_HAVE_MPI)
+  target_link_libraries(saunter_cli_objects PUBLIC saunter_dist)
+  target_compile_definitions(saunter_cli_objects PUBLIC SAUNTER_HAVE_MPI)
 endif()
+
+add_executable(saunter main.cpp)
+target_link_libraries(saunter PRIVATE saunter_cli_objects saunter_warnings)
 include(GNUInstallDirs)
 install(TARGETS saunter RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,5 +1,8 @@
 #pragma once
 // One function per subcommand: registers its flags and returns the command to run after parsing.
+#include <utility>
+#include <vector>
+
 #include <CLI/CLI.hpp>
 
 #include "cli_common.hpp"
@@ -19,5 +22,8 @@ Command add_train(CLI::App& app);
 Command add_learning_study(CLI::App& app);
 Command add_plot(CLI::App& app);
 Command add_study(CLI::App& app);
+
+/// Registers every subcommand above on `app`, in the order of `saunter --help`.
+std::vector<std::pair<CLI::App*, Command>> add_commands(CLI::App& app);
 
 }  // namespace saunter::cli

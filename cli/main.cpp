@@ -72,25 +72,7 @@ int run_main(int argc, char** argv, saunter::cli::ProcessGroup& group) {
   CLI::App app{"saunter: gait stability of passive and quasi-passive walkers on slopes"};
   app.set_version_flag("--version", std::string("saunter ") + saunter::saunter_version());
   app.require_subcommand(1);
-  std::vector<std::pair<CLI::App*, Command>> commands;
-  auto add = [&](const char* name, const char* help, Command (*reg)(CLI::App&)) {
-    CLI::App* sub = app.add_subcommand(name, help);
-    commands.emplace_back(sub, reg(*sub));
-  };
-  add("simulate", "simulate a walk: per-step CSV, optional trajectory CSV", add_simulate);
-  add("models", "list the walker models with their parameters and units", add_models);
-  add("bifurcation", "final-state (orbit) diagram over slope with the largest Lyapunov exponent", add_bifurcation);
-  add("fixed-point", "period-k gaits at one slope with Floquet multipliers (Newton or search)", add_fixed_point);
-  add("continue", "continue a gait in slope: period doublings, folds, the cascade, the end of walking", add_continue);
-  add("compare", "closed loops side by side over slopes: gait, stability, basin, convergence, cost", add_compare);
-  add("basin", "basin of attraction map over a slice of the section: direct, cell mapping or gcm", add_basin);
-  add("basin-sweep", "basin size (area or volume fraction per attractor) over slope", add_basin_sweep);
-  add("evaluate", "a policy or controller on the fixed evaluation set: success by slope and from Table 3", add_evaluate);
-  add("train", "train a hip-torque policy: DDPG with prioritized replay, or Ape-X DPG", add_train);
-  add("learning-study", "the seed's Table 2 study: each noise allocation for several seeds, time to learn",
-      add_learning_study);
-  add("plot", "the standard figure of a CSV saunter wrote, with the gnuplot script that draws it", add_plot);
-  add("study", "the seed paper's study in one run: report.md and report.html with figures", add_study);
+  const std::vector<std::pair<CLI::App*, Command>> commands = add_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

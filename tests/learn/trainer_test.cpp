@@ -221,6 +221,18 @@ TEST(TrainerLockstep, ApexIsBitIdenticalForASeed) {
   expect_lockstep_is_bit_identical(opt);
 }
 
+TEST(TrainerLockstep, TheParameterNoiseUnitAdaptsItsScaleOverItsEpisodes) {
+  TrainerOptions opt = apex_options(400);
+  opt.eval_every = 100;
+  ASSERT_EQ(opt.units[3].kind, NoiseKind::parameter);
+  Trainer t(opt, env_factory(20));
+  const TrainingResult r = t.run(score_by_outputs());
+  ASSERT_FALSE(r.log.empty());
+  EXPECT_GT(r.log.back().episodes, 4 * static_cast<long>(opt.units.size()));
+  EXPECT_GT(r.log.back().param_sigma, 0.0);
+  EXPECT_NE(r.log.back().param_sigma, opt.units[3].param_initial);
+}
+
 // ---- resume --------------------------------------------------------------------------------------
 
 void expect_resume_equals_uninterrupted(const TrainerOptions& opt_n2, long n1, const std::string& name) {
@@ -565,10 +577,10 @@ TEST(TrainerThreaded, ApexFinishesWithinTheSampleToInsertLimit) {
   EXPECT_EQ(t.replay().inserted(), static_cast<std::uint64_t>(t.env_steps()));
   EXPECT_GE(steps, static_cast<double>(opt.warmup) + static_cast<double>(opt.max_updates - 1) / opt.updates_per_insert - 1.0);
   EXPECT_LE(steps, static_cast<double>(opt.warmup) + static_cast<double>(opt.max_updates) / opt.updates_per_insert + 2.0 * slack);
-  // The parameter-noise unit has adapted its scale over its episodes.
+  // Which unit ran how many steps depends on the scheduler, so whether the parameter-noise unit has
+  // finished an episode (and adapted) is not fixed here; the lock-step test checks the adaptation.
   EXPECT_GT(r.log.back().episodes, 4);
   EXPECT_GT(r.log.back().param_sigma, 0.0);
-  EXPECT_NE(r.log.back().param_sigma, opt.units[3].param_initial);
   EXPECT_EQ(opt.units[3].kind, NoiseKind::parameter);
 }
 
