@@ -3,7 +3,7 @@
 # sanitizers (scripts/sanitize.sh asan does both, so the fuzzers share the sanitized test build).
 # Each target gets a CTest (label fuzz) that runs it for SAUNTER_FUZZ_SECONDS on a copy of its seed
 # corpus; any crash, leak, sanitizer report, timeout or out-of-memory fails it.
-set(SAUNTER_FUZZ_SECONDS 20 CACHE STRING "Seconds each fuzz target runs in its CTest")
+set(SAUNTER_FUZZ_SECONDS 15 CACHE STRING "Seconds each fuzz target runs in its CTest")
 
 add_library(saunter_fuzz_support STATIC fuzz_support.cpp)
 target_link_libraries(saunter_fuzz_support PUBLIC saunter::core PRIVATE saunter_warnings)

@@ -1,5 +1,6 @@
 #include "fuzz_support.hpp"
 
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <stdexcept>
@@ -8,6 +9,11 @@
 #include "saunter/util/binary_codec.hpp"
 
 namespace saunter::fuzz {
+
+bool verbose() {
+  static const bool v = std::getenv("SAUNTER_FUZZ_VERBOSE") != nullptr;
+  return v;
+}
 
 std::filesystem::path write_input(const std::string& name, const std::uint8_t* data, std::size_t size) {
   static const std::filesystem::path dir = [] {

@@ -4,6 +4,8 @@
 #include <cstdint>
 #include <stdexcept>
 
+#include <nlohmann/json.hpp>
+
 #include "fuzz_support.hpp"
 #include "saunter/control/linear_feedback_controller.hpp"
 

@@ -115,8 +115,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (!f.empty()) f.pop_back();  // the checksum, recomputed on writing
     for (const auto& x : f)
       if (x.find_first_of(",\n\"") != std::string::npos) return 0;  // not a field PartialResults writes
-    if (header_next)
+    if (header_next) {
+      if (!f.empty() && f.back() == "check") f.pop_back();  // PartialResults adds the column again
       streams.back().header = f;
+    }
     else
       rows.back().push_back(f);
     header_next = false;

@@ -49,6 +49,7 @@ seeds)
     python3 - "$1" "$2" "$3" <<'PY'
 import glob, json, os, sys
 kind, out, dest = sys.argv[1:]
+keep = 80
 meta = json.load(open(out + ".partial.meta.json"))
 parts = [kind, json.dumps(meta, separators=(",", ":"))]
 for f in sorted(glob.glob(out + ".partial*")):
@@ -56,17 +57,18 @@ for f in sorted(glob.glob(out + ".partial*")):
         continue
     suffix = f[len(out + ".partial"):].lstrip(".")
     parts.append("--- " + suffix)
-    parts.extend(open(f).read().splitlines())
+    parts.extend(open(f).read().splitlines()[:keep])  # a checkpoint's first lines are one too
 open(dest, "w").write("\n".join(parts) + "\n")
 PY
   }
-  (cd "$tmp" && timeout -s INT 1.5 "$OLDPWD/$exe" bifurcation --slope-min 0.09 --slope-max 0.13 --slopes 400 \
-    --threads 1 --out o.csv > /dev/null 2>&1 || true)
+  # Each run is long enough to be stopped part-way on any machine; the bundle keeps its first lines.
+  (cd "$tmp" && timeout -s INT 1.5 "$OLDPWD/$exe" bifurcation --slope-min 0.09 --slope-max 0.13 --slopes 4000 \
+    --record 8 --transient 50 --threads 1 --out o.csv > /dev/null 2>&1 || true)
   bundle orbit "$tmp/o.csv" "$c/partial_results/orbit"
-  (cd "$tmp" && timeout -s INT 1.5 "$OLDPWD/$exe" basin --slope 0.078 --cells 100 --threads 1 --no-png --out b.csv \
+  (cd "$tmp" && timeout -s INT 1.5 "$OLDPWD/$exe" basin --slope 0.078 --cells 2000 --threads 1 --no-png --out b.csv \
     > /dev/null 2>&1 || true)
   bundle basin "$tmp/b.csv" "$c/partial_results/basin"
-  (cd "$tmp" && timeout -s INT 3 "$OLDPWD/$exe" basin-sweep --slope-min 0.07 --slope-max 0.09 --slopes 5 --cells 20 \
+  (cd "$tmp" && timeout -s INT 3 "$OLDPWD/$exe" basin-sweep --slope-min 0.07 --slope-max 0.09 --slopes 200 --cells 30 \
     --threads 1 --out s.csv > /dev/null 2>&1 || true)
   bundle basin-sweep "$tmp/s.csv" "$c/partial_results/basin-sweep"
   # A learning study's run record and a small policy.

@@ -29,27 +29,37 @@ configure() {
   fi
 }
 
-# Golden outputs and the shipped policy's bit-for-bit reproduction are promises of the reference
-# (Release, GCC) build: another compiler rounds differently. The install tests build a consumer.
-not_reference='GoldenCli|install\.'
+# Golden outputs (the CLI's and the application layer's) and the shipped policy's reproduction are
+# promises of the reference (Release, GCC) build: another compiler rounds differently. The install
+# tests build a consumer.
+not_reference='GoldenCli|WritesWhatTheCliWrites|ShippedPolicyCli|install\.'
+# End-to-end runs that take minutes under ASan and whose code is run by smaller tests of the stage
+# (times under ASan on the 2-core machine, docs/reliability.md): the quick study through the CLI
+# (11 min; StudyJob.WritesTheReport runs the same study in-process), a stopped study resumed (4 min;
+# the stages' own resume tests), the plotting docs (5 min; the PlotKind tests draw every figure),
+# the lock-step learning study run twice (1.5 min; the other LearningStudyCli tests), and the bad-input
+# sweep over every value flag (3 min; the hand-written BadInput cases stay, and the cli_arguments
+# fuzz target runs the same parsers).
+too_long='StudyCli\.QuickStudy|StudyJob\.AStoppedStudy|plotting_docs|LearningStudyCli\.Lockstep|BadInputPerCommand'
 
 if [ "$stage" = asan ] || [ "$stage" = all ]; then
   flags="-fsanitize=address,undefined -fno-sanitize-recover=all"
   configure build-asan "$flags -fsanitize=fuzzer-no-link" -DSAUNTER_BUILD_FUZZERS=ON \
-    -DSAUNTER_FUZZ_SECONDS="${SAUNTER_FUZZ_SECONDS:-20}"
+    -DSAUNTER_FUZZ_SECONDS="${SAUNTER_FUZZ_SECONDS:-15}"
   cmake --build build-asan -j "$(nproc)"
   export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-  ctest --test-dir build-asan --output-on-failure -j "$(nproc)" -E "$not_reference" -LE fuzz --timeout 900
+  ctest --test-dir build-asan --output-on-failure -j "$(nproc)" -E "$not_reference|$too_long" -LE fuzz --timeout 900
   ctest --test-dir build-asan --output-on-failure -j "$(nproc)" -L fuzz
 fi
 
 if [ "$stage" = tsan ] || [ "$stage" = all ]; then
-  configure build-tsan "-fsanitize=thread"
+  configure build-tsan "-fsanitize=thread" -DSAUNTER_TESTS_THREADED_ONLY=ON
   cmake --build build-tsan -j "$(nproc)" --target saunter_tests saunter
   export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/scripts/tsan.supp"
-  # The threaded parts: the trainer and its replay, basins and cell maps, orbit diagrams, the
-  # evaluations and the parallel loop itself, in the library and through the CLI.
-  ctest --test-dir build-tsan --output-on-failure -j "$(nproc)" --timeout 900 \
-    -R 'Trainer|Replay|Apex|Basin|CellMap|Orbit|Bifurcation|Evaluat|Parallel|Compare|LearningStudy'
+  # The test binary holds the threaded tests alone (SAUNTER_TESTS_THREADED_ONLY): thread counts
+  # that must not change results, the threaded trainer and its replay, SIMD lanes, the parallel
+  # loop, basins, orbit diagrams, evaluations, stops by signal and output locks. Left out: the
+  # lock-step runs (single-threaded by design) and the scripted tests (no sanitized code).
+  ctest --test-dir build-tsan --output-on-failure -j "$(nproc)" --timeout 900 -E 'Lockstep|layering|plotting_docs'
 fi

@@ -1,6 +1,6 @@
 include(GoogleTest)
 
-add_executable(saunter_tests
+set(saunter_test_sources
   test_support.cpp
   alloc_counter.cpp
   util/parallel_test.cpp
@@ -35,6 +35,20 @@ add_executable(saunter_tests
   app/plot_job_test.cpp app/study_job_test.cpp cli/study_cli_test.cpp app/detail/csv_table_test.cpp app/detail/gnuplot_script_test.cpp app/detail/plot_style_test.cpp
   cli/plot_cli_test.cpp cli/bad_input_test.cpp
 )
+# The threaded tests alone (the ThreadSanitizer stage of scripts/sanitize.sh builds only these):
+# the parallel loop, the trainer and its replay, basins, cell maps, basin sweeps, orbit diagrams,
+# evaluations, and the CLI runs that use threads, signals and output locks.
+set(saunter_threaded_test_sources test_support.cpp alloc_counter.cpp util/parallel_test.cpp sim/ensemble_step_map_test.cpp
+  learn/trainer_test.cpp learn/replay_buffer_test.cpp analysis/basin_map_test.cpp analysis/cell_mapping_test.cpp
+  analysis/basin_sweep_test.cpp analysis/orbit_diagram_test.cpp analysis/policy_evaluation_test.cpp analysis/attractor_registry_test.cpp
+  cli/basin_cli_test.cpp cli/bifurcation_cli_test.cpp cli/evaluate_cli_test.cpp cli/train_cli_test.cpp
+  cli/learning_study_cli_test.cpp)
+option(SAUNTER_TESTS_THREADED_ONLY "Build saunter_tests from the threaded tests alone (the ThreadSanitizer stage)" OFF)
+if(SAUNTER_TESTS_THREADED_ONLY)
+  add_executable(saunter_tests ${saunter_threaded_test_sources})
+else()
+  add_executable(saunter_tests ${saunter_test_sources})
+endif()
 target_link_libraries(saunter_tests PRIVATE saunter::app saunter::analysis saunter::learn saunter::core GTest::gtest_main saunter_warnings)
 target_include_directories(saunter_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(saunter_tests PRIVATE

@@ -392,7 +392,9 @@ void section_gait(std::ostream& md, const StudyResult& r, Findings& f) {
       last_walk = std::isnan(last_walk) ? s : std::max(last_walk, s);
       const double l = numd(os, i, "lyapunov");
       if (std::isfinite(l) && l > max_lyap) max_lyap = l, max_lyap_slope = s;
-      max_period = std::max(max_period, (long)numd(os, i, "period_estimate"));
+      // An unsettled slope has no period estimate (an empty field, NaN): it sets no period.
+      const double period = numd(os, i, "period_estimate");
+      if (std::isfinite(period)) max_period = std::max(max_period, std::lround(period));
     } else if (std::isnan(first_fall) && !std::isnan(last_walk)) {
       first_fall = s;
     }

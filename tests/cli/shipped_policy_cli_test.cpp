@@ -41,11 +41,13 @@ TEST_F(ShippedPolicyCli, ItsTrainingCommandReproducesIt) {
     EXPECT_NEAR(offset[i], offset0[i], 1e-12 * (1 + std::abs(offset0[i])));
     EXPECT_NEAR(scale[i], scale0[i], 1e-12 * (1 + std::abs(scale0[i])));
   }
-  EXPECT_EQ(mine["training"]["updates"], shipped["training"]["updates"]);
   EXPECT_TRUE(mine["training"]["evaluation"].contains("success_rate")) << mine["training"]["evaluation"];
+  // Which evaluation scored best (the policy's "updates") is the training's outcome, so it too is
+  // promised only within the build.
   if (mine["training"]["build"] != shipped["training"]["build"])
     GTEST_SKIP() << "built by " << mine["training"]["build"] << ", trained by " << shipped["training"]["build"]
                  << ": bit-for-bit equality is promised only within one build";
+  EXPECT_EQ(mine["training"]["updates"], shipped["training"]["updates"]);
   EXPECT_EQ(mine["layers"], shipped["layers"]);
   EXPECT_EQ(mine["input_offset"], shipped["input_offset"]);
   EXPECT_EQ(mine["input_scale"], shipped["input_scale"]);

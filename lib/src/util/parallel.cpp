@@ -11,6 +11,22 @@
 
 #include "saunter/util/option_error.hpp"
 
+// ThreadSanitizer cannot see the synchronisation inside libtbb.so (it is not instrumented): the
+// caller's writes before a loop and the tasks' writes before it returns would look like races.
+// Under TSan the loop states these two hand-offs with its annotations (which touch no memory);
+// in every other build they compile to nothing.
+#if defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#include <sanitizer/tsan_interface.h>
+#define SAUNTER_TSAN_RELEASE(p) __tsan_release(p)
+#define SAUNTER_TSAN_ACQUIRE(p) __tsan_acquire(p)
+#endif
+#endif
+#ifndef SAUNTER_TSAN_RELEASE
+#define SAUNTER_TSAN_RELEASE(p) ((void)(p))
+#define SAUNTER_TSAN_ACQUIRE(p) ((void)(p))
+#endif
+
 namespace saunter {
 
 int resolve_threads(int threads) {
@@ -41,12 +57,18 @@ long parallel_for(long count, const ParallelOptions& opt, const std::function<vo
   // results in order rely on), while TBB still balances the load and, on an exception, cancels
   // the tasks not yet started and rethrows in this thread.
   std::atomic<long> next{0};
+  SAUNTER_TSAN_RELEASE(&next);  // the caller's writes, to every task
   tbb::task_group_context ctx;
   tbb::task_arena arena(nw);  // its own arena: the budget, and no stealing across nested loops
-  arena.execute([&] {
+  auto run = [&] {
     tbb::parallel_for(
         tbb::blocked_range<long>(0, count, 1),
         [&](const tbb::blocked_range<long>& r) {
+          SAUNTER_TSAN_ACQUIRE(&next);
+          struct Done {  // this task's writes, to the caller once the loop returns (or throws)
+            std::atomic<long>* n;
+            ~Done() { SAUNTER_TSAN_RELEASE(n); }
+          } done{&next};
           for (long k = r.begin(); k != r.end(); ++k) {
             if (stopped()) {
               ctx.cancel_group_execution();  // skip the remaining tasks instead of visiting each
@@ -58,7 +80,14 @@ long parallel_for(long count, const ParallelOptions& opt, const std::function<vo
           }
         },
         tbb::simple_partitioner{}, ctx);
-  });
+  };
+  try {
+    arena.execute(run);
+  } catch (...) {
+    SAUNTER_TSAN_ACQUIRE(&next);
+    throw;
+  }
+  SAUNTER_TSAN_ACQUIRE(&next);
   return std::min(next.load(), count);
 }
 
