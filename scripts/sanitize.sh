@@ -60,6 +60,7 @@ if [ "$stage" = tsan ] || [ "$stage" = all ]; then
   # The test binary holds the threaded tests alone (SAUNTER_TESTS_THREADED_ONLY): thread counts
   # that must not change results, the threaded trainer and its replay, SIMD lanes, the parallel
   # loop, basins, orbit diagrams, evaluations, stops by signal and output locks. Left out: the
-  # lock-step runs (single-threaded by design) and the scripted tests (no sanitized code).
-  ctest --test-dir build-tsan --output-on-failure -j "$(nproc)" --timeout 900 -E 'Lockstep|layering|plotting_docs'
+  # lock-step runs (single-threaded by design), the scripted tests and the install tests (no sanitized
+  # code of theirs).
+  ctest --test-dir build-tsan --output-on-failure -j "$(nproc)" --timeout 900 -E 'Lockstep|layering|plotting_docs|install\.'
 fi
