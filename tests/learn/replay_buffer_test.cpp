@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <random>
 #include <sstream>
@@ -16,6 +18,7 @@
 #include <gtest/gtest.h>
 
 #include "saunter/learn/seed_sequence.hpp"
+#include "saunter/util/binary_codec.hpp"
 
 namespace saunter::learn {
 namespace {
@@ -394,6 +397,39 @@ TEST(ReplayBuffer, CheckpointRoundTripIsBitIdentical) {
     insert_tagged(loaded, 100, 1);
     EXPECT_EQ(loaded.priority(buf.inserted()), max_priority);
   }
+}
+
+// Found by fuzzing (fuzz/training_checkpoint.cpp): a header with a valid checksum but a capacity of
+// 2^34 made a resumed trainer allocate 128 GB. A resumed buffer must be the run's own size.
+TEST(ReplayBuffer, AHeaderOfAnotherSizeIsRefusedBeforeItsCapacityIsAllocated) {
+  const ReplayBuffer buf = filled_buffer(true);
+  std::stringstream ss;
+  buf.save(ss);
+  std::string bytes = ss.str();
+  // Section RPLY: tag[4], u64 length, u64 checksum of (tag, length, payload), then the payload:
+  // i32 obs_dim, i32 action_dim, u64 capacity, ...
+  ASSERT_EQ(bytes.substr(0, 4), "RPLY");
+  std::uint64_t len = 0;
+  std::memcpy(&len, &bytes[4], 8);
+  const std::uint64_t huge = std::uint64_t{1} << 34;
+  std::memcpy(&bytes[20 + 8], &huge, 8);
+  std::uint64_t sum = fnv1a64(&bytes[0], 12);
+  sum = fnv1a64(&bytes[20], static_cast<std::size_t>(len), sum);
+  std::memcpy(&bytes[12], &sum, 8);
+
+  std::istringstream is(bytes);
+  try {
+    (void)ReplayBuffer::load(is, &buf);
+    ADD_FAILURE() << "a header with capacity 2^34 was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("capacity 17179869184, this run's 30"), std::string::npos) << e.what();
+  }
+  // The same checks pass the buffer's own checkpoint.
+  std::istringstream own(ss.str());
+  EXPECT_EQ(ReplayBuffer::load(own, &buf).check_invariants(), "");
+  const ReplayBuffer other(obs_dim + 1, action_dim, options(30, true, 0.6));
+  std::istringstream again(ss.str());
+  EXPECT_THROW((void)ReplayBuffer::load(again, &other), std::invalid_argument);
 }
 
 TEST(ReplayBuffer, TruncatedOrCorruptCheckpointIsRejected) {

@@ -289,7 +289,7 @@ void ReplayBuffer::save(std::ostream& os) const {
   d.write_to(os);
 }
 
-ReplayBuffer ReplayBuffer::load(std::istream& is) {
+ReplayBuffer ReplayBuffer::load(std::istream& is, const ReplayBuffer* like) {
   int obs_dim = 0, action_dim = 0;
   ReplayOptions opt;
   std::uint64_t inserted = 0;
@@ -303,8 +303,19 @@ ReplayBuffer ReplayBuffer::load(std::istream& is) {
     opt.epsilon = h.pod<double>();
     inserted = h.pod<std::uint64_t>();
     h.finish();
+    if (like) {
+      const ReplayOptions& o = like->options();
+      if (obs_dim != like->obs_dim() || action_dim != like->action_dim())
+        h.corrupt("dimensions " + std::to_string(obs_dim) + " x " + std::to_string(action_dim) + ", this run's " +
+                  std::to_string(like->obs_dim()) + " x " + std::to_string(like->action_dim()));
+      if (opt.capacity != o.capacity)
+        h.corrupt("capacity " + std::to_string(opt.capacity) + ", this run's " + std::to_string(o.capacity));
+      if (opt.prioritized != o.prioritized || !(opt.alpha == o.alpha) || !(opt.epsilon == o.epsilon))
+        h.corrupt("prioritisation options other than this run's");
+    }
   }
-  // The header is intact (its checksum), so the allocation below is the one the saved buffer had.
+  // An intact header (its checksum) of a buffer this run could have made: without `like`, its
+  // capacity is allocated as written (a round trip); a resumed trainer passes its own buffer.
   ReplayBuffer buf = [&] {
     try {
       return ReplayBuffer(obs_dim, action_dim, opt);

@@ -460,7 +460,7 @@ void Trainer::resume(std::istream& is, const std::string& name) {
       r.finish();
     }
     learner_ = DdpgLearner::load(is, opt_.ddpg);
-    replay_ = std::make_unique<ReplayBuffer>(ReplayBuffer::load(is));
+    replay_ = std::make_unique<ReplayBuffer>(ReplayBuffer::load(is, replay_.get()));
     if (replay_->obs_dim() != learner_.obs_dim() || replay_->action_dim() != learner_.action_dim())
       throw std::invalid_argument("the replay's dimensions are not the learner's");
     for (std::size_t i = 0; i < units_.size(); ++i) {

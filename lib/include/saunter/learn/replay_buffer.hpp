@@ -114,8 +114,10 @@ class ReplayBuffer {
   void save(std::ostream& os) const;
   /// Reads a checkpoint written by save(); the result equals the saved buffer bit for bit, so the same
   /// seeded sample() gives the same batch. Reads exactly the bytes save() wrote. Throws
-  /// std::invalid_argument naming the section on a truncated, corrupt or foreign stream.
-  static ReplayBuffer load(std::istream& is);
+  /// std::invalid_argument naming the section on a truncated, corrupt or foreign stream. With `like`,
+  /// the saved buffer must also have like's dimensions and options, checked before its capacity is
+  /// allocated (a resumed run's own buffer: a damaged or crafted header never sizes the allocation).
+  static ReplayBuffer load(std::istream& is, const ReplayBuffer* like = nullptr);
 
  private:
   ReplayBuffer(ReplayBuffer&& other, const std::lock_guard<std::mutex>& held) noexcept;
