@@ -30,10 +30,7 @@ endforeach()
 if(SAUNTER_BUILD_TESTS)
   # libFuzzer writes new inputs to the first corpus folder: a fresh one in the build tree, so the
   # seeds in the repository stay as committed.
-  add_test(NAME fuzz.work COMMAND ${CMAKE_COMMAND} -E make_directory
-    ${CMAKE_CURRENT_BINARY_DIR}/work/model_toml ${CMAKE_CURRENT_BINARY_DIR}/work/policy_json
-    ${CMAKE_CURRENT_BINARY_DIR}/work/linear_feedback_json ${CMAKE_CURRENT_BINARY_DIR}/work/controller_spec
-    ${CMAKE_CURRENT_BINARY_DIR}/work/training_checkpoint ${CMAKE_CURRENT_BINARY_DIR}/work/partial_results
-    ${CMAKE_CURRENT_BINARY_DIR}/work/sealed_json ${CMAKE_CURRENT_BINARY_DIR}/work/cli_arguments)
+  list(TRANSFORM saunter_fuzz_targets PREPEND ${CMAKE_CURRENT_BINARY_DIR}/work/ OUTPUT_VARIABLE work_dirs)
+  add_test(NAME fuzz.work COMMAND ${CMAKE_COMMAND} -E make_directory ${work_dirs})
   set_tests_properties(fuzz.work PROPERTIES LABELS fuzz FIXTURES_SETUP fuzz_work)
 endif()
