@@ -9,6 +9,7 @@ add_library(saunter_analysis
   src/closed_loop.cpp
   src/energy_baseline.cpp
   src/perturbed_starts.cpp
+  src/comparison_checkpoint.cpp
   src/controller_comparison.cpp
   src/orbit_diagram.cpp
   src/gait_table.cpp src/policy_evaluation.cpp

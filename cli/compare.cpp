@@ -11,7 +11,7 @@ struct Flags {
   app::CompareOptions o;
   std::vector<std::string> controllers;
   int threads = 0;
-  bool json = false;
+  bool json = false, resume = false;
 };
 
 }  // namespace
@@ -33,13 +33,14 @@ Command add_compare(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--perturbation", c.perturbation, "relative perturbation of those starts per coordinate")
       ->capture_default_str();
-  app.add_option("--threads", f->threads, "basin threads (0: all cores)")->capture_default_str();
+  app.add_option("--threads", f->threads, "threads: slopes at a time, or the basin slice's cells when there are fewer slopes (0: all cores)")->capture_default_str();
   app.add_option("--seed", c.seed, "seed of the fixed-point searches")->capture_default_str();
   app.add_option("--out", f->o.out, "CSV, one row per controller and slope")->capture_default_str();
+  app.add_flag("--resume", f->resume, "continue an interrupted run from <out>.partial (same arguments)");
   app.add_flag("--json", f->json, "print one JSON document on stdout");
   return {[f] {
             if (!f->controllers.empty()) f->o.comparison.controllers = f->controllers;
-            const Session s(f->threads, false, false);
+            const Session s(f->threads, f->resume, true);
             return finish(app::run_compare(f->o, s.context()), f->json);
           },
           {{"controllers", "--controller"}}};

@@ -8,7 +8,7 @@ set(SAUNTER_FUZZ_SECONDS 15 CACHE STRING "Seconds each fuzz target runs in its C
 add_library(saunter_fuzz_support STATIC fuzz_support.cpp)
 target_link_libraries(saunter_fuzz_support PUBLIC saunter::core PRIVATE saunter_warnings)
 
-set(saunter_fuzz_targets model_toml policy_json linear_feedback_json controller_spec training_checkpoint
+set(saunter_fuzz_targets model_toml policy_json linear_feedback_json controller_spec training_checkpoint compare_checkpoint
   partial_results sealed_json cli_arguments)
 foreach(t ${saunter_fuzz_targets})
   add_executable(fuzz_${t} ${t}.cpp)

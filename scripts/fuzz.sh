@@ -11,7 +11,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 what="${1:-}"
 fz=build-asan/fuzz
-targets=(model_toml policy_json linear_feedback_json controller_spec training_checkpoint partial_results sealed_json cli_arguments)
+targets=(model_toml policy_json linear_feedback_json controller_spec training_checkpoint compare_checkpoint partial_results sealed_json cli_arguments)
 
 case "$what" in
 campaign)
@@ -44,6 +44,8 @@ seeds)
   tmp=$(mktemp -d)
   trap 'rm -rf "$tmp"' EXIT
   SAUNTER_FUZZ_WRITE_SEED="$c/training_checkpoint/apex.ckpt" "$fz/fuzz_training_checkpoint"
+  mkdir -p "$c/compare_checkpoint"
+  SAUNTER_FUZZ_WRITE_SEED="$c/compare_checkpoint/two_slopes.partial" "$fz/fuzz_compare_checkpoint"
   # A partial result of each resumable sweep: the run is stopped with SIGINT part-way.
   bundle() {  # $1 kind, $2 out, $3 bundle file
     python3 - "$1" "$2" "$3" <<'PY'

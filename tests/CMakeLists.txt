@@ -22,7 +22,7 @@ set(saunter_test_sources
   analysis/controller_comparison_test.cpp
   cli/cli_test.cpp
   cli/bifurcation_cli_test.cpp
-  cli/analysis_cli_test.cpp
+  cli/analysis_cli_test.cpp cli/compare_cli_test.cpp
   analysis/attractor_registry_test.cpp analysis/basin_map_test.cpp analysis/cell_mapping_test.cpp analysis/basin_sweep_test.cpp cli/basin_cli_test.cpp io/png_image_test.cpp io/partial_results_test.cpp
   learn/mlp_test.cpp learn/ddpg_learner_test.cpp learn/shipped_policy_test.cpp
   learn/sum_tree_test.cpp learn/replay_buffer_test.cpp
@@ -37,12 +37,12 @@ set(saunter_test_sources
 )
 # The threaded tests alone (the ThreadSanitizer stage of scripts/sanitize.sh builds only these):
 # the parallel loop, the trainer and its replay, basins, cell maps, basin sweeps, orbit diagrams,
-# evaluations, and the CLI runs that use threads, signals and output locks.
+# evaluations, comparisons, and the CLI runs that use threads, signals and output locks.
 set(saunter_threaded_test_sources test_support.cpp alloc_counter.cpp util/parallel_test.cpp sim/ensemble_step_map_test.cpp
   learn/trainer_test.cpp learn/replay_buffer_test.cpp analysis/basin_map_test.cpp analysis/cell_mapping_test.cpp
   analysis/basin_sweep_test.cpp analysis/orbit_diagram_test.cpp analysis/policy_evaluation_test.cpp analysis/attractor_registry_test.cpp
   cli/basin_cli_test.cpp cli/bifurcation_cli_test.cpp cli/evaluate_cli_test.cpp cli/train_cli_test.cpp
-  cli/learning_study_cli_test.cpp)
+  cli/learning_study_cli_test.cpp analysis/controller_comparison_test.cpp cli/compare_cli_test.cpp)
 option(SAUNTER_TESTS_THREADED_ONLY "Build saunter_tests from the threaded tests alone (the ThreadSanitizer stage)" OFF)
 if(SAUNTER_TESTS_THREADED_ONLY)
   add_executable(saunter_tests ${saunter_threaded_test_sources})
@@ -77,7 +77,7 @@ endif()
 # files byte for byte, and a killed run resumes on another rank count (label mpi). As root mpirun
 # needs --allow-run-as-root; --oversubscribe runs 3 ranks on fewer cores (for correctness only).
 if(SAUNTER_HAVE_MPI AND Python3_Interpreter_FOUND AND MPIEXEC_EXECUTABLE)
-  foreach(case bifurcation bifurcation-continue basin evaluate learning-study resume lost-rank)
+  foreach(case bifurcation bifurcation-continue basin compare evaluate learning-study resume compare-resume lost-rank)
     add_test(NAME mpi.${case} COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_identical.py ${case}
       --saunter $<TARGET_FILE:saunter> --mpirun ${MPIEXEC_EXECUTABLE} --work ${CMAKE_CURRENT_BINARY_DIR}/mpi_work)
     set_tests_properties(mpi.${case} PROPERTIES LABELS mpi TIMEOUT 900 RESOURCE_LOCK mpi)

@@ -6,13 +6,20 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <mutex>
+#include <optional>
 #include <stdexcept>
 
 #include "saunter/analysis/basin_map.hpp"
 #include "saunter/analysis/closed_loop.hpp"
 #include "saunter/analysis/fixed_point_search.hpp"
 #include "saunter/analysis/walk_summary.hpp"
+#include "saunter/control/passive_controller.hpp"
 #include "saunter/io/initial_states.hpp"
+#include "saunter/io/run_metadata.hpp"
+#include "saunter/util/section_bytes.hpp"
+#include "detail/item_codec.hpp"
 
 namespace saunter::analysis {
 
@@ -72,18 +79,27 @@ std::string walk_outcome(StepMap& map, const StateVector& s0, double slope, Cont
 
 }  // namespace
 
-std::vector<ComparisonRow> compare_controllers(const ModelPtr& model, const IntegratorOptions& iopt,
-                                               const ComparisonOptions& opt, const ComparisonProgress& on_row) {
+double comparison_slope(const ComparisonOptions& opt, int k) {
+  return opt.slopes == 1 ? opt.slope_min : opt.slope_min + (opt.slope_max - opt.slope_min) * k / (opt.slopes - 1);
+}
+
+SlopeComparison compare_at_slope(const ModelPtr& model, const IntegratorOptions& iopt, const ComparisonOptions& opt,
+                                 int k, int basin_threads, const ComparisonProgress& on_row) {
   opt.validate();
-  std::vector<ComparisonRow> rows;
+  if (k < 0 || k >= opt.slopes)
+    throw std::invalid_argument("compare_at_slope: slope " + std::to_string(k) + " is not on the grid of " +
+                                std::to_string(opt.slopes));
+  SlopeComparison out;
+  out.index = k;
+  std::vector<ComparisonRow>& rows = out.rows;
   const int d = model->section_dim();
   double total_mass = 1.0;
   const auto params = model->parameters_json();
   if (params.contains("m1") && params.contains("m2")) total_mass = 2 * params["m1"].get<double>() + params["m2"].get<double>();
   const double g = params.contains("g") ? params["g"].get<double>() : 1.0;
-  for (int k = 0; k < opt.slopes; ++k) {
-    const double slope = opt.slopes == 1 ? opt.slope_min
-                                         : opt.slope_min + (opt.slope_max - opt.slope_min) * k / (opt.slopes - 1);
+  {
+    const double slope = comparison_slope(opt, k);
+    out.slope = slope;
     const auto passive = passive_gait(model, slope, iopt, opt.seed);
     // The same perturbed starts for every controller at this slope.
     const std::vector<StateVector> starts =
@@ -169,7 +185,7 @@ std::vector<ComparisonRow> compare_controllers(const ModelPtr& model, const Inte
         }
         bo.follow.max_steps = opt.basin_steps;
         bo.follow.convergence_tol = opt.convergence_tol;
-        bo.threads = opt.threads;
+        bo.threads = basin_threads;
         const BasinMap bm = direct_basin_map(model, iopt, *ctl, bo);
         // The share of cells converging to the closed loop's own gait.
         long hits = 0;
@@ -192,7 +208,100 @@ std::vector<ComparisonRow> compare_controllers(const ModelPtr& model, const Inte
       if (on_row) on_row();
     }
   }
+  return out;
+}
+
+std::vector<SlopeComparison> compare_controllers(const ModelPtr& model, const IntegratorOptions& iopt,
+                                                 const ComparisonOptions& opt, std::vector<SlopeComparison> finished,
+                                                 const ComparisonHooks& hooks) {
+  opt.validate();
+  std::vector<std::optional<SlopeComparison>> done(static_cast<std::size_t>(opt.slopes));
+  for (SlopeComparison& f : finished) {
+    if (f.index < 0 || f.index >= opt.slopes || done[static_cast<std::size_t>(f.index)])
+      throw std::invalid_argument("compare_controllers: finished slope " + std::to_string(f.index) +
+                                  " is not a slope of the grid or is given twice");
+    done[static_cast<std::size_t>(f.index)] = std::move(f);
+  }
+  std::vector<int> todo;
+  for (int k = 0; k < opt.slopes; ++k)
+    if (!done[static_cast<std::size_t>(k)]) todo.push_back(k);
+  const long n = static_cast<long>(todo.size());
+  const ParallelOptions popt{opt.threads, hooks.stop};
+  // With a slope per thread the slices' maps run on one thread each; with fewer slopes than
+  // threads, each map takes them all. Maps do not depend on their thread count.
+  const int basin_threads = n >= workers(popt, n) && workers(popt, n) > 1 ? 1 : opt.threads;
+  std::mutex mu;
+  auto row_done = [&] {
+    if (!hooks.on_row) return;
+    const std::lock_guard<std::mutex> lock(mu);
+    hooks.on_row();
+  };
+  auto commit = [&](SlopeComparison&& c) {
+    const std::lock_guard<std::mutex> lock(mu);
+    if (hooks.on_slope_done) hooks.on_slope_done(c);
+    done[static_cast<std::size_t>(c.index)] = std::move(c);
+  };
+  auto one = [&](long i) {
+    return compare_at_slope(model, iopt, opt, todo[static_cast<std::size_t>(i)], basin_threads, row_done);
+  };
+  // Only the gatherer knows which slopes a checkpoint holds, so a slope travels as its grid index.
+  RemoteItems remote;
+  remote.task = [&](long i) {
+    SectionWriter t("CTSK");
+    t.pod(static_cast<std::int32_t>(todo[static_cast<std::size_t>(i)]));
+    return section_bytes(t);
+  };
+  remote.run = [&](const std::string& task, int) {
+    SectionReader t = read_section_bytes(task, "CTSK");
+    const int k = t.pod<std::int32_t>();
+    t.finish();
+    if (k < 0 || k >= opt.slopes) t.corrupt("slope out of range");
+    SectionWriter res("CRES");
+    detail::put(res, compare_at_slope(model, iopt, opt, k, basin_threads, row_done));
+    return section_bytes(res);
+  };
+  remote.accept = [&](long i, const std::string& result) {
+    SectionReader res = read_section_bytes(result, "CRES");
+    SlopeComparison c = detail::get_slope_comparison(res);
+    res.finish();
+    if (c.index != todo[static_cast<std::size_t>(i)]) res.corrupt("the result of another slope");
+    const long rows = static_cast<long>(c.rows.size());
+    for (long r = 0; r < rows; ++r) row_done();
+    commit(std::move(c));
+  };
+  distributed_for(n, popt, hooks.distributor, [&](long i, int) { commit(one(i)); }, remote);
+  std::vector<SlopeComparison> out;
+  for (auto& c : done)
+    if (c) out.push_back(std::move(*c));
+  return out;
+}
+
+std::vector<ComparisonRow> compare_controllers(const ModelPtr& model, const IntegratorOptions& iopt,
+                                               const ComparisonOptions& opt, const ComparisonProgress& on_row) {
+  ComparisonHooks hooks;
+  hooks.on_row = on_row;
+  std::vector<ComparisonRow> rows;
+  for (SlopeComparison& c : compare_controllers(model, iopt, opt, {}, hooks))
+    for (ComparisonRow& r : c.rows) rows.push_back(std::move(r));
   return rows;
+}
+
+nlohmann::json comparison_parameters(const WalkerModel& model, const IntegratorOptions& iopt,
+                                     const ComparisonOptions& opt) {
+  PassiveController passive;
+  nlohmann::json j = run_identity(model, passive, iopt);
+  j["controllers"] = opt.controllers;
+  j["slope_min"] = opt.slope_min;
+  j["slope_max"] = opt.slope_max;
+  j["slopes"] = opt.slopes;
+  j["basin_cells"] = opt.basin_cells;
+  j["basin_steps"] = opt.basin_steps;
+  j["walk_steps"] = opt.walk_steps;
+  j["convergence_tol"] = opt.convergence_tol;
+  j["effort_starts"] = opt.effort_starts;
+  j["perturbation"] = opt.perturbation;
+  j["seed"] = opt.seed;
+  return j;
 }
 
 }  // namespace saunter::analysis

@@ -3,10 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <optional>
 #include <ostream>
 #include <sstream>
 
+#include "saunter/analysis/comparison_checkpoint.hpp"
 #include "saunter/app/progress_sink.hpp"
+#include "saunter/app/resumable_run.hpp"
 #include "saunter/control/passive_controller.hpp"
 #include "saunter/io/csv_writer.hpp"
 #include "saunter/io/run_metadata.hpp"
@@ -23,19 +26,22 @@ CompareResult run_compare(const CompareOptions& o, const RunContext& ctx) {
   r.comparison.threads = ctx.threads;
   r.comparison.validate();
   check_output_path("out", o.out);
-  r.lock_output("out", o.out);
+  if (ctx.writes()) r.lock_output("out", o.out);
   const double rows = static_cast<double>(r.comparison.slopes) * static_cast<double>(r.comparison.controllers.size());
   require_memory("slopes", std::to_string(r.comparison.slopes), rows * (sizeof(analysis::ComparisonRow) + 200.0),
                  "the comparison's rows");
   r.model = o.model.make();
   const IntegratorOptions iopt = o.model.integrator_options();
-  {
-    ScopedProgress progress(ctx.progress, static_cast<long>(r.comparison.slopes) *
-                                              static_cast<long>(r.comparison.controllers.size()), "rows");
-    r.rows = analysis::compare_controllers(r.model, iopt, r.comparison, [&] { progress.advance(); });
-  }
-  PassiveController passive;
   const analysis::ComparisonOptions& c = r.comparison;
+  const nlohmann::json params = analysis::comparison_parameters(*r.model, iopt, c);
+  // Only the process that writes keeps (and reads) the checkpoint; the others run what it sends.
+  const ResumableRun run(ctx, "out", o.out, analysis::ComparisonCheckpoint::path(o.out),
+                         ctx.writes() ? analysis::ComparisonCheckpoint::exists(o.out) : ctx.resume);
+  std::vector<analysis::SlopeComparison> finished;
+  if (run.resuming() && ctx.writes()) finished = analysis::ComparisonCheckpoint::load(o.out, c, params);
+  r.resumed_slopes = static_cast<long>(finished.size());
+
+  PassiveController passive;
   r.meta = make_run_metadata(ctx.command_line, *r.model, passive, iopt, c.seed);
   r.meta["command"] = "compare";
   r.meta["controller"] = c.controllers;
@@ -52,6 +58,38 @@ CompareResult run_compare(const CompareOptions& o, const RunContext& ctx) {
                       {"walk_u_rms", "sqrt(sum of integral u^2 dt / sum of step periods) over every step walked [N m]"},
                       {"walk_cost_of_transport", "sum |actuator work per step| / (m_total g sum of step lengths)"}};
   r.meta["convergence_tol"] = c.convergence_tol;
+  if (ctx.distributor) r.meta["ranks"] = ctx.distributor->processes();
+  r.meta["resumed_slopes"] = r.resumed_slopes;
+
+  std::vector<analysis::SlopeComparison> slopes;
+  {
+    std::optional<analysis::ComparisonCheckpoint> checkpoint;
+    if (ctx.writes()) {
+      nlohmann::json pmeta;
+      pmeta["parameters"] = params;
+      pmeta["command_line"] = ctx.command_line;
+      pmeta["version"] = saunter_version();
+      pmeta["out"] = o.out;
+      checkpoint.emplace(o.out, pmeta, finished);
+    }
+    const long per_slope = static_cast<long>(c.controllers.size());
+    ScopedProgress progress(ctx.progress, static_cast<long>(c.slopes) * per_slope, "rows", r.resumed_slopes * per_slope);
+    analysis::ComparisonHooks hooks;
+    hooks.stop = ctx.stop;
+    hooks.distributor = ctx.distributor;
+    hooks.on_row = [&] { progress.advance(); };
+    hooks.on_slope_done = [&](const analysis::SlopeComparison& s) {
+      if (checkpoint) checkpoint->append(s);
+    };
+    slopes = analysis::compare_controllers(r.model, iopt, c, std::move(finished), hooks);
+    if (checkpoint && static_cast<int>(slopes.size()) < c.slopes) checkpoint->write();
+  }
+  r.slopes_done = static_cast<long>(slopes.size());
+  for (analysis::SlopeComparison& s : slopes)
+    for (analysis::ComparisonRow& x : s.rows) r.rows.push_back(std::move(x));
+  if (!r.complete())
+    r.interrupted_note = run.interruption(std::to_string(r.slopes_done) + " of " + std::to_string(c.slopes) +
+                                          " slopes finished");
   return r;
 }
 
@@ -67,6 +105,7 @@ std::map<std::string, std::pair<double, double>> CompareResult::stable_intervals
 }
 
 void CompareResult::write() const {
+  if (!complete()) return;
   const auto names = model->section_names();
   std::vector<std::string> h{"controller", "resolved", "slope", "status", "assessment", "gait", "stable",
                              "spectral_radius", "basin_fraction", "steps_a", "outcome_a", "steps_b", "outcome_b"};
@@ -86,6 +125,7 @@ void CompareResult::write() const {
   }
   csv.commit();
   write_metadata_beside(options.out, meta, "comparison");
+  analysis::ComparisonCheckpoint::remove(options.out);
 }
 
 nlohmann::json CompareResult::json() const {

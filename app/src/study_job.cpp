@@ -1001,7 +1001,9 @@ StudyResult run_study(const StudyOptions& options, const RunContext& ctx) {
                  c.comparison.walk_steps = options.compare_walk_steps;
                  c.comparison.effort_starts = options.compare_effort_starts;
                  c.out = p.output(s, "compare.csv");
-                 run_compare(c, ctx).write();
+                 const auto res = run_compare(c, p.job_context(c.out));
+                 if (!p.kept(res)) return false;
+                 res.write();
                  p.figure(s, "compare.csv", "compare.png");
                  return true;
                });

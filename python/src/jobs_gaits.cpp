@@ -569,7 +569,7 @@ void init_compare(py::module_& m) {
          "relative perturbation of those starts per coordinate");
   t->add("seed", [](S& s) -> std::uint64_t& { return s.o.comparison.seed; }, "seed of the fixed-point searches");
   add_out_option<S>(*t, [](S& s) -> std::string& { return s.o.out; }, "CSV, one row per controller and slope");
-  add_run_options(*t, true, false);
+  add_run_options(*t, true, true);
 
   auto def = std::make_shared<JobDef<S, app::CompareResult>>();
   def->function = "compare";

@@ -161,4 +161,60 @@ CaseResult get_case(SectionReader& r) {
   return c;
 }
 
+void put(SectionWriter& w, const SlopeComparison& c) {
+  w.pod(static_cast<std::int32_t>(c.index));
+  w.pod(c.slope);
+  w.pod(static_cast<std::uint64_t>(c.rows.size()));
+  for (const ComparisonRow& x : c.rows) {
+    w.string(x.controller);
+    w.string(x.resolved);
+    w.pod(x.slope);
+    w.string(x.status);
+    w.flag(x.gait);
+    w.flag(x.stable);
+    w.pod(x.spectral_radius);
+    put(w, x.gait_state);
+    for (double v : {x.gait_period, x.step_length, x.gait_u_rms, x.gait_cost_of_transport, x.walk_u_rms,
+                     x.walk_cost_of_transport, x.basin_fraction})
+      w.pod(v);
+    w.pod(static_cast<std::int64_t>(x.walk_steps_walked));
+    w.pod(static_cast<std::int32_t>(x.starts_walked));
+    w.pod(static_cast<std::int64_t>(x.steps_a));
+    w.pod(static_cast<std::int64_t>(x.steps_b));
+    w.string(x.outcome_a);
+    w.string(x.outcome_b);
+    w.string(x.assessment);
+  }
+}
+
+SlopeComparison get_slope_comparison(SectionReader& r) {
+  SlopeComparison c;
+  c.index = r.pod<std::int32_t>();
+  c.slope = r.pod<double>();
+  // A row takes at least its fixed-size fields and eight string lengths.
+  for (auto n = r.count(120); n > 0; --n) {
+    ComparisonRow x;
+    x.controller = r.string();
+    x.resolved = r.string();
+    x.slope = r.pod<double>();
+    x.status = r.string();
+    x.gait = r.flag();
+    x.stable = r.flag();
+    x.spectral_radius = r.pod<double>();
+    x.gait_state = get_state(r);
+    for (double* v : {&x.gait_period, &x.step_length, &x.gait_u_rms, &x.gait_cost_of_transport, &x.walk_u_rms,
+                      &x.walk_cost_of_transport, &x.basin_fraction})
+      *v = r.pod<double>();
+    x.walk_steps_walked = r.pod<std::int64_t>();
+    x.starts_walked = r.pod<std::int32_t>();
+    x.steps_a = r.pod<std::int64_t>();
+    x.steps_b = r.pod<std::int64_t>();
+    x.outcome_a = r.string();
+    x.outcome_b = r.string();
+    x.assessment = r.string();
+    c.rows.push_back(std::move(x));
+  }
+  return c;
+}
+
 }  // namespace saunter::analysis::detail

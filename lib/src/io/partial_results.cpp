@@ -122,6 +122,27 @@ void PartialResults::remove(const fs::path& out, const std::vector<PartialStream
   fs::remove(meta_path(out), ec);
 }
 
+void require_same_parameters(const fs::path& file, const nlohmann::json& theirs, const nlohmann::json& parameters,
+                             const std::string& start_over) {
+  if (theirs == parameters) return;
+  std::string key = "parameters";
+  for (const auto& [k, v] : parameters.items())
+    if (!theirs.contains(k) || theirs[k] != v) {
+      key = k;
+      break;
+    }
+  if (key == "parameters" && theirs.is_object())
+    for (const auto& [k, v] : theirs.items())
+      if (!parameters.contains(k)) {
+        key = k;
+        break;
+      }
+  throw std::invalid_argument("checkpoint " + file.string() + " was made with different parameters (" + key + ": " +
+                              short_dump(theirs.contains(key) ? theirs[key] : nlohmann::json()) + " there, " +
+                              short_dump(parameters.contains(key) ? parameters[key] : nlohmann::json()) +
+                              " here); rerun with its arguments, or delete " + start_over + " to start over");
+}
+
 std::vector<PartialRows> PartialResults::load(const fs::path& out, const std::vector<PartialStream>& streams,
                                               const nlohmann::json& parameters) {
   const fs::path mp = meta_path(out);
@@ -137,25 +158,7 @@ std::vector<PartialRows> PartialResults::load(const fs::path& out, const std::ve
   if (meta.is_discarded() || !meta.is_object() || !meta.contains("parameters"))
     throw std::invalid_argument("checkpoint file " + mp.string() + ": not a checkpoint description (no parameters)");
   const nlohmann::json& theirs = meta["parameters"];
-  if (theirs != parameters) {
-    std::string key = "parameters";
-    for (const auto& [k, v] : parameters.items())
-      if (!theirs.contains(k) || theirs[k] != v) {
-        key = k;
-        break;
-      }
-    if (key == "parameters" && theirs.is_object())
-      for (const auto& [k, v] : theirs.items())
-        if (!parameters.contains(k)) {
-          key = k;
-          break;
-        }
-    throw std::invalid_argument("checkpoint " + mp.string() + " was made with different parameters (" + key + ": " +
-                                short_dump(theirs.contains(key) ? theirs[key] : nlohmann::json()) + " there, " +
-                                short_dump(parameters.contains(key) ? parameters[key] : nlohmann::json()) +
-                                " here); rerun with its arguments, or delete " + path(out).string() +
-                                "* to start over");
-  }
+  require_same_parameters(mp, theirs, parameters, path(out).string() + "*");
   std::vector<PartialRows> rows;
   for (const auto& s : streams) {
     const fs::path p = path(out, s.suffix);

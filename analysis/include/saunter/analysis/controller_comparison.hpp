@@ -2,12 +2,16 @@
 /// The seed paper's comparison of closed loops, per controller and slope: is there a stable
 /// period-1 gait, how stable, how large its basin on a standard slice, how fast it is reached from
 /// Table 3 states a and b, and what it costs.
+#include <atomic>
 #include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "saunter/analysis/fixed_point.hpp"
+#include "saunter/util/item_distributor.hpp"
 
 namespace saunter::analysis {
 
@@ -58,10 +62,49 @@ struct ComparisonRow {
 /// Called once per finished row (controller and slope).
 using ComparisonProgress = std::function<void()>;
 
-/// The standard slice for a slope: theta1 and dtheta1 (the first two section coordinates) around
-/// the passive period-1 gait of that slope (the search's most stable one), +-40% and +-40% of
-/// their values, the remaining coordinates at the gait. The same slice for every controller.
+/// The rows of one slope of the grid, one per controller in the order given.
+struct SlopeComparison {
+  int index = 0;  ///< on the slope grid
+  double slope = 0.0;
+  std::vector<ComparisonRow> rows;
+};
+
+/// Slope k of the grid (slopes == 1: slope_min).
+double comparison_slope(const ComparisonOptions& opt, int k);
+
+/// The rows of slope k (one per controller). The standard slice for a slope: theta1 and dtheta1
+/// (the first two section coordinates) around the passive period-1 gait of that slope (the
+/// search's most stable one), +-40% and +-40% of their values, the remaining coordinates at the
+/// gait. The same slice for every controller. `basin_threads` runs the slice's map.
+SlopeComparison compare_at_slope(const ModelPtr& model, const IntegratorOptions& iopt, const ComparisonOptions& opt,
+                                 int k, int basin_threads, const ComparisonProgress& on_row = {});
+
+struct ComparisonHooks {
+  /// Once it reads true no further slope starts; the slopes running finish (and are kept).
+  const std::atomic<bool>* stop = nullptr;
+  /// Shares the slopes over processes (MPI ranks); every process calls compare_controllers alike.
+  ItemDistributor* distributor = nullptr;
+  /// Per finished row, from one thread at a time.
+  ComparisonProgress on_row;
+  /// Per finished slope (a checkpoint keeps it), from one thread at a time.
+  std::function<void(const SlopeComparison&)> on_slope_done;
+};
+
+/// Every slope of the grid, `opt.threads` slopes at a time (each slope's rows do not depend on
+/// the others, so neither thread nor process counts change a number). `finished` are slopes of an
+/// earlier run of the same options (a checkpoint), kept as they are. Returns the finished slopes in
+/// grid order: all of them unless stopped (then `finished` and the slopes that ran).
+std::vector<SlopeComparison> compare_controllers(const ModelPtr& model, const IntegratorOptions& iopt,
+                                                 const ComparisonOptions& opt, std::vector<SlopeComparison> finished,
+                                                 const ComparisonHooks& hooks);
+
+/// All rows of the grid, slope by slope.
 std::vector<ComparisonRow> compare_controllers(const ModelPtr& model, const IntegratorOptions& iopt,
                                                const ComparisonOptions& opt, const ComparisonProgress& on_row = {});
+
+/// What a checkpoint of the comparison must match to be resumed: model, integrator and every
+/// option but the thread count.
+nlohmann::json comparison_parameters(const WalkerModel& model, const IntegratorOptions& iopt,
+                                     const ComparisonOptions& opt);
 
 }  // namespace saunter::analysis

@@ -24,12 +24,20 @@ class CompareResult final : public JobResult {
   CompareOptions options;
   analysis::ComparisonOptions comparison;  ///< as run
   ModelPtr model;
-  std::vector<analysis::ComparisonRow> rows;
+  std::vector<analysis::ComparisonRow> rows;  ///< of the finished slopes, in grid order
   nlohmann::json meta;
+  long resumed_slopes = 0;  ///< taken from the checkpoint
+  long slopes_done = 0;     ///< finished, resumed ones included
+  std::string interrupted_note;
+
+  bool complete() const override { return slopes_done == comparison.slopes; }
+  std::string interruption() const override { return interrupted_note; }
 
   /// Slope interval of stable walking per controller: the lowest and highest grid slope whose row
   /// is assessed "stable" (a stable gait that some start of the basin slice reaches).
   std::map<std::string, std::pair<double, double>> stable_intervals() const;
+  /// The CSV and its meta.json; removes the checkpoint. Nothing if incomplete (the checkpoint
+  /// `<out>.partial` keeps the finished slopes for --resume).
   void write() const override;
   nlohmann::json json() const override;
   void report(std::ostream& os) const override;

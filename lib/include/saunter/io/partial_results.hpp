@@ -63,6 +63,11 @@ class PartialResults {
   std::mutex mu_;
 };
 
+/// Throws std::invalid_argument naming the first key where `theirs` (the parameters recorded in
+/// the checkpoint `file`) differs from this run's `parameters`, and `start_over` (what to delete).
+void require_same_parameters(const std::filesystem::path& file, const nlohmann::json& theirs,
+                             const nlohmann::json& parameters, const std::string& start_over);
+
 /// Fields of one CSV line written by PartialResults (no quoting).
 std::vector<std::string> split_partial_line(const std::string& line);
 /// "%.17g" (round-trips exactly); NaN as an empty field.

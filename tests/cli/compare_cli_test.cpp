@@ -1,0 +1,69 @@
+// saunter compare end to end: Ctrl-C keeps the finished slopes, --resume ends as a run that never
+// stopped, and a refused run leaves no file.
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "cli/cli_fixture.hpp"
+#include "test_support.hpp"
+
+namespace saunter {
+namespace {
+
+namespace fs = std::filesystem;
+using test::CliRun;
+using test::slurp;
+using CompareCli = test::Cli;
+
+TEST_F(CompareCli, CtrlCKeepsTheFinishedSlopesAndResumeCompletesThemIdentically) {
+  const std::string args = "compare --slopes 8 --basin-cells 12 --walk-steps 60 --effort-starts 4 --threads 1";
+  const CliRun ref = run(args + " --out ref.csv");
+  ASSERT_EQ(ref.code, 0) << ref.err;
+
+  const pid_t pid = spawn(args + " --out c.csv");
+  ASSERT_GT(pid, 0);
+  const fs::path partial = dir_ / "c.csv.partial";
+  ASSERT_TRUE(wait_until([&] { return fs::exists(partial); }));  // written when the first slope is done
+  const CliRun sigint = interrupt(pid);
+  ASSERT_EQ(sigint.code, 130) << sigint.err;
+  EXPECT_NE(sigint.err.find("interrupted"), std::string::npos) << sigint.err;
+  EXPECT_NE(sigint.err.find("--resume"), std::string::npos) << sigint.err;
+  EXPECT_FALSE(fs::exists(dir_ / "c.csv"));
+  ASSERT_TRUE(fs::exists(partial));
+
+  // Without --resume the checkpoint is not overwritten; with other options it is not used.
+  const std::string kept = slurp(partial);
+  CliRun r = run(args + " --out c.csv");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--resume"), std::string::npos) << r.err;
+  r = run("compare --slopes 8 --basin-cells 12 --walk-steps 61 --effort-starts 4 --out c.csv --resume");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find("walk_steps"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(partial), kept);
+
+  // Resumed on another thread count: the same file as the run that never stopped.
+  r = run("compare --slopes 8 --basin-cells 12 --walk-steps 60 --effort-starts 4 --threads 2 --out c.csv --resume");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(slurp(dir_ / "c.csv"), slurp(dir_ / "ref.csv"));
+  EXPECT_FALSE(fs::exists(partial));
+  const auto meta = nlohmann::json::parse(slurp(dir_ / "c.meta.json"));
+  EXPECT_GE(meta["resumed_slopes"].get<long>(), 1);
+  EXPECT_LT(meta["resumed_slopes"].get<long>(), 8);
+}
+
+TEST_F(CompareCli, ARefusedControllerLeavesNoFile) {
+  const CliRun r = run("compare --controller policy:missing.json --slopes 2 --basin-cells 4 --out c.csv");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("missing.json"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "c.csv"));
+  EXPECT_FALSE(fs::exists(dir_ / "c.csv.partial"));
+  const CliRun nothing = run("compare --slopes 2 --out c.csv --resume");
+  EXPECT_EQ(nothing.code, 2) << nothing.err;
+  EXPECT_NE(nothing.err.find("no checkpoint"), std::string::npos) << nothing.err;
+}
+
+}  // namespace
+}  // namespace saunter
