@@ -8,12 +8,16 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <mutex>
+#include <optional>
 #include <numbers>
 #include <stdexcept>
 
 #include "saunter/control/controller.hpp"
 #include "saunter/io/csv_writer.hpp"
 #include "saunter/io/run_metadata.hpp"
+#include "saunter/util/section_bytes.hpp"
+#include "detail/item_codec.hpp"
 
 namespace saunter::analysis {
 
@@ -108,35 +112,82 @@ std::vector<SlopeBasins> basin_sweep(const ModelPtr& model, const IntegratorOpti
   opt.validate(*model);
   std::map<long, SlopeBasins> done;
   for (auto& s : previous) done[s.index] = std::move(s);
-  for (long i = 0; i < opt.slope_count; ++i) {
-    if (done.count(i)) continue;
-    if (hooks.stop && hooks.stop->load()) break;
+  std::vector<long> todo;
+  for (long i = 0; i < opt.slope_count; ++i)
+    if (!done.count(i)) todo.push_back(i);
+  const long n = static_cast<long>(todo.size());
+  const ParallelOptions popt{opt.threads, hooks.stop};
+  // With a slope per thread each map runs on one thread; with fewer slopes than threads, each map
+  // takes them all. A map does not depend on its thread count, so neither does the sweep.
+  const int map_threads = n >= workers(popt, n) && workers(popt, n) > 1 ? 1 : opt.threads;
+  std::mutex mu;
+  auto cells_done = [&](long c) {
+    if (!hooks.on_cells) return;
+    const std::lock_guard<std::mutex> lock(mu);
+    hooks.on_cells(c);
+  };
+  // The map of slope i, or nothing if it was stopped part way (a stopped slope is dropped).
+  auto one = [&](long i, const std::atomic<bool>* stop) -> std::optional<SlopeBasins> {
     BasinMap m;
     if (opt.method == BasinMethod::direct) {
       DirectBasinOptions d;
       d.grid = opt.grid;
       d.slope = opt.slope(i);
       d.follow = opt.follow;
-      d.threads = opt.threads;
+      d.threads = map_threads;
       BasinHooks h;
-      h.stop = hooks.stop;
-      if (hooks.on_cells) h.on_row_done = [&](long, const std::vector<CellOutcome>& c) { hooks.on_cells(static_cast<long>(c.size())); };
+      h.stop = stop;
+      if (hooks.on_cells) h.on_row_done = [&](long, const std::vector<CellOutcome>& c) { cells_done(static_cast<long>(c.size())); };
       m = direct_basin_map(model, integrator, ctl, d, {}, h);
     } else {
       CellMappingOptions c = opt.cell_mapping(i);
+      c.threads = map_threads;
       if (c.depth > 0 && c.grid.dim() < model->section_dim()) c.hold = slice_attractor_points(model, integrator, ctl, c);
       CellMappingHooks h;
-      h.stop = hooks.stop;
-      h.on_cells_mapped = hooks.on_cells;
+      h.stop = stop;
+      h.on_cells_mapped = cells_done;
       m = cell_mapping_basin_map(model, integrator, ctl, c, h);
     }
-    if (!m.complete()) break;
-    SlopeBasins s = slope_basins(i, m);
+    if (!m.complete()) return std::nullopt;
+    return slope_basins(i, m);
+  };
+  auto commit = [&](SlopeBasins&& s) {
+    const std::lock_guard<std::mutex> lock(mu);
     if (hooks.on_slope_done) hooks.on_slope_done(s);
-    done[i] = std::move(s);
-  }
+    done[s.index] = std::move(s);
+  };
+  // Only the gatherer knows which slopes a checkpoint holds, so a slope travels as its grid index.
+  RemoteItems remote;
+  remote.task = [&](long i) {
+    SectionWriter t("BSTK");
+    t.pod(static_cast<std::int64_t>(todo[static_cast<std::size_t>(i)]));
+    return section_bytes(t);
+  };
+  remote.run = [&](const std::string& task, int) {
+    SectionReader t = read_section_bytes(task, "BSTK");
+    const long i = t.pod<std::int64_t>();
+    t.finish();
+    if (i < 0 || i >= opt.slope_count) t.corrupt("slope out of range");
+    std::optional<SlopeBasins> s = one(i, nullptr);  // another process runs its slope to the end
+    if (!s) throw std::logic_error("basin_sweep: a map without a stop flag did not finish");
+    SectionWriter res("BSRS");
+    detail::put(res, *s);
+    return section_bytes(res);
+  };
+  remote.accept = [&](long i, const std::string& result) {
+    SectionReader res = read_section_bytes(result, "BSRS");
+    SlopeBasins s = detail::get_slope_basins(res);
+    res.finish();
+    if (s.index != todo[static_cast<std::size_t>(i)]) res.corrupt("the result of another slope");
+    cells_done(s.total);
+    commit(std::move(s));
+  };
+  distributed_for(n, popt, hooks.distributor, [&](long i, int) {
+    if (std::optional<SlopeBasins> s = one(todo[static_cast<std::size_t>(i)], hooks.stop)) commit(std::move(*s));
+  }, remote);
   std::vector<SlopeBasins> out;
   for (auto& [i, s] : done) out.push_back(std::move(s));
+  // Branches are joined where the outputs are written (the gatherer, which alone has every slope).
   if (static_cast<long>(out.size()) == opt.slope_count) {
     StepMap map(model, integrator);
     const std::unique_ptr<Controller> c = ctl.clone();

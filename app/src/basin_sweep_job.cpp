@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <iomanip>
+#include <optional>
 #include <ostream>
 #include <sstream>
 
@@ -40,13 +41,14 @@ BasinSweepResult run_basin_sweep(const BasinSweepJobOptions& o, const RunContext
   opt.branch_tol = o.branch_tol;
   opt.validate(*r.model);
   check_output_path("out", o.out);
-  r.lock_output("out", o.out);
+  if (ctx.writes()) r.lock_output("out", o.out);
 
   const nlohmann::json params = analysis::basin_sweep_parameters(*r.model, *ctl, iopt, opt);
+  // Only the process that writes keeps (and reads) the checkpoint; the others run what it sends.
   const ResumableRun run(ctx, "out", o.out, PartialResults::path(o.out),
-                         analysis::BasinSweepCheckpoint::exists(o.out, *r.model));
+                         ctx.writes() ? analysis::BasinSweepCheckpoint::exists(o.out, *r.model) : ctx.resume);
   std::vector<analysis::SlopeBasins> finished;
-  if (run.resuming()) finished = analysis::BasinSweepCheckpoint::load(o.out, *r.model, opt, params);
+  if (run.resuming() && ctx.writes()) finished = analysis::BasinSweepCheckpoint::load(o.out, *r.model, opt, params);
   r.resumed_slopes = static_cast<long>(finished.size());
 
   nlohmann::json& meta = r.meta;
@@ -63,6 +65,7 @@ BasinSweepResult run_basin_sweep(const BasinSweepJobOptions& o, const RunContext
   if (params.contains("mapped_grid")) meta["mapped_grid"] = params["mapped_grid"];
   meta["branch_tol"] = opt.branch_tol;
   meta["threads"] = ctx.threads;
+  if (ctx.distributor) meta["ranks"] = ctx.distributor->processes();
   meta["base_section"] = detail::to_vector(r.base.section);
   meta["base_section_names"] = r.model->section_names();
   meta["base_source"] = r.base.source;
@@ -76,15 +79,19 @@ BasinSweepResult run_basin_sweep(const BasinSweepJobOptions& o, const RunContext
     pmeta["command_line"] = ctx.command_line;
     pmeta["version"] = saunter_version();
     pmeta["out"] = o.out;
-    analysis::BasinSweepCheckpoint checkpoint(o.out, *r.model, pmeta, finished);
+    std::optional<analysis::BasinSweepCheckpoint> checkpoint;
+    if (ctx.writes()) checkpoint.emplace(o.out, *r.model, pmeta, finished);
     const long cells = opt.cells_per_map(*r.model);
     ScopedProgress progress(ctx.progress, cells * opt.slope_count, "cells", cells * r.resumed_slopes);
     analysis::BasinSweepHooks hooks;
     hooks.stop = ctx.stop;
-    hooks.on_slope_done = [&](const analysis::SlopeBasins& s) { checkpoint.append(s); };
+    hooks.on_slope_done = [&](const analysis::SlopeBasins& s) {
+      if (checkpoint) checkpoint->append(s);
+    };
+    hooks.distributor = ctx.distributor;
     hooks.on_cells = [&](long n) { progress.advance(n); };
     r.slopes = analysis::basin_sweep(r.model, iopt, *ctl, opt, std::move(finished), hooks);
-    checkpoint.close();
+    if (checkpoint) checkpoint->close();
   }
   if (!r.complete())
     r.interrupted_note = run.interruption(std::to_string(r.slopes.size()) + " of " + std::to_string(opt.slope_count) +

@@ -141,6 +141,22 @@ TEST(BasinSweep, CsvHasOneRowPerAttractorAndOutcome) {
   EXPECT_NEAR(sum, 1.0, 1e-12);
 }
 
+// Slopes run side by side, each map on one thread, or one slope's map on all of them: the same
+// sweep either way, for every method.
+TEST(BasinSweep, TheThreadCountChangesNothing) {
+  const ModelPtr model = make_model("simplest");
+  PassiveController ctl;
+  for (BasinMethod m : {BasinMethod::direct, BasinMethod::cell}) {
+    BasinSweepOptions o = simplest_sweep(m);
+    o.threads = 1;
+    const auto one = basin_sweep(model, {}, ctl, o);
+    o.threads = 3;
+    const auto three = basin_sweep(model, {}, ctl, o);
+    SCOPED_TRACE(to_string(m));
+    expect_same(three, one);
+  }
+}
+
 TEST(BasinSweep, AnInterruptedSweepResumesFromItsCheckpoint) {
   const ModelPtr model = make_model("simplest");
   PassiveController ctl;
@@ -151,6 +167,7 @@ TEST(BasinSweep, AnInterruptedSweepResumesFromItsCheckpoint) {
   const fs::path out = dir.path() / "sweep.csv";
   const nlohmann::json params = basin_sweep_parameters(*model, ctl, {}, o);
   std::atomic<bool> stop{false};
+  std::size_t first = 0;
   {
     BasinSweepCheckpoint cp(out, *model, {{"parameters", params}});
     BasinSweepHooks hooks;
@@ -159,11 +176,13 @@ TEST(BasinSweep, AnInterruptedSweepResumesFromItsCheckpoint) {
       cp.append(s);
       stop = true;
     };
-    const auto first = basin_sweep(model, {}, ctl, o, {}, hooks);
-    EXPECT_EQ(first.size(), 1u);
+    // Slopes run side by side: the one running beside the first may finish before it sees the flag.
+    first = basin_sweep(model, {}, ctl, o, {}, hooks).size();
+    EXPECT_GE(first, 1u);
+    EXPECT_LT(first, 3u);
   }
   auto loaded = BasinSweepCheckpoint::load(out, *model, o, params);
-  ASSERT_EQ(loaded.size(), 1u);
+  ASSERT_EQ(loaded.size(), first);
   const auto resumed = basin_sweep(model, {}, ctl, o, std::move(loaded));
   expect_same(resumed, ref);
   BasinSweepCheckpoint::remove(out, *model);

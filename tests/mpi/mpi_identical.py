@@ -5,7 +5,7 @@ single-process run writes, byte for byte, for every N; and a run killed part way
 left out; so are the wall-clock columns of a learning study (see NORMALISE).
 
 usage: mpi_identical.py CASE --saunter PATH --mpirun PATH --work DIR
-CASE: bifurcation | basin | compare | evaluate | learning-study | resume | compare-resume | lost-rank"""
+CASE: bifurcation | basin | basin-sweep | basin-sweep-cell | compare | evaluate | learning-study | resume | compare-resume | basin-sweep-resume | lost-rank"""
 import argparse
 import json
 import os
@@ -28,6 +28,10 @@ CASES = {
     "compare": ["compare", "--controller", "passive", "--controller", "energy:k=0.5", "--slopes", "5",
                 "--basin-cells", "6", "--basin-steps", "20", "--walk-steps", "30", "--effort-starts", "2",
                 "--out", "compare.csv"],
+    "basin-sweep": ["basin-sweep", "--slope-min", "0.07", "--slope-max", "0.1", "--slopes", "5", "--cells", "30",
+                    "--out", "sweep.csv"],
+    "basin-sweep-cell": ["basin-sweep", "--method", "cell", "--slope-min", "0.07", "--slope-max", "0.1", "--slopes", "4",
+                         "--cells", "10", "--depth", "3", "--out", "sweep.csv"],
     "evaluate": ["evaluate", "--controller", "passive", "--slopes", "6", "--per-slope", "4", "--out", "eval.csv"],
     "learning-study": ["learning-study", "--presets", "ddpg", "apex-2", "--seeds", "2", "--budget", "200-updates",
                        "--lockstep", "--warmup", "100", "--batch", "32", "--hidden", "16", "16", "--eval-every", "100",
@@ -246,13 +250,13 @@ def lost_rank_case(args) -> bool:
     return same(ref, d, "resume after a lost rank") and ok
 
 
-def compare_resume_case(args) -> bool:
-    # A comparison on 3 ranks killed once its checkpoint holds a slope, resumed on 2 ranks: the
-    # other ranks never read the checkpoint, so a slope must travel as itself, not as its place
+def slope_resume_case(args, name, slopes, out) -> bool:
+    # A sweep over slopes on 3 ranks killed once its checkpoint holds a slope, resumed on 2 ranks:
+    # the other ranks never read the checkpoint, so a slope must travel as itself, not as its place
     # among the slopes left (which only rank 0 knows).
-    cmd = CASES["compare"][:]
-    cmd[cmd.index("--slopes") + 1] = "12"
-    work = pathlib.Path(args.work) / "compare-resume"
+    cmd = CASES[name][:]
+    cmd[cmd.index("--slopes") + 1] = str(slopes)
+    work = pathlib.Path(args.work) / f"{name}-resume"
     ref = fresh(work / "single")
     if run([args.saunter] + cmd + ["--threads", "1"], ref).returncode != 0:
         print("FAIL single-process run")
@@ -260,27 +264,32 @@ def compare_resume_case(args) -> bool:
     d = fresh(work / "np3-np2")
     p = subprocess.Popen(mpi(args, 3) + cmd + ["--threads", "1"], cwd=d, stdout=subprocess.PIPE,
                          stderr=subprocess.PIPE, start_new_session=True)
+    partial = d / (out + ".partial")
     t0 = time.time()
-    while not (d / "compare.csv.partial").exists() and p.poll() is None and time.time() - t0 < 120:
+    def kept():  # a finished slope: the binary checkpoint exists once one is; a CSV one has rows
+        if not partial.exists():
+            return False
+        return name == "compare" or len(partial.read_bytes().splitlines()) > 2
+    while not kept() and p.poll() is None and time.time() - t0 < 120:
         time.sleep(0.01)
     if p.poll() is not None:
         print("FAIL the run on 3 ranks ended before it could be interrupted")
         return False
     kill_job(p, d)
-    if (d / "compare.csv").exists():
+    if (d / out).exists():
         print("FAIL the killed run wrote its output")
         return False
     r = run(mpi(args, 2) + cmd + ["--threads", "1", "--resume"], d)
     if r.returncode != 0:
         print(f"FAIL resume on 2 ranks: exit {r.returncode}\n{r.stderr}")
         return False
-    resumed = json.loads((d / "compare.meta.json").read_text())["resumed_slopes"]
+    meta = json.loads((d / (out[:-4] + ".meta.json")).read_text())
+    resumed = meta.get("resumed_slopes", 0)
     print(f"     killed on 3 ranks with {resumed} slopes kept, resumed on 2")
     if resumed < 1:
         print("FAIL nothing was resumed")
         return False
-    return same(ref, d, "compare resume np3 -> np2")
-
+    return same(ref, d, f"{name} resume np3 -> np2")
 
 def main() -> int:
     ap = argparse.ArgumentParser()
@@ -293,7 +302,9 @@ def main() -> int:
     if args.case == "resume":
         ok = resume_case(args)
     elif args.case == "compare-resume":
-        ok = compare_resume_case(args)
+        ok = slope_resume_case(args, "compare", 12, "compare.csv")
+    elif args.case == "basin-sweep-resume":
+        ok = slope_resume_case(args, "basin-sweep", 30, "sweep.csv")
     elif args.case == "lost-rank":
         ok = lost_rank_case(args)
     else:

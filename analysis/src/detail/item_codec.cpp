@@ -217,4 +217,31 @@ SlopeComparison get_slope_comparison(SectionReader& r) {
   return c;
 }
 
+void put(SectionWriter& w, const SlopeBasins& s) {
+  w.pod(static_cast<std::int64_t>(s.index));
+  w.pod(s.slope);
+  for (long v : {s.total, s.walking, s.fell, s.invalid, s.outside}) w.pod(static_cast<std::int64_t>(v));
+  w.pod(static_cast<std::uint64_t>(s.attractors.size()));
+  for (const SweepAttractor& a : s.attractors) {
+    put(w, a.attractor);
+    w.pod(static_cast<std::int64_t>(a.cells));
+    w.pod(static_cast<std::int32_t>(a.branch));
+  }
+}
+
+SlopeBasins get_slope_basins(SectionReader& r) {
+  SlopeBasins s;
+  s.index = r.pod<std::int64_t>();
+  s.slope = r.pod<double>();
+  for (long* v : {&s.total, &s.walking, &s.fell, &s.invalid, &s.outside}) *v = r.pod<std::int64_t>();
+  for (auto n = r.count(40); n > 0; --n) {
+    SweepAttractor a;
+    a.attractor = get_attractor(r);
+    a.cells = r.pod<std::int64_t>();
+    a.branch = r.pod<std::int32_t>();
+    s.attractors.push_back(std::move(a));
+  }
+  return s;
+}
+
 }  // namespace saunter::analysis::detail

@@ -6,6 +6,7 @@
 
 #include "saunter/analysis/attractor_registry.hpp"
 #include "saunter/analysis/basin_map.hpp"
+#include "saunter/analysis/basin_sweep.hpp"
 #include "saunter/analysis/controller_comparison.hpp"
 #include "saunter/analysis/orbit_diagram.hpp"
 #include "saunter/analysis/policy_evaluation.hpp"
@@ -27,5 +28,7 @@ void put(SectionWriter& w, const CaseResult& c);
 CaseResult get_case(SectionReader& r);
 void put(SectionWriter& w, const SlopeComparison& c);
 SlopeComparison get_slope_comparison(SectionReader& r);
+void put(SectionWriter& w, const SlopeBasins& s);
+SlopeBasins get_slope_basins(SectionReader& r);
 
 }  // namespace saunter::analysis::detail

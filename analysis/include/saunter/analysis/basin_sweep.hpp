@@ -15,6 +15,7 @@
 #include "saunter/analysis/basin_map.hpp"
 #include "saunter/analysis/cell_mapping.hpp"
 #include "saunter/io/partial_results.hpp"
+#include "saunter/util/item_distributor.hpp"
 
 namespace saunter::analysis {
 
@@ -35,7 +36,7 @@ struct BasinSweepOptions {
   long outside_steps = 10;  ///< cell mappings
   int depth = 5;            ///< cell mappings of a slice: see CellMappingOptions::depth
   std::optional<double> depth_span;
-  int threads = 0;          ///< per map; 0 = all cores
+  int threads = 0;          ///< slopes at a time (each map on one thread), or per map with fewer slopes; 0 = all cores
   /// Attractors of consecutive slopes are one branch when Newton from the earlier one's orbit at
   /// the later slope lands on the later one; failing that, when they have the same period and
   /// their orbits lie within this max-norm distance of each other. > 0.
@@ -70,10 +71,14 @@ SlopeBasins slope_basins(long index, const BasinMap& m);
 struct BasinSweepHooks {
   /// Checked between slopes and inside each map; a slope stopped mid-way is dropped.
   const std::atomic<bool>* stop = nullptr;
-  /// Each finished slope (branch ids not yet assigned), never concurrently.
+  /// Each finished slope (branch ids not yet assigned), never concurrently. Slopes run `threads`
+  /// at a time, so they may finish out of grid order.
   std::function<void(const SlopeBasins&)> on_slope_done;
-  /// Progress: cells (or rows' cells) finished in the current map.
+  /// Progress: cells (or rows' cells) finished, from one thread at a time.
   std::function<void(long cells)> on_cells;
+  /// Shares the slopes over processes (MPI ranks); every process calls basin_sweep alike, and only
+  /// the gatherer passes the finished slopes of a checkpoint.
+  ItemDistributor* distributor = nullptr;
 };
 
 /// The sweep over opt's slopes; `previous`: slopes finished by an interrupted run with the same
