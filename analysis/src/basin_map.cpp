@@ -124,6 +124,35 @@ StepResult CellFollower::step(const StateVector& s, long step_index) {  // cell 
   return r;
 }
 
+void CellFollower::step_all(const std::function<StateVector(long)>& start, long count,
+                            const std::function<bool(long, int, const StepResult&)>& on_step) {
+  if (!ensemble_) {
+    for (long i = 0; i < count; ++i) {
+      StepResult r = step(start(i), 0);
+      for (int w = 1; on_step(i, w, r); ++w) r = step(r.section, w);
+    }
+    return;
+  }
+  const int lanes = ensemble_->lanes();
+  job_.assign(static_cast<std::size_t>(lanes), -1);
+  std::vector<int> steps(static_cast<std::size_t>(lanes), 0);
+  long next = 0;
+  ensemble_->run(
+      [&](int lane) -> std::optional<LaneStart> {
+        if (next >= count) return std::nullopt;
+        job_[static_cast<std::size_t>(lane)] = next;
+        steps[static_cast<std::size_t>(lane)] = 0;
+        return LaneStart{start(next++), slope_};
+      },
+      [&](int lane, const StepResult& lane_result) {
+        StepResult r = lane_result;
+        if (r.walked() && map_.model().invalid_start(r.section, slope_))
+          r.reason = r.section.allFinite() ? FallReason::walked_backward : FallReason::non_finite;  // as step()
+        const int w = ++steps[static_cast<std::size_t>(lane)];
+        return on_step(job_[static_cast<std::size_t>(lane)], w, r) && r.walked();
+      });
+}
+
 // follow() as a resumable walk: begin() then advance() after every step, so that the same rules
 // label a cell whether its steps come from StepMap one at a time or from an ensemble lane.
 std::optional<CellOutcome> CellFollower::begin(Walk& w, const StateVector& s0) {

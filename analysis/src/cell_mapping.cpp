@@ -27,20 +27,6 @@ struct Image {
   FallReason reason = FallReason::none;
 };
 
-Image map_point(CellFollower& f, const WalkerModel& model, double slope, const BasinGrid& grid, const CellSinks& sinks,
-                long outside_steps, const StateVector& s0) {
-  if (model.invalid_start(s0, slope)) return {sinks.invalid, 0, FallReason::none};
-  StepResult r = f.step(s0, 0);
-  int w = 1;
-  while (true) {
-    if (!r.walked()) return {sinks.fell, w, r.reason};
-    if (const auto c = grid.locate(r.section)) return {*c, w, FallReason::none};
-    if (w > outside_steps) return {sinks.outside, w, FallReason::none};
-    r = f.step(r.section, w);
-    ++w;
-  }
-}
-
 // The outcome every cell of a periodic/persistent group shares.
 struct GroupOutcome {
   CellOutcome o;  // label, attractor (provisional id), steps_to_fall for a group that falls
@@ -427,6 +413,17 @@ BasinMap cell_mapping_basin_map(const ModelPtr& model, const IntegratorOptions& 
       [&](long row, int worker) {
         CellFollower& f = mappers.get(worker);
         f.restart(unused);  // fresh controllers: a row's images depend on nothing mapped before
+        // The row's points to map: each cell's centre, or its samples (the centre among them for
+        // an odd count), as (cell, whether it is the centre, the point). Invalid starts map to
+        // the invalid sink at once.
+        struct Point {
+          long cell;
+          bool centre, sample;  // the cell's image; one of its gcm samples (a sampled centre is both)
+          StateVector x;
+        };
+        std::vector<Point> points;
+        std::vector<Image> images;
+        std::vector<long> todo;  // the points that are valid starts
         std::vector<Transition> local;
         for (long c = row * len; c < (row + 1) * len; ++c) {
           const StateVector centre = grid.centre_point(c);
@@ -436,17 +433,10 @@ BasinMap cell_mapping_basin_map(const ModelPtr& model, const IntegratorOptions& 
             if (gcm) local.push_back({c, sinks.invalid, 1.0});
             continue;
           }
-          auto set_centre = [&](const Image& im) {
-            image[static_cast<std::size_t>(c)] = im.node;
-            weight[static_cast<std::size_t>(c)] = im.steps;
-            reason[static_cast<std::size_t>(c)] = im.reason;
-          };
-          if (!gcm || !centre_sampled) set_centre(map_point(f, *model, opt.slope, grid, sinks, opt.outside_steps, centre));
+          if (!gcm || !centre_sampled) points.push_back({c, true, false, centre});
           if (!gcm) continue;
           long idx[3] = {0, 0, 0};
           grid.index(c, idx);
-          std::map<long, int> counts;
-          std::map<FallReason, int> reasons;
           for (long q = 0; q < per_cell; ++q) {
             double t[3] = {0, 0, 0};
             long r = q;
@@ -459,16 +449,47 @@ BasinMap cell_mapping_basin_map(const ModelPtr& model, const IntegratorOptions& 
               t[k] = a.lo + grid.cell_width(k) * (static_cast<double>(idx[k]) +
                                                   (static_cast<double>(sub) + 0.5) / static_cast<double>(opt.samples));
             }
-            const Image im = map_point(f, *model, opt.slope, grid, sinks, opt.outside_steps, is_centre ? centre : grid.point(t));
-            if (is_centre) set_centre(im);
-            ++counts[im.node];
-            if (im.node == sinks.fell) ++reasons[im.reason];
+            // A centre sampled by the gcm counts both as the cell's image and as one of its samples.
+            points.push_back({c, is_centre, true, is_centre ? centre : grid.point(t)});
           }
+        }
+        images.resize(points.size());
+        for (std::size_t i = 0; i < points.size(); ++i)
+          if (model->invalid_start(points[i].x, opt.slope)) images[i] = {sinks.invalid, 0, FallReason::none};
+          else todo.push_back(static_cast<long>(i));
+        // Where each point goes: a cell of the grid, or a sink (fell; outside once it has spent
+        // outside_steps steps off the grid).
+        f.step_all([&](long j) { return points[static_cast<std::size_t>(todo[static_cast<std::size_t>(j)])].x; },
+                   static_cast<long>(todo.size()), [&](long j, int w, const StepResult& r) {
+                     Image& im = images[static_cast<std::size_t>(todo[static_cast<std::size_t>(j)])];
+                     if (!r.walked()) im = {sinks.fell, w, r.reason};
+                     else if (const auto cell = grid.locate(r.section)) im = {*cell, w, FallReason::none};
+                     else if (w > opt.outside_steps) im = {sinks.outside, w, FallReason::none};
+                     else return true;
+                     return false;
+                   });
+        // Per cell: the centre's image, and for the gcm the shares of its samples' images.
+        std::map<long, int> counts;
+        std::map<FallReason, int> reasons;
+        for (std::size_t i = 0; i < points.size(); ++i) {
+          const Point& p = points[i];
+          const Image& im = images[i];
+          if (p.centre) {
+            image[static_cast<std::size_t>(p.cell)] = im.node;
+            weight[static_cast<std::size_t>(p.cell)] = im.steps;
+            reason[static_cast<std::size_t>(p.cell)] = im.reason;
+          }
+          if (!p.sample) continue;
+          ++counts[im.node];
+          if (im.node == sinks.fell) ++reasons[im.reason];
+          if (i + 1 < points.size() && points[i + 1].cell == p.cell) continue;
           for (const auto& [to, n] : counts)
-            local.push_back({c, to, static_cast<double>(n) / static_cast<double>(per_cell)});
+            local.push_back({p.cell, to, static_cast<double>(n) / static_cast<double>(per_cell)});
           int best = 0;
-          for (const auto& [r, n] : reasons)
-            if (n > best) best = n, sample_reason[static_cast<std::size_t>(c)] = r;
+          for (const auto& [why, n] : reasons)
+            if (n > best) best = n, sample_reason[static_cast<std::size_t>(p.cell)] = why;
+          counts.clear();
+          reasons.clear();
         }
         std::lock_guard<std::mutex> lock(mu);
         if (gcm) row_transitions[static_cast<std::size_t>(row)] = std::move(local);

@@ -64,7 +64,7 @@ void add_grid_options(OptionTable<S>& t, std::function<app::BasinGridSpec&(S&)> 
   t.add("max_period", [method](S& s) -> int& { return method(s).follow.max_period; },
         "longest gait period detected by recurrence");
   t.add("lanes", [method](S& s) -> int& { return method(s).follow.lanes; },
-        "direct maps: walkers stepped together on SIMD lanes (0: auto, 1: one at a time, the scalar reference)");
+        "walkers stepped together on SIMD lanes, in direct maps and cell mappings (0: auto, 1: one at a time, the scalar reference)");
   t.add("samples", [method](S& s) -> int& { return method(s).samples; }, "gcm: sample points per axis and cell");
   t.add("outside_steps", [method](S& s) -> long& { return method(s).outside_steps; },
         "cell mapping: steps an image outside the grid is followed");

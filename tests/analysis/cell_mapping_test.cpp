@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include "saunter/sim/ensemble_step_map.hpp"
+
 #include "saunter/analysis/basin_output.hpp"
 #include "saunter/control/passive_controller.hpp"
 #include "saunter/io/model_file.hpp"
@@ -271,6 +273,41 @@ TEST(CellMapping, TheThreadCountDoesNotChangeTheMapBitForBit) {
         const BasinMap many = cell_mapping_basin_map(model, {}, ctl, o);
         EXPECT_EQ(one.cells, many.cells) << to_string(m) << ", " << model->name() << ", threads " << t;
         EXPECT_EQ(written_files(*model, many), files) << to_string(m) << ", " << model->name() << ", threads " << t;
+      }
+    }
+  }
+}
+
+// The images on ensemble lanes (FollowOptions::lanes) are the scalar path's to the lanes' rounding
+// (1e-12), so the cells they land in, and the maps, agree: on at least 99.9% of cells, the bar of
+// issue 15, and in practice on every cell. Both methods, odd and even sample counts, every lane
+// count this processor allows.
+TEST(CellMapping, MapsOnEnsembleLanesAgreeWithTheScalarPath) {
+  const ModelPtr arc = make_model("arc-foot");
+  PassiveController ctl;
+  for (CellMappingMethod m : {CellMappingMethod::simple, CellMappingMethod::generalized}) {
+    for (int samples : {2, 3}) {
+      if (m == CellMappingMethod::simple && samples == 3) continue;
+      CellMappingOptions o;
+      o.slope = 0.078;
+      o.grid.base = kArcGait;
+      o.grid.axes = {axis(0, 0.05, 0.75, 16), axis(1, -3.5, -0.5, 16)};
+      o.depth = 3;
+      o.samples = samples;
+      o.method = m;
+      o.follow.lanes = 1;
+      const BasinMap scalar = cell_mapping_basin_map(arc, {}, ctl, o);
+      ASSERT_FALSE(scalar.attractors.empty());
+      for (int lanes : allowed_lane_counts()) {
+        if (lanes == 1) continue;
+        o.follow.lanes = lanes;
+        const BasinMap a = cell_mapping_basin_map(arc, {}, ctl, o);
+        SCOPED_TRACE(to_string(m) + ", samples " + std::to_string(samples) + ", lanes " + std::to_string(lanes));
+        EXPECT_GE(basin_agreement(scalar, a, 1e-6), 0.999);
+        EXPECT_EQ(a.attractors.size(), scalar.attractors.size());
+        long same = 0;
+        for (std::size_t c = 0; c < a.cells.size(); ++c) same += a.cells[c].label == scalar.cells[c].label;
+        EXPECT_GE(static_cast<double>(same), 0.999 * static_cast<double>(a.cells.size()));
       }
     }
   }

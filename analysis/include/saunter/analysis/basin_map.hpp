@@ -94,6 +94,12 @@ class CellFollower {
                   const std::function<void(long, const CellOutcome&)>& done);
   /// One step from s (for cell mapping); a next state that is not a valid start counts as a fall.
   StepResult step(const StateVector& s, long step_index);
+  /// Steps from each start(0 .. count-1) (valid starts) as step() does, calling on_step(i, w, r)
+  /// after its w-th step (w = 1, 2, ...); true steps it again from r.section. On ensemble lanes
+  /// when FollowOptions::lanes allows it (starts interleaved, in no promised order), else one
+  /// start after another. What on_step sees depends only on the start, to the lanes' rounding.
+  void step_all(const std::function<StateVector(long)>& start, long count,
+                const std::function<bool(long i, int w, const StepResult& r)>& on_step);
   /// Newton from s at `period` (reduced to the orbit's minimal period); registers a stable orbit
   /// and returns its id, or 0 if Newton fails or the orbit is unstable.
   int polish(const StateVector& s, int period);
