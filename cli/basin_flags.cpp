@@ -29,8 +29,8 @@ void BasinFlags::add_to(CLI::App& app, app::BasinMethodSettings& m, std::string&
       ->capture_default_str();
   app.add_option("--max-period", m.follow.max_period, "longest gait period detected by recurrence")->capture_default_str();
   app.add_option("--lanes", m.follow.lanes,
-                 "walkers stepped together on SIMD lanes, in direct maps and cell mappings (0: auto, 1: one at a "
-                 "time, the scalar reference; passive arc-foot maps only)")
+                 "walkers stepped together on SIMD lanes, in direct maps and cell mappings (0: auto, the widest "
+                 "that pays here; 1: one at a time, the scalar reference; passive arc-foot maps only)")
       ->capture_default_str();
   app.add_option("--samples", m.samples, "gcm: sample points per axis and cell")->capture_default_str();
   app.add_option("--outside-steps", m.outside_steps, "cell mapping: steps an image outside the grid is followed")

@@ -60,11 +60,11 @@ struct FollowOptions {
   double convergence_tol = 1e-6; ///< max-norm distance to an orbit point that counts as converged, in (0, 1)
   int max_period = 8;            ///< longest period detected by recurrence, in [1, 64]
   NewtonOptions newton;          ///< polishing of a recurrence (its period is set per recurrence)
-  /// Walkers stepped together on SIMD lanes (sim/ensemble_step_map.hpp): 0 = auto (the widest
-  /// that pays on this processor), 1 = one at a time on StepMap (the reference), else one of
+  /// Walkers stepped together on SIMD lanes (sim/ensemble_step_map.hpp): 0 = auto (the default:
+  /// the widest that pays on this processor), 1 = one at a time on StepMap (the reference), else one of
   /// allowed_lane_counts(). Only passive arc-foot maps use lanes; others run one at a time.
   /// Labels agree with lanes = 1 on >= 99.9% of cells (a walk's rounding differs by ~1e-12).
-  int lanes = 1;
+  int lanes = 0;
   /// Throws std::invalid_argument whose message starts with the field name.
   void validate() const;
   /// Tolerance under which two polished orbits are one attractor: max(convergence_tol, 1e-8).
