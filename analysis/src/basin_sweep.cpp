@@ -158,16 +158,9 @@ std::vector<SlopeBasins> basin_sweep(const ModelPtr& model, const IntegratorOpti
   };
   // Only the gatherer knows which slopes a checkpoint holds, so a slope travels as its grid index.
   RemoteItems remote;
-  remote.task = [&](long i) {
-    SectionWriter t("BSTK");
-    t.pod(static_cast<std::int64_t>(todo[static_cast<std::size_t>(i)]));
-    return section_bytes(t);
-  };
+  remote.task = id_task("BSTK", [&](long i) { return todo[static_cast<std::size_t>(i)]; });
   remote.run = [&](const std::string& task, int) {
-    SectionReader t = read_section_bytes(task, "BSTK");
-    const long i = t.pod<std::int64_t>();
-    t.finish();
-    if (i < 0 || i >= opt.slope_count) t.corrupt("slope out of range");
+    const long i = read_id_task(task, "BSTK", opt.slope_count, "slope");
     std::optional<SlopeBasins> s = one(i, nullptr);  // another process runs its slope to the end
     if (!s) throw std::logic_error("basin_sweep: a map without a stop flag did not finish");
     SectionWriter res("BSRS");

@@ -246,16 +246,9 @@ std::vector<SlopeComparison> compare_controllers(const ModelPtr& model, const In
   };
   // Only the gatherer knows which slopes a checkpoint holds, so a slope travels as its grid index.
   RemoteItems remote;
-  remote.task = [&](long i) {
-    SectionWriter t("CTSK");
-    t.pod(static_cast<std::int32_t>(todo[static_cast<std::size_t>(i)]));
-    return section_bytes(t);
-  };
+  remote.task = id_task("CTSK", [&](long i) { return todo[static_cast<std::size_t>(i)]; });
   remote.run = [&](const std::string& task, int) {
-    SectionReader t = read_section_bytes(task, "CTSK");
-    const int k = t.pod<std::int32_t>();
-    t.finish();
-    if (k < 0 || k >= opt.slopes) t.corrupt("slope out of range");
+    const int k = static_cast<int>(read_id_task(task, "CTSK", opt.slopes, "slope"));
     SectionWriter res("CRES");
     detail::put(res, compare_at_slope(model, iopt, opt, k, basin_threads, row_done));
     return section_bytes(res);

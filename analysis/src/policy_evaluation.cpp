@@ -195,16 +195,9 @@ EvaluationReport evaluate(const EvaluationSet& set, const Controller& prototype,
   };
   // Every process builds the same set, so a case travels as its index.
   RemoteItems remote;
-  remote.task = [](long i) {
-    SectionWriter t("ETSK");
-    t.pod(static_cast<std::int64_t>(i));
-    return section_bytes(t);
-  };
+  remote.task = id_task("ETSK", [](long i) { return i; });
   remote.run = [&](const std::string& task, int worker) {
-    SectionReader t = read_section_bytes(task, "ETSK");
-    const long i = t.pod<std::int64_t>();
-    t.finish();
-    if (i < 0 || i >= n) t.corrupt("case out of range");
+    const long i = read_id_task(task, "ETSK", n, "case");
     SectionWriter res("ERES");
     detail::put(res, one_case(i, worker));
     return section_bytes(res);

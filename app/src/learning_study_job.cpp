@@ -247,16 +247,9 @@ LearningStudyResult run_learning_study(const LearningStudyOptions& o, const RunC
   };
   std::mutex mu;  // keep() runs for a local run and for one from another rank at the same time
   RemoteItems remote;
-  remote.task = [&](long i) {
-    SectionWriter t("LTSK");
-    t.pod(static_cast<std::int64_t>(todo[static_cast<std::size_t>(i)]));
-    return section_bytes(t);
-  };
+  remote.task = id_task("LTSK", [&](long i) { return todo[static_cast<std::size_t>(i)]; });
   remote.run = [&](const std::string& task, int) {
-    SectionReader t = read_section_bytes(task, "LTSK");
-    const auto k = t.pod<std::int64_t>();
-    t.finish();
-    if (k < 0 || k >= static_cast<std::int64_t>(plan.size())) t.corrupt("run out of range");
+    const long k = read_id_task(task, "LTSK", static_cast<long>(plan.size()), "run");
     const auto out = train(static_cast<std::size_t>(k));
     SectionWriter res("LRES");
     res.flag(out.has_value());

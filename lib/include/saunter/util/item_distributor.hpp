@@ -10,6 +10,7 @@
 /// every result through the loop's usual commit path. The others only run what they are sent.
 #include <functional>
 #include <string>
+#include <string_view>
 
 #include "saunter/util/parallel.hpp"
 
@@ -44,6 +45,14 @@ class ItemDistributor {
   virtual long run(long count, const ParallelOptions& opt, const std::function<void(long item, int worker)>& body,
                    const RemoteItems& remote) = 0;
 };
+
+/// The task of a loop whose item i stands for id `id_of(i)` of a set every process knows (a grid
+/// slope, a run of a study) while only the gatherer knows which ids are left (it read the
+/// checkpoint): the id itself, in a codec section tagged `tag` (4 characters).
+std::function<std::string(long item)> id_task(std::string tag, std::function<long(long item)> id_of);
+/// The id of a task made by id_task; throws std::invalid_argument (the section is corrupt) unless it
+/// is in [0, id_count). `what` names the ids in that message ("slope", "run").
+long read_id_task(const std::string& task, std::string_view tag, long id_count, std::string_view what);
 
 /// parallel_for(count, opt, body), with the items shared over the processes of `distributor` if it
 /// is set. Every process must call it for the same loops in the same order (with an empty loop too).
