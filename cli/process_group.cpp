@@ -12,6 +12,7 @@ namespace {
 
 ItemDistributor* g_distributor = nullptr;
 
+#ifdef SAUNTER_HAVE_MPI
 // The last non-empty line of what a rank would have printed on stderr.
 std::string last_line(const std::string& text) {
   std::istringstream in(text);
@@ -21,6 +22,7 @@ std::string last_line(const std::string& text) {
   const std::string prefix = "saunter: ";
   return last.rfind(prefix, 0) == 0 ? last.substr(prefix.size()) : last;
 }
+#endif
 
 }  // namespace
 
