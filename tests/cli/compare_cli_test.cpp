@@ -18,7 +18,8 @@ using test::slurp;
 using CompareCli = test::Cli;
 
 TEST_F(CompareCli, CtrlCKeepsTheFinishedSlopesAndResumeCompletesThemIdentically) {
-  const std::string args = "compare --slopes 8 --basin-cells 12 --walk-steps 60 --effort-starts 4 --threads 1";
+  // Small enough for the sanitizer builds: 5 slopes, each a few tenths of a second in Release.
+  const std::string args = "compare --slopes 5 --basin-cells 8 --walk-steps 30 --effort-starts 2 --threads 1";
   const CliRun ref = run(args + " --out ref.csv");
   ASSERT_EQ(ref.code, 0) << ref.err;
 
@@ -38,20 +39,20 @@ TEST_F(CompareCli, CtrlCKeepsTheFinishedSlopesAndResumeCompletesThemIdentically)
   CliRun r = run(args + " --out c.csv");
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find("--resume"), std::string::npos) << r.err;
-  r = run("compare --slopes 8 --basin-cells 12 --walk-steps 61 --effort-starts 4 --out c.csv --resume");
+  r = run("compare --slopes 5 --basin-cells 8 --walk-steps 31 --effort-starts 2 --out c.csv --resume");
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_NE(r.err.find("walk_steps"), std::string::npos) << r.err;
   EXPECT_EQ(slurp(partial), kept);
 
   // Resumed on another thread count: the same file as the run that never stopped.
-  r = run("compare --slopes 8 --basin-cells 12 --walk-steps 60 --effort-starts 4 --threads 2 --out c.csv --resume");
+  r = run("compare --slopes 5 --basin-cells 8 --walk-steps 30 --effort-starts 2 --threads 2 --out c.csv --resume");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(slurp(dir_ / "c.csv"), slurp(dir_ / "ref.csv"));
   EXPECT_FALSE(fs::exists(partial));
   const auto meta = nlohmann::json::parse(slurp(dir_ / "c.meta.json"));
   EXPECT_GE(meta["resumed_slopes"].get<long>(), 1);
-  EXPECT_LT(meta["resumed_slopes"].get<long>(), 8);
+  EXPECT_LT(meta["resumed_slopes"].get<long>(), 5);
 }
 
 TEST_F(CompareCli, ARefusedControllerLeavesNoFile) {
