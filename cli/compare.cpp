@@ -33,7 +33,7 @@ Command add_compare(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--perturbation", c.perturbation, "relative perturbation of those starts per coordinate")
       ->capture_default_str();
-  app.add_option("--threads", f->threads, "threads: slopes at a time, or the basin slice's cells when there are fewer slopes (0: all cores)")->capture_default_str();
+  app.add_option("--threads", f->threads, "threads: slopes at a time, or a lone slope's basin slice (0: all cores)")->capture_default_str();
   app.add_option("--seed", c.seed, "seed of the fixed-point searches")->capture_default_str();
   app.add_option("--out", f->o.out, "CSV, one row per controller and slope")->capture_default_str();
   app.add_flag("--resume", f->resume, "continue an interrupted run from <out>.partial (same arguments)");

@@ -118,10 +118,14 @@ int CellFollower::polish(const StateVector& s, int period) {
 
 StepResult CellFollower::step(const StateVector& s, long step_index) {  // cell mapping
   StepResult r = map_.step(s, slope_, *ctl_, step_index);
+  end_outside_starts(r);
+  return r;
+}
+
+void CellFollower::end_outside_starts(StepResult& r) const {
   if (r.walked() && map_.model().invalid_start(r.section, slope_))
     // The orbit left the admissible starts (the convention of periodic_map).
     r.reason = r.section.allFinite() ? FallReason::walked_backward : FallReason::non_finite;
-  return r;
 }
 
 void CellFollower::step_all(const std::function<StateVector(long)>& start, long count,
@@ -129,7 +133,7 @@ void CellFollower::step_all(const std::function<StateVector(long)>& start, long 
   if (!ensemble_) {
     for (long i = 0; i < count; ++i) {
       StepResult r = step(start(i), 0);
-      for (int w = 1; on_step(i, w, r); ++w) r = step(r.section, w);
+      for (int w = 1; on_step(i, w, r) && r.walked(); ++w) r = step(r.section, w);
     }
     return;
   }
@@ -146,8 +150,7 @@ void CellFollower::step_all(const std::function<StateVector(long)>& start, long 
       },
       [&](int lane, const StepResult& lane_result) {
         StepResult r = lane_result;
-        if (r.walked() && map_.model().invalid_start(r.section, slope_))
-          r.reason = r.section.allFinite() ? FallReason::walked_backward : FallReason::non_finite;  // as step()
+        end_outside_starts(r);
         const int w = ++steps[static_cast<std::size_t>(lane)];
         return on_step(job_[static_cast<std::size_t>(lane)], w, r) && r.walked();
       });

@@ -117,9 +117,8 @@ std::vector<SlopeBasins> basin_sweep(const ModelPtr& model, const IntegratorOpti
     if (!done.count(i)) todo.push_back(i);
   const long n = static_cast<long>(todo.size());
   const ParallelOptions popt{opt.threads, hooks.stop};
-  // With a slope per thread each map runs on one thread; with fewer slopes than threads, each map
-  // takes them all. A map does not depend on its thread count, so neither does the sweep.
-  const int map_threads = n >= workers(popt, n) && workers(popt, n) > 1 ? 1 : opt.threads;
+  // A map does not depend on its thread count, so neither does the sweep.
+  const int map_threads = inner_threads(popt, n);
   std::mutex mu;
   auto cells_done = [&](long c) {
     if (!hooks.on_cells) return;

@@ -413,9 +413,9 @@ BasinMap cell_mapping_basin_map(const ModelPtr& model, const IntegratorOptions& 
       [&](long row, int worker) {
         CellFollower& f = mappers.get(worker);
         f.restart(unused);  // fresh controllers: a row's images depend on nothing mapped before
-        // The row's points to map: each cell's centre, or its samples (the centre among them for
-        // an odd count), as (cell, whether it is the centre, the point). Invalid starts map to
-        // the invalid sink at once.
+        // The row's points to map: each cell's centre, and for the gcm its samples (the centre
+        // among them for an odd count). A cell whose centre is not a valid start goes to the
+        // invalid sink at once; so does any other point that is not.
         struct Point {
           long cell;
           bool centre, sample;  // the cell's image; one of its gcm samples (a sampled centre is both)
@@ -491,6 +491,9 @@ BasinMap cell_mapping_basin_map(const ModelPtr& model, const IntegratorOptions& 
           counts.clear();
           reasons.clear();
         }
+        // In cell order, as the Markov chain's analysis always received them (the cells whose
+        // centre is invalid went in first, above).
+        std::stable_sort(local.begin(), local.end(), [](const Transition& a, const Transition& b) { return a.from < b.from; });
         std::lock_guard<std::mutex> lock(mu);
         if (gcm) row_transitions[static_cast<std::size_t>(row)] = std::move(local);
         m.row_done[static_cast<std::size_t>(row)] = 1;

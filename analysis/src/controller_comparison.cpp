@@ -97,116 +97,114 @@ SlopeComparison compare_at_slope(const ModelPtr& model, const IntegratorOptions&
   const auto params = model->parameters_json();
   if (params.contains("m1") && params.contains("m2")) total_mass = 2 * params["m1"].get<double>() + params["m2"].get<double>();
   const double g = params.contains("g") ? params["g"].get<double>() : 1.0;
-  {
-    const double slope = comparison_slope(opt, k);
-    out.slope = slope;
-    const auto passive = passive_gait(model, slope, iopt, opt.seed);
-    // The same perturbed starts for every controller at this slope.
-    const std::vector<StateVector> starts =
-        passive && opt.effort_starts > 0
-            ? perturbed_starts(*model, passive->state, slope, opt.effort_starts, opt.perturbation, opt.seed,
-                               static_cast<std::uint64_t>(k))
-            : std::vector<StateVector>{};
-    for (const std::string& spec : opt.controllers) {
-      ComparisonRow row;
-      row.controller = spec;
-      row.slope = slope;
-      std::unique_ptr<Controller> ctl;
-      try {
-        ctl = make_closed_loop(spec, model, iopt, slope);
-      } catch (const std::invalid_argument& e) {
-        // energy-best without a reference gait at this slope is a result of the comparison.
-        if (spec.rfind("energy-best", 0) != 0) throw;
-        row.status = e.what();
-        row.assessment = "n/a";
-        rows.push_back(row);
-        if (on_row) on_row();
-        continue;
-      }
-      row.resolved = ctl->name();
-      row.status = "ok";
-      StepMap map(model, iopt);
-      SearchOptions so;
-      so.seed = opt.seed;
-      std::vector<FixedPoint> gaits = search_fixed_points(map, slope, *ctl, so);
-      // Newton from the passive gait too: closed loops that keep it (energy shaping about it) can
-      // have a slow direction that makes the search's residual flat.
-      if (passive) {
-        FixedPoint fp = find_fixed_point(map, passive->state, slope, *ctl);
-        if (fp.converged()) gaits.push_back(std::move(fp));
-      }
-      std::sort(gaits.begin(), gaits.end(), [](const FixedPoint& x, const FixedPoint& y) {
-        return x.floquet.spectral_radius < y.floquet.spectral_radius;
-      });
-      if (!gaits.empty()) {
-        const FixedPoint& fp = gaits.front();
-        row.gait = true;
-        row.stable = fp.floquet.stable;
-        row.spectral_radius = fp.floquet.spectral_radius;
-        row.gait_state = fp.state;
-        row.gait_period = fp.gait_period;
-        const StepResult on = map.step(fp.state, slope, *ctl);
-        row.step_length = on.step_length;
-        row.gait_u_rms = std::sqrt(on.effort / on.duration);
-        row.gait_cost_of_transport = std::abs(on.work) / (total_mass * g * on.step_length);
-      }
-      Effort effort;
-      for (const auto& [name, steps, outcome] : {std::tuple{"a", &row.steps_a, &row.outcome_a}, std::tuple{"b", &row.steps_b, &row.outcome_b}}) {
-        StateVector s0 = d == 3 ? find_table3_state(name)->section : StateVector();
-        if (d != 3) {
-          *outcome = "n/a";
-          continue;
-        }
-        *outcome = walk_outcome(map, s0, slope, *ctl, opt.walk_steps, opt.convergence_tol, *steps, effort);
-      }
-      for (const StateVector& s0 : starts) {
-        const auto c = ctl->clone();
-        WalkOptions w;
-        w.steps = opt.walk_steps;
-        const WalkResult r = walk(map, s0, slope, *c, w);
-        effort.add(r);
-        if (!r.fell()) ++row.starts_walked;
-      }
-      row.walk_steps_walked = effort.steps;
-      if (effort.steps > 0) {
-        row.walk_u_rms = std::sqrt(effort.effort / effort.duration);
-        row.walk_cost_of_transport = effort.abs_work / (total_mass * g * effort.distance);
-      }
-      if (opt.basin_cells > 0 && passive && row.gait && row.stable) {
-        DirectBasinOptions bo;
-        bo.slope = slope;
-        bo.grid.base = passive->state;
-        for (int c = 0; c < std::min(2, d); ++c) {
-          BasinAxis ax;
-          ax.coordinate = c;
-          const double v = passive->state[c], half = 0.4 * std::max(std::abs(v), 1e-3);
-          ax.lo = v - half, ax.hi = v + half, ax.cells = opt.basin_cells;
-          bo.grid.axes.push_back(ax);
-        }
-        bo.follow.max_steps = opt.basin_steps;
-        bo.follow.convergence_tol = opt.convergence_tol;
-        bo.threads = basin_threads;
-        const BasinMap bm = direct_basin_map(model, iopt, *ctl, bo);
-        // The share of cells converging to the closed loop's own gait.
-        long hits = 0;
-        for (const CellOutcome& c : bm.cells) {
-          if (c.label != CellLabel::converged) continue;
-          const Attractor* a = bm.attractor(c.attractor);
-          if (!a || a->period != 1) continue;
-          if ((a->orbit.front() - row.gait_state).cwiseAbs().maxCoeff() < 1e-5) ++hits;
-        }
-        row.basin_fraction = static_cast<double>(hits) / static_cast<double>(bm.cells.size());
-      }
-      const bool falls_ab = row.outcome_a != "converged" && row.outcome_a != "walking" && row.outcome_a != "n/a" &&
-                            row.outcome_b != "converged" && row.outcome_b != "walking" && row.outcome_b != "n/a";
-      row.assessment = !row.gait               ? "no gait"
-                       : !row.stable           ? "unstable"
-                       : row.basin_fraction == 0 ? "stable, empty basin"
-                       : falls_ab              ? "stable, falls from a and b"
-                                               : "stable";
+  const double slope = comparison_slope(opt, k);
+  out.slope = slope;
+  const auto passive = passive_gait(model, slope, iopt, opt.seed);
+  // The same perturbed starts for every controller at this slope.
+  const std::vector<StateVector> starts =
+      passive && opt.effort_starts > 0
+          ? perturbed_starts(*model, passive->state, slope, opt.effort_starts, opt.perturbation, opt.seed,
+                             static_cast<std::uint64_t>(k))
+          : std::vector<StateVector>{};
+  for (const std::string& spec : opt.controllers) {
+    ComparisonRow row;
+    row.controller = spec;
+    row.slope = slope;
+    std::unique_ptr<Controller> ctl;
+    try {
+      ctl = make_closed_loop(spec, model, iopt, slope);
+    } catch (const std::invalid_argument& e) {
+      // energy-best without a reference gait at this slope is a result of the comparison.
+      if (spec.rfind("energy-best", 0) != 0) throw;
+      row.status = e.what();
+      row.assessment = "n/a";
       rows.push_back(row);
       if (on_row) on_row();
+      continue;
     }
+    row.resolved = ctl->name();
+    row.status = "ok";
+    StepMap map(model, iopt);
+    SearchOptions so;
+    so.seed = opt.seed;
+    std::vector<FixedPoint> gaits = search_fixed_points(map, slope, *ctl, so);
+    // Newton from the passive gait too: closed loops that keep it (energy shaping about it) can
+    // have a slow direction that makes the search's residual flat.
+    if (passive) {
+      FixedPoint fp = find_fixed_point(map, passive->state, slope, *ctl);
+      if (fp.converged()) gaits.push_back(std::move(fp));
+    }
+    std::sort(gaits.begin(), gaits.end(), [](const FixedPoint& x, const FixedPoint& y) {
+      return x.floquet.spectral_radius < y.floquet.spectral_radius;
+    });
+    if (!gaits.empty()) {
+      const FixedPoint& fp = gaits.front();
+      row.gait = true;
+      row.stable = fp.floquet.stable;
+      row.spectral_radius = fp.floquet.spectral_radius;
+      row.gait_state = fp.state;
+      row.gait_period = fp.gait_period;
+      const StepResult on = map.step(fp.state, slope, *ctl);
+      row.step_length = on.step_length;
+      row.gait_u_rms = std::sqrt(on.effort / on.duration);
+      row.gait_cost_of_transport = std::abs(on.work) / (total_mass * g * on.step_length);
+    }
+    Effort effort;
+    for (const auto& [name, steps, outcome] : {std::tuple{"a", &row.steps_a, &row.outcome_a}, std::tuple{"b", &row.steps_b, &row.outcome_b}}) {
+      StateVector s0 = d == 3 ? find_table3_state(name)->section : StateVector();
+      if (d != 3) {
+        *outcome = "n/a";
+        continue;
+      }
+      *outcome = walk_outcome(map, s0, slope, *ctl, opt.walk_steps, opt.convergence_tol, *steps, effort);
+    }
+    for (const StateVector& s0 : starts) {
+      const auto c = ctl->clone();
+      WalkOptions w;
+      w.steps = opt.walk_steps;
+      const WalkResult r = walk(map, s0, slope, *c, w);
+      effort.add(r);
+      if (!r.fell()) ++row.starts_walked;
+    }
+    row.walk_steps_walked = effort.steps;
+    if (effort.steps > 0) {
+      row.walk_u_rms = std::sqrt(effort.effort / effort.duration);
+      row.walk_cost_of_transport = effort.abs_work / (total_mass * g * effort.distance);
+    }
+    if (opt.basin_cells > 0 && passive && row.gait && row.stable) {
+      DirectBasinOptions bo;
+      bo.slope = slope;
+      bo.grid.base = passive->state;
+      for (int c = 0; c < std::min(2, d); ++c) {
+        BasinAxis ax;
+        ax.coordinate = c;
+        const double v = passive->state[c], half = 0.4 * std::max(std::abs(v), 1e-3);
+        ax.lo = v - half, ax.hi = v + half, ax.cells = opt.basin_cells;
+        bo.grid.axes.push_back(ax);
+      }
+      bo.follow.max_steps = opt.basin_steps;
+      bo.follow.convergence_tol = opt.convergence_tol;
+      bo.threads = basin_threads;
+      const BasinMap bm = direct_basin_map(model, iopt, *ctl, bo);
+      // The share of cells converging to the closed loop's own gait.
+      long hits = 0;
+      for (const CellOutcome& c : bm.cells) {
+        if (c.label != CellLabel::converged) continue;
+        const Attractor* a = bm.attractor(c.attractor);
+        if (!a || a->period != 1) continue;
+        if ((a->orbit.front() - row.gait_state).cwiseAbs().maxCoeff() < 1e-5) ++hits;
+      }
+      row.basin_fraction = static_cast<double>(hits) / static_cast<double>(bm.cells.size());
+    }
+    const bool falls_ab = row.outcome_a != "converged" && row.outcome_a != "walking" && row.outcome_a != "n/a" &&
+                          row.outcome_b != "converged" && row.outcome_b != "walking" && row.outcome_b != "n/a";
+    row.assessment = !row.gait               ? "no gait"
+                     : !row.stable           ? "unstable"
+                     : row.basin_fraction == 0 ? "stable, empty basin"
+                     : falls_ab              ? "stable, falls from a and b"
+                                             : "stable";
+    rows.push_back(row);
+    if (on_row) on_row();
   }
   return out;
 }
@@ -227,9 +225,8 @@ std::vector<SlopeComparison> compare_controllers(const ModelPtr& model, const In
     if (!done[static_cast<std::size_t>(k)]) todo.push_back(k);
   const long n = static_cast<long>(todo.size());
   const ParallelOptions popt{opt.threads, hooks.stop};
-  // With a slope per thread the slices' maps run on one thread each; with fewer slopes than
-  // threads, each map takes them all. Maps do not depend on their thread count.
-  const int basin_threads = n >= workers(popt, n) && workers(popt, n) > 1 ? 1 : opt.threads;
+  // Maps do not depend on their thread count, so neither do the rows.
+  const int basin_threads = inner_threads(popt, n);
   std::mutex mu;
   auto row_done = [&] {
     if (!hooks.on_row) return;
@@ -241,16 +238,14 @@ std::vector<SlopeComparison> compare_controllers(const ModelPtr& model, const In
     if (hooks.on_slope_done) hooks.on_slope_done(c);
     done[static_cast<std::size_t>(c.index)] = std::move(c);
   };
-  auto one = [&](long i) {
-    return compare_at_slope(model, iopt, opt, todo[static_cast<std::size_t>(i)], basin_threads, row_done);
-  };
+  auto at = [&](int k) { return compare_at_slope(model, iopt, opt, k, basin_threads, row_done); };
   // Only the gatherer knows which slopes a checkpoint holds, so a slope travels as its grid index.
   RemoteItems remote;
   remote.task = id_task("CTSK", [&](long i) { return todo[static_cast<std::size_t>(i)]; });
   remote.run = [&](const std::string& task, int) {
     const int k = static_cast<int>(read_id_task(task, "CTSK", opt.slopes, "slope"));
     SectionWriter res("CRES");
-    detail::put(res, compare_at_slope(model, iopt, opt, k, basin_threads, row_done));
+    detail::put(res, at(k));
     return section_bytes(res);
   };
   remote.accept = [&](long i, const std::string& result) {
@@ -262,7 +257,7 @@ std::vector<SlopeComparison> compare_controllers(const ModelPtr& model, const In
     for (long r = 0; r < rows; ++r) row_done();
     commit(std::move(c));
   };
-  distributed_for(n, popt, hooks.distributor, [&](long i, int) { commit(one(i)); }, remote);
+  distributed_for(n, popt, hooks.distributor, [&](long i, int) { commit(at(todo[static_cast<std::size_t>(i)])); }, remote);
   std::vector<SlopeComparison> out;
   for (auto& c : done)
     if (c) out.push_back(std::move(*c));
@@ -281,7 +276,7 @@ std::vector<ComparisonRow> compare_controllers(const ModelPtr& model, const Inte
 
 nlohmann::json comparison_parameters(const WalkerModel& model, const IntegratorOptions& iopt,
                                      const ComparisonOptions& opt) {
-  PassiveController passive;
+  PassiveController passive;  // run_identity's one controller; the compared ones are "controllers"
   nlohmann::json j = run_identity(model, passive, iopt);
   j["controllers"] = opt.controllers;
   j["slope_min"] = opt.slope_min;

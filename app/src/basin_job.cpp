@@ -178,13 +178,8 @@ BasinResult run_basin(const BasinOptions& o, const RunContext& ctx) {
     const long to_map = direct ? r.grid.cell_count() : r.mapped_grid.cell_count();
     ScopedProgress progress(ctx.progress, to_map, "cells", cells_done);
     if (direct) {
-      nlohmann::json pmeta;
-      pmeta["parameters"] = params;
-      pmeta["command_line"] = ctx.command_line;
-      pmeta["version"] = saunter_version();
-      pmeta["out"] = o.out;
       std::optional<analysis::BasinCheckpoint> checkpoint;
-      if (ctx.writes()) checkpoint.emplace(o.out, *r.model, pmeta, finished);
+      if (ctx.writes()) checkpoint.emplace(o.out, *r.model, run->description(params), finished);
       analysis::BasinHooks hooks;
       hooks.stop = ctx.stop;
       hooks.on_row_done = [&](long row, const std::vector<analysis::CellOutcome>& cells) {

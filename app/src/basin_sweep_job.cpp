@@ -74,13 +74,8 @@ BasinSweepResult run_basin_sweep(const BasinSweepJobOptions& o, const RunContext
                         : opt.grid.dim() == 2 ? "area of the 2-D slice"
                                               : "length of the 1-D grid";
   {
-    nlohmann::json pmeta;
-    pmeta["parameters"] = params;
-    pmeta["command_line"] = ctx.command_line;
-    pmeta["version"] = saunter_version();
-    pmeta["out"] = o.out;
     std::optional<analysis::BasinSweepCheckpoint> checkpoint;
-    if (ctx.writes()) checkpoint.emplace(o.out, *r.model, pmeta, finished);
+    if (ctx.writes()) checkpoint.emplace(o.out, *r.model, run.description(params), finished);
     const long cells = opt.cells_per_map(*r.model);
     ScopedProgress progress(ctx.progress, cells * opt.slope_count, "cells", cells * r.resumed_slopes);
     analysis::BasinSweepHooks hooks;

@@ -113,14 +113,9 @@ BifurcationResult run_bifurcation(const BifurcationOptions& o, const RunContext&
   meta["gait_source"] = r.gait_source.source;
   meta["resumed_slopes"] = r.resumed_slopes;
 
-  nlohmann::json pmeta;
-  pmeta["parameters"] = r.parameters;
-  pmeta["command_line"] = ctx.command_line;
-  pmeta["version"] = saunter_version();
-  pmeta["out"] = o.out;
   {
     std::optional<OrbitCheckpoint> checkpoint;
-    if (ctx.writes()) checkpoint.emplace(o.out, *r.model, pmeta, finished);
+    if (ctx.writes()) checkpoint.emplace(o.out, *r.model, run.description(r.parameters), finished);
     ScopedProgress progress(ctx.progress, opt.slope_count, "slopes", r.resumed_slopes);
     analysis::OrbitDiagramHooks hooks;
     hooks.stop = ctx.stop;

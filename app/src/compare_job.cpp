@@ -64,14 +64,7 @@ CompareResult run_compare(const CompareOptions& o, const RunContext& ctx) {
   std::vector<analysis::SlopeComparison> slopes;
   {
     std::optional<analysis::ComparisonCheckpoint> checkpoint;
-    if (ctx.writes()) {
-      nlohmann::json pmeta;
-      pmeta["parameters"] = params;
-      pmeta["command_line"] = ctx.command_line;
-      pmeta["version"] = saunter_version();
-      pmeta["out"] = o.out;
-      checkpoint.emplace(o.out, pmeta, finished);
-    }
+    if (ctx.writes()) checkpoint.emplace(o.out, run.description(params), finished);
     const long per_slope = static_cast<long>(c.controllers.size());
     ScopedProgress progress(ctx.progress, static_cast<long>(c.slopes) * per_slope, "rows", r.resumed_slopes * per_slope);
     analysis::ComparisonHooks hooks;

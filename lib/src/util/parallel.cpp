@@ -40,6 +40,8 @@ int workers(const ParallelOptions& opt, long count) {
   return static_cast<int>(std::clamp<long>(resolve_threads(opt.threads), 1L, std::max(1L, count)));
 }
 
+int inner_threads(const ParallelOptions& outer, long count) { return workers(outer, count) > 1 ? 1 : outer.threads; }
+
 bool parallel_cancelled() { return tbb::is_current_task_group_canceling(); }
 
 long parallel_for(long count, const ParallelOptions& opt, const std::function<void(long, int)>& body) {

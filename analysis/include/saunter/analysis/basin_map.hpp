@@ -117,6 +117,8 @@ class CellFollower {
   // After step k of w: the label if the walk ends here.
   std::optional<CellOutcome> advance(Walk& w, StepResult r);
   int near_known(const StateVector& s, double* dist = nullptr);
+  // A step whose next state is not a valid start ends there, as a fall (step() and step_all()).
+  void end_outside_starts(StepResult& r) const;
 
   StepMap map_;
   std::unique_ptr<Controller> proto_, ctl_, polish_ctl_;

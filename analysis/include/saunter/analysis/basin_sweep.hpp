@@ -36,7 +36,7 @@ struct BasinSweepOptions {
   long outside_steps = 10;  ///< cell mappings
   int depth = 5;            ///< cell mappings of a slice: see CellMappingOptions::depth
   std::optional<double> depth_span;
-  int threads = 0;          ///< slopes at a time (each map on one thread), or per map with fewer slopes; 0 = all cores
+  int threads = 0;          ///< slopes at a time (each map on one thread), or a lone slope's map; 0 = all cores
   /// Attractors of consecutive slopes are one branch when Newton from the earlier one's orbit at
   /// the later slope lands on the later one; failing that, when they have the same period and
   /// their orbits lie within this max-norm distance of each other. > 0.

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "saunter/app/run_context.hpp"
 
 namespace saunter::app {
@@ -22,11 +24,14 @@ class ResumableRun {
   const std::filesystem::path& checkpoint() const { return checkpoint_; }
   /// "interrupted: <done>, kept in <checkpoint>; to resume, run:\n  <hint>".
   std::string interruption(const std::string& done) const;
+  /// The description a checkpoint keeps beside its rows: the `parameters` a resuming run must
+  /// match, and the command line, version and output that made it.
+  nlohmann::json description(const nlohmann::json& parameters) const;
 
  private:
   bool resuming_;
-  std::filesystem::path checkpoint_;
-  std::string hint_;
+  std::filesystem::path out_, checkpoint_;
+  std::string hint_, command_line_;
 };
 
 }  // namespace saunter::app

@@ -57,6 +57,11 @@ bool parallel_cancelled();
 /// items (and at least 1).
 int workers(const ParallelOptions& opt, long count);
 
+/// The thread budget of a parallel loop inside each item of an outer loop of `count` items (a
+/// slope's basin map inside a sweep over slopes): 1 when the outer loop runs more than one item at
+/// a time, else the outer budget (a lone item, such as the last slope left, takes every thread).
+int inner_threads(const ParallelOptions& outer, long count);
+
 /// One T per worker slot of a loop, made by `make` the first time that worker asks for it (so a
 /// worker that never runs an item builds nothing), then reused for every item the slot runs. Not
 /// thread-safe across slots by design: each slot is only ever used by the worker holding it.
