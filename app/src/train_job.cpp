@@ -29,11 +29,14 @@ void write_learning_curve(const std::string& path, const std::vector<learn::LogR
 }
 
 TrainResult run_train(const TrainOptions& o, const RunContext& ctx) {
+  // Asked first: from here on, the other MPI ranks may wait for rank 0 in the channel (for their
+  // units' state), and must be told if rank 0's job ends before the run.
+  MessageChannel* channel = ctx.distributor ? ctx.distributor->channel() : nullptr;
   const TrainingSpec spec = o.training.resolved();
   check_output_path("out", o.out);
   check_output_path("log", o.log);
   TrainResult r;
-  r.lock_output("out", o.out);
+  if (ctx.writes()) r.lock_output("out", o.out);
   r.options = o;
   r.checkpoint = o.checkpoint.empty() ? o.out + ".ckpt" : o.checkpoint;
   r.resume_hint = ctx.resume_hint;
@@ -42,7 +45,8 @@ TrainResult run_train(const TrainOptions& o, const RunContext& ctx) {
   check_distinct_outputs("out", o.out, "checkpoint", r.checkpoint);
   check_distinct_outputs("log", o.log, "checkpoint", r.checkpoint);
   // A training checkpoint is kept after the run too (a later run extends it with a larger budget).
-  if (ctx.resume) {
+  if (!ctx.writes()) {  // another MPI rank: rank 0 checks the files, and sends the units' state
+  } else if (ctx.resume) {
     ResumableRun(ctx, "out", o.out, r.checkpoint, std::filesystem::exists(r.checkpoint));
   } else if (!o.force) {
     // A trained policy is hours of work: a fresh run never replaces one silently.
@@ -67,9 +71,17 @@ TrainResult run_train(const TrainOptions& o, const RunContext& ctx) {
   learn::Trainer trainer(spec.trainer, [&](int) { return setup.make_env(); });
   const nlohmann::json params = spec.describe();
   trainer.set_identity(params.dump());
-  trainer.set_checkpoint(r.checkpoint);
-  trainer.set_origin(ctx.command_line);
-  if (ctx.resume) trainer.resume(r.checkpoint);
+  if (channel && channel->processes() > 1) {
+    trainer.set_channel(channel, ctx.threads);
+    if (spec.trainer.threaded)
+      ctx.note("saunter: note: across MPI ranks Ape-X runs lock-step (the learner on rank 0, the units on ranks 1-" +
+               std::to_string(channel->processes() - 1) + "), as --lockstep would in one process");
+  }
+  if (ctx.writes()) {
+    trainer.set_checkpoint(r.checkpoint);
+    trainer.set_origin(ctx.command_line);
+    if (ctx.resume) trainer.resume(r.checkpoint);
+  }
   // A resumed run's policy and curve name the command that started the run (so they equal the
   // uninterrupted run's); the curve's meta.json also says which command resumed it.
   const std::string& origin = trainer.origin();
@@ -87,6 +99,7 @@ TrainResult run_train(const TrainOptions& o, const RunContext& ctx) {
     if (o.on_row) o.on_row(row);
   };
   r.result = trainer.run(setup.evaluator(), on_row, ctx.stop);
+  if (!ctx.writes()) return r;  // the other ranks walked units; rank 0 scores and writes
   r.env_steps = trainer.env_steps();
   r.scores = score_training(setup, r.result, trainer.learner().actor());
   r.policy =

@@ -23,6 +23,9 @@ namespace {
 // Tags: a worker thread's request (with the result of its previous item), rank 0's reply (an item,
 // the end of the loop, or the end of the job), a rank's "job over", rank 0's exit code.
 constexpr int kRequest = 11, kReply = 12, kDone = 13, kExit = 14;
+// The message channel's tag; its messages begin with one byte: data, or rank 0's end of the job.
+constexpr int kMessage = 15;
+enum Message : std::uint8_t { kData = 0, kJobOver = 1 };
 enum Status : std::uint8_t { kHello = 0, kResult = 1, kError = 2 };
 enum Reply : std::uint8_t { kTask = 0, kEndLoop = 1, kEndJob = 2 };
 
@@ -70,7 +73,7 @@ void wait_message(int source, int tag, MPI_Status* st) {
   }
 }
 
-std::string receive(const MPI_Status& st) {
+std::string mpi_receive(const MPI_Status& st) {
   int n = 0;
   MPI_Get_count(&st, MPI_BYTE, &n);
   std::string b(static_cast<std::size_t>(n), '\0');
@@ -79,7 +82,7 @@ std::string receive(const MPI_Status& st) {
   return b;
 }
 
-void send(const std::string& b, int dest, int tag) {
+void mpi_send(const std::string& b, int dest, int tag) {
   if (b.size() > static_cast<std::size_t>(INT32_MAX)) throw std::length_error("an MPI message of more than 2 GiB");
   check(MPI_Send(b.data(), static_cast<int>(b.size()), MPI_BYTE, dest, tag, MPI_COMM_WORLD), dest, "sending");
 }
@@ -98,6 +101,8 @@ struct MpiDistributor::State {
   // has ended the job.
   std::mutex mpi;
   bool ended = false;
+  // Whether the job asked for the channel (the other ranks may then wait in it for rank 0).
+  bool channel_used = false;
 };
 
 bool MpiDistributor::launched() {
@@ -152,10 +157,10 @@ long MpiDistributor::run(long count, const ParallelOptions& opt, const std::func
         {
           std::lock_guard<std::mutex> lock(s.mpi);
           if (s.ended) throw JobEnded();
-          send(req.b, 0, kRequest);
+          mpi_send(req.b, 0, kRequest);
           MPI_Status st;
           wait_message(0, kReply, &st);
-          rep = receive(st);
+          rep = mpi_receive(st);
           if (!rep.empty() && static_cast<std::uint8_t>(rep[0]) == kEndJob) s.ended = true;
         }
         In in{rep};
@@ -206,7 +211,7 @@ long MpiDistributor::run(long count, const ParallelOptions& opt, const std::func
         wait_message(MPI_ANY_SOURCE, MPI_ANY_TAG, &st);
         const int r = st.MPI_SOURCE;
         const auto ru = static_cast<std::size_t>(r);
-        const std::string msg = receive(st);
+        const std::string msg = mpi_receive(st);
         In in{msg};
         if (st.MPI_TAG == kDone) {  // its job ended before or in this loop (an error on that rank)
           s.done[ru] = 1;
@@ -255,7 +260,7 @@ long MpiDistributor::run(long count, const ParallelOptions& opt, const std::func
           rep.put(static_cast<std::int64_t>(-1));
           ++ended[ru];
         }
-        send(rep.b, r, kReply);
+        mpi_send(rep.b, r, kReply);
       }
     } catch (...) {
       fail(std::current_exception());
@@ -273,27 +278,74 @@ long MpiDistributor::run(long count, const ParallelOptions& opt, const std::func
   return std::min(next, count);
 }
 
+void MpiDistributor::send(int dest, const std::string& bytes) {
+  std::string m(1, static_cast<char>(kData));
+  m += bytes;
+  mpi_send(m, dest, kMessage);
+}
+
+std::string MpiDistributor::receive(int source) {
+  State& s = *s_;
+  for (;;) {
+    MPI_Status st;
+    wait_message(source, MPI_ANY_TAG, &st);
+    std::string msg = mpi_receive(st);
+    if (st.MPI_TAG == kMessage) {
+      if (msg.empty()) throw std::logic_error("an empty channel message");
+      if (static_cast<std::uint8_t>(msg[0]) == kJobOver) {
+        s.ended = true;
+        throw JobEnded();
+      }
+      return msg.substr(1);
+    }
+    if (s.rank != 0 && st.MPI_TAG == kReply && !msg.empty() && static_cast<std::uint8_t>(msg[0]) == kEndJob) {
+      s.ended = true;
+      throw JobEnded();
+    }
+    if (s.rank == 0 && st.MPI_TAG == kDone) {  // its job ended while rank 0 waits for its messages
+      In in{msg};
+      const auto r = static_cast<std::size_t>(st.MPI_SOURCE);
+      s.done[r] = 1;
+      s.done_code[r] = in.get<std::int32_t>();
+      s.done_message[r] = in.rest();
+      throw LostRank(st.MPI_SOURCE, "its job ended: " + (s.done_message[r].empty() ? std::string("no message")
+                                                                                   : s.done_message[r]));
+    }
+    throw std::logic_error("rank " + std::to_string(st.MPI_SOURCE) + " sent MPI tag " + std::to_string(st.MPI_TAG) +
+                           " where a channel message was expected");
+  }
+}
+
 int MpiDistributor::finish(int exit_code, const std::string& error) {
   State& s = *s_;
   if (s.rank != 0) {
     Out done;
     done.put(static_cast<std::int32_t>(exit_code));
     done.b += error;
-    send(done.b, 0, kDone);
-    MPI_Status st;
-    wait_message(0, kExit, &st);
-    const std::string msg = receive(st);
-    In in{msg};
-    return in.get<std::int32_t>();
+    mpi_send(done.b, 0, kDone);
+    for (;;) {  // rank 0's end-of-job note to the channel may come first: it is for a rank that waits there
+      MPI_Status st;
+      wait_message(0, MPI_ANY_TAG, &st);
+      const std::string msg = mpi_receive(st);
+      if (st.MPI_TAG != kExit) continue;
+      In in{msg};
+      return in.get<std::int32_t>();
+    }
   }
   // Ranks still waiting in a loop rank 0 has left (it failed or was stopped before reaching it)
-  // are told the job is over.
+  // are told the job is over; so are those that may wait for a channel message (a job that uses
+  // the channel, or one that failed before it could: they all begin by waiting for rank 0).
   const auto n = static_cast<std::size_t>(s.size);
+  if (s.channel_used) {
+    const std::string over(1, static_cast<char>(kJobOver));
+    for (std::size_t r = 1; r < n; ++r)
+      if (!s.done[r]) mpi_send(over, static_cast<int>(r), kMessage);
+  }
   for (;;) {
     if (std::count(s.done.begin() + 1, s.done.end(), 1) == static_cast<long>(n) - 1) break;
     MPI_Status st;
     wait_message(MPI_ANY_SOURCE, MPI_ANY_TAG, &st);
-    const std::string msg = receive(st);
+    const std::string msg = mpi_receive(st);
     const auto r = static_cast<std::size_t>(st.MPI_SOURCE);
     if (st.MPI_TAG == kDone) {
       In in{msg};
@@ -304,7 +356,7 @@ int MpiDistributor::finish(int exit_code, const std::string& error) {
       Out rep;
       rep.put(static_cast<std::uint8_t>(kEndJob));
       rep.put(static_cast<std::int64_t>(-1));
-      send(rep.b, st.MPI_SOURCE, kReply);
+      mpi_send(rep.b, st.MPI_SOURCE, kReply);
     }
   }
   // Rank 0's code, unless it succeeded where another rank did not.
@@ -316,8 +368,13 @@ int MpiDistributor::finish(int exit_code, const std::string& error) {
     }
   Out c;
   c.put(static_cast<std::int32_t>(code));
-  for (std::size_t r = 1; r < n; ++r) send(c.b, static_cast<int>(r), kExit);
+  for (std::size_t r = 1; r < n; ++r) mpi_send(c.b, static_cast<int>(r), kExit);
   return code;
+}
+
+MessageChannel* MpiDistributor::channel() {
+  s_->channel_used = true;
+  return this;
 }
 
 std::string MpiDistributor::worker_error() const { return s_->worker_error; }

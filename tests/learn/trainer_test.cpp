@@ -5,6 +5,11 @@
 // actor's outputs on fixed inputs, so nothing depends on the evaluation set) keep each test fast.
 #include <atomic>
 #include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <mutex>
+#include <thread>
+#include <utility>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -20,6 +25,7 @@
 
 #include <gtest/gtest.h>
 
+#include "saunter/util/message_channel.hpp"
 #include "saunter/util/option_error.hpp"
 
 #include "saunter/analysis/fixed_point.hpp"
@@ -312,6 +318,168 @@ TEST(TrainerResume, APeriodicCheckpointResumesLikeTheUninterruptedRun) {
   const TrainingResult rc = c.run(score_by_outputs());
   expect_same_state(a, c);
   expect_same_log(ra.log, rc.log);
+}
+
+// ---- across processes ----------------------------------------------------------------------------
+
+// The processes of a job as threads: an in-process MessageChannel over one queue per (source,
+// destination) pair, so the trainer's protocol runs here (and under the sanitizers) without MPI.
+class Loopback {
+ public:
+  explicit Loopback(int n) : n_(n), queues_(static_cast<std::size_t>(n * n)) {
+    for (auto& q : queues_) q = std::make_unique<Queue>();
+    for (int r = 0; r < n; ++r) ends_.push_back(std::make_unique<End>(this, r));
+  }
+  MessageChannel* end(int rank) { return ends_[static_cast<std::size_t>(rank)].get(); }
+
+ private:
+  struct Queue {
+    std::mutex m;
+    std::condition_variable cv;
+    std::deque<std::string> q;
+  };
+  Queue& queue(int from, int to) { return *queues_[static_cast<std::size_t>(from * n_ + to)]; }
+  class End final : public MessageChannel {
+   public:
+    End(Loopback* l, int rank) : l_(l), rank_(rank) {}
+    int rank() const override { return rank_; }
+    int processes() const override { return l_->n_; }
+    void send(int dest, const std::string& bytes) override {
+      Queue& q = l_->queue(rank_, dest);
+      {
+        std::lock_guard lk(q.m);
+        q.q.push_back(bytes);
+      }
+      q.cv.notify_all();
+    }
+    std::string receive(int source) override {
+      Queue& q = l_->queue(source, rank_);
+      std::unique_lock lk(q.m);
+      q.cv.wait(lk, [&] { return !q.q.empty(); });
+      std::string b = std::move(q.q.front());
+      q.q.pop_front();
+      return b;
+    }
+
+   private:
+    Loopback* l_;
+    int rank_;
+  };
+  int n_;
+  std::vector<std::unique_ptr<Queue>> queues_;
+  std::vector<std::unique_ptr<End>> ends_;
+};
+
+// Runs `opt` shared over n processes (threads here); returns process 0's trainer and result.
+// `prepare` sets up process 0's trainer (checkpoint, resume) before the run.
+std::pair<std::unique_ptr<Trainer>, TrainingResult> run_shared(const TrainerOptions& opt, int n, int unit_threads,
+                                                                const std::function<void(Trainer&)>& prepare = {},
+                                                                const std::function<void(const LogRow&)>& on_row = {}) {
+  anchors();  // built once, before the threads
+  Loopback net(n);
+  std::vector<std::thread> others;
+  std::vector<std::string> errors(static_cast<std::size_t>(n));
+  for (int r = 1; r < n; ++r)
+    others.emplace_back([&, r] {
+      try {
+        Trainer t(opt, env_factory());
+        t.set_channel(net.end(r), unit_threads);
+        const TrainingResult none = t.run(score_by_outputs());
+        EXPECT_TRUE(none.log.empty());  // the log is process 0's
+      } catch (const std::exception& e) {
+        errors[static_cast<std::size_t>(r)] = e.what();
+      }
+    });
+  auto lead = std::make_unique<Trainer>(opt, env_factory());
+  lead->set_channel(net.end(0), unit_threads);
+  if (prepare) prepare(*lead);
+  TrainingResult res = lead->run(score_by_outputs(), on_row);
+  for (auto& t : others) t.join();
+  for (const auto& e : errors) EXPECT_EQ(e, "");
+  return {std::move(lead), std::move(res)};
+}
+
+TEST(TrainerShared, EqualsTheLockstepRunOnAnyProcessCount) {
+  const TrainerOptions opt = apex_options(200);
+  Trainer plain(opt, env_factory());
+  const TrainingResult rp = plain.run(score_by_outputs());
+  for (const int n : {2, 3, 5, 6}) {  // 6: one process without a unit
+    for (const int threads : {1, 2}) {
+      SCOPED_TRACE("processes " + std::to_string(n) + ", unit threads " + std::to_string(threads));
+      auto [t, r] = run_shared(opt, n, threads);
+      expect_same_state(*t, plain);
+      expect_same_log(r.log, rp.log);
+      EXPECT_TRUE(same_bits(r.best_actor.parameters(), rp.best_actor.parameters()));
+      EXPECT_EQ(r.stop_reason, rp.stop_reason);
+    }
+  }
+  EXPECT_EQ(Trainer::unit_owner(0, 1), 0);
+  EXPECT_EQ(Trainer::unit_owner(3, 3), 2);
+  EXPECT_EQ(Trainer::unit_owner(4, 3), 1);
+}
+
+TEST(TrainerShared, ItsCheckpointsResumeInOneProcessAndOnAnotherCount) {
+  // A periodic checkpoint of a run on 3 processes holds the units' state fetched from the others:
+  // resumed in one process, or on 2, it ends as the uninterrupted run.
+  TrainerOptions opt = apex_options(200);
+  opt.checkpoint_every = 50;
+  const std::string identity = "trainer-test shared";
+  TempFile ckpt("shared.ckpt"), kept("shared_at_100.ckpt");
+  auto [a, ra] = run_shared(
+      opt, 3, 1,
+      [&](Trainer& t) {
+        t.set_identity(identity);
+        t.set_checkpoint(ckpt.path);
+      },
+      [&](const LogRow& row) {
+        if (row.updates == 150) fs::copy_file(ckpt.path, kept.path);
+      });
+  ASSERT_TRUE(fs::exists(kept.path));
+  TrainerOptions plain_opt = opt;
+  plain_opt.checkpoint_every = 0;
+  Trainer plain(plain_opt, env_factory());
+  const TrainingResult rp = plain.run(score_by_outputs());
+  expect_same_state(*a, plain);
+  expect_same_log(ra.log, rp.log);
+
+  Trainer one(opt, env_factory());
+  one.set_identity(identity);
+  one.resume(kept.path);
+  EXPECT_EQ(one.learner().updates(), 100);
+  const TrainingResult r1 = one.run(score_by_outputs());
+  expect_same_state(one, plain);
+  expect_same_log(r1.log, rp.log);
+
+  auto [two, r2] = run_shared(opt, 2, 2, [&](Trainer& t) {
+    t.set_identity(identity);
+    t.resume(kept.path);
+  });
+  expect_same_state(*two, plain);
+  expect_same_log(r2.log, rp.log);
+}
+
+TEST(TrainerShared, AStopFlagEndsEveryProcess) {
+  TrainerOptions opt = apex_options(100000);
+  std::atomic<bool> stop{false};
+  anchors();
+  Loopback net(3);
+  std::vector<std::thread> others;
+  for (int r = 1; r < 3; ++r)
+    others.emplace_back([&, r] {
+      Trainer t(opt, env_factory());
+      t.set_channel(net.end(r), 1);
+      t.run(score_by_outputs());
+    });
+  Trainer lead(opt, env_factory());
+  lead.set_channel(net.end(0), 1);
+  const learn::Evaluator base = score_by_outputs();
+  const TrainingResult r = lead.run([&](const Mlp& a) {
+    if (lead.learner().updates() >= 100) stop = true;
+    return base(a);
+  }, {}, &stop);
+  for (auto& t : others) t.join();  // they end with process 0's run
+  EXPECT_TRUE(r.interrupted);
+  EXPECT_EQ(lead.learner().updates(), 101);  // the update after that evaluation, as in one process
 }
 
 // Resuming a run whose update budget is already spent (e.g. `saunter train --resume` with the same

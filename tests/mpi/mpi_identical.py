@@ -5,7 +5,8 @@ single-process run writes, byte for byte, for every N; and a run killed part way
 left out; so are the wall-clock columns of a learning study (see NORMALISE).
 
 usage: mpi_identical.py CASE --saunter PATH --mpirun PATH --work DIR
-CASE: bifurcation | basin | basin-sweep | basin-sweep-cell | compare | evaluate | learning-study | resume | compare-resume | basin-sweep-resume | lost-rank"""
+CASE: bifurcation | basin | basin-sweep | basin-sweep-cell | compare | evaluate | learning-study | train | resume |
+      compare-resume | basin-sweep-resume | train-resume | lost-rank"""
 import argparse
 import json
 import os
@@ -37,19 +38,26 @@ CASES = {
                        "--lockstep", "--warmup", "100", "--batch", "32", "--hidden", "16", "16", "--eval-every", "100",
                        "--eval-slopes", "3", "--eval-per-slope", "2", "--episode-steps", "30", "--threshold", "1.0",
                        "--out", "st"],
+    # Ape-X across ranks: the learner on rank 0, 4 units on the others; the single-process lock-step run.
+    "train": ["train", "--algo", "apex", "--actors", "apex-4", "--lockstep", "--budget", "300-updates", "--warmup", "100",
+              "--batch", "32", "--hidden", "16", "16", "--eval-every", "100", "--eval-slopes", "3", "--eval-per-slope", "2",
+              "--episode-steps", "30", "--seed", "5"],
 }
+# Commands whose outputs name their command line (a policy's training record): every run of the
+# case gets the same flags, --threads included.
+SAME_FLAGS = {"learning-study", "train"}
 # Columns and keys that are wall-clock measurements, not results.
 WALL_COLUMNS = {"wall_time", "time_to_threshold"}
 
 
 def normalise(path: pathlib.Path) -> bytes:
     data = path.read_bytes()
-    if path.suffix == ".csv" and path.parent.name in ("st",):
+    if path.suffix == ".csv" and (path.parent.name in ("st",) or path.name == "curve.csv"):
         lines = data.decode().splitlines()
         head = lines[0].split(",")
         keep = [i for i, h in enumerate(head) if h not in WALL_COLUMNS]
         return "\n".join(",".join(r.split(",")[i] for i in keep) for r in lines).encode()
-    if path.suffix == ".json" and "runs" in path.parts:
+    if path.suffix == ".json" and ("runs" in path.parts or path.name == "policy.json"):
         def drop(x):
             if isinstance(x, dict):
                 # the checksum of a run record covers its wall times
@@ -106,14 +114,14 @@ def sweep_case(args, name) -> bool:
     cmd = CASES[name]
     work = pathlib.Path(args.work) / name
     ref = fresh(work / "single")
-    r = run([args.saunter] + cmd + ["--threads", "1"] if name != "learning-study" else [args.saunter] + cmd, ref)
+    r = run([args.saunter] + cmd + ["--threads", "1"] if name not in SAME_FLAGS else [args.saunter] + cmd, ref)
     if r.returncode != 0:
         print(f"FAIL single-process run: exit {r.returncode}\n{r.stderr}")
         return False
     ok = True
     for n in (1, 2, 3):
         d = fresh(work / f"np{n}")
-        threads = [] if name == "learning-study" else ["--threads", "1" if n > 1 else "2"]
+        threads = [] if name in SAME_FLAGS else ["--threads", "1" if n > 1 else "2"]
         r = run(mpi(args, n) + cmd + threads, d)
         if r.returncode != 0:
             print(f"FAIL mpirun -np {n}: exit {r.returncode}\n{r.stdout}\n{r.stderr}")
@@ -291,6 +299,46 @@ def slope_resume_case(args, name, slopes, out) -> bool:
         return False
     return same(ref, d, f"{name} resume np3 -> np2")
 
+def train_resume_case(args) -> bool:
+    # Ape-X on 3 ranks killed (the whole job) after a periodic checkpoint, resumed on 2: the
+    # policy and curve of the uninterrupted single-process run. What the kill costs is the work
+    # since that checkpoint.
+    cmd = CASES["train"][:]
+    cmd[cmd.index("--budget") + 1] = "4000-updates"
+    cmd[cmd.index("--eval-every") + 1] = "1000"
+    cmd += ["--checkpoint-every", "200"]
+    work = pathlib.Path(args.work) / "train-resume"
+    ref = fresh(work / "single")
+    r = run([args.saunter] + cmd, ref)
+    if r.returncode != 0:
+        print(f"FAIL single-process run: exit {r.returncode}\n{r.stderr}")
+        return False
+    d = fresh(work / "np3-np2")
+    p = subprocess.Popen(mpi(args, 3) + cmd, cwd=d, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         start_new_session=True)
+    ckpt = d / "policy.json.ckpt"
+    t0 = time.time()
+    while not ckpt.exists() and p.poll() is None and time.time() - t0 < 120:
+        time.sleep(0.01)
+    if p.poll() is not None:
+        print("FAIL the run on 3 ranks ended before it could be interrupted")
+        return False
+    kill_job(p, d)
+    if (d / "policy.json").exists():
+        print("FAIL the killed run wrote its policy")
+        return False
+    r = run(mpi(args, 2) + cmd + ["--resume"], d)
+    if r.returncode != 0:
+        print(f"FAIL resume on 2 ranks: exit {r.returncode}\n{r.stderr}")
+        return False
+    kept = json.loads((d / "curve.meta.json").read_text())
+    if "resumed_by" not in kept:
+        print("FAIL the curve does not say it was resumed")
+        return False
+    print("     killed on 3 ranks after a checkpoint, resumed on 2")
+    return same(ref, d, "train resume np3 -> np2")
+
+
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("case")
@@ -305,6 +353,8 @@ def main() -> int:
         ok = slope_resume_case(args, "compare", 12, "compare.csv")
     elif args.case == "basin-sweep-resume":
         ok = slope_resume_case(args, "basin-sweep", 30, "sweep.csv")
+    elif args.case == "train-resume":
+        ok = train_resume_case(args)
     elif args.case == "lost-rank":
         ok = lost_rank_case(args)
     else:

@@ -10,12 +10,14 @@
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
+#include <iterator>
 #include <string_view>
 #include <thread>
 
 #include "saunter/util/atomic_file.hpp"
 #include "saunter/util/binary_codec.hpp"
 #include "saunter/util/option_error.hpp"
+#include "saunter/util/parallel.hpp"
 
 namespace saunter::learn {
 
@@ -33,6 +35,56 @@ constexpr std::uint32_t kCheckpointVersion = 3;  // 3: the origin (first run's c
 // Stream ids for derive_seed: one per unit (0, 1, ...), and these for the learner's own streams.
 constexpr std::uint64_t kLearnerInitStream = 1u << 20;
 constexpr std::uint64_t kLearnerSampleStream = (1u << 20) + 1;
+
+// Across processes: process 0's commands (the first byte of a message) and the others' replies.
+enum Command : char { kStart = 'S', kRound = 'R', kFetch = 'F', kEnd = 'E' };
+enum Reply : char { kBatches = 'B', kStates = 'U', kFailed = 'X' };
+
+std::vector<std::size_t> units_of(int process, int processes, std::size_t units) {
+  std::vector<std::size_t> v;
+  for (std::size_t i = 0; i < units; ++i)
+    if (Trainer::unit_owner(i, processes) == process) v.push_back(i);
+  return v;
+}
+
+// A unit's round on its way to process 0: its transitions, finished episodes, and noise sigma.
+void write_round(std::ostream& os, const TransitionBatch& tb, const std::vector<EpisodeRecord>& eps, double sigma) {
+  SectionWriter w("BTCH");
+  w.array(tb.obs);
+  w.array(tb.action);
+  w.array(tb.next_obs);
+  w.array(tb.reward);
+  w.array(tb.discount);
+  w.array(tb.td_errors);
+  w.pod(static_cast<std::uint64_t>(eps.size()));
+  for (const auto& e : eps) {
+    w.pod(e.episode_return);
+    w.pod(static_cast<std::int32_t>(e.steps));
+    w.flag(e.fell);
+  }
+  w.pod(sigma);
+  w.write_to(os);
+}
+
+double read_round(std::istream& is, TransitionBatch& tb, std::vector<EpisodeRecord>& eps) {
+  SectionReader r(is, "BTCH");
+  tb.obs = r.array<Matrix>();
+  tb.action = r.array<Matrix>();
+  tb.next_obs = r.array<Matrix>();
+  tb.reward = r.array<Eigen::RowVectorXf>();
+  tb.discount = r.array<Eigen::RowVectorXf>();
+  tb.td_errors = r.array<Eigen::RowVectorXd>();
+  const auto n = r.count(sizeof(double) + sizeof(std::int32_t) + 1);
+  eps.resize(n);
+  for (auto& e : eps) {
+    e.episode_return = r.pod<double>();
+    e.steps = r.pod<std::int32_t>();
+    e.fell = r.flag();
+  }
+  const double sigma = r.pod<double>();
+  r.finish();
+  return sigma;
+}
 
 }  // namespace
 
@@ -152,9 +204,9 @@ bool Trainer::after_update(const Evaluator& evaluate, const std::function<void(c
     row.mean_q = last_stats_.mean_q;
     double sig = 0.0;
     int np = 0;
-    for (const auto& unit : units_)
-      if (unit.noise().kind == NoiseKind::parameter) {
-        sig += unit.parameter_sigma();
+    for (std::size_t i = 0; i < units_.size(); ++i)
+      if (units_[i].noise().kind == NoiseKind::parameter) {
+        sig += unit_sigma(i);
         ++np;
       }
     row.param_sigma = np > 0 ? sig / np : 0.0;
@@ -173,7 +225,7 @@ bool Trainer::after_update(const Evaluator& evaluate, const std::function<void(c
       return true;
     }
   }
-  if (opt_.checkpoint_every > 0 && u % opt_.checkpoint_every == 0 && !checkpoint_file_.empty()) write_checkpoint();
+  if (opt_.checkpoint_every > 0 && u % opt_.checkpoint_every == 0 && !checkpoint_file_.empty()) checkpoint_now();
   if (interrupted) {
     result_.interrupted = true;
     result_.stop_reason = "interrupted";
@@ -367,14 +419,189 @@ void Trainer::threaded_loop(const Evaluator& evaluate, const std::function<void(
 TrainingResult Trainer::run(const Evaluator& evaluate, const std::function<void(const LogRow&)>& on_row,
                             const std::atomic<bool>* stop) {
   start_ = now_seconds();
-  if (opt_.threaded && units_.size() > 0)
-    threaded_loop(evaluate, on_row, stop);
-  else
-    lockstep_loop(evaluate, on_row, stop);
-  if (!checkpoint_file_.empty()) write_checkpoint();
+  if (shared() && channel_->rank() != 0) {
+    serve_units();
+    return result_;
+  }
+  if (shared()) {
+    try {
+      shared_lockstep_loop(evaluate, on_row, stop);
+      if (!checkpoint_file_.empty()) checkpoint_now();
+    } catch (...) {
+      end_units();
+      throw;
+    }
+    end_units();
+  } else {
+    if (opt_.threaded && units_.size() > 0)
+      threaded_loop(evaluate, on_row, stop);
+    else
+      lockstep_loop(evaluate, on_row, stop);
+    if (!checkpoint_file_.empty()) write_checkpoint();
+  }
   wall_offset_ = wall_time();
   start_ = now_seconds();
   return result_;
+}
+
+// ---- across processes ----------------------------------------------------------------------------
+
+double Trainer::unit_sigma(std::size_t i) const {
+  return shared() && i < remote_sigma_.size() ? remote_sigma_[i] : units_[i].parameter_sigma();
+}
+
+// The lock-step loop of process 0, with each round's unit batches walked on the other processes:
+// the same updates, the same rounds, the transitions inserted in unit order, the same refreshes
+// (the networks go out with a round whenever a unit refreshes after it), hence the same run.
+void Trainer::shared_lockstep_loop(const Evaluator& evaluate, const std::function<void(const LogRow&)>& on_row,
+                                   const std::atomic<bool>* stop) {
+  const int np = channel_->processes();
+  const std::size_t nu = units_.size();
+  remote_sigma_.assign(nu, 0.0);
+  for (std::size_t i = 0; i < nu; ++i) remote_sigma_[i] = units_[i].parameter_sigma();
+  // Every process starts from process 0's units (fresh, or as the checkpoint left them).
+  for (int r = 1; r < np; ++r) {
+    std::ostringstream os(std::ios::binary);
+    os.put(kStart);
+    for (std::size_t i : units_of(r, np, nu)) units_[i].save(os);
+    channel_->send(r, os.str());
+  }
+  std::vector<TransitionBatch> tbs(nu);
+  std::vector<std::vector<EpisodeRecord>> eps(nu);
+  for (;;) {
+    bool updated = false;
+    while (can_update()) {
+      learner_update();
+      updated = true;
+      if (after_update(evaluate, on_row, wall_time(), stop && stop->load())) return;
+    }
+    const double t = wall_time();
+    if (!updated && ((stop && stop->load()) || budget_spent(t))) {
+      after_update(evaluate, on_row, t, stop && stop->load());
+      return;
+    }
+    std::ostringstream cmd(std::ios::binary);
+    cmd.put(kRound);
+    bool refresh = false;
+    {
+      SectionWriter w("RND.");
+      for (std::size_t i = 0; i < nu; ++i) {
+        const bool due = since_sync_[i] + opt_.unit_batch >= opt_.sync_every;
+        w.flag(due);
+        refresh = refresh || due;
+      }
+      w.pod(static_cast<std::int64_t>(learner_.updates()));
+      w.write_to(cmd);
+    }
+    if (refresh) learner_.networks().save(cmd);
+    const std::string round = cmd.str();
+    for (int r = 1; r < np; ++r) channel_->send(r, round);
+    for (int r = 1; r < np; ++r) {
+      std::istringstream is(channel_->receive(r), std::ios::binary);
+      const int kind = is.get();
+      if (kind == kFailed) throw std::runtime_error("rank " + std::to_string(r) + ": " + std::string(std::istreambuf_iterator<char>(is), {}));
+      if (kind != kBatches) throw std::logic_error("rank " + std::to_string(r) + " answered a round with '" + std::string(1, static_cast<char>(kind)) + "'");
+      for (std::size_t i : units_of(r, np, nu)) remote_sigma_[i] = read_round(is, tbs[i], eps[i]);
+    }
+    for (std::size_t i = 0; i < nu; ++i) {
+      const TransitionBatch& tb = tbs[i];
+      if (tb.size() > 0)
+        replay_->insert(tb.obs, tb.action, tb.reward, tb.next_obs, tb.discount,
+                        tb.td_errors.size() > 0 ? &tb.td_errors : nullptr);
+      env_steps_ += opt_.unit_batch;
+      add_episodes(eps[i]);
+      since_sync_[i] += opt_.unit_batch;
+      if (since_sync_[i] >= opt_.sync_every) since_sync_[i] = 0;
+    }
+  }
+}
+
+// A process other than 0: walks its units' rounds until process 0 ends the run.
+void Trainer::serve_units() {
+  const int me = channel_->rank(), np = channel_->processes();
+  const std::vector<std::size_t> mine = units_of(me, np, units_.size());
+  std::vector<TransitionBatch> tbs(mine.size());
+  std::vector<std::vector<EpisodeRecord>> eps(mine.size());
+  NetworkSnapshot nets;
+  for (;;) {
+    std::istringstream is(channel_->receive(0), std::ios::binary);
+    const int kind = is.get();
+    std::ostringstream out(std::ios::binary);
+    if (kind == kEnd) return;
+    if (kind == kStart) {
+      for (std::size_t i : mine) units_[i].load(is);
+      continue;
+    }
+    if (kind == kFetch) {
+      out.put(kStates);
+      for (std::size_t i : mine) units_[i].save(out);
+      channel_->send(0, out.str());
+      continue;
+    }
+    if (kind != kRound) throw std::logic_error("unexpected command from rank 0");
+    std::vector<char> due(units_.size(), 0);
+    bool refresh = false;
+    {
+      SectionReader r(is, "RND.");
+      for (auto& d : due) {
+        d = r.flag() ? 1 : 0;
+        refresh = refresh || d;
+      }
+      nets.version = static_cast<long>(r.pod<std::int64_t>());
+      r.finish();
+    }
+    if (refresh) nets.load(is);
+    std::string error;
+    try {
+      parallel_for(static_cast<long>(mine.size()), ParallelOptions{unit_threads_, nullptr}, [&](long k) {
+        const std::size_t i = mine[static_cast<std::size_t>(k)];
+        TransitionBatch& tb = tbs[static_cast<std::size_t>(k)];
+        tb.clear(learner_.obs_dim(), 1);
+        eps[static_cast<std::size_t>(k)].clear();
+        units_[i].collect(opt_.unit_batch, tb, eps[static_cast<std::size_t>(k)]);
+        if (opt_.unit_priorities) units_[i].compute_priorities(tb);
+      });
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+    if (!error.empty()) {
+      out.put(kFailed);
+      out << error;
+      channel_->send(0, out.str());
+      continue;  // process 0 ends the run
+    }
+    out.put(kBatches);
+    for (std::size_t k = 0; k < mine.size(); ++k) write_round(out, tbs[k], eps[k], units_[mine[k]].parameter_sigma());
+    channel_->send(0, out.str());
+    for (std::size_t i : mine)
+      if (due[i]) units_[i].refresh(nets);
+  }
+}
+
+void Trainer::fetch_units() {
+  const int np = channel_->processes();
+  const std::string cmd(1, kFetch);
+  for (int r = 1; r < np; ++r) channel_->send(r, cmd);
+  for (int r = 1; r < np; ++r) {
+    std::istringstream is(channel_->receive(r), std::ios::binary);
+    if (is.get() != kStates) throw std::logic_error("rank " + std::to_string(r) + " did not send its units' state");
+    for (std::size_t i : units_of(r, np, units_.size())) units_[i].load(is);
+  }
+}
+
+void Trainer::end_units() {
+  const std::string cmd(1, kEnd);
+  for (int r = 1; r < channel_->processes(); ++r) {
+    try {
+      channel_->send(r, cmd);
+    } catch (const std::exception&) {  // a lost rank: the others still end
+    }
+  }
+}
+
+void Trainer::checkpoint_now() {
+  if (shared()) fetch_units();
+  write_checkpoint();
 }
 
 // ---- checkpoints ---------------------------------------------------------------------------------

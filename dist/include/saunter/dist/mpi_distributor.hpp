@@ -11,7 +11,7 @@
 
 namespace saunter::dist {
 
-class MpiDistributor final : public ItemDistributor {
+class MpiDistributor final : public ItemDistributor, public MessageChannel {
  public:
   /// Whether an MPI launcher started this process (OpenMPI's mpirun, a PMI or PMIx launcher such
   /// as srun): only then is MPI initialised, so that a plain run stays the single-process program.
@@ -29,7 +29,14 @@ class MpiDistributor final : public ItemDistributor {
 
   bool gathers() const override;
   int processes() const override;
-  int rank() const;
+  int rank() const override;
+  /// This distributor's channel; a job that asks for it is one whose ranks may wait in it, so
+  /// finish() tells them when rank 0 ends the job.
+  MessageChannel* channel() override;
+  // MessageChannel: messages of their own tag; a rank that waits for rank 0 throws JobEnded if
+  // rank 0 ends the job meanwhile, rank 0 throws LostRank if the rank it waits for ended its job.
+  void send(int dest, const std::string& bytes) override;
+  std::string receive(int source) override;
   long run(long count, const ParallelOptions& opt, const std::function<void(long item, int worker)>& body,
            const RemoteItems& remote) override;
 

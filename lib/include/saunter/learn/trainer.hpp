@@ -9,6 +9,12 @@
 /// exactly. Threaded (Ape-X only): each unit in its own thread, the learner in the calling thread;
 /// a sample-to-insert limit (updates per inserted transition) throttles whichever side runs ahead,
 /// so results depend on the configuration and the seed, and only slightly on scheduling.
+///
+/// Across processes (MPI ranks, set_channel): process 0 holds the learner and the replay, and the
+/// units live on the other processes (unit i on process 1 + i mod (N - 1)), a process's units
+/// walking on its threads. The schedule is lock-step, so the run is bit-identical to the
+/// single-process lock-step run of the same options, for every N; checkpoints gather the units'
+/// state on process 0, which alone reads and writes them.
 #include <atomic>
 #include <filesystem>
 #include <functional>
@@ -21,6 +27,7 @@
 #include "saunter/learn/ddpg_learner.hpp"
 #include "saunter/learn/interaction_unit.hpp"
 #include "saunter/learn/replay_buffer.hpp"
+#include "saunter/util/message_channel.hpp"
 
 namespace saunter::learn {
 
@@ -107,6 +114,19 @@ class Trainer {
   void set_origin(std::string origin) { origin_ = std::move(origin); }
   const std::string& origin() const { return origin_; }
 
+  /// Share the run with the other processes of `channel` (every process constructs the trainer
+  /// with the same options and calls run(); only process 0 may resume, and its run() returns the
+  /// result, the others' an empty one). `unit_threads`: threads a process walks its units on
+  /// (0: all cores). A channel of one process changes nothing.
+  void set_channel(MessageChannel* channel, int unit_threads = 0) {
+    channel_ = channel;
+    unit_threads_ = unit_threads;
+  }
+  /// The process that runs unit i when the run is shared over `processes` processes.
+  static int unit_owner(std::size_t unit, int processes) {
+    return processes <= 1 ? 0 : 1 + static_cast<int>(unit % static_cast<std::size_t>(processes - 1));
+  }
+
   const DdpgLearner& learner() const { return learner_; }
   const ReplayBuffer& replay() const { return *replay_; }
   const TrainingResult& result() const { return result_; }
@@ -129,9 +149,22 @@ class Trainer {
   void collect_and_insert(std::size_t i, TransitionBatch& tb, std::vector<EpisodeRecord>& eps);
   void add_episodes(const std::vector<EpisodeRecord>& e);
   void write_checkpoint() const;
+  /// write_checkpoint(), with the state of units on other processes fetched first.
+  void checkpoint_now();
   double wall_time() const;
+  // Across processes (set_channel): process 0's loop and the others' service of their units.
+  bool shared() const { return channel_ && channel_->processes() > 1; }
+  void shared_lockstep_loop(const Evaluator& evaluate, const std::function<void(const LogRow&)>& on_row,
+                            const std::atomic<bool>* stop);
+  void serve_units();
+  void fetch_units();
+  void end_units();
+  double unit_sigma(std::size_t i) const;
 
   TrainerOptions opt_;
+  MessageChannel* channel_ = nullptr;
+  int unit_threads_ = 0;
+  std::vector<double> remote_sigma_;  // process 0: each unit's parameter-noise sigma after its last batch
   DdpgLearner learner_;
   std::unique_ptr<ReplayBuffer> replay_;
   std::vector<InteractionUnit> units_;

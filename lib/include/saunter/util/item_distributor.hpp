@@ -12,6 +12,7 @@
 #include <string>
 #include <string_view>
 
+#include "saunter/util/message_channel.hpp"
 #include "saunter/util/parallel.hpp"
 
 namespace saunter {
@@ -44,6 +45,9 @@ class ItemDistributor {
   /// the gatherer ends the loop; returns 0.
   virtual long run(long count, const ParallelOptions& opt, const std::function<void(long item, int worker)>& body,
                    const RemoteItems& remote) = 0;
+  /// Messages between the same processes, for work that is not a loop of items (Ape-X's units on
+  /// other processes); null if this distributor has none.
+  virtual MessageChannel* channel() { return nullptr; }
 };
 
 /// The task of a loop whose item i stands for id `id_of(i)` of a set every process knows (a grid
