@@ -427,6 +427,7 @@ TrainingResult Trainer::run(const Evaluator& evaluate, const std::function<void(
     try {
       shared_lockstep_loop(evaluate, on_row, stop);
       if (!checkpoint_file_.empty()) checkpoint_now();
+      await_round();  // the round walked while the last updates ran is not inserted
     } catch (...) {
       end_units();
       throw;
@@ -450,9 +451,14 @@ double Trainer::unit_sigma(std::size_t i) const {
   return shared() && i < remote_sigma_.size() ? remote_sigma_[i] : units_[i].parameter_sigma();
 }
 
-// The lock-step loop of process 0, with each round's unit batches walked on the other processes:
-// the same updates, the same rounds, the transitions inserted in unit order, the same refreshes
-// (the networks go out with a round whenever a unit refreshes after it), hence the same run.
+// The lock-step loop of process 0, with each round's unit batches walked on the other processes.
+// A round of the single-process loop is: updates (U_r), the units' batches (C_r), their insertion
+// (I_r), the refreshes of the units due one (R_r, with the networks after U_r). C_r needs only
+// R_(r-1), and U_r only I_(r-1), so the other processes walk C_r while process 0 learns U_r: a
+// round's message carries R_(r-1) (its flags and, if a unit refreshes, the networks) and starts
+// C_r; the batches are inserted in unit order after U_r. The same updates, inserts and refreshes
+// in the same order: the same run. A checkpoint during U_r (or at its end) takes the units as
+// they were before C_r, which the other processes keep for it.
 void Trainer::shared_lockstep_loop(const Evaluator& evaluate, const std::function<void(const LogRow&)>& on_row,
                                    const std::atomic<bool>* stop) {
   const int np = channel_->processes();
@@ -466,9 +472,27 @@ void Trainer::shared_lockstep_loop(const Evaluator& evaluate, const std::functio
     for (std::size_t i : units_of(r, np, nu)) units_[i].save(os);
     channel_->send(r, os.str());
   }
-  std::vector<TransitionBatch> tbs(nu);
-  std::vector<std::vector<EpisodeRecord>> eps(nu);
+  std::vector<char> due(nu, 0);  // R_(r-1): the units that refresh before C_r
+  TransitionBatch tb;
+  std::vector<EpisodeRecord> eps;
   for (;;) {
+    std::ostringstream cmd(std::ios::binary);
+    cmd.put(kRound);
+    bool refresh = false;
+    {
+      SectionWriter w("RND.");
+      for (std::size_t i = 0; i < nu; ++i) {
+        w.flag(due[i] != 0);
+        refresh = refresh || due[i];
+      }
+      w.pod(static_cast<std::int64_t>(learner_.updates()));
+      w.write_to(cmd);
+    }
+    if (refresh) learner_.networks().save(cmd);
+    const std::string round = cmd.str();
+    for (int r = 1; r < np; ++r) channel_->send(r, round);
+    round_pending_ = true;
+
     bool updated = false;
     while (can_update()) {
       learner_update();
@@ -480,39 +504,34 @@ void Trainer::shared_lockstep_loop(const Evaluator& evaluate, const std::functio
       after_update(evaluate, on_row, t, stop && stop->load());
       return;
     }
-    std::ostringstream cmd(std::ios::binary);
-    cmd.put(kRound);
-    bool refresh = false;
-    {
-      SectionWriter w("RND.");
-      for (std::size_t i = 0; i < nu; ++i) {
-        const bool due = since_sync_[i] + opt_.unit_batch >= opt_.sync_every;
-        w.flag(due);
-        refresh = refresh || due;
-      }
-      w.pod(static_cast<std::int64_t>(learner_.updates()));
-      w.write_to(cmd);
-    }
-    if (refresh) learner_.networks().save(cmd);
-    const std::string round = cmd.str();
-    for (int r = 1; r < np; ++r) channel_->send(r, round);
-    for (int r = 1; r < np; ++r) {
-      std::istringstream is(channel_->receive(r), std::ios::binary);
-      const int kind = is.get();
-      if (kind == kFailed) throw std::runtime_error("rank " + std::to_string(r) + ": " + std::string(std::istreambuf_iterator<char>(is), {}));
-      if (kind != kBatches) throw std::logic_error("rank " + std::to_string(r) + " answered a round with '" + std::string(1, static_cast<char>(kind)) + "'");
-      for (std::size_t i : units_of(r, np, nu)) remote_sigma_[i] = read_round(is, tbs[i], eps[i]);
-    }
+    await_round();
+    std::vector<std::istringstream> in;
+    for (int r = 0; r < np; ++r) in.emplace_back(round_replies_[static_cast<std::size_t>(r)], std::ios::binary);
+    for (int r = 1; r < np; ++r) in[static_cast<std::size_t>(r)].get();  // kBatches, checked by await_round
     for (std::size_t i = 0; i < nu; ++i) {
-      const TransitionBatch& tb = tbs[i];
+      remote_sigma_[i] = read_round(in[static_cast<std::size_t>(unit_owner(i, np))], tb, eps);
       if (tb.size() > 0)
         replay_->insert(tb.obs, tb.action, tb.reward, tb.next_obs, tb.discount,
                         tb.td_errors.size() > 0 ? &tb.td_errors : nullptr);
       env_steps_ += opt_.unit_batch;
-      add_episodes(eps[i]);
+      add_episodes(eps);
       since_sync_[i] += opt_.unit_batch;
-      if (since_sync_[i] >= opt_.sync_every) since_sync_[i] = 0;
+      due[i] = since_sync_[i] >= opt_.sync_every ? 1 : 0;
+      if (due[i]) since_sync_[i] = 0;
     }
+  }
+}
+
+void Trainer::await_round() {
+  if (!round_pending_) return;
+  round_pending_ = false;
+  const int np = channel_->processes();
+  round_replies_.assign(static_cast<std::size_t>(np), std::string());
+  for (int r = 1; r < np; ++r) {
+    std::string& b = round_replies_[static_cast<std::size_t>(r)];
+    b = channel_->receive(r);
+    if (!b.empty() && b[0] == kFailed) throw std::runtime_error("rank " + std::to_string(r) + ": " + b.substr(1));
+    if (b.empty() || b[0] != kBatches) throw std::logic_error("rank " + std::to_string(r) + " answered a round with another reply");
   }
 }
 
@@ -523,19 +542,24 @@ void Trainer::serve_units() {
   std::vector<TransitionBatch> tbs(mine.size());
   std::vector<std::vector<EpisodeRecord>> eps(mine.size());
   NetworkSnapshot nets;
+  auto states = [&] {
+    std::ostringstream os(std::ios::binary);
+    os.put(kStates);
+    for (std::size_t i : mine) units_[i].save(os);
+    return os.str();
+  };
+  std::string before;  // the units' state before the round last walked (a checkpoint's)
   for (;;) {
     std::istringstream is(channel_->receive(0), std::ios::binary);
     const int kind = is.get();
-    std::ostringstream out(std::ios::binary);
     if (kind == kEnd) return;
     if (kind == kStart) {
       for (std::size_t i : mine) units_[i].load(is);
+      before.clear();
       continue;
     }
     if (kind == kFetch) {
-      out.put(kStates);
-      for (std::size_t i : mine) units_[i].save(out);
-      channel_->send(0, out.str());
+      channel_->send(0, before.empty() ? states() : before);
       continue;
     }
     if (kind != kRound) throw std::logic_error("unexpected command from rank 0");
@@ -551,34 +575,36 @@ void Trainer::serve_units() {
       r.finish();
     }
     if (refresh) nets.load(is);
+    for (std::size_t i : mine)
+      if (due[i]) units_[i].refresh(nets);
+    before = states();
     std::string error;
     try {
       parallel_for(static_cast<long>(mine.size()), ParallelOptions{unit_threads_, nullptr}, [&](long k) {
-        const std::size_t i = mine[static_cast<std::size_t>(k)];
-        TransitionBatch& tb = tbs[static_cast<std::size_t>(k)];
-        tb.clear(learner_.obs_dim(), 1);
-        eps[static_cast<std::size_t>(k)].clear();
-        units_[i].collect(opt_.unit_batch, tb, eps[static_cast<std::size_t>(k)]);
-        if (opt_.unit_priorities) units_[i].compute_priorities(tb);
+        const auto ku = static_cast<std::size_t>(k);
+        const std::size_t i = mine[ku];
+        tbs[ku].clear(learner_.obs_dim(), 1);
+        eps[ku].clear();
+        units_[i].collect(opt_.unit_batch, tbs[ku], eps[ku]);
+        if (opt_.unit_priorities) units_[i].compute_priorities(tbs[ku]);
       });
     } catch (const std::exception& e) {
       error = e.what();
     }
+    std::ostringstream out(std::ios::binary);
     if (!error.empty()) {
       out.put(kFailed);
       out << error;
-      channel_->send(0, out.str());
-      continue;  // process 0 ends the run
+    } else {
+      out.put(kBatches);
+      for (std::size_t k = 0; k < mine.size(); ++k) write_round(out, tbs[k], eps[k], units_[mine[k]].parameter_sigma());
     }
-    out.put(kBatches);
-    for (std::size_t k = 0; k < mine.size(); ++k) write_round(out, tbs[k], eps[k], units_[mine[k]].parameter_sigma());
-    channel_->send(0, out.str());
-    for (std::size_t i : mine)
-      if (due[i]) units_[i].refresh(nets);
+    channel_->send(0, out.str());  // after a failure, process 0 ends the run
   }
 }
 
 void Trainer::fetch_units() {
+  await_round();  // the replies to the round under way come first
   const int np = channel_->processes();
   const std::string cmd(1, kFetch);
   for (int r = 1; r < np; ++r) channel_->send(r, cmd);

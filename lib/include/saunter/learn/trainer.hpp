@@ -157,6 +157,8 @@ class Trainer {
   void shared_lockstep_loop(const Evaluator& evaluate, const std::function<void(const LogRow&)>& on_row,
                             const std::atomic<bool>* stop);
   void serve_units();
+  /// Process 0: the other processes' replies to the round under way, if not yet taken.
+  void await_round();
   void fetch_units();
   void end_units();
   double unit_sigma(std::size_t i) const;
@@ -165,6 +167,8 @@ class Trainer {
   MessageChannel* channel_ = nullptr;
   int unit_threads_ = 0;
   std::vector<double> remote_sigma_;  // process 0: each unit's parameter-noise sigma after its last batch
+  bool round_pending_ = false;        // process 0: a round's batches are being walked elsewhere
+  std::vector<std::string> round_replies_;
   DdpgLearner learner_;
   std::unique_ptr<ReplayBuffer> replay_;
   std::vector<InteractionUnit> units_;
