@@ -14,7 +14,9 @@
 
 #include "detail/sparse_graph.hpp"
 #include "saunter/io/run_metadata.hpp"
+#include "saunter/util/item_distributor.hpp"
 #include "saunter/util/parallel.hpp"
+#include "saunter/util/section_bytes.hpp"
 
 namespace saunter::analysis {
 
@@ -407,11 +409,14 @@ BasinMap cell_mapping_basin_map(const ModelPtr& model, const IntegratorOptions& 
   const bool centre_sampled = opt.samples % 2 == 1;
   std::mutex mu;
   const ParallelOptions mapping{opt.threads, hooks.stop};
-  WorkerLocal<CellFollower> mappers(mapping, rows, make_follower);
-  parallel_for(
-      rows, mapping,
-      [&](long row, int worker) {
-        CellFollower& f = mappers.get(worker);
+  // Items are blocks of rows: a row of a fine 3-D box is a fraction of a millisecond, too little to
+  // travel to another process alone.
+  const long block = std::max<long>(1, rows / 512);
+  const long blocks = (rows + block - 1) / block;
+  WorkerLocal<CellFollower> mappers(mapping, blocks, make_follower);
+  // A row's images (written into image, weight, reason, invalid, sample_reason) and, for the gcm,
+  // its transitions (returned).
+  auto map_row = [&](long row, CellFollower& f) {
         f.restart(unused);  // fresh controllers: a row's images depend on nothing mapped before
         // The row's points to map: each cell's centre, and for the gcm its samples (the centre
         // among them for an odd count). A cell whose centre is not a valid start goes to the
@@ -494,11 +499,78 @@ BasinMap cell_mapping_basin_map(const ModelPtr& model, const IntegratorOptions& 
         // In cell order, as the Markov chain's analysis always received them (the cells whose
         // centre is invalid went in first, above).
         std::stable_sort(local.begin(), local.end(), [](const Transition& a, const Transition& b) { return a.from < b.from; });
-        std::lock_guard<std::mutex> lock(mu);
-        if (gcm) row_transitions[static_cast<std::size_t>(row)] = std::move(local);
-        m.row_done[static_cast<std::size_t>(row)] = 1;
-        if (hooks.on_cells_mapped) hooks.on_cells_mapped(len);
-      });
+        return local;
+  };
+  auto commit_row = [&](long row, std::vector<Transition> local) {
+    std::lock_guard<std::mutex> lock(mu);
+    if (gcm) row_transitions[static_cast<std::size_t>(row)] = std::move(local);
+    m.row_done[static_cast<std::size_t>(row)] = 1;
+    if (hooks.on_cells_mapped) hooks.on_cells_mapped(len);
+  };
+  // Blocks mapped on other processes travel as their index; their images and transitions come
+  // back as their bits, so the graph is the one this process would have built.
+  auto rows_of = [&](long b) { return std::pair<long, long>{b * block, std::min(rows, (b + 1) * block)}; };
+  RemoteItems remote;
+  remote.task = id_task("CTSK", [](long b) { return b; });
+  remote.run = [&](const std::string& task, int worker) {
+    const long b = read_id_task(task, "CTSK", blocks, "block of rows");
+    SectionWriter w("CRES");
+    w.pod(static_cast<std::int64_t>(b));
+    const auto [first, last] = rows_of(b);
+    for (long row = first; row < last; ++row) {
+      const std::vector<Transition> local = map_row(row, mappers.get(worker));
+      for (long c = row * len; c < (row + 1) * len; ++c) {
+        const auto i = static_cast<std::size_t>(c);
+        w.pod(static_cast<std::int64_t>(image[i]));
+        w.pod(static_cast<std::int32_t>(weight[i]));
+        w.pod(reason[i]);
+        w.flag(invalid[i] != 0);
+        if (gcm) w.pod(sample_reason[i]);
+      }
+      w.pod(static_cast<std::uint64_t>(local.size()));
+      for (const Transition& t : local) {
+        w.pod(static_cast<std::int64_t>(t.from));
+        w.pod(static_cast<std::int64_t>(t.to));
+        w.pod(t.p);
+      }
+    }
+    return section_bytes(w);
+  };
+  remote.accept = [&](long b, const std::string& result) {
+    SectionReader r = read_section_bytes(result, "CRES");
+    if (r.pod<std::int64_t>() != b) r.corrupt("the images of another block of rows");
+    auto node = [&](std::int64_t v) {
+      if (v < 0 || v >= nodes) r.corrupt("an image outside the graph");
+      return static_cast<long>(v);
+    };
+    const auto [first, last] = rows_of(b);
+    std::vector<std::vector<Transition>> kept;
+    for (long row = first; row < last; ++row) {
+      for (long c = row * len; c < (row + 1) * len; ++c) {
+        const auto i = static_cast<std::size_t>(c);
+        image[i] = node(r.pod<std::int64_t>());
+        weight[i] = r.pod<std::int32_t>();
+        reason[i] = r.pod<FallReason>();
+        invalid[i] = r.flag() ? 1 : 0;
+        if (gcm) sample_reason[i] = r.pod<FallReason>();
+      }
+      std::vector<Transition> local(r.count(3 * sizeof(std::int64_t)));
+      for (Transition& t : local) {
+        t.from = node(r.pod<std::int64_t>());
+        t.to = node(r.pod<std::int64_t>());
+        t.p = r.pod<double>();
+      }
+      kept.push_back(std::move(local));
+    }
+    r.finish();
+    for (long row = first; row < last; ++row) commit_row(row, std::move(kept[static_cast<std::size_t>(row - first)]));
+  };
+  distributed_for(blocks, mapping, hooks.distributor, [&](long b, int worker) {
+    const auto [first, last] = rows_of(b);
+    for (long row = first; row < last; ++row) commit_row(row, map_row(row, mappers.get(worker)));
+  }, remote);
+  // The other processes commit no row (they only map the rows they are sent): the analysis is the
+  // gathering process's.
   if (!m.complete()) return m;
 
   // 2. Simple cell mapping of the centres: periodic groups (closed strongly connected components)

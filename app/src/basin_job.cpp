@@ -191,9 +191,10 @@ BasinResult run_basin(const BasinOptions& o, const RunContext& ctx) {
       };
       r.map = analysis::direct_basin_map(r.model, iopt, *ctl, dopt, finished, hooks);
       if (checkpoint) checkpoint->close();
-    } else if (ctx.writes()) {  // a cell mapping is not shared out: the writing process maps it alone
+    } else {  // rows of cells on every rank; the analysis on rank 0
       analysis::CellMappingHooks hooks;
       hooks.stop = ctx.stop;
+      hooks.distributor = ctx.distributor;
       hooks.on_cells_mapped = [&](long n) { progress.advance(n); };
       try {
         r.map = analysis::cell_mapping_basin_map(r.model, iopt, *ctl, copt, hooks);

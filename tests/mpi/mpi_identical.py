@@ -5,7 +5,7 @@ single-process run writes, byte for byte, for every N; and a run killed part way
 left out; so are the wall-clock columns of a learning study (see NORMALISE).
 
 usage: mpi_identical.py CASE --saunter PATH --mpirun PATH --work DIR
-CASE: bifurcation | basin | basin-sweep | basin-sweep-cell | compare | evaluate | learning-study | train | resume |
+CASE: bifurcation | basin | basin-cell | basin-gcm | basin-sweep | basin-sweep-cell | compare | evaluate | learning-study | train | resume |
       compare-resume | basin-sweep-resume | train-resume | lost-rank"""
 import argparse
 import json
@@ -29,6 +29,10 @@ CASES = {
     "compare": ["compare", "--controller", "passive", "--controller", "energy:k=0.5", "--slopes", "5",
                 "--basin-cells", "6", "--basin-steps", "20", "--walk-steps", "30", "--effort-starts", "2",
                 "--out", "compare.csv"],
+    # One cell map: its rows of images over the ranks, the analysis on rank 0.
+    "basin-cell": ["basin", "--method", "cell", "--init", "a", "--cells", "41", "--depth", "29", "--out", "basin.csv"],  # 1,189 rows: blocks of 2, the last of 1
+    "basin-gcm": ["basin", "--method", "gcm", "--init", "a", "--cells", "10", "--depth", "3", "--samples", "3",
+                  "--out", "basin.csv"],
     "basin-sweep": ["basin-sweep", "--slope-min", "0.07", "--slope-max", "0.1", "--slopes", "5", "--cells", "30",
                     "--out", "sweep.csv"],
     "basin-sweep-cell": ["basin-sweep", "--method", "cell", "--slope-min", "0.07", "--slope-max", "0.1", "--slopes", "4",

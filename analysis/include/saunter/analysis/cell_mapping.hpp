@@ -99,6 +99,10 @@ struct CellMappingHooks {
   const std::atomic<bool>* stop = nullptr;
   /// Called with the number of cells of each row once it is mapped (progress), never concurrently.
   std::function<void(long cells)> on_cells_mapped;
+  /// Other processes (MPI ranks) that map rows of cells too; null: this process alone. Every
+  /// process calls cell_mapping_basin_map with the same options; the others return an incomplete
+  /// map, the gathering one the map of a single process.
+  ItemDistributor* distributor = nullptr;
 };
 
 /// The grid actually cell-mapped: opt.grid, or the box it is embedded in (see `depth` and `hold`),
