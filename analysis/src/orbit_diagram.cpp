@@ -436,108 +436,156 @@ SettledCycle confirm_cycle(StepMap& map, const Controller& ctl_proto, const Stat
 
 }  // namespace
 
-SlopeOrbit orbit_at_slope(StepMap& map, const Controller& ctl_proto, long index, double slope,
-                          const StateVector& start, const OrbitDiagramOptions& opt) {
-  const WalkerModel& m = map.model();
-  SlopeOrbit o;
-  o.index = index;
-  o.slope = slope;
-  // A fresh controller per slope: a result must not depend on which slopes a thread did before.
-  const std::unique_ptr<Controller> ctl = ctl_proto.clone();
-  auto fall = [&](const StepResult& r, long k) {
-    o.fall_reason = r.reason, o.fall_step = k + 1, o.fall_step_period = r.duration;
-  };
+namespace {
 
-  // Transient: at least opt.transient steps, then on until settled or the cap. The last `record`
-  // section states (the start included) are kept in a ring for the cheap repetition test.
-  const int window = static_cast<int>(std::min<long>(opt.record, 1'000'000));
-  std::vector<StateVector> ring(static_cast<std::size_t>(window));
-  long seen = 0;  // states pushed into the ring
-  auto push = [&](const StateVector& s) { ring[static_cast<std::size_t>(seen++ % window)] = s; };
-  auto ring_at = [&](int k) -> const StateVector& {  // k-th oldest of the states in the ring
-    const long n = std::min<long>(seen, window);
-    return ring[static_cast<std::size_t>((seen - n + k) % window)];
-  };
-  StateVector x = m.section_to_state(start, slope);
-  push(start);
-  const long cap = opt.transient_cap();
-  long k = 0, next_check = opt.transient;
-  SettledCycle cycle;
-  for (;;) {
-    if (k >= next_check) {
+// The walk at one slope, one step at a time: the steps come from outside (take()), so that the
+// same walk runs alone (orbit_at_slope) or on an ensemble lane (the fixed-start diagram), and
+// gives the same orbit either way. The transient walks at least opt.transient steps, then on
+// until it has settled on a cycle or reaches the cap; then the record; finish() adds what needs no
+// more plain steps (distinct points, the Lyapunov exponent).
+class SlopeWalk {
+ public:
+  SlopeWalk(StepMap& map, const Controller& ctl_proto, long index, double slope, const StateVector& start,
+            const OrbitDiagramOptions& opt)
+      : map_(map),
+        ctl_(ctl_proto.clone()),  // a fresh controller per slope: no result depends on the slopes before
+        opt_(opt),
+        window_(static_cast<int>(std::min<long>(opt.record, 1'000'000))),
+        ring_(static_cast<std::size_t>(window_)),
+        cap_(opt.transient_cap()),
+        next_check_(opt.transient) {
+    o_.index = index;
+    o_.slope = slope;
+    x_ = map.model().section_to_state(start, slope);
+    push(start);
+    if (transient_over()) begin_record();
+  }
+
+  bool wants_step() const { return phase_ != Phase::done; }
+  /// The full state the next step starts from, and its index.
+  const StateVector& state() const { return x_; }
+  long step_index() const { return k_; }
+  double slope() const { return o_.slope; }
+  Controller& controller() { return *ctl_; }
+
+  /// The next step, from state() (as StepMap::step_from_state gives it).
+  void take(const StepResult& r) {
+    if (!r.walked()) {
+      o_.fall_reason = r.reason, o_.fall_step = k_ + 1, o_.fall_step_period = r.duration;
+      if (phase_ == Phase::transient) fell_early_ = true;
+      phase_ = Phase::done;
+      return;
+    }
+    x_ = r.post_impact;
+    if (phase_ == Phase::transient) {
+      push(r.section);
+      ++k_;
+      if (transient_over()) begin_record();
+      return;
+    }
+    o_.states.push_back(r.section);
+    o_.step_periods.push_back(r.duration);
+    ++k_;
+    if (static_cast<long>(o_.states.size()) >= opt_.record) phase_ = Phase::done;
+  }
+
+  /// The slope's orbit, once no more steps are wanted.
+  SlopeOrbit finish() {
+    if (fell_early_) return std::move(o_);
+    if (!o_.step_periods.empty()) {
+      double sum = 0.0;
+      for (double t : o_.step_periods) sum += t;
+      o_.mean_step_period = sum / static_cast<double>(o_.step_periods.size());
+    }
+    if (o_.fell()) return std::move(o_);
+    o_.distinct_points = count_distinct_points(o_.states, opt_.cluster_tol);
+    if (o_.settled) {
+      o_.period = cycle_.period;
+      if (opt_.lyapunov) o_.lyapunov = cycle_.exponent;  // exact: the cycle's own monodromy matrix
+      return std::move(o_);
+    }
+    if (!opt_.lyapunov) return std::move(o_);
+    // Not settled: the exponent from blocks of Jacobians along the walk that follows the record,
+    // until its sign is known beyond its uncertainty or the step budget is spent.
+    const WalkerModel& m = map_.model();
+    const double slope = o_.slope;
+    LyapunovBlocks est;
+    while (est.steps() < opt_.lyapunov_steps && !est.decided() && est.ok()) {
+      const StateVector s = m.state_to_section(x_);
+      if (m.invalid_start(s, slope)) break;
+      StepJacobian J = map_.step_with_jacobian(s, slope, *ctl_, k_);
+      if (!J.result.walked()) {
+        o_.fall_reason = J.result.reason, o_.fall_step = k_ + 1, o_.fall_step_period = J.result.duration;
+        return std::move(o_);
+      }
+      est.add(J.dP_ds);
+      x_ = J.result.post_impact;
+      ++k_;
+    }
+    o_.lyapunov_steps = est.steps();
+    o_.lyapunov_benettin = est.benettin();
+    if (est.ok()) {
+      o_.lyapunov = est.mean();
+      o_.lyapunov_error = est.error();
+    }
+    return std::move(o_);
+  }
+
+ private:
+  enum class Phase { transient, record, done };
+
+  // The last `record` section states (the start included) in a ring, for the cheap repetition test.
+  void push(const StateVector& s) { ring_[static_cast<std::size_t>(seen_++ % window_)] = s; }
+  const StateVector& ring_at(int k) const {  // k-th oldest of the states in the ring
+    const long n = std::min<long>(seen_, window_);
+    return ring_[static_cast<std::size_t>((seen_ - n + k) % window_)];
+  }
+  // Before each transient step: whether the transient has ended (settled, or the cap reached).
+  bool transient_over() {
+    if (k_ >= next_check_) {
       // The test costs up to window/2 comparisons when nothing repeats: with long records, look
       // every window/64 steps (a delay small against the window itself).
-      next_check = k + std::max(1, window / 64);
-      const int n = static_cast<int>(std::min<long>(seen, window));
-      if (const std::optional<int> p = repeating_period(n, ring_at, opt.cluster_tol)) {
-        cycle = confirm_cycle(map, *ctl, ring_at(n - 1), slope, *p, opt.cluster_tol, opt.record);
-        if (cycle.settled) break;
-        next_check = k + cycle.wait;
+      next_check_ = k_ + std::max(1, window_ / 64);
+      const int n = static_cast<int>(std::min<long>(seen_, window_));
+      if (const std::optional<int> p = repeating_period(n, [this](int k) -> const StateVector& { return ring_at(k); },
+                                                        opt_.cluster_tol)) {
+        cycle_ = confirm_cycle(map_, *ctl_, ring_at(n - 1), o_.slope, *p, opt_.cluster_tol, opt_.record);
+        if (cycle_.settled) return true;
+        next_check_ = k_ + cycle_.wait;
       }
-      next_check = std::min(next_check, std::max(cap, k + 1));  // the cap is always looked at
+      next_check_ = std::min(next_check_, std::max(cap_, k_ + 1));  // the cap is always looked at
     }
-    if (k >= cap) break;
-    const StepResult r = map.step_from_state(x, slope, *ctl, k);
-    if (!r.walked()) {
-      fall(r, k);
-      return o;
-    }
-    x = r.post_impact;
-    push(r.section);
-    ++k;
+    return k_ >= cap_;
   }
-  o.settled = cycle.settled;
+  void begin_record() {
+    o_.settled = cycle_.settled;
+    o_.first_step = k_ + 1;
+    o_.states.reserve(static_cast<std::size_t>(opt_.record));
+    o_.step_periods.reserve(static_cast<std::size_t>(opt_.record));
+    phase_ = Phase::record;
+  }
 
-  // The record.
-  o.first_step = k + 1;
-  o.states.reserve(static_cast<std::size_t>(opt.record));
-  o.step_periods.reserve(static_cast<std::size_t>(opt.record));
-  for (long j = 0; j < opt.record; ++j, ++k) {
-    const StepResult r = map.step_from_state(x, slope, *ctl, k);
-    if (!r.walked()) {
-      fall(r, k);
-      break;
-    }
-    o.states.push_back(r.section);
-    o.step_periods.push_back(r.duration);
-    x = r.post_impact;
-  }
-  if (!o.step_periods.empty()) {
-    double sum = 0.0;
-    for (double t : o.step_periods) sum += t;
-    o.mean_step_period = sum / static_cast<double>(o.step_periods.size());
-  }
-  if (o.fell()) return o;
-  o.distinct_points = count_distinct_points(o.states, opt.cluster_tol);
-  if (o.settled) {
-    o.period = cycle.period;
-    if (opt.lyapunov) o.lyapunov = cycle.exponent;  // exact: the cycle's own monodromy matrix
-    return o;
-  }
-  if (!opt.lyapunov) return o;
+  StepMap& map_;
+  std::unique_ptr<Controller> ctl_;
+  const OrbitDiagramOptions& opt_;
+  SlopeOrbit o_;
+  int window_;
+  std::vector<StateVector> ring_;
+  long seen_ = 0;  // states pushed into the ring
+  long cap_, k_ = 0, next_check_;
+  SettledCycle cycle_;
+  StateVector x_;
+  Phase phase_ = Phase::transient;
+  bool fell_early_ = false;  // fell in the transient: the orbit is the fall alone
+};
 
-  // Not settled: the exponent from blocks of Jacobians along the walk that follows the record,
-  // until its sign is known beyond its uncertainty or the step budget is spent.
-  LyapunovBlocks est;
-  while (est.steps() < opt.lyapunov_steps && !est.decided() && est.ok()) {
-    const StateVector s = m.state_to_section(x);
-    if (m.invalid_start(s, slope)) break;
-    StepJacobian J = map.step_with_jacobian(s, slope, *ctl, k);
-    if (!J.result.walked()) {
-      fall(J.result, k);
-      return o;
-    }
-    est.add(J.dP_ds);
-    x = J.result.post_impact;
-    ++k;
-  }
-  o.lyapunov_steps = est.steps();
-  o.lyapunov_benettin = est.benettin();
-  if (est.ok()) {
-    o.lyapunov = est.mean();
-    o.lyapunov_error = est.error();
-  }
-  return o;
+}  // namespace
+
+SlopeOrbit orbit_at_slope(StepMap& map, const Controller& ctl_proto, long index, double slope,
+                          const StateVector& start, const OrbitDiagramOptions& opt) {
+  SlopeWalk w(map, ctl_proto, index, slope, start, opt);
+  while (w.wants_step()) w.take(map.step_from_state(w.state(), slope, w.controller(), w.step_index()));
+  return w.finish();
 }
 
 long OrbitDiagram::finished() const {

@@ -80,6 +80,8 @@ EnsembleStepMap::~EnsembleStepMap() = default;
 
 int EnsembleStepMap::lanes() const { return engine_->lanes(); }
 
-void EnsembleStepMap::run(const NextJob& next, const OnStep& on_step) { engine_->run(next, on_step); }
+void EnsembleStepMap::run(const NextJob& next, const OnStep& on_step, bool from_post_impact) {
+  engine_->run(next, on_step, from_post_impact);
+}
 
 }  // namespace saunter

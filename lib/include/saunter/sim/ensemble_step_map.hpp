@@ -59,7 +59,9 @@ class EnsembleStepMap {
   /// Steps walkers until no lane has one and next() has none left. Each step's StepResult is what
   /// StepMap::step gives from the same start, to the integrator's rounding (work and effort are
   /// zero: the walkers are passive). A start that is not valid throws std::invalid_argument.
-  void run(const NextJob& next, const OnStep& on_step);
+  /// `from_post_impact`: a walker's next step starts from r.post_impact, as a chain of
+  /// StepMap::step_from_state does (the walk of an orbit diagram), instead of from r.section.
+  void run(const NextJob& next, const OnStep& on_step, bool from_post_impact = false);
 
   class Engine;  // the lanes of one SIMD width (private, src/sim/detail)
 

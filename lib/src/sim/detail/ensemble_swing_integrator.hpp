@@ -32,7 +32,7 @@ class EnsembleStepMap::Engine {
  public:
   virtual ~Engine() = default;
   virtual int lanes() const = 0;
-  virtual void run(const NextJob& next, const OnStep& on_step) = 0;
+  virtual void run(const NextJob& next, const OnStep& on_step, bool from_post_impact) = 0;
 };
 
 namespace sim::detail {
@@ -86,9 +86,11 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
 
   int lanes() const override { return W; }
 
-  void run(const EnsembleStepMap::NextJob& next, const EnsembleStepMap::OnStep& on_step) override {
+  void run(const EnsembleStepMap::NextJob& next, const EnsembleStepMap::OnStep& on_step,
+           bool from_post_impact) override {
     next_ = &next;
     on_step_ = &on_step;
+    from_post_impact_ = from_post_impact;
     bool queue_open = true;
     for (int l = 0; l < W; ++l) {
       lane_[l] = Lane{};
@@ -477,10 +479,15 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
   void report(const Done& d) {
     const int l = d.lane;
     if (step_result(l, d)) {
-      const StateVector x0 = model_.section_to_state(result_.section, lane_[l].slope);
-      if (auto why = model_.invalid_start(result_.section, lane_[l].slope))
-        throw std::invalid_argument("invalid start state: " + *why);
-      if (start_lane(l, x0, lane_[l].slope)) return;
+      if (from_post_impact_) {  // as a chain of StepMap::step_from_state: no check, no projection
+        const StateVector x0 = result_.post_impact;
+        if (start_lane(l, x0, lane_[l].slope)) return;
+      } else {
+        const StateVector x0 = model_.section_to_state(result_.section, lane_[l].slope);
+        if (auto why = model_.invalid_start(result_.section, lane_[l].slope))
+          throw std::invalid_argument("invalid start state: " + *why);
+        if (start_lane(l, x0, lane_[l].slope)) return;
+      }
     }
     if (queue_open_) queue_open_ = take_job(l);
     else lane_[l].busy = false;
@@ -490,7 +497,7 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
   bool finish_now(int l, FallReason reason, double t, const VecN& x) {
     if (step_result(l, Done{l, reason, t, x})) {
       const double slope = lane_[l].slope;
-      const StateVector x0 = model_.section_to_state(result_.section, slope);
+      const StateVector x0 = from_post_impact_ ? StateVector(result_.post_impact) : model_.section_to_state(result_.section, slope);
       return start_lane(l, x0, slope);
     }
     return false;
@@ -530,6 +537,7 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
   StepResult result_;
   const EnsembleStepMap::NextJob* next_ = nullptr;
   const EnsembleStepMap::OnStep* on_step_ = nullptr;
+  bool from_post_impact_ = false;
   bool queue_open_ = true;
 };
 
