@@ -39,6 +39,10 @@ Command add_bifurcation(CLI::App& app) {
   app.add_option("--mode", o.mode, "fixed (every slope from the start) | continue (from the previous slope)")
       ->capture_default_str();
   app.add_option("--threads", f->threads, "worker threads (0: all cores)")->capture_default_str();
+  app.add_option("--lanes", o.diagram.lanes,
+                 "fixed mode: slopes walked together on SIMD lanes (0: auto; 1: one at a time, the scalar "
+                 "reference; passive arc-foot walkers only; the orbits are the same either way)")
+      ->capture_default_str();
   app.add_option("--chunks", o.diagram.chunks,
                  "continue mode: contiguous slope chunks walked in parallel, each from its first slope's start")
       ->capture_default_str();

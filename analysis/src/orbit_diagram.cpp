@@ -24,6 +24,7 @@
 #include "saunter/io/csv_writer.hpp"
 #include "saunter/io/partial_results.hpp"
 #include "saunter/io/run_metadata.hpp"
+#include "saunter/sim/ensemble_step_map.hpp"
 #include "saunter/util/parallel.hpp"
 #include "saunter/util/item_distributor.hpp"
 #include "saunter/util/section_bytes.hpp"
@@ -110,6 +111,7 @@ void OrbitDiagramOptions::validate() const {
     throw OptionError("slope_max", format_exact(slope_max),
                       "is below {slope_min} = " + format_exact(slope_min) + "; the slope range must not be inverted");
   check_range("slope_count", slope_count, 1, 10'000'000);
+  validate_lanes(lanes);
   if (slope_max == slope_min && slope_count != 1)
     throw OptionError("slope_count", std::to_string(slope_count), "must be 1 when {slope_min} == {slope_max}");
   check_range("transient", transient, 0, 100'000'000);
@@ -588,6 +590,20 @@ SlopeOrbit orbit_at_slope(StepMap& map, const Controller& ctl_proto, long index,
   return w.finish();
 }
 
+namespace {
+
+// Slopes per work item in fixed-start mode: 1 walked alone; on lanes, four slopes per lane, fewer
+// where the grid would leave threads without an item.
+long lanes_block(const OrbitDiagramOptions& opt, const WalkerModel& model, const Controller& ctl,
+                 const IntegratorOptions& integrator) {
+  const int lanes = resolve_lanes(opt.lanes);
+  if (!EnsembleStepMap::supports(model, ctl, integrator, lanes)) return 1;
+  const long per_thread = opt.slope_count / (4L * resolve_threads(opt.threads));
+  return std::clamp<long>(per_thread, 1, 4L * lanes);
+}
+
+}  // namespace
+
 long OrbitDiagram::finished() const {
   return static_cast<long>(std::count_if(slopes.begin(), slopes.end(), [](const auto& s) { return s.has_value(); }));
 }
@@ -623,8 +639,11 @@ OrbitDiagram orbit_diagram(const ModelPtr& model, const IntegratorOptions& integ
       if (b < e && pending(b, e)) items.emplace_back(b, e);
     }
   } else {
-    for (long i = 0; i < n; ++i)
-      if (pending(i, i + 1)) items.emplace_back(i, i + 1);
+    // Single slopes; on ensemble lanes, blocks of slopes that keep a worker's lanes busy (the
+    // orbits do not depend on how the slopes are grouped).
+    const long per = lanes_block(opt, *model, ctl, integrator);
+    for (long b = 0; b < n; b += per)
+      if (pending(b, std::min(n, b + per))) items.emplace_back(b, std::min(n, b + per));
   }
 
   // The gaits first, on one thread: a continuation is sequential, and it costs a few Newton
@@ -643,10 +662,63 @@ OrbitDiagram orbit_diagram(const ModelPtr& model, const IntegratorOptions& integ
   auto stopped = [&] { return parallel_cancelled() || (hooks.stop && hooks.stop->load()); };
   WorkerLocal<StepMap> maps(popt, static_cast<long>(items.size()),
                             [&] { return std::make_unique<StepMap>(model, integrator); });
+  // What the diagram knows of the slope's period-1 gait goes with its orbit.
+  auto with_gait = [&](SlopeOrbit o) {
+    const SlopeGait& g = d.gaits[static_cast<std::size_t>(o.index)];
+    o.gait = g.status;
+    o.gait_spectral_radius = g.spectral_radius;
+    return o;
+  };
+  // Fixed starts on ensemble lanes: each lane walks one slope's SlopeWalk, and takes the next
+  // slope of its item when that one is done.
+  const int lanes = resolve_lanes(opt.lanes);
+  const bool on_lanes = !cont && EnsembleStepMap::supports(*model, ctl, integrator, lanes);
+  WorkerLocal<EnsembleStepMap> ensembles(popt, on_lanes ? static_cast<long>(items.size()) : 0, [&] {
+    return std::make_unique<EnsembleStepMap>(model, integrator, lanes);
+  });
+  auto walk_lanes = [&](StepMap& map, EnsembleStepMap& ens, long first, long last,
+                        const std::function<const SlopeOrbit*(long)>& done, const std::function<void(SlopeOrbit&&)>& put) {
+    std::vector<std::unique_ptr<SlopeWalk>> walks(static_cast<std::size_t>(last - first));
+    std::vector<long> at(static_cast<std::size_t>(ens.lanes()), -1);  // the slope each lane walks
+    long next = first;
+    ens.run(
+        [&](int lane) -> std::optional<LaneStart> {
+          for (; next < last; ++next) {
+            if (done(next)) continue;
+            if (stopped()) return std::nullopt;
+            const long i = next;
+            const double slope = opt.slope(i);
+            const StateVector start = start_of(i);
+            auto& w = walks[static_cast<std::size_t>(i - first)];
+            w = std::make_unique<SlopeWalk>(map, ctl, i, slope, start, opt);
+            // A walk that wants no step, or whose start a lane would refuse, is walked here.
+            if (!w->wants_step() || model->invalid_start(start, slope)) {
+              while (w->wants_step()) w->take(map.step_from_state(w->state(), slope, w->controller(), w->step_index()));
+              continue;
+            }
+            at[static_cast<std::size_t>(lane)] = i;
+            ++next;
+            return LaneStart{start, slope};
+          }
+          return std::nullopt;
+        },
+        [&](int lane, const StepResult& r) {
+          SlopeWalk& w = *walks[static_cast<std::size_t>(at[static_cast<std::size_t>(lane)] - first)];
+          w.take(r);
+          return w.wants_step();
+        },
+        /*from_post_impact=*/true);
+    for (auto& w : walks)
+      if (w && !w->wants_step()) put(with_gait(w->finish()));
+  };
   // Walks slopes [first, last) into `put` (from `seed` in continue mode); `done(i)` tells the
   // slopes finished before, which are only looked at for the seed of the next.
-  auto walk = [&](StepMap& map, long first, long last, std::optional<StateVector> seed,
+  auto walk = [&](StepMap& map, int worker, long first, long last, std::optional<StateVector> seed,
                   const std::function<const SlopeOrbit*(long)>& done, const std::function<void(SlopeOrbit&&)>& put) {
+    if (on_lanes) {
+      walk_lanes(map, ensembles.get(worker), first, last, done, put);
+      return;
+    }
     for (long i = first; i < last; ++i) {
       if (const SlopeOrbit* prev = done(i)) {
         seed = prev->final_state() ? std::optional<StateVector>(*prev->final_state()) : std::nullopt;
@@ -655,10 +727,7 @@ OrbitDiagram orbit_diagram(const ModelPtr& model, const IntegratorOptions& integ
       if (stopped()) return;
       const double slope = opt.slope(i);
       const bool use_seed = cont && seed && !model->invalid_start(*seed, slope);
-      SlopeOrbit o = orbit_at_slope(map, ctl, i, slope, use_seed ? *seed : start_of(i), opt);
-      const SlopeGait& g = d.gaits[static_cast<std::size_t>(i)];
-      o.gait = g.status;
-      o.gait_spectral_radius = g.spectral_radius;
+      SlopeOrbit o = with_gait(orbit_at_slope(map, ctl, i, slope, use_seed ? *seed : start_of(i), opt));
       seed = o.final_state() ? std::optional<StateVector>(*o.final_state()) : std::nullopt;
       put(std::move(o));
     }
@@ -698,7 +767,7 @@ OrbitDiagram orbit_diagram(const ModelPtr& model, const IntegratorOptions& integ
     t.finish();
     if (first < 0 || last > n || first > last) t.corrupt("slopes out of range");
     std::vector<SlopeOrbit> out;
-    walk(maps.get(worker), first, last, seed, [](long) { return nullptr; },
+    walk(maps.get(worker), worker, first, last, seed, [](long) { return nullptr; },
          [&](SlopeOrbit&& o) { out.push_back(std::move(o)); });
     SectionWriter res("ORES");
     res.pod(static_cast<std::uint64_t>(out.size()));
@@ -716,7 +785,7 @@ OrbitDiagram orbit_diagram(const ModelPtr& model, const IntegratorOptions& integ
   };
   distributed_for(static_cast<long>(items.size()), popt, opt.distributor, [&](long w, int worker) {
     const auto [first, last] = items[static_cast<std::size_t>(w)];
-    walk(maps.get(worker), first, last, std::nullopt, finished, commit);
+    walk(maps.get(worker), worker, first, last, std::nullopt, finished, commit);
   }, remote);
   return d;
 }

@@ -1,5 +1,7 @@
 #include "saunter/app/basin_job.hpp"
 
+#include "saunter/sim/ensemble_step_map.hpp"
+
 #include <chrono>
 #include <filesystem>
 #include <iomanip>
@@ -164,6 +166,8 @@ BasinResult run_basin(const BasinOptions& o, const RunContext& ctx) {
     meta["mapped_grid"] = params["mapped_grid"];
   }
   meta["threads"] = direct ? dopt.resolved_threads() : copt.resolved_threads();
+  // Lanes round differently from one walker at a time (about 1e-13): the file says which ran.
+  meta["lanes"] = EnsembleStepMap::supports(*r.model, *ctl, iopt, resolve_lanes(r.follow.lanes)) ? resolve_lanes(r.follow.lanes) : 1;
   if (ctx.distributor) meta["ranks"] = ctx.distributor->processes();
   meta["base_section"] = detail::to_vector(r.base.section);
   meta["base_section_names"] = r.model->section_names();

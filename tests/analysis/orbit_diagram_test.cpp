@@ -15,6 +15,7 @@
 #include "saunter/control/passive_controller.hpp"
 #include "saunter/io/model_file.hpp"
 #include "saunter/io/progress_reporter.hpp"
+#include "saunter/sim/ensemble_step_map.hpp"
 #include "test_support.hpp"
 
 namespace saunter::analysis {
@@ -140,6 +141,73 @@ TEST(OrbitDiagram, ThreadCountDoesNotChangeResults) {
     EXPECT_EQ(csv[0], csv[1]) << to_string(mode);
     EXPECT_EQ(csv[0], csv[2]) << to_string(mode);
   }
+}
+
+// Fixed starts of the arc-foot walker on ensemble lanes: each slope's orbit is the scalar walk's to
+// the lanes' rounding (vectorised sin/cos), whatever the lane count, thread count or grouping.
+TEST(OrbitDiagram, SlopesOnEnsembleLanesAgreeWithTheScalarWalk) {
+  if (simd_lane_width() == 0) GTEST_SKIP() << "no SIMD lanes on this processor";
+  TempDir tmp("saunter_orbit_lanes_");
+  const ModelPtr model = make_model("arc-foot");
+  PassiveController ctl;
+  OrbitDiagramOptions o;
+  o.slope_min = 0.06;
+  o.slope_max = 0.17;  // period 1, period doubling, and falls at the steep end
+  o.slope_count = 23;
+  o.transient = 60;
+  o.transient_max = 300;
+  o.record = 16;
+  o.lyapunov_steps = 1100;
+  o.start = kArcGait;
+  o.threads = 2;
+  o.lanes = 1;
+  const OrbitDiagram ref = orbit_diagram(model, {}, ctl, o);
+  ASSERT_TRUE(ref.complete());
+  long fell = 0, settled = 0;
+  std::string first_csv;
+  for (const int lanes : allowed_lane_counts()) {
+    if (lanes == 1) continue;
+    for (const int threads : {1, 3}) {
+      SCOPED_TRACE("lanes " + std::to_string(lanes) + ", threads " + std::to_string(threads));
+      o.lanes = lanes;
+      o.threads = threads;
+      const OrbitDiagram d = orbit_diagram(model, {}, ctl, o);
+      ASSERT_TRUE(d.complete());
+      fell = settled = 0;
+      for (long i = 0; i < o.slope_count; ++i) {
+        const SlopeOrbit& a = *ref.slopes[static_cast<std::size_t>(i)];
+        const SlopeOrbit& b = *d.slopes[static_cast<std::size_t>(i)];
+        EXPECT_EQ(a.settled, b.settled) << i;
+        // A chaotic orbit makes a difference of 1e-13 as large as the attractor within a hundred
+        // steps: only orbits that settle on a cycle (or fall first) can agree step for step.
+        if (!a.settled && !a.fell()) continue;
+        EXPECT_EQ(a.fell(), b.fell()) << i;
+        EXPECT_EQ(a.fall_step, b.fall_step) << i;
+        EXPECT_EQ(a.first_step, b.first_step) << i;
+        EXPECT_EQ(a.period, b.period) << i;
+        EXPECT_EQ(a.gait, b.gait) << i;
+        ASSERT_EQ(a.states.size(), b.states.size()) << i;
+        for (std::size_t k = 0; k < a.states.size(); ++k) {
+          EXPECT_LT((a.states[k] - b.states[k]).cwiseAbs().maxCoeff(), 1e-10) << i << " step " << k;
+          EXPECT_NEAR(a.step_periods[k], b.step_periods[k], 1e-10) << i << " step " << k;
+        }
+        if (std::isfinite(a.lyapunov) || std::isfinite(b.lyapunov)) {
+          EXPECT_NEAR(a.lyapunov, b.lyapunov, 1e-6) << i;
+        }
+        fell += a.fell() ? 1 : 0;
+        settled += a.settled ? 1 : 0;
+      }
+      // Any lane count > 1 and any thread count: the same bits.
+      const fs::path p = tmp.path() / "o.csv";
+      write_orbit_csv(p, *model, d);
+      write_orbit_summary_csv(tmp.path() / "s.csv", d);
+      const std::string csv = slurp(p) + slurp(tmp.path() / "s.csv");
+      if (first_csv.empty()) first_csv = csv;
+      EXPECT_EQ(csv, first_csv);
+    }
+  }
+  EXPECT_GT(settled, 10);  // most slopes settle on a cycle ...
+  EXPECT_GT(fell, 0);      // ... and the steep end falls
 }
 
 TEST(OrbitDiagram, ResumeAfterAnInterruptionGivesTheUninterruptedFiles) {

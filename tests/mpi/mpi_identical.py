@@ -5,7 +5,7 @@ single-process run writes, byte for byte, for every N; and a run killed part way
 left out; so are the wall-clock columns of a learning study (see NORMALISE).
 
 usage: mpi_identical.py CASE --saunter PATH --mpirun PATH --work DIR
-CASE: bifurcation | basin | basin-cell | basin-gcm | basin-sweep | basin-sweep-cell | compare | evaluate | learning-study | train | resume |
+CASE: bifurcation | bifurcation-lanes | basin | basin-cell | basin-gcm | basin-sweep | basin-sweep-cell | compare | evaluate | learning-study | train | resume |
       compare-resume | basin-sweep-resume | train-resume | lost-rank"""
 import argparse
 import json
@@ -21,6 +21,10 @@ CASES = {
     "bifurcation": ["bifurcation", "--model", "simplest", "--slope-min", "0.009", "--slope-max", "0.0195",
                     "--slopes", "40", "--transient", "100", "--transient-max", "400", "--record", "16",
                     "--lyapunov-steps", "1100", "--out", "orbit.csv", "--summary", "summary.csv"],
+    # The arc-foot walker from fixed starts: its slopes on SIMD lanes, in blocks of slopes.
+    "bifurcation-lanes": ["bifurcation", "--slope-min", "0.092", "--slope-max", "0.17", "--slopes", "60", "--init", "a",
+                          "--transient", "60", "--transient-max", "300", "--record", "16", "--out", "orbit.csv",
+                          "--summary", "summary.csv"],
     "bifurcation-continue": ["bifurcation", "--model", "simplest", "--slope-min", "0.009", "--slope-max", "0.0195",
                              "--slopes", "40", "--mode", "continue", "--chunks", "5", "--transient", "100",
                              "--transient-max", "400", "--record", "16", "--lyapunov-steps", "1100",

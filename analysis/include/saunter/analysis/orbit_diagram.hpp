@@ -48,6 +48,13 @@ struct OrbitDiagramOptions {
   OrbitStartMode mode = OrbitStartMode::fixed_start;
   /// Thread budget, in [0, 4096]; 0 = all cores (resolve_threads). Results do not depend on it.
   int threads = 0;
+  /// fixed_start: slopes walked together on SIMD lanes (sim/ensemble_step_map.hpp), 0 = auto (the
+  /// default), 1 = one at a time, else one of allowed_lane_counts(). Passive arc-foot walkers only
+  /// (others walk one at a time). A lane chains its steps from the post-impact state as the scalar
+  /// walk does; its orbit agrees with lanes = 1 to the lanes' rounding (about 1e-13 in the states:
+  /// their sin/cos are vectorised) and is the same bits for every lane count > 1, thread count and
+  /// rank count. Recorded in meta.json, not part of the checkpoint's parameters.
+  int lanes = 0;
   /// Other processes to share the slopes (or chunks) with (MPI ranks); null: this process only.
   /// Results do not depend on it. Not part of the parameters.
   ItemDistributor* distributor = nullptr;
