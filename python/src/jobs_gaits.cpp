@@ -396,6 +396,8 @@ void init_bifurcation(py::module_& m) {
          "or a section state (values)", {"start"});
   t->add("mode", [](S& s) -> std::string& { return s.o.mode; },
          "fixed (every slope from the start) | continue (from the previous slope)");
+  t->add("lanes", [](S& s) -> int& { return s.o.diagram.lanes; },
+         "fixed mode: slopes walked together on SIMD lanes (0: auto, 1: one at a time, the scalar reference)");
   t->add("chunks", [](S& s) -> long& { return s.o.diagram.chunks; },
          "continue mode: contiguous slope chunks walked in parallel, each from its first slope's start");
   t->add("no_lyapunov", [](S& s) -> bool& { return s.no_lyapunov; }, "skip the Lyapunov exponent");
