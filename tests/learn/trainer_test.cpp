@@ -384,6 +384,7 @@ std::pair<std::unique_ptr<Trainer>, TrainingResult> run_shared(const TrainerOpti
       try {
         Trainer t(opt, env_factory());
         t.set_channel(net.end(r), unit_threads);
+        EXPECT_EQ(t.replay().capacity(), 1u);  // a rank that only walks holds no replay
         const TrainingResult none = t.run(score_by_outputs());
         EXPECT_TRUE(none.log.empty());  // the log is process 0's
       } catch (const std::exception& e) {

@@ -447,6 +447,18 @@ TrainingResult Trainer::run(const Evaluator& evaluate, const std::function<void(
 
 // ---- across processes ----------------------------------------------------------------------------
 
+void Trainer::set_channel(MessageChannel* channel, int unit_threads) {
+  channel_ = channel;
+  unit_threads_ = unit_threads;
+  // A process that only walks units never holds the replay: one slot instead of the capacity
+  // (60 MB at the default million transitions, on every rank of every node).
+  if (shared() && channel_->rank() != 0) {
+    ReplayOptions none = opt_.replay;
+    none.capacity = 1;
+    replay_ = std::make_unique<ReplayBuffer>(learner_.obs_dim(), 1, none);
+  }
+}
+
 double Trainer::unit_sigma(std::size_t i) const {
   return shared() && i < remote_sigma_.size() ? remote_sigma_[i] : units_[i].parameter_sigma();
 }

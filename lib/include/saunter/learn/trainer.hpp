@@ -118,10 +118,7 @@ class Trainer {
   /// with the same options and calls run(); only process 0 may resume, and its run() returns the
   /// result, the others' an empty one). `unit_threads`: threads a process walks its units on
   /// (0: all cores). A channel of one process changes nothing.
-  void set_channel(MessageChannel* channel, int unit_threads = 0) {
-    channel_ = channel;
-    unit_threads_ = unit_threads;
-  }
+  void set_channel(MessageChannel* channel, int unit_threads = 0);
   /// The process that runs unit i when the run is shared over `processes` processes.
   static int unit_owner(std::size_t unit, int processes) {
     return processes <= 1 ? 0 : 1 + static_cast<int>(unit % static_cast<std::size_t>(processes - 1));
