@@ -464,13 +464,13 @@ class SlopeWalk {
   }
 
   bool wants_step() const { return phase_ != Phase::done; }
-  /// The full state the next step starts from, and its index.
-  const StateVector& state() const { return x_; }
-  long step_index() const { return k_; }
-  double slope() const { return o_.slope; }
-  Controller& controller() { return *ctl_; }
 
-  /// The next step, from state() (as StepMap::step_from_state gives it).
+  /// Every step it wants, taken here one after another.
+  void walk_alone() {
+    while (wants_step()) take(map_.step_from_state(x_, o_.slope, *ctl_, k_));
+  }
+
+  /// The next step, from the post-impact state of the last (as StepMap::step_from_state gives it).
   void take(const StepResult& r) {
     if (!r.walked()) {
       o_.fall_reason = r.reason, o_.fall_step = k_ + 1, o_.fall_step_period = r.duration;
@@ -586,23 +586,15 @@ class SlopeWalk {
 SlopeOrbit orbit_at_slope(StepMap& map, const Controller& ctl_proto, long index, double slope,
                           const StateVector& start, const OrbitDiagramOptions& opt) {
   SlopeWalk w(map, ctl_proto, index, slope, start, opt);
-  while (w.wants_step()) w.take(map.step_from_state(w.state(), slope, w.controller(), w.step_index()));
+  w.walk_alone();
   return w.finish();
 }
 
-namespace {
-
-// Slopes per work item in fixed-start mode: 1 walked alone; on lanes, four slopes per lane, fewer
-// where the grid would leave threads without an item.
-long lanes_block(const OrbitDiagramOptions& opt, const WalkerModel& model, const Controller& ctl,
-                 const IntegratorOptions& integrator) {
-  const int lanes = resolve_lanes(opt.lanes);
-  if (!EnsembleStepMap::supports(model, ctl, integrator, lanes)) return 1;
-  const long per_thread = opt.slope_count / (4L * resolve_threads(opt.threads));
-  return std::clamp<long>(per_thread, 1, 4L * lanes);
+int OrbitDiagramOptions::resolved_lanes(const WalkerModel& model, const Controller& ctl,
+                                        const IntegratorOptions& integrator) const {
+  const int l = resolve_lanes(lanes);
+  return mode == OrbitStartMode::fixed_start && EnsembleStepMap::supports(model, ctl, integrator, l) ? l : 1;
 }
-
-}  // namespace
 
 long OrbitDiagram::finished() const {
   return static_cast<long>(std::count_if(slopes.begin(), slopes.end(), [](const auto& s) { return s.has_value(); }));
@@ -626,6 +618,7 @@ OrbitDiagram orbit_diagram(const ModelPtr& model, const IntegratorOptions& integ
 
   // Work items: single slopes (fixed start) or contiguous chunks walked in order (continuation).
   const bool cont = opt.mode == OrbitStartMode::continue_from_previous;
+  const int lanes = opt.resolved_lanes(*model, ctl, integrator);
   std::vector<std::pair<long, long>> items;
   auto pending = [&](long b, long e) {
     for (long i = b; i < e; ++i)
@@ -639,9 +632,10 @@ OrbitDiagram orbit_diagram(const ModelPtr& model, const IntegratorOptions& integ
       if (b < e && pending(b, e)) items.emplace_back(b, e);
     }
   } else {
-    // Single slopes; on ensemble lanes, blocks of slopes that keep a worker's lanes busy (the
-    // orbits do not depend on how the slopes are grouped).
-    const long per = lanes_block(opt, *model, ctl, integrator);
+    // Single slopes; on ensemble lanes, four slopes per lane, fewer where the grid would leave
+    // threads without an item (the orbits do not depend on how the slopes are grouped).
+    const long per =
+        lanes > 1 ? std::clamp<long>(n / (4L * resolve_threads(opt.threads)), 1, 4L * lanes) : 1;
     for (long b = 0; b < n; b += per)
       if (pending(b, std::min(n, b + per))) items.emplace_back(b, std::min(n, b + per));
   }
@@ -671,8 +665,7 @@ OrbitDiagram orbit_diagram(const ModelPtr& model, const IntegratorOptions& integ
   };
   // Fixed starts on ensemble lanes: each lane walks one slope's SlopeWalk, and takes the next
   // slope of its item when that one is done.
-  const int lanes = resolve_lanes(opt.lanes);
-  const bool on_lanes = !cont && EnsembleStepMap::supports(*model, ctl, integrator, lanes);
+  const bool on_lanes = lanes > 1;
   WorkerLocal<EnsembleStepMap> ensembles(popt, on_lanes ? static_cast<long>(items.size()) : 0, [&] {
     return std::make_unique<EnsembleStepMap>(model, integrator, lanes);
   });
@@ -693,7 +686,7 @@ OrbitDiagram orbit_diagram(const ModelPtr& model, const IntegratorOptions& integ
             w = std::make_unique<SlopeWalk>(map, ctl, i, slope, start, opt);
             // A walk that wants no step, or whose start a lane would refuse, is walked here.
             if (!w->wants_step() || model->invalid_start(start, slope)) {
-              while (w->wants_step()) w->take(map.step_from_state(w->state(), slope, w->controller(), w->step_index()));
+              w->walk_alone();
               continue;
             }
             at[static_cast<std::size_t>(lane)] = i;

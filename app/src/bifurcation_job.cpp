@@ -1,7 +1,5 @@
 #include "saunter/app/bifurcation_job.hpp"
 
-#include "saunter/sim/ensemble_step_map.hpp"
-
 #include <iomanip>
 #include <map>
 #include <optional>
@@ -103,10 +101,7 @@ BifurcationResult run_bifurcation(const BifurcationOptions& o, const RunContext&
   meta["chunks"] = r.parameters["chunks"];
   meta["threads"] = opt.resolved_threads();
   // Lanes round differently from one walker at a time (about 1e-13): the file says which ran.
-  meta["lanes"] = opt.mode == analysis::OrbitStartMode::fixed_start &&
-                          EnsembleStepMap::supports(*r.model, *ctl, iopt, resolve_lanes(opt.lanes))
-                      ? resolve_lanes(opt.lanes)
-                      : 1;
+  meta["lanes"] = opt.resolved_lanes(*r.model, *ctl, iopt);
   if (ctx.distributor) meta["ranks"] = ctx.distributor->processes();
   meta["lyapunov"] = opt.lyapunov;
   meta["lyapunov_steps"] = opt.lyapunov_steps;

@@ -96,6 +96,13 @@ struct MpiDistributor::State {
   std::vector<char> done;
   std::vector<int> done_code;
   std::vector<std::string> done_message;
+  // Rank 0: rank r's "job over" message (its exit code and error line).
+  void take_done(std::size_t r, const std::string& msg) {
+    In in{msg};
+    done[r] = 1;
+    done_code[r] = in.get<std::int32_t>();
+    done_message[r] = in.rest();
+  }
   std::string worker_error;
   // Other ranks: one exchange with rank 0 at a time (MPI_THREAD_SERIALIZED), and whether rank 0
   // has ended the job.
@@ -214,9 +221,7 @@ long MpiDistributor::run(long count, const ParallelOptions& opt, const std::func
         const std::string msg = mpi_receive(st);
         In in{msg};
         if (st.MPI_TAG == kDone) {  // its job ended before or in this loop (an error on that rank)
-          s.done[ru] = 1;
-          s.done_code[ru] = in.get<std::int32_t>();
-          s.done_message[ru] = in.rest();
+          s.take_done(ru, msg);
           if (busy[ru] > 0) throw LostRank(r, "its job ended with items unfinished: " + s.done_message[ru]);
           continue;
         }
@@ -303,11 +308,8 @@ std::string MpiDistributor::receive(int source) {
       throw JobEnded();
     }
     if (s.rank == 0 && st.MPI_TAG == kDone) {  // its job ended while rank 0 waits for its messages
-      In in{msg};
       const auto r = static_cast<std::size_t>(st.MPI_SOURCE);
-      s.done[r] = 1;
-      s.done_code[r] = in.get<std::int32_t>();
-      s.done_message[r] = in.rest();
+      s.take_done(r, msg);
       throw LostRank(st.MPI_SOURCE, "its job ended: " + (s.done_message[r].empty() ? std::string("no message")
                                                                                    : s.done_message[r]));
     }
@@ -348,10 +350,7 @@ int MpiDistributor::finish(int exit_code, const std::string& error) {
     const std::string msg = mpi_receive(st);
     const auto r = static_cast<std::size_t>(st.MPI_SOURCE);
     if (st.MPI_TAG == kDone) {
-      In in{msg};
-      s.done[r] = 1;
-      s.done_code[r] = in.get<std::int32_t>();
-      s.done_message[r] = in.rest();
+      s.take_done(r, msg);
     } else if (st.MPI_TAG == kRequest) {
       Out rep;
       rep.put(static_cast<std::uint8_t>(kEndJob));

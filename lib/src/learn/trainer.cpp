@@ -165,6 +165,10 @@ void Trainer::collect_and_insert(std::size_t i, TransitionBatch& tb, std::vector
   eps.clear();
   units_[i].collect(opt_.unit_batch, tb, eps);
   if (opt_.unit_priorities) units_[i].compute_priorities(tb);
+  insert(tb);
+}
+
+void Trainer::insert(const TransitionBatch& tb) {
   if (tb.size() > 0)
     replay_->insert(tb.obs, tb.action, tb.reward, tb.next_obs, tb.discount,
                     tb.td_errors.size() > 0 ? &tb.td_errors : nullptr);
@@ -237,26 +241,32 @@ bool Trainer::after_update(const Evaluator& evaluate, const std::function<void(c
   return ending;
 }
 
+bool Trainer::update_phase(const Evaluator& evaluate, const std::function<void(const LogRow&)>& on_row,
+                           const std::atomic<bool>* stop) {
+  // Updates first: a run resumed from a checkpoint taken mid-round continues exactly where the
+  // uninterrupted run would (a fresh run has nothing to update on until the warm-up is done).
+  bool updated = false;
+  while (can_update()) {
+    learner_update();
+    updated = true;
+    if (after_update(evaluate, on_row, wall_time(), stop && stop->load())) return true;
+  }
+  // Budgets and Ctrl-C also apply during the warm-up (or to a resumed run whose budget is spent),
+  // when there is no update to hang them on.
+  const double t = wall_time();
+  if (!updated && ((stop && stop->load()) || budget_spent(t))) {
+    after_update(evaluate, on_row, t, stop && stop->load());
+    return true;
+  }
+  return false;
+}
+
 void Trainer::lockstep_loop(const Evaluator& evaluate, const std::function<void(const LogRow&)>& on_row,
                             const std::atomic<bool>* stop) {
   TransitionBatch tb;
   std::vector<EpisodeRecord> eps;
   for (;;) {
-    // Updates first: a run resumed from a checkpoint taken mid-round continues exactly where the
-    // uninterrupted run would (a fresh run has nothing to update on until the warm-up is done).
-    bool updated = false;
-    while (can_update()) {
-      learner_update();
-      updated = true;
-      if (after_update(evaluate, on_row, wall_time(), stop && stop->load())) return;
-    }
-    // Budgets and Ctrl-C also apply during the warm-up (or to a resumed run whose budget is spent),
-    // when there is no update to hang them on.
-    const double t = wall_time();
-    if (!updated && ((stop && stop->load()) || budget_spent(t))) {
-      after_update(evaluate, on_row, t, stop && stop->load());
-      return;
-    }
+    if (update_phase(evaluate, on_row, stop)) return;
     for (std::size_t i = 0; i < units_.size(); ++i) {
       collect_and_insert(i, tb, eps);
       add_episodes(eps);
@@ -504,28 +514,14 @@ void Trainer::shared_lockstep_loop(const Evaluator& evaluate, const std::functio
     const std::string round = cmd.str();
     for (int r = 1; r < np; ++r) channel_->send(r, round);
     round_pending_ = true;
-
-    bool updated = false;
-    while (can_update()) {
-      learner_update();
-      updated = true;
-      if (after_update(evaluate, on_row, wall_time(), stop && stop->load())) return;
-    }
-    const double t = wall_time();
-    if (!updated && ((stop && stop->load()) || budget_spent(t))) {
-      after_update(evaluate, on_row, t, stop && stop->load());
-      return;
-    }
+    if (update_phase(evaluate, on_row, stop)) return;
     await_round();
     std::vector<std::istringstream> in;
     for (int r = 0; r < np; ++r) in.emplace_back(round_replies_[static_cast<std::size_t>(r)], std::ios::binary);
     for (int r = 1; r < np; ++r) in[static_cast<std::size_t>(r)].get();  // kBatches, checked by await_round
     for (std::size_t i = 0; i < nu; ++i) {
       remote_sigma_[i] = read_round(in[static_cast<std::size_t>(unit_owner(i, np))], tb, eps);
-      if (tb.size() > 0)
-        replay_->insert(tb.obs, tb.action, tb.reward, tb.next_obs, tb.discount,
-                        tb.td_errors.size() > 0 ? &tb.td_errors : nullptr);
-      env_steps_ += opt_.unit_batch;
+      insert(tb);
       add_episodes(eps);
       since_sync_[i] += opt_.unit_batch;
       due[i] = since_sync_[i] >= opt_.sync_every ? 1 : 0;

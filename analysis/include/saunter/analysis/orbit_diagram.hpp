@@ -91,6 +91,9 @@ struct OrbitDiagramOptions {
   double slope(long i) const;
   /// Threads that will run (resolves 0, never more than there are work items).
   int resolved_threads() const;
+  /// Lanes that will run: resolve_lanes(lanes) where the ensemble takes these walkers in fixed
+  /// mode, else 1.
+  int resolved_lanes(const WalkerModel& model, const Controller& ctl, const IntegratorOptions& integrator) const;
   /// Chunks of continue_from_previous (at most slope_count); 0 in fixed_start mode.
   long resolved_chunks() const;
   /// The most steps walked before the record: max(transient, transient_max).

@@ -138,12 +138,18 @@ class Trainer {
   /// Whether the sample-to-insert limit (and the update budget) allow one more learner update.
   bool can_update() const;
   bool budget_spent(double now) const;
+  /// The learner's updates of a lock-step round, as many as the limit allows, with evaluations,
+  /// checkpoints and budgets after each; true when the run ends.
+  bool update_phase(const Evaluator& evaluate, const std::function<void(const LogRow&)>& on_row,
+                    const std::atomic<bool>* stop);
   void learner_update();
   /// Evaluate, log, checkpoint and test the budgets after an update; true to stop.
   bool after_update(const Evaluator& evaluate, const std::function<void(const LogRow&)>& on_row,
                     double now, bool stop_requested);
   /// Unit i plays one unit batch and sends it to the replay (thread-safe for distinct units).
   void collect_and_insert(std::size_t i, TransitionBatch& tb, std::vector<EpisodeRecord>& eps);
+  /// One unit batch into the replay (and its steps into the count).
+  void insert(const TransitionBatch& tb);
   void add_episodes(const std::vector<EpisodeRecord>& e);
   void write_checkpoint() const;
   /// write_checkpoint(), with the state of units on other processes fetched first.
