@@ -38,6 +38,10 @@ Command add_evaluate(CLI::App& app) {
       ->capture_default_str();
   app.add_flag("--no-table3", f->no_table3, "leave out the Table 3 states a and b");
   app.add_option("--threads", f->threads, "threads (0: all cores)")->capture_default_str();
+  app.add_option("--lanes", o.lanes,
+                 "cases walked together on SIMD lanes (0: auto, the widest this processor runs; 1: one at a time, "
+                 "the scalar reference); for arc-foot walkers under per-step controllers and policies")
+      ->capture_default_str();
   app.add_option("--out", o.out, "CSV, one row per case (meta.json beside it)")->capture_default_str();
   app.add_flag("--json", f->json, "print one JSON document on stdout");
   return {[f] {

@@ -22,6 +22,9 @@ void add_learner_flags(CLI::App& app, app::TrainingSpec& t) {
       ->capture_default_str();
   app.add_option("--threads,--eval-threads", t.eval_threads, "threads of each evaluation (0: all cores)")
       ->capture_default_str();
+  app.add_option("--eval-lanes", t.eval_lanes,
+                 "evaluation cases walked together on SIMD lanes (0: auto; 1: one at a time, the scalar reference)")
+      ->capture_default_str();
   app.add_option("--eval-every", t.trainer.eval_every, "updates between evaluations (learning-curve rows)")->capture_default_str();
   app.add_option("--checkpoint-every", t.trainer.checkpoint_every, "updates between checkpoints (0: at the end only)")
       ->capture_default_str();

@@ -70,7 +70,7 @@ CellFollower::CellFollower(const ModelPtr& model, const IntegratorOptions& integ
   walk_.hist.reserve(static_cast<std::size_t>(std::min<long>(opt.max_steps + 1, 100000)));
   const int lanes = resolve_lanes(opt.lanes);
   if (EnsembleStepMap::supports(*model, ctl, integrator, lanes))
-    ensemble_ = std::make_unique<EnsembleStepMap>(model, integrator, lanes);
+    ensemble_ = std::make_unique<EnsembleStepMap>(model, integrator, lanes, !ctl.is_passive());
 }
 
 CellFollower::~CellFollower() = default;
@@ -146,7 +146,7 @@ void CellFollower::step_all(const std::function<StateVector(long)>& start, long 
         if (next >= count) return std::nullopt;
         job_[static_cast<std::size_t>(lane)] = next;
         steps[static_cast<std::size_t>(lane)] = 0;
-        return LaneStart{start(next++), slope_};
+        return LaneStart{start(next++), slope_, ctl_.get()};  // one controller, as the scalar path
       },
       [&](int lane, const StepResult& lane_result) {
         StepResult r = lane_result;
@@ -254,7 +254,7 @@ void CellFollower::follow_all(const std::function<StateVector(long)>& start, lon
             continue;
           }
           job_[static_cast<std::size_t>(lane)] = i;
-          return LaneStart{s0, slope_};
+          return LaneStart{s0, slope_, ctl_.get()};
         }
         return std::nullopt;
       },

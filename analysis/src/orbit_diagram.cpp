@@ -464,6 +464,8 @@ class SlopeWalk {
   }
 
   bool wants_step() const { return phase_ != Phase::done; }
+  /// The slope's own controller, for the ensemble lane that walks it.
+  Controller* controller() { return ctl_.get(); }
 
   /// Every step it wants, taken here one after another.
   void walk_alone() {
@@ -667,7 +669,7 @@ OrbitDiagram orbit_diagram(const ModelPtr& model, const IntegratorOptions& integ
   // slope of its item when that one is done.
   const bool on_lanes = lanes > 1;
   WorkerLocal<EnsembleStepMap> ensembles(popt, on_lanes ? static_cast<long>(items.size()) : 0, [&] {
-    return std::make_unique<EnsembleStepMap>(model, integrator, lanes);
+    return std::make_unique<EnsembleStepMap>(model, integrator, lanes, !ctl.is_passive());
   });
   auto walk_lanes = [&](StepMap& map, EnsembleStepMap& ens, long first, long last,
                         const std::function<const SlopeOrbit*(long)>& done, const std::function<void(SlopeOrbit&&)>& put) {
@@ -691,7 +693,7 @@ OrbitDiagram orbit_diagram(const ModelPtr& model, const IntegratorOptions& integ
             }
             at[static_cast<std::size_t>(lane)] = i;
             ++next;
-            return LaneStart{start, slope};
+            return LaneStart{start, slope, w->controller()};
           }
           return std::nullopt;
         },

@@ -6,6 +6,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <functional>
+#include <optional>
+#include <utility>
 #include <cstdint>
 #include <cmath>
 #include <memory>
@@ -14,6 +17,7 @@
 #include <stdexcept>
 
 #include "saunter/io/initial_states.hpp"
+#include "saunter/sim/ensemble_step_map.hpp"
 #include "saunter/sim/walk.hpp"
 #include "saunter/util/item_distributor.hpp"
 #include "saunter/util/parallel.hpp"
@@ -83,11 +87,9 @@ EvaluationSet build_evaluation_set(const ModelPtr& model, const IntegratorOption
 
 namespace {
 
-CaseResult run_case(StepMap& map, const EvaluationCase& c, Controller& ctl, const EvaluationSetOptions& opt) {
+// A case's result from the steps it walked (the last one may be the fall), as walk() gives them.
+CaseResult case_result(const EvaluationCase& c, const WalkResult& walked, const EvaluationSetOptions& opt) {
   CaseResult r;
-  WalkOptions w;
-  w.steps = opt.steps;
-  const WalkResult walked = walk(map, c.start, c.slope, ctl, w);
   r.steps_walked = walked.steps_walked();
   r.fell = walked.fell();
   if (r.fell) r.fall_reason = walked.steps.back().result.reason;
@@ -120,6 +122,48 @@ CaseResult run_case(StepMap& map, const EvaluationCase& c, Controller& ctl, cons
     r.converged_at = last_big;
   }
   return r;
+}
+
+CaseResult run_case(StepMap& map, const EvaluationCase& c, Controller& ctl, const EvaluationSetOptions& opt) {
+  WalkOptions w;
+  w.steps = opt.steps;
+  return case_result(c, walk(map, c.start, c.slope, ctl, w), opt);
+}
+
+// Cases [first, last) of `set` on ensemble lanes, each lane walking one case (with its own clone of
+// the controller) as walk() does, then taking the next; `done` gets each case as it ends.
+void run_cases_on_lanes(EnsembleStepMap& ens, const EvaluationSet& set, const Controller& prototype, long first,
+                        long last, const std::function<void(long, CaseResult&&)>& done) {
+  const auto count = static_cast<std::size_t>(last - first);
+  std::vector<WalkResult> walks(count);
+  std::vector<std::unique_ptr<Controller>> ctls(count);
+  std::vector<long> at(static_cast<std::size_t>(ens.lanes()), -1);  // the case each lane walks
+  long next = first;
+  ens.run(
+      [&](int lane) -> std::optional<LaneStart> {
+        if (next == last) return std::nullopt;
+        const long i = next++;
+        const EvaluationCase& c = set.cases[static_cast<std::size_t>(i)];
+        auto& ctl = ctls[static_cast<std::size_t>(i - first)];
+        ctl = prototype.clone();  // fresh per case, as the scalar path
+        walks[static_cast<std::size_t>(i - first)].steps.reserve(static_cast<std::size_t>(set.options.steps));
+        at[static_cast<std::size_t>(lane)] = i;
+        return LaneStart{c.start, c.slope, ctl.get()};
+      },
+      [&](int lane, const StepResult& r) {
+        const long i = at[static_cast<std::size_t>(lane)];
+        WalkResult& w = walks[static_cast<std::size_t>(i - first)];
+        WalkStep ws;
+        ws.step = static_cast<long>(w.steps.size()) + 1;
+        ws.result = r;
+        w.steps.push_back(std::move(ws));
+        if (r.walked() && static_cast<long>(w.steps.size()) < set.options.steps) return true;
+        done(i, case_result(set.cases[static_cast<std::size_t>(i)], w, set.options));
+        w = WalkResult{};
+        ctls[static_cast<std::size_t>(i - first)].reset();
+        return false;
+      },
+      /*from_post_impact=*/true);  // walk() chains its steps from the post-impact state
 }
 
 }  // namespace
@@ -163,8 +207,14 @@ EvaluationSummary summarize_evaluation(const EvaluationSet& set, const std::vect
   return s;
 }
 
+int evaluation_lanes(int lanes, const WalkerModel& model, const Controller& ctl, const IntegratorOptions& iopt) {
+  validate_lanes(lanes);
+  const int l = resolve_lanes(lanes);
+  return EnsembleStepMap::supports(model, ctl, iopt, l) ? l : 1;
+}
+
 EvaluationReport evaluate(const EvaluationSet& set, const Controller& prototype, const ModelPtr& model,
-                          const IntegratorOptions& iopt, int threads, const EvaluationHooks& hooks) {
+                          const IntegratorOptions& iopt, int threads, const EvaluationHooks& hooks, int lanes) {
   set.options.validate();
   if (threads < 0) throw std::invalid_argument("evaluate: threads must be >= 0, got " + std::to_string(threads));
   for (const EvaluationCase& c : set.cases)
@@ -178,13 +228,28 @@ EvaluationReport evaluate(const EvaluationSet& set, const Controller& prototype,
   rep.controller = prototype.name();
   rep.results.resize(set.cases.size());
   const long n = static_cast<long>(set.cases.size());
+  const int l = evaluation_lanes(lanes, *model, prototype, iopt);
+  rep.lanes = l;
+  // Work items: single cases, or on lanes blocks of cases (up to four per lane, fewer where the set
+  // would leave threads without an item). A case's result does not depend on the grouping.
+  const long per = l > 1 ? std::clamp<long>(n / (4L * resolve_threads(threads)), 1, 4L * l) : 1;
+  std::vector<std::pair<long, long>> items;
+  for (long b = 0; b < n; b += per) items.emplace_back(b, std::min(n, b + per));
+  const long n_items = static_cast<long>(items.size());
+
   std::mutex mu;
   const ParallelOptions popt{threads, nullptr};
-  WorkerLocal<StepMap> maps(popt, n, [&] { return std::make_unique<StepMap>(model, iopt); });
-  auto one_case = [&](long i, int worker) {
-    // A fresh clone per case: a controller's per-walk state cannot leak between cases.
-    const std::unique_ptr<Controller> ctl = prototype.clone();
-    return run_case(maps.get(worker), set.cases[static_cast<std::size_t>(i)], *ctl, set.options);
+  WorkerLocal<StepMap> maps(popt, l > 1 ? 0 : n_items, [&] { return std::make_unique<StepMap>(model, iopt); });
+  WorkerLocal<EnsembleStepMap> ensembles(popt, l > 1 ? n_items : 0,
+                                         [&] { return std::make_unique<EnsembleStepMap>(model, iopt, l, true); });
+  // Cases [first, last) into `put`.
+  auto run_item = [&](long first, long last, int worker, const std::function<void(long, CaseResult&&)>& put) {
+    if (l > 1) return run_cases_on_lanes(ensembles.get(worker), set, prototype, first, last, put);
+    for (long i = first; i < last; ++i) {
+      // A fresh clone per case: a controller's per-walk state cannot leak between cases.
+      const std::unique_ptr<Controller> ctl = prototype.clone();
+      put(i, run_case(maps.get(worker), set.cases[static_cast<std::size_t>(i)], *ctl, set.options));
+    }
   };
   auto done = [&](long i, CaseResult&& c) {
     rep.results[static_cast<std::size_t>(i)] = std::move(c);
@@ -193,22 +258,44 @@ EvaluationReport evaluate(const EvaluationSet& set, const Controller& prototype,
       hooks.on_case_done();
     }
   };
-  // Every process builds the same set, so a case travels as its index.
+  // Every process builds the same set, so an item travels as its range of case indices.
   RemoteItems remote;
-  remote.task = id_task("ETSK", [](long i) { return i; });
+  remote.task = [&](long w) {
+    SectionWriter t("ETSK");
+    t.pod(static_cast<std::int64_t>(items[static_cast<std::size_t>(w)].first));
+    t.pod(static_cast<std::int64_t>(items[static_cast<std::size_t>(w)].second));
+    return section_bytes(t);
+  };
   remote.run = [&](const std::string& task, int worker) {
-    const long i = read_id_task(task, "ETSK", n, "case");
+    SectionReader t = read_section_bytes(task, "ETSK");
+    const long first = t.pod<std::int64_t>(), last = t.pod<std::int64_t>();
+    t.finish();
+    if (first < 0 || last > n || first >= last) t.corrupt("cases out of range");
+    std::vector<std::pair<long, CaseResult>> out;
+    run_item(first, last, worker, [&](long i, CaseResult&& c) { out.emplace_back(i, std::move(c)); });
     SectionWriter res("ERES");
-    detail::put(res, one_case(i, worker));
+    res.pod(static_cast<std::uint64_t>(out.size()));
+    for (const auto& [i, c] : out) {
+      res.pod(static_cast<std::int64_t>(i));
+      detail::put(res, c);
+    }
     return section_bytes(res);
   };
-  remote.accept = [&](long i, const std::string& result) {
+  remote.accept = [&](long w, const std::string& result) {
+    const auto [first, last] = items[static_cast<std::size_t>(w)];
     SectionReader res = read_section_bytes(result, "ERES");
-    CaseResult c = detail::get_case(res);
+    if (res.count(8) != static_cast<std::uint64_t>(last - first)) res.corrupt("not the item's number of cases");
+    for (long k = first; k < last; ++k) {
+      const long i = res.pod<std::int64_t>();
+      if (i < first || i >= last) res.corrupt("a case outside the item");
+      done(i, detail::get_case(res));
+    }
     res.finish();
-    done(i, std::move(c));
   };
-  distributed_for(n, popt, hooks.distributor, [&](long i, int worker) { done(i, one_case(i, worker)); }, remote);
+  distributed_for(n_items, popt, hooks.distributor, [&](long w, int worker) {
+    const auto [first, last] = items[static_cast<std::size_t>(w)];
+    run_item(first, last, worker, done);
+  }, remote);
   rep.summary = summarize_evaluation(set, rep.results);
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return rep;

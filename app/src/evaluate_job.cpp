@@ -10,6 +10,7 @@
 #include "saunter/control/policy_controller.hpp"
 #include "saunter/io/csv_writer.hpp"
 #include "saunter/io/run_metadata.hpp"
+#include "saunter/sim/ensemble_step_map.hpp"
 #include "saunter/util/option_error.hpp"
 #include "saunter/util/output_path.hpp"
 #include "saunter/util/resources.hpp"
@@ -38,6 +39,7 @@ EvaluateResult run_evaluate(const EvaluateOptions& o, const RunContext& ctx) {
   check_output_path("out", o.out);
   require_option(ctx.threads >= 0, "threads", std::to_string(ctx.threads), "must be >= 0 (0: all cores)");
   o.set.validate();
+  validate_lanes(o.lanes);
   // Named after the larger of the two factors of the case count.
   const bool by_slopes = o.set.slopes >= o.set.per_slope;
   const std::string size_field = by_slopes ? "slopes" : "per_slope";
@@ -86,7 +88,7 @@ EvaluateResult run_evaluate(const EvaluateOptions& o, const RunContext& ctx) {
     analysis::EvaluationHooks hooks;
     hooks.on_case_done = [&] { progress.advance(); };
     hooks.distributor = ctx.distributor;
-    r.report_data = analysis::evaluate(r.set, *ctl, r.model, iopt, ctx.threads, hooks);
+    r.report_data = analysis::evaluate(r.set, *ctl, r.model, iopt, ctx.threads, hooks, o.lanes);
   }
 
   r.meta = make_run_metadata(ctx.command_line, *r.model, *ctl, iopt, o.set.seed);
@@ -98,6 +100,7 @@ EvaluateResult run_evaluate(const EvaluateOptions& o, const RunContext& ctx) {
       "of the slope (or of the nearest slope with one), each coordinate scaled by 1 + U(-p, p); success: walked "
       "all steps and max over the last `window` steps of max|s_{k+1} - s_k| < convergence_tol";
   r.meta["threads"] = ctx.threads;
+  r.meta["lanes"] = r.report_data.lanes;
   if (ctx.distributor) r.meta["ranks"] = ctx.distributor->processes();
   r.meta["summary"] = r.summary_json();
   return r;

@@ -94,7 +94,7 @@ PolicyNetwork LearningSetup::to_policy(const learn::Mlp& actor, nlohmann::json t
 learn::EvaluationScore LearningSetup::score(const analysis::EvaluationSet& set, const learn::Mlp& actor) const {
   auto policy = std::make_shared<const PolicyNetwork>(to_policy(actor, nlohmann::json::object()));
   const PolicyController ctl(policy, model_->section_names());
-  const auto report = analysis::evaluate(set, ctl, model_, iopt_, spec_.eval_threads);
+  const auto report = analysis::evaluate(set, ctl, model_, iopt_, spec_.eval_threads, {}, spec_.eval_lanes);
   learn::EvaluationScore s;
   s.success = report.summary.success_rate;
   s.walked = report.summary.walked_rate;

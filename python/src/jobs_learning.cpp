@@ -110,6 +110,8 @@ void init_evaluate(py::module_& m) {
          "converged: max over the last `window` steps of max_i |s_{k+1} - s_k|_i below this");
   t->add("window", [](S& s) -> int& { return s.o.set.window; }, "last steps over which the change must stay below the tolerance");
   t->add("no_table3", [](S& s) -> bool& { return s.no_table3; }, "leave out the Table 3 states a and b");
+  t->add("lanes", [](S& s) -> int& { return s.o.lanes; },
+         "cases walked together on SIMD lanes (0: auto, 1: one at a time, the scalar reference)");
   add_out_option<S>(*t, [](S& s) -> std::string& { return s.o.out; }, "CSV, one row per case");
   add_run_options(*t, true, false);
 
@@ -220,6 +222,8 @@ void add_training_options(OptionTable<S>& t, std::function<app::TrainingSpec&(S&
         "stop once the evaluation success rate reaches this (0: the whole budget)");
   t.add("threads", [spec](S& s) -> int& { return spec(s).eval_threads; }, "threads of each evaluation (0: all cores)",
         {"eval_threads"});
+  t.add("eval_lanes", [spec](S& s) -> int& { return spec(s).eval_lanes; },
+        "evaluation cases walked together on SIMD lanes (0: auto, 1: one at a time, the scalar reference)");
   t.add("eval_every", [spec](S& s) -> long& { return spec(s).trainer.eval_every; }, "updates between evaluations");
   t.add("checkpoint_every", [spec](S& s) -> long& { return spec(s).trainer.checkpoint_every; },
         "updates between checkpoints (0: at the end only)");

@@ -15,6 +15,7 @@
 #include "saunter/util/option_error.hpp"
 
 #include "saunter/analysis/basin_output.hpp"
+#include "saunter/analysis/closed_loop.hpp"
 #include "saunter/analysis/fixed_point.hpp"
 #include "saunter/control/passive_controller.hpp"
 #include "saunter/io/model_file.hpp"
@@ -506,6 +507,27 @@ TEST(DirectBasinMap, LanesAgreeWithTheScalarMapAndNotWithTheThreadCount) {
     const BasinMap b = direct_basin_map(model, {}, ctl, o);
     EXPECT_EQ(a.cells, b.cells) << "lanes " << lanes;
   }
+}
+
+TEST(DirectBasinMap, LanesUnderThePolicyAgreeWithTheScalarMap) {
+  // The shipped policy's closed loop (a torque per step, one controller for all lanes as for the
+  // scalar walks) on lanes: the scalar map's labels and attractors, one map for any thread count.
+  if (simd_lane_width() == 0) GTEST_SKIP() << "no SIMD lanes on this processor";
+  const ModelPtr model = make_model("arc-foot");
+  const auto ctl = make_closed_loop("policy:" + (test::source_dir() / "data/policies/arc-foot-ddpg-per.json").string(),
+                                    model, {}, std::nullopt);
+  DirectBasinOptions o = arc_options(16);
+  o.follow.max_steps = 30;
+  o.follow.lanes = 1;
+  o.threads = 1;
+  const BasinMap scalar = direct_basin_map(model, {}, *ctl, o);
+  ASSERT_FALSE(scalar.attractors.empty());
+  o.follow.lanes = 0;
+  const BasinMap a = direct_basin_map(model, {}, *ctl, o);
+  EXPECT_GE(basin_agreement(scalar, a, 1e-6), 0.999);
+  EXPECT_EQ(a.attractors.size(), scalar.attractors.size());
+  o.threads = 2;
+  EXPECT_EQ(direct_basin_map(model, {}, *ctl, o).cells, a.cells);
 }
 
 TEST(DirectBasinMap, LanesAreValidated) {

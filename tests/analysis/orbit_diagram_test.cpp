@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "saunter/analysis/closed_loop.hpp"
 #include "saunter/analysis/floquet.hpp"
 #include "saunter/control/passive_controller.hpp"
 #include "saunter/io/model_file.hpp"
@@ -208,6 +209,44 @@ TEST(OrbitDiagram, SlopesOnEnsembleLanesAgreeWithTheScalarWalk) {
   }
   EXPECT_GT(settled, 10);  // most slopes settle on a cycle ...
   EXPECT_GT(fell, 0);      // ... and the steep end falls
+}
+
+// Under the shipped policy (a torque per step, one controller per slope): the lanes give the scalar
+// orbits, and the policy keeps period 1 beyond the passive period doubling.
+TEST(OrbitDiagram, PolicySlopesOnEnsembleLanesAgreeWithTheScalarWalk) {
+  if (simd_lane_width() == 0) GTEST_SKIP() << "no SIMD lanes on this processor";
+  const ModelPtr model = make_model("arc-foot");
+  const auto ctl = make_closed_loop("policy:" + (test::source_dir() / "data/policies/arc-foot-ddpg-per.json").string(),
+                                    model, {}, std::nullopt);
+  OrbitDiagramOptions o;
+  o.slope_min = 0.05;
+  o.slope_max = 0.15;
+  o.slope_count = 9;
+  o.transient = 60;
+  o.transient_max = 200;
+  o.record = 8;
+  o.lyapunov = false;
+  o.start = kArcGait;
+  o.threads = 2;
+  o.lanes = 1;
+  const OrbitDiagram ref = orbit_diagram(model, {}, *ctl, o);
+  o.lanes = 0;
+  const OrbitDiagram d = orbit_diagram(model, {}, *ctl, o);
+  ASSERT_TRUE(ref.complete() && d.complete());
+  int settled = 0;
+  for (long i = 0; i < o.slope_count; ++i) {
+    const SlopeOrbit& a = *ref.slopes[static_cast<std::size_t>(i)];
+    const SlopeOrbit& b = *d.slopes[static_cast<std::size_t>(i)];
+    ASSERT_EQ(a.settled, b.settled) << i;
+    EXPECT_EQ(a.fell(), b.fell()) << i;
+    if (!a.settled) continue;
+    ++settled;
+    EXPECT_EQ(a.period, b.period) << i;
+    ASSERT_EQ(a.states.size(), b.states.size()) << i;
+    for (std::size_t k = 0; k < a.states.size(); ++k)
+      EXPECT_LT((a.states[k] - b.states[k]).cwiseAbs().maxCoeff(), 1e-10) << i << " step " << k;
+  }
+  EXPECT_GE(settled, 5);
 }
 
 TEST(OrbitDiagram, ResumeAfterAnInterruptionGivesTheUninterruptedFiles) {

@@ -1,15 +1,19 @@
 // The passive gait table and the evaluation set: determinism, contents, agreement with walk(),
 // independence of the thread count.
 #include <cmath>
+#include <memory>
+#include <optional>
 
 #include <gtest/gtest.h>
 
+#include "saunter/analysis/closed_loop.hpp"
 #include "saunter/analysis/gait_table.hpp"
 #include "saunter/analysis/policy_evaluation.hpp"
 #include "saunter/control/constant_torque_controller.hpp"
 #include "saunter/control/passive_controller.hpp"
 #include "saunter/io/initial_states.hpp"
 #include "saunter/io/model_file.hpp"
+#include "saunter/sim/ensemble_step_map.hpp"
 #include "saunter/sim/walk.hpp"
 #include "test_support.hpp"
 
@@ -120,8 +124,9 @@ TEST(EvaluationSet, PassiveResultsAgreeWithADirectWalkAndNotWithTheThreads) {
   iopt.rtol = 1e-8;
   const EvaluationSet set = build_evaluation_set(arc_foot(), iopt, small_set());
   PassiveController passive;
-  const EvaluationReport one = evaluate(set, passive, arc_foot(), iopt, 1);
-  const EvaluationReport three = evaluate(set, passive, arc_foot(), iopt, 3);
+  // The scalar path, bit for bit walk() (the lanes agree with it to rounding: the test below).
+  const EvaluationReport one = evaluate(set, passive, arc_foot(), iopt, 1, {}, 1);
+  const EvaluationReport three = evaluate(set, passive, arc_foot(), iopt, 3, {}, 1);
   ASSERT_EQ(one.results.size(), set.cases.size());
   StepMap map(arc_foot(), iopt);
   int successes = 0, walked = 0;
@@ -199,6 +204,57 @@ TEST(EvaluationSet, TheThreadCountDoesNotChangeTheResultsBitForBit) {
     EXPECT_EQ(many.summary.successes, one.summary.successes);
     EXPECT_EQ(many.summary.success_rate, one.summary.success_rate);
     EXPECT_TRUE(same(many.summary.mean_converged_at, one.summary.mean_converged_at));
+  }
+}
+
+TEST(EvaluationSet, OnSimdLanesEveryCaseAgreesWithTheScalarWalk) {
+  // The shipped policy (a torque per step) at the learning tolerance, and a constant torque at the
+  // default one: every lane count gives the scalar walk's outcome, to the integrator's rounding,
+  // and the lane counts above 1 give the same bits.
+  if (resolve_lanes(0) == 1) GTEST_SKIP() << "no SIMD lanes on this processor";
+  IntegratorOptions learning;
+  learning.rtol = 1e-8;
+  learning.atol = 1e-10;
+  const std::string policy = "policy:" + (test::source_dir() / "data/policies/arc-foot-ddpg-per.json").string();
+  struct Loop {
+    std::unique_ptr<Controller> ctl;
+    IntegratorOptions iopt;
+  };
+  std::vector<Loop> loops;
+  loops.push_back({make_closed_loop(policy, arc_foot(), learning, std::nullopt), learning});
+  loops.push_back({std::make_unique<ConstantTorqueController>(0.03), IntegratorOptions{}});
+  for (const Loop& loop : loops) {
+    SCOPED_TRACE(loop.ctl->name());
+    const EvaluationSet set = build_evaluation_set(arc_foot(), loop.iopt, small_set());
+    const EvaluationReport scalar = evaluate(set, *loop.ctl, arc_foot(), loop.iopt, 2, {}, 1);
+    EXPECT_EQ(scalar.lanes, 1);
+    int walked = 0;
+    std::optional<EvaluationReport> first;
+    for (int lanes : allowed_lane_counts()) {
+      if (lanes == 1) continue;
+      const EvaluationReport r = evaluate(set, *loop.ctl, arc_foot(), loop.iopt, 2, {}, lanes);
+      EXPECT_EQ(r.lanes, lanes);
+      ASSERT_EQ(r.results.size(), scalar.results.size());
+      for (std::size_t i = 0; i < r.results.size(); ++i) {
+        SCOPED_TRACE("lanes " + std::to_string(lanes) + ", case " + set.cases[i].label);
+        const CaseResult &a = r.results[i], &b = scalar.results[i];
+        EXPECT_EQ(a.steps_walked, b.steps_walked);
+        EXPECT_EQ(a.fall_reason, b.fall_reason);
+        EXPECT_EQ(a.converged, b.converged);
+        EXPECT_EQ(a.converged_at, b.converged_at);
+        EXPECT_NEAR(a.mean_abs_u, b.mean_abs_u, 1e-10);
+        EXPECT_NEAR(a.mean_step_period, b.mean_step_period, 1e-10);
+        EXPECT_LE((a.final_state - b.final_state).cwiseAbs().maxCoeff(), 1e-9);
+        walked += !b.fell;
+        if (first) {  // another lane count: the same bits
+          const CaseResult& c = first->results[i];
+          EXPECT_EQ(a.mean_abs_u, c.mean_abs_u);
+          EXPECT_TRUE(a.final_state == c.final_state);
+        }
+      }
+      if (!first) first = r;
+    }
+    EXPECT_GE(walked, 3) << "the set should have cases that walk";
   }
 }
 

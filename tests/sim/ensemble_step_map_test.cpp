@@ -8,7 +8,10 @@
 #include <gtest/gtest.h>
 
 #include "saunter/control/constant_torque_controller.hpp"
+#include "saunter/control/energy_shaping_controller.hpp"
+#include "saunter/control/linear_feedback_controller.hpp"
 #include "saunter/control/passive_controller.hpp"
+#include "saunter/sim/walk.hpp"
 #include "saunter/io/model_file.hpp"
 #include "saunter/util/option_error.hpp"
 #include "test_support.hpp"
@@ -133,10 +136,102 @@ TEST(EnsembleStepMap, LanesRefillFromTheQueueAndWalksStayOnTheScalarWalk) {
   }
 }
 
+TEST(EnsembleStepMap, WalkersUnderPerStepTorquesStayOnTheScalarWalk) {
+  // A constant torque and per-step linear feedback (its torque set at each step start from the
+  // section state), each walker with its own controller, several steps: section, period, work,
+  // effort and counts as walk() on StepMap.
+  const ModelPtr model = make_model("arc-foot");
+  StepMap scalar(model);
+  LinearFeedbackParameters lp;
+  lp.u0 = 0.02;
+  lp.gain = test::vec({0.5, -0.2, 0.1});
+  lp.s_star = kArcGait;
+  lp.u_max = 0.3;
+  const LinearFeedbackController feedback(lp);
+  const ConstantTorqueController constant(0.05);
+  const int steps = 9;
+  struct Job {
+    StateVector s;
+    double slope;
+    const Controller* proto;
+  };
+  std::vector<Job> jobs;
+  for (int j = 0; j < 27; ++j) {
+    const StateVector s = test::vec({kArcGait[0] + 0.004 * (j % 3), kArcGait[1] + 0.01 * (j % 5 - 2), kArcGait[2]});
+    jobs.push_back({s, 0.07 + 0.001 * (j % 4), j % 2 ? static_cast<const Controller*>(&feedback) : &constant});
+  }
+  std::vector<std::vector<StepResult>> ref(jobs.size());
+  for (std::size_t j = 0; j < jobs.size(); ++j) {
+    const auto ctl = jobs[j].proto->clone();
+    WalkOptions w;
+    w.steps = steps;
+    for (const WalkStep& ws : walk(scalar, jobs[j].s, jobs[j].slope, *ctl, w).steps) ref[j].push_back(ws.result);
+  }
+  for (int lanes : simd_lane_counts()) {
+    EnsembleStepMap ens(model, {}, lanes, /*controlled=*/true);
+    std::vector<std::unique_ptr<Controller>> ctls(jobs.size());
+    std::vector<std::vector<StepResult>> got(jobs.size());
+    std::vector<long> job(static_cast<std::size_t>(lanes), -1);
+    std::size_t next = 0;
+    ens.run(
+        [&](int lane) -> std::optional<LaneStart> {
+          if (next == jobs.size()) return std::nullopt;
+          job[static_cast<std::size_t>(lane)] = static_cast<long>(next);
+          ctls[next] = jobs[next].proto->clone();
+          const Job& jb = jobs[next];
+          return LaneStart{jb.s, jb.slope, ctls[next++].get()};
+        },
+        [&](int lane, const StepResult& r) {
+          auto& g = got[static_cast<std::size_t>(job[static_cast<std::size_t>(lane)])];
+          g.push_back(r);
+          return static_cast<int>(g.size()) < steps;
+        },
+        /*from_post_impact=*/true);
+    double max_work = 0.0;
+    for (std::size_t j = 0; j < jobs.size(); ++j) {
+      ASSERT_EQ(got[j].size(), ref[j].size()) << "lanes " << lanes << ", job " << j;
+      for (std::size_t k = 0; k < ref[j].size(); ++k) {
+        SCOPED_TRACE("lanes " + std::to_string(lanes) + ", job " + std::to_string(j) + ", step " + std::to_string(k));
+        const StepResult &a = got[j][k], &b = ref[j][k];
+        ASSERT_EQ(a.reason, b.reason);
+        EXPECT_NEAR(a.duration, b.duration, 1e-10);
+        EXPECT_NEAR(a.work, b.work, 1e-10);
+        EXPECT_NEAR(a.effort, b.effort, 1e-10);
+        EXPECT_EQ(a.n_steps, b.n_steps);
+        // A later step starts on the heel strike just located, where the guard is zero to
+        // rounding: its sign there may differ and cost one side a dense output (3 evaluations).
+        if (k == 0) {
+          EXPECT_EQ(a.n_evals, b.n_evals);
+        }
+        if (b.walked()) {
+          EXPECT_LE((a.section - b.section).cwiseAbs().maxCoeff(), 1e-10);
+        }
+        max_work = std::max(max_work, std::abs(b.work));
+      }
+    }
+    EXPECT_GT(max_work, 1e-3) << "the torques should do work";
+  }
+  // The passive map refuses a walker with a torque; a torque that varies in a step is not taken.
+  if (const int lanes = resolve_lanes(0); lanes > 1) {
+    EnsembleStepMap passive(model, {}, lanes);
+    auto ctl = constant.clone();
+    bool given = false;
+    EXPECT_THROW(passive.run(
+                     [&](int) -> std::optional<LaneStart> {
+                       if (given) return std::nullopt;
+                       given = true;
+                       return LaneStart{kArcGait, 0.078, ctl.get()};
+                     },
+                     [](int, const StepResult&) { return false; }),
+                 std::invalid_argument);
+  }
+}
+
 TEST(EnsembleStepMap, SupportsPassiveArcFootWalkersOnTheFastIntegrator) {
   const ModelPtr arc = make_model("arc-foot"), simplest = make_model("simplest");
   PassiveController passive;
   ConstantTorqueController torque(0.1);
+  const EnergyShapingController shaping(arc, EnergyShapingParameters{});
   IntegratorOptions sundials;
   sundials.kind = IntegratorKind::sundials;
   const int lanes = resolve_lanes(0);
@@ -144,7 +239,8 @@ TEST(EnsembleStepMap, SupportsPassiveArcFootWalkersOnTheFastIntegrator) {
   EXPECT_TRUE(EnsembleStepMap::supports(*arc, passive, {}, lanes));
   EXPECT_TRUE(EnsembleStepMap::supports(*make_model("compass-gait"), passive, {}, lanes));
   EXPECT_FALSE(EnsembleStepMap::supports(*arc, passive, {}, 1));
-  EXPECT_FALSE(EnsembleStepMap::supports(*arc, torque, {}, lanes));
+  EXPECT_TRUE(EnsembleStepMap::supports(*arc, torque, {}, lanes));  // held over each step
+  EXPECT_FALSE(EnsembleStepMap::supports(*arc, shaping, {}, lanes));  // varies within a step
   EXPECT_FALSE(EnsembleStepMap::supports(*simplest, passive, {}, lanes));
   EXPECT_FALSE(EnsembleStepMap::supports(*arc, passive, sundials, lanes));
   EXPECT_THROW(EnsembleStepMap(simplest, {}, lanes), std::invalid_argument);

@@ -23,8 +23,10 @@ bool cpu_runs_arch() {
 }
 
 template <int B>
-std::unique_ptr<EnsembleStepMap::Engine> make_engine_b(const ArcFootBiped& m, const IntegratorOptions& opt) {
-  return std::make_unique<sim::detail::EnsembleSwingIntegrator<ArcFootBiped, B, Arch>>(m, opt);
+std::unique_ptr<EnsembleStepMap::Engine> make_engine_b(const ArcFootBiped& m, const IntegratorOptions& opt, bool controlled) {
+  // Passive walkers skip the two quadrature rows: a third less arithmetic in every stage.
+  if (controlled) return std::make_unique<sim::detail::EnsembleSwingIntegrator<ArcFootBiped, B, Arch, true>>(m, opt);
+  return std::make_unique<sim::detail::EnsembleSwingIntegrator<ArcFootBiped, B, Arch, false>>(m, opt);
 }
 
 }  // namespace
@@ -59,19 +61,20 @@ void validate_lanes(int lanes) {
 bool EnsembleStepMap::supports(const WalkerModel& model, const Controller& ctl, const IntegratorOptions& opt, int lanes) {
   const int w = simd_lane_width();
   return lanes > 1 && w > 0 && lanes % w == 0 && lanes / w <= 4 && opt.kind == IntegratorKind::fast &&
-         ctl.is_passive() && dynamic_cast<const ArcFootBiped*>(&model) != nullptr;
+         (ctl.is_passive() || ctl.step_torque().has_value()) && dynamic_cast<const ArcFootBiped*>(&model) != nullptr;
 }
 
-EnsembleStepMap::EnsembleStepMap(ModelPtr model, const IntegratorOptions& opt, int lanes) : model_(std::move(model)) {
+EnsembleStepMap::EnsembleStepMap(ModelPtr model, const IntegratorOptions& opt, int lanes, bool controlled)
+    : model_(std::move(model)) {
   const auto* arc = dynamic_cast<const ArcFootBiped*>(model_.get());
   const int w = simd_lane_width();
   if (!arc || opt.kind != IntegratorKind::fast || w == 0 || lanes % w != 0)
     throw std::invalid_argument("EnsembleStepMap: needs an arc-foot model, the fast integrator and a lane count in " +
                                 std::to_string(w) + " x {1, 2, 4} (got " + std::to_string(lanes) + ")");
   switch (lanes / w) {
-    case 1: engine_ = make_engine_b<1>(*arc, opt); break;
-    case 2: engine_ = make_engine_b<2>(*arc, opt); break;
-    case 4: engine_ = make_engine_b<4>(*arc, opt); break;
+    case 1: engine_ = make_engine_b<1>(*arc, opt, controlled); break;
+    case 2: engine_ = make_engine_b<2>(*arc, opt, controlled); break;
+    case 4: engine_ = make_engine_b<4>(*arc, opt, controlled); break;
     default: throw std::invalid_argument("EnsembleStepMap: lanes must be " + std::to_string(w) + " x {1, 2, 4}");
   }
 }

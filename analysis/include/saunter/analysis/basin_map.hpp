@@ -62,7 +62,8 @@ struct FollowOptions {
   NewtonOptions newton;          ///< polishing of a recurrence (its period is set per recurrence)
   /// Walkers stepped together on SIMD lanes (sim/ensemble_step_map.hpp): 0 = auto (the default:
   /// the widest that pays on this processor), 1 = one at a time on StepMap (the reference), else one of
-  /// allowed_lane_counts(). Only passive arc-foot maps use lanes; others run one at a time.
+  /// allowed_lane_counts(). Arc-foot maps use lanes when passive or under a controller that holds
+  /// its torque over a step (per-step laws, policies); others run one at a time.
   /// Labels agree with lanes = 1 on >= 99.9% of cells (a walk's rounding differs by ~1e-12).
   int lanes = 0;
   /// Throws std::invalid_argument whose message starts with the field name.

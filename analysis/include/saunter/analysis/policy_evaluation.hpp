@@ -100,6 +100,7 @@ struct EvaluationReport {
   std::vector<CaseResult> results;    ///< one per case, in the order of the set
   EvaluationSummary summary;
   double seconds = 0.0;               ///< wall time of evaluate()
+  int lanes = 1;                      ///< SIMD lanes the cases walked on (1: the scalar path)
 };
 
 struct EvaluationHooks {
@@ -111,8 +112,16 @@ struct EvaluationHooks {
 
 /// Walks every case of `set` with a clone of `prototype` (one per case), on a budget of `threads`
 /// threads (>= 0; 0: all cores; 1: in the calling thread). Results do not depend on the thread count.
+/// `lanes` (as --lanes: 0 auto, 1 the scalar path, else a count of allowed_lane_counts()) walks the
+/// cases together on SIMD lanes where the model, controller and integrator allow it
+/// (EnsembleStepMap::supports); each case then agrees with the scalar walk to the integrator's
+/// rounding, and does not depend on the lane count above 1 either.
 EvaluationReport evaluate(const EvaluationSet& set, const Controller& prototype, const ModelPtr& model,
-                          const IntegratorOptions& iopt, int threads = 2, const EvaluationHooks& hooks = {});
+                          const IntegratorOptions& iopt, int threads = 2, const EvaluationHooks& hooks = {},
+                          int lanes = 0);
+
+/// The lanes evaluate() walks on for `lanes` (validated; throws OptionError naming "lanes").
+int evaluation_lanes(int lanes, const WalkerModel& model, const Controller& ctl, const IntegratorOptions& iopt);
 
 /// Summary of `results` for `set` (what evaluate() puts in the report).
 EvaluationSummary summarize_evaluation(const EvaluationSet& set, const std::vector<CaseResult>& results);

@@ -21,6 +21,9 @@ struct EvaluateOptions {
   std::string policy;       ///< policy JSON file (docs/policy-format.md) ...
   std::string controller;   ///< ... or a controller spec: exactly one of the two
   analysis::EvaluationSetOptions set;
+  /// Cases walked together on SIMD lanes (0: auto; 1: one at a time, the scalar reference); only
+  /// where the model, controller and integrator allow (analysis::evaluate).
+  int lanes = 0;
   std::string out = "evaluation.csv";  ///< one row per case
 };
 

@@ -23,6 +23,7 @@ struct TrainingSpec {
   std::string budget = "10m";    ///< wall time (10m, 90s, 1.5h) or updates (20000-updates)
   bool lockstep = false;         ///< apex: units and learner in one thread, bit-identical for a seed
   int eval_threads = 0;          ///< threads of each evaluation, in [0, 4096] (0: all cores)
+  int eval_lanes = 0;            ///< SIMD lanes of each evaluation (0: auto, 1: the scalar path)
   double stop_at = 0.0;          ///< stop once the evaluation success reaches this (0: whole budget)
   learn::TrainerOptions trainer; ///< hyper-parameters; units.front() is the noise template
   std::optional<double> ratio;   ///< learner updates per inserted transition (default 1 ddpg, 0.25 apex)

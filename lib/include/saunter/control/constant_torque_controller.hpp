@@ -15,6 +15,7 @@ class ConstantTorqueController final : public Controller {
     du_dx.setZero(x.size());
     du_dslope = 0.0;
   }
+  std::optional<double> step_torque() const override { return u_; }
   nlohmann::json describe() const override;
   std::unique_ptr<Controller> clone() const override {
     return std::make_unique<ConstantTorqueController>(*this);

@@ -2,6 +2,7 @@
 /// The controller hook: hip torque as a function of time since the step start, the full state and
 /// the slope, with a callback at each step start (where a per-step policy picks its torque).
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <nlohmann/json_fwd.hpp>
@@ -41,6 +42,10 @@ class Controller {
   }
   /// True if torque() is identically zero (lets models without an actuator accept it).
   virtual bool is_passive() const { return false; }
+  /// For controllers whose torque is a constant over each step once begin_step() has run (passive,
+  /// constant, per-step laws and policies): that constant. nullopt for torques that vary within a
+  /// step. Lets the SIMD ensemble carry the torque as one number per lane (EnsembleStepMap).
+  virtual std::optional<double> step_torque() const { return std::nullopt; }
   /// Parameters for meta.json.
   virtual nlohmann::json describe() const = 0;
   virtual std::unique_ptr<Controller> clone() const = 0;

@@ -13,6 +13,7 @@ class PassiveController final : public Controller {
     du_dx.setZero(x.size());
     du_dslope = 0.0;
   }
+  std::optional<double> step_torque() const override { return 0.0; }
   nlohmann::json describe() const override;
   std::unique_ptr<Controller> clone() const override { return std::make_unique<PassiveController>(*this); }
 };

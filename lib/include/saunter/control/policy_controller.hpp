@@ -21,6 +21,7 @@ class PolicyController final : public Controller {
     du_dslope = 0.0;
   }
   bool step_torque_gradient(const StepContext& ctx, StateVector& du_ds, double& du_dslope) const override;
+  std::optional<double> step_torque() const override { return u_; }
   nlohmann::json describe() const override;
   std::unique_ptr<Controller> clone() const override { return std::make_unique<PolicyController>(*this); }
 

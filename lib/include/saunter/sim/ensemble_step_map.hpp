@@ -2,8 +2,10 @@
 /// The step map on SIMD lanes: many independent walkers stepped at once, one per lane of the same
 /// DOP853 pair as the scalar fast path (same tolerances, per-lane step size and error control, the
 /// heel strike located per lane on the dense output, the impact per lane). A lane whose walker
-/// has finished takes the next job at once, so lanes never idle while work remains. For passive
-/// arc-foot walkers (and the compass gait, the same model); everything else stays on StepMap.
+/// has finished takes the next job at once, so lanes never idle while work remains. For arc-foot
+/// walkers (and the compass gait, the same model), passive or under a controller that holds its
+/// torque over each step (Controller::step_torque: constant torques, per-step laws, policies);
+/// everything else stays on StepMap.
 #include <functional>
 #include <memory>
 #include <optional>
@@ -18,10 +20,15 @@ namespace saunter {
 
 class Controller;
 
-/// The walker a lane takes: a section state and its slope [rad] (lanes may differ in slope).
+/// The walker a lane takes: a section state and its slope [rad] (lanes may differ in slope), and
+/// its controller (owned by the caller; null: passive). Walkers may share one: at each step start
+/// the lane calls begin_step() and reads step_torque() at once, so a controller whose torque
+/// depends only on that step start (per-step laws, policies) serves any number of lanes, as one
+/// serves a loop of walks on StepMap. A controller with per-walk state needs one per walker.
 struct LaneStart {
   StateVector section;
   double slope = 0.0;
+  Controller* controller = nullptr;
 };
 
 /// Doubles per SIMD register of the ensemble in this build (4 with AVX2), or 0 if the processor
@@ -44,11 +51,14 @@ class EnsembleStepMap {
   using OnStep = std::function<bool(int lane, const StepResult& r)>;
 
   /// Whether run() can take walkers of this model, controller and integrator with `lanes` lanes
-  /// (after resolve_lanes): the fast integrator, an ArcFootBiped, a passive controller, lanes > 1.
+  /// (after resolve_lanes): the fast integrator, an ArcFootBiped, a controller that is passive or
+  /// holds its torque over a step (step_torque()), lanes > 1.
   static bool supports(const WalkerModel& model, const Controller& ctl, const IntegratorOptions& opt, int lanes);
 
-  /// Throws std::invalid_argument unless supports() (with a passive controller).
-  EnsembleStepMap(ModelPtr model, const IntegratorOptions& opt, int lanes);
+  /// Throws std::invalid_argument unless supports(). `controlled`: the walkers may have torques,
+  /// so each lane also integrates the work and effort quadratures (as the scalar path does);
+  /// false: passive walkers only, x alone (a start whose controller gives a torque throws).
+  EnsembleStepMap(ModelPtr model, const IntegratorOptions& opt, int lanes, bool controlled = false);
   ~EnsembleStepMap();
   EnsembleStepMap(const EnsembleStepMap&) = delete;
   EnsembleStepMap& operator=(const EnsembleStepMap&) = delete;
@@ -57,8 +67,10 @@ class EnsembleStepMap {
   const WalkerModel& model() const { return *model_; }
 
   /// Steps walkers until no lane has one and next() has none left. Each step's StepResult is what
-  /// StepMap::step gives from the same start, to the integrator's rounding (work and effort are
-  /// zero: the walkers are passive). A start that is not valid throws std::invalid_argument.
+  /// StepMap::step gives from the same start with the same controller, to the integrator's rounding
+  /// (work and effort are zero unless `controlled`). Each step starts with the controller's
+  /// begin_step, as StepMap's (step_index counts the walker's steps from 0). A start that is not
+  /// valid, or a controller without step_torque(), throws std::invalid_argument.
   /// `from_post_impact`: a walker's next step starts from r.post_impact, as a chain of
   /// StepMap::step_from_state does (the walk of an orbit diagram), instead of from r.section.
   void run(const NextJob& next, const OnStep& on_step, bool from_post_impact = false);

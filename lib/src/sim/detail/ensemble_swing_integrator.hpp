@@ -8,18 +8,24 @@
 /// stages) run on all lanes at once through SimdPack; per-lane decisions (accept or reject, the
 /// step size, events, the end of a swing) are scalar loops over the lanes, the "mask". A lane that
 /// is idle or finishing attempts a step of length 0, which changes nothing of it.
+///
+/// With Q (controlled walkers), each lane carries its walker's hip torque, held over the step as
+/// the controller's step_torque() says, and the scalar path's work and effort quadratures as two
+/// more rows of the state; without, the walkers are passive and the state is x alone.
 #include <algorithm>
 #include <array>
 #include <cfloat>
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <utility>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "saunter/control/controller.hpp"
 #include "saunter/model/slope_trig.hpp"
 #include "saunter/sim/detail/dop853.hpp"
 #include "saunter/sim/detail/event_crossing.hpp"
@@ -37,7 +43,7 @@ class EnsembleStepMap::Engine {
 
 namespace sim::detail {
 
-template <class Model, int B, class Arch>
+template <class Model, int B, class Arch, bool Q>
 class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
   using P = SimdPack<B, Arch>;
   static constexpr int W = P::kLanes;
@@ -45,13 +51,14 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
   // The scalar path integrates [x, work, effort]; for a passive walker the last two stay zero, but
   // they count in the dimension of its RMS error norm, so the norm here divides by the same N.
   static constexpr int kNormDim = n + 2;
+  static constexpr int kDim = Q ? n + 2 : n;  // rows integrated: x, then work and effort with Q
   static constexpr double kUround = 2.3e-16;  // as Dop853
 
   struct alignas(64) LaneVec {
-    double v[n][W];
+    double v[kDim][W];
   };
   using Lanes = std::array<double, W>;
-  using VecN = Eigen::Matrix<double, n, 1>;
+  using VecN = Eigen::Matrix<double, kDim, 1>;  // one lane's integrated state
 
   // One lane's swing phase: the scalar state of Dop853 and of FastSwingIntegrator::run.
   struct Lane {
@@ -61,6 +68,8 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
     bool land = false;       // this attempt is shortened to end on t_max
     double t = 0, t_prev = 0, h_abs = 0, h_last = 0, facold = 1e-4, err = 0, slope = 0;
     long n_steps = 0, n_evals = 0, n_attempts = 0;
+    long step_index = 0;             // of the walker's current step (0: its first)
+    Controller* ctl = nullptr;       // the walker's controller (null: passive)
     std::array<double, kEventCount> ev_prev{}, rate_prev{};
     StateVector start;  // full state at the step start
   };
@@ -82,6 +91,7 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
     h_.fill(0.0);
     ss_.fill(0.0);
     cs_.fill(1.0);
+    u_.fill(0.0);
   }
 
   int lanes() const override { return W; }
@@ -116,41 +126,62 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
   }
   VecN lane_vec(const LaneVec& a, int l) const {
     VecN x;
-    for (int i = 0; i < n; ++i) x[i] = a.v[i][l];
+    for (int i = 0; i < kDim; ++i) x[i] = a.v[i][l];
     return x;
   }
   void set_lane(LaneVec& a, int l, const VecN& x) const {
-    for (int i = 0; i < n; ++i) a.v[i][l] = x[i];
+    for (int i = 0; i < kDim; ++i) a.v[i][l] = x[i];
   }
   static bool lane_finite(const LaneVec& a, int l) {
-    for (int i = 0; i < n; ++i)
+    for (int i = 0; i < kDim; ++i)
       if (!std::isfinite(a.v[i][l])) return false;
     return true;
   }
 
+  // x on all lanes, as the model's kernels take a state.
+  struct PackState {
+    using Scalar = P;
+    std::array<P, n> a;
+    const P& operator[](int i) const { return a[static_cast<std::size_t>(i)]; }
+  };
+
   // ---- the vector field: the model's own kernel, on all lanes, or on one lane in double -----
   // flatten: xsimd's range reduction is otherwise an out-of-line call, and inlined the sin and cos
   // of one angle share it.
+  // With Q, the quadratures' rates as FastSwingIntegrator's: u times the hip rate, and u^2.
   [[gnu::flatten]] void rhs_all(const LaneVec& y, LaneVec& dy) const {
-    std::array<P, n> x, d;
-    for (int i = 0; i < n; ++i) x[i] = P::load(y.v[i]);
+    PackState x;
+    std::array<P, n> d;
+    for (int i = 0; i < n; ++i) x.a[i] = P::load(y.v[i]);
     const P ss = P::load(ss_.data()), cs = P::load(cs_.data());
-    model_.rhs(x, P(0.0), ss, cs, d);
+    if constexpr (Q) {
+      const P u = P::load(u_.data());
+      model_.rhs(x.a, u, ss, cs, d);
+      (u * model_.hip_rate_t(x)).store(dy.v[n]);
+      (u * u).store(dy.v[n + 1]);
+    } else {
+      model_.rhs(x.a, P(0.0), ss, cs, d);
+    }
     for (int i = 0; i < n; ++i) d[i].store(dy.v[i]);
   }
   VecN rhs_lane(int l, const VecN& y) const {
     VecN dy;
-    model_.rhs(y, 0.0, ss_[l], cs_[l], dy);
+    const double u = u_[l];
+    model_.rhs(y, u, ss_[l], cs_[l], dy);
+    if constexpr (Q) {
+      dy[n] = u * model_.hip_rate_t(y);
+      dy[n + 1] = u * u;
+    }
     return dy;
   }
 
   // ---- linear combinations of the stages, as Dop853's (same weights, same order) ------------
-  template <int R, std::size_t... Q>
-  void axpy(const LaneVec& y, const Lanes& h, LaneVec& out, std::index_sequence<Q...>) const {
+  template <int R, std::size_t... J>
+  void axpy(const LaneVec& y, const Lanes& h, LaneVec& out, std::index_sequence<J...>) const {
     namespace tb = dop853_tableau;
     const P hp = P::load(h.data());
-    for (int i = 0; i < n; ++i) {
-      const P r = (P::load(y.v[i]) + ... + ((hp * tb::kW<R, tb::kNzIdx<R>[Q]>) * P::load(k_[tb::kNzIdx<R>[Q]].v[i])));
+    for (int i = 0; i < kDim; ++i) {
+      const P r = (P::load(y.v[i]) + ... + ((hp * tb::kW<R, tb::kNzIdx<R>[J]>) * P::load(k_[tb::kNzIdx<R>[J]].v[i])));
       r.store(out.v[i]);
     }
   }
@@ -158,10 +189,10 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
   void axpy(const LaneVec& y, const Lanes& h, LaneVec& out) const {
     axpy<R>(y, h, out, std::make_index_sequence<static_cast<std::size_t>(dop853_tableau::kNnz<R>)>{});
   }
-  template <int R, std::size_t... Q>
-  P combo(int i, std::index_sequence<Q...>) const {
+  template <int R, std::size_t... J>
+  P combo(int i, std::index_sequence<J...>) const {
     namespace tb = dop853_tableau;
-    return ((tb::kW<R, tb::kNzIdx<R>[Q]> * P::load(k_[tb::kNzIdx<R>[Q]].v[i])) + ...);
+    return ((tb::kW<R, tb::kNzIdx<R>[J]> * P::load(k_[tb::kNzIdx<R>[J]].v[i])) + ...);
   }
   template <int R>
   P combo(int i) const {
@@ -180,7 +211,7 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
     return i == 0 ? model_.guard_t(y) : i == 1 ? model_.backward_t(y) : model_.hip_height_t(y) - hip_min_;
   }
   std::array<double, kEventCount> event_rates(const VecN& y, const VecN& dydt) const {
-    const double eps = 1e-7 / std::max(1.0, dydt.cwiseAbs().maxCoeff());
+    const double eps = 1e-7 / std::max(1.0, dydt.template head<n>().cwiseAbs().maxCoeff());
     const VecN yu = y + eps * dydt, yd = y - eps * dydt;
     const auto up = events(yu), down = events(yd);
     std::array<double, kEventCount> r{};
@@ -189,11 +220,6 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
   }
   // The events and their rates (as above) on all lanes at once: xsimd's cos instead of three
   // scalar calls per lane and step.
-  struct PackState {
-    using Scalar = P;
-    std::array<P, n> a;
-    const P& operator[](int i) const { return a[static_cast<std::size_t>(i)]; }
-  };
   std::array<P, kEventCount> events_all(const PackState& y) const {
     return {model_.guard_t(y), model_.backward_t(y), model_.hip_height_t(y) - P(hip_min_)};
   }
@@ -212,7 +238,7 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
   }
 
   bool admissible(int i, const VecN& y, double slope) const {
-    const StateVector x = y;
+    const StateVector x = y.template head<n>();
     if (i == 0) return model_.heel_strike_admissible(x);
     if (i == 1) return model_.backward_admissible(x, slope);
     return true;
@@ -230,21 +256,36 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
       }
       if (auto why = model_.invalid_start(job->section, job->slope))
         throw std::invalid_argument("invalid start state: " + *why);
-      if (start_lane(l, model_.section_to_state(job->section, job->slope), job->slope)) return true;
+      if (start_lane(l, model_.section_to_state(job->section, job->slope), job->slope, job->controller, 0)) return true;
       // The walker ended before its first step (a non-finite start): its result went to on_step.
     }
   }
 
-  // Starts lane l on a swing phase from full state x0; false if it ended at once (then reported).
-  bool start_lane(int l, const StateVector& x0, double slope) {
+  // Starts lane l on a swing phase from full state x0 (step `step_index` of its walker, whose
+  // controller is `ctl`); false if it ended at once (then reported). The controller's step start
+  // is StepMap::run_step's.
+  bool start_lane(int l, const StateVector& x0, double slope, Controller* ctl, long step_index) {
     Lane& ln = lane_[l];
     ln = Lane{};
     ln.busy = true;
     ln.slope = slope;
     ln.start = x0;
+    ln.ctl = ctl;
+    ln.step_index = step_index;
+    double u = 0.0;
+    if (ctl) {
+      ctl->begin_step(StepContext{model_.state_to_section(x0), x0, slope, step_index});
+      const std::optional<double> held = ctl->step_torque();
+      if (!held) throw std::invalid_argument("EnsembleStepMap: controller " + ctl->name() + " does not hold its torque over a step");
+      u = *held;
+      if (!Q && u != 0.0)
+        throw std::invalid_argument("EnsembleStepMap: controller " + ctl->name() + " gives a torque; the map was made for passive walkers");
+    }
+    u_[l] = u;
     const SlopeTrig sl(slope);
     ss_[l] = sl.s, cs_[l] = sl.c;
-    const VecN y0 = x0.head(n);
+    VecN y0 = VecN::Zero();  // with Q: work and effort start at 0
+    y0.template head<n>() = x0.head(n);
     set_lane(y_, l, y0);
     set_lane(y_prev_, l, y0);
     const VecN f0 = rhs_lane(l, y0);
@@ -260,7 +301,7 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
   // Dop853::initial_step (Hairer's HINIT), direction +1, for one lane; one evaluation.
   double initial_step(int l, const VecN& y, const VecN& f0) {
     const double h_max = dop_.h_max;
-    const Eigen::Array<double, n, 1> inv_sk = (dop_.atol + dop_.rtol * y.cwiseAbs().array()).max(DBL_MIN).inverse();
+    const Eigen::Array<double, kDim, 1> inv_sk = (dop_.atol + dop_.rtol * y.cwiseAbs().array()).max(DBL_MIN).inverse();
     const double dnf = (f0.array() * inv_sk).square().sum();
     const double dny = (y.array() * inv_sk).square().sum();
     double h = (dnf <= 1e-10 || dny <= 1e-10) ? 1e-6 : std::sqrt(dny / dnf) * 0.01;
@@ -313,7 +354,7 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
     alignas(64) double err5[W], err3[W];
     {
       P e5(0.0), e3(0.0);
-      for (int i = 0; i < n; ++i) {
+      for (int i = 0; i < kDim; ++i) {
         const P y0 = P::load(y_.v[i]), y1 = P::load(y_new_.v[i]);
         const P sk = max(P(dop_.atol) + P(dop_.rtol) * max(abs(y0), abs(y1)), P(DBL_MIN));
         const P inv = P(1.0) / sk;
@@ -374,7 +415,7 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
       ln.h_last = h;
       ln.rejected = false;
       ++ln.n_steps;
-      for (int i = 0; i < n; ++i) {
+      for (int i = 0; i < kDim; ++i) {
         y_prev_.v[i][l] = y_.v[i][l];
         y_.v[i][l] = y_new_.v[i][l];
         f_.v[i][l] = k_[12].v[i][l];
@@ -441,7 +482,7 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
     axpy<15>(y_prev_, h_, y_stage_);
     rhs_all(y_stage_, k_[15]);
     const P h = P::load(h_.data());
-    for (int i = 0; i < n; ++i) {
+    for (int i = 0; i < kDim; ++i) {
       const P yp = P::load(y_prev_.v[i]), y1 = P::load(y_.v[i]);
       const P r1 = y1 - yp;
       const P r2 = h * P::load(k_[0].v[i]) - r1;
@@ -462,7 +503,7 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
     const Lane& ln = lane_[l];
     const double s = (t - ln.t_prev) / ln.h_last, s1 = 1.0 - s;
     VecN out;
-    for (int i = 0; i < n; ++i) {
+    for (int i = 0; i < kDim; ++i) {
       auto r = [&](int m) { return r_[m].v[i][l]; };
       out[i] = r(0) + s * (r(1) + s1 * (r(2) + s * (r(3) + s1 * (r(4) + s * (r(5) + s1 * (r(6) + s * r(7)))))));
     }
@@ -479,14 +520,15 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
   void report(const Done& d) {
     const int l = d.lane;
     if (step_result(l, d)) {
+      const Lane& ln = lane_[l];
       if (from_post_impact_) {  // as a chain of StepMap::step_from_state: no check, no projection
         const StateVector x0 = result_.post_impact;
-        if (start_lane(l, x0, lane_[l].slope)) return;
+        if (start_lane(l, x0, ln.slope, ln.ctl, ln.step_index + 1)) return;
       } else {
-        const StateVector x0 = model_.section_to_state(result_.section, lane_[l].slope);
-        if (auto why = model_.invalid_start(result_.section, lane_[l].slope))
+        const StateVector x0 = model_.section_to_state(result_.section, ln.slope);
+        if (auto why = model_.invalid_start(result_.section, ln.slope))
           throw std::invalid_argument("invalid start state: " + *why);
-        if (start_lane(l, x0, lane_[l].slope)) return;
+        if (start_lane(l, x0, ln.slope, ln.ctl, ln.step_index + 1)) return;
       }
     }
     if (queue_open_) queue_open_ = take_job(l);
@@ -496,9 +538,9 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
   // A walker that cannot take its first step (non-finite start): reported at once.
   bool finish_now(int l, FallReason reason, double t, const VecN& x) {
     if (step_result(l, Done{l, reason, t, x})) {
-      const double slope = lane_[l].slope;
-      const StateVector x0 = from_post_impact_ ? StateVector(result_.post_impact) : model_.section_to_state(result_.section, slope);
-      return start_lane(l, x0, slope);
+      const Lane& ln = lane_[l];
+      const StateVector x0 = from_post_impact_ ? StateVector(result_.post_impact) : model_.section_to_state(result_.section, ln.slope);
+      return start_lane(l, x0, ln.slope, ln.ctl, ln.step_index + 1);
     }
     return false;
   }
@@ -510,8 +552,9 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
     r = StepResult{};
     r.reason = d.reason;
     r.start = ln.start;
-    r.pre_impact = d.x;
+    r.pre_impact = d.x.template head<n>();
     r.duration = d.t;
+    if constexpr (Q) r.work = d.x[n], r.effort = d.x[n + 1];
     r.n_steps = ln.n_steps;
     r.n_evals = ln.n_evals;
     if (r.walked()) {
@@ -529,7 +572,7 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
   Dop853Options dop_;
   double t_max_ = 0, hip_min_ = 0, inv_facl_ = 0, inv_facr_ = 0;
   std::array<Lane, W> lane_{};
-  Lanes h_{}, ss_{}, cs_{};
+  Lanes h_{}, ss_{}, cs_{}, u_{};
   LaneVec y_, y_prev_, f_, y_new_, y_stage_;
   std::array<LaneVec, dop853_tableau::kStages> k_;
   std::array<LaneVec, 8> r_;
