@@ -33,8 +33,13 @@ TEST(EnergyBaseline, ThePassiveGaitOfEverySlopeIsAFixedPointOfTheScheduledLaw) {
     const double eref = m->energy(m->section_to_state(gait->state, slope), slope);
     EXPECT_NEAR(e->reference_energy(slope), eref, 2e-6 * eref) << slope;
     auto c = ctl->clone();
-    const FixedPoint fp = find_fixed_point(map, gait->state, slope, *c);
-    ASSERT_TRUE(fp.converged()) << slope;
+    // The closed loop's step map is smooth to about 1e-11 at the default tolerance (its own error
+    // is up to 4e-10): Newton's residual can stall at 1-5e-11 (at 1 or 2 of 41 slopes in
+    // 0.02-0.14, which ones depending on the step-size controller), so 1e-10 here.
+    NewtonOptions no;
+    no.tolerance = 1e-10;
+    const FixedPoint fp = find_fixed_point(map, gait->state, slope, *c, no);
+    ASSERT_TRUE(fp.converged()) << slope << ": " << fp.message << ", residual " << fp.residual;
     EXPECT_LT((fp.state - gait->state).cwiseAbs().maxCoeff(), 1e-5) << slope;
   }
   // The old baseline, E_ref of the 0.078 gait at every slope, pushes the 0.11 gait off its cycle.

@@ -23,7 +23,7 @@ TEST(ShippedPolicy, RecordsHowItWasTrained) {
   EXPECT_EQ(p.model, "arc-foot");
   ASSERT_TRUE(p.training.contains("command"));
   EXPECT_NE(p.training["command"].get<std::string>().find("train"), std::string::npos);
-  EXPECT_EQ(p.training["seed"].get<int>(), 1);
+  EXPECT_EQ(p.training["seed"].get<int>(), 2);  // data/policies/README.md says why 2
   EXPECT_GE(p.training["evaluation"]["success_rate"].get<double>(), 0.95);
 }
 

@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include "saunter/model/sincos_pair.hpp"
 #include "saunter/model/walker_model_kernels.hpp"
 
 namespace saunter {
@@ -43,9 +44,8 @@ class ArcFootBiped final : public WalkerModelKernels<ArcFootBiped, 4, 3> {
   // Scalar-generic kernels (T = double, or a dual number for the Jacobians).
   template <class X, class T, class DX>
   void rhs(const X& x, const T& u, const T& ss, const T& cs, DX& dxdt) const {
-    using std::cos, std::sin;
-    const T s1 = sin(x[0]), c1 = cos(x[0]);
-    const T s2 = sin(x[1]), c2 = cos(x[1]);
+    T s1, c1, s2, c2;
+    sincos_pair(T(x[0]), T(x[1]), s1, c1, s2, c2);
     const T s12 = s1 * c2 - c1 * s2, c12 = c1 * c2 + s1 * s2;
     const T w1 = x[2], w2 = x[3];
     const T M11 = a0_ + a1_ * c1;

@@ -29,6 +29,7 @@
 #include "saunter/model/slope_trig.hpp"
 #include "saunter/sim/detail/dop853.hpp"
 #include "saunter/sim/detail/event_crossing.hpp"
+#include "saunter/sim/detail/fast_swing_integrator.hpp"
 #include "saunter/sim/ensemble_step_map.hpp"
 #include "simd_pack.hpp"
 
@@ -66,7 +67,8 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
     bool attempting = false; // takes part in this round's step attempt
     bool rejected = false;   // an attempt of the current step was rejected (dop853's REJECT)
     bool land = false;       // this attempt is shortened to end on t_max
-    double t = 0, t_prev = 0, h_abs = 0, h_last = 0, facold = 1e-4, err = 0, slope = 0;
+    double t = 0, t_prev = 0, h_abs = 0, h_last = 0, err = 0, slope = 0;
+    double log_facold = Dop853Control::log_facold0();
     long n_steps = 0, n_evals = 0, n_attempts = 0;
     long step_index = 0;             // of the walker's current step (0: its first)
     Controller* ctl = nullptr;       // the walker's controller (null: passive)
@@ -79,11 +81,9 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
     opt.validate();
     t_max_ = opt.t_max.value_or(model_.default_t_max());
     hip_min_ = opt.min_hip_height.value_or(model_.default_min_hip_height());
-    dop_.rtol = opt.rtol;
-    dop_.atol = opt.atol;
-    dop_.max_steps = opt.max_steps;
-    dop_.h_max = t_max_ / 50.0;  // as FastSwingIntegrator: no step spans an event's excursion
+    dop_ = fast_path_dop853_options(opt, t_max_);  // the scalar path's
     dop_.validate();
+    control_ = Dop853Control(dop_.beta);
     inv_facl_ = 1.0 / dop_.facl;
     inv_facr_ = 1.0 / dop_.facr;
     for (auto& k : k_) zero(k);
@@ -204,37 +204,25 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
   }
 
   // ---- events, as FastSwingIntegrator's --------------------------------------------------------
-  std::array<double, kEventCount> events(const VecN& y) const {
-    return {model_.guard_t(y), model_.backward_t(y), model_.hip_height_t(y) - hip_min_};
-  }
   double event(int i, const VecN& y) const {
     return i == 0 ? model_.guard_t(y) : i == 1 ? model_.backward_t(y) : model_.hip_height_t(y) - hip_min_;
   }
-  std::array<double, kEventCount> event_rates(const VecN& y, const VecN& dydt) const {
-    const double eps = 1e-7 / std::max(1.0, dydt.template head<n>().cwiseAbs().maxCoeff());
-    const VecN yu = y + eps * dydt, yd = y - eps * dydt;
-    const auto up = events(yu), down = events(yd);
-    std::array<double, kEventCount> r{};
-    for (int i = 0; i < kEventCount; ++i) r[i] = (up[i] - down[i]) / (2 * eps);
-    return r;
+  // The events and their exact rates along the flow, for one lane (a start) ...
+  void events_and_rates(const VecN& y, const VecN& dydt, std::array<double, kEventCount>& ev,
+                        std::array<double, kEventCount>& rate) const {
+    const FlowState<double> s{y.data(), dydt.data()};
+    const std::array<FlowDual<double>, kEventCount> g{model_.guard_t(s), model_.backward_t(s),
+                                                       model_.hip_height_t(s) - hip_min_};
+    for (int i = 0; i < kEventCount; ++i) ev[i] = g[i].v, rate[i] = g[i].d;
   }
-  // The events and their rates (as above) on all lanes at once: xsimd's cos instead of three
-  // scalar calls per lane and step.
-  std::array<P, kEventCount> events_all(const PackState& y) const {
-    return {model_.guard_t(y), model_.backward_t(y), model_.hip_height_t(y) - P(hip_min_)};
-  }
+  // ... and on all lanes at once, at the lanes' new points (xsimd's sin and cos).
   void events_and_rates_all(std::array<Lanes, kEventCount>& ev, std::array<Lanes, kEventCount>& rate) const {
-    PackState y, f, yu, yd;
-    for (int i = 0; i < n; ++i) y.a[i] = P::load(y_.v[i]), f.a[i] = P::load(f_.v[i]);
-    P fmax(1.0);
-    for (int i = 0; i < n; ++i) fmax = max(fmax, abs(f.a[i]));
-    const P eps = P(1e-7) / fmax;
-    for (int i = 0; i < n; ++i) yu.a[i] = y.a[i] + eps * f.a[i], yd.a[i] = y.a[i] - eps * f.a[i];
-    const auto g = events_all(y), up = events_all(yu), down = events_all(yd);
-    for (int i = 0; i < kEventCount; ++i) {
-      g[i].store(ev[i].data());
-      ((up[i] - down[i]) / (P(2.0) * eps)).store(rate[i].data());
-    }
+    std::array<P, n> y, f;
+    for (int i = 0; i < n; ++i) y[i] = P::load(y_.v[i]), f[i] = P::load(f_.v[i]);
+    const FlowState<P> s{y.data(), f.data()};
+    const std::array<FlowDual<P>, kEventCount> g{model_.guard_t(s), model_.backward_t(s),
+                                                  model_.hip_height_t(s) - P(hip_min_)};
+    for (int i = 0; i < kEventCount; ++i) g[i].v.store(ev[i].data()), g[i].d.store(rate[i].data());
   }
 
   bool admissible(int i, const VecN& y, double slope) const {
@@ -293,8 +281,7 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
     ln.n_evals = 1;
     if (!(y0.allFinite() && f0.allFinite())) return finish_now(l, FallReason::non_finite, 0.0, y0);
     ln.h_abs = initial_step(l, y0, f0);
-    ln.ev_prev = events(y0);
-    ln.rate_prev = event_rates(y0, f0);
+    events_and_rates(y0, f0, ln.ev_prev, ln.rate_prev);
     return true;
   }
 
@@ -317,7 +304,6 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
     return h;
   }
 
-  double err_pow(double err) const { return std::sqrt(std::sqrt(std::sqrt(err))); }
 
   // ---- one round: one step attempt on every busy lane ---------------------------------------
   void round() {
@@ -383,11 +369,25 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
         any_accepted = true;
         continue;
       }
-      ln.h_abs = std::abs(h_[l]) / std::min(inv_facl_, err_pow(err) / dop_.safety);
+      ln.h_abs = std::abs(h_[l]) / std::min(inv_facl_, control_.err_pow(err) / dop_.safety);
       ln.rejected = true;
       ln.attempting = false;  // retries next round
     }
     if (!any_accepted) return;
+    // The accepted lanes' step-size factors, Dop853Control::accepted on all lanes at once (xsimd's
+    // log and exp: one lane's scalar log and exp per step cost a fifth of a round).
+    alignas(64) Lanes fac11{}, log_err{};
+    if (control_.beta > 0.0) {
+      Lanes e, lf;
+      for (int l = 0; l < W; ++l) {
+        const bool a = lane_[l].attempting;
+        e[l] = a ? lane_[l].err : 1.0;
+        lf[l] = a ? lane_[l].log_facold : 0.0;
+      }
+      const P le = log(P::load(e.data()));
+      le.store(log_err.data());
+      exp(P(control_.expo1) * le - P(control_.beta) * P::load(lf.data())).store(fac11.data());
+    }
 
     rhs_all(y_new_, k_[12]);  // FSAL stage
     bool any_dense = false;
@@ -404,11 +404,17 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
         continue;
       }
       const double h = h_[l], err = ln.err;
-      double fac = std::max(inv_facr_, std::min(inv_facl_, err_pow(err) / dop_.safety));
+      double fac_err = 0.0;
+      if (control_.beta > 0.0) {
+        fac_err = fac11[l];
+        ln.log_facold = err > 1e-4 ? log_err[l] : Dop853Control::log_facold0();
+      } else {
+        fac_err = control_.err_pow(err);
+      }
+      double fac = std::max(inv_facr_, std::min(inv_facl_, fac_err / dop_.safety));
       double h_new = std::min(std::abs(h) / fac, dop_.h_max);
       if (ln.rejected) h_new = std::min(h_new, std::abs(h));
       if (ln.land && !ln.rejected && fac == inv_facr_) h_new = std::max(h_new, ln.h_abs);
-      ln.facold = std::max(err, 1e-4);
       ln.h_abs = h_new;
       ln.t_prev = ln.t;
       ln.t = ln.land ? t_max_ : ln.t + h;
@@ -570,6 +576,7 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
 
   const Model& model_;
   Dop853Options dop_;
+  Dop853Control control_{};
   double t_max_ = 0, hip_min_ = 0, inv_facl_ = 0, inv_facr_ = 0;
   std::array<Lane, W> lane_{};
   Lanes h_{}, ss_{}, cs_{}, u_{};

@@ -57,6 +57,8 @@ struct SimdPack {
   // xsimd's own sin and cos (range-reduced polynomials, about 1 ulp), vectorised over the lanes.
   friend SimdPack sin(const SimdPack& a) { return map(a, [](batch x) { return xsimd::sin(x); }); }
   friend SimdPack cos(const SimdPack& a) { return map(a, [](batch x) { return xsimd::cos(x); }); }
+  friend SimdPack log(const SimdPack& a) { return map(a, [](batch x) { return xsimd::log(x); }); }
+  friend SimdPack exp(const SimdPack& a) { return map(a, [](batch x) { return xsimd::exp(x); }); }
   friend SimdPack abs(const SimdPack& a) { return map(a, [](batch x) { return xsimd::abs(x); }); }
   friend SimdPack max(const SimdPack& a, const SimdPack& b) { return zip(a, b, [](batch x, batch y) { return xsimd::max(x, y); }); }
 };

@@ -70,6 +70,28 @@ struct Dop853Options {
 
 enum class Dop853Status { ok, step_too_small, too_many_steps, non_finite };
 
+/// The step-size controller's error exponents (dop853.f's), shared by Dop853 and the ensemble so
+/// that both take the same steps.
+struct Dop853Control {
+  double expo1 = 0.125, beta = 0.0;
+  explicit Dop853Control(double b = 0.0) : expo1(1.0 / 8.0 - 0.2 * b), beta(b) {}
+  /// log of dop853.f's initial FACOLD (1e-4).
+  static double log_facold0() { return std::log(1e-4); }
+  /// err^expo1 (the factor of a rejected step); three square roots when beta = 0.
+  double err_pow(double err) const {
+    return beta == 0.0 ? std::sqrt(std::sqrt(std::sqrt(err))) : std::pow(err, expo1);
+  }
+  /// The factor of an accepted step, err^expo1 / facold^beta, with facold the last accepted
+  /// step's max(err, 1e-4), carried as its log (one log and one exp instead of two pows).
+  double accepted(double err, double& log_facold) const {
+    if (beta == 0.0) return err_pow(err);
+    const double le = std::log(err);
+    const double fac = std::exp(expo1 * le - beta * log_facold);
+    log_facold = err > 1e-4 ? le : log_facold0();
+    return fac;
+  }
+};
+
 // Butcher tableau of DOP853, 0-based: index i here is Hairer's stage i+1.
 // Stages 0..11 form a step; stage 12 (c=1, row = b) is f at the new point, i.e. the
 // FSAL stage that becomes stage 0 of the next step; stages 13..15 are the three
@@ -344,9 +366,14 @@ auto axpy_combo(const V& y, double h, const std::array<V, kStages>& k) {
 
 }  // namespace dop853_tableau
 
-template <int N>
+// NormDim: the dimension the RMS error norm divides by, N unless the caller integrates a system
+// whose other NormDim - N components are identically zero (a passive walker's actuator
+// quadratures): those would add exact zeros to every sum, so leaving them out changes no bit of
+// the steps, and saves their arithmetic.
+template <int N, int NormDim = N>
 class Dop853 {
   static_assert(N > 0, "Dop853 needs a positive compile-time state size");
+  static_assert(NormDim >= N, "Dop853: the norm's dimension covers the state");
 
  public:
   using Vec = Eigen::Matrix<double, N, 1>;
@@ -360,7 +387,7 @@ class Dop853 {
     h_max_ = opt.h_max > 0.0 ? opt.h_max : std::numeric_limits<double>::infinity();
     inv_facl_ = 1.0 / opt.facl;
     inv_facr_ = 1.0 / opt.facr;
-    expo1_ = 1.0 / 8.0 - 0.2 * opt.beta;
+    control_ = Dop853Control(opt.beta);
     t_ = t_prev_ = t0;
     y_ = y_prev_ = y0;
     f(t_, static_cast<const Vec&>(y_), f_);
@@ -368,7 +395,7 @@ class Dop853 {
     n_steps_ = n_rejected_ = n_attempts_ = 0;
     h_abs_ = std::min(opt.h_init, h_max_);  // 0 -> computed lazily, once the direction is known
     h_last_ = 0.0;
-    facold_ = 1e-4;
+    log_facold_ = Dop853Control::log_facold0();
     finite_ = std::isfinite(t0) && y_.allFinite() && f_.allFinite();
     initialized_ = true;
     stages_valid_ = dense_ready_ = false;
@@ -442,7 +469,7 @@ class Dop853 {
         const double err3 = ((tb::combo<tb::kRowE3>(k_)).array() * inv_sk).square().sum();
         double deno = err5 + 0.01 * err3;
         if (deno <= 0.0) deno = 1.0;
-        err = std::abs(h) * err5 * std::sqrt(1.0 / (N * deno));
+        err = std::abs(h) * err5 * std::sqrt(1.0 / (NormDim * deno));
         if (std::isnan(err)) err = std::numeric_limits<double>::infinity();  // inf/inf: huge error
       }
 
@@ -453,9 +480,7 @@ class Dop853 {
         if (!k_[12].allFinite()) return Dop853Status::non_finite;
 
         if (!opt_.fixed_step) {
-          const double fac11 = err_pow(err);
-          double fac = fac11;
-          if (opt_.beta > 0.0) fac /= std::pow(facold_, opt_.beta);
+          double fac = control_.accepted(err, log_facold_);
           fac = std::max(inv_facr_, std::min(inv_facl_, fac / opt_.safety));
           double h_new = std::min(std::abs(h) / fac, h_max_);
           if (rejected) h_new = std::min(h_new, std::abs(h));
@@ -463,7 +488,6 @@ class Dop853 {
           // when growth was capped; keep the unshortened proposal so tiny landing
           // steps (events, control ticks) do not throttle the following steps.
           if (land && !rejected && fac == inv_facr_) h_new = std::max(h_new, h_abs_);
-          facold_ = std::max(err, 1e-4);
           h_abs_ = h_new;
         }
         t_prev_ = t_;
@@ -477,7 +501,7 @@ class Dop853 {
         return Dop853Status::ok;
       }
 
-      h_abs_ = std::abs(h) / std::min(inv_facl_, err_pow(err) / opt_.safety);
+      h_abs_ = std::abs(h) / std::min(inv_facl_, control_.err_pow(err) / opt_.safety);
       ++n_rejected_;
       rejected = true;
     }
@@ -535,11 +559,6 @@ class Dop853 {
  private:
   static constexpr double kUround = 2.3e-16;  // dop853.f's UROUND, for the step-too-small test
 
-  // err^(1/8 - 0.2*beta); three square roots are much cheaper than pow for beta = 0.
-  double err_pow(double err) const {
-    return opt_.beta == 0.0 ? std::sqrt(std::sqrt(std::sqrt(err))) : std::pow(err, expo1_);
-  }
-
   template <class F, int... S>
   void stages(F& f, double h, std::integer_sequence<int, S...>) {
     (stage<S + 1>(f, h), ...);
@@ -581,11 +600,12 @@ class Dop853 {
   }
 
   Dop853Options opt_{};
-  double h_max_ = 0.0, inv_facl_ = 0.0, inv_facr_ = 0.0, expo1_ = 0.125;
+  double h_max_ = 0.0, inv_facl_ = 0.0, inv_facr_ = 0.0;
+  Dop853Control control_{};
   double t_ = 0.0, t_prev_ = 0.0;
   double h_abs_ = 0.0;   // magnitude of the next step to try
   double h_last_ = 0.0;  // signed length of the last accepted step
-  double facold_ = 1e-4;
+  double log_facold_ = 0.0;  // log of dop853.f's FACOLD
   long n_steps_ = 0, n_rejected_ = 0, n_evals_ = 0, n_attempts_ = 0;
   bool initialized_ = false, finite_ = false, stages_valid_ = false, dense_ready_ = false;
   Vec y_ = Vec::Zero(), y_prev_ = Vec::Zero(), f_ = Vec::Zero();

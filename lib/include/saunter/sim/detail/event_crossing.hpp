@@ -18,6 +18,40 @@ inline constexpr std::array<int, kEventCount> kEventDirection{-1, +1, -1};
 inline constexpr std::array<FallReason, kEventCount> kEventReason{
     FallReason::none, FallReason::walked_backward, FallReason::hip_too_low};
 
+/// A value and its time derivative along the flow (forward mode), for the events' rates. The
+/// events are sums and a cosine of the state, so their exact rates cost a sine beside the cosine;
+/// a central difference along the flow cost two more evaluations of every event. T is double or
+/// the ensemble's SIMD pack.
+template <class T>
+struct FlowDual {
+  T v, d;
+  friend FlowDual operator+(const FlowDual& a, const FlowDual& b) { return {a.v + b.v, a.d + b.d}; }
+  friend FlowDual operator+(const FlowDual& a, double b) { return {a.v + b, a.d}; }
+  friend FlowDual operator+(double a, const FlowDual& b) { return {a + b.v, b.d}; }
+  friend FlowDual operator-(const FlowDual& a, const FlowDual& b) { return {a.v - b.v, a.d - b.d}; }
+  friend FlowDual operator-(const FlowDual& a, const T& b) { return {a.v - b, a.d}; }
+  friend FlowDual operator*(double a, const FlowDual& b) { return {a * b.v, a * b.d}; }
+  friend FlowDual operator*(const FlowDual& a, double b) { return {a.v * b, a.d * b}; }
+  friend FlowDual operator*(const FlowDual& a, const FlowDual& b) { return {a.v * b.v, a.d * b.v + a.v * b.d}; }
+  friend FlowDual cos(const FlowDual& a) {
+    using std::cos, std::sin;
+    return {cos(a.v), -sin(a.v) * a.d};
+  }
+  friend FlowDual sin(const FlowDual& a) {
+    using std::cos, std::sin;
+    return {sin(a.v), cos(a.v) * a.d};
+  }
+};
+
+/// A state x moving at dx/dt = f, as the models' event kernels take it (x[i], X::Scalar).
+template <class T>
+struct FlowState {
+  using Scalar = FlowDual<T>;
+  const T* x;
+  const T* f;
+  Scalar operator[](int i) const { return {x[i], f[i]}; }
+};
+
 /// Whether event i crossed zero between two consecutive values in its direction. A value exactly
 /// zero at the start does not count (the step starts on the heel-strike guard).
 inline bool crossed(int i, double before, double after) {

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <type_traits>
 
 #include "saunter/control/controller.hpp"
 #include "saunter/model/detail/autodiff.hpp"
@@ -19,6 +20,23 @@
 
 namespace saunter::sim::detail {
 
+/// DOP853's options on both fast paths (this scalar one and the SIMD ensemble), for `opt` and the
+/// swing phase's time limit t_max.
+inline Dop853Options fast_path_dop853_options(const IntegratorOptions& opt, double t_max) {
+  Dop853Options d;
+  d.rtol = opt.rtol;
+  d.atol = opt.atol;
+  d.max_steps = opt.max_steps;
+  // An event is seen only if it changes sign across a step, so no step may span a whole
+  // excursion of an event function; t_max/50 is far below the shortest one of a swing phase.
+  d.h_max = t_max / 50.0;
+  // Lund stabilisation, dopri5's default (dop853.f's is 0): on the arc-foot gait it removes the
+  // ~4 rejected attempts of a walking step for one more accepted step, 212 evaluations instead of
+  // 244 (0.02-0.08 and other safety factors take more; docs/performance.md).
+  d.beta = 0.04;
+  return d;
+}
+
 template <class Model, bool Sens>
 class FastSwingIntegrator final : public SwingIntegrator {
   static constexpr int n = Model::kStateDim;
@@ -27,18 +45,16 @@ class FastSwingIntegrator final : public SwingIntegrator {
   static constexpr int N = n + 2 + (Sens ? n * n + 2 * n : 0);
   using Stepper = Dop853<N>;
   using Vec = typename Stepper::Vec;
+  // A passive walker: x alone, its zero quadratures counted in the norm only, so each step is the
+  // one of the full state, bit for bit (Dop853's NormDim), with a third less stage arithmetic.
+  using PassiveStepper = Dop853<n, n + 2>;
 
  public:
   FastSwingIntegrator(const Model& model, const IntegratorOptions& opt) : model_(model), opt_(opt) {
     opt_.validate();
     t_max_ = opt_.t_max.value_or(model_.default_t_max());
     hip_min_ = opt_.min_hip_height.value_or(model_.default_min_hip_height());
-    dop_.rtol = opt_.rtol;
-    dop_.atol = opt_.atol;
-    dop_.max_steps = opt_.max_steps;
-    // An event is seen only if it changes sign across a step, so no step may span a whole
-    // excursion of an event function; t_max/50 is far below the shortest one of a swing phase.
-    dop_.h_max = t_max_ / 50.0;
+    dop_ = fast_path_dop853_options(opt_, t_max_);
   }
 
   std::string name() const override { return "fast"; }
@@ -55,11 +71,20 @@ class FastSwingIntegrator final : public SwingIntegrator {
 
  private:
   template <bool Passive>
+  auto& stepper() {
+    if constexpr (Passive) return passive_stepper_;
+    else return stepper_;
+  }
+
+  template <bool Passive>
   SwingResult run(const StateVector& x0, double slope, const Controller& ctl, const Sampling* sampling) {
+    auto& stepper_ = stepper<Passive>();  // shadows the member: the code below serves both
+    using Vec = typename std::remove_reference_t<decltype(stepper_)>::Vec;
     const SlopeTrig sl(slope);
     StateVector xs(n);  // the controller's view of the state
     StateVector dudx(n);
-    auto f = [&](double t, const Vec& y, Vec& dy) {
+    // flatten: the vector field inlines its sin/cos pair (an out-of-line call cost 11% of a step).
+    auto f = [&](double t, const Vec& y, Vec& dy) __attribute__((flatten)) {
       double u = 0.0;
       if constexpr (!Passive) {
         xs = y.template head<n>();
@@ -81,8 +106,10 @@ class FastSwingIntegrator final : public SwingIntegrator {
       } else {
         model_.rhs(y, u, sl.s, sl.c, dy);
       }
-      dy[n] = u * model_.hip_rate_t(y);
-      dy[n + 1] = u * u;
+      if constexpr (!Passive) {
+        dy[n] = u * model_.hip_rate_t(y);
+        dy[n + 1] = u * u;
+      }
     };
     Vec y0 = Vec::Zero();
     y0.template head<n>() = x0.head(n);
@@ -92,8 +119,8 @@ class FastSwingIntegrator final : public SwingIntegrator {
     stepper_.init(f, 0.0, y0, dop_);
 
     SwingResult res;
-    std::array<double, kEventCount> ev_prev = events(y0);
-    std::array<double, kEventCount> rate_prev = event_rates(y0, stepper_.dydt());
+    std::array<double, kEventCount> ev_prev, rate_prev;
+    events_and_rates(y0, stepper_.dydt(), ev_prev, rate_prev);
     double next_sample = 0.0;
     if (sampling) emit(*sampling, ctl, slope, 0.0, y0), next_sample = sampling->dt;
 
@@ -102,15 +129,11 @@ class FastSwingIntegrator final : public SwingIntegrator {
       if (st != Dop853Status::ok) {
         res.reason = st == Dop853Status::non_finite ? FallReason::non_finite
                                                     : FallReason::integrator_failure;
-        return finish(res, stepper_.t(), stepper_.y(), f);
+        return finish(stepper_, res, stepper_.t(), stepper_.y(), f);
       }
-      const Vec& y = stepper_.y();
-      if (!y.allFinite()) {
-        res.reason = FallReason::non_finite;
-        return finish(res, stepper_.t(), y, f);
-      }
-      const std::array<double, kEventCount> ev = events(y);
-      const std::array<double, kEventCount> rate = event_rates(y, stepper_.dydt());
+      const Vec& y = stepper_.y();  // finite: Dop853::step returns non_finite otherwise
+      std::array<double, kEventCount> ev, rate;
+      events_and_rates(y, stepper_.dydt(), ev, rate);
       bool dense_ready = false;
       // The earliest admissible event inside this step, located on the dense output.
       double t_hit = INFINITY;
@@ -123,10 +146,10 @@ class FastSwingIntegrator final : public SwingIntegrator {
           // a brief excursion (a heel strike that grazes the ground) may hide inside the step.
           if (!(ga * rate_prev[i] < 0.0 && gb * rate[i] > 0.0)) continue;
           if (!dense_ready) stepper_.prepare_dense(f), dense_ready = true;
-          if (!bracket_inside(i, a, b, ga, gb)) continue;
+          if (!bracket_inside(stepper_, i, a, b, ga, gb)) continue;
         }
         if (!dense_ready) stepper_.prepare_dense(f), dense_ready = true;
-        const double ti = locate(i, a, b, ga, gb);
+        const double ti = locate(stepper_, i, a, b, ga, gb);
         const Vec yi = stepper_.dense(ti);
         if (ti < t_hit && admissible(i, yi, slope)) t_hit = ti, i_hit = i, y_hit = yi;
       }
@@ -139,66 +162,73 @@ class FastSwingIntegrator final : public SwingIntegrator {
       if (i_hit >= 0) {
         res.reason = kEventReason[i_hit];
         if (sampling) emit(*sampling, ctl, slope, t_hit, y_hit);
-        return finish(res, t_hit, y_hit, f);
+        return finish(stepper_, res, t_hit, y_hit, f);
       }
       if (stepper_.t() >= t_max_) {
         res.reason = FallReason::no_heel_strike;
         if (sampling) emit(*sampling, ctl, slope, stepper_.t(), y);
-        return finish(res, stepper_.t(), y, f);
+        return finish(stepper_, res, stepper_.t(), y, f);
       }
       ev_prev = ev;
       rate_prev = rate;
     }
   }
 
-  std::array<double, kEventCount> events(const Vec& y) const {
-    return {model_.guard_t(y), model_.backward_t(y), model_.hip_height_t(y) - hip_min_};
-  }
-
   // Event i alone: root finding on the dense output needs one function, and only the hip height
   // costs a cos.
-  double event(int i, const Vec& y) const {
+  template <class V>
+  double event(int i, const V& y) const {
     return i == 0 ? model_.guard_t(y) : i == 1 ? model_.backward_t(y) : model_.hip_height_t(y) - hip_min_;
   }
 
-  bool admissible(int i, const Vec& y, double slope) const {
+  template <class V>
+  bool admissible(int i, const V& y, double slope) const {
     const StateVector x = y.template head<n>();
     if (i == 0) return model_.heel_strike_admissible(x);
     if (i == 1) return model_.backward_admissible(x, slope);
     return true;
   }
 
-  // Time derivatives of the events along the flow, by a central difference along f: only their
-  // signs are used, to spot excursions hidden inside a step.
-  std::array<double, kEventCount> event_rates(const Vec& y, const Vec& dydt) const {
-    const double eps = 1e-7 / std::max(1.0, dydt.template head<n>().cwiseAbs().maxCoeff());
-    const auto up = events(y + eps * dydt), down = events(y - eps * dydt);
-    std::array<double, kEventCount> r{};
-    for (int i = 0; i < kEventCount; ++i) r[i] = (up[i] - down[i]) / (2 * eps);
-    return r;
+  // The events at y and their time derivatives along the flow (exact, forward mode): only the
+  // rates' signs are used, to spot excursions hidden inside a step.
+  template <class V>
+  void events_and_rates(const V& y, const V& dydt, std::array<double, kEventCount>& ev,
+                        std::array<double, kEventCount>& rate) const {
+    const FlowState<double> s{y.data(), dydt.data()};
+    const std::array<FlowDual<double>, kEventCount> g{model_.guard_t(s), model_.backward_t(s),
+                                                       model_.hip_height_t(s) - hip_min_};
+    for (int i = 0; i < kEventCount; ++i) ev[i] = g[i].v, rate[i] = g[i].d;
   }
 
   // Narrows [a, b] to the first sub-interval where event i crosses, on the dense output.
-  bool bracket_inside(int i, double& a, double& b, double& ga, double& gb) const {
-    return detail::bracket_inside(i, a, b, ga, gb, [&](double t) { return event(i, stepper_.dense(t)); });
+  template <class S>
+  bool bracket_inside(const S& st, int i, double& a, double& b, double& ga, double& gb) const {
+    return detail::bracket_inside(i, a, b, ga, gb, [&](double t) { return event(i, st.dense(t)); });
   }
 
   // Root of event i in [a, b] on the dense output of the last step.
-  double locate(int i, double a, double b, double g0, double g1) const {
-    return locate_event(a, b, g0, g1, [&](double t) { return event(i, stepper_.dense(t)); });
+  template <class S>
+  double locate(const S& st, int i, double a, double b, double g0, double g1) const {
+    return locate_event(a, b, g0, g1, [&](double t) { return event(i, st.dense(t)); });
   }
 
-  void emit(const Sampling& s, const Controller& ctl, double slope, double t, const Vec& y) const {
+  template <class V>
+  void emit(const Sampling& s, const Controller& ctl, double slope, double t, const V& y) const {
     const StateVector x = y.template head<n>();
     s.sink->sample(t, x, ctl.torque(t, x, slope));
   }
 
-  template <class F>
-  SwingResult& finish(SwingResult& res, double t, const Vec& y, F& f) {
+  template <class S, class V, class F>
+  SwingResult& finish(S& stepper_, SwingResult& res, double t, const V& y, F& f) {
     res.t = t;
-    res.x = y.template head<n>();
-    res.work = y[n];
-    res.effort = y[n + 1];
+    // Element by element: for a 2-state model GCC 12 takes Eigen's packet copy of a 2-vector into
+    // StateVector for an out-of-bounds read (-Warray-bounds), though only 2 doubles are copied.
+    res.x.resize(n);
+    for (int i = 0; i < n; ++i) res.x[i] = y[i];
+    if constexpr (V::RowsAtCompileTime > n) {
+      res.work = y[n];
+      res.effort = y[n + 1];
+    }
     if constexpr (Sens) {
       SwingSensitivity sens;
       sens.phi = Eigen::Map<const Eigen::Matrix<double, n, n>>(y.data() + kPhi);
@@ -219,6 +249,7 @@ class FastSwingIntegrator final : public SwingIntegrator {
   Dop853Options dop_;
   double t_max_ = 0, hip_min_ = 0;
   Stepper stepper_;
+  PassiveStepper passive_stepper_;
 };
 
 template <class Model>
