@@ -368,8 +368,8 @@ auto axpy_combo(const V& y, double h, const std::array<V, kStages>& k) {
 
 // NormDim: the dimension the RMS error norm divides by, N unless the caller integrates a system
 // whose other NormDim - N components are identically zero (a passive walker's actuator
-// quadratures): those would add exact zeros to every sum, so leaving them out changes no bit of
-// the steps, and saves their arithmetic.
+// quadratures): those would add only zeros to the norm, so leaving them out keeps the step-size
+// control (to the rounding of sums taken in another order) and saves their arithmetic.
 template <int N, int NormDim = N>
 class Dop853 {
   static_assert(N > 0, "Dop853 needs a positive compile-time state size");

@@ -45,8 +45,9 @@ class FastSwingIntegrator final : public SwingIntegrator {
   static constexpr int N = n + 2 + (Sens ? n * n + 2 * n : 0);
   using Stepper = Dop853<N>;
   using Vec = typename Stepper::Vec;
-  // A passive walker: x alone, its zero quadratures counted in the norm only, so each step is the
-  // one of the full state, bit for bit (Dop853's NormDim), with a third less stage arithmetic.
+  // A passive walker: x alone, its zero quadratures counted in the norm's dimension only (Dop853's
+  // NormDim), so the step-size control is the full state's, to the rounding of the norm's sums, with
+  // a third less stage arithmetic.
   using PassiveStepper = Dop853<n, n + 2>;
 
  public:
