@@ -636,8 +636,7 @@ OrbitDiagram orbit_diagram(const ModelPtr& model, const IntegratorOptions& integ
   } else {
     // Single slopes; on ensemble lanes, four slopes per lane, fewer where the grid would leave
     // threads without an item (the orbits do not depend on how the slopes are grouped).
-    const long per =
-        lanes > 1 ? std::clamp<long>(n / (4L * resolve_threads(opt.threads)), 1, 4L * lanes) : 1;
+    const long per = lane_block(n, resolve_threads(opt.threads), lanes);
     for (long b = 0; b < n; b += per)
       if (pending(b, std::min(n, b + per))) items.emplace_back(b, std::min(n, b + per));
   }

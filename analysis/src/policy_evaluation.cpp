@@ -232,7 +232,7 @@ EvaluationReport evaluate(const EvaluationSet& set, const Controller& prototype,
   rep.lanes = l;
   // Work items: single cases, or on lanes blocks of cases (up to four per lane, fewer where the set
   // would leave threads without an item). A case's result does not depend on the grouping.
-  const long per = l > 1 ? std::clamp<long>(n / (4L * resolve_threads(threads)), 1, 4L * l) : 1;
+  const long per = lane_block(n, resolve_threads(threads), l);
   std::vector<std::pair<long, long>> items;
   for (long b = 0; b < n; b += per) items.emplace_back(b, std::min(n, b + per));
   const long n_items = static_cast<long>(items.size());

@@ -76,12 +76,10 @@ TrainingSpec TrainingSpec::resolved() const {
   for (const auto& u : t.units) t.ddpg.actor_layer_norm = t.ddpg.actor_layer_norm || u.kind == learn::NoiseKind::parameter;
   require_option(eval_threads >= 0 && eval_threads <= 4096, "eval_threads", std::to_string(eval_threads),
                  "must be in [0, 4096] (0: all cores)");
-  if (eval_lanes != 0) {  // validate_lanes names "lanes"; here the field is eval_lanes
-    try {
-      validate_lanes(eval_lanes);
-    } catch (const OptionError& e) {
-      throw OptionError("eval_lanes", std::to_string(eval_lanes), e.reason());
-    }
+  try {  // validate_lanes names "lanes"; here the field is eval_lanes
+    validate_lanes(eval_lanes);
+  } catch (const OptionError& e) {
+    throw OptionError("eval_lanes", std::to_string(eval_lanes), e.reason());
   }
   r.eval.slope_min = r.env.slope_min;
   r.eval.slope_max = r.env.slope_max;

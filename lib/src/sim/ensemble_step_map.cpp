@@ -58,6 +58,10 @@ void validate_lanes(int lanes) {
                                        : "must be 0 (auto) or 1: this processor has no SIMD lanes for the ensemble");
 }
 
+long lane_block(long count, int threads, int lanes) {
+  return lanes > 1 ? std::clamp<long>(count / (4L * std::max(threads, 1)), 1, 4L * lanes) : 1;
+}
+
 bool EnsembleStepMap::supports(const WalkerModel& model, const Controller& ctl, const IntegratorOptions& opt, int lanes) {
   const int w = simd_lane_width();
   return lanes > 1 && w > 0 && lanes % w == 0 && lanes / w <= 4 && opt.kind == IntegratorKind::fast &&

@@ -1,9 +1,10 @@
 #pragma once
 /// The sines and cosines of two angles at once, for the models' vector fields (two angles per
 /// evaluation in the arc-foot walker's). For double: one SIMD evaluation of both angles
-/// (xsimd's sincos on a 2-lane register, about 1.4 ulp), out of line so no installed header
-/// includes xsimd; in a Runge-Kutta stage chain it costs about 18 ns against 26 ns for two
-/// glibc calls (docs/performance.md). For other scalar types (dual numbers for the Jacobians, the
+/// (xsimd's sincos on a 2-lane register, about 1.4 ulp), defined in sim/fast_integrator_factory.cpp
+/// so that no installed header includes xsimd and the fast integrators there inline it; in a
+/// Runge-Kutta stage chain it costs about 18 ns against 26 ns for two glibc calls
+/// (docs/performance.md). For other scalar types (dual numbers for the Jacobians, the
 /// ensemble's SIMD packs) their own sin and cos.
 #include <cmath>
 

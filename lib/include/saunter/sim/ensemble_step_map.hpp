@@ -40,6 +40,9 @@ std::vector<int> allowed_lane_counts();
 int resolve_lanes(int lanes);
 /// Throws OptionError("lanes", ...) naming the allowed values unless lanes is 0 or allowed.
 void validate_lanes(int lanes);
+/// Walkers per work item when `count` of them go to `threads` (resolved, >= 1) threads on `lanes`
+/// lanes: four per lane, fewer where the items would leave threads without one; 1 when lanes is 1.
+long lane_block(long count, int threads, int lanes);
 
 class EnsembleStepMap {
  public:

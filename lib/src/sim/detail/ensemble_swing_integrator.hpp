@@ -210,18 +210,14 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
   // The events and their exact rates along the flow, for one lane (a start) ...
   void events_and_rates(const VecN& y, const VecN& dydt, std::array<double, kEventCount>& ev,
                         std::array<double, kEventCount>& rate) const {
-    const FlowState<double> s{y.data(), dydt.data()};
-    const std::array<FlowDual<double>, kEventCount> g{model_.guard_t(s), model_.backward_t(s),
-                                                       model_.hip_height_t(s) - hip_min_};
+    const auto g = flow_events(model_, y.data(), dydt.data(), hip_min_);
     for (int i = 0; i < kEventCount; ++i) ev[i] = g[i].v, rate[i] = g[i].d;
   }
   // ... and on all lanes at once, at the lanes' new points (xsimd's sin and cos).
   void events_and_rates_all(std::array<Lanes, kEventCount>& ev, std::array<Lanes, kEventCount>& rate) const {
     std::array<P, n> y, f;
     for (int i = 0; i < n; ++i) y[i] = P::load(y_.v[i]), f[i] = P::load(f_.v[i]);
-    const FlowState<P> s{y.data(), f.data()};
-    const std::array<FlowDual<P>, kEventCount> g{model_.guard_t(s), model_.backward_t(s),
-                                                  model_.hip_height_t(s) - P(hip_min_)};
+    const auto g = flow_events(model_, y.data(), f.data(), P(hip_min_));
     for (int i = 0; i < kEventCount; ++i) g[i].v.store(ev[i].data()), g[i].d.store(rate[i].data());
   }
 
@@ -375,7 +371,7 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
     }
     if (!any_accepted) return;
     // The accepted lanes' step-size factors, Dop853Control::accepted on all lanes at once (xsimd's
-    // log and exp: one lane's scalar log and exp per step cost a fifth of a round).
+    // log and exp instead of a scalar pair per lane).
     alignas(64) Lanes fac11{}, log_err{};
     if (control_.beta > 0.0) {
       Lanes e, lf;
@@ -386,7 +382,7 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
       }
       const P le = log(P::load(e.data()));
       le.store(log_err.data());
-      exp(P(control_.expo1) * le - P(control_.beta) * P::load(lf.data())).store(fac11.data());
+      control_.accepted_from_log(le, P::load(lf.data())).store(fac11.data());
     }
 
     rhs_all(y_new_, k_[12]);  // FSAL stage
@@ -407,7 +403,7 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
       double fac_err = 0.0;
       if (control_.beta > 0.0) {
         fac_err = fac11[l];
-        ln.log_facold = err > 1e-4 ? log_err[l] : Dop853Control::log_facold0();
+        ln.log_facold = Dop853Control::next_log_facold(err, log_err[l]);
       } else {
         fac_err = control_.err_pow(err);
       }

@@ -86,10 +86,18 @@ struct Dop853Control {
   double accepted(double err, double& log_facold) const {
     if (beta == 0.0) return err_pow(err);
     const double le = std::log(err);
-    const double fac = std::exp(expo1 * le - beta * log_facold);
-    log_facold = err > 1e-4 ? le : log_facold0();
+    const double fac = accepted_from_log(le, log_facold);
+    log_facold = next_log_facold(err, le);
     return fac;
   }
+  /// accepted() from log(err) (T: double, or the ensemble's SIMD pack of lanes), beta > 0.
+  template <class T>
+  T accepted_from_log(const T& log_err, const T& log_facold) const {
+    using std::exp;
+    return exp(T(expo1) * log_err - T(beta) * log_facold);
+  }
+  /// log of the next FACOLD, max(err, 1e-4).
+  static double next_log_facold(double err, double log_err) { return err > 1e-4 ? log_err : log_facold0(); }
 };
 
 // Butcher tableau of DOP853, 0-based: index i here is Hairer's stage i+1.

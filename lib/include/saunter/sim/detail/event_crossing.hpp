@@ -52,6 +52,14 @@ struct FlowState {
   Scalar operator[](int i) const { return {x[i], f[i]}; }
 };
 
+/// The three events of `model` at x and their exact rates along dx/dt = f (T: double, or a SIMD
+/// pack of lanes), in kEventCount order; hip_min is the hip-height threshold.
+template <class T, class Model>
+std::array<FlowDual<T>, kEventCount> flow_events(const Model& model, const T* x, const T* f, const T& hip_min) {
+  const FlowState<T> s{x, f};
+  return {model.guard_t(s), model.backward_t(s), model.hip_height_t(s) - hip_min};
+}
+
 /// Whether event i crossed zero between two consecutive values in its direction. A value exactly
 /// zero at the start does not count (the step starts on the heel-strike guard).
 inline bool crossed(int i, double before, double after) {

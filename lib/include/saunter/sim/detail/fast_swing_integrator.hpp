@@ -195,9 +195,7 @@ class FastSwingIntegrator final : public SwingIntegrator {
   template <class V>
   void events_and_rates(const V& y, const V& dydt, std::array<double, kEventCount>& ev,
                         std::array<double, kEventCount>& rate) const {
-    const FlowState<double> s{y.data(), dydt.data()};
-    const std::array<FlowDual<double>, kEventCount> g{model_.guard_t(s), model_.backward_t(s),
-                                                       model_.hip_height_t(s) - hip_min_};
+    const auto g = flow_events(model_, y.data(), dydt.data(), hip_min_);
     for (int i = 0; i < kEventCount; ++i) ev[i] = g[i].v, rate[i] = g[i].d;
   }
 
