@@ -40,6 +40,9 @@ void add_learner_flags(CLI::App& app, app::TrainingSpec& t) {
                  "sample-to-insert limit: learner updates per inserted transition (default: 1 ddpg, 0.25 apex)");
   app.add_option("--unit-batch", t.unit_batch, "apex: steps a unit takes before sending (default 16)");
   app.add_option("--sync-every", t.sync_every, "apex: unit steps between parameter refreshes (default 64)");
+  app.add_option("--unit-lanes", t.unit_lanes,
+                 "apex, lock-step and MPI runs: SIMD lanes the units walk on together (default 0: auto; "
+                 "1: each alone, the scalar reference)");
   app.add_option("--actor-lr", t.trainer.ddpg.actor_adam.learning_rate, "actor learning rate")->capture_default_str();
   app.add_option("--critic-lr", t.trainer.ddpg.critic_adam.learning_rate, "critic learning rate")->capture_default_str();
   app.add_option("--tau", t.trainer.ddpg.tau, "soft target update rate")->capture_default_str();

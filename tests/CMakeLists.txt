@@ -28,6 +28,7 @@ set(saunter_test_sources
   learn/sum_tree_test.cpp learn/replay_buffer_test.cpp
   util/binary_codec_test.cpp
   util/resources_test.cpp util/atomic_file_test.cpp
+  learn/learn_fixtures.cpp learn/unit_lanes_test.cpp
   learn/walking_env_test.cpp analysis/policy_evaluation_test.cpp cli/evaluate_cli_test.cpp
   learn/trainer_test.cpp cli/train_cli_test.cpp cli/shipped_policy_cli_test.cpp cli/learning_study_cli_test.cpp
   golden/golden_files.cpp cli/golden_cli_test.cpp app/jobs_test.cpp analysis/sparse_graph_test.cpp
@@ -39,7 +40,7 @@ set(saunter_test_sources
 # the parallel loop, the trainer and its replay, basins, cell maps, basin sweeps, orbit diagrams,
 # evaluations, comparisons, and the CLI runs that use threads, signals and output locks.
 set(saunter_threaded_test_sources test_support.cpp alloc_counter.cpp util/parallel_test.cpp sim/ensemble_step_map_test.cpp
-  learn/trainer_test.cpp learn/replay_buffer_test.cpp analysis/basin_map_test.cpp analysis/cell_mapping_test.cpp
+  learn/learn_fixtures.cpp learn/trainer_test.cpp learn/replay_buffer_test.cpp analysis/basin_map_test.cpp analysis/cell_mapping_test.cpp
   analysis/basin_sweep_test.cpp analysis/orbit_diagram_test.cpp analysis/policy_evaluation_test.cpp analysis/attractor_registry_test.cpp
   cli/basin_cli_test.cpp cli/bifurcation_cli_test.cpp cli/evaluate_cli_test.cpp cli/train_cli_test.cpp
   cli/learning_study_cli_test.cpp analysis/controller_comparison_test.cpp cli/compare_cli_test.cpp)

@@ -62,8 +62,12 @@ TrainingSpec TrainingSpec::resolved() const {
     if ((unit_batch && *unit_batch != 1) || (sync_every && *sync_every != 1))
       throw OptionError(unit_batch && *unit_batch != 1 ? "unit_batch" : "sync_every", "",
                         "{unit_batch} and {sync_every} are for {algo} apex (ddpg steps once per update)");
+    if (unit_lanes && *unit_lanes != 1)
+      throw OptionError("unit_lanes", std::to_string(*unit_lanes),
+                        "is for {algo} apex (ddpg's one unit walks alone, on the scalar path)");
     t.unit_batch = 1;
     t.sync_every = 1;
+    t.unit_lanes = 1;
     t.updates_per_insert = ratio.value_or(1.0);
   } else {
     t.units = learn::unit_allocation(actors.empty() ? "apex-4" : actors, base);
@@ -72,6 +76,7 @@ TrainingSpec TrainingSpec::resolved() const {
     t.updates_per_insert = ratio.value_or(0.25);
     t.unit_batch = unit_batch.value_or(16);
     t.sync_every = sync_every.value_or(64);
+    t.unit_lanes = unit_lanes.value_or(0);
   }
   for (const auto& u : t.units) t.ddpg.actor_layer_norm = t.ddpg.actor_layer_norm || u.kind == learn::NoiseKind::parameter;
   require_option(eval_threads >= 0 && eval_threads <= 4096, "eval_threads", std::to_string(eval_threads),
@@ -128,6 +133,7 @@ nlohmann::json TrainingSpec::describe() const {
           {"updates_per_insert", trainer.updates_per_insert},
           {"unit_batch", trainer.unit_batch},
           {"sync_every", trainer.sync_every},
+          {"unit_lanes", trainer.unit_lanes},
           {"hidden", trainer.ddpg.actor_hidden},
           {"actor_layer_norm", trainer.ddpg.actor_layer_norm},
           {"actor_lr", trainer.ddpg.actor_adam.learning_rate},

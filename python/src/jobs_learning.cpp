@@ -242,6 +242,8 @@ void add_training_options(OptionTable<S>& t, std::function<app::TrainingSpec&(S&
         "apex: steps a unit takes before sending (None: 16)");
   t.add("sync_every", [spec](S& s) -> std::optional<int>& { return spec(s).sync_every; },
         "apex: unit steps between parameter refreshes (None: 64)");
+  t.add("unit_lanes", [spec](S& s) -> std::optional<int>& { return spec(s).unit_lanes; },
+        "apex, lock-step and MPI runs: SIMD lanes the units walk on together (None: auto; 1: each alone)");
   t.add("actor_lr", [spec](S& s) -> double& { return spec(s).trainer.ddpg.actor_adam.learning_rate; }, "actor learning rate");
   t.add("critic_lr", [spec](S& s) -> double& { return spec(s).trainer.ddpg.critic_adam.learning_rate; },
         "critic learning rate");

@@ -1,9 +1,16 @@
 // The learner's hot paths: one DDPG update (the target: batch 256, two hidden layers of 64,
-// at most 150 us on one core), a replay sample, and one actor decision.
+// at most 150 us on one core), a replay sample, one actor decision, and the interaction units'
+// steps alone and on SIMD lanes.
+#include <memory>
+#include <vector>
+
 #include <benchmark/benchmark.h>
 
 #include "saunter/learn/ddpg_learner.hpp"
 #include "saunter/learn/replay_buffer.hpp"
+#include "saunter/learn/trainer.hpp"
+#include "saunter/learn/unit_lanes.hpp"
+#include "saunter/model/arc_foot_biped.hpp"
 
 namespace {
 
@@ -65,5 +72,42 @@ void BM_ActorDecision(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(learner.actor().forward(obs, ws)(0, 0));
 }
 BENCHMARK(BM_ActorDecision)->Unit(benchmark::kMicrosecond);
+
+// The four units of the default Ape-X run (apex-4, 64 x 64 networks, the default walking MDP from
+// the passive gait at 0.078) playing a round of 16 steps each, as a lock-step round does; the
+// argument is --unit-lanes (1: each unit alone on the scalar path). Items: environment steps,
+// the actors' decisions, resets and n-step bookkeeping included.
+void BM_UnitRound(benchmark::State& state) {
+  const auto model = std::make_shared<saunter::ArcFootBiped>(saunter::ArcFootParameters{});
+  const std::vector<StartAnchor> anchors{
+      {0.078, saunter::StateVector{{0.39946283421933887, -1.6331256938020737, 1.7518529674884624}}}};
+  auto env = [&] { return WalkingEnv(model, anchors, {}, WalkingEnvOptions{}); };
+  Rng init(1);
+  DdpgOptions d;
+  d.actor_layer_norm = true;
+  const DdpgLearner learner(env().observation_dim(), 1, d, init);
+  std::vector<InteractionUnit> units;
+  const auto noise = unit_allocation("apex-4");
+  for (std::size_t i = 0; i < noise.size(); ++i) {
+    units.emplace_back(env(), noise[i], 0.95, 3, 10 + i);
+    units.back().refresh(learner.networks());
+  }
+  std::vector<InteractionUnit*> ptrs;
+  for (auto& u : units) ptrs.push_back(&u);
+  UnitLanes lanes(model, WalkingEnvOptions{}.integrator, static_cast<int>(state.range(0)), 4);
+  std::vector<TransitionBatch> tbs(4);
+  std::vector<std::vector<EpisodeRecord>> eps(4);
+  for (auto _ : state) {
+    for (int k = 0; k < 4; ++k) {
+      tbs[k].clear(4, 1);
+      eps[k].clear();
+    }
+    lanes.collect(ptrs, 16, tbs, eps);
+    benchmark::DoNotOptimize(tbs.front().reward.data());
+  }
+  state.SetItemsProcessed(state.iterations() * 64);
+  state.counters["lanes"] = lanes.lanes();
+}
+BENCHMARK(BM_UnitRound)->Arg(1)->Arg(0)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

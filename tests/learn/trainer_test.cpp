@@ -33,7 +33,9 @@
 #include "saunter/learn/interaction_unit.hpp"
 #include "saunter/learn/trainer.hpp"
 #include "saunter/model/arc_foot_biped.hpp"
+#include "saunter/sim/ensemble_step_map.hpp"
 #include "saunter/sim/step_map.hpp"
+#include "learn/learn_fixtures.hpp"
 #include "test_support.hpp"
 
 namespace saunter {
@@ -49,26 +51,8 @@ using learn::Trainer;
 using learn::TrainerOptions;
 using learn::TrainingResult;
 
-const ModelPtr& model() {
-  static const ModelPtr m = std::make_shared<ArcFootBiped>(ArcFootParameters{});
-  return m;
-}
-
-// Passive period-1 gaits at 0.078 and 0.12 by Newton (as in walking_env_test.cpp).
-const std::vector<learn::StartAnchor>& anchors() {
-  static const std::vector<learn::StartAnchor> a = [] {
-    StepMap map(model());
-    PassiveController passive;
-    std::vector<learn::StartAnchor> out;
-    for (double slope : {0.078, 0.12}) {
-      const auto fp = analysis::find_fixed_point(map, test::vec({0.39946, -1.63313, 1.75185}), slope, passive);
-      EXPECT_TRUE(fp.converged()) << slope;
-      out.push_back({slope, fp.state});
-    }
-    return out;
-  }();
-  return a;
-}
+const ModelPtr& model() { return test::arc_foot_model(); }
+const std::vector<learn::StartAnchor>& anchors() { return test::passive_anchors(); }
 
 learn::WalkingEnvOptions env_options(int max_steps = 30) {
   learn::WalkingEnvOptions o;
@@ -225,6 +209,22 @@ TEST(TrainerLockstep, DdpgIsBitIdenticalForASeed) {
 TEST(TrainerLockstep, ApexIsBitIdenticalForASeed) {
   const TrainerOptions opt = apex_options(200);
   expect_lockstep_is_bit_identical(opt);
+}
+
+// The units of a round walk together on lanes (the default): the run is the same for every lane
+// count above 1. (Against the scalar path it differs by the lanes' rounding, which the float
+// observations hide over a short run and training amplifies over a long one: unit_lanes_test.cpp.)
+TEST(TrainerLockstep, ApexIsTheSameRunForEveryUnitLaneCountAboveOne) {
+  if (simd_lane_width() == 0) GTEST_SKIP() << "no SIMD lanes on this processor";
+  TrainerOptions opt = apex_options(200);
+  Trainer a(opt, env_factory());
+  const TrainingResult ra = a.run(score_by_outputs());
+  opt.unit_lanes = allowed_lane_counts().back();
+  Trainer b(opt, env_factory());
+  const TrainingResult rb = b.run(score_by_outputs());
+  EXPECT_EQ(a.env_steps(), b.env_steps());
+  expect_same_state(a, b);
+  expect_same_log(ra.log, rb.log);
 }
 
 TEST(TrainerLockstep, TheParameterNoiseUnitAdaptsItsScaleOverItsEpisodes) {
@@ -874,6 +874,7 @@ TEST(TrainerOptionsValidate, RejectsBadOptions) {
   rejects([](TrainerOptions& o) { o.units.clear(); }, "interaction unit");
   rejects([](TrainerOptions& o) { o.units.assign(65, NoiseOptions{}); }, "64");
   rejects([](TrainerOptions& o) { o.batch_size = 0; }, "batch size");
+  rejects([](TrainerOptions& o) { o.unit_lanes = 3; }, "unit_lanes");
   rejects([](TrainerOptions& o) { o.gamma = 1.0; }, "gamma");
   rejects([](TrainerOptions& o) { o.gamma = 0.0; }, "gamma");
   rejects([](TrainerOptions& o) { o.n_step = 0; }, "n-step");

@@ -13,6 +13,7 @@
 #include "saunter/io/model_file.hpp"
 #include "saunter/learn/walking_env.hpp"
 #include "alloc_counter.hpp"
+#include "learn/learn_fixtures.hpp"
 #include "test_support.hpp"
 
 namespace saunter {
@@ -29,21 +30,7 @@ const ModelPtr& arc_foot() {
   return m;
 }
 
-// Passive period-1 gaits at 0.078 (docs/model.md) and 0.12, from Newton.
-std::vector<StartAnchor> anchors() {
-  static const std::vector<StartAnchor> a = [] {
-    StepMap map(arc_foot());
-    PassiveController passive;
-    std::vector<StartAnchor> out;
-    for (double slope : {0.078, 0.12}) {
-      const auto fp = analysis::find_fixed_point(map, vec({0.39946, -1.63313, 1.75185}), slope, passive);
-      EXPECT_TRUE(fp.converged()) << slope;
-      out.push_back({slope, fp.state});
-    }
-    return out;
-  }();
-  return a;
-}
+const std::vector<StartAnchor>& anchors() { return test::passive_anchors(); }
 
 std::vector<StartState> table3() {
   std::vector<StartState> f;

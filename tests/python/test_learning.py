@@ -39,3 +39,18 @@ def test_learning_study():
                                eval_slopes=2, eval_per_slope=1, threads=2)
     assert s.complete
     assert list(s.runs["preset"]) == ["ddpg"] and list(s.curves) == ["ddpg:1"]
+
+
+def test_apex_lockstep_units_on_lanes_and_alone():
+    """unit_lanes reaches the trainer: recorded in the run's parameters, a bad count is refused."""
+    apex = dict(TINY, algo="apex", lockstep=True, budget="200-updates", eval_every=100)
+    lanes = saunter.train(**apex)
+    alone = saunter.train(**apex, unit_lanes=1)
+    assert lanes.policy.training["parameters"]["unit_lanes"] == 0
+    assert alone.policy.training["parameters"]["unit_lanes"] == 1
+    try:
+        saunter.train(**apex, unit_lanes=3)
+    except ValueError as e:
+        assert "unit_lanes" in str(e)
+    else:
+        raise AssertionError("unit_lanes=3 was accepted")

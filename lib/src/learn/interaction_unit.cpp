@@ -92,31 +92,37 @@ void InteractionUnit::flush(bool all, bool fell, TransitionBatch& out) {
 }
 
 void InteractionUnit::collect(int steps, TransitionBatch& out, std::vector<EpisodeRecord>& episodes) {
+  for (int i = 0; i < steps; ++i) finish_step(env_.walk(begin_step()), out, episodes);
+}
+
+LaneStart InteractionUnit::begin_step() {
+  if (need_reset_) begin_episode();
+  action_ = act();
+  if (noise_opt_.kind == NoiseKind::parameter) episode_obs_.push_back(obs_);
+  return env_.begin_step(static_cast<double>(action_) * env_.options().u_max);
+}
+
+void InteractionUnit::finish_step(const StepResult& r, TransitionBatch& out, std::vector<EpisodeRecord>& episodes) {
   if (out.obs.rows() != env_.observation_dim()) out.clear(env_.observation_dim(), 1);
-  for (int i = 0; i < steps; ++i) {
-    if (need_reset_) begin_episode();
-    const float a = act();
-    if (noise_opt_.kind == NoiseKind::parameter) episode_obs_.push_back(obs_);
-    const WalkingEnv::Step st = env_.step(static_cast<double>(a) * env_.options().u_max, next_obs_);
-    ++steps_taken_;
-    pending_.push_back({obs_, a, static_cast<float>(st.reward)});
-    current_.episode_return += st.reward;
-    ++current_.steps;
-    if (st.fell || st.truncated) {
-      current_.fell = st.fell;
-      flush(true, st.fell, out);
-      episodes.push_back(current_);
-      if (noise_opt_.kind == NoiseKind::parameter && !episode_obs_.empty()) {
-        Matrix o(obs_.size(), static_cast<Eigen::Index>(episode_obs_.size()));
-        for (std::size_t k = 0; k < episode_obs_.size(); ++k) o.col(static_cast<Eigen::Index>(k)) = episode_obs_[k];
-        last_distance_ = action_distance(nets_.actor, perturbed_, o, ws_);
-        param_noise_.adapt(last_distance_);
-      }
-      need_reset_ = true;
-    } else {
-      if (static_cast<int>(pending_.size()) == n_step_) flush(false, false, out);
-      obs_ = next_obs_;
+  const WalkingEnv::Step st = env_.finish_step(r, next_obs_);
+  ++steps_taken_;
+  pending_.push_back({obs_, action_, static_cast<float>(st.reward)});
+  current_.episode_return += st.reward;
+  ++current_.steps;
+  if (st.fell || st.truncated) {
+    current_.fell = st.fell;
+    flush(true, st.fell, out);
+    episodes.push_back(current_);
+    if (noise_opt_.kind == NoiseKind::parameter && !episode_obs_.empty()) {
+      Matrix o(obs_.size(), static_cast<Eigen::Index>(episode_obs_.size()));
+      for (std::size_t k = 0; k < episode_obs_.size(); ++k) o.col(static_cast<Eigen::Index>(k)) = episode_obs_[k];
+      last_distance_ = action_distance(nets_.actor, perturbed_, o, ws_);
+      param_noise_.adapt(last_distance_);
     }
+    need_reset_ = true;
+  } else {
+    if (static_cast<int>(pending_.size()) == n_step_) flush(false, false, out);
+    obs_ = next_obs_;
   }
 }
 

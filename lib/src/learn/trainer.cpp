@@ -8,6 +8,7 @@
 #include <fstream>
 #include <limits>
 #include <mutex>
+#include <span>
 #include <sstream>
 #include <stdexcept>
 #include <iterator>
@@ -17,6 +18,7 @@
 #include "saunter/util/atomic_file.hpp"
 #include "saunter/util/binary_codec.hpp"
 #include "saunter/util/option_error.hpp"
+#include "saunter/sim/ensemble_step_map.hpp"
 #include "saunter/util/parallel.hpp"
 
 namespace saunter::learn {
@@ -111,6 +113,11 @@ void TrainerOptions::validate() const {
   if (eval_every < 1) throw std::invalid_argument("eval-every must be >= 1 update");
   if (!(stop_at_success >= 0.0 && stop_at_success <= 1.0)) throw std::invalid_argument("stop-at success must be in [0, 1]");
   if (checkpoint_every < 0) throw std::invalid_argument("checkpoint-every must be >= 0");
+  try {
+    validate_lanes(unit_lanes);
+  } catch (const OptionError& e) {
+    throw OptionError("unit_lanes", std::to_string(unit_lanes), e.reason());
+  }
   bool param = false;
   for (const auto& u : units) param = param || u.kind == NoiseKind::parameter;
   if (param && !ddpg.actor_layer_norm)
@@ -166,6 +173,11 @@ void Trainer::collect_and_insert(std::size_t i, TransitionBatch& tb, std::vector
   units_[i].collect(opt_.unit_batch, tb, eps);
   if (opt_.unit_priorities) units_[i].compute_priorities(tb);
   insert(tb);
+}
+
+UnitLanes Trainer::make_unit_lanes(int group) const {
+  const WalkingEnv& env = units_.front().env();
+  return UnitLanes(env.model_ptr(), env.options().integrator, lockstep_unit_lanes(), group);
 }
 
 void Trainer::insert(const TransitionBatch& tb) {
@@ -263,13 +275,25 @@ bool Trainer::update_phase(const Evaluator& evaluate, const std::function<void(c
 
 void Trainer::lockstep_loop(const Evaluator& evaluate, const std::function<void(const LogRow&)>& on_row,
                             const std::atomic<bool>* stop) {
-  TransitionBatch tb;
-  std::vector<EpisodeRecord> eps;
+  // The units of a round walk together (on lanes, where they are on) and then go to the replay
+  // in unit order, as if each had walked alone in turn: a unit's batch depends only on its own
+  // state and the learner's networks, which no unit's batch changes within the round.
+  UnitLanes lanes = make_unit_lanes(static_cast<int>(units_.size()));
+  std::vector<InteractionUnit*> all;
+  for (auto& u : units_) all.push_back(&u);
+  std::vector<TransitionBatch> tbs(units_.size());
+  std::vector<std::vector<EpisodeRecord>> eps(units_.size());
   for (;;) {
     if (update_phase(evaluate, on_row, stop)) return;
     for (std::size_t i = 0; i < units_.size(); ++i) {
-      collect_and_insert(i, tb, eps);
-      add_episodes(eps);
+      tbs[i].clear(learner_.obs_dim(), 1);
+      eps[i].clear();
+    }
+    lanes.collect(all, opt_.unit_batch, tbs, eps);
+    for (std::size_t i = 0; i < units_.size(); ++i) {
+      if (opt_.unit_priorities) units_[i].compute_priorities(tbs[i]);
+      insert(tbs[i]);
+      add_episodes(eps[i]);
       since_sync_[i] += opt_.unit_batch;
       if (since_sync_[i] >= opt_.sync_every) {
         units_[i].refresh(learner_.networks());
@@ -549,6 +573,18 @@ void Trainer::serve_units() {
   const std::vector<std::size_t> mine = units_of(me, np, units_.size());
   std::vector<TransitionBatch> tbs(mine.size());
   std::vector<std::vector<EpisodeRecord>> eps(mine.size());
+  std::vector<InteractionUnit*> ptrs;
+  for (std::size_t i : mine) ptrs.push_back(&units_[i]);
+  // On the scalar path each unit is a group of its own; on lanes, one group per thread.
+  const std::size_t n_groups =
+      lockstep_unit_lanes() == 1 ? mine.size()
+                                 : std::min(mine.size(), static_cast<std::size_t>(resolve_threads(unit_threads_)));
+  std::vector<std::pair<std::size_t, std::size_t>> groups;  // [first, last) into mine
+  std::vector<UnitLanes> group_lanes;
+  for (std::size_t g = 0; g < n_groups; ++g) {
+    groups.emplace_back(g * mine.size() / n_groups, (g + 1) * mine.size() / n_groups);
+    group_lanes.push_back(make_unit_lanes(static_cast<int>(groups.back().second - groups.back().first)));
+  }
   NetworkSnapshot nets;
   auto states = [&] {
     std::ostringstream os(std::ios::binary);
@@ -588,13 +624,19 @@ void Trainer::serve_units() {
     before = states();
     std::string error;
     try {
-      parallel_for(static_cast<long>(mine.size()), ParallelOptions{unit_threads_, nullptr}, [&](long k) {
-        const auto ku = static_cast<std::size_t>(k);
-        const std::size_t i = mine[ku];
-        tbs[ku].clear(learner_.obs_dim(), 1);
-        eps[ku].clear();
-        units_[i].collect(opt_.unit_batch, tbs[ku], eps[ku]);
-        if (opt_.unit_priorities) units_[i].compute_priorities(tbs[ku]);
+      // Groups of this process's units, one per thread, each walking together as lockstep_loop's
+      // round does (a unit's batch is the same in any group, so the run is the single process's).
+      parallel_for(static_cast<long>(groups.size()), ParallelOptions{unit_threads_, nullptr}, [&](long g) {
+        const auto [first, last] = groups[static_cast<std::size_t>(g)];
+        for (std::size_t k = first; k < last; ++k) {
+          tbs[k].clear(learner_.obs_dim(), 1);
+          eps[k].clear();
+        }
+        const std::span<InteractionUnit* const> us(ptrs.data() + first, last - first);
+        group_lanes[static_cast<std::size_t>(g)].collect(us, opt_.unit_batch, std::span(tbs).subspan(first, last - first),
+                                                         std::span(eps).subspan(first, last - first));
+        for (std::size_t k = first; k < last; ++k)
+          if (opt_.unit_priorities) units_[mine[k]].compute_priorities(tbs[k]);
       });
     } catch (const std::exception& e) {
       error = e.what();

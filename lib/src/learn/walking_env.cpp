@@ -143,6 +143,7 @@ void WalkingEnv::start_at(const StateVector& s, double slope, Eigen::Ref<Eigen::
   state_ = map_.model().section_to_state(s, slope);
   steps_ = 0;
   done_ = false;
+  begun_ = false;
   normalise(section_, slope_, obs);
 }
 
@@ -179,15 +180,37 @@ void WalkingEnv::reset(Rng& rng, Eigen::Ref<Eigen::VectorXf> obs) {
 }
 
 WalkingEnv::Step WalkingEnv::step(double u, Eigen::Ref<Eigen::VectorXf> next_obs) {
-  if (done_) throw std::logic_error("walking env: step() after the episode ended; call reset()");
-  if (!std::isfinite(u)) throw std::invalid_argument("walking env: the action (hip torque) is not finite");
   if (next_obs.size() != observation_dim())
     throw std::invalid_argument("walking env: observation buffer has " + std::to_string(next_obs.size()) +
                                 " entries, expected " + std::to_string(observation_dim()));
+  return finish_step(walk(begin_step(u)), next_obs);
+}
+
+LaneStart WalkingEnv::begin_step(double u) {
+  if (done_) throw std::logic_error("walking env: step() after the episode ended; call reset()");
+  if (begun_) throw std::logic_error("walking env: begin_step() twice without finish_step()");
+  if (!std::isfinite(u)) throw std::invalid_argument("walking env: the action (hip torque) is not finite");
+  u_ = std::clamp(u, -opt_.u_max, opt_.u_max);
+  torque_ = ConstantTorqueController(u_);
+  begun_ = true;
+  LaneStart s{section_, slope_, &torque_};
+  s.state = state_;
+  s.step_index = steps_;
+  return s;
+}
+
+StepResult WalkingEnv::walk(const LaneStart& start) {
+  return map_.step_from_state(start.state, start.slope, *start.controller, start.step_index);
+}
+
+WalkingEnv::Step WalkingEnv::finish_step(const StepResult& r, Eigen::Ref<Eigen::VectorXf> next_obs) {
+  if (!begun_) throw std::logic_error("walking env: finish_step() without begin_step()");
+  if (next_obs.size() != observation_dim())
+    throw std::invalid_argument("walking env: observation buffer has " + std::to_string(next_obs.size()) +
+                                " entries, expected " + std::to_string(observation_dim()));
+  begun_ = false;
   Step st;
-  st.u = std::clamp(u, -opt_.u_max, opt_.u_max);
-  torque_ = ConstantTorqueController(st.u);
-  const StepResult r = map_.step_from_state(state_, slope_, torque_, steps_);
+  st.u = u_;
   ++steps_;
   st.duration = r.duration;
   st.reason = r.reason;

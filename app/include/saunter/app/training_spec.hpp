@@ -28,6 +28,9 @@ struct TrainingSpec {
   learn::TrainerOptions trainer; ///< hyper-parameters; units.front() is the noise template
   std::optional<double> ratio;   ///< learner updates per inserted transition (default 1 ddpg, 0.25 apex)
   std::optional<int> unit_batch, sync_every;  ///< apex (defaults 16, 64)
+  /// apex: SIMD lanes the units of a lock-step round walk on together (default 0: auto; 1: each
+  /// alone, the scalar path); the threaded schedule in one process walks each unit in its own thread.
+  std::optional<int> unit_lanes;
   learn::WalkingEnvOptions env;
   /// The evaluation set: the best policy and the final one are scored on it after training, and
   /// it is what `saunter evaluate` uses by default.

@@ -43,6 +43,12 @@ class InteractionUnit {
   /// Play `steps` environment steps, appending finished n-step transitions to `out` (which is not
   /// cleared) and finished episodes to `episodes`.
   void collect(int steps, TransitionBatch& out, std::vector<EpisodeRecord>& episodes);
+  /// One step of collect() in two halves, for units whose walkers are stepped together
+  /// (UnitLanes): begin_step starts an episode if one is due, picks the action and gives the step's
+  /// start; finish_step takes its result (as WalkingEnv::walk gives it) and does the rest.
+  LaneStart begin_step();
+  void finish_step(const StepResult& r, TransitionBatch& out, std::vector<EpisodeRecord>& episodes);
+  const WalkingEnv& env() const { return env_; }
   /// Fill out.td_errors with |TD errors| under this unit's copy of the networks.
   void compute_priorities(TransitionBatch& out);
 
@@ -77,6 +83,7 @@ class InteractionUnit {
   NetworkSnapshot nets_;
   Mlp perturbed_;
   MlpWorkspace ws_;
+  float action_ = 0.0f;  // of the step begun
   Eigen::VectorXf obs_, next_obs_;
   Matrix obs_col_;
   std::deque<Pending> pending_;

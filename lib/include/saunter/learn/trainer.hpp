@@ -27,6 +27,7 @@
 #include "saunter/learn/ddpg_learner.hpp"
 #include "saunter/learn/interaction_unit.hpp"
 #include "saunter/learn/replay_buffer.hpp"
+#include "saunter/learn/unit_lanes.hpp"
 #include "saunter/util/message_channel.hpp"
 
 namespace saunter::learn {
@@ -45,6 +46,12 @@ struct TrainerOptions {
   long beta_anneal_updates = 100000;  ///< ... over this many updates
   double updates_per_insert = 1.0;    ///< sample-to-insert limit: learner updates per inserted transition
   int unit_batch = 1;             ///< environment steps a unit takes before sending its transitions
+  /// SIMD lanes the units of a lock-step round (or of one process's thread) step their walkers on
+  /// together (UnitLanes; 0: auto, 1: each unit alone, the scalar path). A run of one unit (DDPG)
+  /// and the threaded schedule (each unit in its own thread) always step alone. Lanes round the
+  /// step map differently from the scalar path, so a seed's run differs between 1 and the others,
+  /// and is the same for every other value.
+  int unit_lanes = 0;
   int sync_every = 1;             ///< unit steps between parameter refreshes from the learner (K)
   double max_seconds = 600.0;     ///< wall-time budget (0: none)
   long max_updates = 0;           ///< update budget (0: none); at least one budget must be set
@@ -148,6 +155,10 @@ class Trainer {
                     double now, bool stop_requested);
   /// Unit i plays one unit batch and sends it to the replay (thread-safe for distinct units).
   void collect_and_insert(std::size_t i, TransitionBatch& tb, std::vector<EpisodeRecord>& eps);
+  /// The lanes the units of a lock-step schedule step on: opt_.unit_lanes, or 1 for a single unit.
+  int lockstep_unit_lanes() const { return units_.size() < 2 ? 1 : opt_.unit_lanes; }
+  /// UnitLanes for groups of up to `group` of this run's units.
+  UnitLanes make_unit_lanes(int group) const;
   /// One unit batch into the replay (and its steps into the count).
   void insert(const TransitionBatch& tb);
   void add_episodes(const std::vector<EpisodeRecord>& e);

@@ -12,6 +12,7 @@
 #include "saunter/learn/seed_sequence.hpp"
 #include "saunter/model/fall_reason.hpp"
 #include "saunter/model/walker_model.hpp"
+#include "saunter/sim/ensemble_step_map.hpp"
 #include "saunter/sim/integrator_options.hpp"
 #include "saunter/sim/step_map.hpp"
 
@@ -76,6 +77,7 @@ class WalkingEnv {
 
   const WalkingEnvOptions& options() const { return opt_; }
   const WalkerModel& model() const { return map_.model(); }
+  const ModelPtr& model_ptr() const { return map_.model_ptr(); }
   /// Section dimension + 1 (the slope).
   int observation_dim() const { return static_cast<int>(offset_.size()); }
   /// Normalised observation = (x - offset) .* scale with x = (section..., slope): fixed from the
@@ -109,6 +111,16 @@ class WalkingEnv {
   /// trainer must not bootstrap from). Allocates nothing.
   Step step(double u, Eigen::Ref<Eigen::VectorXf> next_obs);
 
+  /// step() in two halves, for walkers stepped elsewhere (on SIMD lanes with other units' walkers,
+  /// learn::UnitLanes): begin_step checks and clamps u as step() does and gives the step's start
+  /// (the full state, the slope, this environment's torque controller and the step's index);
+  /// finish_step takes that step's result, as StepMap::step_from_state gives it, and does the rest
+  /// of step(). step(u, obs) is finish_step(walk(begin_step(u)), obs).
+  LaneStart begin_step(double u);
+  Step finish_step(const StepResult& r, Eigen::Ref<Eigen::VectorXf> next_obs);
+  /// The step begun by begin_step, on this environment's own step map (the scalar path).
+  StepResult walk(const LaneStart& start);
+
   double slope() const { return slope_; }
   /// Section state at the current step start.
   const StateVector& section() const { return section_; }
@@ -140,6 +152,8 @@ class WalkingEnv {
   double slope_ = 0.0;
   int steps_ = 0;
   bool done_ = true;
+  bool begun_ = false;  // begin_step was called, finish_step is due
+  double u_ = 0.0;      // the torque of the step begun [N m]
   int fixed_index_ = -1;
 };
 

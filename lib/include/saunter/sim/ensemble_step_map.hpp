@@ -29,6 +29,11 @@ struct LaneStart {
   StateVector section;
   double slope = 0.0;
   Controller* controller = nullptr;
+  /// A walk already under way: a full state (non-empty: the step starts from it, as
+  /// StepMap::step_from_state does, with no check and `section` unused) and the index of the step
+  /// it starts (the walker's step_index in begin_step; later steps count on from it).
+  StateVector state{};
+  long step_index = 0;
 };
 
 /// Doubles per SIMD register of the ensemble in this build (4 with AVX2), or 0 if the processor

@@ -238,9 +238,17 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
         ln.busy = ln.attempting = false;
         return false;
       }
+      if (job->state.size() > 0) {  // a walk under way, as StepMap::step_from_state: no check
+        if (job->state.size() != n)
+          throw std::invalid_argument("EnsembleStepMap: a full start state has " + std::to_string(job->state.size()) +
+                                      " values, the model " + std::to_string(n));
+        if (start_lane(l, job->state, job->slope, job->controller, job->step_index)) return true;
+        continue;
+      }
       if (auto why = model_.invalid_start(job->section, job->slope))
         throw std::invalid_argument("invalid start state: " + *why);
-      if (start_lane(l, model_.section_to_state(job->section, job->slope), job->slope, job->controller, 0)) return true;
+      if (start_lane(l, model_.section_to_state(job->section, job->slope), job->slope, job->controller, job->step_index))
+        return true;
       // The walker ended before its first step (a non-finite start): its result went to on_step.
     }
   }

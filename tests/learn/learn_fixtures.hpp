@@ -1,0 +1,13 @@
+#pragma once
+// What the learning tests share: the arc-foot walker and its passive period-1 gaits at 0.078
+// (docs/model.md) and 0.12, found by Newton, as the walking environment's start anchors.
+#include <vector>
+
+#include "saunter/learn/walking_env.hpp"
+
+namespace saunter::test {
+
+const ModelPtr& arc_foot_model();
+const std::vector<learn::StartAnchor>& passive_anchors();
+
+}  // namespace saunter::test
