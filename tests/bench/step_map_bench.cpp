@@ -51,6 +51,28 @@ StateVector v(std::initializer_list<double> x) {
 const StateVector kArcGait = v({0.39946283421933887, -1.6331256938020737, 1.7518529674884624});
 
 void BM_ArcFoot_Fast(benchmark::State& st) { bench_step(st, "arc-foot", IntegratorKind::fast, kArcGait, 0.078); }
+
+// One step with its exact Jacobians (the variational equations, 30 states), as Newton, Floquet
+// multipliers and the Lyapunov walks of orbit diagrams take it, from the gait at 0.078.
+void BM_ArcFoot_Jacobian(benchmark::State& state) {
+  IntegratorOptions o;
+  o.rtol = 1e-10;
+  StepMap map(make_model("arc-foot"), o);
+  PassiveController ctl;
+  long evals = 0;
+  for (auto _ : state) {
+    const StepJacobian J = map.step_with_jacobian(kArcGait, 0.078, ctl);
+    if (!J.result.walked()) {
+      state.SkipWithError("walker fell");
+      break;
+    }
+    evals += J.result.n_evals;
+    benchmark::DoNotOptimize(J.dP_ds.data());
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["evals_per_step"] = benchmark::Counter(static_cast<double>(evals) / static_cast<double>(state.iterations()));
+}
+BENCHMARK(BM_ArcFoot_Jacobian);
 void BM_ArcFoot_Sundials(benchmark::State& st) {
   bench_step(st, "arc-foot", IntegratorKind::sundials, kArcGait, 0.078);
 }
