@@ -73,6 +73,7 @@ void BM_ArcFoot_Jacobian(benchmark::State& state) {
   state.counters["evals_per_step"] = benchmark::Counter(static_cast<double>(evals) / static_cast<double>(state.iterations()));
 }
 BENCHMARK(BM_ArcFoot_Jacobian);
+
 void BM_ArcFoot_Sundials(benchmark::State& st) {
   bench_step(st, "arc-foot", IntegratorKind::sundials, kArcGait, 0.078);
 }

@@ -30,4 +30,13 @@ const std::vector<learn::StartAnchor>& passive_anchors() {
   return a;
 }
 
+learn::WalkingEnvOptions short_episode_env_options(int max_steps) {
+  learn::WalkingEnvOptions o;
+  o.slope_min = 0.07;
+  o.slope_max = 0.125;
+  o.max_steps = max_steps;
+  o.fixed_start_probability = 0.0;
+  return o;
+}
+
 }  // namespace saunter::test

@@ -9,5 +9,7 @@ namespace saunter::test {
 
 const ModelPtr& arc_foot_model();
 const std::vector<learn::StartAnchor>& passive_anchors();
+/// The walking MDP on the anchors' slopes (0.07-0.125), short episodes, no fixed starts.
+learn::WalkingEnvOptions short_episode_env_options(int max_steps);
 
 }  // namespace saunter::test

@@ -54,14 +54,7 @@ using learn::TrainingResult;
 const ModelPtr& model() { return test::arc_foot_model(); }
 const std::vector<learn::StartAnchor>& anchors() { return test::passive_anchors(); }
 
-learn::WalkingEnvOptions env_options(int max_steps = 30) {
-  learn::WalkingEnvOptions o;
-  o.slope_min = 0.07;
-  o.slope_max = 0.125;
-  o.max_steps = max_steps;
-  o.fixed_start_probability = 0.0;
-  return o;
-}
+learn::WalkingEnvOptions env_options(int max_steps = 30) { return test::short_episode_env_options(max_steps); }
 
 learn::EnvFactory env_factory(int max_steps = 30) {
   return [max_steps](int) { return learn::WalkingEnv(model(), anchors(), {}, env_options(max_steps)); };

@@ -24,14 +24,8 @@ using learn::InteractionUnit;
 using learn::TransitionBatch;
 using learn::UnitLanes;
 
-learn::WalkingEnvOptions env_options() {
-  learn::WalkingEnvOptions o;
-  o.slope_min = 0.07;
-  o.slope_max = 0.125;
-  o.max_steps = 25;  // several episodes in a test's steps: resets, truncations and falls on lanes
-  o.fixed_start_probability = 0.0;
-  return o;
-}
+// Several episodes in a test's steps: resets, truncations and falls on lanes.
+learn::WalkingEnvOptions env_options() { return test::short_episode_env_options(25); }
 
 // The four units of apex-4 (Gaussian, OU and parameter noise) with one learner's networks; the
 // same seeds give the same units.

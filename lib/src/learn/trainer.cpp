@@ -171,6 +171,10 @@ void Trainer::collect_and_insert(std::size_t i, TransitionBatch& tb, std::vector
   tb.clear(learner_.obs_dim(), 1);
   eps.clear();
   units_[i].collect(opt_.unit_batch, tb, eps);
+  prioritise_and_insert(i, tb);
+}
+
+void Trainer::prioritise_and_insert(std::size_t i, TransitionBatch& tb) {
   if (opt_.unit_priorities) units_[i].compute_priorities(tb);
   insert(tb);
 }
@@ -291,8 +295,7 @@ void Trainer::lockstep_loop(const Evaluator& evaluate, const std::function<void(
     }
     lanes.collect(all, opt_.unit_batch, tbs, eps);
     for (std::size_t i = 0; i < units_.size(); ++i) {
-      if (opt_.unit_priorities) units_[i].compute_priorities(tbs[i]);
-      insert(tbs[i]);
+      prioritise_and_insert(i, tbs[i]);
       add_episodes(eps[i]);
       since_sync_[i] += opt_.unit_batch;
       if (since_sync_[i] >= opt_.sync_every) {

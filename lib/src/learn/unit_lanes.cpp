@@ -29,8 +29,10 @@ UnitLanes::UnitLanes(const ModelPtr& model, const IntegratorOptions& opt, int la
   const int l = lanes == 0 ? lanes_for_group(group) : lanes;
   // The units' controllers hold a constant torque over each step (WalkingEnv::begin_step).
   const ConstantTorqueController probe(0.0);
-  if (l > 1 && EnsembleStepMap::supports(*model, probe, opt, l))
+  if (l > 1 && EnsembleStepMap::supports(*model, probe, opt, l)) {
     ens_ = std::make_unique<EnsembleStepMap>(model, opt, l, /*controlled=*/true);
+    unit_of_lane_.assign(static_cast<std::size_t>(l), 0);
+  }
 }
 
 UnitLanes::~UnitLanes() = default;
@@ -49,18 +51,17 @@ void UnitLanes::collect(std::span<InteractionUnit* const> units, int steps, std:
   const std::size_t n = units.size();
   starts_.resize(n);
   results_.resize(n);
-  std::vector<std::size_t> walker_of_lane(static_cast<std::size_t>(ens_->lanes()), 0);
   for (int j = 0; j < steps; ++j) {
     for (std::size_t k = 0; k < n; ++k) starts_[k] = units[k]->begin_step();
     std::size_t next = 0;
     ens_->run(
         [&](int lane) -> std::optional<LaneStart> {
           if (next == n) return std::nullopt;
-          walker_of_lane[static_cast<std::size_t>(lane)] = next;
+          unit_of_lane_[static_cast<std::size_t>(lane)] = next;
           return starts_[next++];
         },
         [&](int lane, const StepResult& r) {
-          results_[walker_of_lane[static_cast<std::size_t>(lane)]] = r;
+          results_[unit_of_lane_[static_cast<std::size_t>(lane)]] = r;
           return false;  // one step: the unit picks the next torque
         });
     for (std::size_t k = 0; k < n; ++k) units[k]->finish_step(results_[k], out[k], eps[k]);

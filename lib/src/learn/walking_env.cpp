@@ -148,9 +148,7 @@ void WalkingEnv::start_at(const StateVector& s, double slope, Eigen::Ref<Eigen::
 }
 
 void WalkingEnv::reset(Rng& rng, Eigen::Ref<Eigen::VectorXf> obs) {
-  if (obs.size() != observation_dim())
-    throw std::invalid_argument("walking env: observation buffer has " + std::to_string(obs.size()) +
-                                " entries, expected " + std::to_string(observation_dim()));
+  check_buffer(obs);
   const int d = map_.model().section_dim();
   const StartAnchor* anchor = &anchors_.front();
   for (int attempt = 0; attempt < opt_.max_start_attempts; ++attempt) {
@@ -179,10 +177,14 @@ void WalkingEnv::reset(Rng& rng, Eigen::Ref<Eigen::VectorXf> obs) {
   start_at(anchor->gait, anchor->slope, obs);
 }
 
-WalkingEnv::Step WalkingEnv::step(double u, Eigen::Ref<Eigen::VectorXf> next_obs) {
-  if (next_obs.size() != observation_dim())
-    throw std::invalid_argument("walking env: observation buffer has " + std::to_string(next_obs.size()) +
+void WalkingEnv::check_buffer(Eigen::Ref<Eigen::VectorXf> obs) const {
+  if (obs.size() != observation_dim())
+    throw std::invalid_argument("walking env: observation buffer has " + std::to_string(obs.size()) +
                                 " entries, expected " + std::to_string(observation_dim()));
+}
+
+WalkingEnv::Step WalkingEnv::step(double u, Eigen::Ref<Eigen::VectorXf> next_obs) {
+  check_buffer(next_obs);  // before the step is walked: a refused buffer leaves no step begun
   return finish_step(walk(begin_step(u)), next_obs);
 }
 
@@ -205,9 +207,7 @@ StepResult WalkingEnv::walk(const LaneStart& start) {
 
 WalkingEnv::Step WalkingEnv::finish_step(const StepResult& r, Eigen::Ref<Eigen::VectorXf> next_obs) {
   if (!begun_) throw std::logic_error("walking env: finish_step() without begin_step()");
-  if (next_obs.size() != observation_dim())
-    throw std::invalid_argument("walking env: observation buffer has " + std::to_string(next_obs.size()) +
-                                " entries, expected " + std::to_string(observation_dim()));
+  check_buffer(next_obs);
   begun_ = false;
   Step st;
   st.u = u_;

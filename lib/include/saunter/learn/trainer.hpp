@@ -155,6 +155,8 @@ class Trainer {
                     double now, bool stop_requested);
   /// Unit i plays one unit batch and sends it to the replay (thread-safe for distinct units).
   void collect_and_insert(std::size_t i, TransitionBatch& tb, std::vector<EpisodeRecord>& eps);
+  /// Unit i's initial priorities for its batch (Ape-X), then the batch into the replay.
+  void prioritise_and_insert(std::size_t i, TransitionBatch& tb);
   /// The lanes the units of a lock-step schedule step on: opt_.unit_lanes, or 1 for a single unit.
   int lockstep_unit_lanes() const { return units_.size() < 2 ? 1 : opt_.unit_lanes; }
   /// UnitLanes for groups of up to `group` of this run's units.

@@ -38,6 +38,7 @@ class UnitLanes {
   std::unique_ptr<EnsembleStepMap> ens_;  // null: every unit alone
   std::vector<LaneStart> starts_;
   std::vector<StepResult> results_;
+  std::vector<std::size_t> unit_of_lane_;  // the unit whose walker each lane carries
 };
 
 }  // namespace saunter::learn

@@ -141,6 +141,8 @@ class WalkingEnv {
   // Whether a walk can start at (s, slope) and survive its first step with some torque in {0, +-u_max}.
   bool viable_start(const StateVector& s, double slope);
   void start_at(const StateVector& s, double slope, Eigen::Ref<Eigen::VectorXf> obs);
+  // Throws std::invalid_argument unless `obs` has observation_dim() entries.
+  void check_buffer(Eigen::Ref<Eigen::VectorXf> obs) const;
 
   WalkingEnvOptions opt_;
   std::vector<StartAnchor> anchors_;
