@@ -2,6 +2,8 @@
 # files, gives its JSON document and its report). Every front end (the CLI, Python) calls these.
 add_library(saunter_app
   src/model_spec.cpp
+  src/common_options.cpp
+  src/models_job.cpp
   src/start_state.cpp
   src/resumable_run.cpp
   src/simulate_job.cpp
@@ -19,6 +21,7 @@ add_library(saunter_app
   src/learning_study_job.cpp
   src/plot_job.cpp
   src/study_job.cpp
+  src/study_options.cpp
   src/detail/csv_table.cpp
   src/detail/gnuplot_script.cpp
   src/detail/gnuplot_process.cpp

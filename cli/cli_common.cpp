@@ -51,14 +51,6 @@ std::string flag_name(const CLI::App& sub, const Command& cmd, const std::string
   return sub.get_option_no_throw(flag) ? flag : field;
 }
 
-void add_model_flags(CLI::App& app, app::ModelSpec& m) {
-  app.add_option("--model", m.model, "walker model: arc-foot, compass-gait, simplest, rimless")->capture_default_str();
-  app.add_option("--params", m.params, "TOML parameter file (data/models/*.toml); overrides the built-in parameters");
-  app.add_option("--rtol", m.rtol, "relative tolerance of the swing-phase integration")->capture_default_str();
-  app.add_option("--integrator", m.integrator, "fast (DOP853) or sundials (CVODES)")->capture_default_str();
-  app.add_option("--t-max", m.t_max, "longest step duration before 'no heel strike' (default: the model's)");
-}
-
 std::string command_line() { return g_command_line; }
 
 void set_command_line(int argc, char** argv) {

@@ -31,8 +31,6 @@ struct Command {
 /// The flag (or name) a user typed for option `field` of subcommand `sub`.
 std::string flag_name(const CLI::App& sub, const Command& cmd, const std::string& field);
 
-/// --model, --params, --rtol, --integrator, --t-max.
-void add_model_flags(CLI::App& app, app::ModelSpec& m);
 
 /// The command line as one shell-quoted string (for meta.json).
 /// What no flag of ours accepts, checked once for every subcommand after parsing: an empty value

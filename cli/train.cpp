@@ -6,19 +6,13 @@
 #include <cstdio>
 #include <iomanip>
 #include <iostream>
-#include <memory>
 
 #include "commands.hpp"
+#include "job_command.hpp"
 #include "saunter/app/train_job.hpp"
-#include "training_flags.hpp"
 
 namespace saunter::cli {
 namespace {
-
-struct Flags {
-  app::TrainOptions o;
-  bool resume = false;
-};
 
 // One line per evaluation on a terminal.
 void print_row(const learn::LogRow& r) {
@@ -31,19 +25,10 @@ void print_row(const learn::LogRow& r) {
 }  // namespace
 
 Command add_train(CLI::App& app) {
-  auto f = std::make_shared<Flags>();
-  add_training_flags(app, f->o.training);
-  app.add_option("--out", f->o.out, "best policy (saunter-policy JSON)")->capture_default_str();
-  app.add_option("--log", f->o.log, "learning curve CSV (meta.json beside)")->capture_default_str();
-  app.add_option("--checkpoint", f->o.checkpoint, "checkpoint file (default: <out>.ckpt)");
-  app.add_flag("--resume", f->resume, "continue from the checkpoint with the same flags");
-  app.add_flag("--force", f->o.force, "replace an existing policy, curve and checkpoint instead of refusing");
-  return {[f] {
-            if (isatty(fileno(stderr))) f->o.on_row = print_row;
-            const Session s(0, f->resume, true);
-            return finish(app::run_train(f->o, s.context()), false);
-          },
-          {{"batch_size", "--batch"}, {"eval_threads", "--threads"}, {"eval_seed", "--eval-seed"}}};
+  return job_command(app, app::train_options_spec(), &app::run_train, JobCommandSettings{.resume = true, .json_help = ""},
+                     [](app::TrainOptions& o) {
+                       if (isatty(fileno(stderr))) o.on_row = print_row;
+                     });
 }
 
 }  // namespace saunter::cli

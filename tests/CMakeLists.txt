@@ -105,3 +105,11 @@ set_tests_properties(install.consumer install.headers PROPERTIES FIXTURES_REQUIR
 # Started first: on a fresh build tree the header check is the longest test (every header compiled once).
 set_tests_properties(install.prefix PROPERTIES COST 1000)
 set_tests_properties(install.headers PROPERTIES COST 900)
+
+# The jobs' option descriptions against the CLI made from them (links the CLI's objects, which the
+# main test binary does not).
+if(NOT SAUNTER_TESTS_THREADED_ONLY)
+  add_executable(saunter_option_tests cli/option_spec_test.cpp)
+  target_link_libraries(saunter_option_tests PRIVATE saunter_cli_objects GTest::gtest_main saunter_warnings)
+  gtest_discover_tests(saunter_option_tests DISCOVERY_TIMEOUT 60)
+endif()

@@ -12,6 +12,7 @@
 #include "saunter/analysis/basin_output.hpp"
 #include "saunter/analysis/closed_loop.hpp"
 #include "saunter/analysis/fixed_point.hpp"
+#include "saunter/app/common_options.hpp"
 #include "saunter/app/progress_sink.hpp"
 #include "saunter/app/resumable_run.hpp"
 #include "saunter/io/png_image.hpp"
@@ -61,8 +62,39 @@ nlohmann::json attractors_json(const analysis::BasinMap& m, const analysis::Basi
 
 }  // namespace
 
+const OptionSpec<BasinOptions>& basin_options_spec() {
+  static const OptionSpec<BasinOptions> spec = [] {
+    using O = BasinOptions;
+    OptionSpec<O> s;
+    s.include(model_options_spec(), [](O& o) -> ModelSpec& { return o.model; });
+    s.add("init", &O::init,
+          "base section state (the fixed coordinates, or the point the plane passes through): default | a | b | "
+          "v1,v2,...")
+        .also("base");
+    s.include(basin_grid_options_spec(), [](O& o) -> BasinGridSpec& { return o.grid; });
+    s.include(basin_method_options_spec(), [](O& o) -> BasinMethodSettings& { return o.method; });
+    s.add("slope", &O::slope, "slope (default: the {init} state's; required with {init} v1,...)").in_unit("rad");
+    s.add("polish", &O::polish, "move the base to the period-1 gait found by Newton from {init}");
+    s.add("controller", &O::controller, controller_help()).as(OptionRole::controller);
+    s.add("out", &O::out, "cell CSV (one row per cell; the attractor CSV and the image beside it)").as(OptionRole::output);
+    s.add("attractors", &O::attractors, "attractor CSV (default: <out stem>_attractors.csv)");
+    s.add("png", &O::png, "image of the map (default: <out stem>.png)");
+    s.add("no_png", &O::no_png, "write no image");
+    s.add("pixel", &O::pixel, "image pixels per cell").in(0, 64).note("0: automatic, at least 400 pixels a side");
+    return s;
+  }();
+  return spec;
+}
+
+void BasinOptions::validate() const {
+  basin_options_spec().check(*this);
+  method.follow.validate();
+  require_option(!(no_png && !png.empty()), "png", png, "contradicts {no_png}: give one of them");
+}
+
 BasinResult run_basin(const BasinOptions& o, const RunContext& ctx) {
   // Every input is checked before anything runs or is written.
+  o.validate();
   BasinResult r;
   r.options = o;
   r.model = o.model.make();
@@ -82,7 +114,6 @@ BasinResult run_basin(const BasinOptions& o, const RunContext& ctx) {
   }
   r.grid = o.grid.resolve(*r.model, r.base.section);
   r.follow = o.method.follow;
-  r.follow.validate();
   const bool direct = r.method == analysis::BasinMethod::direct;
   analysis::DirectBasinOptions dopt;
   dopt.grid = r.grid;
@@ -104,10 +135,8 @@ BasinResult run_basin(const BasinOptions& o, const RunContext& ctx) {
   if (direct) dopt.validate(*r.model);
   else copt.validate(*r.model);
   r.attractor_path = o.attractors.empty() ? sibling_path(o.out, "_attractors.csv").string() : o.attractors;
-  require_option(!(o.no_png && !o.png.empty()), "png", o.png, "contradicts {no_png}: give one of them");
   const bool want_png = !o.no_png && r.grid.dim() <= 2;
   if (!o.png.empty() && r.grid.dim() > 2) throw OptionError("png", o.png, "a 3-axis map has no image (use a 2-D slice)");
-  require_option(o.pixel >= 0 && o.pixel <= 64, "pixel", std::to_string(o.pixel), "must be in [0, 64] (0: automatic)");
   r.pixel = o.pixel > 0 ? o.pixel : analysis::auto_pixel(r.grid);
   if (want_png) r.png_path = o.png.empty() ? sibling_path(o.out, ".png").string() : o.png;
   check_output_path("out", o.out);

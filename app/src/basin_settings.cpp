@@ -31,6 +31,55 @@ std::string joined(const std::vector<T>& v) {
 
 analysis::BasinMethod BasinMethodSettings::method_kind() const { return analysis::parse_basin_method(method); }
 
+const OptionSpec<BasinGridSpec>& basin_grid_options_spec() {
+  static const OptionSpec<BasinGridSpec> spec = [] {
+    using G = BasinGridSpec;
+    OptionSpec<G> s;
+    s.add("axes", &G::axes, "slice axes: 1-3 section coordinate names, comma-separated (default: the first two)");
+    for (std::size_t k = 0; k < 3; ++k) {
+      const std::string n = std::to_string(k + 1);
+      s.add_ref("dir" + n, [k](G& g) -> std::vector<double>& { return g.dir[k]; },
+                "direction mode: axis " + n + " along this section-state direction v1,v2,...");
+      s.add_ref("range" + n, [k](G& g) -> std::optional<std::pair<double, double>>& { return g.range[k]; },
+                "axis " + n + " range LO HI (coordinate values; offsets in direction mode)");
+      s.add_ref("span" + n, [k](G& g) -> std::optional<double>& { return g.span[k]; },
+                "axis " + n + " range base -H .. base +H (offsets -H .. H in direction mode)")
+          .above(0);
+    }
+    s.add("cells", &G::cells, "cells per axis: N (all axes) or N1,N2[,N3]")
+        .in(1, 100'000'000)
+        .refused_as("each count must be a whole number in [1, 100000000]");
+    return s;
+  }();
+  return spec;
+}
+
+const OptionSpec<BasinMethodSettings>& basin_method_options_spec() {
+  static const OptionSpec<BasinMethodSettings> spec = [] {
+    using M = BasinMethodSettings;
+    OptionSpec<M> s;
+    // The follow ranges are FollowOptions::validate's (the analysis layer checks its own options).
+    s.add_ref("steps", [](M& m) -> long& { return m.follow.max_steps; }, "steps walked per start at most")
+        .also("max_steps");
+    s.add_ref("convergence_tol", [](M& m) -> double& { return m.follow.convergence_tol; },
+              "converged: max-norm distance of the section state to a point of an attractor's orbit below this");
+    s.add_ref("max_period", [](M& m) -> int& { return m.follow.max_period; }, "longest gait period detected by recurrence");
+    s.add_ref("lanes", [](M& m) -> int& { return m.follow.lanes; },
+              "walkers stepped together on SIMD lanes, in direct maps and cell mappings (0: auto, the widest that "
+              "pays here; 1: one at a time, the scalar reference; passive arc-foot maps only)");
+    s.add("samples", &M::samples, "gcm: sample points per axis and cell");
+    s.add("outside_steps", &M::outside_steps, "cell mapping: steps an image outside the grid is followed");
+    s.add("depth", &M::depth,
+          "cell mapping of a slice: cells along each left-out section direction of the box the slice is embedded in "
+          "(odd; 0: project images onto the slice)");
+    s.add("depth_span", &M::depth_span,
+          "half-width of that box along each left-out direction (default: 1/8 of the model's plausible range)");
+    s.add("method", &M::method, "direct | cell (simple cell mapping) | gcm (generalized cell mapping)");
+    return s;
+  }();
+  return spec;
+}
+
 analysis::BasinGrid BasinGridSpec::resolve(const WalkerModel& model, const StateVector& base) const {
   const int sd = model.section_dim();
   const auto names = model.section_names();
@@ -88,8 +137,7 @@ analysis::BasinGrid BasinGridSpec::resolve(const WalkerModel& model, const State
     analysis::BasinAxis& a = g.axes[ku];
     if (span[ku]) {
       if (range[ku]) throw OptionError(sfield, "", "{" + sfield + "} and {" + rfield + "} exclude each other");
-      const double h = *span[ku];
-      if (!(std::isfinite(h) && h > 0.0)) throw OptionError(sfield, format_g(h), "must be finite and > 0");
+      const double h = *span[ku];  // > 0: basin_grid_options_spec()
       const double c = directions ? 0.0 : base[a.coordinate];
       a.lo = c - h;
       a.hi = c + h;
@@ -109,9 +157,7 @@ analysis::BasinGrid BasinGridSpec::resolve(const WalkerModel& model, const State
   if (cells.size() != 1 && static_cast<int>(cells.size()) != g.dim())
     throw OptionError("cells", joined(cells), "give one count or one per axis (" + std::to_string(g.dim()) + ")");
   for (int k = 0; k < g.dim(); ++k) {
-    const long v = cells[cells.size() == 1 ? 0 : static_cast<std::size_t>(k)];
-    if (v < 1 || v > 100'000'000)
-      throw OptionError("cells", joined(cells), "each count must be a whole number in [1, 100000000]");
+    const long v = cells[cells.size() == 1 ? 0 : static_cast<std::size_t>(k)];  // in range: basin_grid_options_spec()
     g.axes[static_cast<std::size_t>(k)].cells = v;
   }
   g.validate(model);

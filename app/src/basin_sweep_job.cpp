@@ -8,6 +8,7 @@
 
 #include "detail/vocabulary.hpp"
 #include "saunter/analysis/closed_loop.hpp"
+#include "saunter/app/common_options.hpp"
 #include "saunter/app/progress_sink.hpp"
 #include "saunter/app/resumable_run.hpp"
 #include "saunter/io/partial_results.hpp"
@@ -16,7 +17,36 @@
 
 namespace saunter::app {
 
+const OptionSpec<BasinSweepJobOptions>& basin_sweep_options_spec() {
+  static const OptionSpec<BasinSweepJobOptions> spec = [] {
+    using O = BasinSweepJobOptions;
+    OptionSpec<O> s;
+    s.include(model_options_spec(), [](O& o) -> ModelSpec& { return o.model; });
+    s.add("init", &O::init,
+          "base section state (the fixed coordinates, or the point the plane passes through): default | a | b | "
+          "v1,v2,...")
+        .also("base");
+    s.include(basin_grid_options_spec(), [](O& o) -> BasinGridSpec& { return o.grid; });
+    s.include(basin_method_options_spec(), [](O& o) -> BasinMethodSettings& { return o.method; });
+    // The slope grid's ranges are BasinSweepOptions::validate's (it needs the model).
+    s.add("slope_min", &O::slope_min, "smallest slope").in_unit("rad").needed();
+    s.add("slope_max", &O::slope_max, "largest slope").in_unit("rad").needed();
+    s.add("slopes", &O::slope_count, "number of evenly spaced slopes, both ends included").also("slope_count").needed();
+    s.add("branch_tol", &O::branch_tol, "attractors of neighbouring slopes closer than this are one branch");
+    s.add("controller", &O::controller, controller_help()).as(OptionRole::controller);
+    s.add("out", &O::out, "basin-size CSV").as(OptionRole::output);
+    return s;
+  }();
+  return spec;
+}
+
+void BasinSweepJobOptions::validate() const {
+  basin_sweep_options_spec().check(*this);
+  method.follow.validate();
+}
+
 BasinSweepResult run_basin_sweep(const BasinSweepJobOptions& o, const RunContext& ctx) {
+  o.validate();
   BasinSweepResult r;
   r.options = o;
   r.model = o.model.make();
@@ -32,7 +62,6 @@ BasinSweepResult run_basin_sweep(const BasinSweepJobOptions& o, const RunContext
   opt.slope_count = o.slope_count;
   opt.method = method;
   opt.follow = o.method.follow;
-  opt.follow.validate();
   opt.samples = o.method.samples;
   opt.outside_steps = o.method.outside_steps;
   opt.depth = o.method.depth;

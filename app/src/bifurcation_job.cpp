@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "detail/vocabulary.hpp"
+#include "saunter/app/common_options.hpp"
 #include "saunter/analysis/closed_loop.hpp"
 #include "saunter/app/progress_sink.hpp"
 #include "saunter/app/resumable_run.hpp"
@@ -44,8 +45,60 @@ analysis::OrbitStartMode parse_orbit_mode(const std::string& m) {
                     "final state)");
 }
 
+const OptionSpec<BifurcationOptions>& bifurcation_options_spec() {
+  static const OptionSpec<BifurcationOptions> spec = [] {
+    using O = BifurcationOptions;
+    using D = analysis::OrbitDiagramOptions;
+    OptionSpec<O> s;
+    s.include(model_options_spec(), [](O& o) -> ModelSpec& { return o.model; });
+    const auto diagram = [](O& o) -> D& { return o.diagram; };
+    // The diagram's ranges are checked by OrbitDiagramOptions::validate (it needs the model).
+    s.add_ref("slope_min", [=](O& o) -> double& { return diagram(o).slope_min; }, "smallest slope").in_unit("rad").needed();
+    s.add_ref("slope_max", [=](O& o) -> double& { return diagram(o).slope_max; }, "largest slope").in_unit("rad").needed();
+    s.add_ref("slopes", [=](O& o) -> long& { return diagram(o).slope_count; },
+              "number of evenly spaced slopes, both ends included")
+        .also("slope_count")
+        .needed();
+    s.add_ref("transient", [=](O& o) -> long& { return diagram(o).transient; },
+              "steps dropped at least at each slope; the walk goes on until it settles on a cycle, up to "
+              "{transient_max}");
+    s.add_ref("transient_max", [=](O& o) -> long& { return diagram(o).transient_max; },
+              "most steps dropped before the record (at most {transient}: a fixed transient)");
+    s.add_ref("record", [=](O& o) -> long& { return diagram(o).record; }, "steps recorded after the transient (M)");
+    s.add("init", &O::init,
+          "start: default (each slope's period-1 gait, continued from the model's default start) | a | b (seed "
+          "Table 3) | v1,v2,... (section state)")
+        .also("start");
+    s.add("mode", &O::mode, "fixed (every slope from the start) | continue (from the previous slope)")
+        .one_of({"fixed", "continue", "fixed_start", "continue_from_previous"})
+        .refused_as("must be fixed (every slope from the start) or continue (each slope from the previous slope's "
+                    "final state)");
+    s.add_ref("lanes", [=](O& o) -> int& { return diagram(o).lanes; },
+              "fixed mode: slopes walked together on SIMD lanes (0: auto; 1: one at a time, the scalar reference; "
+              "passive arc-foot walkers only; the orbits are the same either way)");
+    s.add_ref("chunks", [=](O& o) -> long& { return diagram(o).chunks; },
+              "continue mode: contiguous slope chunks walked in parallel, each from its first slope's start");
+    s.add_access<bool>(
+        "no_lyapunov", [](const O& o) { return !o.diagram.lyapunov; }, [](O& o, bool v) { o.diagram.lyapunov = !v; },
+        "skip the Lyapunov exponent");
+    s.add_ref("lyapunov_steps", [=](O& o) -> long& { return diagram(o).lyapunov_steps; },
+              "orbits that did not settle: most steps with Jacobians for the exponent and its uncertainty");
+    s.add_ref("cluster_tol", [=](O& o) -> double& { return diagram(o).cluster_tol; },
+              "max-norm distance below which two section states count as one point, and within which of a stable "
+              "cycle an orbit has settled");
+    s.add("controller", &O::controller, controller_help()).as(OptionRole::controller);
+    s.add("out", &O::out, "orbit CSV (one row per recorded step)").as(OptionRole::output);
+    s.add("summary", &O::summary, "per-slope summary CSV");
+    return s;
+  }();
+  return spec;
+}
+
+void BifurcationOptions::validate() const { bifurcation_options_spec().check(*this); }
+
 BifurcationResult run_bifurcation(const BifurcationOptions& o, const RunContext& ctx) {
   // Every input is checked before anything runs or is written.
+  o.validate();
   BifurcationResult r;
   r.options = o;
   r.model = o.model.make();

@@ -7,6 +7,7 @@
 #include <ostream>
 #include <sstream>
 
+#include "saunter/app/common_options.hpp"
 #include "saunter/analysis/comparison_checkpoint.hpp"
 #include "saunter/app/progress_sink.hpp"
 #include "saunter/app/resumable_run.hpp"
@@ -19,12 +20,50 @@
 
 namespace saunter::app {
 
+const OptionSpec<CompareOptions>& compare_options_spec() {
+  static const OptionSpec<CompareOptions> spec = [] {
+    using O = CompareOptions;
+    using C = analysis::ComparisonOptions;
+    OptionSpec<O> s;
+    s.include(model_options_spec(), [](O& o) -> ModelSpec& { return o.model; });
+    // The ranges are ComparisonOptions::validate's (the analysis layer checks its own options).
+    const auto c = [](O& o) -> C& { return o.comparison; };
+    s.add_ref("controller", [=](O& o) -> std::vector<std::string>& { return c(o).controllers; },
+              "a controller to compare (repeat the flag, or a list in Python): " + controller_help())
+        .as(OptionRole::controller)
+        .repeatable()
+        .also("controllers");
+    s.add_ref("slope_min", [=](O& o) -> double& { return c(o).slope_min; }, "lowest slope").in_unit("rad");
+    s.add_ref("slope_max", [=](O& o) -> double& { return c(o).slope_max; }, "highest slope").in_unit("rad");
+    s.add_ref("slopes", [=](O& o) -> int& { return c(o).slopes; }, "number of slopes on the grid");
+    s.add_ref("basin_cells", [=](O& o) -> int& { return c(o).basin_cells; },
+              "cells per axis of the standard basin slice (0: skip)");
+    s.add_ref("basin_steps", [=](O& o) -> long& { return c(o).basin_steps; }, "steps per basin cell");
+    s.add_ref("walk_steps", [=](O& o) -> long& { return c(o).walk_steps; },
+              "steps from Table 3 states a and b and from the perturbed starts");
+    s.add_ref("effort_starts", [=](O& o) -> int& { return c(o).effort_starts; },
+              "perturbed starts per slope whose walks measure the effort (with Table 3 a and b)");
+    s.add_ref("perturbation", [=](O& o) -> double& { return c(o).perturbation; },
+              "relative perturbation of those starts per coordinate");
+    s.add_ref("seed", [=](O& o) -> std::uint64_t& { return c(o).seed; }, "seed of the fixed-point searches");
+    s.add("out", &O::out, "CSV, one row per controller and slope").as(OptionRole::output);
+    return s;
+  }();
+  return spec;
+}
+
+void CompareOptions::validate() const {
+  compare_options_spec().check(*this);
+  comparison.validate();
+}
+
 CompareResult run_compare(const CompareOptions& o, const RunContext& ctx) {
+  o.validate();
   CompareResult r;
   r.options = o;
   r.comparison = o.comparison;
   r.comparison.threads = ctx.threads;
-  r.comparison.validate();
+  r.comparison.validate();  // with the run's threads
   check_output_path("out", o.out);
   if (ctx.writes()) r.lock_output("out", o.out);
   const double rows = static_cast<double>(r.comparison.slopes) * static_cast<double>(r.comparison.controllers.size());

@@ -9,6 +9,7 @@
 #include "detail/vocabulary.hpp"
 #include "saunter/analysis/closed_loop.hpp"
 #include "saunter/analysis/fixed_point_search.hpp"
+#include "saunter/app/common_options.hpp"
 #include "saunter/app/start_state.hpp"
 #include "saunter/io/csv_writer.hpp"
 #include "saunter/io/run_metadata.hpp"
@@ -40,7 +41,33 @@ std::vector<std::pair<double, double>> stable_intervals(const analysis::Branch& 
   return out;
 }
 
+const OptionSpec<ContinueOptions>& continue_options_spec() {
+  static const OptionSpec<ContinueOptions> spec = [] {
+    using O = ContinueOptions;
+    OptionSpec<O> s;
+    s.include(model_options_spec(), [](O& o) -> ModelSpec& { return o.model; });
+    s.add("slope_min", &O::slope_min, "lower end of the slope interval (default per model)").in_unit("rad");
+    s.add("slope_max", &O::slope_max, "upper end of the slope interval (default per model)").in_unit("rad");
+    s.add("slope", &O::slope, "start slope (default per model, clamped into the interval)").in_unit("rad");
+    s.add("guess", &O::guess, "start guess v1,v2,... (default: the most stable gait a seeded search finds)");
+    s.add("period", &O::period, "period of the start gait");
+    s.add("max_period", &O::max_period, "switch branches at period doublings up to this period");
+    s.add("seed", &O::seed, "seed of the start search");
+    // The step is the largest first step: an infinite one would silently become max_step.
+    s.add("step", &O::step, "initial arclength step").above(0).also("initial_step");
+    s.add("controller", &O::controller, controller_help()).as(OptionRole::controller);
+    s.add("out", &O::out, "branches CSV").as(OptionRole::output);
+    s.add("special", &O::special, "special points CSV");
+    s.add("one_direction", &O::one_direction, "follow increasing slope only from the start");
+    return s;
+  }();
+  return spec;
+}
+
+void ContinueOptions::validate() const { continue_options_spec().check(*this); }
+
 ContinueResult run_continue(const ContinueOptions& o, const RunContext& ctx) {
+  o.validate();
   ContinueResult r;
   r.options = o;
   r.model = o.model.make();
@@ -51,8 +78,6 @@ ContinueResult run_continue(const ContinueOptions& o, const RunContext& ctx) {
   analysis::ContinuationOptions& c = r.continuation;
   c.slope_min = o.slope_min.value_or(def.lo);
   c.slope_max = o.slope_max.value_or(def.hi);
-  // The step is the largest first step: an infinite one would silently become max_step.
-  require_option(std::isfinite(o.step) && o.step > 0, "step", format_g(o.step), "must be finite and > 0");
   c.max_period = o.max_period;
   c.newton.period = o.period;
   c.initial_step = std::min(o.step, c.max_step);

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "saunter/analysis/closed_loop.hpp"
+#include "saunter/app/common_options.hpp"
 #include "saunter/app/progress_sink.hpp"
 #include "saunter/control/policy_controller.hpp"
 #include "saunter/io/csv_writer.hpp"
@@ -32,14 +33,57 @@ std::string describe_outcome(const analysis::Table3Outcome& t) {
 
 }  // namespace
 
+const OptionSpec<EvaluateOptions>& evaluate_options_spec() {
+  static const OptionSpec<EvaluateOptions> spec = [] {
+    using O = EvaluateOptions;
+    using E = analysis::EvaluationSetOptions;
+    OptionSpec<O> s;
+    s.include(model_options_spec(), [](O& o) -> ModelSpec& { return o.model; });
+    s.at("model").help = "walker model (default: the policy's; arc-foot for a controller)";
+    s.add("policy", &O::policy, "policy JSON file (docs/policy-format.md; Python: or a saunter.Policy); its model is used")
+        .as(OptionRole::policy)
+        .without_flag();
+    s.add("controller", &O::controller, "evaluate this controller instead of a policy: " + controller_help())
+        .as(OptionRole::controller);
+    // The set's ranges are EvaluationSetOptions::validate's (the analysis layer checks its own options).
+    const auto set = [](O& o) -> E& { return o.set; };
+    s.add_ref("slope_min", [=](O& o) -> double& { return set(o).slope_min; }, "lowest slope of the grid").in_unit("rad");
+    s.add_ref("slope_max", [=](O& o) -> double& { return set(o).slope_max; }, "highest slope of the grid").in_unit("rad");
+    s.add_ref("slopes", [=](O& o) -> int& { return set(o).slopes; }, "slopes on the grid");
+    s.add_ref("per_slope", [=](O& o) -> int& { return set(o).per_slope; }, "perturbed starts per slope");
+    s.add_ref("perturbation", [=](O& o) -> double& { return set(o).perturbation; },
+              "largest relative perturbation of each coordinate");
+    s.add_ref("seed", [=](O& o) -> std::uint64_t& { return set(o).seed; }, "seed of the perturbed starts");
+    s.add_ref("steps", [=](O& o) -> long& { return set(o).steps; }, "steps walked per case");
+    s.add_ref("convergence_tol", [=](O& o) -> double& { return set(o).convergence_tol; },
+              "converged: max over the last {window} steps of max_i |s_{k+1} - s_k|_i (section state) below this");
+    s.add_ref("window", [=](O& o) -> int& { return set(o).window; },
+              "last steps over which the change must stay below the tolerance");
+    s.add_access<bool>(
+        "no_table3", [](const O& o) { return !o.set.include_table3; }, [](O& o, bool v) { o.set.include_table3 = !v; },
+        "leave out the Table 3 states a and b");
+    s.add("lanes", &O::lanes,
+          "cases walked together on SIMD lanes (0: auto, the widest this processor runs; 1: one at a time, the "
+          "scalar reference); for arc-foot walkers under per-step controllers and policies");
+    s.add("out", &O::out, "CSV, one row per case (meta.json beside it)").as(OptionRole::output);
+    return s;
+  }();
+  return spec;
+}
+
+void EvaluateOptions::validate() const {
+  evaluate_options_spec().check(*this);
+  require_option(policy.empty() != controller.empty(), "policy", policy,
+                 policy.empty() ? "give a policy file or {controller} SPEC (exactly one)"
+                                : "and {controller} " + controller + " are both given: give exactly one");
+  set.validate();
+  validate_lanes(lanes);
+}
+
 EvaluateResult run_evaluate(const EvaluateOptions& o, const RunContext& ctx) {
-  require_option(o.policy.empty() != o.controller.empty(), "policy", o.policy,
-                 o.policy.empty() ? "give a policy file or {controller} SPEC (exactly one)"
-                                  : "and {controller} " + o.controller + " are both given: give exactly one");
   check_output_path("out", o.out);
+  o.validate();
   require_option(ctx.threads >= 0, "threads", std::to_string(ctx.threads), "must be >= 0 (0: all cores)");
-  o.set.validate();
-  validate_lanes(o.lanes);
   // Named after the larger of the two factors of the case count.
   const bool by_slopes = o.set.slopes >= o.set.per_slope;
   const std::string size_field = by_slopes ? "slopes" : "per_slope";

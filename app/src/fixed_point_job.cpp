@@ -12,6 +12,7 @@
 #include "saunter/io/csv_writer.hpp"
 #include "saunter/io/run_metadata.hpp"
 #include "saunter/model/slope_trig.hpp"
+#include "saunter/app/common_options.hpp"
 #include "saunter/sim/step_map.hpp"
 #include "saunter/util/option_error.hpp"
 #include "saunter/util/output_path.hpp"
@@ -19,11 +20,32 @@
 
 namespace saunter::app {
 
+const OptionSpec<FixedPointOptions>& fixed_point_options_spec() {
+  static const OptionSpec<FixedPointOptions> spec = [] {
+    using O = FixedPointOptions;
+    OptionSpec<O> s;
+    s.include(model_options_spec(), [](O& o) -> ModelSpec& { return o.model; });
+    s.add("slope", &O::slope, "slope").in_unit("rad").needed();
+    s.add("guess", &O::guess, "initial guess v1,v2,... (section state); without it, a seeded search");
+    s.add("period", &O::period, "period k of the gait (fixed point of P^k)").at_least(1);
+    // A start is a Newton solve of a few ms: a million is about an hour on one core already.
+    s.add("starts", &O::starts, "random starts of the search").in(1, 1000000);
+    s.add("seed", &O::seed, "seed of the search's start sampler");
+    s.add("tol", &O::tolerance, "Newton tolerance on max|P^k(s) - s|").also("tolerance");
+    s.add("controller", &O::controller, controller_help()).as(OptionRole::controller);
+    s.add("out", &O::out, "CSV, one row per orbit point").as(OptionRole::output);
+    return s;
+  }();
+  return spec;
+}
+
+void FixedPointOptions::validate() const {
+  require_valid_slope("slope", slope);
+  fixed_point_options_spec().check(*this);
+}
+
 FixedPointResult run_fixed_point(const FixedPointOptions& o, const RunContext& ctx) {
-  require_valid_slope("slope", o.slope);
-  require_option(o.period >= 1, "period", std::to_string(o.period), "must be >= 1");
-  // A start is a Newton solve of a few ms: a million is about an hour on one core already.
-  require_option(o.starts >= 1 && o.starts <= 1000000, "starts", std::to_string(o.starts), "must be in [1, 1000000]");
+  o.validate();
   check_output_path("out", o.out);
   // A period-k orbit keeps k states and k Jacobians.
   require_memory("period", std::to_string(o.period), static_cast<double>(o.period) * 300.0 * 4,

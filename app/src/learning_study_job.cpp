@@ -117,10 +117,35 @@ double paper_hours(const std::string& preset) {
   return NAN;
 }
 
+const OptionSpec<LearningStudyOptions>& learning_study_options_spec() {
+  static const OptionSpec<LearningStudyOptions> spec = [] {
+    using O = LearningStudyOptions;
+    OptionSpec<O> s;
+    // Each run has its own algo, actors, seed and stop_at.
+    s.include(training_options_spec(), [](O& o) -> TrainingSpec& { return o.training; },
+              {"algo", "actors", "seed", "stop_at"});
+    s.add("presets", &O::presets, "noise allocations: ddpg, apex-2, apex-4, apex-6 or custom lists")
+        .repeatable()
+        .split_at(' ');
+    s.add("seeds", &O::seeds, "seeds per preset").in(1, 100);
+    s.add("first_seed", &O::first_seed, "seeds are {first_seed}, {first_seed} + 1, ...");
+    s.add("threshold", &O::threshold, "success rate that counts as learned").in(0, 1);
+    s.at("threshold").bounds.min_open = true;
+    s.add("full_budget", &O::full_budget, "keep training after the threshold (final success over the whole budget)");
+    s.add("out", &O::out, "output directory (summary.csv, curves.csv, runs/; finished runs there are kept and resumed)")
+        .as(OptionRole::output);
+    return s;
+  }();
+  return spec;
+}
+
+void LearningStudyOptions::validate() const {
+  learning_study_options_spec().check(*this);
+  require_option(!presets.empty(), "presets", "", "give at least one noise allocation");
+}
+
 LearningStudyResult run_learning_study(const LearningStudyOptions& o, const RunContext& ctx) {
-  require_option(o.seeds >= 1 && o.seeds <= 100, "seeds", std::to_string(o.seeds), "must be in [1, 100]");
-  require_option(o.threshold > 0.0 && o.threshold <= 1.0, "threshold", format_g(o.threshold), "must be in (0, 1]");
-  require_option(!o.presets.empty(), "presets", "", "give at least one noise allocation");
+  o.validate();
   for (const auto& p : o.presets) {
     try {
       learn::unit_allocation(p);

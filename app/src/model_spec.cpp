@@ -8,6 +8,22 @@ ModelPtr ModelSpec::make() const {
   return make_model(model, params.empty() ? std::nullopt : std::optional<std::filesystem::path>(params));
 }
 
+const OptionSpec<ModelSpec>& model_options_spec() {
+  static const OptionSpec<ModelSpec> spec = [] {
+    OptionSpec<ModelSpec> s;
+    s.add("model", &ModelSpec::model, "walker model: arc-foot, compass-gait, simplest, rimless (Python: or a saunter.Model)")
+        .as(OptionRole::model);
+    s.add("params", &ModelSpec::params, "TOML parameter file (data/models/*.toml); overrides the built-in parameters");
+    // The ranges are the integrator's (IntegratorOptions::validate, which integrator_options() runs).
+    s.add("rtol", &ModelSpec::rtol, "relative tolerance of the swing-phase integration");
+    s.add("integrator", &ModelSpec::integrator, "fast (DOP853) or sundials (CVODES)");
+    s.add("t_max", &ModelSpec::t_max, "longest step duration before 'no heel strike' (default: the model's)")
+        .in_unit("s");
+    return s;
+  }();
+  return spec;
+}
+
 IntegratorOptions ModelSpec::integrator_options() const {
   IntegratorOptions o;
   o.kind = parse_integrator_kind(integrator);

@@ -158,6 +158,22 @@ std::string terminal_line(const std::string& format, double w, double h) {
 
 const std::vector<std::string>& plot_kinds() { return detail::figure_kinds(); }
 
+const OptionSpec<PlotOptions>& plot_options_spec() {
+  static const OptionSpec<PlotOptions> spec = [] {
+    using O = PlotOptions;
+    OptionSpec<O> s;
+    s.add("input", &O::input, "a CSV written by saunter (or a job's out=), with <name>.meta.json beside it")
+        .without_flag()
+        .flag("file")
+        .needed();
+    s.add("out", &O::out, "figure (default: <input stem>.png beside the CSV)");
+    s.add("format", &O::format, "png, svg or pdf (default: the extension of {out}, else png)");
+    s.add("size", &O::size, "W,H: pixels (png, svg) or inches (pdf); default by the number of panels");
+    return s;
+  }();
+  return spec;
+}
+
 PlotResult run_plot(const PlotOptions& o, const RunContext& ctx) {
   // Every input is checked, and the script made, before gnuplot runs or anything is written.
   PlotResult r;

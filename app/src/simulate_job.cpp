@@ -8,6 +8,7 @@
 
 #include "detail/vocabulary.hpp"
 #include "saunter/analysis/closed_loop.hpp"
+#include "saunter/app/common_options.hpp"
 #include "saunter/io/csv_writer.hpp"
 #include "saunter/io/run_metadata.hpp"
 #include "saunter/sim/step_map.hpp"
@@ -73,11 +74,35 @@ void write_steps(const std::string& path, const WalkerModel& m, const StateVecto
 
 }  // namespace
 
+const OptionSpec<SimulateOptions>& simulate_options_spec() {
+  static const OptionSpec<SimulateOptions> spec = [] {
+    using O = SimulateOptions;
+    OptionSpec<O> s;
+    s.include(model_options_spec(), [](O& o) -> ModelSpec& { return o.model; });
+    s.add("slope", &O::slope, "slope angle (default: that of the start state)").in_unit("rad");
+    s.add("init", &O::init, "start: a | b (seed Table 3, with its slope) | v1,v2,... (section state) | default");
+    s.add("steps", &O::steps, "number of steps").at_least(0);
+    s.add("torque", &O::torque, "constant hip torque U (same as {controller} torque:U)").in_unit("N m");
+    s.add("controller", &O::controller, controller_help()).as(OptionRole::controller);
+    s.add("out", &O::out, "per-step CSV").as(OptionRole::output);
+    s.add("trajectory", &O::trajectory, "trajectory CSV sampled every {dt}");
+    s.add("dt", &O::dt, "trajectory sampling interval").in_unit("s").above(0);
+    s.add("convergence_tol", &O::convergence_tol,
+          "converged to a period-1 gait from the first step after which every max_i |s_{k+1} - s_k|_i stays below "
+          "this");
+    return s;
+  }();
+  return spec;
+}
+
+void SimulateOptions::validate() const {
+  simulate_options_spec().check(*this);
+  require_option(!torque || controller == "passive", "torque", "", "give {torque} or {controller}, not both");
+}
+
 SimulateResult run_simulate(const SimulateOptions& o, const RunContext& ctx) {
   // Every input is checked before anything runs or is written.
-  require_option(o.steps >= 0, "steps", std::to_string(o.steps), "must be >= 0");
-  require_option(std::isfinite(o.dt) && o.dt > 0.0, "dt", "", "must be finite and > 0");
-  require_option(!o.torque || o.controller == "passive", "torque", "", "give {torque} or {controller}, not both");
+  o.validate();
   check_output_path("out", o.out);
   if (!o.trajectory.empty()) {
     check_output_path("trajectory", o.trajectory);

@@ -28,6 +28,22 @@ void write_learning_curve(const std::string& path, const std::vector<learn::LogR
   write_metadata_beside(path, meta, "learning_curve");
 }
 
+const OptionSpec<TrainOptions>& train_options_spec() {
+  static const OptionSpec<TrainOptions> spec = [] {
+    using O = TrainOptions;
+    OptionSpec<O> s;
+    s.include(training_options_spec(), [](O& o) -> TrainingSpec& { return o.training; });
+    s.add("out", &O::out, "best policy (saunter-policy JSON)").as(OptionRole::output);
+    s.add("log", &O::log, "learning curve CSV (meta.json beside)");
+    s.add("checkpoint", &O::checkpoint, "checkpoint file (default: <out>.ckpt)");
+    s.add("force", &O::force, "replace an existing policy, curve and checkpoint instead of refusing");
+    return s;
+  }();
+  return spec;
+}
+
+void TrainOptions::validate() const { (void)training.resolved(); }
+
 TrainResult run_train(const TrainOptions& o, const RunContext& ctx) {
   // Asked first: from here on, the other MPI ranks may wait for rank 0 in the channel (for their
   // units' state), and must be told if rank 0's job ends before the run.

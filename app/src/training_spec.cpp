@@ -39,12 +39,103 @@ void parse_budget(const std::string& s, learn::TrainerOptions& opt) {
   opt.max_updates = 0;
 }
 
+namespace {
+
+using T = TrainingSpec;
+
+// The run, the algorithm, the replay and the networks. The hyper-parameters' ranges are the learn
+// library's (TrainerOptions::validate, which resolved() runs).
+void add_learner_options(OptionSpec<T>& s) {
+  const auto tr = [](T& t) -> learn::TrainerOptions& { return t.trainer; };
+  s.add("model", &T::model, "walker model (an actuated one)");
+  s.add("algo", &T::algo, "ddpg (one OU unit, one update per step) or apex (Ape-X DPG)")
+      .one_of({"ddpg", "apex"})
+      .refused_as("must be ddpg or apex");
+  s.add("actors", &T::actors,
+        "noise allocation: apex-2, apex-4 (apex default), apex-6, ddpg (ddpg default: one OU unit), or e.g. "
+        "gaussian:2,ou:1,parameter:1 (ddpg: one unit, e.g. gaussian:1)");
+  s.add("per", &T::per, "prioritized replay (off: uniform, for ablations)").one_of({"on", "off"}).refused_as("must be on or off");
+  s.add("seed", &T::seed, "run seed (every random stream derives from it)");
+  s.add("budget", &T::budget, "wall time (10m, 90s, 1.5h) or updates (20000-updates)");
+  s.add("lockstep", &T::lockstep, "apex: run the units and the learner in one thread, bit-identical for a seed");
+  s.add("stop_at", &T::stop_at, "stop once the evaluation success rate reaches this (0: use the whole budget)");
+  s.add("threads", &T::eval_threads, "threads of each evaluation (0: all cores)").also("eval_threads").alias("eval_threads");
+  s.add("eval_lanes", &T::eval_lanes,
+        "evaluation cases walked together on SIMD lanes (0: auto; 1: one at a time, the scalar reference)");
+  s.add_ref("eval_every", [=](T& t) -> long& { return tr(t).eval_every; }, "updates between evaluations (learning-curve rows)");
+  s.add_ref("checkpoint_every", [=](T& t) -> long& { return tr(t).checkpoint_every; },
+            "updates between checkpoints (0: at the end only)");
+  s.add_ref("batch", [=](T& t) -> int& { return tr(t).batch_size; }, "minibatch size").also("batch_size");
+  s.add_ref("gamma", [=](T& t) -> double& { return tr(t).gamma; }, "discount");
+  s.add_ref("n_step", [=](T& t) -> int& { return tr(t).n_step; }, "n-step returns");
+  s.add_ref("warmup", [=](T& t) -> long& { return tr(t).warmup; }, "transitions before the first update");
+  s.add_ref("replay_capacity", [=](T& t) -> std::size_t& { return tr(t).replay.capacity; }, "replay capacity (FIFO)");
+  s.add_ref("alpha", [=](T& t) -> double& { return tr(t).replay.alpha; }, "priority exponent");
+  s.add_ref("beta0", [=](T& t) -> double& { return tr(t).beta0; }, "initial importance exponent (annealed to 1)");
+  s.add_ref("beta_updates", [=](T& t) -> long& { return tr(t).beta_anneal_updates; }, "updates over which beta reaches 1")
+      .also("beta_anneal_updates");
+  s.add("ratio", &T::ratio, "sample-to-insert limit: learner updates per inserted transition (default: 1 ddpg, 0.25 apex)");
+  s.add("unit_batch", &T::unit_batch, "apex: steps a unit takes before sending (default 16)");
+  s.add("sync_every", &T::sync_every, "apex: unit steps between parameter refreshes (default 64)");
+  s.add("unit_lanes", &T::unit_lanes,
+        "apex, lock-step and MPI runs: SIMD lanes the units walk on together (default 0: auto; 1: each alone, the "
+        "scalar reference)");
+  s.add_ref("actor_lr", [=](T& t) -> double& { return tr(t).ddpg.actor_adam.learning_rate; }, "actor learning rate");
+  s.add_ref("critic_lr", [=](T& t) -> double& { return tr(t).ddpg.critic_adam.learning_rate; }, "critic learning rate");
+  s.add_ref("tau", [=](T& t) -> double& { return tr(t).ddpg.tau; }, "soft target update rate");
+  s.add_ref("hard_update", [=](T& t) -> int& { return tr(t).ddpg.hard_update_every; },
+            "copy targets every K updates instead (0: soft)")
+      .also("hard_update_every");
+  s.add_ref("hidden", [=](T& t) -> std::vector<int>& { return tr(t).ddpg.actor_hidden; },
+            "hidden layer sizes of both networks")
+      .also("actor_hidden")
+      .repeatable()
+      .at_most_values(8);
+  s.add_ref("noise_sigma", [=](T& t) -> double& { return tr(t).units.front().sigma; },
+            "Gaussian std / OU diffusion (normalised action units)");
+  s.add_ref("param_target", [=](T& t) -> double& { return tr(t).units.front().param_target; },
+            "parameter noise: target action distance");
+}
+
+// The walking environment, its reward, and the evaluation and validation sets.
+void add_task_options(OptionSpec<T>& s) {
+  s.add_ref("u_max", [](T& t) -> double& { return t.env.u_max; }, "torque bound").in_unit("N m");
+  s.add_ref("train_slope_min", [](T& t) -> double& { return t.env.slope_min; }, "training slopes, lower end").in_unit("rad");
+  s.add_ref("train_slope_max", [](T& t) -> double& { return t.env.slope_max; }, "training slopes, upper end").in_unit("rad");
+  s.add_ref("episode_steps", [](T& t) -> int& { return t.env.max_steps; }, "episode bound");
+  s.add_ref("perturbation", [](T& t) -> double& { return t.env.perturbation; }, "relative start perturbation per coordinate");
+  s.add_ref("alive_bonus", [](T& t) -> double& { return t.env.reward.alive_bonus; }, "reward per walked step");
+  s.add_ref("convergence_weight", [](T& t) -> double& { return t.env.reward.convergence_weight; },
+            "weight of the step-to-step change");
+  s.add_ref("torque_weight", [](T& t) -> double& { return t.env.reward.torque_weight; }, "weight of (u/u_max)^2");
+  s.add_ref("fall_penalty", [](T& t) -> double& { return t.env.reward.fall_penalty; }, "penalty of a fall");
+  s.add_ref("eval_slopes", [](T& t) -> int& { return t.eval.slopes; }, "evaluation slopes over the training range");
+  s.add_ref("eval_per_slope", [](T& t) -> int& { return t.eval.per_slope; }, "evaluation starts per slope");
+  s.add_ref("eval_seed", [](T& t) -> std::uint64_t& { return t.eval.seed; },
+            "seed of the evaluation starts (fixed; not the run seed)");
+  s.add("validation_seed", &T::validation_seed,
+        "seed of the validation starts, on which the best policy is selected (not the evaluation seed)");
+  s.add_ref("eval_perturbation", [](T& t) -> double& { return t.eval.perturbation; },
+            "relative perturbation of the evaluation starts");
+}
+
+}  // namespace
+
+const OptionSpec<TrainingSpec>& training_options_spec() {
+  static const OptionSpec<TrainingSpec> spec = [] {
+    OptionSpec<TrainingSpec> s;
+    add_learner_options(s);
+    add_task_options(s);
+    return s;
+  }();
+  return spec;
+}
+
 TrainingSpec TrainingSpec::resolved() const {
+  training_options_spec().check(*this);
   TrainingSpec r = *this;
   learn::TrainerOptions& t = r.trainer;
   const learn::NoiseOptions base = t.units.front();
-  require_option(algo == "ddpg" || algo == "apex", "algo", algo, "must be ddpg or apex");
-  require_option(per == "on" || per == "off", "per", per, "must be on or off");
   t.ddpg.critic_hidden = t.ddpg.actor_hidden;
   t.replay.prioritized = per == "on";
   t.seed = seed;

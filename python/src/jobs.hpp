@@ -11,8 +11,10 @@
 #include "job_runner.hpp"
 #include "objects.hpp"
 #include "options.hpp"
+#include "saunter/app/common_options.hpp"
 #include "saunter/app/job_result.hpp"
 #include "saunter/app/model_spec.hpp"
+#include "saunter/app/option_spec.hpp"
 
 namespace saunter::python {
 
@@ -84,78 +86,162 @@ template <class R>
 using ResultClass = py::class_<Held<R>, HeldResult, std::shared_ptr<Held<R>>>;
 
 /// Settings of a run that the CLI takes as flags outside the options struct.
-struct RunOptions {
-  int threads = 0;
-  bool resume = false;
+struct RunOptions : app::RunRequest {
   py::object progress = py::none();
   std::function<void()> poll;  ///< see RunSettings::poll
 };
 
-/// Adds model, params, rtol, integrator, t_max for the ModelSpec that `spec(s)` returns.
-template <class S, class Get>
-void add_model_options(OptionTable<S>& t, Get spec) {
-  t.add_custom(
-      "model",
-      [spec](S& s, py::handle h) {
-        if (h.is_none()) return;
-        if (py::isinstance<PyModel>(h)) {
-          const auto& pm = h.cast<const PyModel&>();
-          spec(s).model = pm.ptr->name();
-          spec(s).params = pm.params;
-        } else {
-          spec(s).model = Convert<std::string>::from(h, "model");
-        }
-      },
-      [spec](const S& s) { return py::str(spec(const_cast<S&>(s)).model); },
-      "walker model: arc-foot, compass-gait, simplest, rimless, or a saunter.Model");
-  t.add("params", [spec](S& s) -> std::string& { return spec(s).params; },
-        "TOML parameter file overriding the built-in parameters");
-  t.add("rtol", [spec](S& s) -> double& { return spec(s).rtol; }, "relative tolerance of the swing-phase integration");
-  t.add("integrator", [spec](S& s) -> std::string& { return spec(s).integrator; }, "fast (DOP853) or sundials (CVODES)");
-  t.add("t_max", [spec](S& s) -> std::optional<double>& { return spec(s).t_max; },
-        "longest step duration before 'no heel strike' (None: the model's)");
-}
-
 /// The spec a controller argument of a job stands for (OptionError on `name` otherwise).
 std::string controller_spec(py::handle h, const std::string& name);
 
-/// A controller option: a spec string as --controller takes it, a saunter.Controller made from a
-/// spec, or a saunter.Policy (its file). Jobs run specs, so a Python function is refused here
-/// (saunter.StepMap takes one).
-template <class S>
-void add_controller_option(OptionTable<S>& t, std::function<std::string&(S&)> member, const std::string& name = "controller",
-                           const std::string& field = "controller") {
-  t.add_custom(
-      name,
-      [member, name](S& s, py::handle h) {
-        if (h.is_none()) return;
-        member(s) = controller_spec(h, name);
-      },
-      [member](const S& s) { return py::str(member(const_cast<S&>(s))); },
-      "controller spec (docs/control.md): passive, torque:U, energy:k=K,eref=E, energy:k=K,ref=SLOPE, "
-      "energy-best, linear:FILE, policy:FILE; or a saunter.Policy",
-      {field});
+/// A list of names given as "a,b" or a sequence (the CLI's "a,b").
+std::vector<std::string> name_list(py::handle h, const std::string& name);
+/// A list of numbers given as "v1,v2,..." or a sequence (the CLI's "v1,v2,...").
+std::vector<double> number_list(py::handle h, const std::string& name);
+
+namespace detail {
+
+/// Python's conversion of one option of a spec (the CLI's is in cli/option_flags.hpp).
+template <class S, class O, class T>
+void add_spec_entry(OptionTable<S>& t, const app::OptionField<O>& f, const app::OptionAccess<O, T>& a,
+                    std::function<O&(S&)> opts, const app::OptionSpec<O>& spec) {
+  const std::string name = f.name;
+  std::string help = spec.named(f.described(), [](const app::OptionField<O>& g) { return g.name; });
+  if (f.required) help += " (required)";
+  const auto get = [a, opts](const S& s) { return a.get(opts(const_cast<S&>(s))); };
+  if constexpr (std::is_same_v<T, std::string>) {
+    if (f.role == app::OptionRole::model) {
+      const app::OptionField<O>* params = spec.find("params");
+      std::function<void(O&, std::string)> set_params;
+      if (params) set_params = std::get<app::OptionAccess<O, std::string>>(params->access).set;
+      t.add_custom(
+          name,
+          [a, opts, name, set_params](S& s, py::handle h) {
+            if (h.is_none()) return;
+            if (py::isinstance<PyModel>(h)) {
+              const auto& pm = h.cast<const PyModel&>();
+              a.set(opts(s), pm.ptr->name());
+              if (set_params) set_params(opts(s), pm.params);
+            } else {
+              a.set(opts(s), Convert<std::string>::from(h, name));
+            }
+          },
+          [get](const S& s) { return py::str(get(s)); }, help, f.fields);
+      return;
+    }
+    if (f.role == app::OptionRole::controller) {
+      t.add_custom(
+          name,
+          [a, opts, name](S& s, py::handle h) {
+            if (!h.is_none()) a.set(opts(s), controller_spec(h, name));
+          },
+          [get](const S& s) { return py::str(get(s)); }, help, f.fields);
+      return;
+    }
+    if (f.role == app::OptionRole::policy) {
+      t.add_custom(
+          name,
+          [a, opts, name](S& s, py::handle h) {
+            if (h.is_none()) return;
+            if (py::hasattr(h, "_policy_network") && py::hasattr(h, "path") && !h.attr("path").is_none())
+              a.set(opts(s), py::str(h.attr("path")).cast<std::string>());
+            else a.set(opts(s), Convert<std::string>::from(h, name));
+          },
+          [](const S&) { return py::none(); }, help, f.fields);
+      return;
+    }
+    if (f.role == app::OptionRole::output) {
+      t.add_custom(
+          name,
+          [a, opts, name](S& s, py::handle h) {
+            if (!h.is_none()) a.set(opts(s), Convert<std::string>::from(h, name));
+          },
+          [](const S&) { return py::none(); }, help + " (None: no file is written)", f.fields);
+      return;
+    }
+  }
+  if constexpr (std::is_same_v<T, std::vector<std::string>>) {
+    if (f.role == app::OptionRole::controller) {  // one spec or a list of them
+      t.add_custom(
+          name,
+          [a, opts, name](S& s, py::handle h) {
+            if (h.is_none()) return;
+            std::vector<std::string> specs;
+            if (py::isinstance<py::str>(h) || !py::isinstance<py::sequence>(h)) specs.push_back(controller_spec(h, name));
+            else
+              for (auto e : py::reinterpret_borrow<py::sequence>(h)) specs.push_back(controller_spec(e, name));
+            a.set(opts(s), specs);
+          },
+          [get](const S& s) { return Convert<T>::to(get(s)); }, help, f.fields);
+      return;
+    }
+  }
+  if constexpr (std::is_same_v<T, std::vector<std::string>> || std::is_same_v<T, std::vector<double>>) {
+    if (!f.repeated) {  // "a,b" or a sequence, as the CLI's comma lists
+    t.add_custom(
+        name,
+        [a, opts, name](S& s, py::handle h) {
+          if (h.is_none()) return;
+          if constexpr (std::is_same_v<T, std::vector<double>>) a.set(opts(s), number_list(h, name));
+          else a.set(opts(s), name_list(h, name));
+        },
+        [get](const S& s) -> py::object {
+          const T v = get(s);
+          return v.empty() ? py::object(py::none()) : Convert<T>::to(v);
+        },
+        help, f.fields);
+    return;
+    }
+  }
+  t.add_access(
+      name, [a, opts, name](S& s, py::handle h) { a.set(opts(s), Convert<T>::from(h, name)); },
+      [get](const S& s) { return Convert<T>::to(get(s)); }, help, f.fields, OptionTable<S>::template is_optional<T>::value);
 }
 
-/// `out`: where the CLI's files go. Not given (None): nothing is written; the job's own files
-/// (checkpoints) go to a scratch directory that is removed after the call.
-template <class S>
-void add_out_option(OptionTable<S>& t, std::function<std::string&(S&)> member, const std::string& help) {
-  t.add_custom(
-      "out",
-      [member](S& s, py::handle h) {
-        if (!h.is_none()) member(s) = Convert<std::string>::from(h, "out");
-      },
-      [](const S&) { return py::none(); }, help + " (None: no file is written)");
+}  // namespace detail
+
+/// The rows of `spec` as dicts: name, flag, cli, python, required, role, help_cli and help_python
+/// (the help as each front end names the options), default (the Python value of the default).
+template <class O>
+py::list spec_rows(const app::OptionSpec<O>& spec) {
+  py::list l;
+  const O defaults{};
+  for (const auto& f : spec.fields()) {
+    py::dict e;
+    e["name"] = f.name;
+    e["flag"] = f.flag();
+    e["cli"] = f.cli;
+    e["python"] = f.python;
+    e["required"] = f.required;
+    e["role"] = static_cast<int>(f.role);
+    e["help_cli"] = spec.named(f.described(), [](const app::OptionField<O>& g) { return g.cli_label(); });
+    e["help_python"] = spec.named(f.described(), [](const app::OptionField<O>& g) { return g.name; });
+    e["default"] = std::visit(
+        [&](const auto& a) -> py::object {
+          using T = typename std::remove_cvref_t<decltype(a)>::value_type;
+          return Convert<T>::to(a.get(defaults));
+        },
+        f.access);
+    l.append(e);
+  }
+  return l;
 }
 
+/// Every Python option of `spec`, on the options `opts(s)` returns.
+template <class S, class O>
+void add_spec_options(OptionTable<S>& t, const app::OptionSpec<O>& spec, std::function<O&(S&)> opts) {
+  for (const auto& f : spec.fields()) {
+    if (!f.python) continue;
+    std::visit([&](const auto& a) { detail::add_spec_entry<S, O>(t, f, a, opts, spec); }, f.access);
+  }
+  t.add_spec_rows([&spec] { return spec_rows(spec); });
+}
+
+/// threads and/or resume (app::run_options_spec), and progress.
 template <class S>
 void add_run_options(OptionTable<S>& t, bool threads, bool resume) {
-  if (threads)
-    t.add("threads", [](S& s) -> int& { return s.run.threads; }, "worker threads (0: all cores); results never depend on it");
-  if (resume)
-    t.add("resume", [](S& s) -> bool& { return s.run.resume; },
-          "continue an interrupted run from the checkpoint beside `out` (same options; needs out)");
+  add_spec_options<S, app::RunRequest>(t, app::run_options_spec(threads, resume),
+                                       [](S& s) -> app::RunRequest& { return s.run; });
   t.add_custom(
       "progress",
       [](S& s, py::handle h) {
@@ -257,6 +343,7 @@ void def_job(py::module_& m, std::shared_ptr<JobDef<S, R>> def, std::shared_ptr<
   S defaults{};
   for (const auto& e : table->entries()) params.append(py::make_tuple(e.name, e.get(defaults), e.help));
   m.attr("_options").attr("__setitem__")(def->function, py::make_tuple(py::cast(def->positional), params));
+  m.attr("_spec").attr("__setitem__")(def->function, py::make_tuple(def->command, table->spec_rows()));
 }
 
 }  // namespace saunter::python

@@ -12,70 +12,6 @@
 namespace saunter::python {
 namespace {
 
-std::vector<std::string> split_names(py::handle h, const std::string& name) {
-  if (detail::is_text(h)) return split_commas(detail::text_of(h));
-  return Convert<std::vector<std::string>>::from(h, name);
-}
-
-// A list of numbers, also written as "v1,v2,..." (as the CLI's --dir1).
-std::vector<double> numbers(py::handle h, const std::string& name) {
-  if (detail::is_text(h)) {
-    try {
-      return parse_double_list(detail::text_of(h), name);
-    } catch (...) {
-      rethrow_as_python({});
-    }
-  }
-  return Convert<std::vector<double>>::from(h, name);
-}
-
-/// The grid, follow and cell-mapping keywords both basin jobs take (BasinFlags of the CLI).
-template <class S>
-void add_grid_options(OptionTable<S>& t, std::function<app::BasinGridSpec&(S&)> grid,
-                      std::function<app::BasinMethodSettings&(S&)> method, std::function<std::string&(S&)> init) {
-  t.add("init", init, "base section state (the fixed coordinates, or the point the plane passes through): "
-                      "'default', 'a', 'b' or values", {"base"});
-  t.add_custom(
-      "axes", [grid](S& s, py::handle h) { grid(s).axes = split_names(h, "axes"); },
-      [grid](const S& s) -> py::object {
-        const auto& a = grid(const_cast<S&>(s)).axes;
-        return a.empty() ? py::object(py::none()) : Convert<std::vector<std::string>>::to(a);
-      },
-      "slice axes: 1-3 section coordinate names, 'theta1,dtheta1' or a list (None: the first two)");
-  for (int k = 0; k < 3; ++k) {
-    const std::string n = std::to_string(k + 1);
-    const auto ku = static_cast<std::size_t>(k);
-    t.add_custom(
-        "dir" + n,
-        [grid, ku, n](S& s, py::handle h) {
-          if (!h.is_none()) grid(s).dir[ku] = numbers(h, "dir" + n);
-        },
-        [](const S&) { return py::none(); }, "direction mode: axis " + n + " along this section-state direction");
-    t.add("range" + n, [grid, ku](S& s) -> std::optional<std::pair<double, double>>& { return grid(s).range[ku]; },
-          "axis " + n + " range (lo, hi) (coordinate values; offsets in direction mode)");
-    t.add("span" + n, [grid, ku](S& s) -> std::optional<double>& { return grid(s).span[ku]; },
-          "axis " + n + " range base - H .. base + H (offsets -H .. H in direction mode)");
-  }
-  t.add("cells", [grid](S& s) -> std::vector<long>& { return grid(s).cells; }, "cells per axis: N (all axes) or [N1, N2(, N3)]");
-  t.add("steps", [method](S& s) -> long& { return method(s).follow.max_steps; }, "steps walked per start at most",
-        {"max_steps"});
-  t.add("convergence_tol", [method](S& s) -> double& { return method(s).follow.convergence_tol; },
-        "converged: max-norm distance of the section state to a point of an attractor's orbit below this");
-  t.add("max_period", [method](S& s) -> int& { return method(s).follow.max_period; },
-        "longest gait period detected by recurrence");
-  t.add("lanes", [method](S& s) -> int& { return method(s).follow.lanes; },
-        "walkers stepped together on SIMD lanes, in direct maps and cell mappings (0: auto, 1: one at a time, the scalar reference)");
-  t.add("samples", [method](S& s) -> int& { return method(s).samples; }, "gcm: sample points per axis and cell");
-  t.add("outside_steps", [method](S& s) -> long& { return method(s).outside_steps; },
-        "cell mapping: steps an image outside the grid is followed");
-  t.add("depth", [method](S& s) -> int& { return method(s).depth; },
-        "cell mapping of a slice: cells along each left-out direction of its embedding box (odd; 0: project)");
-  t.add("depth_span", [method](S& s) -> std::optional<double>& { return method(s).depth_span; },
-        "half-width of that box along each left-out direction (None: 1/8 of the plausible range)");
-  t.add("method", [method](S& s) -> std::string& { return method(s).method; },
-        "direct | cell (simple cell mapping) | gcm (generalized cell mapping)");
-}
-
 // A per-cell quantity as an array shaped like the grid, the last axis first (numpy's order for
 // cells numbered first axis fastest): shape (n2, n1) for a slice, so that imshow(origin="lower",
 // extent=result.extent) puts axis 1 to the right and axis 2 upwards.
@@ -139,19 +75,7 @@ struct BasinCall {
 void init_basin(py::module_& m) {
   using S = BasinCall;
   auto t = std::make_shared<OptionTable<S>>();
-  add_model_options(*t, [](S& s) -> app::ModelSpec& { return s.o.model; });
-  add_grid_options<S>(*t, [](S& s) -> app::BasinGridSpec& { return s.o.grid; },
-                      [](S& s) -> app::BasinMethodSettings& { return s.o.method; },
-                      [](S& s) -> std::string& { return s.o.init; });
-  t->add("slope", [](S& s) -> std::optional<double>& { return s.o.slope; },
-         "slope [rad] (None: the init state's; required with values)");
-  t->add("polish", [](S& s) -> bool& { return s.o.polish; }, "move the base to the period-1 gait Newton finds from init");
-  add_controller_option<S>(*t, [](S& s) -> std::string& { return s.o.controller; });
-  add_out_option<S>(*t, [](S& s) -> std::string& { return s.o.out; }, "cell CSV (with the attractor CSV and the PNG beside it)");
-  t->add("attractors", [](S& s) -> std::string& { return s.o.attractors; }, "attractor CSV ('': <out stem>_attractors.csv)");
-  t->add("png", [](S& s) -> std::string& { return s.o.png; }, "image of the map ('': <out stem>.png)");
-  t->add("no_png", [](S& s) -> bool& { return s.o.no_png; }, "write no image");
-  t->add("pixel", [](S& s) -> int& { return s.o.pixel; }, "image pixels per cell (0: at least 400 pixels a side)");
+  add_spec_options<S, app::BasinOptions>(*t, app::basin_options_spec(), [](S& s) -> app::BasinOptions& { return s.o; });
   add_run_options(*t, true, true);
 
   auto def = std::make_shared<JobDef<S, app::BasinResult>>();
@@ -306,18 +230,8 @@ struct BasinSweepCall {
 void init_basin_sweep(py::module_& m) {
   using S = BasinSweepCall;
   auto t = std::make_shared<OptionTable<S>>();
-  add_model_options(*t, [](S& s) -> app::ModelSpec& { return s.o.model; });
-  add_grid_options<S>(*t, [](S& s) -> app::BasinGridSpec& { return s.o.grid; },
-                      [](S& s) -> app::BasinMethodSettings& { return s.o.method; },
-                      [](S& s) -> std::string& { return s.o.init; });
-  t->add("slope_min", [](S& s) -> double& { return s.o.slope_min; }, "smallest slope [rad] (required)");
-  t->add("slope_max", [](S& s) -> double& { return s.o.slope_max; }, "largest slope [rad] (required)");
-  t->add("slopes", [](S& s) -> long& { return s.o.slope_count; },
-         "number of evenly spaced slopes, both ends included (required)", {"slope_count"});
-  t->add("branch_tol", [](S& s) -> double& { return s.o.branch_tol; },
-         "attractors of neighbouring slopes closer than this are one branch");
-  add_controller_option<S>(*t, [](S& s) -> std::string& { return s.o.controller; });
-  add_out_option<S>(*t, [](S& s) -> std::string& { return s.o.out; }, "basin-size CSV");
+  add_spec_options<S, app::BasinSweepJobOptions>(*t, app::basin_sweep_options_spec(),
+                                                 [](S& s) -> app::BasinSweepJobOptions& { return s.o; });
   add_run_options(*t, true, true);
 
   auto def = std::make_shared<JobDef<S, app::BasinSweepResult>>();

@@ -24,16 +24,9 @@ struct SimulateCall {
 void init_simulate(py::module_& m) {
   using S = SimulateCall;
   auto t = std::make_shared<OptionTable<S>>();
-  add_model_options(*t, [](S& s) -> app::ModelSpec& { return s.o.model; });
-  t->add("slope", [](S& s) -> std::optional<double>& { return s.o.slope; }, "slope [rad] (None: that of the start state)");
-  t->add("init", [](S& s) -> std::string& { return s.o.init; },
-         "start: 'default', 'a' or 'b' (seed Table 3, with its slope), or a section state (values)");
-  t->add("steps", [](S& s) -> long& { return s.o.steps; }, "number of steps");
-  t->add("torque", [](S& s) -> std::optional<double>& { return s.o.torque; },
-         "constant hip torque U [N m] (same as controller='torque:U')");
-  add_controller_option<S>(*t, [](S& s) -> std::string& { return s.o.controller; });
-  add_out_option<S>(*t, [](S& s) -> std::string& { return s.o.out; }, "per-step CSV");
-  t->add_custom(
+  add_spec_options<S, app::SimulateOptions>(*t, app::simulate_options_spec(), [](S& s) -> app::SimulateOptions& { return s.o; });
+  // trajectory=True: a file beside out (the CLI always names it).
+  t->replace_custom(
       "trajectory",
       [](S& s, py::handle h) {
         if (h.is_none()) return;
@@ -42,9 +35,6 @@ void init_simulate(py::module_& m) {
       },
       [](const S&) { return py::bool_(false); },
       "record the trajectory sampled every dt: True, or the path of its CSV (True: <out stem>_trajectory.csv)");
-  t->add("dt", [](S& s) -> double& { return s.o.dt; }, "trajectory sampling interval [s]");
-  t->add("convergence_tol", [](S& s) -> double& { return s.o.convergence_tol; },
-         "converged to a period-1 gait from the first step after which every max_i |s_{k+1} - s_k|_i stays below this");
   add_run_options(*t, false, false);
 
   auto def = std::make_shared<JobDef<S, app::SimulateResult>>();
@@ -145,16 +135,8 @@ struct FixedPointCall {
 void init_fixed_point(py::module_& m) {
   using S = FixedPointCall;
   auto t = std::make_shared<OptionTable<S>>();
-  add_model_options(*t, [](S& s) -> app::ModelSpec& { return s.o.model; });
-  t->add("slope", [](S& s) -> double& { return s.o.slope; }, "slope [rad] (required)");
-  t->add("guess", [](S& s) -> std::string& { return s.o.guess; },
-         "initial guess (section state values) for Newton; without it, a seeded search");
-  t->add("period", [](S& s) -> int& { return s.o.period; }, "period k of the gait (fixed point of P^k)");
-  t->add("starts", [](S& s) -> int& { return s.o.starts; }, "random starts of the search");
-  t->add("seed", [](S& s) -> unsigned long long& { return s.o.seed; }, "seed of the search's start sampler");
-  t->add("tol", [](S& s) -> double& { return s.o.tolerance; }, "Newton tolerance on max|P^k(s) - s|", {"tolerance"});
-  add_controller_option<S>(*t, [](S& s) -> std::string& { return s.o.controller; });
-  add_out_option<S>(*t, [](S& s) -> std::string& { return s.o.out; }, "CSV, one row per orbit point");
+  add_spec_options<S, app::FixedPointOptions>(*t, app::fixed_point_options_spec(),
+                                              [](S& s) -> app::FixedPointOptions& { return s.o; });
   add_run_options(*t, false, false);
 
   auto def = std::make_shared<JobDef<S, app::FixedPointResult>>();
@@ -223,22 +205,8 @@ struct ContinueCall {
 void init_continue(py::module_& m) {
   using S = ContinueCall;
   auto t = std::make_shared<OptionTable<S>>();
-  add_model_options(*t, [](S& s) -> app::ModelSpec& { return s.o.model; });
-  t->add("slope_min", [](S& s) -> std::optional<double>& { return s.o.slope_min; },
-         "lower end of the slope interval [rad] (None: per model)");
-  t->add("slope_max", [](S& s) -> std::optional<double>& { return s.o.slope_max; }, "upper end [rad]");
-  t->add("slope", [](S& s) -> std::optional<double>& { return s.o.slope; },
-         "start slope [rad] (None: per model, clamped into the interval)");
-  t->add("guess", [](S& s) -> std::string& { return s.o.guess; },
-         "start guess (section state values); default: the most stable gait a seeded search finds");
-  t->add("period", [](S& s) -> int& { return s.o.period; }, "period of the start gait");
-  t->add("max_period", [](S& s) -> int& { return s.o.max_period; }, "switch branches at period doublings up to this period");
-  t->add("seed", [](S& s) -> unsigned long long& { return s.o.seed; }, "seed of the start search");
-  t->add("step", [](S& s) -> double& { return s.o.step; }, "initial arclength step", {"initial_step"});
-  add_controller_option<S>(*t, [](S& s) -> std::string& { return s.o.controller; });
-  add_out_option<S>(*t, [](S& s) -> std::string& { return s.o.out; }, "branches CSV");
-  t->add("special", [](S& s) -> std::string& { return s.o.special; }, "special points CSV");
-  t->add("one_direction", [](S& s) -> bool& { return s.o.one_direction; }, "follow increasing slope only from the start");
+  add_spec_options<S, app::ContinueOptions>(*t, app::continue_options_spec(),
+                                            [](S& s) -> app::ContinueOptions& { return s.o; });
   add_run_options(*t, false, false);
 
   auto def = std::make_shared<JobDef<S, app::ContinueResult>>();
@@ -375,40 +343,13 @@ void init_continue(py::module_& m) {
 struct BifurcationCall {
   app::BifurcationOptions o;
   RunOptions run;
-  bool no_lyapunov = false;
 };
 
 void init_bifurcation(py::module_& m) {
   using S = BifurcationCall;
   auto t = std::make_shared<OptionTable<S>>();
-  add_model_options(*t, [](S& s) -> app::ModelSpec& { return s.o.model; });
-  t->add("slope_min", [](S& s) -> double& { return s.o.diagram.slope_min; }, "smallest slope [rad] (required)");
-  t->add("slope_max", [](S& s) -> double& { return s.o.diagram.slope_max; }, "largest slope [rad] (required)");
-  t->add("slopes", [](S& s) -> long& { return s.o.diagram.slope_count; },
-         "number of evenly spaced slopes, both ends included (required)", {"slope_count"});
-  t->add("transient", [](S& s) -> long& { return s.o.diagram.transient; },
-         "steps dropped at least at each slope; the walk goes on until it settles on a cycle, up to transient_max");
-  t->add("transient_max", [](S& s) -> long& { return s.o.diagram.transient_max; },
-         "most steps dropped before the record (at most transient: a fixed transient)");
-  t->add("record", [](S& s) -> long& { return s.o.diagram.record; }, "steps recorded after the transient");
-  t->add("init", [](S& s) -> std::string& { return s.o.init; },
-         "start: 'default' (each slope's period-1 gait, continued from the model's default start), 'a', 'b' "
-         "or a section state (values)", {"start"});
-  t->add("mode", [](S& s) -> std::string& { return s.o.mode; },
-         "fixed (every slope from the start) | continue (from the previous slope)");
-  t->add("lanes", [](S& s) -> int& { return s.o.diagram.lanes; },
-         "fixed mode: slopes walked together on SIMD lanes (0: auto, 1: one at a time, the scalar reference)");
-  t->add("chunks", [](S& s) -> long& { return s.o.diagram.chunks; },
-         "continue mode: contiguous slope chunks walked in parallel, each from its first slope's start");
-  t->add("no_lyapunov", [](S& s) -> bool& { return s.no_lyapunov; }, "skip the Lyapunov exponent");
-  t->add("lyapunov_steps", [](S& s) -> long& { return s.o.diagram.lyapunov_steps; },
-         "orbits that did not settle: most steps with Jacobians for the exponent and its uncertainty");
-  t->add("cluster_tol", [](S& s) -> double& { return s.o.diagram.cluster_tol; },
-         "max-norm distance below which two section states count as one point, and within which of a stable "
-         "cycle an orbit has settled");
-  add_controller_option<S>(*t, [](S& s) -> std::string& { return s.o.controller; });
-  add_out_option<S>(*t, [](S& s) -> std::string& { return s.o.out; }, "orbit CSV");
-  t->add("summary", [](S& s) -> std::string& { return s.o.summary; }, "per-slope summary CSV");
+  add_spec_options<S, app::BifurcationOptions>(*t, app::bifurcation_options_spec(),
+                                               [](S& s) -> app::BifurcationOptions& { return s.o; });
   add_run_options(*t, true, true);
 
   auto def = std::make_shared<JobDef<S, app::BifurcationResult>>();
@@ -416,7 +357,6 @@ void init_bifurcation(py::module_& m) {
   def->command = "bifurcation";
   def->positional = {"model"};
   def->paths = [](S& s, const ScratchDir* scratch) {
-    s.o.diagram.lyapunov = !s.no_lyapunov;
     if (!scratch) return;
     s.o.out = scratch->file("orbit.csv");
     s.o.summary.clear();  // the summary table is there anyway
@@ -544,33 +484,7 @@ struct CompareCall {
 void init_compare(py::module_& m) {
   using S = CompareCall;
   auto t = std::make_shared<OptionTable<S>>();
-  add_model_options(*t, [](S& s) -> app::ModelSpec& { return s.o.model; });
-  t->add_custom(
-      "controller",
-      [](S& s, py::handle h) {
-        if (h.is_none()) return;
-        std::vector<std::string> specs;
-        if (py::isinstance<py::str>(h) || !py::isinstance<py::sequence>(h)) specs.push_back(controller_spec(h, "controller"));
-        else
-          for (auto e : py::reinterpret_borrow<py::sequence>(h)) specs.push_back(controller_spec(e, "controller"));
-        s.o.comparison.controllers = specs;
-      },
-      [](const S& s) { return Convert<std::vector<std::string>>::to(s.o.comparison.controllers); },
-      "controllers to compare: one spec or a list of them (specs, saunter.Policy objects)", {"controllers"});
-  t->add("slope_min", [](S& s) -> double& { return s.o.comparison.slope_min; }, "lowest slope [rad]");
-  t->add("slope_max", [](S& s) -> double& { return s.o.comparison.slope_max; }, "highest slope [rad]");
-  t->add("slopes", [](S& s) -> int& { return s.o.comparison.slopes; }, "number of slopes on the grid");
-  t->add("basin_cells", [](S& s) -> int& { return s.o.comparison.basin_cells; },
-         "cells per axis of the standard basin slice (0: skip)");
-  t->add("basin_steps", [](S& s) -> long& { return s.o.comparison.basin_steps; }, "steps per basin cell");
-  t->add("walk_steps", [](S& s) -> long& { return s.o.comparison.walk_steps; },
-         "steps from Table 3 states a and b and from the perturbed starts");
-  t->add("effort_starts", [](S& s) -> int& { return s.o.comparison.effort_starts; },
-         "perturbed starts per slope whose walks measure the effort");
-  t->add("perturbation", [](S& s) -> double& { return s.o.comparison.perturbation; },
-         "relative perturbation of those starts per coordinate");
-  t->add("seed", [](S& s) -> std::uint64_t& { return s.o.comparison.seed; }, "seed of the fixed-point searches");
-  add_out_option<S>(*t, [](S& s) -> std::string& { return s.o.out; }, "CSV, one row per controller and slope");
+  add_spec_options<S, app::CompareOptions>(*t, app::compare_options_spec(), [](S& s) -> app::CompareOptions& { return s.o; });
   add_run_options(*t, true, true);
 
   auto def = std::make_shared<JobDef<S, app::CompareResult>>();

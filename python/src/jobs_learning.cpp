@@ -81,38 +81,12 @@ py::object curve_table(const std::vector<learn::LogRow>& rows) {
 struct EvaluateCall {
   app::EvaluateOptions o;
   RunOptions run;
-  bool no_table3 = false;
 };
 
 void init_evaluate(py::module_& m) {
   using S = EvaluateCall;
   auto t = std::make_shared<OptionTable<S>>();
-  add_model_options(*t, [](S& s) -> app::ModelSpec& { return s.o.model; });
-  t->add_custom(
-      "policy",
-      [](S& s, py::handle h) {
-        if (h.is_none()) return;
-        if (py::hasattr(h, "_policy_network") && py::hasattr(h, "path") && !h.attr("path").is_none())
-          s.o.policy = py::str(h.attr("path")).cast<std::string>();
-        else s.o.policy = Convert<std::string>::from(h, "policy");
-      },
-      [](const S&) { return py::none(); }, "policy JSON file (docs/policy-format.md) or a saunter.Policy; its model is used");
-  add_controller_option<S>(*t, [](S& s) -> std::string& { return s.o.controller; });
-  t->add("slope_min", [](S& s) -> double& { return s.o.set.slope_min; }, "lowest slope of the grid [rad]");
-  t->add("slope_max", [](S& s) -> double& { return s.o.set.slope_max; }, "highest slope of the grid [rad]");
-  t->add("slopes", [](S& s) -> int& { return s.o.set.slopes; }, "slopes on the grid");
-  t->add("per_slope", [](S& s) -> int& { return s.o.set.per_slope; }, "perturbed starts per slope");
-  t->add("perturbation", [](S& s) -> double& { return s.o.set.perturbation; },
-         "largest relative perturbation of each coordinate");
-  t->add("seed", [](S& s) -> std::uint64_t& { return s.o.set.seed; }, "seed of the perturbed starts");
-  t->add("steps", [](S& s) -> long& { return s.o.set.steps; }, "steps walked per case");
-  t->add("convergence_tol", [](S& s) -> double& { return s.o.set.convergence_tol; },
-         "converged: max over the last `window` steps of max_i |s_{k+1} - s_k|_i below this");
-  t->add("window", [](S& s) -> int& { return s.o.set.window; }, "last steps over which the change must stay below the tolerance");
-  t->add("no_table3", [](S& s) -> bool& { return s.no_table3; }, "leave out the Table 3 states a and b");
-  t->add("lanes", [](S& s) -> int& { return s.o.lanes; },
-         "cases walked together on SIMD lanes (0: auto, 1: one at a time, the scalar reference)");
-  add_out_option<S>(*t, [](S& s) -> std::string& { return s.o.out; }, "CSV, one row per case");
+  add_spec_options<S, app::EvaluateOptions>(*t, app::evaluate_options_spec(), [](S& s) -> app::EvaluateOptions& { return s.o; });
   add_run_options(*t, true, false);
 
   auto def = std::make_shared<JobDef<S, app::EvaluateResult>>();
@@ -120,7 +94,6 @@ void init_evaluate(py::module_& m) {
   def->command = "evaluate";
   def->positional = {"policy"};
   def->paths = [](S& s, const ScratchDir* scratch) {
-    s.o.set.include_table3 = !s.no_table3;
     if (scratch) s.o.out = scratch->file("evaluation.csv");
   };
   def->run = [](const S& s, const app::RunContext& ctx) { return app::run_evaluate(s.o, ctx); };
@@ -207,76 +180,6 @@ void init_evaluate(py::module_& m) {
 
 // ---- train and learning-study -----------------------------------------------------------------
 
-/// The training flags `train` and `learning_study` share (cli/training_flags.cpp).
-template <class S>
-void add_training_options(OptionTable<S>& t, std::function<app::TrainingSpec&(S&)> spec) {
-  t.add("model", [spec](S& s) -> std::string& { return spec(s).model; }, "walker model (an actuated one)");
-  t.add("algo", [spec](S& s) -> std::string& { return spec(s).algo; }, "ddpg or apex (Ape-X DPG)");
-  t.add("actors", [spec](S& s) -> std::string& { return spec(s).actors; },
-        "noise allocation: apex-2, apex-4 (apex default), apex-6, ddpg, or e.g. 'gaussian:2,ou:1,parameter:1'");
-  t.add("per", [spec](S& s) -> std::string& { return spec(s).per; }, "prioritized replay: on | off");
-  t.add("budget", [spec](S& s) -> std::string& { return spec(s).budget; }, "wall time (10m, 90s, 1.5h) or updates (20000-updates)");
-  t.add("lockstep", [spec](S& s) -> bool& { return spec(s).lockstep; },
-        "apex: units and learner in one thread, bit-identical for a seed");
-  t.add("stop_at", [spec](S& s) -> double& { return spec(s).stop_at; },
-        "stop once the evaluation success rate reaches this (0: the whole budget)");
-  t.add("threads", [spec](S& s) -> int& { return spec(s).eval_threads; }, "threads of each evaluation (0: all cores)",
-        {"eval_threads"});
-  t.add("eval_lanes", [spec](S& s) -> int& { return spec(s).eval_lanes; },
-        "evaluation cases walked together on SIMD lanes (0: auto, 1: one at a time, the scalar reference)");
-  t.add("eval_every", [spec](S& s) -> long& { return spec(s).trainer.eval_every; }, "updates between evaluations");
-  t.add("checkpoint_every", [spec](S& s) -> long& { return spec(s).trainer.checkpoint_every; },
-        "updates between checkpoints (0: at the end only)");
-  t.add("batch", [spec](S& s) -> int& { return spec(s).trainer.batch_size; }, "minibatch size", {"batch_size"});
-  t.add("gamma", [spec](S& s) -> double& { return spec(s).trainer.gamma; }, "discount");
-  t.add("n_step", [spec](S& s) -> int& { return spec(s).trainer.n_step; }, "n-step returns");
-  t.add("warmup", [spec](S& s) -> long& { return spec(s).trainer.warmup; }, "transitions before the first update");
-  t.add("replay_capacity", [spec](S& s) -> std::size_t& { return spec(s).trainer.replay.capacity; }, "replay capacity (FIFO)");
-  t.add("alpha", [spec](S& s) -> double& { return spec(s).trainer.replay.alpha; }, "priority exponent");
-  t.add("beta0", [spec](S& s) -> double& { return spec(s).trainer.beta0; }, "initial importance exponent (annealed to 1)");
-  t.add("beta_updates", [spec](S& s) -> long& { return spec(s).trainer.beta_anneal_updates; },
-        "updates over which beta reaches 1", {"beta_anneal_updates"});
-  t.add("ratio", [spec](S& s) -> std::optional<double>& { return spec(s).ratio; },
-        "learner updates per inserted transition (None: 1 ddpg, 0.25 apex)");
-  t.add("unit_batch", [spec](S& s) -> std::optional<int>& { return spec(s).unit_batch; },
-        "apex: steps a unit takes before sending (None: 16)");
-  t.add("sync_every", [spec](S& s) -> std::optional<int>& { return spec(s).sync_every; },
-        "apex: unit steps between parameter refreshes (None: 64)");
-  t.add("unit_lanes", [spec](S& s) -> std::optional<int>& { return spec(s).unit_lanes; },
-        "apex, lock-step and MPI runs: SIMD lanes the units walk on together (None: auto; 1: each alone)");
-  t.add("actor_lr", [spec](S& s) -> double& { return spec(s).trainer.ddpg.actor_adam.learning_rate; }, "actor learning rate");
-  t.add("critic_lr", [spec](S& s) -> double& { return spec(s).trainer.ddpg.critic_adam.learning_rate; },
-        "critic learning rate");
-  t.add("tau", [spec](S& s) -> double& { return spec(s).trainer.ddpg.tau; }, "soft target update rate");
-  t.add("hard_update", [spec](S& s) -> int& { return spec(s).trainer.ddpg.hard_update_every; },
-        "copy targets every K updates instead (0: soft)", {"hard_update_every"});
-  t.add("hidden", [spec](S& s) -> std::vector<int>& { return spec(s).trainer.ddpg.actor_hidden; },
-        "hidden layer sizes of both networks", {"actor_hidden"});
-  t.add("noise_sigma", [spec](S& s) -> double& { return spec(s).trainer.units.front().sigma; },
-        "Gaussian std / OU diffusion (normalised action units)");
-  t.add("param_target", [spec](S& s) -> double& { return spec(s).trainer.units.front().param_target; },
-        "parameter noise: target action distance");
-  t.add("u_max", [spec](S& s) -> double& { return spec(s).env.u_max; }, "torque bound [N m]");
-  t.add("train_slope_min", [spec](S& s) -> double& { return spec(s).env.slope_min; }, "training slopes, lower end [rad]");
-  t.add("train_slope_max", [spec](S& s) -> double& { return spec(s).env.slope_max; }, "training slopes, upper end [rad]");
-  t.add("episode_steps", [spec](S& s) -> int& { return spec(s).env.max_steps; }, "episode bound");
-  t.add("perturbation", [spec](S& s) -> double& { return spec(s).env.perturbation; },
-        "relative start perturbation per coordinate");
-  t.add("alive_bonus", [spec](S& s) -> double& { return spec(s).env.reward.alive_bonus; }, "reward per walked step");
-  t.add("convergence_weight", [spec](S& s) -> double& { return spec(s).env.reward.convergence_weight; },
-        "weight of the step-to-step change");
-  t.add("torque_weight", [spec](S& s) -> double& { return spec(s).env.reward.torque_weight; }, "weight of (u/u_max)^2");
-  t.add("fall_penalty", [spec](S& s) -> double& { return spec(s).env.reward.fall_penalty; }, "penalty of a fall");
-  t.add("eval_slopes", [spec](S& s) -> int& { return spec(s).eval.slopes; }, "evaluation slopes over the training range");
-  t.add("eval_per_slope", [spec](S& s) -> int& { return spec(s).eval.per_slope; }, "evaluation starts per slope");
-  t.add("eval_seed", [spec](S& s) -> std::uint64_t& { return spec(s).eval.seed; },
-        "seed of the evaluation starts (fixed; not the run seed)");
-  t.add("validation_seed", [spec](S& s) -> std::uint64_t& { return spec(s).validation_seed; },
-        "seed of the validation starts, on which the best policy is selected");
-  t.add("eval_perturbation", [spec](S& s) -> double& { return spec(s).eval.perturbation; },
-        "relative perturbation of the evaluation starts");
-}
-
 struct TrainCall {
   app::TrainOptions o;
   RunOptions run;
@@ -292,12 +195,7 @@ struct TrainCall {
 void init_train(py::module_& m) {
   using S = TrainCall;
   auto t = std::make_shared<OptionTable<S>>();
-  add_training_options<S>(*t, [](S& s) -> app::TrainingSpec& { return s.o.training; });
-  t->add("seed", [](S& s) -> std::uint64_t& { return s.o.training.seed; }, "run seed (every random stream derives from it)");
-  add_out_option<S>(*t, [](S& s) -> std::string& { return s.o.out; }, "best policy (saunter-policy JSON)");
-  t->add("log", [](S& s) -> std::string& { return s.o.log; }, "learning curve CSV");
-  t->add("checkpoint", [](S& s) -> std::string& { return s.o.checkpoint; }, "checkpoint file ('': <out>.ckpt)");
-  t->add("force", [](S& s) -> bool& { return s.o.force; }, "replace an existing policy, curve and checkpoint");
+  add_spec_options<S, app::TrainOptions>(*t, app::train_options_spec(), [](S& s) -> app::TrainOptions& { return s.o; });
   t->add_custom(
       "on_row",
       [](S& s, py::handle h) {
@@ -379,15 +277,8 @@ struct LearningStudyCall {
 void init_learning_study(py::module_& m) {
   using S = LearningStudyCall;
   auto t = std::make_shared<OptionTable<S>>();
-  add_training_options<S>(*t, [](S& s) -> app::TrainingSpec& { return s.o.training; });
-  t->add("presets", [](S& s) -> std::vector<std::string>& { return s.o.presets; },
-         "noise allocations: ddpg, apex-2, apex-4, apex-6 or custom lists");
-  t->add("seeds", [](S& s) -> int& { return s.o.seeds; }, "seeds per preset");
-  t->add("first_seed", [](S& s) -> std::uint64_t& { return s.o.first_seed; }, "seeds are first_seed, first_seed + 1, ...");
-  t->add("threshold", [](S& s) -> double& { return s.o.threshold; }, "success rate that counts as learned");
-  t->add("full_budget", [](S& s) -> bool& { return s.o.full_budget; }, "keep training after the threshold");
-  add_out_option<S>(*t, [](S& s) -> std::string& { return s.o.out; },
-                    "output directory (summary.csv, curves.csv, runs/; finished runs there are kept and resumed)");
+  add_spec_options<S, app::LearningStudyOptions>(*t, app::learning_study_options_spec(),
+                                                 [](S& s) -> app::LearningStudyOptions& { return s.o; });
   add_run_options(*t, false, false);
 
   auto def = std::make_shared<JobDef<S, app::LearningStudyResult>>();

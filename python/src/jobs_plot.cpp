@@ -18,12 +18,7 @@ struct PlotCall {
 void init_plot_job(py::module_& m) {
   using S = PlotCall;
   auto t = std::make_shared<OptionTable<S>>();
-  t->add("input", [](S& s) -> std::string& { return s.o.input; },
-         "a CSV written by saunter (or a job's out=), with <name>.meta.json beside it (required)");
-  t->add("out", [](S& s) -> std::string& { return s.o.out; }, "figure ('': <input stem>.png beside the CSV)");
-  t->add("format", [](S& s) -> std::string& { return s.o.format; }, "png, svg or pdf ('': the extension of out, else png)");
-  t->add("size", [](S& s) -> std::string& { return s.o.size; },
-         "'W,H': pixels (png, svg) or inches (pdf) ('': by the number of panels)");
+  add_spec_options<S, app::PlotOptions>(*t, app::plot_options_spec(), [](S& s) -> app::PlotOptions& { return s.o; });
   add_run_options(*t, false, false);
 
   auto def = std::make_shared<JobDef<S, app::PlotResult>>();

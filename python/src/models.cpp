@@ -5,6 +5,7 @@
 #include "common.hpp"
 #include "objects.hpp"
 #include "saunter/app/model_spec.hpp"
+#include "saunter/app/models_job.hpp"
 #include "saunter/app/start_state.hpp"
 #include "saunter/io/model_file.hpp"
 
@@ -19,21 +20,9 @@ PyModel make_py_model(const std::string& name, const std::string& params) {
 
 void init_models(py::module_& m) {
   m.def(
-      "models",
-      [] {
-        py::list out;
-        for (const auto& info : model_catalog()) {
-          py::dict params;
-          for (const auto& p : info.parameters)
-            params[py::str(p.name)] = py::dict(py::arg("default") = p.default_value, py::arg("unit") = p.unit,
-                                               py::arg("meaning") = p.meaning);
-          out.append(py::dict(py::arg("name") = info.name, py::arg("description") = info.description,
-                              py::arg("section") = info.section, py::arg("parameters") = params));
-        }
-        return out;
-      },
-      "The built-in models (what `saunter models --json` prints): name, description, section state and "
-      "parameters with their defaults, units and meaning.");
+      "models", [] { return to_python(app::run_models({}, app::RunContext{}).json()); },
+      "The built-in models, what `saunter models --json` prints: a list of {name, description, section, "
+      "parameters}, each parameter {name, default, unit, meaning}.");
 
   py::class_<PyModel>(m, "Model",
                       "A walker model: a built-in one by name (arc-foot, compass-gait, simplest, rimless), "

@@ -10,6 +10,7 @@
 #include <limits>
 #include <optional>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -196,6 +197,14 @@ class OptionTable {
     for (const auto& f : fields) names_[f] = name;
     return *this;
   }
+  /// A keyword with its own conversion; `nullable`: None is a value (else None keeps the default).
+  OptionTable& add_access(const std::string& name, std::function<void(S&, py::handle)> set,
+                          std::function<py::object(const S&)> get, const std::string& help,
+                          const std::vector<std::string>& fields, bool nullable) {
+    entries_.push_back({name, help, std::move(set), std::move(get), nullable});
+    for (const auto& f : fields) names_[f] = name;
+    return *this;
+  }
   /// A keyword with its own setter and shown default.
   OptionTable& add_custom(const std::string& name, std::function<void(S&, py::handle)> set,
                           std::function<py::object(const S&)> get, const std::string& help,
@@ -203,6 +212,17 @@ class OptionTable {
     entries_.push_back({name, help, std::move(set), std::move(get), true});
     for (const auto& f : fields) names_[f] = name;
     return *this;
+  }
+  /// Replaces the conversion, shown default and help of keyword `name` (an exception of one front
+  /// end to the job's description); keeps its place in the table.
+  OptionTable& replace_custom(const std::string& name, std::function<void(S&, py::handle)> set,
+                              std::function<py::object(const S&)> get, const std::string& help) {
+    for (auto& e : entries_)
+      if (e.name == name) {
+        e = Entry{name, help, std::move(set), std::move(get), true};
+        return *this;
+      }
+    throw std::logic_error("replace_custom: no keyword " + name);
   }
   /// A field OptionError reports under a keyword of another table entry (or of the run).
   OptionTable& rename(const std::string& field, const std::string& name) {
@@ -227,6 +247,15 @@ class OptionTable {
   }
 
   const NameMap& names() const { return names_; }
+  /// The descriptions the table was made from (app::OptionSpec rows, for saunter._spec and the test
+  /// that the CLI and Python agree with them).
+  void add_spec_rows(std::function<py::list()> rows) { spec_rows_.push_back(std::move(rows)); }
+  py::list spec_rows() const {
+    py::list l;
+    for (const auto& r : spec_rows_)
+      for (auto e : r()) l.append(e);
+    return l;
+  }
   const std::vector<Entry>& entries() const { return entries_; }
 
   /// "name=default  help" per keyword, after `intro`.
@@ -242,16 +271,18 @@ class OptionTable {
   }
 
  private:
-  const Entry* find(const std::string& key) const {
-    for (const auto& e : entries_)
-      if (e.name == key) return &e;
-    return nullptr;
-  }
+ public:
   template <class T>
   struct is_optional : std::false_type {};
   template <class T>
   struct is_optional<std::optional<T>> : std::true_type {};
 
+ private:
+  const Entry* find(const std::string& key) const {
+    for (const auto& e : entries_)
+      if (e.name == key) return &e;
+    return nullptr;
+  }
   [[noreturn]] void unknown(const std::string& key, const std::set<std::string>& also) const {
     std::vector<std::string> all(also.begin(), also.end());
     for (const auto& e : entries_) all.push_back(e.name);
@@ -266,6 +297,7 @@ class OptionTable {
 
   std::vector<Entry> entries_;
   NameMap names_;
+  std::vector<std::function<py::list()>> spec_rows_;
 };
 
 }  // namespace saunter::python

@@ -2,6 +2,7 @@
 #include <sstream>
 
 #include "jobs.hpp"
+#include "saunter/util/parse_number.hpp"
 
 namespace saunter::python {
 
@@ -18,6 +19,22 @@ std::string controller_spec(py::handle h, const std::string& name) {
                        "jobs run controller specs; a Python function drives saunter.StepMap (step, walk, newton, "
                        "search), or write it as a policy file");
   raise_option_error(name, detail::describe(h), "must be a controller spec (docs/control.md) or a saunter.Policy");
+}
+
+std::vector<std::string> name_list(py::handle h, const std::string& name) {
+  if (detail::is_text(h)) return split_commas(detail::text_of(h));
+  return Convert<std::vector<std::string>>::from(h, name);
+}
+
+std::vector<double> number_list(py::handle h, const std::string& name) {
+  if (detail::is_text(h)) {
+    try {
+      return parse_double_list(detail::text_of(h), name);
+    } catch (...) {
+      rethrow_as_python({});
+    }
+  }
+  return Convert<std::vector<double>>::from(h, name);
 }
 
 namespace {
@@ -48,6 +65,7 @@ std::string report_text(const HeldResult& h) {
 
 void init_results(py::module_& m) {
   m.attr("_options") = py::dict();
+  m.attr("_spec") = py::dict();  // job -> (CLI command, rows of its option description)
   py::class_<HeldResult, std::shared_ptr<HeldResult>>(
       m, "JobResult",
       "The result of a job: the numbers as NumPy arrays and Python objects (see each result's attributes), "

@@ -26,7 +26,13 @@ struct BasinOptions {
   std::string png;                    ///< image (default: <out stem>.png)
   bool no_png = false;                ///< write no image
   int pixel = 0;                      ///< image pixels per cell, in [0, 64] (0: at least 400 pixels a side)
+
+  /// Every option's range that needs no model (OptionError naming the field); runs nothing.
+  void validate() const;
 };
+
+/// The options of `basin`, for every front end.
+const OptionSpec<BasinOptions>& basin_options_spec();
 
 class BasinResult final : public JobResult {
  public:

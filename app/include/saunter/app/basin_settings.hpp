@@ -11,6 +11,7 @@
 #include "saunter/analysis/basin_map.hpp"
 #include "saunter/analysis/basin_sweep.hpp"
 #include "saunter/analysis/cell_mapping.hpp"
+#include "saunter/app/option_spec.hpp"
 
 namespace saunter::app {
 
@@ -40,5 +41,11 @@ struct BasinMethodSettings {
   /// `method` parsed (OptionError on "method").
   analysis::BasinMethod method_kind() const;
 };
+
+/// --axes, --dir1..3, --range1..3, --span1..3, --cells: the grid options of both basin jobs.
+const OptionSpec<BasinGridSpec>& basin_grid_options_spec();
+/// --method, --steps, --convergence-tol, --max-period, --lanes, --samples, --outside-steps,
+/// --depth, --depth-span: how both basin jobs follow each start.
+const OptionSpec<BasinMethodSettings>& basin_method_options_spec();
 
 }  // namespace saunter::app

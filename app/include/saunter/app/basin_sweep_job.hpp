@@ -23,7 +23,13 @@ struct BasinSweepJobOptions {
   double branch_tol = 0.05;      ///< attractors of neighbouring slopes closer than this are one branch
   std::string controller = "passive";
   std::string out = "basin_sweep.csv";
+
+  /// Every option's range that needs no model (OptionError naming the field); runs nothing.
+  void validate() const;
 };
+
+/// The options of `basin-sweep`, for every front end.
+const OptionSpec<BasinSweepJobOptions>& basin_sweep_options_spec();
 
 class BasinSweepResult final : public JobResult {
  public:

@@ -7,6 +7,7 @@
 #include "saunter/analysis/orbit_diagram.hpp"
 #include "saunter/app/job_result.hpp"
 #include "saunter/app/model_spec.hpp"
+#include "saunter/app/option_spec.hpp"
 #include "saunter/app/run_context.hpp"
 #include "saunter/app/start_state.hpp"
 
@@ -24,7 +25,13 @@ struct BifurcationOptions {
   std::string controller = "passive";
   std::string out = "orbit.csv";      ///< orbit CSV, one row per recorded step
   std::string summary;                ///< per-slope summary CSV ("": none)
+
+  /// Every option's range that needs no model (OptionError naming the field); runs nothing.
+  void validate() const;
 };
+
+/// The options of `bifurcation`, for every front end.
+const OptionSpec<BifurcationOptions>& bifurcation_options_spec();
 
 class BifurcationResult final : public JobResult {
  public:

@@ -8,6 +8,7 @@
 #include "saunter/analysis/controller_comparison.hpp"
 #include "saunter/app/job_result.hpp"
 #include "saunter/app/model_spec.hpp"
+#include "saunter/app/option_spec.hpp"
 #include "saunter/app/run_context.hpp"
 
 namespace saunter::app {
@@ -17,7 +18,13 @@ struct CompareOptions {
   /// Controllers, slope grid, basin and walk settings, seed (its `threads` come from the context).
   analysis::ComparisonOptions comparison;
   std::string out = "compare.csv";  ///< one row per controller and slope
+
+  /// Every option's range (OptionError naming the field); runs nothing.
+  void validate() const;
 };
+
+/// The options of `compare`, for every front end.
+const OptionSpec<CompareOptions>& compare_options_spec();
 
 class CompareResult final : public JobResult {
  public:

@@ -7,6 +7,7 @@
 #include "saunter/analysis/continuation.hpp"
 #include "saunter/app/job_result.hpp"
 #include "saunter/app/model_spec.hpp"
+#include "saunter/app/option_spec.hpp"
 #include "saunter/app/run_context.hpp"
 
 namespace saunter::app {
@@ -24,7 +25,13 @@ struct ContinueOptions {
   std::string controller = "passive";
   std::string out = "branches.csv";            ///< branch points CSV
   std::string special = "special_points.csv";  ///< special points CSV
+
+  /// Every option's range (OptionError naming the field); runs nothing.
+  void validate() const;
 };
+
+/// The options of `continue`, for every front end.
+const OptionSpec<ContinueOptions>& continue_options_spec();
 
 /// Default interval and start slope of a model [rad].
 struct SlopeRange {

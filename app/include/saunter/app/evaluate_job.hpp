@@ -6,6 +6,7 @@
 #include "saunter/analysis/policy_evaluation.hpp"
 #include "saunter/app/job_result.hpp"
 #include "saunter/app/model_spec.hpp"
+#include "saunter/app/option_spec.hpp"
 #include "saunter/app/run_context.hpp"
 
 namespace saunter::app {
@@ -25,7 +26,13 @@ struct EvaluateOptions {
   /// where the model, controller and integrator allow (analysis::evaluate).
   int lanes = 0;
   std::string out = "evaluation.csv";  ///< one row per case
+
+  /// Every option's range and how they combine (OptionError naming the field); runs nothing.
+  void validate() const;
 };
+
+/// The options of `evaluate`, for every front end.
+const OptionSpec<EvaluateOptions>& evaluate_options_spec();
 
 class EvaluateResult final : public JobResult {
  public:

@@ -7,6 +7,7 @@
 #include "saunter/analysis/fixed_point.hpp"
 #include "saunter/app/job_result.hpp"
 #include "saunter/app/model_spec.hpp"
+#include "saunter/app/option_spec.hpp"
 #include "saunter/app/run_context.hpp"
 
 namespace saunter::app {
@@ -21,7 +22,13 @@ struct FixedPointOptions {
   double tolerance = 1e-11;           ///< Newton tolerance on max|P^k(s) - s|
   std::string controller = "passive";
   std::string out = "fixed_points.csv";  ///< one row per orbit point
+
+  /// Every option's range (OptionError naming the field); runs nothing.
+  void validate() const;
 };
+
+/// The options of `fixed-point`, for every front end.
+const OptionSpec<FixedPointOptions>& fixed_point_options_spec();
 
 class FixedPointResult final : public JobResult {
  public:

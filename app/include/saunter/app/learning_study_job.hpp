@@ -24,7 +24,13 @@ struct LearningStudyOptions {
   double threshold = 0.95;       ///< success rate that counts as learned, in (0, 1]
   bool full_budget = false;      ///< keep training after the threshold
   std::string out = "learning-study";  ///< output directory
+
+  /// Every option's range (OptionError naming the field); runs nothing.
+  void validate() const;
 };
+
+/// The options of `learning-study`, for every front end.
+const OptionSpec<LearningStudyOptions>& learning_study_options_spec();
 
 /// One finished run of the study.
 struct StudyRun {

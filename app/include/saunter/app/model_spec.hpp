@@ -4,6 +4,7 @@
 #include <optional>
 #include <string>
 
+#include "saunter/app/option_spec.hpp"
 #include "saunter/model/walker_model.hpp"
 #include "saunter/sim/integrator_options.hpp"
 
@@ -21,5 +22,8 @@ struct ModelSpec {
   /// The integrator settings, validated (OptionError on "rtol", "integrator", "t_max").
   IntegratorOptions integrator_options() const;
 };
+
+/// --model, --params, --rtol, --integrator, --t-max: the part of every walking job's options.
+const OptionSpec<ModelSpec>& model_options_spec();
 
 }  // namespace saunter::app

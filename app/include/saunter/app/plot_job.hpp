@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "saunter/app/job_result.hpp"
+#include "saunter/app/option_spec.hpp"
 #include "saunter/app/run_context.hpp"
 
 namespace saunter::app {
@@ -18,6 +19,9 @@ struct PlotOptions {
   std::string format;   ///< png | svg | pdf; default: out's extension, else png
   std::string size;     ///< "W,H": pixels for png and svg, inches for pdf; "": by the number of panels
 };
+
+/// The options of `plot`, for every front end.
+const OptionSpec<PlotOptions>& plot_options_spec();
 
 class PlotResult final : public JobResult {
  public:

@@ -8,6 +8,7 @@
 #include "saunter/analysis/walk_summary.hpp"
 #include "saunter/app/job_result.hpp"
 #include "saunter/app/model_spec.hpp"
+#include "saunter/app/option_spec.hpp"
 #include "saunter/app/run_context.hpp"
 #include "saunter/app/start_state.hpp"
 #include "saunter/control/controller.hpp"
@@ -25,7 +26,13 @@ struct SimulateOptions {
   std::string trajectory;             ///< trajectory CSV sampled every dt ("": none)
   double dt = 0.01;                   ///< trajectory sampling interval [s]
   double convergence_tol = 1e-8;      ///< period-1 convergence: max-norm of s_{k+1} - s_k
+
+  /// Every option's range and how they combine (OptionError naming the field); runs nothing.
+  void validate() const;
 };
+
+/// The options of `simulate`, for every front end.
+const OptionSpec<SimulateOptions>& simulate_options_spec();
 
 /// Samples of the full state over a walk (the trajectory CSV's rows).
 struct Trajectory {

@@ -15,6 +15,7 @@
 
 #include "saunter/app/job_result.hpp"
 #include "saunter/app/learning_study_job.hpp"
+#include "saunter/app/option_spec.hpp"
 #include "saunter/app/run_context.hpp"
 
 namespace saunter::app {
@@ -60,6 +61,10 @@ struct StudyOptions {
   static LearningStudyOptions default_learning();
   void validate() const;
 };
+
+/// The options of `study` a front end takes: --quick (the small study; first, so that the options
+/// after it apply to it) and --out; the rest are the defaults of the study the report describes.
+const OptionSpec<StudyOptions>& study_options_spec();
 
 struct StudyStage {
   std::string name;                 ///< folder under out

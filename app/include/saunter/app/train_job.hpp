@@ -23,7 +23,13 @@ struct TrainOptions {
   bool force = false;
   /// Called after each evaluation with the new learning-curve row (e.g. to print it).
   std::function<void(const learn::LogRow&)> on_row;
+
+  /// Every option's range (OptionError naming the field); runs nothing.
+  void validate() const;
 };
+
+/// The options of `train`, for every front end.
+const OptionSpec<TrainOptions>& train_options_spec();
 
 class TrainResult final : public JobResult {
  public:

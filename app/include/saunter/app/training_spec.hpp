@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "saunter/analysis/policy_evaluation.hpp"
+#include "saunter/app/option_spec.hpp"
 #include "saunter/learn/trainer.hpp"
 #include "saunter/learn/walking_env.hpp"
 
@@ -47,6 +48,10 @@ struct TrainingSpec {
   /// a resolved spec.
   nlohmann::json describe() const;
 };
+
+/// The training options `train` and `learning-study` share (the second sets algo, actors, seed and
+/// stop_at per run), for every front end.
+const OptionSpec<TrainingSpec>& training_options_spec();
 
 /// "10m", "90s", "1.5h", "20000-updates" (or "20000updates") into the trainer's budget fields;
 /// OptionError on "budget".
