@@ -51,7 +51,8 @@ else()
   add_executable(saunter_tests ${saunter_test_sources})
 endif()
 target_link_libraries(saunter_tests PRIVATE saunter::app saunter::analysis saunter::learn saunter::core GTest::gtest_main saunter_warnings)
-target_include_directories(saunter_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# lib/src: the tests of private helpers (sim/detail/dop853.hpp) include them from where they live.
+target_include_directories(saunter_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/lib/src)
 target_compile_definitions(saunter_tests PRIVATE
   SAUNTER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SAUNTER_EXE="$<TARGET_FILE:saunter>")

@@ -62,6 +62,11 @@ if(MODE STREQUAL "install")
   if(problems)
     message(FATAL_ERROR "installed headers:${problems}")
   endif()
+  # The private helpers of the fast path (lib/src/sim/detail) are not installed: no public header needs them.
+  file(GLOB private_installed ${prefix}/include/saunter/sim/detail/*)
+  if(private_installed)
+    message(FATAL_ERROR "installed: ${private_installed} (private headers of lib/src/sim/detail)")
+  endif()
   list(LENGTH headers count)
   message(STATUS "installed into ${prefix}; ${count} headers, none includes a private dependency")
 

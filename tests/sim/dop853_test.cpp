@@ -2,7 +2,7 @@
 // condition (via generated rooted trees) for the exact coefficient arrays the
 // stepper uses, so a transcription error in c, a, b, bhh, er or d fails here; the
 // integration tests then check that the stepper wires those arrays up correctly.
-#include <saunter/sim/detail/dop853.hpp>
+#include "sim/detail/dop853.hpp"  // private (lib/src), on the tests' include path
 
 #include <gtest/gtest.h>
 

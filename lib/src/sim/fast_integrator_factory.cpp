@@ -8,9 +8,9 @@
 #include "saunter/model/rimless_wheel.hpp"
 #include "saunter/model/simplest_walker.hpp"
 #include "saunter/model/sincos_pair.hpp"
-#include "saunter/sim/detail/fast_swing_integrator.hpp"
 #include "saunter/sim/sundials_swing_integrator.hpp"
 #include "saunter/sim/swing_integrator.hpp"
+#include "detail/fast_swing_integrator.hpp"  // private: not installed
 
 namespace saunter {
 

@@ -6,7 +6,7 @@
 #include <optional>
 
 #include "saunter/control/controller.hpp"
-#include "saunter/sim/detail/event_crossing.hpp"
+#include "detail/event_crossing.hpp"
 #include "detail/sundials_handles.hpp"  // private: SUNDIALS stays out of the installed headers
 
 namespace saunter {

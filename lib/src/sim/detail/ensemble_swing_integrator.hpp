@@ -27,9 +27,9 @@
 
 #include "saunter/control/controller.hpp"
 #include "saunter/model/slope_trig.hpp"
-#include "saunter/sim/detail/dop853.hpp"
-#include "saunter/sim/detail/event_crossing.hpp"
-#include "saunter/sim/detail/fast_swing_integrator.hpp"
+#include "dop853.hpp"
+#include "event_crossing.hpp"
+#include "fast_swing_integrator.hpp"
 #include "saunter/sim/ensemble_step_map.hpp"
 #include "simd_pack.hpp"
 

@@ -14,8 +14,8 @@
 #include "saunter/control/controller.hpp"
 #include "saunter/model/detail/autodiff.hpp"
 #include "saunter/model/slope_trig.hpp"
-#include "saunter/sim/detail/dop853.hpp"
-#include "saunter/sim/detail/event_crossing.hpp"
+#include "dop853.hpp"
+#include "event_crossing.hpp"
 #include "saunter/sim/swing_integrator.hpp"
 
 namespace saunter::sim::detail {
