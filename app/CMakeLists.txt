@@ -19,6 +19,7 @@ add_library(saunter_app
   src/learning_study_job.cpp
   src/plot_job.cpp
   src/study_job.cpp
+  src/shipped_data.cpp
   src/detail/csv_table.cpp
   src/detail/gnuplot_script.cpp
   src/detail/gnuplot_process.cpp
@@ -32,5 +33,17 @@ add_library(saunter_app
 add_library(saunter::app ALIAS saunter_app)
 target_include_directories(saunter_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(saunter_app PUBLIC saunter::analysis saunter::learn saunter::core PRIVATE saunter_warnings)
-# The study finds the shipped policy in the source tree it was built from, as the tests do.
-set_source_files_properties(src/study_job.cpp PROPERTIES COMPILE_DEFINITIONS SAUNTER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(saunter_app PRIVATE ${CMAKE_DL_LIBS})  # dl_iterate_phdr (shipped_data.cpp)
+# The shipped data (data/) is found at run time relative to the binary (app/shipped_data.hpp): installed
+# under <prefix>/${CMAKE_INSTALL_DATADIR}/saunter, and in the build tree as the same path under the build
+# folder, a link to the source data/ (so the build tree needs no copy and no compile-time source path).
+include(GNUInstallDirs)
+set(SAUNTER_DATA_SUBDIR "${CMAKE_INSTALL_DATADIR}/saunter")
+if(IS_ABSOLUTE "${SAUNTER_DATA_SUBDIR}")
+  message(FATAL_ERROR "saunter: CMAKE_INSTALL_DATADIR must be relative to the prefix (the data is found relative to the binary)")
+endif()
+set_source_files_properties(src/shipped_data.cpp PROPERTIES COMPILE_DEFINITIONS SAUNTER_DATA_SUBDIR="${SAUNTER_DATA_SUBDIR}")
+get_filename_component(saunter_data_parent "${PROJECT_BINARY_DIR}/${SAUNTER_DATA_SUBDIR}" DIRECTORY)
+file(MAKE_DIRECTORY "${saunter_data_parent}")
+file(CREATE_LINK "${PROJECT_SOURCE_DIR}/data" "${PROJECT_BINARY_DIR}/${SAUNTER_DATA_SUBDIR}" SYMBOLIC)
+install(DIRECTORY "${PROJECT_SOURCE_DIR}/data/" DESTINATION "${SAUNTER_DATA_SUBDIR}")

@@ -33,7 +33,7 @@ set(saunter_test_sources
   learn/trainer_test.cpp cli/train_cli_test.cpp cli/shipped_policy_cli_test.cpp cli/learning_study_cli_test.cpp
   golden/golden_files.cpp cli/golden_cli_test.cpp app/jobs_test.cpp analysis/sparse_graph_test.cpp
   control/energy_schedule_test.cpp analysis/energy_baseline_test.cpp
-  app/plot_job_test.cpp app/study_job_test.cpp cli/study_cli_test.cpp app/detail/csv_table_test.cpp app/detail/gnuplot_script_test.cpp app/detail/plot_style_test.cpp
+  app/plot_job_test.cpp app/study_job_test.cpp app/shipped_data_test.cpp cli/study_cli_test.cpp app/detail/csv_table_test.cpp app/detail/gnuplot_script_test.cpp app/detail/plot_style_test.cpp
   cli/plot_cli_test.cpp cli/bad_input_test.cpp
 )
 # The threaded tests alone (the ThreadSanitizer stage of scripts/sanitize.sh builds only these):
@@ -100,9 +100,11 @@ set(saunter_install_test ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSO
 add_test(NAME install.prefix COMMAND ${saunter_install_test} -DMODE=install -P ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.cmake)
 add_test(NAME install.consumer COMMAND ${saunter_install_test} -DMODE=consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.cmake)
 add_test(NAME install.headers COMMAND ${saunter_install_test} -DMODE=headers -P ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.cmake)
-set_tests_properties(install.prefix install.consumer install.headers PROPERTIES LABELS install)
+# The installed saunter without its checkout: a copy of the prefix run with the source and build trees hidden.
+add_test(NAME install.relocated COMMAND ${saunter_install_test} -DMODE=relocated -P ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.cmake)
+set_tests_properties(install.prefix install.consumer install.headers install.relocated PROPERTIES LABELS install)
 set_tests_properties(install.prefix PROPERTIES FIXTURES_SETUP saunter_installed)
-set_tests_properties(install.consumer install.headers PROPERTIES FIXTURES_REQUIRED saunter_installed)
+set_tests_properties(install.consumer install.headers install.relocated PROPERTIES FIXTURES_REQUIRED saunter_installed)
 # Started first: on a fresh build tree the header check is the longest test (every header compiled once).
 set_tests_properties(install.prefix PROPERTIES COST 1000)
 set_tests_properties(install.headers PROPERTIES COST 900)

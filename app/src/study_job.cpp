@@ -25,6 +25,7 @@
 #include "saunter/app/compare_job.hpp"
 #include "saunter/app/continue_job.hpp"
 #include "saunter/app/plot_job.hpp"
+#include "saunter/app/shipped_data.hpp"
 #include "saunter/app/simulate_job.hpp"
 #include "saunter/learn/trainer.hpp"
 #include "saunter/util/atomic_file.hpp"
@@ -52,9 +53,8 @@ std::string slurp(const fs::path& p) {
   return ss.str();
 }
 
-// The shipped policy, found from the source tree the library was built from (as the tests do),
-// since an installed toolkit has no data folder of its own.
-fs::path default_policy() { return fs::path(SAUNTER_SOURCE_DIR) / "data/policies/arc-foot-ddpg-per.json"; }
+// The shipped policy, in the shipped data (installed under share/saunter, or the build tree's link).
+fs::path default_policy() { return shipped_data_path("policies/arc-foot-ddpg-per.json"); }
 
 std::optional<fs::path> find_on_path(const std::string& name) {
   const char* path = std::getenv("PATH");

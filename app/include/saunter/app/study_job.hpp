@@ -23,7 +23,7 @@ struct StudyOptions {
   std::string out = "study";        ///< output folder (created; may exist)
   double slope_a = 0.078;           ///< [rad] slope of seed Table 3 state a
   double slope_b = 0.121;           ///< [rad] slope of seed Table 3 state b
-  std::string policy;               ///< learned policy JSON; "": the shipped data/policies/arc-foot-ddpg-per.json
+  std::string policy;               ///< learned policy JSON; "": the shipped policies/arc-foot-ddpg-per.json (app/shipped_data.hpp)
   // 1. continuation and orbit diagram
   int max_period = 8;               ///< continuation follows period doublings up to this period
   double slope_min = 0.02, slope_max = 0.2;  ///< [rad] interval of the continuation and the orbit diagram
