@@ -5,8 +5,8 @@
 
 #include "basin_flags.hpp"
 #include "commands.hpp"
+#include "saunter/analysis/closed_loop.hpp"
 #include "saunter/app/basin_job.hpp"
-#include "saunter/control/make_controller.hpp"
 
 namespace saunter::cli {
 namespace {
@@ -26,7 +26,7 @@ Command add_basin(CLI::App& app) {
   f->grid.add_to(app, o.method, o.init);
   app.add_option("--slope", o.slope, "slope [rad] (default: the --init state's; required with --init v1,...)");
   app.add_flag("--polish", o.polish, "move the base to the period-1 gait found by Newton from --init");
-  app.add_option("--controller", o.controller, saunter::controller_forms())->capture_default_str();
+  app.add_option("--controller", o.controller, saunter::analysis::controller_forms())->capture_default_str();
   app.add_option("--out", o.out, "cell CSV (one row per cell)")->capture_default_str();
   app.add_option("--attractors", o.attractors, "attractor CSV (default: <out stem>_attractors.csv)");
   app.add_option("--png", o.png, "image of the map (default: <out stem>.png)");

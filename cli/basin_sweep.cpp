@@ -5,8 +5,8 @@
 
 #include "basin_flags.hpp"
 #include "commands.hpp"
+#include "saunter/analysis/closed_loop.hpp"
 #include "saunter/app/basin_sweep_job.hpp"
-#include "saunter/control/make_controller.hpp"
 
 namespace saunter::cli {
 namespace {
@@ -29,7 +29,7 @@ Command add_basin_sweep(CLI::App& app) {
   app.add_option("--slopes", o.slope_count, "number of evenly spaced slopes, both ends included")->required();
   app.add_option("--branch-tol", o.branch_tol, "attractors of neighbouring slopes closer than this are one branch")
       ->capture_default_str();
-  app.add_option("--controller", o.controller, saunter::controller_forms())->capture_default_str();
+  app.add_option("--controller", o.controller, saunter::analysis::controller_forms())->capture_default_str();
   app.add_option("--out", o.out, "basin-size CSV")->capture_default_str();
   app.add_flag("--resume", f->resume, "continue an interrupted run from <out>.partial (same arguments)");
   app.add_flag("--json", f->json, "print one JSON document on stdout instead of the summary");

@@ -3,8 +3,8 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "saunter/analysis/closed_loop.hpp"
 #include "saunter/app/bifurcation_job.hpp"
-#include "saunter/control/make_controller.hpp"
 
 namespace saunter::cli {
 namespace {
@@ -54,7 +54,7 @@ Command add_bifurcation(CLI::App& app) {
                  "max-norm distance below which two section states count as one point, and within which of a "
                  "stable cycle an orbit has settled")
       ->capture_default_str();
-  app.add_option("--controller", o.controller, saunter::controller_forms())->capture_default_str();
+  app.add_option("--controller", o.controller, saunter::analysis::controller_forms())->capture_default_str();
   app.add_option("--out", o.out, "orbit CSV (one row per recorded step)")->capture_default_str();
   app.add_option("--summary", o.summary, "per-slope summary CSV");
   app.add_flag("--resume", f->resume, "continue an interrupted run from <out>.partial (same arguments)");

@@ -3,8 +3,8 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "saunter/analysis/closed_loop.hpp"
 #include "saunter/app/continue_job.hpp"
-#include "saunter/control/make_controller.hpp"
 
 namespace saunter::cli {
 
@@ -21,7 +21,7 @@ Command add_continue(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--seed", o->seed, "seed of the start search")->capture_default_str();
   app.add_option("--step", o->step, "initial arclength step")->capture_default_str();
-  app.add_option("--controller", o->controller, saunter::controller_forms())->capture_default_str();
+  app.add_option("--controller", o->controller, saunter::analysis::controller_forms())->capture_default_str();
   app.add_option("--out", o->out, "branches CSV")->capture_default_str();
   app.add_option("--special", o->special, "special points CSV")->capture_default_str();
   app.add_flag("--one-direction", o->one_direction, "follow increasing slope only from the start");

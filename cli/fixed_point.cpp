@@ -3,8 +3,8 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "saunter/analysis/closed_loop.hpp"
 #include "saunter/app/fixed_point_job.hpp"
-#include "saunter/control/make_controller.hpp"
 
 namespace saunter::cli {
 
@@ -18,7 +18,7 @@ Command add_fixed_point(CLI::App& app) {
   app.add_option("--starts", o->starts, "random starts of the search")->capture_default_str();
   app.add_option("--seed", o->seed, "seed of the search's start sampler")->capture_default_str();
   app.add_option("--tol", o->tolerance, "Newton tolerance on max|P^k(s) - s|")->capture_default_str();
-  app.add_option("--controller", o->controller, saunter::controller_forms())->capture_default_str();
+  app.add_option("--controller", o->controller, saunter::analysis::controller_forms())->capture_default_str();
   app.add_option("--out", o->out, "CSV, one row per orbit point")->capture_default_str();
   app.add_flag("--json", *json, "print one JSON document on stdout");
   return {[o, json] {

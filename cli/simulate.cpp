@@ -2,8 +2,8 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "saunter/analysis/closed_loop.hpp"
 #include "saunter/app/simulate_job.hpp"
-#include "saunter/control/make_controller.hpp"
 
 namespace saunter::cli {
 
@@ -16,7 +16,7 @@ Command add_simulate(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--steps", o->steps, "number of steps")->capture_default_str();
   app.add_option("--torque", o->torque, "constant hip torque U [N m] (same as --controller torque:U)");
-  app.add_option("--controller", o->controller, saunter::controller_forms())->capture_default_str();
+  app.add_option("--controller", o->controller, saunter::analysis::controller_forms())->capture_default_str();
   app.add_option("--out", o->out, "per-step CSV")->capture_default_str();
   app.add_option("--trajectory", o->trajectory, "trajectory CSV sampled every --dt");
   app.add_option("--dt", o->dt, "trajectory sampling interval [s]")->capture_default_str();

@@ -38,7 +38,6 @@ add_library(saunter_core
   src/control/linear_feedback_controller.cpp
   src/control/policy_network.cpp
   src/control/policy_controller.cpp
-  src/control/make_controller.cpp
   src/io/csv_writer.cpp
   src/io/model_file.cpp
   src/io/initial_states.cpp

@@ -8,7 +8,6 @@
 #include "common.hpp"
 #include "objects.hpp"
 #include "saunter/analysis/closed_loop.hpp"
-#include "saunter/control/make_controller.hpp"
 #include "saunter/control/policy_controller.hpp"
 #include "saunter/control/policy_network.hpp"
 
@@ -139,7 +138,7 @@ std::unique_ptr<Controller> make_py_controller(py::handle h, const ModelPtr& mod
     py::object f = py::reinterpret_borrow<py::object>(h);
     return std::make_unique<PyStepLaw>(std::make_shared<PyFunction>(f), takes_step(f), label_of(f));
   }
-  throw std::invalid_argument("controller: expected a spec string (" + std::string(controller_forms()) +
+  throw std::invalid_argument("controller: expected a spec string (" + std::string(analysis::controller_forms()) +
                               "), a saunter.Controller, a saunter.Policy or a function f(section, slope) -> torque");
 }
 

@@ -11,7 +11,6 @@
 #include "saunter/analysis/finite_difference_jacobian.hpp"
 #include "saunter/control/energy_shaping_controller.hpp"
 #include "saunter/control/linear_feedback_controller.hpp"
-#include "saunter/control/make_controller.hpp"
 #include "saunter/control/passive_controller.hpp"
 #include "saunter/control/policy_controller.hpp"
 #include "saunter/io/model_file.hpp"
@@ -115,7 +114,7 @@ TEST(LinearFeedback, PolePlacementOnTheLinearisedMapStabilisesBeyondThePeriodDou
   lp.u_max = 50.0;
   const fs::path file = fs::temp_directory_path() / ("saunter_linear_" + std::to_string(::getpid()) + ".json");
   lp.save(file);
-  auto ctl = make_controller("linear:" + file.string(), m);
+  auto ctl = analysis::make_closed_loop("linear:" + file.string(), m, {}, std::nullopt);
   fs::remove(file);
   // The measured closed-loop multipliers (step-map sensitivities through the per-step law).
   const analysis::FixedPoint cl = analysis::find_fixed_point(map, gait.state, slope, *ctl);
@@ -228,15 +227,25 @@ TEST(PolicyController, PerStepChainRuleMatchesFiniteDifferences) {
 }
 
 TEST(MakeController, SpecsAndErrors) {
+  // The grammar is the analysis layer's (the core has the controllers, no parser).
   const ModelPtr m = make_model("arc-foot");
-  EXPECT_EQ(make_controller("passive", m)->name(), "passive");
-  EXPECT_NO_THROW(make_controller("energy:k=2,eref=30,umax=5", m));
-  EXPECT_THROW(make_controller("energy:k=2", m), std::invalid_argument);
-  EXPECT_THROW(make_controller("energy:k=2,eref=1,foo=3", m), std::invalid_argument);
-  EXPECT_THROW(make_controller("linear:/nonexistent.json", m), std::invalid_argument);
-  EXPECT_THROW(make_controller("policy:/nonexistent.json", m), std::invalid_argument);
-  EXPECT_THROW(make_controller("pid:1", m), std::invalid_argument);
-  EXPECT_THROW(make_controller("energy:k=1,eref=1", make_model("simplest")), std::invalid_argument);
+  const auto make = [&](const std::string& spec, const ModelPtr& model) {
+    return analysis::make_closed_loop(spec, model, {}, std::nullopt);
+  };
+  EXPECT_EQ(make("passive", m)->name(), "passive");
+  EXPECT_NO_THROW(make("energy:k=2,eref=30,umax=5", m));
+  EXPECT_THROW(make("energy:k=2,ref=0.05,eref=30", m), std::invalid_argument);
+  EXPECT_THROW(make("energy:k=2,eref=1,foo=3", m), std::invalid_argument);
+  EXPECT_THROW(make("linear:/nonexistent.json", m), std::invalid_argument);
+  EXPECT_THROW(make("policy:/nonexistent.json", m), std::invalid_argument);
+  EXPECT_THROW(make("pid:1", m), std::invalid_argument);
+  EXPECT_THROW(make("energy:k=1,eref=1", make_model("simplest")), std::invalid_argument);
+  try {
+    make("pid:1", m);
+    ADD_FAILURE() << "pid:1 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(analysis::controller_forms()), std::string::npos) << e.what();
+  }
   // The analysis layer resolves a reference slope to the passive gait's energy.
   const auto ref = analysis::make_closed_loop("energy:k=2,ref=0.078", m, {}, std::nullopt);
   const double eref = ref->describe()["eref"].get<double>();

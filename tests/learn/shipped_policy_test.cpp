@@ -6,7 +6,6 @@
 #include "saunter/analysis/closed_loop.hpp"
 #include "saunter/analysis/fixed_point.hpp"
 #include "saunter/analysis/policy_evaluation.hpp"
-#include "saunter/control/make_controller.hpp"
 #include "saunter/control/policy_network.hpp"
 #include "saunter/sim/step_map.hpp"
 #include "saunter/io/model_file.hpp"

@@ -1,6 +1,9 @@
 #pragma once
-/// Closed loops that need analysis to be built: energy shaping about a reference gait found by
-/// the fixed-point search, and energy shaping at its best (gain tuned per slope by NLopt).
+/// The controller grammar (every --controller form, docs/control.md) and the closed loops that
+/// need analysis to be built: energy shaping about a reference gait found by the fixed-point
+/// search, and energy shaping at its best (gain tuned per slope by NLopt). The core has the
+/// controllers themselves (saunter/control/), and no grammar.
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -35,10 +38,19 @@ struct EnergyTuning {
 EnergyTuning tune_energy_shaping(const ModelPtr& model, double slope, const IntegratorOptions& iopt,
                                  const EnergyTuningOptions& opt = {});
 
-/// Every --controller form (docs/control.md), including energy:k=K (E_ref of the passive gait of
-/// the current slope, from an energy schedule), energy:k=K,ref=SLOPE (E_ref of the passive gait at
+/// The accepted --controller forms, for help texts and messages.
+const char* controller_forms();
+
+/// "a=1,b=2" -> {a: 1, b: 2}; throws std::invalid_argument naming `what`.
+std::map<std::string, double> parse_key_values(const std::string& list, const std::string& what);
+
+/// A controller from its command-line spelling, every --controller form (docs/control.md): passive,
+/// torque:U, energy:k=K,eref=E[,umax=U], linear:FILE, policy:FILE, energy:k=K (E_ref of the
+/// passive gait of the current slope, from an energy schedule), energy:k=K,ref=SLOPE (E_ref of the passive gait at
 /// SLOPE) and energy-best (the gain tuned at `slope`; for jobs spanning slopes, which pass no
-/// slope, the gain tuned per slope and scheduled). Throws std::invalid_argument on bad input.
+/// slope, the gain tuned per slope and scheduled). Throws OptionError on "controller" (a
+/// std::invalid_argument) naming the spec and why: a bad form, a bad file, or a model without a
+/// hip actuator given a controller that is not passive.
 std::unique_ptr<Controller> make_closed_loop(const std::string& spec, const ModelPtr& model,
                                              const IntegratorOptions& iopt, std::optional<double> slope);
 
