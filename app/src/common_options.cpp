@@ -1,11 +1,11 @@
 #include "saunter/app/common_options.hpp"
 
-#include "saunter/control/make_controller.hpp"
+#include "saunter/analysis/closed_loop.hpp"
 
 namespace saunter::app {
 
 std::string controller_help() {
-  return std::string(controller_forms()) + " (Python: also a saunter.Controller or saunter.Policy)";
+  return std::string(analysis::controller_forms()) + " (Python: also a saunter.Controller or saunter.Policy)";
 }
 
 const OptionSpec<RunRequest>& run_options_spec(bool threads, bool resume) {
