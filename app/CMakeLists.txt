@@ -21,6 +21,7 @@ add_library(saunter_app
   src/study_job.cpp
   src/detail/csv_table.cpp
   src/detail/gnuplot_script.cpp
+  src/detail/child_process.cpp
   src/detail/gnuplot_process.cpp
   src/detail/plot_style.cpp
   src/detail/figures.cpp

@@ -1,9 +1,5 @@
 #include "saunter/app/study_job.hpp"
 
-#include <fcntl.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -17,6 +13,7 @@
 #include <set>
 #include <sstream>
 
+#include "detail/child_process.hpp"
 #include "detail/csv_table.hpp"
 #include "detail/gnuplot_process.hpp"
 #include "saunter/app/basin_job.hpp"
@@ -55,38 +52,6 @@ std::string slurp(const fs::path& p) {
 // The shipped policy, found from the source tree the library was built from (as the tests do),
 // since an installed toolkit has no data folder of its own.
 fs::path default_policy() { return fs::path(SAUNTER_SOURCE_DIR) / "data/policies/arc-foot-ddpg-per.json"; }
-
-std::optional<fs::path> find_on_path(const std::string& name) {
-  const char* path = std::getenv("PATH");
-  if (!path) return std::nullopt;
-  std::stringstream ss(path);
-  std::string dir;
-  while (std::getline(ss, dir, ':')) {
-    const fs::path p = fs::path(dir.empty() ? "." : dir) / name;
-    if (::access(p.c_str(), X_OK) == 0) return p;
-  }
-  return std::nullopt;
-}
-
-// cmark from stdin file to stdout file, no shell (paths may hold anything).
-bool run_cmark(const fs::path& exe, const fs::path& in, const fs::path& out) {
-  const pid_t pid = ::fork();
-  if (pid < 0) return false;
-  if (pid == 0) {
-    const int i = ::open(in.c_str(), O_RDONLY);
-    const int o = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (i < 0 || o < 0) ::_exit(127);
-    ::dup2(i, 0);
-    ::dup2(o, 1);
-    const std::string e = exe.string();
-    char* argv[] = {const_cast<char*>(e.c_str()), const_cast<char*>("--unsafe"), nullptr};
-    ::execv(e.c_str(), argv);
-    ::_exit(127);
-  }
-  int status = 0;
-  if (::waitpid(pid, &status, 0) < 0) return false;
-  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
-}
 
 std::string base64(const std::string& in) {
   static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -1068,13 +1033,14 @@ void StudyResult::write() const {
   const fs::path root = options.out;
   write_file_atomically(root / "report.md", report_md);
   if (!options.html) return;
-  const auto cmark = find_on_path("cmark");
+  const auto cmark = detail::find_executable("cmark");
   if (!cmark) {
     html_note = "cmark not found: wrote report.md only (install the Debian package cmark)";
     return;
   }
   const fs::path tmp = root / "report.html.body.tmp";
-  if (!run_cmark(*cmark, root / "report.md", tmp)) {
+  // cmark from the report on stdin to the body on stdout, no shell (paths may hold anything).
+  if (detail::run_process(*cmark, {"--unsafe"}, {}, {root / "report.md", tmp}).exit_code != 0) {
     fs::remove(tmp);
     throw IoError((root / "report.html").string(), "cmark failed");
   }

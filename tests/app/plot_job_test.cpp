@@ -14,6 +14,7 @@
 #include "saunter/io/png_image.hpp"
 #include "saunter/util/io_error.hpp"
 #include "saunter/util/option_error.hpp"
+#include "scoped_env.hpp"
 #include "test_support.hpp"
 
 namespace saunter::test {
@@ -23,25 +24,7 @@ namespace fs = std::filesystem;
 
 bool have_gnuplot() { return std::system("command -v gnuplot > /dev/null 2>&1") == 0; }
 
-// Sets an environment variable for one scope (the tests run one per process under ctest, but not
-// when saunter_tests is run by hand).
-class ScopedEnv {
- public:
-  ScopedEnv(const char* name, const std::string& value) : name_(name) {
-    if (const char* old = std::getenv(name)) old_ = old;
-    ::setenv(name, value.c_str(), 1);
-  }
-  ~ScopedEnv() {
-    if (old_) ::setenv(name_, old_->c_str(), 1);
-    else ::unsetenv(name_);
-  }
-  ScopedEnv(const ScopedEnv&) = delete;
-  ScopedEnv& operator=(const ScopedEnv&) = delete;
-
- private:
-  const char* name_;
-  std::optional<std::string> old_;
-};
+using test::ScopedEnv;
 
 std::vector<std::string> listing(const fs::path& dir) {
   std::vector<std::string> names;

@@ -1,24 +1,16 @@
 #pragma once
-// gnuplot as a child process: where it is, and one run of a script in a given folder.
+// gnuplot as a child process (run by detail::run_process): where it is, and what its errors say.
 #include <filesystem>
 #include <optional>
 #include <string>
-#include <vector>
+
+#include "child_process.hpp"
 
 namespace saunter::app::detail {
 
 /// The gnuplot executable: $SAUNTER_GNUPLOT if set (a path, or a name looked up on PATH), else
-/// `gnuplot` on PATH; nullopt if there is none that can be executed.
+/// `gnuplot` on PATH (found as find_executable finds names); nullopt if there is none that can be executed.
 std::optional<std::filesystem::path> find_gnuplot();
-
-struct ProcessOutcome {
-  int exit_code = -1;   ///< -1: did not exit normally (killed by a signal) or could not be started
-  std::string errors;   ///< everything it wrote on stderr
-};
-
-/// Runs `exe args...` with working directory `dir`, stdin from /dev/null, stdout discarded.
-ProcessOutcome run_process(const std::filesystem::path& exe, const std::vector<std::string>& args,
-                           const std::filesystem::path& dir);
 
 /// The line of gnuplot's stderr that says what went wrong ("fig.gp" line 12: ..., not a warning),
 /// else its first non-empty line that is not a warning, else its first warning.
