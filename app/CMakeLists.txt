@@ -19,6 +19,16 @@ add_library(saunter_app
   src/learning_study_job.cpp
   src/plot_job.cpp
   src/study_job.cpp
+  src/study_options.cpp
+  src/study_pipeline.cpp
+  src/study_stages.cpp
+  src/study_html.cpp
+  src/study_report.cpp
+  src/study_report_gait.cpp
+  src/study_report_basins.cpp
+  src/study_report_compare.cpp
+  src/study_report_learning.cpp
+  src/study_report_claims.cpp
   src/detail/csv_table.cpp
   src/detail/gnuplot_script.cpp
   src/detail/child_process.cpp

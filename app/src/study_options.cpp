@@ -1,0 +1,97 @@
+#include <cmath>
+#include <filesystem>
+
+#include "detail/study_stages.hpp"
+#include "saunter/app/study_job.hpp"
+#include "saunter/learn/trainer.hpp"
+#include "saunter/util/format.hpp"
+#include "saunter/util/option_error.hpp"
+#include "saunter/util/output_path.hpp"
+
+// The study's presets (the default and --quick) and the checks of its options.
+namespace saunter::app {
+namespace fs = std::filesystem;
+using detail::learning_template;
+
+StudyOptions StudyOptions::quick() {
+  StudyOptions o;
+  o.max_period = 4;
+  o.orbit_slopes = 40;
+  o.orbit_record = 32;
+  o.orbit_transient_max = 1000;
+  o.walk_steps = 40;
+  o.basin_cells = 16;
+  o.basin_steps = 40;
+  o.compare_slopes = 3;
+  o.compare_basin_cells = 8;
+  o.compare_walk_steps = 40;
+  o.compare_effort_starts = 2;
+  o.sweep_slopes = 3;  // 0.04, 0.12, 0.2
+  o.sweep_cells = 8;
+  o.sweep_steps = 40;
+  o.learning.seeds = 1;
+  o.learning.training.budget = "3000-updates";
+  return o;
+}
+
+LearningStudyOptions StudyOptions::default_learning() {
+  LearningStudyOptions l;
+  l.seeds = 3;
+  l.threshold = 0.85;
+  // The harder set of docs/learning.md (starts perturbed by up to 40%), where the best fixed
+  // energy-shaping laws reach 80-86%: on the default 20% set every allocation reaches 0.95 at its
+  // first evaluations and nothing is separated.
+  l.training.env.perturbation = 0.4;
+  l.training.eval.perturbation = 0.4;
+  l.training.budget = "10000-updates";
+  l.training.trainer.eval_every = 1000;
+  l.training.lockstep = true;
+  return l;
+}
+
+void StudyOptions::validate() const {
+  require_option(!out.empty(), "out", out, "must name a folder");
+  require_option(!fs::exists(out) || fs::is_directory(out), "out", out, "names a file; must be a folder");
+  check_output_directory("out", out);
+  require_option(std::isfinite(slope_min) && std::isfinite(slope_max) && slope_min < slope_max, "slope_min",
+                 format_g(slope_min), "must be finite and below {slope_max}");
+  require_option(max_period >= 1 && max_period <= 64, "max_period", std::to_string(max_period), "must be in [1, 64]");
+  require_option(orbit_slopes >= 2, "orbit_slopes", std::to_string(orbit_slopes), "must be at least 2");
+  require_option(orbit_record >= 2, "orbit_record", std::to_string(orbit_record), "must be at least 2");
+  require_option(orbit_transient_max >= 0, "orbit_transient_max", std::to_string(orbit_transient_max), "must be >= 0");
+  require_option(walk_steps >= 1, "walk_steps", std::to_string(walk_steps), "must be at least 1");
+  require_option(basin_cells >= 2, "basin_cells", std::to_string(basin_cells), "must be at least 2");
+  require_option(basin_steps >= 1, "basin_steps", std::to_string(basin_steps), "must be at least 1");
+  require_option(compare_slopes >= 1, "compare_slopes", std::to_string(compare_slopes), "must be at least 1");
+  require_option(compare_slope_min <= compare_slope_max, "compare_slope_min", format_g(compare_slope_min),
+                 "must be at most {compare_slope_max}");
+  require_option(compare_basin_cells >= 0, "compare_basin_cells", std::to_string(compare_basin_cells), "must be >= 0");
+  require_option(!policy.empty() ? fs::is_regular_file(policy) : true, "policy", policy, "no such file");
+  require_option(std::isfinite(sweep_slope_min) && std::isfinite(sweep_slope_max) && sweep_slope_min <= sweep_slope_max,
+                 "sweep_slope_min", format_g(sweep_slope_min), "must be finite and at most {sweep_slope_max}");
+  require_option(sweep_slopes >= 1, "sweep_slopes", std::to_string(sweep_slopes), "must be at least 1");
+  require_option(sweep_cells >= 2, "sweep_cells", std::to_string(sweep_cells), "must be at least 2");
+  require_option(sweep_steps >= 1, "sweep_steps", std::to_string(sweep_steps), "must be at least 1");
+  // The learning study's own checks, here so that bad input stops the study before any stage runs.
+  const LearningStudyOptions& l = learning;
+  require_option(l.seeds >= 1 && l.seeds <= 100, "learning.seeds", std::to_string(l.seeds), "must be in [1, 100]");
+  require_option(l.threshold > 0.0 && l.threshold <= 1.0, "learning.threshold", format_g(l.threshold), "must be in (0, 1]");
+  require_option(!l.presets.empty(), "learning.presets", "", "give at least one noise allocation");
+  for (const auto& p : l.presets) {
+    try {
+      learn::unit_allocation(p);
+    } catch (const std::invalid_argument&) {
+      throw OptionError("learning.presets", "'" + p + "'",
+                        "expected ddpg, apex-2, apex-4, apex-6 or a list like gaussian:2,ou:1,parameter:1");
+    }
+  }
+  // Reproducible on one commit: a budget of updates, not of wall time, and lock-step training.
+  const std::string& b = l.training.budget;
+  require_option(b.size() > 7 && b.substr(b.size() - 7) == "updates", "learning.training.budget", b,
+                 "must be a number of updates (e.g. 10000-updates), so that the study does not depend on wall time");
+  require_option(l.training.lockstep, "learning.training.lockstep", "false",
+                 "must be set, so that every run is bit-identical for its seed");
+  (void)learning_template(l.training).resolved();  // the hyper-parameters' own checks
+}
+
+}  // namespace saunter::app

@@ -1,0 +1,112 @@
+#include "detail/study_pipeline.hpp"
+
+#include <chrono>
+#include <optional>
+
+#include "detail/file_text.hpp"
+#include "saunter/app/plot_job.hpp"
+#include "saunter/util/atomic_file.hpp"
+#include "saunter/util/format.hpp"
+
+namespace saunter::app::detail {
+namespace fs = std::filesystem;
+
+bool StudyPipeline::reuse(StudyStageRun& s, const fs::path& record) {
+  if (!fs::exists(record)) return false;
+  try {
+    const auto j = nlohmann::json::parse(file_text(record));
+    bool all = j.at("identity") == s.identity;
+    for (const auto& f : j.at("outputs")) all = all && fs::exists(fs::path(o_.out) / f.get<std::string>());
+    if (all) {
+      s.info.reused = true;
+      for (const auto& f : j.at("figures")) s.info.figures.push_back(f.get<std::string>());
+      ctx_.note("study: " + s.info.name + ": reused (same options)");
+      r_.stages.push_back(s.info);
+      return true;
+    }
+  } catch (const std::exception&) {
+    // An unreadable record is no record: the stage runs again.
+  }
+  return false;
+}
+
+void StudyPipeline::begin(const StudyStageRun& s, const fs::path& record, const fs::path& started) {
+  // The identity this folder's files were made with: finished (stage.json) or begun (stage.started.json).
+  std::optional<nlohmann::json> previous;
+  for (const fs::path& f : {record, started}) {
+    if (previous || !fs::exists(f)) continue;
+    try {
+      previous = nlohmann::json::parse(file_text(f)).at("identity");
+    } catch (const std::exception&) {
+      // An unreadable record is no record.
+    }
+  }
+  // Files made with other options (a checkpoint, a learning run) would be refused by the job or
+  // mixed into this run's outputs: the stage starts from an empty folder. Files made with these
+  // options are kept, so that a stopped job resumes from its checkpoint.
+  if (previous && *previous != s.identity && fs::is_directory(s.dir)) {
+    ctx_.note("study: " + s.info.name + ": options changed, its earlier files are removed");
+    for (const auto& e : fs::directory_iterator(s.dir)) fs::remove_all(e.path());
+  }
+  fs::create_directories(s.dir);
+  // A stale record would vouch for outputs about to change; it is written again at the end.
+  fs::remove(record);
+  write_file_atomically(started, nlohmann::json{{"stage", s.info.name}, {"identity", s.identity}}.dump(1) + "\n");
+}
+
+bool StudyPipeline::stage(const std::string& name, nlohmann::json identity,
+                          const std::function<bool(StudyStageRun&)>& body) {
+  StudyStageRun s;
+  s.info.name = name;
+  s.dir = fs::path(o_.out) / name;
+  identity["figures"] = figures_;
+  s.identity = identity;
+  const fs::path record = s.dir / "stage.json", started = s.dir / "stage.started.json";
+  if (reuse(s, record)) return true;
+  begin(s, record, started);
+  const auto t0 = std::chrono::steady_clock::now();
+  outputs_.clear();
+  if (!body(s)) return false;
+  s.info.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  nlohmann::json j;
+  j["stage"] = name;
+  j["identity"] = identity;
+  j["outputs"] = outputs_;
+  j["figures"] = s.info.figures;
+  write_file_atomically(record, j.dump(1) + "\n");
+  fs::remove(started);
+  ctx_.note("study: " + name + ": done in " + format_g(s.info.seconds, 3) + " s");
+  r_.stages.push_back(s.info);
+  return true;
+}
+
+std::string StudyPipeline::output(const StudyStageRun& s, const std::string& file) {
+  const std::string rel = (fs::path(s.info.name) / file).string();
+  outputs_.push_back(rel);
+  return (s.dir / file).string();
+}
+
+void StudyPipeline::figure(StudyStageRun& s, const std::string& csv, const std::string& png) {
+  if (!figures_) return;
+  PlotOptions p;
+  p.input = (s.dir / csv).string();
+  p.out = output(s, png);
+  run_plot(p, ctx_).write();
+  s.info.figures.push_back((fs::path(s.info.name) / png).string());
+}
+
+RunContext StudyPipeline::job_context(const fs::path& checkpoint_of) const {
+  RunContext c = ctx_;
+  // A study stopped inside a resumable job left its checkpoint: going on from it is the resume.
+  c.resume = fs::exists(checkpoint_of.string() + ".partial");
+  c.resume_hint = "run the same study again";
+  return c;
+}
+
+bool StudyPipeline::kept(const JobResult& r) {
+  if (r.complete()) return true;
+  r_.interrupted_note = r.interruption() + "; run the same study again to go on";
+  return false;
+}
+
+}  // namespace saunter::app::detail

@@ -1,0 +1,142 @@
+#include <filesystem>
+#include <map>
+
+#include "detail/study_report.hpp"
+#include "saunter/app/learning_study_job.hpp"
+
+// Section 6: the paper's claims, each judged from the numbers of the sections above.
+namespace saunter::app::detail {
+namespace {
+
+std::string range_text(const std::map<std::string, std::pair<double, double>>& m, const std::string& k) {
+  const auto it = m.find(k);
+  return it == m.end() ? "none" : interval(it->second.first, it->second.second);
+}
+
+double width(const std::map<std::string, std::pair<double, double>>& m, const std::string& k) {
+  const auto it = m.find(k);
+  return it == m.end() ? -1.0 : it->second.second - it->second.first;
+}
+
+// 1. passive walking down slopes
+void claim_passive(std::ostream& md, const StudyFindings& f) {
+  std::string iv;
+  double total = 0;
+  for (const auto& [lo, hi] : f.passive_stable) {
+    if (!iv.empty()) iv += ", ";
+    iv += interval(lo, hi, 5), total += hi - lo;
+  }
+  md << "| The passive biped with arc feet walks down slopes (a stable passive gait) | stable period-1 gait for slope in "
+     << (iv.empty() ? "no interval" : iv) << " rad (continuation); walking up to " << num(f.last_walk, 5)
+     << " rad (orbit diagram) | " << (total > 0 ? "supported" : "not supported") << " |\n";
+}
+
+// 2-3. Ape-X DPG against DDPG+PER
+void claims_apex(std::ostream& md, const StudyResult& r, const StudyFindings& f) {
+  const auto ddpg = f.learning.find("ddpg");
+  std::vector<std::string> apex;
+  for (const auto& [k, v] : f.learning)
+    if (k != "ddpg") apex.push_back(k);
+  if (ddpg == f.learning.end() || apex.empty()) {
+    md << "| Ape-X DPG learns faster and better than DDPG+PER | the learning study did not train both | not tested |\n";
+  } else {
+    const auto& d = ddpg->second;
+    int faster = 0, better = 0, worse = 0;
+    std::string speed, quality;
+    for (const auto& k : apex) {
+      const auto& a = f.learning.at(k);
+      faster += a.updates < d.updates ? 1 : 0;
+      better += a.best > d.best ? 1 : 0;
+      worse += a.best < d.best ? 1 : 0;
+      speed += ", " + k + " " + count(a.updates);
+      if (std::isfinite(a.updates) && std::isfinite(d.updates) && d.updates > 0)
+        speed += " (" + num(a.updates / d.updates, 3) + " of DDPG's)";
+      quality += ", " + k + " " + num(a.best, 3);
+    }
+    const int n = static_cast<int>(apex.size());
+    auto verdict = [n](int yes) { return yes == n ? "supported" : yes == 0 ? "not supported" : "partly supported"; };
+    const int seeds = r.options.learning.seeds;
+    const std::string over = " over " + std::to_string(seeds) + (seeds == 1 ? " seed" : " seeds") + " per preset";
+    md << "| Ape-X DPG learns faster than DDPG+PER (Table 2: " << num(paper_hours("apex-2"), 2) << " - "
+       << num(paper_hours("apex-6"), 2) << " h against " << num(paper_hours("ddpg"), 2) << " h, "
+       << num(paper_hours("apex-2") / paper_hours("ddpg"), 3) << " of DDPG's time) | median updates to "
+       << num(r.options.learning.threshold, 3) << over << ": ddpg " << count(d.updates) << speed << " ("
+       << faster << " of " << n << " Ape-X presets faster; in environment steps, Ape-X makes several per update) | "
+       << verdict(faster) << " |\n";
+    md << "| Ape-X DPG learns better than DDPG+PER | median best success on the evaluation set" << over << ": ddpg " << num(d.best, 3)
+       << quality << " (" << better << " higher, " << worse << " lower) | "
+       << (better == n ? "supported" : better == 0 && worse == 0 ? "not separated (equal)" : better == 0 ? "not supported" : "partly supported")
+       << " |\n";
+  }
+}
+
+// 4. convergence from the Table 3 states
+void claim_convergence(std::ostream& md, const StudyFindings& f) {
+  std::string txt;
+  int wins = 0;
+  for (const char* st : {"a", "b"}) {
+    auto said = [&](const std::string& c) {
+      const std::string k = std::string(st) + "/" + c;
+      return f.fell.at(k) ? std::string("fell") : f.settle.at(k) < 0 ? std::string("not settled") : "step " + std::to_string(f.settle.at(k));
+    };
+    const long p = f.fell.at(std::string(st) + "/policy") ? -1 : f.settle.at(std::string(st) + "/policy");
+    const long e = f.fell.at(std::string(st) + "/energy-best") ? -1 : f.settle.at(std::string(st) + "/energy-best");
+    wins += p >= 0 && (e < 0 || p < e) ? 1 : 0;
+    txt += std::string(txt.empty() ? "" : "; ") + st + ": policy " + said("policy") + ", energy-best " + said("energy-best");
+  }
+  md << "| The learned policy makes the gait converge faster than energy shaping | settled (section 2) from " << txt
+     << " | " << (wins == 2 ? "supported" : wins == 0 ? "not supported" : "partly supported (one of two states)") << " |\n";
+}
+
+// 5. basins
+void claim_basins(std::ostream& md, const StudyFindings& f) {
+  int wins = 0;
+  std::string txt;
+  for (const char* st : {"a", "b"}) {
+    const double p = f.basin_share.at(std::string(st) + "/policy"), e = f.basin_share.at(std::string(st) + "/energy-best");
+    wins += p > e ? 1 : 0;
+    txt += std::string(txt.empty() ? "" : "; ") + st + ": policy " + num(100 * p, 3) + "%, energy-best " + num(100 * e, 3) + "%";
+  }
+  const double sp = f.sweep_mean.at("policy"), se = f.sweep_mean.at("energy-best");
+  wins += sp > se ? 1 : 0;
+  md << "| The learned policy has a larger basin of attraction than energy shaping | converged share of the slice "
+        "(section 3) at " << txt << "; mean over the sweep's slopes: policy " << num(100 * sp, 3) << "%, energy-best "
+     << num(100 * se, 3) << "% | "
+     << (wins == 3 ? "supported" : wins == 0 ? "not supported" : "partly supported (" + std::to_string(wins) + " of 3 comparisons)")
+     << " |\n";
+}
+
+// 6. slope range
+void claim_slope_range(std::ostream& md, const StudyFindings& f) {
+  const double p = width(f.stable_range, "policy"), e = width(f.stable_range, "energy-best"),
+               pa = width(f.sweep_range, "policy"), ea = width(f.sweep_range, "energy-best");
+  const int wins = (p > e ? 1 : 0) + (pa > ea ? 1 : 0), ties = (p == e ? 1 : 0) + (pa == ea ? 1 : 0);
+  md << "| The learned policy walks stably over a larger range of slopes than energy shaping | stable slope range "
+        "(section 4): policy " << range_text(f.stable_range, "policy") << ", energy-best "
+     << range_text(f.stable_range, "energy-best") << " rad; slopes with a non-empty basin (section 3): policy "
+     << range_text(f.sweep_range, "policy") << ", energy-best " << range_text(f.sweep_range, "energy-best") << " rad | "
+     << (wins == 2 ? "supported" : wins == 0 && ties == 2 ? "not separated on this slope grid" : wins == 0 ? "not supported" : "partly supported")
+     << " |\n";
+}
+
+}  // namespace
+
+void section_claims(std::ostream& md, const StudyResult& r, const StudyFindings& f, bool policy) {
+  md << "## 6. The paper's claims and what this run found\n\n";
+  md << "The claims as the seed's summary states them; each verdict is computed from the numbers beside it, "
+        "which are those of the sections above.\n\n";
+  md << "| claim | this run | verdict |\n|---|---|---|\n";
+  claim_passive(md, f);
+  claims_apex(md, r, f);
+  if (!policy) {
+    md << "| The learned policy beats energy shaping (faster convergence, larger basin, larger slope range) | the "
+          "study ran without a policy | not tested |\n\n";
+    return;
+  }
+  claim_convergence(md, f);
+  claim_basins(md, f);
+  claim_slope_range(md, f);
+  md << "\n";
+}
+
+}  // namespace saunter::app::detail

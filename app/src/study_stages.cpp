@@ -1,0 +1,226 @@
+#include "detail/study_stages.hpp"
+
+#include "saunter/app/basin_job.hpp"
+#include "saunter/app/basin_sweep_job.hpp"
+#include "saunter/app/bifurcation_job.hpp"
+#include "saunter/app/compare_job.hpp"
+#include "saunter/app/continue_job.hpp"
+#include "saunter/app/learning_study_job.hpp"
+#include "saunter/app/simulate_job.hpp"
+#include "saunter/util/io_error.hpp"
+
+namespace saunter::app::detail {
+namespace {
+
+// 1. continuation with period doublings, and the orbit diagram
+bool stage_continuation(StudyPipeline& p, const StudyPlan& plan, StudyResult&) {
+  const StudyOptions& options = plan.options;
+  const RunContext& ctx = plan.ctx;
+  return p.stage("continuation", {{"slope_min", options.slope_min}, {"slope_max", options.slope_max}, {"max_period", options.max_period}},
+                    [&](StudyStageRun& s) {
+                      ContinueOptions c;
+                      c.slope_min = options.slope_min, c.slope_max = options.slope_max;
+                      c.max_period = options.max_period;
+                      c.out = p.output(s, "branches.csv");
+                      c.special = p.output(s, "special_points.csv");
+                      const auto res = run_continue(c, ctx);
+                      if (!res.failure().empty()) throw IoError(c.out, "continuation failed: " + res.failure());
+                      res.write();
+                      p.figure(s, "branches.csv", "branches.png");
+                      return true;
+                    });
+}
+
+bool stage_orbit(StudyPipeline& p, const StudyPlan& plan, StudyResult&) {
+  const StudyOptions& options = plan.options;
+  return p.stage("orbit",
+               {{"slope_min", options.slope_min}, {"slope_max", options.slope_max}, {"slopes", options.orbit_slopes},
+                {"record", options.orbit_record}, {"transient_max", options.orbit_transient_max}},
+               [&](StudyStageRun& s) {
+                 BifurcationOptions b;
+                 b.diagram.slope_min = options.slope_min, b.diagram.slope_max = options.slope_max;
+                 b.diagram.slope_count = options.orbit_slopes;
+                 b.diagram.record = options.orbit_record;
+                 b.diagram.transient_max = options.orbit_transient_max;
+                 b.out = p.output(s, "orbit.csv");
+                 b.summary = p.output(s, "orbit_summary.csv");
+                 const auto res = run_bifurcation(b, p.job_context(b.out));
+                 if (!p.kept(res)) return false;
+                 res.write();
+                 p.figure(s, "orbit.csv", "orbit.png");
+                 return true;
+               });
+}
+
+// 2. Table 3 walks
+bool stage_walks(StudyPipeline& p, const StudyPlan& plan, StudyResult&) {
+  const StudyOptions& options = plan.options;
+  const RunContext& ctx = plan.ctx;
+  const auto& cs = plan.controllers;
+  const std::string& policy_id = plan.policy_id;
+  return p.stage("walks",
+               {{"slope_a", options.slope_a}, {"slope_b", options.slope_b}, {"steps", options.walk_steps}, {"policy", policy_id}},
+               [&](StudyStageRun& s) {
+                 for (const char* st : {"a", "b"})
+                   for (const auto& c : cs) {
+                     SimulateOptions w;
+                     w.init = st;
+                     w.slope = st[0] == 'a' ? options.slope_a : options.slope_b;
+                     w.steps = options.walk_steps;
+                     w.controller = c.spec;
+                     const std::string stem = std::string(st) + "_" + c.label;
+                     w.out = p.output(s, "steps_" + stem + ".csv");
+                     w.trajectory = p.output(s, "trajectory_" + stem + ".csv");
+                     w.dt = 0.01;
+                     run_simulate(w, ctx).write();
+                     p.figure(s, "trajectory_" + stem + ".csv", "trajectory_" + stem + ".png");
+                   }
+                 return true;
+               });
+}
+
+// 3. basins at both slopes per controller
+bool stage_basins(StudyPipeline& p, const StudyPlan& plan, StudyResult&) {
+  const StudyOptions& options = plan.options;
+  const RunContext& ctx = plan.ctx;
+  const auto& cs = plan.controllers;
+  const std::string& policy_id = plan.policy_id;
+  return p.stage("basins",
+               {{"slope_a", options.slope_a}, {"slope_b", options.slope_b}, {"cells", options.basin_cells},
+                {"steps", options.basin_steps}, {"policy", policy_id}},
+               [&](StudyStageRun& s) {
+                 for (const char* st : {"a", "b"})
+                   for (const auto& c : cs) {
+                     BasinOptions b;
+                     b.init = st;
+                     b.slope = st[0] == 'a' ? options.slope_a : options.slope_b;
+                     b.grid.cells = {options.basin_cells};
+                     b.method.follow.max_steps = options.basin_steps;
+                     b.controller = c.spec;
+                     const std::string stem = "basin_" + std::string(st) + "_" + c.label;
+                     b.out = p.output(s, stem + ".csv");
+                     b.attractors = p.output(s, stem + "_attractors.csv");
+                     b.no_png = true;  // the plot job draws the figure with axes and legend
+                     const auto res = run_basin(b, p.job_context(b.out));
+                     if (!p.kept(res)) return false;
+                     if (!res.failure().empty()) throw IoError(b.out, "basin failed: " + res.failure());
+                     res.write();
+                     p.figure(s, stem + ".csv", stem + ".png");
+                     if (ctx.stop_requested()) return false;
+                   }
+                 return true;
+               });
+}
+
+// 3. basin size over slope per controller
+bool stage_basin_sweep(StudyPipeline& p, const StudyPlan& plan, StudyResult&) {
+  const StudyOptions& options = plan.options;
+  const RunContext& ctx = plan.ctx;
+  const auto& cs = plan.controllers;
+  const std::string& policy_id = plan.policy_id;
+  return p.stage("basin_sweep",
+               {{"slope_min", options.sweep_slope_min}, {"slope_max", options.sweep_slope_max},
+                {"slopes", options.sweep_slopes}, {"cells", options.sweep_cells}, {"steps", options.sweep_steps},
+                {"policy", policy_id}},
+               [&](StudyStageRun& s) {
+                 for (const auto& c : cs) {
+                   BasinSweepJobOptions b;
+                   b.slope_min = options.sweep_slope_min, b.slope_max = options.sweep_slope_max;
+                   b.slope_count = options.sweep_slopes;
+                   b.grid.cells = {options.sweep_cells};
+                   b.method.follow.max_steps = options.sweep_steps;
+                   b.controller = c.spec;
+                   b.out = p.output(s, "sweep_" + c.label + ".csv");
+                   const auto res = run_basin_sweep(b, p.job_context(b.out));
+                   if (!p.kept(res)) return false;
+                   res.write();
+                   p.figure(s, "sweep_" + c.label + ".csv", "sweep_" + c.label + ".png");
+                   if (ctx.stop_requested()) return false;
+                 }
+                 return true;
+               });
+}
+
+// 4. closed-loop comparison over slope
+bool stage_compare(StudyPipeline& p, const StudyPlan& plan, StudyResult&) {
+  const StudyOptions& options = plan.options;
+  const auto& cs = plan.controllers;
+  const std::string& policy_id = plan.policy_id;
+  return p.stage("compare",
+               {{"slope_min", options.compare_slope_min}, {"slope_max", options.compare_slope_max},
+                {"slopes", options.compare_slopes}, {"basin_cells", options.compare_basin_cells},
+                {"walk_steps", options.compare_walk_steps}, {"effort_starts", options.compare_effort_starts},
+                {"policy", policy_id}},
+               [&](StudyStageRun& s) {
+                 CompareOptions c;
+                 c.comparison.controllers.clear();
+                 for (const auto& k : cs) c.comparison.controllers.push_back(k.spec);
+                 c.comparison.slope_min = options.compare_slope_min, c.comparison.slope_max = options.compare_slope_max;
+                 c.comparison.slopes = options.compare_slopes;
+                 c.comparison.basin_cells = options.compare_basin_cells;
+                 c.comparison.walk_steps = options.compare_walk_steps;
+                 c.comparison.effort_starts = options.compare_effort_starts;
+                 c.out = p.output(s, "compare.csv");
+                 const auto res = run_compare(c, p.job_context(c.out));
+                 if (!p.kept(res)) return false;
+                 res.write();
+                 p.figure(s, "compare.csv", "compare.png");
+                 return true;
+               });
+}
+
+  // 5. the Table 2 learning study; it keeps each finished run in learning/runs/, so a stopped
+  // stage goes on inside the job from its finished runs, and an unfinished lock-step run resumes
+  // from its checkpoint to the run that never stopped (an interruption adds nothing to a run).
+bool stage_learning(StudyPipeline& p, const StudyPlan& plan, StudyResult& r) {
+  const StudyOptions& options = plan.options;
+  const RunContext& ctx = plan.ctx;
+  const LearningStudyOptions& l = options.learning;
+  nlohmann::json runs = {{"presets", l.presets},        {"seeds", l.seeds},
+                         {"first_seed", l.first_seed},  {"threshold", l.threshold},
+                         {"full_budget", l.full_budget}, {"budget", l.training.budget},
+                         {"training", learning_template(l.training).resolved().describe()}};
+  return p.stage("learning", {{"runs", runs}}, [&](StudyStageRun& s) {
+    LearningStudyOptions run = l;
+    run.out = s.dir.string();
+    run.training.eval_threads = ctx.threads;  // results do not depend on it
+    const auto res = run_learning_study(run, ctx);
+    if (!res.complete()) {
+      r.interrupted_note = "study stopped in the learning study (" + std::to_string(res.runs.size()) + " of " +
+                           std::to_string(l.presets.size() * static_cast<std::size_t>(l.seeds)) +
+                           " runs finished, kept); run the same study again to go on";
+      return false;
+    }
+    p.output(s, "summary.csv");
+    p.output(s, "curves.csv");
+    res.write();
+    p.figure(s, "curves.csv", "curves.png");
+    return true;
+  });
+}
+
+}  // namespace
+
+bool run_study_stages(StudyPipeline& p, const StudyPlan& plan, StudyResult& r) {
+  auto stopped = [&] {
+    if (!plan.ctx.stop_requested()) return false;
+    r.interrupted_note = "study stopped; finished stages are kept; run the same study again to go on";
+    return true;
+  };
+  using Stage = bool (*)(StudyPipeline&, const StudyPlan&, StudyResult&);
+  for (Stage stage : {stage_continuation, stage_orbit, stage_walks, stage_basins, stage_basin_sweep, stage_compare,
+                      stage_learning})
+    if (!stage(p, plan, r) || stopped()) return false;
+  return true;
+}
+
+// The runs' common settings as an Ape-X spec (lockstep is refused for DDPG, which always runs
+// so), to check them and to name them in the stage's identity.
+TrainingSpec learning_template(const TrainingSpec& t) {
+  TrainingSpec a = t;
+  a.algo = "apex";
+  a.actors = "";
+  return a;
+}
+
+}  // namespace saunter::app::detail
