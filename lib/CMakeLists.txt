@@ -70,7 +70,7 @@ add_library(saunter_learn
   src/learn/seed_sequence.cpp
   src/learn/sum_tree.cpp src/learn/replay_buffer.cpp
   src/learn/mlp.cpp src/learn/adam.cpp src/learn/exploration_noise.cpp src/learn/ddpg_learner.cpp
-  src/learn/interaction_unit.cpp src/learn/trainer.cpp
+  src/learn/interaction_unit.cpp src/learn/trainer.cpp src/learn/trainer_checkpoint.cpp src/learn/unit_allocation.cpp
   src/learn/walking_env.cpp src/learn/unit_lanes.cpp
 )
 add_library(saunter::learn ALIAS saunter_learn)
