@@ -346,186 +346,233 @@ std::vector<double> absorption_probabilities(long n, const std::vector<Transitio
 
 // ---- the basin map ------------------------------------------------------------------------
 
-BasinMap cell_mapping_basin_map(const ModelPtr& model, const IntegratorOptions& integrator, const Controller& ctl,
-                                const CellMappingOptions& opt, const CellMappingHooks& hooks) {
-  opt.validate(*model);
-  if (opt.depth > 0 && opt.grid.dim() < model->section_dim()) {
-    // Map the box the slice is embedded in, then read off its middle layer.
-    CellMappingOptions box = opt;
-    box.grid = cell_mapping_grid(*model, opt);
-    box.depth = 0;
-    box.grid.validate(*model);
-    const BasinMap full = cell_mapping_basin_map(model, integrator, ctl, box, hooks);
-    BasinMap m;
-    m.method = full.method;
-    m.grid = opt.grid;
-    m.slope = opt.slope;
-    m.cells.assign(static_cast<std::size_t>(opt.grid.cell_count()), CellOutcome{});
-    m.row_done.assign(static_cast<std::size_t>(opt.grid.row_count()), full.complete() ? 1 : 0);
-    if (!full.complete()) return m;
-    long idx[3] = {0, 0, 0};
-    for (int k = opt.grid.dim(); k < box.grid.dim(); ++k) idx[k] = opt.depth / 2;
-    for (long c = 0; c < opt.grid.cell_count(); ++c) {
-      long sub[3] = {0, 0, 0};
-      opt.grid.index(c, sub);
-      for (int k = 0; k < opt.grid.dim(); ++k) idx[k] = sub[k];
-      m.cells[static_cast<std::size_t>(c)] = full.cells[static_cast<std::size_t>(box.grid.cell(idx))];
-    }
-    finalize_attractor_ids(m, full.attractors);
-    return m;
-  }
-  const BasinGrid& grid = opt.grid;
-  const long N = grid.cell_count(), rows = grid.row_count(), len = grid.row_length();
-  const CellSinks sinks(N);
-  const long nodes = N + 3;
-  const bool gcm = opt.method == CellMappingMethod::generalized;
-  const int d = grid.dim();
-  long per_cell = 1;
-  for (int k = 0; k < d; ++k) per_cell *= gcm ? opt.samples : 1;
+namespace {
 
+// A slice mapped through the box it is embedded in (cell_mapping_grid): the box's middle layer.
+BasinMap slice_of_box_map(const ModelPtr& model, const IntegratorOptions& integrator, const Controller& ctl,
+                          const CellMappingOptions& opt, const CellMappingHooks& hooks) {
+  CellMappingOptions box = opt;
+  box.grid = cell_mapping_grid(*model, opt);
+  box.depth = 0;
+  box.grid.validate(*model);
+  const BasinMap full = cell_mapping_basin_map(model, integrator, ctl, box, hooks);
   BasinMap m;
-  m.method = to_string(opt.method);
-  m.grid = grid;
+  m.method = full.method;
+  m.grid = opt.grid;
   m.slope = opt.slope;
-  m.cells.assign(static_cast<std::size_t>(N), CellOutcome{});
-  m.row_done.assign(static_cast<std::size_t>(rows), 0);
+  m.cells.assign(static_cast<std::size_t>(opt.grid.cell_count()), CellOutcome{});
+  m.row_done.assign(static_cast<std::size_t>(opt.grid.row_count()), full.complete() ? 1 : 0);
+  if (!full.complete()) return m;
+  long idx[3] = {0, 0, 0};
+  for (int k = opt.grid.dim(); k < box.grid.dim(); ++k) idx[k] = opt.depth / 2;
+  for (long c = 0; c < opt.grid.cell_count(); ++c) {
+    long sub[3] = {0, 0, 0};
+    opt.grid.index(c, sub);
+    for (int k = 0; k < opt.grid.dim(); ++k) idx[k] = sub[k];
+    m.cells[static_cast<std::size_t>(c)] = full.cells[static_cast<std::size_t>(box.grid.cell(idx))];
+  }
+  finalize_attractor_ids(m, full.attractors);
+  return m;
+}
 
-  // Attractors found so far, in id order: grown by each identification of groups below.
-  std::vector<Attractor> attractors;
-  AttractorRegistry unused(opt.follow.match_tol());  // followers start on a unit's own registry
-  auto make_follower = [&] {
-    return std::make_unique<CellFollower>(model, integrator, ctl, opt.slope, opt.follow, unused);
-  };
+// A point of a row to map one step.
+struct RowPoint {
+  long cell;
+  bool centre, sample;  // the cell's image; one of its gcm samples (a sampled centre is both)
+  StateVector x;
+};
 
-  // 1. Map every cell one step: its centre (simple cell mapping), and for the generalized method
-  //    also its samples^dim sub-cell points (the centre is one of them for an odd count).
-  std::vector<long> image(static_cast<std::size_t>(nodes));
-  std::vector<int> weight(static_cast<std::size_t>(nodes), 0);
-  std::vector<FallReason> reason(static_cast<std::size_t>(N), FallReason::none);
-  std::vector<FallReason> sample_reason(gcm ? static_cast<std::size_t>(N) : 0, FallReason::none);
-  std::vector<char> invalid(static_cast<std::size_t>(N), 0);
-  std::vector<std::vector<Transition>> row_transitions(gcm ? static_cast<std::size_t>(rows) : 0);
-  const int mid = (opt.samples - 1) / 2;
-  const bool centre_sampled = opt.samples % 2 == 1;
-  std::mutex mu;
-  const ParallelOptions mapping{opt.threads, hooks.stop};
-  // Items are blocks of rows: a row of a fine 3-D box is a fraction of a millisecond, too little to
-  // travel to another process alone.
-  const long block = std::max<long>(1, rows / 512);
-  const long blocks = (rows + block - 1) / block;
-  WorkerLocal<CellFollower> mappers(mapping, blocks, make_follower);
+// One cell map of a grid, in named steps: 1. map every cell one step (map_cells); 2. the simple
+// cell mapping of the centres and what each periodic group is (identify_groups); then either the
+// cells' outcomes from it (simple_outcomes) or, for the generalized method, 3. the Markov chain
+// with the attractors' cells absorbing and the absorption probabilities (generalized_outcomes).
+class CellMapRun {
+ public:
+  CellMapRun(const ModelPtr& model, const IntegratorOptions& integrator, const Controller& ctl,
+             const CellMappingOptions& opt, const CellMappingHooks& hooks)
+      : model_(model), integrator_(integrator), ctl_(ctl), opt_(opt), hooks_(hooks), grid_(opt.grid),
+        N_(grid_.cell_count()), rows_(grid_.row_count()), len_(grid_.row_length()), sinks_(N_), nodes_(N_ + 3),
+        gcm_(opt.method == CellMappingMethod::generalized), d_(grid_.dim()), unused_(opt.follow.match_tol()),
+        image_(static_cast<std::size_t>(nodes_)), weight_(static_cast<std::size_t>(nodes_), 0),
+        reason_(static_cast<std::size_t>(N_), FallReason::none),
+        sample_reason_(gcm_ ? static_cast<std::size_t>(N_) : 0, FallReason::none),
+        invalid_(static_cast<std::size_t>(N_), 0), row_transitions_(gcm_ ? static_cast<std::size_t>(rows_) : 0),
+        mid_((opt.samples - 1) / 2), centre_sampled_(opt.samples % 2 == 1),
+        // Items are blocks of rows: a row of a fine 3-D box is a fraction of a millisecond, too
+        // little to travel to another process alone.
+        block_(std::max<long>(1, rows_ / 512)), blocks_((rows_ + block_ - 1) / block_) {
+    for (int k = 0; k < d_; ++k) per_cell_ *= gcm_ ? opt.samples : 1;
+    m_.method = to_string(opt.method);
+    m_.grid = grid_;
+    m_.slope = opt.slope;
+    m_.cells.assign(static_cast<std::size_t>(N_), CellOutcome{});
+    m_.row_done.assign(static_cast<std::size_t>(rows_), 0);
+  }
+
+  BasinMap run() {
+    map_cells();
+    // The other processes commit no row (they only map the rows they are sent): the analysis is
+    // the gathering process's.
+    if (!m_.complete()) return std::move(m_);
+    // 2. Simple cell mapping of the centres: periodic groups (closed strongly connected
+    //    components) and what each is: a sink, an attractor, or cells that fall or walk on.
+    for (long s : {sinks_.fell, sinks_.invalid, sinks_.outside}) image_[static_cast<std::size_t>(s)] = s;
+    const SimpleCellAnalysis sca = analyze_simple_cell_map(image_, weight_);
+    const std::vector<GroupOutcome> periodic = identify_groups(sca.groups);
+    if (gcm_) generalized_outcomes(sca, periodic);
+    else simple_outcomes(sca, periodic);
+    finalize_attractor_ids(m_, attractors_);
+    return std::move(m_);
+  }
+
+ private:
+  std::unique_ptr<CellFollower> make_follower() {
+    // Followers start on a registry of their own, unused: each unit of work restarts them.
+    return std::make_unique<CellFollower>(model_, integrator_, ctl_, opt_.slope, opt_.follow, unused_);
+  }
+  std::pair<long, long> rows_of(long b) const { return {b * block_, std::min(rows_, (b + 1) * block_)}; }
+
+  // ---- 1. every cell mapped one step ----
+
+  // Maps every cell one step: its centre (simple cell mapping), and for the generalized method
+  // also its samples^dim sub-cell points (the centre is one of them for an odd count).
+  void map_cells() {
+    const ParallelOptions mapping{opt_.threads, hooks_.stop};
+    WorkerLocal<CellFollower> mappers(mapping, blocks_, [this] { return make_follower(); });
+    // Blocks mapped on other processes travel as their index; their images and transitions come
+    // back as their bits, so the graph is the one this process would have built.
+    RemoteItems remote;
+    remote.task = id_task("CTSK", [](long b) { return b; });
+    remote.run = [&](const std::string& task, int worker) {
+      return encode_block(read_id_task(task, "CTSK", blocks_, "block of rows"), mappers.get(worker));
+    };
+    remote.accept = [&](long b, const std::string& result) { accept_block(b, result); };
+    distributed_for(blocks_, mapping, hooks_.distributor, [&](long b, int worker) {
+      const auto [first, last] = rows_of(b);
+      for (long row = first; row < last; ++row) commit_row(row, map_row(row, mappers.get(worker)));
+    }, remote);
+  }
+
+  // The points of a row to map: each cell's centre, and for the gcm its samples (the centre among
+  // them for an odd count). A cell whose centre is not a valid start goes to the invalid sink at
+  // once (its transition into `local`).
+  std::vector<RowPoint> row_points(long row, std::vector<Transition>& local) {
+    std::vector<RowPoint> points;
+    for (long c = row * len_; c < (row + 1) * len_; ++c) {
+      const StateVector centre = grid_.centre_point(c);
+      if (model_->invalid_start(centre, opt_.slope)) {
+        invalid_[static_cast<std::size_t>(c)] = 1;
+        image_[static_cast<std::size_t>(c)] = sinks_.invalid;
+        if (gcm_) local.push_back({c, sinks_.invalid, 1.0});
+        continue;
+      }
+      if (!gcm_ || !centre_sampled_) points.push_back({c, true, false, centre});
+      if (gcm_) add_samples(c, centre, points);
+    }
+    return points;
+  }
+
+  void add_samples(long c, const StateVector& centre, std::vector<RowPoint>& points) const {
+    long idx[3] = {0, 0, 0};
+    grid_.index(c, idx);
+    for (long q = 0; q < per_cell_; ++q) {
+      double t[3] = {0, 0, 0};
+      long r = q;
+      bool is_centre = centre_sampled_;
+      for (int k = 0; k < d_; ++k) {
+        const long sub = r % opt_.samples;
+        r /= opt_.samples;
+        is_centre = is_centre && sub == mid_;
+        const BasinAxis& a = grid_.axes[static_cast<std::size_t>(k)];
+        t[k] = a.lo + grid_.cell_width(k) * (static_cast<double>(idx[k]) +
+                                             (static_cast<double>(sub) + 0.5) / static_cast<double>(opt_.samples));
+      }
+      // A centre sampled by the gcm counts both as the cell's image and as one of its samples.
+      points.push_back({c, is_centre, true, is_centre ? centre : grid_.point(t)});
+    }
+  }
+
+  // Where each point goes: a cell of the grid, or a sink (fell; outside once it has spent
+  // outside_steps steps off the grid); a point that is not a valid start goes to the invalid sink.
+  std::vector<Image> step_points(CellFollower& f, const std::vector<RowPoint>& points) const {
+    std::vector<Image> images(points.size());
+    std::vector<long> todo;  // the points that are valid starts
+    for (std::size_t i = 0; i < points.size(); ++i)
+      if (model_->invalid_start(points[i].x, opt_.slope)) images[i] = {sinks_.invalid, 0, FallReason::none};
+      else todo.push_back(static_cast<long>(i));
+    f.step_all([&](long j) { return points[static_cast<std::size_t>(todo[static_cast<std::size_t>(j)])].x; },
+               static_cast<long>(todo.size()), [&](long j, int w, const StepResult& r) {
+                 Image& im = images[static_cast<std::size_t>(todo[static_cast<std::size_t>(j)])];
+                 if (!r.walked()) im = {sinks_.fell, w, r.reason};
+                 else if (const auto cell = grid_.locate(r.section)) im = {*cell, w, FallReason::none};
+                 else if (w > opt_.outside_steps) im = {sinks_.outside, w, FallReason::none};
+                 else return true;
+                 return false;
+               });
+    return images;
+  }
+
+  // Per cell: the centre's image, and for the gcm the shares of its samples' images (into `local`).
+  void record_images(const std::vector<RowPoint>& points, const std::vector<Image>& images,
+                     std::vector<Transition>& local) {
+    std::map<long, int> counts;
+    std::map<FallReason, int> reasons;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const RowPoint& p = points[i];
+      const Image& im = images[i];
+      if (p.centre) {
+        image_[static_cast<std::size_t>(p.cell)] = im.node;
+        weight_[static_cast<std::size_t>(p.cell)] = im.steps;
+        reason_[static_cast<std::size_t>(p.cell)] = im.reason;
+      }
+      if (!p.sample) continue;
+      ++counts[im.node];
+      if (im.node == sinks_.fell) ++reasons[im.reason];
+      if (i + 1 < points.size() && points[i + 1].cell == p.cell) continue;
+      for (const auto& [to, n] : counts)
+        local.push_back({p.cell, to, static_cast<double>(n) / static_cast<double>(per_cell_)});
+      int best = 0;
+      for (const auto& [why, n] : reasons)
+        if (n > best) best = n, sample_reason_[static_cast<std::size_t>(p.cell)] = why;
+      counts.clear();
+      reasons.clear();
+    }
+  }
+
   // A row's images (written into image, weight, reason, invalid, sample_reason) and, for the gcm,
   // its transitions (returned).
-  auto map_row = [&](long row, CellFollower& f) {
-        f.restart(unused);  // fresh controllers: a row's images depend on nothing mapped before
-        // The row's points to map: each cell's centre, and for the gcm its samples (the centre
-        // among them for an odd count). A cell whose centre is not a valid start goes to the
-        // invalid sink at once; so does any other point that is not.
-        struct Point {
-          long cell;
-          bool centre, sample;  // the cell's image; one of its gcm samples (a sampled centre is both)
-          StateVector x;
-        };
-        std::vector<Point> points;
-        std::vector<Image> images;
-        std::vector<long> todo;  // the points that are valid starts
-        std::vector<Transition> local;
-        for (long c = row * len; c < (row + 1) * len; ++c) {
-          const StateVector centre = grid.centre_point(c);
-          if (model->invalid_start(centre, opt.slope)) {
-            invalid[static_cast<std::size_t>(c)] = 1;
-            image[static_cast<std::size_t>(c)] = sinks.invalid;
-            if (gcm) local.push_back({c, sinks.invalid, 1.0});
-            continue;
-          }
-          if (!gcm || !centre_sampled) points.push_back({c, true, false, centre});
-          if (!gcm) continue;
-          long idx[3] = {0, 0, 0};
-          grid.index(c, idx);
-          for (long q = 0; q < per_cell; ++q) {
-            double t[3] = {0, 0, 0};
-            long r = q;
-            bool is_centre = centre_sampled;
-            for (int k = 0; k < d; ++k) {
-              const long sub = r % opt.samples;
-              r /= opt.samples;
-              is_centre = is_centre && sub == mid;
-              const BasinAxis& a = grid.axes[static_cast<std::size_t>(k)];
-              t[k] = a.lo + grid.cell_width(k) * (static_cast<double>(idx[k]) +
-                                                  (static_cast<double>(sub) + 0.5) / static_cast<double>(opt.samples));
-            }
-            // A centre sampled by the gcm counts both as the cell's image and as one of its samples.
-            points.push_back({c, is_centre, true, is_centre ? centre : grid.point(t)});
-          }
-        }
-        images.resize(points.size());
-        for (std::size_t i = 0; i < points.size(); ++i)
-          if (model->invalid_start(points[i].x, opt.slope)) images[i] = {sinks.invalid, 0, FallReason::none};
-          else todo.push_back(static_cast<long>(i));
-        // Where each point goes: a cell of the grid, or a sink (fell; outside once it has spent
-        // outside_steps steps off the grid).
-        f.step_all([&](long j) { return points[static_cast<std::size_t>(todo[static_cast<std::size_t>(j)])].x; },
-                   static_cast<long>(todo.size()), [&](long j, int w, const StepResult& r) {
-                     Image& im = images[static_cast<std::size_t>(todo[static_cast<std::size_t>(j)])];
-                     if (!r.walked()) im = {sinks.fell, w, r.reason};
-                     else if (const auto cell = grid.locate(r.section)) im = {*cell, w, FallReason::none};
-                     else if (w > opt.outside_steps) im = {sinks.outside, w, FallReason::none};
-                     else return true;
-                     return false;
-                   });
-        // Per cell: the centre's image, and for the gcm the shares of its samples' images.
-        std::map<long, int> counts;
-        std::map<FallReason, int> reasons;
-        for (std::size_t i = 0; i < points.size(); ++i) {
-          const Point& p = points[i];
-          const Image& im = images[i];
-          if (p.centre) {
-            image[static_cast<std::size_t>(p.cell)] = im.node;
-            weight[static_cast<std::size_t>(p.cell)] = im.steps;
-            reason[static_cast<std::size_t>(p.cell)] = im.reason;
-          }
-          if (!p.sample) continue;
-          ++counts[im.node];
-          if (im.node == sinks.fell) ++reasons[im.reason];
-          if (i + 1 < points.size() && points[i + 1].cell == p.cell) continue;
-          for (const auto& [to, n] : counts)
-            local.push_back({p.cell, to, static_cast<double>(n) / static_cast<double>(per_cell)});
-          int best = 0;
-          for (const auto& [why, n] : reasons)
-            if (n > best) best = n, sample_reason[static_cast<std::size_t>(p.cell)] = why;
-          counts.clear();
-          reasons.clear();
-        }
-        // In cell order, as the Markov chain's analysis always received them (the cells whose
-        // centre is invalid went in first, above).
-        std::stable_sort(local.begin(), local.end(), [](const Transition& a, const Transition& b) { return a.from < b.from; });
-        return local;
-  };
-  auto commit_row = [&](long row, std::vector<Transition> local) {
-    std::lock_guard<std::mutex> lock(mu);
-    if (gcm) row_transitions[static_cast<std::size_t>(row)] = std::move(local);
-    m.row_done[static_cast<std::size_t>(row)] = 1;
-    if (hooks.on_cells_mapped) hooks.on_cells_mapped(len);
-  };
-  // Blocks mapped on other processes travel as their index; their images and transitions come
-  // back as their bits, so the graph is the one this process would have built.
-  auto rows_of = [&](long b) { return std::pair<long, long>{b * block, std::min(rows, (b + 1) * block)}; };
-  RemoteItems remote;
-  remote.task = id_task("CTSK", [](long b) { return b; });
-  remote.run = [&](const std::string& task, int worker) {
-    const long b = read_id_task(task, "CTSK", blocks, "block of rows");
+  std::vector<Transition> map_row(long row, CellFollower& f) {
+    f.restart(unused_);  // fresh controllers: a row's images depend on nothing mapped before
+    std::vector<Transition> local;
+    const std::vector<RowPoint> points = row_points(row, local);
+    record_images(points, step_points(f, points), local);
+    // In cell order, as the Markov chain's analysis always received them (the cells whose
+    // centre is invalid went in first, above).
+    std::stable_sort(local.begin(), local.end(), [](const Transition& a, const Transition& b) { return a.from < b.from; });
+    return local;
+  }
+
+  void commit_row(long row, std::vector<Transition> local) {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (gcm_) row_transitions_[static_cast<std::size_t>(row)] = std::move(local);
+    m_.row_done[static_cast<std::size_t>(row)] = 1;
+    if (hooks_.on_cells_mapped) hooks_.on_cells_mapped(len_);
+  }
+
+  // A block of rows mapped for another process: its cells' images and its transitions, as bits.
+  std::string encode_block(long b, CellFollower& f) {
     SectionWriter w("CRES");
     w.pod(static_cast<std::int64_t>(b));
     const auto [first, last] = rows_of(b);
     for (long row = first; row < last; ++row) {
-      const std::vector<Transition> local = map_row(row, mappers.get(worker));
-      for (long c = row * len; c < (row + 1) * len; ++c) {
+      const std::vector<Transition> local = map_row(row, f);
+      for (long c = row * len_; c < (row + 1) * len_; ++c) {
         const auto i = static_cast<std::size_t>(c);
-        w.pod(static_cast<std::int64_t>(image[i]));
-        w.pod(static_cast<std::int32_t>(weight[i]));
-        w.pod(reason[i]);
-        w.flag(invalid[i] != 0);
-        if (gcm) w.pod(sample_reason[i]);
+        w.pod(static_cast<std::int64_t>(image_[i]));
+        w.pod(static_cast<std::int32_t>(weight_[i]));
+        w.pod(reason_[i]);
+        w.flag(invalid_[i] != 0);
+        if (gcm_) w.pod(sample_reason_[i]);
       }
       w.pod(static_cast<std::uint64_t>(local.size()));
       for (const Transition& t : local) {
@@ -535,24 +582,26 @@ BasinMap cell_mapping_basin_map(const ModelPtr& model, const IntegratorOptions& 
       }
     }
     return section_bytes(w);
-  };
-  remote.accept = [&](long b, const std::string& result) {
+  }
+
+  // A block of rows another process mapped (encode_block there), committed as if mapped here.
+  void accept_block(long b, const std::string& result) {
     SectionReader r = read_section_bytes(result, "CRES");
     if (r.pod<std::int64_t>() != b) r.corrupt("the images of another block of rows");
     auto node = [&](std::int64_t v) {
-      if (v < 0 || v >= nodes) r.corrupt("an image outside the graph");
+      if (v < 0 || v >= nodes_) r.corrupt("an image outside the graph");
       return static_cast<long>(v);
     };
     const auto [first, last] = rows_of(b);
     std::vector<std::vector<Transition>> kept;
     for (long row = first; row < last; ++row) {
-      for (long c = row * len; c < (row + 1) * len; ++c) {
+      for (long c = row * len_; c < (row + 1) * len_; ++c) {
         const auto i = static_cast<std::size_t>(c);
-        image[i] = node(r.pod<std::int64_t>());
-        weight[i] = r.pod<std::int32_t>();
-        reason[i] = r.pod<FallReason>();
-        invalid[i] = r.flag() ? 1 : 0;
-        if (gcm) sample_reason[i] = r.pod<FallReason>();
+        image_[i] = node(r.pod<std::int64_t>());
+        weight_[i] = r.pod<std::int32_t>();
+        reason_[i] = r.pod<FallReason>();
+        invalid_[i] = r.flag() ? 1 : 0;
+        if (gcm_) sample_reason_[i] = r.pod<FallReason>();
       }
       std::vector<Transition> local(r.count(3 * sizeof(std::int64_t)));
       for (Transition& t : local) {
@@ -564,56 +613,47 @@ BasinMap cell_mapping_basin_map(const ModelPtr& model, const IntegratorOptions& 
     }
     r.finish();
     for (long row = first; row < last; ++row) commit_row(row, std::move(kept[static_cast<std::size_t>(row - first)]));
-  };
-  distributed_for(blocks, mapping, hooks.distributor, [&](long b, int worker) {
-    const auto [first, last] = rows_of(b);
-    for (long row = first; row < last; ++row) commit_row(row, map_row(row, mappers.get(worker)));
-  }, remote);
-  // The other processes commit no row (they only map the rows they are sent): the analysis is the
-  // gathering process's.
-  if (!m.complete()) return m;
+  }
 
-  // 2. Simple cell mapping of the centres: periodic groups (closed strongly connected components)
-  //    and what each is: a sink, an attractor, or cells that fall or walk on.
-  for (long s : {sinks.fell, sinks.invalid, sinks.outside}) image[static_cast<std::size_t>(s)] = s;
-  const SimpleCellAnalysis sca = analyze_simple_cell_map(image, weight);
-  auto identify_all = [&](const std::vector<std::vector<long>>& groups) {
+  // ---- 2. what each group of cells is ----
+
+  // The outcome of each group: a sink's, or (in parallel, with the result of identifying them in
+  // order) an attractor's, registered by the group that found it first in that order.
+  std::vector<GroupOutcome> identify_groups(const std::vector<std::vector<long>>& groups) {
     std::vector<GroupOutcome> outcome(groups.size());
     std::vector<long> todo;
     for (std::size_t g = 0; g < groups.size(); ++g) {
       const long first = groups[g].front();
-      if (first == sinks.fell)
+      if (first == sinks_.fell)
         outcome[g].o.label = CellLabel::fell;
-      else if (first == sinks.invalid)
+      else if (first == sinks_.invalid)
         outcome[g].o.label = CellLabel::invalid;
-      else if (first == sinks.outside)
+      else if (first == sinks_.outside)
         outcome[g].o.label = CellLabel::outside;
       else
         todo.push_back(static_cast<long>(g));
     }
-    // Groups in parallel with the result of identifying them in order (attractors are registered
-    // by the group that found them first in that order, with its orbit).
     const long n = static_cast<long>(todo.size());
-    OrderedAttractorDiscovery discovery(opt.follow.match_tol(), n, attractors);
-    const ParallelOptions popt{opt.threads, nullptr};
-    WorkerLocal<CellFollower> followers(popt, n, make_follower);
+    OrderedAttractorDiscovery discovery(opt_.follow.match_tol(), n, attractors_);
+    const ParallelOptions popt{opt_.threads, nullptr};
+    WorkerLocal<CellFollower> followers(popt, n, [this] { return make_follower(); });
     parallel_for(n, popt, [&](long i, int worker) {
       CellFollower& f = followers.get(worker);
       discovery.process(i, [&](long item, AttractorRegistry& registry) {
         f.restart(registry);
         const std::size_t g = static_cast<std::size_t>(todo[static_cast<std::size_t>(item)]);
-        outcome[g] = identify_group(f, registry, grid, groups[g], N, opt.follow);
+        outcome[g] = identify_group(f, registry, grid_, groups[g], N_, opt_.follow);
       });
     });
-    attractors = discovery.attractors();
+    attractors_ = discovery.attractors();
     return outcome;
-  };
-  const std::vector<GroupOutcome> periodic = identify_all(sca.groups);
+  }
 
-  if (!gcm) {
-    for (long c = 0; c < N; ++c) {
-      CellOutcome& o = m.cells[static_cast<std::size_t>(c)];
-      if (invalid[static_cast<std::size_t>(c)]) {
+  // Simple cell mapping: each cell takes its periodic group's outcome.
+  void simple_outcomes(const SimpleCellAnalysis& sca, const std::vector<GroupOutcome>& periodic) {
+    for (long c = 0; c < N_; ++c) {
+      CellOutcome& o = m_.cells[static_cast<std::size_t>(c)];
+      if (invalid_[static_cast<std::size_t>(c)]) {
         o.label = CellLabel::invalid;
         continue;
       }
@@ -625,8 +665,8 @@ BasinMap cell_mapping_basin_map(const ModelPtr& model, const IntegratorOptions& 
         o.attractor = go.attractor;
         o.steps_to_converge = static_cast<int>(steps);
       } else if (go.label == CellLabel::fell) {
-        if (sca.groups[static_cast<std::size_t>(g)].front() == sinks.fell) {
-          o.fall_reason = reason[static_cast<std::size_t>(sca.last[static_cast<std::size_t>(c)])];
+        if (sca.groups[static_cast<std::size_t>(g)].front() == sinks_.fell) {
+          o.fall_reason = reason_[static_cast<std::size_t>(sca.last[static_cast<std::size_t>(c)])];
           o.steps_to_fall = static_cast<int>(steps);
         } else {  // a group whose own cells fall when walked
           o.fall_reason = go.fall_reason;
@@ -634,47 +674,68 @@ BasinMap cell_mapping_basin_map(const ModelPtr& model, const IntegratorOptions& 
         }
       }
     }
-    finalize_attractor_ids(m, attractors);
-    return m;
   }
+
+  // ---- 3. the generalized method's Markov chain ----
 
   // 3. Generalized: the cells holding a point of an attractor found above absorb (a basin thinner
   //    than a cell leaks probability, so its group of cells would not be closed), then the closed
   //    classes of the chain (cs_dl_scc again) and the absorption probabilities (UMFPACK).
-  std::map<long, int> attractor_cell;  // cell -> provisional attractor id
-  {
-    const std::vector<Attractor>& reg = attractors;
+  void generalized_outcomes(const SimpleCellAnalysis& sca, const std::vector<GroupOutcome>& periodic) {
+    const std::map<long, int> attractor_cell = attractor_cells(sca, periodic);
+    const std::vector<Transition> trans = chain_transitions(attractor_cell);
+    const MarkovAnalysis ma = analyze_markov_chain(nodes_, trans);
+    const std::vector<GroupOutcome> persistent = persistent_outcomes(ma, attractor_cell);
+    // Outcome classes, in a fixed order: attractors (attractor_less), fell, walking, outside, invalid.
+    std::vector<OutcomeKey> keys = outcome_keys(persistent);
+    std::vector<std::vector<long>> classes(keys.size());
+    for (std::size_t g = 0; g < persistent.size(); ++g)
+      for (std::size_t k = 0; k < keys.size(); ++k)
+        if (keys[k].label == persistent[g].o.label && keys[k].attractor == persistent[g].o.attractor)
+          classes[k].push_back(static_cast<long>(g));
+    absorbed_outcomes(keys, absorption_probabilities(nodes_, trans, ma, classes));
+  }
+
+  // Cell -> provisional attractor id of the cells that hold a point of an attractor's orbit.
+  std::map<long, int> attractor_cells(const SimpleCellAnalysis& sca, const std::vector<GroupOutcome>& periodic) const {
+    std::map<long, int> attractor_cell;
     for (std::size_t g = 0; g < sca.groups.size(); ++g) {
       const CellOutcome& go = periodic[g].o;
       if (go.label != CellLabel::converged) continue;
       bool placed = false;
-      for (const Attractor& a : reg)
+      for (const Attractor& a : attractors_)
         if (a.id == go.attractor)
           for (const StateVector& q : a.orbit)
-            if (const auto c = grid.locate(q); c && !invalid[static_cast<std::size_t>(*c)]) {
+            if (const auto c = grid_.locate(q); c && !invalid_[static_cast<std::size_t>(*c)]) {
               attractor_cell.emplace(*c, a.id);
               placed = true;
             }
       if (!placed)  // the orbit lies outside the grid: its periodic group stands in for it
         for (long c : sca.groups[g]) attractor_cell.emplace(c, go.attractor);
     }
+    return attractor_cell;
   }
-  std::vector<Transition> trans;
-  {
+
+  // The chain: the rows' transitions but those out of an attractor's cells, which (and the sinks)
+  // absorb. The rows' transitions are released as they are taken.
+  std::vector<Transition> chain_transitions(const std::map<long, int>& attractor_cell) {
+    std::vector<Transition> trans;
     std::size_t total = 3 + attractor_cell.size();
-    for (const auto& r : row_transitions) total += r.size();
+    for (const auto& r : row_transitions_) total += r.size();
     trans.reserve(total);
-    for (auto& r : row_transitions) {
+    for (auto& r : row_transitions_) {
       for (const Transition& x : r)
         if (!attractor_cell.count(x.from)) trans.push_back(x);
       std::vector<Transition>().swap(r);
     }
     for (const auto& [c, id] : attractor_cell) trans.push_back({c, c, 1.0});
-    for (long s : {sinks.fell, sinks.invalid, sinks.outside}) trans.push_back({s, s, 1.0});
+    for (long s : {sinks_.fell, sinks_.invalid, sinks_.outside}) trans.push_back({s, s, 1.0});
+    return trans;
   }
-  const MarkovAnalysis ma = analyze_markov_chain(nodes, trans);
-  std::vector<GroupOutcome> persistent(ma.persistent.size());
-  {
+
+  // What each closed class of the chain is: an attractor's absorbing cell, or identified anew.
+  std::vector<GroupOutcome> persistent_outcomes(const MarkovAnalysis& ma, const std::map<long, int>& attractor_cell) {
+    std::vector<GroupOutcome> persistent(ma.persistent.size());
     std::vector<std::vector<long>> unknown;
     std::vector<std::size_t> where;
     for (std::size_t g = 0; g < ma.persistent.size(); ++g) {
@@ -687,50 +748,86 @@ BasinMap cell_mapping_basin_map(const ModelPtr& model, const IntegratorOptions& 
         where.push_back(g);
       }
     }
-    const std::vector<GroupOutcome> found = identify_all(unknown);
+    const std::vector<GroupOutcome> found = identify_groups(unknown);
     for (std::size_t i = 0; i < found.size(); ++i) persistent[where[i]] = found[i];
+    return persistent;
   }
 
-  // Outcome classes, in a fixed order: attractors (attractor_less), fell, walking, outside, invalid.
-  const std::vector<Attractor>& reg = attractors;
-  std::map<int, const Attractor*> by_id;
-  for (const auto& a : reg) by_id[a.id] = &a;
-  std::vector<int> ids;
-  for (const auto& go : persistent)
-    if (go.o.label == CellLabel::converged && std::find(ids.begin(), ids.end(), go.o.attractor) == ids.end())
-      ids.push_back(go.o.attractor);
-  std::sort(ids.begin(), ids.end(), [&](int x, int y) { return attractor_less(*by_id.at(x), *by_id.at(y)); });
-  struct Key {
+  struct OutcomeKey {
     CellLabel label;
     int attractor;
   };
-  std::vector<Key> keys;
-  for (int id : ids) keys.push_back({CellLabel::converged, id});
-  for (CellLabel l : {CellLabel::fell, CellLabel::walking, CellLabel::outside, CellLabel::invalid}) keys.push_back({l, 0});
-  std::vector<std::vector<long>> classes(keys.size());
-  for (std::size_t g = 0; g < persistent.size(); ++g)
-    for (std::size_t k = 0; k < keys.size(); ++k)
-      if (keys[k].label == persistent[g].o.label && keys[k].attractor == persistent[g].o.attractor)
-        classes[k].push_back(static_cast<long>(g));
-  const std::vector<double> p = absorption_probabilities(nodes, trans, ma, classes);
-  for (long c = 0; c < N; ++c) {
-    CellOutcome& o = m.cells[static_cast<std::size_t>(c)];
-    if (invalid[static_cast<std::size_t>(c)]) {
-      o.label = CellLabel::invalid;
-      continue;
-    }
-    std::size_t best = 0;
-    for (std::size_t k = 1; k < keys.size(); ++k)
-      if (p[k * static_cast<std::size_t>(nodes) + static_cast<std::size_t>(c)] >
-          p[best * static_cast<std::size_t>(nodes) + static_cast<std::size_t>(c)])
-        best = k;
-    o.label = keys[best].label;
-    o.attractor = keys[best].attractor;
-    o.probability = p[best * static_cast<std::size_t>(nodes) + static_cast<std::size_t>(c)];
-    if (o.label == CellLabel::fell) o.fall_reason = sample_reason[static_cast<std::size_t>(c)];
+
+  // The outcome classes in a fixed order: attractors (attractor_less), fell, walking, outside, invalid.
+  std::vector<OutcomeKey> outcome_keys(const std::vector<GroupOutcome>& persistent) const {
+    std::map<int, const Attractor*> by_id;
+    for (const auto& a : attractors_) by_id[a.id] = &a;
+    std::vector<int> ids;
+    for (const auto& go : persistent)
+      if (go.o.label == CellLabel::converged && std::find(ids.begin(), ids.end(), go.o.attractor) == ids.end())
+        ids.push_back(go.o.attractor);
+    std::sort(ids.begin(), ids.end(), [&](int x, int y) { return attractor_less(*by_id.at(x), *by_id.at(y)); });
+    std::vector<OutcomeKey> keys;
+    for (int id : ids) keys.push_back({CellLabel::converged, id});
+    for (CellLabel l : {CellLabel::fell, CellLabel::walking, CellLabel::outside, CellLabel::invalid}) keys.push_back({l, 0});
+    return keys;
   }
-  finalize_attractor_ids(m, attractors);
-  return m;
+
+  // Each cell takes the class it is most likely absorbed into (p: class-major, nodes per class).
+  void absorbed_outcomes(const std::vector<OutcomeKey>& keys, const std::vector<double>& p) {
+    const auto n = static_cast<std::size_t>(nodes_);
+    for (long c = 0; c < N_; ++c) {
+      CellOutcome& o = m_.cells[static_cast<std::size_t>(c)];
+      if (invalid_[static_cast<std::size_t>(c)]) {
+        o.label = CellLabel::invalid;
+        continue;
+      }
+      std::size_t best = 0;
+      for (std::size_t k = 1; k < keys.size(); ++k)
+        if (p[k * n + static_cast<std::size_t>(c)] > p[best * n + static_cast<std::size_t>(c)]) best = k;
+      o.label = keys[best].label;
+      o.attractor = keys[best].attractor;
+      o.probability = p[best * n + static_cast<std::size_t>(c)];
+      if (o.label == CellLabel::fell) o.fall_reason = sample_reason_[static_cast<std::size_t>(c)];
+    }
+  }
+
+  const ModelPtr& model_;
+  const IntegratorOptions& integrator_;
+  const Controller& ctl_;
+  const CellMappingOptions& opt_;
+  const CellMappingHooks& hooks_;
+  const BasinGrid& grid_;
+  const long N_, rows_, len_;
+  const CellSinks sinks_;
+  const long nodes_;
+  const bool gcm_;
+  const int d_;
+  long per_cell_ = 1;
+  AttractorRegistry unused_;
+  std::vector<Attractor> attractors_;  // found so far, in id order: grown by each identification of groups
+  // What map_cells finds for each cell (image and weight also for the sinks).
+  std::vector<long> image_;
+  std::vector<int> weight_;
+  std::vector<FallReason> reason_;
+  std::vector<FallReason> sample_reason_;
+  std::vector<char> invalid_;
+  std::vector<std::vector<Transition>> row_transitions_;
+  const int mid_;
+  const bool centre_sampled_;
+  const long block_, blocks_;
+  std::mutex mu_;
+  BasinMap m_;
+};
+
+}  // namespace
+
+BasinMap cell_mapping_basin_map(const ModelPtr& model, const IntegratorOptions& integrator, const Controller& ctl,
+                                const CellMappingOptions& opt, const CellMappingHooks& hooks) {
+  opt.validate(*model);
+  // Map the box the slice is embedded in, then read off its middle layer.
+  if (opt.depth > 0 && opt.grid.dim() < model->section_dim()) return slice_of_box_map(model, integrator, ctl, opt, hooks);
+  return CellMapRun(model, integrator, ctl, opt, hooks).run();
 }
 
 nlohmann::json cell_mapping_parameters(const WalkerModel& model, const Controller& ctl,
