@@ -49,8 +49,10 @@ void section_basins(std::ostream& md, const StudyResult& r, const std::vector<St
   const fs::path root = r.options.out;
   md << "## 3. Basins of attraction at both slopes\n\n";
   md << "Direct maps on a " << r.options.basin_cells << " x " << r.options.basin_cells
-     << " grid over theta1 x dtheta1 through state a and b (dtheta2 of the state), " << r.options.basin_steps
-     << " steps per cell.\n\n";
+     << " grid of the default box slice through state a and through state b, " << r.options.basin_steps
+     << " steps per cell. The default box slice: theta1 x dtheta1 over the `basin` command's default box "
+        "(the model's plausible section box), with dtheta2 at the value of the state it is taken through "
+        "(here states a and b; in the basin size over slope below, the default state).\n\n";
   md << "| state (slope) | controller | cells | share per label | attractors | largest attractor (period, spectral radius, share) |\n"
         "|---|---|---|---|---|---|\n";
   for (const char* st : {"a", "b"})
@@ -87,7 +89,7 @@ void section_sweep(std::ostream& md, const StudyResult& r, const std::vector<Stu
   const StudyOptions& o = r.options;
   md << "### Basin size over slope\n\n";
   md << "Direct basin maps of each controller on a " << o.sweep_cells << " x " << o.sweep_cells
-     << " grid of the standard slice (theta1 x dtheta1 through the default state) at " << o.sweep_slopes
+     << " grid of the default box slice through the default state at " << o.sweep_slopes
      << " slopes in [" << num(o.sweep_slope_min) << ", " << num(o.sweep_slope_max) << "] rad, " << o.sweep_steps
      << " steps per cell (`basin_sweep/sweep_<controller>.csv`): the share of the slice that converges to an "
         "attractor.\n\n";

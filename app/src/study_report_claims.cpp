@@ -99,8 +99,9 @@ void claim_basins(std::ostream& md, const StudyFindings& f) {
   }
   const double sp = f.sweep_mean.at("policy"), se = f.sweep_mean.at("energy-best");
   wins += sp > se ? 1 : 0;
-  md << "| The learned policy has a larger basin of attraction than energy shaping | converged share of the slice "
-        "(section 3) at " << txt << "; mean over the sweep's slopes: policy " << num(100 * sp, 3) << "%, energy-best "
+  md << "| The learned policy has a larger basin of attraction than energy shaping | converged share of the default "
+        "box slice (section 3) through state " << txt << "; mean over the sweep's slopes (the default box slice "
+        "through the default state): policy " << num(100 * sp, 3) << "%, energy-best "
      << num(100 * se, 3) << "% | "
      << (wins == 3 ? "supported" : wins == 0 ? "not supported" : "partly supported (" + std::to_string(wins) + " of 3 comparisons)")
      << " |\n";
@@ -112,8 +113,9 @@ void claim_slope_range(std::ostream& md, const StudyFindings& f) {
                pa = width(f.sweep_range, "policy"), ea = width(f.sweep_range, "energy-best");
   const int wins = (p > e ? 1 : 0) + (pa > ea ? 1 : 0), ties = (p == e ? 1 : 0) + (pa == ea ? 1 : 0);
   md << "| The learned policy walks stably over a larger range of slopes than energy shaping | stable slope range "
-        "(section 4): policy " << range_text(f.stable_range, "policy") << ", energy-best "
-     << range_text(f.stable_range, "energy-best") << " rad; slopes with a non-empty basin (section 3): policy "
+        "(section 4; a non-empty basin in the gait neighbourhood slice): policy " << range_text(f.stable_range, "policy")
+     << ", energy-best " << range_text(f.stable_range, "energy-best")
+     << " rad; slopes with a non-empty basin in the default box slice through the default state (section 3): policy "
      << range_text(f.sweep_range, "policy") << ", energy-best " << range_text(f.sweep_range, "energy-best") << " rad | "
      << (wins == 2 ? "supported" : wins == 0 && ties == 2 ? "not separated on this slope grid" : wins == 0 ? "not supported" : "partly supported")
      << " |\n";

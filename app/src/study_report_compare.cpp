@@ -13,8 +13,12 @@ void section_compare(std::ostream& md, const StudyResult& r, StudyFindings& f) {
   const auto t = CsvTable::read(root / "compare/compare.csv");
   md << "## 4. Closed-loop stability over slope\n\n";
   md << "Each controller's period-1 gait on " << r.options.compare_slopes << " slopes in [" << num(r.options.compare_slope_min)
-     << ", " << num(r.options.compare_slope_max) << "] (`compare/compare.csv`); basin share of a "
-     << r.options.compare_basin_cells << " x " << r.options.compare_basin_cells << " standard slice.\n\n";
+     << ", " << num(r.options.compare_slope_max) << "] (`compare/compare.csv`). Basin share: the share of the gait neighbourhood slice whose cells "
+        "converge to the controller's own gait, on a "
+     << r.options.compare_basin_cells << " x " << r.options.compare_basin_cells
+     << " grid. The gait neighbourhood slice (not the default box slice of section 3): theta1 x dtheta1 within "
+        "+-40% of the passive period-1 gait at that slope, with dtheta2 at the passive gait's value; the same "
+        "for every controller at a slope.\n\n";
   md << "| controller | slope | assessment | spectral radius | basin share | from a | from b | walk u rms [N m] |\n"
         "|---|---|---|---|---|---|---|---|\n";
   std::map<std::string, std::pair<double, double>> range;
@@ -32,7 +36,7 @@ void section_compare(std::ostream& md, const StudyResult& r, StudyFindings& f) {
       if (!fresh) it->second = {std::min(it->second.first, s), std::max(it->second.second, s)};
     }
   }
-  md << "\nStable slope range on the grid (a stable gait with a non-empty basin):\n\n";
+  md << "\nStable slope range on the grid (a stable gait with a non-empty basin in the gait neighbourhood slice):\n\n";
   for (const auto& c : t.distinct("controller")) {
     const auto it = range.find(c);
     md << "- " << label_of(c) << ": "

@@ -87,6 +87,14 @@ TEST(StudyJob, WritesTheReportAndReusesItsStages) {
   EXPECT_NE(md.find(" | 6.4 h |"), std::string::npos);
   EXPECT_NE(md.find("| Ape-X DPG learns faster than DDPG+PER"), std::string::npos);
   EXPECT_NE(md.find("| The learned policy has a larger basin of attraction than energy shaping"), std::string::npos);
+  // Sections 3 and 4 use two different slices: each is named where it is defined, and the claims
+  // say which one they use.
+  EXPECT_EQ(md.find("standard slice"), std::string::npos);
+  EXPECT_NE(md.find("The default box slice: theta1 x dtheta1 over the `basin` command's default box"), std::string::npos);
+  EXPECT_NE(md.find("The gait neighbourhood slice (not the default box slice of section 3): theta1 x dtheta1 within "
+                    "+-40% of the passive period-1 gait"), std::string::npos);
+  EXPECT_NE(md.find("converged share of the default box slice (section 3) through state a:"), std::string::npos);
+  EXPECT_NE(md.find("stable slope range (section 4; a non-empty basin in the gait neighbourhood slice)"), std::string::npos);
   for (const auto& s : r.stages) EXPECT_FALSE(s.reused) << s.name;
   if (o.figures) {
     for (const char* f : {"continuation/branches.png", "orbit/orbit.png", "walks/trajectory_a_policy.png",

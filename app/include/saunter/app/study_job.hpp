@@ -41,7 +41,7 @@ struct StudyOptions {
   int compare_basin_cells = 16;
   long compare_walk_steps = 60;
   int compare_effort_starts = 4;
-  // 3. basin size over slope (one basin-sweep per controller, the standard slice through the
+  // 3. basin size over slope (one basin-sweep per controller, the default box slice through the
   // default state; up to 0.2, beyond the passive end of walking, so that slope ranges can differ)
   double sweep_slope_min = 0.04, sweep_slope_max = 0.2;  ///< [rad]
   int sweep_slopes = 9;
