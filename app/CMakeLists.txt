@@ -4,6 +4,7 @@ add_library(saunter_app
   src/model_spec.cpp
   src/common_options.cpp
   src/models_job.cpp
+  src/result_table.cpp
   src/start_state.cpp
   src/resumable_run.cpp
   src/simulate_job.cpp

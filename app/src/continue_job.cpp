@@ -11,7 +11,6 @@
 #include "saunter/analysis/fixed_point_search.hpp"
 #include "saunter/app/common_options.hpp"
 #include "saunter/app/start_state.hpp"
-#include "saunter/io/csv_writer.hpp"
 #include "saunter/io/run_metadata.hpp"
 #include "saunter/model/slope_trig.hpp"
 #include "saunter/sim/step_map.hpp"
@@ -133,39 +132,69 @@ ContinueResult run_continue(const ContinueOptions& o, const RunContext& ctx) {
   return r;
 }
 
-void ContinueResult::write() const {
-  const int d = model->section_dim();
-  const auto names = model->section_names();
-  const auto mc = detail::multiplier_columns(d);
-  std::vector<std::string> h{"branch", "period", "parent", "slope"};
-  h.insert(h.end(), names.begin(), names.end());
-  for (const char* c : {"gait_period", "spectral_radius", "stable"}) h.emplace_back(c);
-  h.insert(h.end(), mc.begin(), mc.end());
-  CsvWriter bcsv(options.out, h);
+ResultTable ContinueResult::branches_table() const {
+  std::vector<long> branch, period, parent;
+  std::vector<double> slope, gait_period, rho;
+  std::vector<bool> stable;
+  std::vector<StateVector> state;
+  std::vector<std::vector<std::complex<double>>> mu;
   for (const auto& b : result.branches)
     for (const auto& p : b.points) {
-      bcsv << b.id << b.period << b.parent << p.slope;
-      for (int i = 0; i < d; ++i) bcsv << p.state[i];
-      bcsv << p.gait_period << p.floquet.spectral_radius << (p.floquet.stable ? "true" : "false");
-      detail::write_multipliers(bcsv, p.floquet.multipliers, d);
-      bcsv.end_row();
+      branch.push_back(b.id);
+      period.push_back(b.period);
+      parent.push_back(b.parent);
+      slope.push_back(p.slope);
+      state.push_back(p.state);
+      gait_period.push_back(p.gait_period);
+      rho.push_back(p.floquet.spectral_radius);
+      stable.push_back(p.floquet.stable);
+      mu.push_back(p.floquet.multipliers);
     }
-  std::vector<std::string> hs{"type", "branch", "period", "slope"};
-  hs.insert(hs.end(), names.begin(), names.end());
-  hs.emplace_back("spectral_radius");
-  hs.insert(hs.end(), mc.begin(), mc.end());
-  hs.emplace_back("note");
-  CsvWriter scsv(options.special, hs);
+  ResultTable t;
+  t.add("branch", std::move(branch));
+  t.add("period", std::move(period));
+  t.add("parent", std::move(parent));
+  t.add("slope", std::move(slope));
+  t.add_states(model->section_names(), state);
+  t.add("gait_period", std::move(gait_period));
+  t.add("spectral_radius", std::move(rho));
+  t.add("stable", std::move(stable));
+  t.add_multipliers(mu, model->section_dim());
+  return t;
+}
+
+ResultTable ContinueResult::special_table() const {
+  const int d = model->section_dim();
+  std::vector<std::string> kind, note;
+  std::vector<long> branch, period;
+  std::vector<double> slope, rho;
+  std::vector<StateVector> state;
+  std::vector<std::vector<std::complex<double>>> mu;
   for (const auto& sp : result.special) {
-    scsv << analysis::to_string(sp.kind) << sp.branch << sp.period << sp.slope;
-    for (int i = 0; i < d; ++i) scsv << (sp.state.size() == d ? sp.state[i] : NAN);
-    scsv << sp.floquet.spectral_radius;
-    detail::write_multipliers(scsv, sp.floquet.multipliers, d);
-    scsv << sp.note;
-    scsv.end_row();
+    kind.emplace_back(analysis::to_string(sp.kind));
+    branch.push_back(sp.branch);
+    period.push_back(sp.period);
+    slope.push_back(sp.slope);
+    state.push_back(sp.state.size() == d ? sp.state : StateVector());  // none: a boundary or a fall
+    rho.push_back(sp.floquet.spectral_radius);
+    mu.push_back(sp.floquet.multipliers);
+    note.push_back(sp.note);
   }
-  bcsv.commit();
-  scsv.commit();
+  ResultTable t;
+  t.add("type", std::move(kind));
+  t.add("branch", std::move(branch));
+  t.add("period", std::move(period));
+  t.add("slope", std::move(slope));
+  t.add_states(model->section_names(), state);
+  t.add("spectral_radius", std::move(rho));
+  t.add_multipliers(mu, d);
+  t.add("note", std::move(note));
+  return t;
+}
+
+void ContinueResult::write() const {
+  const ResultTable branches = branches_table(), special = special_table();
+  ResultTable::write_csvs({{&branches, options.out}, {&special, options.special}});
   write_metadata_beside(options.out, meta, "branches");
   write_metadata_beside(options.special, meta, "special_points");
 }

@@ -9,7 +9,6 @@
 #include "saunter/analysis/floquet.hpp"
 #include "saunter/app/progress_sink.hpp"
 #include "saunter/app/start_state.hpp"
-#include "saunter/io/csv_writer.hpp"
 #include "saunter/io/run_metadata.hpp"
 #include "saunter/model/slope_trig.hpp"
 #include "saunter/app/common_options.hpp"
@@ -104,34 +103,56 @@ std::string FixedPointResult::interruption() const {
          " starts; nothing was written (a search is short and is not checkpointed: run it again)";
 }
 
-void FixedPointResult::write() const {
-  if (stopped) return;  // a partial search is not the answer to the question asked
-  const int d = model->section_dim();
-  const auto names = model->section_names();
-  std::vector<std::string> h{"id", "period", "point", "slope"};
-  h.insert(h.end(), names.begin(), names.end());
-  for (const char* c :
-       {"step_period", "gait_period", "residual", "iterations", "status", "stable", "spectral_radius",
-        "leading_multiplier", "crossing"})
-    h.emplace_back(c);
-  const auto mc = detail::multiplier_columns(d);
-  h.insert(h.end(), mc.begin(), mc.end());
-  CsvWriter csv(options.out, h);
-  for (std::size_t id = 0; id < fixed_points.size(); ++id) {
-    const auto& fp = fixed_points[id];
+ResultTable FixedPointResult::table() const {
+  std::vector<long> id, period, point, iterations;
+  std::vector<double> slope, step_period, gait_period, residual, rho;
+  std::vector<std::string> status, leading, crossing;
+  std::vector<bool> stable;
+  std::vector<StateVector> state;
+  std::vector<std::vector<std::complex<double>>> mu;
+  for (std::size_t k = 0; k < fixed_points.size(); ++k) {
+    const auto& fp = fixed_points[k];
     const std::size_t npts = fp.converged() ? fp.orbit.size() : 1;
     for (std::size_t p = 0; p < npts; ++p) {
-      const StateVector& s = fp.converged() ? fp.orbit[p] : fp.state;
-      csv << static_cast<long>(id + 1) << fp.period << static_cast<long>(p) << options.slope;
-      for (int i = 0; i < d; ++i) csv << s[i];
-      csv << (p < fp.step_periods.size() ? fp.step_periods[p] : NAN) << fp.gait_period << fp.residual << fp.iterations
-          << to_string(fp.status) << (fp.floquet.stable ? "true" : "false") << fp.floquet.spectral_radius
-          << analysis::leading_multiplier(fp.floquet) << analysis::crossing(fp.floquet);
-      detail::write_multipliers(csv, fp.floquet.multipliers, d);
-      csv.end_row();
+      id.push_back(static_cast<long>(k + 1));
+      period.push_back(fp.period);
+      point.push_back(static_cast<long>(p));
+      slope.push_back(options.slope);
+      state.push_back(fp.converged() ? fp.orbit[p] : fp.state);
+      step_period.push_back(p < fp.step_periods.size() ? fp.step_periods[p] : NAN);
+      gait_period.push_back(fp.gait_period);
+      residual.push_back(fp.residual);
+      iterations.push_back(fp.iterations);
+      status.emplace_back(to_string(fp.status));
+      stable.push_back(fp.floquet.stable);
+      rho.push_back(fp.floquet.spectral_radius);
+      leading.emplace_back(analysis::leading_multiplier(fp.floquet));
+      crossing.emplace_back(analysis::crossing(fp.floquet));
+      mu.push_back(fp.floquet.multipliers);
     }
   }
-  csv.commit();
+  ResultTable t;
+  t.add("id", std::move(id));
+  t.add("period", std::move(period));
+  t.add("point", std::move(point));
+  t.add("slope", std::move(slope));
+  t.add_states(model->section_names(), state);
+  t.add("step_period", std::move(step_period));
+  t.add("gait_period", std::move(gait_period));
+  t.add("residual", std::move(residual));
+  t.add("iterations", std::move(iterations));
+  t.add("status", std::move(status));
+  t.add("stable", std::move(stable));
+  t.add("spectral_radius", std::move(rho));
+  t.add("leading_multiplier", std::move(leading));
+  t.add("crossing", std::move(crossing));
+  t.add_multipliers(mu, model->section_dim());
+  return t;
+}
+
+void FixedPointResult::write() const {
+  if (stopped) return;  // a partial search is not the answer to the question asked
+  table().write_csv(options.out);
   write_metadata_beside(options.out, meta, "fixed_points");
 }
 

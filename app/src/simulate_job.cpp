@@ -9,7 +9,6 @@
 #include "detail/vocabulary.hpp"
 #include "saunter/analysis/closed_loop.hpp"
 #include "saunter/app/common_options.hpp"
-#include "saunter/io/csv_writer.hpp"
 #include "saunter/io/run_metadata.hpp"
 #include "saunter/sim/step_map.hpp"
 #include "saunter/util/format.hpp"
@@ -35,42 +34,6 @@ class TrajectoryRecorder final : public WalkTrajectorySink {
  private:
   Trajectory& t_;
 };
-
-void write_trajectory(const std::string& path, const WalkerModel& m, const Trajectory& t) {
-  std::vector<std::string> h{"step", "t"};
-  for (const auto& n : m.state_names()) h.push_back(n);
-  for (const char* n : {"hip_x", "hip_y", "u"}) h.emplace_back(n);
-  CsvWriter csv(path, h);
-  for (std::size_t i = 0; i < t.t.size(); ++i) {
-    csv << t.step[i] << t.t[i];
-    for (int k = 0; k < t.state[i].size(); ++k) csv << t.state[i][k];
-    csv << t.hip_x[i] << t.hip_y[i] << t.u[i];
-    csv.end_row();
-  }
-  csv.commit();
-}
-
-void write_steps(const std::string& path, const WalkerModel& m, const StateVector& s0, double slope, const WalkResult& w) {
-  std::vector<std::string> h{"step", "t", "slope"};
-  for (const auto& n : m.section_names()) h.push_back(n);
-  for (const char* n : {"step_period", "step_length", "energy_loss", "work", "effort", "status", "fall_reason"})
-    h.emplace_back(n);
-  CsvWriter csv(path, h);
-  csv << 0L << 0.0 << slope;
-  for (int i = 0; i < s0.size(); ++i) csv << s0[i];
-  csv << 0.0 << 0.0 << 0.0 << 0.0 << 0.0 << "start" << "";
-  csv.end_row();
-  for (const WalkStep& ws : w.steps) {
-    const StepResult& r = ws.result;
-    const StateVector s = r.walked() ? r.section : m.state_to_section(r.pre_impact);
-    csv << ws.step << ws.t_start + r.duration << slope;
-    for (int i = 0; i < s.size(); ++i) csv << s[i];
-    csv << r.duration << r.step_length << r.energy_loss << r.work << r.effort << (r.walked() ? "walked" : "fell")
-        << std::string(to_string(r.reason));
-    csv.end_row();
-  }
-  csv.commit();
-}
 
 }  // namespace
 
@@ -162,11 +125,59 @@ StateVector SimulateResult::last_section() const {
   return last;
 }
 
+ResultTable SimulateResult::steps_table() const {
+  const WalkerModel& m = *model;
+  std::vector<long> step{0};
+  std::vector<double> t{0.0}, slope{start.slope}, period{0}, length{0}, loss{0}, work{0}, effort{0};
+  std::vector<StateVector> s{start.section};
+  std::vector<std::string> status{"start"}, reason{""};
+  for (const WalkStep& ws : walk.steps) {
+    const StepResult& r = ws.result;
+    step.push_back(ws.step);
+    t.push_back(ws.t_start + r.duration);
+    slope.push_back(start.slope);
+    s.push_back(r.walked() ? r.section : m.state_to_section(r.pre_impact));
+    period.push_back(r.duration);
+    length.push_back(r.step_length);
+    loss.push_back(r.energy_loss);
+    work.push_back(r.work);
+    effort.push_back(r.effort);
+    status.emplace_back(r.walked() ? "walked" : "fell");
+    reason.emplace_back(to_string(r.reason));
+  }
+  ResultTable c;
+  c.add("step", std::move(step));
+  c.add("t", std::move(t));
+  c.add("slope", std::move(slope));
+  c.add_states(m.section_names(), s);
+  c.add("step_period", std::move(period));
+  c.add("step_length", std::move(length));
+  c.add("energy_loss", std::move(loss));
+  c.add("work", std::move(work));
+  c.add("effort", std::move(effort));
+  c.add("status", std::move(status));
+  c.add("fall_reason", std::move(reason));
+  return c;
+}
+
+ResultTable SimulateResult::trajectory_table() const {
+  ResultTable c;
+  c.add("step", trajectory.step);
+  c.add("t", trajectory.t);
+  c.add_states(model->state_names(), trajectory.state);
+  c.add("hip_x", trajectory.hip_x);
+  c.add("hip_y", trajectory.hip_y);
+  c.add("u", trajectory.u);
+  return c;
+}
+
 void SimulateResult::write() const {
-  write_steps(options.out, *model, start.section, start.slope, walk);
+  // Both files are written before either is renamed into place.
+  const ResultTable steps = steps_table(), traj = trajectory_table();
+  if (options.trajectory.empty()) steps.write_csv(options.out);
+  else ResultTable::write_csvs({{&steps, options.out}, {&traj, options.trajectory}});
   write_metadata_beside(options.out, meta, "steps");
   if (!options.trajectory.empty()) {
-    write_trajectory(options.trajectory, *model, trajectory);
     nlohmann::json tm = meta;
     tm["sample_dt"] = options.dt;
     write_metadata_beside(options.trajectory, tm, "trajectory");

@@ -15,6 +15,7 @@
 #include "saunter/app/job_result.hpp"
 #include "saunter/app/model_spec.hpp"
 #include "saunter/app/option_spec.hpp"
+#include "saunter/app/result_table.hpp"
 
 namespace saunter::python {
 
@@ -63,24 +64,19 @@ class Columns {
       add(names[j], c);
     }
   }
-  /// mult_re_k, mult_im_k for k = 1..d (NaN where a row has fewer multipliers), as in the CSVs.
-  void add_multipliers(const std::vector<std::vector<std::complex<double>>>& rows, int d) {
-    for (int k = 0; k < d; ++k) {
-      std::vector<double> re(rows.size()), im(rows.size());
-      for (std::size_t i = 0; i < rows.size(); ++i) {
-        const bool has = k < static_cast<int>(rows[i].size());
-        re[i] = has ? rows[i][static_cast<std::size_t>(k)].real() : NAN;
-        im[i] = has ? rows[i][static_cast<std::size_t>(k)].imag() : NAN;
-      }
-      add("mult_re_" + std::to_string(k + 1), re);
-      add("mult_im_" + std::to_string(k + 1), im);
-    }
-  }
   py::object table() const { return python::table(d_); }
 
  private:
   py::dict d_;
 };
+
+/// A result's table (app::ResultTable, what its CSV holds) as saunter.tables_as says: a dict of
+/// NumPy arrays or a DataFrame, with the CSV's column names.
+inline py::object table_of(const app::ResultTable& t) {
+  Columns c;
+  for (const auto& col : t.columns()) std::visit([&](const auto& v) { c.add(col.name, v); }, col.values);
+  return c.table();
+}
 
 template <class R>
 using ResultClass = py::class_<Held<R>, HeldResult, std::shared_ptr<Held<R>>>;

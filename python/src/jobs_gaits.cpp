@@ -63,57 +63,16 @@ void init_simulate(py::module_& m) {
       .def_property_readonly("start", [](const H& h) { return to_array(h.r.start.section); })
       .def_property_readonly("start_source", [](const H& h) { return h.r.start.source; })
       .def_property_readonly("final_section", [](const H& h) { return to_array(h.r.last_section()); })
-      .def_property_readonly("steps", [](const H& h) {
-        const auto& w = h.r.walk;
-        const WalkerModel& mdl = *h.r.model;
-        std::vector<long> step{0};
-        std::vector<double> t{0.0}, slope{h.r.start.slope}, period{0}, length{0}, loss{0}, work{0}, effort{0};
-        std::vector<StateVector> s{h.r.start.section};
-        std::vector<std::string> status{"start"}, reason{""};
-        for (const auto& ws : w.steps) {
-          const StepResult& r = ws.result;
-          step.push_back(ws.step);
-          t.push_back(ws.t_start + r.duration);
-          slope.push_back(h.r.start.slope);
-          s.push_back(r.walked() ? r.section : mdl.state_to_section(r.pre_impact));
-          period.push_back(r.duration);
-          length.push_back(r.step_length);
-          loss.push_back(r.energy_loss);
-          work.push_back(r.work);
-          effort.push_back(r.effort);
-          status.emplace_back(r.walked() ? "walked" : "fell");
-          reason.emplace_back(to_string(r.reason));
-        }
-        Columns c;
-        c.add("step", step);
-        c.add("t", t);
-        c.add("slope", slope);
-        c.add_states(mdl.section_names(), s);
-        c.add("step_period", period);
-        c.add("step_length", length);
-        c.add("energy_loss", loss);
-        c.add("work", work);
-        c.add("effort", effort);
-        c.add("status", status);
-        c.add("fall_reason", reason);
-        return c.table();
-      }, "one row per step (the start as step 0), the per-step CSV's columns")
+      .def_property_readonly("steps", [](const H& h) { return table_of(h.r.steps_table()); },
+                             "one row per step (the start as step 0), the per-step CSV's columns")
       .def_property_readonly("summary", [](const H& h) {
         py::dict d(to_python(h.r.json()));
         d.attr("pop")("out");
         return d;
       }, "steps_walked, status, fall_reason, fall_step, converged_at, mean_step_period, ...")
       .def_property_readonly("trajectory", [](const H& h) -> py::object {
-        const auto& tr = h.r.trajectory;
-        if (tr.t.empty()) return py::none();
-        Columns c;
-        c.add("step", tr.step);
-        c.add("t", tr.t);
-        c.add_states(h.r.model->state_names(), tr.state);
-        c.add("hip_x", tr.hip_x);
-        c.add("hip_y", tr.hip_y);
-        c.add("u", tr.u);
-        return c.table();
+        if (h.r.trajectory.t.empty()) return py::none();
+        return table_of(h.r.trajectory_table());
       }, "the full state sampled every dt (the trajectory CSV's columns), or None")
       .def("__repr__", [](const H& h) {
         const auto& s = h.r.summary;
@@ -170,6 +129,8 @@ void init_fixed_point(py::module_& m) {
         return py::none();
       }, "the first converged gait (the most stable one a search found), or None")
       .def_property_readonly("starts_done", [](const H& h) { return h.r.starts_done; })
+      .def_property_readonly("table", [](const H& h) { return table_of(h.r.table()); },
+                             "the CSV's columns: one row per orbit point of each gait")
       .def("__len__", [](const H& h) { return h.r.fixed_points.size(); })
       .def("__getitem__", [points](const H& h, py::object i) { return py::object(points(h)[i]); })
       .def("__iter__", [points](const H& h) { return py::iter(points(h)); })
@@ -233,36 +194,7 @@ void init_continue(py::module_& m) {
       .def_property_readonly("cascade", [](const H& h) { return to_array(h.r.result.cascade); },
                              "slopes of the successive period doublings found by switching branches")
       .def_property_readonly("feigenbaum_ratios", [](const H& h) { return to_array(h.r.result.feigenbaum_ratios); })
-      .def_property_readonly("points", [](const H& h) {
-        const int d = h.r.model->section_dim();
-        std::vector<long> branch, period, parent;
-        std::vector<double> slope, gait_period, rho;
-        std::vector<bool> stable;
-        std::vector<StateVector> s;
-        std::vector<std::vector<std::complex<double>>> mu;
-        for (const auto& b : h.r.result.branches)
-          for (const auto& p : b.points) {
-            branch.push_back(b.id);
-            period.push_back(b.period);
-            parent.push_back(b.parent);
-            slope.push_back(p.slope);
-            s.push_back(p.state);
-            gait_period.push_back(p.gait_period);
-            rho.push_back(p.floquet.spectral_radius);
-            stable.push_back(p.floquet.stable);
-            mu.push_back(p.floquet.multipliers);
-          }
-        Columns c;
-        c.add("branch", branch);
-        c.add("period", period);
-        c.add("parent", parent);
-        c.add("slope", slope);
-        c.add_states(h.r.model->section_names(), s);
-        c.add("gait_period", gait_period);
-        c.add("spectral_radius", rho);
-        c.add("stable", stable);
-        c.add_multipliers(mu, d);
-        return c.table();
+      .def_property_readonly("points", [](const H& h) { return table_of(h.r.branches_table());
       }, "every branch point, the branches CSV's columns")
       .def_property_readonly("branches", [](const H& h) {
         py::list l;
@@ -301,33 +233,7 @@ void init_continue(py::module_& m) {
         return l;
       }, "one namespace per branch: id, period, parent, end, and per point slope, state, gait_period, "
          "spectral_radius, stable, multipliers")
-      .def_property_readonly("special_points", [](const H& h) {
-        const int d = h.r.model->section_dim();
-        std::vector<std::string> kind, note;
-        std::vector<long> branch, period;
-        std::vector<double> slope, rho;
-        std::vector<StateVector> st;
-        std::vector<std::vector<std::complex<double>>> mu;
-        for (const auto& sp : h.r.result.special) {
-          kind.push_back(analysis::to_string(sp.kind));
-          branch.push_back(sp.branch);
-          period.push_back(sp.period);
-          slope.push_back(sp.slope);
-          st.push_back(sp.state.size() == d ? sp.state : StateVector());
-          rho.push_back(sp.floquet.spectral_radius);
-          mu.push_back(sp.floquet.multipliers);
-          note.push_back(sp.note);
-        }
-        Columns c;
-        c.add("type", kind);
-        c.add("branch", branch);
-        c.add("period", period);
-        c.add("slope", slope);
-        c.add_states(h.r.model->section_names(), st);
-        c.add("spectral_radius", rho);
-        c.add_multipliers(mu, d);
-        c.add("note", note);
-        return c.table();
+      .def_property_readonly("special_points", [](const H& h) { return table_of(h.r.special_table());
       }, "period doublings, folds, tori, falls and boundaries, the special points CSV's columns")
       .def("__repr__", [](const H& h) {
         std::size_t n = 0;

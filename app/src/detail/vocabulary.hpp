@@ -1,6 +1,6 @@
 #pragma once
-// The project's output vocabulary, shared by the jobs: multiplier columns (mult_re_i, mult_im_i)
-// and JSON ({"re", "im"}), section states as {name: value}.
+// The project's output vocabulary in JSON, shared by the jobs: multipliers as {"re", "im"}, section
+// states as {name: value} (the CSV columns are app::ResultTable's).
 #include <cmath>
 #include <complex>
 #include <string>
@@ -8,27 +8,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "saunter/io/csv_writer.hpp"
 #include "saunter/model/state_vector.hpp"
 
 namespace saunter::app::detail {
-
-inline std::vector<std::string> multiplier_columns(int d) {
-  std::vector<std::string> h;
-  for (int i = 1; i <= d; ++i) {
-    h.push_back("mult_re_" + std::to_string(i));
-    h.push_back("mult_im_" + std::to_string(i));
-  }
-  return h;
-}
-
-inline void write_multipliers(CsvWriter& csv, const std::vector<std::complex<double>>& mu, int d) {
-  for (int i = 0; i < d; ++i) {
-    const std::complex<double> m =
-        i < static_cast<int>(mu.size()) ? mu[static_cast<std::size_t>(i)] : std::complex<double>(NAN, NAN);
-    csv << m.real() << m.imag();
-  }
-}
 
 inline nlohmann::json multipliers_json(const std::vector<std::complex<double>>& mu) {
   nlohmann::json j = nlohmann::json::array();

@@ -8,6 +8,7 @@
 #include "saunter/app/job_result.hpp"
 #include "saunter/app/model_spec.hpp"
 #include "saunter/app/option_spec.hpp"
+#include "saunter/app/result_table.hpp"
 #include "saunter/app/run_context.hpp"
 
 namespace saunter::app {
@@ -50,6 +51,10 @@ class ContinueResult final : public JobResult {
   analysis::ContinuationResult result;
   nlohmann::json meta;
 
+  /// The branches CSV's columns: every point of every branch.
+  ResultTable branches_table() const;
+  /// The special points CSV's columns.
+  ResultTable special_table() const;
   void write() const override;
   nlohmann::json json() const override;
   void report(std::ostream& os) const override;

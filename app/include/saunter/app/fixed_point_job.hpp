@@ -8,6 +8,7 @@
 #include "saunter/app/job_result.hpp"
 #include "saunter/app/model_spec.hpp"
 #include "saunter/app/option_spec.hpp"
+#include "saunter/app/result_table.hpp"
 #include "saunter/app/run_context.hpp"
 
 namespace saunter::app {
@@ -44,6 +45,8 @@ class FixedPointResult final : public JobResult {
   bool complete() const override { return !stopped; }
   bool reports_when_incomplete() const override { return true; }
   std::string interruption() const override;
+  /// The CSV's columns: one row per orbit point of each gait (one row for a start that did not converge).
+  ResultTable table() const;
   void write() const override;
   nlohmann::json json() const override;
   void report(std::ostream& os) const override;

@@ -9,6 +9,7 @@
 #include "saunter/app/job_result.hpp"
 #include "saunter/app/model_spec.hpp"
 #include "saunter/app/option_spec.hpp"
+#include "saunter/app/result_table.hpp"
 #include "saunter/app/run_context.hpp"
 #include "saunter/app/start_state.hpp"
 #include "saunter/control/controller.hpp"
@@ -54,6 +55,10 @@ class SimulateResult final : public JobResult {
 
   /// The last section state reached (the start if no step was walked).
   StateVector last_section() const;
+  /// The per-step CSV's columns: one row per step, the start as step 0.
+  ResultTable steps_table() const;
+  /// The trajectory CSV's columns (empty unless options.trajectory is set).
+  ResultTable trajectory_table() const;
   void write() const override;
   nlohmann::json json() const override;
   void report(std::ostream& os) const override;

@@ -1,0 +1,49 @@
+#pragma once
+/// One table of a job's result, column by column: the columns its CSV holds, in order, named once.
+/// The job's CSV writer and Python's arrays (and DataFrames) both read it, so a column is named and
+/// computed in one place (the multiplier columns mult_re_k, mult_im_k among them).
+#include <complex>
+#include <cstddef>
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#include "saunter/model/state_vector.hpp"
+
+namespace saunter::app {
+
+class ResultTable {
+ public:
+  /// Numbers (NaN: a missing value, an empty CSV field), whole numbers, text, and booleans (CSV:
+  /// true / false).
+  using Values = std::variant<std::vector<double>, std::vector<long>, std::vector<std::string>, std::vector<bool>>;
+  struct Column {
+    std::string name;
+    Values values;
+  };
+
+  void add(std::string name, std::vector<double> v) { columns_.push_back({std::move(name), std::move(v)}); }
+  void add(std::string name, std::vector<long> v) { columns_.push_back({std::move(name), std::move(v)}); }
+  void add(std::string name, std::vector<std::string> v) { columns_.push_back({std::move(name), std::move(v)}); }
+  void add(std::string name, std::vector<bool> v) { columns_.push_back({std::move(name), std::move(v)}); }
+  /// One column per coordinate `names[j]`; NaN where a row has no value (a shorter or empty state).
+  void add_states(const std::vector<std::string>& names, const std::vector<StateVector>& rows);
+  /// mult_re_k, mult_im_k for k = 1..d; NaN where a row has fewer multipliers.
+  void add_multipliers(const std::vector<std::vector<std::complex<double>>>& rows, int d);
+
+  const std::vector<Column>& columns() const { return columns_; }
+  std::size_t rows() const;
+  /// The CSV (header, then one line per row; every double with the digits that read back exactly),
+  /// written atomically. Throws std::logic_error if the columns differ in length.
+  void write_csv(const std::filesystem::path& path) const;
+  /// Several tables of one run: every file is written before any is renamed into place, so a
+  /// failed write leaves the earlier set as it was.
+  static void write_csvs(const std::vector<std::pair<const ResultTable*, std::filesystem::path>>& files);
+
+ private:
+  std::vector<Column> columns_;
+};
+
+}  // namespace saunter::app
