@@ -12,7 +12,6 @@
 #include "saunter/app/progress_sink.hpp"
 #include "saunter/app/resumable_run.hpp"
 #include "saunter/control/passive_controller.hpp"
-#include "saunter/io/csv_writer.hpp"
 #include "saunter/io/run_metadata.hpp"
 #include "saunter/util/format.hpp"
 #include "saunter/util/output_path.hpp"
@@ -136,26 +135,65 @@ std::map<std::string, std::pair<double, double>> CompareResult::stable_intervals
   return interval;
 }
 
+ResultTable CompareResult::table() const {
+  std::vector<std::string> controller, resolved, status, assessment, oa, ob;
+  std::vector<double> slope, rho, basin, gp, sl, gu, gc, wu, wc;
+  std::vector<bool> gait, stable;
+  std::vector<long> sa, sb, wsw, stw;
+  std::vector<StateVector> st;
+  for (const auto& x : rows) {
+    controller.push_back(x.controller);
+    resolved.push_back(x.resolved);
+    slope.push_back(x.slope);
+    status.push_back(x.status);
+    assessment.push_back(x.assessment);
+    gait.push_back(x.gait);
+    stable.push_back(x.stable);
+    rho.push_back(x.spectral_radius);
+    basin.push_back(x.basin_fraction);
+    sa.push_back(x.steps_a);
+    oa.push_back(x.outcome_a);
+    sb.push_back(x.steps_b);
+    ob.push_back(x.outcome_b);
+    st.push_back(x.gait ? x.gait_state : StateVector());
+    gp.push_back(x.gait_period);
+    sl.push_back(x.step_length);
+    gu.push_back(x.gait_u_rms);
+    gc.push_back(x.gait_cost_of_transport);
+    wu.push_back(x.walk_u_rms);
+    wc.push_back(x.walk_cost_of_transport);
+    wsw.push_back(x.walk_steps_walked);
+    stw.push_back(x.starts_walked);
+  }
+  ResultTable t;
+  t.add("controller", std::move(controller));
+  t.add("resolved", std::move(resolved));
+  t.add("slope", std::move(slope));
+  t.add("status", std::move(status));
+  t.add("assessment", std::move(assessment));
+  t.add("gait", std::move(gait));
+  t.add("stable", std::move(stable));
+  t.add("spectral_radius", std::move(rho));
+  t.add("basin_fraction", std::move(basin));
+  t.add("steps_a", std::move(sa));
+  t.add("outcome_a", std::move(oa));
+  t.add("steps_b", std::move(sb));
+  t.add("outcome_b", std::move(ob));
+  t.add_states(model->section_names(), st);
+  t.add("gait_period", std::move(gp));
+  t.add("step_length", std::move(sl));
+  t.add("gait_u_rms", std::move(gu));
+  t.add("gait_cost_of_transport", std::move(gc));
+  t.add("walk_u_rms", std::move(wu));
+  t.add("walk_cost_of_transport", std::move(wc));
+  t.add("walk_steps_walked", std::move(wsw));
+  t.add("starts_walked", std::move(stw));
+  return t;
+}
+
 void CompareResult::write() const {
   if (!complete()) return;
-  const auto names = model->section_names();
-  std::vector<std::string> h{"controller", "resolved", "slope", "status", "assessment", "gait", "stable",
-                             "spectral_radius", "basin_fraction", "steps_a", "outcome_a", "steps_b", "outcome_b"};
-  for (const auto& n : names) h.push_back(n);
-  for (const char* col : {"gait_period", "step_length", "gait_u_rms", "gait_cost_of_transport", "walk_u_rms",
-                          "walk_cost_of_transport", "walk_steps_walked", "starts_walked"})
-    h.emplace_back(col);
-  CsvWriter csv(options.out, h);
-  for (const auto& x : rows) {
-    csv << x.controller << x.resolved << x.slope << x.status << x.assessment << (x.gait ? "true" : "false")
-        << (x.stable ? "true" : "false") << x.spectral_radius << x.basin_fraction << x.steps_a << x.outcome_a << x.steps_b
-        << x.outcome_b;
-    for (int i = 0; i < model->section_dim(); ++i) csv << (x.gait ? x.gait_state[i] : NAN);
-    csv << x.gait_period << x.step_length << x.gait_u_rms << x.gait_cost_of_transport << x.walk_u_rms
-        << x.walk_cost_of_transport << x.walk_steps_walked << static_cast<long>(x.starts_walked);
-    csv.end_row();
-  }
-  csv.commit();
+  table().write_csv(options.out);
   write_metadata_beside(options.out, meta, "comparison");
   analysis::ComparisonCheckpoint::remove(options.out);
 }
@@ -164,26 +202,13 @@ nlohmann::json CompareResult::json() const {
   nlohmann::json j;
   j["model"] = model->name();
   j["rows"] = nlohmann::json::array();
-  for (const auto& x : rows)
-    j["rows"].push_back({{"controller", x.controller},
-                         {"resolved", x.resolved},
-                         {"slope", x.slope},
-                         {"status", x.status},
-                         {"assessment", x.assessment},
-                         {"gait", x.gait},
-                         {"stable", x.stable},
-                         {"spectral_radius", x.spectral_radius},
-                         {"basin_fraction", x.basin_fraction},
-                         {"steps_a", x.steps_a},
-                         {"outcome_a", x.outcome_a},
-                         {"steps_b", x.steps_b},
-                         {"outcome_b", x.outcome_b},
-                         {"gait_u_rms", x.gait_u_rms},
-                         {"gait_cost_of_transport", x.gait_cost_of_transport},
-                         {"walk_u_rms", x.walk_u_rms},
-                         {"walk_cost_of_transport", x.walk_cost_of_transport},
-                         {"walk_steps_walked", x.walk_steps_walked},
-                         {"starts_walked", x.starts_walked}});
+  // The CSV's columns but the gait state, its period and step length.
+  const ResultTable t = table();
+  for (std::size_t i = 0; i < t.rows(); ++i)
+    j["rows"].push_back(t.row_json(
+        i, {"controller", "resolved", "slope", "status", "assessment", "gait", "stable", "spectral_radius",
+            "basin_fraction", "steps_a", "outcome_a", "steps_b", "outcome_b", "gait_u_rms", "gait_cost_of_transport",
+            "walk_u_rms", "walk_cost_of_transport", "walk_steps_walked", "starts_walked"}));
   j["stable_interval"] = nlohmann::json::object();
   for (const auto& [c, iv] : stable_intervals()) j["stable_interval"][c] = {iv.first, iv.second};
   return j;

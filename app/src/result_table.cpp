@@ -30,6 +30,19 @@ void ResultTable::add_multipliers(const std::vector<std::vector<std::complex<dou
   }
 }
 
+nlohmann::json ResultTable::row_json(std::size_t i, const std::vector<std::string>& names) const {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& name : names) {
+    const Column* c = nullptr;
+    for (const auto& x : columns_)
+      if (x.name == name) c = &x;
+    if (!c) throw std::logic_error("ResultTable: no column " + name);
+    std::visit([&](const auto& v) { j[name] = static_cast<typename std::decay_t<decltype(v)>::value_type>(v[i]); },
+               c->values);
+  }
+  return j;
+}
+
 std::size_t ResultTable::rows() const {
   return columns_.empty() ? 0 : std::visit([](const auto& v) { return v.size(); }, columns_.front().values);
 }

@@ -409,59 +409,7 @@ void init_compare(py::module_& m) {
   ResultClass<app::CompareResult>(m, "CompareResult")
       .def_property_readonly("model", [](const H& h) { return h.r.model->name(); })
       .def_property_readonly("rows", [](const H& h) {
-        std::vector<std::string> controller, resolved, status, assessment, oa, ob;
-        std::vector<double> slope, rho, basin, gp, sl, gu, gc, wu, wc;
-        std::vector<bool> gait, stable;
-        std::vector<long> sa, sb, wsw, stw;
-        std::vector<StateVector> st;
-        for (const auto& x : h.r.rows) {
-          controller.push_back(x.controller);
-          resolved.push_back(x.resolved);
-          slope.push_back(x.slope);
-          status.push_back(x.status);
-          assessment.push_back(x.assessment);
-          gait.push_back(x.gait);
-          stable.push_back(x.stable);
-          rho.push_back(x.spectral_radius);
-          basin.push_back(x.basin_fraction);
-          sa.push_back(x.steps_a);
-          oa.push_back(x.outcome_a);
-          sb.push_back(x.steps_b);
-          ob.push_back(x.outcome_b);
-          st.push_back(x.gait ? x.gait_state : StateVector());
-          gp.push_back(x.gait_period);
-          sl.push_back(x.step_length);
-          gu.push_back(x.gait_u_rms);
-          gc.push_back(x.gait_cost_of_transport);
-          wu.push_back(x.walk_u_rms);
-          wc.push_back(x.walk_cost_of_transport);
-          wsw.push_back(x.walk_steps_walked);
-          stw.push_back(x.starts_walked);
-        }
-        Columns c;
-        c.add("controller", controller);
-        c.add("resolved", resolved);
-        c.add("slope", slope);
-        c.add("status", status);
-        c.add("assessment", assessment);
-        c.add("gait", gait);
-        c.add("stable", stable);
-        c.add("spectral_radius", rho);
-        c.add("basin_fraction", basin);
-        c.add("steps_a", sa);
-        c.add("outcome_a", oa);
-        c.add("steps_b", sb);
-        c.add("outcome_b", ob);
-        c.add_states(h.r.model->section_names(), st);
-        c.add("gait_period", gp);
-        c.add("step_length", sl);
-        c.add("gait_u_rms", gu);
-        c.add("gait_cost_of_transport", gc);
-        c.add("walk_u_rms", wu);
-        c.add("walk_cost_of_transport", wc);
-        c.add("walk_steps_walked", wsw);
-        c.add("starts_walked", stw);
-        return c.table();
+        return table_of(h.r.table());
       }, "one row per controller and slope, the CSV's columns")
       .def_property_readonly("stable_intervals", [](const H& h) {
         py::dict d;

@@ -9,6 +9,7 @@
 #include "saunter/app/job_result.hpp"
 #include "saunter/app/model_spec.hpp"
 #include "saunter/app/option_spec.hpp"
+#include "saunter/app/result_table.hpp"
 #include "saunter/app/run_context.hpp"
 
 namespace saunter::app {
@@ -45,6 +46,8 @@ class CompareResult final : public JobResult {
   std::map<std::string, std::pair<double, double>> stable_intervals() const;
   /// The CSV and its meta.json; removes the checkpoint. Nothing if incomplete (the checkpoint
   /// `<out>.partial` keeps the finished slopes for --resume).
+  /// The CSV's columns: one row per controller and slope.
+  ResultTable table() const;
   void write() const override;
   nlohmann::json json() const override;
   void report(std::ostream& os) const override;

@@ -10,6 +10,8 @@
 #include <variant>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "saunter/model/state_vector.hpp"
 
 namespace saunter::app {
@@ -34,6 +36,8 @@ class ResultTable {
   void add_multipliers(const std::vector<std::vector<std::complex<double>>>& rows, int d);
 
   const std::vector<Column>& columns() const { return columns_; }
+  /// Row `i` as a JSON object of the columns `names` (NaN as null), for a job's JSON document.
+  nlohmann::json row_json(std::size_t i, const std::vector<std::string>& names) const;
   std::size_t rows() const;
   /// The CSV (header, then one line per row; every double with the digits that read back exactly),
   /// written atomically. Throws std::logic_error if the columns differ in length.
