@@ -27,6 +27,99 @@ std::string joined(const std::vector<T>& v) {
   return s;
 }
 
+// Direction mode: dir1, then dir2, then dir3, each a nonzero section-state direction.
+std::vector<analysis::BasinAxis> direction_axes(const std::array<std::vector<double>, 3>& dir,
+                                                const WalkerModel& model) {
+  const int sd = model.section_dim();
+  int n = 0;
+  while (n < 3 && !dir[static_cast<std::size_t>(n)].empty()) ++n;
+  for (int k = n; k < 3; ++k)
+    if (!dir[static_cast<std::size_t>(k)].empty())
+      throw OptionError("dir" + std::to_string(k + 1), "", "given without {dir" + std::to_string(k) + "}");
+  std::vector<analysis::BasinAxis> out;
+  for (int k = 0; k < n; ++k) {
+    const std::string field = "dir" + std::to_string(k + 1);
+    const std::vector<double>& v = dir[static_cast<std::size_t>(k)];
+    if (static_cast<int>(v.size()) != sd)
+      throw OptionError(field, "", "model " + model.name() + " takes " + std::to_string(sd) + " values (" +
+                                       names_list(model) + "), got " + std::to_string(v.size()));
+    analysis::BasinAxis a;
+    a.direction.resize(sd);
+    for (int i = 0; i < sd; ++i) a.direction[i] = v[static_cast<std::size_t>(i)];
+    if (a.direction.cwiseAbs().maxCoeff() == 0.0) throw OptionError(field, "", "the direction must not be zero");
+    out.push_back(a);
+  }
+  return out;
+}
+
+// Coordinate mode: the named section coordinates (default: the first two), each once.
+std::vector<analysis::BasinAxis> coordinate_axes(const std::vector<std::string>& axes, const WalkerModel& model) {
+  const int sd = model.section_dim();
+  const auto names = model.section_names();
+  const std::vector<std::string> ax =
+      axes.empty() ? std::vector<std::string>(names.begin(), names.begin() + std::min(2, sd)) : axes;
+  if (ax.size() > 3 || static_cast<int>(ax.size()) > sd)
+    throw OptionError("axes", joined(axes), "at most " + std::to_string(std::min(3, sd)) +
+                                                " section coordinates of model " + model.name() + " (" +
+                                                names_list(model) + ")");
+  std::vector<analysis::BasinAxis> out;
+  for (const std::string& n : ax) {
+    const auto it = std::find(names.begin(), names.end(), n);
+    if (it == names.end())
+      throw OptionError("axes", "", "'" + n + "' is not a section coordinate of model " + model.name() + " (" +
+                                        names_list(model) + ")");
+    analysis::BasinAxis a;
+    a.coordinate = static_cast<int>(it - names.begin());
+    for (const auto& b : out)
+      if (b.coordinate == a.coordinate) throw OptionError("axes", "", "'" + n + "' is given twice");
+    out.push_back(a);
+  }
+  return out;
+}
+
+// Axis k (0-based) is not in a grid of `dim` axes: a span or range given for it is refused.
+void refuse_range_beyond_grid(int k, int dim, const std::optional<std::pair<double, double>>& range,
+                              const std::optional<double>& span) {
+  const std::string rfield = "range" + std::to_string(k + 1), sfield = "span" + std::to_string(k + 1);
+  if (span) throw OptionError(sfield, "", "the grid has only " + std::to_string(dim) + " axes");
+  if (range) throw OptionError(rfield, "", "the grid has only " + std::to_string(dim) + " axes");
+}
+
+// The bounds of axis k (0-based): its span about the base, its range, or the plausible box.
+void set_axis_range(analysis::BasinAxis& a, int k, const std::optional<std::pair<double, double>>& range,
+                    const std::optional<double>& span, bool directions, const StateVector& base,
+                    const SectionBox& box) {
+  const std::string rfield = "range" + std::to_string(k + 1), sfield = "span" + std::to_string(k + 1);
+  if (span) {
+    if (range) throw OptionError(sfield, "", "{" + sfield + "} and {" + rfield + "} exclude each other");
+    const double h = *span;  // > 0: basin_grid_options_spec()
+    const double c = directions ? 0.0 : base[a.coordinate];
+    a.lo = c - h;
+    a.hi = c + h;
+  } else if (!range) {
+    if (directions)
+      throw OptionError(rfield, "", "LO HI (or {" + sfield + "} H) is required in direction mode");
+    a.lo = box.lo[a.coordinate];
+    a.hi = box.hi[a.coordinate];
+  } else {
+    a.lo = range->first;
+    a.hi = range->second;
+    if (!(std::isfinite(a.lo) && std::isfinite(a.hi))) throw OptionError(rfield, "", "bounds must be finite numbers");
+    if (!(a.lo < a.hi))
+      throw OptionError(rfield, format_g(a.lo) + " " + format_g(a.hi), "the range is empty; LO must be below HI");
+  }
+}
+
+// The cells of each axis: one count for all, or one per axis.
+void set_cells(analysis::BasinGrid& g, const std::vector<long>& cells) {
+  if (cells.size() != 1 && static_cast<int>(cells.size()) != g.dim())
+    throw OptionError("cells", joined(cells), "give one count or one per axis (" + std::to_string(g.dim()) + ")");
+  for (int k = 0; k < g.dim(); ++k) {
+    const long v = cells[cells.size() == 1 ? 0 : static_cast<std::size_t>(k)];  // in range: basin_grid_options_spec()
+    g.axes[static_cast<std::size_t>(k)].cells = v;
+  }
+}
+
 }  // namespace
 
 analysis::BasinMethod BasinMethodSettings::method_kind() const { return analysis::parse_basin_method(method); }
@@ -81,85 +174,22 @@ const OptionSpec<BasinMethodSettings>& basin_method_options_spec() {
 }
 
 analysis::BasinGrid BasinGridSpec::resolve(const WalkerModel& model, const StateVector& base) const {
-  const int sd = model.section_dim();
-  const auto names = model.section_names();
   const bool directions = !dir[0].empty() || !dir[1].empty() || !dir[2].empty();
   if (directions && !axes.empty()) throw OptionError("axes", joined(axes), "{axes} and {dir1}/{dir2}/{dir3} exclude each other");
   analysis::BasinGrid g;
   g.base = base;
-  if (directions) {
-    int n = 0;
-    while (n < 3 && !dir[static_cast<std::size_t>(n)].empty()) ++n;
-    for (int k = n; k < 3; ++k)
-      if (!dir[static_cast<std::size_t>(k)].empty())
-        throw OptionError("dir" + std::to_string(k + 1), "", "given without {dir" + std::to_string(k) + "}");
-    for (int k = 0; k < n; ++k) {
-      const std::string field = "dir" + std::to_string(k + 1);
-      const std::vector<double>& v = dir[static_cast<std::size_t>(k)];
-      if (static_cast<int>(v.size()) != sd)
-        throw OptionError(field, "", "model " + model.name() + " takes " + std::to_string(sd) + " values (" +
-                                         names_list(model) + "), got " + std::to_string(v.size()));
-      analysis::BasinAxis a;
-      a.direction.resize(sd);
-      for (int i = 0; i < sd; ++i) a.direction[i] = v[static_cast<std::size_t>(i)];
-      if (a.direction.cwiseAbs().maxCoeff() == 0.0) throw OptionError(field, "", "the direction must not be zero");
-      g.axes.push_back(a);
-    }
-  } else {
-    const std::vector<std::string> ax =
-        axes.empty() ? std::vector<std::string>(names.begin(), names.begin() + std::min(2, sd)) : axes;
-    if (ax.size() > 3 || static_cast<int>(ax.size()) > sd)
-      throw OptionError("axes", joined(axes), "at most " + std::to_string(std::min(3, sd)) +
-                                                  " section coordinates of model " + model.name() + " (" +
-                                                  names_list(model) + ")");
-    for (const std::string& n : ax) {
-      const auto it = std::find(names.begin(), names.end(), n);
-      if (it == names.end())
-        throw OptionError("axes", "", "'" + n + "' is not a section coordinate of model " + model.name() + " (" +
-                                          names_list(model) + ")");
-      analysis::BasinAxis a;
-      a.coordinate = static_cast<int>(it - names.begin());
-      for (const auto& b : g.axes)
-        if (b.coordinate == a.coordinate) throw OptionError("axes", "", "'" + n + "' is given twice");
-      g.axes.push_back(a);
-    }
-  }
+  g.axes = directions ? direction_axes(dir, model) : coordinate_axes(axes, model);
   // Ranges: given, or (coordinate mode) the model's plausible box.
   const SectionBox box = model.plausible_section_box(0.0);
   for (int k = 0; k < 3; ++k) {
     const auto ku = static_cast<std::size_t>(k);
-    const std::string rfield = "range" + std::to_string(k + 1), sfield = "span" + std::to_string(k + 1);
     if (k >= g.dim()) {
-      if (span[ku]) throw OptionError(sfield, "", "the grid has only " + std::to_string(g.dim()) + " axes");
-      if (range[ku]) throw OptionError(rfield, "", "the grid has only " + std::to_string(g.dim()) + " axes");
+      refuse_range_beyond_grid(k, g.dim(), range[ku], span[ku]);
       continue;
     }
-    analysis::BasinAxis& a = g.axes[ku];
-    if (span[ku]) {
-      if (range[ku]) throw OptionError(sfield, "", "{" + sfield + "} and {" + rfield + "} exclude each other");
-      const double h = *span[ku];  // > 0: basin_grid_options_spec()
-      const double c = directions ? 0.0 : base[a.coordinate];
-      a.lo = c - h;
-      a.hi = c + h;
-    } else if (!range[ku]) {
-      if (directions)
-        throw OptionError(rfield, "", "LO HI (or {" + sfield + "} H) is required in direction mode");
-      a.lo = box.lo[a.coordinate];
-      a.hi = box.hi[a.coordinate];
-    } else {
-      a.lo = range[ku]->first;
-      a.hi = range[ku]->second;
-      if (!(std::isfinite(a.lo) && std::isfinite(a.hi))) throw OptionError(rfield, "", "bounds must be finite numbers");
-      if (!(a.lo < a.hi))
-        throw OptionError(rfield, format_g(a.lo) + " " + format_g(a.hi), "the range is empty; LO must be below HI");
-    }
+    set_axis_range(g.axes[ku], k, range[ku], span[ku], directions, base, box);
   }
-  if (cells.size() != 1 && static_cast<int>(cells.size()) != g.dim())
-    throw OptionError("cells", joined(cells), "give one count or one per axis (" + std::to_string(g.dim()) + ")");
-  for (int k = 0; k < g.dim(); ++k) {
-    const long v = cells[cells.size() == 1 ? 0 : static_cast<std::size_t>(k)];  // in range: basin_grid_options_spec()
-    g.axes[static_cast<std::size_t>(k)].cells = v;
-  }
+  set_cells(g, cells);
   g.validate(model);
   return g;
 }
