@@ -35,6 +35,87 @@ std::string regime_key(const analysis::RegimeRange& r) {
   return r.regime == OrbitRegime::periodic ? "period_" + std::to_string(r.period) : to_string(r.regime);
 }
 
+// The diagram's options from the job's: the start, the gait falls are told apart by, the mode.
+void set_diagram_options(BifurcationResult& r, const BifurcationOptions& o, const RunContext& ctx) {
+  analysis::OrbitDiagramOptions& opt = r.diagram;
+  opt = o.diagram;
+  opt.start = r.start.section;
+  // Falls are told apart by the model's period-1 gait, continued over the grid from its default
+  // start; without --init that gait is also where each slope (or continuation) starts.
+  r.gait_source = default_start(*r.model);
+  opt.gait_guess = r.gait_source.section;
+  opt.gait_slope = r.gait_source.slope;
+  opt.start_on_gait = o.init == "default";
+  if (opt.start_on_gait)
+    r.start.source = "the period-1 gait of each slope, continued from " + r.gait_source.source;
+  opt.mode = parse_orbit_mode(o.mode);
+  opt.threads = ctx.threads;
+  opt.distributor = ctx.distributor;
+  opt.validate(*r.model);
+}
+
+// The output paths, and the memory and disk the recorded states take.
+void check_outputs(BifurcationResult& r, const BifurcationOptions& o, const RunContext& ctx) {
+  const analysis::OrbitDiagramOptions& opt = r.diagram;
+  check_output_path("out", o.out);
+  if (ctx.writes()) r.lock_output("out", o.out);
+  if (!o.summary.empty()) {
+    check_output_path("summary", o.summary);
+    check_distinct_outputs("out", o.out, "summary", o.summary);
+  }
+  const double states = static_cast<double>(opt.slope_count) * static_cast<double>(opt.record);
+  const std::string n = std::to_string(opt.slope_count);
+  require_memory("slope_count", n, states * (sizeof(StateVector) + 24.0) + 400.0 * opt.slope_count,
+                 "the recorded states");
+  require_disk("slope_count", n, o.out, states * 25.0 * (r.model->section_dim() + 4), "the orbit CSV");
+}
+
+nlohmann::json orbit_metadata(const BifurcationResult& r, const Controller& ctl, const IntegratorOptions& iopt,
+                              const RunContext& ctx) {
+  const analysis::OrbitDiagramOptions& opt = r.diagram;
+  nlohmann::json meta = make_run_metadata(ctx.command_line, *r.model, ctl, iopt, std::nullopt);
+  meta["command"] = "bifurcation";
+  meta["slope_min"] = opt.slope_min;
+  meta["slope_max"] = opt.slope_max;
+  meta["slope_count"] = opt.slope_count;
+  meta["transient"] = opt.transient;
+  meta["transient_max"] = opt.transient_max;
+  meta["record"] = opt.record;
+  meta["mode"] = to_string(opt.mode);
+  meta["chunks"] = r.parameters["chunks"];
+  meta["threads"] = opt.resolved_threads();
+  // Lanes round differently from one walker at a time (about 1e-13): the file says which ran.
+  meta["lanes"] = opt.resolved_lanes(*r.model, ctl, iopt);
+  if (ctx.distributor) meta["ranks"] = ctx.distributor->processes();
+  meta["lyapunov"] = opt.lyapunov;
+  meta["lyapunov_steps"] = opt.lyapunov_steps;
+  meta["cluster_tol"] = opt.cluster_tol;
+  meta["initial_section"] = detail::to_vector(opt.start);
+  meta["initial_section_names"] = r.model->section_names();
+  meta["initial_source"] = r.start.source;
+  meta["start_on_gait"] = opt.start_on_gait;
+  meta["gait_guess"] = detail::to_vector(opt.gait_guess);
+  meta["gait_slope"] = opt.gait_slope;
+  meta["gait_source"] = r.gait_source.source;
+  meta["resumed_slopes"] = r.resumed_slopes;
+  return meta;
+}
+
+// Walks the slopes not finished before, each appended to the checkpoint as it finishes.
+void walk_diagram(BifurcationResult& r, const Controller& ctl, const IntegratorOptions& iopt, const RunContext& ctx,
+                  const ResumableRun& run, std::vector<analysis::SlopeOrbit> finished) {
+  std::optional<OrbitCheckpoint> checkpoint;
+  if (ctx.writes()) checkpoint.emplace(r.options.out, *r.model, run.description(r.parameters), finished);
+  ScopedProgress progress(ctx.progress, r.diagram.slope_count, "slopes", r.resumed_slopes);
+  analysis::OrbitDiagramHooks hooks;
+  hooks.stop = ctx.stop;
+  hooks.on_slope_done = [&](const analysis::SlopeOrbit& s) {
+    if (checkpoint) checkpoint->append(s);
+    progress.advance();
+  };
+  r.orbits = analysis::orbit_diagram(r.model, iopt, ctl, r.diagram, std::move(finished), hooks);
+}
+
 }  // namespace
 
 analysis::OrbitStartMode parse_orbit_mode(const std::string& m) {
@@ -106,83 +187,20 @@ BifurcationResult run_bifurcation(const BifurcationOptions& o, const RunContext&
   r.start = resolve_start(o.init, std::nullopt, *r.model, false);
   const auto ctl = analysis::make_closed_loop(o.controller, r.model, iopt, std::nullopt);
   r.controller = ctl->name();
-  analysis::OrbitDiagramOptions& opt = r.diagram;
-  opt = o.diagram;
-  opt.start = r.start.section;
-  // Falls are told apart by the model's period-1 gait, continued over the grid from its default
-  // start; without --init that gait is also where each slope (or continuation) starts.
-  r.gait_source = default_start(*r.model);
-  opt.gait_guess = r.gait_source.section;
-  opt.gait_slope = r.gait_source.slope;
-  opt.start_on_gait = o.init == "default";
-  if (opt.start_on_gait)
-    r.start.source = "the period-1 gait of each slope, continued from " + r.gait_source.source;
-  opt.mode = parse_orbit_mode(o.mode);
-  opt.threads = ctx.threads;
-  opt.distributor = ctx.distributor;
-  opt.validate(*r.model);
-  check_output_path("out", o.out);
-  if (ctx.writes()) r.lock_output("out", o.out);
-  if (!o.summary.empty()) {
-    check_output_path("summary", o.summary);
-    check_distinct_outputs("out", o.out, "summary", o.summary);
-  }
-
-  const double states = static_cast<double>(opt.slope_count) * static_cast<double>(opt.record);
-  const std::string n = std::to_string(opt.slope_count);
-  require_memory("slope_count", n, states * (sizeof(StateVector) + 24.0) + 400.0 * opt.slope_count,
-                 "the recorded states");
-  require_disk("slope_count", n, o.out, states * 25.0 * (r.model->section_dim() + 4), "the orbit CSV");
-  r.parameters = analysis::orbit_diagram_parameters(*r.model, *ctl, iopt, opt);
+  set_diagram_options(r, o, ctx);
+  check_outputs(r, o, ctx);
+  r.parameters = analysis::orbit_diagram_parameters(*r.model, *ctl, iopt, r.diagram);
   // Only the process that writes keeps (and reads) the checkpoint; the others run what it sends.
   const ResumableRun run(ctx, "out", o.out, OrbitCheckpoint::orbit_path(o.out),
                          ctx.writes() ? OrbitCheckpoint::exists(o.out) : ctx.resume);
   std::vector<analysis::SlopeOrbit> finished;
-  if (run.resuming() && ctx.writes()) finished = OrbitCheckpoint::load(o.out, *r.model, opt, r.parameters);
+  if (run.resuming() && ctx.writes()) finished = OrbitCheckpoint::load(o.out, *r.model, r.diagram, r.parameters);
   r.resumed_slopes = static_cast<long>(finished.size());
-
-  nlohmann::json& meta = r.meta;
-  meta = make_run_metadata(ctx.command_line, *r.model, *ctl, iopt, std::nullopt);
-  meta["command"] = "bifurcation";
-  meta["slope_min"] = opt.slope_min;
-  meta["slope_max"] = opt.slope_max;
-  meta["slope_count"] = opt.slope_count;
-  meta["transient"] = opt.transient;
-  meta["transient_max"] = opt.transient_max;
-  meta["record"] = opt.record;
-  meta["mode"] = to_string(opt.mode);
-  meta["chunks"] = r.parameters["chunks"];
-  meta["threads"] = opt.resolved_threads();
-  // Lanes round differently from one walker at a time (about 1e-13): the file says which ran.
-  meta["lanes"] = opt.resolved_lanes(*r.model, *ctl, iopt);
-  if (ctx.distributor) meta["ranks"] = ctx.distributor->processes();
-  meta["lyapunov"] = opt.lyapunov;
-  meta["lyapunov_steps"] = opt.lyapunov_steps;
-  meta["cluster_tol"] = opt.cluster_tol;
-  meta["initial_section"] = detail::to_vector(opt.start);
-  meta["initial_section_names"] = r.model->section_names();
-  meta["initial_source"] = r.start.source;
-  meta["start_on_gait"] = opt.start_on_gait;
-  meta["gait_guess"] = detail::to_vector(opt.gait_guess);
-  meta["gait_slope"] = opt.gait_slope;
-  meta["gait_source"] = r.gait_source.source;
-  meta["resumed_slopes"] = r.resumed_slopes;
-
-  {
-    std::optional<OrbitCheckpoint> checkpoint;
-    if (ctx.writes()) checkpoint.emplace(o.out, *r.model, run.description(r.parameters), finished);
-    ScopedProgress progress(ctx.progress, opt.slope_count, "slopes", r.resumed_slopes);
-    analysis::OrbitDiagramHooks hooks;
-    hooks.stop = ctx.stop;
-    hooks.on_slope_done = [&](const analysis::SlopeOrbit& s) {
-      if (checkpoint) checkpoint->append(s);
-      progress.advance();
-    };
-    r.orbits = analysis::orbit_diagram(r.model, iopt, *ctl, opt, std::move(finished), hooks);
-  }
+  r.meta = orbit_metadata(r, *ctl, iopt, ctx);
+  walk_diagram(r, *ctl, iopt, ctx, run, std::move(finished));
   if (!r.orbits.complete())
     r.interrupted_note = run.interruption(std::to_string(r.orbits.finished()) + " of " +
-                                          std::to_string(opt.slope_count) + " slopes finished");
+                                          std::to_string(r.diagram.slope_count) + " slopes finished");
   return r;
 }
 
