@@ -154,6 +154,136 @@ std::string terminal_line(const std::string& format, double w, double h) {
   return s.str();
 }
 
+// The input's meta.json, checked to describe this CSV with a kind that has a figure.
+nlohmann::json checked_input_meta(const PlotOptions& o, const fs::path& input) {
+  std::error_code ec;
+  if (o.input.empty()) throw OptionError("input", "", "must name a CSV file written by saunter");
+  if (!fs::exists(input, ec)) throw OptionError("input", o.input, "no such file");
+  if (!fs::is_regular_file(input, ec)) throw OptionError("input", o.input, "is not a regular file");
+  const auto meta = read_meta(input, "input");
+  if (!meta)
+    throw OptionError("input", o.input,
+                      "has no " + meta_path_for(input).filename().string() +
+                          " beside it (saunter plot draws the CSV files saunter writes, by the kind their meta.json records)");
+  const std::string kind = meta_kind(*meta);
+  if (kind.empty())
+    throw OptionError("input", o.input,
+                      "its " + meta_path_for(input).filename().string() +
+                          " has no \"kind\" (written by an older saunter? rerun the command that made it)");
+  const auto& kinds = detail::figure_kinds();
+  if (std::find(kinds.begin(), kinds.end(), kind) == kinds.end())
+    throw OptionError("input", o.input,
+                      "its " + meta_path_for(input).filename().string() + " has kind '" + kind +
+                          "', which has no figure (kinds with one: " + known_kinds() + ")");
+  // basin.png and basin.csv share basin.meta.json: the kind is the CSV's, not the image's.
+  if (const std::string file = json_str(*meta, {"file"}); !file.empty() && file != input.filename().string())
+    throw OptionError("input", o.input,
+                      "its " + meta_path_for(input).filename().string() + " describes " + file + ", not " +
+                          input.filename().string() + " (plot the CSV it names)");
+  return *meta;
+}
+
+// The format, the figure's and the script's paths, checked as outputs.
+void set_figure_paths(PlotResult& r, const PlotOptions& o, const fs::path& input, const nlohmann::json& meta) {
+  require_option(o.format.empty() || o.format == "png" || o.format == "svg" || o.format == "pdf", "format", o.format,
+                 "must be png, svg or pdf");
+  if (!o.out.empty()) {
+    const std::string ext = format_of_extension(o.out);
+    if (!o.format.empty() && !ext.empty() && ext != o.format)
+      throw OptionError("format", o.format, "differs from the extension of {out} " + o.out);
+    if (o.format.empty() && ext.empty())
+      throw OptionError("out", o.out, "has no .png, .svg or .pdf extension (or give {format})");
+    r.format = o.format.empty() ? ext : o.format;
+    r.figure = o.out;
+  } else {
+    r.format = o.format.empty() ? "png" : o.format;
+    r.figure = sibling_path(input, "." + r.format);
+    // Keep the basin command's own image (basin.png beside basin.csv).
+    if (json_str(meta, {"image", "file"}) == r.figure.filename().string())
+      r.figure = sibling_path(input, "_figure." + r.format);
+  }
+  r.script = sibling_path(r.figure, ".gp");
+  check_output_path("out", r.figure);
+  check_output_path("script", r.script);
+  check_distinct_outputs("input", input, "out", r.figure);
+  check_distinct_outputs("input", input, "script", r.script);
+  check_distinct_outputs("input", meta_path_for(input), "out", r.figure);
+}
+
+// The data: the CSV, and the files beside it that its figure uses.
+detail::FigureRequest figure_request(PlotResult& r, const fs::path& input, const nlohmann::json& meta) {
+  const fs::path dir = r.figure.parent_path();
+  detail::FigureRequest req;
+  req.kind = r.kind;
+  req.data = {"datafile", relative_to(input, dir), read_table(input), meta};
+  for (const auto& c : detail::figure_companions(r.kind)) {
+    const auto p = find_companion(input, meta, c);
+    if (!p) continue;
+    check_distinct_outputs("input", *p, "out", r.figure);
+    auto m = read_meta(*p, "input");
+    req.beside[c.kind] = {c.var, relative_to(*p, dir), read_table(*p), m ? *m : nlohmann::json::object()};
+    r.uses.push_back(p->lexically_normal().string());
+  }
+  req.model = json_str(meta, {"model", "name"});
+  if (req.model.empty()) req.model = json_str(meta, {"parameters", "model"});
+  if (req.model.empty()) req.model = json_str(meta, {"parameters", "training", "model"});
+  req.controller = detail::controller_label(json_str(meta, {"controller", "name"}));
+  return req;
+}
+
+// Size: given, or by the panels.
+void set_figure_size(PlotResult& r, const PlotOptions& o, const detail::Figure& fig) {
+  const bool pdf = r.format == "pdf";
+  if (!o.size.empty()) {
+    std::string s = o.size;
+    for (char& c : s)
+      if (c == 'x' || c == 'X') c = ',';
+    const std::vector<double> wh = parse_double_list(s, "size");
+    require_option(wh.size() == 2, "size", o.size, "must be W,H");
+    const double lo = pdf ? 1 : 100, hi = pdf ? 100 : 20000;
+    require_option(wh[0] >= lo && wh[0] <= hi && wh[1] >= lo && wh[1] <= hi, "size", o.size,
+                   pdf ? "must be in [1, 100] inches a side for pdf" : "must be in [100, 20000] pixels a side");
+    r.width = wh[0];
+    r.height = wh[1];
+  } else {
+    r.width = fig.scale * (pdf ? (fig.cols > 1 ? 9.0 : 5.5) : (fig.cols > 1 ? 1300 : 820));
+    r.height = fig.scale * (pdf ? (fig.rows == 1 ? 3.8 : fig.rows == 2 ? 6.0 : fig.rows == 3 ? 8.0 : 10.0)
+                                : (fig.rows == 1 ? 580 : fig.rows == 2 ? 900 : fig.rows == 3 ? 1250 : 1550));
+    if (fig.aspect > 0) r.height = r.width * fig.aspect;
+    if (!pdf) r.width = std::round(r.width), r.height = std::round(r.height);  // whole pixels, as drawn
+  }
+}
+
+// The script: what made it, how to rerun it, the names it reads and writes, the common look,
+// then the figure.
+std::string gnuplot_script(const PlotResult& r, const RunContext& ctx, const fs::path& input,
+                           const nlohmann::json& meta, const detail::FigureRequest& req, const detail::Figure& fig) {
+  std::ostringstream s;
+  s << "# saunter plot: the " << r.kind << " figure of " << input.filename().string() << " (saunter " << saunter_version()
+    << ")\n";
+  if (!ctx.command_line.empty()) s << "# made by: " << ctx.command_line << "\n";
+  if (const std::string made = json_str(meta, {"command_line"}); !made.empty()) s << "# data made by: " << made << "\n";
+  s << "#\n# Redraw: gnuplot " << r.script.filename().string() << "   (from any folder: names are relative to this one)\n";
+  s << "# Another file: gnuplot -e \"outfile='other." << r.format << "'\" " << r.script.filename().string()
+    << "; another format: change 'set terminal' below\n";
+  s << "# (pngcairo, svg, pdfcairo) and the extension of outfile. Columns are read by name: column('slope').\n\n";
+  s << "script_dir = ''\n";
+  s << "if (exists('ARG0')) { do for [i = strlen(ARG0):1:-1] { if (script_dir eq '' && ARG0[i:i] eq '/') { script_dir = ARG0[1:i] } } }\n";
+  s << "if (script_dir ne '') { cd script_dir }\n";
+  s << "if (!exists('datafile')) { datafile = " << gp_str(req.data.ref) << " }\n";
+  for (const auto& [k, d] : req.beside) s << "if (!exists('" << d.var << "')) { " << d.var << " = " << gp_str(d.ref) << " }\n";
+  s << "if (!exists('outfile')) { outfile = " << gp_str(r.figure.filename().string()) << " }\n\n";
+  s << terminal_line(r.format, r.width, r.height) << "\n";
+  s << "set output outfile\nset encoding utf8\n";
+  s << "set datafile separator comma\nset datafile columnheaders\n";
+  s << "# A curve selects its rows by giving the others NaN: skipped, so curves of interleaved rows stay joined.\n";
+  s << "set datafile missing NaN\n";
+  s << "set grid back lc rgb '#E0E0E0' lw 1\nset border lw 1.2\nset key noautotitle\n\n";
+  s << "# ---- the figure ----\n" << fig.body;
+  s << "unset output\n";
+  return s.str();
+}
+
 }  // namespace
 
 const std::vector<std::string>& plot_kinds() { return detail::figure_kinds(); }
@@ -178,127 +308,17 @@ PlotResult run_plot(const PlotOptions& o, const RunContext& ctx) {
   // Every input is checked, and the script made, before gnuplot runs or anything is written.
   PlotResult r;
   r.options = o;
-  std::error_code ec;
   const fs::path input(o.input);
-  if (o.input.empty()) throw OptionError("input", "", "must name a CSV file written by saunter");
-  if (!fs::exists(input, ec)) throw OptionError("input", o.input, "no such file");
-  if (!fs::is_regular_file(input, ec)) throw OptionError("input", o.input, "is not a regular file");
-  const auto meta = read_meta(input, "input");
-  if (!meta)
-    throw OptionError("input", o.input,
-                      "has no " + meta_path_for(input).filename().string() +
-                          " beside it (saunter plot draws the CSV files saunter writes, by the kind their meta.json records)");
-  r.kind = meta_kind(*meta);
-  if (r.kind.empty())
-    throw OptionError("input", o.input,
-                      "its " + meta_path_for(input).filename().string() +
-                          " has no \"kind\" (written by an older saunter? rerun the command that made it)");
-  const auto& kinds = detail::figure_kinds();
-  if (std::find(kinds.begin(), kinds.end(), r.kind) == kinds.end())
-    throw OptionError("input", o.input,
-                      "its " + meta_path_for(input).filename().string() + " has kind '" + r.kind +
-                          "', which has no figure (kinds with one: " + known_kinds() + ")");
-  // basin.png and basin.csv share basin.meta.json: the kind is the CSV's, not the image's.
-  if (const std::string file = json_str(*meta, {"file"}); !file.empty() && file != input.filename().string())
-    throw OptionError("input", o.input,
-                      "its " + meta_path_for(input).filename().string() + " describes " + file + ", not " +
-                          input.filename().string() + " (plot the CSV it names)");
-
-  // Format and figure path.
-  require_option(o.format.empty() || o.format == "png" || o.format == "svg" || o.format == "pdf", "format", o.format,
-                 "must be png, svg or pdf");
-  if (!o.out.empty()) {
-    const std::string ext = format_of_extension(o.out);
-    if (!o.format.empty() && !ext.empty() && ext != o.format)
-      throw OptionError("format", o.format, "differs from the extension of {out} " + o.out);
-    if (o.format.empty() && ext.empty())
-      throw OptionError("out", o.out, "has no .png, .svg or .pdf extension (or give {format})");
-    r.format = o.format.empty() ? ext : o.format;
-    r.figure = o.out;
-  } else {
-    r.format = o.format.empty() ? "png" : o.format;
-    r.figure = sibling_path(input, "." + r.format);
-    // Keep the basin command's own image (basin.png beside basin.csv).
-    if (json_str(*meta, {"image", "file"}) == r.figure.filename().string())
-      r.figure = sibling_path(input, "_figure." + r.format);
-  }
-  r.script = sibling_path(r.figure, ".gp");
-  check_output_path("out", r.figure);
-  check_output_path("script", r.script);
-  check_distinct_outputs("input", input, "out", r.figure);
-  check_distinct_outputs("input", input, "script", r.script);
-  check_distinct_outputs("input", meta_path_for(input), "out", r.figure);
-
-  // The data: the CSV, and the files beside it that its figure uses.
-  const fs::path dir = r.figure.parent_path();
-  detail::FigureRequest req;
-  req.kind = r.kind;
-  req.data = {"datafile", relative_to(input, dir), read_table(input), *meta};
-  for (const auto& c : detail::figure_companions(r.kind)) {
-    const auto p = find_companion(input, *meta, c);
-    if (!p) continue;
-    check_distinct_outputs("input", *p, "out", r.figure);
-    auto m = read_meta(*p, "input");
-    req.beside[c.kind] = {c.var, relative_to(*p, dir), read_table(*p), m ? *m : nlohmann::json::object()};
-    r.uses.push_back(p->lexically_normal().string());
-  }
-  req.model = json_str(*meta, {"model", "name"});
-  if (req.model.empty()) req.model = json_str(*meta, {"parameters", "model"});
-  if (req.model.empty()) req.model = json_str(*meta, {"parameters", "training", "model"});
-  req.controller = detail::controller_label(json_str(*meta, {"controller", "name"}));
+  const nlohmann::json meta = checked_input_meta(o, input);
+  r.kind = meta_kind(meta);
+  set_figure_paths(r, o, input, meta);
+  const detail::FigureRequest req = figure_request(r, input, meta);
   const detail::Figure fig = detail::make_figure(req);
   r.panels = fig.rows * fig.cols;
   r.note = fig.note;
-
-  // Size: given, or by the panels.
-  const bool pdf = r.format == "pdf";
-  if (!o.size.empty()) {
-    std::string s = o.size;
-    for (char& c : s)
-      if (c == 'x' || c == 'X') c = ',';
-    const std::vector<double> wh = parse_double_list(s, "size");
-    require_option(wh.size() == 2, "size", o.size, "must be W,H");
-    const double lo = pdf ? 1 : 100, hi = pdf ? 100 : 20000;
-    require_option(wh[0] >= lo && wh[0] <= hi && wh[1] >= lo && wh[1] <= hi, "size", o.size,
-                   pdf ? "must be in [1, 100] inches a side for pdf" : "must be in [100, 20000] pixels a side");
-    r.width = wh[0];
-    r.height = wh[1];
-  } else {
-    r.width = fig.scale * (pdf ? (fig.cols > 1 ? 9.0 : 5.5) : (fig.cols > 1 ? 1300 : 820));
-    r.height = fig.scale * (pdf ? (fig.rows == 1 ? 3.8 : fig.rows == 2 ? 6.0 : fig.rows == 3 ? 8.0 : 10.0)
-                                : (fig.rows == 1 ? 580 : fig.rows == 2 ? 900 : fig.rows == 3 ? 1250 : 1550));
-    if (fig.aspect > 0) r.height = r.width * fig.aspect;
-    if (!pdf) r.width = std::round(r.width), r.height = std::round(r.height);  // whole pixels, as drawn
-  }
-
+  set_figure_size(r, o, fig);
   r.gnuplot = usable_gnuplot(r.format);
-
-  // The script: what made it, how to rerun it, the names it reads and writes, the common look,
-  // then the figure.
-  std::ostringstream s;
-  s << "# saunter plot: the " << r.kind << " figure of " << input.filename().string() << " (saunter " << saunter_version()
-    << ")\n";
-  if (!ctx.command_line.empty()) s << "# made by: " << ctx.command_line << "\n";
-  if (const std::string made = json_str(*meta, {"command_line"}); !made.empty()) s << "# data made by: " << made << "\n";
-  s << "#\n# Redraw: gnuplot " << r.script.filename().string() << "   (from any folder: names are relative to this one)\n";
-  s << "# Another file: gnuplot -e \"outfile='other." << r.format << "'\" " << r.script.filename().string()
-    << "; another format: change 'set terminal' below\n";
-  s << "# (pngcairo, svg, pdfcairo) and the extension of outfile. Columns are read by name: column('slope').\n\n";
-  s << "script_dir = ''\n";
-  s << "if (exists('ARG0')) { do for [i = strlen(ARG0):1:-1] { if (script_dir eq '' && ARG0[i:i] eq '/') { script_dir = ARG0[1:i] } } }\n";
-  s << "if (script_dir ne '') { cd script_dir }\n";
-  s << "if (!exists('datafile')) { datafile = " << gp_str(req.data.ref) << " }\n";
-  for (const auto& [k, d] : req.beside) s << "if (!exists('" << d.var << "')) { " << d.var << " = " << gp_str(d.ref) << " }\n";
-  s << "if (!exists('outfile')) { outfile = " << gp_str(r.figure.filename().string()) << " }\n\n";
-  s << terminal_line(r.format, r.width, r.height) << "\n";
-  s << "set output outfile\nset encoding utf8\n";
-  s << "set datafile separator comma\nset datafile columnheaders\n";
-  s << "# A curve selects its rows by giving the others NaN: skipped, so curves of interleaved rows stay joined.\n";
-  s << "set datafile missing NaN\n";
-  s << "set grid back lc rgb '#E0E0E0' lw 1\nset border lw 1.2\nset key noautotitle\n\n";
-  s << "# ---- the figure ----\n" << fig.body;
-  s << "unset output\n";
-  r.script_text = s.str();
+  r.script_text = gnuplot_script(r, ctx, input, meta, req, fig);
   return r;
 }
 
