@@ -60,6 +60,187 @@ nlohmann::json attractors_json(const analysis::BasinMap& m, const analysis::Basi
   return ja;
 }
 
+// One basin run in steps, each checking what it can before the next; the members are what the
+// steps hand on (the options of the direct and the cell-mapping analysis, the checkpoint).
+struct BasinRun {
+  const BasinOptions& o;
+  const RunContext& ctx;
+  BasinResult& r;
+  IntegratorOptions iopt{};
+  std::unique_ptr<Controller> ctl{};
+  bool direct = true;
+  analysis::DirectBasinOptions dopt{};
+  analysis::CellMappingOptions copt{};
+  nlohmann::json params{};
+  analysis::BasinPartial finished{};
+  std::optional<ResumableRun> run{};
+
+  // The model, the controller and the base state (polished to its gait if asked).
+  void resolve_base() {
+    r.model = o.model.make();
+    iopt = o.model.integrator_options();
+    r.method = o.method.method_kind();
+    r.base = resolve_start(o.init, o.slope, *r.model, true);
+    ctl = analysis::make_closed_loop(o.controller, r.model, iopt, r.base.slope);
+    r.controller = ctl->name();
+    if (!o.polish) return;
+    StepMap map(r.model, iopt);
+    const analysis::FixedPoint fp = analysis::find_fixed_point(map, r.base.section, r.base.slope, *ctl);
+    if (!fp.converged())
+      throw OptionError("polish", "", "Newton from the {init} state found no period-1 gait at slope " +
+                                          format_g(r.base.slope) + " (" + fp.message + ")");
+    r.base.section = fp.state;
+    r.base.source += ", polished to its period-1 gait by Newton";
+  }
+
+  // The options of both analyses; the chosen one checks its own.
+  void set_method_options() {
+    direct = r.method == analysis::BasinMethod::direct;
+    dopt.grid = r.grid;
+    dopt.slope = r.base.slope;
+    dopt.follow = r.follow;
+    dopt.threads = ctx.threads;
+    dopt.distributor = ctx.distributor;
+    copt.grid = r.grid;
+    copt.slope = r.base.slope;
+    copt.method = r.method == analysis::BasinMethod::gcm ? analysis::CellMappingMethod::generalized
+                                                          : analysis::CellMappingMethod::simple;
+    copt.samples = o.method.samples;
+    copt.outside_steps = o.method.outside_steps;
+    copt.depth = o.method.depth;
+    copt.depth_span = o.method.depth_span;
+    copt.follow = r.follow;
+    copt.threads = ctx.threads;
+    if (direct) dopt.validate(*r.model);
+    else copt.validate(*r.model);
+  }
+
+  // The cell CSV, the attractor CSV and the image: paths, and the image's size.
+  void check_outputs() {
+    r.attractor_path = o.attractors.empty() ? sibling_path(o.out, "_attractors.csv").string() : o.attractors;
+    const bool want_png = !o.no_png && r.grid.dim() <= 2;
+    if (!o.png.empty() && r.grid.dim() > 2) throw OptionError("png", o.png, "a 3-axis map has no image (use a 2-D slice)");
+    r.pixel = o.pixel > 0 ? o.pixel : analysis::auto_pixel(r.grid);
+    if (want_png) r.png_path = o.png.empty() ? sibling_path(o.out, ".png").string() : o.png;
+    check_output_path("out", o.out);
+    if (ctx.writes()) r.lock_output("out", o.out);
+    check_output_path("attractors", r.attractor_path);
+    if (want_png) check_output_path("png", r.png_path);
+    check_distinct_outputs("out", o.out, "attractors", r.attractor_path);
+    if (want_png) {
+      check_distinct_outputs("out", o.out, "png", r.png_path);
+      check_distinct_outputs("attractors", r.attractor_path, "png", r.png_path);
+      check_image_size();
+    }
+  }
+
+  void check_image_size() const {
+    const long nx = r.grid.axes[0].cells, ny = r.grid.dim() > 1 ? r.grid.axes[1].cells : 1;
+    // Beyond this an image takes minutes to encode and no viewer shows it whole.
+    if (nx * r.pixel > 16384 || ny * r.pixel > 16384)
+      throw OptionError("pixel", std::to_string(r.pixel),
+                        "the image would be " + std::to_string(nx * r.pixel) + " x " + std::to_string(ny * r.pixel) +
+                            " pixels; at most 16384 a side (fewer --cells or a smaller {pixel})");
+    // The raster and libpng's copy of it.
+    require_memory("pixel", std::to_string(r.pixel), 2.0 * 3.0 * nx * r.pixel * static_cast<double>(ny) * r.pixel,
+                   "a " + std::to_string(nx * r.pixel) + " x " + std::to_string(ny * r.pixel) + " image");
+  }
+
+  // The cells mapped (a cell mapping's embedding box), and the memory and disk they take.
+  void prepare_cells() {
+    if (!direct && copt.depth > 0 && r.grid.dim() < r.model->section_dim()) {
+      // The embedding must hold the attractors the slice's starts reach, or cell mapping cannot see
+      // them (their basins would map "outside").
+      copt.hold = analysis::slice_attractor_points(r.model, iopt, *ctl, copt);
+    }
+    if (!direct) r.mapped_grid = analysis::cell_mapping_grid(*r.model, copt);
+    if (!direct) r.unheld = analysis::points_outside(r.mapped_grid, copt.hold);
+    const double cells = static_cast<double>(direct ? r.grid.cell_count() : 4 * r.mapped_grid.cell_count());
+    require_memory("cells", std::to_string(r.grid.cell_count()), cells * 200.0, "the map's cells");
+    require_disk("cells", std::to_string(r.grid.cell_count()), o.out, cells * 120.0, "the cell CSV");
+    require_option(!ctx.resume || direct, "resume", "",
+                   "only the direct method keeps a checkpoint (a cell mapping is rerun whole)");
+  }
+
+  // The parameters a checkpoint must match, and (direct method) the rows finished before.
+  void open_checkpoint() {
+    params = direct ? analysis::direct_basin_parameters(*r.model, *ctl, iopt, dopt)
+                    : analysis::cell_mapping_parameters(*r.model, *ctl, iopt, copt);
+    if (direct) {
+      // Only the process that writes keeps (and reads) the checkpoint; the others run what it sends.
+      run.emplace(ctx, "out", o.out, PartialResults::path(o.out),
+                  ctx.writes() ? analysis::BasinCheckpoint::exists(o.out, *r.model) : ctx.resume);
+      if (run->resuming() && ctx.writes()) finished = analysis::BasinCheckpoint::load(o.out, *r.model, r.grid, params);
+    }
+    r.resumed_rows = static_cast<long>(finished.rows.size());
+  }
+
+  nlohmann::json metadata() const {
+    nlohmann::json meta = make_run_metadata(ctx.command_line, *r.model, *ctl, iopt, std::nullopt);
+    meta["command"] = "basin";
+    meta["method"] = to_string(r.method);
+    meta["slope"] = r.base.slope;
+    meta["grid"] = r.grid.to_json(*r.model);
+    meta["follow"] = analysis::follow_options_json(r.follow);
+    if (!direct) {
+      meta["samples_per_axis"] = params["samples_per_axis"];
+      meta["outside_steps"] = copt.outside_steps;
+      meta["mapped_grid"] = params["mapped_grid"];
+    }
+    meta["threads"] = direct ? dopt.resolved_threads() : copt.resolved_threads();
+    // Lanes round differently from one walker at a time (about 1e-13): the file says which ran.
+    meta["lanes"] = EnsembleStepMap::supports(*r.model, *ctl, iopt, resolve_lanes(r.follow.lanes)) ? resolve_lanes(r.follow.lanes) : 1;
+    if (ctx.distributor) meta["ranks"] = ctx.distributor->processes();
+    meta["base_section"] = detail::to_vector(r.base.section);
+    meta["base_section_names"] = r.model->section_names();
+    meta["base_source"] = r.base.source;
+    meta["resumed_rows"] = r.resumed_rows;
+    meta["cell_csv"] = fs::path(o.out).filename().string();
+    meta["attractor_csv"] = fs::path(r.attractor_path).filename().string();
+    return meta;
+  }
+
+  // Maps the cells into r.map; false if the cell mapping failed (r.failure_note says why).
+  bool map_cells() {
+    const long cells_done = r.resumed_rows * r.grid.row_length();
+    const long to_map = direct ? r.grid.cell_count() : r.mapped_grid.cell_count();
+    ScopedProgress progress(ctx.progress, to_map, "cells", cells_done);
+    if (direct) {
+      map_directly(progress);
+      return true;
+    }
+    // Rows of cells on every rank; the analysis on rank 0.
+    analysis::CellMappingHooks hooks;
+    hooks.stop = ctx.stop;
+    hooks.distributor = ctx.distributor;
+    hooks.on_cells_mapped = [&](long n) { progress.advance(n); };
+    try {
+      r.map = analysis::cell_mapping_basin_map(r.model, iopt, *ctl, copt, hooks);
+    } catch (const NumericalFailure& e) {
+      r.failure_note = std::string("the ") + to_string(r.method) + " map could not be computed: " + e.what();
+      return false;
+    }
+    return true;
+  }
+
+  // Each finished row and each new attractor goes to the checkpoint as it comes.
+  void map_directly(ScopedProgress& progress) {
+    std::optional<analysis::BasinCheckpoint> checkpoint;
+    if (ctx.writes()) checkpoint.emplace(o.out, *r.model, run->description(params), finished);
+    analysis::BasinHooks hooks;
+    hooks.stop = ctx.stop;
+    hooks.on_row_done = [&](long row, const std::vector<analysis::CellOutcome>& cells) {
+      if (checkpoint) checkpoint->append_row(row, cells);
+      progress.advance(static_cast<long>(cells.size()));
+    };
+    hooks.on_attractor = [&](const analysis::Attractor& att) {
+      if (checkpoint) checkpoint->append_attractor(att);
+    };
+    r.map = analysis::direct_basin_map(r.model, iopt, *ctl, dopt, finished, hooks);
+    if (checkpoint) checkpoint->close();
+  }
+};
+
 }  // namespace
 
 const OptionSpec<BasinOptions>& basin_options_spec() {
@@ -97,158 +278,29 @@ BasinResult run_basin(const BasinOptions& o, const RunContext& ctx) {
   o.validate();
   BasinResult r;
   r.options = o;
-  r.model = o.model.make();
-  const IntegratorOptions iopt = o.model.integrator_options();
-  r.method = o.method.method_kind();
-  r.base = resolve_start(o.init, o.slope, *r.model, true);
-  const auto ctl = analysis::make_closed_loop(o.controller, r.model, iopt, r.base.slope);
-  r.controller = ctl->name();
-  if (o.polish) {
-    StepMap map(r.model, iopt);
-    const analysis::FixedPoint fp = analysis::find_fixed_point(map, r.base.section, r.base.slope, *ctl);
-    if (!fp.converged())
-      throw OptionError("polish", "", "Newton from the {init} state found no period-1 gait at slope " +
-                                          format_g(r.base.slope) + " (" + fp.message + ")");
-    r.base.section = fp.state;
-    r.base.source += ", polished to its period-1 gait by Newton";
-  }
+  BasinRun b{o, ctx, r};
+  b.resolve_base();
   r.grid = o.grid.resolve(*r.model, r.base.section);
   r.follow = o.method.follow;
-  const bool direct = r.method == analysis::BasinMethod::direct;
-  analysis::DirectBasinOptions dopt;
-  dopt.grid = r.grid;
-  dopt.slope = r.base.slope;
-  dopt.follow = r.follow;
-  dopt.threads = ctx.threads;
-  dopt.distributor = ctx.distributor;
-  analysis::CellMappingOptions copt;
-  copt.grid = r.grid;
-  copt.slope = r.base.slope;
-  copt.method = r.method == analysis::BasinMethod::gcm ? analysis::CellMappingMethod::generalized
-                                                        : analysis::CellMappingMethod::simple;
-  copt.samples = o.method.samples;
-  copt.outside_steps = o.method.outside_steps;
-  copt.depth = o.method.depth;
-  copt.depth_span = o.method.depth_span;
-  copt.follow = r.follow;
-  copt.threads = ctx.threads;
-  if (direct) dopt.validate(*r.model);
-  else copt.validate(*r.model);
-  r.attractor_path = o.attractors.empty() ? sibling_path(o.out, "_attractors.csv").string() : o.attractors;
-  const bool want_png = !o.no_png && r.grid.dim() <= 2;
-  if (!o.png.empty() && r.grid.dim() > 2) throw OptionError("png", o.png, "a 3-axis map has no image (use a 2-D slice)");
-  r.pixel = o.pixel > 0 ? o.pixel : analysis::auto_pixel(r.grid);
-  if (want_png) r.png_path = o.png.empty() ? sibling_path(o.out, ".png").string() : o.png;
-  check_output_path("out", o.out);
-  if (ctx.writes()) r.lock_output("out", o.out);
-  check_output_path("attractors", r.attractor_path);
-  if (want_png) check_output_path("png", r.png_path);
-  check_distinct_outputs("out", o.out, "attractors", r.attractor_path);
-  if (want_png) {
-    check_distinct_outputs("out", o.out, "png", r.png_path);
-    check_distinct_outputs("attractors", r.attractor_path, "png", r.png_path);
-    const long nx = r.grid.axes[0].cells, ny = r.grid.dim() > 1 ? r.grid.axes[1].cells : 1;
-    // Beyond this an image takes minutes to encode and no viewer shows it whole.
-    if (nx * r.pixel > 16384 || ny * r.pixel > 16384)
-      throw OptionError("pixel", std::to_string(r.pixel),
-                        "the image would be " + std::to_string(nx * r.pixel) + " x " + std::to_string(ny * r.pixel) +
-                            " pixels; at most 16384 a side (fewer --cells or a smaller {pixel})");
-    // The raster and libpng's copy of it.
-    require_memory("pixel", std::to_string(r.pixel), 2.0 * 3.0 * nx * r.pixel * static_cast<double>(ny) * r.pixel,
-                   "a " + std::to_string(nx * r.pixel) + " x " + std::to_string(ny * r.pixel) + " image");
-  }
-  if (!direct && copt.depth > 0 && r.grid.dim() < r.model->section_dim()) {
-    // The embedding must hold the attractors the slice's starts reach, or cell mapping cannot see
-    // them (their basins would map "outside").
-    copt.hold = analysis::slice_attractor_points(r.model, iopt, *ctl, copt);
-  }
-  if (!direct) r.mapped_grid = analysis::cell_mapping_grid(*r.model, copt);
-  if (!direct) r.unheld = analysis::points_outside(r.mapped_grid, copt.hold);
-  const double cells = static_cast<double>(direct ? r.grid.cell_count() : 4 * r.mapped_grid.cell_count());
-  require_memory("cells", std::to_string(r.grid.cell_count()), cells * 200.0, "the map's cells");
-  require_disk("cells", std::to_string(r.grid.cell_count()), o.out, cells * 120.0, "the cell CSV");
-  require_option(!ctx.resume || direct, "resume", "",
-                 "only the direct method keeps a checkpoint (a cell mapping is rerun whole)");
-
-  const nlohmann::json params = direct ? analysis::direct_basin_parameters(*r.model, *ctl, iopt, dopt)
-                                       : analysis::cell_mapping_parameters(*r.model, *ctl, iopt, copt);
-  analysis::BasinPartial finished;
-  std::optional<ResumableRun> run;
-  if (direct) {
-    // Only the process that writes keeps (and reads) the checkpoint; the others run what it sends.
-    run.emplace(ctx, "out", o.out, PartialResults::path(o.out),
-                ctx.writes() ? analysis::BasinCheckpoint::exists(o.out, *r.model) : ctx.resume);
-    if (run->resuming() && ctx.writes()) finished = analysis::BasinCheckpoint::load(o.out, *r.model, r.grid, params);
-  }
-  r.resumed_rows = static_cast<long>(finished.rows.size());
-
-  nlohmann::json& meta = r.meta;
-  meta = make_run_metadata(ctx.command_line, *r.model, *ctl, iopt, std::nullopt);
-  meta["command"] = "basin";
-  meta["method"] = to_string(r.method);
-  meta["slope"] = r.base.slope;
-  meta["grid"] = r.grid.to_json(*r.model);
-  meta["follow"] = analysis::follow_options_json(r.follow);
-  if (!direct) {
-    meta["samples_per_axis"] = params["samples_per_axis"];
-    meta["outside_steps"] = copt.outside_steps;
-    meta["mapped_grid"] = params["mapped_grid"];
-  }
-  meta["threads"] = direct ? dopt.resolved_threads() : copt.resolved_threads();
-  // Lanes round differently from one walker at a time (about 1e-13): the file says which ran.
-  meta["lanes"] = EnsembleStepMap::supports(*r.model, *ctl, iopt, resolve_lanes(r.follow.lanes)) ? resolve_lanes(r.follow.lanes) : 1;
-  if (ctx.distributor) meta["ranks"] = ctx.distributor->processes();
-  meta["base_section"] = detail::to_vector(r.base.section);
-  meta["base_section_names"] = r.model->section_names();
-  meta["base_source"] = r.base.source;
-  meta["resumed_rows"] = r.resumed_rows;
-  meta["cell_csv"] = fs::path(o.out).filename().string();
-  meta["attractor_csv"] = fs::path(r.attractor_path).filename().string();
-
+  b.set_method_options();
+  b.check_outputs();
+  b.prepare_cells();
+  b.open_checkpoint();
+  r.meta = b.metadata();
   const auto t0 = std::chrono::steady_clock::now();
-  {
-    const long cells_done = r.resumed_rows * r.grid.row_length();
-    const long to_map = direct ? r.grid.cell_count() : r.mapped_grid.cell_count();
-    ScopedProgress progress(ctx.progress, to_map, "cells", cells_done);
-    if (direct) {
-      std::optional<analysis::BasinCheckpoint> checkpoint;
-      if (ctx.writes()) checkpoint.emplace(o.out, *r.model, run->description(params), finished);
-      analysis::BasinHooks hooks;
-      hooks.stop = ctx.stop;
-      hooks.on_row_done = [&](long row, const std::vector<analysis::CellOutcome>& cells) {
-        if (checkpoint) checkpoint->append_row(row, cells);
-        progress.advance(static_cast<long>(cells.size()));
-      };
-      hooks.on_attractor = [&](const analysis::Attractor& att) {
-        if (checkpoint) checkpoint->append_attractor(att);
-      };
-      r.map = analysis::direct_basin_map(r.model, iopt, *ctl, dopt, finished, hooks);
-      if (checkpoint) checkpoint->close();
-    } else {  // rows of cells on every rank; the analysis on rank 0
-      analysis::CellMappingHooks hooks;
-      hooks.stop = ctx.stop;
-      hooks.distributor = ctx.distributor;
-      hooks.on_cells_mapped = [&](long n) { progress.advance(n); };
-      try {
-        r.map = analysis::cell_mapping_basin_map(r.model, iopt, *ctl, copt, hooks);
-      } catch (const NumericalFailure& e) {
-        r.failure_note = std::string("the ") + to_string(r.method) + " map could not be computed: " + e.what();
-        return r;
-      }
-    }
-  }
+  if (!b.map_cells()) return r;
   r.elapsed_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!r.map.complete()) {
-    r.interrupted_note = direct ? run->interruption(std::to_string(r.map.finished_rows()) + " of " +
-                                                    std::to_string(r.grid.row_count()) + " rows finished")
-                                : "interrupted: a cell mapping keeps no checkpoint; nothing was written";
+    r.interrupted_note = b.direct ? b.run->interruption(std::to_string(r.map.finished_rows()) + " of " +
+                                                        std::to_string(r.grid.row_count()) + " rows finished")
+                                  : "interrupted: a cell mapping keeps no checkpoint; nothing was written";
     return r;
   }
   r.counts = count_outcomes(r.map);
-  meta["counts"] = counts_json(r.counts);
-  meta["attractors"] = r.map.attractors.size();
+  r.meta["counts"] = counts_json(r.counts);
+  r.meta["attractors"] = r.map.attractors.size();
   if (!r.png_path.empty())
-    meta["image"] = analysis::basin_image_json(*r.model, r.map, r.pixel, fs::path(r.png_path).filename().string());
+    r.meta["image"] = analysis::basin_image_json(*r.model, r.map, r.pixel, fs::path(r.png_path).filename().string());
   return r;
 }
 
