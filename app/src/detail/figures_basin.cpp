@@ -2,6 +2,7 @@
 // size over slope.
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -102,6 +103,162 @@ std::vector<std::string> attractor_coordinates(const FigureData& cells, const st
   return out;
 }
 
+// The cells drawn: all of a 1- or 2-axis map; the middle layer of a 3-axis box; and how many of
+// them each attractor and each other label has.
+struct DrawnCells {
+  long nx = 1, ny = 1, mid = 0;
+  std::vector<std::size_t> rows;  // of the cell table
+  bool block = false;             // one block of rows, first axis fastest (as saunter writes it)
+  std::map<long, long> per_attractor;
+  std::map<std::string, long> per_label;
+  long total() const { return static_cast<long>(rows.size()); }
+};
+
+DrawnCells drawn_cells(const FigureData& d, const std::vector<Axis>& axes) {
+  const int dim = static_cast<int>(axes.size());
+  DrawnCells c;
+  c.nx = axes[0].cells;
+  c.ny = dim > 1 ? axes[1].cells : 1;
+  c.mid = dim > 2 ? axes[2].cells / 2 : 0;
+  for (std::size_t i = 0; i < d.table.size(); ++i)
+    if (dim < 3 || d.table.number(i, "iz") == static_cast<double>(c.mid)) c.rows.push_back(i);
+  // rgbimage needs the layer as one block of rows, first axis fastest (as saunter writes it).
+  c.block = c.nx >= 2 && c.ny >= 2 && c.total() == c.nx * c.ny;
+  for (std::size_t j = 0; c.block && j < c.rows.size(); ++j) {
+    c.block = c.rows[j] == c.rows[0] + j &&
+              d.table.number(c.rows[j], "ix") == static_cast<double>(static_cast<long>(j) % c.nx) &&
+              d.table.number(c.rows[j], "iy") == static_cast<double>(static_cast<long>(j) / c.nx);
+  }
+  for (std::size_t i : c.rows) {
+    const std::string& l = d.table.at(i, "label");
+    if (l == "converged") {
+      if (auto a = d.table.number(i, "attractor")) ++c.per_attractor[std::lround(*a)];
+    } else {
+      ++c.per_label[l];
+    }
+  }
+  return c;
+}
+
+// The period of each attractor by its id, from the attractor CSV beside the map (if there is one).
+std::map<long, long> attractor_periods(const FigureData* att) {
+  std::map<long, long> periods;
+  if (!att) return periods;
+  for (std::size_t i = 0; i < att->table.size(); ++i) {
+    const auto id = att->table.number(i, "attractor");
+    const auto p = att->table.number(i, "period");
+    if (id && p) periods[std::lround(*id)] = std::lround(*p);
+  }
+  return periods;
+}
+
+// "basin of attraction at slope S rad, method, N1 × N2 cells".
+std::string map_title(const FigureData& d, const std::vector<Axis>& axes) {
+  std::string what = "basin of attraction";
+  if (d.meta.contains("slope") && d.meta["slope"].is_number())
+    what += " at slope " + format_g(d.meta["slope"].get<double>(), 6) + " rad";
+  if (d.meta.contains("method") && d.meta["method"].is_string()) what += ", " + d.meta["method"].get<std::string>();
+  what += ", " + std::to_string(axes[0].cells);
+  for (std::size_t k = 1; k < axes.size(); ++k) what += " × " + std::to_string(axes[k].cells);
+  what += " cells";
+  return what;
+}
+
+// "; middle layer θ̇₂ = 0.391 rad/s (3 of 5)": the layer's value with its unit.
+std::string middle_layer_title(const Axis& z, long mid, const std::string& model) {
+  const std::string label = axis_title(z, model);  // "θ̇₂ [rad/s]"
+  const auto open = label.find(" [");
+  const std::string unit = open == std::string::npos ? "" : " " + label.substr(open + 2, label.size() - open - 3);
+  return "; middle layer " + (open == std::string::npos ? z.name : label.substr(0, open)) + " = " +
+         format_g(z.centre(mid), 4) + unit + " (" + std::to_string(mid + 1) + " of " + std::to_string(z.cells) + ")";
+}
+
+// Ranges, labels and tics of the map, its cells square.
+std::string map_axes(const std::vector<Axis>& axes, const std::string& model, const DrawnCells& c) {
+  const int dim = static_cast<int>(axes.size());
+  std::ostringstream s;
+  s << "set xrange [" << gp_num(axes[0].lo) << ":" << gp_num(axes[0].hi) << "]\n";
+  if (dim > 1) s << "set yrange [" << gp_num(axes[1].lo) << ":" << gp_num(axes[1].hi) << "]\n";
+  else s << "set yrange [0:1]\n";
+  s << "set xlabel " << gp_str(axis_title(axes[0], model)) << "\n";
+  s << "set ylabel " << gp_str(dim > 1 ? axis_title(axes[1], model) : "") << "\n";
+  s << "set tics out\nunset grid\n";
+  if (dim == 1) s << "unset ytics\n";
+  s << "set size ratio " << format_g(dim > 1 ? static_cast<double>(c.ny) / static_cast<double>(c.nx) : 0.12, 6)
+    << "   # square cells\n";
+  return s.str();
+}
+
+// The clause that draws the cells (one image pixel per cell when the rows allow it, else a filled
+// rectangle per cell), after its comment line in `s`.
+std::string cells_clause(std::ostringstream& s, const FigureData& d, const std::vector<Axis>& axes,
+                         const DrawnCells& c) {
+  const int dim = static_cast<int>(axes.size());
+  const std::string x = "(" + gp_num(axes[0].lo) + " + (" + gp_col("ix") + " + 0.5) * " + gp_num(axes[0].width()) + ")";
+  const std::string y =
+      dim > 1 ? "(" + gp_num(axes[1].lo) + " + (" + gp_col("iy") + " + 0.5) * " + gp_num(axes[1].width()) + ")" : "(0.5)";
+  // The colour of a row's cell, computed once per row (attractor is read only on converged rows: it
+  // is empty on the others, and gnuplot skips a row when an empty field is read).
+  const std::string colour = "(cell_rgb = strcol('label') eq 'converged' ? attractor_rgb(" + gp_col("attractor") +
+                             ") : label_rgb(strcol('label')), int(cell_rgb) / 65536)";
+  if (c.block) {
+    s << "\n# one image pixel per cell" << (dim > 2 ? " (rows of the middle layer only)" : "") << "\n";
+    std::string every = dim > 2 ? " every ::" + std::to_string(c.rows.front()) + "::" + std::to_string(c.rows.back()) : "";
+    return d.var + every + " using " + x + ":" + y + ":" + colour +
+           ":(int(cell_rgb) / 256 % 256):(int(cell_rgb) % 256) with rgbimage notitle";
+  }
+  s << "\n# one filled rectangle per cell\n";
+  const std::string layer = dim > 2 ? gp_col("iz") + " == " + std::to_string(c.mid) + " ? " : "";
+  return d.var + " using " + x + ":" + (layer.empty() ? y : "(" + layer + y + " : NaN)") + ":(" +
+         gp_num(axes[0].width() / 2) + "):(" + gp_num(dim > 1 ? axes[1].width() / 2 : 0.5) + "):" +
+         colour.substr(0, colour.rfind(',')) + ", cell_rgb)" +
+         " with boxxyerror fs solid 1.0 noborder lc rgb variable notitle";
+}
+
+// The key's entries: each attractor (with its period if known), then the other labels drawn, each
+// with its share of the cells.
+std::vector<std::string> key_entries(const DrawnCells& c, const std::map<long, long>& periods) {
+  std::vector<std::string> clauses;
+  for (const auto& [k, n] : c.per_attractor) {
+    std::string t = "attractor " + std::to_string(k);
+    if (auto p = periods.find(k); p != periods.end()) t += " (period " + std::to_string(p->second) + ")";
+    clauses.push_back("keyentry with boxes fs solid 1.0 border lc rgb '#000000' fc rgb " + gp_str(attractor_colour(k)) +
+                      " title " + gp_str(t + ": " + pct(n, c.total())));
+  }
+  for (const char* l : {"walking", "fell", "outside", "invalid"})
+    if (auto it = c.per_label.find(l); it != c.per_label.end())
+      clauses.push_back("keyentry with boxes fs solid 1.0 border lc rgb '#000000' fc rgb " +
+                        gp_str(basin_label_colour(l)) + " title " + gp_str(std::string(l) + ": " + pct(it->second, c.total())));
+  return clauses;
+}
+
+// The gaits over the map: the attractors' orbit points, when their grid coordinates are known.
+void add_gait_clauses(std::ostringstream& s, std::vector<std::string>& clauses, const FigureData& d,
+                      const FigureData& att, const std::vector<Axis>& axes) {
+  const int dim = static_cast<int>(axes.size());
+  const std::vector<std::string> c = attractor_coordinates(d, axes);
+  bool have = static_cast<int>(c.size()) == dim;
+  for (int k = 0; have && k < dim && axes[0].direction.empty(); ++k) have = att.table.has(axes[static_cast<std::size_t>(k)].name);
+  if (!have) return;
+  const nlohmann::json& g = d.meta["grid"];
+  const bool projected = !g.contains("section_names") || g["section_names"].size() > static_cast<std::size_t>(dim);
+  s << "# the gaits: the attractors' orbit points" << (projected ? " (projected onto the map)" : "") << "\n";
+  const std::string ax = "(" + c[0] + "):(" + (dim > 1 ? c[1] : std::string("0.5")) + ")";
+  clauses.push_back(att.var + " using " + ax + " with points pt 7 ps 1.6 lc rgb '#FFFFFF' notitle");
+  clauses.push_back(att.var + " using " + ax + " with points pt 6 ps 1.6 lw 2 lc rgb '#000000' title 'gait (orbit points)'");
+}
+
+// The rows of the key below the map, so that the map has the width of the canvas (984 px): entries
+// side by side as they fit (about 8.6 px a character plus the sample).
+std::size_t key_rows(const std::vector<std::string>& clauses) {
+  std::size_t key_chars = 0, entries = 0;
+  for (const auto& c : clauses)
+    if (const auto at = c.find(" title '"); at != std::string::npos)
+      key_chars = std::max(key_chars, c.size() - at - 9), ++entries;
+  const auto per_row = std::max<std::size_t>(1, static_cast<std::size_t>(880.0 / (8.6 * static_cast<double>(key_chars) + 90.0)));
+  return (entries + per_row - 1) / per_row;
+}
+
 }  // namespace
 
 Figure basin_cells_figure(const FigureRequest& r) {
@@ -112,132 +269,33 @@ Figure basin_cells_figure(const FigureRequest& r) {
   const int dim = static_cast<int>(axes.size());
   static const char* index_col[] = {"ix", "iy", "iz"};
   for (int k = 0; k < dim; ++k) require_column(d, index_col[k], r.kind);
-
-  // The cells drawn: all of a 1- or 2-axis map; the middle layer of a 3-axis box.
-  const long nx = axes[0].cells, ny = dim > 1 ? axes[1].cells : 1;
-  const long mid = dim > 2 ? axes[2].cells / 2 : 0;
-  std::vector<std::size_t> drawn;
-  for (std::size_t i = 0; i < d.table.size(); ++i)
-    if (dim < 3 || d.table.number(i, "iz") == static_cast<double>(mid)) drawn.push_back(i);
-  // rgbimage needs the layer as one block of rows, first axis fastest (as saunter writes it).
-  bool block = nx >= 2 && ny >= 2 && static_cast<long>(drawn.size()) == nx * ny;
-  for (std::size_t j = 0; block && j < drawn.size(); ++j) {
-    block = drawn[j] == drawn[0] + j && d.table.number(drawn[j], "ix") == static_cast<double>(static_cast<long>(j) % nx) &&
-            d.table.number(drawn[j], "iy") == static_cast<double>(static_cast<long>(j) / nx);
-  }
-  std::map<long, long> per_attractor;
-  std::map<std::string, long> per_label;
-  for (std::size_t i : drawn) {
-    const std::string& l = d.table.at(i, "label");
-    if (l == "converged") {
-      if (auto a = d.table.number(i, "attractor")) ++per_attractor[std::lround(*a)];
-    } else {
-      ++per_label[l];
-    }
-  }
-  const long total = static_cast<long>(drawn.size());
-  std::map<long, long> periods;
+  const DrawnCells c = drawn_cells(d, axes);
   const FigureData* att = nullptr;
-  if (auto it = r.beside.find("basin_attractors"); it != r.beside.end()) {
-    att = &it->second;
-    for (std::size_t i = 0; i < att->table.size(); ++i) {
-      const auto id = att->table.number(i, "attractor");
-      const auto p = att->table.number(i, "period");
-      if (id && p) periods[std::lround(*id)] = std::lround(*p);
-    }
-  }
+  if (auto it = r.beside.find("basin_attractors"); it != r.beside.end()) att = &it->second;
 
   std::ostringstream s;
-  std::string what = "basin of attraction";
-  if (d.meta.contains("slope") && d.meta["slope"].is_number())
-    what += " at slope " + format_g(d.meta["slope"].get<double>(), 6) + " rad";
-  if (d.meta.contains("method") && d.meta["method"].is_string()) what += ", " + d.meta["method"].get<std::string>();
-  what += ", " + std::to_string(nx);
-  for (int k = 1; k < dim; ++k) what += " × " + std::to_string(axes[static_cast<std::size_t>(k)].cells);
-  what += " cells";
+  std::string what = map_title(d, axes);
   Figure f;
   if (dim > 2) {
-    f.note = "the middle layer (" + std::to_string(mid + 1) + " of " + std::to_string(axes[2].cells) + ") of the 3-axis box";
-    // "θ̇₂ [rad/s]" -> "θ̇₂ = 0.391 rad/s": the layer's value with its unit.
-    const std::string label = axis_title(axes[2], r.model);
-    const auto open = label.find(" [");
-    const std::string unit = open == std::string::npos ? "" : " " + label.substr(open + 2, label.size() - open - 3);
-    what += "; middle layer " + (open == std::string::npos ? axes[2].name : label.substr(0, open)) + " = " +
-            format_g(axes[2].centre(mid), 4) + unit + " (" + std::to_string(mid + 1) + " of " +
-            std::to_string(axes[2].cells) + ")";
+    f.note = "the middle layer (" + std::to_string(c.mid + 1) + " of " + std::to_string(axes[2].cells) + ") of the 3-axis box";
+    what += middle_layer_title(axes[2], c.mid, r.model);
   }
   s << title_line(r, what);
   s << colour_functions();
   s << "cell_rgb = 0\n";
-  s << "set xrange [" << gp_num(axes[0].lo) << ":" << gp_num(axes[0].hi) << "]\n";
-  if (dim > 1) s << "set yrange [" << gp_num(axes[1].lo) << ":" << gp_num(axes[1].hi) << "]\n";
-  else s << "set yrange [0:1]\n";
-  s << "set xlabel " << gp_str(axis_title(axes[0], r.model)) << "\n";
-  s << "set ylabel " << gp_str(dim > 1 ? axis_title(axes[1], r.model) : "") << "\n";
-  s << "set tics out\nunset grid\n";
-  if (dim == 1) s << "unset ytics\n";
-  s << "set size ratio " << format_g(dim > 1 ? static_cast<double>(ny) / static_cast<double>(nx) : 0.12, 6)
-    << "   # square cells\n";
-  const std::string x = "(" + gp_num(axes[0].lo) + " + (" + gp_col("ix") + " + 0.5) * " + gp_num(axes[0].width()) + ")";
-  const std::string y =
-      dim > 1 ? "(" + gp_num(axes[1].lo) + " + (" + gp_col("iy") + " + 0.5) * " + gp_num(axes[1].width()) + ")" : "(0.5)";
-  // The colour of a row's cell, computed once per row (attractor is read only on converged rows: it
-  // is empty on the others, and gnuplot skips a row when an empty field is read).
-  const std::string colour = "(cell_rgb = strcol('label') eq 'converged' ? attractor_rgb(" + gp_col("attractor") +
-                             ") : label_rgb(strcol('label')), int(cell_rgb) / 65536)";
-  std::vector<std::string> clauses;
-  if (block) {
-    s << "\n# one image pixel per cell" << (dim > 2 ? " (rows of the middle layer only)" : "") << "\n";
-    std::string every = dim > 2 ? " every ::" + std::to_string(drawn.front()) + "::" + std::to_string(drawn.back()) : "";
-    clauses.push_back(d.var + every + " using " + x + ":" + y + ":" + colour +
-                      ":(int(cell_rgb) / 256 % 256):(int(cell_rgb) % 256) with rgbimage notitle");
-  } else {
-    s << "\n# one filled rectangle per cell\n";
-    const std::string layer = dim > 2 ? gp_col("iz") + " == " + std::to_string(mid) + " ? " : "";
-    clauses.push_back(d.var + " using " + x + ":" + (layer.empty() ? y : "(" + layer + y + " : NaN)") + ":(" +
-                      gp_num(axes[0].width() / 2) + "):(" + gp_num(dim > 1 ? axes[1].width() / 2 : 0.5) + "):" +
-                      colour.substr(0, colour.rfind(',')) + ", cell_rgb)" +
-                      " with boxxyerror fs solid 1.0 noborder lc rgb variable notitle");
-  }
-  for (const auto& [k, n] : per_attractor) {
-    std::string t = "attractor " + std::to_string(k);
-    if (auto p = periods.find(k); p != periods.end()) t += " (period " + std::to_string(p->second) + ")";
-    clauses.push_back("keyentry with boxes fs solid 1.0 border lc rgb '#000000' fc rgb " + gp_str(attractor_colour(k)) +
-                      " title " + gp_str(t + ": " + pct(n, total)));
-  }
-  for (const char* l : {"walking", "fell", "outside", "invalid"})
-    if (auto it = per_label.find(l); it != per_label.end())
-      clauses.push_back("keyentry with boxes fs solid 1.0 border lc rgb '#000000' fc rgb " +
-                        gp_str(basin_label_colour(l)) + " title " + gp_str(std::string(l) + ": " + pct(it->second, total)));
-  if (att && att->table.size() > 0) {
-    const std::vector<std::string> c = attractor_coordinates(d, axes);
-    bool have = static_cast<int>(c.size()) == dim;
-    for (int k = 0; have && k < dim && axes[0].direction.empty(); ++k) have = att->table.has(axes[static_cast<std::size_t>(k)].name);
-    if (have) {
-      const nlohmann::json& g = d.meta["grid"];
-      const bool projected = !g.contains("section_names") || g["section_names"].size() > static_cast<std::size_t>(dim);
-      s << "# the gaits: the attractors' orbit points" << (projected ? " (projected onto the map)" : "") << "\n";
-      const std::string ax = "(" + c[0] + "):(" + (dim > 1 ? c[1] : std::string("0.5")) + ")";
-      clauses.push_back(att->var + " using " + ax + " with points pt 7 ps 1.6 lc rgb '#FFFFFF' notitle");
-      clauses.push_back(att->var + " using " + ax + " with points pt 6 ps 1.6 lw 2 lc rgb '#000000' title 'gait (orbit points)'");
-    }
-  }
-  // The key below the map, so that the map has the width of the canvas (984 px): entries side by
-  // side as they fit (about 8.6 px a character plus the sample), a bottom margin for their rows.
-  std::size_t key_chars = 0, entries = 0;
-  for (const auto& c : clauses)
-    if (const auto at = c.find(" title '"); at != std::string::npos)
-      key_chars = std::max(key_chars, c.size() - at - 9), ++entries;
-  const auto per_row = std::max<std::size_t>(1, static_cast<std::size_t>(880.0 / (8.6 * static_cast<double>(key_chars) + 90.0)));
-  const std::size_t key_rows = (entries + per_row - 1) / per_row;
-  s << "set key outside bottom center horizontal spacing 1.2\nset bmargin " << 5 + key_rows << "\n";
+  s << map_axes(axes, r.model, c);
+  std::vector<std::string> clauses{cells_clause(s, d, axes, c)};
+  for (std::string& k : key_entries(c, attractor_periods(att))) clauses.push_back(std::move(k));
+  if (att && att->table.size() > 0) add_gait_clauses(s, clauses, d, *att, axes);
+  const std::size_t rows = key_rows(clauses);
+  s << "set key outside bottom center horizontal spacing 1.2\nset bmargin " << 5 + rows << "\n";
   s << plot_command(clauses);
   f.body = s.str();
   f.scale = 1.2;
   // The canvas follows the map's shape: the map about 840 px wide (at most 640 px high), the title
   // about 100 px, the x axis 60 px and each row of the key 25 px.
-  const double ratio = dim > 1 ? static_cast<double>(ny) / static_cast<double>(nx) : 0.12;
-  const double height = std::min(640.0, 840.0 * ratio) + 180.0 + 25.0 * static_cast<double>(key_rows);
+  const double ratio = dim > 1 ? static_cast<double>(c.ny) / static_cast<double>(c.nx) : 0.12;
+  const double height = std::min(640.0, 840.0 * ratio) + 180.0 + 25.0 * static_cast<double>(rows);
   f.aspect = std::max(320.0, height) / 984.0;
   return f;
 }
