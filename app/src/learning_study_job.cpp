@@ -107,6 +107,191 @@ double median(std::vector<double> v, bool drop_infinite = true) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+// Each preset names a noise allocation the trainer knows.
+void check_presets(const LearningStudyOptions& o) {
+  for (const auto& p : o.presets) {
+    try {
+      learn::unit_allocation(p);
+    } catch (const std::invalid_argument&) {
+      throw OptionError("presets", "'" + p + "'",
+                        "expected ddpg, apex-2, apex-4, apex-6 or a list like gaussian:2,ou:1,parameter:1");
+    }
+  }
+}
+
+struct PlannedRun {
+  std::string preset, name, identity;
+  TrainingSpec spec;
+};
+
+// The runs in the order of the study (preset by preset, seed by seed): the items of one loop,
+// shared over MPI ranks when there are several (each rank trains whole runs, one at a time).
+// Resolving every run's spec here checks every flag before the folder is made.
+std::vector<PlannedRun> plan_runs(const LearningStudyOptions& o) {
+  std::vector<PlannedRun> plan;
+  for (const std::string& preset : o.presets)
+    for (int k = 0; k < o.seeds; ++k) {
+      const TrainingSpec f = run_spec(o, preset, k);
+      // The budget is part of a run's identity: a run made with another budget is not reused, so
+      // that what summary.meta.json says was run is what was run.
+      const std::string identity = f.describe().dump() + " budget=" + f.budget +
+                                   " threshold=" + std::to_string(o.threshold) + (o.full_budget ? " full" : "");
+      plan.push_back({preset, preset + "-seed" + std::to_string(f.seed), identity, f});
+    }
+  return plan;
+}
+
+// The first row of the curve at the threshold, and the totals of the last row.
+void mark_progress(StudyRun& run, const std::vector<learn::LogRow>& log, double threshold) {
+  for (const auto& row : log)
+    if (row.score.success >= threshold) {
+      run.reached = true;
+      run.time_to_threshold = row.wall_time;
+      run.updates_to_threshold = static_cast<double>(row.updates);
+      run.steps_to_threshold = static_cast<double>(row.env_steps);
+      break;
+    }
+  if (!log.empty()) {
+    run.wall_time = log.back().wall_time;
+    run.updates = static_cast<double>(log.back().updates);
+    run.env_steps = static_cast<double>(log.back().env_steps);
+  }
+}
+
+// The runs of one study: those finished before (kept), and the others trained, locally or on
+// other MPI ranks, each written by the writing process as it finishes.
+struct StudyRuns {
+  using Output = std::optional<std::pair<std::string, std::string>>;  // result document, policy file
+
+  const LearningStudyOptions& o;
+  const RunContext& ctx;
+  const std::vector<PlannedRun>& plan;
+  const fs::path& runs_dir;
+  ScopedProgress& progress;
+  std::vector<std::optional<StudyRun>> done = std::vector<std::optional<StudyRun>>(plan.size());
+  std::vector<long> todo{};
+  std::mutex mu{};  // keep() runs for a local run and for one from another rank at the same time
+
+  // Reuses each run finished before; the others are to do.
+  void keep_finished() {
+    for (std::size_t k = 0; k < plan.size(); ++k) {
+      const fs::path result = runs_dir / (plan[k].name + ".json");
+      if (ctx.writes() && fs::exists(result)) {
+        done[k] = read_finished(k, result);
+        ctx.note(plan[k].name + ": done before, kept");
+        progress.advance();
+      } else {
+        todo.push_back(static_cast<long>(k));
+      }
+    }
+  }
+
+  // A finished run is reused as it is: its record is sealed, so an edited or damaged one is
+  // refused rather than reported.
+  StudyRun read_finished(std::size_t k, const fs::path& result) const {
+    nlohmann::json j;
+    StudyRun kept;
+    try {
+      j = read_sealed_json(result);
+      if (!j.contains("identity") || !j.at("identity").is_string()) throw std::invalid_argument("no identity");
+      kept = from_json(j);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument("learning-study: run record " + result.string() + " is corrupt (" +
+                                  first_line(e.what()) + "); delete it to rerun that run");
+    }
+    if (j.at("identity").get<std::string>() != plan[k].identity)
+      throw OptionError("out", o.out, "holds runs made with other flags; use another {out} or the same flags");
+    return kept;
+  }
+
+  // Trains run k: its result document and its policy file as text, or nothing if stopped. Only
+  // the writing process keeps a training checkpoint (another rank's run starts again if stopped).
+  Output train(std::size_t k) const {
+    const PlannedRun& p = plan[k];
+    const TrainingSpec& f = p.spec;
+    const fs::path ckpt = runs_dir / (p.name + ".ckpt");
+    const LearningSetup setup(f);
+    learn::Trainer trainer(f.trainer, [&](int) { return setup.make_env(); });
+    trainer.set_identity(p.identity);
+    if (ctx.writes()) {
+      trainer.set_checkpoint(ckpt);
+      if (fs::exists(ckpt)) {
+        trainer.resume(ckpt);
+        ctx.note(p.name + ": resuming from its checkpoint");
+      }
+    }
+    ctx.note(p.name + ": training (" + f.budget + " budget, threshold " + format_g(o.threshold, 6) + ")");
+    const learn::TrainingResult res = trainer.run(setup.evaluator(), {}, ctx.stop);
+    if (res.interrupted) return std::nullopt;
+    StudyRun run;
+    run.preset = p.preset;
+    run.seed = f.seed;
+    run.curve = res.log;
+    mark_progress(run, res.log, o.threshold);
+    const TrainingScores sc = score_training(setup, res, trainer.learner().actor());
+    run.best_validation = sc.best_validation.success;
+    run.best_evaluation = sc.best_evaluation.success;
+    run.final_validation = sc.final_validation.success;
+    run.final_evaluation = sc.final_evaluation.success;
+    PolicyNetwork policy =
+        setup.to_policy(res.best_actor, training_record(f, res, sc, trainer.env_steps(), ctx.command_line));
+    policy.validate();
+    nlohmann::json record = to_json(run, p.identity);
+    seal_json(record);
+    return std::make_pair(record.dump(1) + "\n", policy.to_json().dump(1) + "\n");
+  }
+
+  // Written by the writing process whichever rank trained the run: the policy, then the result
+  // document that marks the run finished.
+  void keep(std::size_t k, const std::string& result, const std::string& policy) {
+    const PlannedRun& p = plan[k];
+    write_file_atomically(runs_dir / (p.name + ".policy.json"), policy);
+    write_file_atomically(runs_dir / (p.name + ".json"), result);
+    fs::remove(runs_dir / (p.name + ".ckpt"));
+    done[k] = from_json(nlohmann::json::parse(result));
+    const StudyRun& x = *done[k];
+    ctx.note(p.name + ": " + (x.reached ? "reached the threshold" : "did not reach the threshold") +
+             ", best validation success " + format_g(x.best_validation, 6) + ", on the evaluation set " +
+             format_g(x.best_evaluation, 6));
+    progress.advance();
+  }
+
+  // A run handed to another rank: its id there, its output back here in an LRES section.
+  RemoteItems remote_items() {
+    RemoteItems remote;
+    remote.task = id_task("LTSK", [this](long i) { return todo[static_cast<std::size_t>(i)]; });
+    remote.run = [this](const std::string& task, int) {
+      const long k = read_id_task(task, "LTSK", static_cast<long>(plan.size()), "run");
+      const Output out = train(static_cast<std::size_t>(k));
+      SectionWriter res("LRES");
+      res.flag(out.has_value());
+      res.string(out ? out->first : std::string());
+      res.string(out ? out->second : std::string());
+      return section_bytes(res);
+    };
+    remote.accept = [this](long i, const std::string& bytes) {
+      SectionReader res = read_section_bytes(bytes, "LRES");
+      const bool finished = res.flag();
+      const std::string result = res.string(), policy = res.string();
+      res.finish();
+      std::lock_guard<std::mutex> lock(mu);
+      if (finished) keep(static_cast<std::size_t>(todo[static_cast<std::size_t>(i)]), result, policy);
+    };
+    return remote;
+  }
+
+  // The runs to do, one at a time on each process.
+  void train_the_rest() {
+    const ParallelOptions one_at_a_time{1, ctx.stop};
+    distributed_for(static_cast<long>(todo.size()), one_at_a_time, ctx.distributor, [this](long i, int) {
+      const auto k = static_cast<std::size_t>(todo[static_cast<std::size_t>(i)]);
+      const Output out = train(k);
+      std::lock_guard<std::mutex> lock(mu);
+      if (out) keep(k, out->first, out->second);
+    }, remote_items());
+  }
+};
+
 }  // namespace
 
 double paper_hours(const std::string& preset) {
@@ -146,158 +331,22 @@ void LearningStudyOptions::validate() const {
 
 LearningStudyResult run_learning_study(const LearningStudyOptions& o, const RunContext& ctx) {
   o.validate();
-  for (const auto& p : o.presets) {
-    try {
-      learn::unit_allocation(p);
-    } catch (const std::invalid_argument&) {
-      throw OptionError("presets", "'" + p + "'",
-                        "expected ddpg, apex-2, apex-4, apex-6 or a list like gaussian:2,ou:1,parameter:1");
-    }
-  }
+  check_presets(o);
   require_option(!o.out.empty(), "out", "", "must name a directory");
 
   LearningStudyResult r;
   r.options = o;
-  // The runs in the order of the study (preset by preset, seed by seed): the items of one loop,
-  // shared over MPI ranks when there are several (each rank trains whole runs, one at a time).
-  // Resolving every run's spec here checks every flag before the folder is made.
-  struct Planned {
-    std::string preset, name, identity;
-    TrainingSpec spec;
-  };
-  std::vector<Planned> plan;
-  for (const std::string& preset : o.presets)
-    for (int k = 0; k < o.seeds; ++k) {
-      const TrainingSpec f = run_spec(o, preset, k);
-      // The budget is part of a run's identity: a run made with another budget is not reused, so
-      // that what summary.meta.json says was run is what was run.
-      const std::string identity = f.describe().dump() + " budget=" + f.budget +
-                                   " threshold=" + std::to_string(o.threshold) + (o.full_budget ? " full" : "");
-      plan.push_back({preset, preset + "-seed" + std::to_string(f.seed), identity, f});
-    }
+  const std::vector<PlannedRun> plan = plan_runs(o);
   const fs::path dir(o.out), runs_dir = dir / "runs";
   if (ctx.writes()) {  // the other MPI ranks write nothing
     check_output_directory("out", o.out);
     fs::create_directories(runs_dir);
   }
-  std::vector<std::optional<StudyRun>> done(plan.size());
   ScopedProgress progress(ctx.progress, static_cast<long>(plan.size()), "runs");
-  std::vector<long> todo;
-  for (std::size_t k = 0; k < plan.size(); ++k) {
-    const fs::path result = runs_dir / (plan[k].name + ".json");
-    if (ctx.writes() && fs::exists(result)) {
-      // A finished run is reused as it is: its record is sealed, so an edited or damaged one is
-      // refused rather than reported.
-      nlohmann::json j;
-      StudyRun kept;
-      try {
-        j = read_sealed_json(result);
-        if (!j.contains("identity") || !j.at("identity").is_string()) throw std::invalid_argument("no identity");
-        kept = from_json(j);
-      } catch (const std::exception& e) {
-        throw std::invalid_argument("learning-study: run record " + result.string() + " is corrupt (" +
-                                    first_line(e.what()) + "); delete it to rerun that run");
-      }
-      if (j.at("identity").get<std::string>() != plan[k].identity)
-        throw OptionError("out", o.out, "holds runs made with other flags; use another {out} or the same flags");
-      done[k] = std::move(kept);
-      ctx.note(plan[k].name + ": done before, kept");
-      progress.advance();
-    } else {
-      todo.push_back(static_cast<long>(k));
-    }
-  }
-
-  // Trains run k: its result document and its policy file as text, or nothing if stopped. Only
-  // the writing process keeps a training checkpoint (another rank's run starts again if stopped).
-  auto train = [&](std::size_t k) -> std::optional<std::pair<std::string, std::string>> {
-    const Planned& p = plan[k];
-    const TrainingSpec& f = p.spec;
-    const fs::path ckpt = runs_dir / (p.name + ".ckpt");
-    const LearningSetup setup(f);
-    learn::Trainer trainer(f.trainer, [&](int) { return setup.make_env(); });
-    trainer.set_identity(p.identity);
-    if (ctx.writes()) {
-      trainer.set_checkpoint(ckpt);
-      if (fs::exists(ckpt)) {
-        trainer.resume(ckpt);
-        ctx.note(p.name + ": resuming from its checkpoint");
-      }
-    }
-    ctx.note(p.name + ": training (" + f.budget + " budget, threshold " + format_g(o.threshold, 6) + ")");
-    const learn::TrainingResult res = trainer.run(setup.evaluator(), {}, ctx.stop);
-    if (res.interrupted) return std::nullopt;
-    StudyRun run;
-    run.preset = p.preset;
-    run.seed = f.seed;
-    run.curve = res.log;
-    for (const auto& row : res.log)
-      if (row.score.success >= o.threshold) {
-        run.reached = true;
-        run.time_to_threshold = row.wall_time;
-        run.updates_to_threshold = static_cast<double>(row.updates);
-        run.steps_to_threshold = static_cast<double>(row.env_steps);
-        break;
-      }
-    if (!res.log.empty()) {
-      run.wall_time = res.log.back().wall_time;
-      run.updates = static_cast<double>(res.log.back().updates);
-      run.env_steps = static_cast<double>(res.log.back().env_steps);
-    }
-    const TrainingScores sc = score_training(setup, res, trainer.learner().actor());
-    run.best_validation = sc.best_validation.success;
-    run.best_evaluation = sc.best_evaluation.success;
-    run.final_validation = sc.final_validation.success;
-    run.final_evaluation = sc.final_evaluation.success;
-    PolicyNetwork policy =
-        setup.to_policy(res.best_actor, training_record(f, res, sc, trainer.env_steps(), ctx.command_line));
-    policy.validate();
-    nlohmann::json record = to_json(run, p.identity);
-    seal_json(record);
-    return std::make_pair(record.dump(1) + "\n", policy.to_json().dump(1) + "\n");
-  };
-  // Written by the writing process whichever rank trained the run: the policy, then the result
-  // document that marks the run finished.
-  auto keep = [&](std::size_t k, const std::string& result, const std::string& policy) {
-    const Planned& p = plan[k];
-    write_file_atomically(runs_dir / (p.name + ".policy.json"), policy);
-    write_file_atomically(runs_dir / (p.name + ".json"), result);
-    fs::remove(runs_dir / (p.name + ".ckpt"));
-    done[k] = from_json(nlohmann::json::parse(result));
-    const StudyRun& x = *done[k];
-    ctx.note(p.name + ": " + (x.reached ? "reached the threshold" : "did not reach the threshold") +
-             ", best validation success " + format_g(x.best_validation, 6) + ", on the evaluation set " +
-             format_g(x.best_evaluation, 6));
-    progress.advance();
-  };
-  std::mutex mu;  // keep() runs for a local run and for one from another rank at the same time
-  RemoteItems remote;
-  remote.task = id_task("LTSK", [&](long i) { return todo[static_cast<std::size_t>(i)]; });
-  remote.run = [&](const std::string& task, int) {
-    const long k = read_id_task(task, "LTSK", static_cast<long>(plan.size()), "run");
-    const auto out = train(static_cast<std::size_t>(k));
-    SectionWriter res("LRES");
-    res.flag(out.has_value());
-    res.string(out ? out->first : std::string());
-    res.string(out ? out->second : std::string());
-    return section_bytes(res);
-  };
-  remote.accept = [&](long i, const std::string& bytes) {
-    SectionReader res = read_section_bytes(bytes, "LRES");
-    const bool finished = res.flag();
-    const std::string result = res.string(), policy = res.string();
-    res.finish();
-    std::lock_guard<std::mutex> lock(mu);
-    if (finished) keep(static_cast<std::size_t>(todo[static_cast<std::size_t>(i)]), result, policy);
-  };
-  const ParallelOptions one_at_a_time{1, ctx.stop};
-  distributed_for(static_cast<long>(todo.size()), one_at_a_time, ctx.distributor, [&](long i, int) {
-    const auto k = static_cast<std::size_t>(todo[static_cast<std::size_t>(i)]);
-    const auto out = train(k);
-    std::lock_guard<std::mutex> lock(mu);
-    if (out) keep(k, out->first, out->second);
-  }, remote);
-  for (const auto& x : done) {
+  StudyRuns runs{o, ctx, plan, runs_dir, progress};
+  runs.keep_finished();
+  runs.train_the_rest();
+  for (const auto& x : runs.done) {
     if (x) r.runs.push_back(*x);
     else r.interrupted = true;
   }
