@@ -32,7 +32,7 @@ configure() {
 # Golden outputs (the CLI's and the application layer's) and the shipped policy's reproduction are
 # promises of the reference (Release, GCC) build: another compiler rounds differently. The install
 # tests build a consumer.
-not_reference='GoldenCli|WritesWhatTheCliWrites|ShippedPolicyCli|install\.'
+not_reference='GoldenCli|WritesWhatTheCliWrites|ShippedPolicyCli|install\.|docs_tables'
 # End-to-end runs that take minutes under ASan and whose code is run by smaller tests of the stage
 # (times under ASan on the 2-core machine, docs/reliability.md): the quick study through the CLI
 # (11 min; StudyJob.WritesTheReport runs the same study in-process), a stopped study resumed (4 min;
@@ -62,5 +62,5 @@ if [ "$stage" = tsan ] || [ "$stage" = all ]; then
   # loop, basins, orbit diagrams, evaluations, stops by signal and output locks. Left out: the
   # lock-step runs (single-threaded by design), the scripted tests and the install tests (no sanitized
   # code of theirs).
-  ctest --test-dir build-tsan --output-on-failure -j "$(nproc)" --timeout 900 -E 'Lockstep|layering|plotting_docs|install\.'
+  ctest --test-dir build-tsan --output-on-failure -j "$(nproc)" --timeout 900 -E 'Lockstep|layering|plotting_docs|docs_tables|install\.'
 fi

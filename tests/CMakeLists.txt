@@ -73,6 +73,11 @@ if(Python3_Interpreter_FOUND)
   add_test(NAME plotting_docs COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/check_plotting_docs.py
     $<TARGET_FILE:saunter> ${PROJECT_SOURCE_DIR}/docs/plotting.md)
   set_tests_properties(plotting_docs PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 COST 800)
+  # The generated blocks of docs/ (docs/compare.md's table) are what their runs give now: a number
+  # there cannot go stale (scripts/docs_tables.py --update writes them after a change moves them).
+  add_test(NAME docs_tables COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/docs_tables.py
+    $<TARGET_FILE:saunter> --check)
+  set_tests_properties(docs_tables PROPERTIES TIMEOUT 300 COST 600)
 endif()
 
 # MPI (docs/distributed.md): `mpirun -np 1/2/3 saunter <sweep>` writes the single-process run's

@@ -9,7 +9,6 @@
 #include "saunter/app/common_options.hpp"
 #include "saunter/app/progress_sink.hpp"
 #include "saunter/control/policy_controller.hpp"
-#include "saunter/io/csv_writer.hpp"
 #include "saunter/io/run_metadata.hpp"
 #include "saunter/sim/ensemble_step_map.hpp"
 #include "saunter/util/option_error.hpp"
@@ -184,25 +183,52 @@ nlohmann::json EvaluateResult::summary_json() const {
           {"table3", table3}};
 }
 
-void EvaluateResult::write() const {
-  const auto names = model->section_names();
-  std::vector<std::string> h{"case", "label", "table3", "slope"};
-  for (const auto& n : names) h.push_back(n);
-  for (const char* c : {"steps_walked", "outcome", "fall_reason", "converged", "converged_at", "final_step_change",
-                        "window_step_change", "mean_abs_u", "mean_step_period", "success"})
-    h.emplace_back(c);
-  CsvWriter csv(options.out, h);
+ResultTable EvaluateResult::table() const {
+  std::vector<long> idx, steps, conv_at;
+  std::vector<std::string> label, outcome, reason;
+  std::vector<bool> table3, converged, success;
+  std::vector<double> slope, fc, wc, u, period;
+  std::vector<StateVector> start;
   for (std::size_t i = 0; i < set.cases.size(); ++i) {
     const analysis::EvaluationCase& c = set.cases[i];
     const analysis::CaseResult& x = report_data.results[i];
-    csv << static_cast<long>(i) << c.label << (c.table3 ? "true" : "false") << c.slope;
-    for (int k = 0; k < c.start.size(); ++k) csv << c.start[k];
-    csv << x.steps_walked << analysis::outcome(x) << std::string(to_string(x.fall_reason))
-        << (x.converged ? "true" : "false") << x.converged_at << x.final_change << x.window_change << x.mean_abs_u
-        << x.mean_step_period << (x.success() ? "true" : "false");
-    csv.end_row();
+    idx.push_back(static_cast<long>(i));
+    label.push_back(c.label);
+    table3.push_back(c.table3);
+    slope.push_back(c.slope);
+    start.push_back(c.start);
+    steps.push_back(x.steps_walked);
+    outcome.push_back(analysis::outcome(x));
+    reason.emplace_back(to_string(x.fall_reason));
+    converged.push_back(x.converged);
+    conv_at.push_back(x.converged_at);
+    fc.push_back(x.final_change);
+    wc.push_back(x.window_change);
+    u.push_back(x.mean_abs_u);
+    period.push_back(x.mean_step_period);
+    success.push_back(x.success());
   }
-  csv.commit();
+  ResultTable t;
+  t.add("case", std::move(idx));
+  t.add("label", std::move(label));
+  t.add("table3", std::move(table3));
+  t.add("slope", std::move(slope));
+  t.add_states(model->section_names(), start);
+  t.add("steps_walked", std::move(steps));
+  t.add("outcome", std::move(outcome));
+  t.add("fall_reason", std::move(reason));
+  t.add("converged", std::move(converged));
+  t.add("converged_at", std::move(conv_at));
+  t.add("final_step_change", std::move(fc));
+  t.add("window_step_change", std::move(wc));
+  t.add("mean_abs_u", std::move(u));
+  t.add("mean_step_period", std::move(period));
+  t.add("success", std::move(success));
+  return t;
+}
+
+void EvaluateResult::write() const {
+  table().write_csv(options.out);
   write_metadata_beside(options.out, meta, "evaluation");
 }
 

@@ -129,47 +129,7 @@ void init_evaluate(py::module_& m) {
         return c.table();
       }, "success of the perturbed cases per grid slope")
       .def_property_readonly("cases", [](const H& h) {
-        std::vector<long> idx, steps, conv_at;
-        std::vector<std::string> label, outcome, reason;
-        std::vector<bool> table3, converged, success;
-        std::vector<double> slope, fc, wc, u, period;
-        std::vector<StateVector> start;
-        for (std::size_t i = 0; i < h.r.set.cases.size(); ++i) {
-          const auto& c = h.r.set.cases[i];
-          const auto& x = h.r.report_data.results[i];
-          idx.push_back(static_cast<long>(i));
-          label.push_back(c.label);
-          table3.push_back(c.table3);
-          slope.push_back(c.slope);
-          start.push_back(c.start);
-          steps.push_back(x.steps_walked);
-          outcome.push_back(analysis::outcome(x));
-          reason.emplace_back(to_string(x.fall_reason));
-          converged.push_back(x.converged);
-          conv_at.push_back(x.converged_at);
-          fc.push_back(x.final_change);
-          wc.push_back(x.window_change);
-          u.push_back(x.mean_abs_u);
-          period.push_back(x.mean_step_period);
-          success.push_back(x.success());
-        }
-        Columns c;
-        c.add("case", idx);
-        c.add("label", label);
-        c.add("table3", table3);
-        c.add("slope", slope);
-        c.add_states(h.r.model->section_names(), start);
-        c.add("steps_walked", steps);
-        c.add("outcome", outcome);
-        c.add("fall_reason", reason);
-        c.add("converged", converged);
-        c.add("converged_at", conv_at);
-        c.add("final_step_change", fc);
-        c.add("window_step_change", wc);
-        c.add("mean_abs_u", u);
-        c.add("mean_step_period", period);
-        c.add("success", success);
-        return c.table();
+        return table_of(h.r.table());
       }, "one row per case, the CSV's columns")
       .def("__repr__", [](const H& h) {
         const auto& s = h.r.report_data.summary;

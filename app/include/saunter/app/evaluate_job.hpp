@@ -7,6 +7,7 @@
 #include "saunter/app/job_result.hpp"
 #include "saunter/app/model_spec.hpp"
 #include "saunter/app/option_spec.hpp"
+#include "saunter/app/result_table.hpp"
 #include "saunter/app/run_context.hpp"
 
 namespace saunter::app {
@@ -46,6 +47,8 @@ class EvaluateResult final : public JobResult {
 
   nlohmann::json options_json() const;
   nlohmann::json summary_json() const;
+  /// The CSV's columns: one row per case.
+  ResultTable table() const;
   void write() const override;
   nlohmann::json json() const override;
   void report(std::ostream& os) const override;
