@@ -248,12 +248,7 @@ const OptionSpec<BasinOptions>& basin_options_spec() {
     using O = BasinOptions;
     OptionSpec<O> s;
     s.include(model_options_spec(), [](O& o) -> ModelSpec& { return o.model; });
-    s.add("init", &O::init,
-          "base section state (the fixed coordinates, or the point the plane passes through): default | a | b | "
-          "v1,v2,...")
-        .also("base");
-    s.include(basin_grid_options_spec(), [](O& o) -> BasinGridSpec& { return o.grid; });
-    s.include(basin_method_options_spec(), [](O& o) -> BasinMethodSettings& { return o.method; });
+    add_basin_map_options(s);
     s.add("slope", &O::slope, "slope (default: the {init} state's; required with {init} v1,...)").in_unit("rad");
     s.add("polish", &O::polish, "move the base to the period-1 gait found by Newton from {init}");
     s.add("controller", &O::controller, controller_help()).as(OptionRole::controller);

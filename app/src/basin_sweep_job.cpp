@@ -22,12 +22,7 @@ const OptionSpec<BasinSweepJobOptions>& basin_sweep_options_spec() {
     using O = BasinSweepJobOptions;
     OptionSpec<O> s;
     s.include(model_options_spec(), [](O& o) -> ModelSpec& { return o.model; });
-    s.add("init", &O::init,
-          "base section state (the fixed coordinates, or the point the plane passes through): default | a | b | "
-          "v1,v2,...")
-        .also("base");
-    s.include(basin_grid_options_spec(), [](O& o) -> BasinGridSpec& { return o.grid; });
-    s.include(basin_method_options_spec(), [](O& o) -> BasinMethodSettings& { return o.method; });
+    add_basin_map_options(s);
     // The slope grid's ranges are BasinSweepOptions::validate's (it needs the model).
     s.add("slope_min", &O::slope_min, "smallest slope").in_unit("rad").needed();
     s.add("slope_max", &O::slope_max, "largest slope").in_unit("rad").needed();

@@ -101,7 +101,10 @@ const OptionSpec<StudyOptions>& study_options_spec() {
     s.add_access<bool>(
         "quick", [](const StudyOptions& o) { return o.orbit_slopes == StudyOptions::quick().orbit_slopes; },
         [](StudyOptions& o, bool v) {
-          if (v) o = StudyOptions::quick();
+          if (!v) return;
+          StudyOptions q = StudyOptions::quick();
+          q.out = o.out;  // the other option a front end sets, whichever came first
+          o = q;
         },
         "small grids and few slopes (at most about 2 minutes on 2 cores)");
     s.add("out", &StudyOptions::out, "output folder (report.md, report.html, one folder per stage)")

@@ -37,6 +37,7 @@ from ._saunter import (  # noqa: F401  (the public names)
     NumericalFailure,
     OptionError,
     PlotResult,
+    StudyResult,
     SimulateResult,
     StepMap,
     TrainResult,
@@ -168,12 +169,13 @@ evaluate = _job("evaluate")
 train = _job("train")
 learning_study = _job("learning_study")
 plot = _job("plot")
+study = _job("study")
 
 __all__ = [
     "BasinResult", "BasinSweepResult", "BifurcationResult", "CELL_LABELS", "CompareResult", "ContinueResult",
     "Controller", "EvaluateResult", "FixedPoint", "FixedPointResult", "JobResult", "LearningStudyResult",
-    "Model", "NumericalFailure", "OptionError", "PlotResult", "Policy", "SimulateResult", "StepMap", "TrainResult",
+    "Model", "NumericalFailure", "OptionError", "PlotResult", "Policy", "SimulateResult", "StepMap", "StudyResult", "TrainResult",
     "basin", "basin_sweep", "bifurcation", "compare", "continuation", "continue_", "evaluate", "fixed_point",
-    "floquet", "learning_study", "load_policy", "models", "plot", "print_progress", "simulate", "tables_as",
-    "train",
+    "floquet", "learning_study", "load_policy", "models", "plot", "print_progress", "simulate", "study",
+    "tables_as", "train",
 ]

@@ -87,5 +87,6 @@ void init_gait_jobs(py::module_& m);
 void init_basin_jobs(py::module_& m);
 void init_learning_jobs(py::module_& m);
 void init_plot_job(py::module_& m);
+void init_study_job(py::module_& m);
 
 }  // namespace saunter::python

@@ -15,4 +15,5 @@ PYBIND11_MODULE(_saunter, m) {
   init_basin_jobs(m);
   init_learning_jobs(m);
   init_plot_job(m);
+  init_study_job(m);
 }

@@ -80,3 +80,11 @@ def test_models_is_what_the_cli_prints(saunter_exe):
 
     out = subprocess.run([saunter_exe, "models", "--json"], capture_output=True, text=True, check=True).stdout
     assert saunter.models() == json.loads(out)
+
+
+def test_study_is_a_job_with_the_clis_options(tmp_path):
+    assert {"quick", "out", "threads", "progress"} <= {name for name, _d, _h in ext._options["study"][1]}
+    (tmp_path / "afile").write_text("x")
+    with pytest.raises(saunter.OptionError) as e:
+        saunter.study(out=tmp_path / "afile", quick=True)  # refused before any stage runs
+    assert e.value.option == "out"

@@ -1,9 +1,7 @@
 #include "saunter/util/option_error.hpp"
 
 namespace saunter {
-namespace {
 
-// Replaces each "{field}" of `text` by name_of(field).
 std::string name_fields(const std::string& text, const std::function<std::string(const std::string&)>& name_of) {
   std::string out;
   std::size_t i = 0;
@@ -20,6 +18,8 @@ std::string name_fields(const std::string& text, const std::function<std::string
   }
   return out;
 }
+
+namespace {
 
 // The library's own wording: "slope_min = 0.3: must be ...".
 std::string library_message(const std::string& field, const std::string& value, const std::string& reason) {

@@ -48,4 +48,16 @@ const OptionSpec<BasinGridSpec>& basin_grid_options_spec();
 /// --depth, --depth-span: how both basin jobs follow each start.
 const OptionSpec<BasinMethodSettings>& basin_method_options_spec();
 
+/// --init and the grid's and the method's options, what both basin jobs take, for an options
+/// struct `O` with the members init, grid and method.
+template <class O>
+void add_basin_map_options(OptionSpec<O>& s) {
+  s.add("init", &O::init,
+        "base section state (the fixed coordinates, or the point the plane passes through): default | a | b | "
+        "v1,v2,...")
+      .also("base");
+  s.include(basin_grid_options_spec(), [](O& o) -> BasinGridSpec& { return o.grid; });
+  s.include(basin_method_options_spec(), [](O& o) -> BasinMethodSettings& { return o.method; });
+}
+
 }  // namespace saunter::app

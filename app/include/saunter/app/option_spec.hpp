@@ -319,20 +319,10 @@ class OptionSpec {
   /// `text` with each "{name}" of an option of this spec replaced by `name_of(option)` (a flag, a
   /// keyword); other braces ("s_{k+1}") are left as they are.
   std::string named(const std::string& text, const std::function<std::string(const OptionField<O>&)>& name_of) const {
-    std::string out;
-    std::size_t i = 0;
-    while (i < text.size()) {
-      const std::size_t open = text.find('{', i);
-      const std::size_t close = open == std::string::npos ? std::string::npos : text.find('}', open);
-      if (close == std::string::npos) {
-        out += text.substr(i);
-        break;
-      }
-      const OptionField<O>* f = owner(text.substr(open + 1, close - open - 1));
-      out += text.substr(i, open - i) + (f ? name_of(*f) : text.substr(open, close - open + 1));
-      i = close + 1;
-    }
-    return out;
+    return name_fields(text, [&](const std::string& field) {
+      const OptionField<O>* f = owner(field);
+      return f ? name_of(*f) : std::string("{").append(field).append("}");
+    });
   }
 
   /// Every option's range and choices: OptionError on the first value outside them.

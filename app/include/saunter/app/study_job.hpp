@@ -62,8 +62,8 @@ struct StudyOptions {
   void validate() const;
 };
 
-/// The options of `study` a front end takes: --quick (the small study; first, so that the options
-/// after it apply to it) and --out; the rest are the defaults of the study the report describes.
+/// The options of `study` a front end takes: --quick (the small study; it keeps --out, in either
+/// order) and --out; the rest are the defaults of the study the report describes.
 const OptionSpec<StudyOptions>& study_options_spec();
 
 struct StudyStage {

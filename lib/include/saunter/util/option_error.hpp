@@ -26,6 +26,10 @@ class OptionError : public std::invalid_argument {
   std::string field_, value_, reason_;
 };
 
+/// Replaces each "{field}" of `text` by name_of(field) (how every front end names options in
+/// messages and help texts).
+std::string name_fields(const std::string& text, const std::function<std::string(const std::string&)>& name_of);
+
 /// Throws OptionError(field, value, reason) unless `ok`.
 inline void require_option(bool ok, const std::string& field, const std::string& value, const std::string& reason) {
   if (!ok) throw OptionError(field, value, reason);
