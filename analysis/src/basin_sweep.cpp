@@ -14,7 +14,6 @@
 #include <stdexcept>
 
 #include "saunter/control/controller.hpp"
-#include "saunter/io/csv_writer.hpp"
 #include "saunter/io/run_metadata.hpp"
 #include "saunter/util/section_bytes.hpp"
 #include "detail/item_codec.hpp"
@@ -233,37 +232,6 @@ void join_branches(std::vector<SlopeBasins>& slopes, double tol, const OrbitCont
 }
 
 // ---- CSV ----------------------------------------------------------------------------------
-
-std::vector<std::string> basin_sweep_csv_header(const WalkerModel& model) {
-  std::vector<std::string> h{"slope", "outcome", "attractor", "branch", "period"};
-  for (const auto& n : model.section_names()) h.push_back(n);
-  for (const char* n : {"spectral_radius", "cells", "fraction"}) h.emplace_back(n);
-  return h;
-}
-
-void write_basin_sweep_csv(const fs::path& path, const WalkerModel& model, const std::vector<SlopeBasins>& slopes) {
-  CsvWriter csv(path, basin_sweep_csv_header(model));
-  const int dim = model.section_dim();
-  for (const SlopeBasins& s : slopes) {
-    const double total = static_cast<double>(std::max(1L, s.total));
-    for (const SweepAttractor& a : s.attractors) {
-      csv << s.slope << "converged" << static_cast<long>(a.attractor.id) << static_cast<long>(a.branch)
-          << static_cast<long>(a.attractor.period);
-      for (int i = 0; i < dim; ++i) csv << a.attractor.orbit[0][i];
-      csv << a.attractor.spectral_radius << a.cells << static_cast<double>(a.cells) / total;
-      csv.end_row();
-    }
-    const std::pair<const char*, long> others[] = {
-        {"walking", s.walking}, {"fell", s.fell}, {"invalid", s.invalid}, {"outside", s.outside}};
-    for (const auto& [name, n] : others) {
-      csv << s.slope << name << "" << "" << "";
-      for (int i = 0; i < dim; ++i) csv << "";
-      csv << "" << n << static_cast<double>(n) / total;
-      csv.end_row();
-    }
-  }
-  csv.commit();
-}
 
 nlohmann::json basin_sweep_parameters(const WalkerModel& model, const Controller& ctl,
                                       const IntegratorOptions& integrator, const BasinSweepOptions& opt) {

@@ -118,9 +118,55 @@ BasinSweepResult run_basin_sweep(const BasinSweepJobOptions& o, const RunContext
   return r;
 }
 
+ResultTable BasinSweepResult::table() const {
+  std::vector<double> slope, attractor, branch, period, rho, fraction;
+  std::vector<long> cells;
+  std::vector<std::string> outcome;
+  std::vector<StateVector> st;
+  for (const auto& s : slopes) {
+    const double total = static_cast<double>(std::max(1L, s.total));
+    for (const auto& a : s.attractors) {
+      slope.push_back(s.slope);
+      outcome.emplace_back("converged");
+      attractor.push_back(a.attractor.id);
+      branch.push_back(a.branch);
+      period.push_back(a.attractor.period);
+      st.push_back(a.attractor.orbit.at(0));
+      rho.push_back(a.attractor.spectral_radius);
+      cells.push_back(a.cells);
+      fraction.push_back(static_cast<double>(a.cells) / total);
+    }
+    const std::pair<const char*, long> others[] = {
+        {"walking", s.walking}, {"fell", s.fell}, {"invalid", s.invalid}, {"outside", s.outside}};
+    for (const auto& [name, n] : others) {
+      slope.push_back(s.slope);
+      outcome.emplace_back(name);
+      attractor.push_back(NAN);
+      branch.push_back(NAN);
+      period.push_back(NAN);
+      st.emplace_back();
+      rho.push_back(NAN);
+      cells.push_back(n);
+      fraction.push_back(static_cast<double>(n) / total);
+    }
+  }
+  // Whole numbers with a missing value (attractor, branch, period) are doubles: NaN is the blank.
+  ResultTable t;
+  t.add("slope", std::move(slope));
+  t.add("outcome", std::move(outcome));
+  t.add("attractor", std::move(attractor));
+  t.add("branch", std::move(branch));
+  t.add("period", std::move(period));
+  t.add_states(model->section_names(), st);
+  t.add("spectral_radius", std::move(rho));
+  t.add("cells", std::move(cells));
+  t.add("fraction", std::move(fraction));
+  return t;
+}
+
 void BasinSweepResult::write() const {
   if (!complete()) return;
-  analysis::write_basin_sweep_csv(options.out, *model, slopes);
+  table().write_csv(options.out);
   write_metadata_beside(options.out, meta, "basin_sweep");
   analysis::BasinSweepCheckpoint::remove(options.out, *model);
 }

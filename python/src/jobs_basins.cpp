@@ -252,48 +252,7 @@ void init_basin_sweep(py::module_& m) {
       .def_property_readonly("model", [](const H& h) { return h.r.model->name(); })
       .def_property_readonly("controller", [](const H& h) { return h.r.controller; })
       .def_property_readonly("rows", [](const H& h) {
-        std::vector<double> slope, attractor, branch, period, rho, fraction;
-        std::vector<long> cells;
-        std::vector<std::string> outcome;
-        std::vector<StateVector> st;
-        for (const auto& s : h.r.slopes) {
-          const double total = static_cast<double>(std::max(1L, s.total));
-          for (const auto& a : s.attractors) {
-            slope.push_back(s.slope);
-            outcome.emplace_back("converged");
-            attractor.push_back(a.attractor.id);
-            branch.push_back(a.branch);
-            period.push_back(a.attractor.period);
-            st.push_back(a.attractor.orbit.at(0));
-            rho.push_back(a.attractor.spectral_radius);
-            cells.push_back(a.cells);
-            fraction.push_back(static_cast<double>(a.cells) / total);
-          }
-          const std::pair<const char*, long> others[] = {
-              {"walking", s.walking}, {"fell", s.fell}, {"invalid", s.invalid}, {"outside", s.outside}};
-          for (const auto& [name, n] : others) {
-            slope.push_back(s.slope);
-            outcome.emplace_back(name);
-            attractor.push_back(NAN);
-            branch.push_back(NAN);
-            period.push_back(NAN);
-            st.emplace_back();
-            rho.push_back(NAN);
-            cells.push_back(n);
-            fraction.push_back(static_cast<double>(n) / total);
-          }
-        }
-        Columns c;
-        c.add("slope", slope);
-        c.add("outcome", outcome);
-        c.add("attractor", attractor);
-        c.add("branch", branch);
-        c.add("period", period);
-        c.add_states(h.r.model->section_names(), st);
-        c.add("spectral_radius", rho);
-        c.add("cells", cells);
-        c.add("fraction", fraction);
-        return c.table();
+        return table_of(h.r.table());
       }, "the CSV's rows and columns (NaN where a value does not apply)")
       .def_property_readonly("slopes", [](const H& h) {
         py::list l;

@@ -122,25 +122,6 @@ TEST(BasinSweep, BranchesFollowTheContinuationWhereOrbitsMoveFar) {
   EXPECT_EQ(v[2].attractors[0].branch, 2);
 }
 
-TEST(BasinSweep, CsvHasOneRowPerAttractorAndOutcome) {
-  const ModelPtr model = make_model("simplest");
-  PassiveController ctl;
-  const auto slopes = basin_sweep(model, {}, ctl, simplest_sweep(BasinMethod::direct));
-  TempDir dir("saunter_sweep_test_");
-  write_basin_sweep_csv(dir.path() / "s.csv", *model, slopes);
-  const auto t = test::read_csv(dir.path() / "s.csv");
-  EXPECT_EQ(t.header, (std::vector<std::string>{"slope", "outcome", "attractor", "branch", "period", "theta", "dtheta",
-                                                "spectral_radius", "cells", "fraction"}));
-  ASSERT_EQ(t.rows.size(), 3u * 5u);
-  EXPECT_EQ(t.text(0, "outcome"), "converged");
-  EXPECT_EQ(t.num(0, "branch"), 1);
-  EXPECT_EQ(t.text(2, "outcome"), "fell");
-  EXPECT_EQ(t.text(2, "theta"), "");
-  double sum = 0.0;
-  for (std::size_t r = 0; r < 5; ++r) sum += t.num(r, "fraction");
-  EXPECT_NEAR(sum, 1.0, 1e-12);
-}
-
 // Slopes run side by side, each map on one thread, or one slope's map on all of them: the same
 // sweep either way, for every method.
 TEST(BasinSweep, TheThreadCountChangesNothing) {

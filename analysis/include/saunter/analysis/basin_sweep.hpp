@@ -97,13 +97,6 @@ using OrbitContinuation = std::function<std::optional<Attractor>(const Attractor
 /// a new branch.
 void join_branches(std::vector<SlopeBasins>& slopes, double tol, const OrbitContinuation& continuation = {});
 
-/// Sweep CSV, per slope one row per attractor, then one per other outcome (walking, fell, invalid,
-/// outside): slope, outcome, attractor, branch, period, the section state of the attractor's first
-/// orbit point, spectral_radius, cells, fraction.
-std::vector<std::string> basin_sweep_csv_header(const WalkerModel& model);
-void write_basin_sweep_csv(const std::filesystem::path& path, const WalkerModel& model,
-                           const std::vector<SlopeBasins>& slopes);
-
 nlohmann::json basin_sweep_parameters(const WalkerModel& model, const Controller& ctl,
                                       const IntegratorOptions& integrator, const BasinSweepOptions& opt);
 

@@ -8,6 +8,7 @@
 #include "saunter/app/basin_settings.hpp"
 #include "saunter/app/job_result.hpp"
 #include "saunter/app/model_spec.hpp"
+#include "saunter/app/result_table.hpp"
 #include "saunter/app/run_context.hpp"
 #include "saunter/app/start_state.hpp"
 
@@ -44,6 +45,9 @@ class BasinSweepResult final : public JobResult {
   std::string interrupted_note;
 
   bool complete() const override { return static_cast<long>(slopes.size()) == sweep.slope_count; }
+  /// The CSV's columns: per slope, a row per attractor and one per other outcome (walking, fell,
+  /// invalid, outside), NaN where a value does not apply.
+  ResultTable table() const;
   void write() const override;
   nlohmann::json json() const override;
   void report(std::ostream& os) const override;
