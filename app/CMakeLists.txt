@@ -13,6 +13,7 @@ add_library(saunter_app
   src/bifurcation_job.cpp
   src/basin_settings.cpp
   src/basin_job.cpp
+  src/basin_tables.cpp
   src/basin_sweep_job.cpp
   src/compare_job.cpp
   src/evaluate_job.cpp

@@ -5,8 +5,16 @@
 # (a quick local check; CI runs it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup.sh
-ctest --test-dir build --output-on-failure -j "$(nproc)"
+# Each stage's wall time on stderr, so that a slow stage shows in CI's log.
+stage() {
+  local name=$1 t0=$SECONDS
+  shift
+  "$@"
+  echo "saunter: stage $name took $((SECONDS - t0)) s" >&2
+}
+stage setup bash scripts/setup.sh
+stage tests ctest --test-dir build --output-on-failure -j "$(nproc)"
 if [ "${SAUNTER_SANITIZE:-1}" != 0 ]; then
-  bash scripts/sanitize.sh all
+  stage asan+fuzz bash scripts/sanitize.sh asan
+  stage tsan bash scripts/sanitize.sh tsan
 fi

@@ -5,7 +5,6 @@
 #include <map>
 #include <stdexcept>
 
-#include "saunter/io/csv_writer.hpp"
 
 namespace saunter::analysis {
 
@@ -13,10 +12,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const char* kAxisIndex[3] = {"ix", "iy", "iz"};
 
 std::string num(double v) { return format_partial_double(v); }
-std::string opt_int(int v) { return v < 0 ? std::string() : std::to_string(v); }
 
 constexpr Rgb kAttractorColours[] = {{31, 119, 180},  {255, 127, 14}, {44, 160, 44},  {214, 39, 40}, {148, 103, 189},
                                      {140, 86, 75},   {227, 119, 194}, {188, 189, 34}, {23, 190, 207}};
@@ -56,60 +53,6 @@ std::vector<std::string> attractor_partial_header(const WalkerModel& model) {
 }
 
 }  // namespace
-
-// ---- CSV ----------------------------------------------------------------------------------
-
-std::vector<std::string> basin_csv_header(const WalkerModel& model, const BasinGrid& grid) {
-  std::vector<std::string> h;
-  for (int k = 0; k < grid.dim(); ++k) h.emplace_back(kAxisIndex[k]);
-  for (const auto& n : model.section_names()) h.push_back(n);
-  if (grid.direction_mode())
-    for (const auto& n : grid.axis_names(model)) h.push_back(n);
-  for (const char* n : {"label", "attractor", "steps_to_converge", "steps_to_fall", "fall_reason", "probability"})
-    h.emplace_back(n);
-  return h;
-}
-
-void write_basin_csv(const fs::path& path, const WalkerModel& model, const BasinMap& m) {
-  CsvWriter csv(path, basin_csv_header(model, m.grid));
-  const int d = m.grid.dim();
-  for (long c = 0; c < m.grid.cell_count(); ++c) {
-    long idx[3] = {0, 0, 0};
-    m.grid.index(c, idx);
-    for (int k = 0; k < d; ++k) csv << idx[k];
-    const StateVector s = m.grid.centre_point(c);
-    for (Eigen::Index i = 0; i < s.size(); ++i) csv << s[i];
-    if (m.grid.direction_mode())
-      for (int k = 0; k < d; ++k) csv << m.grid.centre(k, idx[k]);
-    const CellOutcome& o = m.cells[static_cast<std::size_t>(c)];
-    csv << to_string(o.label) << (o.attractor > 0 ? std::to_string(o.attractor) : std::string())
-        << opt_int(o.steps_to_converge) << opt_int(o.steps_to_fall) << std::string(to_string(o.fall_reason))
-        << num(o.probability);
-    csv.end_row();
-  }
-  csv.commit();
-}
-
-std::vector<std::string> attractor_csv_header(const WalkerModel& model) {
-  std::vector<std::string> h = attractor_partial_header(model);
-  h.emplace_back("cells");
-  h.emplace_back("fraction");
-  return h;
-}
-
-void write_attractor_csv(const fs::path& path, const WalkerModel& model, const BasinMap& m) {
-  CsvWriter csv(path, attractor_csv_header(model));
-  const BasinCounts counts = count_outcomes(m);
-  for (const Attractor& a : m.attractors) {
-    const long n = counts.per_attractor[static_cast<std::size_t>(a.id - 1)];
-    for (std::size_t p = 0; p < a.orbit.size(); ++p) {
-      for (const auto& f : attractor_fields(a, p, model.section_dim())) csv << f;
-      csv << n << static_cast<double>(n) / static_cast<double>(std::max(1L, counts.total));
-      csv.end_row();
-    }
-  }
-  csv.commit();
-}
 
 // ---- image --------------------------------------------------------------------------------
 

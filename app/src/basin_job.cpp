@@ -301,9 +301,9 @@ BasinResult run_basin(const BasinOptions& o, const RunContext& ctx) {
 
 void BasinResult::write() const {
   if (!complete() || !failure_note.empty()) return;
-  analysis::write_basin_csv(options.out, *model, map);
+  const ResultTable cells = basin_cells_table(*model, map), attractors = basin_attractors_table(*model, map);
+  ResultTable::write_csvs({{&cells, options.out}, {&attractors, attractor_path}});
   write_metadata_beside(options.out, meta, "basin_cells");
-  analysis::write_attractor_csv(attractor_path, *model, map);
   write_metadata_beside(attractor_path, meta, "basin_attractors");
   if (!png_path.empty()) {
     const nlohmann::json img = meta["image"];

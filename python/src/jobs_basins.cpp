@@ -154,43 +154,7 @@ void init_basin(py::module_& m) {
       }, "the stable gaits found: id, period, orbit, step_periods, gait_period, spectral_radius, multipliers, "
          "cells, fraction")
       .def_property_readonly("cells", [](const H& h) {
-        const auto& mp = h.r.map;
-        const auto& g = mp.grid;
-        const int d = g.dim();
-        std::vector<std::vector<long>> idx(static_cast<std::size_t>(d));
-        std::vector<std::vector<double>> u(static_cast<std::size_t>(d));
-        std::vector<StateVector> centre;
-        std::vector<std::string> label, reason;
-        std::vector<double> attractor, stc, stf, prob;
-        for (long c = 0; c < g.cell_count(); ++c) {
-          long ix[3] = {0, 0, 0};
-          g.index(c, ix);
-          for (int k = 0; k < d; ++k) {
-            idx[static_cast<std::size_t>(k)].push_back(ix[k]);
-            u[static_cast<std::size_t>(k)].push_back(g.centre(k, ix[k]));
-          }
-          centre.push_back(g.centre_point(c));
-          const auto& o = mp.cells[static_cast<std::size_t>(c)];
-          label.push_back(analysis::to_string(o.label));
-          attractor.push_back(o.attractor > 0 ? o.attractor : NAN);
-          stc.push_back(o.steps_to_converge >= 0 ? o.steps_to_converge : NAN);
-          stf.push_back(o.steps_to_fall >= 0 ? o.steps_to_fall : NAN);
-          reason.emplace_back(to_string(o.fall_reason));
-          prob.push_back(o.probability);
-        }
-        Columns cols;
-        const char* ixn[] = {"ix", "iy", "iz"};
-        for (int k = 0; k < d; ++k) cols.add(ixn[k], idx[static_cast<std::size_t>(k)]);
-        cols.add_states(h.r.model->section_names(), centre);
-        if (g.direction_mode())
-          for (int k = 0; k < d; ++k) cols.add("u" + std::to_string(k + 1), u[static_cast<std::size_t>(k)]);
-        cols.add("label", label);
-        cols.add("attractor", attractor);
-        cols.add("steps_to_converge", stc);
-        cols.add("steps_to_fall", stf);
-        cols.add("fall_reason", reason);
-        cols.add("probability", prob);
-        return cols.table();
+        return table_of(app::basin_cells_table(*h.r.model, h.r.map));
       }, "one row per cell (first axis fastest), the cell CSV's columns; NaN where a value does not apply")
       .def(
           "image",

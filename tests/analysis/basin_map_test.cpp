@@ -1,6 +1,7 @@
 // Direct basin maps: the grid, attractor identity, the simplest walker's thin basin (Schwab &
 // Wisse), the arc-foot walker's basin checked cell by cell, period-2 attractors, invalid starts,
 // independence of the thread count, resuming, and the checkpoint and output files.
+#include "saunter/app/basin_job.hpp"
 #include "saunter/analysis/basin_map.hpp"
 
 #include <unistd.h>
@@ -317,8 +318,8 @@ void expect_identical_attractors(const BasinMap& a, const BasinMap& b) {
 // The cell and attractor CSVs of a map, as one string.
 std::string written_files(const WalkerModel& model, const BasinMap& m) {
   TempDir dir("saunter_basin_test_");
-  write_basin_csv(dir.path() / "b.csv", model, m);
-  write_attractor_csv(dir.path() / "a.csv", model, m);
+  app::basin_cells_table(model, m).write_csv(dir.path() / "b.csv");
+  app::basin_attractors_table(model, m).write_csv(dir.path() / "a.csv");
   std::string text;
   for (const char* name : {"b.csv", "a.csv"}) {
     std::ifstream in(dir.path() / name, std::ios::binary);
@@ -432,8 +433,8 @@ TEST(BasinOutput, CsvAttractorTableAndImageFollowTheMap) {
   const DirectBasinOptions o = simplest_options(20);
   const BasinMap m = direct_basin_map(model, {}, ctl, o);
   TempDir dir("saunter_basin_test_");
-  write_basin_csv(dir.path() / "b.csv", *model, m);
-  write_attractor_csv(dir.path() / "a.csv", *model, m);
+  app::basin_cells_table(*model, m).write_csv(dir.path() / "b.csv");
+  app::basin_attractors_table(*model, m).write_csv(dir.path() / "a.csv");
   const auto t = test::read_csv(dir.path() / "b.csv");
   EXPECT_EQ(t.header, (std::vector<std::string>{"ix", "iy", "theta", "dtheta", "label", "attractor", "steps_to_converge",
                                                 "steps_to_fall", "fall_reason", "probability"}));

@@ -2,6 +2,7 @@
 // UMFPACK absorption probabilities), agreement with the direct map (>= 97% of the cells) on the
 // simplest walker's section and on a slice of the arc-foot walker's 3-D cell map, thread
 // independence, and the step counts along chains of cells.
+#include "saunter/app/basin_job.hpp"
 #include "saunter/analysis/cell_mapping.hpp"
 
 #include <fstream>
@@ -239,8 +240,8 @@ TEST(CellMapping, SliceAttractorPointsAreTheOrbitsTheSliceReaches) {
 // The cell and attractor CSVs of a map, as one string (doubles written with 17 digits).
 std::string written_files(const WalkerModel& model, const BasinMap& m) {
   TempDir dir("saunter_cell_test_");
-  write_basin_csv(dir.path() / "b.csv", model, m);
-  write_attractor_csv(dir.path() / "a.csv", model, m);
+  app::basin_cells_table(model, m).write_csv(dir.path() / "b.csv");
+  app::basin_attractors_table(model, m).write_csv(dir.path() / "a.csv");
   std::string text;
   for (const char* name : {"b.csv", "a.csv"}) {
     std::ifstream in(dir.path() / name, std::ios::binary);

@@ -1,6 +1,6 @@
 #pragma once
-/// Files of a basin map: the cell CSV, the attractor table CSV, the PNG image, and the checkpoint
-/// of a running direct map (rows appended to `<out>.partial`, attractors to
+/// Files of a basin map: the PNG image and the checkpoint of a running direct map (the cell and
+/// attractor CSVs are app::basin_cells_table and app::basin_attractors_table) (rows appended to `<out>.partial`, attractors to
 /// `<out>.partial.attractors`, parameters in `<out>.partial.meta.json`).
 #include <filesystem>
 #include <string>
@@ -13,19 +13,6 @@
 #include "saunter/io/png_image.hpp"
 
 namespace saunter::analysis {
-
-/// Cell CSV: ix[, iy[, iz]] (grid indices), the section state of the cell centre (the model's
-/// section names), u1.. (direction mode: offsets along the directions), label, attractor,
-/// steps_to_converge, steps_to_fall, fall_reason, probability. Empty fields where a value does not
-/// apply. One row per cell, first axis fastest.
-std::vector<std::string> basin_csv_header(const WalkerModel& model, const BasinGrid& grid);
-void write_basin_csv(const std::filesystem::path& path, const WalkerModel& model, const BasinMap& m);
-
-/// Attractor CSV, one row per orbit point: attractor, period, point (0-based), the section state,
-/// step_period, gait_period, spectral_radius, mult_re_i, mult_im_i (section_dim pairs), cells,
-/// fraction (of all cells of the map).
-std::vector<std::string> attractor_csv_header(const WalkerModel& model);
-void write_attractor_csv(const std::filesystem::path& path, const WalkerModel& model, const BasinMap& m);
 
 /// The fixed colours: one per attractor id (cycling a 9-colour palette), walking, outside,
 /// invalid, and one grey per fall reason.

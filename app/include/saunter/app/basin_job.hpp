@@ -8,6 +8,7 @@
 #include "saunter/app/basin_settings.hpp"
 #include "saunter/app/job_result.hpp"
 #include "saunter/app/model_spec.hpp"
+#include "saunter/app/result_table.hpp"
 #include "saunter/app/run_context.hpp"
 #include "saunter/app/start_state.hpp"
 
@@ -64,5 +65,13 @@ class BasinResult final : public JobResult {
 };
 
 BasinResult run_basin(const BasinOptions& options, const RunContext& ctx);
+
+/// The cell CSV's columns: one row per cell (first axis fastest): its indices, its centre, its
+/// coordinates along the directions (direction mode), label, attractor, steps to converge or fall,
+/// fall reason, probability (gcm); blanks (NaN) where a value does not apply.
+ResultTable basin_cells_table(const WalkerModel& model, const analysis::BasinMap& map);
+/// The attractor CSV's columns: one row per orbit point of each attractor, with its multipliers
+/// and the cells and share of its basin.
+ResultTable basin_attractors_table(const WalkerModel& model, const analysis::BasinMap& map);
 
 }  // namespace saunter::app
