@@ -105,10 +105,7 @@ struct BasinRun {
     copt.slope = r.base.slope;
     copt.method = r.method == analysis::BasinMethod::gcm ? analysis::CellMappingMethod::generalized
                                                           : analysis::CellMappingMethod::simple;
-    copt.samples = o.method.samples;
-    copt.outside_steps = o.method.outside_steps;
-    copt.depth = o.method.depth;
-    copt.depth_span = o.method.depth_span;
+    o.method.set_cell_mapping(copt);
     copt.follow = r.follow;
     copt.threads = ctx.threads;
     if (direct) dopt.validate(*r.model);

@@ -57,10 +57,7 @@ BasinSweepResult run_basin_sweep(const BasinSweepJobOptions& o, const RunContext
   opt.slope_count = o.slope_count;
   opt.method = method;
   opt.follow = o.method.follow;
-  opt.samples = o.method.samples;
-  opt.outside_steps = o.method.outside_steps;
-  opt.depth = o.method.depth;
-  opt.depth_span = o.method.depth_span;
+  o.method.set_cell_mapping(opt);
   opt.threads = ctx.threads;
   opt.branch_tol = o.branch_tol;
   opt.validate(*r.model);

@@ -40,6 +40,15 @@ struct BasinMethodSettings {
 
   /// `method` parsed (OptionError on "method").
   analysis::BasinMethod method_kind() const;
+  /// The cell-mapping settings into analysis options that name them alike (CellMappingOptions,
+  /// BasinSweepOptions).
+  template <class T>
+  void set_cell_mapping(T& o) const {
+    o.samples = samples;
+    o.outside_steps = outside_steps;
+    o.depth = depth;
+    o.depth_span = depth_span;
+  }
 };
 
 /// --axes, --dir1..3, --range1..3, --span1..3, --cells: the grid options of both basin jobs.
