@@ -174,19 +174,19 @@ void add_spec_entry(OptionTable<S>& t, const app::OptionField<O>& f, const app::
   }
   if constexpr (std::is_same_v<T, std::vector<std::string>> || std::is_same_v<T, std::vector<double>>) {
     if (!f.repeated) {  // "a,b" or a sequence, as the CLI's comma lists
-    t.add_custom(
-        name,
-        [a, opts, name](S& s, py::handle h) {
-          if (h.is_none()) return;
-          if constexpr (std::is_same_v<T, std::vector<double>>) a.set(opts(s), number_list(h, name));
-          else a.set(opts(s), name_list(h, name));
-        },
-        [get](const S& s) -> py::object {
-          const T v = get(s);
-          return v.empty() ? py::object(py::none()) : Convert<T>::to(v);
-        },
-        help, f.fields);
-    return;
+      t.add_custom(
+          name,
+          [a, opts, name](S& s, py::handle h) {
+            if (h.is_none()) return;
+            if constexpr (std::is_same_v<T, std::vector<double>>) a.set(opts(s), number_list(h, name));
+            else a.set(opts(s), name_list(h, name));
+          },
+          [get](const S& s) -> py::object {
+            const T v = get(s);
+            return v.empty() ? py::object(py::none()) : Convert<T>::to(v);
+          },
+          help, f.fields);
+      return;
     }
   }
   t.add_access(

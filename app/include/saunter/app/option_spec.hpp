@@ -59,12 +59,11 @@ enum class OptionRole {
 struct OptionBounds {
   std::optional<double> min, max;
   bool min_open = false, max_open = false;
-  bool whole = false;                ///< a number that must be a whole number
   std::vector<std::string> choices;  ///< text: one of these
   std::string note;                  ///< said after the range: "0: automatic"
   std::string reason;                ///< the refusal's text, when not made from the above
 
-  bool empty() const { return !min && !max && !whole && choices.empty() && reason.empty(); }
+  bool empty() const { return !min && !max && choices.empty() && reason.empty(); }
   /// The allowed values without the note: "in [0, 64]", "> 0", "one of a, b". (Appended piece by
   /// piece: GCC 12 warns falsely, -Wrestrict, on some `"(" + std::string` chains.)
   std::string range() const {
@@ -80,7 +79,6 @@ struct OptionBounds {
     } else if (max) {
       r.append(max_open ? "< " : "<= ").append(format_g(*max));
     }
-    if (whole) r.append(r.empty() ? "a whole number" : ", a whole number");
     return r;
   }
   /// "must be in [0, 64] (0: automatic)", "must be > 0", "must be one of a, b".
@@ -94,7 +92,7 @@ struct OptionBounds {
   bool allows(double v) const {
     if (min && (min_open ? !(v > *min) : !(v >= *min))) return false;
     if (max && (max_open ? !(v < *max) : !(v <= *max))) return false;
-    return !whole || v == std::floor(v);
+    return true;
   }
   bool allows(const std::string& v) const {
     if (choices.empty()) return true;
@@ -163,21 +161,17 @@ struct OptionField {
   OptionField& in(double lo, double hi) { bounds.min = lo; bounds.max = hi; return *this; }
   OptionField& at_least(double lo) { bounds.min = lo; return *this; }
   OptionField& above(double lo) { bounds.min = lo; bounds.min_open = true; return *this; }
-  OptionField& at_most(double hi) { bounds.max = hi; return *this; }
   OptionField& one_of(std::vector<std::string> c) { bounds.choices = std::move(c); return *this; }
   OptionField& note(std::string n) { bounds.note = std::move(n); return *this; }
   OptionField& refused_as(std::string r) { bounds.reason = std::move(r); return *this; }
   OptionField& in_unit(std::string u) { unit = std::move(u); return *this; }
   OptionField& as(OptionRole r) { role = r; return *this; }
   OptionField& needed() { required = true; return *this; }
-  OptionField& whole_number() { bounds.whole = true; return *this; }
   OptionField& repeatable() { repeated = true; return *this; }
   OptionField& without_flag() { positional = true; return *this; }
   OptionField& at_most_values(int n) { max_values = n; return *this; }
   OptionField& split_at(char c) { split = c; return *this; }
   OptionField& alias(std::string a) { aliases.push_back(std::move(a)); return *this; }
-  OptionField& cli_only() { python = false; return *this; }
-  OptionField& python_only() { cli = false; return *this; }
 };
 
 namespace detail {
