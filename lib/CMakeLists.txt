@@ -12,6 +12,7 @@ add_library(saunter_util
   src/util/output_lock.cpp
   src/util/parallel.cpp
   src/util/item_distributor.cpp
+  src/util/seed_mix.cpp
 )
 add_library(saunter::util ALIAS saunter_util)
 target_link_libraries(saunter_util PUBLIC saunter_arch)  # the -march of every target and consumer (top CMakeLists.txt)
@@ -30,6 +31,7 @@ add_library(saunter_core
   src/sim/step_map.cpp
   src/sim/ensemble_step_map.cpp
   src/sim/walk.cpp
+  src/sim/terrain.cpp
   src/control/controller.cpp
   src/control/passive_controller.cpp
   src/control/constant_torque_controller.cpp
@@ -38,6 +40,7 @@ add_library(saunter_core
   src/control/linear_feedback_controller.cpp
   src/control/policy_network.cpp
   src/control/policy_controller.cpp
+  src/control/slope_blind_controller.cpp
   src/io/csv_writer.cpp
   src/io/model_file.cpp
   src/io/initial_states.cpp
@@ -66,7 +69,6 @@ target_include_directories(saunter_core PRIVATE $<TARGET_PROPERTY:xsimd,INTERFAC
 
 # Learning: small float networks on Eigen, replay, DDPG, Ape-X DPG, the walking MDP.
 add_library(saunter_learn
-  src/learn/seed_sequence.cpp
   src/learn/sum_tree.cpp src/learn/replay_buffer.cpp
   src/learn/mlp.cpp src/learn/adam.cpp src/learn/exploration_noise.cpp src/learn/ddpg_learner.cpp
   src/learn/interaction_unit.cpp src/learn/trainer.cpp src/learn/trainer_checkpoint.cpp src/learn/unit_allocation.cpp

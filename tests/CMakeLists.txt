@@ -9,6 +9,7 @@ set(saunter_test_sources
   model/rimless_wheel_test.cpp
   sim/dop853_test.cpp
   sim/step_map_test.cpp
+  sim/terrain_test.cpp
   sim/ensemble_step_map_test.cpp
   sim/step_jacobian_test.cpp
   sim/integrator_agreement_test.cpp

@@ -114,21 +114,6 @@ const char* controller_forms() {
          "energy:k=K,ref=SLOPE, energy-best (gain tuned per slope), linear:FILE, policy:FILE";
 }
 
-std::map<std::string, double> parse_key_values(const std::string& list, const std::string& what) {
-  std::map<std::string, double> kv;
-  std::size_t start = 0;
-  while (start <= list.size()) {
-    const std::size_t comma = list.find(',', start);
-    const std::string item = list.substr(start, comma - start);
-    const std::size_t eq = item.find('=');
-    if (eq == std::string::npos || eq == 0) throw std::invalid_argument(what + ": '" + item + "' is not key=value");
-    kv[item.substr(0, eq)] = parse_double(item.substr(eq + 1), what + " " + item.substr(0, eq));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return kv;
-}
-
 namespace {
 
 // The forms the core's controllers take as they are (no gait to find first).

@@ -91,4 +91,6 @@ void EnsembleStepMap::run(const NextJob& next, const OnStep& on_step, bool from_
   engine_->run(next, on_step, from_post_impact);
 }
 
+void EnsembleStepMap::set_next_slope(int lane, double slope) { engine_->set_next_slope(lane, slope); }
+
 }  // namespace saunter

@@ -41,8 +41,16 @@ class StepSampler final : public TrajectorySink {
 
 WalkResult walk(StepMap& map, const StateVector& s0, double slope, Controller& ctl,
                 const WalkOptions& opt, WalkTrajectorySink* sink) {
+  const Terrain flat;
+  TerrainStream terrain(flat, slope);
+  return walk(map, s0, terrain, ctl, opt, sink);
+}
+
+WalkResult walk(StepMap& map, const StateVector& s0, TerrainStream& terrain, Controller& ctl,
+                const WalkOptions& opt, WalkTrajectorySink* sink) {
   opt.validate(sink != nullptr);
   const WalkerModel& m = map.model();
+  double slope = terrain.next();  // step 1's (also checks the start when no step is asked)
   if (auto why = m.invalid_start(s0, slope)) throw std::invalid_argument("invalid start state: " + *why);
   WalkResult res;
   res.steps.reserve(static_cast<std::size_t>(opt.steps));
@@ -55,6 +63,8 @@ WalkResult walk(StepMap& map, const StateVector& s0, double slope, Controller& c
     ws.step = k;
     ws.t_start = t;
     ws.x_contact = xc;
+    if (k > 1) slope = terrain.next();
+    ws.slope = slope;
     if (sink) sampler.start(k, t, xc, x);
     ws.result = map.step_from_state(x, slope, ctl, k - 1, sink ? &sampling : nullptr);
     const bool walked = ws.result.walked();

@@ -38,4 +38,16 @@ std::vector<double> parse_double_list(const std::string& text, const std::string
   return out;
 }
 
+std::map<std::string, double> parse_key_values(const std::string& list, const std::string& what) {
+  std::map<std::string, double> kv;
+  for (const std::string& item : split_commas(list)) {
+    const std::size_t eq = item.find('=');
+    if (eq == std::string::npos || eq == 0) throw std::invalid_argument(what + ": '" + item + "' is not key=value");
+    const std::string key = item.substr(0, eq);
+    if (kv.count(key)) throw std::invalid_argument(what + ": " + key + " is given twice");
+    kv[key] = parse_double(item.substr(eq + 1), what + " " + key);
+  }
+  return kv;
+}
+
 }  // namespace saunter

@@ -41,9 +41,6 @@ EnergyTuning tune_energy_shaping(const ModelPtr& model, double slope, const Inte
 /// The accepted --controller forms, for help texts and messages.
 const char* controller_forms();
 
-/// "a=1,b=2" -> {a: 1, b: 2}; throws std::invalid_argument naming `what`.
-std::map<std::string, double> parse_key_values(const std::string& list, const std::string& what);
-
 /// A controller from its command-line spelling, every --controller form (docs/control.md): passive,
 /// torque:U, energy:k=K,eref=E[,umax=U], linear:FILE, policy:FILE, energy:k=K (E_ref of the
 /// passive gait of the current slope, from an energy schedule), energy:k=K,ref=SLOPE (E_ref of the passive gait at

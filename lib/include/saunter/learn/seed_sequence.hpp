@@ -4,13 +4,12 @@
 #include <cstdint>
 #include <random>
 
+#include "saunter/util/seed_mix.hpp"
+
 namespace saunter::learn {
 
-/// splitmix64 finaliser: a bijection of 64-bit integers that scatters nearby inputs.
-std::uint64_t mix_seed(std::uint64_t x);
-
-/// The seed of stream `stream` (e.g. actor 3, or "learner") of a run with seed `run_seed`.
-std::uint64_t derive_seed(std::uint64_t run_seed, std::uint64_t stream);
+using saunter::derive_seed;
+using saunter::mix_seed;
 
 /// The generator every random draw in lib/learn takes explicitly; no global RNG.
 using Rng = std::mt19937_64;

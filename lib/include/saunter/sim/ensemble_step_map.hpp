@@ -82,6 +82,9 @@ class EnsembleStepMap {
   /// `from_post_impact`: a walker's next step starts from r.post_impact, as a chain of
   /// StepMap::step_from_state does (the walk of an orbit diagram), instead of from r.section.
   void run(const NextJob& next, const OnStep& on_step, bool from_post_impact = false);
+  /// Called from on_step (returning true): lane `lane`'s walker takes its next step on `slope` [rad]
+  /// instead of the slope of the step just taken (rough terrain: each step's slope, drawn before it).
+  void set_next_slope(int lane, double slope);
 
   class Engine;  // the lanes of one SIMD width (private, src/sim/detail)
 

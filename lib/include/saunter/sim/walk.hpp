@@ -3,6 +3,7 @@
 #include <vector>
 
 #include "saunter/sim/step_map.hpp"
+#include "saunter/sim/terrain.hpp"
 
 namespace saunter {
 
@@ -23,7 +24,8 @@ struct WalkOptions {
 struct WalkStep {
   long step = 0;          ///< 1-based index of the step
   double t_start = 0.0;   ///< global time at the step start [s]
-  double x_contact = 0.0; ///< stance contact position along the slope at the step start [m]
+  double x_contact = 0.0; ///< stance contact position along the ground at the step start [m]
+  double slope = 0.0;     ///< the slope this step was taken on [rad]
   StepResult result;
 };
 
@@ -35,6 +37,11 @@ struct WalkResult {
 
 /// Walks from section state s0 until opt.steps steps are done or the walker falls.
 WalkResult walk(StepMap& map, const StateVector& s0, double slope, Controller& ctl,
+                const WalkOptions& opt, WalkTrajectorySink* sink = nullptr);
+/// The same on rough terrain: each step's slope is terrain.next(), drawn before the step (the start
+/// is checked at the first one). Positions add up the step lengths along each step's ground, and a
+/// sample's hip height is measured from its own step's ground.
+WalkResult walk(StepMap& map, const StateVector& s0, TerrainStream& terrain, Controller& ctl,
                 const WalkOptions& opt, WalkTrajectorySink* sink = nullptr);
 
 }  // namespace saunter

@@ -1,4 +1,5 @@
 #pragma once
+#include <map>
 #include <string>
 #include <vector>
 
@@ -10,5 +11,8 @@ double parse_double(const std::string& text, const std::string& what);
 std::vector<std::string> split_commas(const std::string& text);
 /// Parses a comma-separated list of finite doubles.
 std::vector<double> parse_double_list(const std::string& text, const std::string& what);
+/// Parses "k1=v1,k2=v2" (finite doubles); a field that is not key=value, or a repeated key, throws
+/// std::invalid_argument naming `what`.
+std::map<std::string, double> parse_key_values(const std::string& list, const std::string& what);
 
 }  // namespace saunter

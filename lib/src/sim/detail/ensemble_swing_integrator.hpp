@@ -40,6 +40,7 @@ class EnsembleStepMap::Engine {
   virtual ~Engine() = default;
   virtual int lanes() const = 0;
   virtual void run(const NextJob& next, const OnStep& on_step, bool from_post_impact) = 0;
+  virtual void set_next_slope(int lane, double slope) = 0;
 };
 
 namespace sim::detail {
@@ -95,6 +96,10 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
   }
 
   int lanes() const override { return W; }
+  void set_next_slope(int lane, double slope) override {
+    if (lane < 0 || lane >= W) throw std::invalid_argument("EnsembleStepMap::set_next_slope: no lane " + std::to_string(lane));
+    next_slope_[lane] = slope, has_next_slope_[lane] = true;
+  }
 
   void run(const EnsembleStepMap::NextJob& next, const EnsembleStepMap::OnStep& on_step,
            bool from_post_impact) override {
@@ -232,6 +237,7 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
   // Returns false when the queue had no job for the lane.
   bool take_job(int l) {
     Lane& ln = lane_[l];
+    has_next_slope_[l] = false;  // a slope set for a walker that ended is not the next one's
     for (;;) {
       std::optional<LaneStart> job = (*next_)(l);
       if (!job) {
@@ -531,14 +537,15 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
     const int l = d.lane;
     if (step_result(l, d)) {
       const Lane& ln = lane_[l];
+      const double slope = next_slope(l);
       if (from_post_impact_) {  // as a chain of StepMap::step_from_state: no check, no projection
         const StateVector x0 = result_.post_impact;
-        if (start_lane(l, x0, ln.slope, ln.ctl, ln.step_index + 1)) return;
+        if (start_lane(l, x0, slope, ln.ctl, ln.step_index + 1)) return;
       } else {
-        const StateVector x0 = model_.section_to_state(result_.section, ln.slope);
-        if (auto why = model_.invalid_start(result_.section, ln.slope))
+        const StateVector x0 = model_.section_to_state(result_.section, slope);
+        if (auto why = model_.invalid_start(result_.section, slope))
           throw std::invalid_argument("invalid start state: " + *why);
-        if (start_lane(l, x0, ln.slope, ln.ctl, ln.step_index + 1)) return;
+        if (start_lane(l, x0, slope, ln.ctl, ln.step_index + 1)) return;
       }
     }
     if (queue_open_) queue_open_ = take_job(l);
@@ -549,10 +556,18 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
   bool finish_now(int l, FallReason reason, double t, const VecN& x) {
     if (step_result(l, Done{l, reason, t, x})) {
       const Lane& ln = lane_[l];
-      const StateVector x0 = from_post_impact_ ? StateVector(result_.post_impact) : model_.section_to_state(result_.section, ln.slope);
-      return start_lane(l, x0, ln.slope, ln.ctl, ln.step_index + 1);
+      const double slope = next_slope(l);
+      const StateVector x0 = from_post_impact_ ? StateVector(result_.post_impact) : model_.section_to_state(result_.section, slope);
+      return start_lane(l, x0, slope, ln.ctl, ln.step_index + 1);
     }
     return false;
+  }
+
+  // The slope of lane l's next step: the one on_step set (set_next_slope), else the step's own.
+  double next_slope(int l) {
+    if (!has_next_slope_[l]) return lane_[l].slope;
+    has_next_slope_[l] = false;
+    return next_slope_[l];
   }
 
   // Fills result_ and asks on_step; true = step the walker again.
@@ -592,6 +607,8 @@ class EnsembleSwingIntegrator final : public EnsembleStepMap::Engine {
   const EnsembleStepMap::NextJob* next_ = nullptr;
   const EnsembleStepMap::OnStep* on_step_ = nullptr;
   bool from_post_impact_ = false;
+  std::array<double, W> next_slope_{};
+  std::array<bool, W> has_next_slope_{};
   bool queue_open_ = true;
 };
 

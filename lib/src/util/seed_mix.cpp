@@ -1,6 +1,6 @@
-#include "saunter/learn/seed_sequence.hpp"
+#include "saunter/util/seed_mix.hpp"
 
-namespace saunter::learn {
+namespace saunter {
 
 std::uint64_t mix_seed(std::uint64_t x) {
   x += 0x9e3779b97f4a7c15ULL;
@@ -14,4 +14,4 @@ std::uint64_t derive_seed(std::uint64_t run_seed, std::uint64_t stream) {
   return mix_seed(mix_seed(run_seed) ^ (stream * 0xd1b54a32d192ed03ULL + 1));
 }
 
-}  // namespace saunter::learn
+}  // namespace saunter
