@@ -6,6 +6,7 @@ add_library(saunter_app
   src/models_job.cpp
   src/result_table.cpp
   src/start_state.cpp
+  src/terrain_settings.cpp
   src/resumable_run.cpp
   src/simulate_job.cpp
   src/fixed_point_job.cpp

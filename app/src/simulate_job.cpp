@@ -53,6 +53,7 @@ const OptionSpec<SimulateOptions>& simulate_options_spec() {
     s.add("convergence_tol", &O::convergence_tol,
           "converged to a period-1 gait from the first step after which every max_i |s_{k+1} - s_k|_i stays below "
           "this");
+    s.include(terrain_options_spec(), [](O& o) -> TerrainSettings& { return o.terrain; });
     return s;
   }();
   return spec;
@@ -61,6 +62,7 @@ const OptionSpec<SimulateOptions>& simulate_options_spec() {
 void SimulateOptions::validate() const {
   simulate_options_spec().check(*this);
   require_option(!torque || controller == "passive", "torque", "", "give {torque} or {controller}, not both");
+  terrain.validate();
 }
 
 SimulateResult run_simulate(const SimulateOptions& o, const RunContext& ctx) {
@@ -80,7 +82,11 @@ SimulateResult run_simulate(const SimulateOptions& o, const RunContext& ctx) {
   std::ostringstream tspec;
   tspec.precision(17);
   if (o.torque) tspec << "torque:" << *o.torque;
-  const auto ctl = analysis::make_closed_loop(o.torque ? tspec.str() : o.controller, r.model, iopt, r.start.slope);
+  const Terrain terrain = o.terrain.make(r.start.slope);
+  terrain.check_length(o.steps);
+  const auto ctl = o.terrain.controller_view(
+      analysis::make_closed_loop(o.torque ? tspec.str() : o.controller, r.model, iopt, r.start.slope), terrain,
+      r.start.slope);
   r.controller = ctl->name();
   analysis::WalkSummaryOptions sopt;
   sopt.convergence_tol = o.convergence_tol;
@@ -105,7 +111,8 @@ SimulateResult run_simulate(const SimulateOptions& o, const RunContext& ctx) {
   wopt.steps = o.steps;
   wopt.sample_dt = o.dt;
   TrajectoryRecorder rec(r.trajectory);
-  r.walk = walk(map, r.start.section, r.start.slope, *ctl, wopt, o.trajectory.empty() ? nullptr : &rec);
+  TerrainStream slopes(terrain, r.start.slope, o.terrain.terrain_seed, 0);
+  r.walk = walk(map, r.start.section, slopes, *ctl, wopt, o.trajectory.empty() ? nullptr : &rec);
   r.summary = analysis::summarize_walk(r.walk, r.start.section, sopt);
 
   r.meta = make_run_metadata(ctx.command_line, *r.model, *ctl, iopt, std::nullopt);
@@ -115,6 +122,7 @@ SimulateResult run_simulate(const SimulateOptions& o, const RunContext& ctx) {
   r.meta["initial_section"] = detail::to_vector(r.start.section);
   r.meta["initial_section_names"] = r.model->section_names();
   r.meta["initial_source"] = r.start.source;
+  if (!o.terrain.flat()) r.meta["terrain"] = o.terrain.json(terrain);  // flat: the meta.json of before
   return r;
 }
 
@@ -135,7 +143,7 @@ ResultTable SimulateResult::steps_table() const {
     const StepResult& r = ws.result;
     step.push_back(ws.step);
     t.push_back(ws.t_start + r.duration);
-    slope.push_back(start.slope);
+    slope.push_back(ws.slope);
     s.push_back(r.walked() ? r.section : m.state_to_section(r.pre_impact));
     period.push_back(r.duration);
     length.push_back(r.step_length);
@@ -202,6 +210,7 @@ nlohmann::json SimulateResult::json() const {
   j["distance"] = s.distance;
   j["duration"] = s.duration;
   j["final_section"] = detail::section_json(last_section(), model->section_names());
+  if (meta.contains("terrain")) j["terrain"] = meta["terrain"];
   j["out"] = options.out;
   return j;
 }
@@ -210,6 +219,9 @@ void SimulateResult::report(std::ostream& os) const {
   const analysis::WalkSummary& s = summary;
   os << "model " << model->name() << ", slope " << start.slope << " rad, controller " << controller
      << ", start: " << start.source << "\n";
+  if (meta.contains("terrain"))
+    os << "terrain " << meta["terrain"]["spec"].get<std::string>() << " (seed " << options.terrain.terrain_seed
+       << ", preview " << options.terrain.preview << ")\n";
   if (s.fell)
     os << "fell at step " << s.fall_step << " (" << to_string(s.fall_reason) << ") after walking " << s.steps_walked
        << " steps\n";

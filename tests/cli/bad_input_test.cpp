@@ -102,6 +102,9 @@ class BadInput : public Cli {
     write("m_unknown_key.toml", "model = \"arc-foot\"\n[parameters]\nmass = 1.0\n");
     write("m_unknown_model.toml", "model = \"hexapod\"\n");
     write("m_garbage.toml", "this is [not toml\n");
+    write("t_empty.csv", "slope\n");
+    write("t_bad.csv", "slope\n0.07\nbump\n");
+    write("t_short.csv", "0.07\n0.08\n");
     write("m_inconsistent.toml", "model = \"arc-foot\"\n[parameters]\nl2 = 0.9\n");
     write("plain.csv", "a,b\n1,2\n");  // a CSV without its meta.json
     // A real output to plot (a few steps' CSV with its meta.json).
@@ -399,6 +402,28 @@ std::vector<BadCase> range_cases() {
   };
 }
 
+// Rough terrain (issue 26): each refusal names --terrain (or --steps for a profile too short).
+std::vector<BadCase> terrain_cases() {
+  const std::string sim = kBase.at("simulate");
+  return {
+      {sim + " --terrain bumpy", "--terrain bumpy: unknown terrain"},
+      {sim + " --terrain normal:mean=0.08", "needs sd"},
+      {sim + " --terrain normal:sd=-0.01", "sd >= 0"},
+      {sim + " --terrain normal:sd=nan", "not finite"},
+      {sim + " --terrain normal:sd=inf", "not finite"},
+      {sim + " --terrain ar1:sd=0.01,rho=1", "rho in (-1, 1)"},
+      {sim + " --terrain ar1:sd=0.01,rho=-1.5", "rho in (-1, 1)"},
+      {sim + " --terrain normal:sd=0.01,sd=0.02", "twice"},
+      {sim + " --terrain uniform:lo=0.1", "needs hi"},
+      {sim + " --terrain file:t_empty.csv", "no slopes"},
+      {sim + " --terrain file:t_bad.csv", "profile line 3"},
+      {sim + " --terrain file:missing.csv", "does not exist"},
+      {sim + " --terrain file:adir", "not a regular file"},
+      {sim + " --terrain file:t_short.csv", "--terrain-wrap"},
+      {sim + " --preview maybe", "--preview"},
+  };
+}
+
 std::vector<BadCase> resume_cases() {
   return {
       {kBase.at("bifurcation") + " --resume", "no checkpoint"},
@@ -418,6 +443,7 @@ TEST_F(BadInput, SizesThatCannotBeHonouredAreRefusedWithWhatTheyWouldTake) {
 }
 TEST_F(BadInput, ValuesOutOfTheirRangeOrMeaninglessAreRefused) { check(range_cases()); }
 TEST_F(BadInput, ResumingWithoutACheckpointIsRefusedBeforeAnyWork) { check(resume_cases()); }
+TEST_F(BadInput, TerrainsThatCannotBeWalkedAreRefused) { check(terrain_cases()); }
 
 TEST_F(BadInput, TheSuiteCoversAtLeast300Cases) {
   std::size_t n = 0;

@@ -1,5 +1,6 @@
 #include "saunter/sim/terrain.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -208,7 +209,12 @@ void Terrain::check_length(long steps) const {
 }
 
 std::string Terrain::str() const {
-  const auto g = [](double v) { return format_g(v, 17); };
+  // Shortest text that reads back to the same double (0.005, not 0.0050000000000000001).
+  const auto g = [](double v) {
+    char buf[32];
+    const auto res = std::to_chars(buf, buf + sizeof buf, v);
+    return std::string(buf, res.ptr);
+  };
   switch (kind) {
     case Kind::flat: return "flat";
     case Kind::normal: return "normal:" + (mean_given ? "mean=" + g(mean) + "," : std::string()) + "sd=" + g(sd);

@@ -12,6 +12,7 @@
 #include "saunter/app/result_table.hpp"
 #include "saunter/app/run_context.hpp"
 #include "saunter/app/start_state.hpp"
+#include "saunter/app/terrain_settings.hpp"
 #include "saunter/control/controller.hpp"
 
 namespace saunter::app {
@@ -27,6 +28,7 @@ struct SimulateOptions {
   std::string trajectory;             ///< trajectory CSV sampled every dt ("": none)
   double dt = 0.01;                   ///< trajectory sampling interval [s]
   double convergence_tol = 1e-8;      ///< period-1 convergence: max-norm of s_{k+1} - s_k
+  TerrainSettings terrain;            ///< rough terrain (default flat: every step at the slope)
 
   /// Every option's range and how they combine (OptionError naming the field); runs nothing.
   void validate() const;
