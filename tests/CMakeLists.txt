@@ -17,6 +17,7 @@ set(saunter_test_sources
   control/controller_test.cpp
   io/io_test.cpp
   analysis/walk_summary_test.cpp
+  analysis/metastability_walks_test.cpp
   analysis/orbit_diagram_test.cpp
   analysis/fixed_point_test.cpp
   analysis/continuation_test.cpp
