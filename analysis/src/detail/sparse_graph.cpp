@@ -1,5 +1,7 @@
 #include "sparse_graph.hpp"
 
+#include <algorithm>
+#include <cstddef>
 #include <memory>
 #include <new>
 #include <stdexcept>
@@ -60,37 +62,65 @@ Components strongly_connected_components(const DirectedGraph& g) {
   return c;
 }
 
-std::vector<double> sparse_lu_solve(const Triplets& t, const std::vector<double>& b, int m) {
-  const long n = t.n;
-  if (static_cast<long>(b.size()) != n * m) throw std::logic_error("sparse_lu_solve: right-hand side size");
-  std::vector<double> x(b.size(), 0.0);
-  if (n == 0) return x;
-  const CsMatrix a = compress(n, t.row, t.col, &t.val);
-  double control[UMFPACK_CONTROL], info[UMFPACK_INFO];
-  umfpack_dl_defaults(control);
-  void* symbolic = nullptr;
+struct SparseLu::Impl {
+  CsMatrix a;
   void* numeric = nullptr;
-  long st = umfpack_dl_symbolic(n, n, a->p, a->i, a->x, &symbolic, control, info);
+  double control[UMFPACK_CONTROL];
+  ~Impl() {
+    if (numeric) umfpack_dl_free_numeric(&numeric);
+  }
+};
+
+SparseLu::SparseLu(const Triplets& t) : n_(t.n), impl_(std::make_unique<Impl>()) {
+  if (n_ == 0) return;
+  impl_->a = compress(n_, t.row, t.col, &t.val);
+  const cs_dl* a = impl_->a.get();
+  double info[UMFPACK_INFO];
+  umfpack_dl_defaults(impl_->control);
+  void* symbolic = nullptr;
+  long st = umfpack_dl_symbolic(n_, n_, a->p, a->i, a->x, &symbolic, impl_->control, info);
   if (st == UMFPACK_ERROR_out_of_memory) throw std::bad_alloc();
   if (st != UMFPACK_OK) throw NumericalFailure("UMFPACK symbolic factorisation failed (status " + std::to_string(st) + ")");
-  st = umfpack_dl_numeric(a->p, a->i, a->x, symbolic, &numeric, control, info);
+  st = umfpack_dl_numeric(a->p, a->i, a->x, symbolic, &impl_->numeric, impl_->control, info);
   umfpack_dl_free_symbolic(&symbolic);
   if (st != UMFPACK_OK) {
-    if (numeric) umfpack_dl_free_numeric(&numeric);
     if (st == UMFPACK_ERROR_out_of_memory) throw std::bad_alloc();
     throw NumericalFailure(st == UMFPACK_WARNING_singular_matrix
                                ? std::string("the absorption system is singular (UMFPACK numeric factorisation)")
                                : "UMFPACK numeric factorisation failed (status " + std::to_string(st) + ")");
   }
+  factor_nnz_ = static_cast<long>(info[UMFPACK_LNZ] + info[UMFPACK_UNZ]);
+}
+
+SparseLu::~SparseLu() = default;
+
+std::vector<double> SparseLu::solve_(int sys, const std::vector<double>& b) const {
+  if (static_cast<long>(b.size()) != n_) throw std::logic_error("SparseLu: right-hand side size");
+  std::vector<double> x(b.size(), 0.0);
+  if (n_ == 0) return x;
+  const cs_dl* a = impl_->a.get();
+  double info[UMFPACK_INFO];
+  const long st = umfpack_dl_solve(sys, a->p, a->i, a->x, x.data(), b.data(), impl_->numeric, impl_->control, info);
+  if (st != UMFPACK_OK) throw NumericalFailure("UMFPACK solve failed (status " + std::to_string(st) + ")");
+  return x;
+}
+
+std::vector<double> SparseLu::solve(const std::vector<double>& b) const { return solve_(UMFPACK_A, b); }
+std::vector<double> SparseLu::solve_transpose(const std::vector<double>& b) const { return solve_(UMFPACK_At, b); }
+
+std::vector<double> sparse_lu_solve(const Triplets& t, const std::vector<double>& b, int m) {
+  const long n = t.n;
+  if (static_cast<long>(b.size()) != n * m) throw std::logic_error("sparse_lu_solve: right-hand side size");
+  std::vector<double> x(b.size(), 0.0);
+  if (n == 0) return x;
+  const SparseLu lu(t);
+  std::vector<double> bk(static_cast<std::size_t>(n));
   for (int k = 0; k < m; ++k) {
-    st = umfpack_dl_solve(UMFPACK_A, a->p, a->i, a->x, x.data() + static_cast<std::size_t>(k) * static_cast<std::size_t>(n),
-                          b.data() + static_cast<std::size_t>(k) * static_cast<std::size_t>(n), numeric, control, info);
-    if (st != UMFPACK_OK) {
-      umfpack_dl_free_numeric(&numeric);
-      throw NumericalFailure("UMFPACK solve failed (status " + std::to_string(st) + ")");
-    }
+    const auto off = static_cast<std::ptrdiff_t>(k) * n;
+    std::copy(b.begin() + off, b.begin() + off + n, bk.begin());
+    const std::vector<double> xk = lu.solve(bk);
+    std::copy(xk.begin(), xk.end(), x.begin() + off);
   }
-  umfpack_dl_free_numeric(&numeric);
   return x;
 }
 
