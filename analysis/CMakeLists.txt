@@ -17,6 +17,7 @@ add_library(saunter_analysis
   src/lyapunov_blocks.cpp
   src/orbit_checkpoint.cpp
   src/gait_table.cpp src/policy_evaluation.cpp
+  src/metastability_chain.cpp src/first_passage_estimate.cpp
   src/basin_grid.cpp src/attractor_registry.cpp src/basin_map.cpp src/basin_output.cpp src/cell_mapping.cpp src/basin_sweep.cpp src/detail/sparse_graph.cpp src/detail/item_codec.cpp
 )
 add_library(saunter::analysis ALIAS saunter_analysis)

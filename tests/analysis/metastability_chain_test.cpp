@@ -1,0 +1,315 @@
+// The Markov chain of metastable walking on rough terrain, on the rimless wheel (section: the
+// post-impact rolling rate omega). The key check builds the wheel's chain a second, independent
+// way in this file (the analytic step map, Gauss-Hermite nodes by Golub-Welsch, Eigen's dense
+// LU) and compares saunter's chain (StepMap steps, UMFPACK) with it on the same mesh, and a Monte
+// Carlo estimate (analytic walks on continuous normal slopes, fed to first_passage_estimate) with
+// it on a fine mesh, at four roughnesses whose MFPT spans 10 to 10^4 steps. Then: vanishing
+// roughness, thread invariance, mesh refinement, the quasi-stationary identity and the checks.
+#include "saunter/analysis/metastability_chain.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include <Eigen/Dense>
+#include <gtest/gtest.h>
+
+#include "saunter/analysis/first_passage_estimate.hpp"
+#include "saunter/control/passive_controller.hpp"
+#include "saunter/model/rimless_wheel.hpp"
+#include "saunter/sim/step_map.hpp"
+#include "saunter/util/option_error.hpp"
+
+namespace saunter::analysis {
+namespace {
+
+// The default wheel (l = 1, alpha = pi/8, g = 9.81) on a mean slope of 0.12 rad, where the gait's
+// margin over the roll-back limit (omega* = 1.341 against 0.851) makes sd 0.12 .. 0.027 rad span
+// MFPTs of 9 .. 1.5e4 steps (explored with this file's own chain before choosing).
+constexpr double kAlpha = 0.39269908169872414, kG = 9.81, kL = 1.0, kMeanSlope = 0.12;
+constexpr double kOmegaMax = 3.0;  // the mesh [0, 3): steeper nodes never carry omega beyond it
+
+// One step of the wheel from omega on `slope`: it rolls over the top if the kinetic energy beats
+// the climb to the vertical, then energy is conserved to the next impact, which keeps cos(2 alpha)
+// of the rate. Nothing: it rolled back (a fall). On a slope steeper than alpha the hub starts
+// past the vertical and rolls on from rest (StepMap showed it: the bare climb condition
+// 1 - cos(alpha - slope) would call that a fall).
+std::optional<double> analytic_step(double w, double slope) {
+  if (slope < kAlpha && w * w < 2 * kG / kL * (1 - std::cos(kAlpha - slope))) return std::nullopt;
+  const double c = std::cos(2 * kAlpha);
+  return std::sqrt(c * c * (w * w + 2 * kG / kL * (std::cos(slope - kAlpha) - std::cos(slope + kAlpha))));
+}
+
+double gait_omega() { return RimlessWheel(RimlessWheelParameters{}).analytic_omega(kMeanSlope); }
+
+// Gauss-Hermite nodes and weights for the standard normal (probabilists' Hermite) by Golub-Welsch:
+// the eigenvalues of the Jacobi matrix (off-diagonal sqrt(k)) and the squared first components.
+void gauss_hermite(int n, double mean, double sd, std::vector<double>& slopes, std::vector<double>& weights) {
+  Eigen::MatrixXd j = Eigen::MatrixXd::Zero(n, n);
+  for (int k = 1; k < n; ++k) j(k, k - 1) = j(k - 1, k) = std::sqrt(static_cast<double>(k));
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(j);
+  slopes.resize(static_cast<std::size_t>(n));
+  weights.resize(static_cast<std::size_t>(n));
+  double sum = 0;
+  for (int i = 0; i < n; ++i) {
+    slopes[static_cast<std::size_t>(i)] = mean + sd * es.eigenvalues()[i];
+    sum += weights[static_cast<std::size_t>(i)] = es.eigenvectors()(0, i) * es.eigenvectors()(0, i);
+  }
+  for (double& w : weights) w /= sum;  // sums to 1 to rounding already
+}
+
+// The independent chain: cells [i h, (i + 1) h) of [0, kOmegaMax), each centre stepped by the
+// analytic map at each node, (I - Q) t = 1 by dense LU. Returns t.
+Eigen::VectorXd independent_chain(long cells, int nodes, double sd) {
+  std::vector<double> z, wz;
+  gauss_hermite(nodes, kMeanSlope, sd, z, wz);
+  const double h = kOmegaMax / static_cast<double>(cells);
+  Eigen::MatrixXd a = Eigen::MatrixXd::Identity(cells, cells);
+  for (long i = 0; i < cells; ++i)
+    for (std::size_t j = 0; j < z.size(); ++j)
+      if (const auto w = analytic_step((static_cast<double>(i) + 0.5) * h, z[j])) {
+        const auto c = static_cast<long>(std::floor(*w / h));
+        if (c >= 0 && c < cells) a(i, c) -= wz[j];
+      }
+  return a.partialPivLu().solve(Eigen::VectorXd::Ones(cells));
+}
+double independent_mfpt(long cells, int nodes, double sd) {
+  return independent_chain(cells, nodes, sd)[static_cast<long>(gait_omega() / (kOmegaMax / static_cast<double>(cells)))];
+}
+
+MetastabilityChainOptions wheel_chain(long cells, int nodes, double sd) {
+  MetastabilityChainOptions o;
+  o.mesh.lo = StateVector::Constant(1, 0.0);
+  o.mesh.hi = StateVector::Constant(1, kOmegaMax);
+  o.mesh.cells = {cells};
+  gauss_hermite(nodes, kMeanSlope, sd, o.slopes, o.weights);
+  return o;
+}
+
+ChainStepperFactory wheel_step_map() {
+  return step_map_stepper(std::make_shared<RimlessWheel>(RimlessWheelParameters{}), IntegratorOptions{}, PassiveController{});
+}
+
+StateVector gait() { return StateVector::Constant(1, gait_omega()); }
+
+TEST(MetastabilityChain, TheAnalyticMapIsTheModelsStepMap) {
+  // The convention of the test's map, checked against saunter's wheel before anything rests on it.
+  StepMap map(std::make_shared<RimlessWheel>(RimlessWheelParameters{}));
+  PassiveController passive;
+  const RimlessWheel wheel{RimlessWheelParameters{}};
+  EXPECT_NEAR(*analytic_step(wheel.analytic_omega(kMeanSlope), kMeanSlope), wheel.analytic_omega(kMeanSlope), 1e-14);
+  for (double slope : {-0.05, 0.0, 0.12, 0.3, 0.5})
+    for (double w : {0.0, 0.6, 0.9, 1.3, 2.0}) {
+      const StepResult r = map.step(StateVector::Constant(1, w), slope, passive);
+      const auto a = analytic_step(w, slope);
+      ASSERT_EQ(r.walked(), a.has_value()) << w << " " << slope;
+      if (a) {
+        EXPECT_NEAR(r.section[0], *a, 1e-9) << w << " " << slope;
+      }
+    }
+}
+
+struct Roughness {
+  double sd;
+  long walks;  // Monte Carlo walks: about 1000-2000 falls each
+};
+
+TEST(MetastabilityChain, RimlessWheelAgreesWithAnIndependentChainAndMonteCarlo) {
+  const long cells = 400;
+  const int nodes = 32;
+  const double w0 = gait_omega();
+  double previous = 0;
+  for (const Roughness& r : {Roughness{0.12, 2000}, Roughness{0.05, 2000}, Roughness{0.035, 1500}, Roughness{0.027, 1000}}) {
+    SCOPED_TRACE(r.sd);
+    // 1. saunter's chain against the independent one on the same mesh and nodes: the same chain
+    // but for StepMap's integration error (1e-9 in omega). That moves an image into the next cell
+    // only where it lies within 1e-9 of a boundary, and flips a fall only where the wheel barely
+    // tops the vertical (the integration near the unstable equilibrium): a few cells differ,
+    // by a node's weight, and the gait's cell feels them far less.
+    const MetastabilityChain chain = build_metastability_chain(wheel_chain(cells, nodes, r.sd), wheel_step_map());
+    const Eigen::VectorXd t = independent_chain(cells, nodes, r.sd);
+    const double saunter_mfpt = *chain.mfpt_from(gait());
+    const double same_mesh = t[static_cast<long>(w0 / (kOmegaMax / cells))];
+    EXPECT_NEAR(saunter_mfpt / same_mesh, 1.0, 2e-5);
+    long differ = 0;
+    double worst = 0;
+    for (long i = 0; i < cells; ++i) {
+      const double e = std::abs(chain.steps_to_fall[static_cast<std::size_t>(i)] / t[i] - 1);
+      differ += !(e < 1e-4);
+      worst = std::max(worst, e);
+    }
+    EXPECT_LE(differ, cells / 100);
+    EXPECT_LT(worst, 0.01);
+    EXPECT_TRUE(chain.times_resolved);
+    EXPECT_TRUE(chain.eigen.converged);
+    EXPECT_NEAR(chain.mfpt_qsd / chain.mfpt_lambda, 1.0, 1e-9);  // qsd^T (I - Q) t = (1 - lambda) qsd^T t
+
+    // 2. Monte Carlo on continuous normal slopes (no mesh, no nodes) against the independent
+    // chain on a fine mesh, allowing the chain its own error: the mesh's (800 cells against 400)
+    // and the quadrature's (64 nodes against 32).
+    const double fine = independent_mfpt(800, nodes, r.sd);
+    const double chain_error = std::abs(fine - independent_mfpt(400, nodes, r.sd)) + std::abs(independent_mfpt(800, 64, r.sd) - fine);
+    std::mt19937_64 rng(20260426);
+    std::normal_distribution<double> slope(kMeanSlope, r.sd);
+    std::vector<WalkOutcome> walks;
+    for (long k = 0; k < r.walks; ++k) {
+      WalkOutcome o;
+      double w = w0;
+      while (o.steps < 1000000 && !o.fell) {
+        ++o.steps;
+        const auto next = analytic_step(w, slope(rng));
+        if (next) {
+          w = *next;
+        } else {
+          o.fell = true;
+        }
+      }
+      walks.push_back(o);
+    }
+    // 99%, not 95%: four independent checks at 95% would all pass only 81% of the time.
+    const FirstPassageEstimate mc = estimate_first_passage(walks, 0.99);
+    const FirstPassageEstimate mc95 = estimate_first_passage(walks, 0.95);
+    std::printf("sd %.3f: chain %.4g (saunter, %ld cells), independent %.4g (400 cells) %.4g (800 cells, error %.2g); "
+                "MC %.4g [%.4g, %.4g] (95%%, %ld falls); lambda %.8f, %d iterations; %ld cells differ\n",
+                r.sd, saunter_mfpt, cells, same_mesh, fine, chain_error, mc95.mfpt, mc95.mfpt_lo, mc95.mfpt_hi, mc95.falls,
+                chain.lambda, chain.eigen.iterations, differ);
+    EXPECT_GT(fine, mc.mfpt_lo - chain_error);
+    EXPECT_LT(fine, mc.mfpt_hi + chain_error);
+    EXPECT_GT(saunter_mfpt, previous);  // rougher terrain falls sooner
+    previous = saunter_mfpt;
+  }
+  EXPECT_GT(previous, 1e4);
+}
+
+TEST(MetastabilityChain, VanishingRoughnessStopsTheFalls) {
+  // As sd -> 0 the quasi-stationary fall rate 1 - lambda goes to 0 and the MFPT from the gait
+  // grows without bound: past 10^12 steps (sd 0.01) double precision no longer resolves the
+  // times, which the chain says, and at sd 0.005 no node takes the gait's cells to a fall at all
+  // (a closed set, MFPT infinite).
+  double previous_rate = 1;
+  double previous_mfpt = 0;
+  for (double sd : {0.03, 0.02, 0.015, 0.01, 0.005}) {
+    SCOPED_TRACE(sd);
+    const MetastabilityChain c = build_metastability_chain(wheel_chain(300, 32, sd), wheel_step_map());
+    const double mfpt = *c.mfpt_from(gait());
+    std::printf("sd %.3f: MFPT %.4g (resolved %d), 1 - lambda %.3g (converged %d: %s), %ld cells never fall\n", sd, mfpt,
+                c.times_resolved, 1 - c.lambda, c.eigen.converged, c.eigen.note.c_str(), c.never_fall_cells);
+    // At sd 0.01 the solves are beyond double precision: t turns negative (times_resolved says
+    // so) and the inverse iteration reports that it lost positivity, with lambda NaN.
+    if (!std::isnan(c.lambda)) {
+      EXPECT_LT(1 - c.lambda, previous_rate);
+      previous_rate = 1 - c.lambda;
+    } else {
+      EXPECT_FALSE(c.eigen.converged);
+      EXPECT_FALSE(c.times_resolved);
+    }
+    if (sd > 0.012) {
+      EXPECT_TRUE(c.times_resolved);
+      EXPECT_GT(mfpt, previous_mfpt);
+      EXPECT_NEAR(mfpt * (1 - c.lambda), 1.0, 0.2);  // from the gait nearly as from the QSD
+      previous_mfpt = mfpt;
+    }
+  }
+  EXPECT_GT(previous_mfpt, 1e11);
+  EXPECT_EQ(previous_rate, 0.0);
+}
+
+TEST(MetastabilityChain, ResultsDoNotDependOnTheThreads) {
+  MetastabilityChainOptions o = wheel_chain(1000, 16, 0.04);
+  o.samples = 3;
+  o.threads = 1;
+  const MetastabilityChain one = build_metastability_chain(o, wheel_step_map());
+  o.threads = 2;
+  const MetastabilityChain two = build_metastability_chain(o, wheel_step_map());
+  EXPECT_EQ(one.to, two.to);
+  EXPECT_EQ(one.prob, two.prob);
+  EXPECT_EQ(one.steps_to_fall, two.steps_to_fall);
+  EXPECT_EQ(one.qsd, two.qsd);
+  EXPECT_EQ(one.lambda, two.lambda);
+}
+
+TEST(MetastabilityChain, SubCellSamplesSplitACellsWeight) {
+  // With k samples per cell every probability is a node weight over k, and each row sums to 1.
+  MetastabilityChainOptions o = wheel_chain(50, 8, 0.05);
+  o.samples = 4;
+  const MetastabilityChain c = build_metastability_chain(o, wheel_step_map());
+  for (long i = 0; i < c.cell_count(); ++i) {
+    double s = c.fall[static_cast<std::size_t>(i)];
+    for (long k = c.ptr[static_cast<std::size_t>(i)]; k < c.ptr[static_cast<std::size_t>(i) + 1]; ++k) s += c.prob[static_cast<std::size_t>(k)];
+    EXPECT_NEAR(s, 1.0, 1e-14);
+  }
+  // Cells below omega 0.6 roll back on every node but the steepest: their fall share is high.
+  EXPECT_GT(c.fall[0], 0.99);
+  // t_0 = 1 + sum_j Q_0j t_j, between 1 and 1 + (1 - fall_0) max t.
+  const double t0 = *c.mfpt_from(StateVector::Constant(1, 0.01));
+  EXPECT_GE(t0, 1.0);
+  EXPECT_LE(t0, 1.0 + (1.0 - c.fall[0]) * *std::max_element(c.steps_to_fall.begin(), c.steps_to_fall.end()));
+}
+
+TEST(MetastabilityChain, RefinementStopsWhenTheMfptSettles) {
+  ChainRefinementOptions o;
+  o.chain = wheel_chain(50, 32, 0.05);
+  o.start = gait();
+  o.tolerance = 0.02;
+  const ChainRefinement r = refine_metastability_chain(o, wheel_step_map());
+  ASSERT_TRUE(r.converged()) << r.status;
+  ASSERT_GE(r.levels.size(), 2u);
+  for (std::size_t i = 1; i < r.levels.size(); ++i) EXPECT_EQ(r.levels[i].cell_count, 2 * r.levels[i - 1].cell_count);
+  EXPECT_LT(r.levels.back().relative_change, 0.02);
+  EXPECT_EQ(r.finest.cell_count(), r.levels.back().cell_count);
+  for (const ChainLevel& l : r.levels) std::printf("%ld cells: MFPT %.4g, change %.3g\n", l.cell_count, l.mfpt_start, l.relative_change);
+  // The settled value against the independent chain on a fine mesh (its own error is ~1%).
+  EXPECT_NEAR(r.levels.back().mfpt_start / independent_mfpt(1600, 32, 0.05), 1.0, 0.04);
+
+  ChainRefinementOptions given = o;
+  given.cells = {{40}, {80}};
+  const ChainRefinement g = refine_metastability_chain(given, wheel_step_map());
+  EXPECT_EQ(g.levels.size(), 2u);
+}
+
+TEST(MetastabilityChain, OptionsAreCheckedBeforeAnyWork) {
+  auto field_of = [](const MetastabilityChainOptions& o) {
+    try {
+      o.validate();
+    } catch (const OptionError& e) {
+      return e.field();
+    }
+    return std::string();
+  };
+  const MetastabilityChainOptions good = wheel_chain(100, 8, 0.05);
+  EXPECT_EQ(field_of(good), "");
+  MetastabilityChainOptions o = good;
+  o.weights[0] += 0.1;
+  EXPECT_EQ(field_of(o), "weights");
+  o = good;
+  o.weights.pop_back();
+  EXPECT_EQ(field_of(o), "weights");
+  o = good;
+  o.mesh.hi[0] = -1;
+  EXPECT_EQ(field_of(o), "mesh.hi");
+  o = good;
+  o.mesh.cells = {10, 10, 10, 10};
+  EXPECT_EQ(field_of(o), "mesh.cells");
+  o = good;
+  o.samples = 0;
+  EXPECT_EQ(field_of(o), "samples");
+  // 10^7 cells x 8 nodes x 16 bytes = 1.28 GB, over a 1 GB limit: refused, naming the estimate.
+  o = good;
+  o.mesh.cells = {10000000};
+  o.max_memory = 1e9;
+  EXPECT_DOUBLE_EQ(o.memory_estimate(), 1.28e9);
+  try {
+    o.validate();
+    ADD_FAILURE() << "accepted";
+  } catch (const OptionError& e) {
+    EXPECT_EQ(e.field(), "max_memory");
+    EXPECT_NE(e.reason().find("1.28e+09 bytes"), std::string::npos) << e.reason();
+  }
+  EXPECT_THROW(build_metastability_chain(o, wheel_step_map()), OptionError);
+}
+
+}  // namespace
+}  // namespace saunter::analysis
