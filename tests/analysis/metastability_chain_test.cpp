@@ -313,3 +313,34 @@ TEST(MetastabilityChain, OptionsAreCheckedBeforeAnyWork) {
 
 }  // namespace
 }  // namespace saunter::analysis
+
+namespace saunter::analysis {
+namespace {
+
+// Timing only (run with --gtest_also_run_disabled_tests): the wheel's chain with 32 nodes (sd
+// 0.035), stepped by StepMap and by the analytic map. 10^5 cells did not fit: the images of 32
+// Gauss-Hermite nodes (+-10 sd) spread over much of the mesh, and UMFPACK's LU of (I - Q) had
+// grown past 14 GB when stopped. Measured on 9cec48b (2 threads, shared machine): 5000 cells
+// 0.6 s stepping (StepMap), 2.3 s solving, 5.9e6 LU nonzeros; 10^4 cells 1.2 s, 18.6 s, 2.4e7;
+// 2 x 10^4 cells 2.2 s, 136 s, 9.7e7: the factors are about n^2/4, dense in effect.
+TEST(MetastabilityChain, DISABLED_TimingOfTheChain) {
+  for (long cells : {5000L, 10000L})
+  for (int analytic = 0; analytic < 2; ++analytic) {
+    MetastabilityChainOptions o = wheel_chain(cells, 32, 0.035);
+    o.threads = 2;
+    const ChainStepperFactory f = analytic ? pointwise_stepper([](const StateVector& s, double slope) -> std::optional<StateVector> {
+      const auto w = analytic_step(s[0], slope);
+      if (!w) return std::nullopt;
+      return StateVector::Constant(1, *w);
+    })
+                                           : wheel_step_map();
+    const MetastabilityChain c = build_metastability_chain(o, f);
+    std::printf("%s: %ld cells x %ld nodes, %zu transitions, LU %ld nonzeros; build %.2f s, solve %.2f s "
+                "(%d iterations); MFPT from the gait %.5g, 1/(1 - lambda) %.5g\n",
+                analytic ? "analytic map" : "StepMap", c.cell_count(), c.nodes, c.to.size(), c.factor_nonzeros,
+                c.build_seconds, c.solve_seconds, c.eigen.iterations, *c.mfpt_from(gait()), c.mfpt_lambda);
+  }
+}
+
+}  // namespace
+}  // namespace saunter::analysis
