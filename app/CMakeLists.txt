@@ -7,6 +7,7 @@ add_library(saunter_app
   src/result_table.cpp
   src/start_state.cpp
   src/terrain_settings.cpp
+  src/metastability_job.cpp
   src/resumable_run.cpp
   src/simulate_job.cpp
   src/fixed_point_job.cpp

@@ -16,6 +16,8 @@ std::vector<std::pair<CLI::App*, Command>> add_commands(CLI::App& app) {
   add("continue", "continue a gait in slope: period doublings, folds, the cascade, the end of walking", add_continue);
   add("compare", "closed loops side by side over slopes: gait, stability, basin, convergence, cost", add_compare);
   add("basin", "basin of attraction map over a slice of the section: direct, cell mapping or gcm", add_basin);
+  add("metastability", "mean first-passage time on rough terrain: Monte Carlo walks and the Markov chain",
+      add_metastability);
   add("basin-sweep", "basin size (area or volume fraction per attractor) over slope", add_basin_sweep);
   add("evaluate", "a policy or controller on the fixed evaluation set: success by slope and from Table 3", add_evaluate);
   add("train", "train a hip-torque policy: DDPG with prioritized replay, or Ape-X DPG", add_train);

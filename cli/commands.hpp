@@ -15,6 +15,7 @@ Command add_bifurcation(CLI::App& app);
 Command add_fixed_point(CLI::App& app);
 Command add_continue(CLI::App& app);
 Command add_compare(CLI::App& app);
+Command add_metastability(CLI::App& app);
 Command add_basin(CLI::App& app);
 Command add_basin_sweep(CLI::App& app);
 Command add_evaluate(CLI::App& app);

@@ -27,7 +27,7 @@ std::map<std::string, double> terrain_keys(const std::string& text, const std::s
                                            const std::vector<std::string>& allowed,
                                            const std::vector<std::string>& required) {
   std::map<std::string, double> kv;
-  for (const std::string& item : split_commas(list)) {
+  for (const std::string& item : list.empty() ? std::vector<std::string>{} : split_commas(list)) {
     const std::size_t eq = item.find('=');
     require_option(eq != std::string::npos && eq > 0, "terrain", text, "'" + item + "' is not key=value");
     const std::string key = item.substr(0, eq), value = item.substr(eq + 1);
@@ -121,8 +121,8 @@ Terrain Terrain::parse(const std::string& text, bool need_sd) {
     t.profile = read_profile(text, rest);
     return t;
   }
-  require_option(colon != std::string::npos && (kind == "normal" || kind == "uniform" || kind == "ar1"), "terrain",
-                 text, "unknown terrain; allowed: " + std::string(kForms));
+  require_option(kind == "normal" || kind == "uniform" || kind == "ar1", "terrain", text,
+                 "unknown terrain; allowed: " + std::string(kForms));
   std::vector<std::string> required;
   if (kind == "uniform") {
     t.kind = Kind::uniform;

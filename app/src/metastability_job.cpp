@@ -1,0 +1,559 @@
+#include "saunter/app/metastability_job.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <ostream>
+#include <sstream>
+
+#include "detail/vocabulary.hpp"
+#include "saunter/analysis/closed_loop.hpp"
+#include "saunter/analysis/gait_table.hpp"
+#include "saunter/analysis/metastability_walks.hpp"
+#include "saunter/app/common_options.hpp"
+#include "saunter/app/resumable_run.hpp"
+#include "saunter/app/start_state.hpp"
+#include "saunter/control/passive_controller.hpp"
+#include "saunter/io/partial_results.hpp"
+#include "saunter/io/run_metadata.hpp"
+#include "saunter/io/sealed_json.hpp"
+#include "saunter/util/atomic_file.hpp"
+#include "saunter/util/format.hpp"
+#include "saunter/util/option_error.hpp"
+#include "saunter/util/output_path.hpp"
+#include "saunter/util/resources.hpp"
+
+namespace saunter::app {
+namespace fs = std::filesystem;
+
+const OptionSpec<MetastabilityOptions>& metastability_options_spec() {
+  static const OptionSpec<MetastabilityOptions> spec = [] {
+    using O = MetastabilityOptions;
+    OptionSpec<O> s;
+    s.include(model_options_spec(), [](O& o) -> ModelSpec& { return o.model; });
+    s.add("slope", &O::slope, "mean slope of the terrain (default: the terrain's mean, else that of the start)")
+        .in_unit("rad");
+    s.add("init", &O::init,
+          "start of every walk: gait (the passive period-1 gait at {slope}) | a | b | default | v1,v2,... (section "
+          "state)");
+    s.add("controller", &O::controllers, "a controller (repeat the flag, or a list in Python): " + controller_help())
+        .as(OptionRole::controller)
+        .repeatable()
+        .also("controllers");
+    s.include(terrain_options_spec(), [](O& o) -> TerrainSettings& { return o.terrain; });
+    s.at("terrain").help =
+        "terrain family whose spread is each {sd}: normal[:mean=M], uniform:lo=A,hi=B (spread about its middle) or "
+        "ar1[:mean=M],rho=R (Monte Carlo only); mean defaults to {slope}";
+    s.add("sd", &O::sd, "roughness values: the standard deviation of a step's slope").in_unit("rad").at_least(0);
+    s.add("method", &O::method, "mc (Monte Carlo walks), chain (Markov chain) or both").one_of({"mc", "chain", "both"});
+    s.add("walks", &O::walks, "Monte Carlo walks per controller and roughness").at_least(1);
+    s.add("max_steps", &O::max_steps, "step cap of a walk (a walk that reaches it is censored)").at_least(1);
+    s.add("lanes", &O::lanes, "SIMD lanes of the walks (0: automatic, 1: the scalar path)").at_least(0);
+    s.add("cells", &O::cells, "chain: cells per section coordinate at the first level").in(1, 4096);
+    s.add("box", &O::box, "chain: the mesh spans the start +- box x max(|start_k|, 0.1) along each coordinate")
+        .above(0);
+    s.add("nodes", &O::nodes, "chain: terrain quadrature nodes (Gauss-Hermite, Gauss-Legendre)").in(1, 256);
+    s.add("levels", &O::levels, "chain: refinement levels at most (cells doubled per coordinate at each)").in(1, 30);
+    s.add("tolerance", &O::tolerance, "chain: refinement ends when the MFPT changes by less than this (relative)")
+        .above(0);
+    s.add("out", &O::out, "MFPT CSV: one row per controller, roughness and method").as(OptionRole::output);
+    s.add("qsd", &O::qsd, "quasi-stationary distribution CSV of each chain (default: <out stem>_qsd.csv)");
+    return s;
+  }();
+  return spec;
+}
+
+void MetastabilityOptions::validate() const {
+  metastability_options_spec().check(*this);
+  terrain.validate(false);
+  const Terrain t = Terrain::parse(terrain.terrain, false);
+  require_option(!t.flat() && t.kind != Terrain::Kind::file, "terrain", terrain.terrain,
+                 "needs a family with a spread (normal, uniform or ar1): the roughness values are its {sd}");
+  require_option(method == "mc" || t.independent(), "method", method,
+                 "the chain needs slopes independent from step to step; ar1 takes mc");
+  require_option(!sd.empty(), "sd", "", "give at least one roughness value");
+  require_option(!controllers.empty(), "controllers", "", "give at least one controller");
+  require_option(tolerance < 1, "tolerance", format_g(tolerance), "must be in (0, 1)");
+  if (method != "mc") require_option(levels >= 2 || tolerance > 0, "levels", std::to_string(levels), "must be >= 1");
+}
+
+std::string MetastabilityOptions::qsd_path() const {
+  if (!qsd.empty()) return qsd;
+  const fs::path p(out);
+  return (p.parent_path() / (p.stem().string() + "_qsd.csv")).string();
+}
+
+namespace {
+
+std::string roughness_list(const std::vector<double>& sd) {
+  std::string s;
+  for (double v : sd) s += (s.empty() ? "" : ", ") + format_g(v, 6);
+  return s;
+}
+
+bool runs_mc(const MetastabilityOptions& o) { return o.method != "chain"; }
+bool runs_chain(const MetastabilityOptions& o) { return o.method != "mc"; }
+
+// What identifies a run: a resumed run must match every entry.
+nlohmann::json parameters(const MetastabilityOptions& o, const WalkerModel& m, const StateVector& start, double slope) {
+  nlohmann::json p;
+  p["model"] = m.parameters_json();
+  p["model_name"] = m.name();
+  p["start"] = detail::to_vector(start);
+  p["slope"] = slope;
+  p["controllers"] = o.controllers;
+  p["terrain"] = o.terrain.terrain;
+  p["terrain_seed"] = o.terrain.terrain_seed;
+  p["preview"] = o.terrain.preview;
+  p["sd"] = o.sd;
+  p["method"] = o.method;
+  p["walks"] = o.walks;
+  p["max_steps"] = o.max_steps;
+  p["cells"] = o.cells;
+  p["box"] = o.box;
+  p["nodes"] = o.nodes;
+  p["levels"] = o.levels;
+  p["tolerance"] = o.tolerance;
+  return p;
+}
+
+nlohmann::json row_to_json(const MfptRow& r) {
+  return {{"controller", r.controller}, {"roughness", r.roughness}, {"method", r.method},  {"mfpt", r.mfpt},
+          {"lo", r.lo},                 {"hi", r.hi},               {"fall_rate", r.fall_rate}, {"cells", r.cells},
+          {"nodes", r.nodes},           {"walks", r.walks},         {"falls", r.falls},     {"censored", r.censored},
+          {"steps", r.steps},           {"lambda", r.lambda},       {"mfpt_qsd", r.mfpt_qsd}, {"status", r.status}};
+}
+
+// JSON has no infinity or NaN: they travel as strings.
+nlohmann::json num(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  return v;
+}
+double unnum(const nlohmann::json& j) {
+  if (j.is_string()) {
+    const std::string s = j.get<std::string>();
+    return s == "inf" ? INFINITY : s == "-inf" ? -INFINITY : NAN;
+  }
+  return j.get<double>();
+}
+
+nlohmann::json encode_row(const MfptRow& r) {
+  nlohmann::json j = row_to_json(r);
+  for (const char* k : {"roughness", "mfpt", "lo", "hi", "fall_rate", "lambda", "mfpt_qsd"}) j[k] = num(j[k].get<double>());
+  return j;
+}
+MfptRow decode_row(const nlohmann::json& j) {
+  MfptRow r;
+  r.controller = j.at("controller"), r.method = j.at("method"), r.status = j.at("status");
+  r.roughness = unnum(j.at("roughness")), r.mfpt = unnum(j.at("mfpt")), r.lo = unnum(j.at("lo"));
+  r.hi = unnum(j.at("hi")), r.fall_rate = unnum(j.at("fall_rate")), r.lambda = unnum(j.at("lambda"));
+  r.mfpt_qsd = unnum(j.at("mfpt_qsd"));
+  r.cells = j.at("cells"), r.nodes = j.at("nodes"), r.walks = j.at("walks"), r.falls = j.at("falls");
+  r.censored = j.at("censored"), r.steps = j.at("steps");
+  return r;
+}
+
+nlohmann::json encode_levels(const std::vector<analysis::ChainLevel>& levels) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& l : levels)
+    a.push_back({{"cells", l.cells}, {"cell_count", l.cell_count}, {"mfpt_start", num(l.mfpt_start)},
+                 {"lambda", num(l.lambda)}, {"mfpt_lambda", num(l.mfpt_lambda)},
+                 {"relative_change", num(l.relative_change)}, {"eigen_converged", l.eigen_converged},
+                 {"seconds", l.seconds}});
+  return a;
+}
+std::vector<analysis::ChainLevel> decode_levels(const nlohmann::json& a) {
+  std::vector<analysis::ChainLevel> v;
+  for (const auto& j : a) {
+    analysis::ChainLevel l;
+    l.cells = j.at("cells").get<std::vector<long>>(), l.cell_count = j.at("cell_count");
+    l.mfpt_start = unnum(j.at("mfpt_start")), l.lambda = unnum(j.at("lambda"));
+    l.mfpt_lambda = unnum(j.at("mfpt_lambda")), l.relative_change = unnum(j.at("relative_change"));
+    l.eigen_converged = j.at("eigen_converged"), l.seconds = j.at("seconds");
+    v.push_back(std::move(l));
+  }
+  return v;
+}
+
+nlohmann::json encode_qsd(const QsdSlice& q) {
+  nlohmann::json st = nlohmann::json::array();
+  for (double v : q.steps_to_fall) st.push_back(num(v));
+  return {{"controller", q.controller},
+          {"roughness", q.roughness},
+          {"lo", detail::to_vector(q.mesh.lo)},
+          {"hi", detail::to_vector(q.mesh.hi)},
+          {"cells", q.mesh.cells},
+          {"qsd", q.qsd},
+          {"steps_to_fall", st}};
+}
+QsdSlice decode_qsd(const nlohmann::json& j) {
+  QsdSlice q;
+  q.controller = j.at("controller"), q.roughness = j.at("roughness");
+  const auto lo = j.at("lo").get<std::vector<double>>(), hi = j.at("hi").get<std::vector<double>>();
+  q.mesh.lo = Eigen::Map<const StateVector>(lo.data(), static_cast<Eigen::Index>(lo.size()));
+  q.mesh.hi = Eigen::Map<const StateVector>(hi.data(), static_cast<Eigen::Index>(hi.size()));
+  q.mesh.cells = j.at("cells").get<std::vector<long>>();
+  q.qsd = j.at("qsd").get<std::vector<double>>();
+  for (const auto& v : j.at("steps_to_fall")) q.steps_to_fall.push_back(unnum(v));
+  if (q.qsd.size() != static_cast<std::size_t>(q.mesh.cell_count()) || q.steps_to_fall.size() != q.qsd.size())
+    throw std::invalid_argument("a distribution of the wrong size");
+  return q;
+}
+
+// The checkpoint: every finished (controller, roughness) unit, sealed.
+struct Checkpoint {
+  fs::path file;
+  nlohmann::json description;
+  nlohmann::json units = nlohmann::json::array();
+  void write() const {
+    nlohmann::json j{{"description", description}, {"units", units}};
+    seal_json(j);
+    write_file_atomically(file, j.dump());
+  }
+};
+
+fs::path checkpoint_path(const std::string& out) { return fs::path(out + ".partial.json"); }
+
+// The start and its slope: the passive gait at the slope, or a start as simulate takes it.
+StartState metastability_start(const MetastabilityOptions& o, const ModelPtr& model, const IntegratorOptions& iopt) {
+  const Terrain t = Terrain::parse(o.terrain.terrain, false);
+  if (o.init != "gait") {
+    std::optional<double> slope = o.slope;
+    if (!slope && t.mean_given) slope = t.mean;
+    return resolve_start(o.init, slope, *model);
+  }
+  StartState s;
+  s.slope = o.slope ? *o.slope : t.mean_given ? t.mean : default_start(*model).slope;
+  const auto gaits = analysis::passive_gait_table(model, {s.slope}, iopt);
+  require_option(gaits.front().found, "init", o.init,
+                 "no passive period-1 gait at slope " + format_g(s.slope) + "; give a start (a, b or v1,v2,...)");
+  s.section = gaits.front().gait;
+  s.source = "the passive period-1 gait at slope " + format_g(s.slope);
+  return s;
+}
+
+analysis::MeshBox chain_mesh(const MetastabilityOptions& o, const StateVector& start) {
+  analysis::MeshBox m;
+  const auto d = start.size();
+  m.lo.resize(d), m.hi.resize(d);
+  for (Eigen::Index k = 0; k < d; ++k) {
+    const double half = o.box * std::max(std::abs(start[k]), 0.1);
+    m.lo[k] = start[k] - half, m.hi[k] = start[k] + half;
+  }
+  m.cells.assign(static_cast<std::size_t>(d), o.cells);
+  return m;
+}
+
+struct UnitSetup {
+  const MetastabilityOptions& o;
+  const ModelPtr& model;
+  const IntegratorOptions& iopt;
+  StateVector start;
+  double slope;
+  int threads;
+  const std::atomic<bool>* stop;
+};
+
+// Monte Carlo walks of one unit; nullopt if stopped.
+std::optional<MfptRow> unit_mc(const UnitSetup& u, const Controller& ctl, const Terrain& t, const std::string& name,
+                               double sd, const std::function<void(long)>& progress) {
+  analysis::MetastabilityWalkOptions w;
+  w.walks = u.o.walks, w.max_steps = u.o.max_steps, w.seed = u.o.terrain.terrain_seed;
+  w.threads = u.threads, w.lanes = u.o.lanes;
+  analysis::MetastabilityWalkHooks h;
+  h.stop = u.stop;
+  h.progress = progress;
+  const auto walks = analysis::metastability_walks(u.model, u.iopt, ctl, u.start, t, u.slope, w, h);
+  if (static_cast<long>(walks.size()) < u.o.walks) return std::nullopt;
+  std::vector<analysis::WalkOutcome> out;
+  MfptRow r;
+  for (const auto& x : walks) {
+    out.push_back({x.steps + (x.fell ? 1 : 0), x.fell});  // the falling step counts (first_passage_estimate.hpp)
+    r.censored += !x.fell;
+  }
+  const analysis::FirstPassageEstimate e = analysis::estimate_first_passage(out);
+  r.controller = name, r.roughness = sd, r.method = "monte-carlo";
+  r.mfpt = e.mfpt, r.lo = e.mfpt_lo, r.hi = e.mfpt_hi, r.fall_rate = e.fall_rate;
+  r.walks = e.walks, r.falls = e.falls, r.steps = static_cast<long>(e.exposure);
+  r.lambda = NAN, r.mfpt_qsd = NAN;
+  return r;
+}
+
+MfptRow unit_chain(const UnitSetup& u, const Controller& ctl, const Terrain& t, const std::string& name, double sd,
+                   std::vector<analysis::ChainLevel>& levels, QsdSlice& qsd) {
+  analysis::ChainRefinementOptions ro;
+  ro.chain.mesh = chain_mesh(u.o, u.start);
+  for (const auto& n : t.quadrature(u.o.nodes)) ro.chain.slopes.push_back(n.slope), ro.chain.weights.push_back(n.weight);
+  ro.chain.threads = u.threads;
+  ro.chain.max_memory = std::max(1e6, static_cast<double>(available_memory()) * 0.5);
+  ro.start = u.start;
+  ro.tolerance = u.o.tolerance;
+  ro.max_levels = std::max(2, u.o.levels);
+  if (u.o.levels == 1) ro.cells = {ro.chain.mesh.cells};
+  const analysis::ChainRefinement ref =
+      analysis::refine_metastability_chain(ro, analysis::step_map_stepper(u.model, u.iopt, ctl));
+  const analysis::ChainLevel& last = ref.levels.back();
+  MfptRow r;
+  r.controller = name, r.roughness = sd, r.method = "chain";
+  r.mfpt = last.mfpt_start;
+  const double change = std::isnan(last.relative_change) ? 0.0 : last.relative_change * last.mfpt_start;
+  r.lo = r.mfpt - change, r.hi = r.mfpt + change;
+  r.fall_rate = 1.0 - last.lambda;
+  r.cells = last.cell_count, r.nodes = ref.finest.nodes;
+  r.lambda = last.lambda, r.mfpt_qsd = ref.finest.mfpt_qsd;
+  r.status = ref.status;
+  levels = ref.levels;
+  qsd.controller = name, qsd.roughness = sd, qsd.mesh = ref.finest.mesh;
+  qsd.qsd = ref.finest.qsd.empty() ? std::vector<double>(static_cast<std::size_t>(ref.finest.cell_count()), 0.0)
+                                   : ref.finest.qsd;
+  qsd.steps_to_fall = ref.finest.steps_to_fall;
+  return r;
+}
+
+void load_units(MetastabilityResult& r, const nlohmann::json& units) {
+  for (const auto& u : units) {
+    for (const auto& row : u.at("rows")) r.rows.push_back(decode_row(row));
+    for (const auto& lv : u.at("levels")) r.refinements.push_back(decode_levels(lv));
+    for (const auto& q : u.at("qsd")) r.qsd.push_back(decode_qsd(q));
+  }
+}
+
+// Checks the outputs and the memory the request needs, before any work.
+void check_request(const MetastabilityOptions& o, const WalkerModel& model, const StateVector& start) {
+  if (runs_chain(o)) {
+    const analysis::MeshBox mesh = chain_mesh(o, start);
+    const double cells = static_cast<double>(mesh.cell_count()) * std::pow(2.0, model.section_dim() * (o.levels - 1));
+    require_memory("cells", std::to_string(o.cells), cells * o.nodes * 16.0 * 2.0,
+                   "the finest chain's transitions (" + format_g(cells, 3) + " cells x " + std::to_string(o.nodes) +
+                       " nodes), before its LU factors");
+  }
+  require_memory("walks", std::to_string(o.walks), static_cast<double>(o.walks) * 64.0, "the walks' outcomes");
+}
+
+// The finished units of an interrupted run, into r and the checkpoint.
+void resume_units(MetastabilityResult& r, Checkpoint& cp, const nlohmann::json& params) {
+  const nlohmann::json saved = read_sealed_json(cp.file);
+  try {
+    require_same_parameters(cp.file, saved.at("description").at("parameters"), params, cp.file.string());
+    load_units(r, saved.at("units"));
+    cp.units = saved.at("units");
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument("checkpoint " + cp.file.string() + ": not a metastability checkpoint (" + e.what() + ")");
+  }
+  r.resumed_units = r.units_done = static_cast<long>(cp.units.size());
+  if (r.units_done > r.units)
+    throw std::invalid_argument("checkpoint " + cp.file.string() + ": more units than the run has");
+}
+
+nlohmann::json run_meta(const MetastabilityResult& r, const Terrain& family, const StartState& start,
+                        const RunContext& ctx) {
+  const MetastabilityOptions& o = r.options;
+  nlohmann::json m = make_run_metadata(ctx.command_line, *r.model, PassiveController{}, o.model.integrator_options(),
+                                       o.terrain.terrain_seed);
+  m["command"] = "metastability";
+  m["controllers"] = o.controllers;
+  m["slope"] = r.slope;
+  m["start"] = detail::section_json(r.start, r.model->section_names());
+  m["start_source"] = start.source;
+  m["terrain"] = o.terrain.json(family);
+  m["terrain"].erase("sd");  // the family's spread is each roughness value
+  m["terrain"]["spec"] = o.terrain.terrain;
+  m["terrain"]["mean"] = family.mean_slope(r.slope);
+  m["roughness"] = o.sd;
+  m["method"] = o.method;
+  m["monte_carlo"] = {{"walks", o.walks}, {"max_steps", o.max_steps}, {"confidence", 0.95},
+                      {"interval", "Clopper-Pearson on the per-step fall probability"}};
+  m["chain"] = {{"cells", o.cells}, {"box", o.box}, {"nodes", o.nodes}, {"levels", o.levels},
+                {"tolerance", o.tolerance}, {"mesh", "the start +- box x max(|start_k|, 0.1) per coordinate"},
+                {"interval", "+- the MFPT change of the last refinement"}};
+  m["resumed_units"] = r.resumed_units;
+  return m;
+}
+
+// Unit k (controller k / sd count, roughness k % sd count) into r and `unit`; false if stopped.
+bool run_unit(MetastabilityResult& r, const UnitSetup& setup, const Controller& ctl, const Terrain& family, long k,
+              ScopedProgress& progress, nlohmann::json& unit) {
+  const MetastabilityOptions& o = r.options;
+  const std::size_t ci = static_cast<std::size_t>(k) / o.sd.size(), si = static_cast<std::size_t>(k) % o.sd.size();
+  const Terrain t = family.with_roughness(o.sd[si]);
+  unit = {{"rows", nlohmann::json::array()}, {"levels", nlohmann::json::array()}, {"qsd", nlohmann::json::array()}};
+  if (runs_mc(o)) {
+    long before = 0;
+    const auto row = unit_mc(setup, ctl, t, o.controllers[ci], o.sd[si], [&](long done) {
+      progress.advance(done - before);
+      before = done;
+    });
+    if (!row) return false;
+    r.rows.push_back(*row);
+    unit["rows"].push_back(encode_row(*row));
+  }
+  if (runs_chain(o)) {
+    std::vector<analysis::ChainLevel> levels;
+    QsdSlice q;
+    const MfptRow row = unit_chain(setup, ctl, t, o.controllers[ci], o.sd[si], levels, q);
+    r.rows.push_back(row);
+    r.refinements.push_back(levels);
+    r.qsd.push_back(q);
+    unit["rows"].push_back(encode_row(row));
+    unit["levels"].push_back(encode_levels(levels));
+    unit["qsd"].push_back(encode_qsd(q));
+    if (!runs_mc(o)) progress.advance();
+  }
+  return true;
+}
+
+}  // namespace
+
+MetastabilityResult run_metastability(const MetastabilityOptions& o, const RunContext& ctx) {
+  o.validate();
+  check_output_path("out", o.out);
+  if (runs_chain(o)) {
+    check_output_path("qsd", o.qsd_path());
+    check_distinct_outputs("out", o.out, "qsd", o.qsd_path());
+  }
+  MetastabilityResult r;
+  r.lock_output("out", o.out);
+  r.options = o;
+  r.model = o.model.make();
+  const IntegratorOptions iopt = o.model.integrator_options();
+  const StartState start = metastability_start(o, r.model, iopt);
+  r.start = start.section, r.slope = start.slope;
+  const Terrain family = o.terrain.make(r.slope, false);
+  std::vector<std::unique_ptr<Controller>> ctls;
+  for (const auto& c : o.controllers)
+    ctls.push_back(o.terrain.controller_view(analysis::make_closed_loop(c, r.model, iopt, r.slope), family, r.slope));
+  check_request(o, *r.model, r.start);
+  r.units = static_cast<long>(o.controllers.size() * o.sd.size());
+
+  const nlohmann::json params = parameters(o, *r.model, r.start, r.slope);
+  const fs::path ckpt = checkpoint_path(o.out);
+  std::error_code ec;
+  const ResumableRun run(ctx, "out", o.out, ckpt, fs::exists(ckpt, ec));
+  Checkpoint cp{ckpt, run.description(params)};
+  if (run.resuming()) resume_units(r, cp, params);
+  r.meta = run_meta(r, family, start, ctx);
+
+  const UnitSetup setup{o, r.model, iopt, r.start, r.slope, ctx.threads, ctx.stop};
+  const long per_unit = runs_mc(o) ? o.walks : 1;
+  ScopedProgress progress(ctx.progress, r.units * per_unit, runs_mc(o) ? "walks" : "chains", r.units_done * per_unit);
+  for (long k = r.units_done; k < r.units && !ctx.stop_requested(); ++k) {
+    nlohmann::json unit;
+    if (!run_unit(r, setup, *ctls[static_cast<std::size_t>(k) / o.sd.size()], family, k, progress, unit)) break;
+    cp.units.push_back(std::move(unit));
+    ++r.units_done;
+    if (r.units_done < r.units && ctx.writes()) cp.write();
+  }
+  if (!r.complete())
+    r.interrupted_note =
+        run.interruption(std::to_string(r.units_done) + " of " + std::to_string(r.units) + " units finished");
+  return r;
+}
+
+ResultTable MetastabilityResult::table() const {
+  std::vector<std::string> ctl, method, status;
+  std::vector<double> rough, mfpt, lo, hi, rate, lambda, mq;
+  std::vector<long> cells, nodes, walks, falls, censored, steps;
+  for (const MfptRow& x : rows) {
+    ctl.push_back(x.controller), method.push_back(x.method), status.push_back(x.status);
+    rough.push_back(x.roughness), mfpt.push_back(x.mfpt), lo.push_back(x.lo), hi.push_back(x.hi);
+    rate.push_back(x.fall_rate), lambda.push_back(x.lambda), mq.push_back(x.mfpt_qsd);
+    cells.push_back(x.cells), nodes.push_back(x.nodes), walks.push_back(x.walks), falls.push_back(x.falls);
+    censored.push_back(x.censored), steps.push_back(x.steps);
+  }
+  ResultTable t;
+  t.add("controller", std::move(ctl));
+  t.add("roughness", std::move(rough));
+  t.add("method", std::move(method));
+  t.add("mfpt", std::move(mfpt));
+  t.add("mfpt_lo", std::move(lo));
+  t.add("mfpt_hi", std::move(hi));
+  t.add("fall_rate", std::move(rate));
+  t.add("cells", std::move(cells));
+  t.add("nodes", std::move(nodes));
+  t.add("walks", std::move(walks));
+  t.add("falls", std::move(falls));
+  t.add("censored", std::move(censored));
+  t.add("steps", std::move(steps));
+  t.add("lambda", std::move(lambda));
+  t.add("mfpt_qsd", std::move(mq));
+  t.add("status", std::move(status));
+  return t;
+}
+
+ResultTable MetastabilityResult::qsd_table() const {
+  std::vector<std::string> ctl;
+  std::vector<double> rough, q, st;
+  std::vector<long> cell;
+  std::vector<StateVector> centre;
+  for (const QsdSlice& s : qsd)
+    for (long c = 0; c < s.mesh.cell_count(); ++c) {
+      const auto i = static_cast<std::size_t>(c);
+      if (s.qsd[i] <= 0.0) continue;  // cells the quasi-stationary walker never visits
+      ctl.push_back(s.controller), rough.push_back(s.roughness), cell.push_back(c);
+      centre.push_back(s.mesh.centre(c));
+      q.push_back(s.qsd[i]), st.push_back(s.steps_to_fall[i]);
+    }
+  ResultTable t;
+  t.add("controller", std::move(ctl));
+  t.add("roughness", std::move(rough));
+  t.add("cell", std::move(cell));
+  t.add_states(model->section_names(), centre);
+  t.add("qsd", std::move(q));
+  t.add("steps_to_fall", std::move(st));
+  return t;
+}
+
+void MetastabilityResult::write() const {
+  if (!complete()) return;
+  const ResultTable main = table();
+  nlohmann::json m = meta;
+  m["refinement"] = nlohmann::json::array();
+  for (const auto& lv : refinements) m["refinement"].push_back(encode_levels(lv));
+  if (options.method == "mc") {
+    main.write_csv(options.out);
+  } else {
+    const ResultTable q = qsd_table();
+    ResultTable::write_csvs({{&main, options.out}, {&q, options.qsd_path()}});
+    write_metadata_beside(options.qsd_path(), meta, "quasi_stationary_distribution");
+  }
+  write_metadata_beside(options.out, m, "mfpt");
+  std::error_code ec;
+  fs::remove(checkpoint_path(options.out), ec);
+}
+
+nlohmann::json MetastabilityResult::json() const {
+  nlohmann::json j;
+  j["model"] = model->name();
+  j["slope"] = slope;
+  j["start"] = detail::section_json(start, model->section_names());
+  j["terrain"] = meta["terrain"];
+  j["rows"] = nlohmann::json::array();
+  const ResultTable t = table();
+  for (std::size_t i = 0; i < t.rows(); ++i)
+    j["rows"].push_back(t.row_json(i, {"controller", "roughness", "method", "mfpt", "mfpt_lo", "mfpt_hi", "fall_rate",
+                                       "cells", "walks", "falls", "censored", "lambda", "status"}));
+  j["out"] = options.out;
+  return j;
+}
+
+void MetastabilityResult::report(std::ostream& os) const {
+  os << "model " << model->name() << ", mean slope " << format_g(slope) << " rad, terrain "
+     << meta["terrain"]["spec"].get<std::string>() << " with sd " << roughness_list(options.sd) << " (seed " << options.terrain.terrain_seed << "), start: "
+     << meta["start_source"].get<std::string>() << "\n";
+  os << std::left << std::setw(24) << "controller" << std::setw(11) << "roughness" << std::setw(13) << "method"
+     << std::setw(14) << "MFPT [steps]" << std::setw(26) << "interval" << "detail\n";
+  for (const MfptRow& x : rows) {
+    std::ostringstream iv, det;
+    iv << "[" << format_g(x.lo, 4) << ", " << format_g(x.hi, 4) << "]";
+    if (x.method == "chain")
+      det << x.cells << " cells, lambda " << format_g(x.lambda, 8) << ", " << x.status;
+    else
+      det << x.falls << " falls in " << x.walks << " walks, " << x.censored << " censored";
+    os << std::setw(24) << x.controller.substr(0, 23) << std::setw(11) << format_g(x.roughness, 4) << std::setw(13)
+       << x.method << std::setw(14) << format_g(x.mfpt, 5) << std::setw(26) << iv.str() << det.str() << "\n";
+  }
+  os << "wrote " << options.out << (options.method == "mc" ? "" : " and " + options.qsd_path()) << "\n";
+}
+
+}  // namespace saunter::app
