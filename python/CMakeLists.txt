@@ -17,6 +17,7 @@ set(saunter_python_sources
   src/jobs_learning.cpp
   src/jobs_plot.cpp
   src/jobs_study.cpp
+  src/jobs_metastability.cpp
 )
 # NO_EXTRAS: no LTO (it would only lengthen the link; the hot code is in the static libraries).
 pybind11_add_module(saunter_python MODULE NO_EXTRAS ${saunter_python_sources})

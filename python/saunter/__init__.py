@@ -33,6 +33,7 @@ from ._saunter import (  # noqa: F401  (the public names)
     FixedPointResult,
     JobResult,
     LearningStudyResult,
+    MetastabilityResult,
     Model,
     NumericalFailure,
     OptionError,
@@ -170,12 +171,13 @@ train = _job("train")
 learning_study = _job("learning_study")
 plot = _job("plot")
 study = _job("study")
+metastability = _job("metastability")
 
 __all__ = [
     "BasinResult", "BasinSweepResult", "BifurcationResult", "CELL_LABELS", "CompareResult", "ContinueResult",
     "Controller", "EvaluateResult", "FixedPoint", "FixedPointResult", "JobResult", "LearningStudyResult",
-    "Model", "NumericalFailure", "OptionError", "PlotResult", "Policy", "SimulateResult", "StepMap", "StudyResult", "TrainResult",
+    "MetastabilityResult", "Model", "NumericalFailure", "OptionError", "PlotResult", "Policy", "SimulateResult", "StepMap", "StudyResult", "TrainResult",
     "basin", "basin_sweep", "bifurcation", "compare", "continuation", "continue_", "evaluate", "fixed_point",
-    "floquet", "learning_study", "load_policy", "models", "plot", "print_progress", "simulate", "study",
+    "floquet", "learning_study", "load_policy", "metastability", "models", "plot", "print_progress", "simulate", "study",
     "tables_as", "train",
 ]

@@ -88,5 +88,6 @@ void init_basin_jobs(py::module_& m);
 void init_learning_jobs(py::module_& m);
 void init_plot_job(py::module_& m);
 void init_study_job(py::module_& m);
+void init_metastability_job(py::module_& m);
 
 }  // namespace saunter::python

@@ -16,4 +16,5 @@ PYBIND11_MODULE(_saunter, m) {
   init_learning_jobs(m);
   init_plot_job(m);
   init_study_job(m);
+  init_metastability_job(m);
 }
