@@ -30,15 +30,23 @@ void ResultTable::add_multipliers(const std::vector<std::vector<std::complex<dou
   }
 }
 
+const ResultTable::Column& ResultTable::column(const std::string& name) const {
+  for (const auto& c : columns_)
+    if (c.name == name) return c;
+  throw std::logic_error("ResultTable: no column " + name);
+}
+
 nlohmann::json ResultTable::row_json(std::size_t i, const std::vector<std::string>& names) const {
   nlohmann::json j = nlohmann::json::object();
   for (const auto& name : names) {
-    const Column* c = nullptr;
-    for (const auto& x : columns_)
-      if (x.name == name) c = &x;
-    if (!c) throw std::logic_error("ResultTable: no column " + name);
-    std::visit([&](const auto& v) { j[name] = static_cast<typename std::decay_t<decltype(v)>::value_type>(v[i]); },
-               c->values);
+    const Column* c = &column(name);
+    std::visit(
+        [&](const auto& v) {
+          using T = typename std::decay_t<decltype(v)>::value_type;
+          if constexpr (std::is_same_v<T, std::optional<bool>>) j[name] = v[i] ? nlohmann::json(*v[i]) : nlohmann::json(nullptr);
+          else j[name] = static_cast<T>(v[i]);
+        },
+        c->values);
   }
   return j;
 }
@@ -65,6 +73,7 @@ std::unique_ptr<CsvWriter> write_rows(const ResultTable& t, const std::filesyste
           [&](const auto& v) {
             using V = std::decay_t<decltype(v)>;
             if constexpr (std::is_same_v<V, std::vector<bool>>) *csv << (v[i] ? "true" : "false");
+            else if constexpr (std::is_same_v<V, std::vector<std::optional<bool>>>) *csv << (!v[i] ? "" : *v[i] ? "true" : "false");
             else *csv << v[i];
           },
           c.values);

@@ -3,6 +3,7 @@
 // the JobRunner, its result held for Python (HeldResult), and its files written only when `out` is
 // given (then exactly the files the CLI writes for the same options).
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -54,6 +55,12 @@ class Columns {
     py::list l;
     for (const auto& x : v) l.append(x);
     d_[py::str(name)] = py::module_::import("numpy").attr("array")(l, py::arg("dtype") = "str");
+  }
+  /// Booleans that do not apply to every row: False where they do not.
+  void add(const std::string& name, const std::vector<std::optional<bool>>& v) {
+    std::vector<bool> b;
+    for (const auto& x : v) b.push_back(x.value_or(false));
+    add(name, b);
   }
   /// One column per coordinate (NaN where a row has no state).
   void add_states(const std::vector<std::string>& names, const std::vector<StateVector>& rows) {

@@ -1,6 +1,7 @@
 // app::ResultTable: the columns a CSV holds, written as the CSVs always were (every digit that
-// reads back, a missing value as an empty field, booleans as true/false), with the multiplier and
-// state columns named in one place; several files of a run are renamed into place together.
+// reads back, a missing value as an empty field, booleans as true/false or blank where they do not
+// apply), with the multiplier and state columns named in one place; several files of a run are
+// renamed into place together.
 #include "saunter/app/result_table.hpp"
 
 #include <gtest/gtest.h>
@@ -43,6 +44,17 @@ TEST(ResultTable, WritesTheCsvColumnByColumn) {
             "id,x,theta1,dtheta1,stable,mult_re_1,mult_im_1,mult_re_2,mult_im_2,note\n"
             "1,0.10000000000000001,1.5,-2,true,0.5,-0.25,0.125,0,\n"
             "2,,3,,false,,,,,\"a, b\"\n");
+}
+
+TEST(ResultTable, BooleansThatDoNotApplyToEveryRowAreBlanksAndNulls) {
+  ResultTable t;
+  t.add("settled", std::vector<std::optional<bool>>{true, std::nullopt, false});
+  const test::TempDir tmp("result_table_optional");
+  t.write_csv(tmp.path() / "t.csv");
+  EXPECT_EQ(read(tmp.path() / "t.csv"), "settled\ntrue\n\nfalse\n");
+  EXPECT_EQ(t.row_json(0, {"settled"})["settled"], true);
+  EXPECT_TRUE(t.row_json(1, {"settled"})["settled"].is_null());
+  EXPECT_EQ(t.row_json(2, {"settled"})["settled"], false);
 }
 
 TEST(ResultTable, ColumnsOfDifferentLengthsAreOurBug) {
