@@ -12,7 +12,6 @@ add_library(saunter_analysis
   src/comparison_checkpoint.cpp
   src/controller_comparison.cpp
   src/orbit_diagram.cpp
-  src/orbit_output.cpp
   src/orbit_gaits.cpp
   src/lyapunov_blocks.cpp
   src/orbit_checkpoint.cpp

@@ -11,6 +11,7 @@ add_library(saunter_app
   src/fixed_point_job.cpp
   src/continue_job.cpp
   src/bifurcation_job.cpp
+  src/orbit_tables.cpp
   src/basin_settings.cpp
   src/basin_job.cpp
   src/basin_tables.cpp

@@ -21,6 +21,8 @@ struct CsvTable {
   const std::string& text(std::size_t row, const std::string& col) const;
 };
 CsvTable read_csv(const std::filesystem::path& p);
+/// The file's bytes (empty if it cannot be read).
+std::string file_text(const std::filesystem::path& p);
 
 StateVector vec(std::initializer_list<double> v);
 

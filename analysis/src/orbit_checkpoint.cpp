@@ -3,27 +3,107 @@
 #include <map>
 #include <stdexcept>
 
-#include "detail/orbit_rows.hpp"
 #include "saunter/analysis/orbit_diagram.hpp"
 #include "saunter/io/partial_results.hpp"
+#include "saunter/io/run_metadata.hpp"
 #include "saunter/util/format.hpp"
 
 // The orbit diagram's checkpoint: the orbit rows and summary rows of the finished slopes, read
-// back only where they are exactly what a finished slope writes.
+// back only where they are exactly what a finished slope writes; and the run's identity it is
+// resumed by (orbit_diagram_parameters). The result CSVs are the application layer's
+// (app/src/orbit_tables.cpp); the checkpoint keeps its own format.
 namespace saunter::analysis {
 
 namespace fs = std::filesystem;
-using detail::orbit_field;
-using detail::orbit_rows;
-using detail::orbit_summary_fields;
+
+nlohmann::json orbit_diagram_parameters(const WalkerModel& model, const Controller& ctl,
+                                        const IntegratorOptions& integrator, const OrbitDiagramOptions& opt) {
+  nlohmann::json j = run_identity(model, ctl, integrator);
+  j["slope_min"] = opt.slope_min;
+  j["slope_max"] = opt.slope_max;
+  j["slope_count"] = opt.slope_count;
+  j["transient"] = opt.transient;
+  j["transient_max"] = opt.transient_max;
+  j["record"] = opt.record;
+  j["start"] = std::vector<double>(opt.start.data(), opt.start.data() + opt.start.size());
+  j["start_on_gait"] = opt.start_on_gait;
+  j["gait_guess"] = std::vector<double>(opt.gait_guess.data(), opt.gait_guess.data() + opt.gait_guess.size());
+  j["gait_slope"] = opt.gait_guess.size() > 0 ? nlohmann::json(opt.gait_slope) : nlohmann::json(nullptr);
+  j["mode"] = to_string(opt.mode);
+  j["chunks"] = opt.mode == OrbitStartMode::continue_from_previous ? nlohmann::json(opt.resolved_chunks())
+                                                                   : nlohmann::json(nullptr);
+  j["lyapunov"] = opt.lyapunov;
+  j["lyapunov_steps"] = opt.lyapunov_steps;
+  j["cluster_tol"] = opt.cluster_tol;
+  return j;
+}
 
 namespace {
 
-std::vector<std::string> partial_summary_header() {
-  std::vector<std::string> h = orbit_summary_header();
-  h.emplace_back("lyapunov_benettin");
+// ---- the rows of the two streams ------------------------------------------------------------
+
+// Orbit rows: slope, step, <section names>, step_period, status, fall_reason.
+std::vector<std::string> orbit_header(const WalkerModel& model) {
+  std::vector<std::string> h{"slope", "step"};
+  for (const auto& n : model.section_names()) h.push_back(n);
+  for (const char* n : {"step_period", "status", "fall_reason"}) h.emplace_back(n);
   return h;
 }
+
+// Summary rows: the summary CSV's columns, then lyapunov_benettin (which the CSV does not hold).
+std::vector<std::string> partial_summary_header() {
+  return {"slope",          "status",          "fall_reason", "fall_step",      "period_estimate",
+          "lyapunov",       "mean_step_period", "distinct_points", "regime",      "transient_steps",
+          "settled",        "lyapunov_error",  "lyapunov_steps", "gait",          "gait_spectral_radius",
+          "lyapunov_benettin"};
+}
+
+// Empty field for "does not apply" (NaN), otherwise 17 significant digits (round-trips exactly).
+std::string orbit_field(double v) { return std::isnan(v) ? std::string() : format_exact(v); }
+
+// A slope's summary row (partial_summary_header()).
+std::vector<std::string> partial_summary_fields(const SlopeOrbit& o) {
+  return {format_exact(o.slope),
+          o.fell() ? "fell" : "walked",
+          std::string(to_string(o.fall_reason)),
+          o.fell() ? std::to_string(o.fall_step) : std::string(),
+          o.period ? std::to_string(*o.period) : std::string(),
+          orbit_field(o.lyapunov),
+          orbit_field(o.mean_step_period),
+          o.fell() ? std::string() : std::to_string(o.distinct_points),
+          to_string(regime(o)),
+          o.recorded() ? std::to_string(o.transient_steps()) : std::string(),
+          o.recorded() ? (o.settled ? "true" : "false") : std::string(),
+          orbit_field(o.lyapunov_error),
+          o.lyapunov_steps > 0 ? std::to_string(o.lyapunov_steps) : std::string(),
+          to_string(o.gait),
+          orbit_field(o.gait_spectral_radius),
+          orbit_field(o.lyapunov_benettin)};
+}
+
+// A slope's orbit rows (orbit_header()): one per recorded step, and the fall.
+std::vector<std::vector<std::string>> orbit_rows(const SlopeOrbit& o, int dim) {
+  std::vector<std::vector<std::string>> rows;
+  for (std::size_t j = 0; j < o.states.size(); ++j) {
+    std::vector<std::string> f{format_exact(o.slope), std::to_string(o.first_step + static_cast<long>(j))};
+    for (int i = 0; i < dim; ++i) f.push_back(format_exact(o.states[j][i]));
+    f.push_back(format_exact(o.step_periods[j]));
+    f.emplace_back("walked");
+    f.emplace_back("");
+    rows.push_back(std::move(f));
+  }
+  if (o.fell()) {
+    std::vector<std::string> f{format_exact(o.slope), std::to_string(o.fall_step)};
+    for (int i = 0; i < dim; ++i) f.emplace_back("");
+    f.push_back(format_exact(o.fall_step_period));
+    f.emplace_back("fell");
+    f.emplace_back(to_string(o.fall_reason));
+    rows.push_back(std::move(f));
+  }
+  return rows;
+}
+
+// ---- reading them back ----------------------------------------------------------------------
 
 long parse_long(const std::string& s, const fs::path& p) {
   const double v = parse_partial_double(s, p);
@@ -40,12 +120,6 @@ long grid_index(double slope, const OrbitDiagramOptions& opt, const fs::path& p)
   if (i < 0 || i >= opt.slope_count || opt.slope(i) != slope)
     throw std::invalid_argument("checkpoint file " + p.string() + ": slope " + format_exact(slope) + " is not on this run's grid");
   return i;
-}
-
-std::vector<std::string> partial_summary_fields(const SlopeOrbit& o) {
-  std::vector<std::string> f = orbit_summary_fields(o);
-  f.push_back(orbit_field(o.lyapunov_benettin));
-  return f;
 }
 
 GaitStatus parse_gait(const std::string& s, const fs::path& p) {
@@ -82,7 +156,7 @@ bool rows_match(const SlopeOrbit& o, const std::vector<OrbitRow>& rows, const Or
 // The two streams of the checkpoint: orbit rows (`out.partial`) and one summary row per finished
 // slope (`out.partial.summary`). exists() and remove() need only the names.
 std::vector<PartialStream> checkpoint_streams(const WalkerModel* model) {
-  return {{"", model ? orbit_csv_header(*model) : std::vector<std::string>{}},
+  return {{"", model ? orbit_header(*model) : std::vector<std::string>{}},
           {"summary", model ? partial_summary_header() : std::vector<std::string>{}}};
 }
 

@@ -206,12 +206,15 @@ BifurcationResult run_bifurcation(const BifurcationOptions& o, const RunContext&
 
 void BifurcationResult::write() const {
   if (!complete()) return;
-  analysis::write_orbit_csv(options.out, *model, orbits);
-  write_metadata_beside(options.out, meta, "orbit_diagram");
-  if (!options.summary.empty()) {
-    analysis::write_orbit_summary_csv(options.summary, orbits);
-    write_metadata_beside(options.summary, meta, "orbit_summary");
+  const ResultTable points = orbit_points_table(*model, orbits);
+  if (options.summary.empty()) {
+    points.write_csv(options.out);
+  } else {
+    const ResultTable summary = orbit_summary_table(orbits);
+    ResultTable::write_csvs({{&points, options.out}, {&summary, options.summary}});
   }
+  write_metadata_beside(options.out, meta, "orbit_diagram");
+  if (!options.summary.empty()) write_metadata_beside(options.summary, meta, "orbit_summary");
   OrbitCheckpoint::remove(options.out);
 }
 

@@ -279,80 +279,16 @@ void init_bifurcation(py::module_& m) {
       .def_property_readonly("controller", [](const H& h) { return h.r.controller; })
       .def_property_readonly("start", [](const H& h) { return to_array(h.r.start.section); })
       .def_property_readonly("points", [](const H& h) {
-        std::vector<double> slope, period;
-        std::vector<long> step;
-        std::vector<StateVector> st;
-        std::vector<std::string> status, reason;
-        for (const auto& o : h.r.orbits.slopes) {
-          if (!o) continue;
-          for (std::size_t j = 0; j < o->states.size(); ++j) {
-            slope.push_back(o->slope);
-            step.push_back(o->first_step + static_cast<long>(j));
-            st.push_back(o->states[j]);
-            period.push_back(o->step_periods[j]);
-            status.emplace_back("walked");
-            reason.emplace_back("");
-          }
-          if (o->fell()) {
-            slope.push_back(o->slope);
-            step.push_back(o->fall_step);
-            st.emplace_back();
-            period.push_back(o->fall_step_period);
-            status.emplace_back("fell");
-            reason.emplace_back(to_string(o->fall_reason));
-          }
-        }
-        Columns c;
-        c.add("slope", slope);
-        c.add("step", step);
-        c.add_states(h.r.model->section_names(), st);
-        c.add("step_period", period);
-        c.add("status", status);
-        c.add("fall_reason", reason);
-        return c.table();
+        return table_of(app::orbit_points_table(*h.r.model, h.r.orbits));
       }, "one row per recorded step (and one per fall), the orbit CSV's columns")
       .def_property_readonly("summary", [](const H& h) {
-        std::vector<double> slope, lyap, mean_period, fall_step, period, distinct, transient, lyap_error, lyap_steps,
-            gait_rho, benettin;
-        std::vector<std::string> status, reason, regime, gait;
-        std::vector<bool> settled;
-        for (const auto& o : h.r.orbits.slopes) {
-          if (!o) continue;
-          slope.push_back(o->slope);
-          status.emplace_back(o->fell() ? "fell" : "walked");
-          reason.emplace_back(to_string(o->fall_reason));
-          fall_step.push_back(o->fell() ? static_cast<double>(o->fall_step) : NAN);
-          period.push_back(o->period ? static_cast<double>(*o->period) : NAN);
-          lyap.push_back(o->lyapunov);
-          mean_period.push_back(o->mean_step_period);
-          distinct.push_back(o->fell() ? NAN : static_cast<double>(o->distinct_points));
-          regime.push_back(analysis::to_string(analysis::regime(*o)));
-          transient.push_back(o->recorded() ? static_cast<double>(o->transient_steps()) : NAN);
-          settled.push_back(o->settled);
-          lyap_error.push_back(o->lyapunov_error);
-          lyap_steps.push_back(o->lyapunov_steps > 0 ? static_cast<double>(o->lyapunov_steps) : NAN);
-          gait.push_back(analysis::to_string(o->gait));
-          gait_rho.push_back(o->gait_spectral_radius);
-          benettin.push_back(o->lyapunov_benettin);
-        }
-        Columns c;
-        c.add("slope", slope);
-        c.add("status", status);
-        c.add("fall_reason", reason);
-        c.add("fall_step", fall_step);
-        c.add("period_estimate", period);
-        c.add("lyapunov", lyap);
-        c.add("mean_step_period", mean_period);
-        c.add("distinct_points", distinct);
-        c.add("regime", regime);
-        c.add("transient_steps", transient);
-        c.add("settled", settled);
-        c.add("lyapunov_error", lyap_error);
-        c.add("lyapunov_steps", lyap_steps);
-        c.add("gait", gait);
-        c.add("gait_spectral_radius", gait_rho);
-        c.add("lyapunov_benettin", benettin);
-        return c.table();
+        app::ResultTable t = app::orbit_summary_table(h.r.orbits);
+        // Python's own column beyond the CSV's (the checkpoint keeps it too).
+        std::vector<double> benettin;
+        for (const auto& o : h.r.orbits.slopes)
+          if (o) benettin.push_back(o->lyapunov_benettin);
+        t.add("lyapunov_benettin", std::move(benettin));
+        return table_of(t);
       }, "one row per slope: the summary CSV's columns (NaN where a value does not apply; settled False where "
          "the walk fell before the record), then lyapunov_benettin")
       .def_property_readonly("gaits", [](const H& h) -> py::object {

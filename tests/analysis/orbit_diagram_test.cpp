@@ -1,6 +1,7 @@
 // Final-state diagrams: Garcia's simplest walker (period-1 exponent, period-doubling cascade), the
 // period and exponent estimators, thread independence, and resuming from a checkpoint.
 #include "saunter/analysis/orbit_diagram.hpp"
+#include "saunter/app/bifurcation_job.hpp"
 
 #include <unistd.h>
 
@@ -135,8 +136,8 @@ TEST(OrbitDiagram, ThreadCountDoesNotChangeResults) {
       const OrbitDiagram d = orbit_diagram(model, {}, ctl, o);
       ASSERT_TRUE(d.complete());
       const fs::path p = tmp.path() / ("o" + std::to_string(k) + ".csv");
-      write_orbit_csv(p, *model, d);
-      write_orbit_summary_csv(tmp.path() / "s.csv", d);
+      app::orbit_points_table(*model, d).write_csv(p);
+      app::orbit_summary_table(d).write_csv(tmp.path() / "s.csv");
       csv[k] = slurp(p) + slurp(tmp.path() / "s.csv");
     }
     EXPECT_EQ(csv[0], csv[1]) << to_string(mode);
@@ -200,8 +201,8 @@ TEST(OrbitDiagram, SlopesOnEnsembleLanesAgreeWithTheScalarWalk) {
       }
       // Any lane count > 1 and any thread count: the same bits.
       const fs::path p = tmp.path() / "o.csv";
-      write_orbit_csv(p, *model, d);
-      write_orbit_summary_csv(tmp.path() / "s.csv", d);
+      app::orbit_points_table(*model, d).write_csv(p);
+      app::orbit_summary_table(d).write_csv(tmp.path() / "s.csv");
       const std::string csv = slurp(p) + slurp(tmp.path() / "s.csv");
       if (first_csv.empty()) first_csv = csv;
       EXPECT_EQ(csv, first_csv);
@@ -268,8 +269,8 @@ TEST(OrbitDiagram, ResumeAfterAnInterruptionGivesTheUninterruptedFiles) {
     const nlohmann::json params = orbit_diagram_parameters(*model, ctl, iopt, o);
     const fs::path full = tmp.path() / "full.csv", out = tmp.path() / "orbit.csv";
     const OrbitDiagram ref = orbit_diagram(model, iopt, ctl, o);
-    write_orbit_csv(full, *model, ref);
-    write_orbit_summary_csv(tmp.path() / "full_summary.csv", ref);
+    app::orbit_points_table(*model, ref).write_csv(full);
+    app::orbit_summary_table(ref).write_csv(tmp.path() / "full_summary.csv");
 
     // First run: stopped after 5 slopes (the test hook stands in for Ctrl-C).
     std::atomic<bool> stop{false};
@@ -308,8 +309,8 @@ TEST(OrbitDiagram, ResumeAfterAnInterruptionGivesTheUninterruptedFiles) {
     }
     ASSERT_TRUE(d.complete());
     EXPECT_EQ(computed, 12 - static_cast<long>(resumed));
-    write_orbit_csv(out, *model, d);
-    write_orbit_summary_csv(tmp.path() / "summary.csv", d);
+    app::orbit_points_table(*model, d).write_csv(out);
+    app::orbit_summary_table(d).write_csv(tmp.path() / "summary.csv");
     EXPECT_EQ(slurp(out), slurp(full)) << to_string(mode);
     EXPECT_EQ(slurp(tmp.path() / "summary.csv"), slurp(tmp.path() / "full_summary.csv")) << to_string(mode);
     // The checkpoint now holds every slope, and reloads to the same results.

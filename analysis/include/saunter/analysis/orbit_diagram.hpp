@@ -277,18 +277,7 @@ std::vector<RegimeRange> regime_ranges(const OrbitDiagram& d);
 nlohmann::json orbit_diagram_parameters(const WalkerModel& model, const Controller& ctl,
                                         const IntegratorOptions& integrator, const OrbitDiagramOptions& opt);
 
-/// Orbit CSV: slope, step, <section names>, step_period, status, fall_reason. One row per recorded
-/// step (status walked); a fall adds one row (status fell, the step that fell, its duration until
-/// the fall, empty section columns).
-std::vector<std::string> orbit_csv_header(const WalkerModel& model);
-void write_orbit_csv(const std::filesystem::path& path, const WalkerModel& model, const OrbitDiagram& d);
-/// Summary CSV: slope, status, fall_reason, fall_step, period_estimate, lyapunov, mean_step_period,
-/// distinct_points, regime, transient_steps, settled, lyapunov_error, lyapunov_steps, gait,
-/// gait_spectral_radius (empty fields where a value does not apply).
-std::vector<std::string> orbit_summary_header();
-void write_orbit_summary_csv(const std::filesystem::path& path, const OrbitDiagram& d);
-
-/// The checkpoint of a running diagram whose output is `out`: `out.partial` (orbit CSV rows),
+/// The checkpoint of a running diagram whose output is `out`: `out.partial` (the orbit CSV's rows),
 /// `out.partial.summary` (one row per finished slope, the summary columns plus
 /// lyapunov_benettin) and `out.partial.meta.json` (its "parameters" must match to resume).
 /// A slope is finished once its summary row is written; both files are flushed once per slope.

@@ -8,6 +8,7 @@
 #include "saunter/app/job_result.hpp"
 #include "saunter/app/model_spec.hpp"
 #include "saunter/app/option_spec.hpp"
+#include "saunter/app/result_table.hpp"
 #include "saunter/app/run_context.hpp"
 #include "saunter/app/start_state.hpp"
 
@@ -48,7 +49,8 @@ class BifurcationResult final : public JobResult {
   std::string interrupted_note;
 
   bool complete() const override { return orbits.complete(); }
-  /// The orbit and summary CSVs with their meta.json; removes the checkpoint. Nothing if incomplete.
+  /// The orbit and summary CSVs (orbit_points_table, orbit_summary_table) with their meta.json;
+  /// removes the checkpoint. Nothing if incomplete.
   void write() const override;
   nlohmann::json json() const override;
   void report(std::ostream& os) const override;
@@ -56,6 +58,15 @@ class BifurcationResult final : public JobResult {
 };
 
 BifurcationResult run_bifurcation(const BifurcationOptions& options, const RunContext& ctx);
+
+/// The orbit CSV's columns: slope, step, <section names>, step_period, status, fall_reason. One row
+/// per recorded step (status walked); a fall adds one row (status fell, the step that fell, its
+/// duration until the fall, blank section columns).
+ResultTable orbit_points_table(const WalkerModel& model, const analysis::OrbitDiagram& d);
+/// The summary CSV's columns, one row per slope: slope, status, fall_reason, fall_step,
+/// period_estimate, lyapunov, mean_step_period, distinct_points, regime, transient_steps, settled,
+/// lyapunov_error, lyapunov_steps, gait, gait_spectral_radius (blanks where a value does not apply).
+ResultTable orbit_summary_table(const analysis::OrbitDiagram& d);
 
 /// "fixed" | "continue" (or the enumerators' names); OptionError on "mode" otherwise.
 analysis::OrbitStartMode parse_orbit_mode(const std::string& mode);
