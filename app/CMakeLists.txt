@@ -22,6 +22,7 @@ add_library(saunter_app
   src/learning_setup.cpp
   src/train_job.cpp
   src/learning_study_job.cpp
+  src/learning_tables.cpp
   src/plot_job.cpp
   src/study_job.cpp
   src/study_options.cpp

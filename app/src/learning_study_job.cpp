@@ -13,7 +13,6 @@
 
 #include "saunter/app/learning_setup.hpp"
 #include "saunter/app/progress_sink.hpp"
-#include "saunter/io/csv_writer.hpp"
 #include "saunter/io/run_metadata.hpp"
 #include "saunter/io/sealed_json.hpp"
 #include "saunter/util/atomic_file.hpp"
@@ -365,34 +364,10 @@ LearningStudyResult run_learning_study(const LearningStudyOptions& o, const RunC
 
 void LearningStudyResult::write() const {
   const fs::path dir(options.out);
-  {
-    const auto path = dir / "curves.csv";
-    CsvWriter csv(path, {"preset", "seed", "wall_time", "updates", "env_steps", "success_rate", "walked_rate",
-                         "converged_rate", "mean_return", "fall_rate", "param_sigma"});
-    for (const auto& x : runs)
-      for (const auto& row : x.curve) {
-        csv << x.preset << static_cast<long>(x.seed) << row.wall_time << row.updates << row.env_steps << row.score.success
-            << row.score.walked << row.score.converged << row.mean_return << row.fall_rate << row.param_sigma;
-        csv.end_row();
-      }
-    csv.commit();
-    write_metadata_beside(path, meta, "study_curves");
-  }
-  {
-    const auto path = dir / "summary.csv";
-    CsvWriter csv(path, {"preset", "seed", "reached", "time_to_threshold", "updates_to_threshold", "steps_to_threshold",
-                         "best_validation_success", "best_evaluation_success", "final_validation_success",
-                         "final_evaluation_success", "wall_time", "updates", "env_steps", "paper_hours"});
-    for (const auto& x : runs) {
-      csv << x.preset << static_cast<long>(x.seed) << (x.reached ? 1L : 0L) << x.time_to_threshold
-          << x.updates_to_threshold << x.steps_to_threshold << x.best_validation << x.best_evaluation
-          << x.final_validation << x.final_evaluation << x.wall_time
-          << x.updates << x.env_steps << paper_hours(x.preset);
-      csv.end_row();
-    }
-    csv.commit();
-    write_metadata_beside(path, meta, "study_summary");
-  }
+  const ResultTable curves = curves_table(), summary = summary_table();
+  ResultTable::write_csvs({{&curves, dir / "curves.csv"}, {&summary, dir / "summary.csv"}});
+  write_metadata_beside(dir / "curves.csv", meta, "study_curves");
+  write_metadata_beside(dir / "summary.csv", meta, "study_summary");
 }
 
 nlohmann::json LearningStudyResult::json() const {

@@ -7,7 +7,6 @@
 #include "saunter/app/learning_setup.hpp"
 #include "saunter/app/resumable_run.hpp"
 #include "saunter/learn/replay_buffer.hpp"
-#include "saunter/io/csv_writer.hpp"
 #include "saunter/io/model_file.hpp"
 #include "saunter/io/run_metadata.hpp"
 #include "saunter/util/option_error.hpp"
@@ -16,17 +15,14 @@
 
 namespace saunter::app {
 
+namespace {
+
 void write_learning_curve(const std::string& path, const std::vector<learn::LogRow>& rows, const nlohmann::json& meta) {
-  CsvWriter csv(path, {"wall_time", "env_steps", "updates", "episodes", "mean_return", "fall_rate", "success_rate",
-                       "walked_rate", "converged_rate", "critic_loss", "mean_q", "param_sigma"});
-  for (const auto& r : rows) {
-    csv << r.wall_time << r.env_steps << r.updates << r.episodes << r.mean_return << r.fall_rate << r.score.success
-        << r.score.walked << r.score.converged << r.critic_loss << r.mean_q << r.param_sigma;
-    csv.end_row();
-  }
-  csv.commit();
+  learning_curve_table(rows).write_csv(path);
   write_metadata_beside(path, meta, "learning_curve");
 }
+
+}  // namespace
 
 const OptionSpec<TrainOptions>& train_options_spec() {
   static const OptionSpec<TrainOptions> spec = [] {

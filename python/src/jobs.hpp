@@ -85,6 +85,20 @@ inline py::object table_of(const app::ResultTable& t) {
   return c.table();
 }
 
+/// Row `i` of a result's table as a dict of Python numbers, text and booleans (the columns' names).
+inline py::dict row_of(const app::ResultTable& t, std::size_t i) {
+  py::dict d;
+  for (const auto& col : t.columns())
+    std::visit(
+        [&](const auto& v) {
+          using T = typename std::decay_t<decltype(v)>::value_type;
+          if constexpr (std::is_same_v<T, std::optional<bool>>) d[py::str(col.name)] = py::bool_(v[i].value_or(false));
+          else d[py::str(col.name)] = py::cast(static_cast<T>(v[i]));
+        },
+        col.values);
+  return d;
+}
+
 template <class R>
 using ResultClass = py::class_<Held<R>, HeldResult, std::shared_ptr<Held<R>>>;
 

@@ -26,55 +26,10 @@ py::dict score_dict(const learn::EvaluationScore& s) {
   return d;
 }
 
-py::dict log_row_dict(const learn::LogRow& r) {
-  py::dict d;
-  d["wall_time"] = r.wall_time;
-  d["env_steps"] = r.env_steps;
-  d["updates"] = r.updates;
-  d["episodes"] = r.episodes;
-  d["mean_return"] = r.mean_return;
-  d["fall_rate"] = r.fall_rate;
-  d["success_rate"] = r.score.success;
-  d["walked_rate"] = r.score.walked;
-  d["converged_rate"] = r.score.converged;
-  d["critic_loss"] = r.critic_loss;
-  d["mean_q"] = r.mean_q;
-  d["param_sigma"] = r.param_sigma;
-  return d;
-}
+// A learning-curve row as on_row gives it: the curve table's columns, one value each.
+py::dict log_row_dict(const learn::LogRow& r) { return row_of(app::learning_curve_table({r}), 0); }
 
-py::object curve_table(const std::vector<learn::LogRow>& rows) {
-  std::vector<double> wall, ret, fall, succ, walked, conv, loss, q, sigma;
-  std::vector<long> steps, updates, episodes;
-  for (const auto& r : rows) {
-    wall.push_back(r.wall_time);
-    steps.push_back(r.env_steps);
-    updates.push_back(r.updates);
-    episodes.push_back(r.episodes);
-    ret.push_back(r.mean_return);
-    fall.push_back(r.fall_rate);
-    succ.push_back(r.score.success);
-    walked.push_back(r.score.walked);
-    conv.push_back(r.score.converged);
-    loss.push_back(r.critic_loss);
-    q.push_back(r.mean_q);
-    sigma.push_back(r.param_sigma);
-  }
-  Columns c;
-  c.add("wall_time", wall);
-  c.add("env_steps", steps);
-  c.add("updates", updates);
-  c.add("episodes", episodes);
-  c.add("mean_return", ret);
-  c.add("fall_rate", fall);
-  c.add("success_rate", succ);
-  c.add("walked_rate", walked);
-  c.add("converged_rate", conv);
-  c.add("critic_loss", loss);
-  c.add("mean_q", q);
-  c.add("param_sigma", sigma);
-  return c.table();
-}
+py::object curve_table(const std::vector<learn::LogRow>& rows) { return table_of(app::learning_curve_table(rows)); }
 
 // ---- evaluate ---------------------------------------------------------------------------------
 
@@ -255,43 +210,8 @@ void init_learning_study(py::module_& m) {
 
   using H = Held<app::LearningStudyResult>;
   ResultClass<app::LearningStudyResult>(m, "LearningStudyResult")
-      .def_property_readonly("runs", [](const H& h) {
-        std::vector<std::string> preset;
-        std::vector<long> seed, reached;
-        std::vector<double> ttt, utt, stt, bv, be, fv, fe, wall, upd, steps, paper;
-        for (const auto& x : h.r.runs) {
-          preset.push_back(x.preset);
-          seed.push_back(static_cast<long>(x.seed));
-          reached.push_back(x.reached ? 1 : 0);
-          ttt.push_back(x.time_to_threshold);
-          utt.push_back(x.updates_to_threshold);
-          stt.push_back(x.steps_to_threshold);
-          bv.push_back(x.best_validation);
-          be.push_back(x.best_evaluation);
-          fv.push_back(x.final_validation);
-          fe.push_back(x.final_evaluation);
-          wall.push_back(x.wall_time);
-          upd.push_back(x.updates);
-          steps.push_back(x.env_steps);
-          paper.push_back(app::paper_hours(x.preset));
-        }
-        Columns c;
-        c.add("preset", preset);
-        c.add("seed", seed);
-        c.add("reached", reached);
-        c.add("time_to_threshold", ttt);
-        c.add("updates_to_threshold", utt);
-        c.add("steps_to_threshold", stt);
-        c.add("best_validation_success", bv);
-        c.add("best_evaluation_success", be);
-        c.add("final_validation_success", fv);
-        c.add("final_evaluation_success", fe);
-        c.add("wall_time", wall);
-        c.add("updates", upd);
-        c.add("env_steps", steps);
-        c.add("paper_hours", paper);
-        return c.table();
-      }, "one row per finished run")
+      .def_property_readonly("runs", [](const H& h) { return table_of(h.r.summary_table()); },
+                             "one row per finished run, the summary CSV's columns")
       .def_property_readonly("curves", [](const H& h) {
         py::dict d;
         for (const auto& x : h.r.runs) d[py::str(x.preset + ":" + std::to_string(x.seed))] = curve_table(x.curve);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "saunter/app/job_result.hpp"
+#include "saunter/app/result_table.hpp"
 #include "saunter/app/run_context.hpp"
 #include "saunter/app/training_spec.hpp"
 
@@ -54,6 +55,11 @@ class LearningStudyResult final : public JobResult {
 
   bool complete() const override { return !interrupted; }
   bool reports_when_incomplete() const override { return true; }
+  /// summary.csv's columns: one row per finished run (preset, seed, reached, the threshold's time,
+  /// updates and steps, best and final success, totals, paper_hours).
+  ResultTable summary_table() const;
+  /// curves.csv's columns: each finished run's learning curve, after its preset and seed.
+  ResultTable curves_table() const;
   /// curves.csv and summary.csv over the finished runs (also for a stopped study).
   void write() const override;
   nlohmann::json json() const override;

@@ -7,6 +7,7 @@
 
 #include "saunter/app/job_result.hpp"
 #include "saunter/app/learning_setup.hpp"
+#include "saunter/app/result_table.hpp"
 #include "saunter/app/run_context.hpp"
 #include "saunter/app/training_spec.hpp"
 #include "saunter/control/policy_network.hpp"
@@ -45,7 +46,7 @@ class TrainResult final : public JobResult {
 
   bool complete() const override { return !result.interrupted; }
   bool reports_when_incomplete() const override { return true; }
-  /// The learning curve and the best policy (also for a stopped run).
+  /// The learning curve (learning_curve_table) and the best policy (also for a stopped run).
   void write() const override;
   nlohmann::json json() const override;
   void report(std::ostream& os) const override;
@@ -54,7 +55,8 @@ class TrainResult final : public JobResult {
 
 TrainResult run_train(const TrainOptions& options, const RunContext& ctx);
 
-/// The learning-curve CSV of `rows`, with `meta` beside it.
-void write_learning_curve(const std::string& path, const std::vector<learn::LogRow>& rows, const nlohmann::json& meta);
+/// The learning-curve CSV's columns, one row per evaluation: wall_time, env_steps, updates, episodes,
+/// mean_return, fall_rate, success_rate, walked_rate, converged_rate, critic_loss, mean_q, param_sigma.
+ResultTable learning_curve_table(const std::vector<learn::LogRow>& rows);
 
 }  // namespace saunter::app
