@@ -12,6 +12,7 @@ add_library(saunter_app
   src/fixed_point_job.cpp
   src/continue_job.cpp
   src/bifurcation_job.cpp
+  src/orbit_tables.cpp
   src/basin_settings.cpp
   src/basin_job.cpp
   src/basin_tables.cpp
@@ -22,6 +23,7 @@ add_library(saunter_app
   src/learning_setup.cpp
   src/train_job.cpp
   src/learning_study_job.cpp
+  src/learning_tables.cpp
   src/plot_job.cpp
   src/study_job.cpp
   src/study_options.cpp
