@@ -3,6 +3,7 @@
 // the JobRunner, its result held for Python (HeldResult), and its files written only when `out` is
 // given (then exactly the files the CLI writes for the same options).
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -55,6 +56,12 @@ class Columns {
     for (const auto& x : v) l.append(x);
     d_[py::str(name)] = py::module_::import("numpy").attr("array")(l, py::arg("dtype") = "str");
   }
+  /// Booleans that do not apply to every row: False where they do not.
+  void add(const std::string& name, const std::vector<std::optional<bool>>& v) {
+    std::vector<bool> b;
+    for (const auto& x : v) b.push_back(x.value_or(false));
+    add(name, b);
+  }
   /// One column per coordinate (NaN where a row has no state).
   void add_states(const std::vector<std::string>& names, const std::vector<StateVector>& rows) {
     for (std::size_t j = 0; j < names.size(); ++j) {
@@ -76,6 +83,20 @@ inline py::object table_of(const app::ResultTable& t) {
   Columns c;
   for (const auto& col : t.columns()) std::visit([&](const auto& v) { c.add(col.name, v); }, col.values);
   return c.table();
+}
+
+/// Row `i` of a result's table as a dict of Python numbers, text and booleans (the columns' names).
+inline py::dict row_of(const app::ResultTable& t, std::size_t i) {
+  py::dict d;
+  for (const auto& col : t.columns())
+    std::visit(
+        [&](const auto& v) {
+          using T = typename std::decay_t<decltype(v)>::value_type;
+          if constexpr (std::is_same_v<T, std::optional<bool>>) d[py::str(col.name)] = py::bool_(v[i].value_or(false));
+          else d[py::str(col.name)] = py::cast(static_cast<T>(v[i]));
+        },
+        col.values);
+  return d;
 }
 
 template <class R>
