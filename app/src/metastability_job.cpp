@@ -40,7 +40,8 @@ const OptionSpec<MetastabilityOptions>& metastability_options_spec() {
         .as(OptionRole::controller)
         .repeatable()
         .also("controllers");
-    s.include(terrain_options_spec(), [](O& o) -> TerrainSettings& { return o.terrain; });
+    // A recorded profile has no spread to vary, so its wrap option does not apply.
+    s.include(terrain_options_spec(), [](O& o) -> TerrainSettings& { return o.terrain; }, {"terrain_wrap"});
     s.at("terrain").help =
         "terrain family whose spread is each {sd}: normal[:mean=M], uniform:lo=A,hi=B (spread about its middle) or "
         "ar1[:mean=M],rho=R (Monte Carlo only); mean defaults to {slope}";

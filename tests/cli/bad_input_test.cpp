@@ -42,6 +42,7 @@ const std::map<std::string, std::string> kBase = {
     {"learning-study", "learning-study --presets ddpg --seeds 1 --budget 1-updates --warmup 10 --batch 4 --hidden 4 "
                        "--eval-slopes 2 --eval-per-slope 1 --episode-steps 3 --replay-capacity 100"},
     {"study", "study --quick"},
+    {"metastability", "metastability --model rimless --slope 0.12 --sd 0.1 --walks 5 --cells 4 --levels 1"},
 };
 
 // Values no flag of the kind accepts. A flag taking several values gets the bad one in each place.
@@ -222,7 +223,7 @@ TEST_P(BadInputPerCommand, EveryValueFlagRefusesValuesNoFlagAccepts) {
 
 INSTANTIATE_TEST_SUITE_P(AllCommands, BadInputPerCommand,
                          ::testing::Values("simulate", "fixed-point", "continue", "bifurcation", "basin", "basin-sweep",
-                                           "compare", "evaluate", "train", "learning-study"),
+                                           "compare", "evaluate", "train", "learning-study", "metastability"),
                          [](const auto& info) {
                            std::string n = info.param;
                            n.erase(std::remove(n.begin(), n.end(), '-'), n.end());
@@ -421,6 +422,11 @@ std::vector<BadCase> terrain_cases() {
       {sim + " --terrain file:adir", "not a regular file"},
       {sim + " --terrain file:t_short.csv", "--terrain-wrap"},
       {sim + " --preview maybe", "--preview"},
+      {kBase.at("metastability") + " --terrain flat", "--terrain flat: needs a family"},
+      {kBase.at("metastability") + " --terrain ar1:rho=0.5", "--method"},
+      {kBase.at("metastability") + " --sd -0.1", "--sd"},
+      {kBase.at("metastability") + " --method exact", "--method"},
+      {kBase.at("metastability") + " --resume", "no checkpoint"},
   };
 }
 
