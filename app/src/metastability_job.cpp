@@ -17,10 +17,12 @@
 #include "saunter/io/partial_results.hpp"
 #include "saunter/io/run_metadata.hpp"
 #include "saunter/io/sealed_json.hpp"
+#include "saunter/sim/step_map.hpp"
 #include "saunter/util/atomic_file.hpp"
 #include "saunter/util/format.hpp"
 #include "saunter/util/option_error.hpp"
 #include "saunter/util/output_path.hpp"
+#include "saunter/util/parse_number.hpp"
 #include "saunter/util/resources.hpp"
 
 namespace saunter::app {
@@ -51,8 +53,11 @@ const OptionSpec<MetastabilityOptions>& metastability_options_spec() {
     s.add("max_steps", &O::max_steps, "step cap of a walk (a walk that reaches it is censored)").at_least(1);
     s.add("lanes", &O::lanes, "SIMD lanes of the walks (0: automatic, 1: the scalar path)").at_least(0);
     s.add("cells", &O::cells, "chain: cells per section coordinate at the first level").in(1, 4096);
-    s.add("box", &O::box, "chain: the mesh spans the start +- box x max(|start_k|, 0.1) along each coordinate")
+    s.add("box", &O::box, "chain, mesh=box: the mesh spans the start +- box x max(|start_k|, 0.1) along each coordinate")
         .above(0);
+    s.add("mesh", &O::mesh,
+          "chain: auto (the bounding box of the states a pilot of seeded walks visits, +15% per side), box (the "
+          "start +- {box}), or bounds lo:hi per section coordinate, comma-separated");
     s.add("nodes", &O::nodes, "chain: terrain quadrature nodes (Gauss-Hermite, Gauss-Legendre)").in(1, 256);
     s.add("levels", &O::levels, "chain: refinement levels at most (cells doubled per coordinate at each)").in(1, 30);
     s.add("tolerance", &O::tolerance, "chain: refinement ends when the MFPT changes by less than this (relative)")
@@ -112,6 +117,7 @@ nlohmann::json parameters(const MetastabilityOptions& o, const WalkerModel& m, c
   p["max_steps"] = o.max_steps;
   p["cells"] = o.cells;
   p["box"] = o.box;
+  p["mesh"] = o.mesh;
   p["nodes"] = o.nodes;
   p["levels"] = o.levels;
   p["tolerance"] = o.tolerance;
@@ -238,11 +244,53 @@ analysis::MeshBox chain_mesh(const MetastabilityOptions& o, const StateVector& s
   analysis::MeshBox m;
   const auto d = start.size();
   m.lo.resize(d), m.hi.resize(d);
+  // "auto" is placed per unit (pilot_mesh); here it counts cells like the box.
+  const bool from_box = o.mesh == "box" || o.mesh == "auto";
+  const std::vector<std::string> bounds = from_box ? std::vector<std::string>{} : split_commas(o.mesh);
+  require_option(bounds.empty() || static_cast<Eigen::Index>(bounds.size()) == d, "mesh", o.mesh,
+                 "needs lo:hi for each of the " + std::to_string(d) + " section coordinates");
   for (Eigen::Index k = 0; k < d; ++k) {
-    const double half = o.box * std::max(std::abs(start[k]), 0.1);
-    m.lo[k] = start[k] - half, m.hi[k] = start[k] + half;
+    if (bounds.empty()) {
+      const double half = o.box * std::max(std::abs(start[k]), 0.1);
+      m.lo[k] = start[k] - half, m.hi[k] = start[k] + half;
+      continue;
+    }
+    const std::string& b = bounds[static_cast<std::size_t>(k)];
+    const auto colon = b.find(':');
+    require_option(colon != std::string::npos, "mesh", o.mesh, "'" + b + "' is not lo:hi");
+    m.lo[k] = parse_double(b.substr(0, colon), "mesh"), m.hi[k] = parse_double(b.substr(colon + 1), "mesh");
+    require_option(m.lo[k] < start[k] && start[k] < m.hi[k], "mesh", o.mesh, "must hold the start inside lo < hi");
   }
   m.cells.assign(static_cast<std::size_t>(d), o.cells);
+  return m;
+}
+
+// The mesh over the section states a pilot of seeded walks visits (64 walks of up to 500 steps,
+// on streams apart from the Monte Carlo walks'), widened by 15% of its width on each side: the
+// reachable set's bounding box, where the walker spends its time before it falls. An image
+// outside the mesh counts as a fall, so a mesh around the gait alone (box) makes the chain fall
+// early; Saglam and Byl grow the mesh over the reachable set for the same reason.
+analysis::MeshBox pilot_mesh(const MetastabilityOptions& o, const ModelPtr& model, const IntegratorOptions& iopt,
+                             const Controller& prototype, const Terrain& t, const StateVector& start, double slope) {
+  StepMap map(model, iopt);
+  StateVector lo = start, hi = start;
+  for (std::uint64_t w = 0; w < 64; ++w) {
+    TerrainStream slopes(t, slope, o.terrain.terrain_seed, (std::uint64_t{1} << 40) + w);
+    const auto ctl = prototype.clone();
+    double s = slopes.next();
+    StateVector x = model->section_to_state(start, s);
+    for (long k = 0; k < 500; ++k) {
+      if (k > 0) s = slopes.next();
+      const StepResult r = map.step_from_state(x, s, *ctl, k);
+      if (!r.walked()) break;
+      lo = lo.cwiseMin(r.section), hi = hi.cwiseMax(r.section);
+      x = r.post_impact;
+    }
+  }
+  analysis::MeshBox m;
+  const StateVector margin = (0.15 * (hi - lo)).cwiseMax(1e-3);
+  m.lo = lo - margin, m.hi = hi + margin;
+  m.cells.assign(static_cast<std::size_t>(start.size()), o.cells);
   return m;
 }
 
@@ -284,7 +332,7 @@ std::optional<MfptRow> unit_mc(const UnitSetup& u, const Controller& ctl, const 
 MfptRow unit_chain(const UnitSetup& u, const Controller& ctl, const Terrain& t, const std::string& name, double sd,
                    std::vector<analysis::ChainLevel>& levels, QsdSlice& qsd) {
   analysis::ChainRefinementOptions ro;
-  ro.chain.mesh = chain_mesh(u.o, u.start);
+  ro.chain.mesh = u.o.mesh == "auto" ? pilot_mesh(u.o, u.model, u.iopt, ctl, t, u.start, u.slope) : chain_mesh(u.o, u.start);
   for (const auto& n : t.quadrature(u.o.nodes)) ro.chain.slopes.push_back(n.slope), ro.chain.weights.push_back(n.weight);
   ro.chain.threads = u.threads;
   ro.chain.max_memory = std::max(1e6, static_cast<double>(available_memory()) * 0.5);
@@ -365,8 +413,9 @@ nlohmann::json run_meta(const MetastabilityResult& r, const Terrain& family, con
   m["method"] = o.method;
   m["monte_carlo"] = {{"walks", o.walks}, {"max_steps", o.max_steps}, {"confidence", 0.95},
                       {"interval", "Clopper-Pearson on the per-step fall probability"}};
-  m["chain"] = {{"cells", o.cells}, {"box", o.box}, {"nodes", o.nodes}, {"levels", o.levels},
-                {"tolerance", o.tolerance}, {"mesh", "the start +- box x max(|start_k|, 0.1) per coordinate"},
+  m["chain"] = {{"cells", o.cells}, {"box", o.box}, {"mesh_bounds", o.mesh}, {"nodes", o.nodes}, {"levels", o.levels},
+                {"tolerance", o.tolerance}, {"mesh_rule", o.mesh == "auto" ? "the bounding box of 64 pilot walks of up to 500 steps, +15% of its width per side"
+                                   : o.mesh == "box" ? "the start +- box x max(|start_k|, 0.1) per coordinate" : "given"},
                 {"interval", "+- the MFPT change of the last refinement"}};
   m["resumed_units"] = r.resumed_units;
   return m;

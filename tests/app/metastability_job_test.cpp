@@ -35,7 +35,6 @@ app::MetastabilityOptions rimless(const fs::path& dir) {
   o.cells = 100;
   o.levels = 4;
   o.nodes = 32;
-  o.box = 3;
   o.out = (dir / "mfpt.csv").string();
   return o;
 }

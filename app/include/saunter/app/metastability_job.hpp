@@ -34,6 +34,7 @@ struct MetastabilityOptions {
   // Markov chain
   long cells = 8;           ///< cells per section coordinate at the first level
   double box = 0.4;         ///< mesh: the start +- box x max(|start_k|, 0.1) per coordinate
+  std::string mesh = "auto"; ///< auto (a pilot's reachable box) | box | "lo:hi,lo:hi,..." per section coordinate
   int nodes = 16;           ///< terrain quadrature nodes
   int levels = 3;           ///< refinement levels at most (cells doubled per coordinate each)
   double tolerance = 0.02;  ///< refinement ends when the MFPT changes by less than this
