@@ -16,6 +16,7 @@ add_library(saunter_analysis
   src/orbit_gaits.cpp
   src/lyapunov_blocks.cpp
   src/orbit_checkpoint.cpp
+  src/walk_terrain.cpp
   src/gait_table.cpp src/policy_evaluation.cpp
   src/basin_grid.cpp src/attractor_registry.cpp src/basin_map.cpp src/basin_output.cpp src/cell_mapping.cpp src/basin_sweep.cpp src/detail/sparse_graph.cpp src/detail/item_codec.cpp
 )

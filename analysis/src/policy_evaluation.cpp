@@ -39,10 +39,13 @@ void EvaluationSetOptions::validate() const {
                  "must be in [1, {steps}] = [1, " + std::to_string(steps) + "]");
 }
 
-EvaluationSet build_evaluation_set(const ModelPtr& model, const IntegratorOptions& iopt, const EvaluationSetOptions& opt) {
+EvaluationSet build_evaluation_set(const ModelPtr& model, const IntegratorOptions& iopt, const EvaluationSetOptions& opt,
+                                   const WalkTerrain& terrain) {
   opt.validate();
+  terrain.terrain.check_length(opt.steps);
   EvaluationSet set;
   set.options = opt;
+  set.terrain = terrain;
   set.slopes = slope_grid(opt.slope_min, opt.slope_max, opt.slopes);
   const int d = model->section_dim();
   if (opt.include_table3 && model->name() == "arc-foot" && d == 3)
@@ -88,7 +91,8 @@ EvaluationSet build_evaluation_set(const ModelPtr& model, const IntegratorOption
 namespace {
 
 // A case's result from the steps it walked (the last one may be the fall), as walk() gives them.
-CaseResult case_result(const EvaluationCase& c, const WalkResult& walked, const EvaluationSetOptions& opt) {
+CaseResult case_result(const EvaluationCase& c, const WalkResult& walked, const EvaluationSet& set) {
+  const EvaluationSetOptions& opt = set.options;
   CaseResult r;
   r.steps_walked = walked.steps_walked();
   r.fell = walked.fell();
@@ -117,26 +121,46 @@ CaseResult case_result(const EvaluationCase& c, const WalkResult& walked, const 
   if (n >= opt.window) {
     r.window_change = *std::max_element(changes.end() - opt.window, changes.end());
   }
-  if (!r.fell && n == opt.steps && r.window_change < opt.convergence_tol) {
+  const bool walked_all = !r.fell && n == opt.steps;
+  if (walked_all && r.window_change < opt.convergence_tol) {
     r.converged = true;
     r.converged_at = last_big;
   }
+  r.succeeded = set.terrain.flat() ? r.converged : walked_all;
   return r;
 }
 
-CaseResult run_case(StepMap& map, const EvaluationCase& c, Controller& ctl, const EvaluationSetOptions& opt) {
+// Case i's controller: a fresh clone of the prototype (a controller's per-walk state cannot leak
+// between cases), blind to each step's slope without preview.
+std::unique_ptr<Controller> case_controller(const Controller& prototype, const EvaluationCase& c,
+                                            const EvaluationSet& set) {
+  return set.terrain.view(prototype.clone(), c.slope);
+}
+
+TerrainStream case_slopes(const ResolvedTerrains& ground, const EvaluationCase& c, const EvaluationSet& set, long i) {
+  return TerrainStream(ground.at(c.slope), c.slope, set.terrain.seed, static_cast<std::uint64_t>(i));
+}
+
+CaseResult run_case(StepMap& map, const ResolvedTerrains& ground, const EvaluationSet& set, const Controller& prototype,
+                    long i) {
+  const EvaluationCase& c = set.cases[static_cast<std::size_t>(i)];
+  const std::unique_ptr<Controller> ctl = case_controller(prototype, c, set);
+  TerrainStream slopes = case_slopes(ground, c, set, i);
   WalkOptions w;
-  w.steps = opt.steps;
-  return case_result(c, walk(map, c.start, c.slope, ctl, w), opt);
+  w.steps = set.options.steps;
+  return case_result(c, walk(map, c.start, slopes, *ctl, w), set);
 }
 
 // Cases [first, last) of `set` on ensemble lanes, each lane walking one case (with its own clone of
 // the controller) as walk() does, then taking the next; `done` gets each case as it ends.
-void run_cases_on_lanes(EnsembleStepMap& ens, const EvaluationSet& set, const Controller& prototype, long first,
-                        long last, const std::function<void(long, CaseResult&&)>& done) {
+void run_cases_on_lanes(EnsembleStepMap& ens, const ResolvedTerrains& ground, const EvaluationSet& set,
+                        const Controller& prototype, long first, long last,
+                        const std::function<void(long, CaseResult&&)>& done) {
   const auto count = static_cast<std::size_t>(last - first);
+  const bool rough = !set.terrain.flat();
   std::vector<WalkResult> walks(count);
   std::vector<std::unique_ptr<Controller>> ctls(count);
+  std::vector<std::optional<TerrainStream>> slopes(count);
   std::vector<long> at(static_cast<std::size_t>(ens.lanes()), -1);  // the case each lane walks
   long next = first;
   ens.run(
@@ -145,10 +169,12 @@ void run_cases_on_lanes(EnsembleStepMap& ens, const EvaluationSet& set, const Co
         const long i = next++;
         const EvaluationCase& c = set.cases[static_cast<std::size_t>(i)];
         auto& ctl = ctls[static_cast<std::size_t>(i - first)];
-        ctl = prototype.clone();  // fresh per case, as the scalar path
+        ctl = case_controller(prototype, c, set);  // fresh per case, as the scalar path
+        auto& s = slopes[static_cast<std::size_t>(i - first)];
+        s.emplace(case_slopes(ground, c, set, i));
         walks[static_cast<std::size_t>(i - first)].steps.reserve(static_cast<std::size_t>(set.options.steps));
         at[static_cast<std::size_t>(lane)] = i;
-        return LaneStart{c.start, c.slope, ctl.get()};
+        return LaneStart{c.start, s->next(), ctl.get()};
       },
       [&](int lane, const StepResult& r) {
         const long i = at[static_cast<std::size_t>(lane)];
@@ -157,10 +183,14 @@ void run_cases_on_lanes(EnsembleStepMap& ens, const EvaluationSet& set, const Co
         ws.step = static_cast<long>(w.steps.size()) + 1;
         ws.result = r;
         w.steps.push_back(std::move(ws));
-        if (r.walked() && static_cast<long>(w.steps.size()) < set.options.steps) return true;
-        done(i, case_result(set.cases[static_cast<std::size_t>(i)], w, set.options));
+        if (r.walked() && static_cast<long>(w.steps.size()) < set.options.steps) {
+          if (rough) ens.set_next_slope(lane, slopes[static_cast<std::size_t>(i - first)]->next());
+          return true;
+        }
+        done(i, case_result(set.cases[static_cast<std::size_t>(i)], w, set));
         w = WalkResult{};
         ctls[static_cast<std::size_t>(i - first)].reset();
+        slopes[static_cast<std::size_t>(i - first)].reset();
         return false;
       },
       /*from_post_impact=*/true);  // walk() chains its steps from the post-impact state
@@ -181,6 +211,7 @@ EvaluationSummary summarize_evaluation(const EvaluationSet& set, const std::vect
   s.per_slope.resize(set.slopes.size());
   for (std::size_t k = 0; k < set.slopes.size(); ++k) s.per_slope[k].slope = set.slopes[k];
   double sum_at = 0.0;
+  int n_at = 0;
   for (std::size_t i = 0; i < results.size(); ++i) {
     const EvaluationCase& c = set.cases[i];
     const CaseResult& r = results[i];
@@ -189,7 +220,9 @@ EvaluationSummary summarize_evaluation(const EvaluationSet& set, const std::vect
     s.walked += walked_all;
     s.converged += r.converged;
     s.successes += r.success();
-    if (r.success()) sum_at += static_cast<double>(r.converged_at);
+    const bool settled = r.success() && r.converged;  // flat: every success
+    n_at += settled;
+    if (settled) sum_at += static_cast<double>(r.converged_at);
     if (c.slope_index >= 0) {
       SlopeSuccess& p = s.per_slope[static_cast<std::size_t>(c.slope_index)];
       ++p.cases;
@@ -203,7 +236,7 @@ EvaluationSummary summarize_evaluation(const EvaluationSet& set, const std::vect
     s.walked_rate = static_cast<double>(s.walked) / s.cases;
   }
   if (s.walked) s.converged_rate = static_cast<double>(s.converged) / s.walked;
-  if (s.successes) s.mean_converged_at = sum_at / s.successes;
+  if (n_at) s.mean_converged_at = sum_at / n_at;
   return s;
 }
 
@@ -243,13 +276,12 @@ EvaluationReport evaluate(const EvaluationSet& set, const Controller& prototype,
   WorkerLocal<EnsembleStepMap> ensembles(popt, l > 1 ? n_items : 0,
                                          [&] { return std::make_unique<EnsembleStepMap>(model, iopt, l, true); });
   // Cases [first, last) into `put`.
+  std::vector<double> walk_slopes;
+  for (const EvaluationCase& c : set.cases) walk_slopes.push_back(c.slope);
+  const ResolvedTerrains ground(set.terrain.terrain, walk_slopes);
   auto run_item = [&](long first, long last, int worker, const std::function<void(long, CaseResult&&)>& put) {
-    if (l > 1) return run_cases_on_lanes(ensembles.get(worker), set, prototype, first, last, put);
-    for (long i = first; i < last; ++i) {
-      // A fresh clone per case: a controller's per-walk state cannot leak between cases.
-      const std::unique_ptr<Controller> ctl = prototype.clone();
-      put(i, run_case(maps.get(worker), set.cases[static_cast<std::size_t>(i)], *ctl, set.options));
-    }
+    if (l > 1) return run_cases_on_lanes(ensembles.get(worker), ground, set, prototype, first, last, put);
+    for (long i = first; i < last; ++i) put(i, run_case(maps.get(worker), ground, set, prototype, i));
   };
   auto done = [&](long i, CaseResult&& c) {
     rep.results[static_cast<std::size_t>(i)] = std::move(c);

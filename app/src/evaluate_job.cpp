@@ -65,6 +65,7 @@ const OptionSpec<EvaluateOptions>& evaluate_options_spec() {
           "cases walked together on SIMD lanes (0: auto, the widest this processor runs; 1: one at a time, the "
           "scalar reference); for arc-foot walkers under per-step controllers and policies");
     s.add("out", &O::out, "CSV, one row per case (meta.json beside it)").as(OptionRole::output);
+    s.include(terrain_options_spec(), [](O& o) -> TerrainSettings& { return o.terrain; });
     return s;
   }();
   return spec;
@@ -77,6 +78,7 @@ void EvaluateOptions::validate() const {
                                 : "and {controller} " + controller + " are both given: give exactly one");
   set.validate();
   validate_lanes(lanes);
+  terrain.walk_terrain().terrain.check_length(set.steps);
 }
 
 EvaluateResult run_evaluate(const EvaluateOptions& o, const RunContext& ctx) {
@@ -125,7 +127,7 @@ EvaluateResult run_evaluate(const EvaluateOptions& o, const RunContext& ctx) {
   }
   r.controller = ctl->name();
 
-  r.set = analysis::build_evaluation_set(r.model, iopt, o.set);
+  r.set = analysis::build_evaluation_set(r.model, iopt, o.set, o.terrain.walk_terrain());
   {
     ScopedProgress progress(ctx.progress, static_cast<long>(r.set.cases.size()), "cases");
     analysis::EvaluationHooks hooks;
@@ -142,6 +144,14 @@ EvaluateResult run_evaluate(const EvaluateOptions& o, const RunContext& ctx) {
       "Table 3 states a and b at their slopes, then per grid slope per_slope starts: the passive period-1 gait "
       "of the slope (or of the nearest slope with one), each coordinate scaled by 1 + U(-p, p); success: walked "
       "all steps and max over the last `window` steps of max|s_{k+1} - s_k| < convergence_tol";
+  if (!o.terrain.flat()) {  // flat: the meta.json of before
+    r.meta["terrain"] = r.set.terrain.json();
+    r.meta["evaluation_set"]["definition"] =
+        "Table 3 states a and b at their slopes, then per grid slope per_slope starts: the passive period-1 gait "
+        "of the slope (or of the nearest slope with one), each coordinate scaled by 1 + U(-p, p); case i walks on "
+        "its own slopes (terrain with its mean at the case's slope unless given, seed terrain.seed, stream i); "
+        "success: walked all steps (a section on rough ground does not settle; converged is still reported)";
+  }
   r.meta["threads"] = ctx.threads;
   r.meta["lanes"] = r.report_data.lanes;
   if (ctx.distributor) r.meta["ranks"] = ctx.distributor->processes();
@@ -239,6 +249,7 @@ nlohmann::json EvaluateResult::json() const {
   j["seed"] = options.set.seed;
   j["options"] = options_json();
   j["summary"] = summary_json();
+  if (meta.contains("terrain")) j["terrain"] = meta["terrain"];
   j["seconds"] = report_data.seconds;
   j["out"] = options.out;
   return j;
@@ -251,9 +262,13 @@ void EvaluateResult::report(std::ostream& os) const {
   if (!s.table3.empty()) os << "Table 3 a, b + ";
   os << o.slopes << " slopes x " << o.per_slope << " starts within " << 100 * o.perturbation
      << "% of the passive gait, seed " << o.seed << "), " << o.steps << " steps each\n";
+  if (meta.contains("terrain"))
+    os << "terrain " << meta["terrain"]["spec"].get<std::string>() << " (seed " << options.terrain.terrain_seed
+       << ", preview " << options.terrain.preview << "; a mean left out is each case's slope): success is walking all "
+       << "steps\n";
   os << "success " << percent(s.successes, s.cases) << " (" << s.successes << "/" << s.cases << "); walked all steps "
      << percent(s.walked, s.cases) << "; converged among those " << percent(s.converged, s.walked);
-  if (s.successes) os << "; settled after " << std::setprecision(3) << s.mean_converged_at << " steps on average";
+  if (std::isfinite(s.mean_converged_at)) os << "; settled after " << std::setprecision(3) << s.mean_converged_at << " steps on average";
   os << "\n";
   if (o.per_slope > 0) {
     os << std::left << std::setw(10) << "slope" << std::setw(10) << "success" << "walked\n";

@@ -2,8 +2,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include "saunter/control/slope_blind_controller.hpp"
-
 namespace saunter::app {
 
 const OptionSpec<TerrainSettings>& terrain_options_spec() {
@@ -22,23 +20,24 @@ const OptionSpec<TerrainSettings>& terrain_options_spec() {
   return spec;
 }
 
-Terrain TerrainSettings::make(double slope, bool need_sd) const {
-  Terrain t = Terrain::parse(terrain, need_sd).resolve(slope);
-  t.wrap = terrain_wrap;
-  return t;
+analysis::WalkTerrain TerrainSettings::walk_terrain(bool need_sd) const {
+  analysis::WalkTerrain w;
+  w.terrain = Terrain::parse(terrain, need_sd);
+  w.terrain.wrap = terrain_wrap;
+  w.seed = terrain_seed;
+  w.preview = preview == "step";
+  return w;
 }
+
+Terrain TerrainSettings::make(double slope, bool need_sd) const { return walk_terrain(need_sd).terrain.resolve(slope); }
 
 std::unique_ptr<Controller> TerrainSettings::controller_view(std::unique_ptr<Controller> ctl, const Terrain& t,
                                                              double slope) const {
-  if (preview == "step" || t.flat()) return ctl;
-  return std::make_unique<SlopeBlindController>(std::move(ctl), t.mean_slope(slope));
+  return analysis::WalkTerrain{t, terrain_seed, preview == "step"}.view(std::move(ctl), slope);
 }
 
 nlohmann::json TerrainSettings::json(const Terrain& t) const {
-  nlohmann::json j = t.json();
-  j["seed"] = terrain_seed;
-  j["preview"] = preview;
-  return j;
+  return analysis::WalkTerrain{t, terrain_seed, preview == "step"}.json();
 }
 
 }  // namespace saunter::app

@@ -306,7 +306,7 @@ std::vector<BadCase> size_cases() {
 }
 
 std::vector<BadCase> range_cases() {
-  const std::string sim = kBase.at("simulate");
+  const std::string sim = kBase.at("simulate"), ev = kBase.at("evaluate") + " --window 2";
   return {
       {sim + " --seed -1", "--seed"},
       {sim + " --rtol 0", "--rtol"},
@@ -404,7 +404,7 @@ std::vector<BadCase> range_cases() {
 
 // Rough terrain (issue 26): each refusal names --terrain (or --steps for a profile too short).
 std::vector<BadCase> terrain_cases() {
-  const std::string sim = kBase.at("simulate");
+  const std::string sim = kBase.at("simulate"), ev = kBase.at("evaluate") + " --window 2";
   return {
       {sim + " --terrain bumpy", "--terrain bumpy: unknown terrain"},
       {sim + " --terrain normal:mean=0.08", "needs sd"},
@@ -421,6 +421,12 @@ std::vector<BadCase> terrain_cases() {
       {sim + " --terrain file:adir", "not a regular file"},
       {sim + " --terrain file:t_short.csv", "--terrain-wrap"},
       {sim + " --preview maybe", "--preview"},
+      {ev + " --terrain bumpy", "--terrain bumpy: unknown terrain"},
+      {ev + " --terrain normal:sd=-0.01", "sd >= 0"},
+      {ev + " --terrain ar1:sd=0.01,rho=1", "rho in (-1, 1)"},
+      {ev + " --terrain file:missing.csv", "does not exist"},
+      {ev + " --terrain file:t_short.csv", "--terrain-wrap"},
+      {ev + " --preview maybe", "--preview"},
   };
 }
 

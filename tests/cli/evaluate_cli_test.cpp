@@ -84,6 +84,60 @@ TEST_F(Cli, EvaluateAZeroPolicyMatchesThePassiveWalker) {
   }
 }
 
+// Rough terrain (issue 26): each case on its own slope stream, success = walked every step; flat is
+// the run of before; neither threads nor lanes change a bit of it.
+TEST_F(Cli, EvaluateOnRoughTerrainWalksEachCaseOnItsOwnSlopes) {
+  const std::string base = std::string("evaluate --controller passive ") + kSmallSet;
+  ASSERT_EQ(run(base + " --out plain.csv").code, 0);
+  ASSERT_EQ(run(base + " --terrain flat --out flat.csv").code, 0);
+  EXPECT_EQ(slurp(dir_ / "plain.csv"), slurp(dir_ / "flat.csv"));
+  auto flat_meta = nlohmann::json::parse(slurp(dir_ / "flat.meta.json"));
+  auto plain_meta = nlohmann::json::parse(slurp(dir_ / "plain.meta.json"));
+  EXPECT_FALSE(flat_meta.contains("terrain"));
+  for (const char* k : {"command_line", "file"}) flat_meta.erase(k), plain_meta.erase(k);
+  EXPECT_EQ(flat_meta, plain_meta);
+
+  const std::string rough = base + " --terrain normal:sd=0.01 --terrain-seed 5";
+  const CliRun r = run(rough + " --threads 1 --lanes 1 --json --out r1.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["terrain"]["spec"], "normal:sd=0.01");
+  EXPECT_EQ(j["terrain"]["seed"], 5);
+  const auto meta = nlohmann::json::parse(slurp(dir_ / "r1.meta.json"));
+  EXPECT_EQ(meta["terrain"]["kind"], "normal");
+  EXPECT_EQ(meta["terrain"]["preview"], "step");
+  EXPECT_NE(meta["evaluation_set"]["definition"].get<std::string>().find("success: walked all steps"),
+            std::string::npos);
+  EXPECT_NE(slurp(dir_ / "r1.csv"), slurp(dir_ / "plain.csv"));
+  const auto c1 = test::read_csv(dir_ / "r1.csv");
+  int walked = 0;
+  for (std::size_t i = 0; i < c1.rows.size(); ++i) {
+    const bool all = c1.num(i, "steps_walked") == 30;
+    walked += all;
+    EXPECT_EQ(c1.text(i, "success"), all ? "true" : "false") << i;  // success: walked every step
+  }
+  EXPECT_GT(walked, 0);
+  EXPECT_EQ(j["summary"]["successes"], walked);
+
+  // Threads and lanes: the same bits (lanes above 1 among themselves; lanes 1, the scalar path, to rounding).
+  ASSERT_EQ(run(rough + " --threads 2 --lanes 1 --out r2.csv").code, 0);
+  EXPECT_EQ(slurp(dir_ / "r1.csv"), slurp(dir_ / "r2.csv"));
+  ASSERT_EQ(run(rough + " --threads 1 --out l1.csv").code, 0);
+  ASSERT_EQ(run(rough + " --threads 2 --out l2.csv").code, 0);
+  EXPECT_EQ(slurp(dir_ / "l1.csv"), slurp(dir_ / "l2.csv"));
+  const auto cl = test::read_csv(dir_ / "l1.csv");
+  ASSERT_EQ(cl.rows.size(), c1.rows.size());
+  for (std::size_t i = 0; i < cl.rows.size(); ++i) {
+    EXPECT_EQ(cl.text(i, "outcome"), c1.text(i, "outcome")) << i;
+    EXPECT_EQ(cl.text(i, "steps_walked"), c1.text(i, "steps_walked")) << i;
+    EXPECT_EQ(cl.text(i, "success"), c1.text(i, "success")) << i;
+    EXPECT_NEAR(cl.num(i, "mean_step_period"), c1.num(i, "mean_step_period"), 1e-9) << i;
+  }
+  // Another seed, other slopes.
+  ASSERT_EQ(run(base + " --terrain normal:sd=0.01 --terrain-seed 6 --out r6.csv").code, 0);
+  EXPECT_NE(slurp(dir_ / "r6.csv"), slurp(dir_ / "l1.csv"));
+}
+
 TEST_F(Cli, EvaluateBadInput) {
   // Policy files live beside the run directory, which must stay empty on bad input.
   const fs::path side = dir_.parent_path() / (dir_.filename().string() + "_policies");

@@ -138,6 +138,7 @@ void put(SectionWriter& w, const CaseResult& c) {
   w.flag(c.fell);
   put_enum(w, c.fall_reason);
   w.flag(c.converged);
+  w.flag(c.succeeded);
   w.pod(static_cast<std::int64_t>(c.converged_at));
   w.pod(c.final_change);
   w.pod(c.window_change);
@@ -152,6 +153,7 @@ CaseResult get_case(SectionReader& r) {
   c.fell = r.flag();
   c.fall_reason = get_enum<FallReason>(r, static_cast<int>(kFallReasons.back()));
   c.converged = r.flag();
+  c.succeeded = r.flag();
   c.converged_at = r.pod<std::int64_t>();
   c.final_change = r.pod<double>();
   c.window_change = r.pod<double>();

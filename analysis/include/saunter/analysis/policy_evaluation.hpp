@@ -1,14 +1,16 @@
 #pragma once
 /// The evaluation set of hip-torque controllers (docs/learning.md, "The evaluation set"): a fixed,
 /// seeded set of (slope, start) cases over the training range, each walked for a fixed number of
-/// steps; success is walking all of them and settling on a period-1 gait. Any controller can be
-/// evaluated (learned policies, energy shaping, the passive walker), so the figures compare.
+/// steps; success is walking all of them and settling on a period-1 gait (on rough terrain, where
+/// the section never settles: walking all of them). Any controller can be evaluated (learned
+/// policies, energy shaping, the passive walker), so the figures compare.
 #include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
 
 #include "saunter/analysis/gait_table.hpp"
+#include "saunter/analysis/walk_terrain.hpp"
 #include "saunter/control/controller.hpp"
 
 namespace saunter {
@@ -45,21 +47,28 @@ struct EvaluationSet {
   std::vector<double> slopes;          ///< the grid
   std::vector<GaitTableEntry> gaits;   ///< the passive period-1 gait per grid slope (the centres)
   std::vector<EvaluationCase> cases;   ///< Table 3 first, then slope by slope
+  /// The ground of every case: case i walks on TerrainStream(terrain at the case's slope, seed, i).
+  /// Not flat: success is walking all the steps (a section on rough ground does not settle).
+  WalkTerrain terrain;
 };
 
 /// The set for `model`. Perturbed starts that cannot start a step (model invalid_start) are drawn
 /// again from the same stream; nothing else about a start is checked, so a set may hold starts no
 /// controller saves. Throws std::invalid_argument on bad options, or if no slope of the grid has a
-/// passive period-1 gait to centre the perturbations on (with per_slope > 0).
+/// passive period-1 gait to centre the perturbations on (with per_slope > 0); OptionError("steps")
+/// if the cases would walk past a terrain profile that does not wrap.
 EvaluationSet build_evaluation_set(const ModelPtr& model, const IntegratorOptions& iopt,
-                                   const EvaluationSetOptions& opt = {});
+                                   const EvaluationSetOptions& opt = {}, const WalkTerrain& terrain = {});
 
 struct CaseResult {
   long steps_walked = 0;
   bool fell = false;
   FallReason fall_reason = FallReason::none;
   bool converged = false;        ///< walked all steps and the convergence criterion holds
-  bool success() const { return converged; }
+  /// Flat terrain: converged; rough terrain: walked all steps (the convergence criterion cannot
+  /// hold there but on the gentlest ground, so it says nothing about the controller).
+  bool succeeded = false;
+  bool success() const { return succeeded; }
   long converged_at = -1;        ///< first step k after which every change is below the tolerance (-1: none)
   double final_change = NAN;     ///< max-norm of s_N - s_{N-1} over the last two walked states
   double window_change = NAN;    ///< max over the last `window` steps of that max-norm
@@ -87,10 +96,10 @@ struct Table3Outcome {
 
 struct EvaluationSummary {
   int cases = 0, successes = 0, walked = 0, converged = 0;
-  double success_rate = 0.0;    ///< walked all steps and converged, over all cases
+  double success_rate = 0.0;    ///< successes (CaseResult::success) over all cases
   double walked_rate = 0.0;     ///< walked all steps (no fall), over all cases
   double converged_rate = 0.0;  ///< converged among the cases that walked all steps
-  double mean_converged_at = NAN;  ///< mean converged_at over the successes
+  double mean_converged_at = NAN;  ///< mean converged_at over the successes that converged
   std::vector<SlopeSuccess> per_slope;  ///< the perturbed cases of each grid slope
   std::vector<Table3Outcome> table3;    ///< the Table 3 cases, in the order of the set
 };

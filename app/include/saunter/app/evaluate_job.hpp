@@ -9,6 +9,7 @@
 #include "saunter/app/option_spec.hpp"
 #include "saunter/app/result_table.hpp"
 #include "saunter/app/run_context.hpp"
+#include "saunter/app/terrain_settings.hpp"
 
 namespace saunter::app {
 
@@ -27,6 +28,9 @@ struct EvaluateOptions {
   /// where the model, controller and integrator allow (analysis::evaluate).
   int lanes = 0;
   std::string out = "evaluation.csv";  ///< one row per case
+  /// Rough terrain (default flat): case i walks its own slope stream, the terrain's mean the case's
+  /// slope unless given; success is then walking all steps.
+  TerrainSettings terrain;
 
   /// Every option's range and how they combine (OptionError naming the field); runs nothing.
   void validate() const;

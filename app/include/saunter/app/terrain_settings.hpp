@@ -7,6 +7,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "saunter/analysis/walk_terrain.hpp"
 #include "saunter/app/option_spec.hpp"
 #include "saunter/control/controller.hpp"
 #include "saunter/sim/terrain.hpp"
@@ -25,6 +26,9 @@ struct TerrainSettings {
   /// The terrain, parsed (a profile read in full) and resolved: its mean is `slope` unless given.
   /// Bad input throws OptionError("terrain").
   Terrain make(double slope, bool need_sd = true) const;
+  /// The terrain, parsed and not resolved (each walk of an analysis resolves it at its own slope),
+  /// with its seed and preview. Bad input throws OptionError("terrain").
+  analysis::WalkTerrain walk_terrain(bool need_sd = true) const;
   /// The controller a walk on `t` runs: `ctl` itself with preview, else one that sees only the
   /// terrain's mean slope.
   std::unique_ptr<Controller> controller_view(std::unique_ptr<Controller> ctl, const Terrain& t, double slope) const;
