@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <stdexcept>
@@ -58,13 +59,13 @@ struct Effort {
   }
 };
 
-std::string walk_outcome(StepMap& map, const StateVector& s0, double slope, Controller& ctl, long steps, double tol,
-                         long& converged_at, Effort& effort) {
+std::string walk_outcome(StepMap& map, const StateVector& s0, double slope, TerrainStream& slopes, Controller& ctl,
+                         long steps, double tol, long& converged_at, Effort& effort) {
   converged_at = -1;
   if (map.model().invalid_start(s0, slope)) return "invalid";
   WalkOptions w;
   w.steps = steps;
-  const WalkResult r = walk(map, s0, slope, ctl, w);
+  const WalkResult r = walk(map, s0, slopes, ctl, w);
   effort.add(r);
   WalkSummaryOptions so;
   so.convergence_tol = tol;
@@ -84,7 +85,8 @@ double comparison_slope(const ComparisonOptions& opt, int k) {
 }
 
 SlopeComparison compare_at_slope(const ModelPtr& model, const IntegratorOptions& iopt, const ComparisonOptions& opt,
-                                 int k, int basin_threads, const ComparisonProgress& on_row) {
+                                 int k, int basin_threads, const ComparisonProgress& on_row,
+                                 const WalkTerrain& terrain) {
   opt.validate();
   if (k < 0 || k >= opt.slopes)
     throw std::invalid_argument("compare_at_slope: slope " + std::to_string(k) + " is not on the grid of " +
@@ -106,6 +108,11 @@ SlopeComparison compare_at_slope(const ModelPtr& model, const IntegratorOptions&
           ? perturbed_starts(*model, passive->state, slope, opt.effort_starts, opt.perturbation, opt.seed,
                              static_cast<std::uint64_t>(k))
           : std::vector<StateVector>{};
+  terrain.terrain.check_length(opt.walk_steps);
+  const ResolvedTerrains ground(terrain.terrain, {slope});
+  const auto walk_index = static_cast<std::uint64_t>(k) * static_cast<std::uint64_t>(2 + opt.effort_starts);
+  // Walk w of this slope's walks, the same for every controller.
+  auto slopes_of = [&](std::uint64_t w) { return TerrainStream(ground.at(slope), slope, terrain.seed, walk_index + w); };
   for (const std::string& spec : opt.controllers) {
     ComparisonRow row;
     row.controller = spec;
@@ -150,19 +157,26 @@ SlopeComparison compare_at_slope(const ModelPtr& model, const IntegratorOptions&
       row.gait_cost_of_transport = std::abs(on.work) / (total_mass * g * on.step_length);
     }
     Effort effort;
+    // The walks on the terrain; without preview the controller sees only its mean slope.
+    const std::unique_ptr<Controller> blind =
+        terrain.preview || terrain.flat() ? nullptr : terrain.view(ctl->clone(), slope);
+    Controller& walker = blind ? *blind : *ctl;
+    std::uint64_t w_ab = 0;
     for (const auto& [name, steps, outcome] : {std::tuple{"a", &row.steps_a, &row.outcome_a}, std::tuple{"b", &row.steps_b, &row.outcome_b}}) {
+      TerrainStream slopes = slopes_of(w_ab++);
       StateVector s0 = d == 3 ? find_table3_state(name)->section : StateVector();
       if (d != 3) {
         *outcome = "n/a";
         continue;
       }
-      *outcome = walk_outcome(map, s0, slope, *ctl, opt.walk_steps, opt.convergence_tol, *steps, effort);
+      *outcome = walk_outcome(map, s0, slope, slopes, walker, opt.walk_steps, opt.convergence_tol, *steps, effort);
     }
-    for (const StateVector& s0 : starts) {
-      const auto c = ctl->clone();
+    for (std::size_t j = 0; j < starts.size(); ++j) {
+      const auto c = terrain.view(ctl->clone(), slope);
+      TerrainStream slopes = slopes_of(2 + j);
       WalkOptions w;
       w.steps = opt.walk_steps;
-      const WalkResult r = walk(map, s0, slope, *c, w);
+      const WalkResult r = walk(map, starts[j], slopes, *c, w);
       effort.add(r);
       if (!r.fell()) ++row.starts_walked;
     }
@@ -211,7 +225,7 @@ SlopeComparison compare_at_slope(const ModelPtr& model, const IntegratorOptions&
 
 std::vector<SlopeComparison> compare_controllers(const ModelPtr& model, const IntegratorOptions& iopt,
                                                  const ComparisonOptions& opt, std::vector<SlopeComparison> finished,
-                                                 const ComparisonHooks& hooks) {
+                                                 const ComparisonHooks& hooks, const WalkTerrain& terrain) {
   opt.validate();
   std::vector<std::optional<SlopeComparison>> done(static_cast<std::size_t>(opt.slopes));
   for (SlopeComparison& f : finished) {
@@ -238,7 +252,7 @@ std::vector<SlopeComparison> compare_controllers(const ModelPtr& model, const In
     if (hooks.on_slope_done) hooks.on_slope_done(c);
     done[static_cast<std::size_t>(c.index)] = std::move(c);
   };
-  auto at = [&](int k) { return compare_at_slope(model, iopt, opt, k, basin_threads, row_done); };
+  auto at = [&](int k) { return compare_at_slope(model, iopt, opt, k, basin_threads, row_done, terrain); };
   // Only the gatherer knows which slopes a checkpoint holds, so a slope travels as its grid index.
   RemoteItems remote;
   remote.task = id_task("CTSK", [&](long i) { return todo[static_cast<std::size_t>(i)]; });
@@ -275,7 +289,7 @@ std::vector<ComparisonRow> compare_controllers(const ModelPtr& model, const Inte
 }
 
 nlohmann::json comparison_parameters(const WalkerModel& model, const IntegratorOptions& iopt,
-                                     const ComparisonOptions& opt) {
+                                     const ComparisonOptions& opt, const WalkTerrain& terrain) {
   PassiveController passive;  // run_identity's one controller; the compared ones are "controllers"
   nlohmann::json j = run_identity(model, passive, iopt);
   j["controllers"] = opt.controllers;
@@ -289,6 +303,7 @@ nlohmann::json comparison_parameters(const WalkerModel& model, const IntegratorO
   j["effort_starts"] = opt.effort_starts;
   j["perturbation"] = opt.perturbation;
   j["seed"] = opt.seed;
+  if (!terrain.flat()) j["terrain"] = terrain.json();  // flat: the checkpoints of before still resume
   return j;
 }
 

@@ -46,6 +46,7 @@ const OptionSpec<CompareOptions>& compare_options_spec() {
               "relative perturbation of those starts per coordinate");
     s.add_ref("seed", [=](O& o) -> std::uint64_t& { return c(o).seed; }, "seed of the fixed-point searches");
     s.add("out", &O::out, "CSV, one row per controller and slope").as(OptionRole::output);
+    s.include(terrain_options_spec(), [](O& o) -> TerrainSettings& { return o.terrain; });
     return s;
   }();
   return spec;
@@ -54,6 +55,7 @@ const OptionSpec<CompareOptions>& compare_options_spec() {
 void CompareOptions::validate() const {
   compare_options_spec().check(*this);
   comparison.validate();
+  terrain.walk_terrain().terrain.check_length(comparison.walk_steps);
 }
 
 CompareResult run_compare(const CompareOptions& o, const RunContext& ctx) {
@@ -71,7 +73,8 @@ CompareResult run_compare(const CompareOptions& o, const RunContext& ctx) {
   r.model = o.model.make();
   const IntegratorOptions iopt = o.model.integrator_options();
   const analysis::ComparisonOptions& c = r.comparison;
-  const nlohmann::json params = analysis::comparison_parameters(*r.model, iopt, c);
+  const analysis::WalkTerrain terrain = o.terrain.walk_terrain();
+  const nlohmann::json params = analysis::comparison_parameters(*r.model, iopt, c, terrain);
   // Only the process that writes keeps (and reads) the checkpoint; the others run what it sends.
   const ResumableRun run(ctx, "out", o.out, analysis::ComparisonCheckpoint::path(o.out),
                          ctx.writes() ? analysis::ComparisonCheckpoint::exists(o.out) : ctx.resume);
@@ -96,6 +99,13 @@ CompareResult run_compare(const CompareOptions& o, const RunContext& ctx) {
                       {"walk_u_rms", "sqrt(sum of integral u^2 dt / sum of step periods) over every step walked [N m]"},
                       {"walk_cost_of_transport", "sum |actuator work per step| / (m_total g sum of step lengths)"}};
   r.meta["convergence_tol"] = c.convergence_tol;
+  if (!terrain.flat()) {  // flat: the meta.json of before
+    r.meta["terrain"] = terrain.json();
+    r.meta["terrain"]["walks"] =
+        "Table 3 a and b and the perturbed starts walk on the terrain (walk w of slope k on stream "
+        "k (2 + effort_starts) + w, the same for every controller); the gait, spectral_radius and basin_fraction "
+        "are of the flat slope";
+  }
   if (ctx.distributor) r.meta["ranks"] = ctx.distributor->processes();
   r.meta["resumed_slopes"] = r.resumed_slopes;
 
@@ -112,7 +122,7 @@ CompareResult run_compare(const CompareOptions& o, const RunContext& ctx) {
     hooks.on_slope_done = [&](const analysis::SlopeComparison& s) {
       if (checkpoint) checkpoint->append(s);
     };
-    slopes = analysis::compare_controllers(r.model, iopt, c, std::move(finished), hooks);
+    slopes = analysis::compare_controllers(r.model, iopt, c, std::move(finished), hooks, terrain);
     if (checkpoint && static_cast<int>(slopes.size()) < c.slopes) checkpoint->write();
   }
   r.slopes_done = static_cast<long>(slopes.size());
@@ -211,6 +221,7 @@ nlohmann::json CompareResult::json() const {
             "walk_u_rms", "walk_cost_of_transport", "walk_steps_walked", "starts_walked"}));
   j["stable_interval"] = nlohmann::json::object();
   for (const auto& [c, iv] : stable_intervals()) j["stable_interval"][c] = {iv.first, iv.second};
+  if (meta.contains("terrain")) j["terrain"] = meta["terrain"];
   return j;
 }
 
@@ -235,6 +246,10 @@ void CompareResult::report(std::ostream& os) const {
        << std::setw(10) << radius.str() << std::setw(10) << basin.str() << std::setw(17) << from(x.steps_a, x.outcome_a)
        << std::setw(17) << from(x.steps_b, x.outcome_b) << std::setw(13) << u.str() << cot.str() << "\n";
   }
+  if (meta.contains("terrain"))
+    os << "terrain " << meta["terrain"]["spec"].get<std::string>() << " (seed " << options.terrain.terrain_seed
+       << ", preview " << options.terrain.preview
+       << ") under the walks from a, b and the perturbed starts; gait, radius and basin on the flat slope\n";
   os << "stable walking on the slope grid (a stable gait with a non-empty basin):\n";
   const auto interval = stable_intervals();
   for (const auto& c : comparison.controllers) {

@@ -306,7 +306,8 @@ std::vector<BadCase> size_cases() {
 }
 
 std::vector<BadCase> range_cases() {
-  const std::string sim = kBase.at("simulate"), ev = kBase.at("evaluate") + " --window 2";
+  const std::string sim = kBase.at("simulate"), ev = kBase.at("evaluate") + " --window 2",
+                    cmp = kBase.at("compare");
   return {
       {sim + " --seed -1", "--seed"},
       {sim + " --rtol 0", "--rtol"},
@@ -404,7 +405,8 @@ std::vector<BadCase> range_cases() {
 
 // Rough terrain (issue 26): each refusal names --terrain (or --steps for a profile too short).
 std::vector<BadCase> terrain_cases() {
-  const std::string sim = kBase.at("simulate"), ev = kBase.at("evaluate") + " --window 2";
+  const std::string sim = kBase.at("simulate"), ev = kBase.at("evaluate") + " --window 2",
+                    cmp = kBase.at("compare");
   return {
       {sim + " --terrain bumpy", "--terrain bumpy: unknown terrain"},
       {sim + " --terrain normal:mean=0.08", "needs sd"},
@@ -427,6 +429,11 @@ std::vector<BadCase> terrain_cases() {
       {ev + " --terrain file:missing.csv", "does not exist"},
       {ev + " --terrain file:t_short.csv", "--terrain-wrap"},
       {ev + " --preview maybe", "--preview"},
+      {cmp + " --terrain bumpy", "--terrain bumpy: unknown terrain"},
+      {cmp + " --terrain uniform:lo=0.1", "needs hi"},
+      {cmp + " --terrain file:t_bad.csv", "profile line 3"},
+      {cmp + " --terrain file:t_short.csv", "--terrain-wrap"},
+      {cmp + " --preview maybe", "--preview"},
   };
 }
 

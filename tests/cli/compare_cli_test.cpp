@@ -55,6 +55,41 @@ TEST_F(CompareCli, CtrlCKeepsTheFinishedSlopesAndResumeCompletesThemIdentically)
   EXPECT_LT(meta["resumed_slopes"].get<long>(), 5);
 }
 
+// Rough terrain (issue 26) under the walks from a, b and the perturbed starts: their columns change,
+// the gait, its radius and the basin (of the flat slope) do not; flat is the run of before; the
+// thread count changes nothing.
+TEST_F(CompareCli, OnRoughTerrainTheWalksChangeAndTheGaitColumnsDoNot) {
+  const std::string args = "compare --controller passive --controller torque:0.1 --slopes 2 --slope-min 0.06 "
+                           "--slope-max 0.1 --basin-cells 4 --basin-steps 10 --walk-steps 30 --effort-starts 3";
+  ASSERT_EQ(run(args + " --out plain.csv").code, 0);
+  ASSERT_EQ(run(args + " --terrain flat --out flat.csv").code, 0);
+  EXPECT_EQ(slurp(dir_ / "plain.csv"), slurp(dir_ / "flat.csv"));
+  EXPECT_FALSE(nlohmann::json::parse(slurp(dir_ / "flat.meta.json")).contains("terrain"));
+
+  const std::string rough = args + " --terrain normal:sd=0.01 --terrain-seed 3";
+  const CliRun r = run(rough + " --threads 1 --json --out r1.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["terrain"]["spec"], "normal:sd=0.01");
+  const auto meta = nlohmann::json::parse(slurp(dir_ / "r1.meta.json"));
+  EXPECT_EQ(meta["terrain"]["seed"], 3);
+  EXPECT_NE(meta["terrain"]["walks"].get<std::string>().find("flat slope"), std::string::npos);
+  ASSERT_EQ(run(rough + " --threads 2 --out r2.csv").code, 0);
+  EXPECT_EQ(slurp(dir_ / "r1.csv"), slurp(dir_ / "r2.csv"));
+
+  const auto p = test::read_csv(dir_ / "plain.csv"), q = test::read_csv(dir_ / "r1.csv");
+  ASSERT_EQ(p.rows.size(), q.rows.size());
+  bool walks_changed = false;
+  for (std::size_t i = 0; i < p.rows.size(); ++i) {
+    for (const char* c : {"gait", "stable", "spectral_radius", "basin_fraction", "gait_period", "step_length"})
+      EXPECT_EQ(p.text(i, c), q.text(i, c)) << i << " " << c;
+    for (const char* c : {"outcome_a", "outcome_b", "walk_u_rms", "walk_cost_of_transport", "walk_steps_walked"})
+      walks_changed |= p.text(i, c) != q.text(i, c);
+    // The section never settles on rough ground: a walk that does not fall is "walking".
+    EXPECT_NE(q.text(i, "outcome_a"), "converged") << i;
+  }
+  EXPECT_TRUE(walks_changed);
+}
+
 TEST_F(CompareCli, ARefusedControllerLeavesNoFile) {
   const CliRun r = run("compare --controller policy:missing.json --slopes 2 --basin-cells 4 --out c.csv");
   EXPECT_EQ(r.code, 2) << r.err;

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "saunter/analysis/fixed_point.hpp"
+#include "saunter/analysis/walk_terrain.hpp"
 #include "saunter/util/item_distributor.hpp"
 
 namespace saunter::analysis {
@@ -76,8 +77,12 @@ double comparison_slope(const ComparisonOptions& opt, int k);
 /// (the first two section coordinates) around the passive period-1 gait of that slope (the
 /// search's most stable one), +-40% and +-40% of their values, the remaining coordinates at the
 /// gait. The same slice for every controller. `basin_threads` runs the slice's map.
+/// `terrain`: the ground of the walks from Table 3 a, b and the perturbed starts (walk w of slope k,
+/// w = 0 for a, 1 for b, 2 + j for start j, on stream k (2 + effort_starts) + w, the same for every
+/// controller); the gait, its multipliers and the basin slice stay on the flat slope.
 SlopeComparison compare_at_slope(const ModelPtr& model, const IntegratorOptions& iopt, const ComparisonOptions& opt,
-                                 int k, int basin_threads, const ComparisonProgress& on_row = {});
+                                 int k, int basin_threads, const ComparisonProgress& on_row = {},
+                                 const WalkTerrain& terrain = {});
 
 struct ComparisonHooks {
   /// Once it reads true no further slope starts; the slopes running finish (and are kept).
@@ -93,18 +98,19 @@ struct ComparisonHooks {
 /// Every slope of the grid, `opt.threads` slopes at a time (each slope's rows do not depend on
 /// the others, so neither thread nor process counts change a number). `finished` are slopes of an
 /// earlier run of the same options (a checkpoint), kept as they are. Returns the finished slopes in
-/// grid order: all of them unless stopped (then `finished` and the slopes that ran).
+/// grid order: all of them unless stopped (then `finished` and the slopes that ran). `terrain`: the
+/// ground of the walks (compare_at_slope).
 std::vector<SlopeComparison> compare_controllers(const ModelPtr& model, const IntegratorOptions& iopt,
                                                  const ComparisonOptions& opt, std::vector<SlopeComparison> finished,
-                                                 const ComparisonHooks& hooks);
+                                                 const ComparisonHooks& hooks, const WalkTerrain& terrain = {});
 
 /// All rows of the grid, slope by slope.
 std::vector<ComparisonRow> compare_controllers(const ModelPtr& model, const IntegratorOptions& iopt,
                                                const ComparisonOptions& opt, const ComparisonProgress& on_row = {});
 
-/// What a checkpoint of the comparison must match to be resumed: model, integrator and every
-/// option but the thread count.
+/// What a checkpoint of the comparison must match to be resumed: model, integrator, every option
+/// but the thread count, and a terrain that is not flat.
 nlohmann::json comparison_parameters(const WalkerModel& model, const IntegratorOptions& iopt,
-                                     const ComparisonOptions& opt);
+                                     const ComparisonOptions& opt, const WalkTerrain& terrain = {});
 
 }  // namespace saunter::analysis

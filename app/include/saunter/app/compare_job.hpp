@@ -11,6 +11,7 @@
 #include "saunter/app/option_spec.hpp"
 #include "saunter/app/result_table.hpp"
 #include "saunter/app/run_context.hpp"
+#include "saunter/app/terrain_settings.hpp"
 
 namespace saunter::app {
 
@@ -19,6 +20,9 @@ struct CompareOptions {
   /// Controllers, slope grid, basin and walk settings, seed (its `threads` come from the context).
   analysis::ComparisonOptions comparison;
   std::string out = "compare.csv";  ///< one row per controller and slope
+  /// Rough terrain (default flat) under the walks from Table 3 a, b and the perturbed starts; the
+  /// gait, its stability and the basin slice stay on the flat slope.
+  TerrainSettings terrain;
 
   /// Every option's range (OptionError naming the field); runs nothing.
   void validate() const;
