@@ -136,6 +136,14 @@ TEST_F(Cli, EvaluateOnRoughTerrainWalksEachCaseOnItsOwnSlopes) {
   // Another seed, other slopes.
   ASSERT_EQ(run(base + " --terrain normal:sd=0.01 --terrain-seed 6 --out r6.csv").code, 0);
   EXPECT_NE(slurp(dir_ / "r6.csv"), slurp(dir_ / "l1.csv"));
+
+  // Without preview a controller that uses the slope (energy shaping) sees only the mean: other walks.
+  const std::string energy = std::string("evaluate --controller energy:k=2,ref=0.078 ") + kSmallSet +
+                             " --terrain normal:sd=0.01";
+  ASSERT_EQ(run(energy + " --out ps.csv").code, 0);
+  ASSERT_EQ(run(energy + " --preview none --out pn.csv").code, 0);
+  EXPECT_NE(slurp(dir_ / "ps.csv"), slurp(dir_ / "pn.csv"));
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "pn.meta.json"))["terrain"]["preview"], "none");
 }
 
 TEST_F(Cli, EvaluateBadInput) {
