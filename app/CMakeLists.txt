@@ -48,6 +48,7 @@ add_library(saunter_app
   src/detail/figures_orbit.cpp
   src/detail/figures_basin.cpp
   src/detail/figures_learning.cpp
+  src/detail/figures_metastability.cpp
 )
 add_library(saunter::app ALIAS saunter_app)
 target_include_directories(saunter_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

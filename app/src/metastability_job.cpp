@@ -401,6 +401,7 @@ nlohmann::json run_meta(const MetastabilityResult& r, const Terrain& family, con
   nlohmann::json m = make_run_metadata(ctx.command_line, *r.model, PassiveController{}, o.model.integrator_options(),
                                        o.terrain.terrain_seed);
   m["command"] = "metastability";
+  m.erase("controller");  // one run, several controllers: listed below
   m["controllers"] = o.controllers;
   m["slope"] = r.slope;
   m["start"] = detail::section_json(r.start, r.model->section_names());

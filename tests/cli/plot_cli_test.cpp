@@ -136,6 +136,11 @@ const Kind kKinds[] = {
      "learning-study --presets ddpg --seeds 2 --budget 200-updates --warmup 100 --eval-every 100 "
      "--eval-slopes 1 --eval-per-slope 1 --batch 16 --hidden 8 8 --out study",
      "study/summary.csv", "#7F7F7F"},
+    {"mfpt", "metastability --controller torque:0.05 --method mc --sd 0.04,0.05 --walks 40 --max-steps 2000 --out mfpt.csv",
+     "mfpt.csv", "#CC79A7"},
+    {"quasi_stationary_distribution",
+     "metastability --model rimless --slope 0.12 --sd 0.05 --method chain --cells 60 --levels 1 --nodes 8 --out mfpt.csv",
+     "mfpt_qsd.csv", "#0072B2"},
 };
 
 // gtest_discover_tests names a case by its parameter: the kind, not the bytes of the struct.

@@ -13,7 +13,8 @@ const std::vector<std::string>& figure_kinds() {
   static const std::vector<std::string> k{"steps",           "trajectory",     "fixed_points",     "branches",
                                           "special_points",  "orbit_diagram",  "orbit_summary",    "basin_cells",
                                           "basin_attractors", "basin_sweep",   "comparison",       "evaluation",
-                                          "learning_curve",  "study_curves",   "study_summary"};
+                                          "learning_curve",  "study_curves",   "study_summary",
+                                          "mfpt",            "quasi_stationary_distribution"};
   return k;
 }
 
@@ -41,6 +42,8 @@ Figure make_figure(const FigureRequest& r) {
   if (k == "learning_curve") return learning_curve_figure(r);
   if (k == "study_curves") return study_curves_figure(r);
   if (k == "study_summary") return study_summary_figure(r);
+  if (k == "mfpt") return mfpt_figure(r);
+  if (k == "quasi_stationary_distribution") return qsd_figure(r);
   throw std::logic_error("make_figure: no figure for kind " + k);
 }
 

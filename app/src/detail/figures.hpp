@@ -92,5 +92,7 @@ Figure evaluation_figure(const FigureRequest& r);
 Figure learning_curve_figure(const FigureRequest& r);
 Figure study_curves_figure(const FigureRequest& r);
 Figure study_summary_figure(const FigureRequest& r);
+Figure mfpt_figure(const FigureRequest& r);
+Figure qsd_figure(const FigureRequest& r);
 
 }  // namespace saunter::app::detail
