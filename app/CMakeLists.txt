@@ -7,6 +7,7 @@ add_library(saunter_app
   src/result_table.cpp
   src/start_state.cpp
   src/terrain_settings.cpp
+  src/metastability_job.cpp
   src/resumable_run.cpp
   src/simulate_job.cpp
   src/fixed_point_job.cpp
@@ -47,6 +48,7 @@ add_library(saunter_app
   src/detail/figures_orbit.cpp
   src/detail/figures_basin.cpp
   src/detail/figures_learning.cpp
+  src/detail/figures_metastability.cpp
 )
 add_library(saunter::app ALIAS saunter_app)
 target_include_directories(saunter_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
