@@ -41,12 +41,13 @@ set(saunter_test_sources
 )
 # The threaded tests alone (the ThreadSanitizer stage of scripts/sanitize.sh builds only these):
 # the parallel loop, the trainer and its replay, basins, cell maps, basin sweeps, orbit diagrams,
-# evaluations, comparisons, and the CLI runs that use threads, signals and output locks.
+# evaluations, comparisons, the metastability walks and chain, and the CLI runs that use threads, signals and output locks.
 set(saunter_threaded_test_sources test_support.cpp alloc_counter.cpp util/parallel_test.cpp sim/ensemble_step_map_test.cpp
   learn/learn_fixtures.cpp learn/trainer_test.cpp learn/replay_buffer_test.cpp analysis/basin_map_test.cpp analysis/cell_mapping_test.cpp
   analysis/basin_sweep_test.cpp analysis/orbit_diagram_test.cpp analysis/policy_evaluation_test.cpp analysis/attractor_registry_test.cpp
   cli/basin_cli_test.cpp cli/bifurcation_cli_test.cpp cli/evaluate_cli_test.cpp cli/train_cli_test.cpp
-  cli/learning_study_cli_test.cpp analysis/controller_comparison_test.cpp cli/compare_cli_test.cpp)
+  cli/learning_study_cli_test.cpp analysis/controller_comparison_test.cpp cli/compare_cli_test.cpp
+  analysis/metastability_walks_test.cpp analysis/metastability_chain_test.cpp)
 option(SAUNTER_TESTS_THREADED_ONLY "Build saunter_tests from the threaded tests alone (the ThreadSanitizer stage)" OFF)
 if(SAUNTER_TESTS_THREADED_ONLY)
   add_executable(saunter_tests ${saunter_threaded_test_sources})
