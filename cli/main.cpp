@@ -64,7 +64,7 @@ int run_command(const CLI::App& sub, const saunter::cli::Command& cmd) {
 // The commands whose loops are shared over MPI ranks (docs/distributed.md); the others run on rank 0 alone.
 bool distributed(const std::string& command) {
   return command == "bifurcation" || command == "basin" || command == "evaluate" || command == "learning-study" ||
-         command == "compare" || command == "basin-sweep" || command == "train";
+         command == "compare" || command == "basin-sweep" || command == "train" || command == "metastability";
 }
 
 int run_main(int argc, char** argv, saunter::cli::ProcessGroup& group) {

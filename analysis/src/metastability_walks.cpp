@@ -8,8 +8,10 @@
 
 #include "saunter/sim/ensemble_step_map.hpp"
 #include "saunter/sim/step_map.hpp"
+#include "saunter/util/item_distributor.hpp"
 #include "saunter/util/option_error.hpp"
 #include "saunter/util/parallel.hpp"
+#include "saunter/util/section_bytes.hpp"
 
 namespace saunter::analysis {
 
@@ -18,6 +20,10 @@ void MetastabilityWalkOptions::validate() const {
   require_option(max_steps >= 1, "max_steps", std::to_string(max_steps), "must be >= 1");
   require_option(threads >= 0, "threads", std::to_string(threads), "must be >= 0 (0: all cores)");
   validate_lanes(lanes);
+}
+
+void skip_metastability_walks(const MetastabilityWalkHooks& hooks) {
+  if (hooks.distributor) distributed_for(0, ParallelOptions{}, hooks.distributor, [](long, int) {}, RemoteItems{});
 }
 
 int metastability_lanes(int lanes, const WalkerModel& model, const Controller& ctl, const IntegratorOptions& iopt) {
@@ -107,7 +113,14 @@ std::vector<FirstPassage> metastability_walks(const ModelPtr& model, const Integ
   });
   std::mutex mu;
   long done = 0;
-  const long ran = parallel_for(blocks, popt, [&](long b, int worker) {
+  const auto report = [&](long n) {
+    if (!hooks.progress) return;
+    const std::lock_guard<std::mutex> lock(mu);
+    done += n;
+    hooks.progress(done);
+  };
+  // Walks [lo, hi) into out, on worker slot `worker`.
+  const auto run_block = [&](long b, int worker) {
     const long lo = b * per, hi = std::min(opt.walks, lo + per);
     if (l > 1) {
       walk_on_lanes(ensembles.get(worker), start, terrain, slope, prototype, opt, lo, hi, out);
@@ -118,12 +131,45 @@ std::vector<FirstPassage> metastability_walks(const ModelPtr& model, const Integ
         out[static_cast<std::size_t>(w)] = walk_scalar(maps.get(worker), start, s, *ctl, opt.max_steps);
       }
     }
-    if (hooks.progress) {
-      const std::lock_guard<std::mutex> lock(mu);
-      done += hi - lo;
-      hooks.progress(done);
+    return std::pair{lo, hi};
+  };
+  // Every process builds the same walks, so a block travels as its index and comes back as its
+  // outcomes.
+  RemoteItems remote;
+  remote.task = id_task("MWBK", [](long b) { return b; });
+  remote.run = [&](const std::string& task, int worker) {
+    const auto [lo, hi] = run_block(read_id_task(task, "MWBK", blocks, "block"), worker);
+    SectionWriter res("MWRS");
+    res.pod(static_cast<std::uint64_t>(hi - lo));
+    for (long w = lo; w < hi; ++w) {
+      const FirstPassage& fp = out[static_cast<std::size_t>(w)];
+      res.pod(static_cast<std::int64_t>(fp.steps));
+      res.pod(static_cast<std::uint8_t>(fp.fell));
+      res.pod(static_cast<std::uint8_t>(fp.reason));
     }
-  });
+    return section_bytes(res);
+  };
+  remote.accept = [&](long b, const std::string& result) {
+    const long lo = b * per, hi = std::min(opt.walks, lo + per);
+    SectionReader res = read_section_bytes(result, "MWRS");
+    if (res.count(10) != static_cast<std::uint64_t>(hi - lo)) res.corrupt("not the block's number of walks");
+    for (long w = lo; w < hi; ++w) {
+      FirstPassage& fp = out[static_cast<std::size_t>(w)];
+      fp.steps = static_cast<long>(res.pod<std::int64_t>());
+      fp.fell = res.pod<std::uint8_t>() != 0;
+      const auto reason = res.pod<std::uint8_t>();
+      if (reason > static_cast<std::uint8_t>(FallReason::integrator_failure)) res.corrupt("an unknown fall reason");
+      fp.reason = static_cast<FallReason>(reason);
+      if (fp.steps < 0 || fp.steps > opt.max_steps) res.corrupt("a walk's steps out of range");
+    }
+    res.finish();
+    report(hi - lo);
+  };
+  const long ran = distributed_for(blocks, popt, hooks.distributor, [&](long b, int worker) {
+    const auto [lo, hi] = run_block(b, worker);
+    report(hi - lo);
+  }, remote);
+  if (hooks.distributor && !hooks.distributor->gathers()) return out;
   out.resize(static_cast<std::size_t>(std::min(opt.walks, ran * per)));
   return out;
 }

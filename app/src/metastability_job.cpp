@@ -20,6 +20,7 @@
 #include "saunter/sim/step_map.hpp"
 #include "saunter/util/atomic_file.hpp"
 #include "saunter/util/format.hpp"
+#include "saunter/util/item_distributor.hpp"
 #include "saunter/util/option_error.hpp"
 #include "saunter/util/output_path.hpp"
 #include "saunter/util/parse_number.hpp"
@@ -302,6 +303,7 @@ struct UnitSetup {
   double slope;
   int threads;
   const std::atomic<bool>* stop;
+  ItemDistributor* distributor;
 };
 
 // Monte Carlo walks of one unit; nullopt if stopped.
@@ -313,6 +315,7 @@ std::optional<MfptRow> unit_mc(const UnitSetup& u, const Controller& ctl, const 
   analysis::MetastabilityWalkHooks h;
   h.stop = u.stop;
   h.progress = progress;
+  h.distributor = u.distributor;
   const auto walks = analysis::metastability_walks(u.model, u.iopt, ctl, u.start, t, u.slope, w, h);
   if (static_cast<long>(walks.size()) < u.o.walks) return std::nullopt;
   std::vector<analysis::WalkOutcome> out;
@@ -347,7 +350,7 @@ MfptRow unit_chain(const UnitSetup& u, const Controller& ctl, const Terrain& t, 
   r.controller = name, r.roughness = sd, r.method = "chain";
   r.mfpt = last.mfpt_start;
   const double change = std::isnan(last.relative_change) ? 0.0 : last.relative_change * last.mfpt_start;
-  r.lo = r.mfpt - change, r.hi = r.mfpt + change;
+  r.lo = std::max(1.0, r.mfpt - change), r.hi = r.mfpt + change;  // a walk takes at least one step
   r.fall_rate = 1.0 - last.lambda;
   r.cells = last.cell_count, r.nodes = ref.finest.nodes;
   r.lambda = last.lambda, r.mfpt_qsd = ref.finest.mfpt_qsd;
@@ -419,6 +422,7 @@ nlohmann::json run_meta(const MetastabilityResult& r, const Terrain& family, con
                                    : o.mesh == "box" ? "the start +- box x max(|start_k|, 0.1) per coordinate" : "given"},
                 {"interval", "+- the MFPT change of the last refinement"}};
   m["resumed_units"] = r.resumed_units;
+  if (ctx.distributor) m["ranks"] = ctx.distributor->processes();
   return m;
 }
 
@@ -439,7 +443,9 @@ bool run_unit(MetastabilityResult& r, const UnitSetup& setup, const Controller& 
     r.rows.push_back(*row);
     unit["rows"].push_back(encode_row(*row));
   }
-  if (runs_chain(o)) {
+  // The chain runs in the process that writes (it is one process's solve); the others only share
+  // the walks.
+  if (runs_chain(o) && (!setup.distributor || setup.distributor->gathers())) {
     std::vector<analysis::ChainLevel> levels;
     QsdSlice q;
     const MfptRow row = unit_chain(setup, ctl, t, o.controllers[ci], o.sd[si], levels, q);
@@ -464,7 +470,7 @@ MetastabilityResult run_metastability(const MetastabilityOptions& o, const RunCo
     check_distinct_outputs("out", o.out, "qsd", o.qsd_path());
   }
   MetastabilityResult r;
-  r.lock_output("out", o.out);
+  if (ctx.writes()) r.lock_output("out", o.out);
   r.options = o;
   r.model = o.model.make();
   const IntegratorOptions iopt = o.model.integrator_options();
@@ -480,12 +486,18 @@ MetastabilityResult run_metastability(const MetastabilityOptions& o, const RunCo
   const nlohmann::json params = parameters(o, *r.model, r.start, r.slope);
   const fs::path ckpt = checkpoint_path(o.out);
   std::error_code ec;
-  const ResumableRun run(ctx, "out", o.out, ckpt, fs::exists(ckpt, ec));
+  // Only the process that writes keeps (and reads) the checkpoint; the others run what it sends.
+  const ResumableRun run(ctx, "out", o.out, ckpt, ctx.writes() ? fs::exists(ckpt, ec) : ctx.resume);
   Checkpoint cp{ckpt, run.description(params)};
-  if (run.resuming()) resume_units(r, cp, params);
+  if (run.resuming() && ctx.writes()) resume_units(r, cp, params);
   r.meta = run_meta(r, family, start, ctx);
 
-  const UnitSetup setup{o, r.model, iopt, r.start, r.slope, ctx.threads, ctx.stop};
+  const UnitSetup setup{o, r.model, iopt, r.start, r.slope, ctx.threads, ctx.stop, ctx.distributor};
+  if (runs_mc(o)) {  // the other processes start at the first unit: step their loops past the resumed ones
+    analysis::MetastabilityWalkHooks skip;
+    skip.distributor = ctx.distributor;
+    for (long k = 0; k < r.units_done; ++k) analysis::skip_metastability_walks(skip);
+  }
   const long per_unit = runs_mc(o) ? o.walks : 1;
   ScopedProgress progress(ctx.progress, r.units * per_unit, runs_mc(o) ? "walks" : "chains", r.units_done * per_unit);
   for (long k = r.units_done; k < r.units && !ctx.stop_requested(); ++k) {

@@ -110,6 +110,9 @@ struct MpiDistributor::State {
   bool ended = false;
   // Whether the job asked for the channel (the other ranks may then wait in it for rank 0).
   bool channel_used = false;
+  // Rank 0: requests of ranks that already went on to a later loop (they ended every slot of the
+  // loop rank 0 still serves, for a slower rank): (rank, message), served when rank 0 gets there.
+  std::vector<std::pair<int, std::string>> early;
 };
 
 bool MpiDistributor::launched() {
@@ -213,20 +216,36 @@ long MpiDistributor::run(long count, const ParallelOptions& opt, const std::func
           if (!s.done[r] && (slots[r] < 0 || ended[r] < slots[r])) return false;
         return true;
       };
+      // The requests of this loop that came early, in the order they came, then new messages.
+      std::vector<std::pair<int, std::string>> queued;
+      for (auto& e : s.early) queued.push_back(std::move(e));
+      s.early.clear();
+      std::size_t next_queued = 0;
       while (!over()) {
-        MPI_Status st;
-        wait_message(MPI_ANY_SOURCE, MPI_ANY_TAG, &st);
-        const int r = st.MPI_SOURCE;
+        int r = 0, tag = kRequest;
+        std::string msg;
+        if (next_queued < queued.size()) {
+          r = queued[next_queued].first, msg = std::move(queued[next_queued].second);
+          ++next_queued;
+        } else {
+          MPI_Status st;
+          wait_message(MPI_ANY_SOURCE, MPI_ANY_TAG, &st);
+          r = st.MPI_SOURCE, tag = st.MPI_TAG;
+          msg = mpi_receive(st);
+        }
         const auto ru = static_cast<std::size_t>(r);
-        const std::string msg = mpi_receive(st);
         In in{msg};
-        if (st.MPI_TAG == kDone) {  // its job ended before or in this loop (an error on that rank)
+        if (tag == kDone) {  // its job ended before or in this loop (an error on that rank)
           s.take_done(ru, msg);
           if (busy[ru] > 0) throw LostRank(r, "its job ended with items unfinished: " + s.done_message[ru]);
           continue;
         }
-        if (st.MPI_TAG != kRequest) throw std::logic_error("unexpected MPI message tag " + std::to_string(st.MPI_TAG));
+        if (tag != kRequest) throw std::logic_error("unexpected MPI message tag " + std::to_string(tag));
         const auto l = in.get<std::uint64_t>();
+        if (l > loop) {  // that rank is done with this loop and waits in the next: answer it there
+          s.early.emplace_back(r, std::move(msg));
+          continue;
+        }
         slots[ru] = in.get<std::int32_t>();
         const long item = static_cast<long>(in.get<std::int64_t>());
         const auto status = in.get<std::uint8_t>();

@@ -5,7 +5,7 @@ single-process run writes, byte for byte, for every N; and a run killed part way
 left out; so are the wall-clock columns of a learning study (see NORMALISE).
 
 usage: mpi_identical.py CASE --saunter PATH --mpirun PATH --work DIR
-CASE: bifurcation | bifurcation-lanes | basin | basin-cell | basin-gcm | basin-sweep | basin-sweep-cell | compare | evaluate | learning-study | train | resume |
+CASE: bifurcation | bifurcation-lanes | basin | basin-cell | basin-gcm | basin-sweep | basin-sweep-cell | compare | evaluate | metastability | learning-study | train | resume |
       compare-resume | basin-sweep-resume | train-resume | lost-rank"""
 import argparse
 import json
@@ -42,6 +42,9 @@ CASES = {
     "basin-sweep-cell": ["basin-sweep", "--method", "cell", "--slope-min", "0.07", "--slope-max", "0.1", "--slopes", "4",
                          "--cells", "10", "--depth", "3", "--out", "sweep.csv"],
     "evaluate": ["evaluate", "--controller", "passive", "--slopes", "6", "--per-slope", "4", "--out", "eval.csv"],
+    # Rough terrain: the Monte Carlo walks' blocks over the ranks, the chain on rank 0.
+    "metastability": ["metastability", "--sd", "0.04,0.05", "--walks", "300", "--max-steps", "2000", "--cells", "6",
+                      "--levels", "2", "--nodes", "8", "--out", "mfpt.csv"],
     "learning-study": ["learning-study", "--presets", "ddpg", "apex-2", "--seeds", "2", "--budget", "200-updates",
                        "--lockstep", "--warmup", "100", "--batch", "32", "--hidden", "16", "16", "--eval-every", "100",
                        "--eval-slopes", "3", "--eval-per-slope", "2", "--episode-steps", "30", "--threshold", "1.0",

@@ -14,6 +14,10 @@
 #include "saunter/sim/integrator_options.hpp"
 #include "saunter/sim/terrain.hpp"
 
+namespace saunter {
+class ItemDistributor;
+}
+
 namespace saunter::analysis {
 
 struct MetastabilityWalkOptions {
@@ -37,6 +41,9 @@ struct FirstPassage {
 struct MetastabilityWalkHooks {
   const std::atomic<bool>* stop = nullptr;       ///< once true no further block of walks starts
   std::function<void(long walks_done)> progress; ///< after each block (serialised)
+  /// Other processes (MPI ranks) that share the blocks of walks; null: this process alone. On a
+  /// process that does not gather, the returned outcomes are not meaningful (all walks, zeros).
+  ItemDistributor* distributor = nullptr;
 };
 
 /// The walks [0, walks) from section state `start` under clones of `prototype` (one per walk) on
@@ -49,6 +56,11 @@ std::vector<FirstPassage> metastability_walks(const ModelPtr& model, const Integ
                                               const Terrain& terrain, double slope,
                                               const MetastabilityWalkOptions& opt,
                                               const MetastabilityWalkHooks& hooks = {});
+
+/// The empty loop a gathering process runs in place of the walks of a unit it has already (a
+/// resumed run), so that the loops of the other processes, which do not read checkpoints, stay in
+/// step with its own. Nothing without a distributor.
+void skip_metastability_walks(const MetastabilityWalkHooks& hooks);
 
 /// The lane count metastability_walks uses for this model, controller and request (1: scalar).
 int metastability_lanes(int lanes, const WalkerModel& model, const Controller& ctl, const IntegratorOptions& iopt);
