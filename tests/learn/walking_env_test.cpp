@@ -2,6 +2,7 @@
 // that a step allocates nothing.
 #include <cstdlib>
 #include <memory>
+#include <sstream>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -262,6 +263,76 @@ TEST(WalkingEnv, BadOptionsAndInputsAreRejectedByName) {
   learn::Rng rng(1);
   Eigen::VectorXf small(3);
   EXPECT_THROW(env.reset(rng, small), std::invalid_argument);
+}
+
+// Rough ground: each step on its own slope about the episode's, the observation holding the coming
+// step's slope (or, without preview, the mean); the same for a seed, another for another terrain
+// seed; a checkpoint of an episode in progress continues it exactly.
+TEST(WalkingEnv, OnRoughGroundEachStepHasItsOwnSlopeAndACheckpointContinuesTheEpisode) {
+  WalkingEnvOptions o;
+  o.fixed_start_probability = 0.0;
+  o.max_steps = 12;
+  o.terrain = Terrain::parse("normal:sd=0.01");
+  auto run = [&](WalkingEnvOptions opt, std::uint64_t seed, std::vector<double>* means = nullptr) {
+    WalkingEnv env(arc_foot(), anchors(), {}, opt);
+    learn::Rng rng(seed);
+    Eigen::VectorXf obs(4), next(4);
+    std::vector<double> slopes;
+    for (int e = 0; e < 3; ++e) {
+      env.reset(rng, obs);
+      if (means) means->push_back(env.episode_slope());
+      EXPECT_GE(env.episode_slope(), opt.slope_min);
+      EXPECT_LE(env.episode_slope(), opt.slope_max);
+      while (!env.done()) {
+        const double seen = (obs[3] / env.input_scale()[3]) + env.input_offset()[3];
+        EXPECT_NEAR(seen, opt.preview ? env.slope() : env.episode_slope(), 1e-6);
+        slopes.push_back(env.slope());
+        env.step(0.05, next);
+        obs = next;
+      }
+    }
+    return slopes;
+  };
+  std::vector<double> means;
+  const auto a = run(o, 5, &means), b = run(o, 5);
+  EXPECT_EQ(a, b);
+  ASSERT_GT(a.size(), 6u);
+  EXPECT_NE(a[0], a[1]);  // rough: the slope changes from step to step
+  EXPECT_LT(std::abs(a[0] - means[0]), 0.05);
+  WalkingEnvOptions other = o;
+  other.terrain_seed = 2;
+  EXPECT_NE(run(other, 5), a);
+  WalkingEnvOptions blind = o;
+  blind.preview = false;
+  EXPECT_EQ(run(blind, 5).size(), run(blind, 5).size());  // the observation checks inside run()
+
+  WalkingEnvOptions flat = o;
+  flat.terrain = Terrain{};
+
+  // Saved after 4 steps and loaded into a fresh environment: the same rest of the episode.
+  WalkingEnv env(arc_foot(), anchors(), {}, o);
+  learn::Rng rng(9);
+  Eigen::VectorXf obs(4), n1(4), n2(4);
+  env.reset(rng, obs);
+  for (int k = 0; k < 4 && !env.done(); ++k) env.step(0.05, n1);
+  ASSERT_FALSE(env.done());
+  std::stringstream ck;
+  env.save(ck);
+  WalkingEnv copy(arc_foot(), anchors(), {}, o);
+  copy.load(ck);
+  EXPECT_EQ(copy.slope(), env.slope());
+  EXPECT_EQ(copy.episode_slope(), env.episode_slope());
+  while (!env.done()) {
+    const auto s1 = env.step(0.05, n1), s2 = copy.step(0.05, n2);
+    EXPECT_EQ(s1.reward, s2.reward);
+    EXPECT_EQ(n1, n2);
+    EXPECT_EQ(env.slope(), copy.slope());
+  }
+  EXPECT_TRUE(copy.done());
+  // A flat environment's checkpoint is not a rough one's.
+  std::stringstream flat_ck;
+  WalkingEnv(arc_foot(), anchors(), {}, flat).save(flat_ck);
+  EXPECT_THROW(copy.load(flat_ck), std::invalid_argument);
 }
 
 }  // namespace

@@ -56,6 +56,7 @@ void WalkingEnvOptions::validate() const {
     throw std::invalid_argument("walking env: max_start_attempts must be >= 1, got " + std::to_string(max_start_attempts));
   reward.validate();
   integrator.validate();
+  terrain.check_length(static_cast<long>(max_steps) + 1);  // the slope after the last step too (a bootstrap sees it)
 }
 
 WalkingEnv::WalkingEnv(ModelPtr model, std::vector<StartAnchor> anchors, std::vector<StartState> fixed_starts,
@@ -110,7 +111,19 @@ WalkingEnv::WalkingEnv(ModelPtr model, std::vector<StartAnchor> anchors, std::ve
   }
   section_ = anchors_.front().gait;
   state_ = m.section_to_state(section_, anchors_.front().slope);
-  slope_ = anchors_.front().slope;
+  slope_ = mean_ = mean_seen_ = anchors_.front().slope;
+  if (rough()) base_ground_ = std::make_shared<const Terrain>(opt_.terrain);
+}
+
+double WalkingEnv::begin_ground(double mean) {
+  mean_ = mean_seen_ = mean;
+  if (!rough()) return mean;
+  const Terrain& t = *base_ground_;
+  const bool resolve = (t.kind == Terrain::Kind::normal || t.kind == Terrain::Kind::ar1) && !t.mean_given;
+  ground_ = resolve ? std::make_shared<const Terrain>(t.resolve(mean)) : base_ground_;
+  mean_seen_ = ground_->mean_slope(mean);
+  stream_.emplace(*ground_, mean, opt_.terrain_seed, walk_);
+  return stream_->next();
 }
 
 std::vector<std::string> WalkingEnv::input_names() const {
@@ -144,18 +157,19 @@ void WalkingEnv::start_at(const StateVector& s, double slope, Eigen::Ref<Eigen::
   steps_ = 0;
   done_ = false;
   begun_ = false;
-  normalise(section_, slope_, obs);
+  normalise(section_, observed_slope(), obs);
 }
 
 void WalkingEnv::reset(Rng& rng, Eigen::Ref<Eigen::VectorXf> obs) {
   check_buffer(obs);
   const int d = map_.model().section_dim();
   const StartAnchor* anchor = &anchors_.front();
+  if (rough()) walk_ = rng();  // the episode's slope stream
   for (int attempt = 0; attempt < opt_.max_start_attempts; ++attempt) {
     if (!fixed_.empty() && uniform01(rng) < opt_.fixed_start_probability) {
       const std::size_t i = static_cast<std::size_t>(rng() % fixed_.size());
       fixed_index_ = static_cast<int>(i);
-      start_at(fixed_[i].state, fixed_[i].slope, obs);
+      start_at(fixed_[i].state, begin_ground(fixed_[i].slope), obs);
       return;  // fixed starts are taken as they are, even if no torque saves them
     }
     const double slope = opt_.slope_min + (opt_.slope_max - opt_.slope_min) * uniform01(rng);
@@ -167,14 +181,15 @@ void WalkingEnv::reset(Rng& rng, Eigen::Ref<Eigen::VectorXf> obs) {
     anchor = &*it;
     StateVector s = anchor->gait;
     for (int i = 0; i < d; ++i) s[i] *= 1.0 + opt_.perturbation * (2.0 * uniform01(rng) - 1.0);
-    if (viable_start(s, slope)) {
+    const double first = begin_ground(slope);
+    if (viable_start(s, first)) {
       fixed_index_ = -1;
-      start_at(s, slope, obs);
+      start_at(s, first, obs);
       return;
     }
   }
   fixed_index_ = -1;
-  start_at(anchor->gait, anchor->slope, obs);
+  start_at(anchor->gait, begin_ground(anchor->slope), obs);
 }
 
 void WalkingEnv::check_buffer(Eigen::Ref<Eigen::VectorXf> obs) const {
@@ -219,7 +234,7 @@ WalkingEnv::Step WalkingEnv::finish_step(const StepResult& r, Eigen::Ref<Eigen::
     st.fell = true;
     st.reward = -w.fall_penalty;
     done_ = true;
-    normalise(section_, slope_, next_obs);
+    normalise(section_, observed_slope(), next_obs);
     return st;
   }
   const Eigen::Index d = section_.size();
@@ -237,7 +252,8 @@ WalkingEnv::Step WalkingEnv::finish_step(const StepResult& r, Eigen::Ref<Eigen::
     st.truncated = true;
     done_ = true;
   }
-  normalise(section_, slope_, next_obs);
+  if (stream_) slope_ = stream_->next();  // the coming step's (after a truncation: what a bootstrap sees)
+  normalise(section_, observed_slope(), next_obs);
   return st;
 }
 
@@ -249,6 +265,11 @@ void WalkingEnv::save(std::ostream& os) const {
   w.pod(static_cast<std::int32_t>(fixed_index_));
   w.array(section_);
   w.array(state_);
+  if (rough()) {  // flat ground: the section of before
+    w.pod(mean_);
+    w.pod(walk_);
+    w.pod(static_cast<std::int64_t>(stream_ ? stream_->drawn() : 0));
+  }
   w.write_to(os);
 }
 
@@ -260,10 +281,34 @@ void WalkingEnv::load(std::istream& is) {
   const auto fixed_index = r.pod<std::int32_t>();
   const auto s = r.array<StateVector>();  // at most 8 entries by its type
   const auto x = r.array<StateVector>();
+  double mean = slope;
+  std::uint64_t walk = 0;
+  std::int64_t drawn = 0;
+  if (rough()) {
+    mean = r.pod<double>();
+    walk = r.pod<std::uint64_t>();
+    drawn = r.pod<std::int64_t>();
+  }
   r.finish();
   if (s.size() != map_.model().section_dim() || x.size() < s.size() || steps < 0 || fixed_index < -1 ||
       fixed_index >= static_cast<int>(fixed_.size()) || !std::isfinite(slope))
     throw std::invalid_argument("section 'WENV': the environment state does not match this run's model");
+  if (rough()) {  // the episode's stream again, drawn as far as it was
+    if (!std::isfinite(mean) || drawn < 0 || drawn > static_cast<std::int64_t>(steps) + 1 ||
+        drawn > static_cast<std::int64_t>(opt_.max_steps) + 1)
+      throw std::invalid_argument("section 'WENV': the terrain stream does not match this run's terrain");
+    walk_ = walk;
+    stream_.reset();
+    mean_ = mean_seen_ = slope_ = mean;
+    if (drawn > 0) {
+      double last = begin_ground(mean);
+      for (std::int64_t k = 1; k < drawn; ++k) last = stream_->next();
+      if (last != slope)
+        throw std::invalid_argument("section 'WENV': the terrain stream does not match this run's terrain");
+    }
+  } else {
+    mean_ = mean_seen_ = slope;
+  }
   slope_ = slope;
   steps_ = steps;
   done_ = done;

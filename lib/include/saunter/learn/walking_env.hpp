@@ -2,7 +2,10 @@
 /// The walking MDP (docs/learning.md, "The walking MDP"): one decision per step. At each heel
 /// strike the agent sees the section state and the slope, normalised, and picks the hip torque held
 /// over the coming step; the reward favours survival and period-1 convergence at a small torque cost.
+#include <cstdint>
 #include <iosfwd>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,6 +18,7 @@
 #include "saunter/sim/ensemble_step_map.hpp"
 #include "saunter/sim/integrator_options.hpp"
 #include "saunter/sim/step_map.hpp"
+#include "saunter/sim/terrain.hpp"
 
 namespace saunter::learn {
 
@@ -61,7 +65,15 @@ struct WalkingEnvOptions {
   int max_start_attempts = 50;                ///< draws before reset() gives up, >= 1
   RewardOptions reward;
   IntegratorOptions integrator = learning_integrator_options();
-  /// Throws std::invalid_argument naming the bad field and its allowed range.
+  /// The ground (docs/metastability.md, "train"). Flat (the default): every step of an episode at
+  /// its slope. Otherwise the episode's slope is the terrain's mean (unless the terrain gives its
+  /// own mean, or is uniform or a profile) and each step's slope comes from the episode's
+  /// TerrainStream(terrain, slope, terrain_seed, id), the id drawn from the reset's generator.
+  Terrain terrain;
+  std::uint64_t terrain_seed = 1;  ///< of the step slopes
+  bool preview = true;             ///< the observed slope: the coming step's (true) or the terrain's mean
+  /// Throws std::invalid_argument naming the bad field and its allowed range (OptionError("steps")
+  /// for a terrain profile that does not wrap and is shorter than max_steps + 1).
   void validate() const;
 };
 
@@ -78,6 +90,8 @@ class WalkingEnv {
   const WalkingEnvOptions& options() const { return opt_; }
   const WalkerModel& model() const { return map_.model(); }
   const ModelPtr& model_ptr() const { return map_.model_ptr(); }
+  /// Whether the ground is rough (options().terrain not flat).
+  bool rough() const { return !opt_.terrain.flat(); }
   /// Section dimension + 1 (the slope).
   int observation_dim() const { return static_cast<int>(offset_.size()); }
   /// Normalised observation = (x - offset) .* scale with x = (section..., slope): fixed from the
@@ -94,6 +108,8 @@ class WalkingEnv {
   /// nearest slope and a relative perturbation of each coordinate, uniform in [-p, p]. Draws that
   /// cannot start a step, or from which the first step falls with every one of u = 0, +u_max and
   /// -u_max, are drawn again (at most max_start_attempts draws; then the anchor gait itself is used).
+  /// On rough ground the first draw of `rng` is the id of the episode's slope stream (flat ground
+  /// draws nothing more than before), and the viability is that of the first step on its own slope.
   /// Writes the first observation into `obs`.
   void reset(Rng& rng, Eigen::Ref<Eigen::VectorXf> obs);
 
@@ -121,7 +137,10 @@ class WalkingEnv {
   /// The step begun by begin_step, on this environment's own step map (the scalar path).
   StepResult walk(const LaneStart& start);
 
+  /// The slope of the coming step [rad] (flat ground: the episode's).
   double slope() const { return slope_; }
+  /// The episode's slope [rad]: the terrain's mean on rough ground (before resolve()).
+  double episode_slope() const { return mean_; }
   /// Section state at the current step start.
   const StateVector& section() const { return section_; }
   /// Steps taken in this episode.
@@ -131,7 +150,8 @@ class WalkingEnv {
   /// The fixed start of this episode, or -1 if it started from an anchor.
   int fixed_start_index() const { return fixed_index_; }
 
-  /// The episode in progress (slope, section state, step count) as the checkpoint section WENV;
+  /// The episode in progress (slope, section state, step count; on rough ground also the episode's
+  /// slope, its stream id and the slopes drawn, from which the stream is rebuilt) as the checkpoint section WENV;
   /// load() restores it into an environment built with the same model, anchors and options, and
   /// throws std::invalid_argument naming the section on a truncated, corrupt or foreign stream.
   void save(std::ostream& os) const;
@@ -141,6 +161,10 @@ class WalkingEnv {
   // Whether a walk can start at (s, slope) and survive its first step with some torque in {0, +-u_max}.
   bool viable_start(const StateVector& s, double slope);
   void start_at(const StateVector& s, double slope, Eigen::Ref<Eigen::VectorXf> obs);
+  // Lays the episode's ground at slope `mean` [rad] and gives the first step's slope (flat: mean).
+  double begin_ground(double mean);
+  // The slope the observation holds: the coming step's, or without preview the terrain's mean.
+  double observed_slope() const { return rough() && !opt_.preview ? mean_seen_ : slope_; }
   // Throws std::invalid_argument unless `obs` has observation_dim() entries.
   void check_buffer(Eigen::Ref<Eigen::VectorXf> obs) const;
 
@@ -157,6 +181,13 @@ class WalkingEnv {
   bool begun_ = false;  // begin_step was called, finish_step is due
   double u_ = 0.0;      // the torque of the step begun [N m]
   int fixed_index_ = -1;
+  // Rough ground: the terrain as the options give it (shared by episodes it needs no resolve for),
+  // the episode's (resolved at mean_; on the heap, so stream_ survives a move or copy), its stream.
+  std::shared_ptr<const Terrain> base_ground_, ground_;
+  std::optional<TerrainStream> stream_;
+  std::uint64_t walk_ = 0;  // the stream id of the episode
+  double mean_ = 0.0;       // the episode's slope [rad]
+  double mean_seen_ = 0.0;  // the mean slope a walker without preview assumes [rad]
 };
 
 }  // namespace saunter::learn
