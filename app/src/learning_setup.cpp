@@ -35,23 +35,25 @@ TrainingScores score_training(const LearningSetup& setup, const learn::TrainingR
 
 nlohmann::json training_record(const TrainingSpec& spec, const learn::TrainingResult& res, const TrainingScores& sc,
                                long env_steps, const std::string& command_line) {
-  return {{"command", "train"},
-          {"command_line", command_line},
-          {"version", saunter_version()},
-          {"build", saunter_build()},
-          {"seed", spec.seed},
-          {"parameters", spec.describe()},
-          {"updates", res.best_updates},
-          {"env_steps", env_steps},
-          {"selected_by", "validation set (seed " + std::to_string(spec.validation_seed) + ")"},
-          {"validation", score_json(sc.best_validation)},
-          {"evaluation", score_json(sc.best_evaluation)},
-          {"final",
-           {{"updates", sc.final_updates},
-            {"validation", score_json(sc.final_validation)},
-            {"evaluation", score_json(sc.final_evaluation)}}},
-          {"wall_time", res.log.empty() ? 0.0 : res.log.back().wall_time},
-          {"stop_reason", res.stop_reason}};
+  nlohmann::json j = {{"command", "train"},
+                     {"command_line", command_line},
+                     {"version", saunter_version()},
+                     {"build", saunter_build()},
+                     {"seed", spec.seed},
+                     {"parameters", spec.describe()},
+                     {"updates", res.best_updates},
+                     {"env_steps", env_steps},
+                     {"selected_by", "validation set (seed " + std::to_string(spec.validation_seed) + ")"},
+                     {"validation", score_json(sc.best_validation)},
+                     {"evaluation", score_json(sc.best_evaluation)},
+                     {"final",
+                      {{"updates", sc.final_updates},
+                       {"validation", score_json(sc.final_validation)},
+                       {"evaluation", score_json(sc.final_evaluation)}}},
+                     {"wall_time", res.log.empty() ? 0.0 : res.log.back().wall_time},
+                     {"stop_reason", res.stop_reason}};
+  if (!spec.terrain.flat()) j["terrain"] = spec.terrain_json();  // flat: the record of before
+  return j;
 }
 
 LearningSetup::LearningSetup(TrainingSpec spec) : spec_(std::move(spec)) {
@@ -68,10 +70,12 @@ LearningSetup::LearningSetup(TrainingSpec spec) : spec_(std::move(spec)) {
   if (model_->name() == "arc-foot")
     for (const auto& t : table3_states())
       if (t.slope >= env.slope_min && t.slope <= env.slope_max) fixed_.push_back({t.name, t.slope, t.section});
-  set_ = analysis::build_evaluation_set(model_, iopt_, spec_.eval);
+  // On rough ground both sets walk on the run's terrain: success is walking every step.
+  const analysis::WalkTerrain ground = spec_.terrain.walk_terrain();
+  set_ = analysis::build_evaluation_set(model_, iopt_, spec_.eval, ground);
   analysis::EvaluationSetOptions v = spec_.eval;
   v.seed = spec_.validation_seed;
-  validation_ = analysis::build_evaluation_set(model_, iopt_, v);
+  validation_ = analysis::build_evaluation_set(model_, iopt_, v, ground);
   prototype_env_ = std::make_shared<learn::WalkingEnv>(make_env());
 }
 

@@ -107,6 +107,7 @@ TrainResult run_train(const TrainOptions& o, const RunContext& ctx) {
                   {"evaluation_cases", r.evaluation_cases},
                   // not in the run's identity: lanes move an evaluation's numbers by rounding only
                   {"eval_lanes", spec.eval_lanes}};
+  if (!spec.terrain.flat()) r.curve_meta["terrain"] = spec.terrain_json();  // flat: the meta.json of before
   if (ctx.resume) r.curve_meta["resumed_by"] = ctx.command_line;
   auto on_row = [&](const learn::LogRow& row) {
     write_learning_curve(o.log, trainer.result().log, r.curve_meta);  // the row is in the log already

@@ -117,6 +117,7 @@ void add_task_options(OptionSpec<T>& s) {
         "seed of the validation starts, on which the best policy is selected (not the evaluation seed)");
   s.add_ref("eval_perturbation", [](T& t) -> double& { return t.eval.perturbation; },
             "relative perturbation of the evaluation starts");
+  s.include(terrain_options_spec(), [](T& t) -> TerrainSettings& { return t.terrain; });
 }
 
 }  // namespace
@@ -195,6 +196,21 @@ TrainingSpec TrainingSpec::resolved() const {
   require_option(r.env.u_max > 0.0 && r.env.u_max <= 1000.0, "u_max", format_g(r.env.u_max), "must be in (0, 1000] N m");
   require_option(make_model(r.model)->has_actuator(), "model", r.model,
                  "has no hip actuator to learn a torque for (arc-foot and compass-gait have one)");
+  // The ground: every episode's and every evaluation case's (a mean left out is its own slope).
+  const analysis::WalkTerrain ground = terrain.walk_terrain();  // OptionError("terrain") if bad
+  r.env.terrain = ground.terrain;
+  r.env.terrain_seed = ground.seed;
+  r.env.preview = ground.preview;
+  try {  // a profile that does not wrap must hold an episode and the slope after it
+    ground.terrain.check_length(static_cast<long>(r.env.max_steps) + 1);
+  } catch (const OptionError& e) {
+    throw OptionError("episode_steps", std::to_string(r.env.max_steps), e.reason() + " (an episode draws one slope more)");
+  }
+  try {
+    ground.terrain.check_length(r.eval.steps);
+  } catch (const OptionError& e) {
+    throw OptionError("terrain", terrain.terrain, "the evaluation walks " + std::to_string(r.eval.steps) + " steps: " + e.reason());
+  }
   r.env.validate();
   r.eval.validate();
   t.validate();
@@ -206,43 +222,47 @@ nlohmann::json TrainingSpec::describe() const {
   for (const auto& u : trainer.units)
     units.push_back({{"noise", learn::to_string(u.kind)}, {"sigma", u.sigma}, {"ou_theta", u.ou_theta},
                      {"param_target", u.param_target}});
-  return {{"model", model},
-          {"algo", algo},
-          {"actors", actors.empty() ? (algo == "apex" ? "apex-4" : "ddpg") : actors},
-          {"per", per},
-          {"seed", seed},
-          {"lockstep", algo == "ddpg" || lockstep},
-          {"units", units},
-          {"batch", trainer.batch_size},
-          {"gamma", trainer.gamma},
-          {"n_step", trainer.n_step},
-          {"warmup", trainer.warmup},
-          {"replay_capacity", trainer.replay.capacity},
-          {"alpha", trainer.replay.alpha},
-          {"beta0", trainer.beta0},
-          {"beta_updates", trainer.beta_anneal_updates},
-          {"updates_per_insert", trainer.updates_per_insert},
-          {"unit_batch", trainer.unit_batch},
-          {"sync_every", trainer.sync_every},
-          {"unit_lanes", trainer.unit_lanes},
-          {"hidden", trainer.ddpg.actor_hidden},
-          {"actor_layer_norm", trainer.ddpg.actor_layer_norm},
-          {"actor_lr", trainer.ddpg.actor_adam.learning_rate},
-          {"critic_lr", trainer.ddpg.critic_adam.learning_rate},
-          {"tau", trainer.ddpg.tau},
-          {"hard_update", trainer.ddpg.hard_update_every},
-          {"u_max", env.u_max},
-          {"train_slopes", {env.slope_min, env.slope_max}},
-          {"episode_steps", env.max_steps},
-          {"perturbation", env.perturbation},
-          {"reward",
-           {{"alive_bonus", env.reward.alive_bonus},
-            {"convergence_weight", env.reward.convergence_weight},
-            {"torque_weight", env.reward.torque_weight},
-            {"fall_penalty", env.reward.fall_penalty}}},
-          {"evaluation",
-           {{"slopes", eval.slopes}, {"per_slope", eval.per_slope}, {"seed", eval.seed}, {"perturbation", eval.perturbation}}},
-          {"validation", {{"seed", validation_seed}, {"design", "the evaluation set's, with this seed"}}}};
+  nlohmann::json j = {{"model", model},
+                      {"algo", algo},
+                      {"actors", actors.empty() ? (algo == "apex" ? "apex-4" : "ddpg") : actors},
+                      {"per", per},
+                      {"seed", seed},
+                      {"lockstep", algo == "ddpg" || lockstep},
+                      {"units", units},
+                      {"batch", trainer.batch_size},
+                      {"gamma", trainer.gamma},
+                      {"n_step", trainer.n_step},
+                      {"warmup", trainer.warmup},
+                      {"replay_capacity", trainer.replay.capacity},
+                      {"alpha", trainer.replay.alpha},
+                      {"beta0", trainer.beta0},
+                      {"beta_updates", trainer.beta_anneal_updates},
+                      {"updates_per_insert", trainer.updates_per_insert},
+                      {"unit_batch", trainer.unit_batch},
+                      {"sync_every", trainer.sync_every},
+                      {"unit_lanes", trainer.unit_lanes},
+                      {"hidden", trainer.ddpg.actor_hidden},
+                      {"actor_layer_norm", trainer.ddpg.actor_layer_norm},
+                      {"actor_lr", trainer.ddpg.actor_adam.learning_rate},
+                      {"critic_lr", trainer.ddpg.critic_adam.learning_rate},
+                      {"tau", trainer.ddpg.tau},
+                      {"hard_update", trainer.ddpg.hard_update_every},
+                      {"u_max", env.u_max},
+                      {"train_slopes", {env.slope_min, env.slope_max}},
+                      {"episode_steps", env.max_steps},
+                      {"perturbation", env.perturbation},
+                      {"reward",
+                       {{"alive_bonus", env.reward.alive_bonus},
+                        {"convergence_weight", env.reward.convergence_weight},
+                        {"torque_weight", env.reward.torque_weight},
+                        {"fall_penalty", env.reward.fall_penalty}}},
+                      {"evaluation",
+                       {{"slopes", eval.slopes}, {"per_slope", eval.per_slope}, {"seed", eval.seed}, {"perturbation", eval.perturbation}}},
+                      {"validation", {{"seed", validation_seed}, {"design", "the evaluation set's, with this seed"}}}};
+  if (!terrain.flat()) j["terrain"] = terrain_json();  // flat: the record (and identity) of before
+  return j;
 }
+
+nlohmann::json TrainingSpec::terrain_json() const { return terrain.walk_terrain().json(); }
 
 }  // namespace saunter::app

@@ -440,6 +440,14 @@ std::vector<BadCase> terrain_cases() {
       {cmp + " --terrain file:t_bad.csv", "profile line 3"},
       {cmp + " --terrain file:t_short.csv", "--terrain-wrap"},
       {cmp + " --preview maybe", "--preview"},
+      {kBase.at("train") + " --terrain bumpy", "--terrain bumpy: unknown terrain"},
+      {kBase.at("train") + " --terrain normal:sd=-0.01", "sd >= 0"},
+      {kBase.at("train") + " --terrain ar1:sd=0.01,rho=1", "rho in (-1, 1)"},
+      {kBase.at("train") + " --terrain file:missing.csv", "does not exist"},
+      {kBase.at("train") + " --terrain file:t_short.csv", "--terrain-wrap"},
+      {kBase.at("train") + " --preview maybe", "--preview"},
+      {kBase.at("learning-study") + " --terrain bumpy", "--terrain bumpy: unknown terrain"},
+      {kBase.at("learning-study") + " --terrain file:t_short.csv", "--terrain-wrap"},
   };
 }
 

@@ -217,6 +217,62 @@ TEST_F(TrainCli, ResumeContinuesTheRun) {
   EXPECT_EQ(without_wall_time(test::read_csv(dir_ / "w.csv")), without_wall_time(c2));
 }
 
+// On rough ground (issue 26): the episodes and both evaluation sets walk on the terrain; the run
+// is the same for a seed and another for another terrain seed, a resumed run is the uninterrupted
+// one, and the terrain is recorded (and is part of the checkpoint's identity).
+TEST_F(TrainCli, TrainsOnRoughGroundRepeatablyAndResumesToTheUninterruptedRun) {
+  const std::string args = kTiny + "--terrain normal:sd=0.01 ";
+  const CliRun a = run(args + "--budget 200-updates --out a.json --log a.csv");
+  ASSERT_EQ(a.code, 0) << a.err;
+  const auto meta = nlohmann::json::parse(slurp(dir_ / "a.meta.json"));
+  ASSERT_TRUE(meta.contains("terrain")) << meta.dump();
+  EXPECT_EQ(meta["terrain"]["spec"], "normal:sd=0.01");
+  EXPECT_EQ(meta["terrain"]["seed"], 1);
+  EXPECT_EQ(meta["terrain"]["preview"], "step");
+  EXPECT_EQ(meta["parameters"]["terrain"], meta["terrain"]);
+  const auto pa = nlohmann::json::parse(slurp(dir_ / "a.json"));
+  EXPECT_EQ(pa["training"]["terrain"], meta["terrain"]);
+  const auto ca = without_wall_time(test::read_csv(dir_ / "a.csv"));
+  ASSERT_EQ(ca.size(), 2u);
+
+  const CliRun b = run(args + "--budget 200-updates --out b.json --log b.csv");
+  ASSERT_EQ(b.code, 0) << b.err;
+  EXPECT_EQ(without_wall_time(test::read_csv(dir_ / "b.csv")), ca);
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "b.json"))["layers"], pa["layers"]);
+
+  const CliRun c = run(args + "--terrain-seed 7 --budget 200-updates --out c.json --log c.csv");
+  ASSERT_EQ(c.code, 0) << c.err;
+  EXPECT_NE(without_wall_time(test::read_csv(dir_ / "c.csv")), ca);
+  const CliRun flat = run(kTiny + "--budget 200-updates --out f.json --log f.csv");
+  ASSERT_EQ(flat.code, 0) << flat.err;
+  EXPECT_NE(without_wall_time(test::read_csv(dir_ / "f.csv")), ca);
+  EXPECT_FALSE(nlohmann::json::parse(slurp(dir_ / "f.meta.json")).contains("terrain"));
+  EXPECT_FALSE(nlohmann::json::parse(slurp(dir_ / "f.json"))["training"].contains("terrain"));
+
+  // Half the budget, then resumed: the uninterrupted run; another terrain is another run.
+  const CliRun half = run(args + "--budget 100-updates --out r.json --log r.csv");
+  ASSERT_EQ(half.code, 0) << half.err;
+  const CliRun foreign = run(args + "--terrain-seed 3 --budget 200-updates --out r.json --log r.csv --resume");
+  EXPECT_EQ(foreign.code, 2) << foreign.err;
+  EXPECT_NE(foreign.err.find("r.json.ckpt"), std::string::npos) << foreign.err;
+  const CliRun rest = run(args + "--budget 200-updates --out r.json --log r.csv --resume");
+  ASSERT_EQ(rest.code, 0) << rest.err;
+  EXPECT_EQ(without_wall_time(test::read_csv(dir_ / "r.csv")), ca);
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "r.json"))["layers"], pa["layers"]);
+}
+
+// Ape-X in lock-step on rough ground, the units walking together on SIMD lanes: the same for a seed.
+TEST_F(TrainCli, ApexLockstepOnRoughGroundIsRepeatable) {
+  const std::string args =
+      kTiny + "--algo apex --lockstep --actors apex-2 --budget 200-updates --terrain ar1:sd=0.01,rho=0.5 --preview none ";
+  const CliRun a = run(args + "--out a.json --log a.csv");
+  ASSERT_EQ(a.code, 0) << a.err;
+  const CliRun b = run(args + "--out b.json --log b.csv");
+  ASSERT_EQ(b.code, 0) << b.err;
+  EXPECT_EQ(without_wall_time(test::read_csv(dir_ / "b.csv")), without_wall_time(test::read_csv(dir_ / "a.csv")));
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "a.meta.json"))["terrain"]["preview"], "none");
+}
+
 TEST_F(TrainCli, BadFlagsAreOneLineErrors) {
   expect_bad_input(kTiny + "--budget 10x", "--budget");
   expect_bad_input(kTiny + "--budget 0-updates", "--budget");

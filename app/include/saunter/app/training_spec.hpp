@@ -10,6 +10,7 @@
 
 #include "saunter/analysis/policy_evaluation.hpp"
 #include "saunter/app/option_spec.hpp"
+#include "saunter/app/terrain_settings.hpp"
 #include "saunter/learn/trainer.hpp"
 #include "saunter/learn/walking_env.hpp"
 
@@ -33,6 +34,9 @@ struct TrainingSpec {
   /// alone, the scalar path); the threaded schedule in one process walks each unit in its own thread.
   std::optional<int> unit_lanes;
   learn::WalkingEnvOptions env;
+  /// The ground of the episodes and of the evaluation and validation sets (--terrain ...; flat by
+  /// default). resolved() puts it into env; a mean left out is each episode's (each case's) slope.
+  TerrainSettings terrain;
   /// The evaluation set: the best policy and the final one are scored on it after training, and
   /// it is what `saunter evaluate` uses by default.
   analysis::EvaluationSetOptions eval;
@@ -45,8 +49,10 @@ struct TrainingSpec {
   /// naming the field, or the learn library's std::invalid_argument).
   TrainingSpec resolved() const;
   /// The parameters that define the run (meta.json, the policy file, checkpoint identity); call on
-  /// a resolved spec.
+  /// a resolved spec. "terrain" only when the ground is not flat (a flat run's record is as before).
   nlohmann::json describe() const;
+  /// The ground of the run as meta.json records it (WalkTerrain::json); call only when not flat.
+  nlohmann::json terrain_json() const;
 };
 
 /// The training options `train` and `learning-study` share (the second sets algo, actors, seed and
