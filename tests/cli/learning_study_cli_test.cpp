@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "cli_fixture.hpp"
 #include "test_support.hpp"
@@ -56,6 +57,27 @@ TEST_F(LearningStudyCli, WritesSummaryAndCurvesAndResumesFinishedRuns) {
   const CliRun budget = run(longer + "--out st");
   EXPECT_EQ(budget.code, 2) << budget.err;
   EXPECT_NE(budget.err.find("other flags"), std::string::npos) << budget.err;
+}
+
+// On rough ground: the runs train and are scored on the terrain, which the runs' identity and the
+// training record hold, so a study on other ground is not the same study.
+TEST_F(LearningStudyCli, TrainsOnRoughGroundAndTheTerrainIsPartOfTheRunsIdentity) {
+  const std::string study = "learning-study --presets ddpg --seeds 1 --budget 200-updates --warmup 100 --batch 32 "
+                            "--hidden 16 16 --eval-every 100 --eval-slopes 3 --eval-per-slope 2 --episode-steps 30 "
+                            "--threshold 1.0 --terrain normal:sd=0.01 ";
+  const CliRun r = run(study + "--out st");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto rec = nlohmann::json::parse(slurp(dir_ / "st/runs/ddpg-seed1.json"));
+  EXPECT_NE(rec["identity"].get<std::string>().find("normal:sd=0.01"), std::string::npos) << rec["identity"];
+  const auto policy = nlohmann::json::parse(slurp(dir_ / "st/runs/ddpg-seed1.policy.json"));
+  EXPECT_EQ(policy["training"]["terrain"]["spec"], "normal:sd=0.01");
+  const CliRun other = run(study + "--terrain-seed 2 --out st");
+  EXPECT_EQ(other.code, 2) << other.err;
+  EXPECT_NE(other.err.find("other flags"), std::string::npos) << other.err;
+  const CliRun flat = run("learning-study --presets ddpg --seeds 1 --budget 200-updates --warmup 100 --batch 32 "
+                          "--hidden 16 16 --eval-every 100 --eval-slopes 3 --eval-per-slope 2 --episode-steps 30 "
+                          "--threshold 1.0 --out st");
+  EXPECT_EQ(flat.code, 2) << flat.err;
 }
 
 // A table without the columns that hold wall times.
