@@ -31,6 +31,7 @@ StudyOptions StudyOptions::quick() {
   o.sweep_steps = 40;
   o.learning.seeds = 1;
   o.learning.training.budget = "3000-updates";
+  o.terrain_walks = 100;
   return o;
 }
 
@@ -72,6 +73,11 @@ void StudyOptions::validate() const {
   require_option(sweep_slopes >= 1, "sweep_slopes", std::to_string(sweep_slopes), "must be at least 1");
   require_option(sweep_cells >= 2, "sweep_cells", std::to_string(sweep_cells), "must be at least 2");
   require_option(sweep_steps >= 1, "sweep_steps", std::to_string(sweep_steps), "must be at least 1");
+  require_option(!terrain_sd.empty(), "terrain_sd", "", "give at least one roughness value");
+  for (double sd : terrain_sd)
+    require_option(std::isfinite(sd) && sd >= 0.0, "terrain_sd", format_g(sd), "must be finite and >= 0");
+  require_option(terrain_walks >= 1, "terrain_walks", std::to_string(terrain_walks), "must be at least 1");
+  require_option(terrain_max_steps >= 1, "terrain_max_steps", std::to_string(terrain_max_steps), "must be at least 1");
   // The learning study's own checks, here so that bad input stops the study before any stage runs.
   const LearningStudyOptions& l = learning;
   require_option(l.seeds >= 1 && l.seeds <= 100, "learning.seeds", std::to_string(l.seeds), "must be in [1, 100]");

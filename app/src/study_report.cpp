@@ -69,6 +69,7 @@ std::string study_report_md(const StudyResult& r, const std::vector<StudyControl
   section_sweep(md, r, cs, f);
   section_compare(md, r, f);
   section_learning(md, r, f);
+  section_terrain(md, r, cs, f);
   section_claims(md, r, f, !pol.empty());
   return md.str();
 }

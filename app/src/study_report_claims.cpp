@@ -121,10 +121,53 @@ void claim_slope_range(std::ostream& md, const StudyFindings& f) {
      << " |\n";
 }
 
+// Not a claim of the seed (issue 26): which controller walks longest on rough ground, at each
+// (state, sd) point of section 6 the controller of the largest Monte Carlo MFPT, and whether its
+// interval lies above every other's.
+void claim_terrain(std::ostream& md, const StudyFindings& f) {
+  if (f.terrain.empty()) return;
+  std::map<std::string, int> wins;
+  int apart = 0, ties = 0;
+  std::string txt;
+  for (const auto& p : f.terrain) {
+    const auto& v = p.by_controller;
+    std::size_t best = 0;
+    for (std::size_t k = 1; k < v.size(); ++k)
+      if (v[k].second.mfpt > v[best].second.mfpt) best = k;
+    bool tie = false, above = true;
+    for (std::size_t k = 0; k < v.size(); ++k) {
+      if (k == best) continue;
+      tie = tie || v[k].second.mfpt == v[best].second.mfpt;  // both without a fall
+      above = above && v[best].second.lo > v[k].second.hi;
+    }
+    if (tie) ++ties;
+    else ++wins[v[best].first], apart += above ? 1 : 0;
+    txt += std::string(txt.empty() ? "" : "; ") + p.state + " sd " + num(p.sd) + ":";
+    for (std::size_t k = 0; k < v.size(); ++k)
+      txt += std::string(k ? ", " : " ") + v[k].first + " " + (std::isinf(v[k].second.mfpt) ? std::string("no fall") : num(v[k].second.mfpt, 4));
+  }
+  const int n = static_cast<int>(f.terrain.size());
+  std::string leader;
+  int most = 0;
+  for (const auto& [c, w] : wins)
+    if (w > most) leader = c, most = w;
+  std::string verdict;
+  if (most == n) verdict = leader + " at every point (" + std::to_string(apart) + " of " + std::to_string(n) + " with its interval above the others')";
+  else if (most == 0) verdict = "not separated (no controller fell at any point)";
+  else {
+    verdict = "mixed:";
+    for (const auto& [c, w] : wins) verdict += " " + c + " at " + std::to_string(w) + ",";
+    verdict += " " + std::to_string(ties) + " ties, of " + std::to_string(n) + " points";
+  }
+  md << "| Which controller walks longest on rough ground (not a claim of the seed; issue 26) | largest Monte Carlo "
+        "MFPT in steps at each (state, sd) point (section 6): "
+     << txt << " | " << verdict << " |\n";
+}
+
 }  // namespace
 
 void section_claims(std::ostream& md, const StudyResult& r, const StudyFindings& f, bool policy) {
-  md << "## 6. The paper's claims and what this run found\n\n";
+  md << "## 7. The paper's claims and what this run found\n\n";
   md << "The claims as the seed's summary states them; each verdict is computed from the numbers beside it, "
         "which are those of the sections above.\n\n";
   md << "| claim | this run | verdict |\n|---|---|---|\n";
@@ -132,12 +175,13 @@ void section_claims(std::ostream& md, const StudyResult& r, const StudyFindings&
   claims_apex(md, r, f);
   if (!policy) {
     md << "| The learned policy beats energy shaping (faster convergence, larger basin, larger slope range) | the "
-          "study ran without a policy | not tested |\n\n";
-    return;
+          "study ran without a policy | not tested |\n";
+  } else {
+    claim_convergence(md, f);
+    claim_basins(md, f);
+    claim_slope_range(md, f);
   }
-  claim_convergence(md, f);
-  claim_basins(md, f);
-  claim_slope_range(md, f);
+  claim_terrain(md, f);
   md << "\n";
 }
 

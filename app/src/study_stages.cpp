@@ -6,6 +6,7 @@
 #include "saunter/app/compare_job.hpp"
 #include "saunter/app/continue_job.hpp"
 #include "saunter/app/learning_study_job.hpp"
+#include "saunter/app/metastability_job.hpp"
 #include "saunter/app/simulate_job.hpp"
 #include "saunter/util/io_error.hpp"
 
@@ -199,6 +200,43 @@ bool stage_learning(StudyPipeline& p, const StudyPlan& plan, StudyResult& r) {
   });
 }
 
+// 6. rough terrain: the MFPT from the passive gait at slopes a and b, Monte Carlo only (on the
+// arc-foot's 3-D section the chain falls short of the Monte Carlo figure at the meshes a direct LU
+// allows, docs/metastability.md). Each walk draws its slopes from its own stream, so the numbers do
+// not depend on threads or lanes; a stopped run resumes from the job's checkpoint.
+bool stage_terrain(StudyPipeline& p, const StudyPlan& plan, StudyResult&) {
+  const StudyOptions& options = plan.options;
+  const RunContext& ctx = plan.ctx;
+  const auto& cs = plan.controllers;
+  return p.stage("terrain",
+               {{"slope_a", options.slope_a}, {"slope_b", options.slope_b}, {"sd", options.terrain_sd},
+                {"walks", options.terrain_walks}, {"max_steps", options.terrain_max_steps}, {"policy", plan.policy_id}},
+               [&](StudyStageRun& s) {
+                 for (const char* st : {"a", "b"}) {
+                   MetastabilityOptions m;
+                   m.slope = st[0] == 'a' ? options.slope_a : options.slope_b;
+                   m.init = "gait";
+                   m.controllers.clear();
+                   for (const auto& c : cs) m.controllers.push_back(c.spec);
+                   m.sd = options.terrain_sd;
+                   m.method = "mc";
+                   m.walks = options.terrain_walks;
+                   m.max_steps = options.terrain_max_steps;
+                   const std::string stem = std::string("mfpt_") + st;
+                   m.out = p.output(s, stem + ".csv");
+                   p.output(s, stem + ".meta.json");
+                   RunContext c = p.job_context(m.out);
+                   c.resume = std::filesystem::exists(m.out + ".partial.json");  // the job's checkpoint
+                   const auto res = run_metastability(m, c);
+                   if (!p.kept(res)) return false;
+                   res.write();
+                   p.figure(s, stem + ".csv", stem + ".png");
+                   if (ctx.stop_requested()) return false;
+                 }
+                 return true;
+               });
+}
+
 }  // namespace
 
 bool run_study_stages(StudyPipeline& p, const StudyPlan& plan, StudyResult& r) {
@@ -209,7 +247,7 @@ bool run_study_stages(StudyPipeline& p, const StudyPlan& plan, StudyResult& r) {
   };
   using Stage = bool (*)(StudyPipeline&, const StudyPlan&, StudyResult&);
   for (Stage stage : {stage_continuation, stage_orbit, stage_walks, stage_basins, stage_basin_sweep, stage_compare,
-                      stage_learning})
+                      stage_learning, stage_terrain})
     if (!stage(p, plan, r) || stopped()) return false;
   return true;
 }

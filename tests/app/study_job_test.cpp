@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "saunter/app/progress_sink.hpp"
 #include "saunter/app/study_job.hpp"
 #include "saunter/util/option_error.hpp"
 #include "test_support.hpp"
@@ -27,6 +28,23 @@ std::string read(const fs::path& p) {
 }
 
 bool have_gnuplot() { return std::system("command -v gnuplot > /dev/null 2>&1") == 0; }
+
+// Requests a stop once `after` Monte Carlo walks (the metastability job's progress unit) are done.
+class StopAfterWalks final : public app::ProgressSink {
+ public:
+  StopAfterWalks(std::atomic<bool>& stop, long after) : stop_(stop), after_(after) {}
+  void begin(long, const std::string& unit, long) override { walks_ = unit == "walks"; }
+  void advance(long n) override {
+    if (walks_ && (done_ += n) >= after_) stop_ = true;
+  }
+  void end() override { walks_ = false; }
+
+ private:
+  std::atomic<bool>& stop_;
+  long after_;
+  std::atomic<bool> walks_{false};
+  std::atomic<long> done_{0};
+};
 
 app::StudyOptions tiny(const fs::path& out) {
   app::StudyOptions o = app::StudyOptions::quick();
@@ -51,6 +69,9 @@ app::StudyOptions tiny(const fs::path& out) {
   o.learning.training.trainer.eval_every = 300;
   o.learning.training.eval.slopes = 3;
   o.learning.training.eval.per_slope = 2;
+  o.terrain_sd = {0.06, 0.08};
+  o.terrain_walks = 6;
+  o.terrain_max_steps = 200;
   o.figures = have_gnuplot();
   return o;
 }
@@ -70,17 +91,18 @@ TEST(StudyJob, WritesTheReportAndReusesItsStages) {
   const std::string md = read(out / "report.md");
   for (const char* h : {"## 1. The passive gait over slope", "### Orbit diagram", "## 2. Seed Table 3 states a and b",
                         "## 3. Basins of attraction", "### Basin size over slope", "## 4. Closed-loop stability over slope",
-                        "## 5. The Table 2 learning study", "## 6. The paper's claims"})
+                        "## 5. The Table 2 learning study", "## 6. Rough terrain", "## 7. The paper's claims"})
     EXPECT_NE(md.find(h), std::string::npos) << h;
   EXPECT_NE(md.find("Feigenbaum"), std::string::npos);
   for (const char* f : {"continuation/branches.csv", "continuation/branches.meta.json", "orbit/orbit_summary.csv",
                         "walks/steps_a_passive.csv", "walks/steps_b_energy-best.csv", "basins/basin_a_policy.csv",
                         "compare/compare.csv", "compare/stage.json", "basin_sweep/sweep_energy-best.csv",
                         "basin_sweep/sweep_policy.meta.json", "learning/summary.csv", "learning/curves.csv",
-                        "learning/runs/apex-2-seed1.policy.json", "learning/stage.json"})
+                        "learning/runs/apex-2-seed1.policy.json", "learning/stage.json", "terrain/mfpt_a.csv",
+                        "terrain/mfpt_b.meta.json", "terrain/stage.json"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   EXPECT_FALSE(fs::exists(out / "learning/stage.started.json"));
-  ASSERT_EQ(r.stages.size(), 7u);
+  ASSERT_EQ(r.stages.size(), 8u);
   // Section 5 has a row per preset with the paper's hours, section 6 a verdict per claim.
   EXPECT_NE(md.find("| ddpg | 0 / 1 / 0 | "), std::string::npos) << md;
   EXPECT_NE(md.find("| apex-2 | 1 / 1 / 0 | "), std::string::npos) << md;
@@ -99,7 +121,7 @@ TEST(StudyJob, WritesTheReportAndReusesItsStages) {
   if (o.figures) {
     for (const char* f : {"continuation/branches.png", "orbit/orbit.png", "walks/trajectory_a_policy.png",
                           "basins/basin_b_passive.png", "compare/compare.png", "basin_sweep/sweep_passive.png",
-                          "learning/curves.png"}) {
+                          "learning/curves.png", "terrain/mfpt_a.png", "terrain/mfpt_b.png"}) {
       EXPECT_TRUE(fs::exists(out / f)) << f;
       EXPECT_NE(md.find(std::string("](") + f + ")"), std::string::npos) << f;
     }
@@ -180,20 +202,36 @@ TEST(StudyJob, AStoppedStudyGoesOnFromItsFinishedStagesAndReportsWhatAFreshOneDo
   EXPECT_FALSE(fs::exists(out / "learning/runs/apex-2-seed1.json"));
   EXPECT_FALSE(fs::exists(out / "learning/stage.json"));
 
-  // The rerun reuses every finished stage and the finished learning run.
+  // The rerun reuses every finished stage and the finished learning run, and is stopped inside the
+  // rough-terrain stage, after some of its Monte Carlo walks: their units stay in the job's checkpoint.
   stop = false;
   stop_after.clear();
   notes.clear();
+  StopAfterWalks sink(stop, 8);
+  ctx.progress = &sink;
   const app::StudyResult third = app::run_study(o, ctx);
-  ASSERT_TRUE(third.complete()) << third.interruption();
-  third.write();
+  EXPECT_FALSE(third.complete());
   EXPECT_EQ(reused(third), (std::vector<std::string>{"continuation", "orbit", "walks", "basins", "basin_sweep", "compare"}));
   EXPECT_NE(std::find(notes.begin(), notes.end(), "ddpg-seed1: done before, kept"), notes.end());
   EXPECT_FALSE(fs::exists(out / "learning/runs/apex-2-seed1.ckpt"));  // a finished run leaves no checkpoint
+  EXPECT_TRUE(fs::exists(out / "terrain/mfpt_a.csv.partial.json"));
+  EXPECT_FALSE(fs::exists(out / "terrain/stage.json"));
 
-  // A study never stopped reports the same numbers (wall times apart).
+  // The next run goes on from the checkpoint.
+  stop = false;
+  ctx.progress = nullptr;
+  const app::StudyResult fourth = app::run_study(o, ctx);
+  ASSERT_TRUE(fourth.complete()) << fourth.interruption();
+  fourth.write();
+  EXPECT_EQ(reused(fourth), (std::vector<std::string>{"continuation", "orbit", "walks", "basins", "basin_sweep", "compare",
+                                                      "learning"}));
+  EXPECT_FALSE(fs::exists(out / "terrain/mfpt_a.csv.partial.json"));
+
+  // A study never stopped, on one thread, reports the same numbers (wall times apart).
   const fs::path fresh_out = tmp.path() / "fresh";
-  const app::StudyResult fresh = app::run_study(tiny(fresh_out), {});
+  app::RunContext one;
+  one.threads = 1;
+  const app::StudyResult fresh = app::run_study(tiny(fresh_out), one);
   ASSERT_TRUE(fresh.complete());
   fresh.write();
   const std::string a = from_section_1(read(out / "report.md")), b = from_section_1(read(fresh_out / "report.md"));

@@ -23,7 +23,7 @@ TEST_F(StudyCli, QuickStudyWritesTheReportAndSaysWhereItIs) {
   EXPECT_NE(r.out.find("wrote q/report.md"), std::string::npos) << r.out;
   const std::string md = slurp(dir_ / "q/report.md");
   for (const char* h : {"## 1. ", "## 2. ", "## 3. ", "### Basin size over slope", "## 4. ", "## 5. The Table 2 learning study",
-                        "## 6. The paper's claims"})
+                        "## 6. Rough terrain", "## 7. The paper's claims"})
     EXPECT_NE(md.find(h), std::string::npos) << h;
   // One learning seed per preset, all four of Table 2.
   for (const char* p : {"ddpg", "apex-2", "apex-4", "apex-6"})

@@ -1,6 +1,6 @@
 #pragma once
 // The study's report.md: its sections, each reading its numbers from the stage's CSVs, and what
-// they find, which the claims table (section 6) judges.
+// they find, which the claims table (section 7) judges.
 #include <cmath>
 #include <map>
 #include <ostream>
@@ -22,7 +22,7 @@ struct StudyController {
 /// passive, energy-best and (with a policy file) the policy.
 std::vector<StudyController> study_controllers(const std::string& policy);
 
-// What the sections read from the CSVs and the claims table (section 6) judges.
+// What the sections read from the CSVs and the claims table (section 7) judges.
 struct StudyFindings {
   // 1. stable intervals of the passive period-1 gait, the highest walking slope of the orbit diagram
   std::vector<std::pair<double, double>> passive_stable;
@@ -44,6 +44,17 @@ struct StudyFindings {
   };
   std::map<std::string, Preset> learning;
   bool have_learning = false;
+  // 6. per (state, roughness) point: each controller label's Monte Carlo MFPT and its interval
+  // (mfpt inf when no walk fell)
+  struct Mfpt {
+    double mfpt = NAN, lo = NAN, hi = NAN;
+  };
+  struct TerrainPoint {
+    std::string state;
+    double sd = NAN;
+    std::vector<std::pair<std::string, Mfpt>> by_controller;  // in the study's controller order
+  };
+  std::vector<TerrainPoint> terrain;
 };
 
 // ---- the sections' shared vocabulary ----
@@ -69,6 +80,7 @@ void section_basins(std::ostream& md, const StudyResult& r, const std::vector<St
 void section_sweep(std::ostream& md, const StudyResult& r, const std::vector<StudyController>& cs, StudyFindings& f);
 void section_compare(std::ostream& md, const StudyResult& r, StudyFindings& f);
 void section_learning(std::ostream& md, const StudyResult& r, StudyFindings& f);
+void section_terrain(std::ostream& md, const StudyResult& r, const std::vector<StudyController>& cs, StudyFindings& f);
 void section_claims(std::ostream& md, const StudyResult& r, const StudyFindings& f, bool policy);
 
 /// The whole report.md of a finished study: the preface, the stage table and every section.

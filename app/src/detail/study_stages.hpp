@@ -1,6 +1,6 @@
 #pragma once
 // The study's stages in order (continuation, orbit, walks, basins, basin_sweep, compare,
-// learning), each a job run by the StudyPipeline into its folder.
+// learning, terrain), each a job run by the StudyPipeline into its folder.
 #include <string>
 #include <vector>
 

@@ -1,6 +1,6 @@
 #pragma once
 /// Job `study`: the seed paper's study in one run, as a pipeline of the other jobs (continue,
-/// bifurcation, simulate, basin, basin-sweep, compare, learning-study, plot): each stage writes
+/// bifurcation, simulate, basin, basin-sweep, compare, learning-study, metastability, plot): each stage writes
 /// its CSVs, meta.json and figures under <out>/<stage>/ and a stage.json recording the options it
 /// ran with, so a stage whose stage.json matches is reused and an interrupted study resumes; then
 /// <out>/report.md and a
@@ -52,6 +52,12 @@ struct StudyOptions {
   // StudyOptions make it reproducible: update budgets and lock-step training (required), so that
   // the numbers do not depend on wall time or thread timing.
   LearningStudyOptions learning = default_learning();
+  // 6. rough terrain: the mean first-passage time (metastability job, Monte Carlo) from the passive
+  // gait at slopes a and b, per controller; roughness values where every controller falls well
+  // within the step cap (a censored walk costs max_steps steps; docs/study.md)
+  std::vector<double> terrain_sd{0.05, 0.06, 0.07};  ///< [rad] standard deviations of a step's slope
+  long terrain_walks = 300;         ///< Monte Carlo walks per controller, slope and roughness
+  long terrain_max_steps = 10000;   ///< step cap of a walk (then censored)
   bool figures = true;              ///< draw the figures (also skipped, with a note, if gnuplot is missing)
   bool html = true;                 ///< render report.html (skipped, with a note, if cmark is missing)
 
