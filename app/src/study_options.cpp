@@ -32,6 +32,7 @@ StudyOptions StudyOptions::quick() {
   o.learning.seeds = 1;
   o.learning.training.budget = "3000-updates";
   o.terrain_walks = 100;
+  o.terrain_chain_cells = 0;  // Monte Carlo only
   return o;
 }
 
@@ -77,6 +78,8 @@ void StudyOptions::validate() const {
   for (double sd : terrain_sd)
     require_option(std::isfinite(sd) && sd >= 0.0, "terrain_sd", format_g(sd), "must be finite and >= 0");
   require_option(terrain_walks >= 1, "terrain_walks", std::to_string(terrain_walks), "must be at least 1");
+  require_option(terrain_chain_cells >= 0 && terrain_chain_cells <= 64, "terrain_chain_cells",
+                 std::to_string(terrain_chain_cells), "must be in [0, 64]");
   require_option(terrain_max_steps >= 1, "terrain_max_steps", std::to_string(terrain_max_steps), "must be at least 1");
   // The learning study's own checks, here so that bad input stops the study before any stage runs.
   const LearningStudyOptions& l = learning;

@@ -200,17 +200,19 @@ bool stage_learning(StudyPipeline& p, const StudyPlan& plan, StudyResult& r) {
   });
 }
 
-// 6. rough terrain: the MFPT from the passive gait at slopes a and b, Monte Carlo only (on the
-// arc-foot's 3-D section the chain falls short of the Monte Carlo figure at the meshes a direct LU
-// allows, docs/metastability.md). Each walk draws its slopes from its own stream, so the numbers do
-// not depend on threads or lanes; a stopped run resumes from the job's checkpoint.
+// 6. rough terrain: the MFPT from the passive gait at slopes a and b by Monte Carlo, and beside it
+// (terrain_chain_cells > 0) the chain on one coarse mesh level, which on the arc-foot's 3-D section
+// falls short of the Monte Carlo figure (docs/metastability.md). Each walk draws its slopes from its
+// own stream and the chain is the same bits for any thread count, so the numbers do not depend on
+// threads or lanes; a stopped run resumes from the job's checkpoint.
 bool stage_terrain(StudyPipeline& p, const StudyPlan& plan, StudyResult&) {
   const StudyOptions& options = plan.options;
   const RunContext& ctx = plan.ctx;
   const auto& cs = plan.controllers;
   return p.stage("terrain",
                {{"slope_a", options.slope_a}, {"slope_b", options.slope_b}, {"sd", options.terrain_sd},
-                {"walks", options.terrain_walks}, {"max_steps", options.terrain_max_steps}, {"policy", plan.policy_id}},
+                {"walks", options.terrain_walks}, {"max_steps", options.terrain_max_steps},
+                {"chain_cells", options.terrain_chain_cells}, {"policy", plan.policy_id}},
                [&](StudyStageRun& s) {
                  for (const char* st : {"a", "b"}) {
                    MetastabilityOptions m;
@@ -219,12 +221,14 @@ bool stage_terrain(StudyPipeline& p, const StudyPlan& plan, StudyResult&) {
                    m.controllers.clear();
                    for (const auto& c : cs) m.controllers.push_back(c.spec);
                    m.sd = options.terrain_sd;
-                   m.method = "mc";
+                   m.method = options.terrain_chain_cells > 0 ? "both" : "mc";
                    m.walks = options.terrain_walks;
                    m.max_steps = options.terrain_max_steps;
+                   if (options.terrain_chain_cells > 0) m.cells = options.terrain_chain_cells, m.levels = 1;
                    const std::string stem = std::string("mfpt_") + st;
                    m.out = p.output(s, stem + ".csv");
                    p.output(s, stem + ".meta.json");
+                   if (m.method == "both") m.qsd = p.output(s, stem + "_qsd.csv");
                    RunContext c = p.job_context(m.out);
                    c.resume = std::filesystem::exists(m.out + ".partial.json");  // the job's checkpoint
                    const auto res = run_metastability(m, c);

@@ -72,6 +72,7 @@ app::StudyOptions tiny(const fs::path& out) {
   o.terrain_sd = {0.06, 0.08};
   o.terrain_walks = 6;
   o.terrain_max_steps = 200;
+  o.terrain_chain_cells = 4;
   o.figures = have_gnuplot();
   return o;
 }
@@ -99,7 +100,7 @@ TEST(StudyJob, WritesTheReportAndReusesItsStages) {
                         "compare/compare.csv", "compare/stage.json", "basin_sweep/sweep_energy-best.csv",
                         "basin_sweep/sweep_policy.meta.json", "learning/summary.csv", "learning/curves.csv",
                         "learning/runs/apex-2-seed1.policy.json", "learning/stage.json", "terrain/mfpt_a.csv",
-                        "terrain/mfpt_b.meta.json", "terrain/stage.json"})
+                        "terrain/mfpt_b.meta.json", "terrain/mfpt_b_qsd.csv", "terrain/stage.json"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   EXPECT_FALSE(fs::exists(out / "learning/stage.started.json"));
   ASSERT_EQ(r.stages.size(), 8u);
