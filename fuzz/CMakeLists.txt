@@ -9,7 +9,7 @@ add_library(saunter_fuzz_support STATIC fuzz_support.cpp)
 target_link_libraries(saunter_fuzz_support PUBLIC saunter::core PRIVATE saunter_warnings)
 
 set(saunter_fuzz_targets model_toml policy_json linear_feedback_json controller_spec training_checkpoint compare_checkpoint
-  partial_results sealed_json cli_arguments)
+  partial_results sealed_json cli_arguments terrain_spec)
 foreach(t ${saunter_fuzz_targets})
   add_executable(fuzz_${t} ${t}.cpp)
   target_link_libraries(fuzz_${t} PRIVATE saunter_fuzz_support saunter::app saunter::analysis saunter::learn saunter::core

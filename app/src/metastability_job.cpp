@@ -48,7 +48,7 @@ const OptionSpec<MetastabilityOptions>& metastability_options_spec() {
     s.at("terrain").help =
         "terrain family whose spread is each {sd}: normal[:mean=M], uniform:lo=A,hi=B (spread about its middle) or "
         "ar1[:mean=M],rho=R (Monte Carlo only); mean defaults to {slope}";
-    s.add("sd", &O::sd, "roughness values: the standard deviation of a step's slope").in_unit("rad").at_least(0);
+    s.add("sd", &O::sd, "roughness values: the standard deviation of a step's slope").in_unit("rad").in(0, 1);
     s.add("method", &O::method, "mc (Monte Carlo walks), chain (Markov chain) or both").one_of({"mc", "chain", "both"});
     s.add("walks", &O::walks, "Monte Carlo walks per controller and roughness").at_least(1);
     s.add("max_steps", &O::max_steps, "step cap of a walk (a walk that reaches it is censored)").at_least(1);

@@ -74,6 +74,9 @@ TEST(Terrain, RefusesBadInputNamingWhatIsAllowed) {
   EXPECT_NE(refusal("ar1:sd=0.1,rho=1").find("rho in (-1, 1)"), std::string::npos);
   EXPECT_NE(refusal("ar1:sd=0.1,rho=-1").find("rho in (-1, 1)"), std::string::npos);
   EXPECT_NE(refusal("uniform:lo=0.2,hi=0.1").find("lo <= hi"), std::string::npos);
+  EXPECT_NE(refusal("uniform:lo=0.2,hi=2").find("(-pi/2, pi/2)"), std::string::npos);
+  EXPECT_NE(refusal("normal:sd=1e308").find("sd <= 1"), std::string::npos);  // draws would overflow
+  EXPECT_NE(refusal("normal:mean=1.6,sd=0.1").find("(-pi/2, pi/2)"), std::string::npos);
   EXPECT_NE(refusal("uniform:lo=0.1").find("needs hi"), std::string::npos);
   EXPECT_NE(refusal("flat:sd=1").find("no parameters"), std::string::npos);
   EXPECT_NE(refusal("normal:sd").find("not key=value"), std::string::npos);
@@ -84,6 +87,9 @@ TEST(Terrain, RefusesBadInputNamingWhatIsAllowed) {
   EXPECT_NE(refusal("file:" + empty.string()).find("no slopes"), std::string::npos);
   const auto bad = temp_file("bad.csv", "slope\n0.07\n0.08,0.09\n");
   EXPECT_NE(refusal("file:" + bad.string()).find("profile line 3"), std::string::npos);
+  const auto steep = temp_file("steep.csv", "0.07\n2.0\n");
+  EXPECT_NE(refusal("file:" + steep.string()).find("profile line 2: '2.0' is not a slope"), std::string::npos);
+  std::filesystem::remove(steep);
   std::filesystem::remove(empty), std::filesystem::remove(bad);
 }
 

@@ -19,6 +19,8 @@
 namespace saunter {
 namespace {
 
+constexpr double kHalfPi = 1.5707963267948966;
+
 constexpr const char* kForms =
     "flat, normal:mean=M,sd=S, uniform:lo=A,hi=B, ar1:mean=M,sd=S,rho=R or file:PATH (mean defaults to {slope})";
 
@@ -78,6 +80,7 @@ std::vector<double> read_profile(const std::string& text, const std::string& pat
     seen_data = true;
     try {
       slopes.push_back(parse_double(field, "terrain"));
+      if (std::abs(slopes.back()) >= kHalfPi) throw OptionError("terrain", "", "'" + field + "' is not a slope in (-pi/2, pi/2) rad");
     } catch (const OptionError& e) {
       throw OptionError("terrain", text, "profile line " + std::to_string(n) + ": " + e.reason() +
                                              " (one slope in rad per line, an optional header 'slope')");
@@ -129,6 +132,7 @@ Terrain Terrain::parse(const std::string& text, bool need_sd) {
     const auto kv = terrain_keys(text, rest, {"lo", "hi"}, {"lo", "hi"});
     t.lo = kv.at("lo"), t.hi = kv.at("hi");
     require_option(t.lo <= t.hi, "terrain", text, "needs lo <= hi");
+    require_option(-kHalfPi < t.lo && t.hi < kHalfPi, "terrain", text, "needs lo and hi in (-pi/2, pi/2) rad");
     return t;
   }
   t.kind = kind == "normal" ? Kind::normal : Kind::ar1;
@@ -138,7 +142,9 @@ Terrain Terrain::parse(const std::string& text, bool need_sd) {
                                       : terrain_keys(text, rest, {"mean", "sd"}, required);
   if (kv.count("mean")) t.mean = kv.at("mean"), t.mean_given = true;
   if (kv.count("sd")) t.sd = kv.at("sd");
+  require_option(std::abs(t.mean) < kHalfPi, "terrain", text, "needs a mean slope in (-pi/2, pi/2) rad");
   require_option(t.sd >= 0.0, "terrain", text, "needs sd >= 0");
+  require_option(t.sd <= 1.0, "terrain", text, "needs sd <= 1 rad (a slope is an angle in (-pi/2, pi/2))");
   if (t.kind == Kind::ar1) {
     t.rho = kv.at("rho");
     require_option(t.rho > -1.0 && t.rho < 1.0, "terrain", text, "needs rho in (-1, 1)");
@@ -153,7 +159,7 @@ Terrain Terrain::resolve(double slope) const {
 }
 
 Terrain Terrain::with_roughness(double r) const {
-  require_option(std::isfinite(r) && r >= 0.0, "roughness", format_g(r), "must be finite and >= 0");
+  require_option(std::isfinite(r) && r >= 0.0 && r <= 1.0, "roughness", format_g(r), "must be in [0, 1] rad");
   Terrain t = *this;
   switch (kind) {
     case Kind::normal:
