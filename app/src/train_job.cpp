@@ -40,14 +40,13 @@ const OptionSpec<TrainOptions>& train_options_spec() {
 
 void TrainOptions::validate() const { (void)training.resolved(); }
 
-TrainResult run_train(const TrainOptions& o, const RunContext& ctx) {
-  // Asked first: from here on, the other MPI ranks may wait for rank 0 in the channel (for their
-  // units' state), and must be told if rank 0's job ends before the run.
-  MessageChannel* channel = ctx.distributor ? ctx.distributor->channel() : nullptr;
-  const TrainingSpec spec = o.training.resolved();
+namespace {
+
+// The outputs, checked and locked before any work: their paths, that they differ, and that a fresh
+// run does not replace a trained policy unless forced.
+void check_train_outputs(const TrainOptions& o, const RunContext& ctx, TrainResult& r) {
   check_output_path("out", o.out);
   check_output_path("log", o.log);
-  TrainResult r;
   if (ctx.writes()) r.lock_output("out", o.out);
   r.options = o;
   r.checkpoint = o.checkpoint.empty() ? o.out + ".ckpt" : o.checkpoint;
@@ -69,6 +68,17 @@ TrainResult run_train(const TrainOptions& o, const RunContext& ctx) {
                           "exists (a trained policy, its learning curve or its checkpoint); add {resume} to continue "
                           "that run or {force} to replace it");
   }
+}
+
+}  // namespace
+
+TrainResult run_train(const TrainOptions& o, const RunContext& ctx) {
+  // Asked first: from here on, the other MPI ranks may wait for rank 0 in the channel (for their
+  // units' state), and must be told if rank 0's job ends before the run.
+  MessageChannel* channel = ctx.distributor ? ctx.distributor->channel() : nullptr;
+  const TrainingSpec spec = o.training.resolved();
+  TrainResult r;
+  check_train_outputs(o, ctx, r);
 
   // The replay allocates its whole capacity at once; the checkpoint holds what it stores.
   const int obs_dim = make_model(spec.model)->section_dim() + 1;

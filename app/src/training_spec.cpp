@@ -132,6 +132,29 @@ const OptionSpec<TrainingSpec>& training_options_spec() {
   return spec;
 }
 
+namespace {
+
+// The ground of every episode and every evaluation case (a mean left out is each one's own slope).
+void set_ground(TrainingSpec& r) {
+  const analysis::WalkTerrain ground = r.terrain.walk_terrain();  // OptionError("terrain") if bad
+  r.env.terrain = ground.terrain;
+  r.env.terrain_seed = ground.seed;
+  r.env.preview = ground.preview;
+  try {  // a profile that does not wrap must hold an episode and the slope after it
+    ground.terrain.check_length(static_cast<long>(r.env.max_steps) + 1);
+  } catch (const OptionError& e) {
+    throw OptionError("episode_steps", std::to_string(r.env.max_steps), e.reason() + " (an episode draws one slope more)");
+  }
+  try {
+    ground.terrain.check_length(r.eval.steps);
+  } catch (const OptionError& e) {
+    throw OptionError("terrain", r.terrain.terrain,
+                      "the evaluation walks " + std::to_string(r.eval.steps) + " steps: " + e.reason());
+  }
+}
+
+}  // namespace
+
 TrainingSpec TrainingSpec::resolved() const {
   training_options_spec().check(*this);
   TrainingSpec r = *this;
@@ -196,21 +219,7 @@ TrainingSpec TrainingSpec::resolved() const {
   require_option(r.env.u_max > 0.0 && r.env.u_max <= 1000.0, "u_max", format_g(r.env.u_max), "must be in (0, 1000] N m");
   require_option(make_model(r.model)->has_actuator(), "model", r.model,
                  "has no hip actuator to learn a torque for (arc-foot and compass-gait have one)");
-  // The ground: every episode's and every evaluation case's (a mean left out is its own slope).
-  const analysis::WalkTerrain ground = terrain.walk_terrain();  // OptionError("terrain") if bad
-  r.env.terrain = ground.terrain;
-  r.env.terrain_seed = ground.seed;
-  r.env.preview = ground.preview;
-  try {  // a profile that does not wrap must hold an episode and the slope after it
-    ground.terrain.check_length(static_cast<long>(r.env.max_steps) + 1);
-  } catch (const OptionError& e) {
-    throw OptionError("episode_steps", std::to_string(r.env.max_steps), e.reason() + " (an episode draws one slope more)");
-  }
-  try {
-    ground.terrain.check_length(r.eval.steps);
-  } catch (const OptionError& e) {
-    throw OptionError("terrain", terrain.terrain, "the evaluation walks " + std::to_string(r.eval.steps) + " steps: " + e.reason());
-  }
+  set_ground(r);
   r.env.validate();
   r.eval.validate();
   t.validate();
