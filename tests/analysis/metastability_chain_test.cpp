@@ -200,7 +200,10 @@ TEST(MetastabilityChain, VanishingRoughnessStopsTheFalls) {
     // At sd 0.01 the solves are beyond double precision: t turns negative (times_resolved says
     // so) and the inverse iteration reports that it lost positivity, with lambda NaN.
     if (!std::isnan(c.lambda)) {
-      EXPECT_LT(1 - c.lambda, previous_rate);
+      // Strictly smaller while 1 - lambda is resolved; below 1e-12 (or 0, when cells never fall) a
+      // build may round it to 0 at two roughness values in a row (clang -O1 does at sd 0.01).
+      if (previous_rate > 1e-12) EXPECT_LT(1 - c.lambda, previous_rate);
+      else EXPECT_LE(1 - c.lambda, previous_rate);
       previous_rate = 1 - c.lambda;
     } else {
       EXPECT_FALSE(c.eigen.converged);

@@ -121,7 +121,8 @@ TEST(TerrainStream, EachWalkHasItsOwnReproducibleStream) {
     EXPECT_NE(x, c.next());
     EXPECT_NE(x, d.next());
   }
-  TerrainStream f(Terrain::parse("flat"), 0.05, 1, 2);
+  const Terrain flat = Terrain::parse("flat");
+  TerrainStream f(flat, 0.05, 1, 2);
   EXPECT_EQ(f.next(), 0.05);
 }
 

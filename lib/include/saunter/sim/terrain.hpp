@@ -73,6 +73,8 @@ class TerrainStream {
  public:
   /// `terrain` resolved (its mean set); `slope`: the flat terrain's slope.
   TerrainStream(const Terrain& terrain, double slope, std::uint64_t seed = 0, std::uint64_t walk = 0);
+  /// The stream keeps a reference to its terrain (a profile is not copied per walk): never a temporary.
+  TerrainStream(Terrain&&, double, std::uint64_t = 0, std::uint64_t = 0) = delete;
   /// The slope of the next step [rad].
   double next();
   /// Steps drawn so far.
