@@ -81,7 +81,6 @@ void MetastabilityOptions::validate() const {
   require_option(!sd.empty(), "sd", "", "give at least one roughness value");
   require_option(!controllers.empty(), "controllers", "", "give at least one controller");
   require_option(tolerance < 1, "tolerance", format_g(tolerance), "must be in (0, 1)");
-  if (method != "mc") require_option(levels >= 2 || tolerance > 0, "levels", std::to_string(levels), "must be >= 1");
 }
 
 std::string MetastabilityOptions::qsd_path() const {

@@ -182,9 +182,8 @@ double Terrain::roughness() const {
     case Kind::ar1: return sd;
     case Kind::uniform: return (hi - lo) / std::sqrt(12.0);
     case Kind::file: {
-      double m = 0.0, s = 0.0;
-      for (double v : profile) m += v;
-      m /= static_cast<double>(profile.size());
+      const double m = mean_slope(0.0);
+      double s = 0.0;
       for (double v : profile) s += (v - m) * (v - m);
       return profile.size() > 1 ? std::sqrt(s / static_cast<double>(profile.size() - 1)) : 0.0;
     }
