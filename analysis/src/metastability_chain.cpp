@@ -5,6 +5,10 @@
 #include <cstddef>
 #include <limits>
 #include <sstream>
+#include <unordered_set>
+
+#include <Eigen/IterativeLinearSolvers>
+#include <Eigen/SparseCore>
 #include <utility>
 
 #include "detail/sparse_graph.hpp"
@@ -87,7 +91,7 @@ MeshBox MeshBox::refined(long factor) const {
   return m;
 }
 
-void MeshBox::validate() const {
+void MeshBox::validate(double max_cells) const {
   require_option(dim() >= 1 && dim() <= 3, "mesh.cells", std::to_string(dim()) + " coordinates",
                  "must give cells for 1 to 3 section coordinates");
   double total = 1.0;
@@ -95,7 +99,8 @@ void MeshBox::validate() const {
     require_option(c >= 1, "mesh.cells", std::to_string(c), "must be >= 1 per coordinate");
     total *= static_cast<double>(c);
   }
-  require_option(total <= 1e9, "mesh.cells", text(total) + " cells", "must be at most 10^9 cells in all");
+  require_option(total <= max_cells, "mesh.cells", text(total) + " cells",
+                 "must be at most " + text(max_cells) + " cells in all");
   require_option(lo.size() == dim(), "mesh.lo", std::to_string(lo.size()) + " values",
                  "must have one value per coordinate of {mesh.cells}");
   require_option(hi.size() == dim(), "mesh.hi", std::to_string(hi.size()) + " values",
@@ -159,14 +164,29 @@ ChainStepperFactory step_map_stepper(const ModelPtr& model, const IntegratorOpti
 
 // ---- options ------------------------------------------------------------------------------------
 
+namespace {
+// Bytes of one cell's transitions before duplicates merge.
+double bytes_per_cell(const MetastabilityChainOptions& o) {
+  double per_cell = static_cast<double>(o.slopes.size());
+  for (int k = 0; k < o.mesh.dim(); ++k) per_cell *= static_cast<double>(o.samples);
+  return per_cell * static_cast<double>(sizeof(long) + sizeof(double));
+}
+constexpr double kMaxLatticeCells = 4.6e18;  // 2^62: a reachable mesh's cell numbers stay in a long
+}  // namespace
+
 double MetastabilityChainOptions::memory_estimate() const {
-  double per_cell = static_cast<double>(slopes.size());
-  for (int k = 0; k < mesh.dim(); ++k) per_cell *= static_cast<double>(samples);
-  return static_cast<double>(mesh.cell_count()) * per_cell * static_cast<double>(sizeof(long) + sizeof(double));
+  double cells = 1.0;
+  for (long c : mesh.cells) cells *= static_cast<double>(c);
+  if (reach_from) cells = std::min(cells, static_cast<double>(max_cells));
+  return cells * bytes_per_cell(*this);
 }
 
 void MetastabilityChainOptions::validate() const {
-  mesh.validate();
+  mesh.validate(reach_from ? kMaxLatticeCells : 1e9);
+  if (reach_from)
+    require_option(reach_from->size() == mesh.dim() && mesh.locate(*reach_from).has_value(), "reach_from", "",
+                   "must be a finite section state inside {mesh.lo} .. {mesh.hi}");
+  require_option(max_cells >= 1, "max_cells", std::to_string(max_cells), "must be >= 1");
   require_option(!slopes.empty(), "slopes", "", "must have at least one terrain node");
   require_option(weights.size() == slopes.size(), "weights", std::to_string(weights.size()) + " values",
                  "must have one weight per slope of {slopes} (" + std::to_string(slopes.size()) + ")");
@@ -181,7 +201,7 @@ void MetastabilityChainOptions::validate() const {
   require_option(threads >= 0, "threads", std::to_string(threads), "must be >= 0 (0 = all cores)");
   require_option(std::isfinite(max_memory) && max_memory > 0.0, "max_memory", text(max_memory), "must be > 0 bytes");
   const double need = memory_estimate();
-  require_option(need <= max_memory, "max_memory", text(max_memory),
+  require_option(reach_from || need <= max_memory, "max_memory", text(max_memory),
                  "is below the " + text(need) + " bytes the chain's transitions need (" +
                      std::to_string(mesh.cell_count()) + " cells x " + std::to_string(slopes.size()) + " nodes x " +
                      std::to_string(samples) + "^" + std::to_string(mesh.dim()) + " samples x 16 bytes)");
@@ -190,10 +210,18 @@ void MetastabilityChainOptions::validate() const {
   require_option(eigen_tol > 0.0 && eigen_tol < 1.0, "eigen_tol", text(eigen_tol), "must be in (0, 1)");
 }
 
+std::optional<long> MetastabilityChain::state_of(const StateVector& s) const {
+  const auto c = mesh.locate(s);
+  if (!c || lattice.empty()) return c;
+  const auto it = std::lower_bound(lattice.begin(), lattice.end(), *c);
+  if (it == lattice.end() || *it != *c) return std::nullopt;
+  return static_cast<long>(it - lattice.begin());
+}
+
 std::optional<double> MetastabilityChain::mfpt_from(const StateVector& start) const {
-  const auto c = mesh.locate(start);
-  if (!c) return std::nullopt;
-  return steps_to_fall[static_cast<std::size_t>(*c)];
+  const auto i = state_of(start);
+  if (!i) return std::nullopt;
+  return steps_to_fall[static_cast<std::size_t>(*i)];
 }
 
 // ---- the chain ----------------------------------------------------------------------------------
@@ -206,7 +234,9 @@ struct Block {
   std::vector<double> prob, fall;
 };
 
-Block step_block(const MetastabilityChainOptions& opt, long first, long last, ChainStepper& stepper) {
+// The transitions of cells cell(first) .. cell(last - 1), targets as mesh cell numbers.
+template <class CellOf>
+Block step_block(const MetastabilityChainOptions& opt, long first, long last, const CellOf& cell_of, ChainStepper& stepper) {
   const MeshBox& mesh = opt.mesh;
   const int d = mesh.dim();
   const long k = opt.samples;
@@ -223,7 +253,7 @@ Block step_block(const MetastabilityChainOptions& opt, long first, long last, Ch
       double u[3] = {0.5, 0.5, 0.5};
       long r = q;
       for (int i = 0; i < d; ++i, r /= k) u[i] = (static_cast<double>(r % k) + 0.5) / static_cast<double>(k);
-      const StateVector s = mesh.point(c, u);
+      const StateVector s = mesh.point(cell_of(c), u);
       for (long j = 0; j < nodes; ++j) {
         starts.push_back(s);
         slopes.push_back(opt.slopes[static_cast<std::size_t>(j)]);
@@ -295,6 +325,68 @@ std::vector<char> reaching(const MetastabilityChain& m, std::vector<char> mark) 
   return mark;
 }
 
+// The solves with A = (I - Q) and its transpose. BiCGSTAB first: the transient block of a
+// walker's chain has one eigenvalue near 1 (lambda) and the rest well inside the unit disc (the
+// gait's multipliers), so a Krylov method needs tens of products, where the LU of a mesh whose
+// images spread over many cells fills in (a 10^4-cell reachable mesh of the arc-foot walker
+// took 0.6 GB and 12 s). UMFPACK's LU takes over, for good, when BiCGSTAB does not reach its
+// tolerance or a solution is too large to trust (its error is about the solution times the
+// residual tolerance), as on gentle terrain, whose times reach 10^12.
+class ChainSolver {
+ public:
+  ChainSolver(const detail::Triplets& a, MetastabilityChainOptions::Solver choice) : a_(a) {
+    using S = MetastabilityChainOptions::Solver;
+    if (choice == S::lu || (choice == S::automatic && a.n <= kLuCells)) {
+      use_lu();
+      return;
+    }
+    std::vector<Eigen::Triplet<double, long>> t;
+    t.reserve(a.val.size());
+    for (std::size_t k = 0; k < a.val.size(); ++k) t.emplace_back(a.row[k], a.col[k], a.val[k]);
+    A_.resize(a.n, a.n);
+    A_.setFromTriplets(t.begin(), t.end());
+    At_ = A_.transpose();
+  }
+  std::vector<double> solve(const std::vector<double>& b) { return solve(b, false); }
+  std::vector<double> solve_transpose(const std::vector<double>& b) { return solve(b, true); }
+  const char* name() const { return lu_ ? "lu" : "bicgstab"; }
+  long factor_nonzeros() const { return lu_ ? lu_->factor_nonzeros() : 0; }
+  long iterations() const { return iterations_; }
+
+ private:
+  using Matrix = Eigen::SparseMatrix<double, Eigen::RowMajor, long>;
+  static constexpr long kLuCells = 2000;         // small chains: the LU is cheap and exact
+  static constexpr double kTrustedSize = 1e7;    // relative error about 1e-6 at the tolerance below
+  static constexpr double kTolerance = 1e-13;
+  static constexpr int kMaxIterations = 1000;
+
+  void use_lu() {
+    lu_ = std::make_unique<detail::SparseLu>(a_);
+    A_ = Matrix(), At_ = Matrix();
+  }
+  std::vector<double> solve(const std::vector<double>& b, bool transpose) {
+    if (!lu_) {
+      Eigen::BiCGSTAB<Matrix> k;
+      k.setTolerance(kTolerance);
+      k.setMaxIterations(kMaxIterations);
+      k.compute(transpose ? At_ : A_);
+      const Eigen::Map<const Eigen::VectorXd> rhs(b.data(), static_cast<Eigen::Index>(b.size()));
+      const Eigen::VectorXd x = k.solve(rhs);
+      iterations_ += k.iterations();
+      const double scale = rhs.cwiseAbs().maxCoeff();
+      if (k.info() == Eigen::Success && x.allFinite() && x.cwiseAbs().maxCoeff() <= kTrustedSize * scale)
+        return std::vector<double>(x.data(), x.data() + x.size());
+      use_lu();
+    }
+    return transpose ? lu_->solve_transpose(b) : lu_->solve(b);
+  }
+
+  const detail::Triplets& a_;
+  Matrix A_, At_;
+  std::unique_ptr<detail::SparseLu> lu_;
+  long iterations_ = 0;
+};
+
 void solve_chain(const MetastabilityChainOptions& opt, MetastabilityChain& m) {
   const long n = m.cell_count();
   // A fall is certain from a cell iff it cannot reach a cell from which no fall is reachable.
@@ -335,9 +427,13 @@ void solve_chain(const MetastabilityChainOptions& opt, MetastabilityChain& m) {
     a.col.push_back(r);
     a.val.push_back(diagonal);
   }
-  const detail::SparseLu lu(a);
-  m.factor_nonzeros = lu.factor_nonzeros();
+  ChainSolver lu(a, opt.solver);
   const std::vector<double> t = lu.solve(std::vector<double>(static_cast<std::size_t>(nf), 1.0));
+  struct Report {  // what solved it, whichever way the function ends
+    const ChainSolver& s;
+    MetastabilityChain& m;
+    ~Report() { m.solver = s.name(), m.factor_nonzeros = s.factor_nonzeros(), m.solver_iterations = s.iterations(); }
+  } report{lu, m};
   m.steps_to_fall.assign(static_cast<std::size_t>(n), kInf);
   m.times_resolved = true;
   for (long r = 0; r < nf; ++r) {
@@ -402,22 +498,20 @@ void solve_chain(const MetastabilityChainOptions& opt, MetastabilityChain& m) {
 
 }  // namespace
 
-MetastabilityChain build_metastability_chain(const MetastabilityChainOptions& opt, const ChainStepperFactory& stepper) {
-  opt.validate();
-  const auto t0 = std::chrono::steady_clock::now();
-  MetastabilityChain m;
-  m.mesh = opt.mesh;
-  m.nodes = static_cast<long>(opt.slopes.size());
-  m.samples = opt.samples;
-  const long n = m.cell_count();
+namespace {
+
+// Every cell of the box, in parallel over blocks of cells.
+void build_box(const MetastabilityChainOptions& opt, const ChainStepperFactory& stepper, MetastabilityChain& m) {
+  const long n = m.mesh.cell_count();
   const long items = (n + kCellsPerItem - 1) / kCellsPerItem;
   std::vector<Block> blocks(static_cast<std::size_t>(items));
   ParallelOptions par;
   par.threads = opt.threads;
   WorkerLocal<ChainStepper> local(par, items, [&stepper] { return stepper(); });
+  const auto identity = [](long c) { return c; };
   parallel_for(items, par, [&](long item, int worker) {
     const long first = item * kCellsPerItem;
-    blocks[static_cast<std::size_t>(item)] = step_block(opt, first, std::min(n, first + kCellsPerItem), local.get(worker));
+    blocks[static_cast<std::size_t>(item)] = step_block(opt, first, std::min(n, first + kCellsPerItem), identity, local.get(worker));
   });
   m.ptr.assign(1, 0);
   m.ptr.reserve(static_cast<std::size_t>(n) + 1);
@@ -429,6 +523,100 @@ MetastabilityChain build_metastability_chain(const MetastabilityChainOptions& op
     m.fall.insert(m.fall.end(), b.fall.begin(), b.fall.end());
     b = Block{};
   }
+}
+
+// One cell's transitions, found by the search.
+struct Row {
+  long cell;
+  std::vector<long> to;  // mesh cell numbers, increasing
+  std::vector<double> prob;
+  double fall;
+};
+
+// The cells reachable from reach_from's, breadth first: each round steps the cells the last one
+// found (sorted, in parallel blocks) and adds the targets not seen yet in (cell, target) order,
+// so the set, and which cells a cap leaves out, do not depend on the threads.
+std::vector<Row> search_reachable(const MetastabilityChainOptions& opt, const ChainStepperFactory& stepper, bool& truncated) {
+  const double per_cell = bytes_per_cell(opt);
+  const long cap = std::max(1L, std::min(opt.max_cells, static_cast<long>(std::min(9e18, opt.max_memory / per_cell))));
+  std::unordered_set<long> seen{*opt.mesh.locate(*opt.reach_from)};
+  std::vector<long> frontier(seen.begin(), seen.end());
+  std::vector<Row> rows;
+  ParallelOptions par;
+  par.threads = opt.threads;
+  std::vector<std::unique_ptr<ChainStepper>> steppers(static_cast<std::size_t>(std::max(1, resolve_threads(par.threads))));
+  truncated = false;
+  while (!frontier.empty()) {
+    const long n = static_cast<long>(frontier.size());
+    const long items = (n + kCellsPerItem - 1) / kCellsPerItem;
+    std::vector<Block> blocks(static_cast<std::size_t>(items));
+    const auto cell_of = [&frontier](long i) { return frontier[static_cast<std::size_t>(i)]; };
+    parallel_for(items, par, [&](long item, int worker) {
+      auto& st = steppers[static_cast<std::size_t>(worker)];
+      if (!st) st = stepper();
+      const long first = item * kCellsPerItem;
+      blocks[static_cast<std::size_t>(item)] = step_block(opt, first, std::min(n, first + kCellsPerItem), cell_of, *st);
+    });
+    std::vector<long> next;
+    long i = 0;
+    for (Block& b : blocks) {
+      std::size_t k = 0;
+      for (std::size_t c = 0; c < b.count.size(); ++c, ++i) {
+        Row r{frontier[static_cast<std::size_t>(i)], {}, {}, b.fall[c]};
+        for (long e = 0; e < b.count[c]; ++e, ++k) {
+          const long t = b.to[k];
+          if (!seen.count(t)) {
+            if (static_cast<long>(seen.size()) >= cap) {
+              truncated = true;
+              r.fall += b.prob[k];  // a cell left out: its transitions count as falls
+              continue;
+            }
+            seen.insert(t);
+            next.push_back(t);
+          }
+          r.to.push_back(t);
+          r.prob.push_back(b.prob[k]);
+        }
+        rows.push_back(std::move(r));
+      }
+      b = Block{};
+    }
+    std::sort(next.begin(), next.end());
+    frontier.swap(next);
+  }
+  return rows;
+}
+
+// The reachable cells as the chain's states, numbered in increasing cell order.
+void build_reachable(const MetastabilityChainOptions& opt, const ChainStepperFactory& stepper, MetastabilityChain& m) {
+  std::vector<Row> rows = search_reachable(opt, stepper, m.truncated);
+  std::sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) { return a.cell < b.cell; });
+  m.lattice.reserve(rows.size());
+  for (const Row& r : rows) m.lattice.push_back(r.cell);
+  m.ptr.assign(1, 0);
+  m.ptr.reserve(rows.size() + 1);
+  m.fall.reserve(rows.size());
+  for (Row& r : rows) {
+    // Every target was seen, so it is a state; the numbering keeps the targets increasing.
+    for (long t : r.to) m.to.push_back(std::lower_bound(m.lattice.begin(), m.lattice.end(), t) - m.lattice.begin());
+    m.prob.insert(m.prob.end(), r.prob.begin(), r.prob.end());
+    m.fall.push_back(r.fall);
+    m.ptr.push_back(static_cast<long>(m.to.size()));
+    r = Row{};
+  }
+}
+
+}  // namespace
+
+MetastabilityChain build_metastability_chain(const MetastabilityChainOptions& opt, const ChainStepperFactory& stepper) {
+  opt.validate();
+  const auto t0 = std::chrono::steady_clock::now();
+  MetastabilityChain m;
+  m.mesh = opt.mesh;
+  m.nodes = static_cast<long>(opt.slopes.size());
+  m.samples = opt.samples;
+  if (opt.reach_from) build_reachable(opt, stepper, m);
+  else build_box(opt, stepper, m);
   m.build_seconds = seconds_since(t0);
   const auto t1 = std::chrono::steady_clock::now();
   solve_chain(opt, m);
@@ -448,7 +636,7 @@ void ChainRefinementOptions::validate() const {
     MeshBox m = chain.mesh;
     m.cells = c;
     try {
-      m.validate();
+      m.validate(chain.reach_from ? kMaxLatticeCells : 1e9);
     } catch (const OptionError& e) {
       throw OptionError("cells", e.value(), "each level " + e.reason());
     }
@@ -464,8 +652,14 @@ ChainRefinement refine_metastability_chain(const ChainRefinementOptions& opt, co
     if (level > 0) {
       if (opt.cells.empty()) co.mesh = co.mesh.refined(2);
       else co.mesh.cells = opt.cells[static_cast<std::size_t>(level)];
-      if (co.memory_estimate() > co.max_memory) {
+      if (!co.reach_from && co.memory_estimate() > co.max_memory) {
         out.status = "max_memory";
+        return out;
+      }
+      double lattice = 1.0;
+      for (long c : co.mesh.cells) lattice *= static_cast<double>(c);
+      if (co.reach_from && lattice > kMaxLatticeCells) {
+        out.status = "max_cells";
         return out;
       }
     } else if (!opt.cells.empty()) {
@@ -475,12 +669,19 @@ ChainRefinement refine_metastability_chain(const ChainRefinementOptions& opt, co
     out.finest = build_metastability_chain(co, stepper);
     ChainLevel l;
     l.cells = co.mesh.cells;
-    l.cell_count = co.mesh.cell_count();
+    l.cell_count = out.finest.cell_count();
     l.mfpt_start = out.finest.mfpt_from(opt.start).value_or(NAN);
     l.lambda = out.finest.lambda;
     l.mfpt_lambda = out.finest.mfpt_lambda;
     l.eigen_converged = out.finest.eigen.converged;
+    l.truncated = out.finest.truncated;
     l.seconds = seconds_since(t0);
+    if (l.truncated) {
+      if (!out.levels.empty()) l.relative_change = std::abs(l.mfpt_start - out.levels.back().mfpt_start) / out.levels.back().mfpt_start;
+      out.levels.push_back(l);
+      out.status = "max_cells";
+      return out;
+    }
     if (!out.levels.empty()) {
       const double prev = out.levels.back().mfpt_start;
       l.relative_change = std::abs(l.mfpt_start - prev) / prev;

@@ -57,7 +57,8 @@ const OptionSpec<MetastabilityOptions>& metastability_options_spec() {
     s.add("box", &O::box, "chain, mesh=box: the mesh spans the start +- box x max(|start_k|, 0.1) along each coordinate")
         .above(0);
     s.add("mesh", &O::mesh,
-          "chain: auto (the bounding box of the states a pilot of seeded walks visits, +15% per side), box (the "
+          "chain: auto (the bounding box of the states a pilot of seeded walks visits, +15% per side), reach "
+          "(only the cells reachable from the start, on a lattice over that box +50% per side), box (the "
           "start +- {box}), or bounds lo:hi per section coordinate, comma-separated");
     s.add("nodes", &O::nodes, "chain: terrain quadrature nodes (Gauss-Hermite, Gauss-Legendre)").in(1, 256);
     s.add("levels", &O::levels, "chain: refinement levels at most (cells doubled per coordinate at each)").in(1, 30);
@@ -191,6 +192,7 @@ nlohmann::json encode_qsd(const QsdSlice& q) {
           {"lo", detail::to_vector(q.mesh.lo)},
           {"hi", detail::to_vector(q.mesh.hi)},
           {"cells", q.mesh.cells},
+          {"lattice", q.lattice},
           {"qsd", q.qsd},
           {"steps_to_fall", st}};
 }
@@ -201,9 +203,11 @@ QsdSlice decode_qsd(const nlohmann::json& j) {
   q.mesh.lo = Eigen::Map<const StateVector>(lo.data(), static_cast<Eigen::Index>(lo.size()));
   q.mesh.hi = Eigen::Map<const StateVector>(hi.data(), static_cast<Eigen::Index>(hi.size()));
   q.mesh.cells = j.at("cells").get<std::vector<long>>();
+  q.lattice = j.at("lattice").get<std::vector<long>>();
   q.qsd = j.at("qsd").get<std::vector<double>>();
   for (const auto& v : j.at("steps_to_fall")) q.steps_to_fall.push_back(unnum(v));
-  if (q.qsd.size() != static_cast<std::size_t>(q.mesh.cell_count()) || q.steps_to_fall.size() != q.qsd.size())
+  const std::size_t states = q.lattice.empty() ? static_cast<std::size_t>(q.mesh.cell_count()) : q.lattice.size();
+  if (q.qsd.size() != states || q.steps_to_fall.size() != q.qsd.size())
     throw std::invalid_argument("a distribution of the wrong size");
   return q;
 }
@@ -245,7 +249,7 @@ analysis::MeshBox chain_mesh(const MetastabilityOptions& o, const StateVector& s
   const auto d = start.size();
   m.lo.resize(d), m.hi.resize(d);
   // "auto" is placed per unit (pilot_mesh); here it counts cells like the box.
-  const bool from_box = o.mesh == "box" || o.mesh == "auto";
+  const bool from_box = o.mesh == "box" || o.mesh == "auto" || o.mesh == "reach";
   const std::vector<std::string> bounds = from_box ? std::vector<std::string>{} : split_commas(o.mesh);
   require_option(bounds.empty() || static_cast<Eigen::Index>(bounds.size()) == d, "mesh", o.mesh,
                  "needs lo:hi for each of the " + std::to_string(d) + " section coordinates");
@@ -271,7 +275,8 @@ analysis::MeshBox chain_mesh(const MetastabilityOptions& o, const StateVector& s
 // outside the mesh counts as a fall, so a mesh around the gait alone (box) makes the chain fall
 // early; Saglam and Byl grow the mesh over the reachable set for the same reason.
 analysis::MeshBox pilot_mesh(const MetastabilityOptions& o, const ModelPtr& model, const IntegratorOptions& iopt,
-                             const Controller& prototype, const Terrain& t, const StateVector& start, double slope) {
+                             const Controller& prototype, const Terrain& t, const StateVector& start, double slope,
+                             double widen = 0.15) {
   StepMap map(model, iopt);
   StateVector lo = start, hi = start;
   for (std::uint64_t w = 0; w < 64; ++w) {
@@ -288,7 +293,7 @@ analysis::MeshBox pilot_mesh(const MetastabilityOptions& o, const ModelPtr& mode
     }
   }
   analysis::MeshBox m;
-  const StateVector margin = (0.15 * (hi - lo)).cwiseMax(1e-3);
+  const StateVector margin = (widen * (hi - lo)).cwiseMax(1e-3);
   m.lo = lo - margin, m.hi = hi + margin;
   m.cells.assign(static_cast<std::size_t>(start.size()), o.cells);
   return m;
@@ -334,7 +339,13 @@ std::optional<MfptRow> unit_mc(const UnitSetup& u, const Controller& ctl, const 
 MfptRow unit_chain(const UnitSetup& u, const Controller& ctl, const Terrain& t, const std::string& name, double sd,
                    std::vector<analysis::ChainLevel>& levels, QsdSlice& qsd) {
   analysis::ChainRefinementOptions ro;
-  ro.chain.mesh = u.o.mesh == "auto" ? pilot_mesh(u.o, u.model, u.iopt, ctl, t, u.start, u.slope) : chain_mesh(u.o, u.start);
+  // A reachable mesh only costs the cells it reaches, so its lattice may span more than the
+  // pilot saw: rarer states than the pilot's still belong to the chain instead of falling.
+  if (u.o.mesh == "auto" || u.o.mesh == "reach")
+    ro.chain.mesh = pilot_mesh(u.o, u.model, u.iopt, ctl, t, u.start, u.slope, u.o.mesh == "reach" ? 0.5 : 0.15);
+  else
+    ro.chain.mesh = chain_mesh(u.o, u.start);
+  if (u.o.mesh == "reach") ro.chain.reach_from = u.start;
   for (const auto& n : t.quadrature(u.o.nodes)) ro.chain.slopes.push_back(n.slope), ro.chain.weights.push_back(n.weight);
   ro.chain.threads = u.threads;
   ro.chain.max_memory = std::max(1e6, static_cast<double>(available_memory()) * 0.5);
@@ -355,7 +366,7 @@ MfptRow unit_chain(const UnitSetup& u, const Controller& ctl, const Terrain& t, 
   r.lambda = last.lambda, r.mfpt_qsd = ref.finest.mfpt_qsd;
   r.status = ref.status;
   levels = ref.levels;
-  qsd.controller = name, qsd.roughness = sd, qsd.mesh = ref.finest.mesh;
+  qsd.controller = name, qsd.roughness = sd, qsd.mesh = ref.finest.mesh, qsd.lattice = ref.finest.lattice;
   qsd.qsd = ref.finest.qsd.empty() ? std::vector<double>(static_cast<std::size_t>(ref.finest.cell_count()), 0.0)
                                    : ref.finest.qsd;
   qsd.steps_to_fall = ref.finest.steps_to_fall;
@@ -372,7 +383,7 @@ void load_units(MetastabilityResult& r, const nlohmann::json& units) {
 
 // Checks the outputs and the memory the request needs, before any work.
 void check_request(const MetastabilityOptions& o, const WalkerModel& model, const StateVector& start) {
-  if (runs_chain(o)) {
+  if (runs_chain(o) && o.mesh != "reach") {  // a reachable mesh stops growing at the memory it has
     const analysis::MeshBox mesh = chain_mesh(o, start);
     const double cells = static_cast<double>(mesh.cell_count()) * std::pow(2.0, model.section_dim() * (o.levels - 1));
     require_memory("cells", std::to_string(o.cells), cells * o.nodes * 16.0 * 2.0,
@@ -418,6 +429,7 @@ nlohmann::json run_meta(const MetastabilityResult& r, const Terrain& family, con
                       {"interval", "Clopper-Pearson on the per-step fall probability"}};
   m["chain"] = {{"cells", o.cells}, {"box", o.box}, {"mesh_bounds", o.mesh}, {"nodes", o.nodes}, {"levels", o.levels},
                 {"tolerance", o.tolerance}, {"mesh_rule", o.mesh == "auto" ? "the bounding box of 64 pilot walks of up to 500 steps, +15% of its width per side"
+                                   : o.mesh == "reach" ? "the cells reachable from the start without falling, on a lattice over the bounding box of 64 pilot walks of up to 500 steps, +50% of its width per side"
                                    : o.mesh == "box" ? "the start +- box x max(|start_k|, 0.1) per coordinate" : "given"},
                 {"interval", "+- the MFPT change of the last refinement"}};
   m["resumed_units"] = r.resumed_units;
@@ -549,9 +561,9 @@ ResultTable MetastabilityResult::qsd_table() const {
   std::vector<long> cell;
   std::vector<StateVector> centre;
   for (const QsdSlice& s : qsd)
-    for (long c = 0; c < s.mesh.cell_count(); ++c) {
-      const auto i = static_cast<std::size_t>(c);
+    for (std::size_t i = 0; i < s.qsd.size(); ++i) {
       if (s.qsd[i] <= 0.0) continue;  // cells the quasi-stationary walker never visits
+      const long c = s.lattice.empty() ? static_cast<long>(i) : s.lattice[i];
       ctl.push_back(s.controller), rough.push_back(s.roughness), cell.push_back(c);
       centre.push_back(s.mesh.centre(c));
       q.push_back(s.qsd[i]), st.push_back(s.steps_to_fall[i]);

@@ -44,9 +44,10 @@ struct MeshBox {
   std::optional<long> locate(const StateVector& s) const;
   /// The same box with cells[k] * factor cells along every coordinate.
   MeshBox refined(long factor) const;
-  /// Throws OptionError: "mesh.cells" (1 to 3 coordinates, each >= 1, at most 10^9 cells),
-  /// "mesh.lo"/"mesh.hi" (d finite values, lo < hi).
-  void validate() const;
+  /// Throws OptionError: "mesh.cells" (1 to 3 coordinates, each >= 1, at most max_cells cells:
+  /// 10^9 for a box whose every cell is a state, 2^62 for a lattice a reachable mesh picks its
+  /// cells from), "mesh.lo"/"mesh.hi" (d finite values, lo < hi).
+  void validate(double max_cells = 1e9) const;
 };
 
 /// Steps a batch of section states, each on its own slope: the chain's step function. One per
@@ -72,7 +73,19 @@ ChainStepperFactory pointwise_stepper(std::function<std::optional<StateVector>(c
 ChainStepperFactory step_map_stepper(const ModelPtr& model, const IntegratorOptions& integrator, const Controller& controller);
 
 struct MetastabilityChainOptions {
+  /// Without reach_from: the box whose every cell is a state of the chain (Byl & Tedrake).
+  /// With it: the lattice the chain's cells are taken from.
   MeshBox mesh;
+  /// A section state inside the mesh: the chain's states are then only the cells reachable from
+  /// its cell through transitions that do not fall (Saglam & Byl's mesh grown over the
+  /// reachable set), found breadth first. A strongly contracting walker's reachable set is thin
+  /// (the arc-foot gait's third multiplier is 0.02: the set is nearly a surface), so the same
+  /// number of states buys a lattice many times finer than a box over the same region.
+  std::optional<StateVector> reach_from;
+  /// A reachable mesh's states at most, >= 1; it also stops where its transitions would pass
+  /// max_memory. Cells found beyond either are not added, their transitions count as falls,
+  /// and the chain says it was truncated.
+  long max_cells = 1L << 40;
   /// Terrain quadrature: the slope [rad] of each node and its probability (weights >= 0, summing
   /// to 1 within 1e-9); at least one node.
   std::vector<double> slopes, weights;
@@ -91,6 +104,11 @@ struct MetastabilityChainOptions {
   /// their fill depends on how far the images spread, is reported as factor_nonzeros, and is
   /// left to UMFPACK (std::bad_alloc if it runs out).
   double max_memory = 4.0e9;
+  /// How (I - Q) is solved: automatic (BiCGSTAB above 2,000 cells, falling back to the LU as
+  /// MetastabilityChain::solver says), or always the one named (lu, bicgstab: BiCGSTAB still
+  /// falls back to the LU where it fails, so that a result is always given).
+  enum class Solver { automatic, lu, bicgstab };
+  Solver solver = Solver::automatic;
   /// Inverse iteration for lambda: at most this many solves, in [1, 10^5].
   int max_iterations = 500;
   /// Converged when ||Q^T q - lambda q||_1 <= eigen_tol * (1 - lambda) with ||q||_1 = 1 (so that
@@ -98,11 +116,14 @@ struct MetastabilityChainOptions {
   /// rounding floor (64 eps: 1 - lambda then good to about 1e-14 absolutely), in (0, 1).
   double eigen_tol = 1e-10;
 
-  /// The memory estimate above [bytes].
+  /// The memory estimate above [bytes]; for a reachable mesh, min(max_cells, lattice cells)
+  /// stand for the cells.
   double memory_estimate() const;
   /// Throws OptionError naming the field: mesh.*, "slopes" (finite, one per weight, at least
   /// one), "weights" (>= 0, sum 1), "samples", "threads", "max_memory" (with the estimate, when
-  /// the chain would exceed it), "max_iterations", "eigen_tol".
+  /// the chain would exceed it; not checked for a reachable mesh, whose size is found as it
+  /// grows: max_cells bounds it), "max_iterations", "eigen_tol", "reach_from" (inside the mesh),
+  /// "max_cells".
   void validate() const;
 };
 
@@ -120,6 +141,10 @@ struct ChainEigenReport {
 /// The chain and what it gives.
 struct MetastabilityChain {
   MeshBox mesh;
+  /// A reachable mesh's cells (mesh cell numbers, increasing): state i is cell lattice[i].
+  /// Empty for a box, where state i is cell i.
+  std::vector<long> lattice;
+  bool truncated = false;  ///< a reachable mesh reached max_cells (its MFPT is then a lower bound)
   long nodes = 0;    ///< terrain nodes
   int samples = 1;   ///< samples per coordinate per cell
   /// Transitions between cells, by source cell: cell i goes to to[k] with probability prob[k] for
@@ -147,11 +172,22 @@ struct MetastabilityChain {
   double mfpt_qsd = NAN;     ///< sum of qsd_i steps_to_fall_i [steps] (infinity if lambda = 1)
   double mfpt_lambda = NAN;  ///< 1 / (1 - lambda) [steps]; equals mfpt_qsd for an exact eigenvector
   ChainEigenReport eigen;
-  long factor_nonzeros = 0;  ///< nonzeros of the LU factors of (I - Q) (their memory: about 12 bytes each)
+  /// How (I - Q) was solved: "bicgstab" (Eigen's BiCGSTAB, Jacobi preconditioned, relative
+  /// residual 1e-13, for chains above 2,000 cells whose times stay below 10^7) or "lu" (UMFPACK:
+  /// small chains, and wherever BiCGSTAB did not converge or its times were too long to trust).
+  std::string solver;
+  long solver_iterations = 0;  ///< BiCGSTAB iterations in all solves (0 for the LU)
+  long factor_nonzeros = 0;  ///< nonzeros of the LU factors of (I - Q) (their memory: about 12 bytes each); 0 without LU
   double build_seconds = 0.0, solve_seconds = 0.0;  ///< wall time of stepping and of the solves
 
-  long cell_count() const { return mesh.cell_count(); }
-  /// steps_to_fall of the cell holding `start` (a section state, d values), nothing outside the mesh.
+  /// States of the chain: the mesh's cells, or a reachable mesh's.
+  long cell_count() const { return lattice.empty() ? mesh.cell_count() : static_cast<long>(lattice.size()); }
+  /// The mesh cell of state i.
+  long cell_of(long i) const { return lattice.empty() ? i : lattice[static_cast<std::size_t>(i)]; }
+  /// The state of the cell holding s (a section state, d values), nothing outside the mesh or
+  /// (reachable mesh) outside the reached cells.
+  std::optional<long> state_of(const StateVector& s) const;
+  /// steps_to_fall of the state holding `start`, nothing where state_of has none.
   std::optional<double> mfpt_from(const StateVector& start) const;
 };
 
@@ -169,6 +205,7 @@ struct ChainRefinementOptions {
   int max_levels = 6;               ///< levels at most, in [2, 30] (without `cells`)
   /// Explicit cells per coordinate of each level (each a mesh.cells for the same box); empty:
   /// the first level's doubled per coordinate at every level.
+  /// cells[k] of a reachable mesh is its lattice (chain.reach_from, if set, is the start).
   std::vector<std::vector<long>> cells;
   /// Throws OptionError: chain.* (for the first level), "start", "tolerance", "max_levels", "cells".
   void validate() const;
@@ -182,13 +219,15 @@ struct ChainLevel {
   double mfpt_lambda = NAN;     ///< 1 / (1 - lambda) [steps]
   double relative_change = NAN; ///< |mfpt_start - previous| / previous (NaN at the first level)
   bool eigen_converged = false;
+  bool truncated = false;       ///< a reachable mesh stopped at max_cells
   double seconds = 0.0;         ///< build and solve [s]
 };
 
 struct ChainRefinement {
   std::vector<ChainLevel> levels;
   /// Why it ended: "converged", "max_levels", "cells" (the given sequence ran out), "max_memory"
-  /// (the next level would exceed chain.max_memory), "infinite" (two levels never fall from start).
+  /// (the next level would exceed chain.max_memory), "max_cells" (a reachable mesh reached
+  /// chain.max_cells; that level is the last), "infinite" (two levels never fall from start).
   std::string status;
   bool converged() const { return status == "converged"; }
   MetastabilityChain finest;  ///< the last level's chain

@@ -34,7 +34,7 @@ struct MetastabilityOptions {
   // Markov chain
   long cells = 8;           ///< cells per section coordinate at the first level
   double box = 0.4;         ///< mesh: the start +- box x max(|start_k|, 0.1) per coordinate
-  std::string mesh = "auto"; ///< auto (a pilot's reachable box) | box | "lo:hi,lo:hi,..." per section coordinate
+  std::string mesh = "auto"; ///< auto (a pilot's reachable box) | reach (cells grown from the start) | box | "lo:hi,..." per section coordinate
   int nodes = 16;           ///< terrain quadrature nodes
   int levels = 3;           ///< refinement levels at most (cells doubled per coordinate each)
   double tolerance = 0.02;  ///< refinement ends when the MFPT changes by less than this
@@ -68,6 +68,7 @@ struct QsdSlice {
   std::string controller;
   double roughness = 0.0;
   analysis::MeshBox mesh;
+  std::vector<long> lattice;  ///< a reachable mesh's cells (state i is mesh cell lattice[i]); empty: every cell
   std::vector<double> qsd, steps_to_fall;
 };
 
