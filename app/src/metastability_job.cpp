@@ -383,12 +383,15 @@ void load_units(MetastabilityResult& r, const nlohmann::json& units) {
 
 // Checks the outputs and the memory the request needs, before any work.
 void check_request(const MetastabilityOptions& o, const WalkerModel& model, const StateVector& start) {
-  if (runs_chain(o) && o.mesh != "reach") {  // a reachable mesh stops growing at the memory it has
+  if (runs_chain(o)) {
     const analysis::MeshBox mesh = chain_mesh(o, start);
     const double cells = static_cast<double>(mesh.cell_count()) * std::pow(2.0, model.section_dim() * (o.levels - 1));
+    // A reachable mesh's states are not known before it grows (and it stops at the memory it
+    // may use), so it is held to the bound of a walker that reaches every cell of its lattice.
     require_memory("cells", std::to_string(o.cells), cells * o.nodes * 16.0 * 2.0,
                    "the finest chain's transitions (" + format_g(cells, 3) + " cells x " + std::to_string(o.nodes) +
-                       " nodes), before its LU factors");
+                       " nodes" + (o.mesh == "reach" ? ", if the walk reached every cell of the lattice" : "") +
+                       "), before its LU factors");
   }
   require_memory("walks", std::to_string(o.walks), static_cast<double>(o.walks) * 64.0, "the walks' outcomes");
 }

@@ -273,6 +273,79 @@ TEST(MetastabilityChain, RefinementStopsWhenTheMfptSettles) {
   EXPECT_EQ(g.levels.size(), 2u);
 }
 
+TEST(MetastabilityChain, BiCGSTABGivesTheLusTimesAndDistribution) {
+  // 3000 cells: above the 2,000 where the automatic choice takes BiCGSTAB.
+  MetastabilityChainOptions o = wheel_chain(3000, 16, 0.05);
+  const MetastabilityChain automatic = build_metastability_chain(o, wheel_step_map());
+  o.solver = MetastabilityChainOptions::Solver::lu;
+  const MetastabilityChain lu = build_metastability_chain(o, wheel_step_map());
+  EXPECT_EQ(automatic.solver, "bicgstab");
+  EXPECT_GT(automatic.solver_iterations, 0);
+  EXPECT_EQ(automatic.factor_nonzeros, 0);
+  EXPECT_EQ(lu.solver, "lu");
+  EXPECT_GT(lu.factor_nonzeros, 0);
+  ASSERT_EQ(automatic.steps_to_fall.size(), lu.steps_to_fall.size());
+  double worst = 0, qsd_l1 = 0;
+  for (std::size_t i = 0; i < lu.steps_to_fall.size(); ++i) {
+    worst = std::max(worst, std::abs(automatic.steps_to_fall[i] / lu.steps_to_fall[i] - 1));
+    qsd_l1 += std::abs(automatic.qsd[i] - lu.qsd[i]);
+  }
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_LT(qsd_l1, 1e-9);
+  EXPECT_NEAR(automatic.lambda, lu.lambda, 1e-13);
+  EXPECT_TRUE(automatic.eigen.converged);
+}
+
+TEST(MetastabilityChain, AReachableMeshHasTheBoxsTimesOnTheCellsItReaches) {
+  // The times from a cell depend only on the cells reachable from it, so a mesh grown from the
+  // gait gives every cell it reaches the box chain's time for that cell, and leaves out only the
+  // cells the gait never reaches (on the wheel: rates no node's image hits).
+  MetastabilityChainOptions o = wheel_chain(3000, 16, 0.05);
+  o.solver = MetastabilityChainOptions::Solver::lu;
+  const MetastabilityChain box = build_metastability_chain(o, wheel_step_map());
+  o.reach_from = gait();
+  o.threads = 1;
+  const MetastabilityChain one = build_metastability_chain(o, wheel_step_map());
+  o.threads = 2;
+  o.solver = MetastabilityChainOptions::Solver::automatic;
+  const MetastabilityChain reach = build_metastability_chain(o, wheel_step_map());
+  ASSERT_FALSE(reach.lattice.empty());
+  std::printf("reachable: %ld of %ld cells (%s), MFPT from the gait %.6g against %.6g\n", reach.cell_count(),
+              box.cell_count(), reach.solver.c_str(), *reach.mfpt_from(gait()), *box.mfpt_from(gait()));
+  EXPECT_FALSE(reach.truncated);
+  EXPECT_LT(reach.cell_count(), box.cell_count());
+  EXPECT_TRUE(std::is_sorted(reach.lattice.begin(), reach.lattice.end()));
+  EXPECT_EQ(one.lattice, reach.lattice);  // the same cells for 1 and 2 threads
+  EXPECT_EQ(one.to, reach.to);
+  EXPECT_EQ(one.prob, reach.prob);
+  for (long i = 0; i < reach.cell_count(); ++i) {
+    const long c = reach.cell_of(i);
+    EXPECT_NEAR(reach.steps_to_fall[static_cast<std::size_t>(i)] / box.steps_to_fall[static_cast<std::size_t>(c)], 1.0, 1e-9)
+        << "cell " << c;
+    EXPECT_EQ(reach.state_of(box.mesh.centre(c)), i);
+  }
+  EXPECT_NEAR(*reach.mfpt_from(gait()) / *box.mfpt_from(gait()), 1.0, 1e-9);
+  EXPECT_NEAR(reach.lambda, box.lambda, 1e-12);  // the gait's neighbourhood holds the QSD
+  // A cell the search never reached has no state.
+  long unreached = 0;
+  for (long c = 0; c < box.cell_count(); ++c) unreached += !reach.state_of(box.mesh.centre(c)).has_value();
+  EXPECT_EQ(unreached, box.cell_count() - reach.cell_count());
+
+  // Capped: the cells left out count as falls, so the gait falls sooner, and the chain says so.
+  o.max_cells = 50;
+  const MetastabilityChain capped = build_metastability_chain(o, wheel_step_map());
+  EXPECT_TRUE(capped.truncated);
+  EXPECT_EQ(capped.cell_count(), 50);
+  EXPECT_LT(*capped.mfpt_from(gait()), *reach.mfpt_from(gait()));
+  ChainRefinementOptions ro;
+  ro.chain = o;
+  ro.chain.mesh.cells = {300};
+  ro.start = gait();
+  const ChainRefinement r = refine_metastability_chain(ro, wheel_step_map());
+  EXPECT_EQ(r.status, "max_cells");
+  EXPECT_TRUE(r.levels.back().truncated);
+}
+
 TEST(MetastabilityChain, OptionsAreCheckedBeforeAnyWork) {
   auto field_of = [](const MetastabilityChainOptions& o) {
     try {

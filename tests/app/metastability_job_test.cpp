@@ -5,6 +5,7 @@
 // interrupted run resumes to the uninterrupted run's files; bad requests are refused before work.
 #include "saunter/app/metastability_job.hpp"
 
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -68,6 +69,58 @@ TEST(MetastabilityJob, MonteCarloAndChainAgreeOnTheRimlessWheel) {
   EXPECT_TRUE(fs::exists(dir.path() / "mfpt.meta.json"));
   EXPECT_NE(slurp(dir.path() / "mfpt.csv").find("controller,roughness,method,mfpt,mfpt_lo,mfpt_hi"), std::string::npos);
 }
+
+// Method agreement on the 3-D sections (issue 26): the chain on a mesh grown over the reachable
+// set against 2,000 walks, at a roughness whose MFPT is near 80 (arc-foot) and 40 (compass gait)
+// steps. As for the wheel: within the Monte Carlo interval widened by the chain's last
+// refinement change; and, tighter, the finer chain within 10% (arc-foot) or 15% (compass gait,
+// whose thicker reachable set converges more slowly: 28.3, 35.7 and 37.9 steps at lattices of
+// 48, 96 and 128 cells per coordinate, against 39.5) of the walks. The chain converges from
+// below: a coarse cell smears the state a little every step, which shortens the walk.
+struct AgreementCase {
+  const char* model;
+  double slope, sd, within;
+  long cells;
+};
+class MethodAgreement : public ::testing::TestWithParam<AgreementCase> {};
+
+TEST_P(MethodAgreement, MonteCarloAndTheReachableChainAgree) {
+  const AgreementCase& c = GetParam();
+  const TempDir dir("metastability_agree_3d");
+  app::MetastabilityOptions o;
+  o.model.model = c.model;
+  o.slope = c.slope;
+  o.sd = {c.sd};
+  o.walks = 2000;
+  o.max_steps = 100000;
+  o.mesh = "reach";
+  o.cells = c.cells;
+  o.levels = 2;
+  o.nodes = 32;
+  o.out = (dir.path() / "mfpt.csv").string();
+  app::RunContext ctx;
+  ctx.threads = 2;
+  const auto r = app::run_metastability(o, ctx);
+  ASSERT_TRUE(r.complete());
+  ASSERT_EQ(r.rows.size(), 2u);
+  const app::MfptRow& mc = r.rows[0];
+  const app::MfptRow& ch = r.rows[1];
+  ASSERT_EQ(ch.method, "chain");
+  std::printf("%s sd %g: Monte Carlo %.4g [%.4g, %.4g], chain %.4g [%.4g, %.4g] on %ld cells\n", c.model, c.sd, mc.mfpt,
+              mc.lo, mc.hi, ch.mfpt, ch.lo, ch.hi, ch.cells);
+  EXPECT_EQ(mc.falls, 2000);
+  EXPECT_GE(ch.hi, mc.lo);
+  EXPECT_LE(ch.lo, mc.hi);
+  EXPECT_NEAR(ch.mfpt / mc.mfpt, 1.0, c.within);
+  EXPECT_LT(ch.cells, 100000);  // a lattice of 96^3 = 884,736 cells, of which the walker reaches few
+  ASSERT_EQ(r.refinements.size(), 1u);
+  EXPECT_LT(r.refinements[0][0].mfpt_start, r.refinements[0][1].mfpt_start);  // from below
+}
+
+INSTANTIATE_TEST_SUITE_P(ThreeDimensionalSections, MethodAgreement,
+                         ::testing::Values(AgreementCase{"arc-foot", 0.078, 0.04, 0.10, 48},
+                                           AgreementCase{"compass-gait", 0.05, 0.01, 0.15, 48}),
+                         [](const auto& info) { return std::string(info.param.model[0] == 'a' ? "ArcFoot" : "CompassGait"); });
 
 TEST(MetastabilityJob, FilesAreTheSameForAnyThreadCountAndAfterAResume) {
   const TempDir dir("metastability_split");

@@ -302,7 +302,7 @@ std::vector<BadCase> size_cases() {
       {"bifurcation --slope-min 0.08 --slope-max 0.09 --slopes 10 --record 1000000000", "--record"},
       {"basin-sweep --slope-min 0.08 --slope-max 0.09 --slopes 10000000", "--slopes"},
       {"learning-study --seeds 1000000", "--seeds"},
-      {"metastability --cells 2000 --levels 3", "--cells"},  // 5e11 cells x 16 nodes at the finest level
+      {"metastability --cells 2000 --levels 3", "--cells"},  // 5e11 cells x 32 nodes at the finest level
       {"train --hidden 100000 100000 --budget 1-updates", "--hidden"},
   };
 }

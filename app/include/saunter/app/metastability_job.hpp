@@ -32,10 +32,10 @@ struct MetastabilityOptions {
   long max_steps = 10000;   ///< step cap of a walk (then censored)
   int lanes = 0;            ///< SIMD lanes (0: automatic, 1: scalar)
   // Markov chain
-  long cells = 8;           ///< cells per section coordinate at the first level
+  long cells = 32;          ///< cells per section coordinate at the first level
   double box = 0.4;         ///< mesh: the start +- box x max(|start_k|, 0.1) per coordinate
-  std::string mesh = "auto"; ///< auto (a pilot's reachable box) | reach (cells grown from the start) | box | "lo:hi,..." per section coordinate
-  int nodes = 16;           ///< terrain quadrature nodes
+  std::string mesh = "reach"; ///< auto (a pilot's reachable box) | reach (cells grown from the start) | box | "lo:hi,..." per section coordinate
+  int nodes = 32;           ///< terrain quadrature nodes
   int levels = 3;           ///< refinement levels at most (cells doubled per coordinate each)
   double tolerance = 0.02;  ///< refinement ends when the MFPT changes by less than this
   std::string out = "mfpt.csv";  ///< one row per controller, roughness and method
