@@ -266,6 +266,85 @@ void CellFollower::follow_all(const std::function<StateVector(long)>& start, lon
       });
 }
 
+// ---- rough terrain: survival ----------------------------------------------------------------
+
+std::optional<CellOutcome> CellFollower::survival(const StepResult& r, long k) const {
+  CellOutcome out;
+  if (!r.walked()) {
+    out.label = CellLabel::fell;
+    out.fall_reason = r.reason;
+    out.steps_to_fall = static_cast<int>(k);
+    return out;
+  }
+  if (k < opt_.max_steps) return std::nullopt;
+  out.label = CellLabel::walking;
+  return out;
+}
+
+void CellFollower::survive_all(const std::function<StateVector(long)>& start, long count, const Terrain& terrain,
+                               std::uint64_t seed, std::uint64_t first_stream,
+                               const std::function<void(long, const CellOutcome&)>& done) {
+  CellOutcome invalid;
+  invalid.label = CellLabel::invalid;
+  const WalkerModel& model = map_.model();
+  if (!ensemble_) {
+    // walk() step by step, without keeping the steps.
+    for (long i = 0; i < count; ++i) {
+      const StateVector s0 = start(i);
+      if (model.invalid_start(s0, slope_)) {
+        done(i, invalid);
+        continue;
+      }
+      TerrainStream slopes(terrain, slope_, seed, first_stream + static_cast<std::uint64_t>(i));
+      double slope = slopes.next();
+      StateVector x = model.section_to_state(s0, slope);
+      for (long k = 1;; ++k) {
+        if (k > 1) slope = slopes.next();
+        const StepResult r = map_.step_from_state(x, slope, *ctl_, k - 1);
+        if (auto o = survival(r, k)) {
+          done(i, *o);
+          break;
+        }
+        x = r.post_impact;
+      }
+    }
+    return;
+  }
+  // Lane l walks start job_[l] on streams[l]; each step's slope is drawn before it, as in walk().
+  const auto lanes = static_cast<std::size_t>(ensemble_->lanes());
+  job_.assign(lanes, -1);
+  std::vector<long> steps(lanes, 0);
+  std::vector<std::optional<TerrainStream>> streams(lanes);
+  long next = 0;
+  ensemble_->run(
+      [&](int lane) -> std::optional<LaneStart> {
+        const auto l = static_cast<std::size_t>(lane);
+        while (next < count) {
+          const long i = next++;
+          const StateVector s0 = start(i);
+          if (model.invalid_start(s0, slope_)) {
+            done(i, invalid);
+            continue;
+          }
+          job_[l] = i;
+          steps[l] = 0;
+          streams[l].emplace(terrain, slope_, seed, first_stream + static_cast<std::uint64_t>(i));
+          return LaneStart{s0, streams[l]->next(), ctl_.get()};  // one controller, as the scalar path
+        }
+        return std::nullopt;
+      },
+      [&](int lane, const StepResult& r) {
+        const auto l = static_cast<std::size_t>(lane);
+        if (auto o = survival(r, ++steps[l])) {
+          done(job_[l], *o);
+          return false;
+        }
+        ensemble_->set_next_slope(lane, streams[l]->next());
+        return true;
+      },
+      /*from_post_impact=*/true);  // walk() chains its steps from the post-impact state
+}
+
 // ---- the map ------------------------------------------------------------------------------
 
 void DirectBasinOptions::validate(const WalkerModel& model) const {
@@ -273,6 +352,7 @@ void DirectBasinOptions::validate(const WalkerModel& model) const {
     throw OptionError("slope", format_g(slope), "must be finite with |slope| < pi/2 rad");
   grid.validate(model);
   follow.validate();
+  if (by_survival()) terrain.terrain.check_length(follow.max_steps);
   if (threads < 0 || threads > 4096) throw OptionError("threads", std::to_string(threads), "must be in [0, 4096]");
 }
 
@@ -359,15 +439,25 @@ BasinMap direct_basin_map(const ModelPtr& model, const IntegratorOptions& integr
           hooks.on_row_done(row, std::vector<CellOutcome>(m.cells.begin() + row * len, m.cells.begin() + (row + 1) * len));
       });
   const ParallelOptions popt{opt.threads, hooks.stop};
+  // Rough ground: the terrain at the map's slope, kept for the run (each cell's stream points at
+  // it), and the controller as the walks on it run it (blind to each step's slope without preview).
+  const Terrain ground = opt.by_survival() ? opt.terrain.terrain.resolve(opt.slope) : Terrain{};
+  const std::unique_ptr<Controller> viewed = opt.by_survival() ? opt.terrain.view(ctl.clone(), opt.slope) : nullptr;
+  const Controller& walker = viewed ? *viewed : ctl;
   AttractorRegistry unused(opt.follow.match_tol());  // followers start on a row's registry
   WorkerLocal<CellFollower> followers(popt, n, [&] {
-    return std::make_unique<CellFollower>(model, integrator, ctl, opt.slope, opt.follow, unused);
+    return std::make_unique<CellFollower>(model, integrator, walker, opt.slope, opt.follow, unused);
   });
   auto map_row = [&](CellFollower& follower, AttractorRegistry& registry, long row) {
     follower.restart(registry);
     const long first = row * len;
-    follower.follow_all([&](long j) { return opt.grid.centre_point(first + j); }, len,
-                        [&](long j, const CellOutcome& o) { m.cells[static_cast<std::size_t>(first + j)] = o; });
+    auto centre = [&](long j) { return opt.grid.centre_point(first + j); };
+    auto put = [&](long j, const CellOutcome& o) { m.cells[static_cast<std::size_t>(first + j)] = o; };
+    // Cell c walks stream c: its label depends on nothing but its own start and ground.
+    if (opt.by_survival())
+      follower.survive_all(centre, len, ground, opt.terrain.seed, static_cast<std::uint64_t>(first), put);
+    else
+      follower.follow_all(centre, len, put);
   };
   auto row_run = [&](CellFollower& follower) {
     return [&](long item, AttractorRegistry& registry) { map_row(follower, registry, todo[static_cast<std::size_t>(item)]); };
@@ -408,7 +498,7 @@ BasinMap direct_basin_map(const ModelPtr& model, const IntegratorOptions& integr
     for (long c = row * len; c < (row + 1) * len; ++c) m.cells[static_cast<std::size_t>(c)] = detail::get_cell(res);
     res.finish();
     if (!rerun_follower)
-      rerun_follower = std::make_unique<CellFollower>(model, integrator, ctl, opt.slope, opt.follow, unused);
+      rerun_follower = std::make_unique<CellFollower>(model, integrator, walker, opt.slope, opt.follow, unused);
     discovery.deliver(i, seen, std::move(found), row_run(*rerun_follower));
   };
   distributed_for(n, popt, opt.distributor, [&](long i, int worker) {
@@ -453,6 +543,9 @@ nlohmann::json direct_basin_parameters(const WalkerModel& model, const Controlle
   j["slope"] = opt.slope;
   j["grid"] = opt.grid.to_json(model);
   j["follow"] = follow_options_json(opt.follow);
+  // Flat: the parameters of before, so the checkpoints made before terrains still resume.
+  if (opt.by_survival())
+    j["terrain"] = opt.terrain.json();
   return j;
 }
 

@@ -1,6 +1,7 @@
 // Direct basin maps: the grid, attractor identity, the simplest walker's thin basin (Schwab &
 // Wisse), the arc-foot walker's basin checked cell by cell, period-2 attractors, invalid starts,
-// independence of the thread count, resuming, and the checkpoint and output files.
+// independence of the thread count, resuming, and the checkpoint and output files; on rough terrain,
+// cells labelled by survival on their own slope streams.
 #include "saunter/app/basin_job.hpp"
 #include "saunter/analysis/basin_map.hpp"
 
@@ -10,6 +11,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <optional>
+#include <utility>
 
 #include <gtest/gtest.h>
 
@@ -540,6 +543,229 @@ TEST(DirectBasinMap, LanesAreValidated) {
   } catch (const OptionError& e) {
     EXPECT_EQ(e.field(), "lanes");
   }
+}
+
+}  // namespace
+}  // namespace saunter::analysis
+
+// ---- rough terrain: cells labelled by survival ----------------------------------------------
+
+namespace saunter::analysis {
+namespace {
+
+// The arc-foot map of arc_options(n) on `terrain` (not resolved), `steps` steps per cell.
+DirectBasinOptions rough_options(long n, const std::string& terrain, long steps = 30) {
+  DirectBasinOptions o = arc_options(n);
+  o.follow.max_steps = steps;
+  o.terrain.terrain = Terrain::parse(terrain);
+  o.terrain.seed = 7;
+  return o;
+}
+
+// Cell c as walk() labels it on TerrainStream(terrain at the map's slope, seed, c) with `ctl` as the
+// walk runs it (WalkTerrain::view).
+CellOutcome walked_outcome(const ModelPtr& model, const Controller& ctl, const DirectBasinOptions& o, long c) {
+  const StateVector s0 = o.grid.centre_point(c);
+  CellOutcome out;
+  if (model->invalid_start(s0, o.slope)) {
+    out.label = CellLabel::invalid;
+    return out;
+  }
+  StepMap map(model);
+  const Terrain ground = o.terrain.terrain.resolve(o.slope);
+  TerrainStream slopes(ground, o.slope, o.terrain.seed, static_cast<std::uint64_t>(c));
+  const auto walker = o.terrain.view(ctl.clone(), o.slope);
+  WalkOptions w;
+  w.steps = o.follow.max_steps;
+  const WalkResult r = walk(map, s0, slopes, *walker, w);
+  if (!r.fell()) {
+    out.label = CellLabel::walking;
+    return out;
+  }
+  out.label = CellLabel::fell;
+  out.steps_to_fall = static_cast<int>(r.steps.size());
+  out.fall_reason = r.steps.back().result.reason;
+  return out;
+}
+
+// Fraction of cells of two maps with the same label.
+double same_labels(const BasinMap& a, const BasinMap& b) {
+  long same = 0;
+  for (std::size_t c = 0; c < a.cells.size(); ++c) same += a.cells[c].label == b.cells[c].label;
+  return static_cast<double>(same) / static_cast<double>(a.cells.size());
+}
+
+TEST(RoughBasinMap, EachCellIsWhatWalkGivesOnItsOwnStream) {
+  // Cell c of the scalar map is walk() from its centre on TerrainStream(terrain, slope, seed, c),
+  // outcome, fall step and reason, passive and under the policy with and without preview; on
+  // lanes the labels agree as on flat ground (to the lanes' rounding).
+  const ModelPtr model = make_model("arc-foot");
+  const auto policy = make_closed_loop("policy:" + (test::source_dir() / "data/policies/arc-foot-ddpg-per.json").string(),
+                                       model, {}, std::nullopt);
+  PassiveController passive;
+  std::vector<std::vector<CellOutcome>> policy_maps;  // with preview, without
+  for (const auto& [ctl, preview] : {std::pair<const Controller*, bool>{&passive, true}, {policy.get(), true},
+                                     {policy.get(), false}}) {
+    DirectBasinOptions o = rough_options(16, "normal:sd=0.01", 60);
+    o.terrain.preview = preview;
+    o.follow.lanes = 1;
+    const BasinMap scalar = direct_basin_map(model, {}, *ctl, o);
+    if (ctl == policy.get()) policy_maps.push_back(scalar.cells);
+    EXPECT_TRUE(scalar.attractors.empty());
+    const BasinCounts n = count_outcomes(scalar);
+    EXPECT_EQ(n.converged, 0);
+    EXPECT_GT(n.walking, 0) << ctl->name();
+    EXPECT_GT(n.fell, 0) << ctl->name();
+    EXPECT_EQ(n.walking + n.fell + n.invalid, n.total);
+    for (long c = 0; c < o.grid.cell_count(); ++c)
+      EXPECT_EQ(scalar.cells[static_cast<std::size_t>(c)], walked_outcome(model, *ctl, o, c))
+          << ctl->name() << " preview " << preview << " cell " << c;
+    if (simd_lane_width() == 0) continue;
+    o.follow.lanes = 0;
+    EXPECT_GE(same_labels(scalar, direct_basin_map(model, {}, *ctl, o)), 0.999) << ctl->name();
+  }
+  // The policy's torques follow the slope it is shown: without preview some walks end otherwise.
+  ASSERT_EQ(policy_maps.size(), 2u);
+  EXPECT_NE(policy_maps[0], policy_maps[1]);
+}
+
+TEST(RoughBasinMap, TheMapDoesNotDependOnThreadsOrLanes) {
+  // Cell c walks stream c whoever walks it: one map, bit for bit, for 1 or 2 threads, and for every
+  // lane count above 1 (each lane computes alone); lanes 1, the scalar reference, agrees in labels.
+  const ModelPtr model = make_model("arc-foot");
+  PassiveController ctl;
+  DirectBasinOptions o = rough_options(16, "normal:sd=0.01", 40);
+  o.follow.lanes = 1;
+  o.threads = 1;
+  const BasinMap scalar = direct_basin_map(model, {}, ctl, o);
+  const std::string scalar_files = written_files(*model, scalar);
+  o.threads = 2;
+  EXPECT_EQ(written_files(*model, direct_basin_map(model, {}, ctl, o)), scalar_files);
+  std::optional<std::string> lane_files;
+  for (int lanes : allowed_lane_counts()) {
+    if (lanes == 1) continue;
+    o.follow.lanes = lanes;
+    o.threads = 1;
+    const BasinMap a = direct_basin_map(model, {}, ctl, o);
+    EXPECT_GE(same_labels(scalar, a), 0.999) << "lanes " << lanes;
+    o.threads = 2;
+    const BasinMap b = direct_basin_map(model, {}, ctl, o);
+    EXPECT_EQ(a.cells, b.cells) << "lanes " << lanes;
+    if (!lane_files) lane_files = written_files(*model, a);
+    EXPECT_EQ(written_files(*model, b), *lane_files) << "lanes " << lanes;
+  }
+}
+
+TEST(RoughBasinMap, GroundWithoutSpreadIsTheFlatSlopeWalkedStepByStep) {
+  // Every family without spread draws the slope M itself at every step: their maps are one map, bit
+  // for bit (scalar and on lanes), and each cell is walk() on flat ground at M. The attractor map
+  // of the flat slope chains its steps through the section (not the post-impact state) and stops at
+  // convergence, so it agrees in falling or not to rounding: here on every cell.
+  const ModelPtr model = make_model("arc-foot");
+  PassiveController ctl;
+  TempDir dir("saunter_basin_test_");
+  const fs::path profile = dir.path() / "level.csv";
+  std::ofstream(profile) << "slope\n0.078\n";
+  const std::string flat_profile = "file:" + profile.string();
+  const long steps = 60;
+  for (int lanes : {1, 0}) {
+    if (lanes == 0 && simd_lane_width() == 0) continue;
+    DirectBasinOptions z = rough_options(20, "normal:mean=0.078,sd=0", steps);
+    z.follow.lanes = lanes;
+    const BasinMap zero = direct_basin_map(model, {}, ctl, z);
+    for (const std::string t : {"uniform:lo=0.078,hi=0.078", "ar1:mean=0.078,sd=0,rho=0.5", flat_profile.c_str()}) {
+      DirectBasinOptions o = rough_options(20, t, steps);
+      o.terrain.terrain.wrap = true;
+      o.follow.lanes = lanes;
+      EXPECT_EQ(direct_basin_map(model, {}, ctl, o).cells, zero.cells) << t << ", lanes " << lanes;
+    }
+    if (lanes != 1) continue;
+    DirectBasinOptions flat_walks = z;
+    flat_walks.terrain.terrain = Terrain{};
+    for (long c = 0; c < z.grid.cell_count(); ++c)
+      EXPECT_EQ(zero.cells[static_cast<std::size_t>(c)], walked_outcome(model, ctl, flat_walks, c)) << "cell " << c;
+    DirectBasinOptions f = arc_options(20);
+    f.follow.max_steps = steps;
+    f.follow.lanes = 1;
+    const BasinMap flat = direct_basin_map(model, {}, ctl, f);
+    EXPECT_FALSE(flat.attractors.empty());
+    long agree = 0;
+    for (std::size_t c = 0; c < flat.cells.size(); ++c) {
+      const bool fell = flat.cells[c].label == CellLabel::fell;
+      agree += fell == (zero.cells[c].label == CellLabel::fell) && (!fell || flat.cells[c] == zero.cells[c]);
+    }
+    EXPECT_EQ(agree, static_cast<long>(flat.cells.size()));
+  }
+}
+
+TEST(RoughBasinMap, AnInterruptedMapResumesAndItsCheckpointHoldsTheTerrain) {
+  const ModelPtr model = make_model("arc-foot");
+  PassiveController ctl;
+  DirectBasinOptions o = rough_options(16, "normal:sd=0.01", 40);
+  o.threads = 2;
+  const BasinMap ref = direct_basin_map(model, {}, ctl, o);
+  std::atomic<bool> stop{false};
+  BasinPartial part;
+  BasinHooks hooks;
+  hooks.stop = &stop;
+  hooks.on_row_done = [&](long row, const std::vector<CellOutcome>& cells) {
+    part.rows.emplace_back(row, cells);
+    if (part.rows.size() >= 5) stop = true;
+  };
+  EXPECT_FALSE(direct_basin_map(model, {}, ctl, o, {}, hooks).complete());
+  const nlohmann::json params = direct_basin_parameters(*model, ctl, {}, o);
+  ASSERT_TRUE(params.contains("terrain"));
+  EXPECT_EQ(params["terrain"]["spec"], "normal:sd=0.01");
+  EXPECT_EQ(params["terrain"]["seed"], 7);
+  EXPECT_EQ(params["terrain"]["preview"], "step");
+  EXPECT_FALSE(direct_basin_parameters(*model, ctl, {}, arc_options(16)).contains("terrain"));  // flat: as before
+  TempDir dir("saunter_basin_test_");
+  const fs::path out = dir.path() / "basin.csv";
+  {
+    BasinCheckpoint cp(out, *model, {{"parameters", params}});
+    for (const auto& [row, cells] : part.rows) cp.append_row(row, cells);
+  }
+  for (const std::string other : {"normal:sd=0.02", "flat"}) {
+    DirectBasinOptions p = o;
+    p.terrain.terrain = Terrain::parse(other);
+    try {
+      BasinCheckpoint::load(out, *model, o.grid, direct_basin_parameters(*model, ctl, {}, p));
+      ADD_FAILURE() << "a checkpoint made on other ground was loaded: " << other;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("terrain"), std::string::npos) << e.what();
+    }
+  }
+  DirectBasinOptions reseeded = o;
+  reseeded.terrain.seed = 8;
+  EXPECT_THROW(BasinCheckpoint::load(out, *model, o.grid, direct_basin_parameters(*model, ctl, {}, reseeded)),
+               std::invalid_argument);
+  const BasinPartial loaded = BasinCheckpoint::load(out, *model, o.grid, params);
+  for (int t : {1, 2}) {
+    o.threads = t;
+    const BasinMap resumed = direct_basin_map(model, {}, ctl, o, loaded);
+    ASSERT_TRUE(resumed.complete());
+    EXPECT_EQ(resumed.cells, ref.cells) << "threads " << t;
+  }
+}
+
+TEST(RoughBasinMap, AProfileShorterThanAWalkIsRefusedUnlessItWraps) {
+  const ModelPtr model = make_model("arc-foot");
+  PassiveController ctl;
+  TempDir dir("saunter_basin_test_");
+  const fs::path profile = dir.path() / "short.csv";
+  std::ofstream(profile) << "0.07\n0.08\n0.09\n";
+  DirectBasinOptions o = rough_options(4, "file:" + profile.string(), 4);
+  try {
+    direct_basin_map(model, {}, ctl, o);
+    ADD_FAILURE() << "a 3-slope profile under 4-step walks was accepted";
+  } catch (const OptionError& e) {
+    EXPECT_EQ(e.field(), "steps");
+  }
+  o.follow.max_steps = 3;
+  EXPECT_TRUE(direct_basin_map(model, {}, ctl, o).complete());
+  o.follow.max_steps = 4;
+  o.terrain.terrain.wrap = true;
+  EXPECT_TRUE(direct_basin_map(model, {}, ctl, o).complete());
 }
 
 }  // namespace

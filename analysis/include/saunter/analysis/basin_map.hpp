@@ -5,7 +5,8 @@
 /// are found on the fly: a recurrence |s_k - s_{k-p}| < tol (p <= max_period) is polished by Newton
 /// at period p; a stable orbit joins the map's AttractorRegistry. Parallel over rows of cells
 /// (util/parallel, one CellFollower per worker), with the results of mapping the rows one after
-/// another (OrderedAttractorDiscovery); interruptible and resumable by rows.
+/// another (OrderedAttractorDiscovery); interruptible and resumable by rows. On rough terrain
+/// (DirectBasinOptions::terrain) cell c walks its own slope stream c and is labelled by survival.
 #include <atomic>
 #include <cmath>
 #include <cstdint>
@@ -18,6 +19,7 @@
 #include "saunter/analysis/attractor_registry.hpp"
 #include "saunter/analysis/basin_grid.hpp"
 #include "saunter/analysis/fixed_point.hpp"
+#include "saunter/analysis/walk_terrain.hpp"
 #include "saunter/sim/ensemble_step_map.hpp"
 #include "saunter/sim/step_map.hpp"
 
@@ -93,6 +95,15 @@ class CellFollower {
   /// The outcomes depend only on the starts and the registry's attractors, not on timing.
   void follow_all(const std::function<StateVector(long)>& start, long count,
                   const std::function<void(long, const CellOutcome&)>& done);
+  /// Rough terrain: walks start(i) for up to FollowOptions::max_steps steps on
+  /// TerrainStream(terrain, slope, seed, first_stream + i) as walk() does (each step's slope drawn
+  /// before it, the steps chained from the post-impact state) and labels it by survival: walking
+  /// (every step walked), fell (steps_to_fall, fall_reason) or invalid; no attractor is sought.
+  /// `terrain` resolved (its mean set). On ensemble lanes when FollowOptions::lanes allows it;
+  /// calls done(i, outcome) for each start, in any order.
+  void survive_all(const std::function<StateVector(long)>& start, long count, const Terrain& terrain,
+                   std::uint64_t seed, std::uint64_t first_stream,
+                   const std::function<void(long, const CellOutcome&)>& done);
   /// One step from s (for cell mapping); a next state that is not a valid start counts as a fall.
   StepResult step(const StateVector& s, long step_index);
   /// Steps from each start(0 .. count-1) (valid starts) as step() does, calling on_step(i, w, r)
@@ -120,6 +131,8 @@ class CellFollower {
   int near_known(const StateVector& s, double* dist = nullptr);
   // A step whose next state is not a valid start ends there, as a fall (step() and step_all()).
   void end_outside_starts(StepResult& r) const;
+  // survive_all's outcome after step k of a walk, or nullopt if it walks on.
+  std::optional<CellOutcome> survival(const StepResult& r, long k) const;
 
   StepMap map_;
   std::unique_ptr<Controller> proto_, ctl_, polish_ctl_;
@@ -141,6 +154,15 @@ struct DirectBasinOptions {
   int threads = 0;     ///< thread budget, in [0, 4096]; 0 = all cores. Results do not depend on it.
   /// Other processes to share the rows with (MPI ranks); null: this process only. Results do not depend on it.
   ItemDistributor* distributor = nullptr;
+  /// The ground (not resolved: a mean left out is `slope`). Flat (the default): cells labelled by
+  /// attractor. Otherwise cell c (its BasinGrid::cell number) walks TerrainStream(terrain, slope,
+  /// terrain.seed, c) and is labelled by survival (CellFollower::survive_all), since no walk on rough
+  /// ground converges to an attractor of the flat map; the controller sees each step's slope, or
+  /// without preview the terrain's mean (WalkTerrain::view).
+  WalkTerrain terrain;
+  /// Cells labelled by survival (a terrain that is not flat), not by attractor.
+  bool by_survival() const { return !terrain.flat(); }
+  /// Also checks that a terrain profile holds a walk (OptionError "steps").
   void validate(const WalkerModel& model) const;
   /// Threads that will run (resolves 0; never more than there are rows).
   int resolved_threads() const;
@@ -204,7 +226,8 @@ void finalize_attractor_ids(BasinMap& m, const std::vector<Attractor>& registere
 double basin_agreement(const BasinMap& a, const BasinMap& b, double tol);
 
 /// The options and everything else a map depends on, as stored in meta.json and compared when
-/// resuming: model, controller, integrator, slope, grid, follow options.
+/// resuming: model, controller, integrator, slope, grid, follow options, and a terrain that is not
+/// flat (with its seed and preview; flat adds nothing, as before terrains).
 nlohmann::json direct_basin_parameters(const WalkerModel& model, const Controller& ctl,
                                        const IntegratorOptions& integrator, const DirectBasinOptions& opt);
 nlohmann::json follow_options_json(const FollowOptions& f);
