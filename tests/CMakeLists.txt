@@ -88,7 +88,7 @@ endif()
 # files byte for byte, and a killed run resumes on another rank count (label mpi). As root mpirun
 # needs --allow-run-as-root; --oversubscribe runs 3 ranks on fewer cores (for correctness only).
 if(SAUNTER_HAVE_MPI AND Python3_Interpreter_FOUND AND MPIEXEC_EXECUTABLE)
-  foreach(case bifurcation bifurcation-lanes bifurcation-continue basin basin-cell basin-gcm basin-sweep basin-sweep-cell compare evaluate metastability learning-study train
+  foreach(case bifurcation bifurcation-lanes bifurcation-continue basin basin-rough basin-cell basin-gcm basin-sweep basin-sweep-cell compare evaluate metastability learning-study train
                resume compare-resume basin-sweep-resume train-resume lost-rank)
     add_test(NAME mpi.${case} COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_identical.py ${case}
       --saunter $<TARGET_FILE:saunter> --mpirun ${MPIEXEC_EXECUTABLE} --work ${CMAKE_CURRENT_BINARY_DIR}/mpi_work)

@@ -101,6 +101,8 @@ struct BasinRun {
     dopt.follow = r.follow;
     dopt.threads = ctx.threads;
     dopt.distributor = ctx.distributor;
+    dopt.terrain = o.terrain.walk_terrain();  // flat: attractor labels, the map of before
+    r.by_survival = dopt.by_survival();
     copt.grid = r.grid;
     copt.slope = r.base.slope;
     copt.method = r.method == analysis::BasinMethod::gcm ? analysis::CellMappingMethod::generalized
@@ -173,7 +175,9 @@ struct BasinRun {
   }
 
   nlohmann::json metadata() const {
-    nlohmann::json meta = make_run_metadata(ctx.command_line, *r.model, *ctl, iopt, std::nullopt);
+    // The controller as the walks run it (on rough ground without preview: blind to each step's slope).
+    const std::unique_ptr<Controller> walked = r.by_survival ? dopt.terrain.view(ctl->clone(), r.base.slope) : nullptr;
+    nlohmann::json meta = make_run_metadata(ctx.command_line, *r.model, walked ? *walked : *ctl, iopt, std::nullopt);
     meta["command"] = "basin";
     meta["method"] = to_string(r.method);
     meta["slope"] = r.base.slope;
@@ -194,7 +198,20 @@ struct BasinRun {
     meta["resumed_rows"] = r.resumed_rows;
     meta["cell_csv"] = fs::path(o.out).filename().string();
     meta["attractor_csv"] = fs::path(r.attractor_path).filename().string();
+    if (r.by_survival) add_terrain(meta);  // flat: the meta.json of before
     return meta;
+  }
+
+  // Rough ground: the terrain as simulate records it (its mean resolved) and how cells are labelled.
+  void add_terrain(nlohmann::json& meta) const {
+    meta["terrain"] = o.terrain.json(o.terrain.make(r.base.slope));
+    meta["labelling"] = {
+        {"by", "survival"},
+        {"steps", r.follow.max_steps},
+        {"definition",
+         "cell c (its linear index, first axis fastest) walks from its centre on its own slopes (terrain stream c "
+         "of seed terrain.seed); walking: it walked every one of the steps; fell: it fell before (steps_to_fall, "
+         "fall_reason); no attractor is sought, since no walk on rough ground converges to one of the flat map"}};
   }
 
   // Maps the cells into r.map; false if the cell mapping failed (r.failure_note says why).
@@ -254,6 +271,8 @@ const OptionSpec<BasinOptions>& basin_options_spec() {
     s.add("png", &O::png, "image of the map (default: <out stem>.png)");
     s.add("no_png", &O::no_png, "write no image");
     s.add("pixel", &O::pixel, "image pixels per cell").in(0, 64).note("0: automatic, at least 400 pixels a side");
+    // Not flat: --method direct only, cell c on terrain stream c, labelled walking or fell.
+    s.include(terrain_options_spec(), [](O& o) -> TerrainSettings& { return o.terrain; });
     return s;
   }();
   return spec;
@@ -263,6 +282,12 @@ void BasinOptions::validate() const {
   basin_options_spec().check(*this);
   method.follow.validate();
   require_option(!(no_png && !png.empty()), "png", png, "contradicts {no_png}: give one of them");
+  // A cell map is the image of one deterministic step map: rough ground has no such map.
+  require_option(terrain.walk_terrain().flat() || method.method_kind() == analysis::BasinMethod::direct, "terrain",
+                 terrain.terrain,
+                 "{method} " + method.method +
+                     " maps cells by one deterministic step map and takes only flat ground ({method} direct labels "
+                     "cells by survival on rough ground)");
 }
 
 BasinResult run_basin(const BasinOptions& o, const RunContext& ctx) {
@@ -324,6 +349,10 @@ nlohmann::json BasinResult::json() const {
   j["counts"] = counts_json(counts);
   j["attractors"] = attractors_json(map, counts, names);
   j["resumed_rows"] = resumed_rows;
+  if (by_survival) {  // flat: the JSON of before
+    j["terrain"] = meta["terrain"];
+    j["labelling"] = meta["labelling"];
+  }
   if (method != analysis::BasinMethod::direct && mapped_grid.dim() > grid.dim()) {  // an embedded slice
     j["mapped_grid"] = mapped_grid.to_json(*model);
     j["attractor_points_outside_mapped_box"] = static_cast<long>(unheld.size());
@@ -361,8 +390,12 @@ void BasinResult::report(std::ostream& os) const {
       os << "  warning: " << unheld.size() << " orbit point(s) reached from the slice lie outside the mapped box "
          << "even so; cell mapping cannot see those attractors (--method direct follows every start)\n";
   }
+  if (by_survival)
+    os << "terrain " << meta["terrain"]["spec"].get<std::string>() << " (seed " << options.terrain.terrain_seed
+       << ", preview " << options.terrain.preview << "): cells labelled by survival, cell c on terrain stream c; "
+       << "walking = walked all " << follow.max_steps << " steps, fell = fell before (no attractors on rough ground)\n";
   if (resumed_rows > 0) os << "resumed: " << resumed_rows << " rows were taken from the checkpoint\n";
-  os << "  converged " << counts.converged << " (" << pct(counts.converged, counts.total) << ")\n";
+  if (!by_survival) os << "  converged " << counts.converged << " (" << pct(counts.converged, counts.total) << ")\n";
   for (const auto& att : map.attractors) {
     os << "    attractor " << att.id << ": period " << att.period << " at (";
     for (Eigen::Index i = 0; i < att.orbit[0].size(); ++i) os << (i ? ", " : "") << att.orbit[0][i];

@@ -55,6 +55,41 @@ TEST(AppJobs, BasinWritesWhatTheCliWrites) {
   });
 }
 
+TEST(AppJobs, BasinOnFlatGroundIsTheRecordedRunWhateverTheTerrainSeedOrPreview) {
+  expect_golden("basin_direct", [](const fs::path& d, app::RunContext ctx) {
+    app::BasinOptions o;
+    o.init = "a";
+    o.slope = 0.078;
+    o.grid.cells = {12};
+    o.method.follow.max_steps = 30;
+    o.terrain.terrain = "flat";
+    o.terrain.terrain_seed = 9;
+    o.terrain.preview = "none";
+    o.out = (d / "b.csv").string();
+    ctx.threads = 1;
+    return app::run_basin(o, ctx);
+  });
+}
+
+TEST(AppJobs, BasinCellMappingsRefuseRoughGroundBeforeAnything) {
+  const TempDir dir("app_jobs_basin_rough");
+  for (const char* method : {"cell", "gcm"}) {
+    app::BasinOptions o;
+    o.init = "a";
+    o.grid.cells = {4};
+    o.method.method = method;
+    o.terrain.terrain = "normal:sd=0.01";
+    o.out = (dir.path() / "b.csv").string();
+    try {
+      (void)app::run_basin(o, {});
+      ADD_FAILURE() << method << " took rough ground";
+    } catch (const OptionError& e) {
+      EXPECT_EQ(e.field(), "terrain") << e.what();
+    }
+    EXPECT_TRUE(fs::is_empty(dir.path())) << method;
+  }
+}
+
 TEST(AppJobs, BifurcationWritesWhatTheCliWrites) {
   expect_golden("bifurcation_fixed", [](const fs::path& d, const app::RunContext& ctx) {
     app::BifurcationOptions o;

@@ -408,7 +408,7 @@ std::vector<BadCase> range_cases() {
 // Rough terrain (issue 26): each refusal names --terrain (or --steps for a profile too short).
 std::vector<BadCase> terrain_cases() {
   const std::string sim = kBase.at("simulate"), ev = kBase.at("evaluate") + " --window 2",
-                    cmp = kBase.at("compare");
+                    cmp = kBase.at("compare"), bas = kBase.at("basin");
   return {
       {sim + " --terrain bumpy", "--terrain bumpy: unknown terrain"},
       {sim + " --terrain normal:mean=0.08", "needs sd"},
@@ -449,6 +449,16 @@ std::vector<BadCase> terrain_cases() {
       {kBase.at("train") + " --preview maybe", "--preview"},
       {kBase.at("learning-study") + " --terrain bumpy", "--terrain bumpy: unknown terrain"},
       {kBase.at("learning-study") + " --terrain file:t_short.csv", "--terrain-wrap"},
+      {bas + " --terrain bumpy", "--terrain bumpy: unknown terrain"},
+      {bas + " --terrain normal:sd=-0.01", "sd >= 0"},
+      {bas + " --terrain ar1:sd=0.01,rho=1", "rho in (-1, 1)"},
+      {bas + " --terrain file:t_bad.csv", "profile line 3"},
+      {bas + " --terrain file:t_short.csv", "--terrain-wrap"},
+      {bas + " --preview maybe", "--preview"},
+      // A cell map is the image of one deterministic step map: no rough ground.
+      {bas + " --method cell --terrain normal:sd=0.001", "--terrain normal:sd=0.001: --method cell"},
+      {bas + " --method gcm --terrain uniform:lo=0.008,hi=0.01", "--terrain uniform:lo=0.008,hi=0.01: --method gcm"},
+      {bas + " --terrain normal:sd=0.001 --resume", "no checkpoint"},
   };
 }
 

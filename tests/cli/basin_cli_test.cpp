@@ -1,5 +1,6 @@
 // End-to-end: `saunter basin` and `saunter basin-sweep` as a user runs them: files and their
-// vocabulary, the PNG, bad input, Ctrl-C and --resume.
+// vocabulary, the PNG, bad input, Ctrl-C and --resume; on rough terrain (--terrain), survival labels,
+// simulate's verdict for a cell's start, the cell mappings' refusal and resuming only on the same ground.
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -242,6 +243,136 @@ TEST_F(BasinCli, SweepWritesFractionsPerSlope) {
   EXPECT_EQ(meta["command"], "basin-sweep");
   EXPECT_EQ(meta["fraction_of"], "area of the 2-D slice");
   EXPECT_FALSE(fs::exists(dir_ / "basin_sweep.csv.partial"));
+}
+
+// ---- rough terrain ----------------------------------------------------------------------------
+
+const std::string kRough = kArc + "--range1 0.25 0.55 --range2 -2.2 -1.0 --terrain normal:sd=0.01 ";
+
+TEST_F(BasinCli, RoughTerrainLabelsCellsBySurvivalAndSaysSoEverywhere) {
+  CliRun r = run(kRough + "--terrain-seed 5 --cells 12 --steps 40 --out r.csv --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["labelling"]["by"], "survival");
+  EXPECT_EQ(j["labelling"]["steps"], 40);
+  EXPECT_EQ(j["terrain"]["spec"], "normal:sd=0.01");
+  EXPECT_EQ(j["terrain"]["seed"], 5);
+  EXPECT_EQ(j["terrain"]["preview"], "step");
+  EXPECT_EQ(j["counts"]["converged"], 0);
+  EXPECT_TRUE(j["attractors"].empty());
+  const long walking = j["counts"]["walking"], fell = j["counts"]["fell"];
+  EXPECT_GT(walking, 0);
+  EXPECT_GT(fell, 0);
+  EXPECT_EQ(walking + fell + j["counts"]["invalid"].get<long>(), 144);
+
+  // The CSV's labels are the counts; a fall has its step and reason, a walk neither.
+  const auto cells = test::read_csv(dir_ / "r.csv");
+  ASSERT_EQ(cells.rows.size(), 144u);
+  long w = 0, f = 0;
+  for (std::size_t i = 0; i < cells.rows.size(); ++i) {
+    const std::string& label = cells.text(i, "label");
+    ASSERT_TRUE(label == "walking" || label == "fell") << label;
+    EXPECT_EQ(cells.text(i, "attractor"), "");
+    EXPECT_EQ(cells.text(i, "steps_to_converge"), "");
+    EXPECT_EQ(cells.text(i, "steps_to_fall") == "", label == "walking") << i;
+    w += label == "walking";
+    f += label == "fell";
+  }
+  EXPECT_EQ(w, walking);
+  EXPECT_EQ(f, fell);
+  EXPECT_EQ(test::read_csv(dir_ / "r_attractors.csv").rows.size(), 0u);
+  for (const char* m : {"r.meta.json", "r_attractors.meta.json"}) {
+    const auto meta = nlohmann::json::parse(slurp(dir_ / m));
+    EXPECT_EQ(meta["terrain"], j["terrain"]) << m;
+    EXPECT_EQ(meta["labelling"], j["labelling"]) << m;
+    EXPECT_EQ(meta["counts"], j["counts"]) << m;
+  }
+  EXPECT_TRUE(fs::exists(dir_ / "r.png"));
+
+  r = run(kRough + "--terrain-seed 5 --cells 12 --steps 40 --out t.csv --no-png");  // the report says which labels
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("terrain normal:sd=0.01 (seed 5, preview step): cells labelled by survival"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("  walking " + std::to_string(walking) + " "), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("converged"), std::string::npos) << r.out;
+  EXPECT_EQ(slurp(dir_ / "t.csv"), slurp(dir_ / "r.csv"));
+
+  // Another seed is other ground.
+  r = run(kRough + "--cells 12 --steps 40 --terrain-seed 6 --out s.csv --no-png");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(slurp(dir_ / "s.csv"), slurp(dir_ / "r.csv"));
+}
+
+TEST_F(BasinCli, ACellsLabelIsWhatSimulateGivesOnItsStream) {
+  // simulate walks stream 0: the first cell of a map (cell 0) meets the same ground. One grid whose
+  // first cell is the gait (it walks every step), rougher ground where it falls on the way.
+  for (const std::string ground : {"normal:sd=0.01", "normal:sd=0.04"}) {
+    const std::string args = kArc + "--span1 0.01 --span2 0.01 --cells 1 --steps 60 --lanes 1 --no-png --terrain " +
+                             ground + " --terrain-seed 3 --out b.csv";
+    CliRun r = run(args);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto cells = test::read_csv(dir_ / "b.csv");
+    ASSERT_EQ(cells.rows.size(), 1u);
+    const std::string init = cells.text(0, "theta1") + "," + cells.text(0, "dtheta1") + "," + cells.text(0, "dtheta2");
+    r = run("simulate --model arc-foot --slope 0.078 --steps 60 --init " + init + " --terrain " + ground +
+            " --terrain-seed 3 --out s.csv --json");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto sim = nlohmann::json::parse(r.out);
+    const bool fell = sim["status"] == "fell";
+    EXPECT_EQ(cells.text(0, "label"), fell ? "fell" : "walking") << ground;
+    if (fell) {
+      EXPECT_EQ(cells.num(0, "steps_to_fall"), sim["fall_step"].get<double>()) << ground;
+      EXPECT_EQ(cells.text(0, "fall_reason"), sim["fall_reason"].get<std::string>()) << ground;
+    }
+    EXPECT_EQ(fell, ground == "normal:sd=0.04") << "the grounds were chosen for one walk and one fall";
+  }
+}
+
+TEST_F(BasinCli, FlatTerrainIsTheMapOfBeforeAndCellMappingsRefuseRoughGround) {
+  const std::string base = kArc + "--range1 0.25 0.55 --range2 -2.2 -1.0 --cells 8 --steps 30 --no-png ";
+  CliRun r = run(base + "--out a.csv --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run(base + "--terrain flat --terrain-seed 9 --preview none --out b.csv --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(slurp(dir_ / "a.csv"), slurp(dir_ / "b.csv"));
+  EXPECT_FALSE(nlohmann::json::parse(r.out).contains("labelling"));
+  EXPECT_FALSE(nlohmann::json::parse(slurp(dir_ / "b.meta.json")).contains("terrain"));
+  fs::remove_all(dir_);
+  fs::create_directories(dir_);
+  for (const char* method : {"cell", "gcm"})
+    expect_bad_input(base + "--method " + method + " --terrain normal:sd=0.01", "--terrain normal:sd=0.01: --method " +
+                                                                                  std::string(method));
+  expect_bad_input(base + "--terrain normal:sd=-1", "--terrain");
+  expect_bad_input(base + "--terrain normal:sd=0.01 --preview ahead", "--preview");
+}
+
+TEST_F(BasinCli, ARoughMapResumesOnlyOnTheSameGround) {
+  const std::string args = kArc + "--range1 0.05 0.75 --range2 -3.5 -0.5 --terrain normal:sd=0.01 --cells 60,120 "
+                                  "--steps 200 --threads 2 --no-png";
+  const CliRun ref = run(args + " --out ref.csv");
+  ASSERT_EQ(ref.code, 0) << ref.err;
+  const pid_t pid = spawn(args + " --out b.csv");
+  ASSERT_GT(pid, 0);
+  const fs::path partial = dir_ / "b.csv.partial";
+  wait_until([&] { return fs::exists(partial) && count_lines(partial) >= 1 + 4 * 60; });
+  const CliRun sigint = interrupt(pid);
+  if (sigint.code == 0) GTEST_SKIP() << "the map finished before it could be interrupted";
+  ASSERT_EQ(sigint.code, 130) << sigint.err;
+  const std::string before = slurp(partial);
+  for (const std::string other : {"--terrain normal:sd=0.02", "--terrain-seed 6", "--preview none", "--terrain flat"}) {
+    std::string changed = args;
+    if (other.rfind("--terrain ", 0) == 0) changed.replace(changed.find("--terrain normal:sd=0.01"), 24, other);
+    else changed += " " + other;
+    const CliRun r = run(changed + " --out b.csv --resume");
+    EXPECT_EQ(r.code, 2) << other << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find("different parameters"), std::string::npos) << other << ": " << r.err;
+    EXPECT_EQ(slurp(partial), before) << other;
+  }
+  const CliRun r = run(args + " --out b.csv --resume --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_GT(nlohmann::json::parse(r.out)["resumed_rows"].get<long>(), 0);
+  EXPECT_EQ(slurp(dir_ / "b.csv"), slurp(dir_ / "ref.csv"));
 }
 
 }  // namespace

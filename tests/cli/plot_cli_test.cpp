@@ -236,6 +236,16 @@ TEST_F(PlotCli, BasinColoursMatchTheLabelCounts) {
   }
 }
 
+TEST_F(PlotCli, ABasinOnRoughGroundIsTitledBySurvival) {
+  SKIP_WITHOUT_GNUPLOT();
+  make("basin --init a --cells 12 --steps 20 --terrain normal:sd=0.01 --no-png --out rough.csv > /dev/null");
+  const CliRun r = run("plot rough.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string script = slurp(dir_ / "rough.gp");
+  EXPECT_NE(script.find("survival over 20 steps on normal:sd=0.01 at slope 0.078 rad, direct"), std::string::npos);
+  EXPECT_EQ(script.find("basin of attraction"), std::string::npos);
+}
+
 TEST_F(PlotCli, TheScriptRedrawsTheFigureFromAnyFolder) {
   SKIP_WITHOUT_GNUPLOT();
   make("bifurcation --model simplest --slope-min 0.009 --slope-max 0.0195 --slopes 20 --out orbit.csv --summary "

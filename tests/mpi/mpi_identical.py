@@ -5,7 +5,7 @@ single-process run writes, byte for byte, for every N; and a run killed part way
 left out; so are the wall-clock columns of a learning study (see NORMALISE).
 
 usage: mpi_identical.py CASE --saunter PATH --mpirun PATH --work DIR
-CASE: bifurcation | bifurcation-lanes | basin | basin-cell | basin-gcm | basin-sweep | basin-sweep-cell | compare | evaluate | metastability | learning-study | train | resume |
+CASE: bifurcation | bifurcation-lanes | basin | basin-rough | basin-cell | basin-gcm | basin-sweep | basin-sweep-cell | compare | evaluate | metastability | learning-study | train | resume |
       compare-resume | basin-sweep-resume | train-resume | lost-rank"""
 import argparse
 import json
@@ -30,6 +30,9 @@ CASES = {
                              "--transient-max", "400", "--record", "16", "--lyapunov-steps", "1100",
                              "--out", "orbit.csv", "--summary", "summary.csv"],
     "basin": ["basin", "--init", "a", "--cells", "24", "--out", "basin.csv"],
+    # Rough terrain: cell c on terrain stream c, whichever rank walks its row.
+    "basin-rough": ["basin", "--init", "a", "--cells", "24", "--steps", "60", "--terrain", "normal:sd=0.01",
+                    "--terrain-seed", "3", "--out", "basin.csv"],
     "compare": ["compare", "--controller", "passive", "--controller", "energy:k=0.5", "--slopes", "5",
                 "--basin-cells", "6", "--basin-steps", "20", "--walk-steps", "30", "--effort-starts", "2",
                 "--out", "compare.csv"],

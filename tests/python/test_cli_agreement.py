@@ -80,6 +80,20 @@ def test_basin_cell_mapping(cli, tmp_path):
     assert_table_equals_csv(r.cells, tmp_path / "c.csv")
 
 
+def test_basin_rough_terrain(cli, tmp_path):
+    args = "--init a --cells 16 --steps 40 --terrain normal:sd=0.01 --terrain-seed 4 --preview none --threads 2"
+    cli(f"basin {args} --out r.csv --no-png")
+    r = saunter.basin(init="a", cells=16, steps=40, terrain="normal:sd=0.01", terrain_seed=4, preview="none", threads=2)
+    assert_table_equals_csv(r.cells, tmp_path / "r.csv")
+    j = r.json()
+    assert j["labelling"]["by"] == "survival"
+    assert j["terrain"]["spec"] == "normal:sd=0.01" and j["terrain"]["preview"] == "none"
+    assert r.attractors == [] and r.counts["converged"] == 0
+    assert r.counts["walking"] + r.counts["fell"] + r.counts["invalid"] == 256
+    with pytest.raises(ValueError, match="terrain"):
+        saunter.basin(init="a", cells=4, method="cell", terrain="normal:sd=0.01")
+
+
 def test_bifurcation(cli, tmp_path):
     args = "--slope-min 0.05 --slope-max 0.15 --slopes 12 --transient 60 --record 16 --threads 2"
     cli(f"bifurcation {args} --out o.csv --summary s.csv")

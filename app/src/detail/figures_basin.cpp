@@ -152,9 +152,18 @@ std::map<long, long> attractor_periods(const FigureData* att) {
   return periods;
 }
 
-// "basin of attraction at slope S rad, method, N1 × N2 cells".
+// "basin of attraction at slope S rad, method, N1 × N2 cells"; on rough ground (meta.json's
+// labelling by survival) "survival over K steps on T at slope S rad, ...".
 std::string map_title(const FigureData& d, const std::vector<Axis>& axes) {
   std::string what = "basin of attraction";
+  const nlohmann::json& lab = d.meta.contains("labelling") ? d.meta["labelling"] : nlohmann::json();
+  if (lab.is_object() && lab.value("by", "") == "survival" && d.meta.contains("terrain") &&
+      d.meta["terrain"].is_object() && d.meta["terrain"].value("spec", "") != "") {
+    what = "survival";
+    if (lab.contains("steps") && lab["steps"].is_number_integer())
+      what += " over " + std::to_string(lab["steps"].get<long>()) + " steps";
+    what += " on " + d.meta["terrain"]["spec"].get<std::string>();
+  }
   if (d.meta.contains("slope") && d.meta["slope"].is_number())
     what += " at slope " + format_g(d.meta["slope"].get<double>(), 6) + " rad";
   if (d.meta.contains("method") && d.meta["method"].is_string()) what += ", " + d.meta["method"].get<std::string>();

@@ -1,7 +1,8 @@
 #pragma once
 /// Job `basin`: a basin-of-attraction map over a slice (or box) of the section state, by direct
 /// simulation of every cell or by simple / generalized cell mapping; cell CSV, attractor CSV, PNG.
-/// The direct method is interruptible and resumable by rows.
+/// The direct method is interruptible and resumable by rows, and takes rough terrain (--terrain:
+/// cell c walks terrain stream c, labelled by survival); the cell mappings take only flat ground.
 #include <optional>
 #include <string>
 
@@ -11,6 +12,7 @@
 #include "saunter/app/result_table.hpp"
 #include "saunter/app/run_context.hpp"
 #include "saunter/app/start_state.hpp"
+#include "saunter/app/terrain_settings.hpp"
 
 namespace saunter::app {
 
@@ -27,8 +29,10 @@ struct BasinOptions {
   std::string png;                    ///< image (default: <out stem>.png)
   bool no_png = false;                ///< write no image
   int pixel = 0;                      ///< image pixels per cell, in [0, 64] (0: at least 400 pixels a side)
+  TerrainSettings terrain;            ///< not flat: direct method only, cells labelled by survival
 
-  /// Every option's range that needs no model (OptionError naming the field); runs nothing.
+  /// Every option's range that needs no model (OptionError naming the field); runs nothing. A
+  /// terrain that is not flat with a cell mapping is refused (OptionError "terrain").
   void validate() const;
 };
 
@@ -48,6 +52,7 @@ class BasinResult final : public JobResult {
   analysis::FollowOptions follow;
   analysis::BasinMap map;
   analysis::BasinCounts counts;
+  bool by_survival = false;          ///< rough terrain: cells labelled walking / fell, no attractors
   long resumed_rows = 0;
   double elapsed_seconds = 0.0;
   std::string attractor_path, png_path;  ///< resolved; png_path "" when no image is written
