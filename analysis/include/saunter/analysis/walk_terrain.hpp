@@ -1,6 +1,6 @@
 #pragma once
 /// Rough terrain under the walks of an analysis (evaluate, compare, direct basin maps;
-/// docs/terrain-commands.md): walk w of a run takes its step slopes from TerrainStream(the terrain
+/// docs/metastability.md, "Terrain on every command"): walk w of a run takes its step slopes from TerrainStream(the terrain
 /// at the walk's own slope, seed, w), so no result depends on how the walks are split among
 /// threads, SIMD lanes or ranks.
 #include <cstdint>
