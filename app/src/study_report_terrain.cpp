@@ -30,13 +30,13 @@ void section_terrain(std::ostream& md, const StudyResult& r, const std::vector<S
         "the 95% Clopper-Pearson interval inverted.";
   const long cells = r.options.terrain_chain_cells;
   if (cells > 0)
-    md << " **The Markov chain** for the chain column and the dashed lines: one mesh of " << cells << "^3 cells over "
-       << "the states seeded pilot walks reach, without refinement; on the arc-foot's 3-D section a mesh this coarse "
-          "smears the state and counts the states it misses as falls, so the chain falls short of the walks "
-          "(docs/metastability.md): it is shown as a check of the method, not as the figure to quote.";
+    md << " **The Markov chain** for the chain column and the dashed lines: the cells reachable from the gait "
+          "without falling on one lattice of " << cells << "^3 cells (the `reach` mesh), without refinement; a lattice "
+          "this coarse smears the state a little every step, which shortens the walks, so the chain comes out "
+          "somewhat below the walks (docs/metastability.md shows it closing the gap as the lattice is refined): "
+          "it is shown as a check of the method, not as the figure to quote.";
   else
-    md << " The Markov chain is not run: on the arc-foot's 3-D section it falls short of the Monte Carlo figure "
-          "at the meshes a direct LU allows (docs/metastability.md).";
+    md << " The Markov chain is not run in this study; docs/metastability.md compares both methods.";
   md << " (`terrain/mfpt_a.csv`, `terrain/mfpt_b.csv`)\n\n";
   const StudyStage* stage = find_stage(r, "terrain");
   for (const char* st : {"a", "b"}) {

@@ -201,8 +201,8 @@ bool stage_learning(StudyPipeline& p, const StudyPlan& plan, StudyResult& r) {
 }
 
 // 6. rough terrain: the MFPT from the passive gait at slopes a and b by Monte Carlo, and beside it
-// (terrain_chain_cells > 0) the chain on one coarse mesh level, which on the arc-foot's 3-D section
-// falls short of the Monte Carlo figure (docs/metastability.md). Each walk draws its slopes from its
+// (terrain_chain_cells > 0) the chain on one level of the reachable mesh, which on the arc-foot's
+// 3-D section comes out somewhat below the Monte Carlo figure (docs/metastability.md). Each walk draws its slopes from its
 // own stream and the chain is the same bits for any thread count, so the numbers do not depend on
 // threads or lanes; a stopped run resumes from the job's checkpoint.
 bool stage_terrain(StudyPipeline& p, const StudyPlan& plan, StudyResult&) {
@@ -224,7 +224,7 @@ bool stage_terrain(StudyPipeline& p, const StudyPlan& plan, StudyResult&) {
                    m.method = options.terrain_chain_cells > 0 ? "both" : "mc";
                    m.walks = options.terrain_walks;
                    m.max_steps = options.terrain_max_steps;
-                   if (options.terrain_chain_cells > 0) m.cells = options.terrain_chain_cells, m.levels = 1;
+                   if (options.terrain_chain_cells > 0) m.mesh = "reach", m.cells = options.terrain_chain_cells, m.levels = 1;
                    const std::string stem = std::string("mfpt_") + st;
                    m.out = p.output(s, stem + ".csv");
                    p.output(s, stem + ".meta.json");

@@ -58,10 +58,11 @@ struct StudyOptions {
   std::vector<double> terrain_sd{0.05, 0.06, 0.07};  ///< [rad] standard deviations of a step's slope
   long terrain_walks = 300;         ///< Monte Carlo walks per controller, slope and roughness
   long terrain_max_steps = 10000;   ///< step cap of a walk (then censored)
-  /// The Markov chain beside the Monte Carlo walks: cells per section coordinate of its one mesh
-  /// level (the auto mesh); 0: Monte Carlo only. On the arc-foot's 3-D section a mesh this coarse
-  /// is biased low (docs/metastability.md); the report says so and judges by the walks.
-  long terrain_chain_cells = 16;
+  /// The Markov chain beside the Monte Carlo walks: cells per section coordinate of the lattice
+  /// of its one level of the reachable mesh; 0: Monte Carlo only. On the arc-foot's 3-D section a
+  /// lattice this coarse is biased low by 5-25% (docs/metastability.md); the report says so and
+  /// judges by the walks.
+  long terrain_chain_cells = 64;
   bool figures = true;              ///< draw the figures (also skipped, with a note, if gnuplot is missing)
   bool html = true;                 ///< render report.html (skipped, with a note, if cmark is missing)
 
