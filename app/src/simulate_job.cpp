@@ -79,13 +79,11 @@ SimulateResult run_simulate(const SimulateOptions& o, const RunContext& ctx) {
   r.model = o.model.make();
   const IntegratorOptions iopt = o.model.integrator_options();
   r.start = resolve_start(o.init, o.slope, *r.model);
-  std::ostringstream tspec;
-  tspec.precision(17);
-  if (o.torque) tspec << "torque:" << *o.torque;
+  const std::string tspec = o.torque ? "torque:" + format_exact(*o.torque) : std::string();
   const Terrain terrain = o.terrain.make(r.start.slope);
   terrain.check_length(o.steps);
   const auto ctl = o.terrain.controller_view(
-      analysis::make_closed_loop(o.torque ? tspec.str() : o.controller, r.model, iopt, r.start.slope), terrain,
+      analysis::make_closed_loop(o.torque ? tspec : o.controller, r.model, iopt, r.start.slope), terrain,
       r.start.slope);
   r.controller = ctl->name();
   analysis::WalkSummaryOptions sopt;

@@ -42,7 +42,7 @@ TEST(ResultTable, WritesTheCsvColumnByColumn) {
   t.write_csv(dir / "t.csv");
   EXPECT_EQ(read(dir / "t.csv"),
             "id,x,theta1,dtheta1,stable,mult_re_1,mult_im_1,mult_re_2,mult_im_2,note\n"
-            "1,0.10000000000000001,1.5,-2,true,0.5,-0.25,0.125,0,\n"
+            "1,0.1,1.5,-2,true,0.5,-0.25,0.125,0,\n"
             "2,,3,,false,,,,,\"a, b\"\n");
 }
 

@@ -6,6 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "saunter/util/format.hpp"
+
 namespace saunter {
 
 ConstantTorqueController::ConstantTorqueController(double u) : u_(u) {
@@ -13,10 +15,7 @@ ConstantTorqueController::ConstantTorqueController(double u) : u_(u) {
 }
 
 std::string ConstantTorqueController::name() const {
-  std::ostringstream os;
-  os.precision(17);
-  os << "torque:" << u_;
-  return os.str();
+  return "torque:" + format_exact(u_);
 }
 
 nlohmann::json ConstantTorqueController::describe() const { return {{"type", "torque"}, {"u", u_}}; }

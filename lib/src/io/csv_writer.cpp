@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "saunter/util/format.hpp"
+
 namespace saunter {
 
 CsvWriter::CsvWriter(const std::filesystem::path& path, const std::vector<std::string>& header)
@@ -19,8 +21,7 @@ void CsvWriter::sep() {
 CsvWriter& CsvWriter::operator<<(double v) {
   sep();
   if (std::isnan(v)) return *this;  // a missing value is an empty field (pandas reads it as NaN)
-  std::snprintf(buf_, sizeof buf_, "%.17g", v);
-  file_.stream() << buf_;
+  file_.stream().write(buf_, static_cast<std::streamsize>(write_shortest(v, buf_, sizeof buf_)));
   return *this;
 }
 

@@ -1,5 +1,7 @@
 #include "saunter/io/partial_results.hpp"
 
+#include "saunter/util/format.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -73,9 +75,7 @@ std::vector<std::string> split_partial_line(const std::string& line) { return sp
 
 std::string format_partial_double(double v) {
   if (std::isnan(v)) return {};
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
+  return format_exact(v);
 }
 
 double parse_partial_double(const std::string& s, const fs::path& file) {

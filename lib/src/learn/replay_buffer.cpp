@@ -1,5 +1,7 @@
 #include "saunter/learn/replay_buffer.hpp"
 
+#include "saunter/util/format.hpp"
+
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -21,12 +23,7 @@ constexpr int max_dim = 1 << 20;
 // std::uniform_real_distribution, so a seeded sample is the same batch with every standard library.
 double uniform01(Rng& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
-std::string num(double v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
-}
+std::string num(double v) { return format_exact(v); }
 
 // Checkpoint sections (util/binary_codec.hpp):
 //   RPLY  i32 obs_dim, i32 action_dim, u64 capacity, flag prioritized, f64 alpha, f64 epsilon, u64 inserted

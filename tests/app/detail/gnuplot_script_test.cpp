@@ -15,7 +15,7 @@ TEST(GnuplotScript, StringLiterals) {
   EXPECT_EQ(gp_str("it's"), "'it''s'");
   EXPECT_EQ(gp_str("a\nb"), "'a'.\"\\n\".'b'");
   EXPECT_EQ(gp_col("slope"), "column('slope')");
-  EXPECT_EQ(gp_num(0.1), "0.10000000000000001");
+  EXPECT_EQ(gp_num(0.1), "0.1");  // the shortest form, as in the CSVs gnuplot compares it with
 }
 
 TEST(GnuplotScript, RowSelectorsOfQuotedValues) {

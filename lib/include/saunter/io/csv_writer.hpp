@@ -1,5 +1,6 @@
 #pragma once
-/// CSV with a header row, one observation per row, full double precision, written atomically.
+/// CSV with a header row, one observation per row, every double in the shortest form that reads
+/// back exactly, written atomically.
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -11,7 +12,7 @@ namespace saunter {
 class CsvWriter {
  public:
   CsvWriter(const std::filesystem::path& path, const std::vector<std::string>& header);
-  /// Appends one field (numbers with 17 significant digits, so values round-trip exactly; NaN, a
+  /// Appends one field (numbers in the shortest form that reads back as the same double; NaN, a
   /// missing value, as an empty field).
   CsvWriter& operator<<(double v);
   CsvWriter& operator<<(long v);

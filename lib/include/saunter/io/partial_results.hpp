@@ -70,7 +70,7 @@ void require_same_parameters(const std::filesystem::path& file, const nlohmann::
 
 /// Fields of one CSV line written by PartialResults (no quoting).
 std::vector<std::string> split_partial_line(const std::string& line);
-/// "%.17g" (round-trips exactly); NaN as an empty field.
+/// The shortest form that round-trips exactly (format_exact); NaN as an empty field.
 std::string format_partial_double(double v);
 /// Parses a field written by format_partial_double (empty: NaN); throws std::invalid_argument naming `file`.
 double parse_partial_double(const std::string& s, const std::filesystem::path& file);

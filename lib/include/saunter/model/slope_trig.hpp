@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "saunter/util/format.hpp"
 #include "saunter/util/option_error.hpp"
 
 namespace saunter {
@@ -18,9 +19,7 @@ struct SlopeTrig {
 /// Throws OptionError(field, v, "must be finite with |slope| < pi/2 rad") otherwise.
 inline void require_valid_slope(const std::string& field, double slope) {
   if (std::isfinite(slope) && std::abs(slope) < std::numbers::pi / 2) return;
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", slope);
-  throw OptionError(field, buf, "must be finite with |slope| < pi/2 rad");
+  throw OptionError(field, format_exact(slope), "must be finite with |slope| < pi/2 rad");
 }
 
 }  // namespace saunter
