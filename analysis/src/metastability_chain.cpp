@@ -14,6 +14,9 @@
 #include "detail/sparse_graph.hpp"
 #include "saunter/control/controller.hpp"
 #include "saunter/sim/step_map.hpp"
+#include "saunter/util/section_bytes.hpp"
+#include "saunter/util/item_distributor.hpp"
+#include "saunter/util/message_channel.hpp"
 #include "saunter/util/option_error.hpp"
 #include "saunter/util/parallel.hpp"
 
@@ -525,6 +528,64 @@ void build_box(const MetastabilityChainOptions& opt, const ChainStepperFactory& 
   }
 }
 
+// A block of a reachable round on another process: the mesh and the cells, out; the block's
+// transitions, back ("MCBK", "MCRS": util/binary_codec.hpp sections, checked on reading).
+std::string block_task(const MeshBox& mesh, const std::vector<long>& cells, long first, long last) {
+  SectionWriter w("MCBK");
+  w.pod(static_cast<std::int32_t>(mesh.dim()));
+  for (int k = 0; k < mesh.dim(); ++k) {
+    w.pod(mesh.lo[k]);
+    w.pod(mesh.hi[k]);
+    w.pod(static_cast<std::int64_t>(mesh.cells[static_cast<std::size_t>(k)]));
+  }
+  w.pod(static_cast<std::uint64_t>(last - first));
+  for (long i = first; i < last; ++i) w.pod(static_cast<std::int64_t>(cells[static_cast<std::size_t>(i)]));
+  return section_bytes(w);
+}
+
+std::string block_result(const Block& b) {
+  SectionWriter w("MCRS");
+  w.pod(static_cast<std::uint64_t>(b.count.size()));
+  for (std::size_t c = 0; c < b.count.size(); ++c) {
+    w.pod(static_cast<std::int64_t>(b.count[c]));
+    w.pod(b.fall[c]);
+  }
+  w.pod(static_cast<std::uint64_t>(b.to.size()));
+  for (std::size_t k = 0; k < b.to.size(); ++k) {
+    w.pod(static_cast<std::int64_t>(b.to[k]));
+    w.pod(b.prob[k]);
+  }
+  return section_bytes(w);
+}
+
+Block read_block_result(const std::string& bytes, long cells) {
+  SectionReader r = read_section_bytes(bytes, "MCRS");
+  Block b;
+  if (r.count(16) != static_cast<std::uint64_t>(cells)) r.corrupt("not the block's number of cells");
+  long total = 0;
+  for (long c = 0; c < cells; ++c) {
+    b.count.push_back(static_cast<long>(r.pod<std::int64_t>()));
+    b.fall.push_back(r.pod<double>());
+    if (b.count.back() < 0) r.corrupt("a negative transition count");
+    total += b.count.back();
+  }
+  if (r.count(16) != static_cast<std::uint64_t>(total)) r.corrupt("not the cells' number of transitions");
+  for (long k = 0; k < total; ++k) {
+    b.to.push_back(static_cast<long>(r.pod<std::int64_t>()));
+    b.prob.push_back(r.pod<double>());
+  }
+  r.finish();
+  return b;
+}
+
+constexpr const char* kRound = "round";
+constexpr const char* kChainsDone = "chains done";
+
+void announce(const MetastabilityChainOptions& opt, const char* what) {
+  if (!opt.distributor || !opt.channel) return;
+  for (int p = 1; p < opt.channel->processes(); ++p) opt.channel->send(p, what);
+}
+
 // One cell's transitions, found by the search.
 struct Row {
   long cell;
@@ -551,12 +612,26 @@ std::vector<Row> search_reachable(const MetastabilityChainOptions& opt, const Ch
     const long items = (n + kCellsPerItem - 1) / kCellsPerItem;
     std::vector<Block> blocks(static_cast<std::size_t>(items));
     const auto cell_of = [&frontier](long i) { return frontier[static_cast<std::size_t>(i)]; };
-    parallel_for(items, par, [&](long item, int worker) {
+    const auto body = [&](long item, int worker) {
       auto& st = steppers[static_cast<std::size_t>(worker)];
       if (!st) st = stepper();
       const long first = item * kCellsPerItem;
       blocks[static_cast<std::size_t>(item)] = step_block(opt, first, std::min(n, first + kCellsPerItem), cell_of, *st);
-    });
+    };
+    if (opt.distributor && opt.channel) {
+      RemoteItems remote;
+      remote.task = [&](long item) {
+        return block_task(opt.mesh, frontier, item * kCellsPerItem, std::min(n, (item + 1) * kCellsPerItem));
+      };
+      remote.accept = [&](long item, const std::string& result) {
+        const long first = item * kCellsPerItem;
+        blocks[static_cast<std::size_t>(item)] = read_block_result(result, std::min(n, first + kCellsPerItem) - first);
+      };
+      announce(opt, kRound);
+      distributed_for(items, par, opt.distributor, body, remote);
+    } else {
+      parallel_for(items, par, body);
+    }
     std::vector<long> next;
     long i = 0;
     for (Block& b : blocks) {
@@ -623,6 +698,42 @@ MetastabilityChain build_metastability_chain(const MetastabilityChainOptions& op
   m.solve_seconds = seconds_since(t1);
   return m;
 }
+
+void serve_metastability_chains(const MetastabilityChainOptions& opt, const ChainStepperFactory& stepper) {
+  if (!opt.distributor || !opt.channel) return;
+  ParallelOptions par;
+  par.threads = opt.threads;
+  std::vector<std::unique_ptr<ChainStepper>> steppers(static_cast<std::size_t>(std::max(1, resolve_threads(par.threads))));
+  RemoteItems remote;
+  remote.run = [&](const std::string& task, int worker) {
+    SectionReader r = read_section_bytes(task, "MCBK");
+    MetastabilityChainOptions o = opt;
+    const auto d = r.pod<std::int32_t>();
+    if (d < 1 || d > 3) r.corrupt("a mesh of " + std::to_string(d) + " coordinates");
+    o.mesh.lo.resize(d), o.mesh.hi.resize(d), o.mesh.cells.assign(static_cast<std::size_t>(d), 1);
+    for (int k = 0; k < d; ++k) {
+      o.mesh.lo[k] = r.pod<double>();
+      o.mesh.hi[k] = r.pod<double>();
+      o.mesh.cells[static_cast<std::size_t>(k)] = static_cast<long>(r.pod<std::int64_t>());
+    }
+    std::vector<long> cells(static_cast<std::size_t>(r.count(8)));
+    for (long& c : cells) c = static_cast<long>(r.pod<std::int64_t>());
+    r.finish();
+    o.mesh.validate(kMaxLatticeCells);
+    auto& st = steppers[static_cast<std::size_t>(worker)];
+    if (!st) st = stepper();
+    const auto cell_of = [&cells](long i) { return cells[static_cast<std::size_t>(i)]; };
+    return block_result(step_block(o, 0, static_cast<long>(cells.size()), cell_of, *st));
+  };
+  for (;;) {
+    const std::string m = opt.channel->receive(0);
+    if (m == kChainsDone) return;
+    if (m != kRound) throw std::invalid_argument("metastability chain: an unexpected message from process 0");
+    distributed_for(0, par, opt.distributor, [](long, int) {}, remote);
+  }
+}
+
+void end_remote_chains(const MetastabilityChainOptions& opt) { announce(opt, kChainsDone); }
 
 // ---- refinement ---------------------------------------------------------------------------------
 

@@ -348,6 +348,8 @@ MfptRow unit_chain(const UnitSetup& u, const Controller& ctl, const Terrain& t, 
   if (u.o.mesh == "reach") ro.chain.reach_from = u.start;
   for (const auto& n : t.quadrature(u.o.nodes)) ro.chain.slopes.push_back(n.slope), ro.chain.weights.push_back(n.weight);
   ro.chain.threads = u.threads;
+  ro.chain.distributor = u.distributor;
+  ro.chain.channel = u.distributor ? u.distributor->channel() : nullptr;
   ro.chain.max_memory = std::max(1e6, static_cast<double>(available_memory()) * 0.5);
   ro.start = u.start;
   ro.tolerance = u.o.tolerance;
@@ -355,6 +357,7 @@ MfptRow unit_chain(const UnitSetup& u, const Controller& ctl, const Terrain& t, 
   if (u.o.levels == 1) ro.cells = {ro.chain.mesh.cells};
   const analysis::ChainRefinement ref =
       analysis::refine_metastability_chain(ro, analysis::step_map_stepper(u.model, u.iopt, ctl));
+  analysis::end_remote_chains(ro.chain);
   const analysis::ChainLevel& last = ref.levels.back();
   MfptRow r;
   r.controller = name, r.roughness = sd, r.method = "chain";
@@ -440,6 +443,17 @@ nlohmann::json run_meta(const MetastabilityResult& r, const Terrain& family, con
   return m;
 }
 
+// What another process needs to step the gatherer's chain blocks of one unit: the quadrature, the
+// threads, the distributor and its channel (the mesh comes with each block).
+analysis::MetastabilityChainOptions remote_chain_options(const UnitSetup& u, const Terrain& t) {
+  analysis::MetastabilityChainOptions c;
+  for (const auto& n : t.quadrature(u.o.nodes)) c.slopes.push_back(n.slope), c.weights.push_back(n.weight);
+  c.threads = u.threads;
+  c.distributor = u.distributor;
+  c.channel = u.distributor ? u.distributor->channel() : nullptr;
+  return c;
+}
+
 // Unit k (controller k / sd count, roughness k % sd count) into r and `unit`; false if stopped.
 bool run_unit(MetastabilityResult& r, const UnitSetup& setup, const Controller& ctl, const Terrain& family, long k,
               ScopedProgress& progress, nlohmann::json& unit) {
@@ -457,9 +471,13 @@ bool run_unit(MetastabilityResult& r, const UnitSetup& setup, const Controller& 
     r.rows.push_back(*row);
     unit["rows"].push_back(encode_row(*row));
   }
-  // The chain runs in the process that writes (it is one process's solve); the others only share
-  // the walks.
-  if (runs_chain(o) && (!setup.distributor || setup.distributor->gathers())) {
+  // The chain is built and solved by the process that writes; the others step the blocks of its
+  // reachable mesh's rounds (a box is stepped there alone).
+  if (runs_chain(o) && setup.distributor && !setup.distributor->gathers()) {
+    analysis::serve_metastability_chains(remote_chain_options(setup, t), analysis::step_map_stepper(setup.model, setup.iopt, ctl));
+    return true;
+  }
+  if (runs_chain(o)) {
     std::vector<analysis::ChainLevel> levels;
     QsdSlice q;
     const MfptRow row = unit_chain(setup, ctl, t, o.controllers[ci], o.sd[si], levels, q);
@@ -507,10 +525,16 @@ MetastabilityResult run_metastability(const MetastabilityOptions& o, const RunCo
   r.meta = run_meta(r, family, start, ctx);
 
   const UnitSetup setup{o, r.model, iopt, r.start, r.slope, ctx.threads, ctx.stop, ctx.distributor};
-  if (runs_mc(o)) {  // the other processes start at the first unit: step their loops past the resumed ones
+  {  // the other processes start at the first unit: step their loops past the resumed ones
     analysis::MetastabilityWalkHooks skip;
     skip.distributor = ctx.distributor;
-    for (long k = 0; k < r.units_done; ++k) analysis::skip_metastability_walks(skip);
+    analysis::MetastabilityChainOptions remote;
+    remote.distributor = ctx.distributor;
+    remote.channel = ctx.distributor ? ctx.distributor->channel() : nullptr;
+    for (long k = 0; k < r.units_done; ++k) {
+      if (runs_mc(o)) analysis::skip_metastability_walks(skip);
+      if (runs_chain(o)) analysis::end_remote_chains(remote);
+    }
   }
   const long per_unit = runs_mc(o) ? o.walks : 1;
   ScopedProgress progress(ctx.progress, r.units * per_unit, runs_mc(o) ? "walks" : "chains", r.units_done * per_unit);

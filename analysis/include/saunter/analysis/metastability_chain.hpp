@@ -20,6 +20,8 @@
 
 namespace saunter {
 class Controller;
+class ItemDistributor;
+class MessageChannel;
 }
 
 namespace saunter::analysis {
@@ -109,6 +111,12 @@ struct MetastabilityChainOptions {
   /// falls back to the LU where it fails, so that a result is always given).
   enum class Solver { automatic, lu, bicgstab };
   Solver solver = Solver::automatic;
+  /// Other processes (MPI ranks) to share the stepping of a reachable mesh's rounds with, and the
+  /// channel on which this process, the gatherer, announces each round to them (they wait in
+  /// serve_metastability_chains). Null: this process alone. A box is stepped here alone. The chain
+  /// is the same bits for any number of processes: a block's transitions travel as bytes.
+  ItemDistributor* distributor = nullptr;
+  MessageChannel* channel = nullptr;
   /// Inverse iteration for lambda: at most this many solves, in [1, 10^5].
   int max_iterations = 500;
   /// Converged when ||Q^T q - lambda q||_1 <= eigen_tol * (1 - lambda) with ||q||_1 = 1 (so that
@@ -195,6 +203,15 @@ struct MetastabilityChain {
 /// and solves it: (I - Q) t = 1 by one UMFPACK factorisation, which the inverse iteration for
 /// lambda reuses. Throws OptionError (options.validate()), NumericalFailure if UMFPACK fails.
 MetastabilityChain build_metastability_chain(const MetastabilityChainOptions& options, const ChainStepperFactory& stepper);
+
+/// On a process other than the gatherer: steps the blocks of the reachable meshes the gatherer
+/// builds, every round it announces on opt.channel, until it calls end_remote_chains. opt holds
+/// the gatherer's slopes, weights, samples, threads, distributor and channel (its mesh comes with
+/// each block); `stepper` steps the same walker and controller.
+void serve_metastability_chains(const MetastabilityChainOptions& opt, const ChainStepperFactory& stepper);
+/// On the gatherer: tells every other process that no more rounds follow (one call per
+/// serve_metastability_chains they run). Does nothing without a distributor and channel.
+void end_remote_chains(const MetastabilityChainOptions& opt);
 
 /// Mesh refinement: chains on finer and finer meshes until the MFPT from `start` changes by
 /// less than `tolerance` (relative) from one level to the next.
