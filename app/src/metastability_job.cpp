@@ -389,12 +389,14 @@ void check_request(const MetastabilityOptions& o, const WalkerModel& model, cons
   if (runs_chain(o)) {
     const analysis::MeshBox mesh = chain_mesh(o, start);
     const double cells = static_cast<double>(mesh.cell_count()) * std::pow(2.0, model.section_dim() * (o.levels - 1));
-    // A reachable mesh's states are not known before it grows (and it stops at the memory it
-    // may use), so it is held to the bound of a walker that reaches every cell of its lattice.
-    require_memory("cells", std::to_string(o.cells), cells * o.nodes * 16.0 * 2.0,
-                   "the finest chain's transitions (" + format_g(cells, 3) + " cells x " + std::to_string(o.nodes) +
-                       " nodes" + (o.mesh == "reach" ? ", if the walk reached every cell of the lattice" : "") +
-                       "), before its LU factors");
+    // A reachable mesh's states are not known before it grows (and it stops at the memory it may
+    // use, reporting max_cells): it is held to the pilot's box, the middle half of its lattice
+    // per coordinate, where the walker spends its time (measured: 4-6% of the lattice is reached).
+    const double states = o.mesh == "reach" ? cells / std::pow(2.0, model.section_dim()) : cells;
+    require_memory("cells", std::to_string(o.cells), states * o.nodes * 16.0 * 2.0,
+                   "the finest chain's transitions (" + format_g(states, 3) + " cells x " + std::to_string(o.nodes) +
+                       " nodes" + (o.mesh == "reach" ? ", if the walk reached every cell of the pilot's box" : "") +
+                       ")");
   }
   require_memory("walks", std::to_string(o.walks), static_cast<double>(o.walks) * 64.0, "the walks' outcomes");
 }
