@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <iostream>
 
@@ -40,6 +41,24 @@ class TerminalProgress final : public app::ProgressSink {
   std::unique_ptr<ProgressReporter> reporter_;
 };
 
+// The test hook SAUNTER_TEST_SIGNAL_AT=N[:TERM]: the process sends itself SIGINT (SIGTERM) at the
+// Nth boundary between two jobs or stages of a study (RunContext::at_boundary), so that a test
+// reaches each such moment deterministically; it says on stderr which moment that was.
+std::function<void(const std::string&)> test_signal_hook() {
+  const char* env = std::getenv("SAUNTER_TEST_SIGNAL_AT");
+  if (!env || !*env) return {};
+  char* end = nullptr;
+  const long at = std::strtol(env, &end, 10);
+  const int sig = std::string(end) == ":TERM" ? SIGTERM : SIGINT;
+  auto seen = std::make_shared<long>(0);
+  return [at, sig, seen](const std::string& moment) {
+    if (++*seen != at) return;
+    std::cerr << "saunter: test hook: " << (sig == SIGTERM ? "SIGTERM" : "SIGINT") << " at boundary " << at << ", "
+              << moment << "\n";
+    std::raise(sig);
+  };
+}
+
 }  // namespace
 
 std::string flag_name(const CLI::App& sub, const Command& cmd, const std::string& field) {
@@ -75,6 +94,7 @@ Session::Session(int threads, bool resume, bool interruptible) : impl_(std::make
   ctx_.command_line = command_line();
   ctx_.resume_hint = command_line() + (resume ? "" : " --resume");
   ctx_.log = [](const std::string& line) { std::cerr << line << "\n"; };
+  if (interruptible) ctx_.at_boundary = test_signal_hook();
   ctx_.distributor = current_distributor();
   if (!ctx_.writes()) {
     // Another MPI rank: silent, and stopped only by rank 0 (which sees the signal and stops handing

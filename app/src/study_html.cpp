@@ -48,23 +48,27 @@ std::string embed_images(const std::string& html, const fs::path& root) {
   return out;
 }
 
-std::string write_study_html(const fs::path& root) {
+std::string study_html(const fs::path& root, const std::string& md, std::string& note) {
   const auto cmark = find_executable("cmark");
-  if (!cmark) return "cmark not found: wrote report.md only (install the Debian package cmark)";
-  const fs::path tmp = root / "report.html.body.tmp";
+  if (!cmark) {
+    note = "cmark not found: wrote report.md only (install the Debian package cmark)";
+    return "";
+  }
+  const fs::path in = root / "report.html.input.tmp", body = root / "report.html.body.tmp";
+  write_file_atomically(in, md);
   // cmark from the report on stdin to the body on stdout, no shell (paths may hold anything).
-  if (run_process(*cmark, {"--unsafe"}, {}, {root / "report.md", tmp}).exit_code != 0) {
-    fs::remove(tmp);
+  const int code = run_process(*cmark, {"--unsafe"}, {}, {in, body}).exit_code;
+  fs::remove(in);
+  if (code != 0) {
+    fs::remove(body);
     throw IoError((root / "report.html").string(), "cmark failed");
   }
-  const std::string body = embed_images(file_text(tmp), root);
-  fs::remove(tmp);
-  write_file_atomically(root / "report.html",
-                        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>saunter study</title>\n"
-                        "<style>body{font-family:sans-serif;max-width:60em;margin:auto}table{border-collapse:collapse}"
-                        "td,th{border:1px solid #ccc;padding:2px 6px}img{max-width:100%}</style></head><body>\n" +
-                            body + "</body></html>\n");
-  return "";
+  const std::string html = embed_images(file_text(body), root);
+  fs::remove(body);
+  return "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>saunter study</title>\n"
+         "<style>body{font-family:sans-serif;max-width:60em;margin:auto}table{border-collapse:collapse}"
+         "td,th{border:1px solid #ccc;padding:2px 6px}img{max-width:100%}</style></head><body>\n" +
+         html + "</body></html>\n";
 }
 
 }  // namespace saunter::app::detail

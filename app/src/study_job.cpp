@@ -4,6 +4,7 @@
 #include <functional>
 #include <ostream>
 #include <regex>
+#include <stdexcept>
 
 #include "detail/file_text.hpp"
 #include "detail/gnuplot_process.hpp"
@@ -51,11 +52,14 @@ StudyResult run_study(const StudyOptions& options, const RunContext& ctx) {
 }
 
 void StudyResult::write() const {
+  // A stopped study leaves the earlier report as it was; a report is replaced only by a whole one.
   if (!complete()) return;
+  if (report_md.empty()) throw std::logic_error("study: a complete study without a report");
   const fs::path root = options.out;
+  // The page is made before either file is replaced (cmark may fail), then both are renamed into place.
+  const std::string html = options.html ? detail::study_html(root, report_md, html_note) : "";
   write_file_atomically(root / "report.md", report_md);
-  if (!options.html) return;
-  html_note = detail::write_study_html(root);
+  if (!html.empty()) write_file_atomically(root / "report.html", html);
 }
 
 nlohmann::json StudyResult::json() const {

@@ -62,6 +62,8 @@ bool StudyPipeline::stage(const std::string& name, nlohmann::json identity,
   identity["figures"] = figures_;
   s.identity = identity;
   const fs::path record = s.dir / "stage.json", started = s.dir / "stage.started.json";
+  ctx_.boundary("before stage " + name);
+  if (ctx_.stop_requested()) return false;  // not begun: the next run starts it
   if (reuse(s, record)) return true;
   begin(s, record, started);
   const auto t0 = std::chrono::steady_clock::now();
@@ -104,9 +106,23 @@ RunContext StudyPipeline::job_context(const fs::path& checkpoint_of) const {
 }
 
 bool StudyPipeline::kept(const JobResult& r) {
+  // The job's outputs were the stage's last ones named.
+  ctx_.boundary("after the job of " + (outputs_.empty() ? std::string("a stage") : outputs_.back()));
   if (r.complete()) return true;
-  r_.interrupted_note = r.interruption() + "; run the same study again to go on";
+  // The job's note ends with its own resume line, which for a job of the study is the study's.
+  std::string done = r.interruption();
+  if (const auto at = done.find("; to resume, run:"); at != std::string::npos) done.resize(at);
+  r_.interrupted_note = "study stopped (" + done + "); " + resume_line();
   return false;
+}
+
+void StudyPipeline::after_job(const StudyStageRun& s, const std::string& what) {
+  ctx_.boundary("after job " + s.info.name + "/" + what);
+}
+
+std::string StudyPipeline::resume_line() const {
+  if (ctx_.command_line.empty()) return "run the same study again to go on";
+  return "to go on, run:\n  " + ctx_.command_line;
 }
 
 }  // namespace saunter::app::detail

@@ -1,5 +1,7 @@
 #include "detail/study_stages.hpp"
 
+#include <stdexcept>
+
 #include "saunter/app/basin_job.hpp"
 #include "saunter/app/basin_sweep_job.hpp"
 #include "saunter/app/bifurcation_job.hpp"
@@ -26,6 +28,7 @@ bool stage_continuation(StudyPipeline& p, const StudyPlan& plan, StudyResult&) {
                       c.special = p.output(s, "special_points.csv");
                       const auto res = run_continue(c, ctx);
                       if (!res.failure().empty()) throw IoError(c.out, "continuation failed: " + res.failure());
+                      p.after_job(s, "continuation");
                       res.write();
                       p.figure(s, "branches.csv", "branches.png");
                       return true;
@@ -74,7 +77,9 @@ bool stage_walks(StudyPipeline& p, const StudyPlan& plan, StudyResult&) {
                      w.trajectory = p.output(s, "trajectory_" + stem + ".csv");
                      w.dt = 0.01;
                      run_simulate(w, ctx).write();
+                     p.after_job(s, "walk " + stem);
                      p.figure(s, "trajectory_" + stem + ".csv", "trajectory_" + stem + ".png");
+                     if (ctx.stop_requested()) return false;
                    }
                  return true;
                });
@@ -186,10 +191,11 @@ bool stage_learning(StudyPipeline& p, const StudyPlan& plan, StudyResult& r) {
     run.out = s.dir.string();
     run.training.eval_threads = ctx.threads;  // results do not depend on it
     const auto res = run_learning_study(run, ctx);
+    p.after_job(s, "learning study");
     if (!res.complete()) {
       r.interrupted_note = "study stopped in the learning study (" + std::to_string(res.runs.size()) + " of " +
                            std::to_string(l.presets.size() * static_cast<std::size_t>(l.seeds)) +
-                           " runs finished, kept); run the same study again to go on";
+                           " runs finished, kept); " + p.resume_line();
       return false;
     }
     p.output(s, "summary.csv");
@@ -244,16 +250,23 @@ bool stage_terrain(StudyPipeline& p, const StudyPlan& plan, StudyResult&) {
 }  // namespace
 
 bool run_study_stages(StudyPipeline& p, const StudyPlan& plan, StudyResult& r) {
+  // A stage that stops between two of its jobs returns false without a note of its own: the note
+  // is this one, so that no stop is ever taken for a finished study (which would write an empty report).
   auto stopped = [&] {
     if (!plan.ctx.stop_requested()) return false;
-    r.interrupted_note = "study stopped; finished stages are kept; run the same study again to go on";
+    if (r.interrupted_note.empty())
+      r.interrupted_note = "study stopped; finished stages are kept; " + p.resume_line();
     return true;
   };
   using Stage = bool (*)(StudyPipeline&, const StudyPlan&, StudyResult&);
   for (Stage stage : {stage_continuation, stage_orbit, stage_walks, stage_basins, stage_basin_sweep, stage_compare,
-                      stage_learning, stage_terrain})
-    if (!stage(p, plan, r) || stopped()) return false;
-  return true;
+                      stage_learning, stage_terrain}) {
+    const bool done = stage(p, plan, r);
+    if (stopped()) return false;
+    if (!done) throw std::logic_error("study: a stage stopped without a stop request");
+  }
+  plan.ctx.boundary("before the report");
+  return !stopped();
 }
 
 // The runs' common settings as an Ape-X spec (lockstep is refused for DDPG, which always runs

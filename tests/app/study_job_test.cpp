@@ -2,6 +2,7 @@
 // gnuplot is installed), every stage has its files, and a second run reuses every stage; a study
 // stopped between stages or inside the learning study goes on from there, and reports what a
 // study that was never stopped does.
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <filesystem>
@@ -233,6 +234,61 @@ TEST(StudyJob, AStoppedStudyGoesOnFromItsFinishedStagesAndReportsWhatAFreshOneDo
   app::RunContext one;
   one.threads = 1;
   const app::StudyResult fresh = app::run_study(tiny(fresh_out), one);
+  ASSERT_TRUE(fresh.complete());
+  fresh.write();
+  const std::string a = from_section_1(read(out / "report.md")), b = from_section_1(read(fresh_out / "report.md"));
+  ASSERT_FALSE(a.empty());
+  EXPECT_EQ(a, b);
+}
+
+// A stop requested at each boundary between two jobs or two stages in turn (RunContext's test
+// hook, no timer): each stopped run is incomplete, says how to go on and leaves the earlier
+// report as it was; the run after the last boundary writes the report a fresh study writes.
+TEST(StudyJob, AStopAtEachBoundaryLeavesTheEarlierReportAndTheLastRunReportsWhatAFreshOneDoes) {
+  const test::TempDir tmp("study_boundaries");
+  const fs::path out = tmp.path() / "stopped";
+  const app::StudyOptions o = tiny(out);
+  fs::create_directories(out);
+  std::ofstream(out / "report.md") << "the earlier report\n";
+  std::ofstream(out / "report.html") << "<p>the earlier report</p>\n";
+  std::atomic<bool> stop{false};
+  std::vector<std::string> stopped_at;  // every moment a run was stopped at, in order
+  app::RunContext ctx;
+  ctx.stop = &stop;
+  ctx.command_line = "saunter study --out stopped";
+  ctx.at_boundary = [&](const std::string& moment) {
+    if (stop || std::find(stopped_at.begin(), stopped_at.end(), moment) != stopped_at.end()) return;
+    stopped_at.push_back(moment);
+    stop = true;
+  };
+  int runs = 0;
+  for (;; ++runs) {
+    ASSERT_LT(runs, 60) << "the study never finished";
+    stop = false;
+    const app::StudyResult r = app::run_study(o, ctx);
+    if (r.complete()) {
+      r.write();
+      break;
+    }
+    const std::string& moment = stopped_at.back();
+    EXPECT_NE(r.interruption().find("to go on, run:\n  saunter study --out stopped"), std::string::npos)
+        << moment << ": " << r.interruption();
+    EXPECT_EQ(r.interruption().find("run the same study again"), std::string::npos) << r.interruption();
+    r.write();
+    EXPECT_EQ(read(out / "report.md"), "the earlier report\n") << moment;
+    EXPECT_EQ(read(out / "report.html"), "<p>the earlier report</p>\n") << moment;
+  }
+  // Every stage's start, every job of every stage, and the moment before the report.
+  EXPECT_EQ(stopped_at.size(), static_cast<std::size_t>(runs));
+  for (const char* m : {"before stage continuation", "after job continuation/continuation", "before stage walks",
+                        "after job walks/walk a_passive", "after the job of basins/basin_a_passive_attractors.csv",
+                        "after the job of basins/basin_b_policy_attractors.csv", "after job learning/learning study",
+                        "after the job of terrain/mfpt_a_qsd.csv", "before stage terrain", "before the report"})
+    EXPECT_NE(std::find(stopped_at.begin(), stopped_at.end(), m), stopped_at.end()) << m;
+  EXPECT_GE(runs, 30);
+
+  const fs::path fresh_out = tmp.path() / "fresh";
+  const app::StudyResult fresh = app::run_study(tiny(fresh_out), {});
   ASSERT_TRUE(fresh.complete());
   fresh.write();
   const std::string a = from_section_1(read(out / "report.md")), b = from_section_1(read(fresh_out / "report.md"));

@@ -31,5 +31,29 @@ TEST_F(StudyCli, QuickStudyWritesTheReportAndSaysWhereItIs) {
   EXPECT_FALSE(fs::exists(dir_ / "q/learning/runs/ddpg-seed2.json"));
 }
 
+// The study sends itself a signal at a chosen boundary (SAUNTER_TEST_SIGNAL_AT, no timer): before
+// its first stage (SIGINT), after the continuation's job (SIGTERM), and between two jobs of the
+// walks stage (SIGINT) and of the basins stage (SIGTERM: this once wrote an empty report). Each
+// run exits 130 with the resume line, prints no "wrote", and leaves the earlier report as it was.
+TEST_F(StudyCli, ASignalBetweenJobsOrStagesExits130AndLeavesTheEarlierReport) {
+  fs::create_directories(dir_ / "q");
+  std::ofstream(dir_ / "q/report.md") << "earlier\n";
+  std::ofstream(dir_ / "q/report.html") << "earlier html\n";
+  for (const char* at : {"1", "2:TERM", "5", "11:TERM"}) {
+    ::setenv("SAUNTER_TEST_SIGNAL_AT", at, 1);
+    const CliRun r = run("study --quick --out q");
+    ::unsetenv("SAUNTER_TEST_SIGNAL_AT");
+    EXPECT_EQ(r.code, 130) << at << "\n" << r.err;
+    EXPECT_NE(r.err.find("saunter: test hook: "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("to go on, run:\n  saunter study --quick --out q\n"), std::string::npos) << r.err;
+    EXPECT_EQ(r.out.find("wrote"), std::string::npos) << r.out;
+    EXPECT_EQ(slurp(dir_ / "q/report.md"), "earlier\n") << at;
+    EXPECT_EQ(slurp(dir_ / "q/report.html"), "earlier html\n") << at;
+  }
+  EXPECT_TRUE(fs::exists(dir_ / "q/walks/stage.json"));
+  EXPECT_TRUE(fs::exists(dir_ / "q/basins/basin_a_passive.csv"));
+  EXPECT_FALSE(fs::exists(dir_ / "q/basins/stage.json"));
+}
+
 }  // namespace
 }  // namespace saunter::test

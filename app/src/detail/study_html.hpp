@@ -12,8 +12,10 @@ std::string base64(const std::string& in);
 /// so that the page stands alone.
 std::string embed_images(const std::string& html, const std::filesystem::path& root);
 
-/// Writes root/report.html from root/report.md with cmark; returns why it did not ("" if it did:
-/// cmark not found). Throws IoError if cmark fails or the page cannot be written.
-std::string write_study_html(const std::filesystem::path& root);
+/// The text of root/report.html for the report `md` (cmark on a temporary copy, figures under root
+/// embedded), or "" with `note` saying why not (cmark not found). Throws IoError if cmark fails.
+/// Nothing is written but temporaries, removed again: the caller renames the page into place
+/// after report.md, so that a failure leaves the earlier report as it was.
+std::string study_html(const std::filesystem::path& root, const std::string& md, std::string& note);
 
 }  // namespace saunter::app::detail

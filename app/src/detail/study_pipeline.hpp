@@ -38,7 +38,14 @@ class StudyPipeline {
 
   RunContext job_context(const std::filesystem::path& checkpoint_of) const;
 
+  /// Whether the job `r` finished; if not, the study's interruption note says what it kept. Either
+  /// way a boundary of the study (RunContext::boundary) follows the job.
   bool kept(const JobResult& r);
+  /// A boundary after a job of stage `s` that was not stopped (its files written).
+  void after_job(const StudyStageRun& s, const std::string& what);
+
+  /// How a person goes on after a stop: the study's command line again (it has no --resume).
+  std::string resume_line() const;
 
  private:
   /// Whether the stage's record vouches for its outputs; if so it is recorded as reused.

@@ -33,12 +33,20 @@ struct RunContext {
   /// Notes on the run's course for a person (a piece taken from a checkpoint, a finished run of a
   /// study); null: dropped. The CLI prints them on stderr.
   std::function<void(const std::string&)> log;
+  /// A test hook: called by a job made of jobs (the study) at every boundary between two of its
+  /// jobs or stages, with the moment's name ("before stage orbit", "after job orbit/orbit.csv",
+  /// "before the report"), so that a test can stop the run at each moment without a timer; null:
+  /// nothing. The CLI sets it from SAUNTER_TEST_SIGNAL_AT (cli/cli_common.cpp).
+  std::function<void(const std::string&)> at_boundary;
 
   /// Whether this process writes the job's files and checkpoints (false on the other MPI ranks).
   bool writes() const { return !distributor || distributor->gathers(); }
   bool stop_requested() const { return stop && stop->load(); }
   void note(const std::string& line) const {
     if (log) log(line);
+  }
+  void boundary(const std::string& moment) const {
+    if (at_boundary) at_boundary(moment);
   }
 };
 
