@@ -66,7 +66,9 @@ nlohmann::json StudyResult::json() const {
   nlohmann::json j;
   j["out"] = options.out;
   j["stages"] = nlohmann::json::array();
-  for (const auto& s : stages) j["stages"].push_back({{"name", s.name}, {"reused", s.reused}, {"seconds", s.seconds}, {"figures", s.figures}});
+  for (const auto& s : stages)
+    j["stages"].push_back({{"name", s.name}, {"reused", s.reused}, {"seconds", s.seconds}, {"figures", s.figures},
+                           {"rerun_reason", s.rerun_reason}});
   j["report"] = (fs::path(options.out) / "report.md").string();
   if (!html_note.empty()) j["html_note"] = html_note;
   if (!figures_note.empty()) j["figures_note"] = figures_note;
@@ -74,8 +76,11 @@ nlohmann::json StudyResult::json() const {
 }
 
 void StudyResult::report(std::ostream& os) const {
-  for (const auto& s : stages)
-    os << s.name << ": " << (s.reused ? std::string("reused") : "computed in " + format_g(s.seconds, 3) + " s") << "\n";
+  for (const auto& s : stages) {
+    os << s.name << ": " << (s.reused ? std::string("reused") : "computed in " + format_g(s.seconds, 3) + " s");
+    if (!s.rerun_reason.empty()) os << " (again: " << s.rerun_reason << ")";
+    os << "\n";
+  }
   if (!figures_note.empty()) os << figures_note << "\n";
   if (!html_note.empty()) os << html_note << "\n";
   os << "wrote " << (fs::path(options.out) / "report.md").string();

@@ -6,24 +6,60 @@
 #include "detail/file_text.hpp"
 #include "saunter/app/plot_job.hpp"
 #include "saunter/util/atomic_file.hpp"
+#include "saunter/util/binary_codec.hpp"
 #include "saunter/util/format.hpp"
 
 namespace saunter::app::detail {
 namespace fs = std::filesystem;
 
+namespace {
+
+// Every file of a stage's folder but its records and temporaries, by its path relative to the
+// study's folder, with the FNV-1a 64 checksum of its bytes.
+nlohmann::json stage_files(const fs::path& out, const fs::path& dir) {
+  nlohmann::json files = nlohmann::json::object();
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (!e.is_regular_file() || name == "stage.json" || name == "stage.started.json" ||
+        name.find(".tmp") != std::string::npos)
+      continue;
+    files[fs::relative(e.path(), out).generic_string()] = fnv1a64_hex(file_text(e.path()));
+  }
+  return files;
+}
+
+// "" if every file `record` names is there with its checksum, else what is not.
+std::string files_differ(const nlohmann::json& record, const fs::path& out) {
+  if (!record.contains("files")) return "its stage.json records no checksums of its files";
+  for (const auto& [rel, sum] : record.at("files").items()) {
+    const fs::path f = out / rel;
+    if (!fs::is_regular_file(f)) return rel + " is missing";
+    if (fnv1a64_hex(file_text(f)) != sum.get<std::string>()) return rel + " was changed after the stage wrote it";
+  }
+  for (const auto& f : record.at("outputs"))
+    if (!fs::exists(out / f.get<std::string>())) return f.get<std::string>() + " is missing";
+  return "";
+}
+
+}  // namespace
+
 bool StudyPipeline::reuse(StudyStageRun& s, const fs::path& record) {
   if (!fs::exists(record)) return false;
   try {
     const auto j = nlohmann::json::parse(file_text(record));
-    bool all = j.at("identity") == s.identity;
-    for (const auto& f : j.at("outputs")) all = all && fs::exists(fs::path(o_.out) / f.get<std::string>());
-    if (all) {
-      s.info.reused = true;
-      for (const auto& f : j.at("figures")) s.info.figures.push_back(f.get<std::string>());
-      ctx_.note("study: " + s.info.name + ": reused (same options)");
-      r_.stages.push_back(s.info);
-      return true;
+    if (j.at("identity") != s.identity) return false;
+    if (std::string why = files_differ(j, o_.out); !why.empty()) {
+      // Never report a file the stage did not write: it runs again, from an empty folder.
+      s.files_changed = true;
+      s.info.rerun_reason = why;
+      ctx_.note("study: " + s.info.name + ": " + why + "; the stage runs again");
+      return false;
     }
+    s.info.reused = true;
+    for (const auto& f : j.at("figures")) s.info.figures.push_back(f.get<std::string>());
+    ctx_.note("study: " + s.info.name + ": reused (same options, files as written)");
+    r_.stages.push_back(s.info);
+    return true;
   } catch (const std::exception&) {
     // An unreadable record is no record: the stage runs again.
   }
@@ -44,8 +80,9 @@ void StudyPipeline::begin(const StudyStageRun& s, const fs::path& record, const 
   // Files made with other options (a checkpoint, a learning run) would be refused by the job or
   // mixed into this run's outputs: the stage starts from an empty folder. Files made with these
   // options are kept, so that a stopped job resumes from its checkpoint.
-  if (previous && *previous != s.identity && fs::is_directory(s.dir)) {
-    ctx_.note("study: " + s.info.name + ": options changed, its earlier files are removed");
+  if ((s.files_changed || (previous && *previous != s.identity)) && fs::is_directory(s.dir)) {
+    ctx_.note("study: " + s.info.name + ": " + (s.files_changed ? "files changed" : "options changed") +
+              ", its earlier files are removed");
     for (const auto& e : fs::directory_iterator(s.dir)) fs::remove_all(e.path());
   }
   fs::create_directories(s.dir);
@@ -75,6 +112,7 @@ bool StudyPipeline::stage(const std::string& name, nlohmann::json identity,
   j["identity"] = identity;
   j["outputs"] = outputs_;
   j["figures"] = s.info.figures;
+  j["files"] = stage_files(o_.out, s.dir);
   write_file_atomically(record, j.dump(1) + "\n");
   fs::remove(started);
   ctx_.note("study: " + name + ": done in " + format_g(s.info.seconds, 3) + " s");

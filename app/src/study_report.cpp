@@ -59,8 +59,11 @@ std::string study_report_md(const StudyResult& r, const std::vector<StudyControl
   md << "Controllers: passive; energy-best (energy shaping, gain tuned per slope: the fair baseline)";
   if (!pol.empty()) md << "; policy (`" << fs::path(pol).filename().string() << "`, the shipped learned policy)";
   md << ".\n\n| stage | this run |\n|---|---|\n";
-  for (const auto& s : r.stages)
-    md << "| " << s.name << " | " << (s.reused ? std::string("reused") : "computed, " + format_g(s.seconds, 3) + " s wall") << " |\n";
+  for (const auto& s : r.stages) {
+    md << "| " << s.name << " | " << (s.reused ? std::string("reused") : "computed, " + format_g(s.seconds, 3) + " s wall");
+    if (!s.rerun_reason.empty()) md << " (again: " << s.rerun_reason << ")";
+    md << " |\n";
+  }
   md << "\n";
   StudyFindings f;
   section_gait(md, r, f);

@@ -143,6 +143,40 @@ TEST(StudyJob, WritesTheReportAndReusesItsStages) {
   // Apart from the stage table, a reused study reports what the fresh one did.
   EXPECT_EQ(md2.substr(md2.find("## 1.")), md.substr(md.find("## 1.")));
 
+  // One digit edited in a finished stage's CSV: that stage runs again (from an empty folder), the
+  // note and the report say why, and the edited value reaches nothing.
+  const fs::path csv = out / "compare/compare.csv";
+  const std::string original = read(csv);
+  std::string edited = original;
+  const auto digit = edited.find_first_of("0123456789", edited.find('\n'));
+  ASSERT_NE(digit, std::string::npos);
+  edited[digit] = edited[digit] == '9' ? '8' : static_cast<char>(edited[digit] + 1);
+  std::ofstream(csv, std::ios::binary) << edited;
+  std::vector<std::string> edit_notes;
+  app::RunContext edit_ctx;
+  edit_ctx.log = [&](const std::string& l) { edit_notes.push_back(l); };
+  const app::StudyResult after_edit = app::run_study(o, edit_ctx);
+  ASSERT_TRUE(after_edit.complete());
+  after_edit.write();
+  for (const auto& s : after_edit.stages) {
+    EXPECT_EQ(s.reused, s.name != "compare") << s.name;
+    EXPECT_EQ(s.rerun_reason.empty(), s.name != "compare") << s.name << ": " << s.rerun_reason;
+  }
+  EXPECT_NE(std::find(edit_notes.begin(), edit_notes.end(),
+                      "study: compare: compare/compare.csv was changed after the stage wrote it; the stage runs again"),
+            edit_notes.end());
+  EXPECT_EQ(read(csv), original);
+  const std::string md3 = read(out / "report.md");
+  EXPECT_NE(md3.find("| compare | computed, "), std::string::npos) << md3;
+  EXPECT_NE(md3.find(" (again: compare/compare.csv was changed after the stage wrote it) |"), std::string::npos);
+  EXPECT_EQ(md3.substr(md3.find("## 1.")), md.substr(md.find("## 1.")));
+  // A removed file (a figure, a meta.json) is found the same way.
+  fs::remove(out / "walks/steps_a_passive.meta.json");
+  const app::StudyResult after_removal = app::run_study(o, {});
+  for (const auto& s : after_removal.stages)
+    EXPECT_EQ(s.rerun_reason, s.name == "walks" ? "walks/steps_a_passive.meta.json is missing" : "") << s.name;
+  EXPECT_TRUE(fs::exists(out / "walks/steps_a_passive.meta.json"));
+
   // Changed options run the stage they touch again, and only it.
   app::StudyOptions more = o;
   more.walk_steps = 14;

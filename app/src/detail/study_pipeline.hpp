@@ -1,6 +1,6 @@
 #pragma once
 // The study's stage runner: each stage in its own folder under out, skipped when its record
-// (stage.json) shows the same options and every output it named still there.
+// (stage.json) shows the same options and every file the stage wrote, each with its checksum.
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -19,6 +19,7 @@ struct StudyStageRun {
   StudyStage info;
   std::filesystem::path dir;
   nlohmann::json identity;
+  bool files_changed = false;  ///< stage.json has these options, but its files are not the ones it wrote
 };
 
 class StudyPipeline {
@@ -26,8 +27,8 @@ class StudyPipeline {
   StudyPipeline(const StudyOptions& o, const RunContext& ctx, StudyResult& r, bool figures)
       : o_(o), ctx_(ctx), r_(r), figures_(figures) {}
 
-  /// Runs `body` in <out>/<name>/ unless its stage.json records the same identity and every
-  /// output named there exists. `body` returns false if a job was stopped.
+  /// Runs `body` in <out>/<name>/ unless its stage.json records the same identity and every file
+  /// of the folder it records is there with the checksum it records. `body` returns false if a job was stopped.
   bool stage(const std::string& name, nlohmann::json identity, const std::function<bool(StudyStageRun&)>& body);
 
   /// Records a file of the stage (relative to out) as an output.

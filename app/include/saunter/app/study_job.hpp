@@ -81,6 +81,9 @@ struct StudyStage {
   bool reused = false;              ///< outputs taken from an earlier run with the same options
   double seconds = 0.0;             ///< time this run spent on it (0 when reused)
   std::vector<std::string> figures; ///< paths relative to out
+  /// Why a stage whose options had not changed was computed again ("" otherwise): a file it wrote
+  /// was changed or removed since (stage.json records each file's checksum).
+  std::string rerun_reason;
 };
 
 class StudyResult final : public JobResult {
