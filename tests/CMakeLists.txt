@@ -29,7 +29,7 @@ set(saunter_test_sources
   learn/mlp_test.cpp learn/ddpg_learner_test.cpp learn/shipped_policy_test.cpp
   learn/sum_tree_test.cpp learn/replay_buffer_test.cpp
   util/binary_codec_test.cpp
-  util/resources_test.cpp util/atomic_file_test.cpp
+  util/resources_test.cpp util/atomic_file_test.cpp util/output_lock_test.cpp
   learn/learn_fixtures.cpp learn/unit_lanes_test.cpp
   learn/walking_env_test.cpp analysis/policy_evaluation_test.cpp cli/evaluate_cli_test.cpp
   learn/trainer_test.cpp cli/train_cli_test.cpp cli/shipped_policy_cli_test.cpp cli/learning_study_cli_test.cpp

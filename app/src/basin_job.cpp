@@ -131,6 +131,9 @@ struct BasinRun {
       check_distinct_outputs("attractors", r.attractor_path, "png", r.png_path);
       check_image_size();
     }
+    if (!ctx.writes()) return;
+    r.lock_output("attractors", r.attractor_path);
+    if (want_png) r.lock_output("png", r.png_path);
   }
 
   void check_image_size() const {

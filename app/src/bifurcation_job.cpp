@@ -62,6 +62,7 @@ void check_outputs(BifurcationResult& r, const BifurcationOptions& o, const RunC
   if (!o.summary.empty()) {
     check_output_path("summary", o.summary);
     check_distinct_outputs("out", o.out, "summary", o.summary);
+    if (ctx.writes()) r.lock_output("summary", o.summary);
   }
   const double states = static_cast<double>(opt.slope_count) * static_cast<double>(opt.record);
   const std::string n = std::to_string(opt.slope_count);

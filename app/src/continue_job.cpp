@@ -90,6 +90,7 @@ ContinueResult run_continue(const ContinueOptions& o, const RunContext& ctx) {
   r.lock_output("out", o.out);
   check_output_path("special", o.special);
   check_distinct_outputs("out", o.out, "special", o.special);
+  if (!o.special.empty()) r.lock_output("special", o.special);
 
   StepMap map(r.model, iopt);
   std::optional<StateVector> start;

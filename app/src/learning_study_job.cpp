@@ -339,6 +339,7 @@ LearningStudyResult run_learning_study(const LearningStudyOptions& o, const RunC
   const fs::path dir(o.out), runs_dir = dir / "runs";
   if (ctx.writes()) {  // the other MPI ranks write nothing
     check_output_directory("out", o.out);
+    r.lock_output("out", o.out);
     fs::create_directories(runs_dir);
   }
   ScopedProgress progress(ctx.progress, static_cast<long>(plan.size()), "runs");

@@ -312,6 +312,8 @@ PlotResult run_plot(const PlotOptions& o, const RunContext& ctx) {
   const nlohmann::json meta = checked_input_meta(o, input);
   r.kind = meta_kind(meta);
   set_figure_paths(r, o, input, meta);
+  r.lock_output("out", r.figure);
+  r.lock_output("script", r.script);
   const detail::FigureRequest req = figure_request(r, input, meta);
   const detail::Figure fig = detail::make_figure(req);
   r.panels = fig.rows * fig.cols;

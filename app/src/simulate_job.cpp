@@ -75,6 +75,7 @@ SimulateResult run_simulate(const SimulateOptions& o, const RunContext& ctx) {
   }
   SimulateResult r;
   r.lock_output("out", o.out);
+  if (!o.trajectory.empty()) r.lock_output("trajectory", o.trajectory);
   r.options = o;
   r.model = o.model.make();
   const IntegratorOptions iopt = o.model.integrator_options();

@@ -41,6 +41,7 @@ StudyResult run_study(const StudyOptions& options, const RunContext& ctx) {
     r.figures_note = "gnuplot not found: the report has no figures";
     ctx.note("study: " + r.figures_note);
   }
+  r.lock_output("out", options.out);
   fs::create_directories(options.out);
   detail::StudyPipeline p(options, ctx, r, figures);
   // The policy's content, not its name, decides whether results made with it can be reused.

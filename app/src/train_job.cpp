@@ -55,6 +55,10 @@ void check_train_outputs(const TrainOptions& o, const RunContext& ctx, TrainResu
   check_distinct_outputs("out", o.out, "log", o.log);
   check_distinct_outputs("out", o.out, "checkpoint", r.checkpoint);
   check_distinct_outputs("log", o.log, "checkpoint", r.checkpoint);
+  if (ctx.writes()) {
+    if (!o.log.empty()) r.lock_output("log", o.log);
+    r.lock_output("checkpoint", r.checkpoint);
+  }
   // A training checkpoint is kept after the run too (a later run extends it with a larger budget).
   if (!ctx.writes()) {  // another MPI rank: rank 0 checks the files, and sends the units' state
   } else if (ctx.resume) {

@@ -177,6 +177,31 @@ TEST_F(BasinCli, ASecondRunOnTheSameOutputIsRefusedWhileTheFirstRuns) {
   EXPECT_EQ(third.code, 0) << third.err;
 }
 
+// Every output is locked, not only --out: a second run writing the first one's attractor file is
+// refused; and with TMPDIR naming a missing folder the lock is still taken (in /tmp), so a second
+// --resume on a live output is refused too.
+TEST_F(BasinCli, ASecondRunOnAnyOutputOfALiveRunIsRefusedEvenWithAMissingTmpdir) {
+  const std::string args = kArc + "--range1 0.05 0.75 --range2 -3.5 -0.5 --cells 60,120 --threads 1 --no-png";
+  ::setenv("TMPDIR", (dir_ / "no-such-folder").c_str(), 1);
+  const pid_t pid = spawn(args + " --out b.csv --attractors shared.csv");
+  ASSERT_GT(pid, 0);
+  ASSERT_TRUE(wait_until([&] { return fs::exists(dir_ / "b.csv.partial"); }));
+  const CliRun attractors = run(kArc + "--cells 8 --no-png --out c.csv --attractors shared.csv");
+  const CliRun resumed = run(args + " --out b.csv --attractors shared.csv --resume");
+  ::unsetenv("TMPDIR");
+  const CliRun other_env = run(args + " --out b.csv --attractors shared.csv --resume");
+  const CliRun first = interrupt(pid);
+  ASSERT_TRUE(first.code == 130 || first.code == 0) << first.err;
+  for (const CliRun* r : {&attractors, &resumed, &other_env}) {
+    EXPECT_EQ(r->code, 2) << r->err;
+    EXPECT_EQ(std::count(r->err.begin(), r->err.end(), '\n'), 1) << r->err;
+    EXPECT_NE(r->err.find("another saunter run"), std::string::npos) << r->err;
+  }
+  EXPECT_NE(attractors.err.find("--attractors"), std::string::npos) << attractors.err;
+  EXPECT_FALSE(fs::exists(dir_ / "c.csv"));
+  EXPECT_FALSE(fs::exists(dir_ / "no-such-folder"));
+}
+
 TEST_F(BasinCli, CtrlCKeepsTheFinishedRowsAndResumeCompletesThemIdentically) {
   const std::string args = kArc + "--range1 0.05 0.75 --range2 -3.5 -0.5 --cells 60,120 --threads 2 --no-png";
   const CliRun ref = run(args + " --out ref.csv");

@@ -1,73 +1,167 @@
 #include "saunter/util/output_lock.hpp"
 
 #include <fcntl.h>
+#include <pthread.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
-#include <cstdint>
-#include <cstdio>
+#include <algorithm>
 #include <cstdlib>
 #include <map>
 #include <mutex>
+#include <set>
 
 #include "saunter/util/binary_codec.hpp"
 #include "saunter/util/option_error.hpp"
 
 namespace saunter {
+namespace fs = std::filesystem;
 namespace {
 
-// FNV-1a: the same name for the same path in every build (std::hash promises no such thing).
-
 // Locks this process holds, by lock file, with their descriptor and count: a second job on the same
-// output in one process (a Python session keeping an earlier result) is its own business, and
-// flock() would refuse it, each open() being a description of its own.
+// output in one process (a Python session keeping an earlier result, the study's nested jobs) is its
+// own business, and flock() would refuse it, each open() being a description of its own.
 struct Held {
   int fd = -1;
   int count = 0;
 };
 std::mutex g_mu;
 std::map<std::string, Held> g_held;
+std::set<std::string> g_swept;  // lock folders this process has cleaned of stale locks
+
+constexpr int kHeldElsewhere = -1, kCannotOpen = -2;
+
+// A forked child holds none of its parent's locks (its copies of the descriptors are closed, which
+// leaves the parent's flocks alone): a child that takes a lock again is another process.
+void fork_prepare() { g_mu.lock(); }
+void fork_parent() { g_mu.unlock(); }
+void fork_child() {
+  for (const auto& [path, h] : g_held) ::close(h.fd);
+  g_held.clear();
+  g_swept.clear();
+  g_mu.unlock();
+}
+[[maybe_unused]] const int g_atfork = ::pthread_atfork(fork_prepare, fork_parent, fork_child);
+
+// Whether `fd` is still the file at `path` (a releasing run removes the file after its last
+// holder's flock: a lock taken on a removed file is no lock).
+bool same_file(int fd, const fs::path& path) {
+  struct stat a {}, b {};
+  return ::fstat(fd, &a) == 0 && ::stat(path.c_str(), &b) == 0 && a.st_ino == b.st_ino && a.st_dev == b.st_dev;
+}
+
+// The flock of `path` (created if `create`): its descriptor, kHeldElsewhere or kCannotOpen.
+int acquire(const fs::path& path, bool create) {
+  for (int attempt = 0; attempt < 16; ++attempt) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | (create ? O_CREAT : 0), 0666);
+    if (fd < 0) return kCannotOpen;
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd);
+      return kHeldElsewhere;
+    }
+    if (same_file(fd, path)) return fd;
+    ::close(fd);  // removed after we opened it: open the new one
+    if (!create) return kCannotOpen;
+  }
+  return kCannotOpen;
+}
+
+void remove_and_close(const fs::path& path, int fd) {
+  ::unlink(path.c_str());  // before the close: whoever opens it next sees the removal (same_file)
+  ::close(fd);
+}
+
+// Removes the lock files of `dir` that no process holds (runs killed before they could), once per
+// process and folder. Called with g_mu held.
+void sweep(const fs::path& dir) {
+  if (!g_swept.insert(dir.string()).second) return;
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const fs::path p = it->path();
+    if (p.extension() != ".lock" || g_held.count(p.string())) continue;
+    const int fd = acquire(p, false);
+    if (fd >= 0) remove_and_close(p, fd);
+  }
+}
+
+// `base`/saunter-locks if it is (or can be made) a folder this process can create files in; a new
+// folder is made sticky and writable by all, as /tmp is, so that other users share it.
+bool usable_lock_dir(const fs::path& base, fs::path& dir) {
+  std::error_code ec;
+  if (base.empty() || !fs::is_directory(base, ec)) return false;
+  dir = base / "saunter-locks";
+  if (fs::create_directory(dir, ec)) fs::permissions(dir, fs::perms::all | fs::perms::sticky_bit, ec);
+  if (!fs::is_directory(dir, ec) || ::access(dir.c_str(), W_OK | X_OK) != 0) return false;
+  dir = fs::canonical(dir, ec);
+  return !ec;
+}
 
 }  // namespace
 
-OutputLock::OutputLock(const std::string& field, const std::filesystem::path& path) {
+std::vector<fs::path> default_lock_bases() {
+  std::vector<fs::path> bases;
+  for (const char* env : {"XDG_RUNTIME_DIR", "TMPDIR"})
+    if (const char* v = std::getenv(env); v && *v) bases.emplace_back(v);
+  bases.emplace_back("/tmp");
+  return bases;
+}
+
+OutputLock::OutputLock(const std::string& field, const fs::path& path) : OutputLock(field, path, default_lock_bases()) {}
+
+OutputLock::OutputLock(const std::string& field, const fs::path& path, const std::vector<fs::path>& bases) {
   std::error_code ec;
-  const std::string key = std::filesystem::weakly_canonical(std::filesystem::absolute(path, ec), ec).string();
-  std::filesystem::path dir = std::filesystem::temp_directory_path(ec);
-  if (ec) return;
-  dir /= "saunter-locks";
-  std::filesystem::create_directories(dir, ec);
-  lock_path_ = dir / (fnv1a64_hex(key) + ".lock");
+  const fs::path key = fs::weakly_canonical(fs::absolute(path, ec), ec);
+  std::vector<fs::path> files;
+  for (const fs::path& base : bases) {
+    fs::path dir;
+    if (!usable_lock_dir(base, dir)) continue;
+    const fs::path f = dir / (fnv1a64_hex(key.string()) + ".lock");
+    if (std::find(files.begin(), files.end(), f) == files.end()) files.push_back(f);
+  }
+  if (files.empty()) {
+    fs::create_directories(key.parent_path(), ec);  // the output's folder is made for the output anyway
+    std::string name = ".";
+    name += key.filename().string();
+    name += ".saunter-lock";
+    files.push_back(key.parent_path() / name);
+  }
   const std::lock_guard<std::mutex> guard(g_mu);
-  Held& h = g_held[lock_path_.string()];
-  if (h.count > 0) {
-    ++h.count;
-    fd_ = h.fd;
-    return;
+  for (const fs::path& f : files) {
+    if (f.extension() == ".lock") sweep(f.parent_path());
+    Held& h = g_held[f.string()];
+    if (h.count > 0) {
+      ++h.count;
+      held_.push_back(f);
+      continue;
+    }
+    const int fd = acquire(f, true);
+    if (fd < 0) {
+      g_held.erase(f.string());
+      release();
+      if (fd == kHeldElsewhere)
+        throw OptionError(field, path.string(), "another saunter run is writing it now; wait for it to end or choose another name");
+      throw OptionError(field, path.string(), "cannot make its lock file " + f.string() +
+                                                  " (no usable lock folder under $XDG_RUNTIME_DIR, $TMPDIR or /tmp either)");
+    }
+    h = {fd, 1};
+    held_.push_back(f);
   }
-  const int fd = ::open(lock_path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
-  if (fd < 0) {
-    g_held.erase(lock_path_.string());
-    return;
+}
+
+void OutputLock::release() {
+  for (const fs::path& f : held_) {
+    const auto it = g_held.find(f.string());
+    if (it == g_held.end() || --it->second.count > 0) continue;
+    remove_and_close(f, it->second.fd);
+    g_held.erase(it);
   }
-  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
-    ::close(fd);
-    g_held.erase(lock_path_.string());
-    throw OptionError(field, path.string(), "another saunter run is writing it now; wait for it to end or choose another name");
-  }
-  h = {fd, 1};
-  fd_ = fd;
+  held_.clear();
 }
 
 OutputLock::~OutputLock() {
-  // The lock file stays (removing it would race with a run that has just opened it); it is empty.
-  if (fd_ < 0) return;
   const std::lock_guard<std::mutex> guard(g_mu);
-  const auto it = g_held.find(lock_path_.string());
-  if (it != g_held.end() && --it->second.count == 0) {
-    ::close(it->second.fd);
-    g_held.erase(it);
-  }
+  release();
 }
 
 }  // namespace saunter

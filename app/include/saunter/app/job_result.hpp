@@ -5,6 +5,7 @@
 #include <iosfwd>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -34,14 +35,16 @@ class JobResult {
   /// Such a result is complete() but write() writes nothing and report() says only this.
   virtual std::string failure() const { return {}; }
 
-  /// Takes the lock of the job's main output `out` (option `field`) until the result, and every
-  /// copy of it, is gone: a second run on the same output is refused (OptionError) before work.
+  /// Takes the lock of the job's output `out` (option `field`) until the result, and every copy of
+  /// it, is gone: a second run on the same output is refused (OptionError) before work. A job takes
+  /// one for every file (or folder) it writes, its main output, attractors, summaries, images,
+  /// logs and checkpoints alike.
   void lock_output(const std::string& field, const std::filesystem::path& out) {
-    output_lock_ = std::make_shared<OutputLock>(field, out);
+    output_locks_.push_back(std::make_shared<OutputLock>(field, out));
   }
 
  private:
-  std::shared_ptr<OutputLock> output_lock_;
+  std::vector<std::shared_ptr<OutputLock>> output_locks_;
 };
 
 }  // namespace saunter::app
