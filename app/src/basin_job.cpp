@@ -158,8 +158,12 @@ struct BasinRun {
     if (!direct) r.mapped_grid = analysis::cell_mapping_grid(*r.model, copt);
     if (!direct) r.unheld = analysis::points_outside(r.mapped_grid, copt.hold);
     const double cells = static_cast<double>(direct ? r.grid.cell_count() : 4 * r.mapped_grid.cell_count());
-    require_memory("cells", std::to_string(r.grid.cell_count()), cells * 200.0, "the map's cells");
-    require_disk("cells", std::to_string(r.grid.cell_count()), o.out, cells * 120.0, "the cell CSV");
+    // Named as the user typed it (--cells 300), with the count it makes (90000 cells).
+    std::string typed;
+    for (const long c : o.grid.cells) typed += (typed.empty() ? "" : ",") + std::to_string(c);
+    const std::string count = std::to_string(r.grid.cell_count()) + " cells";
+    require_memory("cells", typed, cells * 200.0, "the map's " + count);
+    require_disk("cells", typed, o.out, cells * 120.0, "the cell CSV of " + count);
     require_option(!ctx.resume || direct, "resume", "",
                    "only the direct method keeps a checkpoint (a cell mapping is rerun whole)");
   }

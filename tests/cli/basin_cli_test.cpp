@@ -202,6 +202,17 @@ TEST_F(BasinCli, ASecondRunOnAnyOutputOfALiveRunIsRefusedEvenWithAMissingTmpdir)
   EXPECT_FALSE(fs::exists(dir_ / "no-such-folder"));
 }
 
+// The memory check names --cells as the user typed it, and the count of cells it makes.
+TEST_F(BasinCli, TheMemoryCheckNamesTheCellsTheUserTyped) {
+  ::setenv("SAUNTER_MEMORY_LIMIT", "1000000", 1);
+  const CliRun r = run(kArc + "--cells 300 --no-png --out b.csv");
+  ::unsetenv("SAUNTER_MEMORY_LIMIT");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find("--cells 300: the map's 90000 cells would take about"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::is_empty(dir_));
+}
+
 TEST_F(BasinCli, CtrlCKeepsTheFinishedRowsAndResumeCompletesThemIdentically) {
   const std::string args = kArc + "--range1 0.05 0.75 --range2 -3.5 -0.5 --cells 60,120 --threads 2 --no-png";
   const CliRun ref = run(args + " --out ref.csv");

@@ -66,6 +66,43 @@ TEST_F(PartialResultsTest, OtherParametersOrNoCheckpointAreOneLineErrors) {
   }
 }
 
+// A difference deep inside a long object is named by its path and shown itself, not cut off in
+// the object's first characters; a meta.json whose JSON is broken says so (not "not a checkpoint
+// description").
+TEST_F(PartialResultsTest, ADeepDifferenceIsNamedByItsPathAndBrokenJsonIsSaidToBeBroken) {
+  const nlohmann::json theirs = {{"model", {{"name", "arc-foot"}, {"parameters", {{"m1", 1.0}, {"note", std::string(90, 'x')}}}}},
+                                 {"method", {{"follow", {{"max_steps", 60}, {"tolerance", 1e-6}}}}}};
+  { PartialResults p(out_, streams_, {{"parameters", theirs}}); }
+  nlohmann::json ours = theirs;
+  ours["method"]["follow"]["max_steps"] = 80;
+  try {
+    PartialResults::load(out_, streams_, ours);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("(method.follow.max_steps: 60 there, 80 here)"), std::string::npos) << e.what();
+  }
+  ours = theirs;
+  ours["model"]["parameters"]["m1"] = 2.0;
+  ours["model"]["parameters"]["extra"] = 1;
+  try {
+    PartialResults::load(out_, streams_, ours);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("(model.parameters.extra: none there, 1 here)"), std::string::npos) << e.what();
+  }
+  const fs::path meta = PartialResults::meta_path(out_);
+  std::ofstream(meta, std::ios::trunc) << "{\"parameters\": {\"n\": 3,}";
+  try {
+    PartialResults::load(out_, streams_, theirs);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(meta.string() + ": not valid JSON (at byte "), std::string::npos) << m;
+    EXPECT_EQ(m.find("not a checkpoint description"), std::string::npos) << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  }
+}
+
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), {}};

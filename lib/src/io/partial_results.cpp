@@ -1,5 +1,6 @@
 #include "saunter/io/partial_results.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -122,24 +123,48 @@ void PartialResults::remove(const fs::path& out, const std::vector<PartialStream
   fs::remove(meta_path(out), ec);
 }
 
+namespace {
+
+// The path ("direct.follow.max_steps") of the first entry where `theirs` and `ours` differ, going
+// down into objects on both sides so that a message can show the difference itself, not the start
+// of a long object ("" if they are equal).
+std::string first_difference(const nlohmann::json& theirs, const nlohmann::json& ours, const std::string& at) {
+  if (theirs == ours) return "";
+  if (!theirs.is_object() || !ours.is_object()) return at;
+  const auto join = [&](const std::string& k) { return at.empty() ? k : at + "." + k; };
+  for (const auto& [k, v] : ours.items()) {
+    if (!theirs.contains(k)) return join(k);
+    if (theirs[k] != v) return first_difference(theirs[k], v, join(k));
+  }
+  for (const auto& [k, v] : theirs.items())
+    if (!ours.contains(k)) return join(k);
+  return at;
+}
+
+// The entry at `path` ("a.b.c") of `j`; null if there is none.
+nlohmann::json entry_at(const nlohmann::json& j, const std::string& path) {
+  const nlohmann::json* e = &j;
+  for (std::size_t from = 0; from <= path.size() && !path.empty();) {
+    const std::size_t dot = std::min(path.find('.', from), path.size());
+    const std::string k = path.substr(from, dot - from);
+    if (!e->is_object() || !e->contains(k)) return nullptr;
+    e = &(*e)[k];
+    from = dot + 1;
+  }
+  return *e;
+}
+
+}  // namespace
+
 void require_same_parameters(const fs::path& file, const nlohmann::json& theirs, const nlohmann::json& parameters,
                              const std::string& start_over) {
   if (theirs == parameters) return;
-  std::string key = "parameters";
-  for (const auto& [k, v] : parameters.items())
-    if (!theirs.contains(k) || theirs[k] != v) {
-      key = k;
-      break;
-    }
-  if (key == "parameters" && theirs.is_object())
-    for (const auto& [k, v] : theirs.items())
-      if (!parameters.contains(k)) {
-        key = k;
-        break;
-      }
+  std::string key = first_difference(theirs, parameters, "");
+  if (key.empty()) key = "parameters";
+  const nlohmann::json there = key == "parameters" ? theirs : entry_at(theirs, key);
+  const nlohmann::json here = key == "parameters" ? parameters : entry_at(parameters, key);
   throw std::invalid_argument("checkpoint " + file.string() + " was made with different parameters (" + key + ": " +
-                              short_dump(theirs.contains(key) ? theirs[key] : nlohmann::json()) + " there, " +
-                              short_dump(parameters.contains(key) ? parameters[key] : nlohmann::json()) +
+                              short_dump(there) + " there, " + short_dump(here) +
                               " here); rerun with its arguments, or delete " + start_over + " to start over");
 }
 
@@ -151,11 +176,15 @@ std::vector<PartialRows> PartialResults::load(const fs::path& out, const std::ve
     throw std::invalid_argument("no checkpoint to resume: " + mp.string() +
                                 " does not exist (the run finished, or was never started with this output)");
   nlohmann::json meta;
-  {
+  try {
     std::ifstream in(mp);
-    meta = nlohmann::json::parse(in, nullptr, false);
+    meta = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    // A damaged file is not an unknown one: say where its JSON breaks (the byte of the error).
+    throw std::invalid_argument("checkpoint file " + mp.string() + ": not valid JSON (at byte " +
+                                std::to_string(e.byte) + "); delete " + path(out).string() + "* to start over");
   }
-  if (meta.is_discarded() || !meta.is_object() || !meta.contains("parameters"))
+  if (!meta.is_object() || !meta.contains("parameters"))
     throw std::invalid_argument("checkpoint file " + mp.string() + ": not a checkpoint description (no parameters)");
   const nlohmann::json& theirs = meta["parameters"];
   require_same_parameters(mp, theirs, parameters, path(out).string() + "*");
