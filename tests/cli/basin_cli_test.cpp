@@ -181,7 +181,7 @@ TEST_F(BasinCli, ASecondRunOnTheSameOutputIsRefusedWhileTheFirstRuns) {
 // refused; and with TMPDIR naming a missing folder the lock is still taken (in /tmp), so a second
 // --resume on a live output is refused too.
 TEST_F(BasinCli, ASecondRunOnAnyOutputOfALiveRunIsRefusedEvenWithAMissingTmpdir) {
-  const std::string args = kArc + "--range1 0.05 0.75 --range2 -3.5 -0.5 --cells 60,120 --threads 1 --no-png";
+  const std::string args = kArc + "--range1 0.05 0.75 --range2 -3.5 -0.5 --cells 150,300 --threads 1 --no-png";
   ::setenv("TMPDIR", (dir_ / "no-such-folder").c_str(), 1);
   const pid_t pid = spawn(args + " --out b.csv --attractors shared.csv");
   ASSERT_GT(pid, 0);

@@ -3,6 +3,8 @@
 // when released, and lock files nobody holds (a killed run's) cleaned by the next run.
 #include "saunter/util/output_lock.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -141,6 +143,38 @@ TEST(OutputLock, LockFilesNobodyHoldsAreCleanedAndHeldOnesAreNot) {
   live.end();
   EXPECT_EQ(files_in(dir), 1u);
   EXPECT_TRUE(fs::exists(dir / "notes.txt"));
+}
+
+// Another run's sweep holds a free lock file for a moment (to see whether it is stale): a run
+// taking that lock then waits for it instead of taking it for a running run's (the suite once
+// refused a golden run so).
+TEST(OutputLock, ALockFileHeldForAMomentByAnotherRunsSweepIsWaitedFor) {
+  const test::TempDir tmp("lock_sweep_race");
+  const fs::path base = tmp.path() / "base", out = tmp.path() / "out.csv";
+  fs::create_directories(base);
+  fs::path file;
+  {
+    const OutputLock probe("out", out, {base});
+    file = probe.files().at(0);
+  }
+  std::ofstream(file).close();  // a lock file nobody holds, as a killed run leaves it
+  int ready[2];
+  ASSERT_EQ(::pipe(ready), 0);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int fd = ::open(file.c_str(), O_RDONLY);
+    ::flock(fd, LOCK_EX);
+    (void)!::write(ready[1], "1", 1);
+    ::usleep(20000);  // a slow sweep (a real one holds a file for microseconds)
+    ::unlink(file.c_str());
+    ::_exit(0);
+  }
+  char c = 0;
+  (void)!::read(ready[0], &c, 1);
+  EXPECT_NO_THROW({ const OutputLock lock("out", out, {base}); });
+  ::waitpid(pid, nullptr, 0);
+  ::close(ready[0]);
+  ::close(ready[1]);
 }
 
 }  // namespace

@@ -7,10 +7,12 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <map>
 #include <mutex>
 #include <set>
+#include <thread>
 
 #include "saunter/util/binary_codec.hpp"
 #include "saunter/util/option_error.hpp"
@@ -51,14 +53,19 @@ bool same_file(int fd, const fs::path& path) {
   return ::fstat(fd, &a) == 0 && ::stat(path.c_str(), &b) == 0 && a.st_ino == b.st_ino && a.st_dev == b.st_dev;
 }
 
-// The flock of `path` (created if `create`): its descriptor, kHeldElsewhere or kCannotOpen.
-int acquire(const fs::path& path, bool create) {
-  for (int attempt = 0; attempt < 16; ++attempt) {
+// The flock of `path` (created if `create`): its descriptor, kHeldElsewhere or kCannotOpen. A lock
+// found taken is tried again `busy_tries` - 1 times, 5 ms apart: another run's sweep (below) holds
+// a free lock file for a moment only, a running run holds it for good.
+int acquire(const fs::path& path, bool create, int busy_tries) {
+  int busy = 0;
+  for (int attempt = 0; attempt < 64; ++attempt) {
     const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | (create ? O_CREAT : 0), 0666);
     if (fd < 0) return kCannotOpen;
     if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
       ::close(fd);
-      return kHeldElsewhere;
+      if (++busy >= busy_tries) return kHeldElsewhere;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      continue;
     }
     if (same_file(fd, path)) return fd;
     ::close(fd);  // removed after we opened it: open the new one
@@ -80,7 +87,7 @@ void sweep(const fs::path& dir) {
   for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
     const fs::path p = it->path();
     if (p.extension() != ".lock" || g_held.count(p.string())) continue;
-    const int fd = acquire(p, false);
+    const int fd = acquire(p, false, 1);
     if (fd >= 0) remove_and_close(p, fd);
   }
 }
@@ -135,7 +142,7 @@ OutputLock::OutputLock(const std::string& field, const fs::path& path, const std
       held_.push_back(f);
       continue;
     }
-    const int fd = acquire(f, true);
+    const int fd = acquire(f, true, 10);
     if (fd < 0) {
       g_held.erase(f.string());
       release();
