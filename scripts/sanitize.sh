@@ -39,8 +39,10 @@ not_reference='GoldenCli|WritesWhatTheCliWrites|ShippedPolicyCli|install\.|docs_
 # the stages' own resume tests), the plotting docs (5 min; the PlotKind tests draw every figure),
 # the lock-step learning study run twice (1.5 min; the other LearningStudyCli tests), and the bad-input
 # sweep over every value flag (3 min; the hand-written BadInput cases stay, and the cli_arguments
-# fuzz target runs the same parsers).
-too_long='StudyCli\.QuickStudy|StudyJob\.AStoppedStudy|plotting_docs|LearningStudyCli\.Lockstep|BadInputPerCommand'
+# fuzz target runs the same parsers), a tiny study stopped at each of its 30 boundaries (50 s in
+# Release; StudyCli's signal test covers the same code), and the metastability methods' agreement on
+# the 3-D sections (20 s in Release; the rimless wheel's agreement and the chain tests stay).
+too_long='StudyCli\.QuickStudy|StudyJob\.AStoppedStudy|StudyJob\.AStopAtEachBoundary|plotting_docs|LearningStudyCli\.Lockstep|BadInputPerCommand|MethodAgreement'
 
 if [ "$stage" = asan ] || [ "$stage" = all ]; then
   flags="-fsanitize=address,undefined -fno-sanitize-recover=all"

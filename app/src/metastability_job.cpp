@@ -505,6 +505,7 @@ MetastabilityResult run_metastability(const MetastabilityOptions& o, const RunCo
   }
   MetastabilityResult r;
   if (ctx.writes()) r.lock_output("out", o.out);
+  if (ctx.writes() && runs_chain(o)) r.lock_output("qsd", o.qsd_path());
   r.options = o;
   r.model = o.model.make();
   const IntegratorOptions iopt = o.model.integrator_options();

@@ -4,6 +4,7 @@
 #include <functional>
 #include <ostream>
 #include <regex>
+#include <stdexcept>
 
 #include "detail/file_text.hpp"
 #include "detail/gnuplot_process.hpp"
@@ -40,6 +41,7 @@ StudyResult run_study(const StudyOptions& options, const RunContext& ctx) {
     r.figures_note = "gnuplot not found: the report has no figures";
     ctx.note("study: " + r.figures_note);
   }
+  r.lock_output("out", options.out);
   fs::create_directories(options.out);
   detail::StudyPipeline p(options, ctx, r, figures);
   // The policy's content, not its name, decides whether results made with it can be reused.
@@ -51,18 +53,23 @@ StudyResult run_study(const StudyOptions& options, const RunContext& ctx) {
 }
 
 void StudyResult::write() const {
+  // A stopped study leaves the earlier report as it was; a report is replaced only by a whole one.
   if (!complete()) return;
+  if (report_md.empty()) throw std::logic_error("study: a complete study without a report");
   const fs::path root = options.out;
+  // The page is made before either file is replaced (cmark may fail), then both are renamed into place.
+  const std::string html = options.html ? detail::study_html(root, report_md, html_note) : "";
   write_file_atomically(root / "report.md", report_md);
-  if (!options.html) return;
-  html_note = detail::write_study_html(root);
+  if (!html.empty()) write_file_atomically(root / "report.html", html);
 }
 
 nlohmann::json StudyResult::json() const {
   nlohmann::json j;
   j["out"] = options.out;
   j["stages"] = nlohmann::json::array();
-  for (const auto& s : stages) j["stages"].push_back({{"name", s.name}, {"reused", s.reused}, {"seconds", s.seconds}, {"figures", s.figures}});
+  for (const auto& s : stages)
+    j["stages"].push_back({{"name", s.name}, {"reused", s.reused}, {"seconds", s.seconds}, {"figures", s.figures},
+                           {"rerun_reason", s.rerun_reason}});
   j["report"] = (fs::path(options.out) / "report.md").string();
   if (!html_note.empty()) j["html_note"] = html_note;
   if (!figures_note.empty()) j["figures_note"] = figures_note;
@@ -70,8 +77,11 @@ nlohmann::json StudyResult::json() const {
 }
 
 void StudyResult::report(std::ostream& os) const {
-  for (const auto& s : stages)
-    os << s.name << ": " << (s.reused ? std::string("reused") : "computed in " + format_g(s.seconds, 3) + " s") << "\n";
+  for (const auto& s : stages) {
+    os << s.name << ": " << (s.reused ? std::string("reused") : "computed in " + format_g(s.seconds, 3) + " s");
+    if (!s.rerun_reason.empty()) os << " (again: " << s.rerun_reason << ")";
+    os << "\n";
+  }
   if (!figures_note.empty()) os << figures_note << "\n";
   if (!html_note.empty()) os << html_note << "\n";
   os << "wrote " << (fs::path(options.out) / "report.md").string();
