@@ -27,12 +27,14 @@ std::string to_string(CellLabel l) {
     case CellLabel::fell: return "fell";
     case CellLabel::invalid: return "invalid";
     case CellLabel::outside: return "outside";
+    case CellLabel::unfinished: return "unfinished";
   }
   return "unknown";
 }
 
 std::optional<CellLabel> parse_cell_label(const std::string& s) {
-  for (CellLabel l : {CellLabel::converged, CellLabel::walking, CellLabel::fell, CellLabel::invalid, CellLabel::outside})
+  for (CellLabel l : {CellLabel::converged, CellLabel::walking, CellLabel::fell, CellLabel::invalid, CellLabel::outside,
+                      CellLabel::unfinished})
     if (to_string(l) == s) return l;
   return std::nullopt;
 }
@@ -362,6 +364,16 @@ long BasinMap::finished_rows() const { return static_cast<long>(std::count(row_d
 
 bool BasinMap::complete() const { return finished_rows() == static_cast<long>(row_done.size()); }
 
+void BasinMap::mark_unfinished(bool all) {
+  const long rows = static_cast<long>(row_done.size());
+  const long len = rows > 0 ? static_cast<long>(cells.size()) / rows : 0;
+  CellOutcome none;
+  none.label = CellLabel::unfinished;
+  for (long r = 0; r < rows; ++r)
+    if (all || !row_done[static_cast<std::size_t>(r)])
+      std::fill(cells.begin() + r * len, cells.begin() + (r + 1) * len, none);
+}
+
 BasinCounts count_outcomes(const BasinMap& m) {
   BasinCounts c;
   c.per_attractor.assign(m.attractors.size(), 0);
@@ -377,6 +389,7 @@ BasinCounts count_outcomes(const BasinMap& m) {
       case CellLabel::fell: ++c.fell; break;
       case CellLabel::invalid: ++c.invalid; break;
       case CellLabel::outside: ++c.outside; break;
+      case CellLabel::unfinished: ++c.unfinished; break;
     }
   }
   return c;
@@ -504,10 +517,8 @@ BasinMap direct_basin_map(const ModelPtr& model, const IntegratorOptions& integr
   distributed_for(n, popt, opt.distributor, [&](long i, int worker) {
     discovery.process(i, row_run(followers.get(worker)));
   }, remote);
-  // Cells of rows not committed (an interrupted run) refer to nothing.
-  for (long r = 0; r < rows; ++r)
-    if (!m.row_done[static_cast<std::size_t>(r)])
-      std::fill(m.cells.begin() + r * len, m.cells.begin() + (r + 1) * len, CellOutcome{});
+  // Cells of rows not committed (an interrupted run) refer to nothing: labelled unfinished.
+  m.mark_unfinished();
   finalize_attractor_ids(m, discovery.attractors());
   return m;
 }

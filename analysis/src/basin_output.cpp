@@ -19,6 +19,8 @@ constexpr Rgb kAttractorColours[] = {{31, 119, 180},  {255, 127, 14}, {44, 160, 
                                      {140, 86, 75},   {227, 119, 194}, {188, 189, 34}, {23, 190, 207}};
 constexpr int kAttractorColourCount = sizeof kAttractorColours / sizeof kAttractorColours[0];
 constexpr Rgb kWalking{255, 230, 128}, kOutside{230, 190, 230}, kInvalid{0, 0, 0};
+// Cells of an interrupted map (never in a written image: only complete maps are written).
+constexpr Rgb kUnfinished{255, 255, 255};
 constexpr Rgb kFellHip{205, 205, 205}, kFellBackward{160, 160, 160}, kFellNoStrike{110, 110, 110}, kFellOther{70, 70, 70};
 
 std::string hex(Rgb c) {
@@ -63,6 +65,7 @@ Rgb outcome_colour(const CellOutcome& o) {
     case CellLabel::walking: return kWalking;
     case CellLabel::outside: return kOutside;
     case CellLabel::invalid: return kInvalid;
+    case CellLabel::unfinished: return kUnfinished;
     case CellLabel::fell:
       switch (o.fall_reason) {
         case FallReason::hip_too_low: return kFellHip;

@@ -826,8 +826,11 @@ BasinMap cell_mapping_basin_map(const ModelPtr& model, const IntegratorOptions& 
                                 const CellMappingOptions& opt, const CellMappingHooks& hooks) {
   opt.validate(*model);
   // Map the box the slice is embedded in, then read off its middle layer.
-  if (opt.depth > 0 && opt.grid.dim() < model->section_dim()) return slice_of_box_map(model, integrator, ctl, opt, hooks);
-  return CellMapRun(model, integrator, ctl, opt, hooks).run();
+  BasinMap m = opt.depth > 0 && opt.grid.dim() < model->section_dim() ? slice_of_box_map(model, integrator, ctl, opt, hooks)
+                                                                       : CellMapRun(model, integrator, ctl, opt, hooks).run();
+  // Interrupted: no cell was labelled (labels come from the analysis of the whole map).
+  if (!m.complete()) m.mark_unfinished(true);
+  return m;
 }
 
 nlohmann::json cell_mapping_parameters(const WalkerModel& model, const Controller& ctl,

@@ -37,8 +37,10 @@ std::string pct(long n, long total) {
 }
 
 nlohmann::json counts_json(const analysis::BasinCounts& c) {
-  return {{"total", c.total}, {"converged", c.converged}, {"walking", c.walking},
-          {"fell", c.fell},   {"invalid", c.invalid},     {"outside", c.outside}};
+  nlohmann::json j = {{"total", c.total}, {"converged", c.converged}, {"walking", c.walking},
+                      {"fell", c.fell},   {"invalid", c.invalid},     {"outside", c.outside}};
+  if (c.unfinished > 0) j["unfinished"] = c.unfinished;  // an interrupted map only
+  return j;
 }
 
 nlohmann::json attractors_json(const analysis::BasinMap& m, const analysis::BasinCounts& c,
@@ -47,7 +49,7 @@ nlohmann::json attractors_json(const analysis::BasinMap& m, const analysis::Basi
   for (const auto& a : m.attractors) {
     nlohmann::json orbit = nlohmann::json::array();
     for (const auto& p : a.orbit) orbit.push_back(detail::section_json(p, names));
-    const long n = c.per_attractor[static_cast<std::size_t>(a.id - 1)];
+    const long n = c.per_attractor.at(static_cast<std::size_t>(a.id - 1));
     ja.push_back({{"id", a.id},
                   {"period", a.period},
                   {"orbit", orbit},
@@ -307,13 +309,15 @@ BasinResult run_basin(const BasinOptions& o, const RunContext& ctx) {
   const auto t0 = std::chrono::steady_clock::now();
   if (!b.map_cells()) return r;
   r.elapsed_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // Also for an interrupted map (its cells not labelled count as unfinished): json() and the
+  // attractors' cell counts read them.
+  r.counts = count_outcomes(r.map);
   if (!r.map.complete()) {
     r.interrupted_note = b.direct ? b.run->interruption(std::to_string(r.map.finished_rows()) + " of " +
                                                         std::to_string(r.grid.row_count()) + " rows finished")
                                   : "interrupted: a cell mapping keeps no checkpoint; nothing was written";
     return r;
   }
-  r.counts = count_outcomes(r.map);
   r.meta["counts"] = counts_json(r.counts);
   r.meta["attractors"] = r.map.attractors.size();
   if (!r.png_path.empty())

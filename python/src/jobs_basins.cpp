@@ -146,6 +146,7 @@ void init_basin(py::module_& m) {
         d["fell"] = c.fell;
         d["invalid"] = c.invalid;
         d["outside"] = c.outside;
+        d["unfinished"] = c.unfinished;
         d["per_attractor"] = c.per_attractor;
         return d;
       })
@@ -179,6 +180,7 @@ void init_basin(py::module_& m) {
                         format_g(h.r.base.slope) + ", " + std::to_string(c.total) + " cells: " +
                         std::to_string(c.converged) + " converged to " + std::to_string(h.r.map.attractors.size()) +
                         " attractor(s), " + std::to_string(c.fell) + " fell, " + std::to_string(c.walking) + " walking";
+        if (c.unfinished > 0) s += ", " + std::to_string(c.unfinished) + " unfinished";
         if (!h.r.map.complete()) s += "; stopped after " + std::to_string(h.r.map.finished_rows()) + " rows";
         return s + ")";
       });
@@ -251,8 +253,9 @@ void init_basin_sweep(py::module_& m) {
 
 void init_basin_jobs(py::module_& m) {
   // The codes of BasinResult.label: the enumerators of CellLabel in order.
-  py::tuple labels(5);
-  for (std::size_t i = 0; i < 5; ++i) labels[i] = analysis::to_string(static_cast<analysis::CellLabel>(i));
+  constexpr std::size_t n = static_cast<std::size_t>(analysis::CellLabel::unfinished) + 1;
+  py::tuple labels(n);
+  for (std::size_t i = 0; i < n; ++i) labels[i] = analysis::to_string(static_cast<analysis::CellLabel>(i));
   m.attr("CELL_LABELS") = labels;
   init_basin(m);
   init_basin_sweep(m);

@@ -36,8 +36,9 @@ enum class CellLabel : std::uint8_t {
   fell,       ///< fell (reason in CellOutcome::fall_reason)
   invalid,    ///< not a valid start (model.invalid_start)
   outside,    ///< cell mapping only: the image left the grid and did not come back
+  unfinished, ///< an interrupted map: the cell was not labelled (its row, or a cell map's analysis, did not finish)
 };
-/// "converged", "walking", "fell", "invalid", "outside".
+/// "converged", "walking", "fell", "invalid", "outside", "unfinished".
 std::string to_string(CellLabel l);
 std::optional<CellLabel> parse_cell_label(const std::string& s);
 
@@ -178,6 +179,10 @@ struct BasinMap {
   std::vector<char> row_done;       ///< which rows were computed (all, unless interrupted)
   long finished_rows() const;
   bool complete() const;
+  /// Labels CellLabel::unfinished every cell of a row not done (`all`: every cell, for a cell
+  /// mapping, whose labels come from the whole map's analysis), so that an interrupted map says
+  /// which cells it did not label instead of leaving them at CellOutcome's default.
+  void mark_unfinished(bool all = false);
   const Attractor* attractor(int id) const {
     return id >= 1 && id <= static_cast<int>(attractors.size()) ? &attractors[static_cast<std::size_t>(id - 1)] : nullptr;
   }
@@ -186,6 +191,7 @@ struct BasinMap {
 /// Cells of each outcome.
 struct BasinCounts {
   long total = 0, converged = 0, walking = 0, fell = 0, invalid = 0, outside = 0;
+  long unfinished = 0;  ///< cells of an interrupted map that were not labelled (0 for a complete map)
   std::vector<long> per_attractor;  ///< by id - 1
 };
 BasinCounts count_outcomes(const BasinMap& m);

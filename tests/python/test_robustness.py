@@ -1,0 +1,85 @@
+"""Crashes, hangs and silent garbage found by a probe of hostile and odd calls (issue 30): each case
+here crashed the interpreter, hung, ignored Ctrl-C or returned garbage before its fix. Calls that
+could crash run in a child process, so that a regression fails this test instead of killing pytest."""
+import os
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+import saunter
+
+
+def run_child(code, timeout=300):
+    """Runs `code` in a fresh interpreter with this one's environment; returns the completed process."""
+    return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True,
+                          env=os.environ, timeout=timeout)
+
+
+def stop_at_first_report(done, total, unit):
+    # What Ctrl-C does, at a point that does not depend on timing: the first report of progress.
+    if done > 0:
+        raise KeyboardInterrupt()
+
+
+# ---- an interrupted basin --------------------------------------------------------------------
+
+def test_json_of_an_interrupted_direct_basin_does_not_crash():
+    # The partial result's json() read the attractors' cell counts, which were never counted.
+    p = run_child("""
+        import saunter
+        def stop(done, total, unit):
+            if done > 0:
+                raise KeyboardInterrupt()
+        try:
+            saunter.basin(init='a', cells=300, steps=50, threads=1, progress=stop)
+        except KeyboardInterrupt as e:
+            j = e.result.json()
+            print("json", j["counts"]["total"], j["counts"]["unfinished"], len(j["attractors"]))
+    """)
+    assert p.returncode == 0, (p.returncode, p.stderr)
+    words = p.stdout.split()
+    assert words[0] == "json", p.stdout
+    assert int(words[1]) == 300 * 300 and 0 < int(words[2]) < 300 * 300, p.stdout
+
+
+def test_unfinished_cells_of_an_interrupted_basin_are_labelled_unfinished():
+    with pytest.raises(KeyboardInterrupt) as info:
+        saunter.basin(init="a", cells=300, steps=50, threads=1, progress=stop_at_first_report)
+    r = info.value.result
+    assert not r.complete
+    unfinished = saunter.CELL_LABELS.index("unfinished")
+    label = r.label
+    json_counts = r.json()["counts"]
+    finished_rows = [i for i in range(label.shape[0]) if (label[i] != unfinished).all()]
+    assert finished_rows and len(finished_rows) < label.shape[0]
+    # Every cell of a row not finished is unfinished, and the counts add up.
+    assert ((label == unfinished).sum(axis=1) % label.shape[1] == 0).all()
+    c = r.counts
+    assert c["total"] == label.size
+    assert c["unfinished"] == (label == unfinished).sum() > 0
+    assert c["converged"] + c["walking"] + c["fell"] + c["invalid"] + c["outside"] + c["unfinished"] == c["total"]
+    assert c["converged"] == (label == 0).sum() and c["walking"] == (label == 1).sum()
+    assert sum(c["per_attractor"]) == c["converged"] and len(c["per_attractor"]) == len(r.attractors)
+    assert json_counts["unfinished"] == c["unfinished"]
+    assert "unfinished" in repr(r) and f"{label.size} cells" in repr(r)
+    assert set(r.cells["label"][label.ravel() == unfinished]) == {"unfinished"}
+
+
+def test_interrupted_cell_mapping_labels_every_cell_unfinished():
+    with pytest.raises(KeyboardInterrupt) as info:
+        saunter.basin(init="a", method="cell", cells=[400, 400], steps=50, threads=1, progress=stop_at_first_report)
+    r = info.value.result
+    assert not r.complete
+    assert (r.label == saunter.CELL_LABELS.index("unfinished")).all()
+    assert r.counts["unfinished"] == r.label.size
+    r.json()
+
+
+def test_a_complete_basin_has_no_unfinished_cells():
+    r = saunter.basin(init="a", cells=20, steps=30)
+    assert r.counts["unfinished"] == 0
+    assert "unfinished" not in r.json()["counts"]  # the --json document of before
+
