@@ -1,7 +1,9 @@
 // saunter.Controller (the CLI's controller specs, and a Python function as a per-step torque law)
 // and saunter.Policy (policy files: load, evaluate).
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include <pybind11/stl.h>
 
@@ -13,6 +15,9 @@
 
 namespace saunter::python {
 namespace {
+
+// The owners (StepMaps) of the Python laws this thread is calling into, innermost last.
+thread_local std::vector<const void*> running_law_owners;
 
 // A Python function held where the GIL may not be: clones of a controller are made and dropped on
 // worker threads, and a py::object's reference count may only change under the GIL.
@@ -66,10 +71,15 @@ class PyStepLaw final : public Controller {
   }
   nlohmann::json describe() const override { return {{"type", "python"}, {"label", label_}}; }
   std::unique_ptr<Controller> clone() const override { return std::make_unique<PyStepLaw>(*this); }
+  void set_owner(const void* owner) { owner_ = owner; }
 
  private:
   double call(const StateVector& s, double slope, long step) const {
     py::gil_scoped_acquire gil;
+    running_law_owners.push_back(owner_);
+    struct Pop {
+      ~Pop() { running_law_owners.pop_back(); }
+    } pop;
     try {
       py::object r = with_step_ ? f_->get()(to_array(s), slope, step) : f_->get()(to_array(s), slope);
       return r.cast<double>();
@@ -85,6 +95,7 @@ class PyStepLaw final : public Controller {
   bool with_step_;
   std::string label_;
   double u_ = 0.0;
+  const void* owner_ = nullptr;  // the StepMap running this law (null: none)
 };
 
 // Whether f takes a third positional argument (the step index).
@@ -112,6 +123,14 @@ std::string label_of(const py::object& f) {
 }  // namespace
 
 bool is_python_law(const Controller& c) { return dynamic_cast<const PyStepLaw*>(&c) != nullptr; }
+
+void set_law_owner(Controller& c, const void* owner) {
+  if (auto* law = dynamic_cast<PyStepLaw*>(&c)) law->set_owner(owner);
+}
+
+bool law_is_running_for(const void* owner) {
+  return std::find(running_law_owners.begin(), running_law_owners.end(), owner) != running_law_owners.end();
+}
 
 std::unique_ptr<Controller> make_py_controller(py::handle h, const ModelPtr& model, const IntegratorOptions& iopt,
                                                std::optional<double> slope) {

@@ -32,6 +32,12 @@ struct PyController {
 
 /// Whether `c` is a per-step law written in Python (its calls take the GIL).
 bool is_python_law(const Controller& c);
+/// Marks a per-step law written in Python as run by `owner` (a StepMap; nothing for other
+/// controllers): while it calls into Python, law_is_running_for(owner) is true on that thread.
+void set_law_owner(Controller& c, const void* owner);
+/// Whether this thread is inside a Python law run by `owner` (directly or through other maps'
+/// laws): a call on `owner` now would wait for itself forever.
+bool law_is_running_for(const void* owner);
 
 /// saunter.FixedPoint: a gait with its Floquet analysis and the names of its coordinates.
 struct PyFixedPoint {

@@ -1,6 +1,7 @@
 // saunter.StepMap (one step, a batch of starts, a walk, k steps with Jacobians, Newton and the
 // fixed-point search), saunter.FixedPoint and saunter.floquet.
 #include <cstdio>
+#include <stdexcept>
 #include <map>
 #include <mutex>
 
@@ -47,7 +48,11 @@ struct PyStepMap {
   std::map<std::string, std::shared_ptr<const Controller>> specs;  // made once per (spec, slope)
 
   std::unique_ptr<Controller> controller(py::handle h, double slope) {
-    if (!py::isinstance<py::str>(h)) return make_py_controller(h, model.ptr, iopt, slope);
+    if (!py::isinstance<py::str>(h)) {
+      std::unique_ptr<Controller> c = make_py_controller(h, model.ptr, iopt, slope);
+      set_law_owner(*c, this);  // clones (map's workers) keep the owner
+      return c;
+    }
     const std::string key = h.cast<std::string>() + "@" + format_exact(slope);
     auto it = specs.find(key);
     if (it == specs.end())
@@ -58,10 +63,15 @@ struct PyStepMap {
 };
 
 // Waits for the map without holding the GIL: the thread that has the map may need the GIL to finish
-// (a Python controller, a progress callback), and would wait for us forever.
-std::unique_lock<std::mutex> lock_map(std::mutex& mu) {
+// (a Python controller, a progress callback), and would wait for us forever. A Python torque law
+// that this map is running, calling this map, would wait for itself: a RuntimeError instead.
+std::unique_lock<std::mutex> lock_map(PyStepMap& sm, const char* method) {
+  if (law_is_running_for(&sm))
+    throw std::runtime_error(std::string("StepMap.") + method +
+                             ": called from a torque law that this StepMap is running; a StepMap serves one call at "
+                             "a time: give the law a StepMap of its own");
   py::gil_scoped_release nogil;
-  return std::unique_lock<std::mutex>(mu);
+  return std::unique_lock<std::mutex>(sm.mu);
 }
 
 // Runs f with the GIL released (a Python controller takes it back per step); C++ exceptions and a
@@ -205,7 +215,7 @@ void init_step_map(py::module_& m) {
       .def(
           "step",
           [](PyStepMap& sm, py::handle s, double slope, py::handle controller, long step_index) {
-            auto lock = lock_map(sm.mu);
+            auto lock = lock_map(sm, "step");
             const StateVector s0 = sm.section(s);
             auto ctl = sm.controller(controller, slope);
             const StepResult r = released([&] { return sm.map->step(s0, slope, *ctl, step_index); });
@@ -218,7 +228,7 @@ void init_step_map(py::module_& m) {
       .def(
           "map",
           [](PyStepMap& sm, py::handle starts, double slope, py::handle controller, int threads) {
-            auto lock = lock_map(sm.mu);
+            auto lock = lock_map(sm, "map");
             const int d = sm.model.ptr->section_dim();
             auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(starts);
             if (!a || a.ndim() != 2 || a.shape(1) != d)
@@ -292,7 +302,7 @@ void init_step_map(py::module_& m) {
       .def(
           "jacobian",
           [](PyStepMap& sm, py::handle s, double slope, py::handle controller, long step_index) {
-            auto lock = lock_map(sm.mu);
+            auto lock = lock_map(sm, "jacobian");
             const StateVector s0 = sm.section(s);
             auto ctl = sm.controller(controller, slope);
             const StepJacobian j = released([&] { return sm.map->step_with_jacobian(s0, slope, *ctl, step_index); });
@@ -313,7 +323,7 @@ void init_step_map(py::module_& m) {
       .def(
           "periodic",
           [](PyStepMap& sm, py::handle s, double slope, int period, py::handle controller) {
-            auto lock = lock_map(sm.mu);
+            auto lock = lock_map(sm, "periodic");
             if (period < 1) raise_option_error("period", std::to_string(period), "must be >= 1");
             const StateVector s0 = sm.section(s);
             auto ctl = sm.controller(controller, slope);
@@ -337,7 +347,7 @@ void init_step_map(py::module_& m) {
       .def(
           "walk",
           [](PyStepMap& sm, py::handle s, double slope, long steps, py::handle controller, double convergence_tol) {
-            auto lock = lock_map(sm.mu);
+            auto lock = lock_map(sm, "walk");
             const StateVector s0 = sm.section(s);
             auto ctl = sm.controller(controller, slope);
             WalkOptions wo;
@@ -392,7 +402,7 @@ void init_step_map(py::module_& m) {
           "newton",
           [](PyStepMap& sm, py::handle guess, double slope, py::handle controller, int period, double tol,
              int max_iterations) {
-            auto lock = lock_map(sm.mu);
+            auto lock = lock_map(sm, "newton");
             const StateVector g = sm.section(guess);
             auto ctl = sm.controller(controller, slope);
             analysis::NewtonOptions no;
@@ -412,7 +422,7 @@ void init_step_map(py::module_& m) {
           "search",
           [](PyStepMap& sm, double slope, py::handle controller, int period, int starts, unsigned long long seed,
              py::object progress) {
-            auto lock = lock_map(sm.mu);
+            auto lock = lock_map(sm, "search");
             auto ctl = sm.controller(controller, slope);
             analysis::SearchOptions so;
             so.period = period;

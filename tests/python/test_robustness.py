@@ -83,3 +83,42 @@ def test_a_complete_basin_has_no_unfinished_cells():
     assert r.counts["unfinished"] == 0
     assert "unfinished" not in r.json()["counts"]  # the --json document of before
 
+
+# ---- a torque law that calls its own step map ------------------------------------------------
+
+A_START = [0.4, -1.6, 1.75]
+
+
+def test_a_torque_law_calling_its_own_step_map_raises_instead_of_hanging():
+    # In a child with a timeout: before the fix the call waited for itself forever.
+    p = run_child("""
+        import saunter
+        sm = saunter.StepMap("arc-foot")
+        def law(section, slope):
+            sm.step(section, slope)
+            return 0.0
+        # On the calling thread (step, a short walk) and on worker threads (a long walk, map).
+        for call in (lambda: sm.step(%r, 0.078, controller=law),
+                     lambda: sm.walk(%r, 0.078, steps=3, controller=law),
+                     lambda: sm.walk(%r, 0.078, steps=300, controller=law),
+                     lambda: sm.map([%r], 0.078, controller=law, threads=1)):
+            try:
+                call()
+                print("no error")
+            except RuntimeError as e:
+                print("RuntimeError", "StepMap.step" in str(e) and "torque law" in str(e))
+        print(sm.step(%r, 0.078).walked)   # the map still works afterwards
+    """ % ((A_START,) * 5), timeout=120)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.split("\n")[:5] == ["RuntimeError True"] * 4 + ["True"], p.stdout
+
+
+def test_a_torque_law_may_use_another_step_map():
+    sm, other = saunter.StepMap("arc-foot"), saunter.StepMap("arc-foot")
+
+    def law(section, slope):
+        other.step(section, slope)
+        return 0.0
+
+    assert sm.step(A_START, 0.078, controller=law).walked
+
