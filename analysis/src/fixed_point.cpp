@@ -37,7 +37,14 @@ FixedPoint find_fixed_point(StepMap& map, const StateVector& guess, double slope
   FixedPoint fp;
   fp.period = opt.period;
   StateVector s = guess;
-  PeriodicMapResult cur = periodic_map(map, s, slope, ctl, opt.period);
+  PeriodicMapResult cur = periodic_map(map, s, slope, ctl, opt.period, opt.stop);
+  const auto stopped = [&] {
+    fp.status = FixedPointStatus::not_converged;
+    fp.state = s;
+    fp.message = "stopped";
+    return fp;
+  };
+  if (cur.stopped) return stopped();
   if (!cur.walked()) {
     fp.status = FixedPointStatus::fell;
     fp.state = s;
@@ -63,7 +70,8 @@ FixedPoint find_fixed_point(StepMap& map, const StateVector& guess, double slope
     while (lambda >= opt.min_damping) {
       const StateVector trial = s + lambda * step;
       if (!map.model().invalid_start(trial, slope)) {
-        PeriodicMapResult tr = periodic_map(map, trial, slope, ctl, opt.period);
+        PeriodicMapResult tr = periodic_map(map, trial, slope, ctl, opt.period, opt.stop);
+        if (tr.stopped) return stopped();
         if (tr.walked()) {
           any_walked = true;
           const double tres = (tr.end - trial).cwiseAbs().maxCoeff();

@@ -42,16 +42,22 @@ struct Objective {
   Controller* ctl;
   double slope;
   int period;
+  const std::atomic<bool>* stop;  // set: every evaluation returns at once (the search ends after it)
+  bool cut = false;               // an evaluation returned early because of stop
 };
 
 // |P^k(s) - s|^2, or a penalty growing with how early the walk fails (keeps BOBYQA moving).
 double objective(unsigned n, const double* x, double*, void* data) {
-  const auto* o = static_cast<const Objective*>(data);
+  auto* o = static_cast<Objective*>(data);
   StateVector s(static_cast<Eigen::Index>(n));
   for (unsigned i = 0; i < n; ++i) s[i] = x[i];
   if (o->map->model().invalid_start(s, o->slope)) return 1e6;
   StateVector cur = s;
   for (int i = 0; i < o->period; ++i) {
+    if (o->stop && o->stop->load(std::memory_order_relaxed)) {
+      o->cut = true;
+      return 1e6;
+    }
     if (o->map->model().invalid_start(cur, o->slope)) return 1e3 * (o->period - i + 1);
     const StepResult r = o->map->step(cur, o->slope, *o->ctl, i);
     if (!r.walked()) return 1e3 * (o->period - i);
@@ -74,19 +80,22 @@ std::vector<FixedPoint> search_fixed_points(StepMap& map, double slope, Controll
   const SectionBox box = opt.box.value_or(map.model().plausible_section_box(slope));
   NewtonOptions newton = opt.newton;
   newton.period = opt.period;
+  newton.stop = opt.stop;
   std::mt19937_64 rng(opt.seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  Objective obj{&map, &ctl, slope, opt.period};
+  Objective obj{&map, &ctl, slope, opt.period, opt.stop};
   std::vector<FixedPoint> found;
   std::vector<double> lo(box.lo.data(), box.lo.data() + d), hi(box.hi.data(), box.hi.data() + d);
   for (int k = 0; k < opt.starts; ++k) {
     if (opt.stop && opt.stop->load(std::memory_order_relaxed)) break;
+    // A start cut short by stop is not done (the job counts the starts it finished).
     struct Done {
       const std::function<void()>& f;
+      const bool& cut;
       ~Done() {
-        if (f) f();
+        if (f && !cut) f();
       }
-    } done{opt.on_start_done};
+    } done{opt.on_start_done, obj.cut};
     std::vector<double> x(static_cast<std::size_t>(d));
     for (int i = 0; i < d; ++i) x[static_cast<std::size_t>(i)] = lo[static_cast<std::size_t>(i)] + unit(rng) * (hi[static_cast<std::size_t>(i)] - lo[static_cast<std::size_t>(i)]);
     double fval = objective(static_cast<unsigned>(d), x.data(), nullptr, &obj);
@@ -103,10 +112,12 @@ std::vector<FixedPoint> search_fixed_points(StepMap& map, double slope, Controll
     } catch (const std::exception&) {
       // NLopt signals roundoff limits and the like by exceptions; x holds its best point so far.
     }
+    if (obj.cut) break;
     if (!(fval < 1e-4)) continue;  // not near a fixed point
     StateVector guess(d);
     for (int i = 0; i < d; ++i) guess[i] = x[static_cast<std::size_t>(i)];
     FixedPoint fp = find_fixed_point(map, guess, slope, ctl, newton);
+    if (fp.message == "stopped") obj.cut = true;
     if (!fp.converged()) continue;
     if (minimal_period(fp, 1e-6) < opt.period) continue;
     const bool known = std::any_of(found.begin(), found.end(),

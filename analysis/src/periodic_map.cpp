@@ -4,7 +4,8 @@
 
 namespace saunter::analysis {
 
-PeriodicMapResult periodic_map(StepMap& map, const StateVector& s, double slope, Controller& ctl, int k) {
+PeriodicMapResult periodic_map(StepMap& map, const StateVector& s, double slope, Controller& ctl, int k,
+                               const std::atomic<bool>* stop) {
   if (k < 1) throw std::invalid_argument("period must be >= 1, got " + std::to_string(k));
   const Eigen::Index d = s.size();
   PeriodicMapResult r;
@@ -13,6 +14,10 @@ PeriodicMapResult periodic_map(StepMap& map, const StateVector& s, double slope,
   r.dT_ds = StateVector::Zero(d);
   StateVector x = s;
   for (int i = 0; i < k; ++i) {
+    if (stop && stop->load(std::memory_order_relaxed)) {
+      r.stopped = true;
+      return r;
+    }
     if (map.model().invalid_start(x, slope)) {
       r.reason = FallReason::walked_backward;  // the orbit left the admissible starts
       r.fell_at = i + 1;

@@ -86,6 +86,29 @@ auto released(F&& f) {
   }
 }
 
+// Steps up to which a walk or P^k runs on the calling thread: a fraction of a second (about 20 us a
+// step; a Python law's own code sees Ctrl-C there), less than the cost of a thread. Newton runs
+// up to `max_iterations` line searches of P^k: short up to this period.
+constexpr long kShortSteps = 256;
+constexpr long kShortNewtonPeriod = 4;
+
+// Runs body(stop) where Ctrl-C stops it: a short call on the calling thread with the GIL released
+// (stop null), a long one on a JobRunner's worker, which sets `stop` on Ctrl-C (returned, to raise
+// its interruption; null for a short call).
+template <class F>
+std::unique_ptr<JobRunner> run_interruptible(bool short_call, F&& body) {
+  if (short_call) {
+    released([&] {
+      body(static_cast<const std::atomic<bool>*>(nullptr));
+      return 0;
+    });
+    return nullptr;
+  }
+  auto runner = std::make_unique<JobRunner>(RunSettings{});
+  runner->run([&](const app::RunContext& ctx) { body(ctx.stop); });
+  return runner;
+}
+
 py::dict step_dict(const StepResult& r) {
   py::dict d;
   d["walked"] = r.walked();
@@ -127,6 +150,37 @@ std::unique_ptr<PyStepMap> make_step_map(py::object model, std::optional<std::fi
   }
   sm->map = std::make_unique<StepMap>(sm->model.ptr, sm->iopt);
   return sm;
+}
+
+// A walk as StepMap.walk returns it (also the partial walk of a stopped one).
+py::object walk_namespace(const WalkResult& w, const analysis::WalkSummary& sum, const StateVector& s0, int d) {
+  std::vector<StateVector> sections{s0};
+  std::vector<double> t, period, length, loss, work;
+  for (const auto& st : w.steps) {
+    if (!st.result.walked()) break;
+    sections.push_back(st.result.section);
+    t.push_back(st.t_start);
+    period.push_back(st.result.duration);
+    length.push_back(st.result.step_length);
+    loss.push_back(st.result.energy_loss);
+    work.push_back(st.result.work);
+  }
+  py::dict out;
+  out["sections"] = to_array(sections, d);
+  out["t_start"] = to_array(t);
+  out["step_period"] = to_array(period);
+  out["step_length"] = to_array(length);
+  out["energy_loss"] = to_array(loss);
+  out["work"] = to_array(work);
+  out["steps_walked"] = sum.steps_walked;
+  out["fell"] = sum.fell;
+  out["fall_reason"] = reason_of(sum.fall_reason);
+  out["fall_step"] = sum.fell ? py::object(py::int_(sum.fall_step)) : py::object(py::none());
+  out["converged_at"] = sum.converged_at ? py::object(py::int_(*sum.converged_at)) : py::object(py::none());
+  out["final_step_change"] = sum.final_step_change;
+  out["distance"] = sum.distance;
+  out["duration"] = sum.duration;
+  return ns(out);
 }
 
 }  // namespace
@@ -327,7 +381,14 @@ void init_step_map(py::module_& m) {
             if (period < 1) raise_option_error("period", std::to_string(period), "must be >= 1");
             const StateVector s0 = sm.section(s);
             auto ctl = sm.controller(controller, slope);
-            const auto r = released([&] { return analysis::periodic_map(*sm.map, s0, slope, *ctl, period); });
+            analysis::PeriodicMapResult r;
+            auto runner = run_interruptible(period <= kShortSteps, [&](const std::atomic<bool>* stop) {
+              r = analysis::periodic_map(*sm.map, s0, slope, *ctl, period, stop);
+            });
+            if (runner && runner->interrupted())
+              runner->raise_interruption("StepMap.periodic was stopped after " + std::to_string(r.points.size()) + " of " +
+                                            std::to_string(period) + " steps",
+                                        py::none());
             const int d = sm.model.ptr->section_dim();
             py::dict out;
             out["walked"] = r.walked();
@@ -356,41 +417,19 @@ void init_step_map(py::module_& m) {
             so.convergence_tol = convergence_tol;
             WalkResult w;
             analysis::WalkSummary sum;
-            released([&] {
+            auto runner = run_interruptible(steps <= kShortSteps, [&](const std::atomic<bool>* stop) {
               wo.validate(false);
               so.validate();
+              wo.stop = stop;
               w = walk(*sm.map, s0, slope, *ctl, wo);
               sum = analysis::summarize_walk(w, s0, so);
-              return 0;
             });
-            const int d = sm.model.ptr->section_dim();
-            std::vector<StateVector> sections{s0};
-            std::vector<double> t, period, length, loss, work;
-            for (const auto& st : w.steps) {
-              if (!st.result.walked()) break;
-              sections.push_back(st.result.section);
-              t.push_back(st.t_start);
-              period.push_back(st.result.duration);
-              length.push_back(st.result.step_length);
-              loss.push_back(st.result.energy_loss);
-              work.push_back(st.result.work);
-            }
-            py::dict out;
-            out["sections"] = to_array(sections, d);
-            out["t_start"] = to_array(t);
-            out["step_period"] = to_array(period);
-            out["step_length"] = to_array(length);
-            out["energy_loss"] = to_array(loss);
-            out["work"] = to_array(work);
-            out["steps_walked"] = sum.steps_walked;
-            out["fell"] = sum.fell;
-            out["fall_reason"] = reason_of(sum.fall_reason);
-            out["fall_step"] = sum.fell ? py::object(py::int_(sum.fall_step)) : py::object(py::none());
-            out["converged_at"] = sum.converged_at ? py::object(py::int_(*sum.converged_at)) : py::object(py::none());
-            out["final_step_change"] = sum.final_step_change;
-            out["distance"] = sum.distance;
-            out["duration"] = sum.duration;
-            return ns(out);
+            py::object out = walk_namespace(w, sum, s0, sm.model.ptr->section_dim());
+            if (runner && runner->interrupted())
+              runner->raise_interruption("StepMap.walk was stopped after " + std::to_string(w.steps.size()) + " of " +
+                                            std::to_string(steps) + " steps (the steps walked are e.result)",
+                                        out);
+            return out;
           },
           py::arg("section"), py::arg("slope"), py::arg("steps") = 10, py::arg("controller") = "passive",
           py::arg("convergence_tol") = 1e-8,
@@ -409,10 +448,13 @@ void init_step_map(py::module_& m) {
             no.period = period;
             no.tolerance = tol;
             no.max_iterations = max_iterations;
-            const auto fp = released([&] {
+            analysis::FixedPoint fp;
+            auto runner = run_interruptible(period <= kShortNewtonPeriod, [&](const std::atomic<bool>* stop) {
               no.validate();
-              return analysis::find_fixed_point(*sm.map, g, slope, *ctl, no);
+              no.stop = stop;
+              fp = analysis::find_fixed_point(*sm.map, g, slope, *ctl, no);
             });
+            if (runner && runner->interrupted()) runner->raise_interruption("StepMap.newton was stopped", py::none());
             return wrap(fp, *sm.model.ptr);
           },
           py::arg("guess"), py::arg("slope"), py::arg("controller") = "passive", py::arg("period") = 1,

@@ -122,3 +122,58 @@ def test_a_torque_law_may_use_another_step_map():
 
     assert sm.step(A_START, 0.078, controller=law).walked
 
+
+# ---- Ctrl-C stops the long calls of a step map -------------------------------------------------
+
+def interrupted_after(call, delay=0.5):
+    """Runs `call` (text, with sm a StepMap) in a child that sends itself SIGINT after `delay` s, as
+    Ctrl-C in a terminal does; returns (what happened, seconds it took, the exception's text)."""
+    p = run_child("""
+        import os, signal, threading, time, saunter
+        sm = saunter.StepMap("arc-foot")
+        threading.Timer(%r, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+        t0 = time.monotonic()
+        try:
+            %s
+            print("finished", time.monotonic() - t0)
+        except KeyboardInterrupt as e:
+            print("interrupted", time.monotonic() - t0, str(e).replace(" ", "_"))
+            r = getattr(e, "result", None)
+            if r is not None and hasattr(r, "steps_walked"):
+                print("partial", r.steps_walked, len(r.sections))
+    """ % (delay, call), timeout=600)
+    assert p.returncode == 0, p.stderr
+    return p.stdout.split()
+
+
+def test_ctrl_c_stops_a_long_walk_and_gives_the_steps_walked():
+    out = interrupted_after("sm.walk([0.4, -1.6, 1.75], 0.078, steps=3_000_000)")
+    assert out[0] == "interrupted", out
+    assert float(out[1]) < 5, "the walk did not stop soon after Ctrl-C"
+    assert "StepMap.walk_was_stopped" in out[2]
+    assert out[3] == "partial" and 0 < int(out[4]) < 3_000_000 and int(out[5]) == int(out[4]) + 1
+
+
+def test_ctrl_c_stops_a_long_periodic_map():
+    out = interrupted_after("sm.periodic([0.4, -1.6, 1.75], 0.078, period=10**8)")
+    assert out[0] == "interrupted" and float(out[1]) < 5, out
+
+
+def test_ctrl_c_stops_newton_at_a_long_period():
+    out = interrupted_after("sm.newton([0.4, -1.6, 1.75], 0.078, period=10**7)")
+    assert out[0] == "interrupted" and float(out[1]) < 5, out
+
+
+def test_a_short_walk_and_a_python_law_in_it_work_as_before():
+    sm = saunter.StepMap("arc-foot")
+    w = sm.walk(A_START, 0.078, steps=20)
+    calls = []
+
+    def law(section, slope):
+        calls.append(1)
+        return 0.0
+
+    wl = sm.walk(A_START, 0.078, steps=20, controller=law)
+    assert len(calls) == 20 and np.allclose(w.sections, wl.sections, rtol=0, atol=1e-12)
+    with pytest.raises(ZeroDivisionError):
+        sm.walk(A_START, 0.078, steps=5, controller=lambda s, slope: 1 / 0)

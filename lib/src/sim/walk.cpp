@@ -59,6 +59,10 @@ WalkResult walk(StepMap& map, const StateVector& s0, TerrainStream& terrain, Con
   StateVector x = m.section_to_state(s0, slope);
   double t = 0.0, xc = 0.0;
   for (long k = 1; k <= opt.steps; ++k) {
+    if (opt.stop && opt.stop->load(std::memory_order_relaxed)) {
+      res.stopped = true;
+      break;
+    }
     WalkStep ws;
     ws.step = k;
     ws.t_start = t;

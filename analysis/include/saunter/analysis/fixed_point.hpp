@@ -1,5 +1,6 @@
 #pragma once
 /// Period-k fixed points of the step map by a damped Newton method on P^k(s) - s, for any model.
+#include <atomic>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,9 @@ struct NewtonOptions {
   double tolerance = 1e-11;  ///< on the max-norm of P^k(s) - s
   int max_iterations = 40;
   double min_damping = 1.0 / 1024;  ///< smallest line-search factor before giving up
+  /// Checked before each step (null: never): once set, the iteration ends, not_converged with the
+  /// message "stopped".
+  const std::atomic<bool>* stop = nullptr;
   void validate() const;
 };
 

@@ -1,5 +1,6 @@
 #pragma once
 /// The k-step map P^k with its exact Jacobians (chain rule over the step Jacobians).
+#include <atomic>
 #include <vector>
 
 #include "saunter/sim/step_map.hpp"
@@ -18,9 +19,11 @@ struct PeriodicMapResult {
   StateVector dF_dslope;                 ///< d P^k / dslope
   StateVector dT_ds;                     ///< gradient of the gait period
   double dT_dslope = 0.0;
+  bool stopped = false;                  ///< `stop` was set before the k steps were done (the rest is partial)
 };
 
-/// k >= 1 steps from s at `slope` with Jacobians.
-PeriodicMapResult periodic_map(StepMap& map, const StateVector& s, double slope, Controller& ctl, int k);
+/// k >= 1 steps from s at `slope` with Jacobians. `stop` (null: never) is checked before each step.
+PeriodicMapResult periodic_map(StepMap& map, const StateVector& s, double slope, Controller& ctl, int k,
+                               const std::atomic<bool>* stop = nullptr);
 
 }  // namespace saunter::analysis

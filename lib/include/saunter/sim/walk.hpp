@@ -1,5 +1,6 @@
 #pragma once
 /// A multi-step walk: repeated application of the step map with global time and position.
+#include <atomic>
 #include <vector>
 
 #include "saunter/sim/step_map.hpp"
@@ -18,6 +19,8 @@ class WalkTrajectorySink {
 struct WalkOptions {
   long steps = 10;         ///< number of steps to attempt, >= 0
   double sample_dt = 0.0;  ///< trajectory sampling interval [s] (> 0 when a sink is given)
+  /// Checked before each step: once set, the walk ends there with WalkResult::stopped (null: never).
+  const std::atomic<bool>* stop = nullptr;
   void validate(bool with_trajectory) const;
 };
 
@@ -31,6 +34,7 @@ struct WalkStep {
 
 struct WalkResult {
   std::vector<WalkStep> steps;  ///< every attempted step, the last one possibly a fall
+  bool stopped = false;         ///< WalkOptions::stop ended the walk before its steps were done
   bool fell() const { return !steps.empty() && !steps.back().result.walked(); }
   long steps_walked() const { return fell() ? static_cast<long>(steps.size()) - 1 : static_cast<long>(steps.size()); }
 };
