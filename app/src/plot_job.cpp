@@ -322,7 +322,7 @@ PlotResult run_plot(const PlotOptions& o, const RunContext& ctx) {
   return r;
 }
 
-void PlotResult::write() const {
+void PlotResult::write(const std::atomic<bool>* stop) const {
   const auto t0 = std::chrono::steady_clock::now();
   const std::string suffix = ".tmp." + std::to_string(::getpid());
   fs::path fig_tmp = figure, script_tmp = script;
@@ -345,7 +345,9 @@ void PlotResult::write() const {
     if (!out) throw IoError(script, "cannot be written");
   }
   const detail::ProcessOutcome run = detail::run_process(
-      gnuplot, {"-e", "outfile = " + gp_str(fig_tmp.filename().string()), script_tmp.filename().string()}, dir);
+      gnuplot, {"-e", "outfile = " + gp_str(fig_tmp.filename().string()), script_tmp.filename().string()}, dir, {},
+      stop);
+  if (run.stopped) throw IoError(figure, "not written: stopped while gnuplot ran");
   if (run.exit_code != 0 || !fs::is_regular_file(fig_tmp, ec) || fs::file_size(fig_tmp, ec) == 0) {
     std::string why = run.exit_code == 0 ? "it wrote no figure" : detail::gnuplot_error_line(run.errors);
     for (std::size_t at; (at = why.find(script_tmp.filename().string())) != std::string::npos;)

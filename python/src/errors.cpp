@@ -1,6 +1,7 @@
 // The library's four kinds of failure as Python exceptions: bad input is a ValueError naming the
 // keyword the user wrote, a file that cannot be written an OSError naming it, numerics that cannot
 // go on a saunter.NumericalFailure; physics outcomes (falls) are statuses in results, as in C++.
+#include <cerrno>
 #include <new>
 #include <stdexcept>
 
@@ -65,8 +66,12 @@ void rethrow_as_python(const NameMap& names) {
   } catch (const OptionError& e) {
     raise_option(e, names);
   } catch (const IoError& e) {
-    raise_instance(PyExc_OSError, std::string("cannot write ") + e.what(),
-                   [&](py::object& x) { x.attr("filename") = e.path().string(); });
+    // OSError(errno, strerror, filename): with a filename, str() shows errno and strerror, so both
+    // are given (EIO: a failed write whose cause is in the message).
+    const std::string message = std::string("cannot write ") + e.what();
+    py::object x = py::reinterpret_borrow<py::object>(PyExc_OSError)(EIO, message, e.path().string());
+    PyErr_SetObject(PyExc_OSError, x.ptr());
+    throw py::error_already_set();
   } catch (const NumericalFailure& e) {
     raise_instance(g_numerical_failure, e.what());
   } catch (const std::invalid_argument& e) {

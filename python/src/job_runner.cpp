@@ -113,6 +113,7 @@ JobRunner::~JobRunner() {
 
 void JobRunner::run(const std::function<void(const app::RunContext&)>& body) {
   std::atomic<bool> stop{false};
+  const bool interrupted_before = interrupted();
   ProgressState progress;
   std::mutex mu;
   std::condition_variable cv;
@@ -208,7 +209,9 @@ void JobRunner::run(const std::function<void(const app::RunContext&)>& body) {
     py::gil_scoped_release nogil;
     worker.join();
   }
-  if (failure) {
+  // A body stopped by this run's interruption may end in an exception saying so (a figure not
+  // written): the interruption is what the caller raises.
+  if (failure && (interrupted_before || !interrupted())) {
     try {
       std::rethrow_exception(failure);
     } catch (...) {

@@ -46,9 +46,10 @@ struct RunSettings {
   std::function<void()> poll;
 };
 
-/// Runs `body(ctx)` as described above. C++ exceptions of the body are raised as Python
-/// exceptions (rethrow_as_python with settings.names). If a Python exception stopped the job,
-/// returns with interrupted() true; the caller raises it with raise_interruption().
+/// Runs `body(ctx)` as described above (more than once: a job, then its writing). C++ exceptions
+/// of the body are raised as Python exceptions (rethrow_as_python with settings.names), except one
+/// that ends a body this run interrupted. If a Python exception stopped the job, returns with
+/// interrupted() true; the caller raises it with raise_interruption().
 class JobRunner {
  public:
   explicit JobRunner(RunSettings settings);

@@ -282,6 +282,8 @@ struct JobDef {
   /// where the user looks), else those the Python call derives from out (scratch is null).
   std::function<void(S&, const ScratchDir*)> paths;
   std::function<R(const S&, const app::RunContext&)> run;
+  /// Writes the result's files, stopping when `stop` is set (null: R::write(), which finishes).
+  std::function<void(const R&, const std::atomic<bool>* stop)> write;
 };
 
 /// Runs the job of `def` for a Python call; returns the Held result (as a Python object).
@@ -334,14 +336,12 @@ py::object call_job(const JobDef<S, R>& def, const OptionTable<S>& table, const 
     throw py::error_already_set();
   }
   // As the CLI: the files (an incomplete run writes what it can stand behind, or nothing).
-  if (held->written) {
-    try {
-      py::gil_scoped_release nogil;
-      r.write();
-    } catch (...) {
-      rethrow_as_python(table.names());
-    }
-  }
+  // On the runner's worker, so that Ctrl-C is seen while they are written (plot: while gnuplot runs).
+  if (held->written)
+    runner.run([&](const app::RunContext& ctx) {
+      if (def.write) def.write(held->r, ctx.stop);
+      else r.write();
+    });
   py::object result = py::cast(std::static_pointer_cast<HeldResult>(held));
   if (runner.interrupted()) runner.raise_interruption(interruption_text(*held), result);
   return result;

@@ -27,6 +27,7 @@ void init_plot_job(py::module_& m) {
   def->positional = {"input"};
   def->always_writes = true;
   def->run = [](const S& s, const app::RunContext& ctx) { return app::run_plot(s.o, ctx); };
+  def->write = [](const app::PlotResult& r, const std::atomic<bool>* stop) { r.write(stop); };
   def_job(m, def, t,
           "The standard figure of a CSV that saunter wrote (`saunter plot`), drawn with gnuplot, with the gnuplot "
           "script beside it to edit and rerun (docs/plotting.md). Needs gnuplot. Returns a PlotResult: figure, "

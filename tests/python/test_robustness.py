@@ -177,3 +177,93 @@ def test_a_short_walk_and_a_python_law_in_it_work_as_before():
     assert len(calls) == 20 and np.allclose(w.sections, wl.sections, rtol=0, atol=1e-12)
     with pytest.raises(ZeroDivisionError):
         sm.walk(A_START, 0.078, steps=5, controller=lambda s, slope: 1 / 0)
+
+
+# ---- plot: Ctrl-C while gnuplot runs, no child left behind, the message of a failed figure -----
+
+FAKE_GNUPLOT = """#!/bin/sh
+# Answers saunter's probe of the terminal; then records its pid and waits (as a slow gnuplot).
+case "$*" in *"set terminal"*) exit 0 ;; esac
+echo $$ > "%s"
+exec sleep 120
+"""
+
+
+@pytest.fixture
+def slow_gnuplot(tmp_path, monkeypatch):
+    pidfile = tmp_path / "gnuplot.pid"
+    exe = tmp_path / "slow-gnuplot"
+    exe.write_text(FAKE_GNUPLOT % pidfile)
+    exe.chmod(0o755)
+    monkeypatch.setenv("SAUNTER_GNUPLOT", str(exe))
+    saunter.simulate(init="a", steps=5, out=str(tmp_path / "steps.csv"))
+    return tmp_path / "steps.csv", pidfile
+
+
+def alive(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    # A zombie is gone for our purpose (its parent has not reaped it yet).
+    with open(f"/proc/{pid}/stat") as f:
+        return f.read().split(")")[-1].split()[0] != "Z"
+
+
+def wait_for(predicate, seconds):
+    import time
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        if predicate():
+            return True
+        time.sleep(0.05)
+    return predicate()
+
+
+def test_ctrl_c_stops_plot_while_gnuplot_runs_and_kills_it(slow_gnuplot):
+    csv, pidfile = slow_gnuplot
+    p = run_child(f"""
+        import os, signal, threading, time, saunter
+        threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+        t0 = time.monotonic()
+        try:
+            saunter.plot({str(csv)!r})
+            print("finished")
+        except KeyboardInterrupt:
+            print("interrupted", time.monotonic() - t0)
+    """, timeout=120)
+    assert p.returncode == 0, p.stderr
+    out = p.stdout.split()
+    assert out[0] == "interrupted" and float(out[1]) < 5, p.stdout
+    pid = int(pidfile.read_text())
+    assert wait_for(lambda: not alive(pid), 5), "gnuplot was left running"
+    assert not any(".tmp." in f.name for f in csv.parent.iterdir()), list(csv.parent.iterdir())
+    assert not (csv.parent / "steps.png").exists()
+
+
+def test_a_killed_python_leaves_no_gnuplot_behind(slow_gnuplot):
+    csv, pidfile = slow_gnuplot
+    child = subprocess.Popen([sys.executable, "-c", f"import saunter; saunter.plot({str(csv)!r})"], env=os.environ)
+    try:
+        assert wait_for(lambda: pidfile.exists() and pidfile.read_text().strip(), 60), "gnuplot did not start"
+        pid = int(pidfile.read_text())
+        assert alive(pid)
+        child.kill()
+        child.wait(timeout=30)
+        assert wait_for(lambda: not alive(pid), 5), "gnuplot outlived the Python that started it"
+    finally:
+        if child.poll() is None:
+            child.kill()
+
+
+def test_a_failed_figure_is_an_oserror_that_says_why(tmp_path, monkeypatch):
+    exe = tmp_path / "bad-gnuplot"
+    exe.write_text('#!/bin/sh\ncase "$*" in *"set terminal"*) exit 0 ;; esac\necho "no ink left" >&2\nexit 1\n')
+    exe.chmod(0o755)
+    monkeypatch.setenv("SAUNTER_GNUPLOT", str(exe))
+    saunter.simulate(init="a", steps=5, out=str(tmp_path / "steps.csv"))
+    with pytest.raises(OSError) as info:
+        saunter.plot(str(tmp_path / "steps.csv"))
+    e = info.value
+    assert "None" not in str(e) and "no ink left" in str(e), str(e)
+    assert e.filename == str(tmp_path / "steps.png")

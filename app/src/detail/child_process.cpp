@@ -1,10 +1,16 @@
 #include "child_process.hpp"
 
 #include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#if defined(__linux__)
+#include <sys/prctl.h>
+#endif
 
 #include <cerrno>
+#include <chrono>
 #include <cstdlib>
 #include <cstring>
 #include <sstream>
@@ -43,15 +49,39 @@ bool redirect(const char* in, const char* out, int err_fd) {
   return true;
 }
 
-std::string read_all(int fd) {
-  std::string s;
+// Reads fd to its end, looking at `stop` every 0.1 s (null: blocks); false if stop was set first.
+bool read_all(int fd, std::string& s, const std::atomic<bool>* stop) {
   char buf[4096];
   for (;;) {
+    if (stop) {
+      if (stop->load()) return false;
+      pollfd p{fd, POLLIN, 0};
+      const int k = ::poll(&p, 1, 100);
+      if (k == 0 || (k < 0 && errno == EINTR)) continue;
+    }
     const ssize_t n = ::read(fd, buf, sizeof buf);
     if (n > 0) s.append(buf, static_cast<std::size_t>(n));
     else if (n == 0 || errno != EINTR) break;
   }
-  return s;
+  return true;
+}
+
+// Waits for the child; `kill_it`: SIGTERM first, SIGKILL if it is still there a second later.
+int reap(pid_t pid, bool kill_it) {
+  int status = 0;
+  if (kill_it) {
+    ::kill(pid, SIGTERM);
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+    while (std::chrono::steady_clock::now() < until) {
+      const pid_t r = ::waitpid(pid, &status, WNOHANG);
+      if (r == pid || (r < 0 && errno != EINTR)) return status;
+      ::usleep(10000);
+    }
+    ::kill(pid, SIGKILL);
+  }
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  return status;
 }
 
 }  // namespace
@@ -68,7 +98,7 @@ std::optional<fs::path> find_executable(const std::string& name) {
 }
 
 ProcessOutcome run_process(const fs::path& exe, const std::vector<std::string>& args, const fs::path& dir,
-                           const ProcessStreams& io) {
+                           const ProcessStreams& io, const std::atomic<bool>* stop) {
   ProcessOutcome out;
   int err_pipe[2];
   if (::pipe(err_pipe) != 0) {
@@ -84,6 +114,7 @@ ProcessOutcome run_process(const fs::path& exe, const std::vector<std::string>& 
   const std::string in = io.stdin_from.empty() ? "/dev/null" : io.stdin_from.string();
   const std::string to = io.stdout_to.empty() ? "/dev/null" : io.stdout_to.string();
   const std::string failed = "cannot execute " + exe.filename().string() + "\n";
+  [[maybe_unused]] const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) {
     ::close(err_pipe[0]);
@@ -92,6 +123,11 @@ ProcessOutcome run_process(const fs::path& exe, const std::vector<std::string>& 
     return out;
   }
   if (pid == 0) {
+#if defined(__linux__)
+    // Dies with the thread that waits for it; if that is already gone, at once.
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (::getppid() != parent) ::_exit(127);
+#endif
     if (!redirect(in.c_str(), to.c_str(), err_pipe[1])) ::_exit(127);
     ::close(err_pipe[0]);
     ::close(err_pipe[1]);
@@ -101,12 +137,10 @@ ProcessOutcome run_process(const fs::path& exe, const std::vector<std::string>& 
     ::_exit(127);
   }
   ::close(err_pipe[1]);
-  out.errors = read_all(err_pipe[0]);
+  out.stopped = !read_all(err_pipe[0], out.errors, stop);
   ::close(err_pipe[0]);
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  out.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  const int status = reap(pid, out.stopped);
+  out.exit_code = !out.stopped && WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return out;
 }
 

@@ -2,6 +2,7 @@
 /// Job `plot`: the standard figure of a CSV saunter wrote, chosen by the "kind" in the meta.json
 /// beside it, drawn by gnuplot from a script written beside the figure (`<figure stem>.gp`) that
 /// reads the CSV by column name, so the figure can be edited and redrawn with `gnuplot fig.gp`.
+#include <atomic>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -41,7 +42,10 @@ class PlotResult final : public JobResult {
   /// Runs gnuplot on the script into a temporary beside the figure, then renames the figure and the
   /// script into place. A gnuplot failure throws IoError naming the figure with gnuplot's message
   /// (nothing is left behind), as does a failed rename.
-  void write() const override;
+  void write() const override { write(nullptr); }
+  /// The same; `stop` (null: never) is looked at while gnuplot runs: once set, gnuplot is killed and
+  /// an IoError says the figure was not written (nothing is left behind).
+  void write(const std::atomic<bool>* stop) const;
   nlohmann::json json() const override;
   void report(std::ostream& os) const override;
 };
