@@ -36,8 +36,9 @@ void ComparisonOptions::validate() const {
   require_option(effort_starts >= 0 && effort_starts <= 10000, "effort_starts", std::to_string(effort_starts),
                  "must be in [0, 10000]");
   require_option(perturbation >= 0.0 && perturbation < 1.0, "perturbation", format_g(perturbation), "must be in [0, 1)");
-  require_option(std::isfinite(convergence_tol) && convergence_tol > 0, "convergence_tol", format_g(convergence_tol),
-                 "must be finite and > 0");
+  // As summarize_walk, which judges each walk with it.
+  require_option(std::isfinite(convergence_tol) && convergence_tol > 0 && convergence_tol < 1, "convergence_tol",
+                 format_g(convergence_tol), "must be in (0, 1)");
   require_option(threads >= 0 && threads <= 4096, "threads", std::to_string(threads), "must be in [0, 4096]");
 }
 

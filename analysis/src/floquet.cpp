@@ -19,7 +19,17 @@ std::string to_string(MultiplierKind k) {
 FloquetAnalysis floquet(const StateMatrix& J) {
   FloquetAnalysis f;
   const Eigen::MatrixXd A = J;
+  // Eigen's solver leaves its eigenvalues unset for a matrix with NaN or inf (and when it does not
+  // converge): NaN multipliers then, and not stable, rather than whatever was in memory.
+  const auto no_spectrum = [&] {
+    f.multipliers.assign(static_cast<std::size_t>(A.rows()), {NAN, NAN});
+    f.spectral_radius = NAN;
+    f.stable = false;
+    return f;
+  };
+  if (!A.allFinite()) return no_spectrum();
   const Eigen::EigenSolver<Eigen::MatrixXd> es(A, false);
+  if (es.info() != Eigen::Success) return no_spectrum();
   for (Eigen::Index i = 0; i < A.rows(); ++i) f.multipliers.push_back(es.eigenvalues()[i]);
   // Largest modulus first; a conjugate pair keeps the positive imaginary part first.
   std::sort(f.multipliers.begin(), f.multipliers.end(), [](auto a, auto b) {

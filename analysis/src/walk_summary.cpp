@@ -9,8 +9,9 @@
 namespace saunter::analysis {
 
 void WalkSummaryOptions::validate() const {
-  if (!(std::isfinite(convergence_tol) && convergence_tol > 0.0))
-    throw OptionError("convergence_tol", format_g(convergence_tol), "must be finite and > 0");
+  // A change of 1 rad or more between steps is no convergence (as FollowOptions: basins).
+  if (!(std::isfinite(convergence_tol) && convergence_tol > 0.0 && convergence_tol < 1.0))
+    throw OptionError("convergence_tol", format_g(convergence_tol), "must be in (0, 1)");
 }
 
 WalkSummary summarize_walk(const WalkResult& walk, const StateVector& s0, const WalkSummaryOptions& opt) {

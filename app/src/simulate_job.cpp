@@ -61,6 +61,7 @@ const OptionSpec<SimulateOptions>& simulate_options_spec() {
 
 void SimulateOptions::validate() const {
   simulate_options_spec().check(*this);
+  analysis::WalkSummaryOptions{convergence_tol}.validate();
   require_option(!torque || controller == "passive", "torque", "", "give {torque} or {controller}, not both");
   terrain.validate();
 }

@@ -18,6 +18,8 @@ CLI (KeyboardInterrupt, with what was kept).
 import functools as _functools
 import inspect as _inspect
 import os as _os
+import sys as _sys
+import types as _types
 
 from . import _saunter
 from ._saunter import (  # noqa: F401  (the public names)
@@ -52,6 +54,18 @@ __version__ = _saunter.__version__
 #: "auto" (a pandas DataFrame if pandas can be imported, else a dict of NumPy arrays), "dict" or
 #: "pandas".
 tables_as = "auto"
+_TABLE_TYPES = ("auto", "dict", "pandas")
+
+
+class _Module(_types.ModuleType):
+    # Refuses a tables_as that _table would not know when it is set, not at the first table.
+    def __setattr__(self, name, value):
+        if name == "tables_as" and value not in _TABLE_TYPES:
+            raise ValueError(f"tables_as {value!r}: must be one of 'auto', 'dict', 'pandas'")
+        super().__setattr__(name, value)
+
+
+_sys.modules[__name__].__class__ = _Module
 
 
 def _table(columns):

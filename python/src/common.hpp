@@ -39,6 +39,8 @@ py::array_t<T> to_array_of(const std::vector<T>& v) {
 StateVector to_state(py::handle h, int dim, const std::string& what);
 /// A dim x dim matrix (nested sequences or a 2-D array).
 StateMatrix to_matrix(py::handle h, const std::string& what);
+/// TypeError naming `what` if h holds complex numbers (a complex scalar, array or list).
+void reject_complex(py::handle h, const std::string& what);
 
 /// JSON to plain Python objects (dict, list, str, float, int, bool, None) and back.
 py::object to_python(const nlohmann::json& j);

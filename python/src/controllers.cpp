@@ -232,6 +232,9 @@ void init_controllers(py::module_& m) {
       [](const PolicyNetwork& p, py::handle section, double slope) {
         const int d = static_cast<int>(p.inputs.size()) - 1;
         const StateVector s = to_state(section, d, "section");
+        // A network maps NaN to NaN: a torque no one can use.
+        if (!s.allFinite()) throw py::value_error("section: must be finite (it has NaN or inf)");
+        if (!std::isfinite(slope)) throw py::value_error("slope: must be finite, got " + std::to_string(slope));
         Eigen::VectorXd x(d + 1);
         x.head(d) = s;
         x[d] = slope;

@@ -34,7 +34,22 @@ py::array_t<double> to_array(const std::vector<StateVector>& rows, int dim) {
 
 py::array_t<std::complex<double>> to_array(const std::vector<std::complex<double>>& v) { return to_array_of(v); }
 
+bool has_complex(py::handle h) {
+  if (PyComplex_Check(h.ptr())) return true;
+  if (py::hasattr(h, "dtype")) return py::str(h.attr("dtype").attr("kind")).cast<std::string>() == "c";
+  if (PyList_Check(h.ptr()) || PyTuple_Check(h.ptr()))
+    for (auto e : py::reinterpret_borrow<py::sequence>(h))
+      if (has_complex(e)) return true;
+  return false;
+}
+
+void reject_complex(py::handle h, const std::string& what) {
+  // NumPy's cast to double would drop the imaginary parts without a word.
+  if (has_complex(h)) throw py::type_error(what + ": must be real numbers, not complex (pass .real if that is meant)");
+}
+
 StateVector to_state(py::handle h, int dim, const std::string& what) {
+  reject_complex(h, what);
   py::array_t<double, py::array::c_style | py::array::forcecast> a;
   try {
     a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(h);
@@ -53,6 +68,7 @@ StateVector to_state(py::handle h, int dim, const std::string& what) {
 }
 
 StateMatrix to_matrix(py::handle h, const std::string& what) {
+  reject_complex(h, what);
   py::array_t<double, py::array::c_style | py::array::forcecast> a;
   try {
     a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(h);

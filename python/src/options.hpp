@@ -114,7 +114,16 @@ struct Convert<bool> {
 template <>
 struct Convert<std::string> {
   static std::string from(py::handle h, const std::string& name) {
-    if (detail::is_text(h)) return detail::text_of(h);
+    // bytes are a sequence of numbers to the code below ("115,98,..."): refused, as is a NUL, which
+    // would cut a path (and any text the C++ side passes on) where it stands.
+    const auto is_bytes = [](py::handle x) { return PyBytes_Check(x.ptr()) || PyByteArray_Check(x.ptr()); };
+    if (is_bytes(h) || (py::hasattr(h, "__fspath__") && is_bytes(py::module_::import("os").attr("fspath")(h))))
+      raise_option_error(name, detail::describe(h), "must be a str or os.PathLike of str, not bytes (decode it: os.fsdecode)");
+    if (detail::is_text(h)) {
+      std::string t = detail::text_of(h);
+      if (t.find('\0') != std::string::npos) raise_option_error(name, detail::describe(h), "must not contain a NUL character");
+      return t;
+    }
     if (py::isinstance<py::sequence>(h) || py::hasattr(h, "__array__")) {
       py::object seq = py::isinstance<py::sequence>(h) ? py::reinterpret_borrow<py::object>(h)
                                                        : py::module_::import("numpy").attr("ravel")(h);

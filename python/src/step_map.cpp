@@ -1,6 +1,8 @@
 // saunter.StepMap (one step, a batch of starts, a walk, k steps with Jacobians, Newton and the
 // fixed-point search), saunter.FixedPoint and saunter.floquet.
+#include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <stdexcept>
 #include <map>
 #include <mutex>
@@ -109,6 +111,12 @@ std::unique_ptr<JobRunner> run_interruptible(bool short_call, F&& body) {
   return runner;
 }
 
+// The slopes the jobs take (a step map would return statuses for any other).
+void check_slope(double slope) {
+  if (!(std::isfinite(slope) && std::abs(slope) < std::numbers::pi / 2))
+    raise_option_error("slope", format_g(slope), "must be finite with |slope| < pi/2 rad");
+}
+
 py::dict step_dict(const StepResult& r) {
   py::dict d;
   d["walked"] = r.walked();
@@ -207,7 +215,12 @@ py::object wrap(const analysis::FixedPoint& fp, const WalkerModel& model) {
 void init_step_map(py::module_& m) {
   m.def(
       "floquet",
-      [](py::handle J) { return ns(floquet_dict(analysis::floquet(to_matrix(J, "J")))); }, py::arg("J"),
+      [](py::handle J) {
+        const StateMatrix m = to_matrix(J, "J");
+        if (!m.allFinite()) throw py::value_error("J: must be finite (it has NaN or inf entries)");
+        return ns(floquet_dict(analysis::floquet(m)));
+      },
+      py::arg("J"),
       "Floquet multipliers of a monodromy matrix (a step-map Jacobian D P^k): multipliers (largest modulus "
       "first), spectral_radius, stable, leading_multiplier (real_negative | real_positive | complex_pair) "
       "and crossing (the bifurcation its crossing of the unit circle would be).");
@@ -270,6 +283,7 @@ void init_step_map(py::module_& m) {
           "step",
           [](PyStepMap& sm, py::handle s, double slope, py::handle controller, long step_index) {
             auto lock = lock_map(sm, "step");
+            check_slope(slope);
             const StateVector s0 = sm.section(s);
             auto ctl = sm.controller(controller, slope);
             const StepResult r = released([&] { return sm.map->step(s0, slope, *ctl, step_index); });
@@ -283,7 +297,9 @@ void init_step_map(py::module_& m) {
           "map",
           [](PyStepMap& sm, py::handle starts, double slope, py::handle controller, int threads) {
             auto lock = lock_map(sm, "map");
+            check_slope(slope);
             const int d = sm.model.ptr->section_dim();
+            reject_complex(starts, "starts");
             auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(starts);
             if (!a || a.ndim() != 2 || a.shape(1) != d)
               throw py::value_error("starts: expected an N x " + std::to_string(d) + " array of section states");
@@ -357,6 +373,7 @@ void init_step_map(py::module_& m) {
           "jacobian",
           [](PyStepMap& sm, py::handle s, double slope, py::handle controller, long step_index) {
             auto lock = lock_map(sm, "jacobian");
+            check_slope(slope);
             const StateVector s0 = sm.section(s);
             auto ctl = sm.controller(controller, slope);
             const StepJacobian j = released([&] { return sm.map->step_with_jacobian(s0, slope, *ctl, step_index); });
@@ -378,6 +395,7 @@ void init_step_map(py::module_& m) {
           "periodic",
           [](PyStepMap& sm, py::handle s, double slope, int period, py::handle controller) {
             auto lock = lock_map(sm, "periodic");
+            check_slope(slope);
             if (period < 1) raise_option_error("period", std::to_string(period), "must be >= 1");
             const StateVector s0 = sm.section(s);
             auto ctl = sm.controller(controller, slope);
@@ -409,6 +427,7 @@ void init_step_map(py::module_& m) {
           "walk",
           [](PyStepMap& sm, py::handle s, double slope, long steps, py::handle controller, double convergence_tol) {
             auto lock = lock_map(sm, "walk");
+            check_slope(slope);
             const StateVector s0 = sm.section(s);
             auto ctl = sm.controller(controller, slope);
             WalkOptions wo;
@@ -442,6 +461,7 @@ void init_step_map(py::module_& m) {
           [](PyStepMap& sm, py::handle guess, double slope, py::handle controller, int period, double tol,
              int max_iterations) {
             auto lock = lock_map(sm, "newton");
+            check_slope(slope);
             const StateVector g = sm.section(guess);
             auto ctl = sm.controller(controller, slope);
             analysis::NewtonOptions no;
@@ -465,6 +485,7 @@ void init_step_map(py::module_& m) {
           [](PyStepMap& sm, double slope, py::handle controller, int period, int starts, unsigned long long seed,
              py::object progress) {
             auto lock = lock_map(sm, "search");
+            check_slope(slope);
             auto ctl = sm.controller(controller, slope);
             analysis::SearchOptions so;
             so.period = period;

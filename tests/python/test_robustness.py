@@ -267,3 +267,68 @@ def test_a_failed_figure_is_an_oserror_that_says_why(tmp_path, monkeypatch):
     e = info.value
     assert "None" not in str(e) and "no ink left" in str(e), str(e)
     assert e.filename == str(tmp_path / "steps.png")
+
+
+# ---- silent garbage: refused with the keyword and what is allowed -------------------------------
+
+@pytest.mark.parametrize("bad", [np.full((3, 3), np.nan), np.eye(3) * np.inf])
+def test_floquet_of_a_matrix_with_nan_or_inf_is_refused(bad):
+    with pytest.raises(ValueError, match="^J: must be finite"):
+        saunter.floquet(bad)
+
+
+def test_complex_input_is_refused_not_cut_to_its_real_part():
+    with pytest.raises(TypeError, match="^J: must be real numbers, not complex"):
+        saunter.floquet(np.eye(3) * 1j)
+    sm = saunter.StepMap("arc-foot")
+    for state in (np.array(A_START) + 0j, [0.4 + 1e-3j, -1.6, 1.75]):
+        with pytest.raises(TypeError, match="^section: must be real numbers"):
+            sm.step(state, 0.078)
+    with pytest.raises(TypeError, match="^starts: must be real"):
+        sm.map(np.array([A_START]) * (1 + 0j), 0.078)
+    assert saunter.floquet(np.eye(3) * 0.5).stable  # real input as before
+
+
+def test_bytes_and_nul_in_a_path_are_refused(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # where a regression would write "115,98,46,99,115,118"
+    with pytest.raises(saunter.OptionError, match="^out b'sb.csv': must be a str or os.PathLike") as info:
+        saunter.simulate(init="a", steps=3, out=b"sb.csv")
+    assert info.value.option == "out"
+    with pytest.raises(saunter.OptionError, match="out .*: must not contain a NUL character"):
+        saunter.simulate(init="a", steps=3, out=str(tmp_path / "a\x00b.csv"))
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("slope", [float("nan"), float("inf"), 3.0, -1.6])
+def test_step_map_refuses_the_slopes_the_jobs_refuse(slope):
+    sm = saunter.StepMap("arc-foot")
+    for call in (lambda: sm.step(A_START, slope), lambda: sm.walk(A_START, slope),
+                 lambda: sm.map([A_START], slope), lambda: sm.newton(A_START, slope)):
+        with pytest.raises(saunter.OptionError, match=r"^slope .*: must be finite with \|slope\| < pi/2"):
+            call()
+
+
+def test_simulate_refuses_a_convergence_tolerance_the_basin_refuses():
+    for tol in (2, 1.0, 0, -1e-3):
+        with pytest.raises(saunter.OptionError, match=r"^convergence_tol .*: must be in \(0, 1\)"):
+            saunter.simulate(init="a", steps=3, convergence_tol=tol)
+    with pytest.raises(saunter.OptionError, match="^convergence_tol"):
+        saunter.StepMap("arc-foot").walk(A_START, 0.078, convergence_tol=2)
+    assert saunter.simulate(init="a", steps=3, convergence_tol=1e-6).complete
+
+
+def test_tables_as_takes_only_what_it_knows():
+    with pytest.raises(ValueError, match="^tables_as 'polars': must be one of 'auto', 'dict', 'pandas'"):
+        saunter.tables_as = "polars"
+    assert saunter.tables_as == "dict"
+    saunter.tables_as = "dict"
+
+
+def test_a_policy_refuses_a_nan_observation():
+    from conftest import SHIPPED_POLICY
+    pol = saunter.Policy(SHIPPED_POLICY)
+    assert np.isfinite(pol(A_START, 0.078))
+    with pytest.raises(ValueError, match="^section: must be finite"):
+        pol([np.nan, -1.6, 1.75], 0.078)
+    with pytest.raises(ValueError, match="^slope: must be finite"):
+        pol(A_START, float("nan"))
