@@ -153,6 +153,31 @@ void set_ground(TrainingSpec& r) {
   }
 }
 
+// The flags a user sets most, checked here so that the message names the flag (the library's own
+// checks, run after these, name the option of its struct or none).
+void check_flags(const TrainingSpec& r) {
+  const learn::TrainerOptions& t = r.trainer;
+  require_option(!t.ddpg.actor_hidden.empty(), "hidden", "[]", "needs at least one hidden layer");
+  for (int h : t.ddpg.actor_hidden)
+    require_option(h >= 1 && h <= 4096, "hidden", std::to_string(h), "layer sizes must be in [1, 4096]");
+  require_option(t.ddpg.actor_hidden.size() <= 16, "hidden", std::to_string(t.ddpg.actor_hidden.size()) + " layers",
+                 "at most 16 hidden layers");
+  require_option(t.ddpg.actor_adam.learning_rate > 0.0 && t.ddpg.actor_adam.learning_rate < 1.0, "actor_lr",
+                 format_g(t.ddpg.actor_adam.learning_rate), "must be in (0, 1)");
+  require_option(t.ddpg.critic_adam.learning_rate > 0.0 && t.ddpg.critic_adam.learning_rate < 1.0, "critic_lr",
+                 format_g(t.ddpg.critic_adam.learning_rate), "must be in (0, 1)");
+  require_option(t.ddpg.tau > 0.0 && t.ddpg.tau <= 1.0, "tau", format_g(t.ddpg.tau), "must be in (0, 1]");
+  require_option(r.env.u_max > 0.0 && r.env.u_max <= 1000.0, "u_max", format_g(r.env.u_max), "must be in (0, 1000] N m");
+  require_option(t.batch_size >= 1 && t.batch_size <= 65536, "batch", std::to_string(t.batch_size),
+                 "must be in [1, 65536]");
+  require_option(t.gamma > 0.0 && t.gamma < 1.0, "gamma", format_g(t.gamma), "must be in (0, 1)");
+  require_option(t.replay.capacity >= 1 && t.replay.capacity <= (std::size_t{1} << 40), "replay_capacity",
+                 std::to_string(t.replay.capacity), "must be in [1, 2^40]");
+  require_option(t.eval_every >= 1, "eval_every", std::to_string(t.eval_every), "must be >= 1 (updates)");
+  require_option(r.env.slope_min <= r.env.slope_max, "train_slope_min", format_g(r.env.slope_min),
+                 "must be <= {train_slope_max} (" + format_g(r.env.slope_max) + ")");
+}
+
 }  // namespace
 
 TrainingSpec TrainingSpec::resolved() const {
@@ -205,18 +230,7 @@ TrainingSpec TrainingSpec::resolved() const {
   r.eval.slope_max = r.env.slope_max;
   require_option(validation_seed != eval.seed, "validation_seed", std::to_string(validation_seed),
                  "must differ from the evaluation seed {eval_seed} (the validation set must be another set)");
-  // The flags a user sets most, checked here so that the message names the flag (the library's
-  // own checks below name the option of its struct).
-  for (int h : t.ddpg.actor_hidden)
-    require_option(h >= 1 && h <= 4096, "hidden", std::to_string(h), "layer sizes must be in [1, 4096]");
-  require_option(t.ddpg.actor_hidden.size() <= 16, "hidden", std::to_string(t.ddpg.actor_hidden.size()) + " layers",
-                 "at most 16 hidden layers");
-  require_option(t.ddpg.actor_adam.learning_rate > 0.0 && t.ddpg.actor_adam.learning_rate < 1.0, "actor_lr",
-                 format_g(t.ddpg.actor_adam.learning_rate), "must be in (0, 1)");
-  require_option(t.ddpg.critic_adam.learning_rate > 0.0 && t.ddpg.critic_adam.learning_rate < 1.0, "critic_lr",
-                 format_g(t.ddpg.critic_adam.learning_rate), "must be in (0, 1)");
-  require_option(t.ddpg.tau > 0.0 && t.ddpg.tau <= 1.0, "tau", format_g(t.ddpg.tau), "must be in (0, 1]");
-  require_option(r.env.u_max > 0.0 && r.env.u_max <= 1000.0, "u_max", format_g(r.env.u_max), "must be in (0, 1000] N m");
+  check_flags(r);
   require_option(make_model(r.model)->has_actuator(), "model", r.model,
                  "has no hip actuator to learn a torque for (arc-foot and compass-gait have one)");
   set_ground(r);

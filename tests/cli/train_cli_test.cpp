@@ -290,7 +290,7 @@ TEST_F(TrainCli, BadFlagsAreOneLineErrors) {
   expect_bad_input(kTiny + "--algo sac", "--algo");
   expect_bad_input(kTiny + "--threads -1", "--threads");
   // Trainer options are checked before the (slow) setup too; kTiny sets --batch and --warmup already.
-  expect_bad_input("train --batch 0 --budget 10-updates", "batch size");
+  expect_bad_input("train --batch 0 --budget 10-updates", "--batch 0: must be in [1, 65536]");
   expect_bad_input("train --warmup 6000 --replay-capacity 5000 --budget 10-updates", "warmup");
   expect_bad_input("train --algo apex --actors gaussian:2 --ratio 0 --budget 10-updates", "updates per insert");
   expect_bad_input(kTiny + "--out ''", "--out");

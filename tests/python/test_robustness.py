@@ -332,3 +332,20 @@ def test_a_policy_refuses_a_nan_observation():
         pol([np.nan, -1.6, 1.75], 0.078)
     with pytest.raises(ValueError, match="^slope: must be finite"):
         pol(A_START, float("nan"))
+
+
+# ---- errors that name the keyword ----------------------------------------------------------------
+
+@pytest.mark.parametrize("kw, option, reason", [
+    (dict(batch=0), "batch", "must be in [1, 65536]"),
+    (dict(gamma=2), "gamma", "must be in (0, 1)"),
+    (dict(replay_capacity=0), "replay_capacity", "must be in [1, 2^40]"),
+    (dict(eval_every=0), "eval_every", "must be >= 1"),
+    (dict(hidden=[]), "hidden", "needs at least one hidden layer"),
+    (dict(train_slope_min=0.1, train_slope_max=0.05), "train_slope_min", "must be <= train_slope_max"),
+])
+def test_train_errors_name_the_python_keyword(kw, option, reason):
+    with pytest.raises(saunter.OptionError) as info:
+        saunter.train(**kw)
+    assert info.value.option == option and str(info.value).startswith(option + " "), str(info.value)
+    assert reason in str(info.value)
