@@ -1,6 +1,9 @@
 // saunter.StepMap (one step, a batch of starts, a walk, k steps with Jacobians, Newton and the
 // fixed-point search), saunter.FixedPoint and saunter.floquet.
+#include <cmath>
 #include <cstdio>
+#include <numbers>
+#include <stdexcept>
 #include <map>
 #include <mutex>
 
@@ -47,7 +50,11 @@ struct PyStepMap {
   std::map<std::string, std::shared_ptr<const Controller>> specs;  // made once per (spec, slope)
 
   std::unique_ptr<Controller> controller(py::handle h, double slope) {
-    if (!py::isinstance<py::str>(h)) return make_py_controller(h, model.ptr, iopt, slope);
+    if (!py::isinstance<py::str>(h)) {
+      std::unique_ptr<Controller> c = make_py_controller(h, model.ptr, iopt, slope);
+      set_law_owner(*c, this);  // clones (map's workers) keep the owner
+      return c;
+    }
     const std::string key = h.cast<std::string>() + "@" + format_exact(slope);
     auto it = specs.find(key);
     if (it == specs.end())
@@ -58,10 +65,15 @@ struct PyStepMap {
 };
 
 // Waits for the map without holding the GIL: the thread that has the map may need the GIL to finish
-// (a Python controller, a progress callback), and would wait for us forever.
-std::unique_lock<std::mutex> lock_map(std::mutex& mu) {
+// (a Python controller, a progress callback), and would wait for us forever. A Python torque law
+// that this map is running, calling this map, would wait for itself: a RuntimeError instead.
+std::unique_lock<std::mutex> lock_map(PyStepMap& sm, const char* method) {
+  if (law_is_running_for(&sm))
+    throw std::runtime_error(std::string("StepMap.") + method +
+                             ": called from a torque law that this StepMap is running; a StepMap serves one call at "
+                             "a time: give the law a StepMap of its own");
   py::gil_scoped_release nogil;
-  return std::unique_lock<std::mutex>(mu);
+  return std::unique_lock<std::mutex>(sm.mu);
 }
 
 // Runs f with the GIL released (a Python controller takes it back per step); C++ exceptions and a
@@ -74,6 +86,35 @@ auto released(F&& f) {
   } catch (...) {
     rethrow_as_python({});
   }
+}
+
+// Steps up to which a walk or P^k runs on the calling thread: a fraction of a second (about 20 us a
+// step; a Python law's own code sees Ctrl-C there), less than the cost of a thread. Newton runs
+// up to `max_iterations` line searches of P^k: short up to this period.
+constexpr long kShortSteps = 256;
+constexpr long kShortNewtonPeriod = 4;
+
+// Runs body(stop) where Ctrl-C stops it: a short call on the calling thread with the GIL released
+// (stop null), a long one on a JobRunner's worker, which sets `stop` on Ctrl-C (returned, to raise
+// its interruption; null for a short call).
+template <class F>
+std::unique_ptr<JobRunner> run_interruptible(bool short_call, F&& body) {
+  if (short_call) {
+    released([&] {
+      body(static_cast<const std::atomic<bool>*>(nullptr));
+      return 0;
+    });
+    return nullptr;
+  }
+  auto runner = std::make_unique<JobRunner>(RunSettings{});
+  runner->run([&](const app::RunContext& ctx) { body(ctx.stop); });
+  return runner;
+}
+
+// The slopes the jobs take (a step map would return statuses for any other).
+void check_slope(double slope) {
+  if (!(std::isfinite(slope) && std::abs(slope) < std::numbers::pi / 2))
+    raise_option_error("slope", format_g(slope), "must be finite with |slope| < pi/2 rad");
 }
 
 py::dict step_dict(const StepResult& r) {
@@ -119,6 +160,37 @@ std::unique_ptr<PyStepMap> make_step_map(py::object model, std::optional<std::fi
   return sm;
 }
 
+// A walk as StepMap.walk returns it (also the partial walk of a stopped one).
+py::object walk_namespace(const WalkResult& w, const analysis::WalkSummary& sum, const StateVector& s0, int d) {
+  std::vector<StateVector> sections{s0};
+  std::vector<double> t, period, length, loss, work;
+  for (const auto& st : w.steps) {
+    if (!st.result.walked()) break;
+    sections.push_back(st.result.section);
+    t.push_back(st.t_start);
+    period.push_back(st.result.duration);
+    length.push_back(st.result.step_length);
+    loss.push_back(st.result.energy_loss);
+    work.push_back(st.result.work);
+  }
+  py::dict out;
+  out["sections"] = to_array(sections, d);
+  out["t_start"] = to_array(t);
+  out["step_period"] = to_array(period);
+  out["step_length"] = to_array(length);
+  out["energy_loss"] = to_array(loss);
+  out["work"] = to_array(work);
+  out["steps_walked"] = sum.steps_walked;
+  out["fell"] = sum.fell;
+  out["fall_reason"] = reason_of(sum.fall_reason);
+  out["fall_step"] = sum.fell ? py::object(py::int_(sum.fall_step)) : py::object(py::none());
+  out["converged_at"] = sum.converged_at ? py::object(py::int_(*sum.converged_at)) : py::object(py::none());
+  out["final_step_change"] = sum.final_step_change;
+  out["distance"] = sum.distance;
+  out["duration"] = sum.duration;
+  return ns(out);
+}
+
 }  // namespace
 
 std::string multipliers_text(const std::vector<std::complex<double>>& mu, int digits) {
@@ -143,7 +215,12 @@ py::object wrap(const analysis::FixedPoint& fp, const WalkerModel& model) {
 void init_step_map(py::module_& m) {
   m.def(
       "floquet",
-      [](py::handle J) { return ns(floquet_dict(analysis::floquet(to_matrix(J, "J")))); }, py::arg("J"),
+      [](py::handle J) {
+        const StateMatrix m = to_matrix(J, "J");
+        if (!m.allFinite()) throw py::value_error("J: must be finite (it has NaN or inf entries)");
+        return ns(floquet_dict(analysis::floquet(m)));
+      },
+      py::arg("J"),
       "Floquet multipliers of a monodromy matrix (a step-map Jacobian D P^k): multipliers (largest modulus "
       "first), spectral_radius, stable, leading_multiplier (real_negative | real_positive | complex_pair) "
       "and crossing (the bifurcation its crossing of the unit circle would be).");
@@ -205,7 +282,8 @@ void init_step_map(py::module_& m) {
       .def(
           "step",
           [](PyStepMap& sm, py::handle s, double slope, py::handle controller, long step_index) {
-            auto lock = lock_map(sm.mu);
+            auto lock = lock_map(sm, "step");
+            check_slope(slope);
             const StateVector s0 = sm.section(s);
             auto ctl = sm.controller(controller, slope);
             const StepResult r = released([&] { return sm.map->step(s0, slope, *ctl, step_index); });
@@ -218,8 +296,10 @@ void init_step_map(py::module_& m) {
       .def(
           "map",
           [](PyStepMap& sm, py::handle starts, double slope, py::handle controller, int threads) {
-            auto lock = lock_map(sm.mu);
+            auto lock = lock_map(sm, "map");
+            check_slope(slope);
             const int d = sm.model.ptr->section_dim();
+            reject_complex(starts, "starts");
             auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(starts);
             if (!a || a.ndim() != 2 || a.shape(1) != d)
               throw py::value_error("starts: expected an N x " + std::to_string(d) + " array of section states");
@@ -292,7 +372,8 @@ void init_step_map(py::module_& m) {
       .def(
           "jacobian",
           [](PyStepMap& sm, py::handle s, double slope, py::handle controller, long step_index) {
-            auto lock = lock_map(sm.mu);
+            auto lock = lock_map(sm, "jacobian");
+            check_slope(slope);
             const StateVector s0 = sm.section(s);
             auto ctl = sm.controller(controller, slope);
             const StepJacobian j = released([&] { return sm.map->step_with_jacobian(s0, slope, *ctl, step_index); });
@@ -313,11 +394,19 @@ void init_step_map(py::module_& m) {
       .def(
           "periodic",
           [](PyStepMap& sm, py::handle s, double slope, int period, py::handle controller) {
-            auto lock = lock_map(sm.mu);
+            auto lock = lock_map(sm, "periodic");
+            check_slope(slope);
             if (period < 1) raise_option_error("period", std::to_string(period), "must be >= 1");
             const StateVector s0 = sm.section(s);
             auto ctl = sm.controller(controller, slope);
-            const auto r = released([&] { return analysis::periodic_map(*sm.map, s0, slope, *ctl, period); });
+            analysis::PeriodicMapResult r;
+            auto runner = run_interruptible(period <= kShortSteps, [&](const std::atomic<bool>* stop) {
+              r = analysis::periodic_map(*sm.map, s0, slope, *ctl, period, stop);
+            });
+            if (runner && runner->interrupted())
+              runner->raise_interruption("StepMap.periodic was stopped after " + std::to_string(r.points.size()) + " of " +
+                                            std::to_string(period) + " steps",
+                                        py::none());
             const int d = sm.model.ptr->section_dim();
             py::dict out;
             out["walked"] = r.walked();
@@ -337,7 +426,8 @@ void init_step_map(py::module_& m) {
       .def(
           "walk",
           [](PyStepMap& sm, py::handle s, double slope, long steps, py::handle controller, double convergence_tol) {
-            auto lock = lock_map(sm.mu);
+            auto lock = lock_map(sm, "walk");
+            check_slope(slope);
             const StateVector s0 = sm.section(s);
             auto ctl = sm.controller(controller, slope);
             WalkOptions wo;
@@ -346,41 +436,19 @@ void init_step_map(py::module_& m) {
             so.convergence_tol = convergence_tol;
             WalkResult w;
             analysis::WalkSummary sum;
-            released([&] {
+            auto runner = run_interruptible(steps <= kShortSteps, [&](const std::atomic<bool>* stop) {
               wo.validate(false);
               so.validate();
+              wo.stop = stop;
               w = walk(*sm.map, s0, slope, *ctl, wo);
               sum = analysis::summarize_walk(w, s0, so);
-              return 0;
             });
-            const int d = sm.model.ptr->section_dim();
-            std::vector<StateVector> sections{s0};
-            std::vector<double> t, period, length, loss, work;
-            for (const auto& st : w.steps) {
-              if (!st.result.walked()) break;
-              sections.push_back(st.result.section);
-              t.push_back(st.t_start);
-              period.push_back(st.result.duration);
-              length.push_back(st.result.step_length);
-              loss.push_back(st.result.energy_loss);
-              work.push_back(st.result.work);
-            }
-            py::dict out;
-            out["sections"] = to_array(sections, d);
-            out["t_start"] = to_array(t);
-            out["step_period"] = to_array(period);
-            out["step_length"] = to_array(length);
-            out["energy_loss"] = to_array(loss);
-            out["work"] = to_array(work);
-            out["steps_walked"] = sum.steps_walked;
-            out["fell"] = sum.fell;
-            out["fall_reason"] = reason_of(sum.fall_reason);
-            out["fall_step"] = sum.fell ? py::object(py::int_(sum.fall_step)) : py::object(py::none());
-            out["converged_at"] = sum.converged_at ? py::object(py::int_(*sum.converged_at)) : py::object(py::none());
-            out["final_step_change"] = sum.final_step_change;
-            out["distance"] = sum.distance;
-            out["duration"] = sum.duration;
-            return ns(out);
+            py::object out = walk_namespace(w, sum, s0, sm.model.ptr->section_dim());
+            if (runner && runner->interrupted())
+              runner->raise_interruption("StepMap.walk was stopped after " + std::to_string(w.steps.size()) + " of " +
+                                            std::to_string(steps) + " steps (the steps walked are e.result)",
+                                        out);
+            return out;
           },
           py::arg("section"), py::arg("slope"), py::arg("steps") = 10, py::arg("controller") = "passive",
           py::arg("convergence_tol") = 1e-8,
@@ -392,17 +460,21 @@ void init_step_map(py::module_& m) {
           "newton",
           [](PyStepMap& sm, py::handle guess, double slope, py::handle controller, int period, double tol,
              int max_iterations) {
-            auto lock = lock_map(sm.mu);
+            auto lock = lock_map(sm, "newton");
+            check_slope(slope);
             const StateVector g = sm.section(guess);
             auto ctl = sm.controller(controller, slope);
             analysis::NewtonOptions no;
             no.period = period;
             no.tolerance = tol;
             no.max_iterations = max_iterations;
-            const auto fp = released([&] {
+            analysis::FixedPoint fp;
+            auto runner = run_interruptible(period <= kShortNewtonPeriod, [&](const std::atomic<bool>* stop) {
               no.validate();
-              return analysis::find_fixed_point(*sm.map, g, slope, *ctl, no);
+              no.stop = stop;
+              fp = analysis::find_fixed_point(*sm.map, g, slope, *ctl, no);
             });
+            if (runner && runner->interrupted()) runner->raise_interruption("StepMap.newton was stopped", py::none());
             return wrap(fp, *sm.model.ptr);
           },
           py::arg("guess"), py::arg("slope"), py::arg("controller") = "passive", py::arg("period") = 1,
@@ -412,7 +484,8 @@ void init_step_map(py::module_& m) {
           "search",
           [](PyStepMap& sm, double slope, py::handle controller, int period, int starts, unsigned long long seed,
              py::object progress) {
-            auto lock = lock_map(sm.mu);
+            auto lock = lock_map(sm, "search");
+            check_slope(slope);
             auto ctl = sm.controller(controller, slope);
             analysis::SearchOptions so;
             so.period = period;
