@@ -32,7 +32,7 @@ configure() {
 # Golden outputs (the CLI's and the application layer's) and the shipped policy's reproduction are
 # promises of the reference (Release, GCC) build: another compiler rounds differently. The install
 # tests build a consumer.
-not_reference='GoldenCli|WritesWhatTheCliWrites|ShippedPolicyCli|install\.|docs_tables'
+not_reference='GoldenCli|WritesWhatTheCliWrites|IsTheRecordedRun|ShippedPolicyCli|install\.|docs_tables'
 # End-to-end runs that take minutes under ASan and whose code is run by smaller tests of the stage
 # (times under ASan on the 2-core machine, docs/reliability.md): the quick study through the CLI
 # (11 min; StudyJob.WritesTheReport runs the same study in-process), a stopped study resumed (4 min;
