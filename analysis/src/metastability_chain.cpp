@@ -787,26 +787,22 @@ ChainRefinement refine_metastability_chain(const ChainRefinementOptions& opt, co
     l.eigen_converged = out.finest.eigen.converged;
     l.truncated = out.finest.truncated;
     l.seconds = seconds_since(t0);
+    const double prev = out.levels.empty() ? NAN : out.levels.back().mfpt_start;
+    if (!out.levels.empty()) l.relative_change = std::abs(l.mfpt_start - prev) / prev;
+    out.levels.push_back(l);
+    // A truncated level's MFPT is a lower bound, so it ends the refinement whatever it changed.
     if (l.truncated) {
-      if (!out.levels.empty()) l.relative_change = std::abs(l.mfpt_start - out.levels.back().mfpt_start) / out.levels.back().mfpt_start;
-      out.levels.push_back(l);
       out.status = "max_cells";
       return out;
     }
-    if (!out.levels.empty()) {
-      const double prev = out.levels.back().mfpt_start;
-      l.relative_change = std::abs(l.mfpt_start - prev) / prev;
-      out.levels.push_back(l);
-      if (std::isinf(prev) && std::isinf(l.mfpt_start)) {
-        out.status = "infinite";
-        return out;
-      }
-      if (l.relative_change < opt.tolerance) {
-        out.status = "converged";
-        return out;
-      }
-    } else {
-      out.levels.push_back(l);
+    if (out.levels.size() < 2) continue;
+    if (std::isinf(prev) && std::isinf(l.mfpt_start)) {
+      out.status = "infinite";
+      return out;
+    }
+    if (l.relative_change < opt.tolerance) {
+      out.status = "converged";
+      return out;
     }
   }
   out.status = opt.cells.empty() ? "max_levels" : "cells";

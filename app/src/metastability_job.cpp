@@ -336,9 +336,22 @@ std::optional<MfptRow> unit_mc(const UnitSetup& u, const Controller& ctl, const 
   return r;
 }
 
+// What every process of a unit's chain shares (the gatherer builds on it, the others step its
+// blocks): the quadrature, the threads, the distributor and its channel (the mesh comes with each
+// block).
+analysis::MetastabilityChainOptions shared_chain_options(const UnitSetup& u, const Terrain& t) {
+  analysis::MetastabilityChainOptions c;
+  for (const auto& n : t.quadrature(u.o.nodes)) c.slopes.push_back(n.slope), c.weights.push_back(n.weight);
+  c.threads = u.threads;
+  c.distributor = u.distributor;
+  c.channel = u.distributor ? u.distributor->channel() : nullptr;
+  return c;
+}
+
 MfptRow unit_chain(const UnitSetup& u, const Controller& ctl, const Terrain& t, const std::string& name, double sd,
                    std::vector<analysis::ChainLevel>& levels, QsdSlice& qsd) {
   analysis::ChainRefinementOptions ro;
+  ro.chain = shared_chain_options(u, t);  // the quadrature, threads and processes; the mesh below
   // A reachable mesh only costs the cells it reaches, so its lattice may span more than the
   // pilot saw: rarer states than the pilot's still belong to the chain instead of falling.
   if (u.o.mesh == "auto" || u.o.mesh == "reach")
@@ -346,10 +359,6 @@ MfptRow unit_chain(const UnitSetup& u, const Controller& ctl, const Terrain& t, 
   else
     ro.chain.mesh = chain_mesh(u.o, u.start);
   if (u.o.mesh == "reach") ro.chain.reach_from = u.start;
-  for (const auto& n : t.quadrature(u.o.nodes)) ro.chain.slopes.push_back(n.slope), ro.chain.weights.push_back(n.weight);
-  ro.chain.threads = u.threads;
-  ro.chain.distributor = u.distributor;
-  ro.chain.channel = u.distributor ? u.distributor->channel() : nullptr;
   ro.chain.max_memory = std::max(1e6, static_cast<double>(available_memory()) * 0.5);
   ro.start = u.start;
   ro.tolerance = u.o.tolerance;
@@ -445,17 +454,6 @@ nlohmann::json run_meta(const MetastabilityResult& r, const Terrain& family, con
   return m;
 }
 
-// What another process needs to step the gatherer's chain blocks of one unit: the quadrature, the
-// threads, the distributor and its channel (the mesh comes with each block).
-analysis::MetastabilityChainOptions remote_chain_options(const UnitSetup& u, const Terrain& t) {
-  analysis::MetastabilityChainOptions c;
-  for (const auto& n : t.quadrature(u.o.nodes)) c.slopes.push_back(n.slope), c.weights.push_back(n.weight);
-  c.threads = u.threads;
-  c.distributor = u.distributor;
-  c.channel = u.distributor ? u.distributor->channel() : nullptr;
-  return c;
-}
-
 // Unit k (controller k / sd count, roughness k % sd count) into r and `unit`; false if stopped.
 bool run_unit(MetastabilityResult& r, const UnitSetup& setup, const Controller& ctl, const Terrain& family, long k,
               ScopedProgress& progress, nlohmann::json& unit) {
@@ -476,7 +474,7 @@ bool run_unit(MetastabilityResult& r, const UnitSetup& setup, const Controller& 
   // The chain is built and solved by the process that writes; the others step the blocks of its
   // reachable mesh's rounds (a box is stepped there alone).
   if (runs_chain(o) && setup.distributor && !setup.distributor->gathers()) {
-    analysis::serve_metastability_chains(remote_chain_options(setup, t), analysis::step_map_stepper(setup.model, setup.iopt, ctl));
+    analysis::serve_metastability_chains(shared_chain_options(setup, t), analysis::step_map_stepper(setup.model, setup.iopt, ctl));
     return true;
   }
   if (runs_chain(o)) {
