@@ -42,7 +42,7 @@ not_reference='GoldenCli|WritesWhatTheCliWrites|IsTheRecordedRun|ShippedPolicyCl
 # fuzz target runs the same parsers), a tiny study stopped at each of its 30 boundaries (50 s in
 # Release; StudyCli's signal test covers the same code), and the metastability methods' agreement on
 # the 3-D sections (20 s in Release; the rimless wheel's agreement and the chain tests stay).
-too_long='StudyCli\.QuickStudy|StudyJob\.AStoppedStudy|StudyJob\.AStopAtEachBoundary|plotting_docs|LearningStudyCli\.Lockstep|BadInputPerCommand|MethodAgreement'
+too_long='StratifiedBootstrap\.IqmIntervalCovers|StudyCli\.QuickStudy|StudyJob\.AStoppedStudy|StudyJob\.AStopAtEachBoundary|plotting_docs|LearningStudyCli\.Lockstep|BadInputPerCommand|MethodAgreement'
 
 if [ "$stage" = asan ] || [ "$stage" = all ]; then
   flags="-fsanitize=address,undefined -fno-sanitize-recover=all"
