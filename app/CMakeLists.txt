@@ -25,6 +25,7 @@ add_library(saunter_app
   src/train_job.cpp
   src/learning_study_job.cpp
   src/learning_tables.cpp
+  src/learning_statistics.cpp
   src/plot_job.cpp
   src/study_job.cpp
   src/study_options.cpp

@@ -36,7 +36,7 @@ set(saunter_test_sources
   golden/golden_files.cpp cli/golden_cli_test.cpp app/jobs_test.cpp analysis/sparse_graph_test.cpp
   analysis/metastability_chain_test.cpp analysis/first_passage_estimate_test.cpp
   control/energy_schedule_test.cpp analysis/energy_baseline_test.cpp
-  app/plot_job_test.cpp app/study_job_test.cpp app/shipped_data_test.cpp cli/study_cli_test.cpp app/detail/csv_table_test.cpp app/detail/gnuplot_script_test.cpp app/detail/plot_style_test.cpp app/detail/child_process_test.cpp app/result_table_test.cpp app/basin_sweep_table_test.cpp app/orbit_table_test.cpp app/learning_table_test.cpp app/metastability_job_test.cpp
+  app/plot_job_test.cpp app/study_job_test.cpp app/shipped_data_test.cpp cli/study_cli_test.cpp app/detail/csv_table_test.cpp app/detail/gnuplot_script_test.cpp app/detail/plot_style_test.cpp app/detail/child_process_test.cpp app/result_table_test.cpp app/basin_sweep_table_test.cpp app/orbit_table_test.cpp app/learning_table_test.cpp app/learning_statistics_test.cpp app/metastability_job_test.cpp
   cli/plot_cli_test.cpp cli/bad_input_test.cpp
   analysis/stats/stratified_bootstrap_test.cpp analysis/stats/robust_aggregate_test.cpp analysis/stats/probability_of_improvement_test.cpp
   analysis/stats/performance_profile_test.cpp analysis/stats/distributions_test.cpp analysis/stats/welch_test_test.cpp analysis/stats/power_analysis_test.cpp analysis/stats/permutation_test_test.cpp

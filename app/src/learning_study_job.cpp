@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "saunter/app/learning_setup.hpp"
+#include "saunter/app/learning_statistics.hpp"
 #include "saunter/app/progress_sink.hpp"
 #include "saunter/io/run_metadata.hpp"
 #include "saunter/io/sealed_json.hpp"
@@ -93,17 +94,6 @@ StudyRun from_json(const nlohmann::json& j) {
     r.curve.push_back(row);
   }
   return r;
-}
-
-// Median of the finite values (NaN if none); with infinite entries kept, runs that never reached
-// the threshold count as slower than every run that did.
-double median(std::vector<double> v, bool drop_infinite = true) {
-  v.erase(std::remove_if(v.begin(), v.end(), [&](double x) { return std::isnan(x) || (drop_infinite && std::isinf(x)); }),
-          v.end());
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 // Each preset names a noise allocation the trainer knows.
@@ -316,6 +306,14 @@ const OptionSpec<LearningStudyOptions>& learning_study_options_spec() {
     s.add("threshold", &O::threshold, "success rate that counts as learned").in(0, 1);
     s.at("threshold").bounds.min_open = true;
     s.add("full_budget", &O::full_budget, "keep training after the threshold (final success over the whole budget)");
+    s.add("statistic", &O::statistic, "aggregate over seeds, reported with its bootstrap interval")
+        .one_of({"iqm", "median"});
+    s.add("bootstrap", &O::bootstrap, "bootstrap resamples per confidence interval").at_least(1000);
+    s.add("stats_seed", &O::stats_seed, "seed of the bootstrap and permutation draws (the runs keep theirs)");
+    s.add_access<bool>(
+         "no_intervals", [](const O& o) { return !o.intervals; }, [](O& o, bool v) { o.intervals = !v; },
+         "report the aggregates alone, without intervals or verdicts (allows {seeds} 1)")
+        .also("intervals");
     s.add("out", &O::out, "output directory (summary.csv, curves.csv, runs/; finished runs there are kept and resumed)")
         .as(OptionRole::output);
     return s;
@@ -326,6 +324,8 @@ const OptionSpec<LearningStudyOptions>& learning_study_options_spec() {
 void LearningStudyOptions::validate() const {
   learning_study_options_spec().check(*this);
   require_option(!presets.empty(), "presets", "", "give at least one noise allocation");
+  require_option(!intervals || seeds >= 2, "seeds", std::to_string(seeds),
+                 "must be at least 2 for confidence intervals (or give {intervals})");
 }
 
 LearningStudyResult run_learning_study(const LearningStudyOptions& o, const RunContext& ctx) {
@@ -359,16 +359,35 @@ LearningStudyResult run_learning_study(const LearningStudyOptions& o, const RunC
               {"seeds", o.seeds},
               {"threshold", o.threshold},
               {"full_budget", o.full_budget},
+              {"statistic", o.statistic},
+              {"bootstrap", o.bootstrap},
+              {"stats_seed", o.stats_seed},
+              {"intervals", o.intervals},
               {"training", o.training.describe()}}}};
+  r.statistics = std::make_shared<const LearningStatistics>(learning_statistics(r.runs, o, ctx.threads));
   return r;
 }
 
 void LearningStudyResult::write() const {
   const fs::path dir(options.out);
-  const ResultTable curves = curves_table(), summary = summary_table();
-  ResultTable::write_csvs({{&curves, dir / "curves.csv"}, {&summary, dir / "summary.csv"}});
+  const ResultTable curves = curves_table(), summary = summary_table(), stats = statistics_table(),
+                    comparisons = comparisons_table();
+  std::vector<std::pair<const ResultTable*, fs::path>> files{
+      {&curves, dir / "curves.csv"}, {&summary, dir / "summary.csv"}, {&stats, dir / "statistics.csv"}};
+  if (options.intervals) files.push_back({&comparisons, dir / "comparisons.csv"});
+  ResultTable::write_csvs(files);
   write_metadata_beside(dir / "curves.csv", meta, "study_curves");
   write_metadata_beside(dir / "summary.csv", meta, "study_summary");
+  write_metadata_beside(dir / "statistics.csv", meta, "study_statistics");
+  if (options.intervals) write_metadata_beside(dir / "comparisons.csv", meta, "study_comparisons");
+}
+
+ResultTable LearningStudyResult::statistics_table() const {
+  return statistics ? statistics->aggregates_table() : LearningStatistics{}.aggregates_table();
+}
+
+ResultTable LearningStudyResult::comparisons_table() const {
+  return statistics ? statistics->comparisons_table() : LearningStatistics{}.comparisons_table();
 }
 
 nlohmann::json LearningStudyResult::json() const {
@@ -384,33 +403,65 @@ nlohmann::json LearningStudyResult::json() const {
                  {"best_evaluation_success", num(x.best_evaluation)},
                  {"final_validation_success", num(x.final_validation)},
                  {"final_evaluation_success", num(x.final_evaluation)}});
-  return {{"runs", j}, {"out", options.out}, {"complete", complete()}};
+  return {{"runs", j},
+          {"statistics", statistics ? statistics->json() : nlohmann::json(nullptr)},
+          {"out", options.out},
+          {"complete", complete()}};
 }
+
+namespace {
+
+// The table of aggregates: one row per preset, each measure's aggregate with its interval.
+void report_aggregates(std::ostream& os, const LearningStudyResult& r) {
+  const LearningStatistics& st = *r.statistics;
+  const std::string agg = st.statistic + (st.intervals ? " [95%]" : "");
+  os << std::left << std::setw(9) << "preset" << std::setw(5) << "runs" << std::setw(8) << "reached";
+  for (const char* head : {"updates: ", "env. steps: ", "wall time [s]: ", "best (eval. set): "})
+    os << std::setw(st.intervals ? 28 : 18) << (head + agg);
+  os << "paper [h]\n";
+  for (const std::string& preset : r.options.presets) {
+    const PresetAggregate* first = st.aggregate(preset, learning_measures().front().name);
+    os << std::setw(9) << preset << std::setw(5) << (first ? first->runs : 0) << std::setw(8)
+       << (first ? first->reached : 0);
+    for (const auto& m : learning_measures()) {
+      const PresetAggregate* a = st.aggregate(preset, m.name);
+      const int digits = m.name == "best_evaluation_success" ? 3 : 4;
+      os << std::setw(st.intervals ? 28 : 18) << (a ? with_interval(a->value, digits) : std::string("-"));
+    }
+    os << format_g(paper_hours(preset), 2) << "\n";
+  }
+}
+
+// Each preset against the baseline, measure by measure: P, its interval, the permutation p, the verdict.
+void report_comparisons(std::ostream& os, const LearningStudyResult& r) {
+  const LearningStatistics& st = *r.statistics;
+  if (st.comparisons.empty()) return;
+  os << "against " << st.comparisons.front().baseline
+     << ": P = probability that a run of the preset does better (reaches the threshold sooner, or scores higher), "
+        "95% bootstrap interval, permutation p-value; the verdict is for \"the preset does better\"\n";
+  for (const auto& c : st.comparisons) {
+    std::string label;
+    for (const auto& m : learning_measures())
+      if (m.name == c.measure) label = m.label;
+    os << "  " << c.preset << ", " << label << ": P " << with_interval(c.improvement, 3) << ", p "
+       << format_g(c.p_value, 2) << ": " << verdict_text(c) << "\n";
+  }
+}
+
+}  // namespace
 
 void LearningStudyResult::report(std::ostream& os) const {
   const fs::path dir(options.out);
-  os << "preset   runs reached  median time [s]  median updates  median steps  best (eval. set)  paper [h]\n";
-  for (const std::string& preset : options.presets) {
-    std::vector<double> t, u, s, b;
-    int n = 0, reached = 0;
-    for (const auto& x : runs)
-      if (x.preset == preset) {
-        ++n;
-        reached += x.reached ? 1 : 0;
-        // Runs that never reached it count as the whole budget spent (a lower bound on their time).
-        t.push_back(x.reached ? x.time_to_threshold : INFINITY);
-        u.push_back(x.reached ? x.updates_to_threshold : INFINITY);
-        s.push_back(x.reached ? x.steps_to_threshold : INFINITY);
-        b.push_back(x.best_evaluation);
-      }
-    auto med_inf = [](const std::vector<double>& v) { return median(v, false); };
-    os << std::left << std::setw(9) << preset << std::setw(5) << n << std::setw(9) << reached << std::fixed
-       << std::setprecision(1) << std::setw(17) << med_inf(t) << std::setprecision(0) << std::setw(16) << med_inf(u)
-       << std::setw(14) << med_inf(s) << std::setprecision(3) << std::setw(18) << median(b) << std::setprecision(1)
-       << paper_hours(preset) << "\n";
+  if (statistics) {
+    os << "over " << options.seeds << (options.seeds == 1 ? " seed" : " seeds")
+       << " per preset; a run that never reached " << format_g(options.threshold, 3)
+       << " is censored (slower than every run that did)\n";
+    report_aggregates(os, *this);
+    report_comparisons(os, *this);
   }
-  os.unsetf(std::ios::floatfield);
-  os << "wrote " << (dir / "summary.csv").string() << " and " << (dir / "curves.csv").string() << "\n";
+  os << "wrote " << (dir / "summary.csv").string() << ", " << (dir / "statistics.csv").string()
+     << (options.intervals ? ", " + (dir / "comparisons.csv").string() : std::string()) << " and "
+     << (dir / "curves.csv").string() << "\n";
 }
 
 }  // namespace saunter::app

@@ -30,6 +30,7 @@ StudyOptions StudyOptions::quick() {
   o.sweep_cells = 8;
   o.sweep_steps = 40;
   o.learning.seeds = 1;
+  o.learning.intervals = false;  // one seed has no interval; the claims say so
   o.learning.training.budget = "3000-updates";
   o.terrain_walks = 100;
   o.terrain_chain_cells = 0;  // Monte Carlo only
@@ -84,7 +85,12 @@ void StudyOptions::validate() const {
   // The learning study's own checks, here so that bad input stops the study before any stage runs.
   const LearningStudyOptions& l = learning;
   require_option(l.seeds >= 1 && l.seeds <= 100, "learning.seeds", std::to_string(l.seeds), "must be in [1, 100]");
+  require_option(!l.intervals || l.seeds >= 2, "learning.seeds", std::to_string(l.seeds),
+                 "must be at least 2 for confidence intervals (or set learning.intervals false)");
   require_option(l.threshold > 0.0 && l.threshold <= 1.0, "learning.threshold", format_g(l.threshold), "must be in (0, 1]");
+  require_option(l.bootstrap >= 1000, "learning.bootstrap", std::to_string(l.bootstrap), "must be at least 1000");
+  require_option(l.statistic == "iqm" || l.statistic == "median", "learning.statistic", l.statistic,
+                 "must be one of iqm, median");
   require_option(!l.presets.empty(), "learning.presets", "", "give at least one noise allocation");
   for (const auto& p : l.presets) {
     try {

@@ -25,14 +25,6 @@ const StudyStage* find_stage(const StudyResult& r, const std::string& name) {
 
 std::string label_of(const std::string& controller) { return controller.rfind("policy:", 0) == 0 ? "policy" : controller; }
 
-double median_of(std::vector<double> v) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return std::isnan(x); }), v.end());
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 std::string interval(double lo, double hi, int digits) {
   // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) on "[" + std::string inlined.
   std::string s = "[";

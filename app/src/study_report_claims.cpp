@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <filesystem>
 #include <map>
 
@@ -31,43 +32,50 @@ void claim_passive(std::ostream& md, const StudyFindings& f) {
      << " rad (orbit diagram) | " << (total > 0 ? "supported" : "not supported") << " |\n";
 }
 
-// 2-3. Ape-X DPG against DDPG+PER
+// 2-3. Ape-X DPG against DDPG+PER, one row per Ape-X preset and claim: the verdict is that of the
+// comparison (learning_statistics.hpp): the interval of P(the preset does better) and the
+// permutation test both on one side, or "not separable" with the seeds that would separate it.
+std::string aggregates_text(const StudyFindings& f, const std::string& apex, const std::string& measure, int digits) {
+  const LearningStatistics& st = f.learning_stats;
+  const std::string base = st.comparisons.empty() ? std::string("ddpg") : st.comparisons.front().baseline;
+  return (st.statistic == "iqm" ? std::string("IQM") : st.statistic) + (st.intervals ? " [95%]" : "") + ": " + base +
+         " " + with_interval(st.aggregate(base, measure)->value, digits) + ", " + apex + " " +
+         with_interval(st.aggregate(apex, measure)->value, digits);
+}
+
+std::string improvement_text(const PresetComparison* c, const std::string& what) {
+  if (!c) return "";
+  return "; P(" + what + ") " + with_interval(c->improvement, 3) + ", permutation p " + num(c->p_value, 2);
+}
+
+void claim_apex(std::ostream& md, const StudyResult& r, const StudyFindings& f, const std::string& apex) {
+  const LearningStatistics& st = f.learning_stats;
+  const int seeds = r.options.learning.seeds;
+  const std::string over = " over " + std::to_string(seeds) + (seeds == 1 ? " seed" : " seeds") + " per preset";
+  const PresetComparison *upd = st.comparison(apex, "updates_to_threshold"),
+                         *steps = st.comparison(apex, "steps_to_threshold"),
+                         *best = st.comparison(apex, "best_evaluation_success");
+  const std::string none = "not separable (" + std::to_string(seeds) + (seeds == 1 ? " seed" : " seeds") +
+                           " per preset, reported without intervals; a verdict needs at least 2)";
+  md << "| Ape-X DPG learns faster than DDPG+PER (" << apex << "; Table 2: " << num(paper_hours(apex), 2)
+     << " h against " << num(paper_hours("ddpg"), 2) << " h) | learner updates to "
+     << num(r.options.learning.threshold, 3) << over << ", " << aggregates_text(f, apex, "updates_to_threshold", 4)
+     << improvement_text(upd, "an " + apex + " run needs fewer updates")
+     << "; in environment steps (Ape-X makes several per update) " << aggregates_text(f, apex, "steps_to_threshold", 4)
+     << improvement_text(steps, "fewer steps") << " | " << (upd ? verdict_text(*upd) : none) << " |\n";
+  md << "| Ape-X DPG learns better than DDPG+PER (" << apex << ") | best success on the evaluation set" << over << ", "
+     << aggregates_text(f, apex, "best_evaluation_success", 3)
+     << improvement_text(best, "an " + apex + " run scores higher") << " | " << (best ? verdict_text(*best) : none)
+     << " |\n";
+}
+
 void claims_apex(std::ostream& md, const StudyResult& r, const StudyFindings& f) {
-  const auto ddpg = f.learning.find("ddpg");
-  std::vector<std::string> apex;
-  for (const auto& [k, v] : f.learning)
-    if (k != "ddpg") apex.push_back(k);
-  if (ddpg == f.learning.end() || apex.empty()) {
+  const bool ddpg = std::find(f.learning.begin(), f.learning.end(), "ddpg") != f.learning.end();
+  bool any = false;
+  for (const auto& p : f.learning)
+    if (p != "ddpg" && ddpg) claim_apex(md, r, f, p), any = true;
+  if (!any)
     md << "| Ape-X DPG learns faster and better than DDPG+PER | the learning study did not train both | not tested |\n";
-  } else {
-    const auto& d = ddpg->second;
-    int faster = 0, better = 0, worse = 0;
-    std::string speed, quality;
-    for (const auto& k : apex) {
-      const auto& a = f.learning.at(k);
-      faster += a.updates < d.updates ? 1 : 0;
-      better += a.best > d.best ? 1 : 0;
-      worse += a.best < d.best ? 1 : 0;
-      speed += ", " + k + " " + count(a.updates);
-      if (std::isfinite(a.updates) && std::isfinite(d.updates) && d.updates > 0)
-        speed += " (" + num(a.updates / d.updates, 3) + " of DDPG's)";
-      quality += ", " + k + " " + num(a.best, 3);
-    }
-    const int n = static_cast<int>(apex.size());
-    auto verdict = [n](int yes) { return yes == n ? "supported" : yes == 0 ? "not supported" : "partly supported"; };
-    const int seeds = r.options.learning.seeds;
-    const std::string over = " over " + std::to_string(seeds) + (seeds == 1 ? " seed" : " seeds") + " per preset";
-    md << "| Ape-X DPG learns faster than DDPG+PER (Table 2: " << num(paper_hours("apex-2"), 2) << " - "
-       << num(paper_hours("apex-6"), 2) << " h against " << num(paper_hours("ddpg"), 2) << " h, "
-       << num(paper_hours("apex-2") / paper_hours("ddpg"), 3) << " of DDPG's time) | median updates to "
-       << num(r.options.learning.threshold, 3) << over << ": ddpg " << count(d.updates) << speed << " ("
-       << faster << " of " << n << " Ape-X presets faster; in environment steps, Ape-X makes several per update) | "
-       << verdict(faster) << " |\n";
-    md << "| Ape-X DPG learns better than DDPG+PER | median best success on the evaluation set" << over << ": ddpg " << num(d.best, 3)
-       << quality << " (" << better << " higher, " << worse << " lower) | "
-       << (better == n ? "supported" : better == 0 && worse == 0 ? "not separated (equal)" : better == 0 ? "not supported" : "partly supported")
-       << " |\n";
-  }
 }
 
 // 4. convergence from the Table 3 states

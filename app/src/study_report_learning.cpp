@@ -16,6 +16,50 @@ std::string allocation(const std::string& preset) {
   return std::to_string(n[0]) + " / " + std::to_string(n[1]) + " / " + std::to_string(n[2]);
 }
 
+// The runs as learning-study wrote them to summary.csv (the statistics need no curve).
+std::vector<StudyRun> read_runs(const CsvTable& t) {
+  std::vector<StudyRun> runs;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    StudyRun x;
+    x.preset = t.at(i, "preset");
+    x.reached = t.at(i, "reached") == "1";
+    x.updates_to_threshold = numd(t, i, "updates_to_threshold");
+    x.steps_to_threshold = numd(t, i, "steps_to_threshold");
+    x.time_to_threshold = numd(t, i, "time_to_threshold");
+    x.best_evaluation = numd(t, i, "best_evaluation_success");
+    runs.push_back(x);
+  }
+  return runs;
+}
+
+// A wall time with its interval, each number as "<n> s wall" (strip_wall_times removes them).
+std::string wall_text(const analysis::stats::ConfidenceInterval& ci) {
+  auto one = [](double v) { return std::isfinite(v) ? num(v, 3) + " s wall" : censored_number(v); };
+  std::string s = one(ci.estimate);
+  if (std::isnan(ci.lo)) return s;
+  return s + " [" + one(ci.lo) + ", " + one(ci.hi) + "]";
+}
+
+// Each preset against the baseline on the reproducible measures (not wall time).
+void comparisons_table(std::ostream& md, const LearningStatistics& st) {
+  if (st.comparisons.empty()) return;
+  md << "Against " << st.comparisons.front().baseline
+     << ": P is the probability that a run of the preset does better than one of the baseline (reaches the "
+        "threshold sooner, or scores higher; ties count half), with its 95% bootstrap interval and the "
+        "permutation test's p-value. A verdict needs both: the interval on one side of 1/2 and p < 0.05 "
+        "(docs/learning.md, \"Statistics over seeds\").\n\n";
+  md << "| preset | measure | P(does better) [95%] | permutation p | verdict |\n|---|---|---|---|---|\n";
+  for (const auto& c : st.comparisons) {
+    if (c.measure == "time_to_threshold") continue;
+    std::string label;
+    for (const auto& m : learning_measures())
+      if (m.name == c.measure) label = m.label;
+    md << "| " << c.preset << " | " << label << " | " << with_interval(c.improvement, 3) << " | " << num(c.p_value, 2)
+       << " | " << verdict_text(c) << " |\n";
+  }
+  md << "\n";
+}
+
 }  // namespace
 
 void section_learning(std::ostream& md, const StudyResult& r, StudyFindings& f) {
@@ -38,37 +82,28 @@ void section_learning(std::ostream& md, const StudyResult& r, StudyFindings& f) 
         "`learning/runs/`). Time is counted in learner updates and environment steps, which a seed fixes; the "
         "wall time is this machine's, beside them, and no conclusion below rests on it. An Ape-X run makes "
      << "several environment steps per update (its sample-to-insert ratio), DDPG one.\n\n";
-  md << "| preset | Gaussian / OU / parameter units | runs reaching " << num(l.threshold, 3)
-     << " | updates to it: median (min - max) | env. steps: median | best success, evaluation set: median | "
-        "wall time to it: median | paper |\n|---|---|---|---|---|---|---|---|\n";
+  f.learning = l.presets;
+  f.learning_stats = learning_statistics(read_runs(t), l);
+  const LearningStatistics& st = f.learning_stats;
+  const std::string agg = (st.statistic == "iqm" ? std::string("IQM") : st.statistic) + (st.intervals ? " [95%]" : "");
+  md << "| preset | Gaussian / OU / parameter units | runs reaching " << num(l.threshold, 3) << " | updates to it: "
+     << agg << " | env. steps: " << agg << " | best success, evaluation set: " << agg << " | wall time to it: " << agg
+     << " | paper |\n|---|---|---|---|---|---|---|---|\n";
   for (const auto& preset : l.presets) {
-    StudyFindings::Preset p;
-    std::vector<double> u, st, best, wall;
-    double umin = INFINITY, umax = -INFINITY;
-    for (std::size_t i = 0; i < t.size(); ++i) {
-      if (t.at(i, "preset") != preset) continue;
-      ++p.runs;
-      const bool reached = t.at(i, "reached") == "1";
-      p.reached += reached ? 1 : 0;
-      const double ui = reached ? numd(t, i, "updates_to_threshold") : INFINITY;
-      u.push_back(ui);
-      umin = std::min(umin, ui), umax = std::max(umax, ui);
-      st.push_back(reached ? numd(t, i, "steps_to_threshold") : INFINITY);
-      best.push_back(numd(t, i, "best_evaluation_success"));
-      if (reached) wall.push_back(numd(t, i, "time_to_threshold"));
-    }
-    p.updates = median_of(u), p.steps = median_of(st), p.best = median_of(best);
-    f.learning[preset] = p;
-    const double wall_median = median_of(wall);
-    md << "| " << preset << " | " << allocation(preset) << " | " << p.reached << " / " << p.runs << " | " << count(p.updates);
-    if (p.runs > 1) md << " (" << count(umin) << " - " << count(umax) << ")";
-    md << " | " << count(p.steps) << " | " << num(p.best, 3) << " | "
-       << (std::isfinite(wall_median) ? num(wall_median, 3) + " s wall" + (p.reached < p.runs ? " (reached runs)" : "")
-                                      : std::string("-"))
-       << " | " << num(paper_hours(preset), 2) << " h |\n";
+    auto value = [&](const char* m) { return st.aggregate(preset, m)->value; };
+    const PresetAggregate& u = *st.aggregate(preset, "updates_to_threshold");
+    md << "| " << preset << " | " << allocation(preset) << " | " << u.reached << " / " << u.runs << " | "
+       << with_interval(u.value) << " | " << with_interval(value("steps_to_threshold")) << " | "
+       << with_interval(value("best_evaluation_success"), 3) << " | " << wall_text(value("time_to_threshold")) << " | "
+       << num(paper_hours(preset), 2) << " h |\n";
   }
-  md << "\nA run that does not reach the threshold within its budget counts as slower than every run that does "
-        "(\"not reached\" as a median: fewer than half the runs reached it).\n\n";
+  md << "\n" << (st.statistic == "iqm" ? "IQM: the mean of the middle half of the runs" : "The median over the runs")
+     << (st.intervals ? ", with its 95% stratified bootstrap interval (" + std::to_string(l.bootstrap) +
+                            " resamples, seed " + std::to_string(l.stats_seed) + ")"
+                      : " (no intervals: " + std::to_string(l.seeds) + (l.seeds == 1 ? " seed)" : " seeds)"))
+     << ". A run that does not reach the threshold within its budget is censored: it counts as slower than every "
+        "run that does, and an aggregate or bound that falls among the censored runs reads \"censored\".\n\n";
+  comparisons_table(md, st);
   if (const auto* s = find_stage(r, "learning")) md_figures(md, *s, "learning curves");
 }
 

@@ -206,7 +206,7 @@ void init_learning_study(py::module_& m) {
   def->run = [](const S& s, const app::RunContext& ctx) { return app::run_learning_study(s.o, ctx); };
   def_job(m, def, t,
           "The seed's Table 2 study (`saunter learning-study`): each noise allocation for several seeds, time to "
-          "learn. Returns a LearningStudyResult: runs (the summary CSV's columns) and curves.");
+          "learn. Returns a LearningStudyResult: runs (the summary CSV's columns), curves, statistics and comparisons.");
 
   using H = Held<app::LearningStudyResult>;
   ResultClass<app::LearningStudyResult>(m, "LearningStudyResult")
@@ -217,6 +217,11 @@ void init_learning_study(py::module_& m) {
         for (const auto& x : h.r.runs) d[py::str(x.preset + ":" + std::to_string(x.seed))] = curve_table(x.curve);
         return d;
       }, "'preset:seed' -> that run's learning curve")
+      .def_property_readonly("statistics", [](const H& h) { return table_of(h.r.statistics_table()); },
+                             "per preset and measure: the aggregate over seeds and its interval (statistics.csv)")
+      .def_property_readonly("comparisons", [](const H& h) { return table_of(h.r.comparisons_table()); },
+                             "each preset against the baseline: P(does better), interval, p-value, verdict "
+                             "(comparisons.csv)")
       .def("__repr__", [](const H& h) {
         return "LearningStudyResult(" + std::to_string(h.r.runs.size()) + " runs" +
                (h.r.interrupted ? ", interrupted" : "") + ")";

@@ -86,7 +86,10 @@ std::string from_section_1(const std::string& md) {
 TEST(StudyJob, WritesTheReportAndReusesItsStages) {
   const test::TempDir tmp("study");
   const fs::path out = tmp.path() / "study";
-  const app::StudyOptions o = tiny(out);
+  app::StudyOptions o = tiny(out);
+  o.learning.seeds = 2;  // the smallest study with intervals (the quick study's one seed has none)
+  o.learning.intervals = true;
+  o.learning.bootstrap = 1000;
   const app::StudyResult r = app::run_study(o, {});
   ASSERT_TRUE(r.complete()) << r.interruption();
   r.write();
@@ -109,7 +112,14 @@ TEST(StudyJob, WritesTheReportAndReusesItsStages) {
   EXPECT_NE(md.find("| ddpg | 0 / 1 / 0 | "), std::string::npos) << md;
   EXPECT_NE(md.find("| apex-2 | 1 / 1 / 0 | "), std::string::npos) << md;
   EXPECT_NE(md.find(" | 6.4 h |"), std::string::npos);
-  EXPECT_NE(md.find("| Ape-X DPG learns faster than DDPG+PER"), std::string::npos);
+  EXPECT_NE(md.find("| Ape-X DPG learns faster than DDPG+PER (apex-2;"), std::string::npos);
+  EXPECT_NE(md.find("| Ape-X DPG learns better than DDPG+PER (apex-2)"), std::string::npos);
+  // The statistics over seeds: aggregates with intervals, and 2 seeds a preset can never be
+  // separated (the permutation test's smallest p is 1/3).
+  EXPECT_NE(md.find("updates to it: IQM [95%]"), std::string::npos) << md;
+  EXPECT_NE(md.find("P(an apex-2 run needs fewer updates)"), std::string::npos) << md;
+  EXPECT_NE(md.find("| not separable ("), std::string::npos) << md;
+  EXPECT_EQ(md.find("| supported |\n| Ape-X"), std::string::npos) << md;
   EXPECT_NE(md.find("| The learned policy has a larger basin of attraction than energy shaping"), std::string::npos);
   // Sections 3 and 4 use two different slices: each is named where it is defined, and the claims
   // say which one they use.

@@ -39,7 +39,7 @@ const std::map<std::string, std::string> kBase = {
     {"evaluate", "evaluate --controller passive --slopes 2 --per-slope 1 --steps 3 --no-table3"},
     {"train", "train --budget 1-updates --warmup 10 --batch 4 --hidden 4 --eval-slopes 2 --eval-per-slope 1 "
               "--episode-steps 3 --replay-capacity 100"},
-    {"learning-study", "learning-study --presets ddpg --seeds 1 --budget 1-updates --warmup 10 --batch 4 --hidden 4 "
+    {"learning-study", "learning-study --presets ddpg --seeds 1 --no-intervals --budget 1-updates --warmup 10 --batch 4 --hidden 4 "
                        "--eval-slopes 2 --eval-per-slope 1 --episode-steps 3 --replay-capacity 100"},
     {"study", "study --quick"},
     {"metastability", "metastability --model rimless --slope 0.12 --sd 0.1 --walks 5 --cells 4 --levels 1"},
@@ -395,6 +395,10 @@ std::vector<BadCase> range_cases() {
       {"learning-study --first-seed -1", "--first-seed"},
       {"learning-study --presets ''", "--presets"},
       {"learning-study --threshold 0", "--threshold"},
+      {"learning-study --threshold 1.5", "--threshold"},
+      {"learning-study --seeds 1", "--seeds"},  // intervals (the default) need two
+      {"learning-study --bootstrap 999", "--bootstrap"},
+      {"learning-study --statistic mean", "--statistic"},
       {"plot", "file"},
       {"plot s.csv --format bmp", "--format"},
       {"plot s.csv --size 0,0", "--size"},

@@ -39,6 +39,25 @@ TEST_F(LearningStudyCli, WritesSummaryAndCurvesAndResumesFinishedRuns) {
   EXPECT_TRUE(fs::exists(dir_ / "st/summary.meta.json"));
   EXPECT_TRUE(fs::exists(dir_ / "st/runs/apex-2-seed2.policy.json"));
   EXPECT_NE(r.out.find("paper [h]"), std::string::npos);
+  // The statistics over seeds: a threshold of 1.0 is never reached, so every time is censored, and
+  // P(apex-2 faster) is 1/2 exactly (all ties): not separable by any seed count.
+  const auto stats = read_csv(dir_ / "st/statistics.csv");
+  ASSERT_EQ(stats.header, (std::vector<std::string>{"preset", "measure", "statistic", "runs", "reached", "estimate",
+                                                     "lo", "hi"}));
+  ASSERT_EQ(stats.rows.size(), 8u);  // 2 presets x 4 measures
+  EXPECT_EQ(stats.rows[0][1], "updates_to_threshold");
+  EXPECT_EQ(stats.rows[0][2], "iqm");
+  EXPECT_EQ(stats.rows[0][5], "inf");
+  const auto cmp = read_csv(dir_ / "st/comparisons.csv");
+  ASSERT_EQ(cmp.rows.size(), 4u);  // apex-2 against ddpg on 4 measures
+  EXPECT_EQ(cmp.rows[0][0], "apex-2");
+  EXPECT_EQ(cmp.rows[0][1], "ddpg");
+  EXPECT_EQ(cmp.num(0, "p_improvement"), 0.5);
+  EXPECT_EQ(cmp.rows[0][7], "not separable");
+  EXPECT_EQ(cmp.rows[0][8], "inf");
+  EXPECT_NE(r.out.find("iqm [95%]"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("censored"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("no difference seen"), std::string::npos) << r.out;
 
   // The same command again keeps every finished run and writes the same summary.
   const CliRun again = run(kStudy + "--out st");
@@ -64,7 +83,7 @@ TEST_F(LearningStudyCli, WritesSummaryAndCurvesAndResumesFinishedRuns) {
 TEST_F(LearningStudyCli, TrainsOnRoughGroundAndTheTerrainIsPartOfTheRunsIdentity) {
   const std::string study = "learning-study --presets ddpg --seeds 1 --budget 200-updates --warmup 100 --batch 32 "
                             "--hidden 16 16 --eval-every 100 --eval-slopes 3 --eval-per-slope 2 --episode-steps 30 "
-                            "--threshold 1.0 --terrain normal:sd=0.01 ";
+                            "--threshold 1.0 --terrain normal:sd=0.01 --no-intervals ";
   const CliRun r = run(study + "--out st");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto rec = nlohmann::json::parse(slurp(dir_ / "st/runs/ddpg-seed1.json"));
@@ -74,7 +93,7 @@ TEST_F(LearningStudyCli, TrainsOnRoughGroundAndTheTerrainIsPartOfTheRunsIdentity
   const CliRun other = run(study + "--terrain-seed 2 --out st");
   EXPECT_EQ(other.code, 2) << other.err;
   EXPECT_NE(other.err.find("other flags"), std::string::npos) << other.err;
-  const CliRun flat = run("learning-study --presets ddpg --seeds 1 --budget 200-updates --warmup 100 --batch 32 "
+  const CliRun flat = run("learning-study --presets ddpg --seeds 1 --no-intervals --budget 200-updates --warmup 100 --batch 32 "
                           "--hidden 16 16 --eval-every 100 --eval-slopes 3 --eval-per-slope 2 --episode-steps 30 "
                           "--threshold 1.0 --out st");
   EXPECT_EQ(flat.code, 2) << flat.err;
@@ -157,6 +176,11 @@ TEST_F(LearningStudyCli, BadFlagsAreOneLineErrors) {
   expect_bad_input(kStudy + "--presets apex-5 --out st", "--presets");
   expect_bad_input(kStudy + "--seeds 0 --out st", "--seeds");
   expect_bad_input(kStudy + "--threshold 1.5 --out st", "--threshold");
+  expect_bad_input(kStudy + "--threshold 0 --out st", "--threshold");
+  // Intervals (the default) need two seeds; --no-intervals allows one.
+  expect_bad_input(kStudy + "--seeds 1 --out st", "--seeds");
+  expect_bad_input(kStudy + "--bootstrap 999 --out st", "--bootstrap");
+  expect_bad_input(kStudy + "--statistic mean --out st", "--statistic");
 }
 
 }  // namespace

@@ -35,10 +35,22 @@ def test_train_with_out_writes_the_policy_and_curve(tmp_path):
 
 
 def test_learning_study():
-    s = saunter.learning_study(presets=["ddpg"], seeds=1, budget="200-updates", eval_every=200, warmup=100,
-                               eval_slopes=2, eval_per_slope=1, threads=2)
+    s = saunter.learning_study(presets=["ddpg"], seeds=1, no_intervals=True, budget="200-updates", eval_every=200,
+                               warmup=100, eval_slopes=2, eval_per_slope=1, threads=2)
     assert s.complete
     assert list(s.runs["preset"]) == ["ddpg"] and list(s.curves) == ["ddpg:1"]
+    assert list(s.statistics["measure"])[:2] == ["updates_to_threshold", "steps_to_threshold"]
+
+
+def test_learning_study_refuses_one_seed_with_intervals_and_few_resamples():
+    for bad, name in ((dict(seeds=1), "seeds"), (dict(seeds=2, bootstrap=999), "bootstrap"),
+                      (dict(seeds=2, statistic="mean"), "statistic")):
+        try:
+            saunter.learning_study(presets=["ddpg"], budget="200-updates", **bad)
+        except ValueError as e:
+            assert name in str(e) and "\n" not in str(e)
+        else:
+            raise AssertionError(bad)
 
 
 def test_apex_lockstep_units_on_lanes_and_alone():

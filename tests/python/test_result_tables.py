@@ -31,7 +31,7 @@ def test_train_curve_and_on_row_are_the_curve_csv_columns(tmp_path):
 
 
 def test_learning_study_runs_are_the_summary_csv_columns(tmp_path):
-    s = saunter.learning_study(presets=["ddpg"], seeds=1, **TINY, out=tmp_path / "ls")
+    s = saunter.learning_study(presets=["ddpg"], seeds=1, no_intervals=True, **TINY, out=tmp_path / "ls")
     assert list(s.runs) == header(tmp_path / "ls" / "summary.csv")
     # Each run's curve is train's curve table; curves.csv holds the same rows after preset and seed.
     curve = s.curves["ddpg:1"]

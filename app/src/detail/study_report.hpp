@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "csv_table.hpp"
+#include "saunter/app/learning_statistics.hpp"
 #include "saunter/app/study_job.hpp"
 #include "saunter/util/format.hpp"
 
@@ -37,12 +38,9 @@ struct StudyFindings {
   std::map<std::string, std::pair<double, double>> sweep_range;
   // 4. per controller label: the stable slope range of the comparison
   std::map<std::string, std::pair<double, double>> stable_range;
-  // 5. per preset
-  struct Preset {
-    int runs = 0, reached = 0;
-    double updates = NAN, steps = NAN, best = NAN;  // medians; updates and steps are inf if not reached
-  };
-  std::map<std::string, Preset> learning;
+  // 5. the presets trained (in the study's order) and the statistics over their seeds
+  std::vector<std::string> learning;
+  LearningStatistics learning_stats;
   bool have_learning = false;
   // 6. per (state, roughness) point: each controller label's Monte Carlo MFPT and its interval
   // (mfpt inf when no walk fell)
@@ -65,9 +63,6 @@ void md_figures(std::ostream& md, const StudyStage& s, const std::string& captio
 const StudyStage* find_stage(const StudyResult& r, const std::string& name);
 /// "policy" for any policy:FILE, else the controller spec itself.
 std::string label_of(const std::string& controller);
-/// Median; with infinities kept, runs that never reached the threshold count as slower than every
-/// run that did (as the learning-study job reports them).
-double median_of(std::vector<double> v);
 /// "[lo, hi]" with `digits` significant digits.
 std::string interval(double lo, double hi, int digits = 4);
 /// A count of updates or steps: "not reached" for inf, "-" for NaN.

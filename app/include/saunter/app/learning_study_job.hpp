@@ -5,6 +5,7 @@
 /// final and best success, with the paper's learning times beside them. Each finished run is kept
 /// in <out>/runs/, so an interrupted study resumes where it stopped.
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,11 @@ struct LearningStudyOptions {
   std::uint64_t first_seed = 1;  ///< seeds are first_seed, first_seed + 1, ...
   double threshold = 0.95;       ///< success rate that counts as learned, in (0, 1]
   bool full_budget = false;      ///< keep training after the threshold
+  // Statistics over seeds (learning_statistics.hpp); they change no run, so finished runs are kept.
+  std::string statistic = "iqm";  ///< aggregate over seeds: iqm or median
+  long bootstrap = 50000;         ///< bootstrap resamples per interval, >= 1000
+  std::uint64_t stats_seed = 1;   ///< seed of the bootstrap and permutation draws
+  bool intervals = true;          ///< confidence intervals and verdicts (need seeds >= 2)
   std::string out = "learning-study";  ///< output directory
 
   /// Every option's range (OptionError naming the field); runs nothing.
@@ -32,6 +38,8 @@ struct LearningStudyOptions {
 
 /// The options of `learning-study`, for every front end.
 const OptionSpec<LearningStudyOptions>& learning_study_options_spec();
+
+struct LearningStatistics;
 
 /// One finished run of the study.
 struct StudyRun {
@@ -52,6 +60,8 @@ class LearningStudyResult final : public JobResult {
   std::vector<StudyRun> runs;  ///< finished runs (all of them unless interrupted)
   bool interrupted = false;
   nlohmann::json meta;
+  /// Over the finished runs: aggregates with intervals, comparisons with the baseline, verdicts.
+  std::shared_ptr<const LearningStatistics> statistics;
 
   bool complete() const override { return !interrupted; }
   bool reports_when_incomplete() const override { return true; }
@@ -60,7 +70,11 @@ class LearningStudyResult final : public JobResult {
   ResultTable summary_table() const;
   /// curves.csv's columns: each finished run's learning curve, after its preset and seed.
   ResultTable curves_table() const;
-  /// curves.csv and summary.csv over the finished runs (also for a stopped study).
+  /// statistics.csv and (with intervals) comparisons.csv: learning_statistics.hpp.
+  ResultTable statistics_table() const;
+  ResultTable comparisons_table() const;
+  /// curves.csv, summary.csv, statistics.csv and comparisons.csv over the finished runs (also for a
+  /// stopped study).
   void write() const override;
   nlohmann::json json() const override;
   void report(std::ostream& os) const override;
