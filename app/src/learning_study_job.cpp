@@ -417,7 +417,7 @@ void report_aggregates(std::ostream& os, const LearningStudyResult& r) {
   const std::string agg = st.statistic + (st.intervals ? " [95%]" : "");
   os << std::left << std::setw(9) << "preset" << std::setw(5) << "runs" << std::setw(8) << "reached";
   for (const char* head : {"updates: ", "env. steps: ", "wall time [s]: ", "best (eval. set): "})
-    os << std::setw(st.intervals ? 28 : 18) << (head + agg);
+    os << std::setw(st.intervals ? 32 : 18) << (head + agg) << ' ';
   os << "paper [h]\n";
   for (const std::string& preset : r.options.presets) {
     const PresetAggregate* first = st.aggregate(preset, learning_measures().front().name);
@@ -425,8 +425,9 @@ void report_aggregates(std::ostream& os, const LearningStudyResult& r) {
        << (first ? first->reached : 0);
     for (const auto& m : learning_measures()) {
       const PresetAggregate* a = st.aggregate(preset, m.name);
-      const int digits = m.name == "best_evaluation_success" ? 3 : 4;
-      os << std::setw(st.intervals ? 28 : 18) << (a ? with_interval(a->value, digits) : std::string("-"));
+      // Counts in full (a budget of 10^5 updates has 6 digits); success and seconds to 3.
+      const int digits = m.name == "updates_to_threshold" || m.name == "steps_to_threshold" ? 9 : 3;
+      os << std::setw(st.intervals ? 32 : 18) << (a ? with_interval(a->value, digits) : std::string("-")) << ' ';
     }
     os << format_g(paper_hours(preset), 2) << "\n";
   }

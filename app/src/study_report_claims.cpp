@@ -59,9 +59,9 @@ void claim_apex(std::ostream& md, const StudyResult& r, const StudyFindings& f, 
                            " per preset, reported without intervals; a verdict needs at least 2)";
   md << "| Ape-X DPG learns faster than DDPG+PER (" << apex << "; Table 2: " << num(paper_hours(apex), 2)
      << " h against " << num(paper_hours("ddpg"), 2) << " h) | learner updates to "
-     << num(r.options.learning.threshold, 3) << over << ", " << aggregates_text(f, apex, "updates_to_threshold", 4)
+     << num(r.options.learning.threshold, 3) << over << ", " << aggregates_text(f, apex, "updates_to_threshold", 9)
      << improvement_text(upd, "an " + apex + " run needs fewer updates")
-     << "; in environment steps (Ape-X makes several per update) " << aggregates_text(f, apex, "steps_to_threshold", 4)
+     << "; in environment steps (Ape-X makes several per update) " << aggregates_text(f, apex, "steps_to_threshold", 9)
      << improvement_text(steps, "fewer steps") << " | " << (upd ? verdict_text(*upd) : none) << " |\n";
   md << "| Ape-X DPG learns better than DDPG+PER (" << apex << ") | best success on the evaluation set" << over << ", "
      << aggregates_text(f, apex, "best_evaluation_success", 3)

@@ -93,7 +93,7 @@ void section_learning(std::ostream& md, const StudyResult& r, StudyFindings& f) 
     auto value = [&](const char* m) { return st.aggregate(preset, m)->value; };
     const PresetAggregate& u = *st.aggregate(preset, "updates_to_threshold");
     md << "| " << preset << " | " << allocation(preset) << " | " << u.reached << " / " << u.runs << " | "
-       << with_interval(u.value) << " | " << with_interval(value("steps_to_threshold")) << " | "
+       << with_interval(u.value, 9) << " | " << with_interval(value("steps_to_threshold"), 9) << " | "
        << with_interval(value("best_evaluation_success"), 3) << " | " << wall_text(value("time_to_threshold")) << " | "
        << num(paper_hours(preset), 2) << " h |\n";
   }

@@ -118,8 +118,12 @@ TEST(StudyJob, WritesTheReportAndReusesItsStages) {
   // separated (the permutation test's smallest p is 1/3).
   EXPECT_NE(md.find("updates to it: IQM [95%]"), std::string::npos) << md;
   EXPECT_NE(md.find("P(an apex-2 run needs fewer updates)"), std::string::npos) << md;
-  EXPECT_NE(md.find("| not separable ("), std::string::npos) << md;
-  EXPECT_EQ(md.find("| supported |\n| Ape-X"), std::string::npos) << md;
+  for (const char* claim : {"| Ape-X DPG learns faster than DDPG+PER (apex-2;", "| Ape-X DPG learns better than DDPG+PER (apex-2)"}) {
+    const auto at = md.find(claim);
+    ASSERT_NE(at, std::string::npos) << claim;
+    const std::string row = md.substr(at, md.find('\n', at) - at);
+    EXPECT_NE(row.find("| not separable ("), std::string::npos) << row;
+  }
   EXPECT_NE(md.find("| The learned policy has a larger basin of attraction than energy shaping"), std::string::npos);
   // Sections 3 and 4 use two different slices: each is named where it is defined, and the claims
   // say which one they use.
