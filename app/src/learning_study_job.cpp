@@ -378,8 +378,8 @@ void LearningStudyResult::write() const {
   ResultTable::write_csvs(files);
   write_metadata_beside(dir / "curves.csv", meta, "study_curves");
   write_metadata_beside(dir / "summary.csv", meta, "study_summary");
-  write_metadata_beside(dir / "statistics.csv", meta, "study_statistics");
-  if (options.intervals) write_metadata_beside(dir / "comparisons.csv", meta, "study_comparisons");
+  // statistics.csv and comparisons.csv get no meta.json of their own yet: a kind needs its figure
+  // in `saunter plot` (issue 27 item 5, not done); summary.meta.json records their options.
 }
 
 ResultTable LearningStudyResult::statistics_table() const {
