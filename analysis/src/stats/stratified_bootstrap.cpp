@@ -26,7 +26,7 @@ class Draws {
   }
   // Uniform in [0, n), Lemire's multiply-shift with rejection (unbiased, almost never divides).
   std::size_t below(std::size_t n) {
-    __extension__ using u128 = unsigned __int128;  // GCC and Clang; -Wpedantic knows no 128-bit type
+    __extension__ typedef unsigned __int128 u128;  // GCC and Clang; -Wpedantic knows no 128-bit type
     const std::uint64_t m = n;
     u128 x = static_cast<u128>(next()) * m;
     if (static_cast<std::uint64_t>(x) < m) {
