@@ -23,6 +23,8 @@ target_link_libraries(saunter_util PRIVATE saunter_warnings TBB::tbb)
 add_library(saunter_core
   src/model/fall_reason.cpp
   src/model/arc_foot_biped.cpp
+  src/model/parameter_direction.cpp
+  src/model/walker_model.cpp
   src/model/simplest_walker.cpp
   src/model/rimless_wheel.cpp
   src/sim/integrator_options.cpp

@@ -7,11 +7,13 @@ set(saunter_test_sources
   model/arc_foot_biped_test.cpp
   model/simplest_walker_test.cpp
   model/rimless_wheel_test.cpp
+  model/parameter_direction_test.cpp
   sim/dop853_test.cpp
   sim/step_map_test.cpp
   sim/terrain_test.cpp
   sim/ensemble_step_map_test.cpp
   sim/step_jacobian_test.cpp
+  sim/step_parameter_jacobian_test.cpp
   sim/integrator_agreement_test.cpp
   sim/sensitivity_agreement_test.cpp
   control/controller_test.cpp

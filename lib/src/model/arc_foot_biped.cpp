@@ -25,19 +25,67 @@ void ArcFootParameters::validate() const {
 
 ArcFootBiped::ArcFootBiped(const ArcFootParameters& p, std::string name) : p_(p), name_(std::move(name)) {
   p_.validate();
-  K_ = p_.m1 * p_.l1 + (p_.m1 + p_.m2) * p_.l2;
-  a0_ = p_.m1 * (p_.r * p_.r + p_.l1 * p_.l1) + p_.J1 + (p_.m1 + p_.m2) * (p_.r * p_.r + p_.l2 * p_.l2);
-  a1_ = 2.0 * p_.r * K_;
-  m1c_ = p_.m1 * p_.c;
-  m22_ = p_.m1 * p_.c * p_.c + p_.J1;
-  roll_ = (2.0 * p_.m1 + p_.m2) * p_.r;
+  q_ = make_constants<double>(p_, [](const char*, double v) { return v; });
+}
+
+std::vector<std::string> ArcFootBiped::parameter_names() const { return {"m1", "m2", "r", "l1", "l2", "c", "J1", "g"}; }
+
+ArcFootBiped::LiftedConstants ArcFootBiped::lifted_constants(const ParameterDirection& d) const {
+  d.check_names(parameter_names(), name_);
+  using D = model_detail::Dual<1>;
+  return make_constants<D>(p_, [&d](const char* name, double v) {
+    D x(v, 1, 0);
+    x.derivatives()[0] = 0.0;
+    for (const auto& [n, w] : d.weights)
+      if (n == name) x.derivatives()[0] = w;
+    return x;
+  });
+}
+
+std::shared_ptr<const WalkerModel> ArcFootBiped::moved_along(const ParameterDirection& d, double t) const {
+  d.check_names(parameter_names(), name_);
+  ArcFootParameters p = p_;
+  double* field[] = {&p.m1, &p.m2, &p.r, &p.l1, &p.l2, &p.c, &p.J1, &p.g};
+  const auto names = parameter_names();
+  for (const auto& [n, w] : d.weights)
+    for (std::size_t i = 0; i < names.size(); ++i)
+      if (names[i] == n) *field[i] += w * t;
+  return std::make_shared<ArcFootBiped>(p, name_);  // validates: names the parameter that left its range
+}
+
+StateVector ArcFootBiped::dynamics_parameter_derivative(const StateVector& x, double u, double slope,
+                                                        const ParameterDirection& d) const {
+  StateVector fp(4);
+  rhs_parameter_derivative(lifted_constants(d), x, u, std::sin(slope), std::cos(slope), fp);
+  return fp;
+}
+
+StateVector ArcFootBiped::impact_parameter_derivative(const StateVector& pre, const ParameterDirection& d) const {
+  using D = model_detail::Dual<1>;
+  Eigen::Matrix<D, 4, 1> xd, yd;
+  for (int i = 0; i < 4; ++i) xd[i] = D(pre[i]);
+  impact_q(lifted_constants(d), xd, yd);
+  StateVector dp(4);
+  for (int i = 0; i < 4; ++i) dp[i] = yd[i].derivatives()[0];
+  return dp;
+}
+
+// The guard (theta1 + theta2) and the section (theta2 = -theta1) hold no parameter.
+StateVector ArcFootBiped::section_to_state_parameter_derivative(const StateVector&, double,
+                                                                const ParameterDirection& d) const {
+  d.check_names(parameter_names(), name_);
+  return StateVector::Zero(4);
+}
+double ArcFootBiped::heel_strike_guard_parameter_derivative(const StateVector&, const ParameterDirection& d) const {
+  d.check_names(parameter_names(), name_);
+  return 0.0;
 }
 
 Eigen::Matrix2d ArcFootBiped::mass_matrix(double theta1, double theta2) const {
   Eigen::Matrix2d M;
-  M(0, 0) = a0_ + a1_ * std::cos(theta1);
-  M(0, 1) = M(1, 0) = -m1c_ * (p_.r * std::cos(theta2) + p_.l2 * std::cos(theta1 - theta2));
-  M(1, 1) = m22_;
+  M(0, 0) = q_.a0 + q_.a1 * std::cos(theta1);
+  M(0, 1) = M(1, 0) = -q_.m1c * (p_.r * std::cos(theta2) + p_.l2 * std::cos(theta1 - theta2));
+  M(1, 1) = q_.m22;
   return M;
 }
 

@@ -34,10 +34,10 @@ SinCosPair sincos_pair(double a, double b) {
 namespace {
 
 std::unique_ptr<SwingIntegrator> make_fast_integrator_for(const WalkerModel& model, const IntegratorOptions& opt,
-                                                          bool sensitivities) {
-  if (const auto* m = dynamic_cast<const ArcFootBiped*>(&model)) return sim::detail::make_fast_swing_integrator(*m, opt, sensitivities);
-  if (const auto* m = dynamic_cast<const SimplestWalker*>(&model)) return sim::detail::make_fast_swing_integrator(*m, opt, sensitivities);
-  if (const auto* m = dynamic_cast<const RimlessWheel*>(&model)) return sim::detail::make_fast_swing_integrator(*m, opt, sensitivities);
+                                                          bool sensitivities, const ParameterDirection* dir) {
+  if (const auto* m = dynamic_cast<const ArcFootBiped*>(&model)) return sim::detail::make_fast_swing_integrator(*m, opt, sensitivities, dir);
+  if (const auto* m = dynamic_cast<const SimplestWalker*>(&model)) return sim::detail::make_fast_swing_integrator(*m, opt, sensitivities, dir);
+  if (const auto* m = dynamic_cast<const RimlessWheel*>(&model)) return sim::detail::make_fast_swing_integrator(*m, opt, sensitivities, dir);
   throw std::invalid_argument("model " + model.name() +
                               ": has no fast integrator (a model defined outside saunter); use the sundials integrator");
 }
@@ -45,9 +45,14 @@ std::unique_ptr<SwingIntegrator> make_fast_integrator_for(const WalkerModel& mod
 }  // namespace
 
 std::unique_ptr<SwingIntegrator> make_swing_integrator(const ModelPtr& model, const IntegratorOptions& opt,
-                                                       bool sensitivities) {
-  if (opt.kind == IntegratorKind::sundials) return make_sundials_swing_integrator(model, opt, sensitivities);
-  return make_fast_integrator_for(*model, opt, sensitivities);
+                                                       bool sensitivities, const ParameterDirection* direction) {
+  if (opt.kind == IntegratorKind::sundials) {
+    if (direction)
+      throw std::invalid_argument("parameter " + direction->name() +
+                                  ": derivatives in a model parameter need the fast integrator (allowed: --integrator fast)");
+    return make_sundials_swing_integrator(model, opt, sensitivities);
+  }
+  return make_fast_integrator_for(*model, opt, sensitivities, direction);
 }
 
 }  // namespace saunter

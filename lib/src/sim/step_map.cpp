@@ -50,11 +50,27 @@ void StepMap::run_step(SwingIntegrator& integrator, const StateVector& x0, doubl
 StepJacobian StepMap::step_with_jacobian(const StateVector& s, double slope, Controller& ctl, long step_index) {
   if (auto why = model_->invalid_start(s, slope)) throw std::invalid_argument("invalid start state: " + *why);
   if (!sensitivity_integrator_) sensitivity_integrator_ = make_swing_integrator(model_, opt_, true);
+  return jacobian_step(*sensitivity_integrator_, s, slope, ctl, step_index, nullptr);
+}
+
+StepJacobian StepMap::step_with_parameter_jacobian(const StateVector& s, double slope, const ParameterDirection& d,
+                                                   Controller& ctl, long step_index) {
+  d.check_names(model_->parameter_names(), model_->name());
+  if (auto why = model_->invalid_start(s, slope)) throw std::invalid_argument("invalid start state: " + *why);
+  if (!parameter_integrator_ || parameter_direction_.weights != d.weights) {
+    parameter_integrator_ = make_swing_integrator(model_, opt_, true, &d);
+    parameter_direction_ = d;
+  }
+  return jacobian_step(*parameter_integrator_, s, slope, ctl, step_index, &d);
+}
+
+StepJacobian StepMap::jacobian_step(SwingIntegrator& integrator, const StateVector& s, double slope, Controller& ctl,
+                                    long step_index, const ParameterDirection* d) const {
   const WalkerModel& m = *model_;
   const StateVector x0 = m.section_to_state(s, slope);
   StepJacobian J;
   SwingResult sw;
-  run_step(*sensitivity_integrator_, x0, slope, ctl, step_index, nullptr, J.result, sw);
+  run_step(integrator, x0, slope, ctl, step_index, nullptr, J.result, sw);
   if (!J.result.walked()) return J;
 
   // Saltation: the heel-strike time moves with the start, dT = -(grad g . dx) / (grad g . f).
@@ -74,6 +90,15 @@ StepJacobian StepMap::step_with_jacobian(const StateVector& s, double slope, Con
   J.dP_ds = M * dx_ds;
   J.dP_du = M * dx_du;
   J.dP_dslope = M * dx_dslope;
+  if (d) {
+    // The start moves with the parameter through the section map, the end through the flow; the
+    // guard and the impact depend on it directly.
+    const StateVector dx_fixed = sens.phi * m.section_to_state_parameter_derivative(s, slope, *d) + sens.phi_param;
+    J.dT_dparam = -(g.dot(dx_fixed) + m.heel_strike_guard_parameter_derivative(sw.x, *d)) / gf;
+    const StateVector dx_dparam = dx_fixed + sens.f_end * J.dT_dparam;
+    J.dP_dparam = m.state_to_section_jacobian(J.result.post_impact) *
+                  (m.impact_jacobian(sw.x) * dx_dparam + m.impact_parameter_derivative(sw.x, *d));
+  }
   // A per-step controller's torque depends on the step start: chain rule through u(s, slope).
   StateVector du_ds;
   double du_dslope = 0.0;

@@ -8,6 +8,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "saunter/model/parameter_direction.hpp"
 #include "saunter/model/state_vector.hpp"
 
 namespace saunter {
@@ -90,6 +91,26 @@ class WalkerModel {
   virtual StateVector hip_rate_gradient(const StateVector& x) const = 0;
   /// Gradient of heel_strike_guard().
   virtual StateVector heel_strike_guard_gradient(const StateVector& x) const = 0;
+
+  // Derivatives along a direction d of the model's parameters (the second parameter of a
+  // two-parameter study), exact (automatic differentiation with the parameters lifted to dual
+  // numbers). state_to_section() never depends on parameters. A model without parameters keeps
+  // these defaults, which throw std::invalid_argument naming the parameter and the allowed names.
+  /// Names a ParameterDirection may move (empty: none).
+  virtual std::vector<std::string> parameter_names() const { return {}; }
+  /// The same model with its parameters moved by t along d; throws std::invalid_argument naming
+  /// the parameter if a name is unknown or the moved parameters are not valid.
+  virtual std::shared_ptr<const WalkerModel> moved_along(const ParameterDirection& d, double t) const;
+  /// d/dt of the swing-phase vector field f(x, u, slope) at fixed x, u, slope.
+  virtual StateVector dynamics_parameter_derivative(const StateVector& x, double u, double slope,
+                                                    const ParameterDirection& d) const;
+  /// d/dt of the post-impact state (legs swapped) at a fixed pre-impact state.
+  virtual StateVector impact_parameter_derivative(const StateVector& pre, const ParameterDirection& d) const;
+  /// d/dt of section_to_state(s, slope) at fixed s.
+  virtual StateVector section_to_state_parameter_derivative(const StateVector& s, double slope,
+                                                            const ParameterDirection& d) const;
+  /// d/dt of heel_strike_guard(x) at fixed x.
+  virtual double heel_strike_guard_parameter_derivative(const StateVector& x, const ParameterDirection& d) const;
 
   /// Default bound on the duration of one step [s, or scaled time for scaled models].
   virtual double default_t_max() const = 0;

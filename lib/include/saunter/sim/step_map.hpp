@@ -36,6 +36,10 @@ struct StepJacobian {
   StateVector dP_dslope;  ///< dP/dslope
   StateVector dT_ds;      ///< gradient of the step period in s
   double dT_du = 0.0, dT_dslope = 0.0;
+  /// dP/dt and dT/dt along a direction of the model's parameters (step_with_parameter_jacobian()
+  /// only; empty and 0 otherwise).
+  StateVector dP_dparam;
+  double dT_dparam = 0.0;
 };
 
 /// P: section state -> section state, for one model, integrator and accuracy. Holds its own
@@ -54,6 +58,13 @@ class StepMap {
                   const Sampling* sampling = nullptr);
   /// One step with the Jacobians of P (throws like step()).
   StepJacobian step_with_jacobian(const StateVector& s, double slope, Controller& ctl, long step_index = 0);
+  /// step_with_jacobian() and also dP/dt, dT/dt along the direction d of the model's parameters
+  /// (exact: the variational equations carry the parameter's sensitivity, and the impact, guard
+  /// and section map their parameter derivatives). Its own integrator, kept for the last d, so
+  /// step() and step_with_jacobian() pay nothing for it. Throws std::invalid_argument naming an
+  /// unknown parameter (and the allowed names) or the sundials integrator.
+  StepJacobian step_with_parameter_jacobian(const StateVector& s, double slope, const ParameterDirection& d,
+                                            Controller& ctl, long step_index = 0);
   /// One step from a full state on the section (same as step() after section_to_state()).
   StepResult step_from_state(const StateVector& x0, double slope, Controller& ctl, long step_index = 0,
                              const Sampling* sampling = nullptr);
@@ -62,11 +73,16 @@ class StepMap {
   // One swing phase and the impact, shared by step_from_state() and step_with_jacobian().
   void run_step(SwingIntegrator& integrator, const StateVector& x0, double slope, Controller& ctl, long step_index,
                 const Sampling* sampling, StepResult& r, SwingResult& sw) const;
+  // The step and its Jacobians on `integrator` (with d: also the parameter derivatives).
+  StepJacobian jacobian_step(SwingIntegrator& integrator, const StateVector& s, double slope, Controller& ctl,
+                             long step_index, const ParameterDirection* d) const;
 
   ModelPtr model_;
   IntegratorOptions opt_;
   std::unique_ptr<SwingIntegrator> integrator_;
   std::unique_ptr<SwingIntegrator> sensitivity_integrator_;  // made on first use
+  std::unique_ptr<SwingIntegrator> parameter_integrator_;    // for parameter_direction_, on first use
+  ParameterDirection parameter_direction_;
 };
 
 }  // namespace saunter

@@ -32,6 +32,7 @@ struct SwingSensitivity {
   StateMatrix phi;        ///< dx(T)/dx(0), state_dim square
   StateVector phi_u;      ///< dx(T)/du for a constant torque offset u added to the controller's
   StateVector phi_slope;  ///< dx(T)/dslope
+  StateVector phi_param;  ///< dx(T)/dt along the integrator's parameter direction (empty without one)
   StateVector f_end;      ///< dx/dt at T
 };
 
@@ -59,8 +60,11 @@ class SwingIntegrator {
 };
 
 /// The integrator `opt.kind` selects for `model`: the fast fixed-size DOP853 of a built-in model
-/// or CVODES; with `sensitivities`, one that also integrates the variational equations.
+/// or CVODES; with `sensitivities`, one that also integrates the variational equations; with
+/// `direction` (the fast integrator only), the sensitivity to that direction of the model's
+/// parameters too (throws std::invalid_argument naming an unknown parameter or the integrator).
 std::unique_ptr<SwingIntegrator> make_swing_integrator(const ModelPtr& model, const IntegratorOptions& opt,
-                                                       bool sensitivities = false);
+                                                       bool sensitivities = false,
+                                                       const ParameterDirection* direction = nullptr);
 
 }  // namespace saunter

@@ -3,12 +3,15 @@
 /// on its 7th-order dense output. Instantiated once per model (the model's .cpp calls
 /// make_fast_swing_integrator<Model>), so the vector field is inlined and nothing is allocated.
 /// With Sens, the state also carries the variational equations [Phi, Phi_u, Phi_slope] (an
-/// augmented fixed-size state, Jacobians of the vector field by automatic differentiation).
+/// augmented fixed-size state, Jacobians of the vector field by automatic differentiation); with
+/// Param too, Phi_p, the sensitivity to a direction of the model's parameters (a separate
+/// instantiation: the other two pay nothing for it).
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <stdexcept>
 #include <type_traits>
 
 #include "saunter/control/controller.hpp"
@@ -37,12 +40,24 @@ inline Dop853Options fast_path_dop853_options(const IntegratorOptions& opt, doub
   return d;
 }
 
-template <class Model, bool Sens>
+// The model's constants lifted along a parameter direction (Param only: other models need none).
+template <class Model, bool Param>
+struct LiftedConstantsOf {
+  using type = char;
+};
+template <class Model>
+struct LiftedConstantsOf<Model, true> {
+  using type = typename Model::LiftedConstants;
+};
+
+template <class Model, bool Sens, bool Param = false>
 class FastSwingIntegrator final : public SwingIntegrator {
+  static_assert(Sens || !Param, "parameter sensitivities come with the variational equations");
   static constexpr int n = Model::kStateDim;
-  static constexpr int kPhi = n + 2;  // offset of Phi (column-major), then Phi_u, Phi_slope
+  static constexpr int kPhi = n + 2;  // offset of Phi (column-major), then Phi_u, Phi_slope, Phi_p
+  static constexpr int kPhiP = kPhi + n * n + 2 * n;
   // x, actuator work and effort quadratures, and with Sens the variational state.
-  static constexpr int N = n + 2 + (Sens ? n * n + 2 * n : 0);
+  static constexpr int N = n + 2 + (Sens ? n * n + 2 * n : 0) + (Param ? n : 0);
   using Stepper = Dop853<N>;
   using Vec = typename Stepper::Vec;
   // A passive walker: x alone, its zero quadratures counted in the norm's dimension only (Dop853's
@@ -51,8 +66,11 @@ class FastSwingIntegrator final : public SwingIntegrator {
   using PassiveStepper = Dop853<n, n + 2>;
 
  public:
-  FastSwingIntegrator(const Model& model, const IntegratorOptions& opt) : model_(model), opt_(opt) {
+  FastSwingIntegrator(const Model& model, const IntegratorOptions& opt, const ParameterDirection* direction = nullptr)
+      : model_(model), opt_(opt) {
     opt_.validate();
+    if constexpr (Param) lifted_ = model_.lifted_constants(*direction);
+    else (void)direction;
     t_max_ = opt_.t_max.value_or(model_.default_t_max());
     hip_min_ = opt_.min_hip_height.value_or(model_.default_min_hip_height());
     dop_ = fast_path_dop853_options(opt_, t_max_);
@@ -104,6 +122,11 @@ class FastSwingIntegrator final : public SwingIntegrator {
         Eigen::Map<MatN>(dy.data() + kPhi).noalias() = A * Eigen::Map<const MatN>(y.data() + kPhi);
         dy.template segment<n>(kPhi + n * n).noalias() = A * y.template segment<n>(kPhi + n * n) + fu;
         dy.template segment<n>(kPhi + n * n + n).noalias() = A * y.template segment<n>(kPhi + n * n + n) + fs + fu * duds;
+        if constexpr (Param) {
+          VecN fp;
+          Model::rhs_parameter_derivative(lifted_, y, u, sl.s, sl.c, fp);
+          dy.template segment<n>(kPhiP).noalias() = A * y.template segment<n>(kPhiP) + fp;
+        }
       } else {
         model_.rhs(y, u, sl.s, sl.c, dy);
       }
@@ -233,6 +256,7 @@ class FastSwingIntegrator final : public SwingIntegrator {
       sens.phi = Eigen::Map<const Eigen::Matrix<double, n, n>>(y.data() + kPhi);
       sens.phi_u = y.template segment<n>(kPhi + n * n);
       sens.phi_slope = y.template segment<n>(kPhi + n * n + n);
+      if constexpr (Param) sens.phi_param = y.template segment<n>(kPhiP);
       Vec dy;
       f(t, y, dy);
       sens.f_end = dy.template head<n>();
@@ -247,13 +271,25 @@ class FastSwingIntegrator final : public SwingIntegrator {
   IntegratorOptions opt_;
   Dop853Options dop_;
   double t_max_ = 0, hip_min_ = 0;
+  typename LiftedConstantsOf<Model, Param>::type lifted_{};
   Stepper stepper_;
   PassiveStepper passive_stepper_;
 };
 
+/// With `direction`, the integrator also carries the parameter sensitivity along it (implies
+/// sensitivities; a model without lifted constants refuses it, naming the parameter).
 template <class Model>
 std::unique_ptr<SwingIntegrator> make_fast_swing_integrator(const Model& m, const IntegratorOptions& o,
-                                                            bool sensitivities) {
+                                                            bool sensitivities,
+                                                            const ParameterDirection* direction = nullptr) {
+  if (direction) {
+    if constexpr (requires { typename Model::LiftedConstants; }) {
+      return std::make_unique<FastSwingIntegrator<Model, true, true>>(m, o, direction);
+    } else {
+      direction->check_names(m.parameter_names(), m.name());
+      throw std::invalid_argument("model " + m.name() + ": has no parameter derivatives");
+    }
+  }
   if (sensitivities) return std::make_unique<FastSwingIntegrator<Model, true>>(m, o);
   return std::make_unique<FastSwingIntegrator<Model, false>>(m, o);
 }
