@@ -6,6 +6,8 @@ add_library(saunter_analysis
   src/fixed_point.cpp
   src/fixed_point_search.cpp
   src/continuation.cpp
+  src/bifurcation_curve.cpp
+  src/design_map.cpp
   src/closed_loop.cpp
   src/energy_baseline.cpp
   src/perturbed_starts.cpp
