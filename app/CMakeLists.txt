@@ -12,6 +12,7 @@ add_library(saunter_app
   src/simulate_job.cpp
   src/fixed_point_job.cpp
   src/continue_job.cpp
+  src/design_map_job.cpp
   src/bifurcation_job.cpp
   src/orbit_tables.cpp
   src/basin_settings.cpp

@@ -1,7 +1,7 @@
 # Everything of the command line but main(): the `saunter` executable, and the CLI fuzz target
 # (fuzz/), which parses argument lists with the same subcommands.
 add_library(saunter_cli_objects OBJECT cli_common.cpp command_table.cpp simulate.cpp models.cpp fixed_point.cpp
-  continue.cpp bifurcation.cpp compare.cpp metastability.cpp basin.cpp basin_sweep.cpp evaluate.cpp train.cpp
+  continue.cpp design_map.cpp bifurcation.cpp compare.cpp metastability.cpp basin.cpp basin_sweep.cpp evaluate.cpp train.cpp
   learning_study.cpp suggestions.cpp plot.cpp study.cpp process_group.cpp)
 target_link_libraries(saunter_cli_objects PUBLIC saunter::app CLI11::CLI11 PRIVATE saunter_warnings)
 target_include_directories(saunter_cli_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

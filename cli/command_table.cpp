@@ -14,6 +14,8 @@ std::vector<std::pair<CLI::App*, Command>> add_commands(CLI::App& app) {
   add("bifurcation", "final-state (orbit) diagram over slope with the largest Lyapunov exponent", add_bifurcation);
   add("fixed-point", "period-k gaits at one slope with Floquet multipliers (Newton or search)", add_fixed_point);
   add("continue", "continue a gait in slope: period doublings, folds, the cascade, the end of walking", add_continue);
+  add("design-map", "PD, fold and torus curves of a gait over slope and a model parameter, with codim-2 points",
+      add_design_map);
   add("compare", "closed loops side by side over slopes: gait, stability, basin, convergence, cost", add_compare);
   add("basin", "basin of attraction map over a slice of the section: direct, cell mapping or gcm", add_basin);
   add("metastability", "mean first-passage time on rough terrain: Monte Carlo walks and the Markov chain",

@@ -14,6 +14,7 @@ Command add_models(CLI::App& app);
 Command add_bifurcation(CLI::App& app);
 Command add_fixed_point(CLI::App& app);
 Command add_continue(CLI::App& app);
+Command add_design_map(CLI::App& app);
 Command add_compare(CLI::App& app);
 Command add_metastability(CLI::App& app);
 Command add_basin(CLI::App& app);

@@ -40,7 +40,7 @@ set(saunter_test_sources
   analysis/metastability_chain_test.cpp analysis/first_passage_estimate_test.cpp
   control/energy_schedule_test.cpp analysis/energy_baseline_test.cpp
   app/plot_job_test.cpp app/study_job_test.cpp app/shipped_data_test.cpp cli/study_cli_test.cpp app/detail/csv_table_test.cpp app/detail/gnuplot_script_test.cpp app/detail/plot_style_test.cpp app/detail/child_process_test.cpp app/result_table_test.cpp app/basin_sweep_table_test.cpp app/orbit_table_test.cpp app/learning_table_test.cpp app/metastability_job_test.cpp
-  cli/plot_cli_test.cpp cli/bad_input_test.cpp
+  cli/plot_cli_test.cpp cli/bad_input_test.cpp cli/design_map_cli_test.cpp
 )
 # The threaded tests alone (the ThreadSanitizer stage of scripts/sanitize.sh builds only these):
 # the parallel loop, the trainer and its replay, basins, cell maps, basin sweeps, orbit diagrams,

@@ -31,6 +31,7 @@ const std::map<std::string, std::string> kBase = {
     {"simulate", "simulate --steps 3"},
     {"fixed-point", "fixed-point --slope 0.078 --starts 5"},
     {"continue", "continue --model simplest --slope-min 0.009 --slope-max 0.0095"},
+    {"design-map", "design-map --model arc-foot --parameter r --slope-min 0.12 --slope-max 0.16"},
     {"bifurcation", "bifurcation --model simplest --slope-min 0.009 --slope-max 0.0095 --slopes 2 --transient 5 "
                     "--transient-max 5 --record 2"},
     {"basin", "basin --model simplest --slope 0.009 --cells 3 --steps 3 --no-png"},
@@ -222,7 +223,7 @@ TEST_P(BadInputPerCommand, EveryValueFlagRefusesValuesNoFlagAccepts) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllCommands, BadInputPerCommand,
-                         ::testing::Values("simulate", "fixed-point", "continue", "bifurcation", "basin", "basin-sweep",
+                         ::testing::Values("simulate", "fixed-point", "continue", "design-map", "bifurcation", "basin", "basin-sweep",
                                            "compare", "evaluate", "train", "learning-study", "metastability"),
                          [](const auto& info) {
                            std::string n = info.param;

@@ -16,6 +16,7 @@
 #include "saunter/app/bifurcation_job.hpp"
 #include "saunter/app/compare_job.hpp"
 #include "saunter/app/continue_job.hpp"
+#include "saunter/app/design_map_job.hpp"
 #include "saunter/app/evaluate_job.hpp"
 #include "saunter/app/fixed_point_job.hpp"
 #include "saunter/app/learning_study_job.hpp"
@@ -70,6 +71,7 @@ TEST(OptionSpec, EveryCommandsFlagsAreItsDescription) {
   expect_cli_matches("models", app::models_options_spec());
   expect_cli_matches("fixed-point", app::fixed_point_options_spec());
   expect_cli_matches("continue", app::continue_options_spec());
+  expect_cli_matches("design-map", app::design_map_options_spec());
   expect_cli_matches("bifurcation", app::bifurcation_options_spec());
   expect_cli_matches("basin", app::basin_options_spec());
   expect_cli_matches("basin-sweep", app::basin_sweep_options_spec());
@@ -150,6 +152,7 @@ TEST(OptionSpec, EveryRangeIsEnforcedByTheJobsValidate) {
   fp.slope = 0.078;
   checked += expect_ranges_enforced("fixed-point", app::fixed_point_options_spec(), fp);
   checked += expect_ranges_enforced("continue", app::continue_options_spec(), app::ContinueOptions{});
+  checked += expect_ranges_enforced("design-map", app::design_map_options_spec(), app::DesignMapOptions{});
   checked += expect_ranges_enforced("bifurcation", app::bifurcation_options_spec(), app::BifurcationOptions{});
   checked += expect_ranges_enforced("basin", app::basin_options_spec(), app::BasinOptions{});
   app::BasinSweepJobOptions sw;
