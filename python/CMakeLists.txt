@@ -13,6 +13,7 @@ set(saunter_python_sources
   src/step_map.cpp
   src/results.cpp
   src/jobs_gaits.cpp
+  src/jobs_design.cpp
   src/jobs_basins.cpp
   src/jobs_learning.cpp
   src/jobs_plot.cpp

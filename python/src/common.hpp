@@ -86,6 +86,7 @@ void init_controllers(py::module_& m);
 void init_step_map(py::module_& m);
 void init_results(py::module_& m);
 void init_gait_jobs(py::module_& m);
+void init_design_map_job(py::module_& m);
 void init_basin_jobs(py::module_& m);
 void init_learning_jobs(py::module_& m);
 void init_plot_job(py::module_& m);

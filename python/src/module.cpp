@@ -12,6 +12,7 @@ PYBIND11_MODULE(_saunter, m) {
   init_controllers(m);
   init_step_map(m);
   init_gait_jobs(m);
+  init_design_map_job(m);
   init_basin_jobs(m);
   init_learning_jobs(m);
   init_plot_job(m);

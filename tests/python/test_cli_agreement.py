@@ -109,6 +109,17 @@ def test_continuation(cli, tmp_path):
     assert_table_equals_csv(r.special_points, tmp_path / "sp.csv")
 
 
+def test_design_map(cli, tmp_path):
+    cli("design-map --model arc-foot --parameter r,l2:-1,l1:-1 --param-min 0.25 --param-max 0.35 --slope-min 0.12 "
+        "--slope-max 0.16 --slope 0.13 --guess 0.4872,-1.7274,3.6888 --chart-points 5 "
+        "--out c.csv --codim2 k.csv --chart ch.csv")
+    r = saunter.design_map(model="arc-foot", parameter="r,l2:-1,l1:-1", param_min=0.25, param_max=0.35,
+                           slope_min=0.12, slope_max=0.16, slope=0.13, guess="0.4872,-1.7274,3.6888", chart_points=5)
+    assert_table_equals_csv(r.points, tmp_path / "c.csv")
+    assert_table_equals_csv(r.codim2, tmp_path / "k.csv")
+    assert_table_equals_csv(r.chart, tmp_path / "ch.csv")
+
+
 def test_basin_sweep(cli, tmp_path):
     cli("basin-sweep --init a --cells 10 --steps 20 --slope-min 0.07 --slope-max 0.09 --slopes 3 --threads 2 --out sw.csv")
     r = saunter.basin_sweep(init="a", cells=10, steps=20, slope_min=0.07, slope_max=0.09, slopes=3, threads=2)
