@@ -42,9 +42,9 @@ not_reference='GoldenCli|WritesWhatTheCliWrites|IsTheRecordedRun|ShippedPolicyCl
 # fuzz target runs the same parsers), a tiny study stopped at each of its 30 boundaries (50 s in
 # Release; StudyCli's signal test covers the same code), and the metastability methods' agreement on
 # the 3-D sections (20 s in Release; the rimless wheel's agreement and the chain tests stay), and the
-# design map's torus/fold trust test and its thread-count run (3 s in Release; the PD curve's trust
-# tests stay).
-too_long='StudyCli\.QuickStudy|StudyJob\.AStoppedStudy|StudyJob\.AStopAtEachBoundary|plotting_docs|LearningStudyCli\.Lockstep|BadInputPerCommand|MethodAgreement|BifurcationCurve\.TorusAndFold|BifurcationCurve\.ResultsDoNotDepend'
+# design map's torus/fold trust test, its thread-count run and the PD-torus meeting (6 s together in
+# Release; the PD curve's trust tests stay).
+too_long='StudyCli\.QuickStudy|StudyJob\.AStoppedStudy|StudyJob\.AStopAtEachBoundary|plotting_docs|LearningStudyCli\.Lockstep|BadInputPerCommand|MethodAgreement|BifurcationCurve\.TorusAndFold|BifurcationCurve\.ResultsDoNotDepend|BifurcationCurve\.PdAndTorus'
 
 if [ "$stage" = asan ] || [ "$stage" = all ]; then
   flags="-fsanitize=address,undefined -fno-sanitize-recover=all"
