@@ -30,6 +30,7 @@ from ._saunter import (  # noqa: F401  (the public names)
     CompareResult,
     ContinueResult,
     Controller,
+    DesignMapResult,
     EvaluateResult,
     FixedPoint,
     FixedPointResult,
@@ -176,6 +177,7 @@ simulate = _job("simulate")
 fixed_point = _job("fixed_point")
 continuation = _job("continuation")
 continue_ = continuation  # `saunter continue`; `continue` is a Python keyword
+design_map = _job("design_map")
 bifurcation = _job("bifurcation")
 compare = _job("compare")
 basin = _job("basin")
@@ -189,9 +191,9 @@ metastability = _job("metastability")
 
 __all__ = [
     "BasinResult", "BasinSweepResult", "BifurcationResult", "CELL_LABELS", "CompareResult", "ContinueResult",
-    "Controller", "EvaluateResult", "FixedPoint", "FixedPointResult", "JobResult", "LearningStudyResult",
+    "Controller", "DesignMapResult", "EvaluateResult", "FixedPoint", "FixedPointResult", "JobResult", "LearningStudyResult",
     "MetastabilityResult", "Model", "NumericalFailure", "OptionError", "PlotResult", "Policy", "SimulateResult", "StepMap", "StudyResult", "TrainResult",
-    "basin", "basin_sweep", "bifurcation", "compare", "continuation", "continue_", "evaluate", "fixed_point",
+    "basin", "basin_sweep", "bifurcation", "compare", "continuation", "continue_", "design_map", "evaluate", "fixed_point",
     "floquet", "learning_study", "load_policy", "metastability", "models", "plot", "print_progress", "simulate", "study",
     "tables_as", "train",
 ]
