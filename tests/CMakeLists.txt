@@ -7,11 +7,13 @@ set(saunter_test_sources
   model/arc_foot_biped_test.cpp
   model/simplest_walker_test.cpp
   model/rimless_wheel_test.cpp
+  model/parameter_direction_test.cpp
   sim/dop853_test.cpp
   sim/step_map_test.cpp
   sim/terrain_test.cpp
   sim/ensemble_step_map_test.cpp
   sim/step_jacobian_test.cpp
+  sim/step_parameter_jacobian_test.cpp
   sim/integrator_agreement_test.cpp
   sim/sensitivity_agreement_test.cpp
   control/controller_test.cpp
@@ -21,6 +23,7 @@ set(saunter_test_sources
   analysis/orbit_diagram_test.cpp
   analysis/fixed_point_test.cpp
   analysis/continuation_test.cpp
+  analysis/bifurcation_curve_test.cpp
   analysis/controller_comparison_test.cpp
   cli/cli_test.cpp
   cli/bifurcation_cli_test.cpp
@@ -37,7 +40,7 @@ set(saunter_test_sources
   analysis/metastability_chain_test.cpp analysis/first_passage_estimate_test.cpp
   control/energy_schedule_test.cpp analysis/energy_baseline_test.cpp
   app/plot_job_test.cpp app/study_job_test.cpp app/shipped_data_test.cpp cli/study_cli_test.cpp app/detail/csv_table_test.cpp app/detail/gnuplot_script_test.cpp app/detail/plot_style_test.cpp app/detail/child_process_test.cpp app/result_table_test.cpp app/basin_sweep_table_test.cpp app/orbit_table_test.cpp app/learning_table_test.cpp app/learning_statistics_test.cpp app/metastability_job_test.cpp
-  cli/plot_cli_test.cpp cli/bad_input_test.cpp
+  cli/plot_cli_test.cpp cli/bad_input_test.cpp cli/design_map_cli_test.cpp
   analysis/stats/stratified_bootstrap_test.cpp analysis/stats/robust_aggregate_test.cpp analysis/stats/probability_of_improvement_test.cpp
   analysis/stats/performance_profile_test.cpp analysis/stats/distributions_test.cpp analysis/stats/welch_test_test.cpp analysis/stats/power_analysis_test.cpp analysis/stats/permutation_test_test.cpp
 )
