@@ -2,6 +2,7 @@
 # files, gives its JSON document and its report). Every front end (the CLI, Python) calls these.
 add_library(saunter_app
   src/model_spec.cpp
+  src/run_inputs.cpp
   src/common_options.cpp
   src/models_job.cpp
   src/result_table.cpp

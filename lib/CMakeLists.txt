@@ -7,6 +7,7 @@ add_library(saunter_util
   src/util/parse_number.cpp
   src/util/option_error.cpp
   src/util/output_path.cpp
+  src/util/output_set.cpp
   src/util/json_file.cpp
   src/util/resources.cpp
   src/util/output_lock.cpp

@@ -29,14 +29,14 @@ set(saunter_test_sources
   learn/mlp_test.cpp learn/ddpg_learner_test.cpp learn/shipped_policy_test.cpp
   learn/sum_tree_test.cpp learn/replay_buffer_test.cpp
   util/binary_codec_test.cpp
-  util/resources_test.cpp util/atomic_file_test.cpp util/format_test.cpp util/output_lock_test.cpp
+  util/resources_test.cpp util/atomic_file_test.cpp util/format_test.cpp util/output_lock_test.cpp util/output_path_test.cpp util/output_set_test.cpp
   learn/learn_fixtures.cpp learn/unit_lanes_test.cpp
   learn/walking_env_test.cpp analysis/policy_evaluation_test.cpp cli/evaluate_cli_test.cpp
   learn/trainer_test.cpp cli/train_cli_test.cpp cli/shipped_policy_cli_test.cpp cli/learning_study_cli_test.cpp
   golden/golden_files.cpp cli/golden_cli_test.cpp app/jobs_test.cpp analysis/sparse_graph_test.cpp
   analysis/metastability_chain_test.cpp analysis/first_passage_estimate_test.cpp
   control/energy_schedule_test.cpp analysis/energy_baseline_test.cpp
-  app/plot_job_test.cpp app/study_job_test.cpp app/shipped_data_test.cpp cli/study_cli_test.cpp app/detail/csv_table_test.cpp app/detail/gnuplot_script_test.cpp app/detail/plot_style_test.cpp app/detail/child_process_test.cpp app/result_table_test.cpp app/basin_sweep_table_test.cpp app/orbit_table_test.cpp app/learning_table_test.cpp app/metastability_job_test.cpp
+  app/plot_job_test.cpp app/study_job_test.cpp app/shipped_data_test.cpp cli/study_cli_test.cpp app/detail/csv_table_test.cpp app/detail/gnuplot_script_test.cpp app/detail/plot_style_test.cpp app/detail/child_process_test.cpp app/result_table_test.cpp app/basin_sweep_table_test.cpp app/orbit_table_test.cpp app/learning_table_test.cpp app/metastability_job_test.cpp app/run_inputs_test.cpp
   cli/plot_cli_test.cpp cli/bad_input_test.cpp
 )
 # The threaded tests alone (the ThreadSanitizer stage of scripts/sanitize.sh builds only these):

@@ -1,5 +1,7 @@
 #include "saunter/app/basin_job.hpp"
 
+#include "saunter/app/run_inputs.hpp"
+
 #include "saunter/sim/ensemble_step_map.hpp"
 
 #include <chrono>
@@ -123,10 +125,11 @@ struct BasinRun {
     if (!o.png.empty() && r.grid.dim() > 2) throw OptionError("png", o.png, "a 3-axis map has no image (use a 2-D slice)");
     r.pixel = o.pixel > 0 ? o.pixel : analysis::auto_pixel(r.grid);
     if (want_png) r.png_path = o.png.empty() ? sibling_path(o.out, ".png").string() : o.png;
-    check_output_path("out", o.out);
+    const std::vector<RunInput> inputs = run_inputs(basin_options_spec(), o);
+    check_output("out", o.out, inputs);
     if (ctx.writes()) r.lock_output("out", o.out);
-    check_output_path("attractors", r.attractor_path);
-    if (want_png) check_output_path("png", r.png_path);
+    check_output("attractors", r.attractor_path, inputs);
+    if (want_png) check_output("png", r.png_path, inputs);
     check_distinct_outputs("out", o.out, "attractors", r.attractor_path);
     if (want_png) {
       check_distinct_outputs("out", o.out, "png", r.png_path);
@@ -332,7 +335,7 @@ BasinResult run_basin(const BasinOptions& o, const RunContext& ctx) {
   return r;
 }
 
-void BasinResult::write() const {
+void BasinResult::write_files() const {
   if (!complete() || !failure_note.empty()) return;
   const ResultTable cells = basin_cells_table(*model, map), attractors = basin_attractors_table(*model, map);
   ResultTable::write_csvs({{&cells, options.out}, {&attractors, attractor_path}});
@@ -344,7 +347,8 @@ void BasinResult::write() const {
               {{"Software", std::string("saunter ") + saunter_version()}, {"saunter-basin", img.dump()}});
     if (meta_path_for(png_path) != meta_path_for(options.out)) write_metadata_beside(png_path, meta, "basin_image");
   }
-  if (method == analysis::BasinMethod::direct) analysis::BasinCheckpoint::remove(options.out, *model);
+  if (method == analysis::BasinMethod::direct)
+    OutputSet::after_commit([this] { analysis::BasinCheckpoint::remove(options.out, *model); });
 }
 
 nlohmann::json BasinResult::json() const {

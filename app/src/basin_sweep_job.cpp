@@ -1,5 +1,7 @@
 #include "saunter/app/basin_sweep_job.hpp"
 
+#include "saunter/app/run_inputs.hpp"
+
 #include <algorithm>
 #include <iomanip>
 #include <optional>
@@ -61,7 +63,8 @@ BasinSweepResult run_basin_sweep(const BasinSweepJobOptions& o, const RunContext
   opt.threads = ctx.threads;
   opt.branch_tol = o.branch_tol;
   opt.validate(*r.model);
-  check_output_path("out", o.out);
+  const std::vector<RunInput> inputs = run_inputs(basin_sweep_options_spec(), o);
+  check_output("out", o.out, inputs);
   if (ctx.writes()) r.lock_output("out", o.out);
 
   const nlohmann::json params = analysis::basin_sweep_parameters(*r.model, *ctl, iopt, opt);
@@ -161,11 +164,11 @@ ResultTable BasinSweepResult::table() const {
   return t;
 }
 
-void BasinSweepResult::write() const {
+void BasinSweepResult::write_files() const {
   if (!complete()) return;
   table().write_csv(options.out);
   write_metadata_beside(options.out, meta, "basin_sweep");
-  analysis::BasinSweepCheckpoint::remove(options.out, *model);
+  OutputSet::after_commit([this] { analysis::BasinSweepCheckpoint::remove(options.out, *model); });
 }
 
 nlohmann::json BasinSweepResult::json() const {

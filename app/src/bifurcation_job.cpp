@@ -1,5 +1,7 @@
 #include "saunter/app/bifurcation_job.hpp"
 
+#include "saunter/app/run_inputs.hpp"
+
 #include <iomanip>
 #include <map>
 #include <optional>
@@ -57,10 +59,11 @@ void set_diagram_options(BifurcationResult& r, const BifurcationOptions& o, cons
 // The output paths, and the memory and disk the recorded states take.
 void check_outputs(BifurcationResult& r, const BifurcationOptions& o, const RunContext& ctx) {
   const analysis::OrbitDiagramOptions& opt = r.diagram;
-  check_output_path("out", o.out);
+  const std::vector<RunInput> inputs = run_inputs(bifurcation_options_spec(), o);
+  check_output("out", o.out, inputs);
   if (ctx.writes()) r.lock_output("out", o.out);
   if (!o.summary.empty()) {
-    check_output_path("summary", o.summary);
+    check_output("summary", o.summary, inputs);
     check_distinct_outputs("out", o.out, "summary", o.summary);
     if (ctx.writes()) r.lock_output("summary", o.summary);
   }
@@ -205,7 +208,7 @@ BifurcationResult run_bifurcation(const BifurcationOptions& o, const RunContext&
   return r;
 }
 
-void BifurcationResult::write() const {
+void BifurcationResult::write_files() const {
   if (!complete()) return;
   const ResultTable points = orbit_points_table(*model, orbits);
   if (options.summary.empty()) {
@@ -216,7 +219,7 @@ void BifurcationResult::write() const {
   }
   write_metadata_beside(options.out, meta, "orbit_diagram");
   if (!options.summary.empty()) write_metadata_beside(options.summary, meta, "orbit_summary");
-  OrbitCheckpoint::remove(options.out);
+  OutputSet::after_commit([this] { OrbitCheckpoint::remove(options.out); });
 }
 
 nlohmann::json BifurcationResult::json() const {

@@ -1,5 +1,7 @@
 #include "saunter/app/compare_job.hpp"
 
+#include "saunter/app/run_inputs.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
@@ -65,7 +67,8 @@ CompareResult run_compare(const CompareOptions& o, const RunContext& ctx) {
   r.comparison = o.comparison;
   r.comparison.threads = ctx.threads;
   r.comparison.validate();  // with the run's threads
-  check_output_path("out", o.out);
+  const std::vector<RunInput> inputs = run_inputs(compare_options_spec(), o);
+  check_output("out", o.out, inputs);
   if (ctx.writes()) r.lock_output("out", o.out);
   const double rows = static_cast<double>(r.comparison.slopes) * static_cast<double>(r.comparison.controllers.size());
   require_memory("slopes", std::to_string(r.comparison.slopes), rows * (sizeof(analysis::ComparisonRow) + 200.0),
@@ -201,11 +204,11 @@ ResultTable CompareResult::table() const {
   return t;
 }
 
-void CompareResult::write() const {
+void CompareResult::write_files() const {
   if (!complete()) return;
   table().write_csv(options.out);
   write_metadata_beside(options.out, meta, "comparison");
-  analysis::ComparisonCheckpoint::remove(options.out);
+  OutputSet::after_commit([this] { analysis::ComparisonCheckpoint::remove(options.out); });
 }
 
 nlohmann::json CompareResult::json() const {

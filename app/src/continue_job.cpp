@@ -1,5 +1,7 @@
 #include "saunter/app/continue_job.hpp"
 
+#include "saunter/app/run_inputs.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
@@ -86,9 +88,10 @@ ContinueResult run_continue(const ContinueOptions& o, const RunContext& ctx) {
   require_valid_slope("slope", r.start_slope);
   require_option(r.start_slope >= c.slope_min && r.start_slope <= c.slope_max, "slope", format_g(r.start_slope),
                  "the start slope must lie in [{slope_min}, {slope_max}]");
-  check_output_path("out", o.out);
+  const std::vector<RunInput> inputs = run_inputs(continue_options_spec(), o);
+  check_output("out", o.out, inputs);
   r.lock_output("out", o.out);
-  check_output_path("special", o.special);
+  check_output("special", o.special, inputs);
   check_distinct_outputs("out", o.out, "special", o.special);
   if (!o.special.empty()) r.lock_output("special", o.special);
 
@@ -193,7 +196,7 @@ ResultTable ContinueResult::special_table() const {
   return t;
 }
 
-void ContinueResult::write() const {
+void ContinueResult::write_files() const {
   const ResultTable branches = branches_table(), special = special_table();
   ResultTable::write_csvs({{&branches, options.out}, {&special, options.special}});
   write_metadata_beside(options.out, meta, "branches");

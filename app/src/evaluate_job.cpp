@@ -1,5 +1,7 @@
 #include "saunter/app/evaluate_job.hpp"
 
+#include "saunter/app/run_inputs.hpp"
+
 #include <cmath>
 #include <iomanip>
 #include <ostream>
@@ -82,7 +84,8 @@ void EvaluateOptions::validate() const {
 }
 
 EvaluateResult run_evaluate(const EvaluateOptions& o, const RunContext& ctx) {
-  check_output_path("out", o.out);
+  const std::vector<RunInput> inputs = run_inputs(evaluate_options_spec(), o);
+  check_output("out", o.out, inputs);
   o.validate();
   require_option(ctx.threads >= 0, "threads", std::to_string(ctx.threads), "must be >= 0 (0: all cores)");
   // Named after the larger of the two factors of the case count.
@@ -237,7 +240,7 @@ ResultTable EvaluateResult::table() const {
   return t;
 }
 
-void EvaluateResult::write() const {
+void EvaluateResult::write_files() const {
   table().write_csv(options.out);
   write_metadata_beside(options.out, meta, "evaluation");
 }

@@ -1,5 +1,7 @@
 #include "saunter/app/fixed_point_job.hpp"
 
+#include "saunter/app/run_inputs.hpp"
+
 #include <iomanip>
 #include <ostream>
 
@@ -45,7 +47,8 @@ void FixedPointOptions::validate() const {
 
 FixedPointResult run_fixed_point(const FixedPointOptions& o, const RunContext& ctx) {
   o.validate();
-  check_output_path("out", o.out);
+  const std::vector<RunInput> inputs = run_inputs(fixed_point_options_spec(), o);
+  check_output("out", o.out, inputs);
   // A period-k orbit keeps k states and k Jacobians.
   require_memory("period", std::to_string(o.period), static_cast<double>(o.period) * 300.0 * 4,
                  "a period-" + std::to_string(o.period) + " orbit");
@@ -150,7 +153,7 @@ ResultTable FixedPointResult::table() const {
   return t;
 }
 
-void FixedPointResult::write() const {
+void FixedPointResult::write_files() const {
   if (stopped) return;  // a partial search is not the answer to the question asked
   table().write_csv(options.out);
   write_metadata_beside(options.out, meta, "fixed_points");

@@ -363,7 +363,7 @@ LearningStudyResult run_learning_study(const LearningStudyOptions& o, const RunC
   return r;
 }
 
-void LearningStudyResult::write() const {
+void LearningStudyResult::write_files() const {
   const fs::path dir(options.out);
   const ResultTable curves = curves_table(), summary = summary_table();
   ResultTable::write_csvs({{&curves, dir / "curves.csv"}, {&summary, dir / "summary.csv"}});

@@ -1,5 +1,7 @@
 #include "saunter/app/metastability_job.hpp"
 
+#include "saunter/app/run_inputs.hpp"
+
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
@@ -496,9 +498,10 @@ bool run_unit(MetastabilityResult& r, const UnitSetup& setup, const Controller& 
 
 MetastabilityResult run_metastability(const MetastabilityOptions& o, const RunContext& ctx) {
   o.validate();
-  check_output_path("out", o.out);
+  const std::vector<RunInput> inputs = run_inputs(metastability_options_spec(), o);
+  check_output("out", o.out, inputs);
   if (runs_chain(o)) {
-    check_output_path("qsd", o.qsd_path());
+    check_output("qsd", o.qsd_path(), inputs);
     check_distinct_outputs("out", o.out, "qsd", o.qsd_path());
   }
   MetastabilityResult r;
@@ -606,7 +609,7 @@ ResultTable MetastabilityResult::qsd_table() const {
   return t;
 }
 
-void MetastabilityResult::write() const {
+void MetastabilityResult::write_files() const {
   if (!complete()) return;
   const ResultTable main = table();
   nlohmann::json m = meta;
@@ -620,8 +623,10 @@ void MetastabilityResult::write() const {
     write_metadata_beside(options.qsd_path(), meta, "quasi_stationary_distribution");
   }
   write_metadata_beside(options.out, m, "mfpt");
-  std::error_code ec;
-  fs::remove(checkpoint_path(options.out), ec);
+  OutputSet::after_commit([this] {
+    std::error_code ec;
+    fs::remove(checkpoint_path(options.out), ec);
+  });
 }
 
 nlohmann::json MetastabilityResult::json() const {

@@ -13,7 +13,8 @@ const OptionSpec<ModelSpec>& model_options_spec() {
     OptionSpec<ModelSpec> s;
     s.add("model", &ModelSpec::model, "walker model: arc-foot, compass-gait, simplest, rimless (Python: or a saunter.Model)")
         .as(OptionRole::model);
-    s.add("params", &ModelSpec::params, "TOML parameter file (data/models/*.toml); overrides the built-in parameters");
+    s.add("params", &ModelSpec::params, "TOML parameter file (data/models/*.toml); overrides the built-in parameters")
+        .as(OptionRole::input);
     // The ranges are the integrator's (IntegratorOptions::validate, which integrator_options() runs).
     s.add("rtol", &ModelSpec::rtol, "relative tolerance of the swing-phase integration");
     s.add("integrator", &ModelSpec::integrator, "fast (DOP853) or sundials (CVODES)");

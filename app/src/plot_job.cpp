@@ -175,6 +175,12 @@ nlohmann::json checked_input_meta(const PlotOptions& o, const fs::path& input) {
     throw OptionError("input", o.input,
                       "its " + meta_path_for(input).filename().string() + " has kind '" + kind +
                           "', which has no figure (kinds with one: " + known_kinds() + ")");
+  // The set the CSV was written in, as its meta.json records it: a crash between two renames or an
+  // edit would make the figure show other numbers than the record says.
+  if (const std::string why = check_output_set(meta_path_for(input)); !why.empty())
+    throw OptionError("input", o.input,
+                      "does not match its " + meta_path_for(input).filename().string() + ": " + why +
+                          " (an interrupted write or an edit; rerun the command that made it)");
   // basin.png and basin.csv share basin.meta.json: the kind is the CSV's, not the image's.
   if (const std::string file = json_str(*meta, {"file"}); !file.empty() && file != input.filename().string())
     throw OptionError("input", o.input,
@@ -358,10 +364,16 @@ void PlotResult::write(const std::atomic<bool>* stop) const {
     throw IoError(figure, "gnuplot (" + gnuplot.string() + ") failed on the " + kind + " figure of " + options.input +
                               ": " + why);
   }
-  fs::rename(fig_tmp, figure, ec);
-  if (ec) throw IoError(figure, "cannot replace it with " + fig_tmp.filename().string() + ": " + ec.message());
-  fs::rename(script_tmp, script, ec);
-  if (ec) throw IoError(script, "cannot replace it with " + script_tmp.filename().string() + ": " + ec.message());
+  if (OutputSet* set = OutputSet::current()) {  // renamed with the run's other files
+    set->stage(figure, fig_tmp);
+    set->stage(script, script_tmp);
+    cleanup.paths.clear();
+  } else {
+    fs::rename(fig_tmp, figure, ec);
+    if (ec) throw IoError(figure, "cannot replace it with " + fig_tmp.filename().string() + ": " + ec.message());
+    fs::rename(script_tmp, script, ec);
+    if (ec) throw IoError(script, "cannot replace it with " + script_tmp.filename().string() + ": " + ec.message());
+  }
   elapsed_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 

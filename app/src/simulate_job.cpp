@@ -1,5 +1,7 @@
 #include "saunter/app/simulate_job.hpp"
 
+#include "saunter/app/run_inputs.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
@@ -69,9 +71,10 @@ void SimulateOptions::validate() const {
 SimulateResult run_simulate(const SimulateOptions& o, const RunContext& ctx) {
   // Every input is checked before anything runs or is written.
   o.validate();
-  check_output_path("out", o.out);
+  const std::vector<RunInput> inputs = run_inputs(simulate_options_spec(), o);
+  check_output("out", o.out, inputs);
   if (!o.trajectory.empty()) {
-    check_output_path("trajectory", o.trajectory);
+    check_output("trajectory", o.trajectory, inputs);
     check_distinct_outputs("out", o.out, "trajectory", o.trajectory);
   }
   SimulateResult r;
@@ -179,7 +182,7 @@ ResultTable SimulateResult::trajectory_table() const {
   return c;
 }
 
-void SimulateResult::write() const {
+void SimulateResult::write_files() const {
   // Both files are written before either is renamed into place.
   const ResultTable steps = steps_table(), traj = trajectory_table();
   if (options.trajectory.empty()) steps.write_csv(options.out);

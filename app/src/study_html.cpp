@@ -2,6 +2,8 @@
 
 #include "detail/child_process.hpp"
 #include "detail/file_text.hpp"
+#include <fstream>
+
 #include "saunter/util/atomic_file.hpp"
 #include "saunter/util/io_error.hpp"
 
@@ -55,7 +57,12 @@ std::string study_html(const fs::path& root, const std::string& md, std::string&
     return "";
   }
   const fs::path in = root / "report.html.input.tmp", body = root / "report.html.body.tmp";
-  write_file_atomically(in, md);
+  {  // a scratch file cmark reads at once, not an output: written in place (not through the run's OutputSet)
+    std::ofstream scratch(in, std::ios::binary | std::ios::trunc);
+    scratch << md;
+    scratch.close();
+    if (!scratch) throw IoError(in.string(), "cannot be written (disk full?)");
+  }
   // cmark from the report on stdin to the body on stdout, no shell (paths may hold anything).
   const int code = run_process(*cmark, {"--unsafe"}, {}, {in, body}).exit_code;
   fs::remove(in);

@@ -52,7 +52,7 @@ StudyResult run_study(const StudyOptions& options, const RunContext& ctx) {
   return r;
 }
 
-void StudyResult::write() const {
+void StudyResult::write_files() const {
   // A stopped study leaves the earlier report as it was; a report is replaced only by a whole one.
   if (!complete()) return;
   if (report_md.empty()) throw std::logic_error("study: a complete study without a report");

@@ -6,6 +6,8 @@
 #include "detail/file_text.hpp"
 #include "saunter/app/plot_job.hpp"
 #include "saunter/util/atomic_file.hpp"
+#include "saunter/util/option_error.hpp"
+#include "saunter/util/io_error.hpp"
 #include "saunter/util/binary_codec.hpp"
 #include "saunter/util/format.hpp"
 
@@ -105,7 +107,15 @@ bool StudyPipeline::stage(const std::string& name, nlohmann::json identity,
   begin(s, record, started);
   const auto t0 = std::chrono::steady_clock::now();
   outputs_.clear();
-  if (!body(s)) return false;
+  try {
+    if (!body(s)) return false;
+  } catch (const OptionError& e) {
+    // The study's own options were checked before any stage ran: what a stage's job refuses now
+    // is the room its files need (a disk that filled up), not a flag the user gave. Exit 1, named
+    // by the stage's folder; the stages before it are finished and kept.
+    throw IoError(s.dir, "stage " + name + " could not run: " + e.reason() +
+                             " (the stages before it are kept: make room and run the same study again)");
+  }
   s.info.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   nlohmann::json j;
   j["stage"] = name;

@@ -1,5 +1,7 @@
 #include "saunter/app/train_job.hpp"
 
+#include "saunter/app/run_inputs.hpp"
+
 #include <filesystem>
 #include <iomanip>
 #include <ostream>
@@ -45,13 +47,14 @@ namespace {
 // The outputs, checked and locked before any work: their paths, that they differ, and that a fresh
 // run does not replace a trained policy unless forced.
 void check_train_outputs(const TrainOptions& o, const RunContext& ctx, TrainResult& r) {
-  check_output_path("out", o.out);
-  check_output_path("log", o.log);
+  const std::vector<RunInput> inputs = run_inputs(train_options_spec(), o);
+  check_output("out", o.out, inputs);
+  check_output("log", o.log, inputs);
   if (ctx.writes()) r.lock_output("out", o.out);
   r.options = o;
   r.checkpoint = o.checkpoint.empty() ? o.out + ".ckpt" : o.checkpoint;
   r.resume_hint = ctx.resume_hint;
-  check_output_path("checkpoint", r.checkpoint);
+  check_output("checkpoint", r.checkpoint, inputs);
   check_distinct_outputs("out", o.out, "log", o.log);
   check_distinct_outputs("out", o.out, "checkpoint", r.checkpoint);
   check_distinct_outputs("log", o.log, "checkpoint", r.checkpoint);
@@ -136,7 +139,7 @@ TrainResult run_train(const TrainOptions& o, const RunContext& ctx) {
   return r;
 }
 
-void TrainResult::write() const {
+void TrainResult::write_files() const {
   write_learning_curve(options.log, result.log, curve_meta);
   policy.save(options.out);
 }

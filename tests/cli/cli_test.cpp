@@ -144,6 +144,33 @@ TEST_F(Cli, AFailedWriteNamesTheFileAndKeepsTheEarlierOutput) {
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
 }
 
+// The steps CSV fits under the limit, the trajectory does not: neither is replaced, so the earlier
+// run's two files stay together (issue 31, item 3), and plot tells a mixed set from a whole one.
+TEST_F(Cli, AFailedWriteLeavesTheEarlierSet) {
+  ASSERT_EQ(run("simulate --steps 3 --out s.csv --trajectory t.csv").code, 0);
+  const std::string steps = slurp(dir_ / "s.csv"), traj = slurp(dir_ / "t.csv"), meta = slurp(dir_ / "s.meta.json");
+  ASSERT_LT(steps.size(), 4000u);
+  const std::string cmd = "cd '" + dir_.string() + "' && ulimit -f 8 && trap '' XFSZ && exec '" SAUNTER_EXE
+                          "' simulate --steps 4 --dt 0.0005 --out s.csv --trajectory t.csv > stdout.txt 2> stderr.txt";
+  const int status = std::system(("sh -c \"" + cmd + "\"").c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1) << slurp(dir_ / "stderr.txt");
+  EXPECT_NE(slurp(dir_ / "stderr.txt").find("t.csv"), std::string::npos) << slurp(dir_ / "stderr.txt");
+  EXPECT_EQ(slurp(dir_ / "s.csv"), steps);
+  EXPECT_EQ(slurp(dir_ / "t.csv"), traj);
+  EXPECT_EQ(slurp(dir_ / "s.meta.json"), meta);
+  for (const auto& e : fs::directory_iterator(dir_))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+  EXPECT_NE(meta.find("\"output_set\""), std::string::npos) << meta;
+
+  // Another run's trajectory beside this run's record: plot refuses the steps CSV and names why.
+  ASSERT_EQ(run("simulate --steps 5 --out other.csv --trajectory other_t.csv").code, 0);
+  fs::copy_file(dir_ / "other_t.csv", dir_ / "t.csv", fs::copy_options::overwrite_existing);
+  const CliRun p = run("plot s.csv");
+  EXPECT_EQ(p.code, 2) << p.err;
+  EXPECT_NE(p.err.find("t.csv was changed or belongs to another run"), std::string::npos) << p.err;
+}
+
 }  // namespace
 }  // namespace saunter
 

@@ -36,6 +36,9 @@ void normalise_json(nlohmann::json& j, const std::string& dir) {
       if (kTimingKeys.count(it.key()) && it.value().is_number()) it.value() = 0;
       else if (it.key() == "build" && it.value().is_string()) it.value() = "";  // compiler and flags
       else if (it.key() == "checksum" && it.value().is_string()) it.value() = "";  // covers the wall times
+      else if (it.key() == "output_set" && it.value().is_object() && it.value().contains("files")) {
+        for (auto& sum : it.value()["files"]) sum = "";  // checksums of bytes that differ in the last digit by compiler
+      }
       else if (it.key() == "curve" && it.value().is_array()) {
         for (auto& row : it.value())
           if (row.is_array() && !row.empty()) row[0] = 0;  // learning-study run records: wall time first

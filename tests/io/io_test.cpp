@@ -60,6 +60,11 @@ TEST(ModelFile, BadInputIsNamed) {
   expect_error([&] { make_model("arc-foot", d / "negative.toml"); }, "m2");
   write(d / "nan.toml", "model = \"arc-foot\"\n[parameters]\ng = nan\n");
   expect_error([&] { make_model("arc-foot", d / "nan.toml"); }, "g");
+  // Parameters above their table would be ignored (the built-in values used): refused by key.
+  write(d / "top_level.toml", "model = \"arc-foot\"\nm1 = -1.0\n[parameters]\nm2 = 2\n");
+  expect_error([&] { make_model("arc-foot", d / "top_level.toml"); }, "unknown top-level key 'm1'");
+  write(d / "top_level_only.toml", "model = \"arc-foot\"\nmass = 3\n");
+  expect_error([&] { load_model_file(d / "top_level_only.toml"); }, "'mass'");
   write(d / "other.toml", "model = \"rimless\"\n");
   expect_error([&] { make_model("arc-foot", d / "other.toml"); }, "rimless");
   expect_error([&] { make_model("arc-foot", d / "missing.toml"); }, "missing.toml");

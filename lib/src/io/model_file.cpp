@@ -100,6 +100,14 @@ toml::table parse_file(const std::filesystem::path& file) {
 }
 
 std::string file_model_name(const toml::table& tbl, const std::filesystem::path& file) {
+  // A key beside `model` is a parameter outside its table (`m1 = -1.0` above [parameters]) or a
+  // misspelling: either would be ignored and the built-in value used, so it is refused.
+  for (const auto& [key, value] : tbl) {
+    const std::string k(key.str());
+    if (k == "model" || k == "parameters") continue;
+    throw std::invalid_argument("parameter file " + file.string() + ": unknown top-level key '" + k +
+                                "' (allowed: model and the table [parameters], which holds the parameters)");
+  }
   const auto m = tbl["model"].value<std::string>();
   if (!m) throw std::invalid_argument("parameter file " + file.string() + ": missing string key 'model' (one of " + allowed_names() + ")");
   return *m;

@@ -8,6 +8,8 @@
 #include <string>
 
 #include "saunter/util/io_error.hpp"
+#include "saunter/util/output_path.hpp"
+#include "saunter/util/output_set.hpp"
 
 namespace saunter {
 
@@ -59,6 +61,14 @@ void AtomicFile::commit() {
   const bool ok = static_cast<bool>(out_);
   out_.close();
   if (!ok) throw IoError(path_, "write failed (disk full?)");
+  // Checked again at the rename, for the files no option names (meta.json beside an output) and
+  // for a node that appeared since the run's checks.
+  if (auto why = not_replaceable(path_)) throw IoError(path_, *why);
+  if (OutputSet* set = OutputSet::current()) {  // renamed with the rest of the run's files
+    set->stage(path_, tmp_);
+    committed_ = true;
+    return;
+  }
   std::error_code ec;
   std::filesystem::rename(tmp_, path_, ec);
   if (ec) throw IoError(path_, "cannot replace it with " + tmp_.filename().string() + ": " + ec.message());

@@ -12,11 +12,32 @@ namespace saunter {
 
 namespace fs = std::filesystem;
 
+std::optional<std::string> not_replaceable(const fs::path& path) {
+  std::error_code ec;
+  const fs::file_status st = fs::symlink_status(path, ec);
+  if (ec || !fs::exists(st) || fs::is_regular_file(st)) return std::nullopt;
+  // The rename that commits an output would put a regular file where a device node, a FIFO or a
+  // link was (as root, over /dev/null): refused instead, whatever the permissions say.
+  const auto kind = [&]() -> std::string {
+    switch (st.type()) {
+      case fs::file_type::symlink: return "a symbolic link";
+      case fs::file_type::character: return "a character device";
+      case fs::file_type::block: return "a block device";
+      case fs::file_type::fifo: return "a FIFO";
+      case fs::file_type::socket: return "a socket";
+      case fs::file_type::directory: return "a directory";
+      default: return "not a regular file";
+    }
+  }();
+  return "is " + kind + "; an output may only replace a regular file (name a new or regular file)";
+}
+
 void check_output_path(const std::string& field, const fs::path& path) {
   if (path.empty()) throw OptionError(field, "", "must name a file");
   const std::string p = path.string();
   std::error_code ec;
   if (fs::is_directory(path, ec)) throw OptionError(field, p, "is a directory");
+  if (auto why = not_replaceable(path)) throw OptionError(field, p, *why);
   // The folder is created when the file is written: the nearest existing ancestor must be a
   // writable directory (and nothing on the way may be a file).
   fs::path dir = path.parent_path();

@@ -63,7 +63,7 @@ class BasinResult final : public JobResult {
 
   bool complete() const override { return !failure_note.empty() || map.complete(); }
   std::string failure() const override { return failure_note; }
-  void write() const override;
+  void write_files() const override;
   nlohmann::json json() const override;
   void report(std::ostream& os) const override;
   std::string interruption() const override { return interrupted_note; }

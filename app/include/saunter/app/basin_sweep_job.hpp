@@ -48,7 +48,7 @@ class BasinSweepResult final : public JobResult {
   /// The CSV's columns: per slope, a row per attractor and one per other outcome (walking, fell,
   /// invalid, outside), NaN where a value does not apply.
   ResultTable table() const;
-  void write() const override;
+  void write_files() const override;
   nlohmann::json json() const override;
   void report(std::ostream& os) const override;
   std::string interruption() const override { return interrupted_note; }

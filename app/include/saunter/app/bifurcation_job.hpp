@@ -51,7 +51,7 @@ class BifurcationResult final : public JobResult {
   bool complete() const override { return orbits.complete(); }
   /// The orbit and summary CSVs (orbit_points_table, orbit_summary_table) with their meta.json;
   /// removes the checkpoint. Nothing if incomplete.
-  void write() const override;
+  void write_files() const override;
   nlohmann::json json() const override;
   void report(std::ostream& os) const override;
   std::string interruption() const override { return interrupted_note; }

@@ -52,7 +52,7 @@ class CompareResult final : public JobResult {
   /// `<out>.partial` keeps the finished slopes for --resume).
   /// The CSV's columns: one row per controller and slope.
   ResultTable table() const;
-  void write() const override;
+  void write_files() const override;
   nlohmann::json json() const override;
   void report(std::ostream& os) const override;
 };

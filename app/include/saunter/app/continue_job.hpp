@@ -55,7 +55,7 @@ class ContinueResult final : public JobResult {
   ResultTable branches_table() const;
   /// The special points CSV's columns.
   ResultTable special_table() const;
-  void write() const override;
+  void write_files() const override;
   nlohmann::json json() const override;
   void report(std::ostream& os) const override;
 };

@@ -53,7 +53,7 @@ class EvaluateResult final : public JobResult {
   nlohmann::json summary_json() const;
   /// The CSV's columns: one row per case.
   ResultTable table() const;
-  void write() const override;
+  void write_files() const override;
   nlohmann::json json() const override;
   void report(std::ostream& os) const override;
 };

@@ -47,7 +47,7 @@ class FixedPointResult final : public JobResult {
   std::string interruption() const override;
   /// The CSV's columns: one row per orbit point of each gait (one row for a start that did not converge).
   ResultTable table() const;
-  void write() const override;
+  void write_files() const override;
   nlohmann::json json() const override;
   void report(std::ostream& os) const override;
 };

@@ -61,7 +61,7 @@ class LearningStudyResult final : public JobResult {
   /// curves.csv's columns: each finished run's learning curve, after its preset and seed.
   ResultTable curves_table() const;
   /// curves.csv and summary.csv over the finished runs (also for a stopped study).
-  void write() const override;
+  void write_files() const override;
   nlohmann::json json() const override;
   void report(std::ostream& os) const override;
   std::string interruption() const override {

@@ -88,7 +88,7 @@ class MetastabilityResult final : public JobResult {
   ResultTable table() const;
   ResultTable qsd_table() const;
   bool complete() const override { return units_done == units; }
-  void write() const override;
+  void write_files() const override;
   nlohmann::json json() const override;
   void report(std::ostream& os) const override;
   std::string interruption() const override { return interrupted_note; }

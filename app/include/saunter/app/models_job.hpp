@@ -22,7 +22,7 @@ class ModelsResult final : public JobResult {
  public:
   std::vector<ModelInfo> models;
 
-  void write() const override {}  ///< nothing: the catalogue is printed
+  void write_files() const override {}  ///< nothing: the catalogue is printed
   /// [{name, description, section, parameters: [{name, default, unit, meaning}]}], what
   /// `saunter models --json` prints and saunter.models() returns.
   nlohmann::json json() const override;

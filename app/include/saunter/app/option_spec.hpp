@@ -53,6 +53,7 @@ enum class OptionRole {
   controller,  ///< a controller spec (Python also takes a saunter.Controller or saunter.Policy)
   output,      ///< the job's main output path (Python: None writes nothing)
   policy,      ///< a policy file (Python also takes a saunter.Policy)
+  input,       ///< a file the run reads (an output may not be it: run_inputs.hpp)
 };
 
 /// The allowed values of a number (each element of a list) or a text option.

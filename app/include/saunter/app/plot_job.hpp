@@ -42,7 +42,8 @@ class PlotResult final : public JobResult {
   /// Runs gnuplot on the script into a temporary beside the figure, then renames the figure and the
   /// script into place. A gnuplot failure throws IoError naming the figure with gnuplot's message
   /// (nothing is left behind), as does a failed rename.
-  void write() const override { write(nullptr); }
+  void write_files() const override { write(nullptr); }
+  using JobResult::write;
   /// The same; `stop` (null: never) is looked at while gnuplot runs: once set, gnuplot is killed and
   /// an IoError says the figure was not written (nothing is left behind).
   void write(const std::atomic<bool>* stop) const;

@@ -61,7 +61,7 @@ class SimulateResult final : public JobResult {
   ResultTable steps_table() const;
   /// The trajectory CSV's columns (empty unless options.trajectory is set).
   ResultTable trajectory_table() const;
-  void write() const override;
+  void write_files() const override;
   nlohmann::json json() const override;
   void report(std::ostream& os) const override;
 };

@@ -102,7 +102,7 @@ class StudyResult final : public JobResult {
   std::string failure() const override { return failure_note; }
   /// The stages write their files as they finish (so that a stopped study keeps them); write()
   /// writes report.md and report.html.
-  void write() const override;
+  void write_files() const override;
   nlohmann::json json() const override;
   void report(std::ostream& os) const override;
 };

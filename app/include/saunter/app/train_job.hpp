@@ -47,7 +47,7 @@ class TrainResult final : public JobResult {
   bool complete() const override { return !result.interrupted; }
   bool reports_when_incomplete() const override { return true; }
   /// The learning curve (learning_curve_table) and the best policy (also for a stopped run).
-  void write() const override;
+  void write_files() const override;
   nlohmann::json json() const override;
   void report(std::ostream& os) const override;
   std::string interruption() const override;

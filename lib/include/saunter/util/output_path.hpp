@@ -1,12 +1,17 @@
 #pragma once
 /// The one check of an output path, made before any work starts or any file is written.
 #include <filesystem>
+#include <optional>
 #include <string>
 
 namespace saunter {
 
+/// Why an existing `path` must not be replaced by an output (a device node, a FIFO, a socket, a
+/// symbolic link, a directory), or nullopt when it is a regular file or does not exist.
+std::optional<std::string> not_replaceable(const std::filesystem::path& path);
+
 /// Throws OptionError(field, path, why) unless `path` can be written as an output file: it is not
-/// empty, not a directory, its folder exists and is writable or can be created (AtomicFile creates
+/// empty, not a directory, device, FIFO, socket or symbolic link, its folder exists and is writable or can be created (AtomicFile creates
 /// it), and an existing file there is writable (a read-only file is refused, as cp does).
 void check_output_path(const std::string& field, const std::filesystem::path& path);
 

@@ -1,0 +1,108 @@
+#include "saunter/util/output_set.hpp"
+
+#include <algorithm>
+#include <fstream>
+#include <iterator>
+
+#include <nlohmann/json.hpp>
+
+#include "saunter/util/binary_codec.hpp"
+#include "saunter/util/io_error.hpp"
+#include "saunter/util/output_path.hpp"
+
+namespace saunter {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+thread_local OutputSet* t_current = nullptr;
+
+bool is_meta(const fs::path& p) {
+  const std::string n = p.filename().string();
+  return n.size() > 10 && n.compare(n.size() - 10, 10, ".meta.json") == 0;
+}
+
+std::string read_all(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw IoError(p, "cannot be read back");
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+// Adds the set's record to the staged meta.json `tmp` of `target`: every file of the set in the
+// meta.json's folder, by name, with the checksum of the bytes about to be renamed into place.
+void record_set(const fs::path& target, const fs::path& tmp,
+                const std::vector<std::pair<fs::path, fs::path>>& staged) {
+  nlohmann::json meta = nlohmann::json::parse(read_all(tmp), nullptr, false);
+  if (!meta.is_object()) return;  // not a meta.json of ours: left as written
+  nlohmann::json files = nlohmann::json::object();
+  for (const auto& [t, f] : staged)
+    if (!is_meta(t) && t.parent_path() == target.parent_path())
+      files[t.filename().string()] = fnv1a64_hex(read_all(f));
+  meta["output_set"] = {{"files", files}};
+  std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+  out << meta.dump(2) << "\n";
+  out.flush();
+  if (!out) throw IoError(target, "write failed (disk full?)");
+}
+
+}  // namespace
+
+OutputSet::OutputSet() : outer_(t_current) {
+  if (!outer_) t_current = this;
+}
+
+OutputSet::~OutputSet() {
+  if (outer_) return;
+  t_current = nullptr;
+  if (committed_) return;
+  std::error_code ec;
+  for (const auto& [target, tmp] : staged_) fs::remove(tmp, ec);
+}
+
+OutputSet* OutputSet::current() { return t_current; }
+
+void OutputSet::after_commit(std::function<void()> action) {
+  if (t_current) t_current->after_.push_back(std::move(action));
+  else action();
+}
+
+void OutputSet::stage(const fs::path& target, const fs::path& tmp) {
+  const auto same = [&](const auto& e) { return e.first == target; };
+  staged_.erase(std::remove_if(staged_.begin(), staged_.end(), same), staged_.end());
+  staged_.emplace_back(target, tmp);
+}
+
+void OutputSet::commit() {
+  if (outer_) return;  // the outer set renames
+  for (const auto& [target, tmp] : staged_)
+    if (is_meta(target)) record_set(target, tmp, staged_);
+  // Data files first, each meta.json last: a crash between renames leaves a meta.json whose
+  // record does not match the data beside it, which check_output_set reports.
+  std::stable_partition(staged_.begin(), staged_.end(), [](const auto& e) { return !is_meta(e.first); });
+  for (auto it = staged_.begin(); it != staged_.end(); ++it) {
+    if (auto why = not_replaceable(it->first)) throw IoError(it->first, *why);
+    std::error_code ec;
+    fs::rename(it->second, it->first, ec);
+    if (ec) throw IoError(it->first, "cannot replace it with " + it->second.filename().string() + ": " + ec.message());
+  }
+  committed_ = true;
+  for (const auto& a : after_) a();
+}
+
+std::string check_output_set(const fs::path& meta) {
+  std::error_code ec;
+  if (!fs::is_regular_file(meta, ec)) return meta.filename().string() + " is missing";
+  const nlohmann::json j = nlohmann::json::parse(read_all(meta), nullptr, false);
+  if (!j.is_object() || !j.contains("output_set")) return "";
+  const auto& files = j["output_set"].value("files", nlohmann::json::object());
+  for (const auto& [name, sum] : files.items()) {
+    const fs::path f = meta.parent_path() / name;
+    if (!fs::is_regular_file(f, ec)) return name + " is missing";
+    if (!sum.is_string() || fnv1a64_hex(read_all(f)) != sum.get<std::string>())
+      return name + " was changed or belongs to another run than " + meta.filename().string();
+  }
+  return "";
+}
+
+}  // namespace saunter
