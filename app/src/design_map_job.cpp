@@ -1,5 +1,7 @@
 #include "saunter/app/design_map_job.hpp"
 
+#include "saunter/app/run_inputs.hpp"
+
 #include <algorithm>
 #include <iomanip>
 #include <ostream>
@@ -135,9 +137,10 @@ DesignMapResult run_design_map(const DesignMapOptions& o, const RunContext& ctx)
   require_valid_slope("slope", r.start_slope);
   require_option(r.start_slope >= a.continuation.slope_min && r.start_slope <= a.continuation.slope_max, "slope",
                  format_g(r.start_slope), "the start slope must lie in [{slope_min}, {slope_max}]");
-  check_output_path("out", o.out);
-  check_output_path("codim2", o.codim2);
-  check_output_path("chart", o.chart);
+  const std::vector<RunInput> inputs = run_inputs(design_map_options_spec(), o);
+  check_output("out", o.out, inputs);
+  check_output("codim2", o.codim2, inputs);
+  check_output("chart", o.chart, inputs);
   check_distinct_outputs("out", o.out, "codim2", o.codim2);
   check_distinct_outputs("out", o.out, "chart", o.chart);
   check_distinct_outputs("codim2", o.codim2, "chart", o.chart);
@@ -245,7 +248,7 @@ ResultTable DesignMapResult::chart_table() const {
   return t;
 }
 
-void DesignMapResult::write() const {
+void DesignMapResult::write_files() const {
   const ResultTable curves = curves_table(), codim2 = codim2_table(), stability = chart_table();
   ResultTable::write_csvs({{&curves, options.out}, {&codim2, options.codim2}, {&stability, options.chart}});
   write_metadata_beside(options.out, meta, "design_map_curves");

@@ -368,7 +368,7 @@ LearningStudyResult run_learning_study(const LearningStudyOptions& o, const RunC
   return r;
 }
 
-void LearningStudyResult::write() const {
+void LearningStudyResult::write_files() const {
   const fs::path dir(options.out);
   const ResultTable curves = curves_table(), summary = summary_table(), stats = statistics_table(),
                     comparisons = comparisons_table();

@@ -58,7 +58,7 @@ class DesignMapResult final : public JobResult {
   ResultTable codim2_table() const;
   /// parameter, stable_min, stable_max, width, bound, curve.
   ResultTable chart_table() const;
-  void write() const override;
+  void write_files() const override;
   nlohmann::json json() const override;
   void report(std::ostream& os) const override;
 };

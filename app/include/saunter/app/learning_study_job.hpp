@@ -75,7 +75,7 @@ class LearningStudyResult final : public JobResult {
   ResultTable comparisons_table() const;
   /// curves.csv, summary.csv, statistics.csv and comparisons.csv over the finished runs (also for a
   /// stopped study).
-  void write() const override;
+  void write_files() const override;
   nlohmann::json json() const override;
   void report(std::ostream& os) const override;
   std::string interruption() const override {
