@@ -94,7 +94,7 @@ TEST_F(Cli, EvaluateOnRoughTerrainWalksEachCaseOnItsOwnSlopes) {
   auto flat_meta = nlohmann::json::parse(slurp(dir_ / "flat.meta.json"));
   auto plain_meta = nlohmann::json::parse(slurp(dir_ / "plain.meta.json"));
   EXPECT_FALSE(flat_meta.contains("terrain"));
-  for (const char* k : {"command_line", "file"}) flat_meta.erase(k), plain_meta.erase(k);
+  for (const char* k : {"command_line", "file", "output_set"}) flat_meta.erase(k), plain_meta.erase(k);
   EXPECT_EQ(flat_meta, plain_meta);
 
   const std::string rough = base + " --terrain normal:sd=0.01 --terrain-seed 5";
