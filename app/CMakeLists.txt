@@ -53,6 +53,7 @@ add_library(saunter_app
   src/detail/figures_basin.cpp
   src/detail/figures_learning.cpp
   src/detail/figures_metastability.cpp
+  src/detail/figures_design.cpp
 )
 add_library(saunter::app ALIAS saunter_app)
 target_include_directories(saunter_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

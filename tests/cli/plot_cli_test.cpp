@@ -90,6 +90,12 @@ struct Kind {
   const char* data_colour;
 };
 
+// The arc-foot's PD and fold curves over r near the seed's value, with a turning point and a 1:2
+// resonance (about 1 s).
+constexpr const char* kDesignMap =
+    "design-map --model arc-foot --parameter r,l2:-1,l1:-1 --param-min 0.25 --param-max 0.42 --slope-min 0.05 "
+    "--slope-max 0.3 --chart-points 6 --out c.csv --codim2 k.csv --chart ch.csv";
+
 const Kind kKinds[] = {
     {"steps", "simulate --init a --steps 20 --out steps.csv", "steps.csv", "#0072B2"},
     {"trajectory", "simulate --init a --steps 5 --out steps.csv --trajectory traj.csv --dt 0.01", "traj.csv", "#0072B2"},
@@ -141,6 +147,9 @@ const Kind kKinds[] = {
     {"quasi_stationary_distribution",
      "metastability --model rimless --slope 0.12 --sd 0.05 --method chain --cells 60 --levels 1 --nodes 8 --out mfpt.csv",
      "mfpt_qsd.csv", "#0072B2"},
+    {"design_map_curves", kDesignMap, "c.csv", "#D55E00"},
+    {"design_map_codim2", kDesignMap, "k.csv", "#CC79A7"},
+    {"design_map_chart", kDesignMap, "ch.csv", "#0072B2"},
 };
 
 // gtest_discover_tests names a case by its parameter: the kind, not the bytes of the struct.

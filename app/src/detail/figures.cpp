@@ -14,7 +14,8 @@ const std::vector<std::string>& figure_kinds() {
                                           "special_points",  "orbit_diagram",  "orbit_summary",    "basin_cells",
                                           "basin_attractors", "basin_sweep",   "comparison",       "evaluation",
                                           "learning_curve",  "study_curves",   "study_summary",
-                                          "mfpt",            "quasi_stationary_distribution"};
+                                          "mfpt",            "quasi_stationary_distribution",
+                                          "design_map_curves", "design_map_codim2", "design_map_chart"};
   return k;
 }
 
@@ -44,6 +45,9 @@ Figure make_figure(const FigureRequest& r) {
   if (k == "study_summary") return study_summary_figure(r);
   if (k == "mfpt") return mfpt_figure(r);
   if (k == "quasi_stationary_distribution") return qsd_figure(r);
+  if (k == "design_map_curves") return design_curves_figure(r);
+  if (k == "design_map_codim2") return design_codim2_figure(r);
+  if (k == "design_map_chart") return design_chart_figure(r);
   throw std::logic_error("make_figure: no figure for kind " + k);
 }
 

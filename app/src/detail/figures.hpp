@@ -94,5 +94,8 @@ Figure study_curves_figure(const FigureRequest& r);
 Figure study_summary_figure(const FigureRequest& r);
 Figure mfpt_figure(const FigureRequest& r);
 Figure qsd_figure(const FigureRequest& r);
+Figure design_curves_figure(const FigureRequest& r);
+Figure design_codim2_figure(const FigureRequest& r);
+Figure design_chart_figure(const FigureRequest& r);
 
 }  // namespace saunter::app::detail
