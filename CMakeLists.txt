@@ -79,6 +79,19 @@ endif()
 add_library(saunter_warnings INTERFACE)
 target_compile_options(saunter_warnings INTERFACE -Wall -Wextra -Wpedantic)
 
+# Precompiled headers: through our headers every translation unit parses Eigen, nlohmann/json and
+# much of the standard library (about 200,000 lines, a third to three quarters of its compile time
+# at -O3); each target parses them once. Build-only (PRIVATE: not in the installed package). OFF
+# checks that every file includes what it uses; ccache caches these builds only with
+# `sloppiness = pch_defines,time_macros` (docs/performance.md, the build).
+option(SAUNTER_PCH "Precompile the third-party headers every target parses" ON)
+function(saunter_precompile target)
+  if(SAUNTER_PCH)
+    target_precompile_headers(${target} PRIVATE <algorithm> <filesystem> <functional> <map> <memory> <optional>
+      <string> <vector> <Eigen/Core> <Eigen/LU> <nlohmann/json.hpp> ${ARGN})
+  endif()
+endfunction()
+
 add_subdirectory(lib)
 add_subdirectory(analysis)
 add_subdirectory(app)

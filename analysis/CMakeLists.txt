@@ -27,3 +27,4 @@ add_library(saunter_analysis
 add_library(saunter::analysis ALIAS saunter_analysis)
 target_include_directories(saunter_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(saunter_analysis PUBLIC saunter::core PRIVATE saunter_warnings NLopt::nlopt SuiteSparse::SuiteSparse)
+saunter_precompile(saunter_analysis)

@@ -59,6 +59,8 @@ add_library(saunter::app ALIAS saunter_app)
 target_include_directories(saunter_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(saunter_app PUBLIC saunter::analysis saunter::learn saunter::core PRIVATE saunter_warnings)
 target_link_libraries(saunter_app PRIVATE ${CMAKE_DL_LIBS})  # dl_iterate_phdr (shipped_data.cpp)
+target_link_libraries(saunter_app PRIVATE CmarkGfm::CmarkGfm)  # report.html (study_html.cpp)
+saunter_precompile(saunter_app)
 # The shipped data (data/) is found at run time relative to the binary (app/shipped_data.hpp): installed
 # under <prefix>/${CMAKE_INSTALL_DATADIR}/saunter, and in the build tree as the same path under the build
 # folder, a link to the source data/ (so the build tree needs no copy and no compile-time source path).

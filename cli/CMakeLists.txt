@@ -5,6 +5,7 @@ add_library(saunter_cli_objects OBJECT cli_common.cpp command_table.cpp simulate
   learning_study.cpp suggestions.cpp plot.cpp study.cpp process_group.cpp)
 target_link_libraries(saunter_cli_objects PUBLIC saunter::app CLI11::CLI11 PRIVATE saunter_warnings)
 target_include_directories(saunter_cli_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+saunter_precompile(saunter_cli_objects <CLI/CLI.hpp>)
 if(SAUNTER_HAVE_MPI)
   target_link_libraries(saunter_cli_objects PUBLIC saunter_dist)
   target_compile_definitions(saunter_cli_objects PUBLIC SAUNTER_HAVE_MPI)

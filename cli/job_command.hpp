@@ -34,6 +34,7 @@ Command job_command(CLI::App& app, const app::OptionSpec<O>& spec, R (*run)(cons
             O o;
             flags->apply(o);
             if constexpr (!std::is_same_v<Prepare, std::nullptr_t>) prepare(o);
+            else (void)prepare;  // captured for the other case (clang: -Wunused-lambda-capture)
             app::RunRequest rr;
             run_flags->apply(rr);
             const Session s(rr.threads, rr.resume, interruptible);

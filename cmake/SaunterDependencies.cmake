@@ -17,6 +17,7 @@ saunter_require(PNG libpng-dev)
 saunter_require(TBB libtbb-dev CONFIG)       # the parallel engine (util/parallel)
 saunter_require(xsimd libxsimd-dev CONFIG)   # SIMD lanes of the ensemble step map (header-only, private)
 saunter_require(SuiteSparse libsuitesparse-dev)   # cmake/FindSuiteSparse.cmake (Debian ships no config)
+saunter_require(CmarkGfm "libcmark-gfm-dev libcmark-gfm-extensions-dev")   # the study's report.html (cmake/FindCmarkGfm.cmake)
 find_package(Threads REQUIRED)
 
 if(SAUNTER_BUILD_TESTS)

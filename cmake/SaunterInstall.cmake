@@ -67,6 +67,6 @@ function(saunter_install_package)
   write_basic_package_version_file(${PROJECT_BINARY_DIR}/saunterConfigVersion.cmake
     VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
   install(FILES ${PROJECT_BINARY_DIR}/saunterConfig.cmake ${PROJECT_BINARY_DIR}/saunterConfigVersion.cmake
-    ${PROJECT_SOURCE_DIR}/cmake/FindSuiteSparse.cmake
+    ${PROJECT_SOURCE_DIR}/cmake/FindSuiteSparse.cmake ${PROJECT_SOURCE_DIR}/cmake/FindCmarkGfm.cmake
     DESTINATION ${SAUNTER_INSTALL_CMAKEDIR})
 endfunction()

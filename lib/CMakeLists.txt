@@ -69,6 +69,7 @@ target_link_libraries(saunter_core
 # xsimd: header-only, included by private headers only, so consumers need none. Its headers alone:
 # Debian's target also names xtl for link, which xsimd's batch types do not need.
 target_include_directories(saunter_core PRIVATE $<TARGET_PROPERTY:xsimd,INTERFACE_INCLUDE_DIRECTORIES>)
+saunter_precompile(saunter_core)
 
 # Learning: small float networks on Eigen, replay, DDPG, Ape-X DPG, the walking MDP.
 add_library(saunter_learn
@@ -80,3 +81,4 @@ add_library(saunter_learn
 add_library(saunter::learn ALIAS saunter_learn)
 target_include_directories(saunter_learn PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(saunter_learn PUBLIC saunter::core PRIVATE saunter_warnings)
+saunter_precompile(saunter_learn)

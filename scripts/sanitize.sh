@@ -33,19 +33,35 @@ configure() {
 # promises of the reference (Release, GCC) build: another compiler rounds differently. The install
 # tests build a consumer.
 not_reference='GoldenCli|WritesWhatTheCliWrites|IsTheRecordedRun|ShippedPolicyCli|install\.|docs_tables'
-# End-to-end runs that take minutes under ASan and whose code is run by smaller tests of the stage
-# (times under ASan on the 2-core machine, docs/reliability.md): the quick study through the CLI
-# (11 min; StudyJob.WritesTheReport runs the same study in-process), a stopped study resumed (4 min;
-# the stages' own resume tests), the plotting docs (5 min; the PlotKind tests draw every figure),
-# the lock-step learning study run twice (1.5 min; the other LearningStudyCli tests), and the bad-input
-# sweep over every value flag (3 min; the hand-written BadInput cases stay, and the cli_arguments
-# fuzz target runs the same parsers), a tiny study stopped at each of its 30 boundaries (50 s in
-# Release; StudyCli's signal test covers the same code), and the metastability methods' agreement on
-# the 3-D sections (20 s in Release; the rimless wheel's agreement and the chain tests stay), the
-# bootstrap coverage over 1,000 trials (3 s in Release; the other statistics tests stay), and the
-# design map's torus/fold trust test, its thread-count run and the PD-torus meeting (6 s together in
-# Release; the PD curve's trust tests stay).
-too_long='StratifiedBootstrap\.IqmIntervalCovers|StudyCli\.QuickStudy|StudyJob\.AStoppedStudy|StudyJob\.AStopAtEachBoundary|plotting_docs|LearningStudyCli\.Lockstep|BadInputPerCommand|MethodAgreement|BifurcationCurve\.TorusAndFold|BifurcationCurve\.ResultsDoNotDepend|BifurcationCurve\.PdAndTorus'
+# End-to-end runs and numerical trust tests that take minutes under ASan and whose code is run by
+# smaller tests of the stage (times under ASan on the 2-core machine; docs/reliability.md). The
+# memory checks need each code path once, not each study of it twice:
+# - the quick study through the CLI (11 min; StudyJob.WritesTheReport runs a tiny study in-process,
+#   report included), a stopped study resumed (4 min) and a tiny study stopped at each of its 30
+#   boundaries (StudyCli's signal test and the stages' own resume tests run the same code);
+# - the plotting docs (5 min; the PlotKind tests draw every figure);
+# - the lock-step learning study run twice (the other LearningStudyCli tests), training on rough
+#   ground with a resume (53 s; ApexLockstepOnRoughGround trains there, ResumeContinuesTheRun resumes)
+#   and a bit-for-bit resume of an interrupted run (67 s; the same resume code);
+# - the bad-input sweep over every value flag (3 min; the hand-written BadInput cases stay, and the
+#   cli_arguments fuzz target runs the same parsers);
+# - a rough basin map resumed only on the same ground (170 s; BasinCli's Ctrl-C resume and the
+#   RoughBasinMap tests stay), the rough-terrain comparison (127 s; evaluate's rough-terrain walks and
+#   the comparison's other tests stay);
+# - the orbit diagram on lanes against the scalar walk (114 s; the cell maps' and evaluations' lane
+#   tests run the same ensemble code);
+# - the metastability methods' agreement on the 3-D sections (the rimless wheel's agreement and the
+#   chain tests stay), the bootstrap's coverage over 1,000 trials (the other statistics tests stay),
+#   the gain-scheduled energy law's claim (60 s; the energy-best tests stay);
+# - every command on a full disk (fault.disk_full: 100-odd runs; AFailedWrite* and OutputSet.* run
+#   the same error paths);
+# - the design map's trust tests at eight radii, the turning PD curve, the torus/fold curves, the
+#   thread-count run and the PD-torus meeting (6 min together; the PD curve's critical-multiplier test
+#   stays, and TSan runs the thread-count test).
+too_long='StratifiedBootstrap\.IqmIntervalCovers|StudyCli\.QuickStudy|StudyJob\.AStoppedStudy|StudyJob\.AStopAtEachBoundary|plotting_docs|LearningStudyCli\.Lockstep|BadInputPerCommand|MethodAgreement|BifurcationCurve\.(TorusAndFold|ResultsDoNotDepend|PdAndTorus|PassesThrough|PdCurveTurnsBack)|BasinCli\.ARoughMapResumes|CompareCli\.OnRoughTerrain|OrbitDiagram\.SlopesOnEnsembleLanes|TrainCli\.(AnInterruptedRunResumes|TrainsOnRoughGround)|EnergyBaseline\.GainScheduledEnergyBest|fault\.disk_full'
+# The TSan stage's binary holds the threaded tests' files; these tests of theirs run no threads of
+# their own and take minutes there (the numerical trust tests beside the thread-count ones).
+tsan_serial='BifurcationCurve\.(PeriodDoubling|PassesThrough|TorusAndFold|PdAndTorus|PdCurveTurnsBack)|StratifiedBootstrap\.IqmIntervalCovers'
 
 if [ "$stage" = asan ] || [ "$stage" = all ]; then
   flags="-fsanitize=address,undefined -fno-sanitize-recover=all"
@@ -64,8 +80,9 @@ if [ "$stage" = tsan ] || [ "$stage" = all ]; then
   export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/scripts/tsan.supp"
   # The test binary holds the threaded tests alone (SAUNTER_TESTS_THREADED_ONLY): thread counts
   # that must not change results, the threaded trainer and its replay, SIMD lanes, the parallel
-  # loop, basins, orbit diagrams, evaluations, stops by signal and output locks. Left out: the
+  # loop, basins, orbit diagrams, evaluations, design-map curves, the bootstrap over seeds, the
+  # metastability walks and chain, stops by signal and output locks. Left out: the
   # lock-step runs (single-threaded by design), the scripted tests and the install tests (no sanitized
   # code of theirs).
-  ctest --test-dir build-tsan --output-on-failure -j "$(nproc)" --timeout 900 -E 'Lockstep|layering|plotting_docs|docs_tables|install\.'
+  ctest --test-dir build-tsan --output-on-failure -j "$(nproc)" --timeout 900 -E "Lockstep|layering|plotting_docs|docs_tables|install\\.|fault\\.disk_full|$tsan_serial"
 fi

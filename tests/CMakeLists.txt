@@ -39,7 +39,7 @@ set(saunter_test_sources
   golden/golden_files.cpp cli/golden_cli_test.cpp app/jobs_test.cpp analysis/sparse_graph_test.cpp
   analysis/metastability_chain_test.cpp analysis/first_passage_estimate_test.cpp
   control/energy_schedule_test.cpp analysis/energy_baseline_test.cpp
-  app/plot_job_test.cpp app/study_job_test.cpp app/shipped_data_test.cpp cli/study_cli_test.cpp app/detail/csv_table_test.cpp app/detail/gnuplot_script_test.cpp app/detail/plot_style_test.cpp app/detail/child_process_test.cpp app/result_table_test.cpp app/basin_sweep_table_test.cpp app/orbit_table_test.cpp app/learning_table_test.cpp app/learning_statistics_test.cpp app/metastability_job_test.cpp app/run_inputs_test.cpp
+  app/plot_job_test.cpp app/study_job_test.cpp app/shipped_data_test.cpp cli/study_cli_test.cpp app/detail/csv_table_test.cpp app/detail/gnuplot_script_test.cpp app/detail/plot_style_test.cpp app/detail/child_process_test.cpp app/study_html_test.cpp app/result_table_test.cpp app/basin_sweep_table_test.cpp app/orbit_table_test.cpp app/learning_table_test.cpp app/learning_statistics_test.cpp app/metastability_job_test.cpp app/run_inputs_test.cpp app/model_spec_test.cpp
   cli/plot_cli_test.cpp cli/bad_input_test.cpp cli/design_map_cli_test.cpp
   analysis/stats/stratified_bootstrap_test.cpp analysis/stats/robust_aggregate_test.cpp analysis/stats/probability_of_improvement_test.cpp
   analysis/stats/performance_profile_test.cpp analysis/stats/distributions_test.cpp analysis/stats/welch_test_test.cpp analysis/stats/power_analysis_test.cpp analysis/stats/permutation_test_test.cpp
@@ -52,7 +52,8 @@ set(saunter_threaded_test_sources test_support.cpp alloc_counter.cpp util/parall
   analysis/basin_sweep_test.cpp analysis/orbit_diagram_test.cpp analysis/policy_evaluation_test.cpp analysis/attractor_registry_test.cpp
   cli/basin_cli_test.cpp cli/bifurcation_cli_test.cpp cli/evaluate_cli_test.cpp cli/train_cli_test.cpp
   cli/learning_study_cli_test.cpp analysis/controller_comparison_test.cpp cli/compare_cli_test.cpp
-  analysis/metastability_walks_test.cpp analysis/metastability_chain_test.cpp)
+  analysis/metastability_walks_test.cpp analysis/metastability_chain_test.cpp analysis/bifurcation_curve_test.cpp
+  analysis/stats/stratified_bootstrap_test.cpp)
 option(SAUNTER_TESTS_THREADED_ONLY "Build saunter_tests from the threaded tests alone (the ThreadSanitizer stage)" OFF)
 if(SAUNTER_TESTS_THREADED_ONLY)
   add_executable(saunter_tests ${saunter_threaded_test_sources})
@@ -66,16 +67,36 @@ target_compile_definitions(saunter_tests PRIVATE
   SAUNTER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SAUNTER_EXE="$<TARGET_FILE:saunter>")
 add_dependencies(saunter_tests saunter)
-gtest_discover_tests(saunter_tests DISCOVERY_TIMEOUT 60 WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+saunter_precompile(saunter_tests <gtest/gtest.h>)
+# The fault-injection tests (label fault, docs/reliability.md): a study signalled at each boundary,
+# writes that fail part-way, edited stage and checkpoint files, competing runs and lock folders,
+# a missing TMPDIR; with fault.disk_full below, `ctest -L fault` runs them alone. Each test is
+# discovered once: the fault ones with the label, the others without.
+set(saunter_fault_tests "StudyJob.AStopAtEachBoundary*:StudyJob.AStoppedStudy*:StudyCli.ASignalBetweenJobsOrStages*:StudyJob.WritesTheReportAndReusesItsStages:OutputLock.*:OutputSet.*:AtomicFileTest.*:AtomicFile.*:Cli.AFailedWrite*:BasinCli.ASecondRun*:PartialResultsTest.*:LearningStudyCli.AnInterruptedStudyResumes*:TrainCli.AnInterruptedRunResumes*")
+gtest_discover_tests(saunter_tests DISCOVERY_TIMEOUT 60 WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+  TEST_FILTER "${saunter_fault_tests}" PROPERTIES LABELS fault)
+gtest_discover_tests(saunter_tests DISCOVERY_TIMEOUT 60 WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+  TEST_FILTER "-${saunter_fault_tests}")
 
 if(SAUNTER_BUILD_BENCHMARKS)
   add_executable(saunter_bench bench/step_map_bench.cpp bench/learn_bench.cpp)
   target_link_libraries(saunter_bench PRIVATE saunter::learn saunter::core benchmark::benchmark saunter_warnings)
 endif()
 
-# The layers run one way (docs/architecture.md): every include of the tree is checked.
+# The scripted tests run with the module's interpreter (python/cmake/SaunterPython.cmake: the first
+# python3 that imports NumPy, Debian's where a pyenv or venv python3 comes first on PATH), not with
+# whichever python3 FindPython3 would take from PATH.
+if(Python_EXECUTABLE)
+  set(Python3_EXECUTABLE "${Python_EXECUTABLE}")
+endif()
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
+  # Every command on a full disk (a small tmpfs; needs root, else skipped): one line naming the file,
+  # exit 1, the earlier files as they were, and a rerun with room that completes the set.
+  add_test(NAME fault.disk_full COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/fault/disk_full.py
+    $<TARGET_FILE:saunter> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(fault.disk_full PROPERTIES LABELS fault SKIP_RETURN_CODE 77 TIMEOUT 900 COST 300)
+  # The layers run one way (docs/architecture.md): every include of the tree is checked.
   add_test(NAME layering COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/check_layers.py)
   # docs/plotting.md as a user runs it: its commands, then its pandas/matplotlib snippets (skipped,
   # exit 77, where no Python has pandas and matplotlib).
@@ -87,6 +108,26 @@ if(Python3_Interpreter_FOUND)
   add_test(NAME docs_tables COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/docs_tables.py
     $<TARGET_FILE:saunter> --check)
   set_tests_properties(docs_tables PROPERTIES TIMEOUT 300 COST 600)
+endif()
+
+# report.html in a real browser (label browser): the committed study report (docs/study/report.md
+# and its figures) rendered by the study's own code (saunter_report_html, without rerunning the
+# study), opened in headless Chromium through the DevTools protocol (browser/report_in_chromium.py);
+# skipped (exit 77) only where there is no chromium.
+if(NOT SAUNTER_TESTS_THREADED_ONLY)
+  add_executable(saunter_report_html browser/report_html_main.cpp)
+  target_link_libraries(saunter_report_html PRIVATE saunter::app saunter_warnings)
+  if(Python3_Interpreter_FOUND)
+    add_test(NAME browser.report COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/browser/report_in_chromium.py
+      --render $<TARGET_FILE:saunter_report_html> --report ${PROJECT_SOURCE_DIR}/docs/study/report.md
+      --work ${CMAKE_CURRENT_BINARY_DIR}/browser_work)
+    # The checker's own test: the page spoilt one way each (tables as text, an image that does not
+    # decode, a console error, an exception, a table wider than the page, a blank page) must fail.
+    add_test(NAME browser.checker COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/browser/report_in_chromium.py
+      --render $<TARGET_FILE:saunter_report_html> --report ${PROJECT_SOURCE_DIR}/docs/study/report.md
+      --work ${CMAKE_CURRENT_BINARY_DIR}/browser_checker_work --self-test)
+    set_tests_properties(browser.report browser.checker PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 180)
+  endif()
 endif()
 
 # MPI (docs/distributed.md): `mpirun -np 1/2/3 saunter <sweep>` writes the single-process run's

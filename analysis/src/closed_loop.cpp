@@ -171,8 +171,11 @@ std::unique_ptr<Controller> build_direct(const std::string& spec, const ModelPtr
   throw OptionError("controller", "'" + spec + "'", why);
 }
 
+// `check_only`: the spec is parsed and its files read as for the controller, and null returned
+// where the gait search or the gain tuning would start (the seconds of work a check must not do).
 std::unique_ptr<Controller> build_closed_loop(const std::string& spec, const ModelPtr& model,
-                                              const IntegratorOptions& iopt, std::optional<double> slope) {
+                                              const IntegratorOptions& iopt, std::optional<double> slope,
+                                              bool check_only = false) {
   const std::string where = "controller '" + spec + "'";
   if (spec.rfind("energy:", 0) == 0 && spec.find("ref=") == std::string::npos) {
     // energy:k=K with no reference: E_ref follows the passive gait of the current slope.
@@ -189,6 +192,7 @@ std::unique_ptr<Controller> build_closed_loop(const std::string& spec, const Mod
     EnergyScheduleOptions so;
     if (kv.count("from")) so.slope_min = kv.at("from");
     if (kv.count("to")) so.slope_max = kv.at("to");
+    if (check_only) return nullptr;
     return std::make_unique<EnergyShapingController>(model, p, build_energy_schedule(model, iopt, so));
   }
   if (spec.rfind("energy:", 0) == 0 && spec.find("ref=") != std::string::npos &&
@@ -198,6 +202,8 @@ std::unique_ptr<Controller> build_closed_loop(const std::string& spec, const Mod
       if (k != "k" && k != "ref" && k != "umax")
         throw std::invalid_argument(where + ": unknown key '" + k + "' (allowed: k, eref, ref, umax)");
     if (!kv.count("k")) throw std::invalid_argument(where + ": needs k=GAIN");
+    if (!model->has_actuator()) throw std::invalid_argument(where + ": model " + model->name() + " has no hip actuator");
+    if (check_only) return nullptr;
     const auto gait = passive_gait(model, kv.at("ref"), iopt);
     if (!gait) throw std::invalid_argument(where + ": no passive period-1 gait at the reference slope " + std::to_string(kv.at("ref")));
     EnergyShapingParameters p;
@@ -223,6 +229,7 @@ std::unique_ptr<Controller> build_closed_loop(const std::string& spec, const Mod
       }
     }
     if (!model->has_actuator()) throw std::invalid_argument(where + ": model " + model->name() + " has no hip actuator");
+    if (check_only) return nullptr;
     if (!slope) {
       // A job spanning slopes: the gain tuned per slope and E_ref of each slope's passive gait.
       so.tune_gain = true;
@@ -244,6 +251,14 @@ std::unique_ptr<Controller> make_closed_loop(const std::string& spec, const Mode
                                              const IntegratorOptions& iopt, std::optional<double> slope) {
   try {
     return build_closed_loop(spec, model, iopt, slope);
+  } catch (const std::invalid_argument& e) {
+    throw_controller_error(spec, e);
+  }
+}
+
+void check_closed_loop(const std::string& spec, const ModelPtr& model, std::optional<double> slope) {
+  try {
+    build_closed_loop(spec, model, IntegratorOptions{}, slope, true);
   } catch (const std::invalid_argument& e) {
     throw_controller_error(spec, e);
   }

@@ -228,6 +228,8 @@ std::vector<SlopeComparison> compare_controllers(const ModelPtr& model, const In
                                                  const ComparisonOptions& opt, std::vector<SlopeComparison> finished,
                                                  const ComparisonHooks& hooks, const WalkTerrain& terrain) {
   opt.validate();
+  // Every controller before any work: a bad third one is not found seconds into the first slope.
+  for (const std::string& spec : opt.controllers) check_closed_loop(spec, model, opt.slope_min);
   std::vector<std::optional<SlopeComparison>> done(static_cast<std::size_t>(opt.slopes));
   for (SlopeComparison& f : finished) {
     if (f.index < 0 || f.index >= opt.slopes || done[static_cast<std::size_t>(f.index)])

@@ -123,9 +123,7 @@ EvaluateResult run_evaluate(const EvaluateOptions& o, const RunContext& ctx) {
       throw std::invalid_argument(where + ": " + e.what());
     }
   } else {
-    ModelSpec mo = o.model;
-    if (mo.model.empty()) mo.model = "arc-foot";
-    r.model = mo.make();
+    r.model = o.model.make();
     ctl = analysis::make_closed_loop(o.controller, r.model, iopt, std::nullopt);
   }
   r.controller = ctl->name();

@@ -510,6 +510,8 @@ MetastabilityResult run_metastability(const MetastabilityOptions& o, const RunCo
   r.options = o;
   r.model = o.model.make();
   const IntegratorOptions iopt = o.model.integrator_options();
+  // Every controller before the gait search and the first tuning (the slope is one: any value).
+  for (const auto& c : o.controllers) analysis::check_closed_loop(c, r.model, 0.0);
   const StartState start = metastability_start(o, r.model, iopt);
   r.start = start.section, r.slope = start.slope;
   const Terrain family = o.terrain.make(r.slope, false);

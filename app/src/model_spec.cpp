@@ -5,13 +5,14 @@
 namespace saunter::app {
 
 ModelPtr ModelSpec::make() const {
+  if (model.empty()) return params.empty() ? make_model("arc-foot") : load_model_file(params);
   return make_model(model, params.empty() ? std::nullopt : std::optional<std::filesystem::path>(params));
 }
 
 const OptionSpec<ModelSpec>& model_options_spec() {
   static const OptionSpec<ModelSpec> spec = [] {
     OptionSpec<ModelSpec> s;
-    s.add("model", &ModelSpec::model, "walker model: arc-foot, compass-gait, simplest, rimless (Python: or a saunter.Model)")
+    s.add("model", &ModelSpec::model, "walker model: arc-foot, compass-gait, simplest, rimless (Python: or a saunter.Model); default: the --params file's model, else arc-foot")
         .as(OptionRole::model);
     s.add("params", &ModelSpec::params, "TOML parameter file (data/models/*.toml); overrides the built-in parameters")
         .as(OptionRole::input);

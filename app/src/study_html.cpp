@@ -1,11 +1,13 @@
 #include "detail/study_html.hpp"
 
-#include "detail/child_process.hpp"
-#include "detail/file_text.hpp"
-#include <fstream>
+#include <cmark-gfm-core-extensions.h>
+#include <cmark-gfm.h>
 
-#include "saunter/util/atomic_file.hpp"
-#include "saunter/util/io_error.hpp"
+#include <mutex>
+#include <new>
+#include <stdexcept>
+
+#include "detail/file_text.hpp"
 
 namespace saunter::app::detail {
 namespace fs = std::filesystem;
@@ -50,28 +52,43 @@ std::string embed_images(const std::string& html, const fs::path& root) {
   return out;
 }
 
-std::string study_html(const fs::path& root, const std::string& md, std::string& note) {
-  const auto cmark = find_executable("cmark");
-  if (!cmark) {
-    note = "cmark not found: wrote report.md only (install the Debian package cmark)";
-    return "";
+namespace {
+
+// Frees what libcmark-gfm allocated, on every path out (its calls do not throw, ours may).
+struct CmarkParts {
+  cmark_parser* parser = nullptr;
+  cmark_node* doc = nullptr;
+  char* html = nullptr;
+  ~CmarkParts() {
+    if (html) cmark_get_default_mem_allocator()->free(html);
+    if (doc) cmark_node_free(doc);
+    if (parser) cmark_parser_free(parser);
   }
-  const fs::path in = root / "report.html.input.tmp", body = root / "report.html.body.tmp";
-  {  // a scratch file cmark reads at once, not an output: written in place (not through the run's OutputSet)
-    std::ofstream scratch(in, std::ios::binary | std::ios::trunc);
-    scratch << md;
-    scratch.close();
-    if (!scratch) throw IoError(in.string(), "cannot be written (disk full?)");
-  }
-  // cmark from the report on stdin to the body on stdout, no shell (paths may hold anything).
-  const int code = run_process(*cmark, {"--unsafe"}, {}, {in, body}).exit_code;
-  fs::remove(in);
-  if (code != 0) {
-    fs::remove(body);
-    throw IoError((root / "report.html").string(), "cmark failed");
-  }
-  const std::string html = embed_images(file_text(body), root);
-  fs::remove(body);
+};
+
+}  // namespace
+
+std::string markdown_html(const std::string& md) {
+  // The registration of the core extensions writes a global list: once, whatever the threads.
+  static std::once_flag registered;
+  std::call_once(registered, [] { cmark_gfm_core_extensions_ensure_registered(); });
+  cmark_syntax_extension* table = cmark_find_syntax_extension("table");
+  if (!table) throw std::runtime_error("report.html: libcmark-gfm has no table extension");
+  // UNSAFE keeps the report's raw HTML, as `cmark --unsafe` did: the report is our own text.
+  const int options = CMARK_OPT_UNSAFE | CMARK_OPT_VALIDATE_UTF8;
+  CmarkParts c;
+  c.parser = cmark_parser_new(options);
+  if (!c.parser || !cmark_parser_attach_syntax_extension(c.parser, table)) throw std::bad_alloc();
+  cmark_parser_feed(c.parser, md.data(), md.size());
+  c.doc = cmark_parser_finish(c.parser);
+  if (!c.doc) throw std::bad_alloc();
+  c.html = cmark_render_html(c.doc, options, cmark_parser_get_syntax_extensions(c.parser));
+  if (!c.html) throw std::bad_alloc();
+  return c.html;
+}
+
+std::string study_html(const fs::path& root, const std::string& md) {
+  const std::string html = embed_images(markdown_html(md), root);
   return "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>saunter study</title>\n"
          "<style>body{font-family:sans-serif;max-width:60em;margin:auto}table{border-collapse:collapse}"
          "td,th{border:1px solid #ccc;padding:2px 6px}img{max-width:100%}</style></head><body>\n" +

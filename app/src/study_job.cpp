@@ -57,8 +57,8 @@ void StudyResult::write_files() const {
   if (!complete()) return;
   if (report_md.empty()) throw std::logic_error("study: a complete study without a report");
   const fs::path root = options.out;
-  // The page is made before either file is replaced (cmark may fail), then both are renamed into place.
-  const std::string html = options.html ? detail::study_html(root, report_md, html_note) : "";
+  // The page is made before either file is replaced (reading a figure may fail), then both are renamed into place.
+  const std::string html = options.html ? detail::study_html(root, report_md) : "";
   write_file_atomically(root / "report.md", report_md);
   if (!html.empty()) write_file_atomically(root / "report.html", html);
 }
@@ -71,7 +71,6 @@ nlohmann::json StudyResult::json() const {
     j["stages"].push_back({{"name", s.name}, {"reused", s.reused}, {"seconds", s.seconds}, {"figures", s.figures},
                            {"rerun_reason", s.rerun_reason}});
   j["report"] = (fs::path(options.out) / "report.md").string();
-  if (!html_note.empty()) j["html_note"] = html_note;
   if (!figures_note.empty()) j["figures_note"] = figures_note;
   return j;
 }
@@ -83,9 +82,8 @@ void StudyResult::report(std::ostream& os) const {
     os << "\n";
   }
   if (!figures_note.empty()) os << figures_note << "\n";
-  if (!html_note.empty()) os << html_note << "\n";
   os << "wrote " << (fs::path(options.out) / "report.md").string();
-  if (html_note.empty() && options.html) os << " and " << (fs::path(options.out) / "report.html").string();
+  if (options.html) os << " and " << (fs::path(options.out) / "report.html").string();
   os << "\n";
 }
 

@@ -13,6 +13,7 @@
 #include "saunter/io/run_metadata.hpp"
 #include "saunter/util/option_error.hpp"
 #include "saunter/util/output_path.hpp"
+#include "saunter/util/output_set.hpp"
 #include "saunter/util/resources.hpp"
 
 namespace saunter::app {
@@ -24,6 +25,11 @@ void write_learning_curve(const std::string& path, const std::vector<learn::LogR
   write_metadata_beside(path, meta, "learning_curve");
 }
 
+// The curve so far, rewritten after each evaluation for a user watching a long run. It is not the
+// --log file: that is written with the policy, as one set, so a run that fails or is replaced
+// (--force) part-way never leaves a new curve beside an earlier policy.
+std::string live_curve_path(const std::string& log) { return log + ".partial"; }
+
 }  // namespace
 
 const OptionSpec<TrainOptions>& train_options_spec() {
@@ -31,6 +37,9 @@ const OptionSpec<TrainOptions>& train_options_spec() {
     using O = TrainOptions;
     OptionSpec<O> s;
     s.include(training_options_spec(), [](O& o) -> TrainingSpec& { return o.training; });
+    // A train() in a notebook or script is expected back within a minute, as the other calls; the
+    // CLI's ten minutes are for a run started on purpose (docs/python.md, "Defaults").
+    s.at("budget").default_in_python(std::string("1m"));
     s.add("out", &O::out, "best policy (saunter-policy JSON)").as(OptionRole::output);
     s.add("log", &O::log, "learning curve CSV (meta.json beside)");
     s.add("checkpoint", &O::checkpoint, "checkpoint file (default: <out>.ckpt)");
@@ -127,7 +136,7 @@ TrainResult run_train(const TrainOptions& o, const RunContext& ctx) {
   if (!spec.terrain.flat()) r.curve_meta["terrain"] = spec.terrain_json();  // flat: the meta.json of before
   if (ctx.resume) r.curve_meta["resumed_by"] = ctx.command_line;
   auto on_row = [&](const learn::LogRow& row) {
-    write_learning_curve(o.log, trainer.result().log, r.curve_meta);  // the row is in the log already
+    learning_curve_table(trainer.result().log).write_csv(live_curve_path(o.log));  // the row is in the log already
     if (o.on_row) o.on_row(row);
   };
   r.result = trainer.run(setup.evaluator(), on_row, ctx.stop);
@@ -142,6 +151,10 @@ TrainResult run_train(const TrainOptions& o, const RunContext& ctx) {
 void TrainResult::write_files() const {
   write_learning_curve(options.log, result.log, curve_meta);
   policy.save(options.out);
+  OutputSet::after_commit([this] {
+    std::error_code ec;
+    std::filesystem::remove(live_curve_path(options.log), ec);
+  });
 }
 
 nlohmann::json TrainResult::json() const {

@@ -3,8 +3,10 @@
 // the error mapping, and the declarations of each file's part of the module.
 #include <complex>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,6 +43,33 @@ StateVector to_state(py::handle h, int dim, const std::string& what);
 StateMatrix to_matrix(py::handle h, const std::string& what);
 /// TypeError naming `what` if h holds complex numbers (a complex scalar, array or list).
 void reject_complex(py::handle h, const std::string& what);
+
+/// A method's argument of a plain type, refused with a TypeError that names the method and the
+/// argument (`where`: "StepMap.step(): slope") and what was given, where pybind11 would list every
+/// parameter's type. As job keywords: NumPy scalars are numbers, bools are not numbers, an integer
+/// is anything with __index__; a text is a str (ValueError for a NUL), a path also an os.PathLike.
+double number_arg(py::handle h, const std::string& where);
+std::optional<double> optional_number_arg(py::handle h, const std::string& where);
+long long integer_arg(py::handle h, const std::string& where, long long lo, long long hi);
+template <class I>
+I integer_arg(py::handle h, const std::string& where) {
+  return static_cast<I>(integer_arg(h, where, static_cast<long long>(std::numeric_limits<I>::min()),
+                                    std::numeric_limits<I>::max() > std::numeric_limits<long long>::max()
+                                        ? std::numeric_limits<long long>::max()
+                                        : static_cast<long long>(std::numeric_limits<I>::max())));
+}
+/// `path`: a file name, which may also be an os.PathLike; else a str only (a name, a spec).
+std::string text_arg(py::handle h, const std::string& where, bool path = false);
+std::optional<std::string> optional_text_arg(py::handle h, const std::string& where, bool path = false);
+
+/// A method's argument taken as it is, for the conversions above (which name it in their
+/// TypeError), and shown in signatures and stubs as pybind11 shows a `T` ("float", "int", "str").
+/// The file using it includes the caster of `T` (pybind11/stl.h for an optional).
+template <class T>
+struct Shown {
+  py::object value;
+  operator py::handle() const { return value; }
+};
 
 /// JSON to plain Python objects (dict, list, str, float, int, bool, None) and back.
 py::object to_python(const nlohmann::json& j);
@@ -94,3 +123,17 @@ void init_study_job(py::module_& m);
 void init_metastability_job(py::module_& m);
 
 }  // namespace saunter::python
+
+namespace pybind11::detail {
+
+template <class T>
+struct type_caster<saunter::python::Shown<T>> {
+  PYBIND11_TYPE_CASTER(saunter::python::Shown<T>, make_caster<T>::name);
+  bool load(handle src, bool) {
+    value.value = reinterpret_borrow<object>(src);
+    return true;
+  }
+  static handle cast(const saunter::python::Shown<T>& s, return_value_policy, handle) { return s.value.inc_ref(); }
+};
+
+}  // namespace pybind11::detail

@@ -161,6 +161,59 @@ std::unique_ptr<Controller> make_py_controller(py::handle h, const ModelPtr& mod
                               "), a saunter.Controller, a saunter.Policy or a function f(section, slope) -> torque");
 }
 
+namespace {
+
+// The torque of one observation (section state, slope), as the controller computes it.
+double one_torque(const PolicyNetwork& p, const StateVector& s, double slope) {
+  // A network maps NaN to NaN: a torque no one can use.
+  if (!s.allFinite()) throw py::value_error("section: must be finite (it has NaN or inf)");
+  if (!std::isfinite(slope)) throw py::value_error("slope: must be finite, got " + std::to_string(slope));
+  Eigen::VectorXd x(s.size() + 1);
+  x.head(s.size()) = s;
+  x[s.size()] = slope;
+  return p.clamp_torque(p.evaluate(x));
+}
+
+// Policy(section, slope): one torque for one state; N torques for an N x d array of states (with
+// one slope or N), each what the one-state call gives.
+py::object policy_torque(const PolicyNetwork& p, py::handle section, py::handle slope) {
+  const int d = static_cast<int>(p.inputs.size()) - 1;
+  reject_complex(section, "section");
+  reject_complex(slope, "slope");
+  using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+  Array a, k;
+  try {
+    a = Array::ensure(section);
+    k = Array::ensure(slope);
+  } catch (const py::error_already_set&) {
+  }
+  if (!k || k.ndim() > 1)
+    throw py::type_error("slope: expected a number or a 1-D array of slopes, got " +
+                         py::str(py::type::of(slope).attr("__name__")).cast<std::string>());
+  if (!a || a.ndim() != 2) {
+    if (k.ndim() != 0)
+      throw py::value_error("slope: one state takes one slope (pass an N x " + std::to_string(d) +
+                            " array of states for N slopes)");
+    return py::float_(one_torque(p, to_state(section, d, "section"), *k.data()));
+  }
+  if (a.shape(1) != d)
+    throw py::value_error("section: expected an N x " + std::to_string(d) + " array, got N x " +
+                          std::to_string(a.shape(1)));
+  const py::ssize_t n = a.shape(0);
+  if (k.ndim() == 1 && k.shape(0) != n)
+    throw py::value_error("slope: " + std::to_string(k.shape(0)) + " slopes for " + std::to_string(n) + " states");
+  py::array_t<double> out(n);
+  auto w = out.mutable_unchecked<1>();
+  for (py::ssize_t i = 0; i < n; ++i) {
+    StateVector s(d);
+    for (int j = 0; j < d; ++j) s[j] = a.data()[i * d + j];
+    w(i) = one_torque(p, s, k.data()[k.ndim() ? i : 0]);
+  }
+  return out;
+}
+
+}  // namespace
+
 void init_controllers(py::module_& m) {
   py::class_<PyController>(m, "Controller",
                            "A closed loop for a model: a spec as the CLI's --controller takes it (passive, torque:U, "
@@ -169,10 +222,15 @@ void init_controllers(py::module_& m) {
                            "f(section, slope, step) returning the hip torque [N m] held over the coming step. "
                            "Slope-dependent specs (energy-best, energy:k=K without ref) are made for `slope`. "
                            "A Python function costs a call per step under the GIL: see docs/python.md for how much.")
-      .def(py::init([](py::object spec, py::object model, std::optional<double> slope, double rtol,
-                       const std::string& integrator) {
+      .def(py::init([](py::object spec, py::object model, Shown<std::optional<double>> slope_arg,
+                       Shown<double> rtol_arg, Shown<std::string> integrator_arg) {
+             const std::string w = "Controller(): ";
+             const std::optional<double> slope = optional_number_arg(slope_arg, w + "slope");
+             const double rtol = number_arg(rtol_arg, w + "rtol");
+             const std::string integrator = text_arg(integrator_arg, w + "integrator");
              if (!py::isinstance<PyModel>(model) && !py::isinstance<py::str>(model))
-               throw py::type_error("model: expected a model name or a saunter.Model");
+               throw py::type_error(w + "model must be a model name or a saunter.Model, got " +
+                                    py::str(py::type::of(model).attr("__name__")).cast<std::string>());
              const PyModel pm = py::isinstance<PyModel>(model) ? model.cast<PyModel>()
                                                                : make_py_model(model.cast<std::string>(), "");
              IntegratorOptions iopt;
@@ -196,7 +254,9 @@ void init_controllers(py::module_& m) {
            "the controller's parameters (as in meta.json)")
       .def(
           "step_torque",
-          [](const PyController& c, py::handle section, double slope, long step) {
+          [](const PyController& c, py::handle section, Shown<double> slope_arg, Shown<long> step_arg) {
+            const double slope = number_arg(slope_arg, "Controller.step_torque(): slope");
+            const long step = integer_arg<long>(step_arg, "Controller.step_torque(): step");
             const StateVector s = to_state(section, c.model->section_dim(), "section");
             const StateVector x = c.model->section_to_state(s, slope);
             auto ctl = c.prototype->clone();
@@ -227,20 +287,14 @@ void init_controllers(py::module_& m) {
   });
   m.def("_policy_json", [](const PolicyNetwork& p) { return to_python(p.to_json()); });
   m.def("_policy_save", [](const PolicyNetwork& p, const std::string& path) { p.save(path); });
-  m.def(
-      "_policy_torque",
-      [](const PolicyNetwork& p, py::handle section, double slope) {
-        const int d = static_cast<int>(p.inputs.size()) - 1;
-        const StateVector s = to_state(section, d, "section");
-        // A network maps NaN to NaN: a torque no one can use.
-        if (!s.allFinite()) throw py::value_error("section: must be finite (it has NaN or inf)");
-        if (!std::isfinite(slope)) throw py::value_error("slope: must be finite, got " + std::to_string(slope));
-        Eigen::VectorXd x(d + 1);
-        x.head(d) = s;
-        x[d] = slope;
-        return p.clamp_torque(p.evaluate(x));
-      },
-      py::arg("policy"), py::arg("section"), py::arg("slope"));
+  m.def("_policy_from_json", [](py::handle j) {
+    try {
+      return std::make_shared<PolicyNetwork>(PolicyNetwork::from_json(to_json(j), "policy"));
+    } catch (...) {
+      rethrow_as_python({});
+    }
+  });
+  m.def("_policy_torque", &policy_torque, py::arg("policy"), py::arg("section"), py::arg("slope"));
 }
 
 }  // namespace saunter::python

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "common.hpp"
+#include "options.hpp"
 
 namespace saunter::python {
 
@@ -56,8 +57,15 @@ StateVector to_state(py::handle h, int dim, const std::string& what) {
   } catch (const py::error_already_set&) {
     a = {};
   }
+  // A 1-D section (the rimless wheel's) may be given as its one number.
+  if (a && a.ndim() == 0 && dim == 1) return StateVector::Constant(1, *a.data());
   if (!a || a.ndim() != 1)
-    throw std::invalid_argument(what + ": expected a sequence of " + std::to_string(dim) + " numbers");
+    throw std::invalid_argument(what + ": expected " +
+                                (dim == 1 ? std::string("a number or a sequence of 1 number")
+                                          : "a sequence of " + std::to_string(dim) + " numbers") +
+                                (!a ? std::string()
+                                 : a.ndim() == 0 ? ", got one number"
+                                                 : ", got a " + std::to_string(a.ndim()) + "-D array"));
   if (a.shape(0) != dim)
     throw std::invalid_argument(what + ": expected " + std::to_string(dim) + " numbers, got " +
                                 std::to_string(a.shape(0)));
@@ -133,6 +141,67 @@ nlohmann::json to_json(py::handle h) {
   }
   // NumPy scalars and anything else with __float__.
   return py::float_(py::reinterpret_borrow<py::object>(h)).cast<double>();
+}
+
+namespace {
+
+[[noreturn]] void wrong_type(py::handle h, const std::string& where, const std::string& expected) {
+  const std::string type = py::str(py::type::of(h).attr("__name__")).cast<std::string>();
+  throw py::type_error(where + " must be " + expected + ", got " + type + " " + detail::describe(h));
+}
+
+}  // namespace
+
+double number_arg(py::handle h, const std::string& where) {
+  reject_complex(h, where);
+  if (py::isinstance<py::bool_>(h) || py::isinstance<py::str>(h) || !PyNumber_Check(h.ptr()))
+    wrong_type(h, where, "a number");
+  const double v = PyFloat_AsDouble(h.ptr());
+  if (v == -1.0 && PyErr_Occurred()) {
+    PyErr_Clear();
+    wrong_type(h, where, "a number");  // an array of several numbers, a number-like that will not convert
+  }
+  return v;
+}
+
+std::optional<double> optional_number_arg(py::handle h, const std::string& where) {
+  if (h.is_none()) return std::nullopt;
+  return number_arg(h, where);
+}
+
+long long integer_arg(py::handle h, const std::string& where, long long lo, long long hi) {
+  // Integers and NumPy integers (anything with __index__), not floats or bools.
+  if (py::isinstance<py::bool_>(h) || !PyIndex_Check(h.ptr())) wrong_type(h, where, "an integer");
+  PyObject* index = PyNumber_Index(h.ptr());
+  bool ok = index != nullptr;
+  long long v = 0;
+  if (ok) {
+    v = PyLong_AsLongLong(index);
+    Py_DECREF(index);
+    ok = !(v == -1 && PyErr_Occurred());
+  }
+  PyErr_Clear();
+  if (!ok || v < lo || v > hi)
+    throw py::value_error(where + ": " + detail::describe(h) + " is out of range [" + std::to_string(lo) + ", " +
+                          std::to_string(hi) + "]");
+  return v;
+}
+
+std::string text_arg(py::handle h, const std::string& where, bool path) {
+  const auto is_bytes = [](py::handle x) { return PyBytes_Check(x.ptr()) || PyByteArray_Check(x.ptr()); };
+  if (is_bytes(h)) wrong_type(h, where, "a str, not bytes (decode it: os.fsdecode)");
+  if (!path && !py::isinstance<py::str>(h)) wrong_type(h, where, "a str");
+  if (!detail::is_text(h)) wrong_type(h, where, "a str or os.PathLike");
+  const py::object t = py::module_::import("os").attr("fspath")(h);
+  if (!py::isinstance<py::str>(t)) wrong_type(h, where, "a str or os.PathLike of str, not of bytes");
+  const std::string s = t.cast<std::string>();
+  if (s.find('\0') != std::string::npos) throw py::value_error(where + ": must not contain a NUL character");
+  return s;
+}
+
+std::optional<std::string> optional_text_arg(py::handle h, const std::string& where, bool path) {
+  if (h.is_none()) return std::nullopt;
+  return text_arg(h, where, path);
 }
 
 py::object table(const py::dict& columns) { return py::module_::import("saunter").attr("_table")(columns); }

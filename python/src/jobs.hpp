@@ -118,12 +118,32 @@ std::vector<double> number_list(py::handle h, const std::string& name);
 
 namespace detail {
 
+/// The help of `f` as Python shows it: options named the Python way, and where Python's default
+/// differs from the CLI's, both.
+template <class O>
+std::string python_help(const app::OptionSpec<O>& spec, const app::OptionField<O>& f) {
+  std::string help = spec.named(f.described(), [](const app::OptionField<O>& g) { return g.name; });
+  if (!f.python_default) return help;
+  O py{};
+  f.python_default(py);
+  const O cli{};
+  const auto shown = [&f](const O& o) {
+    return std::visit(
+        [&o](const auto& a) {
+          using T = typename std::remove_cvref_t<decltype(a)>::value_type;
+          return static_cast<std::string>(py::repr(Convert<T>::to(a.get(o))));
+        },
+        f.access);
+  };
+  return help + "; Python's default is " + shown(py) + ", the CLI's " + shown(cli);
+}
+
 /// Python's conversion of one option of a spec (the CLI's is in cli/option_flags.hpp).
 template <class S, class O, class T>
 void add_spec_entry(OptionTable<S>& t, const app::OptionField<O>& f, const app::OptionAccess<O, T>& a,
                     std::function<O&(S&)> opts, const app::OptionSpec<O>& spec) {
   const std::string name = f.name;
-  std::string help = spec.named(f.described(), [](const app::OptionField<O>& g) { return g.name; });
+  std::string help = python_help(spec, f);
   if (f.required) help += " (required)";
   const auto get = [a, opts](const S& s) { return a.get(opts(const_cast<S&>(s))); };
   if constexpr (std::is_same_v<T, std::string>) {
@@ -215,6 +235,54 @@ void add_spec_entry(OptionTable<S>& t, const app::OptionField<O>& f, const app::
       [get](const S& s) { return Convert<T>::to(get(s)); }, help, f.fields, OptionTable<S>::template is_optional<T>::value);
 }
 
+/// The type a keyword of option `f` takes, as add_spec_entry converts it, written as a type stub's
+/// annotation for saunter/__init__.pyi (python/make_stubs.py; the aliases _Path, _Text and
+/// _ControllerSpec are defined there). Numbers are anything with __float__ / __index__ (NumPy
+/// scalars), as Convert<double> and Convert<int> accept them.
+template <class T>
+std::string number_annotation() {
+  if constexpr (std::is_same_v<T, bool>) return "bool";
+  else if constexpr (std::is_integral_v<T>) return "SupportsIndex";
+  else return "SupportsFloat";
+}
+
+template <class O, class T>
+std::string annotation(const app::OptionField<O>& f) {
+  using app::OptionRole;
+  if constexpr (std::is_same_v<T, std::string>) {
+    switch (f.role) {
+      case OptionRole::model: return "str | Model";
+      case OptionRole::controller: return "_ControllerSpec";
+      case OptionRole::policy: return "_Path | Policy";
+      case OptionRole::output:
+      case OptionRole::input: return "_Path";
+      case OptionRole::value: break;
+    }
+    if (!f.bounds.choices.empty()) {  // refused otherwise before the job runs (OptionBounds)
+      std::string l = "Literal[";
+      for (std::size_t i = 0; i < f.bounds.choices.size(); ++i)
+        l.append(i ? ", " : "").append(static_cast<std::string>(py::repr(py::str(f.bounds.choices[i]))));
+      return l + "]";
+    }
+    return "_Text";  // text, a path, or a sequence written out as the CLI's "v1,v2"
+  } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
+    if (f.role == OptionRole::controller) return "_ControllerSpec | Sequence[_ControllerSpec]";
+    if (!f.repeated) return "str | Sequence[str]";  // "a,b" or a sequence
+    return "_Text | Sequence[_Text]";
+  } else if constexpr (std::is_same_v<T, std::vector<double>>) {
+    if (!f.repeated) return "str | Sequence[SupportsFloat] | NDArray[Any]";  // "v1,v2" or a sequence
+    return "SupportsFloat | Sequence[SupportsFloat] | NDArray[Any]";
+  } else if constexpr (std::is_same_v<T, std::vector<int>> || std::is_same_v<T, std::vector<long>>) {
+    return "SupportsIndex | Sequence[SupportsIndex] | NDArray[Any]";  // one value is a list of one
+  } else if constexpr (std::is_same_v<T, std::optional<std::pair<double, double>>>) {
+    return "Sequence[SupportsFloat]";  // (lo, hi)
+  } else if constexpr (requires { typename T::value_type; }) {  // std::optional of a number
+    return number_annotation<typename T::value_type>();
+  } else {
+    return number_annotation<T>();
+  }
+}
+
 }  // namespace detail
 
 /// The rows of `spec` as dicts: name, flag, cli, python, required, role, help_cli and help_python
@@ -222,8 +290,10 @@ void add_spec_entry(OptionTable<S>& t, const app::OptionField<O>& f, const app::
 template <class O>
 py::list spec_rows(const app::OptionSpec<O>& spec) {
   py::list l;
-  const O defaults{};
+  const O cli_defaults{};
   for (const auto& f : spec.fields()) {
+    O defaults{};  // Python's
+    if (f.python_default) f.python_default(defaults);
     py::dict e;
     e["name"] = f.name;
     e["flag"] = f.flag();
@@ -232,13 +302,17 @@ py::list spec_rows(const app::OptionSpec<O>& spec) {
     e["required"] = f.required;
     e["role"] = static_cast<int>(f.role);
     e["help_cli"] = spec.named(f.described(), [](const app::OptionField<O>& g) { return g.cli_label(); });
-    e["help_python"] = spec.named(f.described(), [](const app::OptionField<O>& g) { return g.name; });
-    e["default"] = std::visit(
-        [&](const auto& a) -> py::object {
-          using T = typename std::remove_cvref_t<decltype(a)>::value_type;
-          return Convert<T>::to(a.get(defaults));
-        },
-        f.access);
+    e["help_python"] = detail::python_help(spec, f);
+    const auto value = [&](const O& o) {
+      return std::visit(
+          [&](const auto& a) -> py::object {
+            using T = typename std::remove_cvref_t<decltype(a)>::value_type;
+            return Convert<T>::to(a.get(o));
+          },
+          f.access);
+    };
+    e["default"] = value(defaults);
+    e["default_cli"] = value(cli_defaults);
     l.append(e);
   }
   return l;
@@ -249,7 +323,14 @@ template <class S, class O>
 void add_spec_options(OptionTable<S>& t, const app::OptionSpec<O>& spec, std::function<O&(S&)> opts) {
   for (const auto& f : spec.fields()) {
     if (!f.python) continue;
-    std::visit([&](const auto& a) { detail::add_spec_entry<S, O>(t, f, a, opts, spec); }, f.access);
+    std::visit(
+        [&](const auto& a) {
+          using T = typename std::remove_cvref_t<decltype(a)>::value_type;
+          detail::add_spec_entry<S, O>(t, f, a, opts, spec);
+          t.annotate(f.name, detail::annotation<O, T>(f));
+        },
+        f.access);
+    if (f.python_default) t.add_preset([d = f.python_default, opts](S& s) { d(opts(s)); });
   }
   t.add_spec_rows([&spec] { return spec_rows(spec); });
 }
@@ -268,6 +349,7 @@ void add_run_options(OptionTable<S>& t, bool threads, bool resume) {
       },
       [](const S&) { return py::none(); },
       "progress(done, total, unit), called on the calling thread about ten times a second and at the end of each phase");
+  t.annotate("progress", "Callable[[int, int, str], object]");
 }
 
 /// What a job function needs to know besides its table.
@@ -289,7 +371,7 @@ struct JobDef {
 /// Runs the job of `def` for a Python call; returns the Held result (as a Python object).
 template <class S, class R>
 py::object call_job(const JobDef<S, R>& def, const OptionTable<S>& table, const py::args& args, const py::kwargs& kw) {
-  S s;
+  S s = table.fresh();
   py::kwargs all;
   if (args.size() > def.positional.size())
     throw py::type_error(def.function + "() takes at most " + std::to_string(def.positional.size()) +
@@ -357,10 +439,19 @@ void def_job(py::module_& m, std::shared_ptr<JobDef<S, R>> def, std::shared_ptr<
       table->doc(intro).c_str());
   // The keywords and their defaults, for saunter/__init__.py to give the function a signature.
   py::list params;
-  S defaults{};
+  const S defaults = table->fresh();
   for (const auto& e : table->entries()) params.append(py::make_tuple(e.name, e.get(defaults), e.help));
   m.attr("_options").attr("__setitem__")(def->function, py::make_tuple(py::cast(def->positional), params));
   m.attr("_spec").attr("__setitem__")(def->function, py::make_tuple(def->command, table->spec_rows()));
+  // For the type stubs (python/make_stubs.py): each keyword's type, and the class of the result
+  // (asked for later: the class is registered after its job).
+  py::dict types;
+  for (const auto& e : table->entries()) types[py::str(e.name)] = e.type;
+  if (!py::hasattr(m, "_option_types")) m.attr("_option_types") = py::dict();
+  if (!py::hasattr(m, "_job_results")) m.attr("_job_results") = py::dict();
+  m.attr("_option_types").attr("__setitem__")(def->function, types);
+  m.attr("_job_results").attr("__setitem__")(def->function,
+                                              py::cpp_function([] { return py::type::of<Held<R>>(); }));
 }
 
 }  // namespace saunter::python

@@ -35,6 +35,7 @@ void init_simulate(py::module_& m) {
       },
       [](const S&) { return py::bool_(false); },
       "record the trajectory sampled every dt: True, or the path of its CSV (True: <out stem>_trajectory.csv)");
+  t->annotate("trajectory", "bool | _Path");
   add_run_options(*t, false, false);
 
   auto def = std::make_shared<JobDef<S, app::SimulateResult>>();

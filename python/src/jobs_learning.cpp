@@ -119,6 +119,7 @@ void init_train(py::module_& m) {
         s.on_row = py::reinterpret_borrow<py::object>(h);
       },
       [](const S&) { return py::none(); }, "on_row(row): each learning-curve row as a dict, after each evaluation");
+  t->annotate("on_row", "Callable[[dict[str, Any]], object]");
   add_run_options(*t, false, true);
 
   auto def = std::make_shared<JobDef<S, app::TrainResult>>();

@@ -27,7 +27,13 @@ struct Convert;
 namespace detail {
 
 inline std::string describe(py::handle h) {
-  std::string r = py::repr(h).cast<std::string>();
+  // On one line: an array's repr spans several.
+  std::string r;
+  for (char c : py::repr(h).cast<std::string>()) {
+    const bool space = c == '\n' || c == ' ';
+    if (space && (r.empty() || r.back() == ' ')) continue;
+    r += space ? ' ' : c;
+  }
   return r.size() > 60 ? r.substr(0, 57) + "..." : r;
 }
 
@@ -130,6 +136,11 @@ struct Convert<std::string> {
       std::string out;
       for (auto e : seq) {
         if (!out.empty()) out += ",";
+        // A row of a 2-D array, a list in a list: not a number (whose message would say only that).
+        if (!py::isinstance<py::str>(e) && py::isinstance<py::sequence>(e))
+          raise_option_error(name, detail::describe(h),
+                             "must be one flat sequence of numbers (one state), not a sequence of sequences "
+                             "(a 2-D array: pass one row)");
         if (py::isinstance<py::str>(e)) out += e.cast<std::string>();
         else out += number_text(Convert<double>::from(e, name));
       }
@@ -192,6 +203,7 @@ class OptionTable {
     std::function<void(S&, py::handle)> set;
     std::function<py::object(const S&)> get;
     bool nullable = false;  ///< None is a value (an optional member, a custom setter); else None keeps the default
+    std::string type;       ///< what the conversion takes, as a stub's annotation (annotate(); make_stubs.py)
   };
 
   /// `member(s)` returns a reference to the member the keyword `name` sets. `fields`: the
@@ -202,7 +214,7 @@ class OptionTable {
     using T = std::remove_cvref_t<decltype(member(std::declval<S&>()))>;
     entries_.push_back({name, help, [member, name](S& s, py::handle h) { member(s) = Convert<T>::from(h, name); },
                         [member](const S& s) { return Convert<T>::to(member(const_cast<S&>(s))); },
-                        is_optional<T>::value});
+                        is_optional<T>::value, {}});
     for (const auto& f : fields) names_[f] = name;
     return *this;
   }
@@ -210,7 +222,7 @@ class OptionTable {
   OptionTable& add_access(const std::string& name, std::function<void(S&, py::handle)> set,
                           std::function<py::object(const S&)> get, const std::string& help,
                           const std::vector<std::string>& fields, bool nullable) {
-    entries_.push_back({name, help, std::move(set), std::move(get), nullable});
+    entries_.push_back({name, help, std::move(set), std::move(get), nullable, {}});
     for (const auto& f : fields) names_[f] = name;
     return *this;
   }
@@ -218,7 +230,7 @@ class OptionTable {
   OptionTable& add_custom(const std::string& name, std::function<void(S&, py::handle)> set,
                           std::function<py::object(const S&)> get, const std::string& help,
                           const std::vector<std::string>& fields = {}) {
-    entries_.push_back({name, help, std::move(set), std::move(get), true});
+    entries_.push_back({name, help, std::move(set), std::move(get), true, {}});
     for (const auto& f : fields) names_[f] = name;
     return *this;
   }
@@ -228,10 +240,32 @@ class OptionTable {
                               std::function<py::object(const S&)> get, const std::string& help) {
     for (auto& e : entries_)
       if (e.name == name) {
-        e = Entry{name, help, std::move(set), std::move(get), true};
+        e = Entry{name, help, std::move(set), std::move(get), true, {}};
         return *this;
       }
     throw std::logic_error("replace_custom: no keyword " + name);
+  }
+  /// Sets Python's own default of an option on a fresh S (app::OptionField::python_default).
+  OptionTable& add_preset(std::function<void(S&)> preset) {
+    presets_.push_back(std::move(preset));
+    return *this;
+  }
+  /// The options a call starts from: the struct's defaults, then Python's own.
+  S fresh() const {
+    S s{};
+    for (const auto& p : presets_) p(s);
+    return s;
+  }
+  /// The Python type keyword `name` takes, written as a type stub's annotation ("SupportsFloat",
+  /// "str | Model"): saunter._saunter._option_types, from which python/make_stubs.py types the job
+  /// functions. Set after add_* / replace_custom, which leave it empty.
+  OptionTable& annotate(const std::string& name, std::string type) {
+    for (auto& e : entries_)
+      if (e.name == name) {
+        e.type = std::move(type);
+        return *this;
+      }
+    throw std::logic_error("annotate: no keyword " + name);
   }
   /// A field OptionError reports under a keyword of another table entry (or of the run).
   OptionTable& rename(const std::string& field, const std::string& name) {
@@ -269,7 +303,7 @@ class OptionTable {
 
   /// "name=default  help" per keyword, after `intro`.
   std::string doc(const std::string& intro, const std::vector<std::pair<std::string, std::string>>& extra = {}) const {
-    S defaults{};
+    const S defaults = fresh();
     std::string d = intro + "\n\nKeyword arguments (the CLI's flags, '-' written '_'; docs/cli.md):\n";
     for (const auto& e : entries_) {
       const std::string shown = static_cast<std::string>(py::repr(e.get(defaults)));
@@ -305,6 +339,7 @@ class OptionTable {
   }
 
   std::vector<Entry> entries_;
+  std::vector<std::function<void(S&)>> presets_;
   NameMap names_;
   std::vector<std::function<py::list()>> spec_rows_;
 };

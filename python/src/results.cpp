@@ -73,8 +73,10 @@ void init_results(py::module_& m) {
       .def_property_readonly("command", [](const HeldResult& h) { return h.command; }, "the CLI command of the job")
       .def_property_readonly("complete", [](const HeldResult& h) { return h.job().complete(); },
                              "False if the run was stopped before its end")
-      .def_property_readonly("interruption", &interruption_text,
-                             "for a stopped run: what was kept and how to resume")
+      .def_property_readonly("interruption", [](const HeldResult& h) -> py::object {
+        if (h.job().complete()) return py::none();
+        return py::str(interruption_text(h));
+      }, "for a stopped run: what was kept and how to resume (None for a complete run)")
       .def_property_readonly("written", [](const HeldResult& h) { return h.written; },
                              "whether the job's files were written (out= was given)")
       .def("json", [](const HeldResult& h) { return to_python(h.job().json()); },
@@ -93,6 +95,10 @@ void init_results(py::module_& m) {
             }
           },
           "write the job's files again (CSV, meta.json, images) where out= said")
+      // Read-only (each attribute is converted afresh when read): a copy is the result itself, as
+      // for a tuple. Pickled, it is a saunter.StoredResult (__reduce__, python/saunter/__init__.py).
+      .def("__copy__", [](py::object self) { return self; })
+      .def("__deepcopy__", [](py::object self, py::handle) { return self; }, py::arg("memo"))
       .def("__str__", [](const HeldResult& h) {
         std::string s = report_text(h);
         if (!s.empty() && s.back() == '\n') s.pop_back();  // print() adds its own

@@ -13,6 +13,7 @@
 #include "common.hpp"
 #include "job_runner.hpp"
 #include "objects.hpp"
+#include "options.hpp"
 #include "saunter/analysis/fixed_point_search.hpp"
 #include "saunter/analysis/floquet.hpp"
 #include "saunter/analysis/periodic_map.hpp"
@@ -135,29 +136,168 @@ py::dict step_dict(const StepResult& r) {
   return d;
 }
 
-std::unique_ptr<PyStepMap> make_step_map(py::object model, std::optional<std::filesystem::path> params, double rtol,
-                                         const std::string& integrator, std::optional<double> t_max) {
-  auto sm = std::make_unique<PyStepMap>();
+// The starts and slopes of StepMap.map, broadcast against each other: N x d starts (a 1-D section
+// may be N numbers) or one start, and one slope or N of them.
+struct MapRequest {
+  std::vector<StateVector> starts;
+  std::vector<double> slopes;  // one per start
+};
+
+MapRequest map_request(const PyStepMap& sm, py::handle starts, py::handle slope) {
+  const int d = sm.model.ptr->section_dim();
+  reject_complex(starts, "starts");
+  reject_complex(slope, "slope");
+  using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+  Array a, k;
   try {
-    if (py::isinstance<PyModel>(model)) {
-      sm->model = model.cast<PyModel>();
-    } else if (py::isinstance<py::str>(model)) {
-      sm->model = make_py_model(model.cast<std::string>(), params ? params->string() : "");
-    } else {
-      throw py::type_error("model: expected a model name or a saunter.Model");
-    }
+    a = Array::ensure(starts);
+    k = Array::ensure(slope);
+  } catch (const py::error_already_set&) {
+  }
+  if (!k || py::isinstance<py::bool_>(slope))
+    throw py::type_error("StepMap.map(): slope must be a number or a 1-D array of slopes, got " +
+                         py::str(py::type::of(slope).attr("__name__")).cast<std::string>() + " " +
+                         detail::describe(slope));
+  if (k.ndim() > 1)
+    raise_option_error("slope", "", "must be a number or a 1-D array of slopes, not a " + std::to_string(k.ndim()) +
+                                        "-D array");
+  const bool one_start = a && (a.ndim() == 0 || (a.ndim() == 1 && d > 1));
+  if (!a || (a.ndim() == 2 && a.shape(1) != d) || a.ndim() > 2 || (a.ndim() == 0 && d != 1) ||
+      (a.ndim() == 1 && d > 1 && a.shape(0) != d))
+    throw py::value_error("starts: expected an N x " + std::to_string(d) + " array of section states" +
+                          (d == 1 ? " (or N numbers)" : "") + ", or one state of " + std::to_string(d));
+  const long n_starts = one_start ? 1 : static_cast<long>(a.shape(0));
+  const long n_slopes = k.ndim() == 0 ? 1 : static_cast<long>(k.shape(0));
+  if (n_starts != n_slopes && n_starts != 1 && n_slopes != 1)
+    throw py::value_error("slope: " + std::to_string(n_slopes) + " slopes for " + std::to_string(n_starts) +
+                          " starts (give one slope, one per start, or one start)");
+  const long n = n_starts == 0 || n_slopes == 0 ? 0 : std::max(n_starts, n_slopes);
+  MapRequest r;
+  const double* x = a.data();
+  for (long i = 0; i < n; ++i) {
+    const long row = n_starts == 1 ? 0 : i;
+    StateVector s0(d);
+    for (int j = 0; j < d; ++j) s0[j] = x[row * d + j];
+    r.starts.push_back(s0);
+    const double v = k.data()[n_slopes == 1 ? 0 : i];
+    check_slope(v);
+    r.slopes.push_back(v);
+  }
+  return r;
+}
+
+// The steps of StepMap.map as its namespace of arrays.
+py::object map_namespace(const std::vector<StepResult>& out, const std::vector<char>& invalid, int d) {
+  const auto n = static_cast<py::ssize_t>(out.size());
+  py::array_t<double> next({n, static_cast<py::ssize_t>(d)});
+  py::array_t<bool> walked(n);
+  py::array_t<double> period(n), length(n), loss(n), work(n);
+  py::list reasons;
+  auto wn = next.mutable_unchecked<2>();
+  for (py::ssize_t i = 0; i < n; ++i) {
+    const StepResult& x = out[static_cast<std::size_t>(i)];
+    const bool bad = invalid[static_cast<std::size_t>(i)] != 0;
+    const bool ok = !bad && x.walked();
+    walked.mutable_at(i) = ok;
+    for (int j = 0; j < d; ++j) wn(i, j) = ok ? x.section[j] : NAN;
+    period.mutable_at(i) = bad ? NAN : x.duration;
+    length.mutable_at(i) = ok ? x.step_length : NAN;
+    loss.mutable_at(i) = ok ? x.energy_loss : NAN;
+    work.mutable_at(i) = bad ? NAN : x.work;
+    reasons.append(bad ? py::object(py::str("invalid")) : reason_of(x.reason));
+  }
+  py::dict res;
+  res["section"] = next;
+  res["walked"] = walked;
+  res["fall_reason"] = reasons;
+  res["step_period"] = period;
+  res["step_length"] = length;
+  res["energy_loss"] = loss;
+  res["work"] = work;
+  return ns(res);
+}
+
+py::object map_starts(PyStepMap& sm, py::handle starts, py::handle slope, py::handle controller,
+                      Shown<int> threads_arg) {
+  const int threads = integer_arg<int>(threads_arg, "StepMap.map(): threads");
+  auto lock = lock_map(sm, "map");
+  const MapRequest q = map_request(sm, starts, slope);
+  const auto n = static_cast<long>(q.starts.size());
+  // One controller per slope (energy-best is tuned for its slope), cloned fresh for each start.
+  std::map<double, std::shared_ptr<const Controller>> protos;
+  for (double k : q.slopes)
+    if (!protos.count(k)) protos[k] = sm.controller(controller, k);
+  std::vector<StepResult> out(static_cast<std::size_t>(n));
+  std::vector<char> invalid(static_cast<std::size_t>(n), 0);
+  if (n == 0) return map_namespace(out, invalid, sm.model.ptr->section_dim());
+  RunSettings rs;
+  // A Python law's calls queue for the GIL: more threads only add contention (measured: two
+  // threads at a third of one thread's speed), so "all cores" means one for it.
+  rs.threads = threads == 0 && is_python_law(*protos.begin()->second) ? 1 : threads;
+  JobRunner runner(rs);
+  runner.run([&](const app::RunContext& ctx) {
+    ParallelOptions po;
+    po.threads = ctx.threads;
+    po.stop = ctx.stop;
+    struct Worker {
+      Worker(const ModelPtr& model, const IntegratorOptions& o) : map(model, o) {}
+      StepMap map;
+      std::unique_ptr<Controller> ctl;
+    };
+    WorkerLocal<Worker> local(po, n, [&] { return std::make_unique<Worker>(sm.model.ptr, sm.iopt); });
+    parallel_for(n, po, [&](long i, int w) {
+      Worker& k = local.get(w);
+      const auto u = static_cast<std::size_t>(i);
+      if (sm.model.ptr->invalid_start(q.starts[u], q.slopes[u])) {
+        invalid[u] = 1;
+        return;
+      }
+      k.ctl = protos.at(q.slopes[u])->clone();  // each start from a fresh controller, as a walk would
+      out[u] = k.map.step(q.starts[u], q.slopes[u], *k.ctl, 0);
+    });
+  });
+  if (runner.interrupted()) runner.raise_interruption("stopped", py::none());
+  return map_namespace(out, invalid, sm.model.ptr->section_dim());
+}
+
+std::unique_ptr<PyStepMap> new_step_map(PyModel model, double rtol, const std::string& integrator,
+                                        std::optional<double> t_max) {
+  auto sm = std::make_unique<PyStepMap>();
+  sm->model = std::move(model);
+  try {
     app::ModelSpec spec;
     spec.rtol = rtol;
     spec.integrator = integrator;
     spec.t_max = t_max;
     sm->iopt = spec.integrator_options();
-  } catch (py::error_already_set&) {
-    throw;
   } catch (...) {
     rethrow_as_python({});
   }
   sm->map = std::make_unique<StepMap>(sm->model.ptr, sm->iopt);
   return sm;
+}
+
+std::unique_ptr<PyStepMap> make_step_map(py::object model, Shown<std::optional<std::filesystem::path>> params,
+                                         Shown<double> rtol, Shown<std::string> integrator,
+                                         Shown<std::optional<double>> t_max) {
+  const std::string w = "StepMap(): ";
+  const double r = number_arg(rtol, w + "rtol");
+  const std::string kind = text_arg(integrator, w + "integrator");
+  const std::optional<double> t = optional_number_arg(t_max, w + "t_max");
+  const std::optional<std::string> file = optional_text_arg(params, w + "params", true);
+  if (py::isinstance<PyModel>(model)) return new_step_map(model.cast<PyModel>(), r, kind, t);
+  if (!model.is_none() && !py::isinstance<py::str>(model))
+    throw py::type_error(w + "model must be a model name or a saunter.Model, got " +
+                         py::str(py::type::of(model).attr("__name__")).cast<std::string>() + " " +
+                         detail::describe(model));
+  PyModel pm;
+  try {
+    // None: the params file's model, else arc-foot.
+    pm = make_py_model(model.is_none() ? "" : model.cast<std::string>(), file.value_or(""));
+  } catch (...) {
+    rethrow_as_python({});
+  }
+  return new_step_map(std::move(pm), r, kind, t);
 }
 
 // A walk as StepMap.walk returns it (also the partial walk of a stopped one).
@@ -189,6 +329,64 @@ py::object walk_namespace(const WalkResult& w, const analysis::WalkSummary& sum,
   out["distance"] = sum.distance;
   out["duration"] = sum.duration;
   return ns(out);
+}
+
+// ---- pickling: plain Python values that rebuild the object bit for bit --------------------------
+
+py::list vector_list(const StateVector& v) {
+  py::list l;
+  for (Eigen::Index i = 0; i < v.size(); ++i) l.append(v[i]);
+  return l;
+}
+
+StateVector list_vector(py::handle h) {
+  auto l = h.cast<std::vector<double>>();
+  StateVector v(static_cast<Eigen::Index>(l.size()));
+  for (std::size_t i = 0; i < l.size(); ++i) v[static_cast<Eigen::Index>(i)] = l[i];
+  return v;
+}
+
+py::tuple fixed_point_state(const PyFixedPoint& x) {
+  const analysis::FixedPoint& f = x.fp;
+  py::list orbit, jac, mu;
+  for (const auto& p : f.orbit) orbit.append(vector_list(p));
+  for (Eigen::Index i = 0; i < f.jacobian.rows(); ++i) jac.append(vector_list(f.jacobian.row(i).transpose()));
+  for (const auto& z : f.floquet.multipliers) mu.append(py::make_tuple(z.real(), z.imag()));
+  return py::make_tuple(static_cast<int>(f.status), f.period, vector_list(f.state), orbit, f.step_periods,
+                        f.gait_period, f.residual, f.iterations, jac, vector_list(f.dslope),
+                        py::make_tuple(mu, f.floquet.spectral_radius, f.floquet.stable,
+                                       static_cast<int>(f.floquet.dominant)),
+                        f.message, x.names);
+}
+
+PyFixedPoint fixed_point_of_state(const py::tuple& t) {
+  if (t.size() != 13) throw py::value_error("FixedPoint: not a pickled saunter.FixedPoint");
+  PyFixedPoint x;
+  analysis::FixedPoint& f = x.fp;
+  f.status = static_cast<analysis::FixedPointStatus>(t[0].cast<int>());
+  f.period = t[1].cast<int>();
+  f.state = list_vector(t[2]);
+  for (auto p : t[3]) f.orbit.push_back(list_vector(p));
+  f.step_periods = t[4].cast<std::vector<double>>();
+  f.gait_period = t[5].cast<double>();
+  f.residual = t[6].cast<double>();
+  f.iterations = t[7].cast<int>();
+  const auto rows = t[8].cast<py::list>();
+  f.jacobian.resize(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(rows.size()));
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    f.jacobian.row(static_cast<Eigen::Index>(i)) = list_vector(rows[i]).transpose();
+  f.dslope = list_vector(t[9]);
+  const auto fl = t[10].cast<py::tuple>();
+  for (auto z : fl[0]) {
+    const auto c = z.cast<py::tuple>();
+    f.floquet.multipliers.emplace_back(c[0].cast<double>(), c[1].cast<double>());
+  }
+  f.floquet.spectral_radius = fl[1].cast<double>();
+  f.floquet.stable = fl[2].cast<bool>();
+  f.floquet.dominant = static_cast<analysis::MultiplierKind>(fl[3].cast<int>());
+  f.message = t[11].cast<std::string>();
+  x.names = t[12].cast<std::vector<std::string>>();
+  return x;
 }
 
 }  // namespace
@@ -259,6 +457,7 @@ void init_step_map(py::module_& m) {
           d[k] = py::cast(x).attr(k);
         return d;
       })
+      .def(py::pickle(&fixed_point_state, &fixed_point_of_state))
       .def("__repr__", [](const PyFixedPoint& x) {
         std::string s = "FixedPoint(" + to_string(x.fp.status) + ", period " + std::to_string(x.fp.period) + ":";
         for (std::size_t i = 0; i < x.names.size() && static_cast<Eigen::Index>(i) < x.fp.state.size(); ++i)
@@ -276,12 +475,14 @@ void init_step_map(py::module_& m) {
                         "The step-to-step (Poincare) map P of a model: section state just after heel strike -> the "
                         "next one. Holds its own integrator (one call at a time; make one per thread). `model`: "
                         "a name or a saunter.Model; rtol, integrator (fast | sundials) and t_max as the CLI's flags.")
-      .def(py::init(&make_step_map), py::arg("model") = "arc-foot", py::arg("params") = py::none(),
+      .def(py::init(&make_step_map), py::arg("model") = py::none(), py::arg("params") = py::none(),
            py::arg("rtol") = 1e-10, py::arg("integrator") = "fast", py::arg("t_max") = py::none())
       .def_property_readonly("model", [](const PyStepMap& s) { return s.model; })
       .def(
           "step",
-          [](PyStepMap& sm, py::handle s, double slope, py::handle controller, long step_index) {
+          [](PyStepMap& sm, py::handle s, Shown<double> slope_arg, py::handle controller, Shown<long> index) {
+            const double slope = number_arg(slope_arg, "StepMap.step(): slope");
+            const long step_index = integer_arg<long>(index, "StepMap.step(): step_index");
             auto lock = lock_map(sm, "step");
             check_slope(slope);
             const StateVector s0 = sm.section(s);
@@ -293,85 +494,18 @@ void init_step_map(py::module_& m) {
           "One step from a section state at a slope [rad]: walked, fall_reason (None if it walked), section (the "
           "next section state), start / pre_impact / post_impact (full states), step_period [s], step_length [m], "
           "energy_loss [J], work [J], effort (integral of u^2 dt). ValueError if the state cannot start a step.")
-      .def(
-          "map",
-          [](PyStepMap& sm, py::handle starts, double slope, py::handle controller, int threads) {
-            auto lock = lock_map(sm, "map");
-            check_slope(slope);
-            const int d = sm.model.ptr->section_dim();
-            reject_complex(starts, "starts");
-            auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(starts);
-            if (!a || a.ndim() != 2 || a.shape(1) != d)
-              throw py::value_error("starts: expected an N x " + std::to_string(d) + " array of section states");
-            const long n = static_cast<long>(a.shape(0));
-            std::vector<StateVector> s0(static_cast<std::size_t>(n), StateVector(d));
-            auto r = a.unchecked<2>();
-            for (long i = 0; i < n; ++i)
-              for (int j = 0; j < d; ++j) s0[static_cast<std::size_t>(i)][j] = r(i, j);
-            std::shared_ptr<const Controller> proto = sm.controller(controller, slope);
-            std::vector<StepResult> out(static_cast<std::size_t>(n));
-            std::vector<char> invalid(static_cast<std::size_t>(n), 0);
-            RunSettings rs;
-            // A Python law's calls queue for the GIL: more threads only add contention (measured:
-            // two threads at a third of one thread's speed), so "all cores" means one for it.
-            rs.threads = threads == 0 && is_python_law(*proto) ? 1 : threads;
-            JobRunner runner(rs);
-            runner.run([&](const app::RunContext& ctx) {
-              ParallelOptions po;
-              po.threads = ctx.threads;
-              po.stop = ctx.stop;
-              struct Worker {
-                Worker(const ModelPtr& model, const IntegratorOptions& o) : map(model, o) {}
-                StepMap map;
-                std::unique_ptr<Controller> ctl;
-              };
-              WorkerLocal<Worker> local(po, n, [&] { return std::make_unique<Worker>(sm.model.ptr, sm.iopt); });
-              parallel_for(n, po, [&](long i, int w) {
-                Worker& k = local.get(w);
-                const auto u = static_cast<std::size_t>(i);
-                if (sm.model.ptr->invalid_start(s0[u], slope)) {
-                  invalid[u] = 1;
-                  return;
-                }
-                k.ctl = proto->clone();  // each start from a fresh controller, as a walk would
-                out[u] = k.map.step(s0[u], slope, *k.ctl, 0);
-              });
-            });
-            if (runner.interrupted()) runner.raise_interruption("stopped", py::none());
-            py::array_t<double> next({static_cast<py::ssize_t>(n), static_cast<py::ssize_t>(d)});
-            py::array_t<bool> walked(n);
-            py::array_t<double> period(n), length(n), loss(n), work(n);
-            py::list reasons;
-            auto wn = next.mutable_unchecked<2>();
-            for (long i = 0; i < n; ++i) {
-              const StepResult& x = out[static_cast<std::size_t>(i)];
-              const bool ok = !invalid[static_cast<std::size_t>(i)] && x.walked();
-              walked.mutable_at(i) = ok;
-              for (int j = 0; j < d; ++j) wn(i, j) = ok ? x.section[j] : NAN;
-              period.mutable_at(i) = invalid[static_cast<std::size_t>(i)] ? NAN : x.duration;
-              length.mutable_at(i) = ok ? x.step_length : NAN;
-              loss.mutable_at(i) = ok ? x.energy_loss : NAN;
-              work.mutable_at(i) = invalid[static_cast<std::size_t>(i)] ? NAN : x.work;
-              reasons.append(invalid[static_cast<std::size_t>(i)] ? py::object(py::str("invalid")) : reason_of(x.reason));
-            }
-            py::dict res;
-            res["section"] = next;
-            res["walked"] = walked;
-            res["fall_reason"] = reasons;
-            res["step_period"] = period;
-            res["step_length"] = length;
-            res["energy_loss"] = loss;
-            res["work"] = work;
-            return ns(res);
-          },
-          py::arg("starts"), py::arg("slope"), py::arg("controller") = "passive", py::arg("threads") = 0,
-          "One step from each row of an N x section_dim array, in parallel (threads: 0 = all cores, one for a "
-          "Python torque law, whose calls queue for the GIL): section "
-          "(N x d, NaN where it fell), walked, fall_reason ('invalid' for states that cannot start a step), "
-          "step_period, step_length, energy_loss, work.")
+      .def("map", &map_starts, py::arg("starts"), py::arg("slope"), py::arg("controller") = "passive",
+           py::arg("threads") = 0,
+           "One step from each of N starts, in parallel (threads: 0 = all cores, one for a Python torque law, "
+           "whose calls queue for the GIL). starts: an N x section_dim array (a 1-D section: N numbers), or "
+           "one state for every slope; slope: a number, or N slopes (one per start). Returns section (N x d, "
+           "NaN where it fell), walked, fall_reason ('invalid' for states that cannot start a step), "
+           "step_period, step_length, energy_loss, work, each row what step() gives for that start and slope.")
       .def(
           "jacobian",
-          [](PyStepMap& sm, py::handle s, double slope, py::handle controller, long step_index) {
+          [](PyStepMap& sm, py::handle s, Shown<double> slope_arg, py::handle controller, Shown<long> index) {
+            const double slope = number_arg(slope_arg, "StepMap.jacobian(): slope");
+            const long step_index = integer_arg<long>(index, "StepMap.jacobian(): step_index");
             auto lock = lock_map(sm, "jacobian");
             check_slope(slope);
             const StateVector s0 = sm.section(s);
@@ -393,7 +527,9 @@ void init_step_map(py::module_& m) {
           "(the step period's gradients); None where the walker fell.")
       .def(
           "periodic",
-          [](PyStepMap& sm, py::handle s, double slope, int period, py::handle controller) {
+          [](PyStepMap& sm, py::handle s, Shown<double> slope_arg, Shown<int> period_arg, py::handle controller) {
+            const double slope = number_arg(slope_arg, "StepMap.periodic(): slope");
+            const int period = integer_arg<int>(period_arg, "StepMap.periodic(): period");
             auto lock = lock_map(sm, "periodic");
             check_slope(slope);
             if (period < 1) raise_option_error("period", std::to_string(period), "must be >= 1");
@@ -425,7 +561,11 @@ void init_step_map(py::module_& m) {
           "gait_period, dF_ds, dF_dslope; walked / fall_reason / fell_at (1-based).")
       .def(
           "walk",
-          [](PyStepMap& sm, py::handle s, double slope, long steps, py::handle controller, double convergence_tol) {
+          [](PyStepMap& sm, py::handle s, Shown<double> slope_arg, Shown<long> steps_arg, py::handle controller,
+             Shown<double> tol_arg) {
+            const double slope = number_arg(slope_arg, "StepMap.walk(): slope");
+            const long steps = integer_arg<long>(steps_arg, "StepMap.walk(): steps");
+            const double convergence_tol = number_arg(tol_arg, "StepMap.walk(): convergence_tol");
             auto lock = lock_map(sm, "walk");
             check_slope(slope);
             const StateVector s0 = sm.section(s);
@@ -458,8 +598,13 @@ void init_step_map(py::module_& m) {
           "duration [s].")
       .def(
           "newton",
-          [](PyStepMap& sm, py::handle guess, double slope, py::handle controller, int period, double tol,
-             int max_iterations) {
+          [](PyStepMap& sm, py::handle guess, Shown<double> slope_arg, py::handle controller, Shown<int> period_arg,
+             Shown<double> tol_arg, Shown<int> iterations_arg) {
+            const std::string w = "StepMap.newton(): ";
+            const double slope = number_arg(slope_arg, w + "slope");
+            const int period = integer_arg<int>(period_arg, w + "period");
+            const double tol = number_arg(tol_arg, w + "tol");
+            const int max_iterations = integer_arg<int>(iterations_arg, w + "max_iterations");
             auto lock = lock_map(sm, "newton");
             check_slope(slope);
             const StateVector g = sm.section(guess);
@@ -482,8 +627,13 @@ void init_step_map(py::module_& m) {
           "Newton on P^k(s) - s from a guess: a saunter.FixedPoint (its status says whether it converged).")
       .def(
           "search",
-          [](PyStepMap& sm, double slope, py::handle controller, int period, int starts, unsigned long long seed,
-             py::object progress) {
+          [](PyStepMap& sm, Shown<double> slope_arg, py::handle controller, Shown<int> period_arg,
+             Shown<int> starts_arg, Shown<unsigned long long> seed_arg, py::object progress) {
+            const std::string w = "StepMap.search(): ";
+            const double slope = number_arg(slope_arg, w + "slope");
+            const int period = integer_arg<int>(period_arg, w + "period");
+            const int starts = integer_arg<int>(starts_arg, w + "starts");
+            const auto seed = integer_arg<unsigned long long>(seed_arg, w + "seed");
             auto lock = lock_map(sm, "search");
             check_slope(slope);
             auto ctl = sm.controller(controller, slope);
@@ -511,6 +661,17 @@ void init_step_map(py::module_& m) {
           py::arg("seed") = 1, py::arg("progress") = py::none(),
           "The fixed-point search without a guess (seeded multi-start minimisation, each polished by Newton): "
           "the distinct period-k gaits found, most stable first.")
+      // The model and the integrator settings: a copy is a map of its own (one per process or thread).
+      .def(py::pickle(
+          [](const PyStepMap& s) {
+            return py::make_tuple(py::cast(s.model), s.iopt.rtol, to_string(s.iopt.kind),
+                                  s.iopt.t_max ? py::object(py::float_(*s.iopt.t_max)) : py::object(py::none()));
+          },
+          [](const py::tuple& t) {
+            if (t.size() != 4) throw py::value_error("StepMap: not a pickled saunter.StepMap");
+            return new_step_map(t[0].cast<PyModel>(), t[1].cast<double>(), t[2].cast<std::string>(),
+                                t[3].cast<std::optional<double>>());
+          }))
       .def("__repr__", [](const PyStepMap& s) {
         return "StepMap(" + s.model.ptr->name() + ", integrator=" + to_string(s.iopt.kind) +
                ", rtol=" + format_g(s.iopt.rtol) + ")";

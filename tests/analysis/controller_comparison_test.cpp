@@ -13,6 +13,7 @@
 
 #include "saunter/analysis/comparison_checkpoint.hpp"
 #include "saunter/io/model_file.hpp"
+#include "saunter/util/option_error.hpp"
 
 namespace saunter::analysis {
 namespace {
@@ -208,6 +209,29 @@ TEST(ComparisonCheckpoint, KeepsTheFinishedSlopesBitForBitAndRefusesAnotherRunsO
   EXPECT_FALSE(ComparisonCheckpoint::exists(out));
   EXPECT_THROW(ComparisonCheckpoint::load(out, o, params), std::invalid_argument);
   std::filesystem::remove_all(dir);
+}
+
+// Every controller is checked before the first slope: a bad third one is refused before the rows
+// of the first two are computed.
+TEST(ControllerComparison, ABadLastControllerIsRefusedBeforeAnyRow) {
+  const ModelPtr m = make_model("arc-foot");
+  ComparisonOptions o;
+  o.controllers = {"passive", "torque:0.1", "pid:1"};
+  o.slope_min = 0.07;
+  o.slope_max = 0.08;
+  o.slopes = 2;
+  o.basin_cells = 4;
+  o.effort_starts = 1;
+  o.threads = 1;
+  std::atomic<int> rows{0};
+  try {
+    compare_controllers(m, {}, o, [&] { ++rows; });
+    ADD_FAILURE() << "pid:1 accepted";
+  } catch (const OptionError& e) {
+    EXPECT_EQ(e.field(), "controller");
+    EXPECT_NE(std::string(e.what()).find("pid:1"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(rows.load(), 0);
 }
 
 TEST(ControllerComparison, BadOptionsThrow) {

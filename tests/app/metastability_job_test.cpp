@@ -212,6 +212,18 @@ TEST(MetastabilityJob, BadRequestsAreRefusedBeforeWork) {
   auto c = o;
   c.cells = 5000;
   EXPECT_EQ(field(c), "cells");
+  // A bad controller is refused before the start is resolved (which may take a gait search): here
+  // before a start of the wrong length, which would be refused first otherwise.
+  auto k = o;
+  k.model.model = "arc-foot";
+  k.controllers = {"passive", "energy:k=2,bogus=1"};
+  k.init = "1,2";
+  try {
+    app::run_metastability(k, app::RunContext{});
+    ADD_FAILURE() << "accepted";
+  } catch (const OptionError& e) {
+    EXPECT_EQ(e.field(), "controller") << e.what();
+  }
 }
 
 }  // namespace

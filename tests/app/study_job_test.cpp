@@ -141,9 +141,16 @@ TEST(StudyJob, WritesTheReportAndReusesItsStages) {
       EXPECT_TRUE(fs::exists(out / f)) << f;
       EXPECT_NE(md.find(std::string("](") + f + ")"), std::string::npos) << f;
     }
-    if (r.html_note.empty()) {
-      EXPECT_NE(read(out / "report.html").find("data:image/png;base64,"), std::string::npos);
-    }
+    EXPECT_NE(read(out / "report.html").find("data:image/png;base64,"), std::string::npos);
+  }
+  {  // every table of report.md is a table of report.html (GitHub-flavoured Markdown)
+    const std::string html = read(out / "report.html");
+    std::size_t md_tables = 0, html_tables = 0;
+    for (std::size_t at = md.find("\n|---"); at != std::string::npos; at = md.find("\n|---", at + 1)) ++md_tables;
+    for (std::size_t at = html.find("<table>"); at != std::string::npos; at = html.find("<table>", at + 1)) ++html_tables;
+    EXPECT_GT(md_tables, 5u);
+    EXPECT_EQ(html_tables, md_tables);
+    EXPECT_EQ(html.find("|---"), std::string::npos);
   }
   const auto stamp = fs::last_write_time(out / "orbit/orbit.csv");
 

@@ -206,5 +206,35 @@ TEST(OptionSpec, ARangeIsShownInTheHelpAndRefusedInItsWords) {
   EXPECT_THROW(s.validate(), OptionError);  // no quantity is infinite
 }
 
+// Python's own default of an option (train's budget) is Python's alone: the struct's default, the
+// CLI's flag and the specs that include the same options keep theirs.
+TEST(OptionSpec, APythonDefaultIsPythonsAlone) {
+  const app::OptionField<app::TrainOptions>* budget = app::train_options_spec().find("budget");
+  ASSERT_NE(budget, nullptr);
+  ASSERT_TRUE(budget->python_default);
+  app::TrainOptions python;
+  budget->python_default(python);
+  EXPECT_EQ(python.training.budget, "1m");
+  EXPECT_EQ(app::TrainOptions{}.training.budget, "10m");
+  EXPECT_EQ(subcommand("train").get_option("--budget")->get_default_str(), "10m");
+  const auto* study_budget = app::learning_study_options_spec().find("budget");
+  ASSERT_NE(study_budget, nullptr);
+  EXPECT_FALSE(study_budget->python_default);
+
+  struct X {
+    std::string text = "a";
+    int n = 1;
+  };
+  app::OptionSpec<X> spec;
+  spec.add("text", &X::text, "a text");
+  spec.add("n", &X::n, "a count");
+  spec.at("n").default_in_python(7);
+  X x;
+  spec.find("n")->python_default(x);
+  EXPECT_EQ(x.n, 7);
+  EXPECT_EQ(x.text, "a");
+  EXPECT_THROW(spec.at("n").default_in_python(std::string("seven")), std::logic_error);  // not of the option's type
+}
+
 }  // namespace
 }  // namespace saunter

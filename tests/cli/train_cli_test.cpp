@@ -306,10 +306,12 @@ nlohmann::json policy_without_wall_time(const fs::path& p) {
 TEST_F(TrainCli, CtrlCExits130WritesThePolicyAndLeavesACheckpoint) {
   const pid_t pid = spawn(kTiny + "--budget 60s --out p.json --log c.csv");
   ASSERT_GT(pid, 0);
-  // The first curve row is written from inside the run, once the SIGINT handler is in place.
+  // The first row of the curve so far is written from inside the run, once the SIGINT handler is
+  // in place; the curve itself is written with the policy.
   const fs::path curve = dir_ / "c.csv";
-  wait_until([&] { return fs::exists(curve); });
-  ASSERT_TRUE(fs::exists(curve));
+  wait_until([&] { return fs::exists(dir_ / "c.csv.partial"); });
+  ASSERT_TRUE(fs::exists(dir_ / "c.csv.partial"));
+  EXPECT_FALSE(fs::exists(curve));
   const CliRun sigint = interrupt(pid);
   const std::string& err = sigint.err;
   ASSERT_EQ(sigint.code, 130) << err;
@@ -345,13 +347,14 @@ TEST_F(TrainCli, AnInterruptedRunResumesToTheUninterruptedRunBitForBit) {
 
   struct Stop {
     int signal;
-    std::size_t after_rows;  // curve rows on disk before the signal
+    std::size_t after_rows;  // rows of the curve so far (c.csv.partial) before the signal
   };
   for (const Stop stop : {Stop{SIGINT, 2}, Stop{SIGKILL, 3}, Stop{SIGTERM, 6}}) {
     for (const char* f : {"p.json", "p.json.ckpt", "c.csv", "c.meta.json"}) fs::remove(dir_ / f);
     const pid_t pid = spawn(args);
     ASSERT_GT(pid, 0);
-    wait_until([&] { return fs::exists(dir_ / "c.csv") && test::read_csv(dir_ / "c.csv").rows.size() >= stop.after_rows; });
+    const fs::path live = dir_ / "c.csv.partial";
+    wait_until([&] { return fs::exists(live) && test::read_csv(live).rows.size() >= stop.after_rows; });
     const CliRun stopped = interrupt(pid, stop.signal);
     const bool finished = stopped.code == 0;  // a loaded machine may let it finish first: resume then refuses nothing
     if (!finished) {
@@ -365,6 +368,7 @@ TEST_F(TrainCli, AnInterruptedRunResumesToTheUninterruptedRunBitForBit) {
     }
     EXPECT_EQ(without_wall_time(test::read_csv(dir_ / "c.csv")), ref_curve) << "signal " << stop.signal;
     EXPECT_EQ(policy_without_wall_time(dir_ / "p.json"), ref_policy) << "signal " << stop.signal;
+    EXPECT_FALSE(fs::exists(live)) << "the curve so far outlives the run's set";
     for (const auto& e : fs::directory_iterator(dir_))
       EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path() << " left behind";
   }

@@ -2,6 +2,10 @@
 // step map, policy files.
 #include <cmath>
 #include <fstream>
+#include <functional>
+#include <optional>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
@@ -15,6 +19,7 @@
 #include "saunter/control/policy_controller.hpp"
 #include "saunter/io/model_file.hpp"
 #include "saunter/sim/walk.hpp"
+#include "saunter/util/option_error.hpp"
 #include "test_support.hpp"
 
 namespace saunter {
@@ -255,6 +260,41 @@ TEST(MakeController, SpecsAndErrors) {
   const auto sched = analysis::make_closed_loop("energy-best", m, {}, std::nullopt);
   EXPECT_EQ(sched->describe()["k"], "scheduled");
   EXPECT_THROW(analysis::make_closed_loop("energy-best:ref=0.1", m, {}, std::nullopt), std::invalid_argument);
+}
+
+// check_closed_loop refuses what make_closed_loop refuses, with the same OptionError, and accepts
+// the rest without building them (the gait searches and tunings are the makers' seconds of work).
+TEST(MakeController, TheCheckRefusesWhatTheMakerRefuses) {
+  const ModelPtr m = make_model("arc-foot");
+  const auto refusal = [](const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const OptionError& e) {
+      return e.field() + ": " + e.what();
+    }
+    return std::string("accepted");
+  };
+  // (the pair by name, not a structured binding: clang 14 cannot capture one in a lambda)
+  for (const auto& c : std::vector<std::pair<std::string, std::optional<double>>>{
+           {"passive", 0.078}, {"torque:0.2", 0.078}, {"energy:k=2,eref=30", std::nullopt}, {"pid:1", 0.078},
+           {"torque:x", 0.078}, {"energy:k=2,ref=0.05,eref=30", 0.078}, {"energy:k=2,bogus=1", std::nullopt},
+           {"energy:ref=0.078", 0.078}, {"energy-best:from=0.1", 0.078}, {"energy-best:ref=0.1", std::nullopt},
+           {"linear:/nonexistent.json", 0.078}, {"policy:/nonexistent.json", 0.078}}) {
+    const std::string& spec = c.first;
+    const std::optional<double> slope = c.second;
+    const std::string made = refusal([&] { analysis::make_closed_loop(spec, m, {}, slope); });
+    EXPECT_EQ(refusal([&] { analysis::check_closed_loop(spec, m, slope); }), made) << spec;
+  }
+  const ModelPtr simplest = make_model("simplest");
+  for (const std::string spec : {"energy:k=1,eref=1", "energy:k=1", "energy:k=1,ref=0.01", "energy-best", "torque:1"})
+    EXPECT_EQ(refusal([&] { analysis::check_closed_loop(spec, simplest, 0.01); }),
+              refusal([&] { analysis::make_closed_loop(spec, simplest, {}, 0.01); }))
+        << spec;
+  // The forms that search for a gait or tune a gain first, accepted by the check alone.
+  for (const std::string spec : {"energy:k=2", "energy:k=2,ref=0.078", "energy-best", "energy-best:kmax=5"}) {
+    EXPECT_EQ(refusal([&] { analysis::check_closed_loop(spec, m, 0.078); }), "accepted") << spec;
+    EXPECT_EQ(refusal([&] { analysis::check_closed_loop(spec, m, std::nullopt); }), "accepted") << spec;
+  }
 }
 
 TEST(EnergyBest, TunedGainIsNoWorseThanPassiveOrAFixedGain) {

@@ -68,6 +68,13 @@ TEST(ModelFile, BadInputIsNamed) {
   write(d / "other.toml", "model = \"rimless\"\n");
   expect_error([&] { make_model("arc-foot", d / "other.toml"); }, "rimless");
   expect_error([&] { make_model("arc-foot", d / "missing.toml"); }, "missing.toml");
+  expect_error([&] { make_model("arc-foot", d); }, "is a directory, not a TOML file");
+  expect_error([&] { load_model_file(d); }, "is a directory, not a TOML file");
+  // The compass gait is the arc-foot walker with r = 0, but one never stands in for the other.
+  const fs::path compass = test::source_dir() / "data/models/compass_gait.toml";
+  expect_error([&] { make_model("arc-foot", compass); }, "is for model 'compass-gait', not 'arc-foot'");
+  expect_error([&] { make_model("compass-gait", test::source_dir() / "data/models/arc_foot.toml"); },
+               "is for model 'arc-foot', not 'compass-gait'");
   fs::remove_all(d);
 }
 

@@ -2,7 +2,10 @@
 // streams of other runs are refused, appends survive, and the number formatting round-trips.
 #include "saunter/io/partial_results.hpp"
 
+#include <sys/resource.h>
 #include <unistd.h>
+
+#include <csignal>
 
 #include <cmath>
 #include <filesystem>
@@ -145,6 +148,43 @@ TEST_F(PartialResultsTest, AFlippedDigitAnEditedLineOrAnotherRunsStreamIsRefused
   { PartialResults p(other, streams_, {{"parameters", {{"n", 4}}}}, {{}, {{"s"}}}); }
   spit(side, slurp(PartialResults::path(other, "side")));
   expect_refused(out_, streams_, params, "another run");
+}
+
+// A file-size limit stands in for a full disk: the streams fit, the meta.json (written last) does not.
+// A new checkpoint is removed again (a lone stream would block the rerun: "add --resume", then "no
+// checkpoint to resume"); a resumed one keeps what it had.
+TEST_F(PartialResultsTest, ANewCheckpointThatCannotBeWrittenWholeLeavesNothing) {
+  const nlohmann::json params = {{"n", 1}};
+  const nlohmann::json big_meta = {{"parameters", params}, {"command", std::string(1 << 16, 'p')}};
+  const std::vector<PartialStream> big_stream{{"", {"a", "b"}}, {"side", {std::string(1 << 16, 'x')}}};
+  const auto attempt = [&](const std::vector<PartialStream>& streams, const nlohmann::json& meta,
+                           const std::vector<PartialRows>& initial) {
+    ::signal(SIGXFSZ, SIG_IGN);
+    rlimit old{};
+    ::getrlimit(RLIMIT_FSIZE, &old);
+    rlimit small = old;
+    small.rlim_cur = 4096;
+    ::setrlimit(RLIMIT_FSIZE, &small);
+    std::string error;
+    try {
+      PartialResults p(out_, streams, meta, initial);
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+    ::setrlimit(RLIMIT_FSIZE, &old);
+    ::signal(SIGXFSZ, SIG_DFL);
+    return error;
+  };
+  // The meta.json does not fit, then a stream does not (the meta.json would have).
+  EXPECT_NE(attempt(streams_, big_meta, {{}, {}}).find(PartialResults::meta_path(out_).string()), std::string::npos);
+  EXPECT_TRUE(fs::is_empty(dir_)) << "a part of the checkpoint was left";
+  EXPECT_NE(attempt(big_stream, {{"parameters", params}}, {}).find(PartialResults::path(out_, "side").string()),
+            std::string::npos);
+  EXPECT_TRUE(fs::is_empty(dir_)) << "a part of the checkpoint was left";
+
+  { PartialResults p(out_, streams_, {{"parameters", params}}, {{{"1", "2"}}, {}}); }
+  EXPECT_FALSE(attempt(streams_, big_meta, {{{"1", "2"}}, {}}).empty());
+  EXPECT_EQ(PartialResults::load(out_, streams_, params), (std::vector<PartialRows>{{{"1", "2"}}, {}}));
 }
 
 TEST(PartialNumbers, RoundTrip) {

@@ -1,5 +1,6 @@
 #pragma once
-// report.html of a study: report.md through cmark (a child process), its figures embedded.
+// report.html of a study: report.md rendered as GitHub-flavoured Markdown (libcmark-gfm with its
+// table extension, linked in), its figures embedded.
 #include <filesystem>
 #include <string>
 
@@ -12,10 +13,13 @@ std::string base64(const std::string& in);
 /// so that the page stands alone.
 std::string embed_images(const std::string& html, const std::filesystem::path& root);
 
-/// The text of root/report.html for the report `md` (cmark on a temporary copy, figures under root
-/// embedded), or "" with `note` saying why not (cmark not found). Throws IoError if cmark fails.
-/// Nothing is written but temporaries, removed again: the caller renames the page into place
-/// after report.md, so that a failure leaves the earlier report as it was.
-std::string study_html(const std::filesystem::path& root, const std::string& md, std::string& note);
+/// The HTML body of the Markdown text `md`: CommonMark with GitHub's pipe tables. Raw HTML in `md`
+/// is kept (the report is our own text); text and code are escaped.
+std::string markdown_html(const std::string& md);
+
+/// The text of root/report.html for the report `md` (markdown_html, figures under root embedded).
+/// Nothing is written: the caller renames the page into place after report.md, so that a failure
+/// leaves the earlier report as it was.
+std::string study_html(const std::filesystem::path& root, const std::string& md);
 
 }  // namespace saunter::app::detail

@@ -2,6 +2,7 @@
 
 #include "saunter/util/option_error.hpp"
 
+#include <algorithm>
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -90,6 +91,10 @@ ModelPtr build(const std::string& name, const toml::table* tbl, const std::files
 }
 
 toml::table parse_file(const std::filesystem::path& file) {
+  // toml++ reads a directory as an empty document, whose error would be the missing 'model' key.
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec))
+    throw std::invalid_argument("parameter file " + file.string() + ": is a directory, not a TOML file");
   try {
     return toml::parse_file(file.string());
   } catch (const toml::parse_error& e) {
@@ -110,6 +115,8 @@ std::string file_model_name(const toml::table& tbl, const std::filesystem::path&
   }
   const auto m = tbl["model"].value<std::string>();
   if (!m) throw std::invalid_argument("parameter file " + file.string() + ": missing string key 'model' (one of " + allowed_names() + ")");
+  if (std::find(std::begin(kNames), std::end(kNames), *m) == std::end(kNames))
+    throw std::invalid_argument("parameter file " + file.string() + ": model '" + *m + "' is not one of " + allowed_names());
   return *m;
 }
 
@@ -135,10 +142,11 @@ ModelPtr make_model(const std::string& name, const std::optional<std::filesystem
   if (!params) return build(name, nullptr, {});
   const toml::table tbl = parse_file(*params);
   const std::string file_name = file_model_name(tbl, *params);
-  auto family = [](const std::string& n) { return n == "compass-gait" ? std::string("arc-foot") : n; };
-  if (family(file_name) != family(name))
+  // Exactly the named model: the compass gait is the arc-foot walker with r = 0, but a file of one
+  // under the other's name would silently walk a walker the user did not name.
+  if (file_name != name)
     throw std::invalid_argument("parameter file " + params->string() + " is for model '" + file_name +
-                                "', not '" + name + "'");
+                                "', not '" + name + "' (leave out the model to walk the file's)");
   return build(file_name, &tbl, *params);
 }
 

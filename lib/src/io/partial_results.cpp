@@ -217,17 +217,29 @@ PartialResults::PartialResults(const fs::path& out, std::vector<PartialStream> s
     : out_(out), streams_(std::move(streams)) {
   if (!meta.is_object() || !meta.contains("parameters"))
     throw std::logic_error("PartialResults: meta must hold the run's parameters");
-  write_file_atomically(meta_path(out_), meta.dump(2) + "\n");
-  for (std::size_t i = 0; i < streams_.size(); ++i) {
-    seeds_.push_back(stream_seed(meta["parameters"], streams_[i].suffix));
-    std::string text = checked_line(with_check_column(streams_[i].header), seeds_[i]);
-    if (i < initial.size())
-      for (const auto& r : initial[i]) text += checked_line(r, seeds_[i]);
-    const fs::path p = path(out_, streams_[i].suffix);
-    write_file_atomically(p, text);
-    auto f = std::make_unique<std::ofstream>(p, std::ios::out | std::ios::app | std::ios::binary);
-    if (!*f) throw IoError(p, "cannot be opened for appending");
-    files_.push_back(std::move(f));
+  // The streams first and the meta.json last, so that a new checkpoint whose writing fails (a full
+  // disk) leaves no meta.json naming streams that are not there: what it wrote is removed again.
+  // A resumed one (its meta.json already there) keeps its earlier files, each replaced whole or not
+  // at all. Callers pass empty `initial` streams for a fresh run too, so the meta.json decides.
+  std::error_code ec;
+  const bool fresh = !fs::exists(meta_path(out_), ec);
+  try {
+    for (std::size_t i = 0; i < streams_.size(); ++i) {
+      seeds_.push_back(stream_seed(meta["parameters"], streams_[i].suffix));
+      std::string text = checked_line(with_check_column(streams_[i].header), seeds_[i]);
+      if (i < initial.size())
+        for (const auto& r : initial[i]) text += checked_line(r, seeds_[i]);
+      const fs::path p = path(out_, streams_[i].suffix);
+      write_file_atomically(p, text);
+      auto f = std::make_unique<std::ofstream>(p, std::ios::out | std::ios::app | std::ios::binary);
+      if (!*f) throw IoError(p, "cannot be opened for appending");
+      files_.push_back(std::move(f));
+    }
+    write_file_atomically(meta_path(out_), meta.dump(2) + "\n");
+  } catch (...) {
+    close();
+    if (fresh) remove(out_, streams_);
+    throw;
   }
 }
 

@@ -1,4 +1,4 @@
-// The one child-process helper of the application layer (cmark for the study, gnuplot for plots):
+// The one child-process helper of the application layer (gnuplot for plots):
 // how it finds an executable, above all when PATH is unset, and where a child's streams go.
 #include <unistd.h>
 
@@ -51,8 +51,8 @@ TEST(ChildProcess, FindsNamesInTheFoldersOfPath) {
   EXPECT_FALSE(find_executable(dir.path().string()));  // a folder is not an executable
 }
 
-// With PATH unset both launchers search confstr(_CS_PATH), as execvp does: cmark's lookup once
-// found nothing then, gnuplot's searched a list of its own.
+// With PATH unset both launchers search confstr(_CS_PATH), as execvp does: find_executable once
+// found nothing then (the study's cmark lookup), gnuplot's searched a list of its own.
 TEST(ChildProcess, AnUnsetPathMeansTheSystemDefaultPath) {
   const auto sh = on_default_path("sh");
   ASSERT_TRUE(sh) << "no sh on the default path";

@@ -51,4 +51,9 @@ const char* controller_forms();
 std::unique_ptr<Controller> make_closed_loop(const std::string& spec, const ModelPtr& model,
                                              const IntegratorOptions& iopt, std::optional<double> slope);
 
+/// Refuses `spec` as make_closed_loop would (the same parser, OptionError on "controller"), without
+/// its seconds of work: no gait search, no gain tuning. For jobs that take several controllers, so
+/// that a bad last one is refused before the first is built.
+void check_closed_loop(const std::string& spec, const ModelPtr& model, std::optional<double> slope);
+
 }  // namespace saunter::analysis

@@ -14,13 +14,9 @@
 namespace saunter::app {
 
 struct EvaluateOptions {
-  /// model "" means: the policy's model (or arc-foot for a controller); a model named here must be
-  /// the policy's.
-  ModelSpec model = [] {
-    ModelSpec m;
-    m.model.clear();
-    return m;
-  }();
+  /// model "" means: the policy's model (for a controller, as everywhere: the --params file's
+  /// model, else arc-foot); a model named here must be the policy's.
+  ModelSpec model;
   std::string policy;       ///< policy JSON file (docs/policy-format.md) ...
   std::string controller;   ///< ... or a controller spec: exactly one of the two
   analysis::EvaluationSetOptions set;

@@ -11,8 +11,10 @@
 namespace saunter::app {
 
 struct ModelSpec {
-  std::string model = "arc-foot";  ///< a built-in model name (io/model_file: model_catalog())
-  std::string params;              ///< TOML parameter file overriding the built-in parameters ("": none)
+  /// A built-in model name (io/model_file: model_catalog()); "" (the default): the model the
+  /// `params` file names, else arc-foot. A name given beside a file must be the file's model.
+  std::string model;
+  std::string params;  ///< TOML parameter file overriding the built-in parameters ("": none)
   double rtol = 1e-10;             ///< relative tolerance of the swing-phase integration
   std::string integrator = "fast"; ///< fast (DOP853) | sundials (CVODES)
   std::optional<double> t_max;     ///< longest step duration [s] before "no heel strike" (default: the model's)

@@ -129,6 +129,9 @@ struct OptionField {
   char split = 0;                   ///< a repeated list: one argument may also hold several, split at this
   std::vector<std::string> aliases; ///< other names the CLI takes (--eval-threads for --threads)
   AnyOptionAccess<O> access;
+  /// Python's starting value where it differs from the CLI's (the struct's default): a call in a
+  /// notebook is not a command run on purpose (train's budget). Null: the struct's default.
+  std::function<void(O&)> python_default;
 
   /// The CLI flag: "--slope-min" for "slope_min", unless set otherwise; a positional's name
   /// ("file"), which is its name unless set otherwise.
@@ -173,6 +176,18 @@ struct OptionField {
   OptionField& at_most_values(int n) { max_values = n; return *this; }
   OptionField& split_at(char c) { split = c; return *this; }
   OptionField& alias(std::string a) { aliases.push_back(std::move(a)); return *this; }
+  /// Python starts from `v` (of the option's type) instead of the struct's default.
+  template <class V>
+  OptionField& default_in_python(V v) {
+    python_default = std::visit(
+        [&](const auto& a) -> std::function<void(O&)> {
+          using T = typename std::remove_cvref_t<decltype(a)>::value_type;
+          if constexpr (std::is_constructible_v<T, V>) return [set = a.set, t = T(v)](O& o) { set(o, t); };
+          else throw std::logic_error("default_in_python: " + name + " is not of that type");
+        },
+        access);
+    return *this;
+  }
 };
 
 namespace detail {
@@ -278,6 +293,7 @@ class OptionSpec {
       f.max_values = pf.max_values;
       f.split = pf.split;
       f.aliases = pf.aliases;
+      if (pf.python_default) f.python_default = [d = pf.python_default, sub](O& o) { d(sub(o)); };
       f.access = std::visit(
           [&sub](const auto& a) -> AnyOptionAccess<O> {
             using T = typename std::remove_cvref_t<decltype(a)>::value_type;

@@ -4,7 +4,7 @@
 /// its CSVs, meta.json and figures under <out>/<stage>/ and a stage.json recording the options it
 /// ran with, so a stage whose stage.json matches is reused and an interrupted study resumes; then
 /// <out>/report.md and a
-/// self-contained <out>/report.html (cmark, figures as data URIs). Every number in the report is
+/// self-contained <out>/report.html (GitHub-flavoured Markdown, figures as data URIs). Every number in the report is
 /// read back from the CSVs, so a reused stage reports exactly what a fresh one does; wall times
 /// are the only numbers that differ between two runs on one commit, and each is written as
 /// "<number> s wall" (strip_wall_times removes them).
@@ -64,7 +64,7 @@ struct StudyOptions {
   /// judges by the walks.
   long terrain_chain_cells = 64;
   bool figures = true;              ///< draw the figures (also skipped, with a note, if gnuplot is missing)
-  bool html = true;                 ///< render report.html (skipped, with a note, if cmark is missing)
+  bool html = true;                 ///< render report.html (GitHub-flavoured Markdown, figures embedded)
 
   /// The --quick study: small grids and few slopes, one learning seed (about a minute on 2 cores).
   static StudyOptions quick();
@@ -92,7 +92,6 @@ class StudyResult final : public JobResult {
   StudyOptions options;
   std::vector<StudyStage> stages;
   std::string report_md;            ///< the text of report.md
-  mutable std::string html_note;    ///< why report.html was not written ("" if it was); set by write()
   std::string figures_note;         ///< why figures are missing ("" if drawn)
   std::string interrupted_note;
   std::string failure_note;

@@ -25,8 +25,8 @@ struct ModelInfo {
 const std::vector<ModelInfo>& model_catalog();
 
 /// The model `name` with its built-in parameters, or with those of the TOML file `params` (its
-/// missing keys take the built-in defaults of `name`). Throws std::invalid_argument naming the
-/// model, the file or the field on bad input.
+/// missing keys take the built-in defaults of `name`), whose `model` must be `name`. Throws
+/// std::invalid_argument naming the model, the file or the field on bad input.
 ModelPtr make_model(const std::string& name, const std::optional<std::filesystem::path>& params = std::nullopt);
 
 /// The model named by the `model` key of a TOML parameter file.

@@ -44,7 +44,8 @@ class PartialResults {
 
   /// Starts a checkpoint: writes `meta` (it must hold "parameters") and every stream with its
   /// header and `initial` rows (atomically), then keeps the streams open for appending. Throws
-  /// std::invalid_argument if a file cannot be created.
+  /// std::invalid_argument if a file cannot be created; a new checkpoint (no meta.json before) whose
+  /// files cannot all be written is removed again, so that no half checkpoint blocks a rerun.
   PartialResults(const std::filesystem::path& out, std::vector<PartialStream> streams, const nlohmann::json& meta,
                  const std::vector<PartialRows>& initial = {});
   ~PartialResults();
