@@ -18,6 +18,7 @@
 #include "saunter/sim/step_map.hpp"
 #include "saunter/util/format.hpp"
 #include "saunter/util/option_error.hpp"
+#include "detail/codim2_test_functions.hpp"
 
 namespace saunter::analysis {
 
@@ -72,6 +73,8 @@ namespace {
 using Vec = Eigen::VectorXd;
 using Mat = Eigen::MatrixXd;
 using Complex = std::complex<double>;
+using detail::critical_distance;
+using detail::critical_multipliers;
 
 // The minors of rows p < q and columns r < s: eigenvalues mu_i mu_j (i < j), so that a pair on
 // the unit circle (mu conj(mu) = 1) makes C - I singular.
@@ -93,57 +96,6 @@ Mat condition_matrix(CurveKind kind, const Mat& J) {
   if (kind == CurveKind::fold) return J - Mat::Identity(J.rows(), J.cols());
   const Mat C = second_compound(J);
   return C - Mat::Identity(C.rows(), C.cols());
-}
-
-bool is_complex(const Complex& m) { return std::abs(m.imag()) > 1e-9; }
-
-// The critical multipliers' indices (one, or the pair of a torus; empty: no complex pair).
-std::vector<std::size_t> critical_of(CurveKind kind, const std::vector<Complex>& mu) {
-  std::vector<std::size_t> c;
-  double best = INFINITY;
-  for (std::size_t i = 0; i < mu.size(); ++i) {
-    if (kind == CurveKind::torus) {
-      for (std::size_t j = i + 1; j < mu.size(); ++j)
-        if (is_complex(mu[i]) && is_complex(mu[j]) && std::abs(mu[i] * mu[j] - 1.0) < best)
-          best = std::abs(mu[i] * mu[j] - 1.0), c = {i, j};
-    } else {
-      const double dist = std::abs(mu[i] - (kind == CurveKind::fold ? 1.0 : -1.0));
-      if (dist < best) best = dist, c = {i};
-    }
-  }
-  return c;
-}
-
-double critical_distance(CurveKind kind, const std::vector<Complex>& mu) {
-  const auto c = critical_of(kind, mu);
-  if (c.empty()) return INFINITY;
-  if (kind == CurveKind::torus) return std::abs(std::abs(mu[c[0]]) - 1.0);
-  return std::abs(mu[c[0]] - (kind == CurveKind::fold ? 1.0 : -1.0));
-}
-
-// Test functions of the codim-2 points of a curve, in fixed slots (NaN where one does not apply):
-// the other multipliers than the critical ones crossing -1, +1 or (a pair) the unit circle.
-constexpr std::array<Codim2Kind, 5> kSlots{Codim2Kind::pd_torus, Codim2Kind::fold_torus, Codim2Kind::fold_flip,
-                                           Codim2Kind::resonance_1_2, Codim2Kind::resonance_1_1};
-std::array<double, 5> codim2_tests(CurveKind kind, const std::vector<Complex>& mu) {
-  std::array<double, 5> t;
-  t.fill(std::numeric_limits<double>::quiet_NaN());
-  const auto crit = critical_of(kind, mu);
-  double plus = 1.0, minus = 1.0;  // products over the real others of (mu - 1), (mu + 1)
-  bool any_real = false;
-  for (std::size_t i = 0; i < mu.size(); ++i) {
-    if (std::find(crit.begin(), crit.end(), i) != crit.end()) continue;
-    if (is_complex(mu[i])) {
-      if (kind != CurveKind::torus) t[kind == CurveKind::fold ? 1 : 0] = std::abs(mu[i]) - 1.0;
-      continue;
-    }
-    any_real = true, plus *= mu[i].real() - 1.0, minus *= mu[i].real() + 1.0;
-  }
-  if (!any_real) return t;
-  if (kind == CurveKind::period_doubling) t[2] = plus, t[3] = minus;
-  if (kind == CurveKind::fold) t[2] = minus, t[4] = plus;
-  if (kind == CurveKind::torus) t[0] = minus, t[1] = plus;
-  return t;
 }
 
 struct Eval {
@@ -348,11 +300,9 @@ Codim2Point codim2_between(Codim2Kind kind, int curve, const CurvePoint& a, cons
 // between two consecutive points a -> b.
 void detect_codim2(const Follower& f, int curve, const CurvePoint& a, const CurvePoint& b, double ta, double tb,
                    std::vector<Codim2Point>& out) {
-  const auto A = codim2_tests(f.kind(), a.floquet.multipliers), B = codim2_tests(f.kind(), b.floquet.multipliers);
-  for (std::size_t i = 0; i < kSlots.size(); ++i)
-    if (std::isfinite(A[i]) && std::isfinite(B[i]) && (A[i] > 0) != (B[i] > 0))
-      out.push_back(codim2_between(kSlots[i], curve, a, b, A[i] / (A[i] - B[i]),
-                                   "located by linear interpolation of its test function between curve points"));
+  for (const auto& c : detail::codim2_crossings(f.kind(), a.floquet.multipliers, b.floquet.multipliers))
+    out.push_back(codim2_between(c.kind, curve, a, b, c.alpha,
+                                 "located by linear interpolation of its test function between curve points"));
   if ((ta > 0) != (tb > 0) && ta != 0)
     out.push_back(codim2_between(Codim2Kind::parameter_turning_point, curve, a, b, ta / (ta - tb),
                                  "the curve turns back in " + f.options().direction.name()));
@@ -393,12 +343,9 @@ std::string follow(Follower& f, const Vec& z0, const Eval& e0, double sign, int 
       return "ends: " + last_fail;
     }
     CurvePoint p = f.point_of(zn, en);
-    if (f.kind() == CurveKind::torus && critical_of(CurveKind::torus, p.floquet.multipliers).empty()) {
+    if (f.kind() == CurveKind::torus && critical_multipliers(CurveKind::torus, p.floquet.multipliers).empty()) {
       // The pair turned real: past here the condition holds for mu, 1/mu, a neutral saddle.
-      const auto& mu = prev.floquet.multipliers;
-      const auto crit = critical_of(CurveKind::torus, mu);
-      const double re = crit.empty() ? 0.0 : mu[crit[0]].real() / std::abs(mu[crit[0]]);
-      const Codim2Kind k = re > 0.99 ? Codim2Kind::resonance_1_1 : re < -0.99 ? Codim2Kind::resonance_1_2 : Codim2Kind::neutral_saddle;
+      const Codim2Kind k = detail::torus_pair_end(prev.floquet.multipliers);
       codim2.push_back(codim2_between(k, curve, prev, p, 0.5, "the torus pair turns real between these curve points"));
       return "the critical pair turns real (" + to_string(k) + ")";
     }
@@ -453,7 +400,7 @@ BifurcationCurve continue_bifurcation_curve(const ModelPtr& base, const Integrat
     c.end_first = c.end_last = "no gait at the start: " + why;
     return c;
   }
-  if (kind == CurveKind::torus && critical_of(kind, floquet(StateMatrix(e.J)).multipliers).empty()) {
+  if (kind == CurveKind::torus && critical_multipliers(kind, floquet(StateMatrix(e.J)).multipliers).empty()) {
     c.end_first = c.end_last = "not a torus start: no complex pair of multipliers";
     return c;
   }
