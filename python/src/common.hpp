@@ -43,6 +43,11 @@ StateVector to_state(py::handle h, int dim, const std::string& what);
 StateMatrix to_matrix(py::handle h, const std::string& what);
 /// TypeError naming `what` if h holds complex numbers (a complex scalar, array or list).
 void reject_complex(py::handle h, const std::string& what);
+/// A C-ordered array of doubles, as NumPy converts to it.
+using RealArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+/// h as a RealArray, or an empty one (false) where NumPy cannot convert it, so that the caller
+/// says what it expected; TypeError naming `what` for complex numbers, which the cast would drop.
+RealArray real_array(py::handle h, const std::string& what);
 
 /// A method's argument of a plain type, refused with a TypeError that names the method and the
 /// argument (`where`: "StepMap.step(): slope") and what was given, where pybind11 would list every

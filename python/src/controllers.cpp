@@ -178,15 +178,8 @@ double one_torque(const PolicyNetwork& p, const StateVector& s, double slope) {
 // one slope or N), each what the one-state call gives.
 py::object policy_torque(const PolicyNetwork& p, py::handle section, py::handle slope) {
   const int d = static_cast<int>(p.inputs.size()) - 1;
-  reject_complex(section, "section");
-  reject_complex(slope, "slope");
-  using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
-  Array a, k;
-  try {
-    a = Array::ensure(section);
-    k = Array::ensure(slope);
-  } catch (const py::error_already_set&) {
-  }
+  const RealArray a = real_array(section, "section");
+  const RealArray k = real_array(slope, "slope");
   if (!k || k.ndim() > 1)
     throw py::type_error("slope: expected a number or a 1-D array of slopes, got " +
                          py::str(py::type::of(slope).attr("__name__")).cast<std::string>());

@@ -49,14 +49,17 @@ void reject_complex(py::handle h, const std::string& what) {
   if (has_complex(h)) throw py::type_error(what + ": must be real numbers, not complex (pass .real if that is meant)");
 }
 
-StateVector to_state(py::handle h, int dim, const std::string& what) {
+RealArray real_array(py::handle h, const std::string& what) {
   reject_complex(h, what);
-  py::array_t<double, py::array::c_style | py::array::forcecast> a;
   try {
-    a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(h);
+    return RealArray::ensure(h);
   } catch (const py::error_already_set&) {
-    a = {};
+    return {};
   }
+}
+
+StateVector to_state(py::handle h, int dim, const std::string& what) {
+  const RealArray a = real_array(h, what);
   // A 1-D section (the rimless wheel's) may be given as its one number.
   if (a && a.ndim() == 0 && dim == 1) return StateVector::Constant(1, *a.data());
   if (!a || a.ndim() != 1)
@@ -76,13 +79,7 @@ StateVector to_state(py::handle h, int dim, const std::string& what) {
 }
 
 StateMatrix to_matrix(py::handle h, const std::string& what) {
-  reject_complex(h, what);
-  py::array_t<double, py::array::c_style | py::array::forcecast> a;
-  try {
-    a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(h);
-  } catch (const py::error_already_set&) {
-    a = {};
-  }
+  const RealArray a = real_array(h, what);
   // StateMatrix has inline storage for at most 8 x 8 (the largest state of any model).
   if (!a || a.ndim() != 2 || a.shape(0) != a.shape(1) || a.shape(0) < 1 || a.shape(0) > 8)
     throw std::invalid_argument(what + ": expected a square matrix of size 1 to 8");

@@ -145,15 +145,8 @@ struct MapRequest {
 
 MapRequest map_request(const PyStepMap& sm, py::handle starts, py::handle slope) {
   const int d = sm.model.ptr->section_dim();
-  reject_complex(starts, "starts");
-  reject_complex(slope, "slope");
-  using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
-  Array a, k;
-  try {
-    a = Array::ensure(starts);
-    k = Array::ensure(slope);
-  } catch (const py::error_already_set&) {
-  }
+  const RealArray a = real_array(starts, "starts");
+  const RealArray k = real_array(slope, "slope");
   if (!k || py::isinstance<py::bool_>(slope))
     throw py::type_error("StepMap.map(): slope must be a number or a 1-D array of slopes, got " +
                          py::str(py::type::of(slope).attr("__name__")).cast<std::string>() + " " +
