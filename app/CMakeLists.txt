@@ -41,6 +41,7 @@ add_library(saunter_app
   src/study_report_compare.cpp
   src/study_report_learning.cpp
   src/study_report_terrain.cpp
+  src/study_report_design.cpp
   src/study_report_claims.cpp
   src/detail/csv_table.cpp
   src/detail/gnuplot_script.cpp

@@ -3,6 +3,7 @@
 
 #include "detail/study_stages.hpp"
 #include "saunter/app/study_job.hpp"
+#include "saunter/io/model_file.hpp"
 #include "saunter/learn/trainer.hpp"
 #include "saunter/util/format.hpp"
 #include "saunter/util/option_error.hpp"
@@ -82,6 +83,21 @@ void StudyOptions::validate() const {
   require_option(terrain_chain_cells >= 0 && terrain_chain_cells <= 64, "terrain_chain_cells",
                  std::to_string(terrain_chain_cells), "must be in [0, 64]");
   require_option(terrain_max_steps >= 1, "terrain_max_steps", std::to_string(terrain_max_steps), "must be at least 1");
+  require_option(std::isfinite(design_r_min) && std::isfinite(design_r_max) && 0.0 < design_r_min &&
+                     design_r_min < design_r_max && design_r_max < 1.0,
+                 "design_r_min", format_g(design_r_min), "must be in (0, design_r_max) with design_r_max below 1");
+  require_option(!design_r_starts.empty(), "design_r_starts", "", "give at least one start radius");
+  for (double r : design_r_starts)
+    require_option(r >= design_r_min && r <= design_r_max, "design_r_starts", format_g(r),
+                   "must be in [design_r_min, design_r_max]");
+  // The compass gait's map starts at its own m2, which the range must hold.
+  const double m2 = make_model("compass-gait")->parameters_json().at("m2").get<double>();
+  require_option(std::isfinite(design_m2_min) && std::isfinite(design_m2_max) && 0.0 < design_m2_min &&
+                     design_m2_min <= m2 && m2 <= design_m2_max && design_m2_min < design_m2_max,
+                 "design_m2_min", format_g(design_m2_min),
+                 "must be positive, and [design_m2_min, design_m2_max] must hold the compass gait's own m2 = " +
+                     format_g(m2) + " (where its curves start)");
+  require_option(design_chart_points >= 2, "design_chart_points", std::to_string(design_chart_points), "must be at least 2");
   // The learning study's own checks, here so that bad input stops the study before any stage runs.
   const LearningStudyOptions& l = learning;
   require_option(l.seeds >= 1 && l.seeds <= 100, "learning.seeds", std::to_string(l.seeds), "must be in [1, 100]");

@@ -66,6 +66,7 @@ std::string study_report_md(const StudyResult& r, const std::vector<StudyControl
   section_learning(md, r, f);
   section_terrain(md, r, cs, f);
   section_claims(md, r, f, !pol.empty());
+  section_design(md, r);
   return md.str();
 }
 

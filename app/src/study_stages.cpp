@@ -7,6 +7,7 @@
 #include "saunter/app/bifurcation_job.hpp"
 #include "saunter/app/compare_job.hpp"
 #include "saunter/app/continue_job.hpp"
+#include "saunter/app/design_map_job.hpp"
 #include "saunter/app/learning_study_job.hpp"
 #include "saunter/app/metastability_job.hpp"
 #include "saunter/app/simulate_job.hpp"
@@ -247,6 +248,49 @@ bool stage_terrain(StudyPipeline& p, const StudyPlan& plan, StudyResult&) {
                });
 }
 
+// 8. design: the PD, fold and torus curves of the passive period-1 gait over the arc-foot's foot
+// radius and the compass gait's mass ratio, with their codim-2 points and stability charts. Each
+// map takes seconds and has no checkpoint of its own: a stop takes effect after it.
+bool stage_design(StudyPipeline& p, const StudyPlan& plan, StudyResult&) {
+  const StudyOptions& options = plan.options;
+  const RunContext& ctx = plan.ctx;
+  return p.stage("design",
+                 {{"r_min", options.design_r_min}, {"r_max", options.design_r_max}, {"r_starts", options.design_r_starts},
+                  {"m2_min", options.design_m2_min}, {"m2_max", options.design_m2_max},
+                  {"chart_points", options.design_chart_points}},
+                 [&](StudyStageRun& s) {
+                   for (const char* stem : {"arc_foot", "compass_gait"}) {
+                     const bool arc = stem[0] == 'a';
+                     DesignMapOptions d;
+                     d.model.model = arc ? "arc-foot" : "compass-gait";
+                     if (arc) {
+                       d.parameter = "r,l2:-1,l1:-1";
+                       d.param_min = options.design_r_min, d.param_max = options.design_r_max;
+                       d.start_values = options.design_r_starts;
+                       d.slope_min = 0.05, d.slope_max = 0.3;  // docs/design.md's map
+                     } else {
+                       d.parameter = "m2";
+                       d.param_min = options.design_m2_min, d.param_max = options.design_m2_max;
+                       d.max_step = 0.1;  // a wide range in m2: longer steps (docs/design.md)
+                     }
+                     d.chart_points = options.design_chart_points;
+                     d.out = p.output(s, std::string(stem) + "_curves.csv");
+                     d.codim2 = p.output(s, std::string(stem) + "_codim2.csv");
+                     d.chart = p.output(s, std::string(stem) + "_chart.csv");
+                     for (const char* f : {"_curves", "_codim2", "_chart"}) p.output(s, std::string(stem) + f + ".meta.json");
+                     const auto res = run_design_map(d, ctx);
+                     if (res.start_source.empty() || res.map.curves.empty())
+                       throw IoError(d.out, "the design map found no curve to follow");
+                     res.write();
+                     p.after_job(s, std::string("design map ") + stem);
+                     for (const char* f : {"_curves", "_chart"})
+                       p.figure(s, std::string(stem) + f + ".csv", std::string(stem) + f + ".png");
+                     if (ctx.stop_requested()) return false;
+                   }
+                   return true;
+                 });
+}
+
 }  // namespace
 
 bool run_study_stages(StudyPipeline& p, const StudyPlan& plan, StudyResult& r) {
@@ -260,7 +304,7 @@ bool run_study_stages(StudyPipeline& p, const StudyPlan& plan, StudyResult& r) {
   };
   using Stage = bool (*)(StudyPipeline&, const StudyPlan&, StudyResult&);
   for (Stage stage : {stage_continuation, stage_orbit, stage_walks, stage_basins, stage_basin_sweep, stage_compare,
-                      stage_learning, stage_terrain}) {
+                      stage_learning, stage_terrain, stage_design}) {
     const bool done = stage(p, plan, r);
     if (stopped()) return false;
     if (!done) throw std::logic_error("study: a stage stopped without a stop request");

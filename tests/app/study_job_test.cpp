@@ -13,6 +13,8 @@
 
 #include "saunter/app/progress_sink.hpp"
 #include "saunter/app/study_job.hpp"
+#include "saunter/util/format.hpp"
+#include "../../app/src/detail/csv_table.hpp"
 #include "saunter/util/option_error.hpp"
 #include "test_support.hpp"
 
@@ -74,6 +76,12 @@ app::StudyOptions tiny(const fs::path& out) {
   o.terrain_walks = 6;
   o.terrain_max_steps = 200;
   o.terrain_chain_cells = 4;
+  // Small maps (a design map costs a hundred times more under ASan): the PD curve through r = 0.39
+  // turns back at r = 0.399 and meets the torus curve at r = 0.383.
+  o.design_r_min = 0.38, o.design_r_max = 0.40;
+  o.design_r_starts = {0.39};
+  o.design_m2_min = 9.5, o.design_m2_max = 10.5;
+  o.design_chart_points = 3;
   o.figures = have_gnuplot();
   return o;
 }
@@ -96,7 +104,9 @@ TEST(StudyJob, WritesTheReportAndReusesItsStages) {
   const std::string md = read(out / "report.md");
   for (const char* h : {"## 1. The passive gait over slope", "### Orbit diagram", "## 2. Seed Table 3 states a and b",
                         "## 3. Basins of attraction", "### Basin size over slope", "## 4. Closed-loop stability over slope",
-                        "## 5. The Table 2 learning study", "## 6. Rough terrain", "## 7. The paper's claims"})
+                        "## 5. The Table 2 learning study", "## 6. Rough terrain", "## 7. The paper's claims",
+                        "## 8. Design", "### The arc-foot walker over its foot radius",
+                        "### The compass gait over its mass ratio"})
     EXPECT_NE(md.find(h), std::string::npos) << h;
   EXPECT_NE(md.find("Feigenbaum"), std::string::npos);
   for (const char* f : {"continuation/branches.csv", "continuation/branches.meta.json", "orbit/orbit_summary.csv",
@@ -104,10 +114,27 @@ TEST(StudyJob, WritesTheReportAndReusesItsStages) {
                         "compare/compare.csv", "compare/stage.json", "basin_sweep/sweep_energy-best.csv",
                         "basin_sweep/sweep_policy.meta.json", "learning/summary.csv", "learning/curves.csv",
                         "learning/runs/apex-2-seed1.policy.json", "learning/stage.json", "terrain/mfpt_a.csv",
-                        "terrain/mfpt_b.meta.json", "terrain/mfpt_b_qsd.csv", "terrain/stage.json"})
+                        "terrain/mfpt_b.meta.json", "terrain/mfpt_b_qsd.csv", "terrain/stage.json",
+                        "design/arc_foot_curves.csv", "design/arc_foot_codim2.meta.json", "design/compass_gait_chart.csv",
+                        "design/stage.json"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   EXPECT_FALSE(fs::exists(out / "learning/stage.started.json"));
-  ASSERT_EQ(r.stages.size(), 8u);
+  ASSERT_EQ(r.stages.size(), 9u);
+  {  // Section 8 reads its maps: the widest interval is the chart's largest width, and the arc-foot
+     // map's codim-2 points (the PD curve's turn, its 1:2 resonance) are listed.
+    const auto chart = app::detail::CsvTable::read(out / "design/arc_foot_chart.csv");
+    ASSERT_EQ(chart.size(), 3u);
+    std::size_t widest = 0;
+    for (std::size_t i = 1; i < chart.size(); ++i)
+      if (*chart.number(i, "width") > *chart.number(widest, "width")) widest = i;
+    const std::string line = "The widest stable interval over the 3 values of the chart: " +
+                             format_g(*chart.number(widest, "width"), 4) + " rad at r = " +
+                             format_g(*chart.number(widest, "parameter"), 4) + ", ";
+    EXPECT_NE(md.find(line), std::string::npos) << line << "\n" << md.substr(md.find("## 8."));
+    EXPECT_NE(md.find("| parameter_turning_point | 1 | 0.18"), std::string::npos) << md.substr(md.find("## 8."));
+    EXPECT_NE(md.find("| resonance_1_2 | 1 | 0.20"), std::string::npos) << md.substr(md.find("## 8."));
+    EXPECT_NE(md.find("with the leg mass m1 = 5 (the mass ratio m2/m1 from 1.9 to 2.1)"), std::string::npos);
+  }
   // Section 5 has a row per preset with the paper's hours, section 6 a verdict per claim.
   EXPECT_NE(md.find("| ddpg | 0 / 1 / 0 | "), std::string::npos) << md;
   EXPECT_NE(md.find("| apex-2 | 1 / 1 / 0 | "), std::string::npos) << md;
@@ -137,7 +164,8 @@ TEST(StudyJob, WritesTheReportAndReusesItsStages) {
   if (o.figures) {
     for (const char* f : {"continuation/branches.png", "orbit/orbit.png", "walks/trajectory_a_policy.png",
                           "basins/basin_b_passive.png", "compare/compare.png", "basin_sweep/sweep_passive.png",
-                          "learning/curves.png", "terrain/mfpt_a.png", "terrain/mfpt_b.png"}) {
+                          "learning/curves.png", "terrain/mfpt_a.png", "terrain/mfpt_b.png", "design/arc_foot_curves.png",
+                          "design/compass_gait_chart.png"}) {
       EXPECT_TRUE(fs::exists(out / f)) << f;
       EXPECT_NE(md.find(std::string("](") + f + ")"), std::string::npos) << f;
     }

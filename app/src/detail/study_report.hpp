@@ -77,6 +77,7 @@ void section_compare(std::ostream& md, const StudyResult& r, StudyFindings& f);
 void section_learning(std::ostream& md, const StudyResult& r, StudyFindings& f);
 void section_terrain(std::ostream& md, const StudyResult& r, const std::vector<StudyController>& cs, StudyFindings& f);
 void section_claims(std::ostream& md, const StudyResult& r, const StudyFindings& f, bool policy);
+void section_design(std::ostream& md, const StudyResult& r);
 
 /// The whole report.md of a finished study: the preface, the stage table and every section.
 std::string study_report_md(const StudyResult& r, const std::vector<StudyController>& cs, const std::string& policy);

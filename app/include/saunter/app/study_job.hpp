@@ -1,6 +1,6 @@
 #pragma once
 /// Job `study`: the seed paper's study in one run, as a pipeline of the other jobs (continue,
-/// bifurcation, simulate, basin, basin-sweep, compare, learning-study, metastability, plot): each stage writes
+/// bifurcation, simulate, basin, basin-sweep, compare, learning-study, metastability, design-map, plot): each stage writes
 /// its CSVs, meta.json and figures under <out>/<stage>/ and a stage.json recording the options it
 /// ran with, so a stage whose stage.json matches is reused and an interrupted study resumes; then
 /// <out>/report.md and a
@@ -63,6 +63,14 @@ struct StudyOptions {
   /// lattice this coarse is biased low by 5-25% (docs/metastability.md); the report says so and
   /// judges by the walks.
   long terrain_chain_cells = 64;
+  // 8. design: the passive period-1 gait's stable slopes over a design parameter (design-map jobs):
+  // the arc-foot walker's foot radius with the leg length held at 1 (l2 = 1 - r, l1 = l2 - c), the
+  // other parameters as Table 1, its curves started at design_r_starts; the compass gait's mass
+  // ratio m2 (hip over leg mass), started at its own m2.
+  double design_r_min = 0.05, design_r_max = 0.6;
+  std::vector<double> design_r_starts{0.3, 0.5};  ///< where the torus curve of large radii is found too
+  double design_m2_min = 2.0, design_m2_max = 40.0;
+  int design_chart_points = 51;     ///< parameter values of each stability chart
   bool figures = true;              ///< draw the figures (also skipped, with a note, if gnuplot is missing)
   bool html = true;                 ///< render report.html (GitHub-flavoured Markdown, figures embedded)
 
