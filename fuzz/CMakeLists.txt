@@ -21,7 +21,7 @@ foreach(t ${saunter_fuzz_targets})
   if(SAUNTER_BUILD_TESTS)
     set(work ${CMAKE_CURRENT_BINARY_DIR}/work/${t})
     add_test(NAME fuzz.${t}
-      COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1
+      COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1:detect_stack_use_after_return=1
         $<TARGET_FILE:fuzz_${t}> -max_total_time=${SAUNTER_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2048
         -malloc_limit_mb=2048 -print_final_stats=1 ${work} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${t})
     set_tests_properties(fuzz.${t} PROPERTIES LABELS fuzz TIMEOUT 600 FIXTURES_REQUIRED fuzz_work)

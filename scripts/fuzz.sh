@@ -21,7 +21,7 @@ campaign)
   run() {
     local t="$1"
     mkdir -p "$fz/campaign/$t"
-    ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+    ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1:detect_stack_use_after_return=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
       "$fz/fuzz_$t" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=2048 \
       -print_final_stats=1 -artifact_prefix="$fz/crash-$t-" "$fz/campaign/$t" "fuzz/corpus/$t" > "$fz/logs/$t.log" 2>&1 \
       && echo "fuzz.sh: $t: $(grep -o 'stat::number_of_executed_units: *[0-9]*' "$fz/logs/$t.log" | grep -o '[0-9]*$') runs in ${secs} s, no finding" \

@@ -55,10 +55,20 @@ not_reference='GoldenCli|WritesWhatTheCliWrites|IsTheRecordedRun|ShippedPolicyCl
 #   the gain-scheduled energy law's claim (60 s; the energy-best tests stay);
 # - every command on a full disk (fault.disk_full: 100-odd runs; AFailedWrite* and OutputSet.* run
 #   the same error paths);
-# - the design map's trust tests at eight radii, the turning PD curve, the torus/fold curves, the
-#   thread-count run and the PD-torus meeting (6 min together; the PD curve's critical-multiplier test
-#   stays, and TSan runs the thread-count test).
-too_long='StratifiedBootstrap\.IqmIntervalCovers|StudyCli\.QuickStudy|StudyJob\.AStoppedStudy|StudyJob\.AStopAtEachBoundary|plotting_docs|LearningStudyCli\.Lockstep|BadInputPerCommand|MethodAgreement|BifurcationCurve\.(TorusAndFold|ResultsDoNotDepend|PdAndTorus|PassesThrough|PdCurveTurnsBack)|BasinCli\.ARoughMapResumes|CompareCli\.OnRoughTerrain|OrbitDiagram\.SlopesOnEnsembleLanes|TrainCli\.(AnInterruptedRunResumes|TrainsOnRoughGround)|EnergyBaseline\.GainScheduledEnergyBest|fault\.disk_full'
+# - the design map's trust tests: at eight radii, the PD curve's critical multiplier, the turning PD
+#   curve, the torus/fold curves, the thread-count run and the PD-torus meeting (7 min together; a
+#   design map costs about a hundred times its Release time under ASan + UBSan, as Eigen's small
+#   fixed-size kernels are no longer inlined): DesignMapCli runs the curve code through the CLI,
+#   the tiny study's design stage in-process, Codim2TestFunctions the detections, and TSan the
+#   thread-count test;
+# - the figures of the three design-map kinds (PlotKind .../design_map_*: 9 min together, each
+#   computing a design map first; the other kinds run the same plot code, Release draws these);
+# - numerical agreements and thread-count runs whose code smaller tests of the stage run: the
+#   metastability job's two methods on the rimless wheel (97 s; the chain's own rimless test stays),
+#   the energy law's passive fixed points over slope (26 s), the basin sweep's and the cell map's
+#   thread counts (38 s; TSan runs both), and the learning study's summary through the CLI (49 s;
+#   LearningTables writes the same files in-process, AnInterruptedStudyResumes runs the CLI).
+too_long='StratifiedBootstrap\.IqmIntervalCovers|StudyCli\.QuickStudy|StudyJob\.AStoppedStudy|StudyJob\.AStopAtEachBoundary|plotting_docs|LearningStudyCli\.Lockstep|BadInputPerCommand|MethodAgreement|BifurcationCurve\.(PeriodDoubling|TorusAndFold|ResultsDoNotDepend|PdAndTorus|PassesThrough|PdCurveTurnsBack)|PlotKind\.DrawsANonBlankFigureWithItsScript/design_map_|MetastabilityJob\.MonteCarloAndChainAgreeOnTheRimlessWheel|EnergyBaseline\.ThePassiveGaitOfEverySlope|BasinSweep\.TheThreadCountChangesNothing|CellMapping\.TheThreadCountDoesNotChange|LearningStudyCli\.WritesSummaryAndCurves|BasinCli\.ARoughMapResumes|CompareCli\.OnRoughTerrain|OrbitDiagram\.SlopesOnEnsembleLanes|TrainCli\.(AnInterruptedRunResumes|TrainsOnRoughGround)|EnergyBaseline\.GainScheduledEnergyBest|fault\.disk_full'
 # The TSan stage's binary holds the threaded tests' files; these tests of theirs run no threads of
 # their own and take minutes there (the numerical trust tests beside the thread-count ones).
 tsan_serial='BifurcationCurve\.(PeriodDoubling|PassesThrough|TorusAndFold|PdAndTorus|PdCurveTurnsBack)|StratifiedBootstrap\.IqmIntervalCovers'
@@ -68,7 +78,11 @@ if [ "$stage" = asan ] || [ "$stage" = all ]; then
   configure build-asan "$flags -fsanitize=fuzzer-no-link" -DSAUNTER_BUILD_FUZZERS=ON \
     -DSAUNTER_FUZZ_SECONDS="${SAUNTER_FUZZ_SECONDS:-15}"
   cmake --build build-asan -j "$(nproc)"
-  export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1"
+  # Uses of a returned function's locals are caught where hostile input flows, by the fuzz runs
+  # (fuzz/CMakeLists.txt sets detect_stack_use_after_return; each run has a fixed time, so the check
+  # costs them executions, not time); over the suite its fake stacks cost about 16% (a design map:
+  # 93 s against 111 s of CPU).
+  export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:strict_string_checks=1"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
   ctest --test-dir build-asan --output-on-failure -j "$(nproc)" -E "$not_reference|$too_long" -LE fuzz --timeout 900
   ctest --test-dir build-asan --output-on-failure -j "$(nproc)" -L fuzz
