@@ -1,10 +1,8 @@
 #include "saunter/analysis/bifurcation_curve.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <complex>
-#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <utility>
