@@ -56,11 +56,12 @@ not_reference='GoldenCli|WritesWhatTheCliWrites|IsTheRecordedRun|ShippedPolicyCl
 # - every command on a full disk (fault.disk_full: 100-odd runs; AFailedWrite* and OutputSet.* run
 #   the same error paths);
 # - the design map's trust tests: at eight radii, the PD curve's critical multiplier, the turning PD
-#   curve, the torus/fold curves, the thread-count run and the PD-torus meeting (7 min together; a
-#   design map costs about a hundred times its Release time under ASan + UBSan, as Eigen's small
-#   fixed-size kernels are no longer inlined): DesignMapCli runs the curve code through the CLI,
-#   the tiny study's design stage in-process, Codim2TestFunctions the detections, and TSan the
-#   thread-count test;
+#   curve, the torus/fold curves, the thread-count run, the PD-torus meeting and the normal form
+#   against the period-2 branch (7 min together; a design map costs about a hundred times its
+#   Release time under ASan + UBSan, as Eigen's small fixed-size kernels are no longer inlined):
+#   DesignMapCli runs the curve code through the CLI, the tiny study's design stage in-process,
+#   Codim2TestFunctions and PdNormalForm the detections and the normal form on maps known in closed
+#   form, and TSan the thread-count test;
 # - the figures of the three design-map kinds (PlotKind .../design_map_*: 9 min together, each
 #   computing a design map first; the other kinds run the same plot code, Release draws these);
 # - numerical agreements and thread-count runs whose code smaller tests of the stage run: the
@@ -68,10 +69,10 @@ not_reference='GoldenCli|WritesWhatTheCliWrites|IsTheRecordedRun|ShippedPolicyCl
 #   the energy law's passive fixed points over slope (26 s), the basin sweep's and the cell map's
 #   thread counts (38 s; TSan runs both), and the learning study's summary through the CLI (49 s;
 #   LearningTables writes the same files in-process, AnInterruptedStudyResumes runs the CLI).
-too_long='StratifiedBootstrap\.IqmIntervalCovers|StudyCli\.QuickStudy|StudyJob\.AStoppedStudy|StudyJob\.AStopAtEachBoundary|plotting_docs|LearningStudyCli\.Lockstep|BadInputPerCommand|MethodAgreement|BifurcationCurve\.(PeriodDoubling|TorusAndFold|ResultsDoNotDepend|PdAndTorus|PassesThrough|PdCurveTurnsBack)|PlotKind\.DrawsANonBlankFigureWithItsScript/design_map_|MetastabilityJob\.MonteCarloAndChainAgreeOnTheRimlessWheel|EnergyBaseline\.ThePassiveGaitOfEverySlope|BasinSweep\.TheThreadCountChangesNothing|CellMapping\.TheThreadCountDoesNotChange|LearningStudyCli\.WritesSummaryAndCurves|BasinCli\.ARoughMapResumes|CompareCli\.OnRoughTerrain|OrbitDiagram\.SlopesOnEnsembleLanes|TrainCli\.(AnInterruptedRunResumes|TrainsOnRoughGround)|EnergyBaseline\.GainScheduledEnergyBest|fault\.disk_full'
+too_long='StratifiedBootstrap\.IqmIntervalCovers|StudyCli\.QuickStudy|StudyJob\.AStoppedStudy|StudyJob\.AStopAtEachBoundary|plotting_docs|LearningStudyCli\.Lockstep|BadInputPerCommand|MethodAgreement|BifurcationCurve\.(PeriodDoubling|TorusAndFold|ResultsDoNotDepend|PdAndTorus|PassesThrough|PdCurveTurnsBack|PdNormalForm)|PlotKind\.DrawsANonBlankFigureWithItsScript/design_map_|MetastabilityJob\.MonteCarloAndChainAgreeOnTheRimlessWheel|EnergyBaseline\.ThePassiveGaitOfEverySlope|BasinSweep\.TheThreadCountChangesNothing|CellMapping\.TheThreadCountDoesNotChange|LearningStudyCli\.WritesSummaryAndCurves|BasinCli\.ARoughMapResumes|CompareCli\.OnRoughTerrain|OrbitDiagram\.SlopesOnEnsembleLanes|TrainCli\.(AnInterruptedRunResumes|TrainsOnRoughGround)|EnergyBaseline\.GainScheduledEnergyBest|fault\.disk_full'
 # The TSan stage's binary holds the threaded tests' files; these tests of theirs run no threads of
 # their own and take minutes there (the numerical trust tests beside the thread-count ones).
-tsan_serial='BifurcationCurve\.(PeriodDoubling|PassesThrough|TorusAndFold|PdAndTorus|PdCurveTurnsBack)|StratifiedBootstrap\.IqmIntervalCovers'
+tsan_serial='BifurcationCurve\.(PeriodDoubling|PassesThrough|TorusAndFold|PdAndTorus|PdCurveTurnsBack|PdNormalForm)|StratifiedBootstrap\.IqmIntervalCovers'
 
 if [ "$stage" = asan ] || [ "$stage" = all ]; then
   flags="-fsanitize=address,undefined -fno-sanitize-recover=all"

@@ -23,7 +23,7 @@ set(saunter_test_sources
   analysis/orbit_diagram_test.cpp
   analysis/fixed_point_test.cpp
   analysis/continuation_test.cpp
-  analysis/bifurcation_curve_test.cpp analysis/detail/codim2_test_functions_test.cpp
+  analysis/bifurcation_curve_test.cpp analysis/detail/codim2_test_functions_test.cpp analysis/detail/pd_normal_form_test.cpp
   analysis/controller_comparison_test.cpp
   cli/cli_test.cpp
   cli/bifurcation_cli_test.cpp

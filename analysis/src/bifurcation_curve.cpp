@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <limits>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <utility>
 
@@ -17,6 +19,7 @@
 #include "saunter/util/format.hpp"
 #include "saunter/util/option_error.hpp"
 #include "detail/codim2_test_functions.hpp"
+#include "detail/pd_normal_form.hpp"
 
 namespace saunter::analysis {
 
@@ -39,6 +42,7 @@ std::string to_string(Codim2Kind k) {
     case Codim2Kind::pd_torus: return "pd_torus";
     case Codim2Kind::fold_torus: return "fold_torus";
     case Codim2Kind::neutral_saddle: return "neutral_saddle";
+    case Codim2Kind::generalized_period_doubling: return "generalized_period_doubling";
   }
   return "?";
 }
@@ -59,6 +63,8 @@ void CurveOptions::validate() const {
   require_option(std::isfinite(tolerance) && tolerance > 0, "tolerance", format_g(tolerance), "must be finite and > 0");
   require_option(std::isfinite(difference_step) && difference_step > 0, "difference_step", format_g(difference_step),
                  "must be finite and > 0");
+  require_option(std::isfinite(normal_form_step) && normal_form_step > 0 && normal_form_step <= 0.1, "normal_form_step",
+                 format_g(normal_form_step), "must be in (0, 0.1]");
 }
 
 double parameter_value(const WalkerModel& model, const ParameterDirection& d) {
@@ -245,14 +251,29 @@ class Follower {
     return t;
   }
 
-  CurvePoint point_of(const Vec& z, const Eval& e) const {
+  CurvePoint point_of(const Vec& z, const Eval& e) {
     CurvePoint p;
     p.state = z.head(d_);
     p.slope = z[d_];
     p.param = p0_ + z[d_ + 1];
     p.floquet = floquet(StateMatrix(e.J));
     p.critical = critical_distance(kind_, p.floquet.multipliers);
+    if (kind_ == CurveKind::period_doubling) p.pd_coefficient = pd_coefficient(z, e.J);
     return p;
+  }
+
+  // The normal-form coefficient of P^k at z, from the exact monodromy matrices at the section
+  // states z +- h q (same slope and parameter).
+  double pd_coefficient(const Vec& z, const Mat& J) {
+    const detail::JacobianAt at = [&](const Vec& s) -> std::optional<Mat> {
+      Vec zs = z;
+      zs.head(d_) = s;
+      Eval es;
+      if (!eval(zs, es).empty()) return std::nullopt;
+      return es.J;
+    };
+    const auto nf = detail::pd_normal_form(J, z.head(d_), at, opt_.normal_form_step);
+    return nf ? nf->c : std::numeric_limits<double>::quiet_NaN();
   }
 
   CurveKind kind() const { return kind_; }
@@ -301,6 +322,12 @@ void detect_codim2(const Follower& f, int curve, const CurvePoint& a, const Curv
   for (const auto& c : detail::codim2_crossings(f.kind(), a.floquet.multipliers, b.floquet.multipliers))
     out.push_back(codim2_between(c.kind, curve, a, b, c.alpha,
                                  "located by linear interpolation of its test function between curve points"));
+  const double ca = a.pd_coefficient, cb = b.pd_coefficient;
+  if (const auto g = detail::generalized_pd_crossing(a.floquet.multipliers, b.floquet.multipliers, ca, cb))
+    out.push_back(codim2_between(g->kind, curve, a, b, g->alpha,
+                                 std::string("the period doubling turns ") + (cb > 0 ? "supercritical" : "subcritical") +
+                                     " (normal-form coefficient " + format_g(ca, 4) + " to " + format_g(cb, 4) +
+                                     ", located by linear interpolation)"));
   if ((ta > 0) != (tb > 0) && ta != 0)
     out.push_back(codim2_between(Codim2Kind::parameter_turning_point, curve, a, b, ta / (ta - tb),
                                  "the curve turns back in " + f.options().direction.name()));

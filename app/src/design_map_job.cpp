@@ -43,6 +43,10 @@ const OptionSpec<DesignMapOptions>& design_map_options_spec() {
     s.add("seed", &O::seed, "seed of the start search");
     s.add("step", &O::step, "initial arclength step of the curves").above(0);
     s.add("max_step", &O::max_step, "largest arclength step of the curves").above(0);
+    s.add("normal_form_step", &O::normal_form_step,
+          "step along the critical eigenvector of the central differences that give the PD curves' normal-form "
+          "coefficient (column pd_coefficient)")
+        .in(1e-6, 0.1);
     s.add("out", &O::out, "curve points CSV").as(OptionRole::output);
     s.add("codim2", &O::codim2, "codimension-two points CSV");
     s.add("chart", &O::chart, "stability chart CSV: the period-1 gait's stable slope interval per parameter value");
@@ -88,6 +92,7 @@ analysis::CurveOptions resolve_curve(const DesignMapOptions& o, const WalkerMode
   }
   c.initial_step = o.step;
   c.max_step = o.max_step;
+  c.normal_form_step = o.normal_form_step;
   c.min_step = std::min(1e-6, o.step);
   return c;
 }
@@ -175,7 +180,7 @@ DesignMapResult run_design_map(const DesignMapOptions& o, const RunContext& ctx)
 ResultTable DesignMapResult::curves_table() const {
   std::vector<long> curve, period;
   std::vector<std::string> type;
-  std::vector<double> slope, param, critical, rho;
+  std::vector<double> slope, param, critical, rho, nf;
   std::vector<StateVector> state;
   std::vector<std::vector<std::complex<double>>> mu;
   for (const auto& c : map.curves)
@@ -188,6 +193,7 @@ ResultTable DesignMapResult::curves_table() const {
       state.push_back(p.state);
       critical.push_back(p.critical);
       rho.push_back(p.floquet.spectral_radius);
+      nf.push_back(p.pd_coefficient);
       mu.push_back(p.floquet.multipliers);
     }
   ResultTable t;
@@ -199,6 +205,7 @@ ResultTable DesignMapResult::curves_table() const {
   t.add_states(model->section_names(), state);
   t.add("critical", std::move(critical));
   t.add("spectral_radius", std::move(rho));
+  t.add("pd_coefficient", std::move(nf));
   t.add_multipliers(mu, model->section_dim());
   return t;
 }

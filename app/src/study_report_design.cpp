@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "detail/study_report.hpp"
@@ -8,6 +9,43 @@
 namespace saunter::app::detail {
 namespace fs = std::filesystem;
 namespace {
+
+// The PD normal-form coefficient at the curve point nearest each chart value a period doubling
+// bounds: its sign says whether the walker, past the boundary, settles into a stable period-2 gait
+// (supercritical) or leaves the gait at once (subcritical).
+void criticality(std::ostream& md, const CsvTable& chart, const CsvTable& curves, const std::string& stem) {
+  int super = 0, sub = 0;
+  double lo = INFINITY, hi = -INFINITY;
+  for (std::size_t i = 0; i < chart.size(); ++i) {
+    if (chart.at(i, "bound") != "period_doubling") continue;
+    const double at = numd(chart, i, "parameter"), slope = numd(chart, i, "stable_max");
+    const std::string id = chart.at(i, "curve");
+    std::size_t best = curves.size();
+    double dist = INFINITY;
+    for (std::size_t j = 0; j < curves.size(); ++j) {
+      if (curves.at(j, "curve") != id) continue;
+      const double d = std::hypot(numd(curves, j, "parameter") - at, numd(curves, j, "slope") - slope);
+      if (d < dist) dist = d, best = j;
+    }
+    if (best == curves.size() || !curves.number(best, "pd_coefficient")) continue;
+    const double c = numd(curves, best, "pd_coefficient");
+    (c > 0 ? super : sub) += 1;
+    lo = std::min(lo, c), hi = std::max(hi, c);
+  }
+  if (super + sub == 0) return;
+  md << "Where a period doubling bounds the chart (" << super + sub << " of its values), its normal-form coefficient c, "
+     << "at the nearest curve point, runs from " << num(lo) << " to " << num(hi) << ": ";
+  if (sub == 0)
+    md << "supercritical at every one, so past the boundary the walker settles into a stable period-2 (limping) gait "
+          "instead of falling at once.";
+  else if (super == 0)
+    md << "subcritical at every one, so past the boundary the walker leaves the gait at once, with no stable "
+          "period-2 gait to settle into.";
+  else
+    md << "supercritical at " << super << " and subcritical at " << sub
+       << " (a generalised period doubling lies between; see the codimension-two points).";
+  md << " (Column `pd_coefficient` of `design/" << stem << "_curves.csv`; docs/design.md.)\n\n";
+}
 
 // One model's map: the stability chart at a few parameter values, its widest interval, the
 // codimension-two points, and the figures.
@@ -39,6 +77,7 @@ void design_map_part(std::ostream& md, const StudyResult& r, const std::string& 
   else
     md << "The period-1 gait is stable nowhere in the chart's range.";
   md << " (`design/" << stem << "_chart.csv`; the lower end is the map's lowest slope wherever the gait is stable there.)\n\n";
+  criticality(md, chart, CsvTable::read(dir / (stem + "_curves.csv")), stem);
   if (codim2.size() == 0) {
     md << "No codimension-two point was met on the curves.\n\n";
   } else {

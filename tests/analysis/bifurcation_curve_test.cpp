@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
 #include "saunter/analysis/continuation.hpp"
 #include "saunter/analysis/design_map.hpp"
 #include "saunter/analysis/fixed_point.hpp"
@@ -81,6 +83,74 @@ TEST(BifurcationCurve, PeriodDoublingCurveHasTheCriticalMultiplierAtMinusOne) {
   }
   EXPECT_LT(lo, 0.06) << c.end_first;
   EXPECT_GT(hi, 0.33) << c.end_last;
+}
+
+// The PD normal-form coefficient c against the period-2 branch it predicts (a second method): at a
+// slope just off the PD where the period-1 multiplier is -(1 + beta) with beta / c > 0, the
+// period-2 orbit lies at eta^2 = beta / c along the critical eigenvector q (unit), eta measured by
+// the left eigenvector p (<p, q> = 1). The half difference of the orbit's two points cancels the
+// quadratic terms, so beta / eta^2 recovers c to O(beta).
+struct BranchCheck {
+  double c_branch = NAN;
+  double side = 0;  // which side of the PD slope the period-2 orbit lies on
+};
+
+BranchCheck period_two_branch(const CurvePoint& pt, double dslope) {
+  const ModelPtr base = make_model("arc-foot");
+  const CurveOptions o = radius_options();
+  StepMap map(base->moved_along(o.direction, pt.param - 0.3));
+  PassiveController ctl;
+  for (double side : {1.0, -1.0}) {
+    const auto fp = find_fixed_point(map, pt.state, pt.slope + side * dslope, ctl);
+    if (!fp.converged()) continue;
+    Eigen::EigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd(fp.jacobian)), et(Eigen::MatrixXd(fp.jacobian.transpose()));
+    Eigen::Index i = 0, j = 0;
+    for (Eigen::Index k = 1; k < es.eigenvalues().size(); ++k) {
+      if (std::abs(es.eigenvalues()[k] + 1.0) < std::abs(es.eigenvalues()[i] + 1.0)) i = k;
+      if (std::abs(et.eigenvalues()[k] + 1.0) < std::abs(et.eigenvalues()[j] + 1.0)) j = k;
+    }
+    const double beta = -(1.0 + es.eigenvalues()[i].real());
+    if (beta / pt.pd_coefficient <= 0) continue;
+    const Eigen::VectorXd q = es.eigenvectors().col(i).real().normalized();
+    Eigen::VectorXd p = et.eigenvectors().col(j).real();
+    p /= p.dot(q);
+    NewtonOptions two;
+    two.period = 2;
+    const double amp = std::sqrt(beta / pt.pd_coefficient);
+    const auto orbit = find_fixed_point(map, StateVector(fp.state + amp * q), pt.slope + side * dslope, ctl, two);
+    if (!orbit.converged() || orbit.orbit.size() != 2) continue;
+    const double eta = 0.5 * (p.dot(orbit.orbit[0] - fp.state) - p.dot(orbit.orbit[1] - fp.state));
+    if (std::abs(eta) < 0.3 * amp) continue;  // Newton went back to the period-1 gait
+    return {beta / (eta * eta), side};
+  }
+  return {};
+}
+
+TEST(BifurcationCurve, PdNormalFormCoefficientPredictsThePeriodTwoBranch) {
+  std::vector<Codim2Point> codim2;
+  const auto& c = pd_curve(&codim2);
+  // One supercritical point (the lower PD branch, r about 0.2) and one subcritical (past the 1:2
+  // resonance on the way back, r about 0.35); the coefficient is defined at every other point.
+  const CurvePoint *super = nullptr, *sub = nullptr;
+  bool past_resonance = false;
+  for (const auto& p : c.points) {
+    if (!std::isfinite(p.pd_coefficient)) continue;
+    if (!super && p.param > 0.2) super = &p;
+    if (p.slope > 0.215) past_resonance = true;
+    if (past_resonance && !sub && p.param < 0.35) sub = &p;
+  }
+  ASSERT_NE(super, nullptr);
+  ASSERT_NE(sub, nullptr);
+  EXPECT_GT(super->pd_coefficient, 0) << "r " << super->param;
+  EXPECT_LT(sub->pd_coefficient, 0) << "r " << sub->param;
+  for (const CurvePoint* pt : {super, sub}) {
+    const BranchCheck b = period_two_branch(*pt, 2e-5);
+    ASSERT_TRUE(std::isfinite(b.c_branch)) << "r " << pt->param;
+    EXPECT_NEAR(b.c_branch, pt->pd_coefficient, 0.02 * std::abs(pt->pd_coefficient)) << "r " << pt->param;
+  }
+  // The coefficient changes sign only through the pole at the 1:2 resonance, so no generalised
+  // period doubling is reported on this curve.
+  for (const auto& x : codim2) EXPECT_NE(x.kind, Codim2Kind::generalized_period_doubling) << x.param;
 }
 
 SpecialKind special_kind(CurveKind k) {

@@ -134,6 +134,13 @@ TEST(StudyJob, WritesTheReportAndReusesItsStages) {
     EXPECT_NE(md.find("| parameter_turning_point | 1 | 0.18"), std::string::npos) << md.substr(md.find("## 8."));
     EXPECT_NE(md.find("| resonance_1_2 | 1 | 0.20"), std::string::npos) << md.substr(md.find("## 8."));
     EXPECT_NE(md.find("with the leg mass m1 = 5 (the mass ratio m2/m1 from 1.9 to 2.1)"), std::string::npos);
+    // The PD boundaries' criticality, from the curves' normal-form coefficients (both maps' are
+    // supercritical there: c about 0.14 at r = 0.38 and 160 at m2 = 10).
+    const std::string design = md.substr(md.find("## 8."));
+    const auto first = design.find("normal-form coefficient c, at the nearest curve point, runs from ");
+    ASSERT_NE(first, std::string::npos) << design;
+    EXPECT_NE(design.find("normal-form coefficient c, at the nearest curve point", first + 1), std::string::npos) << design;
+    EXPECT_EQ(design.find("subcritical at"), std::string::npos) << design;
   }
   // Section 5 has a row per preset with the paper's hours, section 6 a verdict per claim.
   EXPECT_NE(md.find("| ddpg | 0 / 1 / 0 | "), std::string::npos) << md;

@@ -25,13 +25,14 @@ TEST_F(DesignMapCli, WritesCurvesCodim2AndMetadata) {
   EXPECT_EQ(j["curves"][0]["type"], "period_doubling");
   const auto curves = read_csv(dir_ / "curves.csv");
   const std::vector<std::string> head{"curve", "type", "period", "slope", "parameter", "theta1", "dtheta1", "dtheta2",
-                                      "critical", "spectral_radius", "mult_re_1", "mult_im_1", "mult_re_2",
+                                      "critical", "spectral_radius", "pd_coefficient", "mult_re_1", "mult_im_1", "mult_re_2",
                                       "mult_im_2", "mult_re_3", "mult_im_3"};
   EXPECT_EQ(curves.header, head);
   ASSERT_GT(curves.rows.size(), 5u);
   double lo = 1, hi = 0;
   for (std::size_t i = 0; i < curves.rows.size(); ++i) {
     EXPECT_LT(curves.num(i, "critical"), 1e-8);
+    EXPECT_GT(curves.num(i, "pd_coefficient"), 0);  // supercritical on this stretch (docs/design.md)
     lo = std::min(lo, curves.num(i, "parameter")), hi = std::max(hi, curves.num(i, "parameter"));
   }
   EXPECT_LT(lo, 0.26);

@@ -74,6 +74,14 @@ std::vector<Codim2Crossing> codim2_crossings(CurveKind kind, const std::vector<C
   return out;
 }
 
+std::optional<Codim2Crossing> generalized_pd_crossing(const std::vector<Complex>& a, const std::vector<Complex>& b,
+                                                      double ca, double cb) {
+  if (!std::isfinite(ca) || !std::isfinite(cb) || (ca > 0) == (cb > 0)) return std::nullopt;
+  for (const auto& c : codim2_crossings(CurveKind::period_doubling, a, b))
+    if (c.kind == Codim2Kind::resonance_1_2 || c.kind == Codim2Kind::fold_flip) return std::nullopt;
+  return Codim2Crossing{Codim2Kind::generalized_period_doubling, ca / (ca - cb)};
+}
+
 Codim2Kind torus_pair_end(const std::vector<Complex>& before) {
   const auto crit = critical_multipliers(CurveKind::torus, before);
   const double re = crit.empty() ? 0.0 : before[crit[0]].real() / std::abs(before[crit[0]]);

@@ -5,6 +5,7 @@
 // detection is tested on multipliers whose crossings are known (tests/analysis/detail).
 #include <complex>
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 #include "saunter/analysis/bifurcation_curve.hpp"
@@ -34,6 +35,14 @@ struct Codim2Crossing {
 /// pair, the unit circle (PD-torus, fold-torus). In the order of their slots, each at most once.
 std::vector<Codim2Crossing> codim2_crossings(CurveKind kind, const std::vector<std::complex<double>>& a,
                                              const std::vector<std::complex<double>>& b);
+
+/// A generalised period doubling between two points of a PD curve: the normal-form coefficients
+/// `ca`, `cb` (pd_normal_form) of opposite signs, located where the linear interpolation of c is
+/// zero. The coefficient has a pole, and changes sign through it, where a second multiplier crosses
+/// -1 (1:2 resonance) or +1 (fold-flip): such a step reports that point instead, never a GPD. NaN
+/// (the coefficient undefined) at either end reports nothing.
+std::optional<Codim2Crossing> generalized_pd_crossing(const std::vector<std::complex<double>>& a,
+                                                      const std::vector<std::complex<double>>& b, double ca, double cb);
 
 /// Where a torus curve's critical pair turns real after the point with multipliers `before`: on
 /// the unit circle a pair can only become real at +1 (resonance 1:1) or -1 (resonance 1:2), so

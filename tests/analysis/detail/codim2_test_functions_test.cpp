@@ -118,5 +118,29 @@ TEST(Codim2TestFunctions, ATorusPairTurnsRealAtPlusOneOrMinusOne) {
   EXPECT_EQ(torus_pair_end({polar(1.0, 60), polar(1.0, -60), C(0.2)}), Codim2Kind::neutral_saddle);
 }
 
+TEST(Codim2TestFunctions, ANormalFormCoefficientThroughZeroIsAGeneralisedPeriodDoubling) {
+  const Mu mu{C(-1.0), C(0.4), C(-0.05)};
+  // c from 0.3 to -0.1: zero three quarters of the way; either direction.
+  const auto g = generalized_pd_crossing(mu, mu, 0.3, -0.1);
+  ASSERT_TRUE(g.has_value());
+  EXPECT_EQ(g->kind, Codim2Kind::generalized_period_doubling);
+  EXPECT_NEAR(g->alpha, 0.75, 1e-12);
+  EXPECT_NEAR(generalized_pd_crossing(mu, mu, -0.2, 0.2)->alpha, 0.5, 1e-12);
+  // No sign change, or the coefficient undefined at an end: nothing.
+  EXPECT_FALSE(generalized_pd_crossing(mu, mu, 0.3, 0.1).has_value());
+  EXPECT_FALSE(generalized_pd_crossing(mu, mu, -0.3, -0.1).has_value());
+  EXPECT_FALSE(generalized_pd_crossing(mu, mu, NAN, -0.1).has_value());
+  EXPECT_FALSE(generalized_pd_crossing(mu, mu, 0.3, NAN).has_value());
+}
+
+TEST(Codim2TestFunctions, ASignChangeThroughTheResonancePoleIsNoGeneralisedPeriodDoubling) {
+  // A second multiplier crosses -1 (1:2 resonance): c passes through its pole, as the walker's does.
+  EXPECT_FALSE(generalized_pd_crossing({C(-1.0), C(-0.9)}, {C(-1.0), C(-1.1)}, 1.29, -5.97).has_value());
+  // A second multiplier crosses +1 (fold-flip): I - J is singular there.
+  EXPECT_FALSE(generalized_pd_crossing({C(-1.0), C(0.95)}, {C(-1.0), C(1.05)}, 2.0, -3.0).has_value());
+  // The same sign change with the other multiplier staying clear of -1 and +1 is one.
+  EXPECT_TRUE(generalized_pd_crossing({C(-1.0), C(-0.7)}, {C(-1.0), C(-0.8)}, 1.29, -5.97).has_value());
+}
+
 }  // namespace
 }  // namespace saunter::analysis::detail

@@ -3,6 +3,7 @@
 /// gait in the plane of the slope and a direction of the model's parameters: pseudo-arclength on
 /// a minimally augmented (bordered) defining system, one scalar condition per curve
 /// (docs/design.md), with the codimension-two points met on the way.
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -31,6 +32,9 @@ struct CurveOptions {
   /// Step of the forward differences of the bordered scalar (its gradient only: the residual is
   /// exact, so the difference slows Newton's convergence, never moves the solution).
   double difference_step = 1e-7;
+  /// Step along the critical eigenvector of the central differences of the exact monodromy matrix
+  /// that give the PD normal-form coefficient's second and third derivatives (error O(step^2)).
+  double normal_form_step = 1e-3;
   /// Throws OptionError naming the field (ranges empty or reversed, steps not ordered).
   void validate() const;
 };
@@ -42,6 +46,11 @@ struct CurvePoint {
   FloquetAnalysis floquet;
   /// How far the critical multiplier(s) are from the condition: |mu + 1|, |mu - 1| or ||mu| - 1|.
   double critical = 0.0;
+  /// PD curves: the critical normal-form coefficient c of P^k (P^2k = eta - 2 c eta^3 on the centre
+  /// manifold, eta along the unit critical eigenvector): c > 0 supercritical (a stable period-2k gait
+  /// is born beyond), c < 0 subcritical. NaN on other curves, or where it is undefined (a second
+  /// multiplier at -1 or +1).
+  double pd_coefficient = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct BifurcationCurve {
@@ -63,6 +72,7 @@ enum class Codim2Kind {
   pd_torus,                 ///< a PD curve meets a torus curve (flip-Neimark-Sacker)
   fold_torus,               ///< a fold curve meets a torus curve (fold-Neimark-Sacker)
   neutral_saddle,           ///< a torus curve's pair turns real off +-1 (the curve stops being a torus)
+  generalized_period_doubling,  ///< a PD curve's normal-form coefficient changes sign (its criticality)
 };
 std::string to_string(Codim2Kind k);
 

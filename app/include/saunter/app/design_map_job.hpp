@@ -31,6 +31,8 @@ struct DesignMapOptions {
   unsigned long long seed = 1;
   double step = 1e-2;                          ///< initial arclength step of the curves
   double max_step = 2e-2;                      ///< largest arclength step of the curves
+  /// Step along the critical eigenvector of the differences that give the PD normal-form coefficient.
+  double normal_form_step = 1e-3;
   std::string out = "curves.csv";              ///< curve points CSV
   std::string codim2 = "codim2.csv";           ///< codimension-two points CSV
   std::string chart = "stability_chart.csv";   ///< stable slope interval of the period-1 gait per parameter value
