@@ -62,6 +62,9 @@ not_reference='GoldenCli|WritesWhatTheCliWrites|IsTheRecordedRun|ShippedPolicyCl
 #   DesignMapCli runs the curve code through the CLI, the tiny study's design stage in-process,
 #   Codim2TestFunctions and PdNormalForm the detections and the normal form on maps known in closed
 #   form, and TSan the thread-count test;
+# - the study on rough ground (StudyJob.RoughGround: a tiny study twice, about 200 s; each stage's
+#   terrain path runs in the stage through its command's own rough-terrain tests, and the study's
+#   pipeline through StudyJob.WritesTheReportAndReusesItsStages);
 # - the figures of the three design-map kinds (PlotKind .../design_map_*: 9 min together, each
 #   computing a design map first; the other kinds run the same plot code, Release draws these);
 # - numerical agreements and thread-count runs whose code smaller tests of the stage run: the
@@ -69,7 +72,7 @@ not_reference='GoldenCli|WritesWhatTheCliWrites|IsTheRecordedRun|ShippedPolicyCl
 #   the energy law's passive fixed points over slope (26 s), the basin sweep's and the cell map's
 #   thread counts (38 s; TSan runs both), and the learning study's summary through the CLI (49 s;
 #   LearningTables writes the same files in-process, AnInterruptedStudyResumes runs the CLI).
-too_long='StratifiedBootstrap\.IqmIntervalCovers|StudyCli\.QuickStudy|StudyJob\.AStoppedStudy|StudyJob\.AStopAtEachBoundary|plotting_docs|LearningStudyCli\.Lockstep|BadInputPerCommand|MethodAgreement|BifurcationCurve\.(PeriodDoubling|TorusAndFold|ResultsDoNotDepend|PdAndTorus|PassesThrough|PdCurveTurnsBack|PdNormalForm)|PlotKind\.DrawsANonBlankFigureWithItsScript/design_map_|MetastabilityJob\.MonteCarloAndChainAgreeOnTheRimlessWheel|EnergyBaseline\.ThePassiveGaitOfEverySlope|BasinSweep\.TheThreadCountChangesNothing|CellMapping\.TheThreadCountDoesNotChange|LearningStudyCli\.WritesSummaryAndCurves|BasinCli\.ARoughMapResumes|CompareCli\.OnRoughTerrain|OrbitDiagram\.SlopesOnEnsembleLanes|TrainCli\.(AnInterruptedRunResumes|TrainsOnRoughGround)|EnergyBaseline\.GainScheduledEnergyBest|fault\.disk_full'
+too_long='StratifiedBootstrap\.IqmIntervalCovers|StudyCli\.QuickStudy|StudyJob\.RoughGround|StudyJob\.AStoppedStudy|StudyJob\.AStopAtEachBoundary|plotting_docs|LearningStudyCli\.Lockstep|BadInputPerCommand|MethodAgreement|BifurcationCurve\.(PeriodDoubling|TorusAndFold|ResultsDoNotDepend|PdAndTorus|PassesThrough|PdCurveTurnsBack|PdNormalForm)|PlotKind\.DrawsANonBlankFigureWithItsScript/design_map_|MetastabilityJob\.MonteCarloAndChainAgreeOnTheRimlessWheel|EnergyBaseline\.ThePassiveGaitOfEverySlope|BasinSweep\.TheThreadCountChangesNothing|CellMapping\.TheThreadCountDoesNotChange|LearningStudyCli\.WritesSummaryAndCurves|BasinCli\.ARoughMapResumes|CompareCli\.OnRoughTerrain|OrbitDiagram\.SlopesOnEnsembleLanes|TrainCli\.(AnInterruptedRunResumes|TrainsOnRoughGround)|EnergyBaseline\.GainScheduledEnergyBest|fault\.disk_full'
 # The TSan stage's binary holds the threaded tests' files; these tests of theirs run no threads of
 # their own and take minutes there (the numerical trust tests beside the thread-count ones).
 tsan_serial='BifurcationCurve\.(PeriodDoubling|PassesThrough|TorusAndFold|PdAndTorus|PdCurveTurnsBack|PdNormalForm)|StratifiedBootstrap\.IqmIntervalCovers'

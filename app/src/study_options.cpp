@@ -1,5 +1,6 @@
 #include <cmath>
 #include <filesystem>
+#include <utility>
 
 #include "detail/study_stages.hpp"
 #include "saunter/app/study_job.hpp"
@@ -97,6 +98,19 @@ void StudyOptions::validate() const {
                  "design_m2_min", format_g(design_m2_min),
                  "must be positive, and [design_m2_min, design_m2_max] must hold the compass gait's own m2 = " +
                      format_g(m2) + " (where its curves start)");
+  terrain_options_spec().check(terrain);
+  {  // a profile that does not wrap must hold the longest walk of the stages it is under
+    const Terrain t = terrain.walk_terrain().terrain;
+    for (const auto& [what, steps] : {std::pair<const char*, long>{"the Table 3 walks", walk_steps},
+                                      {"the basin cells", basin_steps},
+                                      {"the comparison's walks", compare_walk_steps}}) {
+      try {
+        t.check_length(steps);
+      } catch (const OptionError& e) {
+        throw OptionError("terrain", terrain.terrain, std::string(what) + " walk " + std::to_string(steps) + " steps: " + e.reason());
+      }
+    }
+  }
   require_option(design_chart_points >= 2, "design_chart_points", std::to_string(design_chart_points), "must be at least 2");
   // The learning study's own checks, here so that bad input stops the study before any stage runs.
   const LearningStudyOptions& l = learning;
@@ -122,7 +136,9 @@ void StudyOptions::validate() const {
                  "must be a number of updates (e.g. 10000-updates), so that the study does not depend on wall time");
   require_option(l.training.lockstep, "learning.training.lockstep", "false",
                  "must be set, so that every run is bit-identical for its seed");
-  (void)learning_template(l.training).resolved();  // the hyper-parameters' own checks
+  TrainingSpec on_ground = learning_template(l.training);
+  on_ground.terrain = terrain;  // the study's ground, as its learning stage trains on it
+  (void)on_ground.resolved();   // the hyper-parameters' own checks, and the terrain's length
 }
 
 const OptionSpec<StudyOptions>& study_options_spec() {
@@ -134,12 +150,14 @@ const OptionSpec<StudyOptions>& study_options_spec() {
         [](StudyOptions& o, bool v) {
           if (!v) return;
           StudyOptions q = StudyOptions::quick();
-          q.out = o.out;  // the other option a front end sets, whichever came first
+          q.out = o.out;  // the other options a front end sets, whichever came first
+          q.terrain = o.terrain;
           o = q;
         },
         "small grids and few slopes (at most about 2 minutes on 2 cores)");
     s.add("out", &StudyOptions::out, "output folder (report.md, report.html, one folder per stage)")
         .as(OptionRole::output);
+    s.include(terrain_options_spec(), [](StudyOptions& o) -> TerrainSettings& { return o.terrain; });
     return s;
   }();
   return spec;

@@ -50,7 +50,14 @@ std::string study_report_md(const StudyResult& r, const std::vector<StudyControl
   if (!r.figures_note.empty()) md << "Note: " << r.figures_note << ".\n\n";
   md << "Controllers: passive; energy-best (energy shaping, gain tuned per slope: the fair baseline)";
   if (!pol.empty()) md << "; policy (`" << fs::path(pol).filename().string() << "`, the shipped learned policy)";
-  md << ".\n\n| stage | this run |\n|---|---|\n";
+  md << ".\n\n";
+  if (const TerrainSettings& t = r.options.terrain; !t.flat())
+    md << "Ground: rough, `" << t.terrain << "` (terrain seed " << t.terrain_seed << ", preview " << t.preview
+       << "; each stage's own slope is the mean unless the terrain gives one), under the Table 3 walks, the basins "
+          "at a and b (cells labelled by survival: walking all their steps or fell; no attractors), the comparison's "
+          "walks and the learning study's training and evaluation. The continuation, orbit diagram, basin sweep and "
+          "design maps are of flat ground by what they compute; section 6 sets its own roughness.\n\n";
+  md << "| stage | this run |\n|---|---|\n";
   for (const auto& s : r.stages) {
     md << "| " << s.name << " | " << (s.reused ? std::string("reused") : "computed, " + format_g(s.seconds, 3) + " s wall");
     if (!s.rerun_reason.empty()) md << " (again: " << s.rerun_reason << ")";

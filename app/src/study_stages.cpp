@@ -16,6 +16,15 @@
 namespace saunter::app::detail {
 namespace {
 
+// The stage key of a stage that walks: its own, plus the terrain when it is not flat (so that a
+// flat study's stages keep the identity they had before the study took a terrain).
+nlohmann::json walking_key(nlohmann::json key, const TerrainSettings& t) {
+  if (!t.flat())
+    key["terrain"] = {{"terrain", t.terrain}, {"terrain_seed", t.terrain_seed}, {"preview", t.preview},
+                      {"terrain_wrap", t.terrain_wrap}};
+  return key;
+}
+
 // 1. continuation with period doublings, and the orbit diagram
 bool stage_continuation(StudyPipeline& p, const StudyPlan& plan, StudyResult&) {
   const StudyOptions& options = plan.options;
@@ -64,7 +73,9 @@ bool stage_walks(StudyPipeline& p, const StudyPlan& plan, StudyResult&) {
   const auto& cs = plan.controllers;
   const std::string& policy_id = plan.policy_id;
   return p.stage("walks",
-               {{"slope_a", options.slope_a}, {"slope_b", options.slope_b}, {"steps", options.walk_steps}, {"policy", policy_id}},
+               walking_key({{"slope_a", options.slope_a}, {"slope_b", options.slope_b}, {"steps", options.walk_steps},
+                            {"policy", policy_id}},
+                           options.terrain),
                [&](StudyStageRun& s) {
                  for (const char* st : {"a", "b"})
                    for (const auto& c : cs) {
@@ -73,6 +84,7 @@ bool stage_walks(StudyPipeline& p, const StudyPlan& plan, StudyResult&) {
                      w.slope = st[0] == 'a' ? options.slope_a : options.slope_b;
                      w.steps = options.walk_steps;
                      w.controller = c.spec;
+                     w.terrain = options.terrain;
                      const std::string stem = std::string(st) + "_" + c.label;
                      w.out = p.output(s, "steps_" + stem + ".csv");
                      w.trajectory = p.output(s, "trajectory_" + stem + ".csv");
@@ -93,8 +105,9 @@ bool stage_basins(StudyPipeline& p, const StudyPlan& plan, StudyResult&) {
   const auto& cs = plan.controllers;
   const std::string& policy_id = plan.policy_id;
   return p.stage("basins",
-               {{"slope_a", options.slope_a}, {"slope_b", options.slope_b}, {"cells", options.basin_cells},
-                {"steps", options.basin_steps}, {"policy", policy_id}},
+               walking_key({{"slope_a", options.slope_a}, {"slope_b", options.slope_b}, {"cells", options.basin_cells},
+                            {"steps", options.basin_steps}, {"policy", policy_id}},
+                           options.terrain),
                [&](StudyStageRun& s) {
                  for (const char* st : {"a", "b"})
                    for (const auto& c : cs) {
@@ -104,6 +117,7 @@ bool stage_basins(StudyPipeline& p, const StudyPlan& plan, StudyResult&) {
                      b.grid.cells = {options.basin_cells};
                      b.method.follow.max_steps = options.basin_steps;
                      b.controller = c.spec;
+                     b.terrain = options.terrain;  // not flat: the direct method labels cells by survival
                      const std::string stem = "basin_" + std::string(st) + "_" + c.label;
                      b.out = p.output(s, stem + ".csv");
                      b.attractors = p.output(s, stem + "_attractors.csv");
@@ -154,10 +168,11 @@ bool stage_compare(StudyPipeline& p, const StudyPlan& plan, StudyResult&) {
   const auto& cs = plan.controllers;
   const std::string& policy_id = plan.policy_id;
   return p.stage("compare",
-               {{"slope_min", options.compare_slope_min}, {"slope_max", options.compare_slope_max},
-                {"slopes", options.compare_slopes}, {"basin_cells", options.compare_basin_cells},
-                {"walk_steps", options.compare_walk_steps}, {"effort_starts", options.compare_effort_starts},
-                {"policy", policy_id}},
+               walking_key({{"slope_min", options.compare_slope_min}, {"slope_max", options.compare_slope_max},
+                            {"slopes", options.compare_slopes}, {"basin_cells", options.compare_basin_cells},
+                            {"walk_steps", options.compare_walk_steps}, {"effort_starts", options.compare_effort_starts},
+                            {"policy", policy_id}},
+                           options.terrain),
                [&](StudyStageRun& s) {
                  CompareOptions c;
                  c.comparison.controllers.clear();
@@ -167,6 +182,7 @@ bool stage_compare(StudyPipeline& p, const StudyPlan& plan, StudyResult&) {
                  c.comparison.basin_cells = options.compare_basin_cells;
                  c.comparison.walk_steps = options.compare_walk_steps;
                  c.comparison.effort_starts = options.compare_effort_starts;
+                 c.terrain = options.terrain;  // under the walks; the gait and basin fraction stay the flat slope's
                  c.out = p.output(s, "compare.csv");
                  const auto res = run_compare(c, p.job_context(c.out));
                  if (!p.kept(res)) return false;
@@ -182,7 +198,8 @@ bool stage_compare(StudyPipeline& p, const StudyPlan& plan, StudyResult&) {
 bool stage_learning(StudyPipeline& p, const StudyPlan& plan, StudyResult& r) {
   const StudyOptions& options = plan.options;
   const RunContext& ctx = plan.ctx;
-  const LearningStudyOptions& l = options.learning;
+  LearningStudyOptions l = options.learning;
+  l.training.terrain = options.terrain;  // training, validation and evaluation on the study's ground
   nlohmann::json runs = {{"presets", l.presets},        {"seeds", l.seeds},
                          {"first_seed", l.first_seed},  {"threshold", l.threshold},
                          {"full_budget", l.full_budget}, {"budget", l.training.budget},

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -384,6 +385,54 @@ TEST(StudyJob, AStopAtEachBoundaryLeavesTheEarlierReportAndTheLastRunReportsWhat
   const std::string a = from_section_1(read(out / "report.md")), b = from_section_1(read(fresh_out / "report.md"));
   ASSERT_FALSE(a.empty());
   EXPECT_EQ(a, b);
+}
+
+// --terrain reaches the stages that walk and no other: a flat study, then the same study on rough
+// ground, which computes again only the walks, basins, comparison and learning study (their
+// identity holds the terrain) and reuses the rest; each of those four records the terrain in its
+// files, the others do not, and the report says which ground each part of it is on.
+TEST(StudyJob, RoughGroundReachesTheStagesThatWalkAndNoOther) {
+  const test::TempDir tmp("study_rough");
+  const fs::path out = tmp.path() / "study";
+  app::StudyOptions o = tiny(out);
+  o.learning.seeds = 1;
+  o.learning.intervals = false;
+  o.learning.presets = {"ddpg"};
+  o.figures = false;
+  const app::StudyResult flat = app::run_study(o, {});
+  ASSERT_TRUE(flat.complete());
+  flat.write();
+  EXPECT_EQ(read(out / "report.md").find("Ground: rough"), std::string::npos);
+  EXPECT_EQ(read(out / "walks/steps_a_passive.meta.json").find("\"terrain\""), std::string::npos);
+
+  o.terrain.terrain = "normal:sd=0.004";
+  o.terrain.terrain_seed = 7;
+  const app::StudyResult rough = app::run_study(o, {});
+  ASSERT_TRUE(rough.complete());
+  rough.write();
+  const std::set<std::string> walking{"walks", "basins", "compare", "learning"};
+  for (const auto& s : rough.stages) EXPECT_EQ(s.reused, walking.count(s.name) == 0) << s.name;
+  auto terrain_of = [&](const fs::path& meta) {
+    const auto j = nlohmann::json::parse(read(out / meta));
+    return j.contains("terrain") ? j["terrain"] : nlohmann::json();
+  };
+  for (const char* meta : {"walks/steps_a_passive.meta.json", "walks/steps_b_energy-best.meta.json",
+                           "basins/basin_a_passive.meta.json", "compare/compare.meta.json"}) {
+    const auto t = terrain_of(meta);
+    ASSERT_FALSE(t.is_null()) << meta;
+    EXPECT_EQ(t.value("seed", 0), 7) << meta << " " << t.dump();
+  }
+  EXPECT_NE(read(out / "learning/runs/ddpg-seed1.json").find("normal"), std::string::npos);
+  for (const char* meta : {"continuation/branches.meta.json", "orbit/orbit.meta.json", "design/arc_foot_curves.meta.json"})
+    EXPECT_TRUE(terrain_of(meta).is_null()) << meta;
+  // A basin on rough ground labels its cells by survival (walking or fell), with no attractors.
+  const auto basin = app::detail::CsvTable::read(out / "basins/basin_a_passive.csv");
+  ASSERT_GT(basin.size(), 0u);
+  for (std::size_t i = 0; i < basin.size(); ++i)
+    EXPECT_TRUE(basin.at(i, "label") == "walking" || basin.at(i, "label") == "fell") << basin.at(i, "label");
+  const std::string md = read(out / "report.md");
+  EXPECT_NE(md.find("Ground: rough, `normal:sd=0.004` (terrain seed 7, preview step;"), std::string::npos)
+      << md.substr(0, 2000);
 }
 
 TEST(StudyJob, StripsWallTimesOnly) {

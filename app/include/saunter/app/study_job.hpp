@@ -17,6 +17,7 @@
 #include "saunter/app/learning_study_job.hpp"
 #include "saunter/app/option_spec.hpp"
 #include "saunter/app/run_context.hpp"
+#include "saunter/app/terrain_settings.hpp"
 
 namespace saunter::app {
 
@@ -25,6 +26,12 @@ struct StudyOptions {
   double slope_a = 0.078;           ///< [rad] slope of seed Table 3 state a
   double slope_b = 0.121;           ///< [rad] slope of seed Table 3 state b
   std::string policy;               ///< learned policy JSON; "": the shipped policies/arc-foot-ddpg-per.json (app/shipped_data.hpp)
+  /// Rough ground (default flat) under the stages that walk: the Table 3 walks (2), the basins at
+  /// a and b (3: cells labelled by survival), the comparison's walks (4) and the learning study's
+  /// training and evaluation (5), each at its own slope unless the terrain gives a mean. The
+  /// continuation, orbit diagram, basin sweep, MFPT stage (6: its own family and roughness values)
+  /// and design maps are of flat ground by what they compute. Part of those stages' identity.
+  TerrainSettings terrain;
   // 1. continuation and orbit diagram
   int max_period = 8;               ///< continuation follows period doublings up to this period
   double slope_min = 0.02, slope_max = 0.2;  ///< [rad] interval of the continuation and the orbit diagram
