@@ -27,7 +27,7 @@ TEST_F(ShippedPolicyCli, ItsTrainingCommandReproducesIt) {
   ASSERT_LE(updates, 40000);  // keeps this test short
   const auto seed = shipped["training"]["seed"].get<long>();
   const CliRun r = run("train --seed " + std::to_string(seed) + " --budget " + std::to_string(updates) +
-                       "-updates --eval-every 2500 --n-step 3 --out p.json --log c.csv");
+                       "-updates --eval-every 2500 --n-step 3 --actor-lr 1e-4 --out p.json --log c.csv");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto mine = nlohmann::json::parse(slurp(dir_ / "p.json"));
   ASSERT_EQ(mine["layers"].size(), shipped["layers"].size());

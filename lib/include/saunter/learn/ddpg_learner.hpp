@@ -16,7 +16,10 @@ struct DdpgOptions {
   std::vector<int> actor_hidden{64, 64};
   std::vector<int> critic_hidden{64, 64};
   bool actor_layer_norm = false;  ///< wanted by parameter-space noise (Plappert et al.)
-  AdamOptions actor_adam{1e-4, 0.9, 0.999, 1e-8, 0.0, 10.0};
+  /// Actor step 2e-5: at 1e-4 (Lillicrap et al.'s) the success rate peaks after 2,000-4,000 updates
+  /// and then falls as the actor follows the critic's errors along a plateau of equal return; over
+  /// 20 seeds 2e-5 learns without that fall and ends higher (docs/learning.md, "The fall over training").
+  AdamOptions actor_adam{2e-5, 0.9, 0.999, 1e-8, 0.0, 10.0};
   AdamOptions critic_adam{1e-3, 0.9, 0.999, 1e-8, 0.0, 10.0};
   double tau = 0.001;          ///< soft target update rate, Lillicrap et al.'s (used when hard_update_every == 0)
   int hard_update_every = 0;   ///< > 0: copy the networks into the targets every K updates instead
