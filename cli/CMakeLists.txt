@@ -11,7 +11,14 @@ if(SAUNTER_HAVE_MPI)
   target_compile_definitions(saunter_cli_objects PUBLIC SAUNTER_HAVE_MPI)
 endif()
 
-add_executable(saunter main.cpp)
+# cpu_check.cpp refuses, in one line, a CPU without the extensions of SAUNTER_ARCH (instead of a
+# SIGILL); it is compiled for baseline x86-64 so that it runs there, and build_target.cpp (compiled
+# like the rest) tells it what the rest may use.
+add_executable(saunter main.cpp build_target.cpp cpu_check.cpp)
 target_link_libraries(saunter PRIVATE saunter_cli_objects saunter_warnings)
+target_compile_definitions(saunter PRIVATE SAUNTER_ARCH_NAME="${SAUNTER_ARCH}")
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  set_source_files_properties(cpu_check.cpp PROPERTIES COMPILE_OPTIONS "-march=x86-64;-mtune=generic")
+endif()
 include(GNUInstallDirs)
 install(TARGETS saunter RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -71,7 +71,9 @@ int run_main(int argc, char** argv, saunter::cli::ProcessGroup& group) {
   using namespace saunter::cli;
   set_command_line(argc, argv);
   CLI::App app{"saunter: gait stability of passive and quasi-passive walkers on slopes"};
-  app.set_version_flag("--version", std::string("saunter ") + saunter::saunter_version());
+  // The build names its compiler, type and -march: the CPU it needs (cpu_check.cpp), and why two
+  // builds' results may differ in their last digits (docs/performance.md).
+  app.set_version_flag("--version", std::string("saunter ") + saunter::saunter_version() + " (" + saunter::saunter_build() + ")");
   app.require_subcommand(1);
   const std::vector<std::pair<CLI::App*, Command>> commands = add_commands(app);
   try {

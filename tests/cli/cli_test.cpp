@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/cli_fixture.hpp"
+#include "scoped_env.hpp"
 #include "test_support.hpp"
 
 namespace saunter {
@@ -196,6 +197,26 @@ TEST_F(Cli, TrainRefusesToReplaceATrainedPolicy) {
   EXPECT_NE(again.err.find("--force"), std::string::npos) << again.err;
   EXPECT_EQ(slurp(dir_ / "p.json"), before);
   EXPECT_EQ(run(args + " --force").code, 0);
+}
+
+// --version names the build (its -march among it); on a CPU without an extension that build uses,
+// the program stops in one line naming it, exit 2, before any work (cli/cpu_check.cpp), instead of
+// dying of SIGILL. The CPU's lack is pretended through the check's test hook.
+TEST_F(Cli, VersionNamesTheBuildAndACpuWithoutItsExtensionsIsRefusedInOneLine) {
+  const CliRun v = run("--version");
+  ASSERT_EQ(v.code, 0) << v.err;
+  EXPECT_NE(v.out.find("saunter "), std::string::npos);
+  EXPECT_NE(v.out.find("Release"), std::string::npos) << v.out;
+  if (v.out.find("-march=x86-64-v3") == std::string::npos) GTEST_SKIP() << "a build without -march=x86-64-v3: " << v.out;
+  for (const char* ext : {"avx2", "fma"}) {
+    const test::ScopedEnv pretend("SAUNTER_CPU_CHECK_PRETEND_MISSING", std::string(ext));
+    const CliRun r = run("simulate --out s.csv");
+    EXPECT_EQ(r.code, 2) << ext;
+    EXPECT_EQ(r.err, std::string("saunter: error: this CPU lacks ") + ext +
+                         ", which this build of saunter was compiled to use (SAUNTER_ARCH = x86-64-v3); build it on or "
+                         "for this machine: cmake -DSAUNTER_ARCH=x86-64 (or native) ...\n");
+    EXPECT_FALSE(fs::exists(dir_ / "s.csv"));
+  }
 }
 
 }  // namespace
