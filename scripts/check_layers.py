@@ -70,7 +70,8 @@ def layer_of(path: pathlib.Path) -> str | None:
 
 
 def skipped(rel: tuple[str, ...]) -> bool:
-    return any(p.startswith("build") or p.startswith(".") for p in rel)
+    # Build folders and hidden ones; a file's own name may start so (cli/build_target.cpp).
+    return any(p.startswith("build") or p.startswith(".") for p in rel[:-1])
 
 
 def check_includes(bad: list[str]) -> None:

@@ -42,11 +42,12 @@ TrainingSpec run_spec(const LearningStudyOptions& o, const std::string& preset, 
 }
 
 nlohmann::json to_json(const StudyRun& r, const std::string& identity) {
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   nlohmann::json curve = nlohmann::json::array();
   for (const auto& row : r.curve)
     curve.push_back({row.wall_time, row.env_steps, row.updates, row.score.success, row.score.walked, row.score.converged,
-                     row.mean_return, row.fall_rate, row.param_sigma});
-  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+                     num(row.mean_return), row.fall_rate, row.param_sigma, num(row.critic_loss), num(row.mean_q),
+                     num(row.actor_grad_norm), num(row.critic_grad_norm), num(row.mean_abs_td)});
   return {{"identity", identity},
           {"preset", r.preset},
           {"seed", r.seed},
@@ -91,6 +92,12 @@ StudyRun from_json(const nlohmann::json& j) {
     row.mean_return = c[6].is_null() ? NAN : c[6].get<double>();
     row.fall_rate = c[7].get<double>();
     row.param_sigma = c[8].get<double>();
+    // The learner's diagnostics (entries 9-13) came with the actor step of 2e-5; a run file of an
+    // earlier saunter has the nine entries before them, and its diagnostics are unknown (NaN).
+    if (c.size() != 9 && c.size() != 14)
+      throw std::invalid_argument("a curve row has " + std::to_string(c.size()) + " entries; expected 14 (or 9)");
+    double* diag[] = {&row.critic_loss, &row.mean_q, &row.actor_grad_norm, &row.critic_grad_norm, &row.mean_abs_td};
+    for (std::size_t k = 0; k < 5; ++k) *diag[k] = c.size() == 14 && !c[9 + k].is_null() ? c[9 + k].get<double>() : NAN;
     r.curve.push_back(row);
   }
   return r;

@@ -8,7 +8,7 @@
 namespace saunter::app {
 
 ResultTable learning_curve_table(const std::vector<learn::LogRow>& rows) {
-  std::vector<double> wall, ret, fall, success, walked, converged, loss, q, sigma;
+  std::vector<double> wall, ret, fall, success, walked, converged, loss, q, actor_grad, critic_grad, td, sigma;
   std::vector<long> steps, updates, episodes;
   for (const auto& r : rows) {
     wall.push_back(r.wall_time);
@@ -22,6 +22,9 @@ ResultTable learning_curve_table(const std::vector<learn::LogRow>& rows) {
     converged.push_back(r.score.converged);
     loss.push_back(r.critic_loss);
     q.push_back(r.mean_q);
+    actor_grad.push_back(r.actor_grad_norm);
+    critic_grad.push_back(r.critic_grad_norm);
+    td.push_back(r.mean_abs_td);
     sigma.push_back(r.param_sigma);
   }
   ResultTable t;
@@ -36,6 +39,9 @@ ResultTable learning_curve_table(const std::vector<learn::LogRow>& rows) {
   t.add("converged_rate", std::move(converged));
   t.add("critic_loss", std::move(loss));
   t.add("mean_q", std::move(q));
+  t.add("actor_grad_norm", std::move(actor_grad));
+  t.add("critic_grad_norm", std::move(critic_grad));
+  t.add("mean_abs_td", std::move(td));
   t.add("param_sigma", std::move(sigma));
   return t;
 }
@@ -89,13 +95,14 @@ ResultTable LearningStudyResult::curves_table() const {
       seed.push_back(static_cast<long>(x.seed));
       rows.push_back(row);
     }
-  // Nine of the curve's columns, in the order curves.csv has always had them.
+  // The curve's columns but the episodes (the nine of before in their order, then the learner's diagnostics).
   const ResultTable curve = learning_curve_table(rows);
   ResultTable t;
   t.add("preset", std::move(preset));
   t.add("seed", std::move(seed));
   for (const char* name : {"wall_time", "updates", "env_steps", "success_rate", "walked_rate", "converged_rate",
-                           "mean_return", "fall_rate", "param_sigma"})
+                           "mean_return", "fall_rate", "param_sigma", "critic_loss", "mean_q", "actor_grad_norm",
+                           "critic_grad_norm", "mean_abs_td"})
     t.add(curve.column(name));
   return t;
 }

@@ -36,7 +36,8 @@ TEST(LearningTables, TrainWritesTheCurveTable) {
   const auto c = test::read_csv(dir.path() / "curve.csv");
   EXPECT_EQ(c.header, (std::vector<std::string>{"wall_time", "env_steps", "updates", "episodes", "mean_return",
                                                 "fall_rate", "success_rate", "walked_rate", "converged_rate",
-                                                "critic_loss", "mean_q", "param_sigma"}));
+                                                "critic_loss", "mean_q", "actor_grad_norm", "critic_grad_norm",
+                                                "mean_abs_td", "param_sigma"}));
   ASSERT_EQ(c.rows.size(), 2u);
   EXPECT_EQ(c.text(1, "updates"), "200");
 }
@@ -70,7 +71,8 @@ TEST(LearningTables, LearningStudyWritesItsSummaryAndCurvesTables) {
   const auto c = test::read_csv(dir.path() / "ls" / "curves.csv");
   EXPECT_EQ(c.header, (std::vector<std::string>{"preset", "seed", "wall_time", "updates", "env_steps", "success_rate",
                                                 "walked_rate", "converged_rate", "mean_return", "fall_rate",
-                                                "param_sigma"}));
+                                                "param_sigma", "critic_loss", "mean_q", "actor_grad_norm",
+                                                "critic_grad_norm", "mean_abs_td"}));
   EXPECT_EQ(c.rows.size(), r.runs[0].curve.size() + r.runs[1].curve.size());
 }
 

@@ -31,7 +31,8 @@ const std::string kTiny =
 
 const std::vector<std::string> kCurveHeader = {"wall_time",      "env_steps",   "updates",      "episodes",
                                                "mean_return",    "fall_rate",   "success_rate", "walked_rate",
-                                               "converged_rate", "critic_loss", "mean_q",       "param_sigma"};
+                                               "converged_rate", "critic_loss", "mean_q",       "actor_grad_norm",
+                                               "critic_grad_norm", "mean_abs_td", "param_sigma"};
 
 // The curve's rows without the wall time (the only column that differs between equal runs).
 std::vector<std::vector<std::string>> without_wall_time(const test::CsvTable& t) {
@@ -67,6 +68,9 @@ TEST_F(TrainCli, DdpgWritesAPolicyEvaluateAcceptsACurveAndItsMeta) {
     EXPECT_GE(csv.num(i, "success_rate"), 0.0);
     EXPECT_LE(csv.num(i, "success_rate"), 1.0);
     EXPECT_EQ(csv.num(i, "param_sigma"), 0.0);
+    EXPECT_GT(csv.num(i, "actor_grad_norm"), 0.0);
+    EXPECT_GT(csv.num(i, "critic_grad_norm"), 0.0);
+    EXPECT_GT(csv.num(i, "mean_abs_td"), 0.0);
   }
   EXPECT_GT(csv.num(2, "episodes"), 0.0);
   EXPECT_EQ(meta["seed"], 1);
@@ -115,6 +119,22 @@ TEST_F(TrainCli, ExplicitApexSchedulingFlagsAreKeptEvenAtTheDdpgValues) {
   EXPECT_EQ(meta["parameters"]["updates_per_insert"], 1.0);
   EXPECT_EQ(meta["parameters"]["unit_batch"], 1);
   EXPECT_EQ(meta["parameters"]["sync_every"], 1);
+}
+
+// The learner's diagnostics are those of one batch: with uniform replay every importance weight
+// is 1, so the critic loss, the mean squared TD error of the batch, is at least the square of its
+// mean |TD error| (Jensen's inequality), and equals it only if every |TD| is the same.
+TEST_F(TrainCli, TheCurvesTdDiagnosticsAgreeWithTheCriticLoss) {
+  const CliRun r = run(kTiny + "--budget 300-updates --per off --out p.json --log c.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto csv = test::read_csv(dir_ / "c.csv");
+  ASSERT_EQ(csv.rows.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const double td = csv.num(i, "mean_abs_td"), loss = csv.num(i, "critic_loss");
+    EXPECT_GT(td, 0.0);
+    EXPECT_GE(loss * (1 + 1e-5), td * td) << "row " << i;
+    EXPECT_LT(loss, 100.0 * td * td) << "row " << i;  // the same batch: not unrelated numbers
+  }
 }
 
 TEST_F(TrainCli, ApexLockstepIsRepeatable) {

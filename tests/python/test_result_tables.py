@@ -42,4 +42,5 @@ def test_learning_study_runs_are_the_summary_csv_columns(tmp_path):
 
 def header_of_train_curve():
     return ["wall_time", "env_steps", "updates", "episodes", "mean_return", "fall_rate", "success_rate",
-            "walked_rate", "converged_rate", "critic_loss", "mean_q", "param_sigma"]
+            "walked_rate", "converged_rate", "critic_loss", "mean_q", "actor_grad_norm", "critic_grad_norm",
+            "mean_abs_td", "param_sigma"]

@@ -84,6 +84,7 @@ UpdateStats DdpgLearner::update(const ReplayBatch& b, Eigen::RowVectorXd* td_abs
   const Matrix& q = nets_.critic.forward(x_, ws_critic_);
   dq_ = q - (b.reward + b.discount.cwiseProduct(q_next.row(0)));  // Q - y
   if (td_abs) *td_abs = dq_.row(0).cwiseAbs().cast<double>();
+  st.mean_abs_td = static_cast<double>(dq_.row(0).cwiseAbs().mean());
   st.critic_loss = static_cast<double>((dq_.row(0).array().square() * b.weight.array()).sum() / B);
   st.mean_q = static_cast<double>(q.mean());
   dq_.row(0).array() *= b.weight.array() / B;

@@ -217,6 +217,9 @@ bool Trainer::after_update(const Evaluator& evaluate, const std::function<void(c
     row.fall_rate = returns_ > 0 ? static_cast<double>(falls_) / static_cast<double>(returns_) : 0.0;
     row.critic_loss = last_stats_.critic_loss;
     row.mean_q = last_stats_.mean_q;
+    row.actor_grad_norm = last_stats_.actor_grad_norm;
+    row.critic_grad_norm = last_stats_.critic_grad_norm;
+    row.mean_abs_td = last_stats_.mean_abs_td;
     double sig = 0.0;
     int np = 0;
     for (std::size_t i = 0; i < units_.size(); ++i)

@@ -16,7 +16,9 @@ namespace {
 // Checkpoint file: the codec's header with this magic and format version, then the sections of
 // write_checkpoint() in order (util/binary_codec.hpp). Format 1 (before the codec) began "SNTRtrn1".
 constexpr std::string_view kCheckpointMagic = "SNTRckpt";
-constexpr std::uint32_t kCheckpointVersion = 3;  // 3: the origin (first run's command line) in TRNR
+// 3: the origin (first run's command line) in TRNR; 4: UpdateStats and LogRow carry the gradient
+// norms and the mean |TD| (their bytes are written whole)
+constexpr std::uint32_t kCheckpointVersion = 4;
 
 }  // namespace
 

@@ -45,7 +45,8 @@ Eigen::RowVectorXd td_errors(const NetworkSnapshot& nets, const Matrix& obs, con
 struct UpdateStats {
   double critic_loss = 0.0;  ///< importance-weighted mean squared TD error
   double mean_q = 0.0;       ///< mean Q(s, a) over the batch
-  double critic_grad_norm = 0.0, actor_grad_norm = 0.0;
+  double critic_grad_norm = 0.0, actor_grad_norm = 0.0;  ///< of the gradients, before the optimiser's clipping
+  double mean_abs_td = 0.0;  ///< mean |Q(s, a) - y| over the batch (unweighted)
 };
 
 class DdpgLearner {

@@ -78,7 +78,10 @@ struct LogRow {
   double mean_return = 0.0; ///< over the episodes finished since the previous row (NaN if none)
   double fall_rate = 0.0;   ///< share of those episodes that ended in a fall
   EvaluationScore score;
+  /// The learner's last update before the row (UpdateStats): the diagnostics of training's
+  /// stability (docs/learning.md, "The fall over training").
   double critic_loss = 0.0, mean_q = 0.0;
+  double actor_grad_norm = 0.0, critic_grad_norm = 0.0, mean_abs_td = 0.0;
   double param_sigma = 0.0; ///< mean parameter-noise std over parameter-noise units (0 if none)
 };
 
