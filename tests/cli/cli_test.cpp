@@ -206,7 +206,9 @@ TEST_F(Cli, VersionNamesTheBuildAndACpuWithoutItsExtensionsIsRefusedInOneLine) {
   const CliRun v = run("--version");
   ASSERT_EQ(v.code, 0) << v.err;
   EXPECT_NE(v.out.find("saunter "), std::string::npos);
-  EXPECT_NE(v.out.find("Release"), std::string::npos) << v.out;
+  // "(compiler, build type, flags)": Release here, Sanitize in the sanitizer stages.
+  EXPECT_NE(v.out.find(" ("), std::string::npos) << v.out;
+  EXPECT_NE(v.out.find("-march="), std::string::npos) << v.out;
   if (v.out.find("-march=x86-64-v3") == std::string::npos) GTEST_SKIP() << "a build without -march=x86-64-v3: " << v.out;
   for (const char* ext : {"avx2", "fma"}) {
     const test::ScopedEnv pretend("SAUNTER_CPU_CHECK_PRETEND_MISSING", std::string(ext));
