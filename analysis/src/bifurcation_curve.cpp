@@ -334,8 +334,8 @@ void detect_codim2(const Follower& f, int curve, const CurvePoint& a, const Curv
 }
 
 // One direction (+1 or -1 in the parameter at the start) from the corrected start z0.
-std::string follow(Follower& f, const Vec& z0, const Eval& e0, double sign, int curve, std::vector<CurvePoint>& pts,
-                   std::vector<Codim2Point>& codim2) {
+std::string follow(Follower& f, const Vec& z0, const Eval& e0, const CurvePoint& start, double sign, int curve,
+                   std::vector<CurvePoint>& pts, std::vector<Codim2Point>& codim2) {
   const CurveOptions& o = f.options();
   const int d = f.dim();
   Vec R;
@@ -347,7 +347,7 @@ std::string follow(Follower& f, const Vec& z0, const Eval& e0, double sign, int 
   Vec ref = Vec::Zero(d + 2);
   ref[d + 1] = sign;
   Vec tan = f.tangent(DR, ref);
-  CurvePoint prev = f.point_of(z, e0);
+  CurvePoint prev = start;
   double h = o.initial_step;
   std::string last_fail;
   while (static_cast<int>(pts.size()) < o.max_points) {
@@ -437,8 +437,8 @@ BifurcationCurve continue_bifurcation_curve(const ModelPtr& base, const Integrat
   }
   std::vector<CurvePoint> down, up;
   const CurvePoint start = f.point_of(z, e);
-  c.end_first = follow(f, z, e, -1.0, id, down, codim2);
-  c.end_last = follow(f, z, e, +1.0, id, up, codim2);
+  c.end_first = follow(f, z, e, start, -1.0, id, down, codim2);
+  c.end_last = follow(f, z, e, start, +1.0, id, up, codim2);
   c.points.assign(down.rbegin(), down.rend());
   c.points.push_back(start);
   c.points.insert(c.points.end(), up.begin(), up.end());

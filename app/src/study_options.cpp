@@ -54,66 +54,81 @@ LearningStudyOptions StudyOptions::default_learning() {
   return l;
 }
 
-void StudyOptions::validate() const {
-  require_option(!out.empty(), "out", out, "must name a folder");
-  require_option(!fs::exists(out) || fs::is_directory(out), "out", out, "names a file; must be a folder");
-  check_output_directory("out", out);
-  require_option(std::isfinite(slope_min) && std::isfinite(slope_max) && slope_min < slope_max, "slope_min",
-                 format_g(slope_min), "must be finite and below {slope_max}");
-  require_option(max_period >= 1 && max_period <= 64, "max_period", std::to_string(max_period), "must be in [1, 64]");
-  require_option(orbit_slopes >= 2, "orbit_slopes", std::to_string(orbit_slopes), "must be at least 2");
-  require_option(orbit_record >= 2, "orbit_record", std::to_string(orbit_record), "must be at least 2");
-  require_option(orbit_transient_max >= 0, "orbit_transient_max", std::to_string(orbit_transient_max), "must be >= 0");
-  require_option(walk_steps >= 1, "walk_steps", std::to_string(walk_steps), "must be at least 1");
-  require_option(basin_cells >= 2, "basin_cells", std::to_string(basin_cells), "must be at least 2");
-  require_option(basin_steps >= 1, "basin_steps", std::to_string(basin_steps), "must be at least 1");
-  require_option(compare_slopes >= 1, "compare_slopes", std::to_string(compare_slopes), "must be at least 1");
-  require_option(compare_slope_min <= compare_slope_max, "compare_slope_min", format_g(compare_slope_min),
+namespace {
+
+// The output folder, the policy and the grids of stages 1-4 and 6.
+void validate_output_and_grids(const StudyOptions& o) {
+  require_option(!o.out.empty(), "out", o.out, "must name a folder");
+  require_option(!fs::exists(o.out) || fs::is_directory(o.out), "out", o.out, "names a file; must be a folder");
+  check_output_directory("out", o.out);
+  require_option(std::isfinite(o.slope_min) && std::isfinite(o.slope_max) && o.slope_min < o.slope_max, "slope_min",
+                 format_g(o.slope_min), "must be finite and below {slope_max}");
+  require_option(o.max_period >= 1 && o.max_period <= 64, "max_period", std::to_string(o.max_period), "must be in [1, 64]");
+  require_option(o.orbit_slopes >= 2, "orbit_slopes", std::to_string(o.orbit_slopes), "must be at least 2");
+  require_option(o.orbit_record >= 2, "orbit_record", std::to_string(o.orbit_record), "must be at least 2");
+  require_option(o.orbit_transient_max >= 0, "orbit_transient_max", std::to_string(o.orbit_transient_max), "must be >= 0");
+  require_option(o.walk_steps >= 1, "walk_steps", std::to_string(o.walk_steps), "must be at least 1");
+  require_option(o.basin_cells >= 2, "basin_cells", std::to_string(o.basin_cells), "must be at least 2");
+  require_option(o.basin_steps >= 1, "basin_steps", std::to_string(o.basin_steps), "must be at least 1");
+  require_option(o.compare_slopes >= 1, "compare_slopes", std::to_string(o.compare_slopes), "must be at least 1");
+  require_option(o.compare_slope_min <= o.compare_slope_max, "compare_slope_min", format_g(o.compare_slope_min),
                  "must be at most {compare_slope_max}");
-  require_option(compare_basin_cells >= 0, "compare_basin_cells", std::to_string(compare_basin_cells), "must be >= 0");
-  require_option(!policy.empty() ? fs::is_regular_file(policy) : true, "policy", policy, "no such file");
-  require_option(std::isfinite(sweep_slope_min) && std::isfinite(sweep_slope_max) && sweep_slope_min <= sweep_slope_max,
-                 "sweep_slope_min", format_g(sweep_slope_min), "must be finite and at most {sweep_slope_max}");
-  require_option(sweep_slopes >= 1, "sweep_slopes", std::to_string(sweep_slopes), "must be at least 1");
-  require_option(sweep_cells >= 2, "sweep_cells", std::to_string(sweep_cells), "must be at least 2");
-  require_option(sweep_steps >= 1, "sweep_steps", std::to_string(sweep_steps), "must be at least 1");
-  require_option(!terrain_sd.empty(), "terrain_sd", "", "give at least one roughness value");
-  for (double sd : terrain_sd)
+  require_option(o.compare_basin_cells >= 0, "compare_basin_cells", std::to_string(o.compare_basin_cells), "must be >= 0");
+  require_option(!o.policy.empty() ? fs::is_regular_file(o.policy) : true, "policy", o.policy, "no such file");
+  require_option(std::isfinite(o.sweep_slope_min) && std::isfinite(o.sweep_slope_max) && o.sweep_slope_min <= o.sweep_slope_max,
+                 "sweep_slope_min", format_g(o.sweep_slope_min), "must be finite and at most {sweep_slope_max}");
+  require_option(o.sweep_slopes >= 1, "sweep_slopes", std::to_string(o.sweep_slopes), "must be at least 1");
+  require_option(o.sweep_cells >= 2, "sweep_cells", std::to_string(o.sweep_cells), "must be at least 2");
+  require_option(o.sweep_steps >= 1, "sweep_steps", std::to_string(o.sweep_steps), "must be at least 1");
+  require_option(!o.terrain_sd.empty(), "terrain_sd", "", "give at least one roughness value");
+  for (double sd : o.terrain_sd)
     require_option(std::isfinite(sd) && sd >= 0.0, "terrain_sd", format_g(sd), "must be finite and >= 0");
-  require_option(terrain_walks >= 1, "terrain_walks", std::to_string(terrain_walks), "must be at least 1");
-  require_option(terrain_chain_cells >= 0 && terrain_chain_cells <= 64, "terrain_chain_cells",
-                 std::to_string(terrain_chain_cells), "must be in [0, 64]");
-  require_option(terrain_max_steps >= 1, "terrain_max_steps", std::to_string(terrain_max_steps), "must be at least 1");
-  require_option(std::isfinite(design_r_min) && std::isfinite(design_r_max) && 0.0 < design_r_min &&
-                     design_r_min < design_r_max && design_r_max < 1.0,
-                 "design_r_min", format_g(design_r_min), "must be in (0, design_r_max) with design_r_max below 1");
-  require_option(!design_r_starts.empty(), "design_r_starts", "", "give at least one start radius");
-  for (double r : design_r_starts)
-    require_option(r >= design_r_min && r <= design_r_max, "design_r_starts", format_g(r),
+  require_option(o.terrain_walks >= 1, "terrain_walks", std::to_string(o.terrain_walks), "must be at least 1");
+  require_option(o.terrain_chain_cells >= 0 && o.terrain_chain_cells <= 64, "terrain_chain_cells",
+                 std::to_string(o.terrain_chain_cells), "must be in [0, 64]");
+  require_option(o.terrain_max_steps >= 1, "terrain_max_steps", std::to_string(o.terrain_max_steps), "must be at least 1");
+}
+
+// Stage 8's ranges: the foot radius, the compass gait's mass ratio, the chart.
+void validate_design(const StudyOptions& o) {
+  require_option(std::isfinite(o.design_r_min) && std::isfinite(o.design_r_max) && 0.0 < o.design_r_min &&
+                     o.design_r_min < o.design_r_max && o.design_r_max < 1.0,
+                 "design_r_min", format_g(o.design_r_min), "must be in (0, design_r_max) with design_r_max below 1");
+  require_option(!o.design_r_starts.empty(), "design_r_starts", "", "give at least one start radius");
+  for (double r : o.design_r_starts)
+    require_option(r >= o.design_r_min && r <= o.design_r_max, "design_r_starts", format_g(r),
                    "must be in [design_r_min, design_r_max]");
   // The compass gait's map starts at its own m2, which the range must hold.
   const double m2 = make_model("compass-gait")->parameters_json().at("m2").get<double>();
-  require_option(std::isfinite(design_m2_min) && std::isfinite(design_m2_max) && 0.0 < design_m2_min &&
-                     design_m2_min <= m2 && m2 <= design_m2_max && design_m2_min < design_m2_max,
-                 "design_m2_min", format_g(design_m2_min),
+  require_option(std::isfinite(o.design_m2_min) && std::isfinite(o.design_m2_max) && 0.0 < o.design_m2_min &&
+                     o.design_m2_min <= m2 && m2 <= o.design_m2_max && o.design_m2_min < o.design_m2_max,
+                 "design_m2_min", format_g(o.design_m2_min),
                  "must be positive, and [design_m2_min, design_m2_max] must hold the compass gait's own m2 = " +
                      format_g(m2) + " (where its curves start)");
-  terrain_options_spec().check(terrain);
+  require_option(o.design_chart_points >= 2, "design_chart_points", std::to_string(o.design_chart_points), "must be at least 2");
+}
+
+// The study's ground: its options, and a profile that does not wrap must hold the longest walk of
+// the stages it is under (the learning study's own walks are checked with its options).
+void validate_terrain(const StudyOptions& o) {
+  terrain_options_spec().check(o.terrain);
   {  // a profile that does not wrap must hold the longest walk of the stages it is under
-    const Terrain t = terrain.walk_terrain().terrain;
-    for (const auto& [what, steps] : {std::pair<const char*, long>{"the Table 3 walks", walk_steps},
-                                      {"the basin cells", basin_steps},
-                                      {"the comparison's walks", compare_walk_steps}}) {
+    const Terrain t = o.terrain.walk_terrain().terrain;
+    for (const auto& [what, steps] : {std::pair<const char*, long>{"the Table 3 walks", o.walk_steps},
+                                      {"the basin cells", o.basin_steps},
+                                      {"the comparison's walks", o.compare_walk_steps}}) {
       try {
         t.check_length(steps);
       } catch (const OptionError& e) {
-        throw OptionError("terrain", terrain.terrain, std::string(what) + " walk " + std::to_string(steps) + " steps: " + e.reason());
+        throw OptionError("terrain", o.terrain.terrain, std::string(what) + " walk " + std::to_string(steps) + " steps: " + e.reason());
       }
     }
   }
-  require_option(design_chart_points >= 2, "design_chart_points", std::to_string(design_chart_points), "must be at least 2");
-  // The learning study's own checks, here so that bad input stops the study before any stage runs.
-  const LearningStudyOptions& l = learning;
+}
+
+// The learning study's own checks, here so that bad input stops the study before any stage runs.
+void validate_learning(const StudyOptions& o) {
+  const LearningStudyOptions& l = o.learning;
   require_option(l.seeds >= 1 && l.seeds <= 100, "learning.seeds", std::to_string(l.seeds), "must be in [1, 100]");
   require_option(!l.intervals || l.seeds >= 2, "learning.seeds", std::to_string(l.seeds),
                  "must be at least 2 for confidence intervals (or set learning.intervals false)");
@@ -137,8 +152,17 @@ void StudyOptions::validate() const {
   require_option(l.training.lockstep, "learning.training.lockstep", "false",
                  "must be set, so that every run is bit-identical for its seed");
   TrainingSpec on_ground = learning_template(l.training);
-  on_ground.terrain = terrain;  // the study's ground, as its learning stage trains on it
+  on_ground.terrain = o.terrain;  // the study's ground, as its learning stage trains on it
   (void)on_ground.resolved();   // the hyper-parameters' own checks, and the terrain's length
+}
+
+}  // namespace
+
+void StudyOptions::validate() const {
+  validate_output_and_grids(*this);
+  validate_design(*this);
+  validate_terrain(*this);
+  validate_learning(*this);
 }
 
 const OptionSpec<StudyOptions>& study_options_spec() {

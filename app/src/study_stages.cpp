@@ -16,12 +16,11 @@
 namespace saunter::app::detail {
 namespace {
 
-// The stage key of a stage that walks: its own, plus the terrain when it is not flat (so that a
-// flat study's stages keep the identity they had before the study took a terrain).
+// The stage key of a stage that walks: its own, plus the terrain's record (kind, parameters, seed,
+// preview; as meta.json and a training run's identity have it) when it is not flat, so that a flat
+// study's stages keep the identity they had before the study took a terrain.
 nlohmann::json walking_key(nlohmann::json key, const TerrainSettings& t) {
-  if (!t.flat())
-    key["terrain"] = {{"terrain", t.terrain}, {"terrain_seed", t.terrain_seed}, {"preview", t.preview},
-                      {"terrain_wrap", t.terrain_wrap}};
+  if (!t.flat()) key["terrain"] = t.walk_terrain().json();
   return key;
 }
 
