@@ -19,7 +19,7 @@ add_library(saunter_analysis
   src/orbit_checkpoint.cpp
   src/walk_terrain.cpp
   src/gait_table.cpp src/policy_evaluation.cpp src/metastability_walks.cpp
-  src/metastability_chain.cpp src/first_passage_estimate.cpp
+  src/metastability_chain.cpp src/mfpt_extrapolation.cpp src/first_passage_estimate.cpp
   src/basin_grid.cpp src/attractor_registry.cpp src/basin_map.cpp src/basin_output.cpp src/cell_mapping.cpp src/basin_sweep.cpp src/detail/sparse_graph.cpp src/detail/item_codec.cpp
   src/detail/codim2_test_functions.cpp src/detail/pd_normal_form.cpp
   src/stats/stratified_bootstrap.cpp src/stats/robust_aggregate.cpp src/stats/probability_of_improvement.cpp

@@ -37,7 +37,7 @@ set(saunter_test_sources
   learn/walking_env_test.cpp analysis/policy_evaluation_test.cpp cli/evaluate_cli_test.cpp
   learn/trainer_test.cpp cli/train_cli_test.cpp cli/shipped_policy_cli_test.cpp cli/learning_study_cli_test.cpp
   golden/golden_files.cpp cli/golden_cli_test.cpp app/jobs_test.cpp analysis/sparse_graph_test.cpp
-  analysis/metastability_chain_test.cpp analysis/first_passage_estimate_test.cpp
+  analysis/metastability_chain_test.cpp analysis/mfpt_extrapolation_test.cpp analysis/first_passage_estimate_test.cpp
   control/energy_schedule_test.cpp analysis/energy_baseline_test.cpp
   app/plot_job_test.cpp app/study_job_test.cpp app/shipped_data_test.cpp cli/study_cli_test.cpp app/detail/csv_table_test.cpp app/detail/gnuplot_script_test.cpp app/detail/plot_style_test.cpp app/detail/child_process_test.cpp app/study_html_test.cpp app/result_table_test.cpp app/basin_sweep_table_test.cpp app/orbit_table_test.cpp app/learning_table_test.cpp app/learning_statistics_test.cpp app/metastability_job_test.cpp app/run_inputs_test.cpp app/model_spec_test.cpp
   cli/plot_cli_test.cpp cli/bad_input_test.cpp cli/design_map_cli_test.cpp

@@ -1,5 +1,7 @@
 #include "saunter/analysis/metastability_chain.hpp"
 
+#include "saunter/analysis/mfpt_extrapolation.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cstddef>
@@ -754,6 +756,37 @@ void ChainRefinementOptions::validate() const {
   }
 }
 
+namespace {
+
+// The ratio by which every coordinate's spacing shrinks from `coarse` to `fine` cells (NaN unless
+// it is one ratio above 1 for all).
+double refinement_ratio(const std::vector<long>& coarse, const std::vector<long>& fine) {
+  if (coarse.size() != fine.size() || coarse.empty()) return NAN;
+  const double r = static_cast<double>(fine[0]) / static_cast<double>(coarse[0]);
+  for (std::size_t i = 1; i < coarse.size(); ++i)
+    if (std::abs(static_cast<double>(fine[i]) / static_cast<double>(coarse[i]) - r) > 1e-12 * r) return NAN;
+  return r > 1.0 ? r : NAN;
+}
+
+// Level l's extrapolations with the level before it (and its change and observed order with the
+// two before). A truncated level's MFPT is a lower bound, which no extrapolation corrects.
+void extrapolate_level(const std::vector<ChainLevel>& before, ChainLevel& l) {
+  if (before.empty() || l.truncated) return;
+  const ChainLevel& p = before.back();
+  const double r = refinement_ratio(p.cells, l.cells);
+  if (std::isnan(r)) return;
+  const MfptExtrapolation e = extrapolate_mfpt(p.mfpt_start, l.mfpt_start, r);
+  l.mfpt_extrapolated = e.mfpt;
+  l.extrapolation_error = e.log_error;
+  l.mfpt_lambda_extrapolated = extrapolate_mfpt(p.mfpt_lambda, l.mfpt_lambda, r).mfpt;
+  if (std::isfinite(p.mfpt_extrapolated) && std::isfinite(l.mfpt_extrapolated))
+    l.extrapolated_change = std::abs(l.mfpt_extrapolated - p.mfpt_extrapolated) / p.mfpt_extrapolated;
+  if (before.size() >= 2 && refinement_ratio(before[before.size() - 2].cells, p.cells) == r)
+    l.observed_order = observed_mesh_order(before[before.size() - 2].mfpt_start, p.mfpt_start, l.mfpt_start, r);
+}
+
+}  // namespace
+
 ChainRefinement refine_metastability_chain(const ChainRefinementOptions& opt, const ChainStepperFactory& stepper) {
   opt.validate();
   ChainRefinement out;
@@ -789,6 +822,7 @@ ChainRefinement refine_metastability_chain(const ChainRefinementOptions& opt, co
     l.seconds = seconds_since(t0);
     const double prev = out.levels.empty() ? NAN : out.levels.back().mfpt_start;
     if (!out.levels.empty()) l.relative_change = std::abs(l.mfpt_start - prev) / prev;
+    if (opt.extrapolate) extrapolate_level(out.levels, l);
     out.levels.push_back(l);
     // A truncated level's MFPT is a lower bound, so it ends the refinement whatever it changed.
     if (l.truncated) {
@@ -800,7 +834,7 @@ ChainRefinement refine_metastability_chain(const ChainRefinementOptions& opt, co
       out.status = "infinite";
       return out;
     }
-    if (l.relative_change < opt.tolerance) {
+    if (l.relative_change < opt.tolerance || l.extrapolated_change < opt.tolerance) {
       out.status = "converged";
       return out;
     }

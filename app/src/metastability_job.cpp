@@ -66,6 +66,10 @@ const OptionSpec<MetastabilityOptions>& metastability_options_spec() {
     s.add("levels", &O::levels, "chain: refinement levels at most (cells doubled per coordinate at each)").in(1, 30);
     s.add("tolerance", &O::tolerance, "chain: refinement ends when the MFPT changes by less than this (relative)")
         .above(0);
+    s.add_access<bool>(
+         "no_extrapolation", [](const O& o) { return !o.extrapolate; }, [](O& o, bool v) { o.extrapolate = !v; },
+         "chain: report the finest mesh's MFPT as it is, not extrapolated over the last two meshes")
+        .also("extrapolate");
     s.add("out", &O::out, "MFPT CSV: one row per controller, roughness and method").as(OptionRole::output);
     s.add("qsd", &O::qsd, "quasi-stationary distribution CSV of each chain (default: <out stem>_qsd.csv)");
     return s;
@@ -124,6 +128,7 @@ nlohmann::json parameters(const MetastabilityOptions& o, const WalkerModel& m, c
   p["nodes"] = o.nodes;
   p["levels"] = o.levels;
   p["tolerance"] = o.tolerance;
+  p["extrapolate"] = o.extrapolate;
   return p;
 }
 
@@ -131,7 +136,7 @@ nlohmann::json row_to_json(const MfptRow& r) {
   return {{"controller", r.controller}, {"roughness", r.roughness}, {"method", r.method},  {"mfpt", r.mfpt},
           {"lo", r.lo},                 {"hi", r.hi},               {"fall_rate", r.fall_rate}, {"cells", r.cells},
           {"nodes", r.nodes},           {"walks", r.walks},         {"falls", r.falls},     {"censored", r.censored},
-          {"steps", r.steps},           {"lambda", r.lambda},       {"mfpt_qsd", r.mfpt_qsd}, {"status", r.status}};
+          {"steps", r.steps},           {"lambda", r.lambda},       {"mfpt_qsd", r.mfpt_qsd}, {"mfpt_mesh", r.mfpt_mesh}, {"status", r.status}};
 }
 
 // JSON has no infinity or NaN: they travel as strings.
@@ -150,7 +155,7 @@ double unnum(const nlohmann::json& j) {
 
 nlohmann::json encode_row(const MfptRow& r) {
   nlohmann::json j = row_to_json(r);
-  for (const char* k : {"roughness", "mfpt", "lo", "hi", "fall_rate", "lambda", "mfpt_qsd"}) j[k] = num(j[k].get<double>());
+  for (const char* k : {"roughness", "mfpt", "lo", "hi", "fall_rate", "lambda", "mfpt_qsd", "mfpt_mesh"}) j[k] = num(j[k].get<double>());
   return j;
 }
 MfptRow decode_row(const nlohmann::json& j) {
@@ -158,7 +163,7 @@ MfptRow decode_row(const nlohmann::json& j) {
   r.controller = j.at("controller"), r.method = j.at("method"), r.status = j.at("status");
   r.roughness = unnum(j.at("roughness")), r.mfpt = unnum(j.at("mfpt")), r.lo = unnum(j.at("lo"));
   r.hi = unnum(j.at("hi")), r.fall_rate = unnum(j.at("fall_rate")), r.lambda = unnum(j.at("lambda"));
-  r.mfpt_qsd = unnum(j.at("mfpt_qsd"));
+  r.mfpt_qsd = unnum(j.at("mfpt_qsd")), r.mfpt_mesh = unnum(j.at("mfpt_mesh"));
   r.cells = j.at("cells"), r.nodes = j.at("nodes"), r.walks = j.at("walks"), r.falls = j.at("falls");
   r.censored = j.at("censored"), r.steps = j.at("steps");
   return r;
@@ -169,8 +174,11 @@ nlohmann::json encode_levels(const std::vector<analysis::ChainLevel>& levels) {
   for (const auto& l : levels)
     a.push_back({{"cells", l.cells}, {"cell_count", l.cell_count}, {"mfpt_start", num(l.mfpt_start)},
                  {"lambda", num(l.lambda)}, {"mfpt_lambda", num(l.mfpt_lambda)},
-                 {"relative_change", num(l.relative_change)}, {"eigen_converged", l.eigen_converged},
-                 {"seconds", l.seconds}});
+                 {"relative_change", num(l.relative_change)}, {"mfpt_extrapolated", num(l.mfpt_extrapolated)},
+                 {"mfpt_lambda_extrapolated", num(l.mfpt_lambda_extrapolated)},
+                 {"extrapolation_error", num(l.extrapolation_error)},
+                 {"extrapolated_change", num(l.extrapolated_change)}, {"observed_order", num(l.observed_order)},
+                 {"eigen_converged", l.eigen_converged}, {"seconds", l.seconds}});
   return a;
 }
 std::vector<analysis::ChainLevel> decode_levels(const nlohmann::json& a) {
@@ -180,6 +188,10 @@ std::vector<analysis::ChainLevel> decode_levels(const nlohmann::json& a) {
     l.cells = j.at("cells").get<std::vector<long>>(), l.cell_count = j.at("cell_count");
     l.mfpt_start = unnum(j.at("mfpt_start")), l.lambda = unnum(j.at("lambda"));
     l.mfpt_lambda = unnum(j.at("mfpt_lambda")), l.relative_change = unnum(j.at("relative_change"));
+    l.mfpt_extrapolated = unnum(j.at("mfpt_extrapolated"));
+    l.mfpt_lambda_extrapolated = unnum(j.at("mfpt_lambda_extrapolated"));
+    l.extrapolation_error = unnum(j.at("extrapolation_error"));
+    l.extrapolated_change = unnum(j.at("extrapolated_change")), l.observed_order = unnum(j.at("observed_order"));
     l.eigen_converged = j.at("eigen_converged"), l.seconds = j.at("seconds");
     v.push_back(std::move(l));
   }
@@ -365,6 +377,7 @@ MfptRow unit_chain(const UnitSetup& u, const Controller& ctl, const Terrain& t, 
   ro.start = u.start;
   ro.tolerance = u.o.tolerance;
   ro.max_levels = std::max(2, u.o.levels);
+  ro.extrapolate = u.o.extrapolate;
   if (u.o.levels == 1) ro.cells = {ro.chain.mesh.cells};
   const analysis::ChainRefinement ref =
       analysis::refine_metastability_chain(ro, analysis::step_map_stepper(u.model, u.iopt, ctl));
@@ -372,10 +385,22 @@ MfptRow unit_chain(const UnitSetup& u, const Controller& ctl, const Terrain& t, 
   const analysis::ChainLevel& last = ref.levels.back();
   MfptRow r;
   r.controller = name, r.roughness = sd, r.method = "chain";
-  r.mfpt = last.mfpt_start;
-  const double change = std::isnan(last.relative_change) ? 0.0 : last.relative_change * last.mfpt_start;
-  r.lo = std::max(1.0, r.mfpt - change), r.hi = r.mfpt + change;  // a walk takes at least one step
-  r.fall_rate = 1.0 - last.lambda;
+  r.mfpt_mesh = last.mfpt_start;
+  if (std::isfinite(last.mfpt_extrapolated)) {
+    // The band: the correction's (x 1.25), or the extrapolation's own last change if larger;
+    // with two levels only, nothing confirms the order, so three times the correction (Roache).
+    double band = std::isnan(last.extrapolated_change) ? last.extrapolation_error * 3.0 / 1.25
+                                                       : std::max(last.extrapolation_error,
+                                                                  std::abs(std::log1p(last.extrapolated_change)));
+    r.mfpt = last.mfpt_extrapolated;
+    r.lo = std::max(1.0, r.mfpt * std::exp(-band)), r.hi = r.mfpt * std::exp(band);
+    r.fall_rate = std::isfinite(last.mfpt_lambda_extrapolated) ? 1.0 / last.mfpt_lambda_extrapolated : 1.0 - last.lambda;
+  } else {
+    r.mfpt = last.mfpt_start;
+    const double change = std::isnan(last.relative_change) ? 0.0 : last.relative_change * last.mfpt_start;
+    r.lo = std::max(1.0, r.mfpt - change), r.hi = r.mfpt + change;  // a walk takes at least one step
+    r.fall_rate = 1.0 - last.lambda;
+  }
   r.cells = last.cell_count, r.nodes = ref.finest.nodes;
   r.lambda = last.lambda, r.mfpt_qsd = ref.finest.mfpt_qsd;
   r.status = ref.status;
@@ -450,7 +475,11 @@ nlohmann::json run_meta(const MetastabilityResult& r, const Terrain& family, con
                 {"tolerance", o.tolerance}, {"mesh_rule", o.mesh == "auto" ? "the bounding box of 64 pilot walks of up to 500 steps, +15% of its width per side"
                                    : o.mesh == "reach" ? "the cells reachable from the start without falling, on a lattice over the bounding box of 64 pilot walks of up to 500 steps, +50% of its width per side"
                                    : o.mesh == "box" ? "the start +- box x max(|start_k|, 0.1) per coordinate" : "given"},
-                {"interval", "+- the MFPT change of the last refinement"}};
+                {"extrapolate", o.extrapolate},
+                {"interval", o.extrapolate ? "extrapolated over the last two meshes (Richardson, order 2 in ln MFPT): x/ exp(band), "
+                                             "the band the larger of 1.25 x the correction and the extrapolation's last change "
+                                             "(3 x the correction with two levels); without two levels, +- the last change"
+                                           : "+- the MFPT change of the last refinement"}};
   m["resumed_units"] = r.resumed_units;
   if (ctx.distributor) m["ranks"] = ctx.distributor->processes();
   return m;
@@ -559,12 +588,12 @@ MetastabilityResult run_metastability(const MetastabilityOptions& o, const RunCo
 
 ResultTable MetastabilityResult::table() const {
   std::vector<std::string> ctl, method, status;
-  std::vector<double> rough, mfpt, lo, hi, rate, lambda, mq;
+  std::vector<double> rough, mfpt, lo, hi, rate, lambda, mq, mesh;
   std::vector<long> cells, nodes, walks, falls, censored, steps;
   for (const MfptRow& x : rows) {
     ctl.push_back(x.controller), method.push_back(x.method), status.push_back(x.status);
     rough.push_back(x.roughness), mfpt.push_back(x.mfpt), lo.push_back(x.lo), hi.push_back(x.hi);
-    rate.push_back(x.fall_rate), lambda.push_back(x.lambda), mq.push_back(x.mfpt_qsd);
+    rate.push_back(x.fall_rate), lambda.push_back(x.lambda), mq.push_back(x.mfpt_qsd), mesh.push_back(x.mfpt_mesh);
     cells.push_back(x.cells), nodes.push_back(x.nodes), walks.push_back(x.walks), falls.push_back(x.falls);
     censored.push_back(x.censored), steps.push_back(x.steps);
   }
@@ -584,6 +613,7 @@ ResultTable MetastabilityResult::table() const {
   t.add("steps", std::move(steps));
   t.add("lambda", std::move(lambda));
   t.add("mfpt_qsd", std::move(mq));
+  t.add("mfpt_mesh", std::move(mesh));
   t.add("status", std::move(status));
   return t;
 }
@@ -641,7 +671,7 @@ nlohmann::json MetastabilityResult::json() const {
   const ResultTable t = table();
   for (std::size_t i = 0; i < t.rows(); ++i)
     j["rows"].push_back(t.row_json(i, {"controller", "roughness", "method", "mfpt", "mfpt_lo", "mfpt_hi", "fall_rate",
-                                       "cells", "walks", "falls", "censored", "lambda", "status"}));
+                                       "cells", "walks", "falls", "censored", "lambda", "mfpt_mesh", "status"}));
   j["out"] = options.out;
   return j;
 }
@@ -656,7 +686,8 @@ void MetastabilityResult::report(std::ostream& os) const {
     std::ostringstream iv, det;
     iv << "[" << format_g(x.lo, 4) << ", " << format_g(x.hi, 4) << "]";
     if (x.method == "chain")
-      det << x.cells << " cells, lambda " << format_g(x.lambda, 8) << ", " << x.status;
+      det << x.cells << " cells, finest mesh " << format_g(x.mfpt_mesh, 5) << ", lambda " << format_g(x.lambda, 8) << ", "
+          << x.status;
     else
       det << x.falls << " falls in " << x.walks << " walks, " << x.censored << " censored";
     os << std::setw(24) << x.controller.substr(0, 23) << std::setw(11) << format_g(x.roughness, 4) << std::setw(13)

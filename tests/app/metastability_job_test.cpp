@@ -54,7 +54,7 @@ TEST(MetastabilityJob, MonteCarloAndChainAgreeOnTheRimlessWheel) {
     ASSERT_EQ(mc.method, "monte-carlo");
     ASSERT_EQ(ch.method, "chain");
     EXPECT_EQ(mc.falls, 800);  // no walk reaches the cap at these roughness values
-    // Within the MC interval widened by the chain's last refinement change (its lo/hi).
+    // The chain's band (its lo/hi) meets the MC interval.
     EXPECT_GE(ch.hi, mc.lo) << "sd " << mc.roughness;
     EXPECT_LE(ch.lo, mc.hi) << "sd " << mc.roughness;
     EXPECT_GT(mc.mfpt, previous);  // smoother ground, longer walks
@@ -72,11 +72,12 @@ TEST(MetastabilityJob, MonteCarloAndChainAgreeOnTheRimlessWheel) {
 
 // Method agreement on the 3-D sections (issue 26): the chain on a mesh grown over the reachable
 // set against 2,000 walks, at a roughness whose MFPT is near 80 (arc-foot) and 40 (compass gait)
-// steps. As for the wheel: within the Monte Carlo interval widened by the chain's last
-// refinement change; and, tighter, the finer chain within 10% (arc-foot) or 15% (compass gait,
-// whose thicker reachable set converges more slowly: 28.3, 35.7 and 37.9 steps at lattices of
-// 48, 96 and 128 cells per coordinate, against 39.5) of the walks. The chain converges from
-// below: a coarse cell smears the state a little every step, which shortens the walk.
+// steps. The finest mesh's own MFPT (mfpt_mesh) converges from below and slowly: a coarse cell
+// smears the state a little every step, which shortens the walk (compass gait: 28.3, 35.7 and
+// 37.9 steps at lattices of 48, 96 and 128 cells per coordinate, against 39.5). The reported
+// MFPT extrapolates the last two meshes: it must lie within `within` of the walks and inside
+// their interval (arc-foot: 78.8 against 77.6 [74.3, 81.1], the finest mesh 75.9; compass gait:
+// 38.5 against 39.5 [37.8, 41.3], the finest mesh 35.7).
 struct AgreementCase {
   const char* model;
   double slope, sd, within;
@@ -108,18 +109,25 @@ TEST_P(MethodAgreement, MonteCarloAndTheReachableChainAgree) {
   ASSERT_EQ(ch.method, "chain");
   std::printf("%s sd %g: Monte Carlo %.4g [%.4g, %.4g], chain %.4g [%.4g, %.4g] on %ld cells\n", c.model, c.sd, mc.mfpt,
               mc.lo, mc.hi, ch.mfpt, ch.lo, ch.hi, ch.cells);
+  std::printf("  finest mesh %.4g\n", ch.mfpt_mesh);
   EXPECT_EQ(mc.falls, 2000);
   EXPECT_GE(ch.hi, mc.lo);
   EXPECT_LE(ch.lo, mc.hi);
   EXPECT_NEAR(ch.mfpt / mc.mfpt, 1.0, c.within);
+  // Inside the walks' 95% interval (seeded walks: a fixed draw), where the compass gait's finest
+  // mesh is not; and moved up from the finest mesh, the way the smear biases it.
+  EXPECT_GE(ch.mfpt, mc.lo);
+  EXPECT_LE(ch.mfpt, mc.hi);
+  EXPECT_GT(ch.mfpt, ch.mfpt_mesh);
+  EXPECT_EQ(ch.mfpt_mesh, r.refinements[0].back().mfpt_start);
   EXPECT_LT(ch.cells, 100000);  // a lattice of 96^3 = 884,736 cells, of which the walker reaches few
   ASSERT_EQ(r.refinements.size(), 1u);
   EXPECT_LT(r.refinements[0][0].mfpt_start, r.refinements[0][1].mfpt_start);  // from below
 }
 
 INSTANTIATE_TEST_SUITE_P(ThreeDimensionalSections, MethodAgreement,
-                         ::testing::Values(AgreementCase{"arc-foot", 0.078, 0.04, 0.10, 48},
-                                           AgreementCase{"compass-gait", 0.05, 0.01, 0.15, 48}),
+                         ::testing::Values(AgreementCase{"arc-foot", 0.078, 0.04, 0.05, 48},
+                                           AgreementCase{"compass-gait", 0.05, 0.01, 0.05, 48}),
                          [](const auto& info) { return std::string(info.param.model[0] == 'a' ? "ArcFoot" : "CompassGait"); });
 
 TEST(MetastabilityJob, FilesAreTheSameForAnyThreadCountAndAfterAResume) {

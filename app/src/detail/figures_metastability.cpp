@@ -21,7 +21,7 @@ Figure mfpt_figure(const FigureRequest& r) {
   s << "set ylabel " << gp_str("mean first-passage time [steps]") << "\n";
   s << "set logscale y\nset key top right opaque box\nset xtics format '%g'\n";
   s << "set offsets graph 0.03, graph 0.03, graph 0.05, graph 0.05\n";
-  s << "# solid lines: Monte Carlo (bars: 95% interval); dashed: Markov chain (bars: its last refinement change)\n";
+  s << "# solid lines: Monte Carlo (bars: 95% interval); dashed: Markov chain (bars: its band over the mesh)\n";
   std::vector<std::string> clauses;
   for (const auto& n : names)
     for (const auto& [method, dash] : {std::pair<std::string, int>{"monte-carlo", 1}, {"chain", 2}}) {

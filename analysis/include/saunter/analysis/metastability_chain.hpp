@@ -214,12 +214,16 @@ void serve_metastability_chains(const MetastabilityChainOptions& opt, const Chai
 void end_remote_chains(const MetastabilityChainOptions& opt);
 
 /// Mesh refinement: chains on finer and finer meshes until the MFPT from `start` changes by
-/// less than `tolerance` (relative) from one level to the next.
+/// less than `tolerance` (relative) from one level to the next, or (with `extrapolate`) its
+/// extrapolation over the mesh does (mfpt_extrapolation.hpp).
 struct ChainRefinementOptions {
   MetastabilityChainOptions chain;  ///< its mesh is the first level
   StateVector start;                ///< the gait's section state [section units], inside the mesh
   double tolerance = 0.02;          ///< relative change of the MFPT from start, in (0, 1)
   int max_levels = 6;               ///< levels at most, in [2, 30] (without `cells`)
+  /// Extrapolate each level's MFPTs with the previous level's (Richardson, order 2 in ln MFPT),
+  /// and end the refinement also when the extrapolated MFPT from start settles.
+  bool extrapolate = true;
   /// Explicit cells per coordinate of each level (each a mesh.cells for the same box); empty:
   /// the first level's doubled per coordinate at every level.
   /// cells[k] of a reachable mesh is its lattice (chain.reach_from, if set, is the start).
@@ -235,6 +239,13 @@ struct ChainLevel {
   double lambda = NAN;
   double mfpt_lambda = NAN;     ///< 1 / (1 - lambda) [steps]
   double relative_change = NAN; ///< |mfpt_start - previous| / previous (NaN at the first level)
+  /// With the previous level (ChainRefinementOptions::extrapolate; NaN at the first level, where
+  /// the spacing does not shrink by one ratio in every coordinate, or the level is truncated):
+  double mfpt_extrapolated = NAN;         ///< mfpt_start extrapolated to a zero spacing [steps]
+  double mfpt_lambda_extrapolated = NAN;  ///< mfpt_lambda extrapolated likewise [steps]
+  double extrapolation_error = NAN;       ///< the band of mfpt_extrapolated in ln(MFPT) (MfptExtrapolation)
+  double extrapolated_change = NAN;       ///< |mfpt_extrapolated - previous| / previous
+  double observed_order = NAN;            ///< observed_mesh_order over this level and the two before
   bool eigen_converged = false;
   bool truncated = false;       ///< a reachable mesh stopped at max_cells
   double seconds = 0.0;         ///< build and solve [s]

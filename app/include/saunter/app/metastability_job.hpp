@@ -38,6 +38,9 @@ struct MetastabilityOptions {
   int nodes = 32;           ///< terrain quadrature nodes
   int levels = 3;           ///< refinement levels at most (cells doubled per coordinate each)
   double tolerance = 0.02;  ///< refinement ends when the MFPT changes by less than this
+  /// Report each chain's MFPT extrapolated over its last two meshes (mfpt_extrapolation.hpp), and
+  /// end the refinement also when that settles; false: the finest mesh's own MFPT.
+  bool extrapolate = true;
   std::string out = "mfpt.csv";  ///< one row per controller, roughness and method
   std::string qsd;               ///< quasi-stationary distribution CSV ("": <out stem>_qsd.csv)
 
@@ -54,12 +57,15 @@ struct MfptRow {
   std::string controller;
   double roughness = 0.0;
   std::string method;   ///< "monte-carlo" or "chain"
-  double mfpt = 0.0, lo = 0.0, hi = 0.0;  ///< [steps]; MC: the 95% interval; chain: +- the last refinement change
+  /// [steps]; MC: the 95% interval. Chain: the MFPT extrapolated over the last two meshes and its
+  /// band (with `extrapolate` and two levels), else the finest mesh's and +- its last change.
+  double mfpt = 0.0, lo = 0.0, hi = 0.0;
   double fall_rate = 0.0;                  ///< per step
   long cells = 0, nodes = 0, walks = 0, falls = 0, censored = 0;
   long steps = 0;                          ///< MC: steps walked in all
   double lambda = 0.0;                     ///< chain: largest eigenvalue of the transient block
   double mfpt_qsd = 0.0;                   ///< chain: MFPT from the quasi-stationary distribution
+  double mfpt_mesh = NAN;                  ///< chain: the finest mesh's own MFPT from the start [steps]
   std::string status;                      ///< chain: refinement status; MC: ""
 };
 
