@@ -31,10 +31,14 @@ void section_terrain(std::ostream& md, const StudyResult& r, const std::vector<S
   const long cells = r.options.terrain_chain_cells;
   if (cells > 0)
     md << " **The Markov chain** for the chain column and the dashed lines: the cells reachable from the gait "
-          "without falling on one lattice of " << cells << "^3 cells (the `reach` mesh), without refinement; a lattice "
-          "this coarse smears the state a little every step, which shortens the walks, so the chain comes out "
-          "somewhat below the walks (docs/metastability.md shows it closing the gap as the lattice is refined): "
-          "it is shown as a check of the method, not as the figure to quote.";
+          "without falling (the `reach` mesh) "
+       << (cells >= 8 && cells % 2 == 0
+               ? "on lattices of " + std::to_string(cells / 2) + "^3 and " + std::to_string(cells) +
+                     "^3 cells, the MFPT extrapolated over the two (the coarse lattices smear the state a little every "
+                     "step, which shortens the walks, by an amount that falls with the square of the cell's width; "
+                     "docs/metastability.md)"
+               : "on one lattice of " + std::to_string(cells) + "^3 cells, whose smear of the state shortens the walks")
+       << ": a check of the method beside the walks, which give the figure to quote.";
   else
     md << " The Markov chain is not run in this study; docs/metastability.md compares both methods.";
   md << " (`terrain/mfpt_a.csv`, `terrain/mfpt_b.csv`)\n\n";

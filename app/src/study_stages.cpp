@@ -224,10 +224,15 @@ bool stage_learning(StudyPipeline& p, const StudyPlan& plan, StudyResult& r) {
 }
 
 // 6. rough terrain: the MFPT from the passive gait at slopes a and b by Monte Carlo, and beside it
-// (terrain_chain_cells > 0) the chain on one level of the reachable mesh, which on the arc-foot's
-// 3-D section comes out somewhat below the Monte Carlo figure (docs/metastability.md). Each walk draws its slopes from its
+// (terrain_chain_cells > 0) the chain on the reachable mesh: on lattices of half that and that
+// many cells per coordinate, extrapolated over the two (docs/metastability.md), where the
+// lattice is even and at least 8, else on that one lattice. Each walk draws its slopes from its
 // own stream and the chain is the same bits for any thread count, so the numbers do not depend on
 // threads or lanes; a stopped run resumes from the job's checkpoint.
+int terrain_chain_levels(const StudyOptions& o) {
+  return o.terrain_chain_cells >= 8 && o.terrain_chain_cells % 2 == 0 ? 2 : 1;
+}
+
 bool stage_terrain(StudyPipeline& p, const StudyPlan& plan, StudyResult&) {
   const StudyOptions& options = plan.options;
   const RunContext& ctx = plan.ctx;
@@ -235,7 +240,8 @@ bool stage_terrain(StudyPipeline& p, const StudyPlan& plan, StudyResult&) {
   return p.stage("terrain",
                {{"slope_a", options.slope_a}, {"slope_b", options.slope_b}, {"sd", options.terrain_sd},
                 {"walks", options.terrain_walks}, {"max_steps", options.terrain_max_steps},
-                {"chain_cells", options.terrain_chain_cells}, {"policy", plan.policy_id}},
+                {"chain_cells", options.terrain_chain_cells}, {"chain_levels", terrain_chain_levels(options)},
+                {"policy", plan.policy_id}},
                [&](StudyStageRun& s) {
                  for (const char* st : {"a", "b"}) {
                    MetastabilityOptions m;
@@ -247,7 +253,10 @@ bool stage_terrain(StudyPipeline& p, const StudyPlan& plan, StudyResult&) {
                    m.method = options.terrain_chain_cells > 0 ? "both" : "mc";
                    m.walks = options.terrain_walks;
                    m.max_steps = options.terrain_max_steps;
-                   if (options.terrain_chain_cells > 0) m.mesh = "reach", m.cells = options.terrain_chain_cells, m.levels = 1;
+                   if (options.terrain_chain_cells > 0) {
+                     m.mesh = "reach", m.levels = terrain_chain_levels(options);
+                     m.cells = m.levels == 2 ? options.terrain_chain_cells / 2 : options.terrain_chain_cells;
+                   }
                    const std::string stem = std::string("mfpt_") + st;
                    m.out = p.output(s, stem + ".csv");
                    p.output(s, stem + ".meta.json");
