@@ -21,7 +21,7 @@ struct LearningStudyOptions {
   /// the Ape-X runs (DDPG always runs in one thread).
   TrainingSpec training;
   std::vector<std::string> presets{"ddpg", "apex-2", "apex-4", "apex-6"};
-  int seeds = 3;                 ///< seeds per preset, in [1, 100]
+  int seeds = 20;                ///< seeds per preset, in [1, 100] (20: issue 27, the power analysis)
   std::uint64_t first_seed = 1;  ///< seeds are first_seed, first_seed + 1, ...
   double threshold = 0.95;       ///< success rate that counts as learned, in (0, 1]
   bool full_budget = false;      ///< keep training after the threshold
