@@ -3,6 +3,7 @@
 #include "saunter/analysis/mfpt_extrapolation.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstddef>
 #include <limits>
@@ -432,6 +433,8 @@ void solve_chain(const MetastabilityChainOptions& opt, MetastabilityChain& m) {
     a.col.push_back(r);
     a.val.push_back(diagonal);
   }
+  const auto stop = [&opt, &m] { return m.stopped = opt.stop && opt.stop->load(); };
+  if (stop()) return;
   ChainSolver lu(a, opt.solver);
   const std::vector<double> t = lu.solve(std::vector<double>(static_cast<std::size_t>(nf), 1.0));
   struct Report {  // what solved it, whichever way the function ends
@@ -461,6 +464,7 @@ void solve_chain(const MetastabilityChainOptions& opt, MetastabilityChain& m) {
   std::vector<double> q(static_cast<std::size_t>(n), 1.0 / static_cast<double>(n)), r(static_cast<std::size_t>(n));
   m.eigen = {};
   for (int it = 1; it <= opt.max_iterations; ++it) {
+    if (stop()) return;
     std::vector<double> y = lu.solve_transpose(q);
     double sum = 0.0;
     for (double v : y) sum += v;
@@ -514,10 +518,16 @@ void build_box(const MetastabilityChainOptions& opt, const ChainStepperFactory& 
   par.threads = opt.threads;
   WorkerLocal<ChainStepper> local(par, items, [&stepper] { return stepper(); });
   const auto identity = [](long c) { return c; };
+  std::atomic<bool> stopped{false};
   parallel_for(items, par, [&](long item, int worker) {
+    if (opt.stop && opt.stop->load()) {  // the blocks left are not stepped
+      stopped.store(true);
+      return;
+    }
     const long first = item * kCellsPerItem;
     blocks[static_cast<std::size_t>(item)] = step_block(opt, first, std::min(n, first + kCellsPerItem), identity, local.get(worker));
   });
+  if ((m.stopped = stopped.load())) return;
   m.ptr.assign(1, 0);
   m.ptr.reserve(static_cast<std::size_t>(n) + 1);
   m.fall.reserve(static_cast<std::size_t>(n));
@@ -599,7 +609,9 @@ struct Row {
 // The cells reachable from reach_from's, breadth first: each round steps the cells the last one
 // found (sorted, in parallel blocks) and adds the targets not seen yet in (cell, target) order,
 // so the set, and which cells a cap leaves out, do not depend on the threads.
-std::vector<Row> search_reachable(const MetastabilityChainOptions& opt, const ChainStepperFactory& stepper, bool& truncated) {
+// Stopped (opt.stop) between rounds, where no other process is stepping: stopped, and no rows.
+std::vector<Row> search_reachable(const MetastabilityChainOptions& opt, const ChainStepperFactory& stepper, bool& truncated,
+                                  bool& stopped) {
   const double per_cell = bytes_per_cell(opt);
   const long cap = std::max(1L, std::min(opt.max_cells, static_cast<long>(std::min(9e18, opt.max_memory / per_cell))));
   std::unordered_set<long> seen{*opt.mesh.locate(*opt.reach_from)};
@@ -608,8 +620,12 @@ std::vector<Row> search_reachable(const MetastabilityChainOptions& opt, const Ch
   ParallelOptions par;
   par.threads = opt.threads;
   std::vector<std::unique_ptr<ChainStepper>> steppers(static_cast<std::size_t>(std::max(1, resolve_threads(par.threads))));
-  truncated = false;
+  truncated = stopped = false;
   while (!frontier.empty()) {
+    if (opt.stop && opt.stop->load()) {
+      stopped = true;
+      return {};
+    }
     const long n = static_cast<long>(frontier.size());
     const long items = (n + kCellsPerItem - 1) / kCellsPerItem;
     std::vector<Block> blocks(static_cast<std::size_t>(items));
@@ -666,7 +682,8 @@ std::vector<Row> search_reachable(const MetastabilityChainOptions& opt, const Ch
 
 // The reachable cells as the chain's states, numbered in increasing cell order.
 void build_reachable(const MetastabilityChainOptions& opt, const ChainStepperFactory& stepper, MetastabilityChain& m) {
-  std::vector<Row> rows = search_reachable(opt, stepper, m.truncated);
+  std::vector<Row> rows = search_reachable(opt, stepper, m.truncated, m.stopped);
+  if (m.stopped) return;
   std::sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) { return a.cell < b.cell; });
   m.lattice.reserve(rows.size());
   for (const Row& r : rows) m.lattice.push_back(r.cell);
@@ -695,6 +712,7 @@ MetastabilityChain build_metastability_chain(const MetastabilityChainOptions& op
   if (opt.reach_from) build_reachable(opt, stepper, m);
   else build_box(opt, stepper, m);
   m.build_seconds = seconds_since(t0);
+  if (m.stopped) return m;
   const auto t1 = std::chrono::steady_clock::now();
   solve_chain(opt, m);
   m.solve_seconds = seconds_since(t1);
@@ -793,6 +811,10 @@ ChainRefinement refine_metastability_chain(const ChainRefinementOptions& opt, co
   const int levels = opt.cells.empty() ? opt.max_levels : static_cast<int>(opt.cells.size());
   MetastabilityChainOptions co = opt.chain;
   for (int level = 0; level < levels; ++level) {
+    if (opt.chain.stop && opt.chain.stop->load()) {
+      out.status = "stopped";
+      return out;
+    }
     if (level > 0) {
       if (opt.cells.empty()) co.mesh = co.mesh.refined(2);
       else co.mesh.cells = opt.cells[static_cast<std::size_t>(level)];
@@ -811,6 +833,10 @@ ChainRefinement refine_metastability_chain(const ChainRefinementOptions& opt, co
     }
     const auto t0 = std::chrono::steady_clock::now();
     out.finest = build_metastability_chain(co, stepper);
+    if (out.finest.stopped) {
+      out.status = "stopped";
+      return out;
+    }
     ChainLevel l;
     l.cells = co.mesh.cells;
     l.cell_count = out.finest.cell_count();

@@ -362,8 +362,9 @@ analysis::MetastabilityChainOptions shared_chain_options(const UnitSetup& u, con
   return c;
 }
 
-MfptRow unit_chain(const UnitSetup& u, const Controller& ctl, const Terrain& t, const std::string& name, double sd,
-                   std::vector<analysis::ChainLevel>& levels, QsdSlice& qsd) {
+// The chain of one unit; nullopt if stopped.
+std::optional<MfptRow> unit_chain(const UnitSetup& u, const Controller& ctl, const Terrain& t, const std::string& name,
+                                  double sd, std::vector<analysis::ChainLevel>& levels, QsdSlice& qsd) {
   analysis::ChainRefinementOptions ro;
   ro.chain = shared_chain_options(u, t);  // the quadrature, threads and processes; the mesh below
   // A reachable mesh only costs the cells it reaches, so its lattice may span more than the
@@ -374,6 +375,7 @@ MfptRow unit_chain(const UnitSetup& u, const Controller& ctl, const Terrain& t, 
     ro.chain.mesh = chain_mesh(u.o, u.start);
   if (u.o.mesh == "reach") ro.chain.reach_from = u.start;
   ro.chain.max_memory = std::max(1e6, static_cast<double>(available_memory()) * 0.5);
+  ro.chain.stop = u.stop;
   ro.start = u.start;
   ro.tolerance = u.o.tolerance;
   ro.max_levels = std::max(2, u.o.levels);
@@ -382,6 +384,7 @@ MfptRow unit_chain(const UnitSetup& u, const Controller& ctl, const Terrain& t, 
   const analysis::ChainRefinement ref =
       analysis::refine_metastability_chain(ro, analysis::step_map_stepper(u.model, u.iopt, ctl));
   analysis::end_remote_chains(ro.chain);
+  if (ref.status == "stopped") return std::nullopt;
   const analysis::ChainLevel& last = ref.levels.back();
   MfptRow r;
   r.controller = name, r.roughness = sd, r.method = "chain";
@@ -492,34 +495,43 @@ bool run_unit(MetastabilityResult& r, const UnitSetup& setup, const Controller& 
   const std::size_t ci = static_cast<std::size_t>(k) / o.sd.size(), si = static_cast<std::size_t>(k) % o.sd.size();
   const Terrain t = family.with_roughness(o.sd[si]);
   unit = {{"rows", nlohmann::json::array()}, {"levels", nlohmann::json::array()}, {"qsd", nlohmann::json::array()}};
+  std::optional<MfptRow> mc;  // into r with the chain's row, so that a stopped unit leaves no trace
   if (runs_mc(o)) {
     long before = 0;
-    const auto row = unit_mc(setup, ctl, t, o.controllers[ci], o.sd[si], [&](long done) {
+    mc = unit_mc(setup, ctl, t, o.controllers[ci], o.sd[si], [&](long done) {
       progress.advance(done - before);
       before = done;
     });
-    if (!row) return false;
-    r.rows.push_back(*row);
-    unit["rows"].push_back(encode_row(*row));
+    if (!mc) return false;
   }
+  const auto keep_mc = [&] {
+    if (!mc) return;
+    r.rows.push_back(*mc);
+    unit["rows"].push_back(encode_row(*mc));
+  };
   // The chain is built and solved by the process that writes; the others step the blocks of its
   // reachable mesh's rounds (a box is stepped there alone).
   if (runs_chain(o) && setup.distributor && !setup.distributor->gathers()) {
     analysis::serve_metastability_chains(shared_chain_options(setup, t), analysis::step_map_stepper(setup.model, setup.iopt, ctl));
+    keep_mc();
     return true;
   }
-  if (runs_chain(o)) {
-    std::vector<analysis::ChainLevel> levels;
-    QsdSlice q;
-    const MfptRow row = unit_chain(setup, ctl, t, o.controllers[ci], o.sd[si], levels, q);
-    r.rows.push_back(row);
-    r.refinements.push_back(levels);
-    r.qsd.push_back(q);
-    unit["rows"].push_back(encode_row(row));
-    unit["levels"].push_back(encode_levels(levels));
-    unit["qsd"].push_back(encode_qsd(q));
-    if (!runs_mc(o)) progress.advance();
+  if (!runs_chain(o)) {
+    keep_mc();
+    return true;
   }
+  std::vector<analysis::ChainLevel> levels;
+  QsdSlice q;
+  const std::optional<MfptRow> chain = unit_chain(setup, ctl, t, o.controllers[ci], o.sd[si], levels, q);
+  if (!chain) return false;
+  keep_mc();
+  r.rows.push_back(*chain);
+  r.refinements.push_back(levels);
+  r.qsd.push_back(q);
+  unit["rows"].push_back(encode_row(*chain));
+  unit["levels"].push_back(encode_levels(levels));
+  unit["qsd"].push_back(encode_qsd(q));
+  if (!runs_mc(o)) progress.advance();
   return true;
 }
 

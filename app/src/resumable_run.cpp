@@ -1,5 +1,7 @@
 #include "saunter/app/resumable_run.hpp"
 
+#include <filesystem>
+
 #include "saunter/io/run_metadata.hpp"
 #include "saunter/util/option_error.hpp"
 
@@ -20,6 +22,10 @@ ResumableRun::ResumableRun(const RunContext& ctx, std::string out_field, std::fi
 }
 
 std::string ResumableRun::interruption(const std::string& done) const {
+  // Stopped before the first piece of work finished: no checkpoint, so --resume would be refused.
+  std::error_code ec;
+  if (!std::filesystem::exists(checkpoint_, ec))
+    return "interrupted: " + done + ", nothing to keep; run the same command again to start over";
   return "interrupted: " + done + ", kept in " + checkpoint_.string() + "; to resume, run:\n  " + hint_;
 }
 

@@ -8,6 +8,7 @@
 #include "saunter/analysis/metastability_chain.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -271,6 +272,39 @@ TEST(MetastabilityChain, RefinementStopsWhenTheMfptSettles) {
   given.cells = {{40}, {80}};
   const ChainRefinement g = refine_metastability_chain(given, wheel_step_map());
   EXPECT_EQ(g.levels.size(), 2u);
+}
+
+TEST(MetastabilityChain, AStopEndsTheRefinementAtTheNextSolveKeepingTheLevelsBefore) {
+  // The analytic wheel, counting its steps: the flag rises during the second level's stepping,
+  // so that level stops and the refinement reports the first level alone.
+  std::atomic<bool> stop{false};
+  std::atomic<long> steps{0};
+  ChainRefinementOptions o;
+  o.chain = wheel_chain(50, 8, 0.05);
+  o.chain.stop = &stop;
+  o.start = gait();
+  o.tolerance = 1e-9;  // never converges by itself
+  o.max_levels = 4;
+  const long first_level = 50 * 8;  // cells x nodes
+  const ChainStepperFactory counting = pointwise_stepper([&](const StateVector& s, double slope) -> std::optional<StateVector> {
+    if (++steps > first_level + 10) stop.store(true);
+    const auto w = analytic_step(s[0], slope);
+    return w ? std::optional<StateVector>(StateVector::Constant(1, *w)) : std::nullopt;
+  });
+  const ChainRefinement r = refine_metastability_chain(o, counting);
+  EXPECT_EQ(r.status, "stopped");
+  ASSERT_EQ(r.levels.size(), 1u);
+  EXPECT_EQ(r.levels[0].cell_count, 50);
+  EXPECT_TRUE(r.finest.stopped);
+  EXPECT_FALSE(r.converged());
+  // Raised before any work: no level at all.
+  const ChainRefinement none = refine_metastability_chain(o, counting);
+  EXPECT_EQ(none.status, "stopped");
+  EXPECT_TRUE(none.levels.empty());
+  // And without the flag the same refinement runs its four levels.
+  stop.store(false);
+  o.chain.stop = nullptr;
+  EXPECT_EQ(refine_metastability_chain(o, counting).levels.size(), 4u);
 }
 
 TEST(MetastabilityChain, BiCGSTABGivesTheLusTimesAndDistribution) {

@@ -145,7 +145,9 @@ TEST(MetastabilityJob, FilesAreTheSameForAnyThreadCountAndAfterAResume) {
     (threads == 1 ? one : two) = slurp(o.out) + slurp(dir.path() / "mfpt_qsd.csv");
   }
   EXPECT_EQ(one, two);
-  // Stopped after the first unit (the progress sink raises the flag), then resumed.
+  // Stopped after the first unit (the progress sink raises the flag at the second unit's first
+  // block of walks; raised at the end of the first unit's walks, it would stop that unit's
+  // chain, and the unit would be done again on resume), then resumed.
   fs::remove(o.out);
   struct StopAfterFirst final : app::ProgressSink {
     std::atomic<bool>* stop;
@@ -153,7 +155,7 @@ TEST(MetastabilityJob, FilesAreTheSameForAnyThreadCountAndAfterAResume) {
     void begin(long, const std::string&, long) override {}
     void advance(long n) override {
       done += n;
-      if (done >= walks) stop->store(true);
+      if (done > walks) stop->store(true);
     }
     void end() override {}
     long done = 0;
@@ -181,6 +183,26 @@ TEST(MetastabilityJob, FilesAreTheSameForAnyThreadCountAndAfterAResume) {
   EXPECT_FALSE(fs::exists(o.out + ".partial.json"));
   EXPECT_EQ(slurp(o.out) + slurp(dir.path() / "mfpt_qsd.csv"), one);
   EXPECT_THROW(app::run_metastability(o, again), std::invalid_argument);  // nothing left to resume
+}
+
+TEST(MetastabilityJob, AStopBeforeTheFirstUnitKeepsNothingAndSaysSo) {
+  const TempDir dir("metastability_stop_first");
+  auto o = rimless(dir.path());
+  o.sd = {0.06};
+  o.walks = 50;
+  o.levels = 2;
+  std::atomic<bool> stop{true};
+  app::RunContext ctx;
+  ctx.stop = &stop;
+  ctx.resume_hint = "saunter metastability ... --resume";
+  const auto r = app::run_metastability(o, ctx);
+  EXPECT_FALSE(r.complete());
+  EXPECT_EQ(r.units_done, 0);
+  EXPECT_TRUE(r.rows.empty());
+  EXPECT_FALSE(fs::exists(o.out + ".partial.json"));
+  // Not "to resume, run ... --resume", which would be refused: there is no checkpoint.
+  EXPECT_NE(r.interrupted_note.find("nothing to keep"), std::string::npos) << r.interrupted_note;
+  EXPECT_EQ(r.interrupted_note.find("--resume"), std::string::npos) << r.interrupted_note;
 }
 
 TEST(MetastabilityJob, BadRequestsAreRefusedBeforeWork) {

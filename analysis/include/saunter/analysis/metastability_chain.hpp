@@ -9,6 +9,7 @@
 /// distribution), and a mesh-refinement driver. The interface takes plain inputs (a mesh box, the
 /// quadrature as two vectors, a step function), so it knows nothing of how terrain is described.
 #include <cmath>
+#include <atomic>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -117,6 +118,10 @@ struct MetastabilityChainOptions {
   /// is the same bits for any number of processes: a block's transitions travel as bytes.
   ItemDistributor* distributor = nullptr;
   MessageChannel* channel = nullptr;
+  /// Once true, the chain gives up (and says `stopped`) before its next block of a box, round of
+  /// a reachable mesh or linear solve, and a refinement before its next level: a long chain
+  /// answers an interrupt within one round or solve.
+  const std::atomic<bool>* stop = nullptr;
   /// Inverse iteration for lambda: at most this many solves, in [1, 10^5].
   int max_iterations = 500;
   /// Converged when ||Q^T q - lambda q||_1 <= eigen_tol * (1 - lambda) with ||q||_1 = 1 (so that
@@ -153,6 +158,7 @@ struct MetastabilityChain {
   /// Empty for a box, where state i is cell i.
   std::vector<long> lattice;
   bool truncated = false;  ///< a reachable mesh reached max_cells (its MFPT is then a lower bound)
+  bool stopped = false;    ///< options.stop ended the solve: the times and lambda are not to be used
   long nodes = 0;    ///< terrain nodes
   int samples = 1;   ///< samples per coordinate per cell
   /// Transitions between cells, by source cell: cell i goes to to[k] with probability prob[k] for
@@ -255,7 +261,8 @@ struct ChainRefinement {
   std::vector<ChainLevel> levels;
   /// Why it ended: "converged", "max_levels", "cells" (the given sequence ran out), "max_memory"
   /// (the next level would exceed chain.max_memory), "max_cells" (a reachable mesh reached
-  /// chain.max_cells; that level is the last), "infinite" (two levels never fall from start).
+  /// chain.max_cells; that level is the last), "infinite" (two levels never fall from start),
+  /// "stopped" (chain.stop: the levels finished before it are kept, `finest` is not to be used).
   std::string status;
   bool converged() const { return status == "converged"; }
   MetastabilityChain finest;  ///< the last level's chain
