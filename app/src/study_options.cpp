@@ -41,7 +41,9 @@ StudyOptions StudyOptions::quick() {
 
 LearningStudyOptions StudyOptions::default_learning() {
   LearningStudyOptions l;
-  l.seeds = 3;
+  // 20 seeds per allocation (issue 27): with 3 no verdict can reach p < 0.05 (the permutation
+  // test's smallest p is 0.1), and 20 still fit in the default study's ten minutes.
+  l.seeds = 20;
   l.threshold = 0.85;
   // The harder set of docs/learning.md (starts perturbed by up to 40%), where the best fixed
   // energy-shaping laws reach 80-86%: on the default 20% set every allocation reaches 0.95 at its
