@@ -3,7 +3,6 @@
 #include "saunter/analysis/mfpt_extrapolation.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cstddef>
 #include <limits>
@@ -516,18 +515,14 @@ void build_box(const MetastabilityChainOptions& opt, const ChainStepperFactory& 
   std::vector<Block> blocks(static_cast<std::size_t>(items));
   ParallelOptions par;
   par.threads = opt.threads;
+  par.stop = opt.stop;  // the blocks after a stop are not stepped
   WorkerLocal<ChainStepper> local(par, items, [&stepper] { return stepper(); });
   const auto identity = [](long c) { return c; };
-  std::atomic<bool> stopped{false};
-  parallel_for(items, par, [&](long item, int worker) {
-    if (opt.stop && opt.stop->load()) {  // the blocks left are not stepped
-      stopped.store(true);
-      return;
-    }
+  const long ran = parallel_for(items, par, [&](long item, int worker) {
     const long first = item * kCellsPerItem;
     blocks[static_cast<std::size_t>(item)] = step_block(opt, first, std::min(n, first + kCellsPerItem), identity, local.get(worker));
   });
-  if ((m.stopped = stopped.load())) return;
+  if ((m.stopped = ran < items)) return;
   m.ptr.assign(1, 0);
   m.ptr.reserve(static_cast<std::size_t>(n) + 1);
   m.fall.reserve(static_cast<std::size_t>(n));
@@ -795,10 +790,15 @@ void extrapolate_level(const std::vector<ChainLevel>& before, ChainLevel& l) {
   if (std::isnan(r)) return;
   const MfptExtrapolation e = extrapolate_mfpt(p.mfpt_start, l.mfpt_start, r);
   l.mfpt_extrapolated = e.mfpt;
-  l.extrapolation_error = e.log_error;
   l.mfpt_lambda_extrapolated = extrapolate_mfpt(p.mfpt_lambda, l.mfpt_lambda, r).mfpt;
-  if (std::isfinite(p.mfpt_extrapolated) && std::isfinite(l.mfpt_extrapolated))
+  if (std::isfinite(p.mfpt_extrapolated) && std::isfinite(l.mfpt_extrapolated)) {
+    // The band: the correction's (x 1.25), or the extrapolation's own change if larger.
     l.extrapolated_change = std::abs(l.mfpt_extrapolated - p.mfpt_extrapolated) / p.mfpt_extrapolated;
+    l.extrapolation_error = std::max(e.log_error, std::log1p(l.extrapolated_change));
+  } else {
+    // Two levels only, so nothing confirms the order: three times the correction (Roache).
+    l.extrapolation_error = extrapolate_mfpt(p.mfpt_start, l.mfpt_start, r, 2.0, 3.0).log_error;
+  }
   if (before.size() >= 2 && refinement_ratio(before[before.size() - 2].cells, p.cells) == r)
     l.observed_order = observed_mesh_order(before[before.size() - 2].mfpt_start, p.mfpt_start, l.mfpt_start, r);
 }

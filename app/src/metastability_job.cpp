@@ -390,11 +390,7 @@ std::optional<MfptRow> unit_chain(const UnitSetup& u, const Controller& ctl, con
   r.controller = name, r.roughness = sd, r.method = "chain";
   r.mfpt_mesh = last.mfpt_start;
   if (std::isfinite(last.mfpt_extrapolated)) {
-    // The band: the correction's (x 1.25), or the extrapolation's own last change if larger;
-    // with two levels only, nothing confirms the order, so three times the correction (Roache).
-    double band = std::isnan(last.extrapolated_change) ? last.extrapolation_error * 3.0 / 1.25
-                                                       : std::max(last.extrapolation_error,
-                                                                  std::abs(std::log1p(last.extrapolated_change)));
+    const double band = last.extrapolation_error;  // in ln(MFPT) (analysis::ChainLevel)
     r.mfpt = last.mfpt_extrapolated;
     r.lo = std::max(1.0, r.mfpt * std::exp(-band)), r.hi = r.mfpt * std::exp(band);
     r.fall_rate = std::isfinite(last.mfpt_lambda_extrapolated) ? 1.0 / last.mfpt_lambda_extrapolated : 1.0 - last.lambda;

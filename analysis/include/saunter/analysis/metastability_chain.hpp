@@ -249,7 +249,10 @@ struct ChainLevel {
   /// the spacing does not shrink by one ratio in every coordinate, or the level is truncated):
   double mfpt_extrapolated = NAN;         ///< mfpt_start extrapolated to a zero spacing [steps]
   double mfpt_lambda_extrapolated = NAN;  ///< mfpt_lambda extrapolated likewise [steps]
-  double extrapolation_error = NAN;       ///< the band of mfpt_extrapolated in ln(MFPT) (MfptExtrapolation)
+  /// The band of mfpt_extrapolated in ln(MFPT): the larger of 1.25 x the correction
+  /// (MfptExtrapolation::log_error) and ln(1 + extrapolated_change); 3 x the correction where
+  /// there is no previous extrapolation to confirm the order.
+  double extrapolation_error = NAN;
   double extrapolated_change = NAN;       ///< |mfpt_extrapolated - previous| / previous
   double observed_order = NAN;            ///< observed_mesh_order over this level and the two before
   bool eigen_converged = false;
