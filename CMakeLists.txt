@@ -61,6 +61,11 @@ include(SaunterDependencies)
 # would see other vector widths and alignments in the fixed-size Eigen types of our headers (an ODR
 # and ABI mismatch that fails at run time, not at link time).
 add_library(saunter_arch INTERFACE)
+# The ensemble's kernels are compiled for wider targets than the rest (lib/CMakeLists.txt); Eigen
+# would align its fixed-size types to each target's register width. One bound for all keeps their
+# layouts, and so the ABI between those translation units, the same (Eigen's documented switches for
+# this); 32 is what AVX2 builds use anyway, so no result changes.
+target_compile_definitions(saunter_arch INTERFACE EIGEN_MAX_ALIGN_BYTES=32 EIGEN_MAX_STATIC_ALIGN_BYTES=32)
 if(SAUNTER_ARCH)
   include(CheckCXXSourceRuns)
   set(CMAKE_REQUIRED_FLAGS "-march=${SAUNTER_ARCH}")

@@ -73,7 +73,16 @@ int run_main(int argc, char** argv, saunter::cli::ProcessGroup& group) {
   CLI::App app{"saunter: gait stability of passive and quasi-passive walkers on slopes"};
   // The build names its compiler, type and -march: the CPU it needs (cpu_check.cpp), and why two
   // builds' results may differ in their last digits (docs/performance.md).
-  app.set_version_flag("--version", std::string("saunter ") + saunter::saunter_version() + " (" + saunter::saunter_build() + ")");
+  // SAUNTER_SIMD applies to every subcommand, so it is checked before any of them parses or runs.
+  std::string simd;
+  try {
+    simd = saunter::saunter_simd();
+  } catch (const saunter::OptionError& e) {
+    std::cerr << "saunter: error: " << e.message([](const std::string& f) { return f; }) << "\n";
+    return kExitBadInput;
+  }
+  app.set_version_flag("--version", std::string("saunter ") + saunter::saunter_version() + " (" + saunter::saunter_build() +
+                                        "; SIMD " + simd + ")");
   app.require_subcommand(1);
   const std::vector<std::pair<CLI::App*, Command>> commands = add_commands(app);
   try {

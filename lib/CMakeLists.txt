@@ -33,6 +33,7 @@ add_library(saunter_core
   src/sim/fast_integrator_factory.cpp
   src/sim/step_map.cpp
   src/sim/ensemble_step_map.cpp
+  src/sim/simd_target.cpp
   src/sim/walk.cpp
   src/sim/terrain.cpp
   src/control/controller.cpp
@@ -70,6 +71,33 @@ target_link_libraries(saunter_core
 # Debian's target also names xtl for link, which xsimd's batch types do not need.
 target_include_directories(saunter_core PRIVATE $<TARGET_PROPERTY:xsimd,INTERFACE_INCLUDE_DIRECTORIES>)
 saunter_precompile(saunter_core)
+
+# The ensemble's kernels, one object per SIMD target, each compiled with its own extensions on top of
+# SAUNTER_ARCH; SimdTarget (src/sim/simd_target.cpp) picks one at run time from what the processor
+# has. Nothing else is compiled with these extensions, so the binary runs on any CPU that runs
+# SAUNTER_ARCH (scripts/check_simd_dispatch.py checks that no such instruction leaks out of the
+# kernels). EIGEN_MAX_ALIGN_BYTES (top CMakeLists.txt) keeps Eigen's layouts the same in all of them.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  set(_saunter_simd_flags_sse2 "")
+  set(_saunter_simd_flags_avx2 -mavx2 -mfma)
+  set(_saunter_simd_flags_avx512 -mavx512f -mavx512cd -mavx512dq -mavx512bw -mavx512vl -mavx2 -mfma)
+  foreach(_t sse2 avx2 avx512)
+    add_library(saunter_simd_${_t} OBJECT src/sim/ensemble_engine_target.cpp)
+    # EIGEN_DONT_VECTORIZE: Eigen's per-lane bookkeeping is then the same scalar code on every
+    # target, so the targets differ only in the xsimd batches (bit-identity, docs/performance.md).
+    target_compile_definitions(saunter_simd_${_t} PRIVATE SAUNTER_SIMD_TARGET=${_t} SAUNTER_SIMD_TARGET_${_t} EIGEN_DONT_VECTORIZE)
+    target_compile_options(saunter_simd_${_t} PRIVATE ${_saunter_simd_flags_${_t}})
+    target_include_directories(saunter_simd_${_t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include
+                               $<TARGET_PROPERTY:xsimd,INTERFACE_INCLUDE_DIRECTORIES>)
+    target_link_libraries(saunter_simd_${_t} PRIVATE saunter::util Eigen3::Eigen nlohmann_json::nlohmann_json Boost::headers saunter_warnings)
+    target_sources(saunter_core PRIVATE $<TARGET_OBJECTS:saunter_simd_${_t}>)
+  endforeach()
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # GCC 12's false warnings inside its own AVX-512 intrinsics (_mm512_undefined_pd, GCC PR 105593).
+    target_compile_options(saunter_simd_avx512 PRIVATE -Wno-maybe-uninitialized -Wno-uninitialized)
+  endif()
+  target_compile_definitions(saunter_core PRIVATE SAUNTER_SIMD_KERNELS_X86)
+endif()
 
 # Learning: small float networks on Eigen, replay, DDPG, Ape-X DPG, the walking MDP.
 add_library(saunter_learn

@@ -12,6 +12,7 @@ set(saunter_test_sources
   sim/step_map_test.cpp
   sim/terrain_test.cpp
   sim/ensemble_step_map_test.cpp
+  sim/simd_target_test.cpp
   sim/step_jacobian_test.cpp
   sim/step_parameter_jacobian_test.cpp
   sim/integrator_agreement_test.cpp
@@ -96,6 +97,18 @@ if(Python3_Interpreter_FOUND)
   add_test(NAME fault.disk_full COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/fault/disk_full.py
     $<TARGET_FILE:saunter> ${PROJECT_SOURCE_DIR})
   set_tests_properties(fault.disk_full PROPERTIES LABELS fault SKIP_RETURN_CODE 77 TIMEOUT 900 COST 300)
+  # The ensemble's per-target kernels stay inside their dispatch: no function of the binaries uses
+  # an instruction beyond SAUNTER_ARCH unless it is a kernel's (scripts/check_simd_dispatch.py).
+  set(_saunter_dispatch_arch "")
+  if(SAUNTER_ARCH_RUNS)
+    set(_saunter_dispatch_arch "${SAUNTER_ARCH}")
+  endif()
+  set(_saunter_dispatch_binaries $<TARGET_FILE:saunter>)
+  if(TARGET saunter_python)
+    list(APPEND _saunter_dispatch_binaries $<TARGET_FILE:saunter_python>)
+  endif()
+  add_test(NAME simd_dispatch COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/check_simd_dispatch.py
+    ${_saunter_dispatch_binaries} --arch=${_saunter_dispatch_arch})
   # The layers run one way (docs/architecture.md): every include of the tree is checked.
   add_test(NAME layering COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/check_layers.py)
   # docs/plotting.md as a user runs it: its commands, then its pandas/matplotlib snippets (skipped,

@@ -1,13 +1,16 @@
 // Step-map throughput of both integrators (docs/performance.md records the figures).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "saunter/control/passive_controller.hpp"
 #include "saunter/io/model_file.hpp"
 #include "saunter/sim/ensemble_step_map.hpp"
+#include "saunter/sim/simd_target.hpp"
 #include "saunter/sim/step_map.hpp"
 
 namespace {
@@ -91,12 +94,18 @@ void BM_Simplest_Fast(benchmark::State& st) {
 // at 0.078 (G's narrow slice of docs/performance.md), each walked up to 50 steps or until it falls,
 // stepped one at a time on StepMap (lanes 1) or on `lanes` SIMD lanes (the same jobs). Items are
 // walking steps (falls included), so items_per_second compares the paths directly.
+// Arguments: the SIMD target (SimdTarget as an int; scalar: the scalar step map) and the registers
+// per lane group (1, 2 or 4: lanes = that times the target's width).
 void BM_ArcFoot_BasinWalks(benchmark::State& state) {
-  const int lanes = static_cast<int>(state.range(0));
-  if (lanes > 1 && !EnsembleStepMap::supports(*make_model("arc-foot"), PassiveController{}, {}, lanes)) {
-    state.SkipWithError("no SIMD lanes of this width here");
+  const auto target = static_cast<SimdTarget>(state.range(0));
+  const std::vector<SimdTarget> here = available_simd_targets();
+  if (std::find(here.begin(), here.end(), target) == here.end()) {
+    state.SkipWithError("this processor cannot run the target");
     return;
   }
+  set_simd_target(target);
+  const int lanes = target == SimdTarget::scalar ? 1 : static_cast<int>(state.range(1)) * simd_width(target);
+  state.SetLabel(std::string(to_string(target)) + ", " + std::to_string(lanes) + " lanes");
   const ModelPtr model = make_model("arc-foot");
   const double slope = 0.078;
   constexpr int kCells = 20, kMaxSteps = 50;
@@ -139,10 +148,14 @@ void BM_ArcFoot_BasinWalks(benchmark::State& state) {
     }
   }
   state.SetItemsProcessed(steps);
+  set_simd_target(std::nullopt);
 }
 
 BENCHMARK(BM_ArcFoot_Fast);
-BENCHMARK(BM_ArcFoot_BasinWalks)->Arg(1)->Arg(4)->Arg(8)->Arg(16)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ArcFoot_BasinWalks)
+    ->Args({static_cast<int>(SimdTarget::scalar), 1})
+    ->ArgsProduct({{static_cast<int>(SimdTarget::sse2), static_cast<int>(SimdTarget::avx2), static_cast<int>(SimdTarget::avx512)}, {1, 2, 4}})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ArcFoot_Sundials);
 BENCHMARK(BM_CompassGait_Fast);
 BENCHMARK(BM_CompassGait_Sundials);

@@ -221,5 +221,30 @@ TEST_F(Cli, VersionNamesTheBuildAndACpuWithoutItsExtensionsIsRefusedInOneLine) {
   }
 }
 
+TEST_F(Cli, SaunterSimdForcesTheEnsemblesTargetAndABadOneIsRefusedInOneLine) {
+  {
+    const test::ScopedEnv simd("SAUNTER_SIMD", std::string("scalar"));
+    const CliRun v = run("--version");
+    ASSERT_EQ(v.code, 0) << v.err;
+    EXPECT_NE(v.out.find("; SIMD scalar (this CPU runs "), std::string::npos) << v.out;
+    ASSERT_EQ(run("basin --cells 4 --steps 5 --out b.csv").code, 0);
+    EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "b.meta.json"))["simd"], "scalar");
+    EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "b.meta.json"))["lanes"], 1);
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  {
+    const test::ScopedEnv simd("SAUNTER_SIMD", std::string("avx3"));
+    expect_bad_input("simulate --out s.csv", "SAUNTER_SIMD avx3: must be avx512, avx2, sse2 or scalar");
+    expect_bad_input("--version", "SAUNTER_SIMD avx3");
+  }
+  {
+    // A target the processor lacks: refused naming what it has, not a crash on an illegal instruction.
+    const test::ScopedEnv simd("SAUNTER_SIMD", std::string("avx512"));
+    const test::ScopedEnv pretend("SAUNTER_CPU_CHECK_PRETEND_MISSING", std::string("avx512f"));
+    expect_bad_input("simulate --out s.csv", "SAUNTER_SIMD avx512: this processor cannot run it (it has sse2");
+  }
+}
+
 }  // namespace
 }  // namespace saunter

@@ -34,7 +34,8 @@ void normalise_json(nlohmann::json& j, const std::string& dir) {
   if (j.is_object()) {
     for (auto it = j.begin(); it != j.end(); ++it) {
       if (kTimingKeys.count(it.key()) && it.value().is_number()) it.value() = 0;
-      else if (it.key() == "build" && it.value().is_string()) it.value() = "";  // compiler and flags
+      else if (it.key() == "lanes" && it.value().is_number()) it.value() = 0;  // the default follows the CPU's SIMD width
+      else if ((it.key() == "build" || it.key() == "simd") && it.value().is_string()) it.value() = "";  // compiler, flags, CPU
       else if (it.key() == "checksum" && it.value().is_string()) it.value() = "";  // covers the wall times
       else if (it.key() == "output_set" && it.value().is_object() && it.value().contains("files")) {
         for (auto& sum : it.value()["files"]) sum = "";  // checksums of bytes that differ in the last digit by compiler

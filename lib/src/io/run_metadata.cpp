@@ -4,6 +4,7 @@
 #include "saunter/util/atomic_file.hpp"
 #include "saunter/model/walker_model.hpp"
 #include "saunter/sim/integrator_options.hpp"
+#include "saunter/sim/simd_target.hpp"
 
 #ifndef SAUNTER_VERSION
 #error "SAUNTER_VERSION must be defined by the build"
@@ -13,6 +14,7 @@ namespace saunter {
 
 const char* saunter_version() { return SAUNTER_VERSION; }
 const char* saunter_build() { return SAUNTER_BUILD; }
+std::string saunter_simd() { return describe_simd(); }
 
 nlohmann::json run_identity(const WalkerModel& model, const Controller& controller, const IntegratorOptions& integrator) {
   nlohmann::json j;
@@ -34,6 +36,7 @@ nlohmann::json make_run_metadata(const std::string& command_line, const WalkerMo
   j["command_line"] = command_line;
   j["version"] = saunter_version();
   j["build"] = saunter_build();
+  j["simd"] = std::string(to_string(active_simd_target()));  // the ensemble's kernels (SimdTarget)
   j["seed"] = seed ? nlohmann::json(*seed) : nlohmann::json(nullptr);
   j["units"] = "SI (scaled for the simplest walker); angles in radians";
   return j;

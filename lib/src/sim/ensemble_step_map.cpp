@@ -5,33 +5,29 @@
 
 #include "saunter/control/controller.hpp"
 #include "saunter/model/arc_foot_biped.hpp"
+#include "saunter/sim/simd_target.hpp"
 #include "saunter/util/option_error.hpp"
-#include "detail/ensemble_swing_integrator.hpp"  // private: xsimd stays out of the installed headers
+#include "detail/ensemble_engines.hpp"  // private: xsimd stays out of this file and the installed headers
 
 namespace saunter {
 namespace {
 
-// The widest instruction set this translation unit was compiled for (-march: AVX2 + FMA with the
-// default SAUNTER_ARCH), checked against the running processor.
-using Arch = xsimd::default_arch;
-constexpr int kWidth = static_cast<int>(xsimd::batch<double, Arch>::size);
-
-bool cpu_runs_arch() {
-  // xsimd orders x86 instruction sets by version, so the best available covers ours if not older.
-  static const bool ok = xsimd::available_architectures().best >= Arch::version();
-  return ok;
-}
-
-template <int B>
-std::unique_ptr<EnsembleStepMap::Engine> make_engine_b(const ArcFootBiped& m, const IntegratorOptions& opt, bool controlled) {
-  // Passive walkers skip the two quadrature rows: a third less arithmetic in every stage.
-  if (controlled) return std::make_unique<sim::detail::EnsembleSwingIntegrator<ArcFootBiped, B, Arch, true>>(m, opt);
-  return std::make_unique<sim::detail::EnsembleSwingIntegrator<ArcFootBiped, B, Arch, false>>(m, opt);
+sim::detail::EngineFactory factory_for(SimdTarget t) {
+  switch (t) {
+#if defined(SAUNTER_SIMD_KERNELS_X86)
+    case SimdTarget::sse2: return &sim::detail::make_ensemble_engine_sse2;
+    case SimdTarget::avx2: return &sim::detail::make_ensemble_engine_avx2;
+    case SimdTarget::avx512: return &sim::detail::make_ensemble_engine_avx512;
+#endif
+    default: return nullptr;
+  }
 }
 
 }  // namespace
 
-int simd_lane_width() { return kWidth > 1 && cpu_runs_arch() ? kWidth : 0; }
+constexpr int kDefaultLanes = 8;
+
+int simd_lane_width() { return simd_width(active_simd_target()); }
 
 std::vector<int> allowed_lane_counts() {
   std::vector<int> v{1};
@@ -42,10 +38,13 @@ std::vector<int> allowed_lane_counts() {
 
 int resolve_lanes(int lanes) {
   if (lanes != 0) return lanes;
-  // Two registers per group: measured level with one on the basin workload (and better than
-  // four, which leave more lanes idle at the end of a row); docs/performance.md.
+  // 8 lanes on every target: one AVX-512 register, two of AVX2, four of SSE2. One register per
+  // group is fastest on each (docs/performance.md: AVX-512 523k steps/s per core at 8 lanes, 492k
+  // at 16; AVX2 346k at 4, 309k at 8), but the lane count orders the walkers that share a basin's
+  // row, and so which walker first polishes an attractor, whose last bits decide cells at the edge
+  // of the convergence tolerance. The same count everywhere gives the same results on every target.
   const int w = simd_lane_width();
-  return w ? 2 * w : 1;
+  return w ? std::max(w, kDefaultLanes) : 1;
 }
 
 void validate_lanes(int lanes) {
@@ -71,16 +70,13 @@ bool EnsembleStepMap::supports(const WalkerModel& model, const Controller& ctl, 
 EnsembleStepMap::EnsembleStepMap(ModelPtr model, const IntegratorOptions& opt, int lanes, bool controlled)
     : model_(std::move(model)) {
   const auto* arc = dynamic_cast<const ArcFootBiped*>(model_.get());
-  const int w = simd_lane_width();
-  if (!arc || opt.kind != IntegratorKind::fast || w == 0 || lanes % w != 0)
+  const SimdTarget target = active_simd_target();
+  const int w = simd_width(target);
+  const sim::detail::EngineFactory make = factory_for(target);
+  if (!arc || opt.kind != IntegratorKind::fast || w == 0 || !make || lanes % w != 0)
     throw std::invalid_argument("EnsembleStepMap: needs an arc-foot model, the fast integrator and a lane count in " +
                                 std::to_string(w) + " x {1, 2, 4} (got " + std::to_string(lanes) + ")");
-  switch (lanes / w) {
-    case 1: engine_ = make_engine_b<1>(*arc, opt, controlled); break;
-    case 2: engine_ = make_engine_b<2>(*arc, opt, controlled); break;
-    case 4: engine_ = make_engine_b<4>(*arc, opt, controlled); break;
-    default: throw std::invalid_argument("EnsembleStepMap: lanes must be " + std::to_string(w) + " x {1, 2, 4}");
-  }
+  engine_ = make(*arc, opt, lanes / w, controlled);
 }
 
 EnsembleStepMap::~EnsembleStepMap() = default;

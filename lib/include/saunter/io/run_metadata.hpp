@@ -16,6 +16,9 @@ struct IntegratorOptions;
 const char* saunter_version();
 /// The build that computes: compiler and version, build type, -march, extra flags (sanitizers).
 const char* saunter_build();
+/// The SIMD target the ensemble runs on and those this CPU runs ("avx512 (this CPU runs avx512,
+/// avx2, sse2, scalar)", SimdTarget); throws OptionError("SAUNTER_SIMD", ...) for a bad SAUNTER_SIMD.
+std::string saunter_simd();
 
 /// What determines a run's numbers: {"model", "controller", "integrator"} (also the parameters a
 /// resumed run must match).

@@ -36,12 +36,13 @@ struct LaneStart {
   long step_index = 0;
 };
 
-/// Doubles per SIMD register of the ensemble in this build (4 with AVX2), or 0 if the processor
-/// running it lacks that instruction set (then only the scalar path runs).
+/// Doubles per SIMD register of the ensemble's active target (active_simd_target(): 8 on AVX-512, 4
+/// on AVX2, 2 on SSE2), or 0 when it is scalar (then only the scalar path runs).
 int simd_lane_width();
 /// The lane counts `lanes` may take: 1 (the scalar path), then simd_lane_width() x {1, 2, 4}.
 std::vector<int> allowed_lane_counts();
-/// 0 -> the default (2 registers per lane group where SIMD runs, else 1); others unchanged.
+/// 0 -> the default: 8 lanes on every SIMD target (the same results on each), 1 without SIMD;
+/// others unchanged.
 int resolve_lanes(int lanes);
 /// Throws OptionError("lanes", ...) naming the allowed values unless lanes is 0 or allowed.
 void validate_lanes(int lanes);

@@ -30,18 +30,10 @@
 #include "dop853.hpp"
 #include "event_crossing.hpp"
 #include "fast_swing_integrator.hpp"
-#include "saunter/sim/ensemble_step_map.hpp"
+#include "ensemble_engines.hpp"
 #include "simd_pack.hpp"
 
 namespace saunter {
-
-class EnsembleStepMap::Engine {
- public:
-  virtual ~Engine() = default;
-  virtual int lanes() const = 0;
-  virtual void run(const NextJob& next, const OnStep& on_step, bool from_post_impact) = 0;
-  virtual void set_next_slope(int lane, double slope) = 0;
-};
 
 namespace sim::detail {
 

@@ -5,6 +5,7 @@
 /// sincos polynomials and a division, latency-bound on a single batch.
 #include <array>
 #include <cstddef>
+#include <type_traits>
 
 #include <xsimd/xsimd.hpp>
 
@@ -18,6 +19,22 @@ struct SimdPack {
   static constexpr int kLanes = B * kWidth;
 
   std::array<batch, B> v;
+
+  // xsimd's log for AVX-512 is another algorithm (getexp/getmant) than for AVX2 and differs from it
+  // in the last bit for about 1 input in 1,300; on AVX-512 it runs as AVX2's on each half, so that
+  // the FMA targets give the same bits (tests/sim/simd_target_test.cpp). sin, cos and exp agree.
+  static batch log_batch(batch x) {
+#if XSIMD_WITH_AVX512F && XSIMD_WITH_FMA3_AVX2
+    if constexpr (std::is_base_of_v<xsimd::avx512f, Arch>) {
+      using Half = xsimd::batch<double, xsimd::fma3<xsimd::avx2>>;
+      const __m512d w = x;
+      const __m256d lo = xsimd::log(Half(_mm512_castpd512_pd256(w)));
+      const __m256d hi = xsimd::log(Half(_mm512_extractf64x4_pd(w, 1)));
+      return batch(_mm512_insertf64x4(_mm512_castpd256_pd512(lo), hi, 1));
+    }
+#endif
+    return xsimd::log(x);
+  }
 
   SimdPack() = default;
   // Implicit on purpose: the kernels mix double constants with the state (a0_ + a1_ * c1).
@@ -57,7 +74,7 @@ struct SimdPack {
   // xsimd's own sin and cos (range-reduced polynomials, about 1 ulp), vectorised over the lanes.
   friend SimdPack sin(const SimdPack& a) { return map(a, [](batch x) { return xsimd::sin(x); }); }
   friend SimdPack cos(const SimdPack& a) { return map(a, [](batch x) { return xsimd::cos(x); }); }
-  friend SimdPack log(const SimdPack& a) { return map(a, [](batch x) { return xsimd::log(x); }); }
+  friend SimdPack log(const SimdPack& a) { return map(a, [](batch x) { return log_batch(x); }); }
   friend SimdPack exp(const SimdPack& a) { return map(a, [](batch x) { return xsimd::exp(x); }); }
   friend SimdPack abs(const SimdPack& a) { return map(a, [](batch x) { return xsimd::abs(x); }); }
   friend SimdPack max(const SimdPack& a, const SimdPack& b) { return zip(a, b, [](batch x, batch y) { return xsimd::max(x, y); }); }
