@@ -77,11 +77,19 @@ saunter_precompile(saunter_core)
 # has. Nothing else is compiled with these extensions, so the binary runs on any CPU that runs
 # SAUNTER_ARCH (scripts/check_simd_dispatch.py checks that no such instruction leaks out of the
 # kernels). EIGEN_MAX_ALIGN_BYTES (top CMakeLists.txt) keeps Eigen's layouts the same in all of them.
+# SAUNTER_SIMD_TARGETS: the kernels to build (all three by default; the sanitizer stages build one,
+# since a memory or race check needs the kernel's code once, not once per instruction set).
+set(SAUNTER_SIMD_TARGETS "sse2;avx2;avx512" CACHE STRING "SIMD kernels of the ensemble to build (x86-64: sse2, avx2, avx512)")
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  foreach(_t ${SAUNTER_SIMD_TARGETS})
+    if(NOT _t MATCHES "^(sse2|avx2|avx512)$")
+      message(FATAL_ERROR "saunter: SAUNTER_SIMD_TARGETS: unknown target ${_t} (allowed: sse2, avx2, avx512)")
+    endif()
+  endforeach()
   set(_saunter_simd_flags_sse2 "")
   set(_saunter_simd_flags_avx2 -mavx2 -mfma)
   set(_saunter_simd_flags_avx512 -mavx512f -mavx512cd -mavx512dq -mavx512bw -mavx512vl -mavx2 -mfma)
-  foreach(_t sse2 avx2 avx512)
+  foreach(_t ${SAUNTER_SIMD_TARGETS})
     add_library(saunter_simd_${_t} OBJECT src/sim/ensemble_engine_target.cpp)
     # EIGEN_DONT_VECTORIZE: Eigen's per-lane bookkeeping is then the same scalar code on every
     # target, so the targets differ only in the xsimd batches (bit-identity, docs/performance.md).
@@ -91,12 +99,12 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
                                $<TARGET_PROPERTY:xsimd,INTERFACE_INCLUDE_DIRECTORIES>)
     target_link_libraries(saunter_simd_${_t} PRIVATE saunter::util Eigen3::Eigen nlohmann_json::nlohmann_json Boost::headers saunter_warnings)
     target_sources(saunter_core PRIVATE $<TARGET_OBJECTS:saunter_simd_${_t}>)
+    target_compile_definitions(saunter_core PRIVATE SAUNTER_SIMD_KERNEL_${_t})
   endforeach()
-  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND TARGET saunter_simd_avx512)
     # GCC 12's false warnings inside its own AVX-512 intrinsics (_mm512_undefined_pd, GCC PR 105593).
     target_compile_options(saunter_simd_avx512 PRIVATE -Wno-maybe-uninitialized -Wno-uninitialized)
   endif()
-  target_compile_definitions(saunter_core PRIVATE SAUNTER_SIMD_KERNELS_X86)
 endif()
 
 # Learning: small float networks on Eigen, replay, DDPG, Ape-X DPG, the walking MDP.

@@ -25,14 +25,17 @@ configure() {
     cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Sanitize -DCMAKE_CXX_COMPILER=clang++ \
       -DCMAKE_CXX_FLAGS_SANITIZE="-O1 -g1 -fno-omit-frame-pointer $flags" \
       -DCMAKE_EXE_LINKER_FLAGS="$flags" -DCMAKE_SHARED_LINKER_FLAGS="$flags" \
-      -DSAUNTER_BUILD_BENCHMARKS=OFF -DSAUNTER_BUILD_PYTHON=OFF -DSAUNTER_WITH_MPI=OFF "$@" > "$dir.configure.log"
+      -DSAUNTER_BUILD_BENCHMARKS=OFF -DSAUNTER_BUILD_PYTHON=OFF -DSAUNTER_WITH_MPI=OFF \
+      -DSAUNTER_SIMD_TARGETS=avx2 "$@" > "$dir.configure.log"
   fi
 }
 
 # Golden outputs (the CLI's and the application layer's) and the shipped policy's reproduction are
 # promises of the reference (Release, GCC) build: another compiler rounds differently. The install
-# tests build a consumer.
-not_reference='GoldenCli|WritesWhatTheCliWrites|IsTheRecordedRun|ShippedPolicyCli|install\.|docs_tables'
+# tests build a consumer. simd_dispatch reads the Release binaries' instructions, not memory. These
+# stages build one SIMD kernel (SAUNTER_SIMD_TARGETS=avx2): the memory and race checks need its
+# code once, not once per instruction set.
+not_reference='simd_dispatch|GoldenCli|WritesWhatTheCliWrites|IsTheRecordedRun|ShippedPolicyCli|install\.|docs_tables'
 # End-to-end runs and numerical trust tests that take minutes under ASan and whose code is run by
 # smaller tests of the stage (times under ASan on the 2-core machine; docs/reliability.md). The
 # memory checks need each code path once, not each study of it twice:
@@ -102,5 +105,5 @@ if [ "$stage" = tsan ] || [ "$stage" = all ]; then
   # metastability walks and chain, stops by signal and output locks. Left out: the
   # lock-step runs (single-threaded by design), the scripted tests and the install tests (no sanitized
   # code of theirs).
-  ctest --test-dir build-tsan --output-on-failure -j "$(nproc)" --timeout 900 -E "Lockstep|layering|plotting_docs|docs_tables|install\\.|fault\\.disk_full|$tsan_serial"
+  ctest --test-dir build-tsan --output-on-failure -j "$(nproc)" --timeout 900 -E "Lockstep|layering|simd_dispatch|plotting_docs|docs_tables|install\\.|fault\\.disk_full|$tsan_serial"
 fi

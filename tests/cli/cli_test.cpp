@@ -1,10 +1,14 @@
 // End-to-end: the saunter executable as a user runs it.
+#include <algorithm>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "cli/cli_fixture.hpp"
+#include "saunter/sim/simd_target.hpp"
 #include "scoped_env.hpp"
 #include "test_support.hpp"
 
@@ -235,10 +239,15 @@ TEST_F(Cli, SaunterSimdForcesTheEnsemblesTargetAndABadOneIsRefusedInOneLine) {
   }
   {
     const test::ScopedEnv simd("SAUNTER_SIMD", std::string("avx3"));
-    expect_bad_input("simulate --out s.csv", "SAUNTER_SIMD avx3: must be avx512, avx2, sse2 or scalar");
+    std::string allowed;  // "avx512, avx2, sse2 or scalar" where all three kernels are built
+    const std::vector<SimdTarget> built = built_simd_targets();
+    for (std::size_t i = 0; i < built.size(); ++i)
+      allowed += (i ? (i + 1 == built.size() ? " or " : ", ") : "") + std::string(to_string(built[i]));
+    expect_bad_input("simulate --out s.csv", "SAUNTER_SIMD avx3: must be " + allowed + "\n");
     expect_bad_input("--version", "SAUNTER_SIMD avx3");
   }
-  {
+  const std::vector<SimdTarget> built = built_simd_targets();
+  if (std::find(built.begin(), built.end(), SimdTarget::avx512) != built.end()) {
     // A target the processor lacks: refused naming what it has, not a crash on an illegal instruction.
     const test::ScopedEnv simd("SAUNTER_SIMD", std::string("avx512"));
     const test::ScopedEnv pretend("SAUNTER_CPU_CHECK_PRETEND_MISSING", std::string("avx512f"));

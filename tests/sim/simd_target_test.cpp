@@ -59,7 +59,9 @@ TEST(SimdTarget, ATargetTheProcessorLacksIsRefusedNamingWhatItHas) {
   test::ScopedEnv pretend("SAUNTER_CPU_CHECK_PRETEND_MISSING", "avx2");
   for (SimdTarget t : available_simd_targets()) EXPECT_TRUE(t == SimdTarget::sse2 || t == SimdTarget::scalar) << to_string(t);
   EXPECT_EQ(cpu_extensions().find("avx2"), std::string::npos) << cpu_extensions();
-  for (const char* name : {"avx2", "avx512"}) {
+  for (SimdTarget t : built_simd_targets()) {
+    if (t != SimdTarget::avx2 && t != SimdTarget::avx512) continue;
+    const std::string name(to_string(t));
     try {
       parse_simd_target(name);
       FAIL() << name << " was taken on a processor without AVX2";

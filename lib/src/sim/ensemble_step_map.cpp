@@ -14,9 +14,13 @@ namespace {
 
 sim::detail::EngineFactory factory_for(SimdTarget t) {
   switch (t) {
-#if defined(SAUNTER_SIMD_KERNELS_X86)
+#if defined(SAUNTER_SIMD_KERNEL_sse2)
     case SimdTarget::sse2: return &sim::detail::make_ensemble_engine_sse2;
+#endif
+#if defined(SAUNTER_SIMD_KERNEL_avx2)
     case SimdTarget::avx2: return &sim::detail::make_ensemble_engine_avx2;
+#endif
+#if defined(SAUNTER_SIMD_KERNEL_avx512)
     case SimdTarget::avx512: return &sim::detail::make_ensemble_engine_avx512;
 #endif
     default: return nullptr;

@@ -14,11 +14,22 @@ namespace {
 
 constexpr SimdTarget kAll[] = {SimdTarget::avx512, SimdTarget::avx2, SimdTarget::sse2, SimdTarget::scalar};
 
-#if defined(SAUNTER_SIMD_KERNELS_X86)
-constexpr bool kBuilt = true;
-#else
-constexpr bool kBuilt = false;  // no x86 kernels on this architecture: the scalar path only
+// The kernels lib/CMakeLists.txt built (SAUNTER_SIMD_TARGETS; none off x86-64: the scalar path only).
+constexpr bool built(SimdTarget t) {
+  switch (t) {
+    case SimdTarget::scalar: return true;
+#if defined(SAUNTER_SIMD_KERNEL_sse2)
+    case SimdTarget::sse2: return true;
 #endif
+#if defined(SAUNTER_SIMD_KERNEL_avx2)
+    case SimdTarget::avx2: return true;
+#endif
+#if defined(SAUNTER_SIMD_KERNEL_avx512)
+    case SimdTarget::avx512: return true;
+#endif
+    default: return false;
+  }
+}
 
 // __builtin_cpu_supports also asks the operating system (XGETBV) whether it saves the wider
 // registers, which cpuid's feature bits alone do not say.
@@ -85,7 +96,7 @@ int simd_width(SimdTarget t) {
 std::vector<SimdTarget> built_simd_targets() {
   std::vector<SimdTarget> v;
   for (SimdTarget t : kAll)
-    if (kBuilt || t == SimdTarget::scalar) v.push_back(t);
+    if (built(t)) v.push_back(t);
   return v;
 }
 
