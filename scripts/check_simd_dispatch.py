@@ -7,7 +7,8 @@ function those files share with the rest of the program (a helper, a standard-li
 function) is emitted in each object, and the linker keeps one copy: if it kept a kernel's, code
 compiled for SAUNTER_ARCH would run the kernel's instructions on any CPU. This disassembles the
 binary and refuses any function that uses an extension wider than SAUNTER_ARCH's unless it belongs
-to a kernel (its name carries the target's xsimd architecture).
+to a kernel (its name carries the target's xsimd architecture) or only kernels call it (directly;
+a function reached through a pointer alone counts as reached from outside).
 
 usage: check_simd_dispatch.py BINARY... --arch SAUNTER_ARCH
 """
@@ -24,29 +25,60 @@ LEVELS = {"x86-64": 1, "x86-64-v2": 2, "x86-64-v3": 3, "x86-64-v4": 4}
 # instruction text follows a tab in objdump's lines).
 EVEX = re.compile(r"%zmm|%k[1-7]\b|%[xy]mm(?:1[6-9]|2[0-9]|3[01])\b|\{1to")
 VEX = re.compile(r"%ymm|\tv[a-z0-9]+ ")
-KERNEL = {"vex": re.compile(r"xsimd::(?:fma3<xsimd::avx2>|avx512)|make_ensemble_engine_(?:avx2|avx512)"),
-          "evex": re.compile(r"xsimd::avx512|make_ensemble_engine_avx512")}
-HEADER = re.compile(r"^[0-9a-f]+ <(.*)>:$", re.M)
+# A kernel's functions carry its xsimd architecture in their mangled names (xsimd::avx512bw is
+# ...8avx512bwE, xsimd::avx2 ...4avx2E inside fma3<...>), or are the factory make_ensemble_engine_<target>.
+KERNEL = {"vex": re.compile(r"avx512|4avx2E|make_ensemble_engine_avx2"),
+          "evex": re.compile(r"avx512")}
+HEADER = re.compile(r"^([0-9a-f]+) <(.*)>:$", re.M)
+CALL = re.compile(r"\t(?:call|jmp)\s+([0-9a-f]+) <")
 
 
 def leaks(binary, level):
-    """The functions of `binary` that use instructions beyond `level` and are no kernel's."""
-    text = subprocess.run(["objdump", "-d", "-C", "--no-show-raw-insn", "-M", "att", binary],
+    """The functions of `binary` that use instructions beyond `level`, are no kernel's and are
+    reached from outside the kernels."""
+    # Mangled names: demangled, every call line repeats its target's long name (three times the text).
+    text = subprocess.run(["objdump", "-d", "--no-show-raw-insn", "-M", "att", binary],
                           check=True, capture_output=True, text=True).stdout
-    heads = [(m.start(), m.group(1)) for m in HEADER.finditer(text)]
+    # Functions by address: local clones of different objects share a name (foo [clone .isra.0]).
+    heads = [(m.start(), int(m.group(1), 16), m.group(2)) for m in HEADER.finditer(text)]
     starts = [h[0] for h in heads]
-    found = {}
+    name_at = {h[1]: h[2] for h in heads}
+    def owner(offset):
+        i = bisect.bisect_right(starts, offset) - 1
+        return heads[i] if i >= 0 else None
+    found = {}  # address -> kind
     checks = ([("evex", EVEX)] if level < 4 else []) + ([("vex", VEX)] if level < 3 else [])
     for kind, pattern in checks:
         for m in pattern.finditer(text):
-            i = bisect.bisect_right(starts, m.start()) - 1
-            if i < 0:
-                continue
-            name = heads[i][1]
-            if not KERNEL[kind].search(name) and name not in found:
-                found[name] = kind
-    return [f"{binary}: {name} uses {'AVX-512' if k == 'evex' else 'AVX'} instructions outside the SIMD kernels"
-            for name, k in found.items()]
+            h = owner(m.start())
+            if h and not KERNEL[kind].search(h[2]) and h[1] not in found:
+                found[h[1]] = kind
+    # A function only kernels call is the kernels' own (a helper the compiler cloned, an inline
+    # function the linker kept from a kernel's object that nothing else calls): it runs only after
+    # the dispatch. Anything else that reaches it directly, or a function nothing calls directly
+    # (it may be reached through a pointer), is a leak.
+    callers = {}
+    for m in CALL.finditer(text):
+        h = owner(m.start())
+        target = int(m.group(1), 16)
+        if h and h[1] != target and target in name_at:
+            callers.setdefault(target, set()).add(h[1])
+    def kernel_only(addr, kind, seen):
+        if KERNEL[kind].search(name_at[addr]):
+            return True
+        if addr in seen:
+            return True  # a cycle among the functions being checked
+        seen.add(addr)
+        who = callers.get(addr, set())
+        return bool(who) and all(kernel_only(c, kind, seen) for c in who)
+    bad = [a for a, k in found.items() if not kernel_only(a, k, set())]
+    names = [name_at[a] for a in bad]
+    if names and shutil.which("c++filt"):
+        shown = subprocess.run(["c++filt"], input="\n".join(names), capture_output=True, text=True).stdout.splitlines()
+    else:
+        shown = names
+    return [f"{binary}: {shown_name} uses {'AVX-512' if found[a] == 'evex' else 'AVX'} instructions outside the SIMD kernels"
+            f" and is reached from outside them" for a, shown_name in zip(bad, shown)]
 
 
 def main():

@@ -11,9 +11,21 @@ ResultTable basin_cells_table(const WalkerModel& model, const analysis::BasinMap
   const int d = g.dim();
   std::vector<std::vector<long>> idx(static_cast<std::size_t>(d));
   std::vector<std::vector<double>> along(static_cast<std::size_t>(d));
-  std::vector<StateVector> centre;
+  // The centres as columns at once (a 400 x 400 map's 160,000 states held whole as rows cost as
+  // much as writing the CSV).
+  const std::vector<std::string> names = model.section_names();
+  std::vector<std::vector<double>> centre(names.size());
   std::vector<std::string> label, reason;
   std::vector<double> attractor, to_converge, to_fall, probability;
+  const auto n = static_cast<std::size_t>(g.cell_count());
+  for (int k = 0; k < d; ++k) {
+    idx[static_cast<std::size_t>(k)].reserve(n);
+    along[static_cast<std::size_t>(k)].reserve(n);
+  }
+  for (auto* v : {&attractor, &to_converge, &to_fall, &probability}) v->reserve(n);
+  for (auto& col : centre) col.reserve(n);
+  label.reserve(n);
+  reason.reserve(n);
   for (long c = 0; c < g.cell_count(); ++c) {
     long ix[3] = {0, 0, 0};
     g.index(c, ix);
@@ -21,7 +33,9 @@ ResultTable basin_cells_table(const WalkerModel& model, const analysis::BasinMap
       idx[static_cast<std::size_t>(k)].push_back(ix[k]);
       along[static_cast<std::size_t>(k)].push_back(g.centre(k, ix[k]));
     }
-    centre.push_back(g.centre_point(c));
+    const StateVector p = g.centre_point(c);
+    for (std::size_t j = 0; j < names.size(); ++j)
+      centre[j].push_back(static_cast<Eigen::Index>(j) < p.size() ? p[static_cast<Eigen::Index>(j)] : NAN);
     const analysis::CellOutcome& o = m.cells[static_cast<std::size_t>(c)];
     label.emplace_back(analysis::to_string(o.label));
     // Counts that do not apply (no attractor, no convergence, no fall) are blanks.
@@ -34,7 +48,7 @@ ResultTable basin_cells_table(const WalkerModel& model, const analysis::BasinMap
   ResultTable t;
   const char* index_names[] = {"ix", "iy", "iz"};
   for (int k = 0; k < d; ++k) t.add(index_names[k], std::move(idx[static_cast<std::size_t>(k)]));
-  t.add_states(model.section_names(), centre);
+  for (std::size_t j = 0; j < names.size(); ++j) t.add(names[j], std::move(centre[j]));
   if (g.direction_mode()) {
     const auto names = g.axis_names(model);
     for (int k = 0; k < d; ++k) t.add(names[static_cast<std::size_t>(k)], std::move(along[static_cast<std::size_t>(k)]));

@@ -58,9 +58,11 @@ TEST_P(GoldenCli, OutputsEqualTheRecordedOnes) {
 INSTANTIATE_TEST_SUITE_P(EveryCommand, GoldenCli, ::testing::ValuesIn(golden_cases()),
                          [](const ::testing::TestParamInfo<GoldenCase>& i) { return i.param.name; });
 
-// The runs whose numbers come from the ensemble's kernels (the arc-foot walker on SIMD lanes).
+// The runs whose numbers come from the ensemble's kernels (the arc-foot walker on SIMD lanes): a
+// basin, an orbit diagram, evaluations (passive and a policy's torques), training (the units'
+// episodes). The comparison and the learning study run the same paths again, at 3x the cost.
 const std::vector<std::string> kEnsembleCases = {"basin_direct", "bifurcation_continue", "evaluate_policy", "evaluate_passive",
-                                                  "compare",      "train_ddpg",           "train_apex",      "learning_study"};
+                                                  "train_ddpg", "train_apex"};
 
 // Every maximal run of number characters of `s` split out: the rest must match exactly, the numbers
 // to `rel` (relative, or absolute below 1). Returns the first mismatch, or "".

@@ -1,8 +1,11 @@
 #include "saunter/util/output_set.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <fstream>
 #include <iterator>
+#include <map>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -29,16 +32,36 @@ std::string read_all(const fs::path& p) {
   return {std::istreambuf_iterator<char>(in), {}};
 }
 
+// fnv1a64_hex of a file's bytes, read in blocks (a basin's cell CSV is 11 MB: read whole through
+// istreambuf_iterator it cost a third of the write).
+std::string file_checksum(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw IoError(p, "cannot be read back");
+  std::vector<char> buf(1 << 20);
+  std::uint64_t h = kFnv1a64Offset;
+  while (in) {
+    in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+    h = fnv1a64(buf.data(), static_cast<std::size_t>(in.gcount()), h);
+  }
+  if (in.bad()) throw IoError(p, "cannot be read back");
+  return fnv1a64_hex({}, h);  // no more bytes: formats h
+}
+
 // Adds the set's record to the staged meta.json `tmp` of `target`: every file of the set in the
 // meta.json's folder, by name, with the checksum of the bytes about to be renamed into place.
-void record_set(const fs::path& target, const fs::path& tmp,
-                const std::vector<std::pair<fs::path, fs::path>>& staged) {
+// `sums`: the checksums of the data files read so far (each is read once, however many meta.json
+// files beside it list it: a basin's 11 MB cell CSV was read and hashed twice).
+void record_set(const fs::path& target, const fs::path& tmp, const std::vector<std::pair<fs::path, fs::path>>& staged,
+                std::map<fs::path, std::string>& sums) {
   nlohmann::json meta = nlohmann::json::parse(read_all(tmp), nullptr, false);
   if (!meta.is_object()) return;  // not a meta.json of ours: left as written
   nlohmann::json files = nlohmann::json::object();
   for (const auto& [t, f] : staged)
-    if (!is_meta(t) && t.parent_path() == target.parent_path())
-      files[t.filename().string()] = fnv1a64_hex(read_all(f));
+    if (!is_meta(t) && t.parent_path() == target.parent_path()) {
+      auto it = sums.find(f);
+      if (it == sums.end()) it = sums.emplace(f, file_checksum(f)).first;
+      files[t.filename().string()] = it->second;
+    }
   meta["output_set"] = {{"files", files}};
   std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
   out << meta.dump(2) << "\n";
@@ -75,8 +98,9 @@ void OutputSet::stage(const fs::path& target, const fs::path& tmp) {
 
 void OutputSet::commit() {
   if (outer_) return;  // the outer set renames
+  std::map<fs::path, std::string> sums;
   for (const auto& [target, tmp] : staged_)
-    if (is_meta(target)) record_set(target, tmp, staged_);
+    if (is_meta(target)) record_set(target, tmp, staged_, sums);
   // Data files first, each meta.json last: a crash between renames leaves a meta.json whose
   // record does not match the data beside it, which check_output_set reports.
   std::stable_partition(staged_.begin(), staged_.end(), [](const auto& e) { return !is_meta(e.first); });
