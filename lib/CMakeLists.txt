@@ -77,9 +77,16 @@ saunter_precompile(saunter_core)
 # has. Nothing else is compiled with these extensions, so the binary runs on any CPU that runs
 # SAUNTER_ARCH (scripts/check_simd_dispatch.py checks that no such instruction leaks out of the
 # kernels). EIGEN_MAX_ALIGN_BYTES (top CMakeLists.txt) keeps Eigen's layouts the same in all of them.
-# SAUNTER_SIMD_TARGETS: the kernels to build (all three by default; the sanitizer stages build one,
-# since a memory or race check needs the kernel's code once, not once per instruction set).
-set(SAUNTER_SIMD_TARGETS "sse2;avx2;avx512" CACHE STRING "SIMD kernels of the ensemble to build (x86-64: sse2, avx2, avx512)")
+# SAUNTER_SIMD_TARGETS: the kernels to build. By default avx2 and avx512, and sse2 too unless the
+# rest is built for x86-64-v3 or v4: such a binary refuses a CPU without AVX2 (cli/cpu_check.cpp),
+# so its sse2 kernel would only ever run when forced, and compiled with the rest's FMA it would not
+# even be SSE2's arithmetic. The sanitizer stages build one, since a memory or race check needs the
+# kernel's code once, not once per instruction set.
+set(_saunter_simd_default "sse2;avx2;avx512")
+if(SAUNTER_ARCH_RUNS AND SAUNTER_ARCH MATCHES "^x86-64-v[34]$")
+  set(_saunter_simd_default "avx2;avx512")
+endif()
+set(SAUNTER_SIMD_TARGETS "${_saunter_simd_default}" CACHE STRING "SIMD kernels of the ensemble to build (x86-64: sse2, avx2, avx512)")
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   foreach(_t ${SAUNTER_SIMD_TARGETS})
     if(NOT _t MATCHES "^(sse2|avx2|avx512)$")

@@ -158,8 +158,8 @@ const OptionSpec<BasinMethodSettings>& basin_method_options_spec() {
               "converged: max-norm distance of the section state to a point of an attractor's orbit below this");
     s.add_ref("max_period", [](M& m) -> int& { return m.follow.max_period; }, "longest gait period detected by recurrence");
     s.add_ref("lanes", [](M& m) -> int& { return m.follow.lanes; },
-              "walkers stepped together on SIMD lanes, in direct maps and cell mappings (0: auto, the widest that "
-              "pays here; 1: one at a time, the scalar reference; passive arc-foot maps only)");
+              "walkers stepped together on SIMD lanes, in direct maps and cell mappings (0: auto, 8 on every SIMD "
+              "target, so that maps agree across machines; 1: one at a time, the scalar reference; passive arc-foot maps only)");
     s.add("samples", &M::samples, "gcm: sample points per axis and cell");
     s.add("outside_steps", &M::outside_steps, "cell mapping: steps an image outside the grid is followed");
     s.add("depth", &M::depth,

@@ -64,7 +64,7 @@ const OptionSpec<EvaluateOptions>& evaluate_options_spec() {
         "no_table3", [](const O& o) { return !o.set.include_table3; }, [](O& o, bool v) { o.set.include_table3 = !v; },
         "leave out the Table 3 states a and b");
     s.add("lanes", &O::lanes,
-          "cases walked together on SIMD lanes (0: auto, the widest this processor runs; 1: one at a time, the "
+          "cases walked together on SIMD lanes (0: auto, 8 on every SIMD target the processor runs; 1: one at a time, the "
           "scalar reference); for arc-foot walkers under per-step controllers and policies");
     s.add("out", &O::out, "CSV, one row per case (meta.json beside it)").as(OptionRole::output);
     s.include(terrain_options_spec(), [](O& o) -> TerrainSettings& { return o.terrain; });
