@@ -23,6 +23,7 @@ add_library(saunter_app
   src/compare_job.cpp
   src/evaluate_job.cpp
   src/training_spec.cpp
+  src/training_task.cpp
   src/learning_setup.cpp
   src/train_job.cpp
   src/learning_study_job.cpp

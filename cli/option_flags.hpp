@@ -27,9 +27,10 @@ struct is_vector : std::false_type {};
 template <class T>
 struct is_vector<std::vector<T>> : std::true_type {};
 
-/// The text CLI11 shows as a default ("" when there is none to show).
+/// The text CLI11 shows as a default ("" when there is none to show); a list's values joined by
+/// `sep`, as the flag takes them.
 template <class T>
-std::string default_text(const T& v) {
+std::string default_text(const T& v, char sep = ',') {
   if constexpr (std::is_same_v<T, bool>) {
     return {};
   } else if constexpr (std::is_same_v<T, std::string>) {
@@ -45,7 +46,7 @@ std::string default_text(const T& v) {
   } else {
     std::string s;
     for (const auto& e : v) {
-      if (!s.empty()) s += ',';
+      if (!s.empty()) s += sep;
       s += default_text(e);
     }
     return s;
@@ -90,9 +91,12 @@ class OptionFlags {
     }
   }
 
-  /// `o` with the value of every flag given on the command line.
+  /// `o` with the value of every flag given on the command line, those applied first (a task)
+  /// before the rest.
   void apply(O& o) const {
-    for (const auto& a : appliers_) a(o);
+    for (bool first : {true, false})
+      for (std::size_t k = 0; k < appliers_.size(); ++k)
+        if (first_[k] == first) appliers_[k](o);
   }
   /// The flags of option-struct fields that are not "--" + the field with '-' for '_'.
   const std::map<std::string, std::string>& flag_of() const { return flag_of_; }
@@ -103,7 +107,7 @@ class OptionFlags {
             const O& defaults) {
     std::string flag = f.flag();
     for (const auto& alias : f.aliases) flag += "," + app::flag_for(alias);
-    const std::string shown = detail::default_text(a.get(defaults));
+    const std::string shown = detail::default_text(a.get(defaults), f.repeated && f.split ? f.split : ',');
     CLI::Option* opt = nullptr;
     if constexpr (std::is_same_v<T, bool>) {
       auto v = store<bool>();
@@ -150,6 +154,7 @@ class OptionFlags {
     }
     if (!shown.empty()) opt->default_str(shown);
     if (f.required) opt->required();
+    first_.push_back(f.first);
   }
 
   template <class T>
@@ -169,6 +174,7 @@ class OptionFlags {
   }
 
   std::vector<std::function<void(O&)>> appliers_;
+  std::vector<bool> first_;  // per applier: app::OptionField::first
   std::vector<std::shared_ptr<void>> keep_;
   std::map<std::string, std::string> flag_of_;
 };

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "saunter/analysis/gait_table.hpp"
+#include "saunter/analysis/metastability_walks.hpp"
 #include "saunter/control/policy_controller.hpp"
 #include "saunter/io/initial_states.hpp"
 #include "saunter/io/model_file.hpp"
@@ -112,6 +113,29 @@ learn::Evaluator LearningSetup::evaluator() const {
 
 learn::EvaluationScore LearningSetup::score_on_evaluation_set(const learn::Mlp& actor) const {
   return score(set_, actor);
+}
+
+const learn::StartAnchor& LearningSetup::nearest_anchor(double slope) const {
+  const learn::StartAnchor* best = &anchors_.front();
+  for (const auto& a : anchors_)
+    if (std::abs(a.slope - slope) < std::abs(best->slope - slope)) best = &a;
+  return *best;
+}
+
+analysis::FirstPassageEstimate LearningSetup::first_passage(const learn::Mlp& actor, double slope, long walks,
+                                                           long max_steps) const {
+  const learn::StartAnchor& at = nearest_anchor(slope);
+  auto policy = std::make_shared<const PolicyNetwork>(to_policy(actor, nlohmann::json::object()));
+  const Terrain ground = spec_.terrain.make(at.slope);
+  const std::unique_ptr<Controller> ctl =
+      spec_.terrain.controller_view(std::make_unique<PolicyController>(policy, model_->section_names()), ground, at.slope);
+  analysis::MetastabilityWalkOptions w;
+  w.walks = walks, w.max_steps = max_steps, w.seed = spec_.terrain.terrain_seed;
+  w.threads = spec_.eval_threads, w.lanes = spec_.eval_lanes;
+  const auto passages = analysis::metastability_walks(model_, iopt_, *ctl, at.gait, ground, at.slope, w);
+  std::vector<analysis::WalkOutcome> out;
+  for (const auto& x : passages) out.push_back({x.steps + (x.fell ? 1 : 0), x.fell});  // the falling step counts
+  return analysis::estimate_first_passage(out);
 }
 
 }  // namespace saunter::app

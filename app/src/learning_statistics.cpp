@@ -1,5 +1,6 @@
 #include "saunter/app/learning_statistics.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -69,12 +70,14 @@ const std::vector<LearningMeasure>& learning_measures() {
   static const std::vector<LearningMeasure> m{{"updates_to_threshold", "learner updates to the threshold", true},
                                               {"steps_to_threshold", "environment steps to the threshold", true},
                                               {"time_to_threshold", "wall time to the threshold [s]", true},
-                                              {"best_evaluation_success", "best policy's success, evaluation set", false}};
+                                              {"best_evaluation_success", "best policy's success, evaluation set", false},
+                                              {"final_mfpt", "final policy's mean first-passage time [steps]", false}};
   return m;
 }
 
 double measure_value(const StudyRun& r, const std::string& measure) {
   if (measure == "best_evaluation_success") return r.best_evaluation;
+  if (measure == "final_mfpt") return r.final_passage ? r.final_passage->mfpt : NAN;  // +inf: no fall seen
   if (!r.reached) return INFINITY;
   if (measure == "updates_to_threshold") return r.updates_to_threshold;
   if (measure == "steps_to_threshold") return r.steps_to_threshold;
@@ -99,8 +102,10 @@ LearningStatistics learning_statistics(const std::vector<StudyRun>& runs, const 
   b.threads = threads;
   s.confidence = b.confidence;
   const std::string base = baseline_preset(o);
+  const bool rough = std::any_of(runs.begin(), runs.end(), [](const StudyRun& r) { return r.final_passage.has_value(); });
   for (const auto& preset : o.presets)
     for (const auto& m : learning_measures()) {
+      if (m.name == "final_mfpt" && !rough) continue;  // scored on rough ground only
       PresetAggregate a;
       a.preset = preset, a.measure = m.name;
       const std::vector<double> v = values_of(runs, preset, m.name, a.runs, a.reached);

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <ostream>
@@ -14,6 +15,7 @@
 #include "saunter/app/learning_setup.hpp"
 #include "saunter/app/learning_statistics.hpp"
 #include "saunter/app/progress_sink.hpp"
+#include "saunter/app/training_task.hpp"
 #include "saunter/io/run_metadata.hpp"
 #include "saunter/io/sealed_json.hpp"
 #include "saunter/util/atomic_file.hpp"
@@ -48,7 +50,7 @@ nlohmann::json to_json(const StudyRun& r, const std::string& identity) {
     curve.push_back({row.wall_time, row.env_steps, row.updates, row.score.success, row.score.walked, row.score.converged,
                      num(row.mean_return), row.fall_rate, row.param_sigma, num(row.critic_loss), num(row.mean_q),
                      num(row.actor_grad_norm), num(row.critic_grad_norm), num(row.mean_abs_td)});
-  return {{"identity", identity},
+  nlohmann::json j = {{"identity", identity},
           {"preset", r.preset},
           {"seed", r.seed},
           {"reached", r.reached},
@@ -63,6 +65,11 @@ nlohmann::json to_json(const StudyRun& r, const std::string& identity) {
           {"updates", num(r.updates)},
           {"env_steps", num(r.env_steps)},
           {"curve", curve}};
+  // Counts, not the estimate (an MFPT without falls is infinite, which JSON cannot hold).
+  if (r.final_passage)
+    j["final_passage"] = {{"walks", r.final_passage->walks}, {"falls", r.final_passage->falls},
+                          {"exposure", r.final_passage->exposure}};
+  return j;
 }
 
 StudyRun from_json(const nlohmann::json& j) {
@@ -81,6 +88,11 @@ StudyRun from_json(const nlohmann::json& j) {
   r.wall_time = num("wall_time");
   r.updates = num("updates");
   r.env_steps = num("env_steps");
+  if (j.contains("final_passage")) {
+    const nlohmann::json& p = j.at("final_passage");
+    r.final_passage = analysis::estimate_first_passage(p.at("falls").get<long>(), p.at("exposure").get<double>());
+    r.final_passage->walks = p.at("walks").get<long>();
+  }
   for (const auto& c : j.at("curve")) {
     learn::LogRow row;
     row.wall_time = c[0].get<double>();
@@ -103,14 +115,20 @@ StudyRun from_json(const nlohmann::json& j) {
   return r;
 }
 
+// The final policy's MFPT is scored on rough ground only: on flat ground a trained gait does not fall.
+bool scores_mfpt(const LearningStudyOptions& o) { return !o.training.terrain.flat() && o.mfpt_walks > 0; }
+
 // Each preset names a noise allocation the trainer knows.
 void check_presets(const LearningStudyOptions& o) {
   for (const auto& p : o.presets) {
     try {
       learn::unit_allocation(p);
     } catch (const std::invalid_argument&) {
+      // "ddpg,apex-4": two named allocations where one custom list was expected.
+      const bool names = p.find(',') != std::string::npos && p.find(':') == std::string::npos;
       throw OptionError("presets", "'" + p + "'",
-                        "expected ddpg, apex-2, apex-4, apex-6 or a list like gaussian:2,ou:1,parameter:1");
+                        std::string("expected ddpg, apex-2, apex-4, apex-6 or a list like gaussian:2,ou:1,parameter:1") +
+                            (names ? " (several allocations are separate words: ddpg apex-4)" : ""));
     }
   }
 }
@@ -130,8 +148,11 @@ std::vector<PlannedRun> plan_runs(const LearningStudyOptions& o) {
       const TrainingSpec f = run_spec(o, preset, k);
       // The budget is part of a run's identity: a run made with another budget is not reused, so
       // that what summary.meta.json says was run is what was run.
-      const std::string identity = f.describe().dump() + " budget=" + f.budget +
-                                   " threshold=" + std::to_string(o.threshold) + (o.full_budget ? " full" : "");
+      std::string identity = f.describe().dump() + " budget=" + f.budget +
+                             " threshold=" + std::to_string(o.threshold) + (o.full_budget ? " full" : "");
+      if (scores_mfpt(o))
+        identity += " mfpt=" + std::to_string(o.mfpt_walks) + "x" + std::to_string(o.mfpt_steps) + "@" +
+                    format_g(o.mfpt_slope_or_default());
       plan.push_back({preset, preset + "-seed" + std::to_string(f.seed), identity, f});
     }
   return plan;
@@ -229,6 +250,9 @@ struct StudyRuns {
     run.best_evaluation = sc.best_evaluation.success;
     run.final_validation = sc.final_validation.success;
     run.final_evaluation = sc.final_evaluation.success;
+    if (scores_mfpt(o))
+      run.final_passage =
+          setup.first_passage(trainer.learner().actor(), o.mfpt_slope_or_default(), o.mfpt_walks, o.mfpt_steps);
     PolicyNetwork policy =
         setup.to_policy(res.best_actor, training_record(f, res, sc, trainer.env_steps(), ctx.command_line));
     policy.validate();
@@ -302,9 +326,22 @@ const OptionSpec<LearningStudyOptions>& learning_study_options_spec() {
   static const OptionSpec<LearningStudyOptions> spec = [] {
     using O = LearningStudyOptions;
     OptionSpec<O> s;
-    // Each run has its own algo, actors, seed and stop_at.
+    // The task sets the threshold too; each run has its own algo, actors, seed and stop_at.
+    s.add_access<std::string>(
+         "task", [](const O& o) { return o.training.task; },
+         [](O& o, std::string v) {
+           if (const TrainingTask* k = find_training_task(v)) {  // an unknown name: check() refuses it
+             k->apply(o.training);
+             o.threshold = k->threshold;
+           }
+           o.training.task = std::move(v);
+         },
+         "named task the options below start from, with its {threshold} (easy: the defaults, 0.95; hard: starts "
+         "perturbed by 40%, 0.85; rough: each step's slope normal with sd 0.05 rad, 0.8; docs/learning.md, \"Tasks\")")
+        .one_of(training_task_names())
+        .applied_first();
     s.include(training_options_spec(), [](O& o) -> TrainingSpec& { return o.training; },
-              {"algo", "actors", "seed", "stop_at"});
+              {"task", "algo", "actors", "seed", "stop_at"});
     s.add("presets", &O::presets, "noise allocations: ddpg, apex-2, apex-4, apex-6 or custom lists")
         .repeatable()
         .split_at(' ');
@@ -313,6 +350,16 @@ const OptionSpec<LearningStudyOptions>& learning_study_options_spec() {
     s.add("threshold", &O::threshold, "success rate that counts as learned").in(0, 1);
     s.at("threshold").bounds.min_open = true;
     s.add("full_budget", &O::full_budget, "keep training after the threshold (final success over the whole budget)");
+    s.add("mfpt_walks", &O::mfpt_walks,
+          "rough ground: walks that score the final policy's mean first-passage time, from the gait at the middle "
+          "training slope")
+        .at_least(0)
+        .note("0: not scored");
+    s.add("mfpt_steps", &O::mfpt_steps, "rough ground: step cap of each of those walks").at_least(1);
+    s.add("mfpt_slope", &O::mfpt_slope,
+          "rough ground: those walks start on the passive gait nearest this slope (default: three quarters up the "
+          "training slopes)")
+        .in_unit("rad");
     s.add("statistic", &O::statistic, "aggregate over seeds, reported with its bootstrap interval")
         .one_of({"iqm", "median"});
     s.add("bootstrap", &O::bootstrap, "bootstrap resamples per confidence interval").at_least(1000);
@@ -333,6 +380,14 @@ void LearningStudyOptions::validate() const {
   require_option(!presets.empty(), "presets", "", "give at least one noise allocation");
   require_option(!intervals || seeds >= 2, "seeds", std::to_string(seeds),
                  "must be at least 2 for confidence intervals (or give {intervals})");
+  if (mfpt_slope)
+    require_option(*mfpt_slope >= training.env.slope_min && *mfpt_slope <= training.env.slope_max, "mfpt_slope",
+                   format_g(*mfpt_slope), "must be within the training slopes [" + format_g(training.env.slope_min) + ", " +
+                       format_g(training.env.slope_max) + "] ({train_slope_min}, {train_slope_max})");
+}
+
+double LearningStudyOptions::mfpt_slope_or_default() const {
+  return mfpt_slope.value_or(training.env.slope_min + 0.75 * (training.env.slope_max - training.env.slope_min));
 }
 
 LearningStudyResult run_learning_study(const LearningStudyOptions& o, const RunContext& ctx) {
@@ -371,6 +426,12 @@ LearningStudyResult run_learning_study(const LearningStudyOptions& o, const RunC
               {"stats_seed", o.stats_seed},
               {"intervals", o.intervals},
               {"training", o.training.describe()}}}};
+  if (scores_mfpt(o))
+    r.meta["parameters"]["final_mfpt"] = {{"walks", o.mfpt_walks},
+                                          {"max_steps", o.mfpt_steps},
+                                          {"slope", o.mfpt_slope_or_default()},
+                                          {"start", "the passive period-1 gait nearest the slope"},
+                                          {"terrain_seed", o.training.terrain.terrain_seed}};
   r.statistics = std::make_shared<const LearningStatistics>(learning_statistics(r.runs, o, ctx.threads));
   return r;
 }
@@ -422,18 +483,26 @@ namespace {
 void report_aggregates(std::ostream& os, const LearningStudyResult& r) {
   const LearningStatistics& st = *r.statistics;
   const std::string agg = st.statistic + (st.intervals ? " [95%]" : "");
+  // The measures the statistics have (the final MFPT on rough ground only), each's column head.
+  const std::map<std::string, std::string> heads{{"updates_to_threshold", "updates: "},
+                                                 {"steps_to_threshold", "env. steps: "},
+                                                 {"time_to_threshold", "wall time [s]: "},
+                                                 {"best_evaluation_success", "best (eval. set): "},
+                                                 {"final_mfpt", "final MFPT [steps]: "}};
+  std::vector<const LearningMeasure*> shown;
+  for (const auto& m : learning_measures())
+    if (!r.options.presets.empty() && st.aggregate(r.options.presets.front(), m.name)) shown.push_back(&m);
   os << std::left << std::setw(9) << "preset" << std::setw(5) << "runs" << std::setw(8) << "reached";
-  for (const char* head : {"updates: ", "env. steps: ", "wall time [s]: ", "best (eval. set): "})
-    os << std::setw(st.intervals ? 32 : 18) << (head + agg) << ' ';
+  for (const LearningMeasure* m : shown) os << std::setw(st.intervals ? 32 : 18) << (heads.at(m->name) + agg) << ' ';
   os << "paper [h]\n";
   for (const std::string& preset : r.options.presets) {
     const PresetAggregate* first = st.aggregate(preset, learning_measures().front().name);
     os << std::setw(9) << preset << std::setw(5) << (first ? first->runs : 0) << std::setw(8)
        << (first ? first->reached : 0);
-    for (const auto& m : learning_measures()) {
-      const PresetAggregate* a = st.aggregate(preset, m.name);
-      // Counts in full (a budget of 10^5 updates has 6 digits); success and seconds to 3.
-      const int digits = m.name == "updates_to_threshold" || m.name == "steps_to_threshold" ? 9 : 3;
+    for (const LearningMeasure* m : shown) {
+      const PresetAggregate* a = st.aggregate(preset, m->name);
+      // Counts in full (a budget of 10^5 updates has 6 digits); success, seconds and steps to 3.
+      const int digits = m->name == "updates_to_threshold" || m->name == "steps_to_threshold" ? 9 : 3;
       os << std::setw(st.intervals ? 32 : 18) << (a ? with_interval(a->value, digits) : std::string("-")) << ' ';
     }
     os << format_g(paper_hours(preset), 2) << "\n";

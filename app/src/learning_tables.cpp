@@ -82,6 +82,18 @@ ResultTable LearningStudyResult::summary_table() const {
   t.add("updates", std::move(updates));
   t.add("env_steps", std::move(steps));
   t.add("paper_hours", std::move(paper));
+  // On rough ground: the final policy's MFPT [steps] and its 95% Clopper-Pearson interval.
+  if (!runs.empty() && runs.front().final_passage) {
+    std::vector<double> mfpt, lo, hi;
+    for (const auto& x : runs) {
+      mfpt.push_back(x.final_passage ? x.final_passage->mfpt : NAN);
+      lo.push_back(x.final_passage ? x.final_passage->mfpt_lo : NAN);
+      hi.push_back(x.final_passage ? x.final_passage->mfpt_hi : NAN);
+    }
+    t.add("final_mfpt", std::move(mfpt));
+    t.add("final_mfpt_lo", std::move(lo));
+    t.add("final_mfpt_hi", std::move(hi));
+  }
   return t;
 }
 

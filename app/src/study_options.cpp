@@ -4,6 +4,7 @@
 
 #include "detail/study_stages.hpp"
 #include "saunter/app/study_job.hpp"
+#include "saunter/app/training_task.hpp"
 #include "saunter/io/model_file.hpp"
 #include "saunter/learn/trainer.hpp"
 #include "saunter/util/format.hpp"
@@ -44,12 +45,13 @@ LearningStudyOptions StudyOptions::default_learning() {
   // 20 seeds per allocation (issue 27): with 3 no verdict can reach p < 0.05 (the permutation
   // test's smallest p is 0.1), and 20 still fit in the default study's ten minutes.
   l.seeds = 20;
-  l.threshold = 0.85;
-  // The harder set of docs/learning.md (starts perturbed by up to 40%), where the best fixed
-  // energy-shaping laws reach 80-86%: on the default 20% set every allocation reaches 0.95 at its
-  // first evaluations and nothing is separated.
-  l.training.env.perturbation = 0.4;
-  l.training.eval.perturbation = 0.4;
+  // The hard task of docs/learning.md (starts perturbed by up to 40%, threshold 0.85), where the
+  // best fixed energy-shaping laws reach 80-86%: on the default 20% set every allocation reaches
+  // 0.95 at its first evaluations and nothing is separated.
+  const TrainingTask& hard = *find_training_task("hard");
+  hard.apply(l.training);
+  l.training.task = hard.name;
+  l.threshold = hard.threshold;
   l.training.budget = "10000-updates";
   l.training.trainer.eval_every = 1000;
   l.training.lockstep = true;

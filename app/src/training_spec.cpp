@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "saunter/app/training_task.hpp"
 #include "saunter/io/model_file.hpp"
 #include "saunter/sim/ensemble_step_map.hpp"
 #include "saunter/util/format.hpp"
@@ -99,6 +100,16 @@ void add_learner_options(OptionSpec<T>& s) {
 
 // The walking environment, its reward, and the evaluation and validation sets.
 void add_task_options(OptionSpec<T>& s) {
+  s.add_access<std::string>(
+       "task", [](const T& t) { return t.task; },
+       [](T& t, std::string v) {
+         if (const TrainingTask* k = find_training_task(v)) k->apply(t);  // an unknown name: check() refuses it
+         t.task = std::move(v);
+       },
+       "named task the options below start from (easy: the defaults; hard: starts perturbed by 40%; rough: each "
+       "step's slope normal with sd 0.05 rad; docs/learning.md, \"Tasks\")")
+      .one_of(training_task_names())
+      .applied_first();
   s.add_ref("u_max", [](T& t) -> double& { return t.env.u_max; }, "torque bound").in_unit("N m");
   s.add_ref("train_slope_min", [](T& t) -> double& { return t.env.slope_min; }, "training slopes, lower end").in_unit("rad");
   s.add_ref("train_slope_max", [](T& t) -> double& { return t.env.slope_max; }, "training slopes, upper end").in_unit("rad");
@@ -283,6 +294,7 @@ nlohmann::json TrainingSpec::describe() const {
                        {{"slopes", eval.slopes}, {"per_slope", eval.per_slope}, {"seed", eval.seed}, {"perturbation", eval.perturbation}}},
                       {"validation", {{"seed", validation_seed}, {"design", "the evaluation set's, with this seed"}}}};
   if (!terrain.flat()) j["terrain"] = terrain_json();  // flat: the record (and identity) of before
+  if (task != "easy") j["task"] = task;                // the same
   return j;
 }
 

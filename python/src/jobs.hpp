@@ -331,6 +331,7 @@ void add_spec_options(OptionTable<S>& t, const app::OptionSpec<O>& spec, std::fu
         },
         f.access);
     if (f.python_default) t.add_preset([d = f.python_default, opts](S& s) { d(opts(s)); });
+    if (f.first) t.apply_first(f.name);
   }
   t.add_spec_rows([&spec] { return spec_rows(spec); });
 }

@@ -275,18 +275,25 @@ class OptionTable {
 
   /// Sets the given keywords (None leaves an option at its default, unless the member is an
   /// optional); returns their names. Unknown keywords raise TypeError naming the closest ones.
+  /// Keywords marked first (apply_first) are set before the others, whatever their order.
   std::set<std::string> apply(S& s, const py::kwargs& kw, const std::set<std::string>& also_allowed = {}) const {
     std::set<std::string> given;
-    for (auto item : kw) {
-      const std::string key = item.first.cast<std::string>();
-      if (also_allowed.count(key)) continue;
-      const Entry* e = find(key);
-      if (!e) unknown(key, also_allowed);
-      if (item.second.is_none() && !e->nullable) continue;
-      e->set(s, item.second);
-      given.insert(key);
-    }
+    for (bool first : {true, false})
+      for (auto item : kw) {
+        const std::string key = item.first.cast<std::string>();
+        if (also_allowed.count(key) || first_.count(key) != static_cast<std::size_t>(first)) continue;
+        const Entry* e = find(key);
+        if (!e) unknown(key, also_allowed);
+        if (item.second.is_none() && !e->nullable) continue;
+        e->set(s, item.second);
+        given.insert(key);
+      }
     return given;
+  }
+  /// Keyword `name` is set before the others (app::OptionField::first: a task).
+  OptionTable& apply_first(const std::string& name) {
+    first_.insert(name);
+    return *this;
   }
 
   const NameMap& names() const { return names_; }
@@ -340,6 +347,7 @@ class OptionTable {
 
   std::vector<Entry> entries_;
   std::vector<std::function<void(S&)>> presets_;
+  std::set<std::string> first_;
   NameMap names_;
   std::vector<std::function<py::list()>> spec_rows_;
 };

@@ -99,6 +99,40 @@ TEST_F(LearningStudyCli, TrainsOnRoughGroundAndTheTerrainIsPartOfTheRunsIdentity
   EXPECT_EQ(flat.code, 2) << flat.err;
 }
 
+// --task rough before or after the flags it sets: those given beside it win. The final policy's MFPT
+// is the metastability job's on the same policy, slope, roughness and walks (one evaluation, at the
+// end, so the run's policy file is the final policy).
+TEST_F(LearningStudyCli, TheRoughTaskScoresTheFinalPolicysMfptAsTheMetastabilityJobDoes) {
+  const std::string study = "learning-study --presets ddpg --seeds 1 --budget 200-updates --warmup 100 --batch 32 "
+                            "--hidden 16 16 --eval-every 200 --eval-slopes 3 --eval-per-slope 2 --episode-steps 30 "
+                            "--no-intervals --mfpt-walks 20 --mfpt-steps 300 ";
+  const CliRun r = run(study + "--threshold 1.0 --perturbation 0.3 --task rough --out st");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto meta = nlohmann::json::parse(slurp(dir_ / "st/summary.meta.json"))["parameters"];
+  EXPECT_EQ(meta["threshold"], 1.0);
+  EXPECT_EQ(meta["training"]["perturbation"], 0.3);
+  EXPECT_EQ(meta["training"]["task"], "rough");
+  EXPECT_EQ(meta["training"]["terrain"]["spec"], "normal:sd=0.05");
+  EXPECT_EQ(meta["final_mfpt"]["slope"], 0.125);  // three quarters up 0.02 .. 0.16
+  const CsvTable summary = read_csv(dir_ / "st/summary.csv");
+  ASSERT_EQ(summary.rows.size(), 1u);
+  const double mfpt = summary.num(0, "final_mfpt");
+  EXPECT_LE(summary.num(0, "final_mfpt_lo"), mfpt);
+  EXPECT_GE(summary.num(0, "final_mfpt_hi"), mfpt);
+
+  const CliRun m = run("metastability --controller policy:st/runs/ddpg-seed1.policy.json --slope 0.125 --sd 0.05 "
+                       "--method mc --walks 20 --max-steps 300 --out m.csv");
+  ASSERT_EQ(m.code, 0) << m.err;
+  EXPECT_EQ(read_csv(dir_ / "m.csv").num(0, "mfpt"), mfpt);
+
+  // The task alone: its own threshold and perturbation.
+  const CliRun alone = run(study + "--task rough --out st2");
+  ASSERT_EQ(alone.code, 0) << alone.err;
+  const auto p2 = nlohmann::json::parse(slurp(dir_ / "st2/summary.meta.json"))["parameters"];
+  EXPECT_EQ(p2["threshold"], 0.8);
+  EXPECT_EQ(p2["training"]["perturbation"], 0.2);
+}
+
 // A table without the columns that hold wall times.
 std::vector<std::vector<std::string>> without_columns(const CsvTable& t, const std::vector<std::string>& drop) {
   std::vector<std::size_t> keep;
@@ -181,6 +215,13 @@ TEST_F(LearningStudyCli, BadFlagsAreOneLineErrors) {
   expect_bad_input(kStudy + "--seeds 1 --out st", "--seeds");
   expect_bad_input(kStudy + "--bootstrap 999 --out st", "--bootstrap");
   expect_bad_input(kStudy + "--statistic mean --out st", "--statistic");
+  expect_bad_input(kStudy + "--task medium --out st", "--task");
+  expect_bad_input(kStudy + "--task rough --mfpt-slope 0.3 --out st", "--mfpt-slope");
+  expect_bad_input(kStudy + "--task rough --mfpt-walks -1 --out st", "--mfpt-walks");
+  // Two named allocations in one word: the message says how to give several.
+  const CliRun comma = run(kStudy + "--presets ddpg,apex-2 --out st");
+  EXPECT_EQ(comma.code, 2);
+  EXPECT_NE(comma.err.find("separate words"), std::string::npos) << comma.err;
 }
 
 }  // namespace

@@ -51,7 +51,8 @@ void expect_cli_matches(const std::string& command, const app::OptionSpec<O>& sp
     const CLI::Option* opt = sub.get_option_no_throw(flag);
     ASSERT_NE(opt, nullptr) << flag;
     EXPECT_EQ(opt->get_description(), spec.named(f.described(), label_of)) << flag;
-    std::visit([&](const auto& a) { EXPECT_EQ(opt->get_default_str(), cli::detail::default_text(a.get(defaults))) << flag; },
+    const char sep = f.repeated && f.split ? f.split : ',';  // a list shown as the flag takes it
+    std::visit([&](const auto& a) { EXPECT_EQ(opt->get_default_str(), cli::detail::default_text(a.get(defaults), sep)) << flag; },
                f.access);
     EXPECT_EQ(opt->get_required(), f.required) << flag;
     for (const auto& alias : f.aliases) EXPECT_NE(sub.get_option_no_throw(app::flag_for(alias)), nullptr) << alias;

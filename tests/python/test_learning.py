@@ -42,6 +42,19 @@ def test_learning_study():
     assert list(s.statistics["measure"])[:2] == ["updates_to_threshold", "steps_to_threshold"]
 
 
+def test_learning_study_task_is_applied_before_the_keywords_beside_it(tmp_path):
+    """task="rough" sets the ground and its threshold first; perturbation and threshold given before
+    it in the call still hold. The final policy's MFPT comes back on rough ground."""
+    s = saunter.learning_study(perturbation=0.3, threshold=1.0, task="rough", presets=["ddpg"], seeds=1,
+                               no_intervals=True, budget="200-updates", eval_every=200, warmup=100, eval_slopes=2,
+                               eval_per_slope=1, mfpt_walks=10, mfpt_steps=100, threads=2, out=tmp_path / "ls")
+    p = json.loads((tmp_path / "ls" / "summary.meta.json").read_text())["parameters"]
+    assert p["threshold"] == 1.0 and p["training"]["perturbation"] == 0.3 and p["training"]["task"] == "rough"
+    assert p["training"]["terrain"]["spec"] == "normal:sd=0.05" and p["final_mfpt"]["walks"] == 10
+    assert s.runs["final_mfpt_lo"][0] <= s.runs["final_mfpt"][0] <= s.runs["final_mfpt_hi"][0]
+    assert "final_mfpt" in list(s.statistics["measure"])
+
+
 def test_learning_study_refuses_one_seed_with_intervals_and_few_resamples():
     for bad, name in ((dict(seeds=1), "seeds"), (dict(seeds=2, bootstrap=999), "bootstrap"),
                       (dict(seeds=2, statistic="mean"), "statistic")):

@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "saunter/analysis/first_passage_estimate.hpp"
 #include "saunter/analysis/policy_evaluation.hpp"
 #include "saunter/app/training_spec.hpp"
 #include "saunter/control/policy_network.hpp"
@@ -24,6 +25,13 @@ class LearningSetup {
   learn::Evaluator evaluator() const;
   /// Scores an actor on the evaluation set (reported beside the validation score, never used to select).
   learn::EvaluationScore score_on_evaluation_set(const learn::Mlp& actor) const;
+  /// The mean first-passage time of `actor` on the run's rough ground (docs/metastability.md):
+  /// `walks` walks from the passive period-1 gait nearest `slope` (nearest_anchor), each on its
+  /// own stream of the terrain seed, until it falls or walks `max_steps`. Call only on rough
+  /// ground; the same for any threads or lanes.
+  analysis::FirstPassageEstimate first_passage(const learn::Mlp& actor, double slope, long walks, long max_steps) const;
+  /// The passive gait of the episodes' anchors (every 0.005 rad of the training range) nearest `slope`.
+  const learn::StartAnchor& nearest_anchor(double slope) const;
   /// The actor as a policy file for this model and environment, with the training record.
   PolicyNetwork to_policy(const learn::Mlp& actor, nlohmann::json training) const;
   const analysis::EvaluationSet& evaluation_set() const { return set_; }

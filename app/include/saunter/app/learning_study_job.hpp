@@ -6,9 +6,11 @@
 /// in <out>/runs/, so an interrupted study resumes where it stopped.
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "saunter/analysis/first_passage_estimate.hpp"
 #include "saunter/app/job_result.hpp"
 #include "saunter/app/result_table.hpp"
 #include "saunter/app/run_context.hpp"
@@ -25,6 +27,15 @@ struct LearningStudyOptions {
   std::uint64_t first_seed = 1;  ///< seeds are first_seed, first_seed + 1, ...
   double threshold = 0.95;       ///< success rate that counts as learned, in (0, 1]
   bool full_budget = false;      ///< keep training after the threshold
+  /// On rough ground, the final policy's mean first-passage time (LearningSetup::first_passage):
+  /// mfpt_walks walks (0: not scored), each at most mfpt_steps, from the passive gait nearest
+  /// mfpt_slope (default: three quarters up the training slopes, 0.125 rad by default, where the
+  /// passive gait nears the end of its stable range and rough ground makes walkers fall).
+  long mfpt_walks = 200;
+  long mfpt_steps = 2000;
+  std::optional<double> mfpt_slope;
+  /// mfpt_slope, or its default.
+  double mfpt_slope_or_default() const;
   // Statistics over seeds (learning_statistics.hpp); they change no run, so finished runs are kept.
   std::string statistic = "iqm";  ///< aggregate over seeds: iqm or median
   long bootstrap = 50000;         ///< bootstrap resamples per interval, >= 1000
@@ -51,6 +62,8 @@ struct StudyRun {
   /// validation set (where the threshold is judged) and on the evaluation set.
   double best_validation = NAN, best_evaluation = NAN, final_validation = NAN, final_evaluation = NAN;
   double wall_time = NAN, updates = NAN, env_steps = NAN;
+  /// On rough ground (with mfpt_walks > 0): the final policy's mean first-passage time.
+  std::optional<analysis::FirstPassageEstimate> final_passage;
   std::vector<learn::LogRow> curve;
 };
 

@@ -128,6 +128,9 @@ struct OptionField {
   int max_values = 0;               ///< a repeated list: at most this many values (0: any number)
   char split = 0;                   ///< a repeated list: one argument may also hold several, split at this
   std::vector<std::string> aliases; ///< other names the CLI takes (--eval-threads for --threads)
+  /// Set before every other option a call gives (a named task that sets several options, which
+  /// the others given beside it then change), whatever the order they are given in.
+  bool first = false;
   AnyOptionAccess<O> access;
   /// Python's starting value where it differs from the CLI's (the struct's default): a call in a
   /// notebook is not a command run on purpose (train's budget). Null: the struct's default.
@@ -176,6 +179,7 @@ struct OptionField {
   OptionField& at_most_values(int n) { max_values = n; return *this; }
   OptionField& split_at(char c) { split = c; return *this; }
   OptionField& alias(std::string a) { aliases.push_back(std::move(a)); return *this; }
+  OptionField& applied_first() { first = true; return *this; }
   /// Python starts from `v` (of the option's type) instead of the struct's default.
   template <class V>
   OptionField& default_in_python(V v) {
@@ -293,6 +297,7 @@ class OptionSpec {
       f.max_values = pf.max_values;
       f.split = pf.split;
       f.aliases = pf.aliases;
+      f.first = pf.first;
       if (pf.python_default) f.python_default = [d = pf.python_default, sub](O& o) { d(sub(o)); };
       f.access = std::visit(
           [&sub](const auto& a) -> AnyOptionAccess<O> {

@@ -33,6 +33,9 @@ struct TrainingSpec {
   /// apex: SIMD lanes the units of a lock-step round walk on together (default 0: auto; 1: each
   /// alone, the scalar path); the threaded schedule in one process walks each unit in its own thread.
   std::optional<int> unit_lanes;
+  /// The named task the walking options started from (training_task.hpp; easy: the defaults). Set
+  /// through the option, it resets env, terrain, eval and validation_seed to the task's values.
+  std::string task = "easy";
   learn::WalkingEnvOptions env;
   /// The ground of the episodes and of the evaluation and validation sets (--terrain ...; flat by
   /// default). resolved() puts it into env; a mean left out is each episode's (each case's) slope.
