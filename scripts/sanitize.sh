@@ -65,6 +65,10 @@ not_reference='simd_dispatch|GoldenCli|WritesWhatTheCliWrites|IsTheRecordedRun|S
 #   DesignMapCli runs the curve code through the CLI, the tiny study's design stage in-process,
 #   Codim2TestFunctions and PdNormalForm the detections and the normal form on maps known in closed
 #   form, and TSan the thread-count test;
+# - the learning study on rough ground with the terrain in the runs' identity (the rough task's MFPT
+#   test trains there through the same code), and the study-statistics figures (three tiny learning
+#   studies; the LearningStatistics tests compute their files, and the figure code is string
+#   building that PlotKind's other kinds run);
 # - the study on rough ground (StudyJob.RoughGround: a tiny study twice, about 200 s; each stage's
 #   terrain path runs in the stage through its command's own rough-terrain tests, and the study's
 #   pipeline through StudyJob.WritesTheReportAndReusesItsStages);
@@ -76,7 +80,7 @@ not_reference='simd_dispatch|GoldenCli|WritesWhatTheCliWrites|IsTheRecordedRun|S
 #   thread counts (38 s; TSan runs both), the cell map's agreement over every lane count (45 s;
 #   CellMapping.ASliceOfTheArcFootSection maps on lanes), and the learning study's summary through the CLI (49 s;
 #   LearningTables writes the same files in-process, AnInterruptedStudyResumes runs the CLI).
-too_long='StratifiedBootstrap\.IqmIntervalCovers|StudyCli\.QuickStudy|StudyJob\.RoughGround|StudyJob\.AStoppedStudy|StudyJob\.AStopAtEachBoundary|plotting_docs|LearningStudyCli\.Lockstep|BadInputPerCommand|MethodAgreement|BifurcationCurve\.(PeriodDoubling|TorusAndFold|ResultsDoNotDepend|PdAndTorus|PassesThrough|PdCurveTurnsBack|PdNormalForm)|PlotKind\.DrawsANonBlankFigureWithItsScript/design_map_|MetastabilityJob\.MonteCarloAndChainAgreeOnTheRimlessWheel|EnergyBaseline\.ThePassiveGaitOfEverySlope|BasinSweep\.TheThreadCountChangesNothing|CellMapping\.TheThreadCountDoesNotChange|CellMapping\.MapsOnEnsembleLanesAgree|LearningStudyCli\.WritesSummaryAndCurves|BasinCli\.ARoughMapResumes|CompareCli\.OnRoughTerrain|OrbitDiagram\.SlopesOnEnsembleLanes|TrainCli\.(AnInterruptedRunResumes|TrainsOnRoughGround)|EnergyBaseline\.GainScheduledEnergyBest|fault\.disk_full'
+too_long='StratifiedBootstrap\.IqmIntervalCovers|StudyCli\.QuickStudy|StudyJob\.RoughGround|StudyJob\.AStoppedStudy|StudyJob\.AStopAtEachBoundary|plotting_docs|LearningStudyCli\.Lockstep|BadInputPerCommand|MethodAgreement|BifurcationCurve\.(PeriodDoubling|TorusAndFold|ResultsDoNotDepend|PdAndTorus|PassesThrough|PdCurveTurnsBack|PdNormalForm)|PlotKind\.DrawsANonBlankFigureWithItsScript/(design_map_|study_statistics|study_profiles|study_curve_statistics)|LearningStudyCli\.TrainsOnRoughGround|MetastabilityJob\.MonteCarloAndChainAgreeOnTheRimlessWheel|EnergyBaseline\.ThePassiveGaitOfEverySlope|BasinSweep\.TheThreadCountChangesNothing|CellMapping\.TheThreadCountDoesNotChange|CellMapping\.MapsOnEnsembleLanesAgree|LearningStudyCli\.WritesSummaryAndCurves|BasinCli\.ARoughMapResumes|CompareCli\.OnRoughTerrain|OrbitDiagram\.SlopesOnEnsembleLanes|TrainCli\.(AnInterruptedRunResumes|TrainsOnRoughGround)|EnergyBaseline\.GainScheduledEnergyBest|fault\.disk_full'
 # The TSan stage's binary holds the threaded tests' files; these tests of theirs run no threads of
 # their own and take minutes there (the numerical trust tests beside the thread-count ones).
 tsan_serial='BifurcationCurve\.(PeriodDoubling|PassesThrough|TorusAndFold|PdAndTorus|PdCurveTurnsBack|PdNormalForm)|StratifiedBootstrap\.IqmIntervalCovers'

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "saunter/analysis/stats/performance_profile.hpp"
 #include "saunter/analysis/stats/permutation_test.hpp"
 #include "saunter/analysis/stats/power_analysis.hpp"
 #include "saunter/analysis/stats/probability_of_improvement.hpp"
@@ -62,6 +63,74 @@ PresetComparison compare(const std::vector<double>& preset, const std::vector<do
     c.seeds_needed = st::seeds_for_improvement(c.improvement.estimate, alpha, kPower);
   }
   return c;
+}
+
+// The thresholds of a measure's profile: success in steps of 0.01; an MFPT log-spaced from one
+// step to past the longest finite one (a run without a fall is above every threshold).
+std::vector<double> profile_thresholds(const std::string& measure, const std::vector<double>& all) {
+  std::vector<double> t;
+  if (measure == "best_evaluation_success") {
+    for (int k = 0; k <= 100; ++k) t.push_back(k / 100.0);
+    return t;
+  }
+  double top = 10.0;
+  for (double v : all)
+    if (std::isfinite(v)) top = std::max(top, 1.5 * v);
+  for (int k = 0; k <= 60; ++k) t.push_back(std::pow(top, k / 60.0));
+  return t;
+}
+
+void add_profiles(LearningStatistics& s, const std::vector<StudyRun>& runs, const LearningStudyOptions& o,
+                  const st::BootstrapOptions& b, bool rough) {
+  for (const std::string measure : {"best_evaluation_success", "final_mfpt"}) {
+    if (measure == "final_mfpt" && !rough) continue;
+    std::vector<double> all;
+    for (const auto& r : runs)
+      if (const double x = measure_value(r, measure); !std::isnan(x)) all.push_back(x);
+    const std::vector<double> thresholds = profile_thresholds(measure, all);
+    for (const auto& preset : o.presets) {
+      int n = 0, reached = 0;
+      const std::vector<double> v = values_of(runs, preset, measure, n, reached);
+      if (v.empty()) continue;
+      std::vector<st::ConfidenceInterval> f;
+      if (o.intervals && v.size() >= 2) {
+        f = st::performance_profile(st::one_stratum(v), thresholds, b).fraction;
+      } else {
+        for (double x : st::fraction_above(st::one_stratum(v), thresholds)) f.push_back({x, NAN, NAN});
+      }
+      for (std::size_t k = 0; k < thresholds.size(); ++k) s.profiles.push_back({preset, measure, thresholds[k], f[k]});
+    }
+  }
+}
+
+void add_curve(LearningStatistics& s, const std::vector<StudyRun>& runs, const LearningStudyOptions& o,
+               st::Aggregate agg, const st::BootstrapOptions& b) {
+  for (const auto& preset : o.presets) {
+    std::vector<const StudyRun*> of;
+    std::vector<long> updates;
+    for (const auto& r : runs)
+      if (r.preset == preset && !r.curve.empty()) {
+        of.push_back(&r);
+        for (const auto& row : r.curve) updates.push_back(row.updates);
+      }
+    std::sort(updates.begin(), updates.end());
+    updates.erase(std::unique(updates.begin(), updates.end()), updates.end());
+    for (long u : updates) {
+      std::vector<double> v;
+      for (const StudyRun* r : of) {
+        // The row at u, or the last before it: a run stopped at the threshold keeps that success.
+        const learn::LogRow* at = nullptr;
+        for (const auto& row : r->curve)
+          if (row.updates <= u) at = &row;
+        if (at) v.push_back(at->score.success);
+      }
+      if (v.empty()) continue;
+      CurvePoint c{preset, u, static_cast<int>(v.size()), {}};
+      c.success = o.intervals && v.size() >= 2 ? st::aggregate_interval(agg, st::one_stratum(v), b)
+                                               : st::ConfidenceInterval{st::aggregate(agg, st::one_stratum(v)), NAN, NAN};
+      s.curve.push_back(c);
+    }
+  }
 }
 
 }  // namespace
@@ -125,6 +194,8 @@ LearningStatistics learning_statistics(const std::vector<StudyRun>& runs, const 
       c.preset = preset, c.baseline = base;
       s.comparisons.push_back(c);
     }
+  add_profiles(s, runs, o, b, rough);
+  add_curve(s, runs, o, agg, b);
   return s;
 }
 
@@ -179,6 +250,42 @@ ResultTable LearningStatistics::comparisons_table() const {
   t.add("p_value", std::move(pv));
   t.add("verdict", std::move(verdict));
   t.add("seeds_needed", std::move(need));
+  return t;
+}
+
+ResultTable LearningStatistics::profiles_table() const {
+  std::vector<std::string> preset, measure;
+  std::vector<double> threshold, fraction, lo, hi;
+  for (const auto& p : profiles) {
+    preset.push_back(p.preset), measure.push_back(p.measure), threshold.push_back(p.threshold);
+    fraction.push_back(p.fraction.estimate), lo.push_back(p.fraction.lo), hi.push_back(p.fraction.hi);
+  }
+  ResultTable t;
+  t.add("preset", std::move(preset));
+  t.add("measure", std::move(measure));
+  t.add("threshold", std::move(threshold));
+  t.add("fraction", std::move(fraction));
+  t.add("lo", std::move(lo));
+  t.add("hi", std::move(hi));
+  return t;
+}
+
+ResultTable LearningStatistics::curve_table() const {
+  std::vector<std::string> preset, stat;
+  std::vector<long> updates, runs;
+  std::vector<double> est, lo, hi;
+  for (const auto& c : curve) {
+    preset.push_back(c.preset), updates.push_back(c.updates), runs.push_back(c.runs), stat.push_back(statistic);
+    est.push_back(c.success.estimate), lo.push_back(c.success.lo), hi.push_back(c.success.hi);
+  }
+  ResultTable t;
+  t.add("preset", std::move(preset));
+  t.add("updates", std::move(updates));
+  t.add("runs", std::move(runs));
+  t.add("statistic", std::move(stat));
+  t.add("estimate", std::move(est));
+  t.add("lo", std::move(lo));
+  t.add("hi", std::move(hi));
   return t;
 }
 

@@ -439,15 +439,28 @@ LearningStudyResult run_learning_study(const LearningStudyOptions& o, const RunC
 void LearningStudyResult::write_files() const {
   const fs::path dir(options.out);
   const ResultTable curves = curves_table(), summary = summary_table(), stats = statistics_table(),
-                    comparisons = comparisons_table();
-  std::vector<std::pair<const ResultTable*, fs::path>> files{
-      {&curves, dir / "curves.csv"}, {&summary, dir / "summary.csv"}, {&stats, dir / "statistics.csv"}};
+                    comparisons = comparisons_table(), profiles = profiles_table(), bands = curve_statistics_table();
+  std::vector<std::pair<const ResultTable*, fs::path>> files{{&curves, dir / "curves.csv"},
+                                                             {&summary, dir / "summary.csv"},
+                                                             {&stats, dir / "statistics.csv"},
+                                                             {&profiles, dir / "profiles.csv"},
+                                                             {&bands, dir / "curve_statistics.csv"}};
   if (options.intervals) files.push_back({&comparisons, dir / "comparisons.csv"});
   ResultTable::write_csvs(files);
   write_metadata_beside(dir / "curves.csv", meta, "study_curves");
   write_metadata_beside(dir / "summary.csv", meta, "study_summary");
-  // statistics.csv and comparisons.csv get no meta.json of their own yet: a kind needs its figure
-  // in `saunter plot` (issue 27 item 5, not done); summary.meta.json records their options.
+  write_metadata_beside(dir / "statistics.csv", meta, "study_statistics");
+  write_metadata_beside(dir / "profiles.csv", meta, "study_profiles");
+  write_metadata_beside(dir / "curve_statistics.csv", meta, "study_curve_statistics");
+  // comparisons.csv has no figure; summary.meta.json records its options.
+}
+
+ResultTable LearningStudyResult::profiles_table() const {
+  return statistics ? statistics->profiles_table() : LearningStatistics{}.profiles_table();
+}
+
+ResultTable LearningStudyResult::curve_statistics_table() const {
+  return statistics ? statistics->curve_table() : LearningStatistics{}.curve_table();
 }
 
 ResultTable LearningStudyResult::statistics_table() const {
@@ -537,7 +550,8 @@ void LearningStudyResult::report(std::ostream& os) const {
     report_comparisons(os, *this);
   }
   os << "wrote " << (dir / "summary.csv").string() << ", " << (dir / "statistics.csv").string()
-     << (options.intervals ? ", " + (dir / "comparisons.csv").string() : std::string()) << " and "
+     << (options.intervals ? ", " + (dir / "comparisons.csv").string() : std::string()) << ", "
+     << (dir / "profiles.csv").string() << ", " << (dir / "curve_statistics.csv").string() << " and "
      << (dir / "curves.csv").string() << "\n";
 }
 

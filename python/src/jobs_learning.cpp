@@ -223,6 +223,12 @@ void init_learning_study(py::module_& m) {
       .def_property_readonly("comparisons", [](const H& h) { return table_of(h.r.comparisons_table()); },
                              "each preset against the baseline: P(does better), interval, p-value, verdict "
                              "(comparisons.csv)")
+      .def_property_readonly("profiles", [](const H& h) { return table_of(h.r.profiles_table()); },
+                             "performance profiles: per preset and measure, the fraction of runs above each "
+                             "threshold with its bootstrap band (profiles.csv)")
+      .def_property_readonly("curve_statistics", [](const H& h) { return table_of(h.r.curve_statistics_table()); },
+                             "the learning curve over seeds: per preset and evaluation, the aggregate success and "
+                             "its interval (curve_statistics.csv)")
       .def("__repr__", [](const H& h) {
         return "LearningStudyResult(" + std::to_string(h.r.runs.size()) + " runs" +
                (h.r.interrupted ? ", interrupted" : "") + ")";

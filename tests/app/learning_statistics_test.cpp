@@ -97,6 +97,68 @@ TEST(LearningStatistics, WithoutIntervalsOnlyTheAggregate) {
   EXPECT_EQ(s.aggregates_table().rows(), 8u);
 }
 
+// The profile at each threshold is the hand-counted fraction of runs above it, inside its band;
+// the final MFPT's profile comes only with runs that have one (rough ground).
+TEST(LearningStatistics, ProfilesCountTheRunsAboveEachThreshold) {
+  std::vector<StudyRun> runs;
+  for (double best : {0.2, 0.5, 0.5, 0.9}) runs.push_back(run("ddpg", 1000, best));
+  for (double best : {0.6, 0.7, 0.8, 1.0}) runs.push_back(run("apex-2", 1000, best));
+  const LearningStatistics s = learning_statistics(runs, options(4));
+  int points = 0;
+  for (const ProfilePoint& p : s.profiles) {
+    ASSERT_EQ(p.measure, "best_evaluation_success");
+    double above = 0;
+    for (const auto& r : runs) above += r.preset == p.preset && r.best_evaluation > p.threshold ? 0.25 : 0.0;
+    EXPECT_DOUBLE_EQ(p.fraction.estimate, above) << p.preset << " " << p.threshold;
+    EXPECT_LE(p.fraction.lo, p.fraction.estimate);
+    EXPECT_GE(p.fraction.hi, p.fraction.estimate);
+    ++points;
+  }
+  EXPECT_EQ(points, 2 * 101);  // thresholds 0, 0.01, ..., 1 per preset
+
+  for (auto& r : runs) r.final_passage = analysis::estimate_first_passage(r.preset == "ddpg" ? 10 : 0, 1000.0);
+  const LearningStatistics rough = learning_statistics(runs, options(4));
+  int mfpt = 0;
+  for (const ProfilePoint& p : rough.profiles)
+    if (p.measure == "final_mfpt") {
+      ++mfpt;
+      // ddpg's MFPT is 100 steps; apex-2's policies never fell (+inf), above every threshold.
+      EXPECT_EQ(p.fraction.estimate, p.preset == "apex-2" || p.threshold < 100.0 ? 1.0 : 0.0) << p.threshold;
+    }
+  EXPECT_EQ(mfpt, 2 * 61);
+  EXPECT_TRUE(std::isinf(rough.aggregate("apex-2", "final_mfpt")->value.estimate));
+}
+
+// The curve's aggregate at each evaluation over the runs, a run that stopped at the threshold
+// counting with its last success.
+TEST(LearningStatistics, TheCurveCarriesAStoppedRunsLastSuccess) {
+  auto with_curve = [](std::vector<double> success) {
+    StudyRun r = run("ddpg", 1000, 0.5);
+    for (std::size_t k = 0; k < success.size(); ++k) {
+      learn::LogRow row;
+      row.updates = 1000 * static_cast<long>(k + 1);
+      row.score.success = success[k];
+      r.curve.push_back(row);
+    }
+    return r;
+  };
+  std::vector<StudyRun> runs{with_curve({0.1, 0.2, 0.3}), with_curve({0.2, 0.4, 0.6}), with_curve({0.3, 0.95}),
+                             with_curve({0.4, 0.5, 0.7})};
+  LearningStudyOptions o = options(4);
+  o.presets = {"ddpg"};
+  const LearningStatistics s = learning_statistics(runs, o);
+  ASSERT_EQ(s.curve.size(), 3u);
+  EXPECT_EQ(s.curve[2].updates, 3000);
+  EXPECT_EQ(s.curve[2].runs, 4);
+  // IQM of 4 runs: the mean of the middle two. At 3000: 0.3, 0.6, 0.95 (kept from 2000), 0.7.
+  EXPECT_DOUBLE_EQ(s.curve[0].success.estimate, 0.25);
+  EXPECT_DOUBLE_EQ(s.curve[2].success.estimate, 0.65);
+  EXPECT_LE(s.curve[2].success.lo, 0.65);
+  EXPECT_GE(s.curve[2].success.hi, 0.65);
+  o.intervals = false;
+  EXPECT_TRUE(std::isnan(learning_statistics(runs, o).curve[0].success.lo));
+}
+
 TEST(LearningStatistics, OptionsRefuseOneSeedWithIntervalsFewResamplesAndUnknownStatistics) {
   auto refused = [](LearningStudyOptions o, const std::string& field) {
     try {

@@ -142,6 +142,19 @@ const Kind kKinds[] = {
      "learning-study --presets ddpg --seeds 2 --budget 200-updates --warmup 100 --eval-every 100 "
      "--eval-slopes 1 --eval-per-slope 1 --batch 16 --hidden 8 8 --out study",
      "study/summary.csv", "#7F7F7F"},
+    {"study_statistics",
+     "learning-study --presets ddpg apex-2 --lockstep --seeds 2 --budget 200-updates --warmup 100 --eval-every 100 "
+     "--eval-slopes 1 --eval-per-slope 1 --batch 16 --hidden 8 8 --bootstrap 1000 --out study",
+     "study/statistics.csv", "#0072B2"},
+    {"study_profiles",
+     "learning-study --task rough --presets ddpg --seeds 2 --budget 200-updates --warmup 100 --eval-every 100 "
+     "--eval-slopes 1 --eval-per-slope 2 --batch 16 --hidden 8 8 --bootstrap 1000 --mfpt-walks 20 --mfpt-steps 200 "
+     "--out study",
+     "study/profiles.csv", "#0072B2"},
+    {"study_curve_statistics",
+     "learning-study --presets ddpg --seeds 2 --budget 200-updates --warmup 100 --eval-every 100 "
+     "--eval-slopes 1 --eval-per-slope 1 --batch 16 --hidden 8 8 --bootstrap 1000 --out study",
+     "study/curve_statistics.csv", "#0072B2"},
     {"mfpt", "metastability --controller torque:0.05 --method mc --sd 0.04,0.05 --walks 40 --max-steps 2000 --out mfpt.csv",
      "mfpt.csv", "#CC79A7"},
     {"quasi_stationary_distribution",

@@ -53,6 +53,8 @@ def test_learning_study_task_is_applied_before_the_keywords_beside_it(tmp_path):
     assert p["training"]["terrain"]["spec"] == "normal:sd=0.05" and p["final_mfpt"]["walks"] == 10
     assert s.runs["final_mfpt_lo"][0] <= s.runs["final_mfpt"][0] <= s.runs["final_mfpt_hi"][0]
     assert "final_mfpt" in list(s.statistics["measure"])
+    assert set(s.profiles["measure"]) == {"best_evaluation_success", "final_mfpt"}
+    assert list(s.curve_statistics["updates"]) == [200] and list(s.curve_statistics["runs"]) == [1]
 
 
 def test_learning_study_refuses_one_seed_with_intervals_and_few_resamples():

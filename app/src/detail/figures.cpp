@@ -14,6 +14,7 @@ const std::vector<std::string>& figure_kinds() {
                                           "special_points",  "orbit_diagram",  "orbit_summary",    "basin_cells",
                                           "basin_attractors", "basin_sweep",   "comparison",       "evaluation",
                                           "learning_curve",  "study_curves",   "study_summary",
+                                          "study_statistics", "study_profiles", "study_curve_statistics",
                                           "mfpt",            "quasi_stationary_distribution",
                                           "design_map_curves", "design_map_codim2", "design_map_chart"};
   return k;
@@ -43,6 +44,9 @@ Figure make_figure(const FigureRequest& r) {
   if (k == "learning_curve") return learning_curve_figure(r);
   if (k == "study_curves") return study_curves_figure(r);
   if (k == "study_summary") return study_summary_figure(r);
+  if (k == "study_statistics") return study_statistics_figure(r);
+  if (k == "study_profiles") return study_profiles_figure(r);
+  if (k == "study_curve_statistics") return study_curve_statistics_figure(r);
   if (k == "mfpt") return mfpt_figure(r);
   if (k == "quasi_stationary_distribution") return qsd_figure(r);
   if (k == "design_map_curves") return design_curves_figure(r);

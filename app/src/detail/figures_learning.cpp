@@ -1,7 +1,9 @@
 // Figures of closed loops side by side and of learning: comparison, evaluation, learning curves,
-// learning-study curves and summary.
+// learning-study curves and summary, and the study's statistics over seeds (aggregates with their
+// intervals, performance profiles, the curve's aggregate with its band).
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -350,6 +352,168 @@ Figure study_summary_figure(const FigureRequest& r) {
     clauses.push_back(d.var + " using (preset_index(strcol('preset')) + 0.25):(" + gp_col("paper_hours") +
                       ") with points pt 5 ps 1.8 lc rgb '#000000' title 'the paper (Table 2)'");
   if (clauses.empty()) clauses.push_back("NaN notitle");
+  s << plot_with_key_below(clauses);
+  Figure f;
+  f.body = s.str();
+  return f;
+}
+
+namespace {
+
+// How the statistics' files name a measure, on an axis.
+std::string measure_axis(const std::string& m) {
+  if (m == "updates_to_threshold") return "updates to threshold";
+  if (m == "steps_to_threshold") return "env. steps to threshold";
+  if (m == "time_to_threshold") return "wall time to threshold [s]";
+  if (m == "best_evaluation_success") return "best policy's success";
+  if (m == "final_mfpt") return "final policy's MFPT [steps]";
+  return m;
+}
+
+// The statistic as a reader knows it.
+std::string statistic_name(const CsvTable& t) {
+  const std::string s = t.size() && t.has("statistic") ? t.at(0, "statistic") : "";
+  return s == "iqm" ? "IQM" : s.empty() ? "aggregate" : s;
+}
+
+// gnuplot: x when it is a finite number, else y (the files write a censored value as inf).
+const char* kFiniteOr = "finite_or(x, y) = (x == x && abs(x) < 1e300) ? x : y\n";
+
+}  // namespace
+
+Figure study_statistics_figure(const FigureRequest& r) {
+  const FigureData& d = r.data;
+  for (const char* c : {"preset", "measure", "estimate", "lo", "hi"}) require_column(d, c, r.kind);
+  const std::vector<std::string> presets = d.table.distinct("preset"), measures = d.table.distinct("measure");
+  const auto by_preset = gp_row_selectors(d.table, "preset");
+  Figure f;
+  f.rows = std::max<int>(1, static_cast<int>(measures.size()));
+  f.aspect = (200.0 + 260.0 * f.rows) / 820.0;
+  std::ostringstream s;
+  s << stacked_panels(r, f.rows, "learning study: " + statistic_name(d.table) + " over seeds with its 95% interval", {},
+                      0.16);
+  s << kFiniteOr << preset_index_function(presets) << preset_tics(presets) << "unset key\n";
+  s << "# a censored aggregate (runs that never reached the threshold, policies that never fell) is\n"
+       "# written 'censored'; an interval that reaches censored runs is an arrow to the top of its panel\n";
+  if (measures.empty()) s << "set label 'no statistics in this file' at graph 0.5, graph 0.5 center\nplot NaN notitle\n";
+  for (std::size_t m = 0; m < measures.size(); ++m) {
+    const std::string& name = measures[m];
+    s << "\n# " << measure_axis(name) << "\n";
+    s << "unset label\nunset arrow\n";
+    s << "set xlabel " << gp_str(m + 1 == measures.size() ? "preset" : "") << "\n";
+    s << "set ylabel " << gp_str(measure_axis(name)) << "\n";
+    s << (name == "final_mfpt" ? "set logscale y\n" : "unset logscale y\n");
+    s << "set offsets 0, 0, graph 0.12, graph 0.12\n";
+    bool points = false;               // a finite estimate to plot
+    double from_min = INFINITY, from_max = -INFINITY;  // where the arrows start
+    for (std::size_t i = 0; i < d.table.size(); ++i) {
+      if (d.table.at(i, "measure") != name) continue;
+      const auto k = std::find(presets.begin(), presets.end(), d.table.at(i, "preset")) - presets.begin();
+      const auto est = d.table.number(i, "estimate"), lo = d.table.number(i, "lo");
+      const bool est_censored = d.table.at(i, "estimate") == "inf", hi_censored = d.table.at(i, "hi") == "inf";
+      const std::string colour = gp_str(preset_colour(presets[k]));
+      // The arrow starts at the estimate, or at a censored estimate's finite lower bound.
+      const std::optional<double> from = est_censored ? lo : est;
+      if (est_censored)
+        s << "set label 'censored' at " << k << ", graph 0.3 center textcolor rgb " << colour << "\n";
+      if (from && hi_censored) {
+        from_min = std::min(from_min, *from), from_max = std::max(from_max, *from);
+        s << "set arrow from " << k << ", first " << gp_num(*from) << " to " << k << ", graph 0.98 lw 2 lc rgb "
+          << colour << "\n";
+      }
+      points = points || (est && !est_censored);
+    }
+    // Nothing to plot but labels and arrows: a range that holds the arrows' starts (or [0, 1]).
+    if (points) s << "set autoscale y\n";
+    else if (std::isfinite(from_min)) s << "set yrange [" << gp_num(from_min / 2) << ":" << gp_num(from_max * 2) << "]\n";
+    else s << "set yrange [0:1]\n";
+    std::vector<std::string> clauses;
+    for (const auto& p : presets) {
+      const std::string sel = "(" + by_preset.at(p) + " && strcol('measure') eq " + gp_str(name) + ")";
+      clauses.push_back(d.var + " using (preset_index(strcol('preset'))):(" + sel + " ? finite_or(" + gp_col("estimate") +
+                        ", NaN) : NaN):(finite_or(" + gp_col("lo") + ", " + gp_col("estimate") + ")):(finite_or(" +
+                        gp_col("hi") + ", " + gp_col("estimate") + ")) with yerrorbars pt 7 ps 1.6 lw 2.5 lc rgb " +
+                        gp_str(preset_colour(p)) + " notitle");
+    }
+    if (!points) clauses = {"NaN notitle"};
+    s << plot_command(clauses);
+  }
+  s << "unset multiplot\n";
+  f.body = s.str();
+  return f;
+}
+
+Figure study_profiles_figure(const FigureRequest& r) {
+  const FigureData& d = r.data;
+  for (const char* c : {"preset", "measure", "threshold", "fraction", "lo", "hi"}) require_column(d, c, r.kind);
+  const std::vector<std::string> presets = d.table.distinct("preset"), measures = d.table.distinct("measure");
+  const auto by_preset = gp_row_selectors(d.table, "preset");
+  const bool bands = d.table.any_number("lo");
+  Figure f;
+  f.rows = std::max<int>(1, static_cast<int>(measures.size()));
+  f.aspect = (200.0 + 300.0 * f.rows) / 820.0;
+  std::vector<std::string> keys;
+  for (const auto& p : presets) keys.push_back(p);
+  std::ostringstream s;
+  s << stacked_panels(r, f.rows, std::string("performance profiles") + (bands ? " (95% bootstrap bands)" : ""), keys);
+  s << "set ylabel 'fraction of runs above'\nset yrange [-0.02:1.02]\nset key outside right top\n";
+  s << "set style fill transparent solid 0.2 noborder\n";
+  if (measures.empty()) s << "set label 'no profiles in this file' at graph 0.5, graph 0.5 center\nplot NaN notitle\n";
+  for (const auto& name : measures) {
+    s << "\n# " << measure_axis(name) << "\n";
+    s << "set xlabel " << gp_str(measure_axis(name)) << "\n";
+    s << (name == "final_mfpt" ? "set logscale x\n" : "unset logscale x\n");
+    std::vector<std::string> clauses;
+    for (const auto& p : presets) {
+      const std::string sel = "(" + by_preset.at(p) + " && strcol('measure') eq " + gp_str(name) + ")";
+      const std::string c = gp_str(preset_colour(p));
+      if (bands)
+        clauses.push_back(d.var + " using (" + sel + " ? " + gp_col("threshold") + " : NaN):(" + gp_col("lo") + "):(" +
+                          gp_col("hi") + ") with filledcurves lc rgb " + c + " notitle");
+      clauses.push_back(d.var + " using (" + sel + " ? " + gp_col("threshold") + " : NaN):(" + gp_col("fraction") +
+                        ") with steps lw 2.5 lc rgb " + c + " title " + gp_str(p));
+    }
+    if (clauses.empty()) clauses.push_back("NaN notitle");
+    s << plot_command(clauses);
+  }
+  s << "unset multiplot\n";
+  f.body = s.str();
+  return f;
+}
+
+Figure study_curve_statistics_figure(const FigureRequest& r) {
+  const FigureData& d = r.data;
+  for (const char* c : {"preset", "updates", "estimate", "lo", "hi"}) require_column(d, c, r.kind);
+  const std::vector<std::string> presets = d.table.distinct("preset");
+  const auto by_preset = gp_row_selectors(d.table, "preset");
+  const bool bands = d.table.any_number("lo");
+  const double threshold = json_number(d.meta, {"parameters", "threshold"}, NAN);
+  const double seeds = json_number(d.meta, {"parameters", "seeds"}, NAN);
+  std::ostringstream s;
+  std::string what = "learning study: " + statistic_name(d.table) + " of the validation success";
+  if (std::isfinite(seeds)) what += " over " + format_g(seeds, 6) + " seeds";
+  if (bands) what += " with its 95% interval";
+  s << title_line(r, what);
+  s << "set xlabel " << gp_str(axis_label("updates", r.model)) << "\n";
+  s << "set ylabel 'success rate'\nset yrange [-0.03:1.03]\n";
+  s << "set style fill transparent solid 0.2 noborder\n";
+  s << "# a run stopped at the threshold counts with its last success rate at later evaluations\n";
+  std::vector<std::string> clauses;
+  for (const auto& p : presets) {
+    const std::string c = gp_str(preset_colour(p));
+    if (bands)
+      clauses.push_back(d.var + " using (" + by_preset.at(p) + " ? " + gp_col("updates") + " : NaN):(" + gp_col("lo") +
+                        "):(" + gp_col("hi") + ") with filledcurves lc rgb " + c + " notitle");
+    clauses.push_back(d.var + " using (" + by_preset.at(p) + " ? " + gp_col("updates") + " : NaN):(" + gp_col("estimate") +
+                      ") with linespoints pt 7 ps 0.9 lw 2.5 lc rgb " + c + " title " + gp_str(p));
+  }
+  if (std::isfinite(threshold))
+    clauses.push_back(gp_num(threshold) + " with lines dt 2 lw 1.5 lc rgb '#7F7F7F' title " +
+                      gp_str("threshold " + format_g(threshold, 3)));
+  if (presets.empty()) {
+    s << "set label 'no runs in this file' at graph 0.5, graph 0.5 center\n";
+    clauses = {"NaN notitle"};
+  }
   s << plot_with_key_below(clauses);
   Figure f;
   f.body = s.str();

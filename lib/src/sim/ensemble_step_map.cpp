@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "saunter/control/controller.hpp"
 #include "saunter/model/arc_foot_biped.hpp"
 #include "saunter/sim/simd_target.hpp"
+#include "saunter/util/choice_list.hpp"
 #include "saunter/util/option_error.hpp"
 #include "detail/ensemble_engines.hpp"  // private: xsimd stays out of this file and the installed headers
 
@@ -54,8 +57,9 @@ int resolve_lanes(int lanes) {
 void validate_lanes(int lanes) {
   const std::vector<int> allowed = allowed_lane_counts();
   if (lanes == 0 || std::find(allowed.begin(), allowed.end(), lanes) != allowed.end()) return;
-  std::string list;
-  for (std::size_t i = 1; i < allowed.size(); ++i) list += (i > 1 ? (i + 1 == allowed.size() ? " or " : ", ") : "") + std::to_string(allowed[i]);
+  std::vector<std::string> counts;  // after 1, which the message names with its meaning
+  for (std::size_t i = 1; i < allowed.size(); ++i) counts.push_back(std::to_string(allowed[i]));
+  const std::string list = or_list(counts);
   throw OptionError("lanes", std::to_string(lanes),
                     allowed.size() > 1 ? "must be 0 (auto), 1 (the scalar path), " + list
                                        : "must be 0 (auto) or 1: this processor has no SIMD lanes for the ensemble");

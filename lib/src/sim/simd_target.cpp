@@ -7,6 +7,7 @@
 #include <mutex>
 #include <optional>
 
+#include "saunter/util/choice_list.hpp"
 #include "saunter/util/option_error.hpp"
 
 namespace saunter {
@@ -60,9 +61,9 @@ bool cpu_runs(SimdTarget t) {
 }
 
 std::string list_names(const std::vector<SimdTarget>& v) {
-  std::string s;
-  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? (i + 1 == v.size() ? " or " : ", ") : "") + std::string(to_string(v[i]));
-  return s;
+  std::vector<std::string> names;
+  for (SimdTarget t : v) names.emplace_back(to_string(t));
+  return or_list(names);
 }
 
 constexpr int kUnset = -1;

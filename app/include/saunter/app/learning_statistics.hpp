@@ -43,12 +43,33 @@ struct PresetComparison {
   double seeds_needed = NAN;  ///< per preset, for P as observed (Noether; +inf when P = 1/2); NaN unless not separable
 };
 
+/// One point of a performance profile (rliable): the fraction of a preset's runs whose score
+/// exceeds `threshold`, with its pointwise bootstrap band.
+struct ProfilePoint {
+  std::string preset, measure;
+  double threshold = 0.0;
+  analysis::stats::ConfidenceInterval fraction;  ///< lo, hi NaN without intervals
+};
+
+/// The learning curve over seeds at one evaluation: the aggregate of the runs' validation success.
+/// A run that stopped at the threshold before `updates` counts with its last success.
+struct CurvePoint {
+  std::string preset;
+  long updates = 0;
+  int runs = 0;
+  analysis::stats::ConfidenceInterval success;  ///< lo, hi NaN without intervals
+};
+
 struct LearningStatistics {
   std::string statistic;  ///< "iqm" or "median"
   bool intervals = true;
   double confidence = 0.95;
   std::vector<PresetAggregate> aggregates;    ///< preset by preset, measure by measure
   std::vector<PresetComparison> comparisons;  ///< every preset but the baseline, measure by measure (with intervals)
+  /// Per preset: the profile of the best policy's success (thresholds 0, 0.01, ..., 1) and on rough
+  /// ground of the final MFPT (61 thresholds log-spaced from 1 step to 1.5 times the longest).
+  std::vector<ProfilePoint> profiles;
+  std::vector<CurvePoint> curve;  ///< per preset, at each evaluation's update count
 
   const PresetAggregate* aggregate(const std::string& preset, const std::string& measure) const;
   const PresetComparison* comparison(const std::string& preset, const std::string& measure) const;
@@ -59,6 +80,10 @@ struct LearningStatistics {
   nlohmann::json json() const;
   /// comparisons.csv: preset, baseline, measure, p_improvement, lo, hi, p_value, verdict, seeds_needed.
   ResultTable comparisons_table() const;
+  /// profiles.csv: preset, measure, threshold, fraction, lo, hi.
+  ResultTable profiles_table() const;
+  /// curve_statistics.csv: preset, updates, runs, statistic, estimate, lo, hi.
+  ResultTable curve_table() const;
 };
 
 /// The preset the others are compared with: ddpg if studied, else the first.

@@ -86,8 +86,12 @@ class LearningStudyResult final : public JobResult {
   /// statistics.csv and (with intervals) comparisons.csv: learning_statistics.hpp.
   ResultTable statistics_table() const;
   ResultTable comparisons_table() const;
-  /// curves.csv, summary.csv, statistics.csv and comparisons.csv over the finished runs (also for a
-  /// stopped study).
+  /// profiles.csv (performance profiles with bands) and curve_statistics.csv (the learning curve's
+  /// aggregate over seeds with its interval at each evaluation): learning_statistics.hpp.
+  ResultTable profiles_table() const;
+  ResultTable curve_statistics_table() const;
+  /// curves.csv, summary.csv, statistics.csv, profiles.csv, curve_statistics.csv and comparisons.csv
+  /// over the finished runs (also for a stopped study).
   void write_files() const override;
   nlohmann::json json() const override;
   void report(std::ostream& os) const override;
