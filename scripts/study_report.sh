@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
-# The committed report of the default study, docs/study/ (report.md and its PNG figures):
-#   scripts/study_report.sh update [DIR]   copies them from DIR, or from a fresh `saunter study`
+# The committed report of the full study, docs/study/ (report.md and its PNG figures):
+#   scripts/study_report.sh update [DIR]   copies them from DIR, or from a fresh `saunter study --full`
 #   scripts/study_report.sh check [DIR]    compares DIR/report.md, or a fresh study's, with the
 #                                          committed one, wall times ("<number> s wall") apart;
 #                                          exit 1 if they differ
-# A fresh study takes as long as the default study (docs/performance.md). SAUNTER (default
+# A fresh study takes as long as the full study (about 18 minutes on 2 cores; docs/performance.md). SAUNTER (default
 # build/cli/saunter) names the binary; it must be built from the commit being checked, and DIR
 # must be a study that binary made from scratch (a reused stage says "reused" in the stage table).
 set -euo pipefail
@@ -20,7 +20,7 @@ else
   tmp=$(mktemp -d)
   trap 'rm -rf "$tmp"' EXIT
   study=$tmp/study
-  "$exe" study --out "$study"
+  "$exe" study --full --out "$study"
 fi
 strip() { sed -E 's/[0-9][0-9.]*(e[-+]?[0-9]+)? s wall\b/- s wall/g' "$1"; }
 if [[ $mode == check ]]; then

@@ -35,9 +35,34 @@ StudyOptions StudyOptions::quick() {
   o.learning.seeds = 1;
   o.learning.intervals = false;  // one seed has no interval; the claims say so
   o.learning.training.budget = "3000-updates";
+  o.learning_rough.seeds = 1;
+  o.learning_rough.intervals = false;
+  o.learning_rough.training.budget = "3000-updates";
   o.terrain_walks = 100;
   o.terrain_chain_cells = 0;  // Monte Carlo only
   return o;
+}
+
+StudyOptions StudyOptions::full() {
+  StudyOptions o;
+  o.learning_rough.seeds = 20;
+  o.learning_rough.training.budget = "20000-updates";
+  o.learning_rough.full_budget = true;  // every final policy after the whole budget, as data/studies/table2-rough
+  return o;
+}
+
+LearningStudyOptions StudyOptions::default_learning_rough() {
+  LearningStudyOptions l;
+  const TrainingTask& rough = *find_training_task("rough");
+  rough.apply(l.training);
+  l.training.task = rough.name;
+  l.threshold = rough.threshold;
+  // 10 seeds keep the default study within its ten minutes; --full runs 20 (the power analysis).
+  l.seeds = 10;
+  l.training.budget = "10000-updates";
+  l.training.trainer.eval_every = 1000;
+  l.training.lockstep = true;
+  return l;
 }
 
 LearningStudyOptions StudyOptions::default_learning() {
@@ -130,34 +155,38 @@ void validate_terrain(const StudyOptions& o) {
   }
 }
 
-// The learning study's own checks, here so that bad input stops the study before any stage runs.
-void validate_learning(const StudyOptions& o) {
-  const LearningStudyOptions& l = o.learning;
-  require_option(l.seeds >= 1 && l.seeds <= 100, "learning.seeds", std::to_string(l.seeds), "must be in [1, 100]");
-  require_option(!l.intervals || l.seeds >= 2, "learning.seeds", std::to_string(l.seeds),
-                 "must be at least 2 for confidence intervals (or set learning.intervals false)");
-  require_option(l.threshold > 0.0 && l.threshold <= 1.0, "learning.threshold", format_g(l.threshold), "must be in (0, 1]");
-  require_option(l.bootstrap >= 1000, "learning.bootstrap", std::to_string(l.bootstrap), "must be at least 1000");
-  require_option(l.statistic == "iqm" || l.statistic == "median", "learning.statistic", l.statistic,
+// A learning stage's own checks (`name`: learning or learning_rough, as the fields are named), here
+// so that bad input stops the study before any stage runs. `ground`: the terrain it trains on.
+void validate_learning(const LearningStudyOptions& l, const std::string& name, const TerrainSettings& ground,
+                       bool may_skip) {
+  const auto field = [&](const char* f) { return name + "." + f; };
+  if (may_skip && l.seeds == 0) return;  // the stage is left out
+  require_option(l.seeds >= 1 && l.seeds <= 100, field("seeds"), std::to_string(l.seeds),
+                 may_skip ? "must be in [1, 100], or 0 to leave the stage out" : "must be in [1, 100]");
+  require_option(!l.intervals || l.seeds >= 2, field("seeds"), std::to_string(l.seeds),
+                 "must be at least 2 for confidence intervals (or set " + field("intervals") + " false)");
+  require_option(l.threshold > 0.0 && l.threshold <= 1.0, field("threshold"), format_g(l.threshold), "must be in (0, 1]");
+  require_option(l.bootstrap >= 1000, field("bootstrap"), std::to_string(l.bootstrap), "must be at least 1000");
+  require_option(l.statistic == "iqm" || l.statistic == "median", field("statistic"), l.statistic,
                  "must be one of iqm, median");
-  require_option(!l.presets.empty(), "learning.presets", "", "give at least one noise allocation");
+  require_option(!l.presets.empty(), field("presets"), "", "give at least one noise allocation");
   for (const auto& p : l.presets) {
     try {
       learn::unit_allocation(p);
     } catch (const std::invalid_argument&) {
-      throw OptionError("learning.presets", "'" + p + "'",
+      throw OptionError(field("presets"), "'" + p + "'",
                         "expected ddpg, apex-2, apex-4, apex-6 or a list like gaussian:2,ou:1,parameter:1");
     }
   }
   // Reproducible on one commit: a budget of updates, not of wall time, and lock-step training.
   const std::string& b = l.training.budget;
-  require_option(b.size() > 7 && b.substr(b.size() - 7) == "updates", "learning.training.budget", b,
+  require_option(b.size() > 7 && b.substr(b.size() - 7) == "updates", field("training.budget"), b,
                  "must be a number of updates (e.g. 10000-updates), so that the study does not depend on wall time");
-  require_option(l.training.lockstep, "learning.training.lockstep", "false",
+  require_option(l.training.lockstep, field("training.lockstep"), "false",
                  "must be set, so that every run is bit-identical for its seed");
   TrainingSpec on_ground = learning_template(l.training);
-  on_ground.terrain = o.terrain;  // the study's ground, as its learning stage trains on it
-  (void)on_ground.resolved();   // the hyper-parameters' own checks, and the terrain's length
+  on_ground.terrain = ground;
+  (void)on_ground.resolved();  // the hyper-parameters' own checks, and the terrain's length
 }
 
 }  // namespace
@@ -166,7 +195,8 @@ void StudyOptions::validate() const {
   validate_output_and_grids(*this);
   validate_design(*this);
   validate_terrain(*this);
-  validate_learning(*this);
+  validate_learning(learning, "learning", terrain, false);  // on the study's ground
+  validate_learning(learning_rough, "learning_rough", learning_rough.training.terrain, true);  // its own
 }
 
 const OptionSpec<StudyOptions>& study_options_spec() {
@@ -177,12 +207,28 @@ const OptionSpec<StudyOptions>& study_options_spec() {
         "quick", [](const StudyOptions& o) { return o.orbit_slopes == StudyOptions::quick().orbit_slopes; },
         [](StudyOptions& o, bool v) {
           if (!v) return;
+          require_option(o.learning_rough.seeds != StudyOptions::full().learning_rough.seeds, "quick", "",
+                         "cannot be given with {full}");
           StudyOptions q = StudyOptions::quick();
           q.out = o.out;  // the other options a front end sets, whichever came first
           q.terrain = o.terrain;
           o = q;
         },
-        "small grids and few slopes (at most about 2 minutes on 2 cores)");
+        "small grids and few slopes (at most about 2 minutes on 2 cores)")
+        .applied_first();
+    s.add_access<bool>(
+         "full", [](const StudyOptions& o) { return o.learning_rough.seeds == StudyOptions::full().learning_rough.seeds; },
+         [](StudyOptions& o, bool v) {
+           if (!v) return;
+           require_option(o.orbit_slopes != StudyOptions::quick().orbit_slopes, "full", "", "cannot be given with {quick}");
+           StudyOptions f = StudyOptions::full();
+           f.out = o.out;
+           f.terrain = o.terrain;
+           o = f;
+         },
+         "the default study with the rough task's learning study at 20 seeds and 20,000 updates (about 20 "
+         "minutes on 2 cores; the committed report)")
+        .applied_first();
     s.add("out", &StudyOptions::out, "output folder (report.md, report.html, one folder per stage)")
         .as(OptionRole::output);
     s.include(terrain_options_spec(), [](StudyOptions& o) -> TerrainSettings& { return o.terrain; });

@@ -35,8 +35,17 @@ void claim_passive(std::ostream& md, const StudyFindings& f) {
 // 2-3. Ape-X DPG against DDPG+PER, one row per Ape-X preset and claim: the verdict is that of the
 // comparison (learning_statistics.hpp): the interval of P(the preset does better) and the
 // permutation test both on one side, or "not separable" with the seeds that would separate it.
-std::string aggregates_text(const StudyFindings& f, const std::string& apex, const std::string& measure, int digits) {
-  const LearningStatistics& st = f.learning_stats;
+// One task's learning study as the claims read it.
+struct TaskStats {
+  const LearningStatistics& st;
+  const LearningStudyOptions& l;
+  const std::vector<std::string>& presets;
+  std::string where;  ///< "" (the hard task, flat) or " on rough ground"
+  std::string section;  ///< the report's section
+};
+
+std::string aggregates_text(const TaskStats& t, const std::string& apex, const std::string& measure, int digits) {
+  const LearningStatistics& st = t.st;
   const std::string base = st.comparisons.empty() ? std::string("ddpg") : st.comparisons.front().baseline;
   return (st.statistic == "iqm" ? std::string("IQM") : st.statistic) + (st.intervals ? " [95%]" : "") + ": " + base +
          " " + with_interval(st.aggregate(base, measure)->value, digits) + ", " + apex + " " +
@@ -48,34 +57,41 @@ std::string improvement_text(const PresetComparison* c, const std::string& what)
   return "; P(" + what + ") " + with_interval(c->improvement, 3) + ", permutation p " + num(c->p_value, 2);
 }
 
-void claim_apex(std::ostream& md, const StudyResult& r, const StudyFindings& f, const std::string& apex) {
-  const LearningStatistics& st = f.learning_stats;
-  const int seeds = r.options.learning.seeds;
+void claim_apex(std::ostream& md, const TaskStats& t, const std::string& apex) {
+  const LearningStatistics& st = t.st;
+  const int seeds = t.l.seeds;
   const std::string over = " over " + std::to_string(seeds) + (seeds == 1 ? " seed" : " seeds") + " per preset";
   const PresetComparison *upd = st.comparison(apex, "updates_to_threshold"),
                          *steps = st.comparison(apex, "steps_to_threshold"),
-                         *best = st.comparison(apex, "best_evaluation_success");
+                         *best = st.comparison(apex, "best_evaluation_success"),
+                         *mfpt = st.comparison(apex, "final_mfpt");
   const std::string none = "not separable (" + std::to_string(seeds) + (seeds == 1 ? " seed" : " seeds") +
                            " per preset, reported without intervals; a verdict needs at least 2)";
-  md << "| Ape-X DPG learns faster than DDPG+PER (" << apex << "; Table 2: " << num(paper_hours(apex), 2)
-     << " h against " << num(paper_hours("ddpg"), 2) << " h) | learner updates to "
-     << num(r.options.learning.threshold, 3) << over << ", " << aggregates_text(f, apex, "updates_to_threshold", 9)
+  md << "| Ape-X DPG learns faster than DDPG+PER" << t.where << " (" << apex << "; Table 2: " << num(paper_hours(apex), 2)
+     << " h against " << num(paper_hours("ddpg"), 2) << " h) | learner updates to " << num(t.l.threshold, 3) << over
+     << " (" << t.section << "), " << aggregates_text(t, apex, "updates_to_threshold", 9)
      << improvement_text(upd, "an " + apex + " run needs fewer updates")
-     << "; in environment steps (Ape-X makes several per update) " << aggregates_text(f, apex, "steps_to_threshold", 9)
+     << "; in environment steps (Ape-X makes several per update) " << aggregates_text(t, apex, "steps_to_threshold", 9)
      << improvement_text(steps, "fewer steps") << " | " << (upd ? verdict_text(*upd) : none) << " |\n";
-  md << "| Ape-X DPG learns better than DDPG+PER (" << apex << ") | best success on the evaluation set" << over << ", "
-     << aggregates_text(f, apex, "best_evaluation_success", 3)
+  md << "| Ape-X DPG learns better than DDPG+PER" << t.where << " (" << apex << ") | best success on the evaluation set"
+     << over << ", " << aggregates_text(t, apex, "best_evaluation_success", 3)
      << improvement_text(best, "an " + apex + " run scores higher") << " | " << (best ? verdict_text(*best) : none)
      << " |\n";
+  if (!st.aggregate(apex, "final_mfpt")) return;
+  md << "| Ape-X DPG's final policy walks longer" << t.where << " (" << apex
+     << "; not a claim of the seed) | the final policy's mean first-passage time in steps" << over << ", "
+     << aggregates_text(t, apex, "final_mfpt", 3) << improvement_text(mfpt, "an " + apex + " policy walks longer")
+     << " | " << (mfpt ? verdict_text(*mfpt) : none) << " |\n";
 }
 
-void claims_apex(std::ostream& md, const StudyResult& r, const StudyFindings& f) {
-  const bool ddpg = std::find(f.learning.begin(), f.learning.end(), "ddpg") != f.learning.end();
+void claims_apex(std::ostream& md, const TaskStats& t) {
+  const bool ddpg = std::find(t.presets.begin(), t.presets.end(), "ddpg") != t.presets.end();
   bool any = false;
-  for (const auto& p : f.learning)
-    if (p != "ddpg" && ddpg) claim_apex(md, r, f, p), any = true;
+  for (const auto& p : t.presets)
+    if (p != "ddpg" && ddpg) claim_apex(md, t, p), any = true;
   if (!any)
-    md << "| Ape-X DPG learns faster and better than DDPG+PER | the learning study did not train both | not tested |\n";
+    md << "| Ape-X DPG learns faster and better than DDPG+PER" << t.where
+       << " | the learning study did not train both | not tested |\n";
 }
 
 // 4. convergence from the Table 3 states
@@ -180,7 +196,11 @@ void section_claims(std::ostream& md, const StudyResult& r, const StudyFindings&
         "which are those of the sections above.\n\n";
   md << "| claim | this run | verdict |\n|---|---|---|\n";
   claim_passive(md, f);
-  claims_apex(md, r, f);
+  const bool rough = !f.learning_rough.empty();
+  claims_apex(md, {f.learning_stats, r.options.learning, f.learning, "", rough ? "section 5, the hard task" : "section 5"});
+  if (rough)
+    claims_apex(md, {f.learning_rough_stats, r.options.learning_rough, f.learning_rough, " on rough ground",
+                     "section 5, the rough task"});
   if (!policy) {
     md << "| The learned policy beats energy shaping (faster convergence, larger basin, larger slope range) | the "
           "study ran without a policy | not tested |\n";

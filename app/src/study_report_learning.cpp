@@ -27,6 +27,11 @@ std::vector<StudyRun> read_runs(const CsvTable& t) {
     x.steps_to_threshold = numd(t, i, "steps_to_threshold");
     x.time_to_threshold = numd(t, i, "time_to_threshold");
     x.best_evaluation = numd(t, i, "best_evaluation_success");
+    if (t.has("final_mfpt")) {  // rough ground: the statistics need the estimate alone (inf: no fall)
+      analysis::FirstPassageEstimate e;
+      e.mfpt = t.at(i, "final_mfpt") == "inf" ? INFINITY : numd(t, i, "final_mfpt");
+      x.final_passage = e;
+    }
     runs.push_back(x);
   }
   return runs;
@@ -60,51 +65,76 @@ void comparisons_table(std::ostream& md, const LearningStatistics& st) {
   md << "\n";
 }
 
-}  // namespace
-
-void section_learning(std::ostream& md, const StudyResult& r, StudyFindings& f) {
+// One task's learning study (stage `stage`): what it trained, the aggregates table, the
+// comparisons, the figures; returns its statistics.
+LearningStatistics learning_subsection(std::ostream& md, const StudyResult& r, const std::string& stage,
+                                       const LearningStudyOptions& l) {
   const fs::path root = r.options.out;
-  const LearningStudyOptions& l = r.options.learning;
-  const auto t = CsvTable::read(root / "learning/summary.csv");
-  f.have_learning = true;
-  md << "## 5. The Table 2 learning study\n\n";
+  const auto t = CsvTable::read(root / stage / "summary.csv");
+  const bool rough = t.has("final_mfpt");
   md << "Each noise allocation of the seed's Table 2 trained on the walking MDP (docs/learning.md) for " << l.seeds
      << (l.seeds == 1 ? " seed" : " seeds") << " (" << l.first_seed;
   if (l.seeds > 1) md << " to " << l.first_seed + static_cast<std::uint64_t>(l.seeds) - 1;
   std::string budget = l.training.budget;  // "10000-updates" (validate() allows only update budgets)
   budget = budget.substr(0, budget.find_first_not_of("0123456789"));
-  md << "), lock-step (every run bit-identical for its seed), at most " << budget
+  md << "), lock-step (every run bit-identical for its seed), " << (l.full_budget ? "" : "at most ") << budget
      << " learner updates per run, scored on the validation set every " << l.training.trainer.eval_every
-     << " updates and stopped at the first evaluation whose success rate reaches " << num(l.threshold, 3)
-     << "; training and evaluation starts perturbed by up to " << num(100 * l.training.env.perturbation, 3) << "% and "
-     << num(100 * l.training.eval.perturbation, 3)
-     << "% per coordinate (`learning/summary.csv`, `learning/curves.csv`, the runs and their policies in "
-        "`learning/runs/`). Time is counted in learner updates and environment steps, which a seed fixes; the "
-        "wall time is this machine's, beside them, and no conclusion below rests on it. An Ape-X run makes "
-     << "several environment steps per update (its sample-to-insert ratio), DDPG one.\n\n";
-  f.learning = l.presets;
-  f.learning_stats = learning_statistics(read_runs(t), l);
-  const LearningStatistics& st = f.learning_stats;
+     << (l.full_budget ? " updates over the whole budget (the time to threshold is the first evaluation at "
+                       : " updates and stopped at the first evaluation whose success rate reaches ")
+     << num(l.threshold, 3) << (l.full_budget ? ")" : "") << "; training and evaluation starts perturbed by up to "
+     << num(100 * l.training.env.perturbation, 3) << "% and " << num(100 * l.training.eval.perturbation, 3)
+     << "% per coordinate";
+  if (rough)
+    md << ", every step's slope drawn about the episode's (`" << l.training.terrain.terrain
+       << "`, success: walking all the steps of a case), and each final policy scored by its mean first-passage "
+          "time: "
+       << l.mfpt_walks << " walks of at most " << l.mfpt_steps << " steps from the passive gait near "
+       << num(l.mfpt_slope_or_default(), 3) << " rad (docs/learning.md, \"Tasks\")";
+  md << " (`" << stage << "/summary.csv`, `" << stage << "/curves.csv`, the runs and their policies in `" << stage
+     << "/runs/`). Time is counted in learner updates and environment steps, which a seed fixes; the wall time is "
+        "this machine's, beside them, and no conclusion below rests on it. An Ape-X run makes several environment "
+        "steps per update (its sample-to-insert ratio), DDPG one.\n\n";
+  LearningStatistics st = learning_statistics(read_runs(t), l);
   const std::string agg = (st.statistic == "iqm" ? std::string("IQM") : st.statistic) + (st.intervals ? " [95%]" : "");
   md << "| preset | Gaussian / OU / parameter units | runs reaching " << num(l.threshold, 3) << " | updates to it: "
-     << agg << " | env. steps: " << agg << " | best success, evaluation set: " << agg << " | wall time to it: " << agg
-     << " | paper |\n|---|---|---|---|---|---|---|---|\n";
+     << agg << " | env. steps: " << agg << " | best success, evaluation set: " << agg;
+  if (rough) md << " | final policy's MFPT [steps]: " << agg;
+  md << " | wall time to it: " << agg << " | paper |\n|---|---|---|---|---|---|" << (rough ? "---|" : "") << "---|---|\n";
   for (const auto& preset : l.presets) {
     auto value = [&](const char* m) { return st.aggregate(preset, m)->value; };
     const PresetAggregate& u = *st.aggregate(preset, "updates_to_threshold");
     md << "| " << preset << " | " << allocation(preset) << " | " << u.reached << " / " << u.runs << " | "
        << with_interval(u.value, 9) << " | " << with_interval(value("steps_to_threshold"), 9) << " | "
-       << with_interval(value("best_evaluation_success"), 3) << " | " << wall_text(value("time_to_threshold")) << " | "
-       << num(paper_hours(preset), 2) << " h |\n";
+       << with_interval(value("best_evaluation_success"), 3) << " | ";
+    if (rough) md << with_interval(value("final_mfpt"), 3) << " | ";
+    md << wall_text(value("time_to_threshold")) << " | " << num(paper_hours(preset), 2) << " h |\n";
   }
   md << "\n" << (st.statistic == "iqm" ? "IQM: the mean of the middle half of the runs" : "The median over the runs")
      << (st.intervals ? ", with its 95% stratified bootstrap interval (" + std::to_string(l.bootstrap) +
                             " resamples, seed " + std::to_string(l.stats_seed) + ")"
                       : " (no intervals: " + std::to_string(l.seeds) + (l.seeds == 1 ? " seed)" : " seeds)"))
      << ". A run that does not reach the threshold within its budget is censored: it counts as slower than every "
-        "run that does, and an aggregate or bound that falls among the censored runs reads \"censored\".\n\n";
+        "run that does, and an aggregate or bound that falls among the censored runs reads \"censored\"";
+  if (rough) md << " (an MFPT is censored when the policy did not fall in any of its walks)";
+  md << ".\n\n";
   comparisons_table(md, st);
-  if (const auto* s = find_stage(r, "learning")) md_figures(md, *s, "learning curves");
+  if (const auto* s = find_stage(r, stage)) md_figures(md, *s, "learning study");
+  return st;
+}
+
+}  // namespace
+
+void section_learning(std::ostream& md, const StudyResult& r, StudyFindings& f) {
+  f.have_learning = true;
+  md << "## 5. The Table 2 learning study\n\n";
+  const bool both = find_stage(r, "learning_rough") != nullptr;
+  if (both) md << "### The hard task: flat ground, starts perturbed by up to 40%\n\n";
+  f.learning = r.options.learning.presets;
+  f.learning_stats = learning_subsection(md, r, "learning", r.options.learning);
+  if (!both) return;
+  md << "### The rough task: every step's slope normal about the episode's\n\n";
+  f.learning_rough = r.options.learning_rough.presets;
+  f.learning_rough_stats = learning_subsection(md, r, "learning_rough", r.options.learning_rough);
 }
 
 }  // namespace saunter::app::detail

@@ -191,19 +191,19 @@ bool stage_compare(StudyPipeline& p, const StudyPlan& plan, StudyResult&) {
                });
 }
 
-  // 5. the Table 2 learning study; it keeps each finished run in learning/runs/, so a stopped
-  // stage goes on inside the job from its finished runs, and an unfinished lock-step run resumes
-  // from its checkpoint to the run that never stopped (an interruption adds nothing to a run).
-bool stage_learning(StudyPipeline& p, const StudyPlan& plan, StudyResult& r) {
-  const StudyOptions& options = plan.options;
+  // 5. the Table 2 learning study, on the hard task (on the study's ground) and on the rough task
+  // (on its own); each keeps its finished runs in <stage>/runs/, so a stopped stage goes on inside
+  // the job from its finished runs, and an unfinished lock-step run resumes from its checkpoint to
+  // the run that never stopped (an interruption adds nothing to a run).
+bool learning_stage(StudyPipeline& p, const StudyPlan& plan, StudyResult& r, const std::string& name,
+                    const LearningStudyOptions& l) {
   const RunContext& ctx = plan.ctx;
-  LearningStudyOptions l = options.learning;
-  l.training.terrain = options.terrain;  // training, validation and evaluation on the study's ground
   nlohmann::json runs = {{"presets", l.presets},        {"seeds", l.seeds},
                          {"first_seed", l.first_seed},  {"threshold", l.threshold},
                          {"full_budget", l.full_budget}, {"budget", l.training.budget},
                          {"training", learning_template(l.training).resolved().describe()}};
-  return p.stage("learning", {{"runs", runs}}, [&](StudyStageRun& s) {
+  if (!l.training.terrain.flat()) runs["mfpt"] = {l.mfpt_walks, l.mfpt_steps, l.mfpt_slope_or_default()};
+  return p.stage(name, {{"runs", runs}}, [&](StudyStageRun& s) {
     LearningStudyOptions run = l;
     run.out = s.dir.string();
     run.training.eval_threads = ctx.threads;  // results do not depend on it
@@ -215,12 +215,25 @@ bool stage_learning(StudyPipeline& p, const StudyPlan& plan, StudyResult& r) {
                            " runs finished, kept); " + p.resume_line();
       return false;
     }
-    p.output(s, "summary.csv");
-    p.output(s, "curves.csv");
+    for (const char* f : {"summary.csv", "curves.csv", "statistics.csv", "profiles.csv", "curve_statistics.csv"})
+      p.output(s, f);
     res.write();
-    p.figure(s, "curves.csv", "curves.png");
+    p.figure(s, "curve_statistics.csv", "curve_statistics.png");
+    p.figure(s, "statistics.csv", "statistics.png");
+    p.figure(s, "profiles.csv", "profiles.png");
     return true;
   });
+}
+
+bool stage_learning(StudyPipeline& p, const StudyPlan& plan, StudyResult& r) {
+  LearningStudyOptions l = plan.options.learning;
+  l.training.terrain = plan.options.terrain;  // training, validation and evaluation on the study's ground
+  return learning_stage(p, plan, r, "learning", l);
+}
+
+bool stage_learning_rough(StudyPipeline& p, const StudyPlan& plan, StudyResult& r) {
+  if (plan.options.learning_rough.seeds == 0) return true;  // left out
+  return learning_stage(p, plan, r, "learning_rough", plan.options.learning_rough);
 }
 
 // 6. rough terrain: the MFPT from the passive gait at slopes a and b by Monte Carlo, and beside it
@@ -329,7 +342,7 @@ bool run_study_stages(StudyPipeline& p, const StudyPlan& plan, StudyResult& r) {
   };
   using Stage = bool (*)(StudyPipeline&, const StudyPlan&, StudyResult&);
   for (Stage stage : {stage_continuation, stage_orbit, stage_walks, stage_basins, stage_basin_sweep, stage_compare,
-                      stage_learning, stage_terrain, stage_design}) {
+                      stage_learning, stage_learning_rough, stage_terrain, stage_design}) {
     const bool done = stage(p, plan, r);
     if (stopped()) return false;
     if (!done) throw std::logic_error("study: a stage stopped without a stop request");

@@ -73,6 +73,7 @@ app::StudyOptions tiny(const fs::path& out) {
   o.learning.training.trainer.eval_every = 300;
   o.learning.training.eval.slopes = 3;
   o.learning.training.eval.per_slope = 2;
+  o.learning_rough.seeds = 0;  // the rough task's stage left out (WritesTheReport runs it)
   o.terrain_sd = {0.06, 0.08};
   o.terrain_walks = 6;
   o.terrain_max_steps = 200;
@@ -99,13 +100,25 @@ TEST(StudyJob, WritesTheReportAndReusesItsStages) {
   o.learning.seeds = 2;  // the smallest study with intervals (the quick study's one seed has none)
   o.learning.intervals = true;
   o.learning.bootstrap = 1000;
+  // The rough task's stage, as small as its report allows: one seed of each of two presets.
+  o.learning_rough.presets = {"ddpg", "apex-2"};
+  o.learning_rough.seeds = 1;
+  o.learning_rough.intervals = false;
+  o.learning_rough.training.budget = "300-updates";
+  o.learning_rough.training.trainer.warmup = 100;
+  o.learning_rough.training.trainer.eval_every = 300;
+  o.learning_rough.training.eval.slopes = 2;
+  o.learning_rough.training.eval.per_slope = 1;
+  o.learning_rough.mfpt_walks = 5;
+  o.learning_rough.mfpt_steps = 50;
   const app::StudyResult r = app::run_study(o, {});
   ASSERT_TRUE(r.complete()) << r.interruption();
   r.write();
   const std::string md = read(out / "report.md");
   for (const char* h : {"## 1. The passive gait over slope", "### Orbit diagram", "## 2. Seed Table 3 states a and b",
                         "## 3. Basins of attraction", "### Basin size over slope", "## 4. Closed-loop stability over slope",
-                        "## 5. The Table 2 learning study", "## 6. Rough terrain", "## 7. The paper's claims",
+                        "## 5. The Table 2 learning study", "### The hard task", "### The rough task",
+                        "## 6. Rough terrain", "## 7. The paper's claims",
                         "## 8. Design", "### The arc-foot walker over its foot radius",
                         "### The compass gait over its mass ratio"})
     EXPECT_NE(md.find(h), std::string::npos) << h;
@@ -114,13 +127,15 @@ TEST(StudyJob, WritesTheReportAndReusesItsStages) {
                         "walks/steps_a_passive.csv", "walks/steps_b_energy-best.csv", "basins/basin_a_policy.csv",
                         "compare/compare.csv", "compare/stage.json", "basin_sweep/sweep_energy-best.csv",
                         "basin_sweep/sweep_policy.meta.json", "learning/summary.csv", "learning/curves.csv",
-                        "learning/runs/apex-2-seed1.policy.json", "learning/stage.json", "terrain/mfpt_a.csv",
+                        "learning/runs/apex-2-seed1.policy.json", "learning/stage.json", "learning/profiles.csv",
+                        "learning/curve_statistics.meta.json", "learning_rough/summary.csv",
+                        "learning_rough/runs/apex-2-seed1.policy.json", "learning_rough/stage.json", "terrain/mfpt_a.csv",
                         "terrain/mfpt_b.meta.json", "terrain/mfpt_b_qsd.csv", "terrain/stage.json",
                         "design/arc_foot_curves.csv", "design/arc_foot_codim2.meta.json", "design/compass_gait_chart.csv",
                         "design/stage.json"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   EXPECT_FALSE(fs::exists(out / "learning/stage.started.json"));
-  ASSERT_EQ(r.stages.size(), 9u);
+  ASSERT_EQ(r.stages.size(), 10u);
   {  // Section 8 reads its maps: the widest interval is the chart's largest width, and the arc-foot
      // map's codim-2 points (the PD curve's turn, its 1:2 resonance) are listed.
     const auto chart = app::detail::CsvTable::read(out / "design/arc_foot_chart.csv");
@@ -149,6 +164,10 @@ TEST(StudyJob, WritesTheReportAndReusesItsStages) {
   EXPECT_NE(md.find(" | 6.4 h |"), std::string::npos);
   EXPECT_NE(md.find("| Ape-X DPG learns faster than DDPG+PER (apex-2;"), std::string::npos);
   EXPECT_NE(md.find("| Ape-X DPG learns better than DDPG+PER (apex-2)"), std::string::npos);
+  // The rough task: its own rows, the final MFPT among them, and its claims.
+  EXPECT_NE(md.find("final policy's MFPT [steps]: IQM |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| Ape-X DPG learns faster than DDPG+PER on rough ground (apex-2;"), std::string::npos);
+  EXPECT_NE(md.find("| Ape-X DPG's final policy walks longer on rough ground (apex-2;"), std::string::npos) << md;
   // The statistics over seeds: aggregates with intervals, and 2 seeds a preset can never be
   // separated (the permutation test's smallest p is 1/3).
   EXPECT_NE(md.find("updates to it: IQM [95%]"), std::string::npos) << md;
@@ -172,7 +191,8 @@ TEST(StudyJob, WritesTheReportAndReusesItsStages) {
   if (o.figures) {
     for (const char* f : {"continuation/branches.png", "orbit/orbit.png", "walks/trajectory_a_policy.png",
                           "basins/basin_b_passive.png", "compare/compare.png", "basin_sweep/sweep_passive.png",
-                          "learning/curves.png", "terrain/mfpt_a.png", "terrain/mfpt_b.png", "design/arc_foot_curves.png",
+                          "learning/curve_statistics.png", "learning/statistics.png", "learning/profiles.png",
+                          "learning_rough/profiles.png", "terrain/mfpt_a.png", "terrain/mfpt_b.png", "design/arc_foot_curves.png",
                           "design/compass_gait_chart.png"}) {
       EXPECT_TRUE(fs::exists(out / f)) << f;
       EXPECT_NE(md.find(std::string("](") + f + ")"), std::string::npos) << f;

@@ -54,6 +54,21 @@ double json_number(const nlohmann::json& j, const std::vector<std::string>& path
   return p->is_number() ? p->get<double>() : fallback;
 }
 
+// A success-rate figure's end: the threshold's line, a note when there are no runs, the key below.
+Figure success_figure(std::ostringstream& s, std::vector<std::string> clauses, double threshold, bool empty) {
+  if (std::isfinite(threshold))
+    clauses.push_back(gp_num(threshold) + " with lines dt 2 lw 1.5 lc rgb '#7F7F7F' title " +
+                      gp_str("threshold " + format_g(threshold, 3)));
+  if (empty) {
+    s << "set label 'no runs in this file' at graph 0.5, graph 0.5 center\n";
+    clauses = {"NaN notitle"};
+  }
+  s << plot_with_key_below(clauses);
+  Figure f;
+  f.body = s.str();
+  return f;
+}
+
 // gnuplot's position of a preset on a categorical axis: 0, 1, ... in order of appearance.
 std::string preset_index_function(const std::vector<std::string>& presets) {
   std::string f = "preset_index(p) = ";
@@ -289,17 +304,7 @@ set format x '% h'
     clauses.push_back("$STUDY index " + std::to_string(k) + " using 1:2 with linespoints pt 7 ps 0.9 lw 2.5 lc rgb " + c +
                       " title " + gp_str(presets[k] + " (median, range)"));
   }
-  if (std::isfinite(threshold))
-    clauses.push_back(gp_num(threshold) + " with lines dt 2 lw 1.5 lc rgb '#7F7F7F' title " +
-                      gp_str("threshold " + format_g(threshold, 3)));
-  if (presets.empty()) {
-    s << "set label 'no runs in this file' at graph 0.5, graph 0.5 center\n";
-    clauses = {"NaN notitle"};
-  }
-  s << plot_with_key_below(clauses);
-  Figure f;
-  f.body = s.str();
-  return f;
+  return success_figure(s, clauses, threshold, presets.empty());
 }
 
 Figure study_summary_figure(const FigureRequest& r) {
@@ -507,17 +512,7 @@ Figure study_curve_statistics_figure(const FigureRequest& r) {
     clauses.push_back(d.var + " using (" + by_preset.at(p) + " ? " + gp_col("updates") + " : NaN):(" + gp_col("estimate") +
                       ") with linespoints pt 7 ps 0.9 lw 2.5 lc rgb " + c + " title " + gp_str(p));
   }
-  if (std::isfinite(threshold))
-    clauses.push_back(gp_num(threshold) + " with lines dt 2 lw 1.5 lc rgb '#7F7F7F' title " +
-                      gp_str("threshold " + format_g(threshold, 3)));
-  if (presets.empty()) {
-    s << "set label 'no runs in this file' at graph 0.5, graph 0.5 center\n";
-    clauses = {"NaN notitle"};
-  }
-  s << plot_with_key_below(clauses);
-  Figure f;
-  f.body = s.str();
-  return f;
+  return success_figure(s, clauses, threshold, presets.empty());
 }
 
 }  // namespace saunter::app::detail

@@ -42,6 +42,9 @@ struct StudyFindings {
   std::vector<std::string> learning;
   LearningStatistics learning_stats;
   bool have_learning = false;
+  // 5. the same on the rough task (empty when the stage was left out)
+  std::vector<std::string> learning_rough;
+  LearningStatistics learning_rough_stats;
   // 6. per (state, roughness) point: each controller label's Monte Carlo MFPT and its interval
   // (mfpt inf when no walk fell)
   struct Mfpt {

@@ -59,6 +59,9 @@ struct StudyOptions {
   // StudyOptions make it reproducible: update budgets and lock-step training (required), so that
   // the numbers do not depend on wall time or thread timing.
   LearningStudyOptions learning = default_learning();
+  /// 5. the same on the rough task (docs/learning.md, "Tasks"; <out>/learning_rough): its own
+  /// ground, whatever the study's; seeds 0 leaves the stage out.
+  LearningStudyOptions learning_rough = default_learning_rough();
   // 6. rough terrain: the mean first-passage time (metastability job, Monte Carlo) from the passive
   // gait at slopes a and b, per controller; roughness values where every controller falls well
   // within the step cap (a censored walk costs max_steps steps; docs/study.md)
@@ -83,8 +86,13 @@ struct StudyOptions {
 
   /// The --quick study: small grids and few slopes, one learning seed (about a minute on 2 cores).
   static StudyOptions quick();
+  /// The --full study: the default one with the rough task's learning study at 20 seeds and
+  /// 20,000 updates (the committed docs/study/report.md).
+  static StudyOptions full();
   /// The learning study of the default study (its budget, evaluation interval, threshold, seeds).
   static LearningStudyOptions default_learning();
+  /// The default study's learning study on the rough task (10 seeds, 10,000 updates).
+  static LearningStudyOptions default_learning_rough();
   void validate() const;
 };
 
