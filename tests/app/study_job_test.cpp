@@ -107,6 +107,8 @@ TEST(StudyJob, WritesTheReportAndReusesItsStages) {
   o.learning_rough.training.budget = "300-updates";
   o.learning_rough.training.trainer.warmup = 100;
   o.learning_rough.training.trainer.eval_every = 300;
+  o.learning_rough.training.trainer.batch_size = 32;  // small networks: the stage runs under ASan
+  o.learning_rough.training.trainer.ddpg.actor_hidden = {16, 16};
   o.learning_rough.training.eval.slopes = 2;
   o.learning_rough.training.eval.per_slope = 1;
   o.learning_rough.mfpt_walks = 5;
