@@ -160,16 +160,20 @@ TEST_F(BasinCli, BadInputIsOneLineAndExitTwoAndWritesNothing) {
 }
 
 // Two runs on one output at once: the second is refused before any work and the first goes on.
+// The first is held (SIGSTOP) once its partial file is there, so that it is still running when
+// the second starts however fast the machine maps (its 20,000 cells take 0.3 s on one core).
 TEST_F(BasinCli, ASecondRunOnTheSameOutputIsRefusedWhileTheFirstRuns) {
-  const std::string args = kArc + "--range1 0.05 0.75 --range2 -3.5 -0.5 --cells 60,120 --threads 1 --no-png --out b.csv";
+  const std::string args = kArc + "--range1 0.05 0.75 --range2 -3.5 -0.5 --cells 100,200 --threads 1 --no-png --out b.csv";
   const pid_t pid = spawn(args);
   ASSERT_GT(pid, 0);
   const fs::path partial = dir_ / "b.csv.partial";
   ASSERT_TRUE(wait_until([&] { return fs::exists(partial); }));
+  ::kill(pid, SIGSTOP);
   const CliRun second = run(kArc + "--cells 8 --no-png --out b.csv");
   EXPECT_EQ(second.code, 2) << second.err;
   EXPECT_EQ(std::count(second.err.begin(), second.err.end(), '\n'), 1) << second.err;
   EXPECT_NE(second.err.find("another saunter run"), std::string::npos) << second.err;
+  ::kill(pid, SIGCONT);
   const CliRun first = interrupt(pid);  // it may have finished already on a fast machine
   ASSERT_TRUE(first.code == 130 || first.code == 0) << first.err;
   // Once the first has ended, the output is free again.
@@ -186,10 +190,12 @@ TEST_F(BasinCli, ASecondRunOnAnyOutputOfALiveRunIsRefusedEvenWithAMissingTmpdir)
   const pid_t pid = spawn(args + " --out b.csv --attractors shared.csv");
   ASSERT_GT(pid, 0);
   ASSERT_TRUE(wait_until([&] { return fs::exists(dir_ / "b.csv.partial"); }));
+  ::kill(pid, SIGSTOP);  // held while the others try, as above
   const CliRun attractors = run(kArc + "--cells 8 --no-png --out c.csv --attractors shared.csv");
   const CliRun resumed = run(args + " --out b.csv --attractors shared.csv --resume");
   ::unsetenv("TMPDIR");
   const CliRun other_env = run(args + " --out b.csv --attractors shared.csv --resume");
+  ::kill(pid, SIGCONT);
   const CliRun first = interrupt(pid);
   ASSERT_TRUE(first.code == 130 || first.code == 0) << first.err;
   for (const CliRun* r : {&attractors, &resumed, &other_env}) {
