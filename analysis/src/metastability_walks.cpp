@@ -91,6 +91,13 @@ void walk_on_lanes(EnsembleStepMap& ens, const StateVector& start, const Terrain
 
 }  // namespace
 
+FirstPassageEstimate estimate_first_passage(const std::vector<FirstPassage>& walks, double confidence) {
+  std::vector<WalkOutcome> out;
+  out.reserve(walks.size());
+  for (const auto& x : walks) out.push_back({x.steps + (x.fell ? 1 : 0), x.fell});
+  return estimate_first_passage(out, confidence);
+}
+
 std::vector<FirstPassage> metastability_walks(const ModelPtr& model, const IntegratorOptions& iopt,
                                               const Controller& prototype, const StateVector& start,
                                               const Terrain& terrain, double slope,

@@ -132,10 +132,7 @@ analysis::FirstPassageEstimate LearningSetup::first_passage(const learn::Mlp& ac
   analysis::MetastabilityWalkOptions w;
   w.walks = walks, w.max_steps = max_steps, w.seed = spec_.terrain.terrain_seed;
   w.threads = spec_.eval_threads, w.lanes = spec_.eval_lanes;
-  const auto passages = analysis::metastability_walks(model_, iopt_, *ctl, at.gait, ground, at.slope, w);
-  std::vector<analysis::WalkOutcome> out;
-  for (const auto& x : passages) out.push_back({x.steps + (x.fell ? 1 : 0), x.fell});  // the falling step counts
-  return analysis::estimate_first_passage(out);
+  return analysis::estimate_first_passage(analysis::metastability_walks(model_, iopt_, *ctl, at.gait, ground, at.slope, w));
 }
 
 }  // namespace saunter::app

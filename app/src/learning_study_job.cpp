@@ -120,17 +120,7 @@ bool scores_mfpt(const LearningStudyOptions& o) { return !o.training.terrain.fla
 
 // Each preset names a noise allocation the trainer knows.
 void check_presets(const LearningStudyOptions& o) {
-  for (const auto& p : o.presets) {
-    try {
-      learn::unit_allocation(p);
-    } catch (const std::invalid_argument&) {
-      // "ddpg,apex-4": two named allocations where one custom list was expected.
-      const bool names = p.find(',') != std::string::npos && p.find(':') == std::string::npos;
-      throw OptionError("presets", "'" + p + "'",
-                        std::string("expected ddpg, apex-2, apex-4, apex-6 or a list like gaussian:2,ou:1,parameter:1") +
-                            (names ? " (several allocations are separate words: ddpg apex-4)" : ""));
-    }
-  }
+  for (const auto& p : o.presets) check_preset(p, "presets");
 }
 
 struct PlannedRun {
@@ -314,6 +304,18 @@ struct StudyRuns {
 
 }  // namespace
 
+void check_preset(const std::string& preset, const std::string& field) {
+  try {
+    learn::unit_allocation(preset);
+  } catch (const std::invalid_argument&) {
+    // "ddpg,apex-4": two named allocations where one custom list was expected.
+    const bool names = preset.find(',') != std::string::npos && preset.find(':') == std::string::npos;
+    throw OptionError(field, "'" + preset + "'",
+                      std::string("expected ddpg, apex-2, apex-4, apex-6 or a list like gaussian:2,ou:1,parameter:1") +
+                          (names ? " (several allocations are separate words: ddpg apex-4)" : ""));
+  }
+}
+
 double paper_hours(const std::string& preset) {
   if (preset == "ddpg") return 6.4;
   if (preset == "apex-2") return 4.2;
@@ -330,14 +332,9 @@ const OptionSpec<LearningStudyOptions>& learning_study_options_spec() {
     s.add_access<std::string>(
          "task", [](const O& o) { return o.training.task; },
          [](O& o, std::string v) {
-           if (const TrainingTask* k = find_training_task(v)) {  // an unknown name: check() refuses it
-             k->apply(o.training);
-             o.threshold = k->threshold;
-           }
-           o.training.task = std::move(v);
+           if (const TrainingTask* k = set_training_task(o.training, std::move(v))) o.threshold = k->threshold;
          },
-         "named task the options below start from, with its {threshold} (easy: the defaults, 0.95; hard: starts "
-         "perturbed by 40%, 0.85; rough: each step's slope normal with sd 0.05 rad, 0.8; docs/learning.md, \"Tasks\")")
+         training_task_help(true))
         .one_of(training_task_names())
         .applied_first();
     s.include(training_options_spec(), [](O& o) -> TrainingSpec& { return o.training; },

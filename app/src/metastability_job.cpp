@@ -336,13 +336,9 @@ std::optional<MfptRow> unit_mc(const UnitSetup& u, const Controller& ctl, const 
   h.distributor = u.distributor;
   const auto walks = analysis::metastability_walks(u.model, u.iopt, ctl, u.start, t, u.slope, w, h);
   if (static_cast<long>(walks.size()) < u.o.walks) return std::nullopt;
-  std::vector<analysis::WalkOutcome> out;
   MfptRow r;
-  for (const auto& x : walks) {
-    out.push_back({x.steps + (x.fell ? 1 : 0), x.fell});  // the falling step counts (first_passage_estimate.hpp)
-    r.censored += !x.fell;
-  }
-  const analysis::FirstPassageEstimate e = analysis::estimate_first_passage(out);
+  for (const auto& x : walks) r.censored += !x.fell;
+  const analysis::FirstPassageEstimate e = analysis::estimate_first_passage(walks);
   r.controller = name, r.roughness = sd, r.method = "monte-carlo";
   r.mfpt = e.mfpt, r.lo = e.mfpt_lo, r.hi = e.mfpt_hi, r.fall_rate = e.fall_rate;
   r.walks = e.walks, r.falls = e.falls, r.steps = static_cast<long>(e.exposure);

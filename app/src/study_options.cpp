@@ -6,7 +6,6 @@
 #include "saunter/app/study_job.hpp"
 #include "saunter/app/training_task.hpp"
 #include "saunter/io/model_file.hpp"
-#include "saunter/learn/trainer.hpp"
 #include "saunter/util/format.hpp"
 #include "saunter/util/option_error.hpp"
 #include "saunter/util/output_path.hpp"
@@ -53,10 +52,7 @@ StudyOptions StudyOptions::full() {
 
 LearningStudyOptions StudyOptions::default_learning_rough() {
   LearningStudyOptions l;
-  const TrainingTask& rough = *find_training_task("rough");
-  rough.apply(l.training);
-  l.training.task = rough.name;
-  l.threshold = rough.threshold;
+  l.threshold = set_training_task(l.training, "rough")->threshold;
   // 10 seeds keep the default study within its ten minutes; --full runs 20 (the power analysis).
   l.seeds = 10;
   l.training.budget = "10000-updates";
@@ -73,10 +69,7 @@ LearningStudyOptions StudyOptions::default_learning() {
   // The hard task of docs/learning.md (starts perturbed by up to 40%, threshold 0.85), where the
   // best fixed energy-shaping laws reach 80-86%: on the default 20% set every allocation reaches
   // 0.95 at its first evaluations and nothing is separated.
-  const TrainingTask& hard = *find_training_task("hard");
-  hard.apply(l.training);
-  l.training.task = hard.name;
-  l.threshold = hard.threshold;
+  l.threshold = set_training_task(l.training, "hard")->threshold;
   l.training.budget = "10000-updates";
   l.training.trainer.eval_every = 1000;
   l.training.lockstep = true;
@@ -170,14 +163,7 @@ void validate_learning(const LearningStudyOptions& l, const std::string& name, c
   require_option(l.statistic == "iqm" || l.statistic == "median", field("statistic"), l.statistic,
                  "must be one of iqm, median");
   require_option(!l.presets.empty(), field("presets"), "", "give at least one noise allocation");
-  for (const auto& p : l.presets) {
-    try {
-      learn::unit_allocation(p);
-    } catch (const std::invalid_argument&) {
-      throw OptionError(field("presets"), "'" + p + "'",
-                        "expected ddpg, apex-2, apex-4, apex-6 or a list like gaussian:2,ou:1,parameter:1");
-    }
-  }
+  for (const auto& p : l.presets) check_preset(p, field("presets"));
   // Reproducible on one commit: a budget of updates, not of wall time, and lock-step training.
   const std::string& b = l.training.budget;
   require_option(b.size() > 7 && b.substr(b.size() - 7) == "updates", field("training.budget"), b,
@@ -202,32 +188,27 @@ void StudyOptions::validate() const {
 const OptionSpec<StudyOptions>& study_options_spec() {
   static const OptionSpec<StudyOptions> spec = [] {
     OptionSpec<StudyOptions> s;
-    // Read as "is this the quick study": the quick study's grids differ from the default's.
-    s.add_access<bool>(
-        "quick", [](const StudyOptions& o) { return o.orbit_slopes == StudyOptions::quick().orbit_slopes; },
-        [](StudyOptions& o, bool v) {
-          if (!v) return;
-          require_option(o.learning_rough.seeds != StudyOptions::full().learning_rough.seeds, "quick", "",
-                         "cannot be given with {full}");
-          StudyOptions q = StudyOptions::quick();
-          q.out = o.out;  // the other options a front end sets, whichever came first
-          q.terrain = o.terrain;
-          o = q;
-        },
-        "small grids and few slopes (at most about 2 minutes on 2 cores)")
+    // Each replaces the whole options; both are applied before the other flags (which then change
+    // single values), and they exclude each other. Read back as "is this that study" from a field
+    // where it differs from the default one.
+    const auto is_quick = [](const StudyOptions& o) { return o.orbit_slopes == StudyOptions::quick().orbit_slopes; };
+    const auto is_full = [](const StudyOptions& o) {
+      return o.learning_rough.seeds == StudyOptions::full().learning_rough.seeds;
+    };
+    const auto preset = [](const char* name, StudyOptions (*make)(), bool (*other)(const StudyOptions&),
+                           const char* other_name) {
+      return [=](StudyOptions& o, bool v) {
+        if (!v) return;
+        require_option(!other(o), name, "", std::string("cannot be given with {") + other_name + "}");
+        o = make();
+      };
+    };
+    s.add_access<bool>("quick", is_quick, preset("quick", &StudyOptions::quick, is_full, "full"),
+                       "small grids and few slopes (at most about 2 minutes on 2 cores)")
         .applied_first();
-    s.add_access<bool>(
-         "full", [](const StudyOptions& o) { return o.learning_rough.seeds == StudyOptions::full().learning_rough.seeds; },
-         [](StudyOptions& o, bool v) {
-           if (!v) return;
-           require_option(o.orbit_slopes != StudyOptions::quick().orbit_slopes, "full", "", "cannot be given with {quick}");
-           StudyOptions f = StudyOptions::full();
-           f.out = o.out;
-           f.terrain = o.terrain;
-           o = f;
-         },
-         "the default study with the rough task's learning study at 20 seeds and 20,000 updates (about 20 "
-         "minutes on 2 cores; the committed report)")
+    s.add_access<bool>("full", is_full, preset("full", &StudyOptions::full, is_quick, "quick"),
+                       "the default study with the rough task's learning study at 20 seeds and 20,000 updates (about "
+                       "20 minutes on 2 cores; the committed report)")
         .applied_first();
     s.add("out", &StudyOptions::out, "output folder (report.md, report.html, one folder per stage)")
         .as(OptionRole::output);

@@ -101,13 +101,8 @@ void add_learner_options(OptionSpec<T>& s) {
 // The walking environment, its reward, and the evaluation and validation sets.
 void add_task_options(OptionSpec<T>& s) {
   s.add_access<std::string>(
-       "task", [](const T& t) { return t.task; },
-       [](T& t, std::string v) {
-         if (const TrainingTask* k = find_training_task(v)) k->apply(t);  // an unknown name: check() refuses it
-         t.task = std::move(v);
-       },
-       "named task the options below start from (easy: the defaults; hard: starts perturbed by 40%; rough: each "
-       "step's slope normal with sd 0.05 rad; docs/learning.md, \"Tasks\")")
+       "task", [](const T& t) { return t.task; }, [](T& t, std::string v) { set_training_task(t, std::move(v)); },
+       training_task_help(false))
       .one_of(training_task_names())
       .applied_first();
   s.add_ref("u_max", [](T& t) -> double& { return t.env.u_max; }, "torque bound").in_unit("N m");

@@ -1,6 +1,7 @@
 #include "saunter/app/training_task.hpp"
 
 #include "saunter/app/training_spec.hpp"
+#include "saunter/util/format.hpp"
 
 namespace saunter::app {
 
@@ -36,10 +37,9 @@ void rough(TrainingSpec& s) {
 
 const std::vector<TrainingTask>& training_tasks() {
   static const std::vector<TrainingTask> tasks = {
-      {"easy", "flat ground, starts perturbed by up to 20% (the defaults)", 0.95, &easy},
-      {"hard", "flat ground, starts perturbed by up to 40%", 0.85, &hard},
-      {"rough", "each step's slope normal with sd 0.05 rad about the episode's, starts perturbed by up to 20%", 0.8,
-       &rough},
+      {"easy", "the defaults", 0.95, &easy},
+      {"hard", "starts perturbed by 40%", 0.85, &hard},
+      {"rough", "each step's slope normal with sd 0.05 rad", 0.8, &rough},
   };
   return tasks;
 }
@@ -54,6 +54,24 @@ std::vector<std::string> training_task_names() {
   std::vector<std::string> n;
   for (const auto& t : training_tasks()) n.push_back(t.name);
   return n;
+}
+
+std::string training_task_help(bool thresholds) {
+  std::string h = thresholds ? "named task the options below start from, with its {threshold} ("
+                             : "named task the options below start from (";
+  for (const auto& t : training_tasks()) {
+    h += t.name + ": " + t.summary;
+    if (thresholds) h += ", " + format_g(t.threshold);
+    h += "; ";
+  }
+  return h + "docs/learning.md, \"Tasks\")";
+}
+
+const TrainingTask* set_training_task(TrainingSpec& s, std::string name) {
+  const TrainingTask* t = find_training_task(name);
+  if (t) t->apply(s);
+  s.task = std::move(name);
+  return t;
 }
 
 }  // namespace saunter::app

@@ -8,6 +8,7 @@
 #include <functional>
 #include <vector>
 
+#include "saunter/analysis/first_passage_estimate.hpp"
 #include "saunter/control/controller.hpp"
 #include "saunter/model/fall_reason.hpp"
 #include "saunter/model/walker_model.hpp"
@@ -56,6 +57,10 @@ std::vector<FirstPassage> metastability_walks(const ModelPtr& model, const Integ
                                               const Terrain& terrain, double slope,
                                               const MetastabilityWalkOptions& opt,
                                               const MetastabilityWalkHooks& hooks = {});
+
+/// The MFPT estimate of those walks (first_passage_estimate.hpp), whose convention counts the
+/// step that fell among a walk's steps, where FirstPassage counts the steps walked before it.
+FirstPassageEstimate estimate_first_passage(const std::vector<FirstPassage>& walks, double confidence = 0.95);
 
 /// The empty loop a gathering process runs in place of the walks of a unit it has already (a
 /// resumed run), so that the loops of the other processes, which do not read checkpoints, stay in

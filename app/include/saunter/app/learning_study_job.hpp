@@ -102,6 +102,10 @@ class LearningStudyResult final : public JobResult {
 
 LearningStudyResult run_learning_study(const LearningStudyOptions& options, const RunContext& ctx);
 
+/// OptionError on `field` unless `preset` is a noise allocation the trainer knows (a name or a
+/// list such as gaussian:2,ou:1,parameter:1).
+void check_preset(const std::string& preset, const std::string& field);
+
 /// The seed paper's learning time of a preset (Table 2) [h]; NaN for others.
 double paper_hours(const std::string& preset);
 

@@ -12,7 +12,7 @@ struct TrainingSpec;
 
 struct TrainingTask {
   std::string name;     ///< easy | hard | rough
-  std::string summary;  ///< one line for --help and docs
+  std::string summary;  ///< a few words for the option's help ("starts perturbed by 40%")
   double threshold;     ///< the success rate learning-study counts as learned on this task
   void (*apply)(TrainingSpec&);  ///< sets the task's options (the rest of the spec is left as it is)
 };
@@ -23,5 +23,11 @@ const std::vector<TrainingTask>& training_tasks();
 const TrainingTask* find_training_task(const std::string& name);
 /// The task names, for the option's choices.
 std::vector<std::string> training_task_names();
+/// The `task` option's help, made from the tasks' summaries (and with `thresholds`, each one's
+/// learning-study threshold).
+std::string training_task_help(bool thresholds);
+/// The `task` option's setter: `s` from the task called `name` (an unknown name is left for the
+/// option's check to refuse, naming the choices), and s.task = name. Returns the task, or null.
+const TrainingTask* set_training_task(TrainingSpec& s, std::string name);
 
 }  // namespace saunter::app
