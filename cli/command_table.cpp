@@ -1,14 +1,18 @@
 // Every subcommand of `saunter` with its one-line help: what main() and the CLI fuzz target parse.
 #include "commands.hpp"
 
+#include <algorithm>
+
 namespace saunter::cli {
 
-std::vector<std::pair<CLI::App*, Command>> add_commands(CLI::App& app) {
-  std::vector<std::pair<CLI::App*, Command>> commands;
-  auto add = [&](const char* name, const char* help, Command (*reg)(CLI::App&)) {
-    CLI::App* sub = app.add_subcommand(name, help);
-    commands.emplace_back(sub, reg(*sub));
+std::vector<std::pair<CLI::App*, Command>> add_commands(CLI::App& app, std::string_view only) {
+  struct Entry {
+    const char* name;
+    const char* help;
+    Command (*reg)(CLI::App&);
   };
+  std::vector<Entry> table;
+  auto add = [&](const char* name, const char* help, Command (*reg)(CLI::App&)) { table.push_back({name, help, reg}); };
   add("simulate", "simulate a walk: per-step CSV, optional trajectory CSV", add_simulate);
   add("models", "list the walker models with their parameters and units", add_models);
   add("bifurcation", "final-state (orbit) diagram over slope with the largest Lyapunov exponent", add_bifurcation);
@@ -27,6 +31,13 @@ std::vector<std::pair<CLI::App*, Command>> add_commands(CLI::App& app) {
       add_learning_study);
   add("plot", "the standard figure of a CSV saunter wrote, with the gnuplot script that draws it", add_plot);
   add("study", "the seed paper's study in one run: report.md and report.html with figures", add_study);
+  const bool one = std::any_of(table.begin(), table.end(), [&](const Entry& e) { return only == e.name; });
+  std::vector<std::pair<CLI::App*, Command>> commands;
+  for (const Entry& e : table) {
+    if (one && only != e.name) continue;
+    CLI::App* sub = app.add_subcommand(e.name, e.help);
+    commands.emplace_back(sub, e.reg(*sub));
+  }
   return commands;
 }
 

@@ -1,5 +1,6 @@
 #pragma once
 // One function per subcommand: registers its flags and returns the command to run after parsing.
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -25,7 +26,9 @@ Command add_learning_study(CLI::App& app);
 Command add_plot(CLI::App& app);
 Command add_study(CLI::App& app);
 
-/// Registers every subcommand above on `app`, in the order of `saunter --help`.
-std::vector<std::pair<CLI::App*, Command>> add_commands(CLI::App& app);
+/// Registers every subcommand above on `app`, in the order of `saunter --help`; when `only` names
+/// one of them, that one alone (what a run parses: the others' flags cost a few milliseconds of
+/// every start, a tenth of a short `simulate`).
+std::vector<std::pair<CLI::App*, Command>> add_commands(CLI::App& app, std::string_view only = {});
 
 }  // namespace saunter::cli

@@ -84,7 +84,7 @@ int run_main(int argc, char** argv, saunter::cli::ProcessGroup& group) {
   app.set_version_flag("--version", std::string("saunter ") + saunter::saunter_version() + " (" + saunter::saunter_build() +
                                         "; SIMD " + simd + ")");
   app.require_subcommand(1);
-  const std::vector<std::pair<CLI::App*, Command>> commands = add_commands(app);
+  const std::vector<std::pair<CLI::App*, Command>> commands = add_commands(app, argc > 1 ? argv[1] : "");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

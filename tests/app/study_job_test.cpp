@@ -73,6 +73,9 @@ app::StudyOptions tiny(const fs::path& out) {
   o.learning.training.trainer.eval_every = 300;
   o.learning.training.eval.slopes = 3;
   o.learning.training.eval.per_slope = 2;
+  o.learning.training.trainer.batch_size = 32;  // small networks: the study runs under ASan
+  o.learning.training.trainer.ddpg.actor_hidden = {16, 16};
+  o.learning.training.trainer.ddpg.critic_hidden = {16, 16};
   o.learning_rough.seeds = 0;  // the rough task's stage left out (WritesTheReport runs it)
   o.terrain_sd = {0.06, 0.08};
   o.terrain_walks = 6;
@@ -109,6 +112,7 @@ TEST(StudyJob, WritesTheReportAndReusesItsStages) {
   o.learning_rough.training.trainer.eval_every = 300;
   o.learning_rough.training.trainer.batch_size = 32;  // small networks: the stage runs under ASan
   o.learning_rough.training.trainer.ddpg.actor_hidden = {16, 16};
+  o.learning_rough.training.trainer.ddpg.critic_hidden = {16, 16};
   o.learning_rough.training.eval.slopes = 2;
   o.learning_rough.training.eval.per_slope = 1;
   o.learning_rough.mfpt_walks = 5;
@@ -223,8 +227,9 @@ TEST(StudyJob, WritesTheReportAndReusesItsStages) {
   EXPECT_EQ(md2.substr(md2.find("## 1.")), md.substr(md.find("## 1.")));
 
   // One digit edited in a finished stage's CSV: that stage runs again (from an empty folder), the
-  // note and the report say why, and the edited value reaches nothing.
-  const fs::path csv = out / "compare/compare.csv";
+  // note and the report say why, and the edited value reaches nothing. (The orbit stage here and
+  // below: the cheapest to run again, which matters under ASan.)
+  const fs::path csv = out / "orbit/orbit.csv";
   const std::string original = read(csv);
   std::string edited = original;
   const auto digit = edited.find_first_of("0123456789", edited.find('\n'));
@@ -238,29 +243,29 @@ TEST(StudyJob, WritesTheReportAndReusesItsStages) {
   ASSERT_TRUE(after_edit.complete());
   after_edit.write();
   for (const auto& s : after_edit.stages) {
-    EXPECT_EQ(s.reused, s.name != "compare") << s.name;
-    EXPECT_EQ(s.rerun_reason.empty(), s.name != "compare") << s.name << ": " << s.rerun_reason;
+    EXPECT_EQ(s.reused, s.name != "orbit") << s.name;
+    EXPECT_EQ(s.rerun_reason.empty(), s.name != "orbit") << s.name << ": " << s.rerun_reason;
   }
   EXPECT_NE(std::find(edit_notes.begin(), edit_notes.end(),
-                      "study: compare: compare/compare.csv was changed after the stage wrote it; the stage runs again"),
+                      "study: orbit: orbit/orbit.csv was changed after the stage wrote it; the stage runs again"),
             edit_notes.end());
   EXPECT_EQ(read(csv), original);
   const std::string md3 = read(out / "report.md");
-  EXPECT_NE(md3.find("| compare | computed, "), std::string::npos) << md3;
-  EXPECT_NE(md3.find(" (again: compare/compare.csv was changed after the stage wrote it) |"), std::string::npos);
+  EXPECT_NE(md3.find("| orbit | computed, "), std::string::npos) << md3;
+  EXPECT_NE(md3.find(" (again: orbit/orbit.csv was changed after the stage wrote it) |"), std::string::npos);
   EXPECT_EQ(md3.substr(md3.find("## 1.")), md.substr(md.find("## 1.")));
   // A removed file (a figure, a meta.json) is found the same way.
-  fs::remove(out / "walks/steps_a_passive.meta.json");
+  fs::remove(out / "orbit/orbit.meta.json");
   const app::StudyResult after_removal = app::run_study(o, {});
   for (const auto& s : after_removal.stages)
-    EXPECT_EQ(s.rerun_reason, s.name == "walks" ? "walks/steps_a_passive.meta.json is missing" : "") << s.name;
-  EXPECT_TRUE(fs::exists(out / "walks/steps_a_passive.meta.json"));
+    EXPECT_EQ(s.rerun_reason, s.name == "orbit" ? "orbit/orbit.meta.json is missing" : "") << s.name;
+  EXPECT_TRUE(fs::exists(out / "orbit/orbit.meta.json"));
 
   // Changed options run the stage they touch again, and only it.
   app::StudyOptions more = o;
-  more.walk_steps = 14;
+  more.orbit_record = 9;
   const app::StudyResult third = app::run_study(more, {});
-  for (const auto& s : third.stages) EXPECT_EQ(s.reused, s.name != "walks") << s.name;
+  for (const auto& s : third.stages) EXPECT_EQ(s.reused, s.name != "orbit") << s.name;
 
   // A changed learning study starts from an empty folder (the learning-study job refuses runs
   // made with other flags): the old runs are gone, the new ones are there.

@@ -256,8 +256,9 @@ TEST(MakeController, SpecsAndErrors) {
   const double eref = ref->describe()["eref"].get<double>();
   EXPECT_NEAR(eref, m->energy(m->section_to_state(kGait078, 0.078), 0.078), 1e-8);
   // Without a slope (a job spanning slopes) energy-best is scheduled; a reference slope makes no
-  // sense there.
-  const auto sched = analysis::make_closed_loop("energy-best", m, {}, std::nullopt);
+  // sense there. (A narrow range: the whole range's tuning is EnergyBaseline's, and takes a minute
+  // under ASan.)
+  const auto sched = analysis::make_closed_loop("energy-best:from=0.07,to=0.09", m, {}, std::nullopt);
   EXPECT_EQ(sched->describe()["k"], "scheduled");
   EXPECT_THROW(analysis::make_closed_loop("energy-best:ref=0.1", m, {}, std::nullopt), std::invalid_argument);
 }
