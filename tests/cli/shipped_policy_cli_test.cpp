@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_fixture.hpp"
+#include "saunter/util/format.hpp"
 #include "test_support.hpp"
 
 namespace saunter::test {
@@ -26,8 +27,12 @@ TEST_F(ShippedPolicyCli, ItsTrainingCommandReproducesIt) {
   const auto updates = shipped["training"]["updates"].get<long>();
   ASSERT_LE(updates, 40000);  // keeps this test short
   const auto seed = shipped["training"]["seed"].get<long>();
+  // The actor step and the target rate it was trained with, as the record has them (the defaults
+  // have changed since: 2e-5 and 1.5e-4).
+  const auto& par = shipped["training"]["parameters"];
   const CliRun r = run("train --seed " + std::to_string(seed) + " --budget " + std::to_string(updates) +
-                       "-updates --eval-every 2500 --n-step 3 --actor-lr 1e-4 --out p.json --log c.csv");
+                       "-updates --eval-every 2500 --n-step 3 --actor-lr " + format_exact(par["actor_lr"].get<double>()) +
+                       " --tau " + format_exact(par["tau"].get<double>()) + " --out p.json --log c.csv");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto mine = nlohmann::json::parse(slurp(dir_ / "p.json"));
   ASSERT_EQ(mine["layers"].size(), shipped["layers"].size());

@@ -21,7 +21,11 @@ struct DdpgOptions {
   /// 20 seeds 2e-5 learns without that fall and ends higher (docs/learning.md, "The fall over training").
   AdamOptions actor_adam{2e-5, 0.9, 0.999, 1e-8, 0.0, 10.0};
   AdamOptions critic_adam{1e-3, 0.9, 0.999, 1e-8, 0.0, 10.0};
-  double tau = 0.001;          ///< soft target update rate, Lillicrap et al.'s (used when hard_update_every == 0)
+  /// Soft target update rate (used when hard_update_every == 0). 1.5e-4, not Lillicrap et al.'s 1e-3:
+  /// at 1e-3 apex-6's median success over 20 seeds fell from 0.868 to 0.786 after its best; at
+  /// 1.5e-4 every preset's median ends within 0.05 of its best, and higher (docs/learning.md,
+  /// "apex-6 and the target networks").
+  double tau = 1.5e-4;
   int hard_update_every = 0;   ///< > 0: copy the networks into the targets every K updates instead
   void validate() const;       ///< throws std::invalid_argument naming the field
 };
