@@ -19,7 +19,7 @@ using CompareCli = test::Cli;
 
 TEST_F(CompareCli, CtrlCKeepsTheFinishedSlopesAndResumeCompletesThemIdentically) {
   // Small enough for the sanitizer builds: 5 slopes, each a few tenths of a second in Release.
-  const std::string args = "compare --slopes 5 --basin-cells 8 --walk-steps 30 --effort-starts 2 --threads 1";
+  const std::string args = "compare --slopes 5 --basin-cells 6 --walk-steps 30 --effort-starts 2 --threads 1";
   const CliRun ref = run(args + " --out ref.csv");
   ASSERT_EQ(ref.code, 0) << ref.err;
 
@@ -39,14 +39,14 @@ TEST_F(CompareCli, CtrlCKeepsTheFinishedSlopesAndResumeCompletesThemIdentically)
   CliRun r = run(args + " --out c.csv");
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find("--resume"), std::string::npos) << r.err;
-  r = run("compare --slopes 5 --basin-cells 8 --walk-steps 31 --effort-starts 2 --out c.csv --resume");
+  r = run("compare --slopes 5 --basin-cells 6 --walk-steps 31 --effort-starts 2 --out c.csv --resume");
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_NE(r.err.find("walk_steps"), std::string::npos) << r.err;
   EXPECT_EQ(slurp(partial), kept);
 
   // Resumed on another thread count: the same file as the run that never stopped.
-  r = run("compare --slopes 5 --basin-cells 8 --walk-steps 30 --effort-starts 2 --threads 2 --out c.csv --resume");
+  r = run("compare --slopes 5 --basin-cells 6 --walk-steps 30 --effort-starts 2 --threads 2 --out c.csv --resume");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(slurp(dir_ / "c.csv"), slurp(dir_ / "ref.csv"));
   EXPECT_FALSE(fs::exists(partial));
