@@ -14,6 +14,7 @@
 
 #include "saunter/app/progress_sink.hpp"
 #include "saunter/app/study_job.hpp"
+#include "saunter/app/training_spec.hpp"
 #include "saunter/util/format.hpp"
 #include "../../app/src/detail/csv_table.hpp"
 #include "saunter/util/option_error.hpp"
@@ -50,6 +51,13 @@ class StopAfterWalks final : public app::ProgressSink {
   std::atomic<long> done_{0};
 };
 
+// Small networks on small batches: the study runs under ASan.
+void small_networks(app::TrainingSpec& t) {
+  t.trainer.batch_size = 32;
+  t.trainer.ddpg.actor_hidden = {16, 16};
+  t.trainer.ddpg.critic_hidden = {16, 16};
+}
+
 app::StudyOptions tiny(const fs::path& out) {
   app::StudyOptions o = app::StudyOptions::quick();
   o.out = out.string();
@@ -73,9 +81,7 @@ app::StudyOptions tiny(const fs::path& out) {
   o.learning.training.trainer.eval_every = 300;
   o.learning.training.eval.slopes = 3;
   o.learning.training.eval.per_slope = 2;
-  o.learning.training.trainer.batch_size = 32;  // small networks: the study runs under ASan
-  o.learning.training.trainer.ddpg.actor_hidden = {16, 16};
-  o.learning.training.trainer.ddpg.critic_hidden = {16, 16};
+  small_networks(o.learning.training);
   o.learning_rough.seeds = 0;  // the rough task's stage left out (WritesTheReport runs it)
   o.terrain_sd = {0.06, 0.08};
   o.terrain_walks = 6;
@@ -110,9 +116,7 @@ TEST(StudyJob, WritesTheReportAndReusesItsStages) {
   o.learning_rough.training.budget = "300-updates";
   o.learning_rough.training.trainer.warmup = 100;
   o.learning_rough.training.trainer.eval_every = 300;
-  o.learning_rough.training.trainer.batch_size = 32;  // small networks: the stage runs under ASan
-  o.learning_rough.training.trainer.ddpg.actor_hidden = {16, 16};
-  o.learning_rough.training.trainer.ddpg.critic_hidden = {16, 16};
+  small_networks(o.learning_rough.training);
   o.learning_rough.training.eval.slopes = 2;
   o.learning_rough.training.eval.per_slope = 1;
   o.learning_rough.mfpt_walks = 5;
